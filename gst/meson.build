@@ -1,0 +1,1 @@
+# gst/: the `miketalk` plugin, thin GStreamer glue over libmiketalk.

@@ -1,0 +1,1 @@
+# lib/audio: sources are appended to miketalk_sources here.

@@ -1,0 +1,1 @@
+miketalk_sources += files('error.cc', 'data_dir.cc')

@@ -1,0 +1,1 @@
+# lib/flow: sources are appended to miketalk_sources here.

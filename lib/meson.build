@@ -1,0 +1,26 @@
+# libmiketalk: every algorithm of the project, with no GStreamer in it.
+# Each folder appends its sources to miketalk_sources (and deps to miketalk_deps).
+lib_inc = include_directories('.')
+miketalk_sources = []
+miketalk_deps = [glib_dep, gio_dep, opencv_dep, threads_dep]
+
+subdir('common')
+subdir('phones')
+subdir('synth')
+subdir('flow')
+subdir('model')
+subdir('morph')
+subdir('timeline')
+subdir('audio')
+
+libmiketalk = static_library('miketalk', miketalk_sources,
+  include_directories : lib_inc,
+  dependencies : miketalk_deps,
+  pic : true)
+libmiketalk_dep = declare_dependency(link_with : libmiketalk,
+  include_directories : lib_inc,
+  dependencies : miketalk_deps)
+
+# FestivalEngine links Festival, so it is a library of its own: only the
+# plugin and the TTS tests and benchmarks pay for it.
+subdir('tts')

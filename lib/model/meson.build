@@ -1,0 +1,1 @@
+# lib/model: sources are appended to miketalk_sources here.

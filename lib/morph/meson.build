@@ -1,0 +1,1 @@
+# lib/morph: sources are appended to miketalk_sources here.

@@ -1,0 +1,1 @@
+miketalk_sources += files('phone_map.cc')

@@ -1,0 +1,1 @@
+# lib/synth: sources are appended to miketalk_sources here.

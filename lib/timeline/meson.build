@@ -1,0 +1,1 @@
+# lib/timeline: sources are appended to miketalk_sources here.

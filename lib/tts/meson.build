@@ -1,0 +1,1 @@
+# lib/tts: FestivalEngine (its own static library, libmiketalk_tts).

@@ -1,0 +1,1 @@
+# real pipelines, decoded and checked

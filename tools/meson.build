@@ -1,0 +1,1 @@
+# tools/: command-line programs over libmiketalk.
