@@ -1,0 +1,33 @@
+// Time-stretches consecutive segments of mono speech to exact sample counts,
+// pitch kept (SoundTouch, speech settings), with no click at segment joins.
+// Interface shared by lib/audio (implements it) and gst/vismorph (uses it).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace miketalk {
+
+struct StretchRequest {
+  int64_t in_samples = 0;   // input samples of the segment
+  int64_t out_samples = 0;  // exact output samples wanted
+};
+
+class SegmentStretcher {
+ public:
+  explicit SegmentStretcher(int sample_rate);
+  ~SegmentStretcher();
+
+  // Stretches consecutive segments of `in` (their in_samples add up to
+  // in.size()) and appends exactly the sum of their out_samples to `out`.
+  // Segments with in_samples == out_samples pass through unchanged.
+  void stretch(const std::vector<int16_t>& in, const std::vector<StretchRequest>& segments,
+               std::vector<int16_t>& out);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace miketalk

@@ -1,0 +1,69 @@
+// Utterance timeline -> viseme targets -> transitions V_i -> frames (paper
+// section 7, eq. 8-10), with oversampling of transitions that move too far per
+// frame and the audio stretch plan that keeps sync. Interface shared by
+// lib/timeline (implements it) and gst/vismorph (uses it).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "phones/phone_map.h"
+#include "timeline/utterance.h"
+
+namespace miketalk {
+
+struct FramePlanSettings {
+  int fps_n = 30;  // frame rate fps_n / fps_d
+  int fps_d = 1;
+  // Largest displacement in pixels one frame may show; a transition that would
+  // move more gets more frames and longer audio. 0 turns oversampling off.
+  double max_displacement = 3.0;
+};
+
+// Largest displacement in pixels of the flow from viseme `from` to viseme `to`
+// (FaceModel::maxDisplacement), indices of the phone map's visemes.
+using MaxDisplacementFn = std::function<double(int from, int to)>;
+
+// One stretch of the utterance: a hold of one viseme (from == to) or a
+// transition between two targets' middles. Segments are contiguous and cover
+// the input audio [0, samples) and the output audio [0, output_samples).
+struct PlanSegment {
+  int from_viseme = 0;
+  int to_viseme = 0;
+  int64_t in_start = 0;     // first input sample
+  int64_t in_samples = 0;   // input samples of this segment
+  int64_t out_start = 0;    // first output sample
+  int64_t out_samples = 0;  // output samples: in_samples unless oversampled
+  bool oversampled = false;
+};
+
+struct PlannedFrame {
+  int from_viseme = 0;
+  int to_viseme = 0;
+  double alpha = 0.0;  // morph parameter, eq. 10
+  int segment = 0;     // index into FramePlan::segments
+};
+
+struct FramePlan {
+  int sample_rate = 0;
+  int fps_n = 30;
+  int fps_d = 1;
+  std::vector<PlanSegment> segments;
+  // Frame k starts at k * fps_d / fps_n seconds from the utterance's output
+  // start; frames cover [0, output_samples) and no frame starts at or after it.
+  std::vector<PlannedFrame> frames;
+  int64_t output_samples = 0;
+
+  // Start of frame k in ns from the utterance's output start, integer-exact.
+  int64_t frameTimeNs(int64_t k) const;
+  // Output duration in ns (output_samples / sample_rate, rounded down).
+  int64_t outputDurationNs() const;
+};
+
+// Throws miketalk::Error when the timeline names a phone the map lacks or is
+// inconsistent (phones not contiguous, not covering the audio).
+FramePlan planFrames(const UtteranceTimeline& utterance, const PhoneMap& map,
+                     const MaxDisplacementFn& max_displacement, const FramePlanSettings& settings);
+
+}  // namespace miketalk

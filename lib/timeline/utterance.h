@@ -1,0 +1,41 @@
+// One utterance's timeline as the text-to-speech side reports it and the
+// face side consumes it (the payload of the `miketalk/utterance` event).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace miketalk {
+
+struct TimedPhone {
+  std::string name;      // phone of `phone_set`, e.g. "hh"
+  int64_t start_ns = 0;  // relative to the utterance start
+  int64_t end_ns = 0;
+};
+
+struct TimedWord {
+  std::string text;
+  int64_t start_ns = 0;  // relative to the utterance start
+  int64_t end_ns = 0;
+};
+
+struct UtteranceTimeline {
+  uint64_t id = 0;
+  std::string voice;      // Festival voice name, e.g. "kal_diphone"
+  std::string phone_set;  // e.g. "radio"
+  int sample_rate = 0;    // of the utterance's audio
+  int64_t samples = 0;    // length of the utterance's audio in samples
+  // Phones are contiguous and cover [0, duration_ns()] exactly.
+  std::vector<TimedPhone> phones;
+  std::vector<TimedWord> words;
+
+  // samples / sample_rate in ns, rounded down (the same integer scaling the
+  // elements use for buffer timestamps).
+  int64_t duration_ns() const {
+    return sample_rate > 0 ? static_cast<int64_t>((static_cast<__int128>(samples) * 1000000000) / sample_rate)
+                           : 0;
+  }
+};
+
+}  // namespace miketalk
