@@ -1,5 +1,7 @@
 # tools/: command-line programs over libmiketalk, one folder each.
-subdir('synth')   # miketalk-synth: the synthetic subject (viseme images, ground truth, contact sheet)
-subdir('model')   # miketalk-model: build / info / verify face models
-subdir('bench')   # miketalk-bench: morph and pipeline benchmarks, quality tables, figures
-subdir('tts')     # miketalk-tts-bench: synthesis real-time factor and first-buffer latency
+subdir('synth')      # miketalk-synth: the synthetic subject (viseme images, ground truth, contact sheet)
+subdir('model')      # miketalk-model: build / info / verify face models
+subdir('flow-eval')  # miketalk-flow-eval: optical-flow methods and concatenation against ground truth, load benchmark
+subdir('bench')      # miketalk-bench: morph benchmark, morph quality table, Figure-7 picture
+subdir('plan')       # miketalk-plan: frame plan of an utterance, as a table and a picture
+subdir('tts')        # miketalk-tts-bench: synthesis real-time factor and first-buffer latency
