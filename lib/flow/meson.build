@@ -1,1 +1,7 @@
-# lib/flow: sources are appended to miketalk_sources here.
+# lib/flow: optical flow (OpenCV), flow concatenation (paper appendix), flow codec.
+miketalk_sources += files(
+  'flow_codec.cc',
+  'flow_concat.cc',
+  'flow_estimator.cc',
+  'flow_metrics.cc',
+)

@@ -1,1 +1,7 @@
-# lib/model: sources are appended to miketalk_sources here.
+# lib/model: the face model's manifest, flow database, loader, verifier and builder.
+miketalk_sources += files(
+  'flow_database.cc',
+  'loaded_face_model.cc',
+  'manifest.cc',
+  'model_files.cc',
+)

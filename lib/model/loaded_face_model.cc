@@ -1,0 +1,141 @@
+#include "model/loaded_face_model.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "common/error.h"
+#include "model/model_files.h"
+
+namespace miketalk {
+namespace {
+
+void checkSha(const std::vector<uint8_t>& bytes, const std::string& expected, const std::string& path,
+              const std::string& what) {
+  const std::string actual = sha256Hex(bytes);
+  if (actual != expected) {
+    throw Error(what + " fails its SHA-256 check (the manifest says " + expected.substr(0, 12) + "..., the file has " +
+                    actual.substr(0, 12) + "...); the file was changed after the model was built: rebuild the model",
+                path);
+  }
+}
+
+std::string joinQuoted(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "'" : ", '") + n + "'";
+  return s;
+}
+
+}  // namespace
+
+std::shared_ptr<const FaceModel> FaceModel::load(const std::string& dir) { return LoadedFaceModel::open(dir); }
+
+std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& dir) {
+  std::shared_ptr<LoadedFaceModel> m(new LoadedFaceModel());
+  m->dir_ = dir;
+  const std::string manifest_path = m->manifestPath();
+  m->manifest_ = Manifest::read(manifest_path);
+  const Manifest& mf = m->manifest_;
+
+  const std::string map_path = modelFilePath(dir, mf.phone_map, manifest_path);
+  const std::vector<uint8_t> map_bytes = readModelFile(map_path, "phone map");
+  checkSha(map_bytes, mf.phone_map_sha256, map_path, "phone map");
+  m->phone_map_ = PhoneMap::parse(std::string(map_bytes.begin(), map_bytes.end()), map_path);
+  const auto missing = m->phone_map_.missingVisemes(mf.visemes);
+  if (!missing.empty()) {
+    throw Error("the model lacks viseme(s) " + joinQuoted(missing) + " that its phone map " + mf.phone_map +
+                    " uses; add an image for each and rebuild the model",
+                manifest_path);
+  }
+
+  m->images_.resize(mf.visemes.size());
+  for (size_t v = 0; v < mf.visemes.size(); ++v) {
+    const std::string what = "viseme image of '" + mf.visemes[v] + "'";
+    const std::string path = modelFilePath(dir, mf.images[v], manifest_path);
+    const std::vector<uint8_t> bytes = readModelFile(path, what);
+    checkSha(bytes, mf.image_sha256[v], path, what);
+    const cv::Size declared = pngSize(bytes, path);
+    if (declared != mf.size) {
+      throw Error(what + " is " + std::to_string(declared.width) + "x" + std::to_string(declared.height) +
+                      " but the manifest says " + std::to_string(mf.size.width) + "x" +
+                      std::to_string(mf.size.height) + "; every viseme image must have the model's size",
+                  path);
+    }
+    m->images_[v] = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    if (m->images_[v].empty() || m->images_[v].size() != mf.size) {
+      throw Error(what + " cannot be decoded as a PNG; rebuild the model", path);
+    }
+  }
+
+  const std::string db_path = modelFilePath(dir, mf.flow_database, manifest_path);
+  m->flows_ = FlowDatabase::open(db_path, int(mf.visemes.size()), mf.size, mf.flow_scale);
+  if (m->flows_->fileSize() != uint64_t(mf.flow_database_size)) {
+    throw Error("flow database has " + std::to_string(m->flows_->fileSize()) + " bytes but the manifest says " +
+                    std::to_string(mf.flow_database_size) + "; rebuild the model with miketalk-model build",
+                db_path);
+  }
+  m->flows_->setVisemeNames(mf.visemes);
+  return m;
+}
+
+std::string LoadedFaceModel::manifestPath() const { return dir_ + "/" + kManifestName; }
+
+std::string LoadedFaceModel::filePath(const std::string& name) const { return dir_ + "/" + name; }
+
+int LoadedFaceModel::visemeIndex(const std::string& name) const {
+  for (size_t v = 0; v < manifest_.visemes.size(); ++v) {
+    if (manifest_.visemes[v] == name) return int(v);
+  }
+  return -1;
+}
+
+void LoadedFaceModel::checkIndex(int v) const {
+  if (v < 0 || size_t(v) >= manifest_.visemes.size()) {
+    throw Error("viseme index " + std::to_string(v) + " is out of range (the model has " +
+                    std::to_string(manifest_.visemes.size()) + " visemes)",
+                dir_);
+  }
+}
+
+void LoadedFaceModel::flow(int i, int j, cv::Mat& out) const {
+  checkIndex(i);
+  checkIndex(j);
+  if (i == j) {
+    // C_ii is the zero flow; the database does not store it.
+    out.create(manifest_.size, CV_32FC2);
+    out.setTo(cv::Scalar::all(0));
+    return;
+  }
+  flows_->decode(i, j, out);
+}
+
+double LoadedFaceModel::maxDisplacement(int i, int j) const {
+  checkIndex(i);
+  checkIndex(j);
+  return manifest_.maxDisplacement(i, j);
+}
+
+void verifyModel(const std::string& dir, const ModelProgress& progress) {
+  auto model = LoadedFaceModel::open(dir);
+  const Manifest& mf = model->manifest();
+  const FlowDatabase& db = model->flowDatabase();
+  const int n = int(mf.visemes.size());
+  const size_t total = size_t(n) * (n - 1) + 1;
+  size_t done = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      if (progress) progress(done, total, "flow " + mf.visemes[i] + " > " + mf.visemes[j]);
+      db.checkFlow(i, j);
+      ++done;
+    }
+  }
+  if (progress) progress(done, total, "flow database SHA-256");
+  const std::string actual = sha256OfFile(db.path(), "flow database");
+  if (actual != mf.flow_database_sha256) {
+    throw Error("flow database fails its SHA-256 check (the manifest says " + mf.flow_database_sha256.substr(0, 12) +
+                    "..., the file has " + actual.substr(0, 12) + "...); rebuild the model with miketalk-model build",
+                db.path());
+  }
+  if (progress) progress(total, total, "done");
+}
+
+}  // namespace miketalk
