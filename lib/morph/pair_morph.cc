@@ -1,0 +1,352 @@
+#include "morph/pair_morph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include <opencv2/core/utility.hpp>
+
+#include "common/error.h"
+#include "morph/morph_arith.h"
+
+namespace miketalk::morph {
+
+namespace {
+
+using namespace arith;
+
+constexpr uint8_t kHas0 = 1, kHas1 = 2, kMedian = 4;
+
+std::string describeMat(const cv::Mat& m) {
+  return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " " + cv::typeToString(m.type());
+}
+
+void checkInputs(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, const cv::Mat& c1) {
+  if (i0.empty() || i0.type() != CV_8UC3)
+    throw Error("The morph needs 8-bit BGR images; give image 0 as CV_8UC3.", "image 0 (" + describeMat(i0) + ")");
+  if (i1.size() != i0.size() || i1.type() != CV_8UC3)
+    throw Error("The two images of a morph must be CV_8UC3 of one size.",
+                "image 1 (" + describeMat(i1) + ", image 0 is " + describeMat(i0) + ")");
+  if (c0.size() != i0.size() || c0.type() != CV_32FC2)
+    throw Error("Flow C_01 must be CV_32FC2 at the images' size.", "flow C_01 (" + describeMat(c0) + ")");
+  if (c1.size() != i0.size() || c1.type() != CV_32FC2)
+    throw Error("Flow C_10 must be CV_32FC2 at the images' size.", "flow C_10 (" + describeMat(c1) + ")");
+}
+
+struct Bounds {
+  int x0 = INT32_MAX, y0 = INT32_MAX, x1 = -1, y1 = -1;  // inclusive
+  void add(int x, int y) {
+    x0 = std::min(x0, x); x1 = std::max(x1, x);
+    y0 = std::min(y0, y); y1 = std::max(y1, y);
+  }
+  bool empty() const { return x1 < 0; }
+};
+
+// Every pixel that moves at some alpha in [0,1] (its rounded landing at full
+// strength differs from its place; landings are monotonic in alpha), with
+// the in-image part of its path. Pixels whose flow rounds to no motion are
+// left out: sub-half-pixel flow noise never moves a pixel (Figure 6 rounds).
+void addMovingPixels(const cv::Mat& flow, const char* name, Bounds& b) {
+  const int w = flow.cols, h = flow.rows;
+  for (int y = 0; y < h; ++y) {
+    const float* f = flow.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const float dx = f[2 * x], dy = f[2 * x + 1];
+      if (!std::isfinite(dx) || !std::isfinite(dy))
+        throw Error("The flow holds a non-finite value; rebuild the model or fix the flow.",
+                    std::string(name) + " at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+      const int ox = landingOffset(quantizeFlow(dx), kAlphaOne);
+      const int oy = landingOffset(quantizeFlow(dy), kAlphaOne);
+      if (ox == 0 && oy == 0) continue;
+      b.add(x, y);
+      b.add(std::clamp(x + ox, 0, w - 1), std::clamp(y + oy, 0, h - 1));
+    }
+  }
+}
+
+void addDifferingPixels(const cv::Mat& i0, const cv::Mat& i1, Bounds& b) {
+  const size_t rowBytes = size_t(i0.cols) * 3;
+  for (int y = 0; y < i0.rows; ++y) {
+    const uint8_t* p = i0.ptr<uint8_t>(y);
+    const uint8_t* q = i1.ptr<uint8_t>(y);
+    if (std::memcmp(p, q, rowBytes) == 0) continue;
+    size_t first = 0, last = rowBytes - 1;
+    while (p[first] == q[first]) ++first;
+    while (p[last] == q[last]) --last;
+    b.add(int(first / 3), y);
+    b.add(int(last / 3), y);
+  }
+}
+
+}  // namespace
+
+void MorphPair::pack(const cv::Mat& img, const cv::Mat& flow, Warp& w) const {
+  const cv::Rect r = region_;
+  w.flow.resize(size_t(r.area()) * 2);
+  w.src.resize(size_t(r.area()));
+  w.dyMin = w.dyMax = 0;
+  for (int y = 0; y < r.height; ++y) {
+    const float* f = flow.ptr<float>(r.y + y) + 2 * r.x;
+    const uint8_t* p = img.ptr<uint8_t>(r.y + y) + 3 * r.x;
+    int16_t* q = w.flow.data() + size_t(y) * r.width * 2;
+    uint32_t* s = w.src.data() + size_t(y) * r.width;
+    for (int x = 0; x < r.width; ++x) {
+      const int16_t dx = quantizeFlow(f[2 * x]), dy = quantizeFlow(f[2 * x + 1]);
+      q[2 * x] = dx;
+      q[2 * x + 1] = dy;
+      const uint32_t prio = options_.collisions == CollisionRule::kLargestMotion ? motionPriority(dx, dy) : 1;
+      s[x] = uint32_t(p[3 * x]) | uint32_t(p[3 * x + 1]) << 8 | uint32_t(p[3 * x + 2]) << 16 | prio << 24;
+      const int oy = landingOffset(dy, kAlphaOne);
+      w.dyMin = std::min(w.dyMin, oy);
+      w.dyMax = std::max(w.dyMax, oy);
+    }
+  }
+}
+
+void MorphPair::prepare(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, const cv::Mat& c1,
+                        const MorphOptions& options) {
+  checkInputs(i0, i1, c0, c1);
+  options_ = options;
+  size_ = i0.size();
+  i0_ = i0;
+  i1_ = i1;
+  const cv::Rect frame(cv::Point(0, 0), size_);
+  // The full-frame median changes still pixels too, so it needs the frame.
+  if (!options.restrictToRegion || options.median == MedianScope::kFullFrame) {
+    region_ = frame;
+    // Still validates both flows (non-finite values).
+    Bounds ignored;
+    addMovingPixels(c0, "flow C_01", ignored);
+    addMovingPixels(c1, "flow C_10", ignored);
+  } else {
+    Bounds b;
+    addMovingPixels(c0, "flow C_01", b);
+    addMovingPixels(c1, "flow C_10", b);
+    addDifferingPixels(i0, i1, b);
+    if (b.empty()) {
+      region_ = cv::Rect();
+    } else {
+      // One pixel of margin: the median reads the neighbours of a candidate,
+      // and hole runs then always end on a covered pixel inside the region
+      // (a still pixel lands on itself) or at the frame's edge.
+      region_ = cv::Rect(cv::Point(b.x0 - 1, b.y0 - 1), cv::Point(b.x1 + 2, b.y1 + 2)) & frame;
+    }
+  }
+  pack(i0, c0, w0_);
+  pack(i1, c1, w1_);
+}
+
+void MorphRenderer::warpBand(const MorphPair::Warp& w, int a, std::vector<uint32_t>& dst, int y0, int y1) const {
+  const cv::Rect r = pair_->region_;
+  const int rw = r.width, rh = r.height;
+  // Only source rows that can land in [y0, y1): offsets lie in [dyMin, dyMax].
+  const int s0 = std::max(0, y0 - w.dyMax), s1 = std::min(rh, y1 - w.dyMin);
+  std::fill(dst.begin() + size_t(y0) * rw, dst.begin() + size_t(y1) * rw, 0u);
+  for (int s = s0; s < s1; ++s) {
+    const int16_t* f = w.flow.data() + size_t(s) * rw * 2;
+    const uint32_t* src = w.src.data() + size_t(s) * rw;
+    for (int x = 0; x < rw; ++x) {
+      const int ty = s + landingOffset(f[2 * x + 1], a);
+      if (ty < y0 || ty >= y1) continue;
+      const int tx = x + landingOffset(f[2 * x], a);
+      // The region holds every in-frame landing, so its bounds are the frame's.
+      if (tx < 0 || tx >= rw) continue;
+      uint32_t& d = dst[size_t(ty) * rw + tx];
+      const uint32_t v = src[x];
+      if ((v >> 24) >= (d >> 24)) d = v;
+    }
+  }
+}
+
+void MorphRenderer::blendBand(int y0, int y1) {
+  const MorphPair& p = *pair_;
+  const int rw = p.region_.width;
+  const int a = a_;
+  const MedianScope scope = p.options_.median;
+  const int weight = std::min(a, kAlphaOne - a);
+  const int threshold = p.options_.disagreement;
+  for (int y = y0; y < y1; ++y) {
+    const uint32_t* w0 = warp0_.data() + size_t(y) * rw;
+    const uint32_t* w1 = warp1_.data() + size_t(y) * rw;
+    uint8_t* out = pre_.data() + size_t(y) * rw * 3;
+    uint8_t* st = state_.data() + size_t(y) * rw;
+    bool anyCovered = false;
+    for (int x = 0; x < rw; ++x) {
+      const uint32_t u = w0[x], v = w1[x];
+      const bool h0 = (u >> 24) != 0, h1 = (v >> 24) != 0;
+      uint8_t s = uint8_t((h0 ? kHas0 : 0) | (h1 ? kHas1 : 0));
+      if (h0 && h1) {
+        int diff = 0;
+        for (int c = 0; c < 3; ++c) {
+          const int c0 = (u >> (8 * c)) & 255, c1 = (v >> (8 * c)) & 255;
+          out[3 * x + c] = blend(c0, c1, a);
+          diff = std::max(diff, std::abs(c0 - c1));
+        }
+        if (scope == MedianScope::kNoise && ((diff * weight) >> kAlphaBits) > threshold) s |= kMedian;
+      } else if (h0 || h1) {
+        const uint32_t c = h0 ? u : v;
+        out[3 * x] = uint8_t(c);
+        out[3 * x + 1] = uint8_t(c >> 8);
+        out[3 * x + 2] = uint8_t(c >> 16);
+        // A pixel from one warp alone differs from its blended neighbours by
+        // the weight of the missing warp; none at alpha 0 (only W0 exists)
+        // or 1, so the endpoints come back exact.
+        if (scope == MedianScope::kNoise && (h0 ? a > 0 : a < kAlphaOne)) s |= kMedian;
+      } else if (scope == MedianScope::kNoise) {
+        s |= kMedian;  // a filled hole
+      }
+      if (scope == MedianScope::kFullFrame) s |= kMedian;
+      anyCovered |= h0 || h1;
+      st[x] = s;
+    }
+    rowWithoutPixels_[y] = !anyCovered;
+    if (anyCovered) fillHoleRow(y);
+  }
+}
+
+// Scanline filling (paper 5.4, after [9]): each run of holes takes the
+// linear interpolation between the covered pixels at its two ends; a run
+// that reaches the frame's edge takes the one end it has.
+void MorphRenderer::fillHoleRow(int y) {
+  const int rw = pair_->region_.width;
+  uint8_t* row = pre_.data() + size_t(y) * rw * 3;
+  const uint8_t* st = state_.data() + size_t(y) * rw;
+  int x = 0;
+  while (x < rw) {
+    if (st[x] & (kHas0 | kHas1)) { ++x; continue; }
+    const int start = x;
+    while (x < rw && !(st[x] & (kHas0 | kHas1))) ++x;
+    const int left = start - 1, right = x;  // covered ends, -1 / rw when absent
+    for (int c = 0; c < 3; ++c) {
+      if (left >= 0 && right < rw) {
+        const int n = right - left;
+        for (int k = start; k < right; ++k)
+          row[3 * k + c] = interpolate(row[3 * left + c], row[3 * right + c], k - left, n);
+      } else {
+        const uint8_t v = left >= 0 ? row[3 * left + c] : row[3 * right + c];
+        for (int k = start; k < right; ++k) row[3 * k + c] = v;
+      }
+    }
+  }
+}
+
+void MorphRenderer::finishRows(const MorphPair& p, cv::Mat& out, int y0, int y1) const {
+  const cv::Rect r = p.region_;
+  const size_t rowBytes = size_t(p.size_.width) * 3;
+  for (int y = y0; y < y1; ++y) {
+    const uint8_t* i0 = p.i0_.ptr<uint8_t>(y);
+    uint8_t* o = out.ptr<uint8_t>(y);
+    if (y < r.y || y >= r.y + r.height) {
+      std::memcpy(o, i0, rowBytes);
+      continue;
+    }
+    const int ly = y - r.y;
+    std::memcpy(o, i0, size_t(r.x) * 3);
+    const size_t right = size_t(r.x + r.width) * 3;
+    std::memcpy(o + right, i0 + right, rowBytes - right);
+    const uint8_t* pre = pre_.data() + size_t(ly) * r.width * 3;
+    uint8_t* om = o + size_t(r.x) * 3;
+    std::memcpy(om, pre, size_t(r.width) * 3);
+    const uint8_t* st = state_.data() + size_t(ly) * r.width;
+    for (int x = 0; x < r.width; ++x) {
+      if (!(st[x] & kMedian)) continue;
+      // Neighbours clamped to the region: a candidate lies a pixel inside it
+      // unless the region meets the frame's edge, where clamping is the
+      // frame's replicated border.
+      const uint8_t* rows[3];
+      for (int k = -1; k <= 1; ++k)
+        rows[k + 1] = pre_.data() + size_t(std::clamp(ly + k, 0, r.height - 1)) * r.width * 3;
+      const int xs[3] = {std::max(x - 1, 0), x, std::min(x + 1, r.width - 1)};
+      for (int c = 0; c < 3; ++c) {
+        uint8_t v[9];
+        for (int k = 0; k < 9; ++k) v[k] = rows[k / 3][3 * xs[k % 3] + c];
+        om[3 * x + c] = median9(v);
+      }
+    }
+  }
+}
+
+void MorphRenderer::render(const MorphPair& pair, double alpha, cv::Mat& out, bool parallel) {
+  if (pair.empty()) throw Error("The morph pair was never prepared; call MorphPair::prepare() first.");
+  if (!std::isfinite(alpha) || alpha < 0.0 || alpha > 1.0)
+    throw Error("The morph parameter alpha must lie in [0, 1].", "alpha = " + std::to_string(alpha));
+  out.create(pair.size(), CV_8UC3);
+  pair_ = &pair;
+  a_ = quantizeAlpha(alpha);
+  const cv::Rect r = pair.region_;
+  const size_t n = size_t(r.area());
+  if (n > 0) {
+    // resize() keeps the capacity, so this allocates only for a larger region.
+    warp0_.resize(n);
+    warp1_.resize(n);
+    pre_.resize(n * 3);
+    state_.resize(n);
+    rowWithoutPixels_.resize(size_t(r.height));
+    // Bands of destination rows: each band warps the source rows that can
+    // land in it and writes only its own rows, in scan order, so every
+    // destination sees the same writes in the same order as one pass.
+    const int bands = parallel ? std::max(1, std::min(cv::getNumThreads(), r.height / 16)) : 1;
+    auto bandBody = [&](const cv::Range& range) {
+      for (int b = range.start; b < range.end; ++b) {
+        const int y0 = r.height * b / bands, y1 = r.height * (b + 1) / bands;
+        warpBand(pair.w0_, a_, warp0_, y0, y1);
+        warpBand(pair.w1_, kAlphaOne - a_, warp1_, y0, y1);
+        blendBand(y0, y1);
+      }
+    };
+    if (bands > 1) cv::parallel_for_(cv::Range(0, bands), bandBody, bands);
+    else bandBody(cv::Range(0, 1));
+    // A row that neither warp covers at all takes the filled row above it,
+    // or I0's row at the top of the frame (never seen on a face: the
+    // background does not move). In order, after all bands: it reads across them.
+    for (int y = 0; y < r.height; ++y) {
+      if (!rowWithoutPixels_[y]) continue;
+      uint8_t* row = pre_.data() + size_t(y) * r.width * 3;
+      const uint8_t* above = y > 0 ? pre_.data() + size_t(y - 1) * r.width * 3
+                                   : pair.i0_.ptr<uint8_t>(r.y) + size_t(r.x) * 3;
+      std::memcpy(row, above, size_t(r.width) * 3);
+    }
+  }
+  const int h = pair.size_.height;
+  if (parallel) {
+    cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) { finishRows(pair, out, rows.start, rows.end); },
+                      std::max(1, cv::getNumThreads()));
+  } else {
+    finishRows(pair, out, 0, h);
+  }
+}
+
+void MorphRenderer::stages(const MorphPair& p, MorphStages& st) const {
+  if (pair_ != &p) throw Error("MorphRenderer::stages() needs the pair of the last render().");
+  const cv::Rect r = p.region_;
+  p.i0_.copyTo(st.warp0);
+  p.i1_.copyTo(st.warp1);  // equals I0 outside the region
+  p.i0_.copyTo(st.blended);
+  p.i0_.copyTo(st.filled);
+  st.hole0 = cv::Mat::zeros(p.size_, CV_8U);
+  st.hole1 = cv::Mat::zeros(p.size_, CV_8U);
+  st.holes = cv::Mat::zeros(p.size_, CV_8U);
+  st.medianed = cv::Mat::zeros(p.size_, CV_8U);
+  for (int y = 0; y < r.height; ++y) {
+    for (int x = 0; x < r.width; ++x) {
+      const size_t i = size_t(y) * r.width + x;
+      const int X = r.x + x, Y = r.y + y;
+      auto put = [&](cv::Mat& img, cv::Mat& hole, uint32_t v) {
+        const bool has = (v >> 24) != 0;
+        img.at<cv::Vec3b>(Y, X) = has ? cv::Vec3b(uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16)) : cv::Vec3b(0, 0, 0);
+        hole.at<uint8_t>(Y, X) = has ? 0 : 255;
+      };
+      put(st.warp0, st.hole0, warp0_[i]);
+      put(st.warp1, st.hole1, warp1_[i]);
+      const cv::Vec3b pre(pre_[3 * i], pre_[3 * i + 1], pre_[3 * i + 2]);
+      const bool covered = state_[i] & (kHas0 | kHas1);
+      st.blended.at<cv::Vec3b>(Y, X) = covered ? pre : cv::Vec3b(0, 0, 0);
+      st.holes.at<uint8_t>(Y, X) = covered ? 0 : 255;
+      st.filled.at<cv::Vec3b>(Y, X) = pre;
+      st.medianed.at<uint8_t>(Y, X) = (state_[i] & kMedian) ? 255 : 0;
+    }
+  }
+}
+
+}  // namespace miketalk::morph
