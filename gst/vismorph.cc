@@ -1,0 +1,970 @@
+// vismorph: GObject and pad glue. The frame plan (lib/timeline), the morph
+// (lib/morph), the audio stretch (lib/audio) and the output clock
+// (lib/timeline/output_clock.h) make every decision; this file routes buffers
+// and events between them and the pads. docs/vismorph.md is the user's view.
+#include "vismorph.h"
+
+#include <gst/audio/audio.h>
+#include <gst/base/base.h>
+#include <gst/video/video.h>
+
+#include <algorithm>
+#include <exception>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "audio/segment_stretcher.h"
+#include "common/data_dir.h"
+#include "common/error.h"
+#include "morph/morpher.h"
+#include "timeline-event.h"
+#include "timeline/frame_plan.h"
+#include "timeline/output_clock.h"
+#include "vismorph-audio.h"
+#include "vismorph-video.h"
+
+GST_DEBUG_CATEGORY(gst_vismorph_debug);
+#define GST_CAT_DEFAULT gst_vismorph_debug
+
+namespace {
+
+constexpr double kDefaultMaxDisplacement = 3.0;
+// Output audio buffers: about 64 ms at 16 kHz; any size works downstream.
+constexpr int64_t kAudioChunkSamples = 1024;
+
+enum {
+  PROP_0,
+  PROP_MODEL,
+  PROP_MAX_DISPLACEMENT,
+  PROP_LOADED_MODEL,
+  PROP_MODEL_WIDTH,
+  PROP_MODEL_HEIGHT,
+  PROP_VISEMES,
+};
+
+GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, MAX], "
+                    "layout=(string)interleaved"));
+
+// I420 first: what encoders take; then the other YUV layouts x264enc and
+// vp8enc take, then the RGB family for sinks and converters.
+GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("video/x-raw, format=(string){ I420, YV12, NV12, Y42B, Y444, BGR, RGB, BGRx, RGBx, "
+                    "xBGR, xRGB, BGRA, RGBA, ARGB, ABGR }, width=(int)[2, 16384], height=(int)[2, 16384], "
+                    "framerate=(fraction)[1/1, 1000/1]"));
+
+GstStaticPadTemplate audio_template = GST_STATIC_PAD_TEMPLATE(
+    "audio", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, MAX], "
+                    "layout=(string)interleaved"));
+
+// What one stretch of input is becoming on the output (sink STREAM_LOCK).
+struct Utterance {
+  miketalk::UtteranceTimeline timeline;
+  miketalk::FramePlan plan;
+  std::vector<int16_t> samples;  // input audio received so far
+  int64_t in_start = -1;         // input time of its first sample (segment time)
+};
+
+struct UntimedRun {
+  int64_t in_start = -1;
+  int64_t out_start = 0;
+  int64_t samples = 0;  // passed through so far
+  int64_t frames = 0;   // pushed so far
+};
+
+}  // namespace
+
+struct VisMorphImpl {
+  // Settings: GST_OBJECT_LOCK.
+  std::string model_setting;  // empty: the default model
+  double max_displacement = kDefaultMaxDisplacement;
+  std::shared_ptr<const miketalk::FaceModel> injected_model;
+
+  // The loaded model: written at NULL->READY and READY->NULL (no streaming
+  // then), read by the streaming thread; the read-only properties read it
+  // under GST_OBJECT_LOCK.
+  std::shared_ptr<const miketalk::FaceModel> model;
+  std::string model_dir;
+  std::unique_ptr<miketalk::Morpher> morpher;
+  std::vector<int> map_to_model;  // phone map viseme index -> model viseme index
+  int silence_viseme = -1;        // phone map index of '#'
+
+  // Longest utterance held back so far (the latency vismorph adds): GST_OBJECT_LOCK.
+  GstClockTime held_back = 0;
+
+  // flow_lock: the combiner (the streaming thread and the audio task).
+  GMutex flow_lock;
+  GstFlowCombiner* combiner = nullptr;
+
+  // Set by FLUSH_START (any thread), cleared at FLUSH_STOP: stops rendering early.
+  gint flushing = 0;
+
+  // Streaming state: the sink pad's STREAM_LOCK. Reset at FLUSH_STOP and PAUSED->READY.
+  int rate = 0;
+  GstSegment segment;
+  bool have_segment = false;
+  miketalk::OutputClock clock;
+  bool in_utterance = false;
+  Utterance utterance;
+  bool in_untimed = false;
+  UntimedRun untimed;
+  bool warned_untimed = false;  // once per stream (reset at PAUSED->READY only)
+  int64_t audio_offset = 0;     // output samples pushed on `audio`
+  bool audio_discont = true;
+  GstFlowReturn sticky_flow = GST_FLOW_OK;
+  cv::Mat frame;  // render target, BGR
+  // The image last pushed: (from, to, alpha) of the frame, from == to for holds.
+  bool have_last = false;
+  int last_from = -1, last_to = -1;
+  double last_alpha = -1;
+  guint32 last_seek_seqnum = GST_SEQNUM_INVALID;
+
+  std::unique_ptr<miketalk::VisMorphVideoOut> video;  // streaming thread
+  std::unique_ptr<miketalk::VisMorphAudioOut> audio;  // its own lock (GstDataQueue)
+};
+
+struct _GstVisMorph {
+  GstElement parent;
+  GstPad* sinkpad;
+  GstPad* srcpad;
+  GstPad* audiopad;
+  VisMorphImpl* impl;
+};
+
+G_DEFINE_TYPE(GstVisMorph, gst_vismorph, GST_TYPE_ELEMENT)
+
+GST_ELEMENT_REGISTER_DEFINE(vismorph, "vismorph", GST_RANK_NONE, GST_TYPE_VISMORPH)
+
+namespace {
+
+GstFlowReturn combineFlow(GstVisMorph* self, GstPad* pad, GstFlowReturn ret) {
+  g_mutex_lock(&self->impl->flow_lock);
+  GstFlowReturn combined = gst_flow_combiner_update_pad_flow(self->impl->combiner, pad, ret);
+  g_mutex_unlock(&self->impl->flow_lock);
+  return combined;
+}
+
+void resetStream(GstVisMorph* self) {
+  VisMorphImpl* p = self->impl;
+  p->rate = 0;
+  gst_segment_init(&p->segment, GST_FORMAT_TIME);
+  p->have_segment = false;
+  p->clock.reset();
+  p->in_utterance = false;
+  p->utterance = Utterance();
+  p->in_untimed = false;
+  p->untimed = UntimedRun();
+  p->audio_offset = 0;
+  p->audio_discont = true;
+  p->sticky_flow = GST_FLOW_OK;
+  p->have_last = false;
+  g_mutex_lock(&p->flow_lock);
+  gst_flow_combiner_reset(p->combiner);
+  g_mutex_unlock(&p->flow_lock);
+}
+
+int64_t sampleTolerance(int rate) { return miketalk::samplesToNs(1, rate) + 1; }
+
+// Queues `count` output samples starting at output sample `first` of a run
+// that starts at `run_out_start` on `audio`.
+void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t run_out_start, int64_t first) {
+  VisMorphImpl* p = self->impl;
+  for (int64_t done = 0; done < count;) {
+    int64_t n = std::min(kAudioChunkSamples, count - done);
+    GstBuffer* buffer = gst_buffer_new_memdup(data + done, static_cast<gsize>(n) * sizeof(int16_t));
+    int64_t start = run_out_start + miketalk::samplesToNs(first + done, p->rate);
+    int64_t end = run_out_start + miketalk::samplesToNs(first + done + n, p->rate);
+    GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(start);
+    GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(end - start);
+    GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(p->audio_offset);
+    GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(p->audio_offset + n);
+    if (p->audio_discont) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
+    p->audio_discont = false;
+    p->audio_offset += n;
+    p->audio->queueBuffer(buffer);
+    done += n;
+  }
+}
+
+// Pushes one frame of the transition from -> to (phone map indices) at alpha.
+GstFlowReturn pushFrame(GstVisMorph* self, int from, int to, double alpha, GstClockTime pts,
+                        GstClockTime duration) {
+  VisMorphImpl* p = self->impl;
+  if (g_atomic_int_get(&p->flushing)) return GST_FLOW_FLUSHING;
+  if (from == to) alpha = 0.0;  // a hold: every alpha shows the same image
+  bool repeat = p->have_last && from == p->last_from && to == p->last_to && alpha == p->last_alpha;
+  GstFlowReturn ret;
+  if (!gst_pad_is_linked(self->srcpad)) {
+    ret = GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
+  } else {
+    if (!repeat) p->morpher->render(p->map_to_model[from], p->map_to_model[to], alpha, p->frame);
+    ret = p->video->pushFrame(p->frame, repeat, pts, duration);
+    p->have_last = ret == GST_FLOW_OK;
+    p->last_from = from;
+    p->last_to = to;
+    p->last_alpha = alpha;
+  }
+  return combineFlow(self, self->srcpad, ret);
+}
+
+void postPlanMessage(GstVisMorph* self, guint64 id, bool timed, int64_t out_start, int64_t out_duration,
+                     int64_t in_samples, int64_t out_samples, int64_t frames, int oversampled) {
+  VisMorphImpl* p = self->impl;
+  GstStructure* s = gst_structure_new(
+      miketalk::kVisMorphPlanMessage, "id", G_TYPE_UINT64, id, "timed", G_TYPE_BOOLEAN, timed, "start",
+      G_TYPE_UINT64, static_cast<guint64>(out_start), "duration", G_TYPE_UINT64,
+      static_cast<guint64>(out_duration), "running-time", G_TYPE_UINT64,
+      gst_segment_to_running_time(&p->segment, GST_FORMAT_TIME, static_cast<guint64>(out_start)), "frames",
+      G_TYPE_INT64, frames, "input-samples", G_TYPE_INT64, in_samples, "output-samples", G_TYPE_INT64,
+      out_samples, "oversampled-transitions", G_TYPE_INT, oversampled, "rate", G_TYPE_INT, p->rate,
+      "framerate", GST_TYPE_FRACTION, p->video->fpsN(), p->video->fpsD(), nullptr);
+  gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
+}
+
+// Audio with no timeline: passed through, shown as the silence viseme.
+GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t in_start) {
+  VisMorphImpl* p = self->impl;
+  if (!p->in_untimed) {
+    if (!p->warned_untimed) {
+      p->warned_untimed = true;
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                          ("vismorph got audio with no miketalk/utterance timeline; it shows the silence "
+                           "viseme '#' for that audio (and warns only once). Put festivalsrc, or another "
+                           "element that sends miketalk/utterance events (docs/timeline-event.md), upstream."),
+                          ("audio at %" GST_TIME_FORMAT " has no timeline",
+                           GST_TIME_ARGS(in_start < 0 ? GST_CLOCK_TIME_NONE : in_start)));
+    }
+    if (!p->video->negotiate(p->model->size(), true)) return GST_FLOW_NOT_NEGOTIATED;
+    p->in_untimed = true;
+    p->untimed = UntimedRun();
+    p->untimed.in_start = in_start;
+    p->untimed.out_start = p->clock.begin(in_start, sampleTolerance(p->rate));
+  }
+  UntimedRun& u = p->untimed;
+  queueAudio(self, data, count, u.out_start, u.samples);
+  u.samples += count;
+  // Push the frames that the audio so far covers completely; the last,
+  // partial one waits for the run's end to know its duration.
+  int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
+  int64_t covered = miketalk::samplesToNs(u.samples, p->rate);
+  while (miketalk::frameStartNs(u.frames + 1, fps_n, fps_d) <= covered) {
+    GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
+    GstClockTime next = u.out_start + gst_util_uint64_scale(u.frames + 1, fps_d * GST_SECOND, fps_n);
+    GstFlowReturn ret = pushFrame(self, p->silence_viseme, p->silence_viseme, 0.0, pts, next - pts);
+    ++u.frames;
+    if (ret != GST_FLOW_OK) return ret;
+  }
+  return GST_FLOW_OK;
+}
+
+GstFlowReturn endUntimed(GstVisMorph* self) {
+  VisMorphImpl* p = self->impl;
+  if (!p->in_untimed) return GST_FLOW_OK;
+  p->in_untimed = false;
+  UntimedRun& u = p->untimed;
+  int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
+  int64_t duration = miketalk::samplesToNs(u.samples, p->rate);
+  GstFlowReturn ret = GST_FLOW_OK;
+  if (miketalk::frameStartNs(u.frames, fps_n, fps_d) < duration) {
+    GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
+    ret = pushFrame(self, p->silence_viseme, p->silence_viseme, 0.0, pts, u.out_start + duration - pts);
+    ++u.frames;
+  }
+  p->clock.end(duration, duration);
+  postPlanMessage(self, 0, false, u.out_start, duration, u.samples, u.samples, u.frames, 0);
+  return ret;
+}
+
+// The utterance's audio is complete: stretch it, queue it on `audio` and
+// render its frames on `src`.
+GstFlowReturn finishUtterance(GstVisMorph* self) {
+  VisMorphImpl* p = self->impl;
+  p->in_utterance = false;
+  Utterance u = std::move(p->utterance);
+  p->utterance = Utterance();
+  const miketalk::FramePlan& plan = u.plan;
+
+  int64_t out_start = p->clock.begin(u.in_start, sampleTolerance(p->rate));
+  std::vector<int16_t> out;
+  int oversampled = 0;
+  for (const auto& seg : plan.segments) oversampled += seg.oversampled ? 1 : 0;
+  if (oversampled == 0) {
+    out = std::move(u.samples);
+  } else {
+    std::vector<miketalk::StretchRequest> requests;
+    requests.reserve(plan.segments.size());
+    for (const auto& seg : plan.segments) requests.push_back({seg.in_samples, seg.out_samples});
+    try {
+      miketalk::SegmentStretcher stretcher(p->rate);
+      stretcher.stretch(u.samples, requests, out);
+    } catch (const std::exception& e) {
+      GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not stretch utterance %" G_GUINT64_FORMAT "'s audio.",
+                                               u.timeline.id),
+                        ("%s", e.what()));
+      return GST_FLOW_ERROR;
+    }
+  }
+  if (static_cast<int64_t>(out.size()) != plan.output_samples) {
+    // The plan and the stretcher are unit-tested to agree; never push a
+    // timeline that would drift from the video.
+    GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph's audio stretch gave the wrong length."),
+                      ("utterance %" G_GUINT64_FORMAT ": %zu samples, the plan says %" G_GINT64_FORMAT,
+                       u.timeline.id, out.size(), plan.output_samples));
+    return GST_FLOW_ERROR;
+  }
+
+  GstClockTime held = static_cast<GstClockTime>(u.timeline.duration_ns());
+  GST_OBJECT_LOCK(self);
+  bool grew = held > p->held_back;
+  if (grew) p->held_back = held;
+  GST_OBJECT_UNLOCK(self);
+  if (grew) gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
+
+  int64_t out_duration = plan.outputDurationNs();
+  postPlanMessage(self, u.timeline.id, true, out_start, out_duration, u.timeline.samples, plan.output_samples,
+                  static_cast<int64_t>(plan.frames.size()), oversampled);
+  // The audio goes first, so that a muxer waiting for it never stalls the
+  // thread that renders the frames.
+  queueAudio(self, out.data(), static_cast<int64_t>(out.size()), out_start, 0);
+
+  int fps_n = plan.fps_n, fps_d = plan.fps_d;
+  GstFlowReturn ret = GST_FLOW_OK;
+  for (size_t k = 0; k < plan.frames.size() && ret == GST_FLOW_OK; ++k) {
+    const miketalk::PlannedFrame& f = plan.frames[k];
+    GstClockTime pts = gst_util_uint64_scale(k, fps_d * GST_SECOND, fps_n);
+    GstClockTime next = std::min<GstClockTime>(gst_util_uint64_scale(k + 1, fps_d * GST_SECOND, fps_n),
+                                               static_cast<GstClockTime>(out_duration));
+    ret = pushFrame(self, f.from_viseme, f.to_viseme, f.alpha, out_start + pts, next - pts);
+  }
+  p->clock.end(miketalk::samplesToNs(u.timeline.samples, p->rate), out_duration);
+  return ret;
+}
+
+// An utterance ends before its audio did (a new event, EOS, a new segment):
+// what is missing is silence, so that the video stays on the timeline.
+GstFlowReturn endRuns(GstVisMorph* self, const char* why) {
+  VisMorphImpl* p = self->impl;
+  if (p->in_utterance) {
+    Utterance& u = p->utterance;
+    int64_t have = static_cast<int64_t>(u.samples.size());
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                        ("utterance %" G_GUINT64_FORMAT " ended (%s) after %" G_GINT64_FORMAT
+                         " of its %" G_GINT64_FORMAT " samples; vismorph filled the rest with silence.",
+                         u.timeline.id, why, have, u.timeline.samples),
+                        ("the miketalk/utterance event promised %" G_GINT64_FORMAT " samples", u.timeline.samples));
+    u.samples.resize(static_cast<size_t>(u.timeline.samples), 0);
+    return finishUtterance(self);
+  }
+  return endUntimed(self);
+}
+
+gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
+  VisMorphImpl* p = self->impl;
+  miketalk::UtteranceTimeline timeline;
+  GstClockTime stream_start = GST_CLOCK_TIME_NONE;
+  std::string error;
+  bool ok = miketalk::parseUtteranceEvent(event, &timeline, &stream_start, &error);
+  const miketalk::PhoneMap& map = p->model->phoneMap();
+  if (ok && p->rate > 0 && timeline.sample_rate != p->rate) {
+    ok = false;
+    error = "its sample-rate " + std::to_string(timeline.sample_rate) + " is not the audio's rate " +
+            std::to_string(p->rate);
+  }
+  if (ok && timeline.phone_set != map.phoneSet()) {
+    ok = false;
+    error = "its phone set '" + timeline.phone_set + "' is not the face model's phone map's ('" + map.phoneSet() +
+            "')";
+  }
+  GstFlowReturn ret = endRuns(self, "a new timeline event arrived");
+  if (ret != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = ret;
+  if (!ok) {
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                        ("vismorph ignored a malformed miketalk/utterance event: %s. Its audio is shown as the "
+                         "silence viseme.",
+                         error.c_str()),
+                        ("event %" GST_PTR_FORMAT, event));
+    return TRUE;
+  }
+  if (!p->video->negotiate(p->model->size(), true)) {
+    p->sticky_flow = GST_FLOW_NOT_NEGOTIATED;
+    return FALSE;
+  }
+  miketalk::FramePlanSettings settings;
+  settings.fps_n = p->video->fpsN();
+  settings.fps_d = p->video->fpsD();
+  GST_OBJECT_LOCK(self);
+  settings.max_displacement = p->max_displacement;
+  GST_OBJECT_UNLOCK(self);
+  auto model = p->model;
+  const std::vector<int>& to_model = p->map_to_model;
+  Utterance u;
+  try {
+    u.plan = miketalk::planFrames(
+        timeline, map, [&](int i, int j) { return model->maxDisplacement(to_model[i], to_model[j]); }, settings);
+  } catch (const std::exception& e) {
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                        ("vismorph ignored the miketalk/utterance event of utterance %" G_GUINT64_FORMAT
+                         ": %s. Its audio is shown as the silence viseme.",
+                         timeline.id, e.what()),
+                        ("event %" GST_PTR_FORMAT, event));
+    return TRUE;
+  }
+  if (timeline.samples <= 0) return TRUE;  // nothing to show
+  u.timeline = std::move(timeline);
+  u.samples.reserve(static_cast<size_t>(u.timeline.samples));
+  p->utterance = std::move(u);
+  p->in_utterance = true;
+  GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": %zu phones, %" G_GINT64_FORMAT " samples, %zu frames",
+                   p->utterance.timeline.id, p->utterance.timeline.phones.size(), p->utterance.timeline.samples,
+                   p->utterance.plan.frames.size());
+  return TRUE;
+}
+
+GstFlowReturn sinkChain(GstPad* /*pad*/, GstObject* parent, GstBuffer* buffer) {
+  GstVisMorph* self = GST_VISMORPH(parent);
+  VisMorphImpl* p = self->impl;
+  if (p->rate <= 0) {
+    gst_buffer_unref(buffer);
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("vismorph got audio before its caps."), (nullptr));
+    return GST_FLOW_NOT_NEGOTIATED;
+  }
+  if (p->sticky_flow != GST_FLOW_OK) {
+    gst_buffer_unref(buffer);
+    return p->sticky_flow;
+  }
+  GstMapInfo map;
+  if (!gst_buffer_map(buffer, &map, GST_MAP_READ)) {
+    gst_buffer_unref(buffer);
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("vismorph could not read an audio buffer."), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  const auto* data = reinterpret_cast<const int16_t*>(map.data);
+  int64_t n = static_cast<int64_t>(map.size / sizeof(int16_t));
+  int64_t pts = GST_BUFFER_PTS_IS_VALID(buffer) ? static_cast<int64_t>(GST_BUFFER_PTS(buffer)) : -1;
+  GstFlowReturn ret = GST_FLOW_OK;
+  for (int64_t used = 0; used < n && ret == GST_FLOW_OK;) {
+    int64_t at = pts < 0 ? -1 : pts + miketalk::samplesToNs(used, p->rate);
+    if (p->in_utterance) {
+      Utterance& u = p->utterance;
+      if (u.samples.empty()) u.in_start = at;
+      int64_t want = u.timeline.samples - static_cast<int64_t>(u.samples.size());
+      int64_t take = std::min(want, n - used);
+      u.samples.insert(u.samples.end(), data + used, data + used + take);
+      used += take;
+      if (static_cast<int64_t>(u.samples.size()) == u.timeline.samples) ret = finishUtterance(self);
+    } else {
+      ret = untimedAudio(self, data + used, n - used, at);
+      used = n;
+    }
+  }
+  gst_buffer_unmap(buffer, &map);
+  gst_buffer_unref(buffer);
+  return ret;
+}
+
+void pushStreamStart(GstVisMorph* self, GstEvent* event) {
+  const gchar* upstream_id = nullptr;
+  gst_event_parse_stream_start(event, &upstream_id);
+  guint group = 0;
+  bool has_group = gst_event_parse_group_id(event, &group);
+  GstStreamFlags flags = GST_STREAM_FLAG_NONE;
+  gst_event_parse_stream_flags(event, &flags);
+  for (int i = 0; i < 2; ++i) {
+    gchar* id = g_strdup_printf("%s/%s", upstream_id != nullptr ? upstream_id : "vismorph", i == 0 ? "video" : "audio");
+    GstEvent* out = gst_event_new_stream_start(id);
+    g_free(id);
+    if (has_group) gst_event_set_group_id(out, group);
+    gst_event_set_stream_flags(out, flags);
+    gst_event_set_seqnum(out, gst_event_get_seqnum(event));
+    if (i == 0)
+      gst_pad_push_event(self->srcpad, out);
+    else
+      self->impl->audio->queueEvent(out);
+  }
+}
+
+gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+  GstVisMorph* self = GST_VISMORPH(parent);
+  VisMorphImpl* p = self->impl;
+  switch (GST_EVENT_TYPE(event)) {
+    case GST_EVENT_STREAM_START:
+      pushStreamStart(self, event);
+      gst_event_unref(event);
+      return TRUE;
+    case GST_EVENT_CAPS: {
+      GstCaps* caps = nullptr;
+      gst_event_parse_caps(event, &caps);
+      GstAudioInfo info;
+      if (!gst_audio_info_from_caps(&info, caps)) {
+        gst_event_unref(event);
+        return FALSE;
+      }
+      if (p->rate > 0 && GST_AUDIO_INFO_RATE(&info) != p->rate) {
+        GstFlowReturn ret = endRuns(self, "the sample rate changed");
+        if (ret != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = ret;
+      }
+      p->rate = GST_AUDIO_INFO_RATE(&info);
+      // Negotiate video now, so that a caps mismatch fails the audio caps too.
+      if (!p->video->negotiate(p->model->size(), true)) {
+        gst_event_unref(event);
+        return FALSE;
+      }
+      p->audio->queueEvent(gst_event_new_caps(caps));
+      gst_event_unref(event);
+      return TRUE;
+    }
+    case GST_EVENT_SEGMENT: {
+      const GstSegment* segment = nullptr;
+      gst_event_parse_segment(event, &segment);
+      if (segment->format != GST_FORMAT_TIME) {
+        GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("vismorph needs time segments from upstream."),
+                          ("got a %s segment", gst_format_get_name(segment->format)));
+        gst_event_unref(event);
+        return FALSE;
+      }
+      GstFlowReturn ret = endRuns(self, "a new segment started");
+      if (ret != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = ret;
+      p->segment = *segment;
+      p->have_segment = true;
+      p->clock.reset();
+      // Output times are the input's, moved later by the stretching before
+      // them, so the output segment has no known stop.
+      GstSegment out = *segment;
+      out.stop = GST_CLOCK_TIME_NONE;
+      out.duration = GST_CLOCK_TIME_NONE;
+      p->video->setSegment(out);
+      GstEvent* audio_segment = gst_event_new_segment(&out);
+      gst_event_set_seqnum(audio_segment, gst_event_get_seqnum(event));
+      p->audio->queueEvent(audio_segment);
+      gst_event_unref(event);
+      return TRUE;
+    }
+    case GST_EVENT_EOS: {
+      GstFlowReturn ret = endRuns(self, "end of stream");
+      if (ret != GST_FLOW_OK) GST_DEBUG_OBJECT(self, "last output at EOS: %s", gst_flow_get_name(ret));
+      p->video->pushEvent(gst_event_ref(event));
+      p->audio->queueEvent(event);
+      return TRUE;
+    }
+    case GST_EVENT_FLUSH_START:
+      g_atomic_int_set(&p->flushing, 1);
+      gst_pad_push_event(self->srcpad, gst_event_ref(event));
+      p->audio->flushStart(event);
+      return TRUE;
+    case GST_EVENT_FLUSH_STOP:
+      // Serialized: the chain has returned and nothing renders.
+      resetStream(self);
+      p->video->reset();
+      gst_pad_push_event(self->srcpad, gst_event_ref(event));
+      p->audio->flushStop(event);
+      g_atomic_int_set(&p->flushing, 0);
+      return TRUE;
+    case GST_EVENT_CUSTOM_DOWNSTREAM:
+      if (miketalk::isUtteranceEvent(event)) {
+        gboolean ok = handleUtteranceEvent(self, event);
+        gst_event_unref(event);
+        return ok;
+      }
+      break;
+    case GST_EVENT_GAP:
+      // A gap on the audio is no timeline: there is nothing to render.
+      gst_event_unref(event);
+      return TRUE;
+    default:
+      break;
+  }
+  if (GST_EVENT_IS_SERIALIZED(event)) {
+    p->video->pushEvent(gst_event_ref(event));
+    p->audio->queueEvent(event);
+    return TRUE;
+  }
+  return gst_pad_event_default(pad, parent, event);
+}
+
+gboolean srcEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+  GstVisMorph* self = GST_VISMORPH(parent);
+  switch (GST_EVENT_TYPE(event)) {
+    case GST_EVENT_SEEK: {
+      // Seeks reach us from the sinks of both branches; upstream needs one.
+      guint32 seqnum = gst_event_get_seqnum(event);
+      GST_OBJECT_LOCK(self);
+      bool dup = self->impl->last_seek_seqnum == seqnum;
+      self->impl->last_seek_seqnum = seqnum;
+      GST_OBJECT_UNLOCK(self);
+      if (dup) {
+        gst_event_unref(event);
+        return TRUE;
+      }
+      return gst_pad_push_event(self->sinkpad, event);
+    }
+    case GST_EVENT_QOS:
+    case GST_EVENT_NAVIGATION:
+      gst_event_unref(event);
+      return FALSE;
+    case GST_EVENT_RECONFIGURE:
+      // Renegotiated at the next utterance (gst_pad_check_reconfigure).
+      return gst_pad_push_event(self->sinkpad, event);
+    default:
+      return gst_pad_event_default(pad, parent, event);
+  }
+}
+
+gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
+  GstVisMorph* self = GST_VISMORPH(parent);
+  VisMorphImpl* p = self->impl;
+  switch (GST_QUERY_TYPE(query)) {
+    case GST_QUERY_CAPS: {
+      GstCaps* filter = nullptr;
+      gst_query_parse_caps(query, &filter);
+      GstCaps* caps;
+      if (pad == self->srcpad) {
+        GST_OBJECT_LOCK(self);
+        cv::Size size = p->model ? p->model->size() : cv::Size();
+        GST_OBJECT_UNLOCK(self);
+        caps = miketalk::VisMorphVideoOut::offeredCaps(gst_pad_get_pad_template(pad), size);
+      } else {
+        caps = gst_pad_get_current_caps(pad);
+        if (caps == nullptr) caps = gst_pad_get_pad_template_caps(pad);
+      }
+      if (filter != nullptr) {
+        GstCaps* both = gst_caps_intersect_full(filter, caps, GST_CAPS_INTERSECT_FIRST);
+        gst_caps_unref(caps);
+        caps = both;
+      }
+      gst_query_set_caps_result(query, caps);
+      gst_caps_unref(caps);
+      return TRUE;
+    }
+    case GST_QUERY_LATENCY: {
+      if (!gst_pad_peer_query(self->sinkpad, query)) return FALSE;
+      gboolean live = FALSE;
+      GstClockTime min = 0, max = GST_CLOCK_TIME_NONE;
+      gst_query_parse_latency(query, &live, &min, &max);
+      // vismorph plans and stretches whole utterances, so it holds back the
+      // longest utterance seen so far (a latency message says when it grows).
+      GST_OBJECT_LOCK(self);
+      GstClockTime held = p->held_back;
+      GST_OBJECT_UNLOCK(self);
+      min += held;
+      if (GST_CLOCK_TIME_IS_VALID(max)) max += held;
+      gst_query_set_latency(query, live, min, max);
+      return TRUE;
+    }
+    default:
+      return gst_pad_query_default(pad, parent, query);
+  }
+}
+
+gboolean audioActivateMode(GstPad* /*pad*/, GstObject* parent, GstPadMode mode, gboolean active) {
+  if (mode != GST_PAD_MODE_PUSH) return FALSE;
+  return GST_VISMORPH(parent)->impl->audio->activate(active);
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+bool loadModel(GstVisMorph* self) {
+  VisMorphImpl* p = self->impl;
+  GST_OBJECT_LOCK(self);
+  std::string setting = p->model_setting;
+  auto injected = p->injected_model;
+  GST_OBJECT_UNLOCK(self);
+
+  std::shared_ptr<const miketalk::FaceModel> model = injected;
+  std::string dir = injected ? injected->directory() : setting.empty() ? miketalk::defaultModelDir() : setting;
+  if (!model) {
+    if (!g_file_test(dir.c_str(), G_FILE_TEST_IS_DIR)) {
+      if (setting.empty()) {
+        const char* env = g_getenv("MIKETALK_DATA_DIR");
+        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
+                          ("vismorph found no face model: the default model %s does not exist. Set the "
+                           "model property to a face model directory (model=/path/to/model), or set "
+                           "MIKETALK_DATA_DIR to a data directory holding models/default.",
+                           dir.c_str()),
+                          ("looked in %s (MIKETALK_DATA_DIR=%s, installed data dir %s)", dir.c_str(),
+                           env != nullptr ? env : "(unset)", MIKETALK_DATADIR));
+      } else {
+        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
+                          ("vismorph found no face model at %s: no such directory. Set model= to a face "
+                           "model directory, or leave it unset for the default model (%s).",
+                           dir.c_str(), miketalk::defaultModelDir().c_str()),
+                          ("model=%s", setting.c_str()));
+      }
+      return false;
+    }
+    try {
+      model = miketalk::FaceModel::load(dir);
+    } catch (const miketalk::Error& e) {
+      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+                        ("%s", e.describe().c_str()));
+      return false;
+    } catch (const std::exception& e) {
+      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+                        ("model=%s", dir.c_str()));
+      return false;
+    }
+  }
+
+  const miketalk::PhoneMap& map = model->phoneMap();
+  std::vector<std::string> missing = map.missingVisemes(model->visemes());
+  if (!missing.empty()) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                      ("the face model in %s lacks visemes its phone map uses: %s. Give the model an image "
+                       "for each (rebuild it), or use a model made for this phone map.",
+                       dir.c_str(), joined(missing).c_str()),
+                      ("model visemes: %s; phone map visemes: %s", joined(model->visemes()).c_str(),
+                       joined(map.visemes()).c_str()));
+    return false;
+  }
+  if (map.silenceViseme() < 0) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                      ("the face model in %s has a phone map without a silence viseme; vismorph needs one for "
+                       "audio without a timeline.",
+                       dir.c_str()),
+                      (nullptr));
+    return false;
+  }
+  std::vector<int> to_model;
+  for (const auto& name : map.visemes()) to_model.push_back(model->visemeIndex(name));
+
+  std::unique_ptr<miketalk::Morpher> morpher;
+  try {
+    morpher = std::make_unique<miketalk::Morpher>(model);
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
+                      (nullptr));
+    return false;
+  }
+  GST_OBJECT_LOCK(self);
+  p->model = model;
+  p->model_dir = dir;
+  p->morpher = std::move(morpher);
+  p->map_to_model = std::move(to_model);
+  p->silence_viseme = map.silenceViseme();
+  GST_OBJECT_UNLOCK(self);
+  GST_INFO_OBJECT(self, "loaded face model %s: %dx%d, %zu visemes", dir.c_str(), model->size().width,
+                  model->size().height, model->visemes().size());
+  return true;
+}
+
+void releaseModel(GstVisMorph* self) {
+  VisMorphImpl* p = self->impl;
+  GST_OBJECT_LOCK(self);
+  std::unique_ptr<miketalk::Morpher> morpher = std::move(p->morpher);
+  std::shared_ptr<const miketalk::FaceModel> model = std::move(p->model);
+  p->model.reset();
+  p->model_dir.clear();
+  p->map_to_model.clear();
+  p->held_back = 0;
+  GST_OBJECT_UNLOCK(self);
+  // Freed outside the lock: the model may unmap files.
+}
+
+GstStateChangeReturn changeState(GstElement* element, GstStateChange transition) {
+  GstVisMorph* self = GST_VISMORPH(element);
+  switch (transition) {
+    case GST_STATE_CHANGE_NULL_TO_READY:
+      if (!loadModel(self)) return GST_STATE_CHANGE_FAILURE;
+      break;
+    case GST_STATE_CHANGE_READY_TO_PAUSED:
+      resetStream(self);
+      self->impl->warned_untimed = false;
+      self->impl->video->reset();
+      g_atomic_int_set(&self->impl->flushing, 0);
+      GST_OBJECT_LOCK(self);
+      self->impl->last_seek_seqnum = GST_SEQNUM_INVALID;
+      GST_OBJECT_UNLOCK(self);
+      break;
+    default:
+      break;
+  }
+  GstStateChangeReturn ret = GST_ELEMENT_CLASS(gst_vismorph_parent_class)->change_state(element, transition);
+  if (ret == GST_STATE_CHANGE_FAILURE) return ret;
+  switch (transition) {
+    case GST_STATE_CHANGE_PAUSED_TO_READY:
+      resetStream(self);
+      self->impl->video->reset();
+      self->impl->frame.release();
+      break;
+    case GST_STATE_CHANGE_READY_TO_NULL:
+      releaseModel(self);
+      break;
+    default:
+      break;
+  }
+  return ret;
+}
+
+void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
+  GstVisMorph* self = GST_VISMORPH(object);
+  GST_OBJECT_LOCK(self);
+  switch (id) {
+    case PROP_MODEL: {
+      const gchar* s = g_value_get_string(value);
+      self->impl->model_setting = s != nullptr ? s : "";
+      break;
+    }
+    case PROP_MAX_DISPLACEMENT:
+      self->impl->max_displacement = g_value_get_double(value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
+  GstVisMorph* self = GST_VISMORPH(object);
+  VisMorphImpl* p = self->impl;
+  GST_OBJECT_LOCK(self);
+  switch (id) {
+    case PROP_MODEL:
+      g_value_set_string(value, p->model_setting.empty() ? nullptr : p->model_setting.c_str());
+      break;
+    case PROP_MAX_DISPLACEMENT:
+      g_value_set_double(value, p->max_displacement);
+      break;
+    case PROP_LOADED_MODEL:
+      g_value_set_string(value, p->model ? p->model_dir.c_str() : nullptr);
+      break;
+    case PROP_MODEL_WIDTH:
+      g_value_set_int(value, p->model ? p->model->size().width : 0);
+      break;
+    case PROP_MODEL_HEIGHT:
+      g_value_set_int(value, p->model ? p->model->size().height : 0);
+      break;
+    case PROP_VISEMES:
+      g_value_set_string(value, p->model ? joined(p->model->visemes()).c_str() : nullptr);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+void finalize(GObject* object) {
+  GstVisMorph* self = GST_VISMORPH(object);
+  gst_flow_combiner_free(self->impl->combiner);
+  g_mutex_clear(&self->impl->flow_lock);
+  delete self->impl;
+  G_OBJECT_CLASS(gst_vismorph_parent_class)->finalize(object);
+}
+
+}  // namespace
+
+static void gst_vismorph_class_init(GstVisMorphClass* klass) {
+  GST_DEBUG_CATEGORY_INIT(gst_vismorph_debug, "vismorph", 0, "MikeTalk viseme morphing");
+  GObjectClass* gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass* element_class = GST_ELEMENT_CLASS(klass);
+  gobject_class->set_property = setProperty;
+  gobject_class->get_property = getProperty;
+  gobject_class->finalize = finalize;
+  element_class->change_state = changeState;
+
+  g_object_class_install_property(
+      gobject_class, PROP_MODEL,
+      g_param_spec_string("model", "Face model",
+                          "Directory of the face model (manifest, viseme images, flow database, phone map). "
+                          "Unset: the default model, <datadir>/miketalk/models/default, or "
+                          "$MIKETALK_DATA_DIR/models/default when that is set (meson devenv sets it). "
+                          "Read when the element starts (NULL to READY)",
+                          nullptr,
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                   GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_MAX_DISPLACEMENT,
+      g_param_spec_double("max-displacement", "Maximum displacement per frame",
+                          "Largest mouth motion in pixels between two frames; a viseme transition that would "
+                          "move more gets more frames and its audio is lengthened to match (paper section 7). "
+                          "0 turns this oversampling off. Applies from the next utterance",
+                          0.0, 1000.0, kDefaultMaxDisplacement,
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                   GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      gobject_class, PROP_LOADED_MODEL,
+      g_param_spec_string("loaded-model", "Loaded model", "Directory of the face model in use (from READY on)",
+                          nullptr, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_MODEL_WIDTH,
+      g_param_spec_int("model-width", "Model width", "Width of the face model's images: the video width",
+                       0, G_MAXINT, 0, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_MODEL_HEIGHT,
+      g_param_spec_int("model-height", "Model height", "Height of the face model's images: the video height",
+                       0, G_MAXINT, 0, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_VISEMES,
+      g_param_spec_string("visemes", "Visemes", "The face model's visemes, comma-separated, in model order",
+                          nullptr, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+
+  // `src` before `audio`: gst-launch links the first compatible free pad, so
+  // `vismorph ! fakesink` or `vismorph ! queue` takes the video.
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_add_static_pad_template(element_class, &audio_template);
+  gst_element_class_set_static_metadata(
+      element_class, "MikeTalk viseme morpher", "Converter/Video/Audio",
+      "Turns speech audio and its miketalk/utterance phone timeline into a lip-synced talking-face video "
+      "(Ezzat & Poggio 1998): morphs between the face model's viseme images along their optical flow, one "
+      "frame per 1/framerate of the audio, and puts the audio, lengthened where large mouth motion needed "
+      "more frames, on its `audio` pad. Example: gst-launch-1.0 festivalsrc text=\"Hello world\" ! vismorph "
+      "name=v ! x264enc ! mp4mux name=m ! filesink location=out.mp4 v.audio ! audioconvert ! audioresample ! "
+      "avenc_aac ! m.",
+      "gst-miketalk developers");
+}
+
+static void gst_vismorph_init(GstVisMorph* self) {
+  self->impl = new VisMorphImpl();
+  VisMorphImpl* p = self->impl;
+  g_mutex_init(&p->flow_lock);
+  p->combiner = gst_flow_combiner_new();
+  gst_segment_init(&p->segment, GST_FORMAT_TIME);
+
+  self->sinkpad = gst_pad_new_from_static_template(&sink_template, "sink");
+  gst_pad_set_chain_function(self->sinkpad, sinkChain);
+  gst_pad_set_event_function(self->sinkpad, sinkEvent);
+  GST_PAD_SET_ACCEPT_TEMPLATE(self->sinkpad);
+  gst_element_add_pad(GST_ELEMENT(self), self->sinkpad);
+
+  self->srcpad = gst_pad_new_from_static_template(&src_template, "src");
+  gst_pad_set_event_function(self->srcpad, srcEvent);
+  gst_pad_set_query_function(self->srcpad, srcQuery);
+  gst_pad_use_fixed_caps(self->srcpad);
+  gst_element_add_pad(GST_ELEMENT(self), self->srcpad);
+
+  self->audiopad = gst_pad_new_from_static_template(&audio_template, "audio");
+  gst_pad_set_event_function(self->audiopad, srcEvent);
+  gst_pad_set_query_function(self->audiopad, srcQuery);
+  gst_pad_set_activatemode_function(self->audiopad, audioActivateMode);
+  gst_pad_use_fixed_caps(self->audiopad);
+  gst_element_add_pad(GST_ELEMENT(self), self->audiopad);
+
+  gst_flow_combiner_add_pad(p->combiner, self->srcpad);
+  gst_flow_combiner_add_pad(p->combiner, self->audiopad);
+
+  GstVisMorph* element = self;
+  p->video = std::make_unique<miketalk::VisMorphVideoOut>(GST_ELEMENT(self), self->srcpad);
+  p->audio = std::make_unique<miketalk::VisMorphAudioOut>(
+      self->audiopad, [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
+}
+
+namespace miketalk {
+
+void vismorphUseModel(GstElement* vismorph, std::shared_ptr<const FaceModel> model) {
+  g_return_if_fail(GST_IS_VISMORPH(vismorph));
+  GstVisMorph* self = GST_VISMORPH(vismorph);
+  GST_OBJECT_LOCK(self);
+  self->impl->injected_model = std::move(model);
+  GST_OBJECT_UNLOCK(self);
+}
+
+}  // namespace miketalk

@@ -1,0 +1,32 @@
+// vismorph: speech audio + its phone timeline in, a lip-synced talking face out
+// (MikeTalk, Ezzat & Poggio 1998, section 7). docs/vismorph.md describes the
+// pads, properties, timing and latency.
+#pragma once
+
+#include <gst/gst.h>
+
+#include <memory>
+
+#include "model/face_model.h"
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_VISMORPH (gst_vismorph_get_type())
+G_DECLARE_FINAL_TYPE(GstVisMorph, gst_vismorph, GST, VISMORPH, GstElement)
+
+GST_ELEMENT_REGISTER_DECLARE(vismorph);
+
+G_END_DECLS
+
+namespace miketalk {
+
+// For programs that link the element statically (the element tests): use
+// `model` instead of loading the `model` property's directory at the next
+// NULL->READY. The model is validated against its phone map like a loaded one.
+// Pass nullptr to go back to loading from the property.
+void vismorphUseModel(GstElement* vismorph, std::shared_ptr<const FaceModel> model);
+
+// Name of the element message vismorph posts once per utterance it plans.
+constexpr const char* kVisMorphPlanMessage = "miketalk/vismorph-plan";
+
+}  // namespace miketalk

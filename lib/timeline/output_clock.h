@@ -1,0 +1,48 @@
+// Where vismorph's output lands in time (no GStreamer here, so it is unit-tested
+// on its own). Stretching makes an utterance's output longer than its input, so
+// the next utterance must start where the stretched output ended, not where its
+// input started; a real gap in the input (no audio between two utterances) is
+// kept as it is. Audio with no timeline ("untimed") gets frames on its own grid.
+#pragma once
+
+#include <cstdint>
+
+namespace miketalk {
+
+// Start of frame k in ns at fps_n/fps_d frames per second, rounded down; the
+// same integer formula as FramePlan::frameTimeNs and gst_util_uint64_scale.
+int64_t frameStartNs(int64_t k, int fps_n, int fps_d);
+
+// How many frames start before `duration_ns` (frames k >= 0 with start < duration).
+int64_t framesStartingBefore(int64_t duration_ns, int fps_n, int fps_d);
+
+// Samples -> ns, rounded down (the elements' buffer timestamp formula).
+int64_t samplesToNs(int64_t samples, int rate);
+
+class OutputClock {
+ public:
+  // Forget every run: the next begin() starts the output at its input time.
+  void reset();
+
+  // A run of input (an utterance, or audio without a timeline) begins at input
+  // time `in_start_ns` (ns; negative: unknown, right after the last run).
+  // Input gaps up to `tolerance_ns` (timestamp rounding) count as no gap.
+  // Returns the output time where the run starts.
+  int64_t begin(int64_t in_start_ns, int64_t tolerance_ns);
+
+  // The run begin() started took `in_ns` of input and gave `out_ns` of output.
+  void end(int64_t in_ns, int64_t out_ns);
+
+  bool started() const { return started_; }
+  int64_t inputEnd() const { return in_end_; }    // where the last run's input ended
+  int64_t outputEnd() const { return out_end_; }  // where the last run's output ended
+
+ private:
+  bool started_ = false;
+  int64_t in_end_ = 0;
+  int64_t out_end_ = 0;
+  int64_t run_in_start_ = 0;
+  int64_t run_out_start_ = 0;
+};
+
+}  // namespace miketalk
