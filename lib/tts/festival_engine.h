@@ -1,0 +1,157 @@
+// FestivalEngine: the one owner of Festival in the process (DESIGN.md,
+// Threads and state). Festival is not thread-safe and keeps its Scheme heap,
+// current voice and parameters in globals, so it is initialised once, on one
+// worker thread that makes every Festival call; any number of callers queue
+// requests to it and take results back utterance by utterance.
+//
+// User text never reaches Festival's Scheme evaluator: it goes into Festival's
+// tokenizer as data (EST_TokenStream over the text, Festival's own
+// tts_chunk_stream utterance chunking), and synthesis is applied by calls the
+// engine builds as LISP objects, never by reading a string. Voice names are
+// checked against the voices Festival lists; the rate is range-checked here.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "timeline/utterance.h"
+
+namespace miketalk {
+
+// Speaking-rate factor: 2.0 speaks twice as fast (half the duration), 0.5 half
+// as fast. Outside this range Festival's duration models and HTS's frame
+// period stop giving intelligible speech.
+constexpr double kMinSpeakingRate = 0.25;
+constexpr double kMaxSpeakingRate = 4.0;
+
+struct SynthesisRequest {
+  std::string text;   // UTF-8; invalid bytes and control characters are spoken as spaces
+  std::string voice;  // one of FestivalEngine::voices()
+  double rate = 1.0;  // kMinSpeakingRate..kMaxSpeakingRate
+  // Utterances to chunk but not synthesise before the first one returned (a
+  // source restarting after a seek skips what comes before the seek point).
+  uint64_t skip_utterances = 0;
+};
+
+struct SynthesizedUtterance {
+  // id: the utterance's index in the request's text (0 for the first,
+  // counting skipped ones). Phones cover the audio exactly.
+  UtteranceTimeline timeline;
+  std::vector<int16_t> samples;  // mono, timeline.sample_rate
+};
+
+class FestivalEngine;
+
+// One request's results, shared by the caller and the engine's worker. The
+// worker stays at most kLookahead utterances ahead of the caller.
+class SynthesisJob {
+ public:
+  static constexpr size_t kLookahead = 2;
+
+  enum class Next {
+    kUtterance,    // *out holds the next utterance
+    kEnd,          // the text is done (or the job was cancelled)
+    kInterrupted,  // interrupt() was called; nothing was taken
+    kError,        // Festival failed for the whole request; see error()
+  };
+
+  // Blocks until the next utterance is ready, the text ends, the job fails or
+  // is interrupted.
+  Next next(SynthesizedUtterance* out);
+
+  // Wakes a blocked next() and makes next() return kInterrupted until
+  // resume() (GstBaseSrc unlock / unlock_stop). The worker keeps working.
+  void interrupt();
+  void resume();
+
+  // The worker drops the job at its next step (within one utterance's
+  // synthesis); next() returns kEnd from now on.
+  void cancel();
+  bool cancelled() const;
+
+  // Problems that cost part of the text (an utterance Festival failed on),
+  // in order; taking them clears the list.
+  std::vector<std::string> takeWarnings();
+  std::string error() const;
+
+  // Samples of all utterances this job synthesised, once the whole text is
+  // done (skipped utterances not counted); nullopt before.
+  std::optional<int64_t> totalSamples() const;
+
+  const SynthesisRequest& request() const { return request_; }
+
+ private:
+  friend class FestivalEngine;
+  explicit SynthesisJob(SynthesisRequest request) : request_(std::move(request)) {}
+
+  // Called by the worker.
+  bool wantsWork() const;  // under mutex_
+  void deliver(SynthesizedUtterance u);
+  void warn(std::string message);
+  void finish();
+  void fail(std::string message);
+
+  const SynthesisRequest request_;
+  FestivalEngine* engine_ = nullptr;
+
+  mutable std::mutex mutex_;  // guards everything below
+  std::condition_variable changed_;
+  std::deque<SynthesizedUtterance> ready_;
+  std::vector<std::string> warnings_;
+  std::string error_;
+  int64_t samples_done_ = 0;
+  bool finished_ = false;
+  bool failed_ = false;
+  bool cancelled_ = false;
+  bool interrupted_ = false;
+};
+
+class FestivalEngine {
+ public:
+  // The process's engine; the first call starts the worker thread and
+  // initialises Festival on it (about 0.3 s), later calls return at once.
+  // The engine lives until the process exits (Festival cannot be shut down).
+  static FestivalEngine& instance();
+
+  FestivalEngine(const FestivalEngine&) = delete;
+  FestivalEngine& operator=(const FestivalEngine&) = delete;
+
+  // Installed voices as Festival lists them (voice.list). Throws
+  // miketalk::Error when Festival could not be initialised.
+  std::vector<std::string> voices();
+
+  // The best installed US English voice: cmu_us_slt_arctic_hts (HTS, 32 kHz,
+  // the most natural of Debian's packaged voices) if installed, else
+  // kal_diphone (diphone, 16 kHz), else the first voice listed. Throws
+  // miketalk::Error when no voice is installed.
+  std::string defaultVoice();
+
+  // Throw miketalk::Error saying what is wrong and how to fix it: a voice not
+  // in voices() (the message lists the installed ones), a rate outside
+  // kMinSpeakingRate..kMaxSpeakingRate (the message gives the range).
+  void checkVoice(const std::string& voice);
+  static void checkRate(double rate);
+
+  // Checks voice and rate (throws as above) and queues the request.
+  std::shared_ptr<SynthesisJob> submit(SynthesisRequest request);
+
+  // Every phone of the phone set `voice` uses (selecting the voice), and the
+  // set's name. Blocks until the worker has done it.
+  std::vector<std::string> phoneSetPhones(const std::string& voice, std::string* phone_set_name);
+
+ private:
+  FestivalEngine();
+  struct Worker;
+  friend class SynthesisJob;
+  void wake();
+
+  std::unique_ptr<Worker> worker_;
+};
+
+}  // namespace miketalk

@@ -1,0 +1,305 @@
+#include "tts/festival_session.h"
+
+#include <festival.h>
+#include <text.h>
+#include <EST_wave_aux.h>
+
+#include <csetjmp>
+#include <cstdlib>
+#include <map>
+#include <utility>
+
+#include "common/error.h"
+#include "tts/text_input.h"
+#include "tts/timeline_builder.h"
+
+// The Scheme garbage collector's scan origin (speech_tools siod/slib.cc);
+// not declared in the installed headers.
+extern LISP* stack_start_ptr;
+
+namespace miketalk {
+
+namespace {
+
+// Scheme heap in cells (about 32 bytes each, all touched at start-up).
+// Festival's own binary takes 10 M cells (330 MB resident); both Debian US
+// voices loaded and a 200-token utterance use under 200 k, and the engine
+// collects after every utterance.
+constexpr int kHeapCells = 2000000;
+
+// Text fed to Festival's chunker at a time (text_input.h).
+constexpr size_t kPieceBytes = 4096;
+
+// Festival reports errors by longjmp to *est_errjmp (or exit() when none is
+// set). Runs fn with a jump target here, like festival_eval_command does, and
+// returns false when Festival raised an error. fn's own frames are skipped
+// by the longjmp, so callers keep objects with destructors outside it.
+bool runGuarded(void (*fn)(void*), void* context) {
+  jmp_buf* saved_target = est_errjmp;
+  long saved_ok = errjmp_ok;
+  jmp_buf* target = static_cast<jmp_buf*>(std::malloc(sizeof(jmp_buf)));
+  est_errjmp = target;
+  errjmp_ok = 1;
+  volatile bool ok = true;
+  if (setjmp(*target) == 0)
+    fn(context);
+  else
+    ok = false;
+  std::free(target);
+  est_errjmp = saved_target;
+  errjmp_ok = saved_ok;
+  return ok;
+}
+
+template <typename Fn>
+bool guarded(Fn& fn) {
+  return runGuarded([](void* p) { (*static_cast<Fn*>(p))(); }, &fn);
+}
+
+// Calls are built as LISP lists from interned names and data objects: the
+// evaluator only ever sees (function 'argument ...), never text to read.
+LISP call(const char* function, LISP args = NIL) { return leval(cons(rintern(function), args), NIL); }
+
+LISP quoted(LISP value) { return cons(quote(value), NIL); }
+
+void setParameter(const char* name, LISP value) {
+  call("Parameter.set", cons(quote(rintern(name)), cons(quote(value), NIL)));
+}
+
+// Protected roots: LISP values the worker keeps between Festival calls.
+LISP g_collected = NIL;     // token utterances signalled by the chunker, newest first
+LISP g_hts_params = NIL;    // the current HTS voice's own hts_engine_params
+LISP g_synthesizing = NIL;  // the utterance being synthesised
+
+void ignoreToken(EST_Item*) {}
+void collectUtterance(LISP utt) { g_collected = cons(utt, g_collected); }
+
+EST_String tokenSetting(const char* variable, const EST_String& fallback) {
+  LISP v = siod_get_lval(variable, NULL);
+  return v == NIL ? fallback : EST_String(get_c_string(v));
+}
+
+void setTokenizerFromVoice(EST_TokenStream& ts) {
+  // The settings Festival's own tts_file_raw gives its token stream: the
+  // current voice's token.* variables, or the EST defaults.
+  ts.set_WhiteSpaceChars(tokenSetting("token.whitespace", EST_Token_Default_WhiteSpaceChars));
+  ts.set_PunctuationSymbols(tokenSetting("token.punctuation", EST_Token_Default_PunctuationSymbols));
+  ts.set_PrePunctuationSymbols(tokenSetting("token.prepunctuation", EST_Token_Default_PrePunctuationSymbols));
+  ts.set_SingleCharSymbols(tokenSetting("token.singlecharsymbols", EST_Token_Default_SingleCharSymbols));
+}
+
+bool hasTokens(LISP utt) {
+  if (utt == NIL) return false;
+  EST_Utterance* u = get_c_utt(utt);
+  return u->relation_present("Token") && u->relation("Token")->length() > 0;
+}
+
+}  // namespace
+
+struct FestivalChunker::State {
+  std::string text;
+  size_t position = 0;
+  bool text_done = false;
+  LISP carry = NIL;    // the unfinished utterance Festival's chunker hands back
+  LISP pending = NIL;  // finished token utterances, in order
+
+  State() {
+    gc_protect(&carry);
+    gc_protect(&pending);
+  }
+  ~State() {
+    gc_unprotect(&carry);
+    gc_unprotect(&pending);
+  }
+};
+
+FestivalChunker::FestivalChunker(std::unique_ptr<State> state) : state_(std::move(state)) {}
+FestivalChunker::~FestivalChunker() = default;
+
+bool FestivalChunker::hasUtterance() const { return state_->pending != NIL; }
+bool FestivalChunker::done() const { return state_->text_done && state_->pending == NIL; }
+
+std::unique_ptr<FestivalSession> FestivalSession::start(void* stack_top, std::string* error) {
+  festival_initialize(/*load_init_files=*/1, kHeapCells);
+  // init_storage() took a stack address inside festival_initialize; the
+  // caller's outermost frame is above every later Festival call, so the
+  // collector sees all of their LISP locals.
+  stack_start_ptr = static_cast<LISP*>(stack_top);
+  gc_protect(&g_collected);
+  gc_protect(&g_hts_params);
+  gc_protect(&g_synthesizing);
+
+  std::unique_ptr<FestivalSession> session(new FestivalSession());
+  LISP list = NIL;
+  auto listVoices = [&] { list = call("voice.list"); };
+  if (!guarded(listVoices)) {
+    *error = "Festival could not list its voices (voice.list failed); check the festival installation.";
+    return nullptr;
+  }
+  for (LISP l = list; l != NIL; l = cdr(l)) session->voices_.push_back(get_c_string(car(l)));
+  return session;
+}
+
+FestivalSession::~FestivalSession() = default;
+
+bool FestivalSession::selectVoice(const std::string& voice, std::string* error) {
+  if (voice == current_voice_) return true;
+  // Only names from voices_ get here (FestivalEngine checks them first), so
+  // the symbol voice_<name> is one Festival defined for an installed voice.
+  const std::string function = "voice_" + voice;
+  double stretch = 1.0;
+  bool hts = false;
+  std::string phone_set;
+  auto select = [&] {
+    call(function.c_str());
+    LISP s = ft_get_param("Duration_Stretch");
+    stretch = (s != NIL && numberp(s) != NIL) ? get_c_float(s) : 1.0;
+    LISP method = ft_get_param("Synth_Method");
+    hts = method != NIL && std::string(get_c_string(method)) == "HTS";
+    g_hts_params = hts ? siod_get_lval("hts_engine_params", NULL) : NIL;
+    LISP description = call("PhoneSet.description", quoted(cons(rintern("name"), NIL)));
+    phone_set = get_c_string(car(cdr(car(description))));
+  };
+  if (!guarded(select)) {
+    current_voice_.clear();
+    *error = "Festival failed to load voice \"" + voice + "\"; reinstall its package or pick another voice.";
+    return false;
+  }
+  current_voice_ = voice;
+  voice_duration_stretch_ = stretch > 0 ? stretch : 1.0;
+  voice_is_hts_ = hts;
+  phone_set_ = phone_set;
+  return true;
+}
+
+std::vector<std::string> FestivalSession::phoneSetPhones(std::string* phone_set_name) {
+  std::vector<std::string> phones;
+  *phone_set_name = phone_set_;
+  PhoneSet* set = phoneset_name_to_set(phone_set_.c_str());
+  if (set == nullptr) return phones;
+  for (LISP l = set->get_phones(); l != NIL; l = cdr(l)) phones.push_back(get_c_string(car(car(l))));
+  return phones;
+}
+
+std::unique_ptr<FestivalChunker> FestivalSession::newChunker(const std::string& text) {
+  auto state = std::make_unique<FestivalChunker::State>();
+  state->text = text;
+  return std::unique_ptr<FestivalChunker>(new FestivalChunker(std::move(state)));
+}
+
+void FestivalSession::feed(FestivalChunker& chunker) {
+  FestivalChunker::State& s = *chunker.state_;
+  if (s.text_done) return;
+  size_t end = nextPieceEnd(s.text, s.position, kPieceBytes);
+  EST_String piece(s.text.substr(s.position, end - s.position).c_str());
+  s.position = end;
+
+  EST_TokenStream ts;
+  ts.open_string(piece);
+  setTokenizerFromVoice(ts);
+  g_collected = NIL;
+  auto chunk = [&] {
+    LISP eou_tree = siod_get_lval("eou_tree", NULL);
+    // Festival's own chunker (tts_file_raw): it predicts utterance ends with
+    // eou_tree and hands back the unfinished utterance for the next piece.
+    s.carry = tts_chunk_stream(ts, ignoreToken, collectUtterance, eou_tree, s.carry);
+  };
+  guarded(chunk);  // a failed piece keeps what was chunked before the error
+  s.pending = append(s.pending, reverse(g_collected));
+  g_collected = NIL;
+  ts.close();
+
+  if (s.position >= s.text.size()) {
+    // The last utterance: Festival's chunker cannot know it ended, we do.
+    s.text_done = true;
+    if (hasTokens(s.carry)) s.pending = append(s.pending, cons(s.carry, NIL));
+    s.carry = NIL;
+  }
+}
+
+void FestivalSession::skipUtterance(FestivalChunker& chunker) {
+  FestivalChunker::State& s = *chunker.state_;
+  if (s.pending != NIL) s.pending = cdr(s.pending);
+}
+
+bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate, SynthesizedUtterance* out,
+                                          std::string* error) {
+  FestivalChunker::State& s = *chunker.state_;
+  out->samples.clear();
+  out->timeline = UtteranceTimeline();
+  if (s.pending == NIL) return true;
+  g_synthesizing = car(s.pending);
+  s.pending = cdr(s.pending);
+  if (!hasTokens(g_synthesizing)) {
+    g_synthesizing = NIL;
+    return true;
+  }
+
+  std::vector<FestivalSegment> segments;
+  std::vector<FestivalWord> words;
+  int sample_rate = 0;
+  bool ok = true;
+  auto synthesize = [&] {
+    setParameter("Duration_Stretch", flocons(voice_duration_stretch_ / rate));
+    if (voice_is_hts_) {
+      // HTS ignores Duration_Stretch: its speed is the engine's -r option.
+      LISP params = NIL;
+      for (LISP l = g_hts_params; l != NIL; l = cdr(l))
+        if (std::string(get_c_string(car(car(l)))) != "-r") params = cons(car(l), params);
+      params = cons(cons(strintern("-r"), cons(flocons(rate), NIL)), reverse(params));
+      siod_set_lval("hts_engine_params", params);
+    }
+    call("utt.synth", quoted(g_synthesizing));
+
+    EST_Utterance* u = get_c_utt(g_synthesizing);
+    if (!u->relation_present("Segment") || !u->relation_present("Wave") || u->relation("Wave")->head() == 0) {
+      ok = u->relation_present("Segment") && u->relation("Segment")->length() == 0;
+      return;  // no speech in this utterance (or no wave: reported below)
+    }
+    std::map<EST_Item*, int> index;
+    for (EST_Item* seg = u->relation("Segment")->head(); seg != 0; seg = inext(seg)) {
+      index[seg] = static_cast<int>(segments.size());
+      segments.push_back({seg->name().str(), seg->F("end", 0.0f)});
+    }
+    if (u->relation_present("Word")) {
+      for (EST_Item* w = u->relation("Word")->head(); w != 0; w = inext(w)) {
+        FestivalWord word{w->name().str(), -1, -1};
+        EST_Item* structure = as(w, "SylStructure");
+        EST_Item* first_syl = structure ? daughter1(structure) : 0;
+        EST_Item* last_syl = structure ? daughtern(structure) : 0;
+        EST_Item* first_seg = first_syl ? as(daughter1(first_syl), "Segment") : 0;
+        EST_Item* last_seg = last_syl ? as(daughtern(last_syl), "Segment") : 0;
+        if (first_seg && last_seg && index.count(first_seg) && index.count(last_seg)) {
+          word.first_segment = index[first_seg];
+          word.last_segment = index[last_seg];
+        }
+        words.push_back(word);
+      }
+    }
+    EST_Wave* wave_data = wave(u->relation("Wave")->head()->f("wave"));
+    sample_rate = wave_data->sample_rate();
+    out->samples.resize(wave_data->num_samples());
+    for (int i = 0; i < wave_data->num_samples(); ++i) out->samples[i] = wave_data->a_no_check(i, 0);
+  };
+  bool festival_ok = guarded(synthesize);
+  g_synthesizing = NIL;
+  user_gc(NIL);  // frees the utterance and its wave now, as Festival's tts does
+  if (!festival_ok || !ok) {
+    out->samples.clear();
+    *error = festival_ok ? "Festival produced no audio for an utterance" : "Festival failed on an utterance";
+    return false;
+  }
+  if (out->samples.empty()) return true;
+  try {
+    out->timeline = buildUtteranceTimeline(segments, words, sample_rate, static_cast<int64_t>(out->samples.size()));
+  } catch (const Error& e) {
+    out->samples.clear();
+    *error = e.describe();
+    return false;
+  }
+  out->timeline.voice = current_voice_;
+  out->timeline.phone_set = phone_set_;
+  return true;
+}
+
+}  // namespace miketalk
