@@ -3,5 +3,6 @@ miketalk_sources += files(
   'flow_database.cc',
   'loaded_face_model.cc',
   'manifest.cc',
+  'model_builder.cc',
   'model_files.cc',
 )

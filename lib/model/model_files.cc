@@ -50,6 +50,10 @@ std::string modelFilePath(const std::string& dir, const std::string& name, const
 }
 
 std::vector<uint8_t> readModelFile(const std::string& path, const std::string& what) {
+  // Said plainly, without GLib's wording, because a missing file is the
+  // commonest mistake and its message is asserted in tests.
+  if (!g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) throw Error("the " + what + " is missing; check the path", path);
+  if (g_file_test(path.c_str(), G_FILE_TEST_IS_DIR)) throw Error("the " + what + " is a directory, not a file", path);
   gchar* contents = nullptr;
   gsize length = 0;
   GError* error = nullptr;

@@ -1,1 +1,5 @@
 # unit tests of lib/flow
+test('unit-flow',
+  executable('test-flow', files('test_flow.cc'),
+    dependencies : [libmiketalk_dep, gtest_dep]),
+  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)

@@ -1,0 +1,324 @@
+#include "model/model_builder.h"
+
+#include <glib.h>
+#include <glib/gstdio.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "common/error.h"
+#include "flow/flow_metrics.h"
+#include "model/model_files.h"
+
+namespace miketalk {
+namespace {
+
+std::string folderOf(const std::string& path) {
+  gchar* d = g_path_get_dirname(path.c_str());
+  std::string s = d;
+  g_free(d);
+  return s;
+}
+
+std::string baseName(const std::string& path) {
+  gchar* b = g_path_get_basename(path.c_str());
+  std::string s = b;
+  g_free(b);
+  return s;
+}
+
+std::string relativeTo(const std::string& folder, const std::string& file) {
+  if (g_path_is_absolute(file.c_str())) return file;
+  return folder + G_DIR_SEPARATOR_S + file;
+}
+
+// Lines of a tab-separated list, numbered from 1, empty lines dropped.
+std::vector<std::pair<int, std::vector<std::string>>> readTabList(const std::string& path, const char* what) {
+  const std::vector<uint8_t> bytes = readModelFile(path, what);
+  std::vector<std::pair<int, std::vector<std::string>>> lines;
+  std::string text(bytes.begin(), bytes.end());
+  int number = 0;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty()) {
+      std::vector<std::string> fields;
+      size_t f = 0;
+      for (;;) {
+        size_t tab = line.find('\t', f);
+        fields.push_back(line.substr(f, tab == std::string::npos ? std::string::npos : tab - f));
+        if (tab == std::string::npos) break;
+        f = tab + 1;
+      }
+      lines.push_back({number, fields});
+    }
+    start = end + 1;
+  }
+  return lines;
+}
+
+// Reads and decodes an input image; `what` names it in messages.
+cv::Mat readInputImage(const std::string& path, const std::string& what) {
+  const std::vector<uint8_t> bytes = readModelFile(path, what);
+  cv::Mat image = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  if (image.empty()) throw Error("cannot decode the " + what + "; give a PNG (or another image OpenCV reads)", path);
+  return image;
+}
+
+std::string sizeText(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+struct PairJob {
+  int from, to;
+  const IntermediateFrames* frames = nullptr;  // intermediates, in either direction
+  bool reversed = false;                       // frames run to -> from
+};
+
+}  // namespace
+
+std::vector<VisemeImage> readVisemeList(const std::string& path) {
+  std::vector<VisemeImage> images;
+  const std::string folder = folderOf(path);
+  for (const auto& [number, fields] : readTabList(path, "viseme image list")) {
+    if (fields.size() != 2 || fields[0].empty() || fields[1].empty()) {
+      throw Error("line " + std::to_string(number) + " is not '<viseme><TAB><image file>'", path);
+    }
+    images.push_back({fields[0], relativeTo(folder, fields[1])});
+  }
+  if (images.empty()) throw Error("viseme image list names no images; write one '<viseme><TAB><file>' per line", path);
+  return images;
+}
+
+std::vector<IntermediateFrames> readIntermediatesList(const std::string& path) {
+  std::vector<IntermediateFrames> pairs;
+  std::map<std::pair<std::string, std::string>, size_t> where;
+  const std::string folder = folderOf(path);
+  for (const auto& [number, fields] : readTabList(path, "intermediate frame list")) {
+    if (fields.size() != 3 || fields[0].empty() || fields[1].empty() || fields[2].empty()) {
+      throw Error("line " + std::to_string(number) + " is not '<from viseme><TAB><to viseme><TAB><frame file>'", path);
+    }
+    auto key = std::make_pair(fields[0], fields[1]);
+    auto it = where.find(key);
+    if (it == where.end()) {
+      it = where.emplace(key, pairs.size()).first;
+      pairs.push_back({fields[0], fields[1], {}});
+    }
+    pairs[it->second].paths.push_back(relativeTo(folder, fields[2]));
+  }
+  return pairs;
+}
+
+std::string visemeFileName(size_t index, const std::string& viseme) {
+  std::string slug;
+  for (unsigned char c : viseme) {
+    if (g_ascii_isalnum(c) || c == '-') {
+      slug += char(g_ascii_tolower(c));
+    } else {
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "x%02x", c);
+      slug += hex;
+    }
+  }
+  char prefix[16];
+  std::snprintf(prefix, sizeof prefix, "%02zu-", index);
+  return prefix + slug + ".png";
+}
+
+BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::string& phone_map_path,
+                        const std::vector<IntermediateFrames>& intermediates, const BuildSettings& settings,
+                        const std::string& outdir) {
+  // ---- Inputs, all checked before any flow is computed.
+  const std::vector<uint8_t> map_bytes = readModelFile(phone_map_path, "phone map");
+  const PhoneMap map = PhoneMap::parse(std::string(map_bytes.begin(), map_bytes.end()), phone_map_path);
+  std::map<std::string, size_t> by_name;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    if (!by_name.emplace(inputs[k].viseme, k).second) {
+      throw Error("viseme '" + inputs[k].viseme + "' has two images; give one image per viseme", inputs[k].path);
+    }
+  }
+  std::vector<std::string> given;
+  for (const auto& in : inputs) given.push_back(in.viseme);
+  const auto missing = map.missingVisemes(given);
+  if (!missing.empty()) {
+    std::string names;
+    for (const auto& n : missing) names += (names.empty() ? "'" : ", '") + n + "'";
+    throw Error("no image for viseme(s) " + names + " that the phone map uses; add an image for each", phone_map_path);
+  }
+  std::vector<const VisemeImage*> ordered;
+  for (const auto& v : map.visemes()) ordered.push_back(&inputs[by_name.at(v)]);
+  for (const auto& in : inputs) {
+    if (map.visemeIndex(in.viseme) < 0) ordered.push_back(&in);
+  }
+  const int n = int(ordered.size());
+  if (n > kMaxModelVisemes) throw Error("a model holds at most " + std::to_string(kMaxModelVisemes) + " visemes", phone_map_path);
+
+  std::vector<cv::Mat> images(n);
+  for (int v = 0; v < n; ++v) {
+    images[v] = readInputImage(ordered[v]->path, "viseme image of '" + ordered[v]->viseme + "'");
+    if (images[v].size() != images[0].size()) {
+      throw Error("viseme image of '" + ordered[v]->viseme + "' is " + sizeText(images[v].size()) + " but that of '" +
+                      ordered[0]->viseme + "' is " + sizeText(images[0].size()) +
+                      "; every viseme image must have one size",
+                  ordered[v]->path);
+    }
+  }
+  const cv::Size size = images[0].size();
+  const int scale = settings.codec.scale;
+  if (size.width % 2 != 0 || size.height % 2 != 0 || size.width > kMaxModelSide || size.height > kMaxModelSide ||
+      size.width % scale != 0 || size.height % scale != 0) {
+    throw Error("viseme images are " + sizeText(size) + "; a model's images need even sides of at most " +
+                    std::to_string(kMaxModelSide) + " px, divisible by the flow scale " + std::to_string(scale),
+                ordered[0]->path);
+  }
+  std::map<std::pair<int, int>, const IntermediateFrames*> frames_of;
+  for (const auto& f : intermediates) {
+    int a = -1, b = -1;
+    for (int v = 0; v < n; ++v) {
+      if (ordered[v]->viseme == f.from) a = v;
+      if (ordered[v]->viseme == f.to) b = v;
+    }
+    if (a < 0 || b < 0 || a == b) {
+      throw Error("intermediate frames from '" + f.from + "' to '" + f.to + "' do not join two visemes of the model",
+                  f.paths.empty() ? std::string() : f.paths[0]);
+    }
+    if (frames_of.count({a, b}) || frames_of.count({b, a})) {
+      throw Error("intermediate frames between '" + f.from + "' and '" + f.to + "' are given twice; give them once",
+                  f.paths.empty() ? std::string() : f.paths[0]);
+    }
+    for (const auto& p : f.paths) {
+      const std::vector<uint8_t> head = readModelFile(p, "intermediate frame");
+      const cv::Mat probe = cv::imdecode(head, cv::IMREAD_COLOR);
+      if (probe.empty()) throw Error("cannot decode the intermediate frame", p);
+      if (probe.size() != size) {
+        throw Error("intermediate frame is " + sizeText(probe.size()) + " but the viseme images are " +
+                        sizeText(size), p);
+      }
+    }
+    frames_of[{a, b}] = &f;
+  }
+  // Fail on an unknown method now, not in a worker.
+  const std::string method_parameters = FlowEstimator::create(settings.flow_method)->parameters();
+
+  // ---- Flows, one job per ordered pair.
+  std::vector<PairJob> jobs;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      PairJob job{i, j};
+      if (settings.concatenate) {
+        if (auto it = frames_of.find({i, j}); it != frames_of.end()) job.frames = it->second;
+        if (auto it = frames_of.find({j, i}); it != frames_of.end()) job.frames = it->second, job.reversed = true;
+      }
+      jobs.push_back(job);
+    }
+  }
+  std::vector<EncodedFlow> encoded(jobs.size());
+  std::vector<double> max_disp(size_t(n) * n, 0.0);
+  std::vector<uint8_t> used_concat(jobs.size(), 0);
+
+  // Each flow is computed single-threaded inside OpenCV (DIS splits its
+  // patch search into one stripe per thread, which changes the result with
+  // the thread count); the parallelism is across pairs instead, so the bytes
+  // do not depend on the machine.
+  const int saved_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex lock;  // guards first_error, done and the progress callback
+  std::string first_error, first_where;
+  size_t done = 0;
+  auto work = [&] {
+    try {
+      auto estimator = FlowEstimator::create(settings.flow_method);
+      cv::Mat flow, decoded;
+      for (size_t k; !failed && (k = next.fetch_add(1)) < jobs.size();) {
+        const PairJob& job = jobs[k];
+        estimator->compute(images[job.from], images[job.to], flow);
+        if (job.frames != nullptr && maxDisplacement(flow) > settings.concat_min_displacement) {
+          std::vector<cv::Mat> seq{images[job.from]};
+          for (const auto& p : job.frames->paths) seq.push_back(readInputImage(p, "intermediate frame"));
+          if (job.reversed) std::reverse(seq.begin() + 1, seq.end());
+          seq.push_back(images[job.to]);
+          const int steps = int(seq.size()) - 1;
+          const int split = std::clamp(settings.mixed_split, 1, steps);
+          mixedFlow(seq, split, *estimator, settings.concat_order, flow);
+          used_concat[k] = 1;
+        }
+        encoded[k] = encodeFlow(flow, settings.codec);
+        decodeFlow(encoded[k].box, encoded[k].fraction_bits, encoded[k].bytes.data(), size, scale, decoded);
+        max_disp[size_t(job.from) * n + job.to] = maxDisplacement(decoded);
+        std::lock_guard<std::mutex> g(lock);
+        ++done;
+        if (settings.progress) {
+          settings.progress(done, jobs.size(), "flow " + ordered[job.from]->viseme + " > " + ordered[job.to]->viseme);
+        }
+      }
+    } catch (const Error& e) {
+      std::lock_guard<std::mutex> g(lock);
+      if (!failed.exchange(true)) first_error = e.what(), first_where = e.where();
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> g(lock);
+      if (!failed.exchange(true)) first_error = std::string("flow computation failed: ") + e.what();
+    }
+  };
+  int threads = settings.threads > 0 ? settings.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min<int>(threads, int(jobs.size()));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  cv::setNumThreads(saved_threads);
+  if (failed) throw Error(first_error, first_where);
+
+  // ---- Files. The manifest comes last: a directory without one is no model.
+  if (g_mkdir_with_parents(outdir.c_str(), 0755) != 0) {
+    throw Error("cannot create the output directory; check the path and its permissions", outdir);
+  }
+  Manifest mf;
+  mf.size = size;
+  for (int v = 0; v < n; ++v) {
+    mf.visemes.push_back(ordered[v]->viseme);
+    mf.images.push_back(visemeFileName(size_t(v), ordered[v]->viseme));
+    std::vector<uint8_t> png;
+    if (!cv::imencode(".png", images[v], png)) throw Error("cannot encode the viseme image as PNG", ordered[v]->path);
+    writeModelFile(outdir + "/" + mf.images.back(), png.data(), png.size());
+    mf.image_sha256.push_back(sha256Hex(png));
+  }
+  mf.phone_map = baseName(phone_map_path);
+  writeModelFile(outdir + "/" + mf.phone_map, map_bytes.data(), map_bytes.size());
+  mf.phone_map_sha256 = sha256Hex(map_bytes);
+
+  const std::vector<uint8_t> db = serializeFlowDatabase(n, size, scale, encoded);
+  mf.flow_database = "flows.mtfdb";
+  writeModelFile(outdir + "/" + mf.flow_database, db.data(), db.size());
+  mf.flow_database_sha256 = sha256Hex(db);
+  mf.flow_database_size = (long long)db.size();
+  mf.flow_scale = scale;
+  mf.flow_method = settings.flow_method;
+  mf.flow_method_parameters = method_parameters;
+  mf.max_displacement = max_disp;
+  BuildSummary summary;
+  for (size_t k = 0; k < jobs.size(); ++k) {
+    if (!used_concat[k]) continue;
+    mf.concatenated.push_back(ordered[jobs[k].from]->viseme + ">" + ordered[jobs[k].to]->viseme);
+    ++summary.concatenated;
+  }
+  const std::string text = mf.toText();
+  writeModelFile(outdir + "/" + kManifestName, text.data(), text.size());
+  summary.flows = jobs.size();
+  summary.flow_database_bytes = db.size();
+  return summary;
+}
+
+}  // namespace miketalk
