@@ -19,6 +19,11 @@ struct FramePlanSettings {
   // Largest displacement in pixels one frame may show; a transition that would
   // move more gets more frames and longer audio. 0 turns oversampling off.
   double max_displacement = 3.0;
+  // Largest out/in sample ratio the displacement rule may give one segment
+  // (>= 1); 0 = no limit. A model with huge flows would otherwise turn a
+  // 60 ms diphone into seconds of drawn-out speech. Where the cap wins, the
+  // per-frame displacement may exceed max_displacement.
+  double max_stretch = 0.0;
 };
 
 // Largest displacement in pixels of the flow from viseme `from` to viseme `to`
@@ -35,7 +40,27 @@ struct PlanSegment {
   int64_t in_samples = 0;   // input samples of this segment
   int64_t out_start = 0;    // first output sample
   int64_t out_samples = 0;  // output samples: in_samples unless oversampled
-  bool oversampled = false;
+  bool oversampled = false;  // out_samples > in_samples
+  // Largest displacement of this transition in px (0 for from == to).
+  double max_displacement = 0.0;
+  // Of the added samples, those that move the next closed-lip target onto a
+  // frame (docs/lip-sync.md, "Closed lips"); the rest come from the
+  // displacement rule.
+  int64_t closure_samples = 0;
+  // Frames whose start falls in [out_start, out_start + out_samples).
+  int64_t first_frame = 0;
+  int64_t frame_count = 0;
+};
+
+// A viseme target: the middle of a phone, or of each half of a diphthong.
+struct VisemeTarget {
+  int viseme = 0;
+  int phone = 0;           // index into UtteranceTimeline::phones
+  int64_t in_sample = 0;   // position in the input audio
+  int64_t out_sample = 0;  // position in the output audio
+  // The frame nearest the target; for a closed-lip target, the nearest frame
+  // that renders the closed-lip viseme exactly (see renders()).
+  int64_t frame = -1;
 };
 
 struct PlannedFrame {
@@ -43,6 +68,15 @@ struct PlannedFrame {
   int to_viseme = 0;
   double alpha = 0.0;  // morph parameter, eq. 10
   int segment = 0;     // index into FramePlan::segments
+  // Alpha (or the visemes) were snapped so that this frame shows a closed-lip
+  // target exactly (docs/lip-sync.md, "Closed lips").
+  bool closed_lip = false;
+
+  // True when the frame's image is exactly viseme v (alpha 0 from v, alpha 1
+  // into v, or a hold of v).
+  bool renders(int v) const {
+    return (from_viseme == v && (to_viseme == v || alpha == 0.0)) || (to_viseme == v && alpha == 1.0);
+  }
 };
 
 struct FramePlan {
@@ -54,12 +88,21 @@ struct FramePlan {
   // start; frames cover [0, output_samples) and no frame starts at or after it.
   std::vector<PlannedFrame> frames;
   int64_t output_samples = 0;
+  int64_t input_samples = 0;
+  std::vector<VisemeTarget> targets;
+  std::vector<int> closed_lip_visemes;  // see closedLipVisemes()
 
   // Start of frame k in ns from the utterance's output start, integer-exact.
   int64_t frameTimeNs(int64_t k) const;
   // Output duration in ns (output_samples / sample_rate, rounded down).
   int64_t outputDurationNs() const;
+  // Start of frame k in output samples, rounded down (k * rate * fps_d / fps_n).
+  int64_t frameSample(int64_t k) const;
 };
+
+// The visemes of the map's bilabial phones (p, b, m, em): the lips close for
+// them, and the plan makes sure a frame shows each closure.
+std::vector<int> closedLipVisemes(const PhoneMap& map);
 
 // Throws miketalk::Error when the timeline names a phone the map lacks or is
 // inconsistent (phones not contiguous, not covering the audio).

@@ -1,1 +1,2 @@
-# lib/timeline: sources are appended to miketalk_sources here.
+# lib/timeline: utterance timeline -> viseme targets -> transitions -> frame plan.
+miketalk_sources += files('viseme_targets.cc', 'frame_plan.cc')

@@ -1,1 +1,5 @@
 # unit tests of lib/timeline
+test('unit-timeline',
+  executable('test-timeline', files('test_viseme_targets.cc', 'test_frame_plan.cc', 'test_plan_properties.cc'),
+    dependencies : [libmiketalk_dep, gtest_dep]),
+  depends : radio_phonemap, env : unit_test_env, suite : 'unit', protocol : 'gtest')
