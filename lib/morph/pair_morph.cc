@@ -17,6 +17,9 @@ namespace {
 using namespace arith;
 
 constexpr uint8_t kHas0 = 1, kHas1 = 2, kMedian = 4;
+// From one warp alone while the other has weight: a median candidate where a
+// neighbour comes from another source (decided once all rows are blended).
+constexpr uint8_t kSingle = 8;
 
 std::string describeMat(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " " + cv::typeToString(m.type());
@@ -77,6 +80,17 @@ void addDifferingPixels(const cv::Mat& i0, const cv::Mat& i1, Bounds& b) {
     b.add(int(first / 3), y);
     b.add(int(last / 3), y);
   }
+}
+
+// Whether the 3x3 neighbourhood of a single-source pixel holds a pixel of
+// another source class (W0 only, W1 only, both, hole): the mismatch the
+// paper's median removes is between sources; inside a disoccluded area
+// that one warp alone covers there is none, and its texture stays sharp.
+bool mixesSources(const uint8_t* const states[3], const int xs[3]) {
+  const int mine = states[1][xs[1]] & (kHas0 | kHas1);
+  for (int k = 0; k < 9; ++k)
+    if ((states[k / 3][xs[k % 3]] & (kHas0 | kHas1)) != mine) return true;
+  return false;
 }
 
 }  // namespace
@@ -189,10 +203,10 @@ void MorphRenderer::blendBand(int y0, int y1) {
         out[3 * x] = uint8_t(c);
         out[3 * x + 1] = uint8_t(c >> 8);
         out[3 * x + 2] = uint8_t(c >> 16);
-        // A pixel from one warp alone differs from its blended neighbours by
-        // the weight of the missing warp; none at alpha 0 (only W0 exists)
-        // or 1, so the endpoints come back exact.
-        if (scope == MedianScope::kNoise && (h0 ? a > 0 : a < kAlphaOne)) s |= kMedian;
+        // A pixel from one warp alone differs from blended neighbours by the
+        // weight of the missing warp: none at alpha 0 (only W0 exists) or 1,
+        // so the endpoints come back exact.
+        if (scope == MedianScope::kNoise && (h0 ? a > 0 : a < kAlphaOne)) s |= kSingle;
       } else if (scope == MedianScope::kNoise) {
         s |= kMedian;  // a filled hole
       }
@@ -248,16 +262,21 @@ void MorphRenderer::finishRows(const MorphPair& p, cv::Mat& out, int y0, int y1)
     const uint8_t* pre = pre_.data() + size_t(ly) * r.width * 3;
     uint8_t* om = o + size_t(r.x) * 3;
     std::memcpy(om, pre, size_t(r.width) * 3);
-    const uint8_t* st = state_.data() + size_t(ly) * r.width;
+    // Neighbours clamped to the region: a candidate lies a pixel inside it
+    // unless the region meets the frame's edge, where clamping is the
+    // frame's replicated border.
+    const uint8_t* rows[3];
+    const uint8_t* states[3];
+    for (int k = -1; k <= 1; ++k) {
+      const size_t yy = size_t(std::clamp(ly + k, 0, r.height - 1));
+      rows[k + 1] = pre_.data() + yy * r.width * 3;
+      states[k + 1] = state_.data() + yy * r.width;
+    }
+    const uint8_t* st = states[1];
     for (int x = 0; x < r.width; ++x) {
-      if (!(st[x] & kMedian)) continue;
-      // Neighbours clamped to the region: a candidate lies a pixel inside it
-      // unless the region meets the frame's edge, where clamping is the
-      // frame's replicated border.
-      const uint8_t* rows[3];
-      for (int k = -1; k <= 1; ++k)
-        rows[k + 1] = pre_.data() + size_t(std::clamp(ly + k, 0, r.height - 1)) * r.width * 3;
+      if (!(st[x] & (kMedian | kSingle))) continue;
       const int xs[3] = {std::max(x - 1, 0), x, std::min(x + 1, r.width - 1)};
+      if (!(st[x] & kMedian) && !mixesSources(states, xs)) continue;
       for (int c = 0; c < 3; ++c) {
         uint8_t v[9];
         for (int k = 0; k < 9; ++k) v[k] = rows[k / 3][3 * xs[k % 3] + c];
@@ -344,7 +363,14 @@ void MorphRenderer::stages(const MorphPair& p, MorphStages& st) const {
       st.blended.at<cv::Vec3b>(Y, X) = covered ? pre : cv::Vec3b(0, 0, 0);
       st.holes.at<uint8_t>(Y, X) = covered ? 0 : 255;
       st.filled.at<cv::Vec3b>(Y, X) = pre;
-      st.medianed.at<uint8_t>(Y, X) = (state_[i] & kMedian) ? 255 : 0;
+      bool median = state_[i] & kMedian;
+      if (!median && (state_[i] & kSingle)) {
+        const uint8_t* states[3];
+        for (int k = -1; k <= 1; ++k) states[k + 1] = state_.data() + size_t(std::clamp(y + k, 0, r.height - 1)) * r.width;
+        const int xs[3] = {std::max(x - 1, 0), x, std::min(x + 1, r.width - 1)};
+        median = mixesSources(states, xs);
+      }
+      st.medianed.at<uint8_t>(Y, X) = median ? 255 : 0;
     }
   }
 }

@@ -52,6 +52,8 @@ void referenceMorph(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, con
   cv::Mat morph(i0.size(), CV_8UC3, cv::Scalar::all(0));
   cv::Mat covered(i0.size(), CV_8U, cv::Scalar(0));
   cv::Mat candidate(i0.size(), CV_8U, cv::Scalar(0));
+  cv::Mat single(i0.size(), CV_8U, cv::Scalar(0));  // one warp alone, the other weighted
+  cv::Mat source(i0.size(), CV_8U, cv::Scalar(0));  // 0 hole, 1 W0 only, 2 W1 only, 3 both
   const int weight = std::min(a, kAlphaOne - a);
   for (int y = 0; y < i0.rows; ++y) {
     for (int x = 0; x < i0.cols; ++x) {
@@ -67,17 +69,27 @@ void referenceMorph(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, con
         noisy = ((diff * weight) >> kAlphaBits) > options.disagreement;
       } else if (h0) {
         morph.at<cv::Vec3b>(y, x) = p;
-        noisy = a > 0;
+        single.at<uint8_t>(y, x) = a > 0;
       } else if (h1) {
         morph.at<cv::Vec3b>(y, x) = q;
-        noisy = a < kAlphaOne;
+        single.at<uint8_t>(y, x) = a < kAlphaOne;
       } else {
         noisy = true;
       }
       covered.at<uint8_t>(y, x) = (h0 || h1) ? 255 : 0;
       candidate.at<uint8_t>(y, x) = noisy ? 255 : 0;
+      source.at<uint8_t>(y, x) = uint8_t((h0 ? 1 : 0) | (h1 ? 2 : 0));
     }
   }
+  // A single-source pixel is a candidate where its 3x3 neighbourhood mixes sources.
+  for (int y = 0; y < i0.rows; ++y)
+    for (int x = 0; x < i0.cols; ++x) {
+      if (!single.at<uint8_t>(y, x)) continue;
+      for (int k = 0; k < 9; ++k) {
+        const int yy = std::clamp(y + k / 3 - 1, 0, i0.rows - 1), xx = std::clamp(x + k % 3 - 1, 0, i0.cols - 1);
+        if (source.at<uint8_t>(yy, xx) != source.at<uint8_t>(y, x)) candidate.at<uint8_t>(y, x) = 255;
+      }
+    }
   if (stages) {
     stages->warp0 = w0;
     stages->warp1 = w1;
