@@ -1,5 +1,5 @@
 # unit tests of lib/morph
 test('unit-morph',
-  executable('test-morph', files('test_pair_morph.cc'),
+  executable('test-morph', files('test_pair_morph.cc', 'test_morpher.cc'),
     dependencies : [libmiketalk_dep, gtest_dep]),
   env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)
