@@ -1,1 +1,29 @@
 # gst/: the `miketalk` plugin, thin GStreamer glue over libmiketalk.
+gst_inc = include_directories('.')
+
+# The one wire format of the utterance timeline (timeline-event.h), for the
+# plugin and for tests and programs that read or write the event.
+libmiketalk_gst_event = static_library('miketalk_gst_event', files('timeline-event.cc'),
+  include_directories : [gst_inc, lib_inc],
+  dependencies : [gst_dep],
+  pic : true)
+timeline_event_dep = declare_dependency(link_with : libmiketalk_gst_event,
+  include_directories : [gst_inc, lib_inc],
+  dependencies : [gst_dep])
+
+# Each element adds its sources and dependencies here, and one
+# GST_ELEMENT_REGISTER line in plugin.cc.
+plugin_sources = files('plugin.cc')
+plugin_deps = [timeline_event_dep, gst_dep, gstbase_dep, gstaudio_dep]
+
+# festivalsrc (docs/festivalsrc.md)
+plugin_sources += files('festivalsrc.cc')
+plugin_deps += [libmiketalk_tts_dep]
+
+gstmiketalk = shared_library('gstmiketalk', plugin_sources,
+  dependencies : plugin_deps,
+  cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"'],
+  # libFestival.a is linked into the plugin; export only the plugin symbols.
+  gnu_symbol_visibility : 'hidden',
+  install : true,
+  install_dir : plugins_install_dir)

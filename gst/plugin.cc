@@ -1,0 +1,14 @@
+// The `miketalk` plugin: one registration line per element.
+#include <gst/gst.h>
+
+#include "festivalsrc.h"
+
+static gboolean pluginInit(GstPlugin* plugin) {
+  gboolean registered = FALSE;
+  registered |= GST_ELEMENT_REGISTER(festivalsrc, plugin);
+  return registered;
+}
+
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, miketalk,
+                  "MikeTalk: text to a lip-synced talking face (Ezzat & Poggio 1998)", pluginInit,
+                  MIKETALK_VERSION, "LGPL", "gst-miketalk", "https://github.com/gst-miketalk/gst-miketalk")

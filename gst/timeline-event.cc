@@ -1,0 +1,259 @@
+// The miketalk/utterance wire format (docs/timeline-event.md): one place that
+// writes it and one that reads it, so that producer and consumers cannot
+// drift apart. Parsing trusts nothing: every field's type, every count and
+// every time is checked before *out is touched.
+#include "timeline-event.h"
+
+#include <string>
+#include <vector>
+
+namespace miketalk {
+
+namespace {
+
+constexpr int kVersion = 1;
+constexpr int kMaxSampleRate = 1000000;
+
+int64_t samplesToNs(int64_t samples, int rate) {
+  return static_cast<int64_t>((static_cast<__int128>(samples) * 1000000000) / rate);
+}
+
+void appendString(GValue* array, const std::string& s) {
+  GValue v = G_VALUE_INIT;
+  g_value_init(&v, G_TYPE_STRING);
+  g_value_set_string(&v, s.c_str());
+  gst_value_array_append_and_take_value(array, &v);
+}
+
+void appendInt64(GValue* array, int64_t x) {
+  GValue v = G_VALUE_INIT;
+  g_value_init(&v, G_TYPE_INT64);
+  g_value_set_int64(&v, x);
+  gst_value_array_append_and_take_value(array, &v);
+}
+
+void takeArray(GstStructure* s, const char* field, GValue* array) { gst_structure_take_value(s, field, array); }
+
+// Typed field readers: false and *error naming the field when it is missing
+// or of another type.
+bool getUint64(const GstStructure* s, const char* field, guint64* out, std::string* error) {
+  const GValue* v = gst_structure_get_value(s, field);
+  if (v == nullptr || !G_VALUE_HOLDS_UINT64(v)) {
+    *error = std::string("field '") + field + "' is missing or not a guint64";
+    return false;
+  }
+  *out = g_value_get_uint64(v);
+  return true;
+}
+
+bool getInt64(const GstStructure* s, const char* field, gint64* out, std::string* error) {
+  const GValue* v = gst_structure_get_value(s, field);
+  if (v == nullptr || !G_VALUE_HOLDS_INT64(v)) {
+    *error = std::string("field '") + field + "' is missing or not a gint64";
+    return false;
+  }
+  *out = g_value_get_int64(v);
+  return true;
+}
+
+bool getInt(const GstStructure* s, const char* field, int* out, std::string* error) {
+  const GValue* v = gst_structure_get_value(s, field);
+  if (v == nullptr || !G_VALUE_HOLDS_INT(v)) {
+    *error = std::string("field '") + field + "' is missing or not a gint";
+    return false;
+  }
+  *out = g_value_get_int(v);
+  return true;
+}
+
+bool getString(const GstStructure* s, const char* field, std::string* out, std::string* error) {
+  const GValue* v = gst_structure_get_value(s, field);
+  if (v == nullptr || !G_VALUE_HOLDS_STRING(v) || g_value_get_string(v) == nullptr ||
+      *g_value_get_string(v) == '\0') {
+    *error = std::string("field '") + field + "' is missing, not a string or empty";
+    return false;
+  }
+  *out = g_value_get_string(v);
+  return true;
+}
+
+bool getStringArray(const GstStructure* s, const char* field, std::vector<std::string>* out, std::string* error) {
+  const GValue* v = gst_structure_get_value(s, field);
+  if (v == nullptr || !GST_VALUE_HOLDS_ARRAY(v)) {
+    *error = std::string("field '") + field + "' is missing or not a GstValueArray";
+    return false;
+  }
+  guint n = gst_value_array_get_size(v);
+  out->clear();
+  out->reserve(n);
+  for (guint i = 0; i < n; ++i) {
+    const GValue* e = gst_value_array_get_value(v, i);
+    if (!G_VALUE_HOLDS_STRING(e) || g_value_get_string(e) == nullptr) {
+      *error = std::string("field '") + field + "': element " + std::to_string(i) + " is not a string";
+      return false;
+    }
+    out->push_back(g_value_get_string(e));
+  }
+  return true;
+}
+
+bool getInt64Array(const GstStructure* s, const char* field, std::vector<int64_t>* out, std::string* error) {
+  const GValue* v = gst_structure_get_value(s, field);
+  if (v == nullptr || !GST_VALUE_HOLDS_ARRAY(v)) {
+    *error = std::string("field '") + field + "' is missing or not a GstValueArray";
+    return false;
+  }
+  guint n = gst_value_array_get_size(v);
+  out->clear();
+  out->reserve(n);
+  for (guint i = 0; i < n; ++i) {
+    const GValue* e = gst_value_array_get_value(v, i);
+    if (!G_VALUE_HOLDS_INT64(e)) {
+      *error = std::string("field '") + field + "': element " + std::to_string(i) + " is not a gint64";
+      return false;
+    }
+    out->push_back(g_value_get_int64(e));
+  }
+  return true;
+}
+
+}  // namespace
+
+GstStructure* utteranceStructureNew(const UtteranceTimeline& u, GstClockTime stream_start) {
+  GstStructure* s = gst_structure_new(kUtteranceEventName, "version", G_TYPE_INT, kVersion, "id", G_TYPE_UINT64,
+                                      static_cast<guint64>(u.id), "stream-start", G_TYPE_UINT64,
+                                      static_cast<guint64>(stream_start), "duration", G_TYPE_UINT64,
+                                      static_cast<guint64>(u.duration_ns()), "sample-rate", G_TYPE_INT,
+                                      u.sample_rate, "samples", G_TYPE_INT64, static_cast<gint64>(u.samples),
+                                      "voice", G_TYPE_STRING, u.voice.c_str(), "phone-set", G_TYPE_STRING,
+                                      u.phone_set.c_str(), nullptr);
+  GValue names = G_VALUE_INIT, starts = G_VALUE_INIT, ends = G_VALUE_INIT;
+  g_value_init(&names, GST_TYPE_ARRAY);
+  g_value_init(&starts, GST_TYPE_ARRAY);
+  g_value_init(&ends, GST_TYPE_ARRAY);
+  for (const TimedPhone& p : u.phones) {
+    appendString(&names, p.name);
+    appendInt64(&starts, p.start_ns);
+    appendInt64(&ends, p.end_ns);
+  }
+  takeArray(s, "phone-names", &names);
+  takeArray(s, "phone-starts", &starts);
+  takeArray(s, "phone-ends", &ends);
+
+  GValue texts = G_VALUE_INIT, wstarts = G_VALUE_INIT, wends = G_VALUE_INIT;
+  g_value_init(&texts, GST_TYPE_ARRAY);
+  g_value_init(&wstarts, GST_TYPE_ARRAY);
+  g_value_init(&wends, GST_TYPE_ARRAY);
+  for (const TimedWord& w : u.words) {
+    appendString(&texts, w.text);
+    appendInt64(&wstarts, w.start_ns);
+    appendInt64(&wends, w.end_ns);
+  }
+  takeArray(s, "word-texts", &texts);
+  takeArray(s, "word-starts", &wstarts);
+  takeArray(s, "word-ends", &wends);
+  return s;
+}
+
+GstEvent* utteranceEventNew(const UtteranceTimeline& utterance, GstClockTime stream_start) {
+  return gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_STICKY, utteranceStructureNew(utterance, stream_start));
+}
+
+bool isUtteranceEvent(GstEvent* event) {
+  return event != nullptr && GST_EVENT_TYPE(event) == GST_EVENT_CUSTOM_DOWNSTREAM_STICKY &&
+         gst_event_has_name(event, kUtteranceEventName);
+}
+
+bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstClockTime* stream_start,
+                             std::string* error) {
+  std::string e;
+  auto fail = [&](const std::string& why) {
+    *error = std::string(kUtteranceEventName) + ": " + why;
+    return false;
+  };
+  if (s == nullptr) return fail("no structure");
+  if (!gst_structure_has_name(s, kUtteranceEventName))
+    return fail(std::string("structure is named '") + gst_structure_get_name(s) + "'");
+
+  int version = 0;
+  if (!getInt(s, "version", &version, &e)) return fail(e);
+  if (version != kVersion)
+    return fail("version " + std::to_string(version) + " is not the supported version " + std::to_string(kVersion));
+
+  UtteranceTimeline u;
+  guint64 id = 0, start = 0, duration = 0;
+  gint64 samples = 0;
+  if (!getUint64(s, "id", &id, &e) || !getUint64(s, "stream-start", &start, &e) ||
+      !getUint64(s, "duration", &duration, &e) || !getInt(s, "sample-rate", &u.sample_rate, &e) ||
+      !getInt64(s, "samples", &samples, &e) || !getString(s, "voice", &u.voice, &e) ||
+      !getString(s, "phone-set", &u.phone_set, &e))
+    return fail(e);
+  if (!GST_CLOCK_TIME_IS_VALID(start)) return fail("field 'stream-start' is GST_CLOCK_TIME_NONE");
+  if (u.sample_rate <= 0 || u.sample_rate > kMaxSampleRate)
+    return fail("field 'sample-rate' " + std::to_string(u.sample_rate) + " is outside 1.." +
+                std::to_string(kMaxSampleRate));
+  if (samples < 0) return fail("field 'samples' " + std::to_string(samples) + " is negative");
+  // Beyond ~292 years of audio the ns arithmetic would overflow.
+  if (samples > static_cast<gint64>(u.sample_rate) * 1000000000LL)
+    return fail("field 'samples' " + std::to_string(samples) + " is implausibly large");
+  u.id = id;
+  u.samples = samples;
+  const int64_t expected_duration = samplesToNs(samples, u.sample_rate);
+  if (duration != static_cast<guint64>(expected_duration))
+    return fail("field 'duration' " + std::to_string(duration) + " ns is not samples/sample-rate = " +
+                std::to_string(expected_duration) + " ns");
+
+  std::vector<std::string> names, texts;
+  std::vector<int64_t> starts, ends, wstarts, wends;
+  if (!getStringArray(s, "phone-names", &names, &e) || !getInt64Array(s, "phone-starts", &starts, &e) ||
+      !getInt64Array(s, "phone-ends", &ends, &e) || !getStringArray(s, "word-texts", &texts, &e) ||
+      !getInt64Array(s, "word-starts", &wstarts, &e) || !getInt64Array(s, "word-ends", &wends, &e))
+    return fail(e);
+  if (starts.size() != names.size() || ends.size() != names.size())
+    return fail("phone-names, phone-starts and phone-ends have " + std::to_string(names.size()) + ", " +
+                std::to_string(starts.size()) + " and " + std::to_string(ends.size()) + " elements");
+  if (wstarts.size() != texts.size() || wends.size() != texts.size())
+    return fail("word-texts, word-starts and word-ends have " + std::to_string(texts.size()) + ", " +
+                std::to_string(wstarts.size()) + " and " + std::to_string(wends.size()) + " elements");
+  if (samples > 0 && names.empty()) return fail("an utterance with audio has no phones");
+
+  int64_t previous_end = 0;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const std::string where = "phone " + std::to_string(i) + " (" + names[i] + ")";
+    if (names[i].empty()) return fail("phone " + std::to_string(i) + " has an empty name");
+    if (starts[i] != previous_end)
+      return fail(where + " starts at " + std::to_string(starts[i]) + " ns, not at the previous phone's end " +
+                  std::to_string(previous_end) + " ns");
+    if (ends[i] < starts[i]) return fail(where + " ends before it starts");
+    if (ends[i] > expected_duration) return fail(where + " ends after the utterance");
+    previous_end = ends[i];
+    u.phones.push_back({names[i], starts[i], ends[i]});
+  }
+  if (!names.empty() && previous_end != expected_duration)
+    return fail("the phones end at " + std::to_string(previous_end) + " ns, not at the utterance's end " +
+                std::to_string(expected_duration) + " ns");
+
+  int64_t previous_start = 0;
+  for (size_t i = 0; i < texts.size(); ++i) {
+    const std::string where = "word " + std::to_string(i);
+    if (wstarts[i] < previous_start || wstarts[i] < 0) return fail(where + " starts before the word before it");
+    if (wends[i] < wstarts[i]) return fail(where + " ends before it starts");
+    if (wends[i] > expected_duration) return fail(where + " ends after the utterance");
+    previous_start = wstarts[i];
+    u.words.push_back({texts[i], wstarts[i], wends[i]});
+  }
+
+  *out = std::move(u);
+  if (stream_start != nullptr) *stream_start = start;
+  return true;
+}
+
+bool parseUtteranceEvent(GstEvent* event, UtteranceTimeline* out, GstClockTime* stream_start, std::string* error) {
+  if (!isUtteranceEvent(event)) {
+    *error = std::string(kUtteranceEventName) + ": not a sticky custom downstream event of that name";
+    return false;
+  }
+  return parseUtteranceStructure(gst_event_get_structure(event), out, stream_start, error);
+}
+
+}  // namespace miketalk
