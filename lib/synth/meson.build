@@ -1,1 +1,8 @@
-# lib/synth: sources are appended to miketalk_sources here.
+# lib/synth: the synthetic default subject (docs/synthetic-subject.md).
+miketalk_sources += files(
+  'articulation.cc',
+  'face_geometry.cc',
+  'face_texture.cc',
+  'scene_model.cc',
+  'synthetic_face.cc',
+)

@@ -1,1 +1,5 @@
-# tools/synth
+# tools/synth: miketalk-synth, the synthetic subject's images and ground truth.
+miketalk_synth_exe = executable('miketalk-synth',
+  files('miketalk_synth.cc'),
+  dependencies : [libmiketalk_dep],
+  install : true)

@@ -1,1 +1,5 @@
 # unit tests of lib/synth
+test('unit-synth',
+  executable('test-synth', files('test_articulation.cc', 'test_synthetic_face.cc'),
+    dependencies : [libmiketalk_dep, gtest_dep]),
+  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)

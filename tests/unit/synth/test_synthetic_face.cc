@@ -1,0 +1,336 @@
+// Rendering and ground truth of the synthetic subject.
+#include <cmath>
+#include <string>
+
+#include <glib.h>
+#include <gtest/gtest.h>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/error.h"
+#include "synth/synthetic_face.h"
+
+namespace synth = miketalk::synth;
+using synth::Articulation;
+using synth::Surface;
+using synth::SyntheticFace;
+
+namespace {
+
+const SyntheticFace& face() {
+  static const SyntheticFace f;
+  return f;
+}
+
+const Articulation& V(const char* name) { return synth::visemeArticulation(name); }
+
+cv::Mat render(const Articulation& a) {
+  cv::Mat img;
+  face().render(a, img);
+  return img;
+}
+
+std::string sha256(const cv::Mat& m) {
+  EXPECT_TRUE(m.isContinuous());
+  gchar* s = g_compute_checksum_for_data(G_CHECKSUM_SHA256, m.data, m.total() * m.elemSize());
+  std::string r(s);
+  g_free(s);
+  return r;
+}
+
+int countInterior(const cv::Mat& ids) {
+  int n = 0;
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x) n += synth::isMouthInterior(static_cast<Surface>(ids.at<uint8_t>(y, x)));
+  return n;
+}
+
+// Mouth box (pixels) of the default size: the lip line is at y = 327.
+const cv::Rect kMouthBox(192 - 80, 327 - 40, 160, 110);
+
+cv::Vec2f bilinear(const cv::Mat& f, double x, double y) {
+  int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
+  double ax = x - ix, ay = y - iy;
+  auto at = [&](int xx, int yy) { return f.at<cv::Vec2f>(yy, xx); };
+  cv::Vec2f r = at(ix, iy) * static_cast<float>((1 - ax) * (1 - ay)) + at(ix + 1, iy) * static_cast<float>(ax * (1 - ay)) +
+                at(ix, iy + 1) * static_cast<float>((1 - ax) * ay) + at(ix + 1, iy + 1) * static_cast<float>(ax * ay);
+  return r;
+}
+
+// PSNR over mask pixels of a against b.
+double maskedPsnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
+  double se = 0;
+  long n = 0;
+  for (int y = 0; y < a.rows; ++y)
+    for (int x = 0; x < a.cols; ++x) {
+      if (!mask.at<uint8_t>(y, x)) continue;
+      for (int c = 0; c < 3; ++c) {
+        double d = double(a.at<cv::Vec3b>(y, x)[c]) - double(b.at<cv::Vec3b>(y, x)[c]);
+        se += d * d;
+      }
+      n += 3;
+    }
+  EXPECT_GT(n, 0);
+  double mse = se / n;
+  return mse <= 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse);
+}
+
+}  // namespace
+
+TEST(SynthFace, DefaultSizeIsEvenAndTallEnough) {
+  EXPECT_EQ(face().size(), cv::Size(384, 480));
+  cv::Mat img = render(V("#"));
+  EXPECT_EQ(img.type(), CV_8UC3);
+  EXPECT_EQ(img.size(), cv::Size(384, 480));
+}
+
+TEST(SynthFace, RejectsBadSizes) {
+  EXPECT_THROW(SyntheticFace(cv::Size(385, 480)), miketalk::Error);
+  EXPECT_THROW(SyntheticFace(cv::Size(384, 200)), miketalk::Error);
+  EXPECT_THROW(SyntheticFace(cv::Size(200, 480)), miketalk::Error);
+  try {
+    SyntheticFace f(cv::Size(384, 481));
+    FAIL();
+  } catch (const miketalk::Error& e) {
+    EXPECT_EQ(e.describe(), "384x481: the synthetic face needs an even width and height; round the size to even numbers");
+  }
+}
+
+TEST(SynthFace, UnknownVisemeNamesTheValidOnes) {
+  try {
+    synth::visemeArticulation("zz");
+    FAIL() << "no error";
+  } catch (const miketalk::Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "unknown viseme 'zz'; the synthetic subject knows: p f t w ch k i e aa uh @@ oo u w-au o-ou #");
+    EXPECT_EQ(e.where(), "zz");
+  }
+}
+
+TEST(SynthFace, RenderIsDeterministicAcrossRunsAndThreadCounts) {
+  const int threads = cv::getNumThreads();
+  cv::Mat a = render(V("aa"));
+  cv::Mat b = render(V("aa"));
+  cv::setNumThreads(1);
+  cv::Mat c = render(V("aa"));
+  SyntheticFace fresh;  // textures painted single-threaded
+  cv::Mat d;
+  fresh.render(V("aa"), d);
+  cv::setNumThreads(3);
+  cv::Mat e = render(V("aa"));
+  cv::setNumThreads(threads);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(a, c, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(a, d, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(a, e, cv::NORM_INF), 0);
+}
+
+TEST(SynthFace, PinnedChecksumOfOneRender) {
+  // Changes whenever the subject's look changes: update it on purpose only, and
+  // rebuild the default model with it.
+  EXPECT_EQ(sha256(render(V("aa"))), "906f54dfdc519f419f55eff1555cf5907954702b65fed3b1937396d138a124a4");
+}
+
+TEST(SynthFace, LerpEndpointsRenderTheEndpoints) {
+  cv::Mat a = render(V("i")), b = render(V("oo"));
+  EXPECT_EQ(cv::norm(render(synth::lerp(V("i"), V("oo"), 0.0f)), a, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(render(synth::lerp(V("i"), V("oo"), 1.0f)), b, cv::NORM_INF), 0);
+  Articulation m = synth::lerp(V("i"), V("oo"), 0.5f);
+  EXPECT_FLOAT_EQ(m.jaw_open, 0.5f * (V("i").jaw_open + V("oo").jaw_open));
+  EXPECT_FLOAT_EQ(m.lip_spread, 0.5f * (V("i").lip_spread + V("oo").lip_spread));
+}
+
+TEST(SynthFace, ClosedMouthShowsNoInteriorOpenMouthShowsMuch) {
+  cv::Mat ids;
+  face().surfaces(V("#"), ids);
+  EXPECT_EQ(countInterior(ids), 0);
+  face().surfaces(V("p"), ids);
+  EXPECT_EQ(countInterior(ids), 0);
+  face().surfaces(V("aa"), ids);
+  const int open = countInterior(ids);
+  EXPECT_GT(open, 2000);
+  // In the image: the mouth box of `aa` has many dark cavity and bright teeth pixels, `#` none.
+  auto count = [](const cv::Mat& img, bool dark) {
+    cv::Mat grey;
+    cv::cvtColor(img(kMouthBox), grey, cv::COLOR_BGR2GRAY);
+    return dark ? cv::countNonZero(grey < 30) : cv::countNonZero(grey > 175);
+  };
+  cv::Mat closed = render(V("#")), wide = render(V("aa"));
+  EXPECT_LT(count(closed, true), 60);  // the shaded seam between the lips and its corners
+  EXPECT_GT(count(wide, true), 1000);
+  EXPECT_GT(count(wide, false), 80);
+  // The interior is where the renderer says it is: cavity pixels are dark.
+  int dark_cavity = 0, cavity = 0;
+  cv::Mat grey;
+  cv::cvtColor(wide, grey, cv::COLOR_BGR2GRAY);
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x)
+      if (ids.at<uint8_t>(y, x) == uint8_t(Surface::kCavity)) {
+        ++cavity;
+        dark_cavity += grey.at<uint8_t>(y, x) < 45;
+      }
+  EXPECT_GT(cavity, 1000);
+  EXPECT_GT(dark_cavity, cavity * 9 / 10);
+}
+
+TEST(SynthFace, JawAndChinDropWithJawOpen) {
+  // Lowest skin pixel on the centre column: the chin.
+  auto chin = [](const Articulation& a) {
+    cv::Mat ids;
+    face().surfaces(a, ids);
+    for (int y = ids.rows - 1; y >= 0; --y)
+      if (ids.at<uint8_t>(y, 192) == uint8_t(Surface::kSkin)) return y;
+    return -1;
+  };
+  Articulation half, full;
+  half.jaw_open = 0.5f;
+  full.jaw_open = 1.0f;
+  const int c0 = chin(V("#")), c1 = chin(half), c2 = chin(full);
+  EXPECT_NEAR(c1 - c0, 22, 1);
+  EXPECT_NEAR(c2 - c0, 44, 1);
+  // A point of the chin moves straight down by the jaw drop; the forehead stays.
+  cv::Point2d q;
+  ASSERT_TRUE(face().mapPoint(V("#"), full, {192, 370}, q));
+  EXPECT_NEAR(q.x, 192, 1e-6);
+  EXPECT_NEAR(q.y, 414, 1e-6);
+  ASSERT_TRUE(face().mapPoint(V("#"), full, {150, 150}, q));
+  EXPECT_NEAR(q.x, 150, 1e-9);
+  EXPECT_NEAR(q.y, 150, 1e-9);
+}
+
+TEST(SynthFace, SelfCorrespondenceIsZeroAndValid) {
+  for (const char* v : {"#", "aa", "f", "u"}) {
+    cv::Mat flow, valid;
+    face().correspondence(V(v), V(v), flow, valid);
+    ASSERT_EQ(flow.type(), CV_32FC2);
+    ASSERT_EQ(valid.type(), CV_8U);
+    EXPECT_LT(cv::norm(flow, cv::NORM_INF), 1e-4) << v;
+    // Only pixels on anti-aliased edges are invalid.
+    EXPECT_GT(cv::countNonZero(valid), 0.95 * valid.total()) << v;
+    // The face (cheeks, forehead, nose) is fully valid.
+    EXPECT_EQ(cv::countNonZero(valid(cv::Rect(130, 240, 40, 40))), 1600) << v;
+    EXPECT_EQ(cv::countNonZero(valid(cv::Rect(150, 130, 80, 40))), 3200) << v;
+  }
+}
+
+TEST(SynthFace, ExactRoundTripIsIdentity) {
+  // Point by point, without grid interpolation: a -> b -> a returns to the start.
+  const std::pair<const char*, const char*> pairs[] = {{"#", "aa"}, {"i", "u"}, {"f", "oo"}, {"w", "e"}};
+  for (const auto& pr : pairs) {
+    cv::Mat flow, valid;
+    face().correspondence(V(pr.first), V(pr.second), flow, valid);
+    double worst = 0;
+    int checked = 0;
+    for (int y = kMouthBox.y - 20; y < kMouthBox.y + kMouthBox.height + 40; ++y)
+      for (int x = kMouthBox.x; x < kMouthBox.x + kMouthBox.width; ++x) {
+        if (!valid.at<uint8_t>(y, x)) continue;
+        cv::Point2d q, back;
+        ASSERT_TRUE(face().mapPoint(V(pr.first), V(pr.second), {double(x), double(y)}, q));
+        cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+        EXPECT_NEAR(q.x, x + f[0], 1e-3);
+        EXPECT_NEAR(q.y, y + f[1], 1e-3);
+        ASSERT_TRUE(face().mapPoint(V(pr.second), V(pr.first), q, back));
+        worst = std::max(worst, std::hypot(back.x - x, back.y - y));
+        ++checked;
+      }
+    EXPECT_GT(checked, 5000) << pr.first << "->" << pr.second;
+    EXPECT_LT(worst, 1e-6) << pr.first << "->" << pr.second;
+  }
+}
+
+TEST(SynthFace, GridRoundTripIsIdentityOnValidPixels) {
+  // Through the two flow fields, reading the return flow bilinearly: only the
+  // interpolation of a smooth field separates it from the identity.
+  const std::pair<const char*, const char*> pairs[] = {{"#", "aa"}, {"i", "u"}, {"f", "oo"}, {"w", "e"}};
+  for (const auto& pr : pairs) {
+    cv::Mat fab, vab, fba, vba;
+    face().correspondence(V(pr.first), V(pr.second), fab, vab);
+    face().correspondence(V(pr.second), V(pr.first), fba, vba);
+    double worst = 0, sum = 0;
+    long checked = 0;
+    for (int y = 0; y < fab.rows; ++y)
+      for (int x = 0; x < fab.cols; ++x) {
+        if (!vab.at<uint8_t>(y, x)) continue;
+        cv::Vec2f f = fab.at<cv::Vec2f>(y, x);
+        double qx = x + f[0], qy = y + f[1];
+        int ix = static_cast<int>(std::floor(qx)), iy = static_cast<int>(std::floor(qy));
+        if (!(vba.at<uint8_t>(iy, ix) && vba.at<uint8_t>(iy, ix + 1) && vba.at<uint8_t>(iy + 1, ix) &&
+              vba.at<uint8_t>(iy + 1, ix + 1)))
+          continue;
+        cv::Vec2f g = bilinear(fba, qx, qy);
+        double ex = qx + g[0] - x, ey = qy + g[1] - y;
+        double e = std::sqrt(ex * ex + ey * ey);
+        worst = std::max(worst, e);
+        sum += e;
+        ++checked;
+      }
+    EXPECT_GT(checked, 150000) << pr.first << "->" << pr.second;
+    EXPECT_LT(sum / checked, 0.002) << pr.first << "->" << pr.second;
+    EXPECT_LT(worst, 0.1) << pr.first << "->" << pr.second;
+  }
+}
+
+TEST(SynthFace, TrueFlowWarpReproducesTheTarget) {
+  const std::pair<const char*, const char*> pairs[] = {{"#", "aa"}, {"aa", "#"}, {"i", "u"}, {"f", "ch"}, {"oo", "t"}};
+  for (const auto& pr : pairs) {
+    cv::Mat a = render(V(pr.first)), b = render(V(pr.second));
+    // Backward warp: for each pixel of b, read a where that point is in a.
+    cv::Mat fba, vba;
+    face().correspondence(V(pr.second), V(pr.first), fba, vba);
+    cv::Mat map(fba.size(), CV_32FC2);
+    for (int y = 0; y < map.rows; ++y)
+      for (int x = 0; x < map.cols; ++x) map.at<cv::Vec2f>(y, x) = fba.at<cv::Vec2f>(y, x) + cv::Vec2f(float(x), float(y));
+    cv::Mat warped;
+    cv::remap(a, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    double psnr = maskedPsnr(warped, b, vba);
+    EXPECT_GE(psnr, 35.0) << pr.first << "->" << pr.second;
+    // The same inside the mouth region alone, where everything moves.
+    cv::Mat mouth_mask = cv::Mat::zeros(vba.size(), CV_8U);
+    vba(kMouthBox).copyTo(mouth_mask(kMouthBox));
+    if (cv::countNonZero(mouth_mask) > 500) EXPECT_GE(maskedPsnr(warped, b, mouth_mask), 32.0) << pr.first << "->" << pr.second;
+  }
+}
+
+TEST(SynthFace, InteriorIsNotValidAgainstAClosedMouth) {
+  cv::Mat ids, flow, valid;
+  face().surfaces(V("aa"), ids);
+  face().correspondence(V("aa"), V("#"), flow, valid);
+  int interior = 0, interior_valid = 0;
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x)
+      if (synth::isMouthInterior(static_cast<Surface>(ids.at<uint8_t>(y, x)))) {
+        ++interior;
+        interior_valid += valid.at<uint8_t>(y, x) != 0;
+      }
+  EXPECT_GT(interior, 2000);
+  EXPECT_EQ(interior_valid, 0);
+  // Interior seen in two open poses corresponds (rigid teeth and tongue).
+  face().correspondence(V("aa"), V("uh"), flow, valid);
+  int both = 0;
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x)
+      if (ids.at<uint8_t>(y, x) == uint8_t(Surface::kCavity) && valid.at<uint8_t>(y, x)) ++both;
+  EXPECT_GT(both, 300);
+}
+
+TEST(SynthFace, DisplacementIsFoldFreeForEveryViseme) {
+  for (const auto& n : synth::visemeNames()) EXPECT_GT(face().minJacobianDeterminant(V(n.c_str())), 0.3) << n;
+}
+
+TEST(SynthFace, DisplacementIsFoldFreeAtTheCornersOfTheParameterBox) {
+  // Every skin parameter at an end of its range, in all 256 combinations.
+  double worst = 1e9;
+  for (int m = 0; m < 256; ++m) {
+    Articulation a;
+    a.jaw_open = (m & 1) ? 1.f : 0.f;
+    a.lip_spread = (m & 2) ? 1.f : -1.f;
+    a.rounding = (m & 4) ? 1.f : 0.f;
+    a.protrusion = (m & 8) ? 1.f : 0.f;
+    a.upper_lip_raise = (m & 16) ? 1.f : 0.f;
+    a.lower_lip_raise = (m & 32) ? 1.f : -1.f;
+    a.lower_lip_tuck = (m & 64) ? 1.f : 0.f;
+    a.teeth = (m & 128) ? 1.f : 0.f;  // (the tongue does not move the skin)
+    worst = std::min(worst, face().minJacobianDeterminant(a, 4.0));
+  }
+  EXPECT_GT(worst, 0.15);
+}

@@ -1,0 +1,230 @@
+// miketalk-synth: images and ground truth of the synthetic default subject
+// (docs/synthetic-subject.md).
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <glib.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "common/error.h"
+#include "synth/synthetic_face.h"
+
+namespace {
+
+using miketalk::Error;
+namespace synth = miketalk::synth;
+
+const char kUsage[] =
+    "Usage: miketalk-synth [--size WxH] COMMAND ...\n"
+    "Images and ground truth of the synthetic default subject.\n"
+    "\n"
+    "Commands:\n"
+    "  visemes OUTDIR            one PNG per viseme, NN-<slug>.png, and OUTDIR/visemes.txt\n"
+    "                            (lines '<viseme>\\t<filename>')\n"
+    "  frames FROM TO N OUTDIR   N+1 frames at lerp(FROM, TO, k/N), k = 0..N, as NN.png\n"
+    "  contact-sheet OUT.png     the 16 visemes in a labelled grid\n"
+    "  truth FROM TO OUTDIR      true correspondence FROM -> TO: flow.flo (Middlebury .flo),\n"
+    "                            valid.png (255 where the point is visible in both),\n"
+    "                            from.png and to.png\n"
+    "\n"
+    "FROM and TO are viseme names: p f t w ch k i e aa uh @@ oo u w-au o-ou #\n"
+    "Options:\n"
+    "  --size WxH   image size (even, height >= 240; default 384x480)\n"
+    "  -h, --help   this text\n";
+
+void makeDir(const std::string& dir) {
+  if (g_mkdir_with_parents(dir.c_str(), 0755) != 0)
+    throw Error("cannot create the output directory; check the path and its permissions", dir);
+}
+
+void writePng(const std::string& path, const cv::Mat& img) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, img);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw Error("cannot write the image; check the directory exists and is writable", path);
+}
+
+std::string join(const std::string& dir, const std::string& name) {
+  gchar* p = g_build_filename(dir.c_str(), name.c_str(), nullptr);
+  std::string s(p);
+  g_free(p);
+  return s;
+}
+
+std::string twoDigits(int k, int width) {
+  std::string s = std::to_string(k);
+  while (static_cast<int>(s.size()) < width) s = "0" + s;
+  return s;
+}
+
+int cmdVisemes(const synth::SyntheticFace& face, const std::string& outdir) {
+  makeDir(outdir);
+  std::string list;
+  const auto& names = synth::visemeNames();
+  cv::Mat img;
+  for (size_t i = 0; i < names.size(); ++i) {
+    std::string file = twoDigits(static_cast<int>(i), 2) + "-" + synth::visemeSlug(names[i]) + ".png";
+    face.render(synth::visemeArticulation(names[i]), img);
+    writePng(join(outdir, file), img);
+    list += names[i] + "\t" + file + "\n";
+  }
+  GError* err = nullptr;
+  std::string path = join(outdir, "visemes.txt");
+  if (!g_file_set_contents(path.c_str(), list.c_str(), static_cast<gssize>(list.size()), &err)) {
+    std::string msg = err ? err->message : "unknown error";
+    g_clear_error(&err);
+    throw Error("cannot write the viseme list (" + msg + ")", path);
+  }
+  std::printf("wrote %zu visemes and visemes.txt to %s\n", names.size(), outdir.c_str());
+  return 0;
+}
+
+int parseCount(const std::string& s) {
+  char* end = nullptr;
+  long n = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || n < 1 || n > 9999)
+    throw Error("N must be a whole number of steps between 1 and 9999", s);
+  return static_cast<int>(n);
+}
+
+int cmdFrames(const synth::SyntheticFace& face, const std::string& from, const std::string& to,
+              const std::string& count, const std::string& outdir) {
+  const synth::Articulation& a = synth::visemeArticulation(from);
+  const synth::Articulation& b = synth::visemeArticulation(to);
+  int n = parseCount(count);
+  makeDir(outdir);
+  int width = n >= 100 ? static_cast<int>(std::to_string(n).size()) : 2;
+  cv::Mat img;
+  for (int k = 0; k <= n; ++k) {
+    face.render(synth::lerp(a, b, static_cast<float>(k) / static_cast<float>(n)), img);
+    writePng(join(outdir, twoDigits(k, width) + ".png"), img);
+  }
+  std::printf("wrote %d frames %s -> %s to %s\n", n + 1, from.c_str(), to.c_str(), outdir.c_str());
+  return 0;
+}
+
+int cmdContactSheet(const synth::SyntheticFace& face, const std::string& out) {
+  // Each cell: the face from the brows to below the chin, scaled to 3/4.
+  const cv::Size sz = face.size();
+  const double s = sz.height / 480.0;
+  cv::Rect crop(static_cast<int>(sz.width / 2 - 128 * s), static_cast<int>(130 * s), static_cast<int>(256 * s),
+                static_cast<int>(320 * s));
+  const cv::Size cell(192, 240);
+  const int label_h = 26, cols = 4;
+  const auto& names = synth::visemeNames();
+  const int rows = static_cast<int>((names.size() + cols - 1) / cols);
+  cv::Mat sheet(rows * (cell.height + label_h), cols * cell.width, CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::Mat img, small;
+  for (size_t i = 0; i < names.size(); ++i) {
+    face.render(synth::visemeArticulation(names[i]), img);
+    cv::resize(img(crop), small, cell, 0, 0, cv::INTER_AREA);
+    int cx = static_cast<int>(i % cols) * cell.width, cy = static_cast<int>(i / cols) * (cell.height + label_h);
+    small.copyTo(sheet(cv::Rect(cx, cy + label_h, cell.width, cell.height)));
+    std::string label = std::to_string(i) + "  " + names[i];
+    cv::putText(sheet, label, cv::Point(cx + 8, cy + 19), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(235, 235, 235), 1,
+                cv::LINE_AA);
+  }
+  writePng(out, sheet);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+int cmdTruth(const synth::SyntheticFace& face, const std::string& from, const std::string& to,
+             const std::string& outdir) {
+  const synth::Articulation& a = synth::visemeArticulation(from);
+  const synth::Articulation& b = synth::visemeArticulation(to);
+  makeDir(outdir);
+  cv::Mat flow, valid, img;
+  face.correspondence(a, b, flow, valid);
+  std::string flo = join(outdir, "flow.flo");
+  if (!cv::writeOpticalFlow(flo, flow)) throw Error("cannot write the flow file", flo);
+  writePng(join(outdir, "valid.png"), valid);
+  face.render(a, img);
+  writePng(join(outdir, "from.png"), img);
+  face.render(b, img);
+  writePng(join(outdir, "to.png"), img);
+  std::printf("wrote flow.flo, valid.png (%d of %d pixels valid), from.png, to.png to %s\n", cv::countNonZero(valid),
+              static_cast<int>(valid.total()), outdir.c_str());
+  return 0;
+}
+
+cv::Size parseSize(const std::string& s) {
+  int w = 0, h = 0;
+  char extra = 0;
+  if (std::sscanf(s.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0)
+    throw Error("--size wants WIDTHxHEIGHT, for example 384x480", s);
+  return {w, h};
+}
+
+int run(std::vector<std::string> args) {
+  cv::Size size(synth::SyntheticFace::kDefaultWidth, synth::SyntheticFace::kDefaultHeight);
+  std::vector<std::string> pos;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "-h" || args[i] == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (args[i] == "--size") {
+      if (i + 1 >= args.size()) throw Error("--size needs a value, for example --size 384x480");
+      size = parseSize(args[++i]);
+    } else if (args[i].rfind("--size=", 0) == 0) {
+      size = parseSize(args[i].substr(7));
+    } else if (args[i].size() > 1 && args[i][0] == '-' && args[i] != "-") {
+      throw Error("unknown option; see miketalk-synth --help", args[i]);
+    } else {
+      pos.push_back(args[i]);
+    }
+  }
+  if (pos.empty()) throw Error("no command given; see miketalk-synth --help");
+  const std::string& cmd = pos[0];
+  auto want = [&](size_t n, const char* form) {
+    if (pos.size() != n + 1) throw Error(std::string("usage: miketalk-synth ") + form, cmd);
+  };
+  if (cmd == "visemes") {
+    want(1, "visemes OUTDIR");
+    synth::SyntheticFace face(size);
+    return cmdVisemes(face, pos[1]);
+  }
+  if (cmd == "frames") {
+    want(4, "frames FROM TO N OUTDIR");
+    synth::visemeArticulation(pos[1]);
+    synth::visemeArticulation(pos[2]);
+    parseCount(pos[3]);
+    synth::SyntheticFace face(size);
+    return cmdFrames(face, pos[1], pos[2], pos[3], pos[4]);
+  }
+  if (cmd == "contact-sheet") {
+    want(1, "contact-sheet OUT.png");
+    synth::SyntheticFace face(size);
+    return cmdContactSheet(face, pos[1]);
+  }
+  if (cmd == "truth") {
+    want(3, "truth FROM TO OUTDIR");
+    synth::visemeArticulation(pos[1]);
+    synth::visemeArticulation(pos[2]);
+    synth::SyntheticFace face(size);
+    return cmdTruth(face, pos[1], pos[2], pos[3]);
+  }
+  throw Error("unknown command; the commands are visemes, frames, contact-sheet and truth (see --help)", cmd);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(std::vector<std::string>(argv + 1, argv + argc));
+  } catch (const Error& e) {
+    std::fprintf(stderr, "miketalk-synth: %s\n", e.describe().c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "miketalk-synth: %s\n", e.what());
+    return 1;
+  }
+}
