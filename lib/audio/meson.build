@@ -1,1 +1,3 @@
-# lib/audio: sources are appended to miketalk_sources here.
+# lib/audio: segment time-stretching (SoundTouch), pitch kept, exact lengths.
+miketalk_sources += files('segment_stretcher.cc', 'splice.cc')
+miketalk_deps += soundtouch_dep
