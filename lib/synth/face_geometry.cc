@@ -29,10 +29,13 @@ namespace {
 // corners and beyond, so every term that opens the lips leaves the skin whole
 // outside the cut.
 double openProfile(double x) {
+  // The mean of a lens, (1 - t^2)^1.5, and a fuller oval, (1 - t^4)^1.5.
   double t = x / kMouthHalf;
-  double s = 1 - t * t;
+  double t2 = t * t;
+  double s = 1 - t2;
   if (s <= 0) return 0;
-  return s * std::sqrt(s);
+  double s4 = 1 - t2 * t2;
+  return 0.5 * (s * std::sqrt(s) + s4 * std::sqrt(s4));
 }
 
 // A flatter-topped profile over the middle 80% of the cut: rounded lips open as
@@ -46,7 +49,12 @@ double roundProfile(double x) {
 }
 
 // Region of the mouth that spreads and rounds horizontally (shared by both sides).
-double mouthRegion(double x, double d) { return plateau(x, 30, 85) * plateau(d, 18, 60); }
+// An ellipse around the lips (72 units to the sides, 40 up and down), flat over
+// the lips and zero well inside the face outline, which stays put.
+double mouthRegion(double x, double d) {
+  double qx = x / 72, qd = d / 40;
+  return plateau(std::sqrt(qx * qx + qd * qd), 0.6, 1.0);
+}
 
 }  // namespace
 
@@ -58,9 +66,12 @@ Vec skinDisplacement(Side side, const Coeffs& c, double x, double y) {
   if (g > 0) {
     // Spreading widens the mouth, rounding, protrusion and a wide jaw narrow it.
     v.x += x * g * (0.2 * c.spread - 0.3 * c.round - 0.06 * c.prot - 0.08 * c.jaw);
-    // Spread lips thin: both vermilion borders move toward the line.
-    v.y += 0.1 * c.spread * (-d) * g;
   }
+  // Spread lips thin: both vermilion borders move toward the line (over a wider,
+  // gentler region, so the vertical squeeze stays mild).
+  const double qx = x / 72, qd = d / 48;
+  const double thin = plateau(std::sqrt(qx * qx + qd * qd), 0.3, 1.0);
+  v.y += 0.1 * c.spread * (-d) * thin;
   const double ax = x < 0 ? -x : x;
   const double corner = bump2(ax - kMouthHalf, d, 30, 30);
   v.y += -2.5 * c.spread * corner;  // spread corners rise (a smile), narrowed ones drop
@@ -96,12 +107,14 @@ Vec skinDisplacement(Side side, const Coeffs& c, double x, double y) {
   return v;
 }
 
-Vec lowerTeethOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.85}; }
-Vec tongueOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.85 - c.tongue * 9}; }
+// Rounded, protruded lips hide the lower teeth and tongue: seen from the front
+// they sink behind the lower lip.
+Vec lowerTeethOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.85 + c.round * 14}; }
+Vec tongueOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.75 + c.round * 14 - c.tongue * 9}; }
 Vec cavityOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.5}; }
 
 bool upperFieldMayMove(double x, double y) {
-  // The upper field is zero for |x| > 85 and for d < -60; points move < 22 units.
+  // The upper field is zero for |x| > 72 and for d < -60; points move < 22 units.
   double ax = x < 0 ? -x : x;
   return ax < 127 && lipD(x, y) > -82;
 }
@@ -125,7 +138,7 @@ double ellipseSdf(double x, double y, double a, double b) {
 
 constexpr double kHeadCy = 228, kHeadA = 122, kHeadTop = 168, kHeadBottom = 160;
 
-double headA(double dy) { return dy > 0 ? kHeadA * (1 - 0.22 * smoothstep(0, kHeadBottom, dy)) : kHeadA; }
+double headA(double dy) { return dy > 0 ? kHeadA * (1 - 0.12 * smoothstep(0, kHeadBottom, dy)) : kHeadA; }
 
 double headImplicit(double x, double y) {
   double dy = y - kHeadCy;
@@ -189,11 +202,16 @@ double lowerTeethShape(double x, double y, double px_per_unit) {
   return s;
 }
 
-double tongueShape(double x, double y) { return ellipseSdf(x, y - (kLineY + 14), 30, 12); }
+double tongueShape(double x, double y) { return ellipseSdf(x, y - (kLineY + 9), 32, 14); }
 
 // Large enough to back any opening of the lips, small enough to stay inside the
 // head (the jaw drops twice as far as the cavity moves).
-double cavityShape(double x, double y) { return ellipseSdf(x, y - (kLineY + 10), 64, 40); }
+// Narrowing toward the bottom, where only the middle of the lips opens.
+double cavityShape(double x, double y) {
+  double a = ellipseSdf(x, y - (kLineY + 10), 62, 40);
+  double b = ellipseSdf(x, y - (kLineY - 20), 62, 70);
+  return a > b ? a : b;
+}
 
 double cover(double sdf_px) { return smoothstep(0.75, -0.75, sdf_px); }
 

@@ -35,19 +35,20 @@ double relief(double x, double y) {
   h -= 9 * bump2(ax - 50, y - 222, 32, 22);   // eye sockets
   h += 4 * bump2(ax - 50, y - 223, 22, 12);   // eyeballs
   h += 7 * bump2(ax - 64, y - 262, 40, 30);   // cheekbones
-  double nose_w = 7 + 8 * smoothstep(225, 285, y);
-  double nose_h = 16 * smoothstep(200, 278, y) * (1 - smoothstep(286, 297, y));
+  double nose_w = 8 + 8 * smoothstep(225, 285, y);
+  double nose_h = 12 * smoothstep(205, 280, y) * (1 - smoothstep(286, 297, y));
   h += nose_h * bump2(x, 0, nose_w, 1);
   h += 9 * bump2(x, y - 281, 14, 11);         // nose tip
   h += 6 * bump2(ax - 15, y - 287, 9, 8);     // nose wings
   const double d = geo::lipD(x, y);
   h += 3 * bump2(x, d + 5, 50, 7);            // upper lip
   h += 4.5 * bump2(x, d - 6, 48, 8);          // lower lip
-  h += 1.2 * bump2(ax - 5, y - 309, 2.5, 12); // philtrum ridges
-  h -= 2.5 * bump2(x, d - 22, 28, 6);         // groove above the chin
+  h += 0.9 * bump2(ax - 5, y - 309, 4.5, 12); // philtrum ridges
+  h -= 2.0 * bump2(x, d - 23, 30, 9);         // groove above the chin
   h += 7 * bump2(x, y - 372, 32, 20);         // chin
-  double fold = segmentDistance(ax, y, 19, 292, 57, 338);
-  if (fold < 5) h -= 2.2 * (1 - fold / 5) * (1 - fold / 5);  // nasolabial folds
+  // Nasolabial folds: a broad, shallow groove fading toward its lower end.
+  double fold = segmentDistance(ax, y, 20, 292, 56, 336);
+  if (fold < 9) h -= 1.6 * (1 - (fold / 9) * (fold / 9)) * (1 - (fold / 9) * (fold / 9)) * smoothstep(345, 300, y);
   return h;
 }
 
@@ -146,7 +147,7 @@ Bgr skin(double x, double y) {
   if (ls.present) {
     double m = smoothstep(ls.upper - 0.7, ls.upper + 0.7, y) * smoothstep(ls.lower + 0.8, ls.lower - 0.8, y);
     double roll = smoothstep(ls.upper - 2.2, ls.upper - 0.6, y) * smoothstep(ls.upper + 0.2, ls.upper - 0.6, y);
-    c = c + grey(6 * roll);  // the pale rim above the upper lip
+    c = c + grey(3 * roll);  // the pale rim above the upper lip
     if (m > 0) {
       Bgr lip{98, 94, 182};
       if (d < 0) lip = lip * 0.9;
@@ -222,8 +223,8 @@ namespace {
 // Shared look of one tooth: local coordinate s in [0, 1] across it.
 double toothShade(double s, double edge_dist) {
   double e = 2 * s - 1;
-  double gap = smoothstep(0.0, 0.9, edge_dist);  // dark slits between teeth
-  return (1 - 0.22 * e * e) * (0.45 + 0.55 * gap);
+  double gap = smoothstep(0.0, 0.6, edge_dist);  // narrow slits between teeth
+  return (1 - 0.2 * e * e) * (0.72 + 0.28 * gap);
 }
 
 // Index-free lookup of the tooth containing |x| among cumulative edges.
@@ -273,15 +274,15 @@ Bgr lowerTeeth(double x, double y) {
 }
 
 Bgr tongue(double x, double y) {
-  double dx = x / 30, dy = (y - (geo::kLineY + 14)) / 12;
+  double dx = x / 32, dy = (y - (geo::kLineY + 9)) / 14;
   double r2 = dx * dx + dy * dy;
   Bgr c = Bgr{112, 112, 200} * (1 - 0.45 * clamp01(r2)) * (1 - 0.2 * bump2(x, 0, 3, 1));
-  c = c * (1 + 0.1 * fbm(x, y, 2.4, 2, 81)) * (0.75 + 0.25 * smoothstep(geo::kLineY + 22, geo::kLineY + 6, y));
+  c = c * (1 + 0.1 * fbm(x, y, 2.4, 2, 81)) * (0.7 + 0.3 * smoothstep(geo::kLineY + 20, geo::kLineY - 2, y));
   return c;
 }
 
 Bgr cavity(double x, double y) {
-  double dx = x / 64, dy = (y - (geo::kLineY + 10)) / 40;
+  double dx = x / 62, dy = (y - (geo::kLineY + 10)) / 40;
   double r2 = dx * dx + dy * dy;
   Bgr c = Bgr{30, 30, 66} * (0.45 + 0.55 * clamp01(r2));
   c = c * (1 + 0.22 * fbm(x, y, 4, 2, 91));
@@ -294,7 +295,7 @@ Bgr backdrop(double x, double y) {
   c = c + grey(fbm(x, y, 30, 3, 101) * 7 + fbm(x, y, 3, 2, 102) * 2.5);
   const double ax = x < 0 ? -x : x;
   // Neck, widening into the shoulders.
-  double neck_half = 54 + 150 * smoothstep(415, 490, y);
+  double neck_half = 60 + 150 * smoothstep(415, 490, y);
   double neck = smoothstep(neck_half + 0.75, neck_half - 0.75, ax) * smoothstep(250, 253, y);
   if (neck > 0) {
     Bgr skin_c = Bgr{128, 156, 206} * (0.62 + 0.25 * smoothstep(330, 430, y)) * (1 - 0.25 * (ax / neck_half) * (ax / neck_half));

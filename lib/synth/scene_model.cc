@@ -51,8 +51,8 @@ SceneModel::SceneModel(cv::Size size) : size_(size), s_(size.height / 480.0), cx
   backdrop_ = paint(-half_w, -2, half_w, 482, tex::backdrop);
   upper_teeth_ = paint(-48, geo::kLineY - 26, 48, geo::kLineY + 4, tex::upperTeeth);
   lower_teeth_ = paint(-42, geo::kLineY - 8, 42, geo::kLineY + 22, tex::lowerTeeth);
-  tongue_ = paint(-34, geo::kLineY, 34, geo::kLineY + 29, tex::tongue);
-  cavity_ = paint(-70, geo::kLineY - 34, 70, geo::kLineY + 54, tex::cavity);
+  tongue_ = paint(-36, geo::kLineY - 8, 36, geo::kLineY + 26, tex::tongue);
+  cavity_ = paint(-66, geo::kLineY - 34, 66, geo::kLineY + 54, tex::cavity);
 }
 
 tex::Bgr SceneModel::sample(const Texture& t, Vec u) const {
