@@ -86,7 +86,10 @@ UtteranceTimeline parseTimelineText(const std::string& text, const std::string& 
       }
       const int64_t start = parseCount(w[1]), end = parseCount(w[2]);
       if (start < 0 || end < 0) {
-        throw Error("phone '" + w[0] + "' needs start and end as whole nanoseconds", at(source, number));
+        const bool label_like = parseSecondsToNs(w[0]) >= 0;
+        throw Error("phone '" + w[0] + "' needs start and end as whole nanoseconds" +
+                        (label_like ? " (is this a Festival label file? read it as labels)" : ""),
+                    at(source, number));
       }
       u.phones.push_back({w[0], start, end});
     }

@@ -40,6 +40,9 @@ TEST(TimelineText, Errors) {
             "t:3: expected '<phone> <start_ns> <end_ns>', 'rate <Hz>', 'samples <count>' or 'phone-set <name>'");
   EXPECT_EQ(errorOf([] { parseTimelineText("rate 16000\nsamples 10\npau 0 -5\n", "t"); }),
             "t:3: phone 'pau' needs start and end as whole nanoseconds");
+  EXPECT_EQ(errorOf([] { parseTimelineText("rate 16000\nsamples 10\n0.2200 100 pau\n", "t"); }),
+            "t:3: phone '0.2200' needs start and end as whole nanoseconds (is this a Festival label file? "
+            "read it as labels)");
   EXPECT_EQ(errorOf([] { parseTimelineText("samples 10\n", "t"); }),
             "t: no 'rate <Hz>' line; add the audio's sample rate");
   EXPECT_EQ(errorOf([] { parseTimelineText("rate 8000\n", "t"); }),
