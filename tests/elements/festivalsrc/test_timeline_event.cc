@@ -1,0 +1,156 @@
+// The miketalk/utterance wire format: exact round trip, and every malformed
+// field rejected with a message naming it.
+#include <gtest/gtest.h>
+
+#include <gst/gst.h>
+
+#include <functional>
+#include <string>
+
+#include "timeline-event.h"
+
+namespace {
+
+miketalk::UtteranceTimeline sample() {
+  miketalk::UtteranceTimeline t;
+  t.id = 7;
+  t.voice = "kal_diphone";
+  t.phone_set = "radio";
+  t.sample_rate = 16000;
+  t.samples = 8000;  // 0.5 s
+  t.phones = {{"pau", 0, 100000000}, {"hh", 100000000, 250000000}, {"ay", 250000000, 500000000}};
+  t.words = {{"hi", 100000000, 500000000}};
+  return t;
+}
+
+std::string parseError(const std::function<void(GstStructure*)>& damage) {
+  gst_init(nullptr, nullptr);
+  GstStructure* s = miketalk::utteranceStructureNew(sample(), 3 * GST_SECOND);
+  damage(s);
+  miketalk::UtteranceTimeline out;
+  GstClockTime start = 0;
+  std::string error;
+  bool ok = miketalk::parseUtteranceStructure(s, &out, &start, &error);
+  gst_structure_free(s);
+  return ok ? "(parsed)" : error;
+}
+
+void setInt64Array(GstStructure* s, const char* field, std::initializer_list<gint64> values) {
+  GValue array = G_VALUE_INIT;
+  g_value_init(&array, GST_TYPE_ARRAY);
+  for (gint64 v : values) {
+    GValue e = G_VALUE_INIT;
+    g_value_init(&e, G_TYPE_INT64);
+    g_value_set_int64(&e, v);
+    gst_value_array_append_and_take_value(&array, &e);
+  }
+  gst_structure_take_value(s, field, &array);
+}
+
+}  // namespace
+
+TEST(TimelineEvent, RoundTripsExactly) {
+  gst_init(nullptr, nullptr);
+  GstEvent* event = miketalk::utteranceEventNew(sample(), 3 * GST_SECOND);
+  EXPECT_EQ(GST_EVENT_TYPE(event), GST_EVENT_CUSTOM_DOWNSTREAM_STICKY);
+  EXPECT_TRUE(GST_EVENT_IS_STICKY(event));
+  EXPECT_TRUE(GST_EVENT_IS_SERIALIZED(event));
+  EXPECT_TRUE(miketalk::isUtteranceEvent(event));
+  miketalk::UtteranceTimeline out;
+  GstClockTime start = 0;
+  std::string error;
+  ASSERT_TRUE(miketalk::parseUtteranceEvent(event, &out, &start, &error)) << error;
+  miketalk::UtteranceTimeline in = sample();
+  EXPECT_EQ(start, 3 * GST_SECOND);
+  EXPECT_EQ(out.id, in.id);
+  EXPECT_EQ(out.voice, in.voice);
+  EXPECT_EQ(out.phone_set, in.phone_set);
+  EXPECT_EQ(out.sample_rate, in.sample_rate);
+  EXPECT_EQ(out.samples, in.samples);
+  ASSERT_EQ(out.phones.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(out.phones[i].name, in.phones[i].name);
+    EXPECT_EQ(out.phones[i].start_ns, in.phones[i].start_ns);
+    EXPECT_EQ(out.phones[i].end_ns, in.phones[i].end_ns);
+  }
+  ASSERT_EQ(out.words.size(), 1u);
+  EXPECT_EQ(out.words[0].text, "hi");
+  EXPECT_EQ(out.words[0].start_ns, 100000000);
+  EXPECT_EQ(out.words[0].end_ns, 500000000);
+  // The documented field types (docs/timeline-event.md).
+  const GstStructure* s = gst_event_get_structure(event);
+  EXPECT_STREQ(gst_structure_get_name(s), "miketalk/utterance");
+  EXPECT_EQ(gst_structure_get_field_type(s, "version"), G_TYPE_INT);
+  EXPECT_EQ(gst_structure_get_field_type(s, "id"), G_TYPE_UINT64);
+  EXPECT_EQ(gst_structure_get_field_type(s, "stream-start"), G_TYPE_UINT64);
+  EXPECT_EQ(gst_structure_get_field_type(s, "duration"), G_TYPE_UINT64);
+  EXPECT_EQ(gst_structure_get_field_type(s, "sample-rate"), G_TYPE_INT);
+  EXPECT_EQ(gst_structure_get_field_type(s, "samples"), G_TYPE_INT64);
+  EXPECT_EQ(gst_structure_get_field_type(s, "phone-names"), GST_TYPE_ARRAY);
+  guint64 duration = 0;
+  EXPECT_TRUE(gst_structure_get_uint64(s, "duration", &duration));
+  EXPECT_EQ(duration, 500000000u);
+  gst_event_unref(event);
+}
+
+TEST(TimelineEvent, RejectsMalformedFieldsNamingThem) {
+  const std::string p = "miketalk/utterance: ";
+  EXPECT_EQ(parseError([](GstStructure*) {}), "(parsed)");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set_name(s, "other/thing"); }),
+            p + "structure is named 'other/thing'");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "version", G_TYPE_INT, 2, nullptr); }),
+            p + "version 2 is not the supported version 1");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_remove_field(s, "id"); }),
+            p + "field 'id' is missing or not a guint64");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "samples", G_TYPE_INT, 8000, nullptr); }),
+            p + "field 'samples' is missing or not a gint64");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "sample-rate", G_TYPE_INT, 0, nullptr); }),
+            p + "field 'sample-rate' 0 is outside 1..1000000");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "samples", G_TYPE_INT64, G_GINT64_CONSTANT(-1), nullptr); }),
+            p + "field 'samples' -1 is negative");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "duration", G_TYPE_UINT64, G_GUINT64_CONSTANT(1), nullptr); }),
+            p + "field 'duration' 1 ns is not samples/sample-rate = 500000000 ns");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "stream-start", G_TYPE_UINT64, GST_CLOCK_TIME_NONE, nullptr); }),
+            p + "field 'stream-start' is GST_CLOCK_TIME_NONE");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "voice", G_TYPE_STRING, "", nullptr); }),
+            p + "field 'voice' is missing, not a string or empty");
+  EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "phone-starts", {0, 100000000}); }),
+            p + "phone-names, phone-starts and phone-ends have 3, 2 and 3 elements");
+  EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "phone-starts", {0, 100000001, 250000000}); }),
+            p + "phone 1 (hh) starts at 100000001 ns, not at the previous phone's end 100000000 ns");
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              setInt64Array(s, "phone-starts", {0, 100000000, 250000000});
+              setInt64Array(s, "phone-ends", {100000000, 250000000, 400000000});
+            }),
+            p + "the phones end at 400000000 ns, not at the utterance's end 500000000 ns");
+  EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "phone-ends", {100000000, 250000000, 600000000}); }),
+            p + "phone 2 (ay) ends after the utterance");
+  EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "word-ends", {50000000}); }),
+            p + "word 0 ends before it starts");
+  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "phone-names", G_TYPE_STRING, "pau", nullptr); }),
+            p + "field 'phone-names' is missing or not a GstValueArray");
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              GValue array = G_VALUE_INIT, e = G_VALUE_INIT;
+              g_value_init(&array, GST_TYPE_ARRAY);
+              g_value_init(&e, G_TYPE_INT);
+              g_value_set_int(&e, 3);
+              gst_value_array_append_and_take_value(&array, &e);
+              gst_structure_take_value(s, "word-texts", &array);
+            }),
+            p + "field 'word-texts': element 0 is not a string");
+}
+
+TEST(TimelineEvent, OtherEventsAreNotUtteranceEvents) {
+  gst_init(nullptr, nullptr);
+  GstEvent* eos = gst_event_new_eos();
+  EXPECT_FALSE(miketalk::isUtteranceEvent(eos));
+  miketalk::UtteranceTimeline out;
+  std::string error;
+  EXPECT_FALSE(miketalk::parseUtteranceEvent(eos, &out, nullptr, &error));
+  EXPECT_EQ(error, "miketalk/utterance: not a sticky custom downstream event of that name");
+  gst_event_unref(eos);
+  // The right name on a non-sticky event is refused too.
+  GstEvent* oob = gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_OOB, miketalk::utteranceStructureNew(sample(), 0));
+  EXPECT_FALSE(miketalk::isUtteranceEvent(oob));
+  gst_event_unref(oob);
+}
