@@ -56,22 +56,4 @@ inline uint8_t interpolate(int left, int right, int m, int n) {
   return static_cast<uint8_t>((left * (n - m) + right * m + n / 2) / n);
 }
 
-// Median of nine bytes by a 19-exchange sorting network (Paeth's), so the
-// median at a few scattered pixels costs no sort.
-inline uint8_t median9(uint8_t p[9]) {
-  auto op = [&](int a, int b) {
-    const uint8_t lo = std::min(p[a], p[b]), hi = std::max(p[a], p[b]);
-    p[a] = lo;
-    p[b] = hi;
-  };
-  op(1, 2); op(4, 5); op(7, 8);
-  op(0, 1); op(3, 4); op(6, 7);
-  op(1, 2); op(4, 5); op(7, 8);
-  op(0, 3); op(5, 8); op(4, 7);
-  op(3, 6); op(1, 4); op(2, 5);
-  op(4, 7); op(4, 2); op(6, 4);
-  op(4, 2);
-  return p[4];
-}
-
 }  // namespace miketalk::morph::arith

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
 #include "morph/morph_arith.h"
@@ -186,6 +187,7 @@ void MorphRenderer::blendBand(int y0, int y1) {
     uint8_t* out = pre_.data() + size_t(y) * rw * 3;
     uint8_t* st = state_.data() + size_t(y) * rw;
     bool anyCovered = false;
+    uint8_t marks = 0;
     for (int x = 0; x < rw; ++x) {
       const uint32_t u = w0[x], v = w1[x];
       const bool h0 = (u >> 24) != 0, h1 = (v >> 24) != 0;
@@ -212,9 +214,11 @@ void MorphRenderer::blendBand(int y0, int y1) {
       }
       if (scope == MedianScope::kFullFrame) s |= kMedian;
       anyCovered |= h0 || h1;
+      marks |= s;
       st[x] = s;
     }
     rowWithoutPixels_[y] = !anyCovered;
+    rowHasMarks_[y] = (marks & (kMedian | kSingle)) != 0;
     if (anyCovered) fillHoleRow(y);
   }
 }
@@ -262,26 +266,21 @@ void MorphRenderer::finishRows(const MorphPair& p, cv::Mat& out, int y0, int y1)
     const uint8_t* pre = pre_.data() + size_t(ly) * r.width * 3;
     uint8_t* om = o + size_t(r.x) * 3;
     std::memcpy(om, pre, size_t(r.width) * 3);
-    // Neighbours clamped to the region: a candidate lies a pixel inside it
-    // unless the region meets the frame's edge, where clamping is the
-    // frame's replicated border.
-    const uint8_t* rows[3];
+    if (!anyMedian_) continue;
+    // The median comes from medianBlur over the region buffer, whose border
+    // is replicated: a candidate lies a pixel inside the region unless the
+    // region meets the frame's edge, where that is the frame's border.
+    const uint8_t* med = med_.data() + size_t(ly) * r.width * 3;
     const uint8_t* states[3];
-    for (int k = -1; k <= 1; ++k) {
-      const size_t yy = size_t(std::clamp(ly + k, 0, r.height - 1));
-      rows[k + 1] = pre_.data() + yy * r.width * 3;
-      states[k + 1] = state_.data() + yy * r.width;
-    }
+    for (int k = -1; k <= 1; ++k) states[k + 1] = state_.data() + size_t(std::clamp(ly + k, 0, r.height - 1)) * r.width;
     const uint8_t* st = states[1];
     for (int x = 0; x < r.width; ++x) {
       if (!(st[x] & (kMedian | kSingle))) continue;
       const int xs[3] = {std::max(x - 1, 0), x, std::min(x + 1, r.width - 1)};
       if (!(st[x] & kMedian) && !mixesSources(states, xs)) continue;
-      for (int c = 0; c < 3; ++c) {
-        uint8_t v[9];
-        for (int k = 0; k < 9; ++k) v[k] = rows[k / 3][3 * xs[k % 3] + c];
-        om[3 * x + c] = median9(v);
-      }
+      om[3 * x] = med[3 * x];
+      om[3 * x + 1] = med[3 * x + 1];
+      om[3 * x + 2] = med[3 * x + 2];
     }
   }
 }
@@ -302,6 +301,7 @@ void MorphRenderer::render(const MorphPair& pair, double alpha, cv::Mat& out, bo
     pre_.resize(n * 3);
     state_.resize(n);
     rowWithoutPixels_.resize(size_t(r.height));
+    rowHasMarks_.resize(size_t(r.height));
     // Bands of destination rows: each band warps the source rows that can
     // land in it and writes only its own rows, in scan order, so every
     // destination sees the same writes in the same order as one pass.
@@ -326,6 +326,17 @@ void MorphRenderer::render(const MorphPair& pair, double alpha, cv::Mat& out, bo
                                    : pair.i0_.ptr<uint8_t>(r.y) + size_t(r.x) * 3;
       std::memcpy(row, above, size_t(r.width) * 3);
     }
+    anyMedian_ = std::any_of(rowHasMarks_.begin(), rowHasMarks_.begin() + r.height, [](uint8_t v) { return v != 0; });
+    if (anyMedian_) {
+      // OpenCV's vectorised 3x3 median over the whole region costs less than
+      // a scalar median at each candidate (about a tenth of the pixels).
+      med_.resize(n * 3);
+      const cv::Mat pre(r.height, r.width, CV_8UC3, pre_.data());
+      cv::Mat med(r.height, r.width, CV_8UC3, med_.data());
+      cv::medianBlur(pre, med, 3);
+    }
+  } else {
+    anyMedian_ = false;
   }
   const int h = pair.size_.height;
   if (parallel) {

@@ -110,7 +110,9 @@ class MorphRenderer {
   std::vector<uint32_t> warp0_, warp1_;
   std::vector<uint8_t> pre_;    // BGR after blend and fill, region-sized
   std::vector<uint8_t> state_;  // per pixel: kHas0 | kHas1 | kMedian
-  std::vector<uint8_t> rowWithoutPixels_;
+  std::vector<uint8_t> med_;    // pre_ after the 3x3 median
+  std::vector<uint8_t> rowWithoutPixels_, rowHasMarks_;
+  bool anyMedian_ = false;
 };
 
 }  // namespace miketalk::morph

@@ -1,0 +1,78 @@
+#include "bench_args.h"
+
+#include <cstdlib>
+
+#include "common/data_dir.h"
+#include "common/error.h"
+
+namespace miketalk::bench {
+
+Args parseArgs(int argc, char** argv, int first) {
+  Args a;
+  for (int k = first; k < argc; ++k) {
+    const std::string s = argv[k];
+    auto value = [&]() -> std::string {
+      if (k + 1 >= argc) throw Error("The option needs a value.", s);
+      return argv[++k];
+    };
+    auto number = [&](const std::string& v) {
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end || n < 0 || n > 1000000) throw Error("The option needs a whole number >= 0.", s + " " + v);
+      return int(n);
+    };
+    if (s == "--json") {
+      a.json = true;
+    } else if (s == "--flows") {
+      a.flows = value();
+      if (a.flows != "model" && a.flows != "truth") throw Error("--flows takes 'model' or 'truth'.", a.flows);
+    } else if (s == "--model") {
+      a.modelDir = value();
+    } else if (s == "--median") {
+      const std::string v = value();
+      if (v == "noise") a.options.median = morph::MedianScope::kNoise;
+      else if (v == "full") a.options.median = morph::MedianScope::kFullFrame;
+      else if (v == "none") a.options.median = morph::MedianScope::kNone;
+      else throw Error("--median takes 'noise', 'full' or 'none'.", v);
+    } else if (s == "--collisions") {
+      const std::string v = value();
+      if (v == "largest") a.options.collisions = morph::CollisionRule::kLargestMotion;
+      else if (v == "last") a.options.collisions = morph::CollisionRule::kLastWriteWins;
+      else throw Error("--collisions takes 'largest' or 'last'.", v);
+    } else if (s == "--disagreement") {
+      a.options.disagreement = number(value());
+    } else if (s == "--pairs") {
+      a.limitPairs = number(value());
+    } else if (s == "--worst") {
+      a.worst = number(value());
+    } else if (s == "--from") {
+      a.from = value();
+    } else if (s == "--to") {
+      a.to = value();
+    } else if (!s.empty() && s[0] == '-') {
+      throw Error("Unknown option; see miketalk-bench --help.", s);
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+std::shared_ptr<const FaceModel> openModel(const Args& args, std::unique_ptr<morph::SyntheticTruth>& truth) {
+  if (args.flows == "truth") {
+    truth = std::make_unique<morph::SyntheticTruth>();
+    return truth->model();
+  }
+  auto model = FaceModel::load(args.modelDir.empty() ? defaultModelDir() : args.modelDir);
+  truth = std::make_unique<morph::SyntheticTruth>(model->size());
+  return model;
+}
+
+std::string optionsText(const morph::MorphOptions& o) {
+  std::string s = o.collisions == morph::CollisionRule::kLargestMotion ? "collisions=largest" : "collisions=last";
+  s += o.median == morph::MedianScope::kNoise ? " median=noise" : o.median == morph::MedianScope::kFullFrame ? " median=full" : " median=none";
+  s += " disagreement=" + std::to_string(o.disagreement);
+  return s;
+}
+
+}  // namespace miketalk::bench

@@ -1,0 +1,39 @@
+// Command-line arguments shared by the miketalk-bench commands.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/face_model.h"
+#include "morph/pair_morph.h"
+#include "morph/synthetic_truth.h"
+
+namespace miketalk::bench {
+
+struct Args {
+  std::vector<std::string> positional;
+  bool json = false;
+  std::string flows = "model";  // "model": a built model's flows; "truth": the synthetic subject's true ones
+  std::string modelDir;         // empty: the default model
+  morph::MorphOptions options;
+  int limitPairs = 0;           // quality: first N pairs only (0: all)
+  int worst = 10;               // quality: pairs listed worst first
+  std::string from = "p", to = "aa";  // figure7
+};
+
+// Parses argv[2..]; throws miketalk::Error naming a bad argument.
+Args parseArgs(int argc, char** argv, int first);
+
+// The model the flows come from: the built one (--model DIR or the default),
+// or for --flows truth the synthetic subject with its true correspondences.
+// `truth` is made at the model's size either way.
+std::shared_ptr<const FaceModel> openModel(const Args& args, std::unique_ptr<morph::SyntheticTruth>& truth);
+
+std::string optionsText(const morph::MorphOptions& o);
+
+int morphSpeed(const Args& args);    // `morph`
+int quality(const Args& args);       // `quality`
+int figure7(const Args& args);       // `figure7 OUT.png`
+
+}  // namespace miketalk::bench

@@ -1,0 +1,52 @@
+// miketalk-bench: the morph's speed against a cross-dissolve, its quality
+// against the synthetic subject's truth, and the Figure-7 picture
+// (docs/morph.md).
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include <opencv2/core/utility.hpp>
+
+#include "bench_args.h"
+#include "common/data_dir.h"
+#include "common/error.h"
+
+namespace {
+
+const char kUsage[] =
+    "usage: miketalk-bench COMMAND [OPTIONS]\n"
+    "  morph [--json]                 ms per frame of the morph and of a cross-dissolve, 1 thread and all cores\n"
+    "  quality [--json] [--pairs N] [--worst N]   (--pairs: N pairs spread over all; also for morph)\n"
+    "                                 PSNR/SSIM of the morph and of a cross-dissolve against the true in-betweens\n"
+    "  figure7 OUT.png [--from V] [--to V]\n"
+    "                                 the paper's Figure 7 (forward warps, raw morph, filled and medianed)\n"
+    "options for all:\n"
+    "  --flows model|truth            a built model's optical flow (default) or the synthetic subject's true flow\n"
+    "  --model DIR                    the model (default: the default model)\n"
+    "  --median noise|full|none       where the 3x3 median applies (default noise)\n"
+    "  --collisions largest|last      forward-warp collision rule (default largest)\n"
+    "  --disagreement N               grey levels for the noise median's disagreement test (default 12)\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  try {
+    const miketalk::bench::Args args = miketalk::bench::parseArgs(argc, argv, 2);
+    if (command == "morph") return miketalk::bench::morphSpeed(args);
+    if (command == "quality") return miketalk::bench::quality(args);
+    if (command == "figure7") return miketalk::bench::figure7(args);
+    std::fprintf(stderr, "miketalk-bench: unknown command '%s'\n%s", command.c_str(), kUsage);
+    return 2;
+  } catch (const miketalk::Error& e) {
+    std::fprintf(stderr, "miketalk-bench: %s\n", e.describe().c_str());
+    return 1;
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "miketalk-bench: OpenCV: %s\n", e.what());
+    return 1;
+  }
+}
