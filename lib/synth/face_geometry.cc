@@ -119,9 +119,16 @@ bool upperFieldMayMove(double x, double y) {
   return ax < 127 && lipD(x, y) > -82;
 }
 
+bool upperSideReachable(double x, double y) {
+  // Drawn upper-side points have d < 0.25 and move down by < 6 units.
+  return lipD(x, y) < 12;
+}
+
 bool lowerSideReachable(double x, double y) {
-  // Lower-side points have d >= -3 and move up by < 23 units.
-  return lipD(x, y) > -26;
+  // Drawn lower-side points have d >= -3 and move up by < 23 units; they lie in
+  // the head (|x| < 123, y < 390) and move down by < 62 units.
+  double ax = x < 0 ? -x : x;
+  return lipD(x, y) > -26 && ax < 126 && y < 455;
 }
 
 namespace {

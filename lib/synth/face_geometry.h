@@ -57,6 +57,8 @@ Vec cavityOffset(const Coeffs& c);
 // Where the upper-side field can be non-zero, widened by the largest distance a
 // point can move: outside it, an image point shows the canonical point itself.
 bool upperFieldMayMove(double x, double y);
+// Upper-side points can only be seen at image points for which this holds.
+bool upperSideReachable(double x, double y);
 // Lower-side points can only be seen at image points for which this holds.
 bool lowerSideReachable(double x, double y);
 

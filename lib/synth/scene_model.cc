@@ -153,19 +153,23 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
   };
 
   // 1. Skin, upper side.
-  Vec uu = p;
-  if (geo::upperFieldMayMove(p.x, p.y)) {
-    if (warm.has_upper) {
-      uu = {warm.upper.x + step, warm.upper.y};
-    } else {
-      Vec d = geo::skinDisplacement(Side::kUpper, c, p.x, p.y);
-      uu = {p.x - d.x, p.y - d.y};
+  if (geo::upperSideReachable(p.x, p.y)) {
+    Vec uu = p;
+    if (geo::upperFieldMayMove(p.x, p.y)) {
+      if (warm.has_upper) {
+        uu = {warm.upper.x + step, warm.upper.y};
+      } else {
+        Vec d = geo::skinDisplacement(Side::kUpper, c, p.x, p.y);
+        uu = {p.x - d.x, p.y - d.y};
+      }
+      warm.has_upper = solveSkin(Side::kUpper, c, p, uu);
+      warm.upper = uu;
     }
-    warm.has_upper = solveSkin(Side::kUpper, c, p, uu);
-    warm.upper = uu;
+    double a_upper = geo::upperSideAlpha(geo::lipD(uu.x, uu.y), s_) * geo::cover(geo::upperSkinOutline(uu.x, uu.y) * s_);
+    add(a_upper, Surface::kSkin, Side::kUpper, uu, skin_);
+  } else {
+    warm.has_upper = false;
   }
-  double a_upper = geo::upperSideAlpha(geo::lipD(uu.x, uu.y), s_) * geo::cover(geo::upperSkinOutline(uu.x, uu.y) * s_);
-  add(a_upper, Surface::kSkin, Side::kUpper, uu, skin_);
 
   const bool near_mouth = p.y > geo::kLineY - 60 && p.y < geo::kLineY + 130 && std::abs(p.x) < kMouthX + 10;
   // 2. Upper teeth, fixed to the skull.
@@ -181,7 +185,7 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
     }
     warm.has_lower = solveSkin(Side::kLower, c, p, ul);
     warm.lower = ul;
-    double a_lower = geo::lowerSideAlpha(geo::lipD(ul.x, ul.y), s_) * geo::cover(geo::lowerSkinOutline(ul.x, ul.y) * s_);
+    const double a_lower = geo::lowerSideAlpha(geo::lipD(ul.x, ul.y), s_) * geo::cover(geo::lowerSkinOutline(ul.x, ul.y) * s_);
     add(a_lower, Surface::kSkin, Side::kLower, ul, skin_);
   }
   if (!done && near_mouth) {

@@ -104,8 +104,13 @@ void SyntheticFace::correspondence(const Articulation& from, const Articulation&
           ok = sameClean(s, at(st, qx, qy)) && sameClean(s, at(st, qx + 1, qy)) &&
                sameClean(s, at(st, qx, qy + 1)) && sameClean(s, at(st, qx + 1, qy + 1));
         }
-        // And q itself shows this very point (not another part of the same layer).
-        if (ok) {
+        // And q itself shows this very point (not another part of the same
+        // layer). Where q is a pixel (no motion), the `to` grid already says.
+        if (ok && q.x == std::floor(q.x) && q.y == std::floor(q.y)) {
+          const auto& g = at(st, static_cast<int>(q.x), static_cast<int>(q.y));
+          double ex = g.u.x - s.u.x, ey = g.u.y - s.u.y;
+          ok = ex * ex + ey * ey < 1e-4;
+        } else if (ok) {
           SceneModel::Warm warm;
           warm.has_upper = warm.has_lower = true;
           warm.upper = warm.lower = {s.u.x - 1.0 / scene_->pxPerUnit(), s.u.y};

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <glib.h>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -30,10 +31,13 @@ const char kUsage[] =
     "  truth FROM TO OUTDIR      true correspondence FROM -> TO: flow.flo (Middlebury .flo),\n"
     "                            valid.png (255 where the point is visible in both),\n"
     "                            from.png and to.png\n"
+    "  bench [--json]            ms per render and per correspondence (all 16 visemes and\n"
+    "                            16 pairs), single-threaded and with all threads\n"
     "\n"
     "FROM and TO are viseme names: p f t w ch k i e aa uh @@ oo u w-au o-ou #\n"
     "Options:\n"
     "  --size WxH   image size (even, height >= 240; default 384x480)\n"
+    "  --json       bench: print JSON\n"
     "  -h, --help   this text\n";
 
 void makeDir(const std::string& dir) {
@@ -155,6 +159,47 @@ int cmdTruth(const synth::SyntheticFace& face, const std::string& from, const st
   return 0;
 }
 
+int cmdBench(const cv::Size& size, bool json) {
+  // Side by side in one run: construction (texture painting), render and
+  // correspondence, with one thread and with OpenCV's default thread count.
+  const int all = cv::getNumThreads();
+  const auto& names = synth::visemeNames();
+  struct Row {
+    int threads;
+    double construct_ms, render_ms, corr_ms;
+  };
+  std::vector<Row> rows;
+  for (int threads : {1, all}) {
+    cv::setNumThreads(threads);
+    int64 t0 = cv::getTickCount();
+    synth::SyntheticFace face(size);
+    int64 t1 = cv::getTickCount();
+    cv::Mat img, flow, valid;
+    for (const auto& n : names) face.render(synth::visemeArticulation(n), img);
+    int64 t2 = cv::getTickCount();
+    for (size_t i = 0; i < names.size(); ++i)
+      face.correspondence(synth::visemeArticulation(names[i]), synth::visemeArticulation(names[(i + 5) % names.size()]),
+                          flow, valid);
+    int64 t3 = cv::getTickCount();
+    const double ms = 1000.0 / cv::getTickFrequency();
+    rows.push_back({threads, (t1 - t0) * ms, (t2 - t1) * ms / names.size(), (t3 - t2) * ms / names.size()});
+  }
+  cv::setNumThreads(all);
+  if (json) {
+    std::printf("{\"width\": %d, \"height\": %d, \"runs\": [", size.width, size.height);
+    for (size_t i = 0; i < rows.size(); ++i)
+      std::printf("%s{\"threads\": %d, \"construct_ms\": %.1f, \"render_ms\": %.2f, \"correspondence_ms\": %.2f}",
+                  i ? ", " : "", rows[i].threads, rows[i].construct_ms, rows[i].render_ms, rows[i].corr_ms);
+    std::printf("]}\n");
+  } else {
+    std::printf("synthetic face %dx%d\n", size.width, size.height);
+    std::printf("%8s %14s %12s %20s\n", "threads", "construct ms", "render ms", "correspondence ms");
+    for (const auto& r : rows)
+      std::printf("%8d %14.1f %12.2f %20.2f\n", r.threads, r.construct_ms, r.render_ms, r.corr_ms);
+  }
+  return 0;
+}
+
 cv::Size parseSize(const std::string& s) {
   int w = 0, h = 0;
   char extra = 0;
@@ -166,6 +211,7 @@ cv::Size parseSize(const std::string& s) {
 int run(std::vector<std::string> args) {
   cv::Size size(synth::SyntheticFace::kDefaultWidth, synth::SyntheticFace::kDefaultHeight);
   std::vector<std::string> pos;
+  bool json = false;
   for (size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "-h" || args[i] == "--help") {
       std::fputs(kUsage, stdout);
@@ -174,6 +220,8 @@ int run(std::vector<std::string> args) {
     if (args[i] == "--size") {
       if (i + 1 >= args.size()) throw Error("--size needs a value, for example --size 384x480");
       size = parseSize(args[++i]);
+    } else if (args[i] == "--json") {
+      json = true;
     } else if (args[i].rfind("--size=", 0) == 0) {
       size = parseSize(args[i].substr(7));
     } else if (args[i].size() > 1 && args[i][0] == '-' && args[i] != "-") {
@@ -212,7 +260,11 @@ int run(std::vector<std::string> args) {
     synth::SyntheticFace face(size);
     return cmdTruth(face, pos[1], pos[2], pos[3]);
   }
-  throw Error("unknown command; the commands are visemes, frames, contact-sheet and truth (see --help)", cmd);
+  if (cmd == "bench") {
+    want(0, "bench [--json]");
+    return cmdBench(size, json);
+  }
+  throw Error("unknown command; the commands are visemes, frames, contact-sheet, truth and bench (see --help)", cmd);
 }
 
 }  // namespace
