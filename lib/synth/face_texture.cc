@@ -102,8 +102,8 @@ double eye(double x, double y, Bgr* colour, double* lash, double* crease) {
   // Upper lid line and lashes, tapering past the outer corner.
   double kk = k > 0 ? k : 0;
   double lash_th = 1.6 + 1.2 * kk;
-  double yu_l = k > 0 ? yu : -0.5 + (t - 1) * 6;  // the lash line flicks up at the outer corner
-  double lash_len = t > 1 ? clamp01(1 - (t - 1) / 0.3) : (t < -1 ? 0 : 1);
+  double yu_l = t < 1 ? yu : -0.5 - (t - 1) * 6;  // the lash line flicks up at the outer corner
+  double lash_len = t > 1 ? clamp01(1 - (t - 1) / 0.3) : (t <= -1 ? 0 : 1);
   *lash = lash_len * smoothstep(yu_l - lash_th - 0.8, yu_l - lash_th + 0.4, ye) *
           smoothstep(yu_l + 1.0, yu_l + 0.1, ye);
   double yc = yu - 6.5 * kk - 2.5;
@@ -209,10 +209,18 @@ Bgr skin(double x, double y) {
     hair = hm;
   }
   if (hair > 0) {
-    double sx = (x + 0.35 * x * (y - 60) / 200) / 1.3;
-    double strands = valueNoise(sx, y / 11, 51) * 0.22 + valueNoise(sx / 2.7, y / 23, 52) * 0.18;
-    double sheen = 30 * bump2(x + 30, y - 92, 55, 22);
-    Bgr h = Bgr{30, 40, 58} * (1 + strands) * (0.65 + 0.5 * sh) + grey(sheen);
+    // Strands run away from a side parting (at x = -28 on the crown): noise
+    // stretched along the direction from the parting, without trigonometry.
+    double px = x + 28, py = y - 52;
+    double dist = std::sqrt(px * px + py * py) + 1e-9;
+    double across = px / dist, along = dist;
+    double strands = valueNoise(across * 95, along / 14, 51) * 0.2 + valueNoise(across * 36, along / 30, 52) * 0.18 +
+                     valueNoise(x / 1.4, y / 1.4, 53) * 0.06;
+    double parting = bump2(x + 28, y - 62, 2.2, 26);  // a thin line of scalp
+    double sheen = 34 * bump2(x + 20, y - 95, 60, 20) * (0.6 + 0.4 * valueNoise(across * 60, along / 9, 54));
+    double edge_shadow = 1 - 0.35 * smoothstep(-14, 0, geo::upperSkinOutline(x, y));
+    Bgr h = Bgr{30, 40, 58} * (1 + strands) * (0.65 + 0.5 * sh) * edge_shadow + grey(sheen);
+    h = lerpc(h, Bgr{120, 140, 190} * sh, 0.7 * parting * smoothstep(40, 58, y));
     c = lerpc(c, h, hair);
   }
   return c;
@@ -298,7 +306,8 @@ Bgr backdrop(double x, double y) {
   double neck_half = 60 + 150 * smoothstep(415, 490, y);
   double neck = smoothstep(neck_half + 0.75, neck_half - 0.75, ax) * smoothstep(250, 253, y);
   if (neck > 0) {
-    Bgr skin_c = Bgr{128, 156, 206} * (0.62 + 0.25 * smoothstep(330, 430, y)) * (1 - 0.25 * (ax / neck_half) * (ax / neck_half));
+    // Darker at the top, in the shadow of the jaw (the chin covers more of it as it drops).
+    Bgr skin_c = Bgr{128, 156, 206} * (0.55 + 0.32 * smoothstep(380, 440, y)) * (1 - 0.25 * (ax / neck_half) * (ax / neck_half));
     skin_c = skin_c + grey(fbm(x, y, 9, 2, 103) * 4 + fbm(x, y, 2.8, 2, 104) * 3);
     c = lerpc(c, skin_c, neck);
   }

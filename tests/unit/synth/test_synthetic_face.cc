@@ -128,7 +128,7 @@ TEST(SynthFace, RenderIsDeterministicAcrossRunsAndThreadCounts) {
 TEST(SynthFace, PinnedChecksumOfOneRender) {
   // Changes whenever the subject's look changes: update it on purpose only, and
   // rebuild the default model with it.
-  EXPECT_EQ(sha256(render(V("aa"))), "e6801c57abc73bc18392885b96b9b64384d51b22fc72385e9144941b1d9a248f");
+  EXPECT_EQ(sha256(render(V("aa"))), "06b5c99fa357667c5b34baf27ca053942b6b9dd2ca9451972f8f9936f16af8b1");
 }
 
 TEST(SynthFace, LerpEndpointsRenderTheEndpoints) {
