@@ -1,1 +1,6 @@
-# tools/flow-eval
+# tools/flow-eval: miketalk-flow-eval, the measurements of docs/optical-flow.md.
+miketalk_flow_eval = executable('miketalk-flow-eval',
+  files('eval_codec.cc', 'eval_concat.cc', 'eval_load.cc', 'eval_methods.cc', 'ground_truth.cc',
+        'miketalk_flow_eval.cc'),
+  dependencies : [libmiketalk_dep],
+  install : true)

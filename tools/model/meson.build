@@ -1,1 +1,4 @@
-# tools/model
+# tools/model: miketalk-model (build / info / verify face models)
+miketalk_model = executable('miketalk-model', files('miketalk_model.cc'),
+  dependencies : [libmiketalk_dep],
+  install : true)

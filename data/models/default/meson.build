@@ -1,2 +1,34 @@
 # The default face model: rendered from the synthetic subject and built into
-# <build>/data/models/default at build time, installed under datadir.
+# <build>/data/models/default at build time (so MIKETALK_DATA_DIR=<build>/data
+# finds it), installed under datadir/miketalk/models/default.
+# Choices below are measured in docs/optical-flow.md.
+
+# In-between steps per viseme pair for flow concatenation (paper 5.2).
+default_model_steps = 4
+# Render and flow jobs: the bytes do not depend on them, only the build time.
+default_model_jobs = 2
+
+# miketalk-synth (tools/synth) renders the subject; without it there is no default model.
+if is_variable('miketalk_synth_exe')
+subdir('sources')
+
+default_model_files = ['manifest.ini', 'radio.phonemap', 'flows.mtfdb']
+foreach name : ['00-p', '01-f', '02-t', '03-w', '04-ch', '05-k', '06-i', '07-e', '08-aa', '09-uh',
+                '10-x40x40', '11-oo', '12-u', '13-w-au', '14-o-ou', '15-x23']
+  default_model_files += name + '.png'
+endforeach
+
+default_model = custom_target('default-model',
+  input : [default_model_visemes, default_model_intermediates, radio_phonemap],
+  output : default_model_files,
+  command : [miketalk_model, 'build',
+             '--images', '@INPUT0@',
+             '--intermediates', '@INPUT1@',
+             '--phonemap', '@INPUT2@',
+             '--concat-min-displacement', '10',
+             '--threads', default_model_jobs.to_string(),
+             '@OUTDIR@'],
+  build_by_default : true,
+  install : true,
+  install_dir : miketalk_datadir / 'models' / 'default')
+endif

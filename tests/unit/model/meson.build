@@ -1,5 +1,13 @@
-# unit tests of lib/model
+# unit tests of lib/model; with the synthetic subject present they also check
+# the default model built at build time (data/models/default).
+test_model_sources = files('test_model_build.cc', 'test_model_errors.cc')
+test_model_depends = []
+if is_variable('default_model')
+  test_model_sources += files('test_default_model.cc')
+  test_model_depends += default_model
+endif
 test('unit-model',
-  executable('test-model', files('test_model_build.cc', 'test_model_errors.cc'),
+  executable('test-model', test_model_sources,
     dependencies : [libmiketalk_dep, gtest_dep]),
+  depends : test_model_depends,
   env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)

@@ -1,0 +1,15 @@
+# The default model's sources, rendered from the synthetic subject into
+# <build>/data/models/default/sources: the 16 viseme images (visemes.txt) and
+# the in-between frames of every viseme pair (intermediates.txt).
+default_model_visemes = custom_target('default-model-visemes',
+  output : 'visemes.txt',
+  command : [miketalk_synth_exe, 'visemes', '@OUTDIR@'],
+  build_by_default : true)
+
+default_model_intermediates = custom_target('default-model-intermediates',
+  input : default_model_visemes,
+  output : 'intermediates.txt',
+  command : [find_program('python3'), files('../render_intermediates.py'), miketalk_synth_exe, '@INPUT@',
+             default_model_steps.to_string(), default_model_jobs.to_string(), '@OUTPUT@'],
+  depends : miketalk_synth_exe,
+  build_by_default : true)

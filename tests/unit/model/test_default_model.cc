@@ -1,0 +1,132 @@
+// The default model built from the synthetic subject at build time
+// (data/models/default): it loads, verifies, is compact on disk, keeps flows
+// out of memory until they are used, and its codec error is bounded.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include <opencv2/core/utility.hpp>
+
+#include "common/data_dir.h"
+#include "flow/flow_codec.h"
+#include "flow/flow_estimator.h"
+#include "flow/flow_metrics.h"
+#include "model/loaded_face_model.h"
+
+using namespace miketalk;
+
+namespace {
+
+long statusKiB(const std::string& field) {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(field + ":", 0) == 0) return std::stol(line.substr(field.size() + 1));
+  }
+  return -1;
+}
+
+std::shared_ptr<const LoadedFaceModel> defaultModel() { return LoadedFaceModel::open(defaultModelDir()); }
+
+}  // namespace
+
+TEST(DefaultModel, HasTheRadioMapsVisemesInItsOrder) {
+  auto model = defaultModel();
+  EXPECT_EQ(model->visemes(), model->phoneMap().visemes());
+  EXPECT_EQ(model->visemes().size(), 16u);
+  EXPECT_EQ(model->phoneMap().phoneSet(), "radio");
+  EXPECT_GE(model->size().height, 480);
+  EXPECT_EQ(model->size().width % 2, 0);
+  EXPECT_EQ(model->size().height % 2, 0);
+}
+
+TEST(DefaultModel, Verifies) { EXPECT_NO_THROW(verifyModel(defaultModelDir())); }
+
+TEST(DefaultModel, FlowDatabaseIsAtMost64MB) {
+  auto model = defaultModel();
+  EXPECT_LE(model->flowDatabase().fileSize(), 64u * 1000 * 1000);
+}
+
+TEST(DefaultModel, LargeTransitionsAreConcatenated) {
+  // docs/optical-flow.md: concatenation beats direct flow above ~10 px.
+  const auto& c = defaultModel()->manifest().concatenated;
+  EXPECT_NE(std::find(c.begin(), c.end(), "#>aa"), c.end());
+  EXPECT_NE(std::find(c.begin(), c.end(), "aa>#"), c.end());
+  EXPECT_EQ(std::find(c.begin(), c.end(), "#>p"), c.end());  // 2.5 px: direct
+}
+
+TEST(DefaultModel, MaxDisplacementIsThatOfTheStoredFlow) {
+  auto model = defaultModel();
+  const int n = int(model->visemes().size());
+  cv::Mat flow;
+  for (int k = 0; k < 6; ++k) {
+    const int i = (k * 5) % n, j = (k * 7 + 3) % n;
+    model->flow(i, j, flow);
+    EXPECT_NEAR(model->maxDisplacement(i, j), i == j ? 0.0 : maxDisplacement(flow), 0.0005) << i << ">" << j;
+  }
+  const int sil = model->visemeIndex("#"), aa = model->visemeIndex("aa");
+  EXPECT_GT(model->maxDisplacement(sil, aa), 20.0);  // the jaw drops: oversampling must know
+  EXPECT_EQ(model->maxDisplacement(aa, aa), 0.0);
+}
+
+// Memory grows with the flows used: after a warm-up (code pages of OpenCV and
+// GLib are resident), a fresh load plus 8 decoded flows makes the mapped
+// database resident only for the bytes of those 8 flows (plus header and
+// index), and the whole process grows by far less than 64 MB.
+TEST(DefaultModel, ResidentMemoryGrowsWithTheFlowsUsed) {
+  {
+    auto warm = defaultModel();
+    cv::Mat f;
+    warm->flow(0, 1, f);
+  }
+  const long rss0 = statusKiB("VmRSS"), file0 = statusKiB("RssFile");
+  ASSERT_GT(rss0, 0);
+  ASSERT_GE(file0, 0);
+  auto model = defaultModel();
+  const int n = int(model->visemes().size());
+  std::vector<cv::Mat> flows(8);
+  uint64_t touched = 0;
+  for (int k = 0; k < 8; ++k) {
+    const int i = (k * 3) % n, j = (i + 1 + k) % n;
+    model->flow(i, j, flows[size_t(k)]);
+    touched += model->flowDatabase().entry(i, j).length;
+  }
+  const long rss1 = statusKiB("VmRSS"), file1 = statusKiB("RssFile");
+  const long db_kib = long(model->flowDatabase().fileSize() / 1024);
+  const long index_kib = long(n * (n - 1) * 64 / 1024) + 1;
+  RecordProperty("rss_growth_kib", std::to_string(rss1 - rss0));
+  RecordProperty("rss_file_growth_kib", std::to_string(file1 - file0));
+  // Each flow may straddle partly used pages on both ends: 8 KiB slack per flow.
+  EXPECT_LE(file1 - file0, long(touched / 1024) + index_kib + 8 * 8 + 256) << "database " << db_kib << " KiB";
+  EXPECT_LT(file1 - file0, db_kib / 4);
+  EXPECT_LT(rss1 - rss0, 64 * 1024);
+}
+
+// The codec's round trip on the default subject's real flows, at the
+// default model's scale: within half a quantum when stored at full
+// resolution, within the bound measured in docs/optical-flow.md otherwise.
+TEST(DefaultModel, CodecRoundTripErrorIsBounded) {
+  auto model = defaultModel();
+  auto est = FlowEstimator::create(FlowEstimator::defaultMethod());
+  const int scale = model->manifest().flow_scale;
+  FlowCodecSettings settings;
+  settings.scale = scale;
+  cv::setNumThreads(1);
+  const int sil = model->visemeIndex("#");
+  cv::Mat flow, decoded;
+  for (const char* other : {"aa", "f", "oo"}) {
+    est->compute(model->image(sil), model->image(model->visemeIndex(other)), flow);
+    const EncodedFlow e = encodeFlow(flow, settings);
+    decodeFlow(e.box, e.fraction_bits, e.bytes.data(), flow.size(), scale, decoded);
+    const EndpointError rt = endpointError(decoded, flow);
+    if (scale == 1) {
+      // Outside the box the flow is below the still threshold; inside, half a quantum.
+      EXPECT_LE(rt.max, std::max(settings.still_threshold, std::ldexp(0.5, -e.fraction_bits) * std::sqrt(2.0)) + 1e-6)
+          << other;
+      EXPECT_LT(rt.mean, 0.005) << other;
+    } else {
+      EXPECT_LT(rt.mean, 0.05) << other;
+    }
+  }
+  cv::setNumThreads(-1);
+}

@@ -1,0 +1,11 @@
+// The sub-commands of miketalk-flow-eval, one file each.
+#pragma once
+
+namespace miketalk::floweval {
+
+int runMethods(int argc, char** argv);  // optical-flow methods against ground truth
+int runConcat(int argc, char** argv);   // direct vs concatenated vs mixed flow
+int runCodec(int argc, char** argv);    // round-trip error and size of the flow codec
+int runLoad(int argc, char** argv);     // cold load, decode time and resident memory of a model
+
+}  // namespace miketalk::floweval
