@@ -1,5 +1,8 @@
 // miketalk-synth: images and ground truth of the synthetic default subject
 // (docs/synthetic-subject.md).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -33,11 +36,14 @@ const char kUsage[] =
     "                            from.png and to.png\n"
     "  bench [--json]            ms per render and per correspondence (all 16 visemes and\n"
     "                            16 pairs), single-threaded and with all threads\n"
+    "  check-truth [--json]      for all 240 ordered viseme pairs: PSNR of the source image\n"
+    "                            warped by the true flow against the target (valid pixels),\n"
+    "                            valid fraction and largest true displacement\n"
     "\n"
     "FROM and TO are viseme names: p f t w ch k i e aa uh @@ oo u w-au o-ou #\n"
     "Options:\n"
     "  --size WxH   image size (even, height >= 240; default 384x480)\n"
-    "  --json       bench: print JSON\n"
+    "  --json       bench, check-truth: print JSON\n"
     "  -h, --help   this text\n";
 
 void makeDir(const std::string& dir) {
@@ -200,6 +206,98 @@ int cmdBench(const cv::Size& size, bool json) {
   return 0;
 }
 
+// PSNR over the mask's pixels (all three channels).
+double maskedPsnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
+  double se = 0;
+  long n = 0;
+  for (int y = 0; y < a.rows; ++y) {
+    const auto* pa = a.ptr<cv::Vec3b>(y);
+    const auto* pb = b.ptr<cv::Vec3b>(y);
+    const auto* pm = mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < a.cols; ++x) {
+      if (!pm[x]) continue;
+      for (int c = 0; c < 3; ++c) {
+        double d = double(pa[x][c]) - double(pb[x][c]);
+        se += d * d;
+      }
+      n += 3;
+    }
+  }
+  if (n == 0) return 0;
+  return se <= 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 * n / se);
+}
+
+int cmdCheckTruth(const cv::Size& size, bool json) {
+  // The ground truth checked against itself: the source viseme, backward-warped
+  // (bilinear) by the true flow, should reproduce the target on valid pixels.
+  synth::SyntheticFace face(size);
+  const auto& names = synth::visemeNames();
+  std::vector<cv::Mat> images(names.size());
+  for (size_t i = 0; i < names.size(); ++i) face.render(synth::visemeArticulation(names[i]), images[i]);
+  struct Pair {
+    size_t from, to;
+    double psnr, psnr_moving, valid_fraction, max_disp;
+  };
+  std::vector<Pair> pairs;
+  cv::Mat flow, valid, map(size, CV_32FC2), warped, moving(size, CV_8U);
+  for (size_t i = 0; i < names.size(); ++i) {
+    for (size_t j = 0; j < names.size(); ++j) {
+      if (i == j) continue;
+      // Flow from the target back to the source: where each target pixel's point is in the source.
+      face.correspondence(synth::visemeArticulation(names[j]), synth::visemeArticulation(names[i]), flow, valid);
+      double max_disp = 0;
+      for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x) {
+          cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+          map.at<cv::Vec2f>(y, x) = cv::Vec2f(x + f[0], y + f[1]);
+          double m = std::hypot(double(f[0]), double(f[1]));
+          bool v = valid.at<std::uint8_t>(y, x) != 0;
+          moving.at<std::uint8_t>(y, x) = v && m > 0.5 ? 255 : 0;
+          if (v) max_disp = std::max(max_disp, m);
+        }
+      cv::remap(images[i], warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      pairs.push_back({i, j, maskedPsnr(warped, images[j], valid), maskedPsnr(warped, images[j], moving),
+                       cv::countNonZero(valid) / double(valid.total()), max_disp});
+    }
+  }
+  double sum = 0, lo = 1e9, hi = 0, vlo = 1, dmax = 0, msum = 0, mlo = 1e9;
+  size_t worst = 0, mworst = 0;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    sum += pairs[k].psnr;
+    msum += pairs[k].psnr_moving;
+    if (pairs[k].psnr_moving < mlo) {
+      mlo = pairs[k].psnr_moving;
+      mworst = k;
+    }
+    if (pairs[k].psnr < lo) {
+      lo = pairs[k].psnr;
+      worst = k;
+    }
+    hi = std::max(hi, pairs[k].psnr);
+    vlo = std::min(vlo, pairs[k].valid_fraction);
+    dmax = std::max(dmax, pairs[k].max_disp);
+  }
+  const double mean = sum / pairs.size();
+  if (json) {
+    std::printf("{\"width\": %d, \"height\": %d, \"pairs\": [", size.width, size.height);
+    for (size_t k = 0; k < pairs.size(); ++k)
+      std::printf("%s{\"from\": \"%s\", \"to\": \"%s\", \"psnr_db\": %.2f, \"psnr_moving_db\": %.2f, \"valid_fraction\": %.4f, \"max_displacement_px\": %.2f}",
+                  k ? ", " : "", names[pairs[k].from].c_str(), names[pairs[k].to].c_str(), pairs[k].psnr,
+                  pairs[k].psnr_moving, pairs[k].valid_fraction, pairs[k].max_disp);
+    std::printf("], \"psnr_db\": {\"min\": %.2f, \"mean\": %.2f, \"max\": %.2f}, \"psnr_moving_db\": {\"min\": %.2f, \"mean\": %.2f}, \"min_valid_fraction\": %.4f, \"max_displacement_px\": %.2f}\n",
+                lo, mean, hi, mlo, msum / pairs.size(), vlo, dmax);
+  } else {
+    std::printf("true-flow backward warp of the source against the target, %zu ordered pairs, %dx%d\n", pairs.size(),
+                size.width, size.height);
+    std::printf("PSNR on valid pixels: min %.2f dB (%s -> %s), mean %.2f dB, max %.2f dB\n", lo,
+                names[pairs[worst].from].c_str(), names[pairs[worst].to].c_str(), mean, hi);
+    std::printf("PSNR on valid pixels that move (> 0.5 px): min %.2f dB (%s -> %s), mean %.2f dB\n", mlo,
+                names[pairs[mworst].from].c_str(), names[pairs[mworst].to].c_str(), msum / pairs.size());
+    std::printf("smallest valid fraction %.4f, largest true displacement %.2f px\n", vlo, dmax);
+  }
+  return 0;
+}
+
 cv::Size parseSize(const std::string& s) {
   int w = 0, h = 0;
   char extra = 0;
@@ -264,7 +362,12 @@ int run(std::vector<std::string> args) {
     want(0, "bench [--json]");
     return cmdBench(size, json);
   }
-  throw Error("unknown command; the commands are visemes, frames, contact-sheet, truth and bench (see --help)", cmd);
+  if (cmd == "check-truth") {
+    want(0, "check-truth [--json]");
+    return cmdCheckTruth(size, json);
+  }
+  throw Error("unknown command; the commands are visemes, frames, contact-sheet, truth, bench and check-truth (see --help)",
+              cmd);
 }
 
 }  // namespace

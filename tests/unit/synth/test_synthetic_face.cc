@@ -287,11 +287,15 @@ TEST(SynthFace, TrueFlowWarpReproducesTheTarget) {
     cv::Mat warped;
     cv::remap(a, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     double psnr = maskedPsnr(warped, b, vba);
-    EXPECT_GE(psnr, 35.0) << pr.first << "->" << pr.second;
-    // The same inside the mouth region alone, where everything moves.
-    cv::Mat mouth_mask = cv::Mat::zeros(vba.size(), CV_8U);
-    vba(kMouthBox).copyTo(mouth_mask(kMouthBox));
-    if (cv::countNonZero(mouth_mask) > 500) EXPECT_GE(maskedPsnr(warped, b, mouth_mask), 32.0) << pr.first << "->" << pr.second;
+    EXPECT_GE(psnr, 50.0) << pr.first << "->" << pr.second;  // measured >= 53.8 dB
+    // The same on the valid pixels that move (> 0.5 px) alone: `miketalk-synth
+    // check-truth` measured at least 42.2 dB over all 240 pairs.
+    cv::Mat moving = cv::Mat::zeros(vba.size(), CV_8U);
+    for (int y = 0; y < map.rows; ++y)
+      for (int x = 0; x < map.cols; ++x)
+        if (vba.at<uint8_t>(y, x) && cv::norm(fba.at<cv::Vec2f>(y, x)) > 0.5) moving.at<uint8_t>(y, x) = 255;
+    EXPECT_GT(cv::countNonZero(moving), 1000) << pr.first << "->" << pr.second;
+    EXPECT_GE(maskedPsnr(warped, b, moving), 40.0) << pr.first << "->" << pr.second;
   }
 }
 
