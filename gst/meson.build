@@ -20,6 +20,10 @@ plugin_deps = [timeline_event_dep, gst_dep, gstbase_dep, gstaudio_dep]
 plugin_sources += files('festivalsrc.cc')
 plugin_deps += [libmiketalk_tts_dep]
 
+# vismorph (docs/vismorph.md); output_clock.cc is lib/ code that only vismorph uses so far
+plugin_sources += files('vismorph.cc', 'vismorph-audio.cc', 'vismorph-video.cc', '../lib/timeline/output_clock.cc')
+plugin_deps += [libmiketalk_dep, gstvideo_dep]
+
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,
   dependencies : plugin_deps,
   cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"'],

@@ -2,10 +2,12 @@
 #include <gst/gst.h>
 
 #include "festivalsrc.h"
+#include "vismorph.h"
 
 static gboolean pluginInit(GstPlugin* plugin) {
   gboolean registered = FALSE;
   registered |= GST_ELEMENT_REGISTER(festivalsrc, plugin);
+  registered |= GST_ELEMENT_REGISTER(vismorph, plugin);
   return registered;
 }
 

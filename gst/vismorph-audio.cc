@@ -19,12 +19,16 @@ void freeItem(GstDataQueueItem* item) {
 VisMorphAudioOut::VisMorphAudioOut(GstPad* pad, std::function<GstFlowReturn(GstPad*, GstFlowReturn)> combine)
     : pad_(pad), combine_(std::move(combine)), queue_(gst_data_queue_new(neverFull, nullptr, nullptr, this)) {
   gst_data_queue_set_flushing(queue_, TRUE);
+  g_mutex_init(&sticky_lock_);
 }
 
 VisMorphAudioOut::~VisMorphAudioOut() {
   gst_data_queue_set_flushing(queue_, TRUE);
   gst_data_queue_flush(queue_);
   g_object_unref(queue_);
+  gst_clear_event(&stream_start_);
+  gst_clear_event(&caps_);
+  g_mutex_clear(&sticky_lock_);
 }
 
 gboolean VisMorphAudioOut::activate(gboolean active) {
@@ -35,6 +39,10 @@ gboolean VisMorphAudioOut::activate(gboolean active) {
   gst_data_queue_set_flushing(queue_, TRUE);
   gboolean ok = gst_pad_stop_task(pad_);
   gst_data_queue_flush(queue_);
+  g_mutex_lock(&sticky_lock_);
+  gst_clear_event(&stream_start_);
+  gst_clear_event(&caps_);
+  g_mutex_unlock(&sticky_lock_);
   return ok;
 }
 
@@ -54,7 +62,14 @@ void VisMorphAudioOut::queueBuffer(GstBuffer* buffer) {
             GST_BUFFER_DURATION(buffer));
 }
 
-void VisMorphAudioOut::queueEvent(GstEvent* event) { queueItem(GST_MINI_OBJECT_CAST(event), 0, 0); }
+void VisMorphAudioOut::queueEvent(GstEvent* event) {
+  if (GST_EVENT_TYPE(event) == GST_EVENT_STREAM_START || GST_EVENT_TYPE(event) == GST_EVENT_CAPS) {
+    g_mutex_lock(&sticky_lock_);
+    gst_event_replace(GST_EVENT_TYPE(event) == GST_EVENT_CAPS ? &caps_ : &stream_start_, event);
+    g_mutex_unlock(&sticky_lock_);
+  }
+  queueItem(GST_MINI_OBJECT_CAST(event), 0, 0);
+}
 
 void VisMorphAudioOut::flushStart(GstEvent* event) {
   gst_data_queue_set_flushing(queue_, TRUE);
@@ -67,6 +82,19 @@ void VisMorphAudioOut::flushStop(GstEvent* event) {
   gst_data_queue_flush(queue_);
   gst_pad_push_event(pad_, event);
   gst_data_queue_set_flushing(queue_, FALSE);
+  g_mutex_lock(&sticky_lock_);
+  GstEvent* wanted[] = {stream_start_ != nullptr ? gst_event_ref(stream_start_) : nullptr,
+                        caps_ != nullptr ? gst_event_ref(caps_) : nullptr};
+  g_mutex_unlock(&sticky_lock_);
+  for (GstEvent* e : wanted) {
+    if (e == nullptr) continue;
+    GstEvent* on_pad = gst_pad_get_sticky_event(pad_, GST_EVENT_TYPE(e), 0);
+    if (on_pad == e)
+      gst_event_unref(e);
+    else
+      queueItem(GST_MINI_OBJECT_CAST(e), 0, 0);  // flushed before it reached the pad
+    if (on_pad != nullptr) gst_event_unref(on_pad);
+  }
   gst_pad_start_task(pad_, loop, this, nullptr);
 }
 

@@ -45,6 +45,11 @@ class VisMorphAudioOut {
   // renders that utterance's frames, so the queue holds at most about one
   // utterance; bounding it could block the only thread that feeds video.
   GstDataQueue* queue_;
+  // The last stream-start and caps queued: a flush empties the queue, and
+  // those that had not reached the pad yet must still come before any data.
+  GMutex sticky_lock_;
+  GstEvent* stream_start_ = nullptr;
+  GstEvent* caps_ = nullptr;
 };
 
 }  // namespace miketalk

@@ -59,6 +59,12 @@ void VisMorphVideoOut::reset() {
   frames_pushed_ = 0;
 }
 
+void VisMorphVideoOut::flush() {
+  gst_clear_buffer(&last_);
+  segment_pending_ = false;
+  frames_pushed_ = 0;
+}
+
 bool VisMorphVideoOut::negotiate(cv::Size size, bool may_change) {
   bool reconfigure = gst_pad_check_reconfigure(pad_);
   if (negotiated_ && !reconfigure) return true;

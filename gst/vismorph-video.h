@@ -22,8 +22,10 @@ class VisMorphVideoOut {
   // The caps this pad can produce: the template at `size` (0x0: any size).
   static GstCaps* offeredCaps(GstPadTemplate* templ, cv::Size size);
 
-  // Forget the negotiated caps, pool and converter (flush, PAUSED->READY).
+  // Forget the negotiated caps, pool and converter (PAUSED->READY).
   void reset();
+  // After a flush: caps stay (they are sticky), the stream starts again.
+  void flush();
 
   // Negotiates with downstream at the model's `size` when not negotiated yet,
   // or when downstream asked to reconfigure and `may_change` (between

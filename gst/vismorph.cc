@@ -148,9 +148,11 @@ GstFlowReturn combineFlow(GstVisMorph* self, GstPad* pad, GstFlowReturn ret) {
   return combined;
 }
 
-void resetStream(GstVisMorph* self) {
+// `keep_caps`: a flush keeps the stream's caps (sticky: upstream does not
+// send them again); stopping forgets them.
+void resetStream(GstVisMorph* self, bool keep_caps) {
   VisMorphImpl* p = self->impl;
-  p->rate = 0;
+  if (!keep_caps) p->rate = 0;
   gst_segment_init(&p->segment, GST_FORMAT_TIME);
   p->have_segment = false;
   p->clock.reset();
@@ -201,7 +203,15 @@ GstFlowReturn pushFrame(GstVisMorph* self, int from, int to, double alpha, GstCl
   if (!gst_pad_is_linked(self->srcpad)) {
     ret = GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
   } else {
-    if (!repeat) p->morpher->render(p->map_to_model[from], p->map_to_model[to], alpha, p->frame);
+    if (!repeat) {
+      try {
+        p->morpher->render(p->map_to_model[from], p->map_to_model[to], alpha, p->frame);
+      } catch (const std::exception& e) {
+        GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
+                          ("transition %d -> %d (phone map visemes), alpha %f", from, to, alpha));
+        return combineFlow(self, self->srcpad, GST_FLOW_ERROR);
+      }
+    }
     ret = p->video->pushFrame(p->frame, repeat, pts, duration);
     p->have_last = ret == GST_FLOW_OK;
     p->last_from = from;
@@ -557,13 +567,14 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
       return TRUE;
     case GST_EVENT_FLUSH_STOP:
       // Serialized: the chain has returned and nothing renders.
-      resetStream(self);
-      p->video->reset();
+      resetStream(self, true);
+      p->video->flush();
       gst_pad_push_event(self->srcpad, gst_event_ref(event));
       p->audio->flushStop(event);
       g_atomic_int_set(&p->flushing, 0);
       return TRUE;
     case GST_EVENT_CUSTOM_DOWNSTREAM:
+    case GST_EVENT_CUSTOM_DOWNSTREAM_STICKY:
       if (miketalk::isUtteranceEvent(event)) {
         gboolean ok = handleUtteranceEvent(self, event);
         gst_event_unref(event);
@@ -625,7 +636,8 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
         GST_OBJECT_LOCK(self);
         cv::Size size = p->model ? p->model->size() : cv::Size();
         GST_OBJECT_UNLOCK(self);
-        caps = miketalk::VisMorphVideoOut::offeredCaps(gst_pad_get_pad_template(pad), size);
+        caps = miketalk::VisMorphVideoOut::offeredCaps(
+            gst_element_class_get_pad_template(GST_ELEMENT_GET_CLASS(self), "src"), size);
       } else {
         caps = gst_pad_get_current_caps(pad);
         if (caps == nullptr) caps = gst_pad_get_pad_template_caps(pad);
@@ -774,7 +786,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
       if (!loadModel(self)) return GST_STATE_CHANGE_FAILURE;
       break;
     case GST_STATE_CHANGE_READY_TO_PAUSED:
-      resetStream(self);
+      resetStream(self, false);
       self->impl->warned_untimed = false;
       self->impl->video->reset();
       g_atomic_int_set(&self->impl->flushing, 0);
@@ -789,7 +801,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
   if (ret == GST_STATE_CHANGE_FAILURE) return ret;
   switch (transition) {
     case GST_STATE_CHANGE_PAUSED_TO_READY:
-      resetStream(self);
+      resetStream(self, false);
       self->impl->video->reset();
       self->impl->frame.release();
       break;

@@ -1,0 +1,595 @@
+// vismorph through GstHarness with a small in-memory face model: caps, every
+// buffer's PTS and duration against the frame plan recomputed with the lib,
+// the pixels of every frame, the audio on `audio`, events, flushing, latency,
+// state cycling and the bad-input errors. The element is linked into this
+// program and registered statically (see main()).
+#include <gst/check/gstharness.h>
+#include <gst/gst.h>
+#include <gst/video/video.h>
+#include <gtest/gtest.h>
+
+#include <glib/gstdio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "test_face_model.h"
+#include "timeline-event.h"
+#include "timeline/output_clock.h"
+#include "vismorph.h"
+#include "vismorph_harness.h"
+
+namespace miketalk::test {
+namespace {
+
+std::shared_ptr<const FaceModel> testModel() {
+  static auto model = std::make_shared<const TestFaceModel>(radioMap());
+  return model;
+}
+
+GstClockTime frameTime(int64_t k, int n, int d) { return gst_util_uint64_scale(k, d * GST_SECOND, n); }
+
+bool contains(const std::vector<std::string>& texts, const std::string& part) {
+  return std::any_of(texts.begin(), texts.end(), [&](const std::string& t) { return t.find(part) != std::string::npos; });
+}
+
+int countContaining(const std::vector<std::string>& texts, const std::string& part) {
+  return static_cast<int>(
+      std::count_if(texts.begin(), texts.end(), [&](const std::string& t) { return t.find(part) != std::string::npos; }));
+}
+
+// The BGR pixel (x, y) of a BGR video buffer of the test model's size.
+cv::Vec3b pixel(GstBuffer* buffer, int x, int y) {
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, TestFaceModel::kWidth, TestFaceModel::kHeight);
+  GstVideoFrame frame;
+  EXPECT_TRUE(gst_video_frame_map(&frame, &info, buffer, GST_MAP_READ));
+  const guint8* row = static_cast<const guint8*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, 0)) +
+                      y * GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0);
+  cv::Vec3b px(row[3 * x], row[3 * x + 1], row[3 * x + 2]);
+  gst_video_frame_unmap(&frame);
+  return px;
+}
+
+bool equalsImage(GstBuffer* buffer, const cv::Mat& image) {
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, image.cols, image.rows);
+  GstVideoFrame frame;
+  if (!gst_video_frame_map(&frame, &info, buffer, GST_MAP_READ)) return false;
+  bool same = true;
+  for (int y = 0; y < image.rows && same; ++y) {
+    const guint8* row = static_cast<const guint8*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, 0)) +
+                        y * GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0);
+    same = std::equal(row, row + 3 * image.cols, image.ptr<guint8>(y));
+  }
+  gst_video_frame_unmap(&frame);
+  return same;
+}
+
+int64_t totalSamples(const std::vector<GstBuffer*>& audio) {
+  int64_t n = 0;
+  for (GstBuffer* b : audio) n += static_cast<int64_t>(gst_buffer_get_size(b) / 2);
+  return n;
+}
+
+// Every audio buffer starts where the last ended, at start + samples / rate.
+void expectContinuousAudio(const std::vector<GstBuffer*>& audio, GstClockTime start, int rate = kRate) {
+  int64_t at = 0;
+  for (GstBuffer* b : audio) {
+    int64_t n = static_cast<int64_t>(gst_buffer_get_size(b) / 2);
+    ASSERT_EQ(GST_BUFFER_PTS(b), start + samplesToNs(at, rate)) << "audio buffer at sample " << at;
+    ASSERT_EQ(GST_BUFFER_DURATION(b), samplesToNs(at + n, rate) - samplesToNs(at, rate));
+    at += n;
+  }
+}
+
+// Video: frame k of the plan at start + k/F, lasting to the next one, the
+// last ending at the plan's output end; the code block shows the plan's
+// (from, to, alpha); holds are the viseme's image exactly.
+void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, const FramePlan& plan,
+                            GstClockTime start, const TestFaceModel& model) {
+  ASSERT_GE(video.size(), first + plan.frames.size());
+  GstClockTime end = start + static_cast<GstClockTime>(plan.outputDurationNs());
+  for (size_t k = 0; k < plan.frames.size(); ++k) {
+    GstBuffer* b = video[first + k];
+    GstClockTime pts = start + frameTime(static_cast<int64_t>(k), plan.fps_n, plan.fps_d);
+    GstClockTime next = k + 1 < plan.frames.size()
+                            ? start + frameTime(static_cast<int64_t>(k + 1), plan.fps_n, plan.fps_d)
+                            : end;
+    ASSERT_EQ(GST_BUFFER_PTS(b), pts) << "frame " << k;
+    ASSERT_EQ(GST_BUFFER_DURATION(b), next - pts) << "frame " << k;
+    const PlannedFrame& f = plan.frames[k];
+    double alpha = f.from_viseme == f.to_viseme ? 0.0 : f.alpha;
+    double code = (1 - alpha) * TestFaceModel::code(f.from_viseme) + alpha * TestFaceModel::code(f.to_viseme);
+    ASSERT_NEAR(pixel(b, 1, 1)[0], code, 1.0) << "frame " << k << ": " << f.from_viseme << "->" << f.to_viseme
+                                              << " alpha " << f.alpha;
+    if (f.from_viseme == f.to_viseme) {
+      ASSERT_TRUE(equalsImage(b, model.image(f.from_viseme))) << "hold frame " << k;
+    }
+  }
+}
+
+const TestFaceModel& model() { return static_cast<const TestFaceModel&>(*testModel()); }
+
+TEST(VisMorph, TimedUtteranceFramesAndAudioFollowThePlan) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  GstClockTime start = 0;
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, start));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), start), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(video.size(), plan.frames.size());
+  expectVideoFollowsPlan(video, 0, plan, start, model());
+  EXPECT_EQ(totalSamples(audio), plan.output_samples);
+  expectContinuousAudio(audio, start);
+  // Audio and video end together.
+  GstBuffer* last = video.back();
+  EXPECT_EQ(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last), start + plan.outputDurationNs());
+
+  // The video caps are the model's size at the default 30/1.
+  GstCaps* caps = gst_pad_get_current_caps(h.video()->sinkpad);
+  GstCaps* want = gst_caps_from_string("video/x-raw, format=BGR, width=64, height=48, framerate=30/1");
+  EXPECT_TRUE(gst_caps_is_subset(caps, want)) << gst_caps_to_string(caps);
+  gst_caps_unref(want);
+  gst_caps_unref(caps);
+
+  // Sticky events on both pads: stream-start (derived ids), caps, segment, EOS.
+  for (GstHarness* pad : {h.video(), h.audio()}) {
+    std::vector<GstEvent*> events = h.takeEvents(pad);
+    std::vector<GstEventType> types;
+    for (GstEvent* e : events)
+      if (GST_EVENT_TYPE(e) != GST_EVENT_EOS || pad == h.video()) types.push_back(GST_EVENT_TYPE(e));
+    ASSERT_GE(types.size(), 3u);
+    EXPECT_EQ(types[0], GST_EVENT_STREAM_START);
+    EXPECT_EQ(types[1], GST_EVENT_CAPS);
+    EXPECT_EQ(types[2], GST_EVENT_SEGMENT);
+    const gchar* id = nullptr;
+    gst_event_parse_stream_start(events[0], &id);
+    EXPECT_STREQ(id, pad == h.video() ? "test-voice/video" : "test-voice/audio");
+    if (pad == h.video()) {
+      EXPECT_EQ(types.back(), GST_EVENT_EOS);
+    }
+    unrefAll(events);
+  }
+
+  // One plan message with the counts.
+  BusMessages m = h.messages();
+  ASSERT_EQ(m.plans.size(), 1u);
+  gint64 frames = 0, out_samples = 0;
+  ASSERT_TRUE(gst_structure_get_int64(m.plans[0], "frames", &frames));
+  ASSERT_TRUE(gst_structure_get_int64(m.plans[0], "output-samples", &out_samples));
+  EXPECT_EQ(frames, static_cast<gint64>(plan.frames.size()));
+  EXPECT_EQ(out_samples, plan.output_samples);
+  EXPECT_TRUE(m.errors.empty()) << m.errors[0];
+  EXPECT_TRUE(m.warnings.empty()) << m.warnings[0];
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, OversampledTransitionsLengthenTheAudio) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"max-displacement", "0.4"}});
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.4);
+  ASSERT_GT(plan.output_samples, t.samples) << "the test needs a plan that oversamples";
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(video.size(), plan.frames.size());
+  expectVideoFollowsPlan(video, 0, plan, 0, model());
+  EXPECT_EQ(totalSamples(audio), plan.output_samples);
+  expectContinuousAudio(audio, 0);
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, NextUtteranceStartsWhereTheStretchedOutputEnded) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"max-displacement", "0.4"}});
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline a = helloWorld(1), b = helloWorld(2);
+  FramePlan pa = expectedPlan(a, model(), 30, 1, 0.4), pb = expectedPlan(b, model(), 30, 1, 0.4);
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(a, 0));
+  ASSERT_EQ(h.pushAudio(tone(a.samples), 0), GST_FLOW_OK);
+  GstClockTime b_in = samplesToNs(a.samples, kRate);  // input: b follows a
+  ASSERT_TRUE(h.pushUtteranceEvent(b, b_in));
+  ASSERT_EQ(h.pushAudio(tone(b.samples), b_in), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(video.size(), pa.frames.size() + pb.frames.size());
+  GstClockTime b_out = static_cast<GstClockTime>(pa.outputDurationNs());
+  ASSERT_GT(b_out, b_in);
+  expectVideoFollowsPlan(video, 0, pa, 0, model());
+  expectVideoFollowsPlan(video, pa.frames.size(), pb, b_out, model());
+  EXPECT_EQ(totalSamples(audio), pa.output_samples + pb.output_samples);
+  // Audio of b starts right after a's stretched audio.
+  int64_t at = 0;
+  for (GstBuffer* buf : audio) {
+    if (at == pa.output_samples) {
+      EXPECT_EQ(GST_BUFFER_PTS(buf), b_out);
+    }
+    at += static_cast<int64_t>(gst_buffer_get_size(buf) / 2);
+  }
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, NegotiatesTheFrameRateAndFormatDownstreamAsksFor) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=I420, framerate=25/1");
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  FramePlan plan = expectedPlan(t, model(), 25, 1, 3.0);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  ASSERT_EQ(video.size(), plan.frames.size());
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_I420, 64, 48);
+  for (size_t k = 0; k < video.size(); ++k) {
+    EXPECT_EQ(GST_BUFFER_PTS(video[k]), frameTime(static_cast<int64_t>(k), 25, 1));
+    EXPECT_EQ(gst_buffer_get_size(video[k]), GST_VIDEO_INFO_SIZE(&info));
+  }
+  GstCaps* caps = gst_pad_get_current_caps(h.video()->sinkpad);
+  GstCaps* want = gst_caps_from_string("video/x-raw, format=I420, width=64, height=48, framerate=25/1");
+  EXPECT_TRUE(gst_caps_is_subset(caps, want)) << gst_caps_to_string(caps);
+  gst_caps_unref(want);
+  gst_caps_unref(caps);
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, CapsThatCannotBeMetFailWithWhatVismorphOffers) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=GRAY8");
+  ASSERT_TRUE(h.play());
+  h.pushStreamHeader();  // the caps event fails inside; a sticky push still says TRUE
+  EXPECT_EQ(h.pushAudio(tone(1600), 0), GST_FLOW_NOT_NEGOTIATED);
+  BusMessages m = h.messages();
+  ASSERT_FALSE(m.errors.empty());
+  EXPECT_TRUE(contains(m.errors, "vismorph offers video/x-raw at the face model's size 64x48 in the formats I420, "
+                                 "YV12, NV12, Y42B, Y444, BGR, RGB"))
+      << m.errors[0];
+  EXPECT_TRUE(contains(m.error_debug, "downstream accepts video/x-raw, format=(string)GRAY8")) << m.error_debug[0];
+}
+
+TEST(VisMorph, AudioWithoutTimelineShowsTheSilenceVisemeAndWarnsOnce) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  ASSERT_TRUE(h.pushStreamHeader());
+  std::vector<int16_t> audio_in = tone(8000);  // 0.5 s in 10 buffers
+  ASSERT_EQ(h.pushAudio(audio_in, 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(static_cast<int64_t>(video.size()), framesStartingBefore(500000000, 30, 1));  // 15
+  int silence = model().visemeIndex("#");
+  for (size_t k = 0; k < video.size(); ++k) {
+    EXPECT_EQ(GST_BUFFER_PTS(video[k]), frameTime(static_cast<int64_t>(k), 30, 1));
+    EXPECT_TRUE(equalsImage(video[k], model().image(silence))) << "frame " << k;
+  }
+  GstBuffer* last = video.back();
+  EXPECT_EQ(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last), 500000000u);
+  EXPECT_EQ(totalSamples(audio), 8000);
+  expectContinuousAudio(audio, 0);
+  BusMessages m = h.messages();
+  EXPECT_EQ(countContaining(m.warnings, "no miketalk/utterance timeline"), 1);
+  EXPECT_EQ(m.warnings.size(), 1u);
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, MalformedTimelineEventIsIgnoredWithAWarningAndAudioFlows) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  ASSERT_TRUE(h.pushStreamHeader());
+  GstStructure* s = gst_structure_new(kUtteranceEventName, "id", G_TYPE_STRING, "not a number", "phones",
+                                      G_TYPE_STRING, "garbage", nullptr);
+  EXPECT_TRUE(gst_harness_push_event(h.video(), gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_STICKY, s)));
+  ASSERT_EQ(h.pushAudio(tone(4800), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  EXPECT_EQ(totalSamples(audio), 4800);
+  EXPECT_EQ(static_cast<int64_t>(video.size()), framesStartingBefore(300000000, 30, 1));
+  BusMessages m = h.messages();
+  EXPECT_TRUE(contains(m.warnings, "vismorph ignored a malformed miketalk/utterance event"));
+  EXPECT_TRUE(m.errors.empty());
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, UtteranceWithPhonesTheMapLacksIsIgnoredWithAWarning) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  ASSERT_TRUE(h.pushStreamHeader());
+  UtteranceTimeline t = makeTimeline(5, {{"pau", 100}, {"zzz", 100}, {"pau", 100}});
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  EXPECT_EQ(totalSamples(audio), t.samples);
+  EXPECT_EQ(static_cast<int64_t>(video.size()), framesStartingBefore(300000000, 30, 1));
+  BusMessages m = h.messages();
+  EXPECT_TRUE(contains(m.warnings, "vismorph ignored the miketalk/utterance event of utterance 5"));
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, UtteranceCutShortIsFilledWithSilenceAtEos) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples / 2), 0), GST_FLOW_OK);
+  EXPECT_TRUE(h.takeVideo().empty());  // held back until the utterance is complete
+  ASSERT_TRUE(h.pushEos());
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  EXPECT_EQ(video.size(), plan.frames.size());
+  EXPECT_EQ(totalSamples(audio), plan.output_samples);
+  BusMessages m = h.messages();
+  EXPECT_TRUE(contains(m.warnings, "ended (end of stream) after 7600 of its 15200 samples"));
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, FlushingResetsBothPadsAndTheTimeline) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples / 2), 0), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(h.video(), gst_event_new_flush_start()));
+  ASSERT_TRUE(gst_harness_push_event(h.video(), gst_event_new_flush_stop(TRUE)));
+  // After the seek: a segment from 2 s and the whole utterance again.
+  GstSegment segment;
+  gst_segment_init(&segment, GST_FORMAT_TIME);
+  segment.start = segment.time = segment.position = 2 * GST_SECOND;
+  ASSERT_TRUE(gst_harness_push_event(h.video(), gst_event_new_segment(&segment)));
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 2 * GST_SECOND));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 2 * GST_SECOND), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(video.size(), plan.frames.size());
+  expectVideoFollowsPlan(video, 0, plan, 2 * GST_SECOND, model());
+  EXPECT_EQ(totalSamples(audio), plan.output_samples);
+  expectContinuousAudio(audio, 2 * GST_SECOND);
+  for (GstHarness* pad : {h.video(), h.audio()}) {
+    std::vector<GstEvent*> events = h.takeEvents(pad);
+    int starts = 0, stops = 0, segments_after = 0;
+    for (GstEvent* e : events) {
+      if (GST_EVENT_TYPE(e) == GST_EVENT_FLUSH_START) ++starts;
+      if (GST_EVENT_TYPE(e) == GST_EVENT_FLUSH_STOP) ++stops;
+      if (GST_EVENT_TYPE(e) == GST_EVENT_SEGMENT && stops == 1) {
+        const GstSegment* seg = nullptr;
+        gst_event_parse_segment(e, &seg);
+        EXPECT_EQ(seg->start, 2 * GST_SECOND);
+        ++segments_after;
+      }
+    }
+    EXPECT_EQ(starts, 1);
+    EXPECT_EQ(stops, 1);
+    EXPECT_EQ(segments_after, 1);
+    unrefAll(events);
+  }
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, LatencyIsUpstreamsPlusTheLongestUtteranceHeldBack) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  gst_harness_set_upstream_latency(h.video(), 10 * GST_MSECOND);
+  ASSERT_TRUE(h.play());
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND);
+  UtteranceTimeline t = helloWorld();
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 950 * GST_MSECOND);
+  EXPECT_EQ(gst_harness_query_latency(h.audio()), 10 * GST_MSECOND + 950 * GST_MSECOND);
+  BusMessages m = h.messages();
+  EXPECT_EQ(m.latency, 1);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  unrefAll(video);
+}
+
+TEST(VisMorph, AnUnlinkedAudioPadIsNormal) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", false);
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushUtteranceEvent(helloWorld(2), samplesToNs(t.samples, kRate)));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), samplesToNs(t.samples, kRate)), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  EXPECT_EQ(video.size(), 2 * plan.frames.size());
+  unrefAll(video);
+}
+
+TEST(VisMorph, ReadOnlyPropertiesDescribeTheLoadedModel) {
+  BareVisMorph v(testModel());
+  gint width = -1, height = -1;
+  gchar* visemes = nullptr;
+  g_object_get(v.element, "model-width", &width, "visemes", &visemes, nullptr);
+  EXPECT_EQ(width, 0);
+  EXPECT_EQ(visemes, nullptr);
+  ASSERT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_SUCCESS);
+  gchar* loaded = nullptr;
+  gdouble max_displacement = 0;
+  g_object_get(v.element, "model-width", &width, "model-height", &height, "visemes", &visemes, "loaded-model",
+               &loaded, "max-displacement", &max_displacement, nullptr);
+  EXPECT_EQ(width, 64);
+  EXPECT_EQ(height, 48);
+  EXPECT_STREQ(visemes, "p, f, t, w, ch, k, i, e, aa, uh, @@, oo, u, w-au, o-ou, #");
+  EXPECT_STREQ(loaded, "(in-memory test model)");
+  EXPECT_EQ(max_displacement, 3.0);
+  g_free(visemes);
+  g_free(loaded);
+  // Back in NULL the model is released.
+  ASSERT_EQ(gst_element_set_state(v.element, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  g_object_get(v.element, "model-width", &width, nullptr);
+  EXPECT_EQ(width, 0);
+}
+
+TEST(VisMorph, ModelWithoutThePhoneMapsVisemesFailsAtStartNamingThem) {
+  auto partial = std::make_shared<const TestFaceModel>(radioMap(), std::vector<std::string>{"ch", "w-au"});
+  BareVisMorph v(partial);
+  EXPECT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_FAILURE);
+  BusMessages m = popMessages(v.bus);
+  ASSERT_EQ(m.errors.size(), 1u);
+  EXPECT_EQ(m.errors[0],
+            "the face model in (in-memory test model) lacks visemes its phone map uses: ch, w-au. Give the model "
+            "an image for each (rebuild it), or use a model made for this phone map.");
+}
+
+TEST(VisMorph, NoModelAtTheGivenPathSaysWhereItLookedAndHowToSetModel) {
+  BareVisMorph v(nullptr, {{"model", "/nonexistent/face"}});
+  EXPECT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_FAILURE);
+  BusMessages m = popMessages(v.bus);
+  ASSERT_EQ(m.errors.size(), 1u);
+  EXPECT_EQ(m.errors[0].rfind("vismorph found no face model at /nonexistent/face: no such directory. Set model= "
+                              "to a face model directory",
+                              0),
+            0u)
+      << m.errors[0];
+}
+
+TEST(VisMorph, NoDefaultModelSaysWhereItLookedAndHowToSetModel) {
+  gchar* empty = g_dir_make_tmp("vismorph-test-XXXXXX", nullptr);
+  std::string old = g_getenv("MIKETALK_DATA_DIR") != nullptr ? g_getenv("MIKETALK_DATA_DIR") : "";
+  g_setenv("MIKETALK_DATA_DIR", empty, TRUE);
+  {
+    BareVisMorph v(nullptr);
+    EXPECT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_FAILURE);
+    BusMessages m = popMessages(v.bus);
+    ASSERT_EQ(m.errors.size(), 1u);
+    std::string where = std::string(empty) + "/models/default";
+    EXPECT_EQ(m.errors[0], "vismorph found no face model: the default model " + where +
+                               " does not exist. Set the model property to a face model directory "
+                               "(model=/path/to/model), or set MIKETALK_DATA_DIR to a data directory holding "
+                               "models/default.");
+    EXPECT_TRUE(contains(m.error_debug, "MIKETALK_DATA_DIR=" + std::string(empty)));
+  }
+  if (old.empty())
+    g_unsetenv("MIKETALK_DATA_DIR");
+  else
+    g_setenv("MIKETALK_DATA_DIR", old.c_str(), TRUE);
+  g_rmdir(empty);
+  g_free(empty);
+}
+
+// One full run: an utterance through both pads, to EOS.
+void oneRun() {
+  VisMorphHarness h(testModel(), "video/x-raw, format=I420");
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  EXPECT_FALSE(video.empty());
+  unrefAll(video);
+  unrefAll(audio);
+  // Cycle the states a few times with the element in place.
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_NE(gst_element_set_state(h.element(), GST_STATE_NULL), GST_STATE_CHANGE_FAILURE);
+    ASSERT_NE(gst_element_set_state(h.element(), GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  }
+  std::vector<GstEvent*> events = h.takeEvents(h.video());
+  unrefAll(events);
+}
+
+TEST(VisMorph, StateCyclingLeaksNoGstObjects) {
+  GstTracer* leaks = nullptr;
+  GList* tracers = gst_tracing_get_active_tracers();
+  for (GList* l = tracers; l != nullptr; l = l->next)
+    if (g_str_has_prefix(GST_OBJECT_NAME(l->data), "leaks")) leaks = GST_TRACER(gst_object_ref(l->data));
+  g_list_free_full(tracers, gst_object_unref);
+  ASSERT_NE(leaks, nullptr) << "main() enables the leaks tracer";
+
+  oneRun();  // first: global objects (task pool, formats) come into being
+  g_signal_emit_by_name(leaks, "activity-start-tracking");
+  oneRun();
+  GstStructure* checkpoint = nullptr;
+  g_signal_emit_by_name(leaks, "activity-get-checkpoint", &checkpoint);
+  g_signal_emit_by_name(leaks, "activity-stop-tracking");
+  ASSERT_NE(checkpoint, nullptr);
+  // Objects created since tracking started and not freed since.
+  std::map<std::string, int> alive;
+  for (const char* field : {"objects-created-list", "objects-removed-list"}) {
+    const GValue* list = gst_structure_get_value(checkpoint, field);
+    ASSERT_NE(list, nullptr) << field;
+    for (guint i = 0; i < gst_value_list_get_size(list); ++i) {
+      const GstStructure* s = gst_value_get_structure(gst_value_list_get_value(list, i));
+      const gchar* type = gst_structure_get_string(s, "type-name");
+      gchar* address = g_strdup_value_contents(gst_structure_get_value(s, "address"));
+      std::string key = std::string(type != nullptr ? type : "?") + "@" + address;
+      g_free(address);
+      alive[key] += field[8] == 'c' ? 1 : -1;
+    }
+  }
+  std::string leaked;
+  for (const auto& [key, count] : alive)
+    if (count != 0) leaked += key + " (" + std::to_string(count) + ") ";
+  EXPECT_TRUE(leaked.empty()) << "still alive: " << leaked;
+  gst_structure_free(checkpoint);
+  gst_object_unref(leaks);
+}
+
+}  // namespace
+}  // namespace miketalk::test
+
+int main(int argc, char** argv) {
+  // This program links the element: it must not also load the plugin from
+  // the build tree (the type would exist twice), so it keeps a registry of its
+  // own that knows only GStreamer's core tracers (for the leaks tracer).
+  // MIKETALK_DATA_DIR stays as the element tests' environment sets it.
+  gchar* dir = g_dir_make_tmp("vismorph-element-test-XXXXXX", nullptr);
+  gchar* tracers = g_build_filename(dir, "libgstcoretracers.so", nullptr);
+  gchar* registry = g_build_filename(dir, "registry.bin", nullptr);
+  if (symlink(GST_PLUGINS_DIR "/libgstcoretracers.so", tracers) != 0) g_printerr("no core tracers\n");
+  g_setenv("GST_PLUGIN_PATH", dir, TRUE);
+  g_unsetenv("GST_PLUGIN_PATH_1_0");
+  g_setenv("GST_PLUGIN_SYSTEM_PATH_1_0", "", TRUE);
+  g_setenv("GST_REGISTRY_1_0", registry, TRUE);
+  g_setenv("GST_TRACERS", "leaks", TRUE);
+  gst_init(&argc, &argv);
+  GST_ELEMENT_REGISTER(vismorph, nullptr);
+  ::testing::InitGoogleTest(&argc, argv);
+  int ret = RUN_ALL_TESTS();
+  gst_deinit();
+  g_unlink(registry);
+  g_unlink(tracers);
+  g_rmdir(dir);
+  g_free(registry);
+  g_free(tracers);
+  g_free(dir);
+  return ret;
+}

@@ -1,0 +1,215 @@
+#include "vismorph_harness.h"
+
+#include <cmath>
+
+#include "timeline-event.h"
+#include "timeline/output_clock.h"
+#include "vismorph.h"
+
+namespace miketalk::test {
+
+UtteranceTimeline makeTimeline(uint64_t id, const std::vector<std::pair<std::string, int>>& phones_ms, int rate) {
+  UtteranceTimeline t;
+  t.id = id;
+  t.voice = "kal_diphone";
+  t.phone_set = "radio";
+  t.sample_rate = rate;
+  int64_t ms = 0;
+  for (const auto& [name, len] : phones_ms) {
+    TimedPhone p;
+    p.name = name;
+    p.start_ns = ms * 1000000;
+    ms += len;
+    p.end_ns = ms * 1000000;
+    t.phones.push_back(p);
+  }
+  t.samples = ms * rate / 1000;
+  return t;
+}
+
+UtteranceTimeline helloWorld(uint64_t id) {
+  UtteranceTimeline t = makeTimeline(id, {{"pau", 150}, {"hh", 60}, {"ax", 50}, {"l", 70}, {"ow", 150},
+                                          {"w", 60}, {"er", 110}, {"l", 80}, {"d", 60}, {"pau", 160}});
+  t.words = {{"hello", 150000000, 480000000}, {"world", 480000000, 790000000}};
+  return t;
+}
+
+std::vector<int16_t> tone(int64_t samples, int rate) {
+  std::vector<int16_t> out(static_cast<size_t>(samples));
+  for (int64_t i = 0; i < samples; ++i)
+    out[static_cast<size_t>(i)] = static_cast<int16_t>(8000 * std::sin(2 * M_PI * 200.0 * i / rate));
+  return out;
+}
+
+FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
+                       double max_displacement) {
+  FramePlanSettings settings;
+  settings.fps_n = fps_n;
+  settings.fps_d = fps_d;
+  settings.max_displacement = max_displacement;
+  const PhoneMap& map = model.phoneMap();
+  return planFrames(
+      timeline, map,
+      [&](int i, int j) {
+        return model.maxDisplacement(model.visemeIndex(map.visemes()[i]), model.visemeIndex(map.visemes()[j]));
+      },
+      settings);
+}
+
+BusMessages::~BusMessages() {
+  for (GstStructure* s : plans) gst_structure_free(s);
+}
+
+VisMorphHarness::VisMorphHarness(std::shared_ptr<const FaceModel> model, const std::string& video_caps,
+                                 bool with_audio, const std::vector<std::pair<std::string, std::string>>& properties) {
+  element_ = gst_element_factory_make("vismorph", nullptr);
+  g_assert_nonnull(element_);
+  vismorphUseModel(element_, std::move(model));
+  for (const auto& [name, value] : properties) gst_util_set_object_arg(G_OBJECT(element_), name.c_str(), value.c_str());
+  bus_ = gst_bus_new();
+  gst_element_set_bus(element_, bus_);
+  video_ = gst_harness_new_with_element(element_, "sink", "src");
+  gst_harness_set_sink_caps_str(video_, video_caps.c_str());
+  if (with_audio) audio_ = gst_harness_new_with_element(element_, nullptr, "audio");
+}
+
+VisMorphHarness::~VisMorphHarness() {
+  unrefAll(audio_events_);
+  if (audio_ != nullptr) gst_harness_teardown(audio_);
+  gst_harness_teardown(video_);
+  gst_element_set_bus(element_, nullptr);
+  gst_object_unref(bus_);
+  gst_object_unref(element_);
+}
+
+bool VisMorphHarness::play() {
+  return gst_element_set_state(element_, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE;
+}
+
+bool VisMorphHarness::pushStreamHeader(int rate, GstClockTime segment_start) {
+  bool ok = gst_harness_push_event(video_, gst_event_new_stream_start("test-voice"));
+  GstCaps* caps = gst_caps_new_simple("audio/x-raw", "format", G_TYPE_STRING, "S16LE", "channels", G_TYPE_INT, 1,
+                                      "rate", G_TYPE_INT, rate, "layout", G_TYPE_STRING, "interleaved", nullptr);
+  ok = gst_harness_push_event(video_, gst_event_new_caps(caps)) && ok;
+  gst_caps_unref(caps);
+  GstSegment segment;
+  gst_segment_init(&segment, GST_FORMAT_TIME);
+  segment.start = segment_start;
+  segment.time = segment_start;
+  segment.position = segment_start;
+  ok = gst_harness_push_event(video_, gst_event_new_segment(&segment)) && ok;
+  return ok;
+}
+
+bool VisMorphHarness::pushUtteranceEvent(const UtteranceTimeline& timeline, GstClockTime start) {
+  return gst_harness_push_event(video_, utteranceEventNew(timeline, start));
+}
+
+GstFlowReturn VisMorphHarness::pushAudio(const std::vector<int16_t>& samples, GstClockTime start, int64_t chunk,
+                                         int rate) {
+  int64_t n = static_cast<int64_t>(samples.size());
+  for (int64_t at = 0; at < n; at += chunk) {
+    int64_t len = std::min(chunk, n - at);
+    GstBuffer* buffer = gst_buffer_new_memdup(samples.data() + at, static_cast<gsize>(len) * sizeof(int16_t));
+    GST_BUFFER_PTS(buffer) = start + samplesToNs(at, rate);
+    GST_BUFFER_DURATION(buffer) = samplesToNs(at + len, rate) - samplesToNs(at, rate);
+    GstFlowReturn ret = gst_harness_push(video_, buffer);
+    if (ret != GST_FLOW_OK) return ret;
+  }
+  return GST_FLOW_OK;
+}
+
+bool VisMorphHarness::pushEos() { return gst_harness_push_event(video_, gst_event_new_eos()); }
+
+std::vector<GstBuffer*> VisMorphHarness::takeVideo() {
+  std::vector<GstBuffer*> out;
+  while (GstBuffer* b = gst_harness_try_pull(video_)) out.push_back(b);
+  return out;
+}
+
+std::vector<GstBuffer*> VisMorphHarness::takeAudioUntilEos() {
+  std::vector<GstBuffer*> out;
+  // The audio task pushes buffers and then EOS, in order: once EOS is here,
+  // every buffer is too. gst_harness_pull_event waits (with the harness's
+  // own timeout), so a missing EOS fails the test instead of hanging it.
+  for (;;) {
+    GstEvent* e = gst_harness_pull_event(audio_);
+    if (e == nullptr) break;
+    bool eos = GST_EVENT_TYPE(e) == GST_EVENT_EOS;
+    audio_events_.push_back(e);
+    if (eos) break;
+  }
+  while (GstBuffer* b = gst_harness_try_pull(audio_)) out.push_back(b);
+  return out;
+}
+
+std::vector<GstEvent*> VisMorphHarness::takeEvents(GstHarness* h) {
+  std::vector<GstEvent*> out;
+  if (h == audio_) out.swap(audio_events_);
+  while (GstEvent* e = gst_harness_try_pull_event(h)) out.push_back(e);
+  return out;
+}
+
+BusMessages VisMorphHarness::messages() { return popMessages(bus_); }
+
+BareVisMorph::BareVisMorph(std::shared_ptr<const FaceModel> model,
+                           const std::vector<std::pair<std::string, std::string>>& properties) {
+  element = gst_element_factory_make("vismorph", nullptr);
+  g_assert_nonnull(element);
+  gst_object_ref_sink(element);
+  vismorphUseModel(element, std::move(model));
+  for (const auto& [name, value] : properties) gst_util_set_object_arg(G_OBJECT(element), name.c_str(), value.c_str());
+  bus = gst_bus_new();
+  gst_element_set_bus(element, bus);
+}
+
+BareVisMorph::~BareVisMorph() {
+  gst_element_set_state(element, GST_STATE_NULL);
+  gst_element_set_bus(element, nullptr);
+  gst_object_unref(bus);
+  gst_object_unref(element);
+}
+
+BusMessages popMessages(GstBus* bus) {
+  BusMessages m;
+  while (GstMessage* msg = gst_bus_pop(bus)) {
+    GError* err = nullptr;
+    gchar* debug = nullptr;
+    switch (GST_MESSAGE_TYPE(msg)) {
+      case GST_MESSAGE_ERROR:
+        gst_message_parse_error(msg, &err, &debug);
+        m.errors.push_back(err->message);
+        m.error_debug.push_back(debug != nullptr ? debug : "");
+        break;
+      case GST_MESSAGE_WARNING:
+        gst_message_parse_warning(msg, &err, &debug);
+        m.warnings.push_back(err->message);
+        break;
+      case GST_MESSAGE_LATENCY:
+        ++m.latency;
+        break;
+      case GST_MESSAGE_ELEMENT:
+        if (gst_message_has_name(msg, kVisMorphPlanMessage))
+          m.plans.push_back(gst_structure_copy(gst_message_get_structure(msg)));
+        break;
+      default:
+        break;
+    }
+    if (err != nullptr) g_error_free(err);
+    g_free(debug);
+    gst_message_unref(msg);
+  }
+  return m;
+}
+
+void unrefAll(std::vector<GstBuffer*>& buffers) {
+  for (GstBuffer* b : buffers) gst_buffer_unref(b);
+  buffers.clear();
+}
+
+void unrefAll(std::vector<GstEvent*>& events) {
+  for (GstEvent* e : events) gst_event_unref(e);
+  events.clear();
+}
+
+}  // namespace miketalk::test
