@@ -7,18 +7,17 @@
 //     of the original on either side, so its start-up and its flush fall
 //     outside the segment. (SoundTouch 2.x's flush() returns the expected
 //     count; which output sample belongs to which input sample is only
-//     known to within its seek window, hence steps 2 and 3.)
-//  2. The segment's start in that output is where its first kFadeMs best
-//     match x[a...] (normalised cross-correlation within kSearchMs of the
-//     nominal place). Output sample j is SoundTouch's sample start + j, for
-//     exactly m samples, and the first kFadeMs crossfade (raised cosine)
-//     from the original x[a + j] into it: output sample 0 is x[a].
-//  3. The way out: the original leading up to b, end-aligned (output j is
-//     x[b - m + j]), is crossfaded in at the place in the second half of the
-//     segment where it agrees best with SoundTouch's output, and plays to
-//     the end: output sample m-1 is x[b-1]. (On voiced speech the two differ
-//     by a fraction of a pitch period that no exact-length stretch can
-//     avoid; the crossfade puts that slip where it shows least.)
+//     known to within its seek window, hence the rest.)
+//  2. In that output, the segment starts where its first kFadeMs best match
+//     x[a...] and ends where its last kFadeMs best match x[...b)
+//     (normalised cross-correlation within kSearchMs of the nominal places).
+//  3. The m output samples are SoundTouch's from the start, switching (one
+//     kFadeMs crossfade, at the place where it costs least) to SoundTouch's
+//     from end - m, so that they begin in phase with x[a] and end in phase
+//     with x[b]; the switch moves the content by at most kSearchMs.
+//  4. The first kFadeMs crossfade (raised cosine) from the original into
+//     them, the last kFadeMs back into the original: output sample 0 is
+//     x[a] and output sample m-1 is x[b-1].
 // So every join between segments is one of the original signal's own
 // sample-to-sample steps, and a pass-through neighbour stays byte-identical.
 #include "audio/segment_stretcher.h"
@@ -59,7 +58,6 @@ struct SegmentStretcher::Impl {
   std::vector<float> x;          // the whole input as float
   std::vector<float> stretched;  // SoundTouch's output of one window
   std::vector<float> y;          // one segment's output
-  std::vector<double> scores;    // match of the way out, per position
 
   void runSoundTouch(int64_t w0, int64_t w1, double tempo) {
     touch.clear();
@@ -98,58 +96,62 @@ struct SegmentStretcher::Impl {
 
     const double tempo = static_cast<double>(n) / static_cast<double>(m);
     runSoundTouch(w0, w1, tempo);
+    const int64_t have = static_cast<int64_t>(stretched.size());
+
+    // Where the segment starts and ends in SoundTouch's output.
     const int64_t start_nominal = std::llround(static_cast<double>(a - w0) / tempo);
     const int64_t start =
         bestAlignment(x, a, stretched, start_nominal - search, start_nominal + search, start_nominal, fade);
+    const int64_t end_nominal = start + m - fade;
+    const int64_t end =
+        bestAlignment(x, b - fade, stretched, end_nominal - search, end_nominal + search, end_nominal, fade) + fade;
+    const int64_t shift = end - (start + m);
 
-    y.resize(static_cast<size_t>(m));
-    const int64_t have = static_cast<int64_t>(stretched.size());
-    for (int64_t j = 0; j < m; ++j) {
-      const int64_t at = start + j;
-      y[static_cast<size_t>(j)] = at >= 0 && at < have ? stretched[static_cast<size_t>(at)] : 0.0f;
-    }
-    // Into the segment: from the original, continuing, to SoundTouch's output.
-    for (int64_t j = 0; j < fade; ++j) {
-      const float w = crossfadeWeight(j, fade);
-      float& v = y[static_cast<size_t>(j)];
-      v = (1.0f - w) * x[static_cast<size_t>(a + j)] + w * v;
-    }
-    // Out of it: the original leading up to b, end-aligned (output j is
-    // x[b - m + j]), is generally out of phase with SoundTouch's output: WSOLA
-    // adds whole pitch periods, the plan wants m - n samples more, and the
-    // difference must slip somewhere. Cross over where the two agree best in
-    // the second half of the segment (never reading the original before a),
-    // and play the original from there to the end.
-    const int64_t latest = m - fade;
-    const int64_t earliest = std::max({fade, m / 2, m - n});
-    int64_t cross = latest;
-    if (earliest < latest) {
-      scores.resize(static_cast<size_t>(latest - earliest + 1));
-      double best = -1.0;
-      for (int64_t p = earliest; p <= latest; ++p) {
+    // The body: SoundTouch's samples from `start` up to a splice point, and
+    // from `start + shift` after it, so that it begins in phase with x[a]
+    // and ends in phase with x[b]. WSOLA lengthens voiced speech by whole
+    // pitch periods, so in general the two differ by a fraction of a period
+    // that has to slip somewhere: the splice goes where it costs least, where
+    // the two agree best or the signal is quiet.
+    auto sample = [&](int64_t at) { return at >= 0 && at < have ? stretched[static_cast<size_t>(at)] : 0.0f; };
+    int64_t splice = m;  // no splice when shift == 0
+    if (shift != 0) {
+      double best = 1e300;
+      for (int64_t p = fade; p + 2 * fade <= m; ++p) {
         double c = 0.0, e0 = 0.0, e1 = 0.0;
         for (int64_t i = 0; i < fade; ++i) {
-          const double u = y[static_cast<size_t>(p + i)], v = x[static_cast<size_t>(b - m + p + i)];
+          const double u = sample(start + p + i), v = sample(start + shift + p + i);
           c += u * v;
           e0 += u * u;
           e1 += v * v;
         }
-        const double ncc = e0 > 1e-12 && e1 > 1e-12 ? c / std::sqrt(e0 * e1) : 0.0;
-        scores[static_cast<size_t>(p - earliest)] = ncc;
-        best = std::max(best, ncc);
-      }
-      // The latest of the (near-)best: more of the segment stays stretched.
-      for (int64_t p = latest; p >= earliest; --p) {
-        if (scores[static_cast<size_t>(p - earliest)] >= best - 0.02) {
-          cross = p;
-          break;
+        const double ncc = e0 > 1e-12 && e1 > 1e-12 ? c / std::sqrt(e0 * e1) : 1.0;
+        const double cost = (1.0 - ncc) * std::sqrt((e0 + e1) / static_cast<double>(2 * fade));
+        if (cost < best) {
+          best = cost;
+          splice = p;
         }
       }
+      if (splice == m) splice = std::max<int64_t>(fade, m - 2 * fade);  // (segment too short to choose)
     }
-    for (int64_t j = cross; j < m; ++j) {
-      const float w = j < cross + fade ? crossfadeWeight(j - cross, fade) : 1.0f;
-      float& v = y[static_cast<size_t>(j)];
-      v = (1.0f - w) * v + w * x[static_cast<size_t>(b - m + j)];
+    y.resize(static_cast<size_t>(m));
+    for (int64_t j = 0; j < m; ++j) {
+      const float before = sample(start + j);
+      if (j < splice) {
+        y[static_cast<size_t>(j)] = before;
+      } else {
+        const float after = sample(start + shift + j);
+        const float w = j < splice + fade ? crossfadeWeight(j - splice, fade) : 1.0f;
+        y[static_cast<size_t>(j)] = (1.0f - w) * before + w * after;
+      }
+    }
+    // In from the original at the start, out into it at the end.
+    for (int64_t j = 0; j < fade; ++j) {
+      const float w = crossfadeWeight(j, fade);
+      float& head = y[static_cast<size_t>(j)];
+      head = (1.0f - w) * x[static_cast<size_t>(a + j)] + w * head;
+      float& tail = y[static_cast<size_t>(m - fade + j)];
+      tail = (1.0f - w) * tail + w * x[static_cast<size_t>(b - fade + j)];
     }
   }
 };

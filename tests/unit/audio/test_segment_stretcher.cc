@@ -150,3 +150,58 @@ TEST(SegmentStretcher, Errors) {
   // A zero-length segment that asks for nothing is fine.
   EXPECT_EQ(errorOf(in, {{1000, 1000}, {0, 0}}), "(no error)");
 }
+
+TEST(SegmentStretcher, ContentPlaysInOrder) {
+  // A voiced glide (f0 100 -> 190 Hz) with noise, so that each 10 ms of it
+  // is recognisable. For every 10 ms window of a stretched segment's output,
+  // find the input position it matches best. WSOLA lengthens by going back:
+  // each 40 ms sequence restarts up to 40 ms * (1 - 1/3) = 27 ms behind at
+  // 3x. Anything further back (a splice that replays a syllable) fails.
+  constexpr int kMaxReplayMs = 30;
+  std::vector<int16_t> in(kRate);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 2000.0);
+  double phase = 0.0;
+  for (size_t i = 0; i < in.size(); ++i) {
+    const double f0 = 100.0 + 90.0 * static_cast<double>(i) / in.size();
+    phase += 2 * M_PI * f0 / kRate;
+    double v = 0.0;
+    for (int h = 1; h <= 12; ++h) v += std::sin(h * phase + 0.2 * h * h) / h;
+    in[i] = static_cast<int16_t>(std::clamp(4000.0 * v + noise(rng), -32768.0, 32767.0));
+  }
+  SegmentStretcher stretcher(kRate);
+  const int64_t window = kRate / 100;
+  for (double factor : {1.1, 1.3, 2.0, 3.0}) {
+    const int64_t a = 4000, n = 3200, m = static_cast<int64_t>(n * factor);
+    std::vector<int16_t> out;
+    stretcher.stretch(in, {{a, a}, {n, m}, {kRate - a - n, kRate - a - n}}, out);
+    int64_t furthest = a;
+    int matched = 0;
+    for (int64_t j = 0; j + window <= m; j += window / 2) {
+      double best = -2.0;
+      int64_t where = 0;
+      for (int64_t q = a - kRate / 20; q + window <= a + n + kRate / 20; ++q) {
+        double c = 0, e0 = 0, e1 = 0;
+        for (int64_t i = 0; i < window; ++i) {
+          const double u = out[a + j + i], v = in[q + i];
+          c += u * v;
+          e0 += u * u;
+          e1 += v * v;
+        }
+        const double ncc = c / std::sqrt(e0 * e1);
+        if (ncc > best) {
+          best = ncc;
+          where = q;
+        }
+      }
+      // Windows across a crossfade mix two places and match neither well.
+      if (best < 0.95) continue;
+      ++matched;
+      EXPECT_GE(where, furthest - kRate * kMaxReplayMs / 1000)
+          << "x" << factor << ": output " << j << " replays input " << where << " after " << furthest;
+      furthest = std::max(furthest, where);
+    }
+    EXPECT_GE(furthest, a + n - 2 * window) << "x" << factor << ": the segment's end never played";
+    EXPECT_GT(matched, static_cast<int>(m / window)) << "x" << factor;  // most windows are recognised
+  }
+}
