@@ -16,6 +16,7 @@
 #include "common/error.h"
 #include "timeline-event.h"
 #include "tts/festival_engine.h"
+#include "tts/festival_uri.h"
 
 GST_DEBUG_CATEGORY_STATIC(festivalsrc_debug);
 #define GST_CAT_DEFAULT festivalsrc_debug
@@ -97,7 +98,10 @@ struct _GstFestivalSrc {
   bool flushing;
 };
 
-G_DEFINE_TYPE(GstFestivalSrc, gst_festival_src, GST_TYPE_BASE_SRC)
+static void festivalUriHandlerInit(gpointer iface, gpointer data);
+
+G_DEFINE_TYPE_WITH_CODE(GstFestivalSrc, gst_festival_src, GST_TYPE_BASE_SRC,
+                        G_IMPLEMENT_INTERFACE(GST_TYPE_URI_HANDLER, festivalUriHandlerInit))
 GST_ELEMENT_REGISTER_DEFINE(festivalsrc, "festivalsrc", GST_RANK_NONE, GST_TYPE_FESTIVAL_SRC)
 
 static GstStaticPadTemplate src_template =
@@ -511,7 +515,49 @@ void festivalFinalize(GObject* object) {
 
 std::string g_default_voice;  // set once in class_init
 
+// ---------------------------------------------------------------- GstURIHandler
+
+GstURIType uriType(GType) { return GST_URI_SRC; }
+
+const gchar* const* uriProtocols(GType) {
+  static const gchar* protocols[] = {"festival", nullptr};
+  return protocols;
+}
+
+gchar* uriGet(GstURIHandler* handler) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(handler);
+  GST_OBJECT_LOCK(self);
+  std::string uri = miketalk::festivalUri(self->settings->text, self->settings->voice, self->settings->rate);
+  GST_OBJECT_UNLOCK(self);
+  return g_strdup(uri.c_str());
+}
+
+gboolean uriSet(GstURIHandler* handler, const gchar* uri, GError** error) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(handler);
+  miketalk::FestivalUri parsed;
+  try {
+    parsed = miketalk::parseFestivalUri(uri ? uri : "");
+  } catch (const miketalk::Error& e) {
+    g_set_error(error, GST_URI_ERROR, GST_URI_ERROR_BAD_URI, "%s", e.describe().c_str());
+    return FALSE;
+  }
+  GST_OBJECT_LOCK(self);
+  self->settings->text = parsed.text;
+  if (parsed.voice) self->settings->voice = *parsed.voice;
+  if (parsed.rate) self->settings->rate = *parsed.rate;
+  GST_OBJECT_UNLOCK(self);
+  return TRUE;
+}
+
 }  // namespace
+
+static void festivalUriHandlerInit(gpointer iface, gpointer) {
+  GstURIHandlerInterface* i = static_cast<GstURIHandlerInterface*>(iface);
+  i->get_type = uriType;
+  i->get_protocols = uriProtocols;
+  i->get_uri = uriGet;
+  i->set_uri = uriSet;
+}
 
 static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   GST_DEBUG_CATEGORY_INIT(festivalsrc_debug, "festivalsrc", 0, "Festival text-to-speech source");
@@ -574,7 +620,7 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
       "Speaks text with the embedded Festival speech synthesiser: S16LE mono audio at the voice's rate, and before "
       "each utterance a sticky miketalk/utterance event (also posted as an element message) with its phones and "
       "words, sample-exact (docs/timeline-event.md). Example: gst-launch-1.0 festivalsrc text=\"Hello world\" ! "
-      "audioconvert ! wavenc ! filesink location=hello.wav",
+      "audioconvert ! wavenc ! filesink location=hello.wav; or by URI: gst-play-1.0 \"festival:Hello%20world\"",
       "gst-miketalk developers");
 
   base_class->start = festivalStart;
