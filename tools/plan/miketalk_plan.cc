@@ -15,6 +15,8 @@
 #include "plan_picture.h"
 #include "timeline/frame_plan.h"
 #include "timeline/timeline_text.h"
+#include "audio/segment_stretcher.h"
+#include "wav_file.h"
 
 namespace {
 
@@ -35,6 +37,7 @@ struct Options {
   gchar* picture = nullptr;
   gchar* title = nullptr;
   gchar* write_timeline = nullptr;
+  gchar** stretch_wav = nullptr;
 };
 
 std::string readFile(const std::string& path) {
@@ -180,6 +183,26 @@ void printPlan(const miketalk::FramePlan& plan, const miketalk::FramePlan& plain
   }
 }
 
+// Applies the plan's stretch to the utterance's wave, so it can be heard.
+void stretchWave(const miketalk::FramePlan& plan, gchar** paths) {
+  if (g_strv_length(paths) != 2) throw Error("--stretch-wav is given twice: the input wave, then the output wave");
+  int rate = 0;
+  const std::vector<int16_t> in = miketalk::readWav16(paths[0], &rate);
+  if (rate != plan.sample_rate || static_cast<int64_t>(in.size()) != plan.input_samples) {
+    throw Error("the wave has " + std::to_string(in.size()) + " samples at " + std::to_string(rate) +
+                    " Hz but the timeline " + std::to_string(plan.input_samples) + " at " +
+                    std::to_string(plan.sample_rate) + " Hz",
+                paths[0]);
+  }
+  std::vector<miketalk::StretchRequest> requests;
+  for (const auto& s : plan.segments) requests.push_back({s.in_samples, s.out_samples});
+  miketalk::SegmentStretcher stretcher(rate);
+  std::vector<int16_t> out;
+  stretcher.stretch(in, requests, out);
+  miketalk::writeWav16(paths[1], out, rate);
+  std::printf("stretched audio: %s (%zu samples)\n", paths[1], out.size());
+}
+
 int run(int argc, char** argv) {
   Options o;
   GOptionEntry entries[] = {
@@ -205,6 +228,8 @@ int run(int argc, char** argv) {
       {"title", 0, 0, G_OPTION_ARG_STRING, &o.title, "title of the picture", "TEXT"},
       {"write-timeline", 0, 0, G_OPTION_ARG_FILENAME, &o.write_timeline,
        "write the utterance in the timeline format (e.g. to convert labels)", "OUT"},
+      {"stretch-wav", 0, 0, G_OPTION_ARG_FILENAME_ARRAY, &o.stretch_wav,
+       "stretch the utterance's audio as planned: --stretch-wav IN.wav --stretch-wav OUT.wav", "WAV"},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   GOptionContext* context = g_option_context_new("FILE - the frame plan of an utterance");
   g_option_context_set_description(
@@ -285,6 +310,7 @@ int run(int argc, char** argv) {
     miketalk::drawPlanPicture(utterance, map, plan, plain, title, o.picture);
     std::printf("picture: %s\n", o.picture);
   }
+  if (o.stretch_wav) stretchWave(plan, o.stretch_wav);
   g_free(o.fps);
   g_free(o.model);
   g_free(o.max_disp_file);
@@ -292,6 +318,7 @@ int run(int argc, char** argv) {
   g_free(o.picture);
   g_free(o.title);
   g_free(o.write_timeline);
+  g_strfreev(o.stretch_wav);
   return 0;
 }
 
