@@ -439,7 +439,6 @@ GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) 
     st->pending_event = miketalk::utteranceEventNew(st->current->timeline, utterance_start);
     st->pending_message = miketalk::utteranceStructureNew(st->current->timeline, utterance_start);
     st->event_due = false;
-    GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
   }
   st->current_pos += n;
   *out = buffer;
