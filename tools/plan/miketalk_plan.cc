@@ -38,6 +38,7 @@ struct Options {
   gchar* title = nullptr;
   gchar* write_timeline = nullptr;
   gchar** stretch_wav = nullptr;
+  gchar* segments = nullptr;
 };
 
 std::string readFile(const std::string& path) {
@@ -228,6 +229,8 @@ int run(int argc, char** argv) {
       {"title", 0, 0, G_OPTION_ARG_STRING, &o.title, "title of the picture", "TEXT"},
       {"write-timeline", 0, 0, G_OPTION_ARG_FILENAME, &o.write_timeline,
        "write the utterance in the timeline format (e.g. to convert labels)", "OUT"},
+      {"segments", 0, 0, G_OPTION_ARG_FILENAME, &o.segments,
+       "write 'in_start in_samples out_start out_samples' per segment (for measure-plan-stretch)", "OUT"},
       {"stretch-wav", 0, 0, G_OPTION_ARG_FILENAME_ARRAY, &o.stretch_wav,
        "stretch the utterance's audio as planned: --stretch-wav IN.wav --stretch-wav OUT.wav", "WAV"},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
@@ -310,6 +313,14 @@ int run(int argc, char** argv) {
     miketalk::drawPlanPicture(utterance, map, plan, plain, title, o.picture);
     std::printf("picture: %s\n", o.picture);
   }
+  if (o.segments) {
+    std::string lines;
+    for (const auto& seg : plan.segments) {
+      lines += std::to_string(seg.in_start) + " " + std::to_string(seg.in_samples) + " " +
+               std::to_string(seg.out_start) + " " + std::to_string(seg.out_samples) + "\n";
+    }
+    if (!g_file_set_contents(o.segments, lines.c_str(), -1, nullptr)) throw Error("cannot write", o.segments);
+  }
   if (o.stretch_wav) stretchWave(plan, o.stretch_wav);
   g_free(o.fps);
   g_free(o.model);
@@ -319,6 +330,7 @@ int run(int argc, char** argv) {
   g_free(o.title);
   g_free(o.write_timeline);
   g_strfreev(o.stretch_wav);
+  g_free(o.segments);
   return 0;
 }
 

@@ -1,7 +1,7 @@
 // measure-plan-stretch ORIGINAL.wav STRETCHED.wav SEGMENTS: how a real plan's
 // stretch changed the audio, for docs/lip-sync.md. SEGMENTS has one line per
-// plan segment, "in_start in_samples out_start out_samples" (columns 4-7 of
-// miketalk-plan's table). Prints f0 before/after for every stretched segment
+// plan segment, "in_start in_samples out_start out_samples" (miketalk-plan
+// --segments). Prints f0 before/after for every stretched segment
 // long enough to measure, and the largest sample step at the joins.
 // Not a test: run on demand.
 #include <cstdio>
