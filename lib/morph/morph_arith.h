@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include <opencv2/core/fast_math.hpp>
+
 namespace miketalk::morph::arith {
 
 // Flows are held in 1/64 px (int16: +-511 px, far beyond any face motion).
@@ -20,10 +22,15 @@ constexpr int kAlphaBits = 15;
 constexpr int kAlphaOne = 1 << kAlphaBits;
 
 // Nearest 1/64 px, clamped; the caller rejects non-finite values first.
+// cvRound: inline, rounds to nearest even on every platform OpenCV supports.
 inline int16_t quantizeFlow(float d) {
   const float s = std::clamp(d * float(1 << kFlowFracBits), -float(kFlowMax), float(kFlowMax));
-  return static_cast<int16_t>(std::lround(s));
+  return static_cast<int16_t>(cvRound(s));
 }
+
+// Below this |d| (px) a flow component rounds to no motion at any alpha:
+// quantized |q| <= 32 only moves from q = 32 up (landingOffset(32, one) = 1).
+constexpr float kSurelyStill = 0.49f;
 
 inline int quantizeAlpha(double alpha) {
   return static_cast<int>(std::lround(std::clamp(alpha, 0.0, 1.0) * kAlphaOne));
@@ -46,8 +53,9 @@ inline uint8_t blend(int v0, int v1, int a) {
 // Collision priority of a source pixel for the largest-motion rule: its flow
 // length in quarter pixels, 1..255 (0 marks a hole in the packed buffers).
 inline uint8_t motionPriority(int dxq, int dyq) {
-  const double len = std::sqrt(double(dxq) * dxq + double(dyq) * dyq) / double(1 << kFlowFracBits);
-  return static_cast<uint8_t>(1 + std::min(254, static_cast<int>(len * 4.0)));
+  // float sqrt is correctly rounded (IEEE 754), so this is the same everywhere.
+  const float len = std::sqrt(float(dxq) * float(dxq) + float(dyq) * float(dyq));
+  return static_cast<uint8_t>(1 + std::min(254, static_cast<int>(len * (4.0f / float(1 << kFlowFracBits)))));
 }
 
 // Linear interpolation across a hole run: position m (1..n-1) between a left

@@ -41,7 +41,7 @@ struct Morpher::Impl {
     model->flow(i, j, flow01);
     model->flow(j, i, flow10);
     victim->i = victim->j = -1;  // stays unusable if prepare() throws
-    victim->pair.prepare(model->image(i), model->image(j), flow01, flow10, options);
+    victim->pair.prepare(model->image(i), model->image(j), flow01, flow10, options, parallel);
     victim->i = i;
     victim->j = j;
     victim->lastUse = ++clock;

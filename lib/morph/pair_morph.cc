@@ -51,20 +51,50 @@ struct Bounds {
 // strength differs from its place; landings are monotonic in alpha), with
 // the in-image part of its path. Pixels whose flow rounds to no motion are
 // left out: sub-half-pixel flow noise never moves a pixel (Figure 6 rounds).
-void addMovingPixels(const cv::Mat& flow, const char* name, Bounds& b) {
+// Rows [y0, y1); returns the first non-finite value's place as (x, y), or (-1, -1).
+cv::Point addMovingRows(const cv::Mat& flow, int y0, int y1, Bounds& b) {
   const int w = flow.cols, h = flow.rows;
-  for (int y = 0; y < h; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const float* f = flow.ptr<float>(y);
+    // Most rows of a face do not move: one branch-free pass finds them (NaN
+    // fails the comparison, so a bad value takes the careful path below).
+    bool any = false;
+    for (int k = 0; k < 2 * w; ++k) any |= !(std::fabs(f[k]) < kSurelyStill);
+    if (!any) continue;
     for (int x = 0; x < w; ++x) {
       const float dx = f[2 * x], dy = f[2 * x + 1];
-      if (!std::isfinite(dx) || !std::isfinite(dy))
-        throw Error("The flow holds a non-finite value; rebuild the model or fix the flow.",
-                    std::string(name) + " at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+      if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) continue;
+      if (!std::isfinite(dx) || !std::isfinite(dy)) return {x, y};
       const int ox = landingOffset(quantizeFlow(dx), kAlphaOne);
       const int oy = landingOffset(quantizeFlow(dy), kAlphaOne);
       if (ox == 0 && oy == 0) continue;
       b.add(x, y);
       b.add(std::clamp(x + ox, 0, w - 1), std::clamp(y + oy, 0, h - 1));
+    }
+  }
+  return {-1, -1};
+}
+
+// The same over the whole flow, in row stripes when `parallel`; throws for a
+// non-finite value (after the loop: an exception must not cross parallel_for_).
+void addMovingPixels(const cv::Mat& flow, const char* name, bool parallel, Bounds& b) {
+  const int stripes = parallel ? std::max(1, std::min(cv::getNumThreads(), flow.rows / 32)) : 1;
+  std::vector<Bounds> part(static_cast<size_t>(stripes), Bounds());
+  std::vector<cv::Point> bad(size_t(stripes), cv::Point(-1, -1));
+  auto body = [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k)
+      bad[size_t(k)] = addMovingRows(flow, flow.rows * k / stripes, flow.rows * (k + 1) / stripes, part[size_t(k)]);
+  };
+  if (stripes > 1) cv::parallel_for_(cv::Range(0, stripes), body, stripes);
+  else body(cv::Range(0, 1));
+  for (int k = 0; k < stripes; ++k) {
+    const cv::Point p = bad[size_t(k)];
+    if (p.x >= 0)
+      throw Error("The flow holds a non-finite value; rebuild the model or fix the flow.",
+                  std::string(name) + " at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ")");
+    if (!part[size_t(k)].empty()) {
+      b.add(part[size_t(k)].x0, part[size_t(k)].y0);
+      b.add(part[size_t(k)].x1, part[size_t(k)].y1);
     }
   }
 }
@@ -120,7 +150,7 @@ void MorphPair::pack(const cv::Mat& img, const cv::Mat& flow, Warp& w) const {
 }
 
 void MorphPair::prepare(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, const cv::Mat& c1,
-                        const MorphOptions& options) {
+                        const MorphOptions& options, bool parallel) {
   checkInputs(i0, i1, c0, c1);
   options_ = options;
   size_ = i0.size();
@@ -132,12 +162,12 @@ void MorphPair::prepare(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0,
     region_ = frame;
     // Still validates both flows (non-finite values).
     Bounds ignored;
-    addMovingPixels(c0, "flow C_01", ignored);
-    addMovingPixels(c1, "flow C_10", ignored);
+    addMovingPixels(c0, "flow C_01", parallel, ignored);
+    addMovingPixels(c1, "flow C_10", parallel, ignored);
   } else {
     Bounds b;
-    addMovingPixels(c0, "flow C_01", b);
-    addMovingPixels(c1, "flow C_10", b);
+    addMovingPixels(c0, "flow C_01", parallel, b);
+    addMovingPixels(c1, "flow C_10", parallel, b);
     addDifferingPixels(i0, i1, b);
     if (b.empty()) {
       region_ = cv::Rect();

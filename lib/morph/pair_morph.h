@@ -49,9 +49,10 @@ class MorphPair {
  public:
   // i0, i1: CV_8UC3 of one size; c0 = C_01 and c1 = C_10: CV_32FC2 of that
   // size, in pixels. Throws miketalk::Error on mismatched sizes or types or a
-  // non-finite flow value.
+  // non-finite flow value. parallel: scan the flows in row stripes over
+  // cv::parallel_for_ (same result).
   void prepare(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, const cv::Mat& c1,
-               const MorphOptions& options);
+               const MorphOptions& options, bool parallel = false);
 
   bool empty() const { return size_.area() == 0; }
   cv::Size size() const { return size_; }

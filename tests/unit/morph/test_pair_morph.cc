@@ -243,8 +243,10 @@ TEST(PairMorph, RegionRestrictedEqualsFullFrameReferenceByteForByte) {
           opt.collisions = rule;
           opt.median = scope;
           opt.restrictToRegion = restrict;
-          MorphPair pair;
+          MorphPair pair, striped;
           pair.prepare(rc.i0, rc.i1, rc.c0, rc.c1, opt);
+          striped.prepare(rc.i0, rc.i1, rc.c0, rc.c1, opt, /*parallel=*/true);
+          EXPECT_EQ(pair.region(), striped.region());
           if (restrict && scope != MedianScope::kFullFrame) {
             EXPECT_LT(pair.region().area(), rc.size.area() / 2);  // the restriction is real
           }
@@ -337,11 +339,14 @@ TEST(PairMorph, RejectsBadInput) {
   }
   cv::Mat bad = s.c1.clone();
   bad.at<cv::Vec2f>(3, 5)[1] = std::numeric_limits<float>::quiet_NaN();
-  try {
-    pair.prepare(s.i0, s.i1, s.c0, bad, MorphOptions());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.where(), "flow C_10 at (5, 3)");
+  for (bool parallel : {false, true}) {
+    try {
+      pair.prepare(s.i0, s.i1, s.c0, bad, MorphOptions(), parallel);
+      FAIL();
+    } catch (const Error& e) {
+      EXPECT_STREQ(e.what(), "The flow holds a non-finite value; rebuild the model or fix the flow.");
+      EXPECT_EQ(e.where(), "flow C_10 at (5, 3)");
+    }
   }
   pair.prepare(s.i0, s.i1, s.c0, s.c1, MorphOptions());
   MorphRenderer r;
