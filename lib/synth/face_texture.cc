@@ -142,8 +142,9 @@ Bgr skin(double x, double y) {
   double nostril = bump2(ax - 8.5, y - 291.5, 5.5, 2.8);
   c = c * (1 - 0.7 * clamp01(nostril * 1.6));
 
-  // Lips.
-  LipShape ls = lipShape(x);
+  // Lips (their borders lie within y = 313..341).
+  LipShape ls;
+  if (y > 305 && y < 345) ls = lipShape(x);
   if (ls.present) {
     double m = smoothstep(ls.upper - 0.7, ls.upper + 0.7, y) * smoothstep(ls.lower + 0.8, ls.lower - 0.8, y);
     double roll = smoothstep(ls.upper - 2.2, ls.upper - 0.6, y) * smoothstep(ls.upper + 0.2, ls.upper - 0.6, y);
@@ -160,7 +161,7 @@ Bgr skin(double x, double y) {
   c = c * (1 - 0.35 * bump2(ax - 49, d, 6, 4));  // mouth corners
 
   // Brows.
-  if (ax > 18 && ax < 88) {
+  if (ax > 18 && ax < 88 && y > 178 && y < 199) {
     double tb = (ax - 53) / 33;
     double yb = 190.5 - 6 * (1 - tb * tb) + 2 * tb;
     double th = 7.5 - 3.5 * smoothstep(40, 86, ax);
@@ -199,9 +200,10 @@ Bgr skin(double x, double y) {
   double half = geo::headHalfWidth(y);
   double side = smoothstep(half - 9, half - 5, ax) * smoothstep(252, 242, y);
   if (side > hair) hair = side;
-  if (geo::lowerSkinOutline(x, y) > 0 && y < 250) hair = 1;
+  const double head = geo::lowerSkinOutline(x, y);
+  if (head > 0 && y < 250) hair = 1;
   // Ears lie outside the head below the hair.
-  if (geo::lowerSkinOutline(x, y) > 0 && y >= 235) {
+  if (head > 0 && y >= 235) {
     double inner = bump2(ax - 124, y - 262, 6, 18);
     Bgr ear = Bgr{140, 165, 222} * (0.8 - 0.25 * inner) + grey(fbm(x, y, 3, 2, 61) * 4);
     double hm = smoothstep(250, 240, y);

@@ -69,9 +69,15 @@ inline double hashUnit(std::int32_t x, std::int32_t y, std::uint32_t seed) {
 }
 
 // Value noise in [-1, 1] with lattice spacing 1, quintic (C2) interpolation.
+inline std::int32_t floorInt(double v) {
+  // std::floor is a libm call on baseline x86-64; this is the same for |v| < 2^31.
+  auto i = static_cast<std::int32_t>(v);
+  return v < i ? i - 1 : i;
+}
+
 inline double valueNoise(double x, double y, std::uint32_t seed) {
-  double fx = std::floor(x), fy = std::floor(y);
-  auto ix = static_cast<std::int32_t>(fx), iy = static_cast<std::int32_t>(fy);
+  const std::int32_t ix = floorInt(x), iy = floorInt(y);
+  const double fx = ix, fy = iy;
   double tx = x - fx, ty = y - fy;
   double sx = tx * tx * tx * (tx * (tx * 6 - 15) + 10);
   double sy = ty * ty * ty * (ty * (ty * 6 - 15) + 10);

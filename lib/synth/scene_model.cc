@@ -20,8 +20,9 @@ constexpr double kMouthX = 90;
 }  // namespace
 
 template <typename Painter>
-SceneModel::Texture SceneModel::paint(double x0, double y0, double x1, double y1, Painter painter) const {
+SceneModel::Texture SceneModel::paint(double x0, double y0, double x1, double y1, int k, Painter painter) const {
   Texture t;
+  t.k = k;
   t.ox = std::floor(cx_ + x0 * s_);
   t.oy = std::floor(y0 * s_);
   if (t.ox < 0) t.ox = 0;
@@ -29,14 +30,18 @@ SceneModel::Texture SceneModel::paint(double x0, double y0, double x1, double y1
   double ex = std::ceil(cx_ + x1 * s_), ey = std::ceil(y1 * s_);
   if (ex > size_.width - 1) ex = size_.width - 1;
   if (ey > size_.height - 1) ey = size_.height - 1;
-  int w = static_cast<int>(2 * (ex - t.ox)) + 1, h = static_cast<int>(2 * (ey - t.oy)) + 1;
+  int w = static_cast<int>(k * (ex - t.ox)) + 1, h = static_cast<int>(k * (ey - t.oy)) + 1;
+  t.x0 = t.ox;
+  t.y0 = t.oy;
+  t.x1 = ex;
+  t.y1 = ey;
   t.data.create(h, w, CV_32FC3);
   // Each texel depends on its position only, so any split over threads gives the same bytes.
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
     for (int j = rows.start; j < rows.end; ++j) {
       auto* out = t.data.ptr<cv::Vec3f>(j);
       for (int i = 0; i < w; ++i) {
-        Vec u = toUnits(t.ox + 0.5 * i, t.oy + 0.5 * j);
+        Vec u = toUnits(t.ox + static_cast<double>(i) / k, t.oy + static_cast<double>(j) / k);
         tex::Bgr c = painter(u.x, u.y);
         out[i] = cv::Vec3f(static_cast<float>(c.b), static_cast<float>(c.g), static_cast<float>(c.r));
       }
@@ -47,17 +52,29 @@ SceneModel::Texture SceneModel::paint(double x0, double y0, double x1, double y1
 
 SceneModel::SceneModel(cv::Size size) : size_(size), s_(size.height / 480.0), cx_(size.width / 2.0) {
   const double half_w = (size.width / 2.0) / s_ + 2;
-  skin_ = paint(-half_w, -2, half_w, 482, tex::skin);
-  backdrop_ = paint(-half_w, -2, half_w, 482, tex::backdrop);
-  upper_teeth_ = paint(-48, geo::kLineY - 26, 48, geo::kLineY + 4, tex::upperTeeth);
-  lower_teeth_ = paint(-42, geo::kLineY - 8, 42, geo::kLineY + 22, tex::lowerTeeth);
-  tongue_ = paint(-36, geo::kLineY - 8, 36, geo::kLineY + 26, tex::tongue);
-  cavity_ = paint(-66, geo::kLineY - 34, 66, geo::kLineY + 54, tex::cavity);
+  skin_ = paint(-half_w, -2, half_w, 482, 1, tex::skin);
+  // Canonical skin points seen away from pixel centres: those the upper field
+  // moves (|x| < 127, above the lip line by < 82) and lower-side points (|x| < 126
+  // plus their motion, below y = 245).
+  skin_detail_ = paint(-135, 232, 135, 482, 2, tex::skin);
+  // The backdrop never moves: it is only looked up at pixel centres.
+  backdrop_ = paint(-half_w, -2, half_w, 482, 1, tex::backdrop);
+  upper_teeth_ = paint(-48, geo::kLineY - 26, 48, geo::kLineY + 4, 2, tex::upperTeeth);
+  lower_teeth_ = paint(-42, geo::kLineY - 8, 42, geo::kLineY + 22, 2, tex::lowerTeeth);
+  tongue_ = paint(-36, geo::kLineY - 8, 36, geo::kLineY + 26, 2, tex::tongue);
+  cavity_ = paint(-66, geo::kLineY - 34, 66, geo::kLineY + 54, 2, tex::cavity);
+}
+
+const SceneModel::Texture& SceneModel::skinTexture(Vec u) const {
+  double px = cx_ + u.x * s_, py = u.y * s_;
+  const Texture& d = skin_detail_;
+  if (px >= d.x0 && px <= d.x1 && py >= d.y0 && py <= d.y1) return d;
+  return skin_;
 }
 
 tex::Bgr SceneModel::sample(const Texture& t, Vec u) const {
   // Bilinear lookup, clamped to the box.
-  double fx = 2 * (cx_ + u.x * s_ - t.ox), fy = 2 * (u.y * s_ - t.oy);
+  double fx = t.k * (cx_ + u.x * s_ - t.ox), fy = t.k * (u.y * s_ - t.oy);
   const int w = t.data.cols, h = t.data.rows;
   if (fx < 0) fx = 0;
   if (fy < 0) fy = 0;
@@ -166,7 +183,7 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
       warm.upper = uu;
     }
     double a_upper = geo::upperSideAlpha(geo::lipD(uu.x, uu.y), s_) * geo::cover(geo::upperSkinOutline(uu.x, uu.y) * s_);
-    add(a_upper, Surface::kSkin, Side::kUpper, uu, skin_);
+    add(a_upper, Surface::kSkin, Side::kUpper, uu, skinTexture(uu));
   } else {
     warm.has_upper = false;
   }
@@ -186,7 +203,7 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
     warm.has_lower = solveSkin(Side::kLower, c, p, ul);
     warm.lower = ul;
     const double a_lower = geo::lowerSideAlpha(geo::lipD(ul.x, ul.y), s_) * geo::cover(geo::lowerSkinOutline(ul.x, ul.y) * s_);
-    add(a_lower, Surface::kSkin, Side::kLower, ul, skin_);
+    add(a_lower, Surface::kSkin, Side::kLower, ul, skinTexture(ul));
   }
   if (!done && near_mouth) {
     // 4-6. Lower teeth, tongue and cavity, rigidly moved.

@@ -49,14 +49,20 @@ class SceneModel {
   double pxPerUnit() const { return s_; }
 
  private:
-  // A canonical texture over a pixel-aligned box, two texels per pixel.
+  // A canonical texture over a pixel-aligned box, one or two texels per pixel.
   struct Texture {
     double ox = 0, oy = 0;  // pixel position of texel (0, 0)
+    int k = 2;              // texels per pixel
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // covered box in pixels
     cv::Mat data;           // CV_32FC3 (b, g, r)
   };
   template <typename Painter>
-  Texture paint(double x0_units, double y0_units, double x1_units, double y1_units, Painter painter) const;
+  Texture paint(double x0_units, double y0_units, double x1_units, double y1_units, int texels_per_px,
+                Painter painter) const;
   tex::Bgr sample(const Texture& t, geo::Vec u) const;
+  // The skin is looked up between pixels only where it can move; elsewhere one
+  // texel per pixel gives the same values at the pixels, for less painting.
+  const Texture& skinTexture(geo::Vec u) const;
 
   bool solveSkin(geo::Side side, const geo::Coeffs& c, geo::Vec p, geo::Vec& u) const;
 
@@ -65,7 +71,7 @@ class SceneModel {
   cv::Size size_;
   double s_;   // pixels per design unit
   double cx_;  // pixel x of the design centre line
-  Texture skin_, upper_teeth_, lower_teeth_, tongue_, cavity_, backdrop_;
+  Texture skin_, skin_detail_, upper_teeth_, lower_teeth_, tongue_, cavity_, backdrop_;
 };
 
 }  // namespace miketalk::synth
