@@ -73,7 +73,9 @@ TEST_F(PlanProperties, SegmentsAndFramesAddUp) {
       ASSERT_GT(s.in_samples, 0);
       ASSERT_GE(s.out_samples, s.in_samples);
       ASSERT_EQ(s.oversampled, s.out_samples > s.in_samples);
-      if (c.settings.max_displacement == 0.0) ASSERT_EQ(s.out_samples, s.in_samples);
+      if (c.settings.max_displacement == 0.0) {
+        ASSERT_EQ(s.out_samples, s.in_samples);
+      }
       in += s.in_samples;
       out += s.out_samples;
     }
