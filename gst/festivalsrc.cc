@@ -55,11 +55,12 @@ struct KnownUtterance {
   int64_t samples = 0;
 };
 
-// Streaming state: reset by start() and stop(); otherwise touched only with
-// the pad's stream lock held (create(), do_seek() and the buffer probe all
-// run under it), except where a field says otherwise.
+// Streaming state: reset by start() and stop() (under the object lock, no
+// streaming thread running); otherwise touched only with the pad's stream
+// lock held (create(), do_seek() and the buffer probe all run under it),
+// except where a field says otherwise.
 struct Streaming {
-  Settings settings;  // the copy start() took
+  Settings settings;  // the copy start() took; is_live is also read under the object lock (is_seekable)
   int sample_rate = 0;  // 0 until the first utterance says it
   std::vector<KnownUtterance> known;  // every utterance seen so far, in stream order
 
@@ -353,8 +354,13 @@ gboolean festivalUnlockStop(GstBaseSrc* base) {
 }
 
 gboolean festivalIsSeekable(GstBaseSrc* base) {
+  // Called from query handlers on any thread: start()/stop() write the
+  // streaming copy of the settings under the object lock, so read it so.
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  return !self->streaming->settings.is_live;
+  GST_OBJECT_LOCK(self);
+  bool live = self->streaming->settings.is_live;
+  GST_OBJECT_UNLOCK(self);
+  return !live;
 }
 
 gboolean festivalDoSeek(GstBaseSrc* base, GstSegment* segment) {
