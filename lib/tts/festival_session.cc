@@ -120,7 +120,14 @@ bool FestivalChunker::hasUtterance() const { return state_->pending != NIL; }
 bool FestivalChunker::done() const { return state_->text_done && state_->pending == NIL; }
 
 std::unique_ptr<FestivalSession> FestivalSession::start(void* stack_top, std::string* error) {
-  festival_initialize(/*load_init_files=*/1, kHeapCells);
+  // Under a jump target: an error in init.scm, siteinit.scm or the user's
+  // ~/.festivalrc would otherwise exit() the whole process.
+  auto initialize = [] { festival_initialize(/*load_init_files=*/1, kHeapCells); };
+  if (!guarded(initialize)) {
+    *error = "Festival failed to initialise (an error in its init.scm, siteinit.scm or ~/.festivalrc); run "
+             "`festival -b '(voice.list)'` to see it.";
+    return nullptr;
+  }
   // init_storage() took a stack address inside festival_initialize; the
   // caller's outermost frame is above every later Festival call, so the
   // collector sees all of their LISP locals.
