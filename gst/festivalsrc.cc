@@ -316,7 +316,7 @@ gboolean festivalStart(GstBaseSrc* base) {
     miketalk::FestivalEngine::instance().checkVoice(st->settings.voice);
   } catch (const miketalk::Error& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
-                      ("%s property of %s", e.where().c_str(), GST_OBJECT_NAME(self)));
+                      ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
     return FALSE;
   }
   gst_base_src_set_live(base, st->settings.is_live);
@@ -414,7 +414,7 @@ GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) 
       restart(self);
     } catch (const miketalk::Error& e) {
       GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
-                        ("%s property of %s", e.where().c_str(), GST_OBJECT_NAME(self)));
+                        ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
       return GST_FLOW_ERROR;
     }
   }
