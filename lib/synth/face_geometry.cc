@@ -176,7 +176,8 @@ double lowerSkinOutline(double x, double y) {
 
 double upperSkinOutline(double x, double y) {
   double head = lowerSkinOutline(x, y);
-  double hair = ellipseSdf(x, y - 202, 134, 148);
+  // The hair's outline is a little uneven (static, far from the mouth).
+  double hair = ellipseSdf(x, y - 202, 134, 148) + 1.2 * valueNoise(x / 7, y / 7, 57) + 0.5 * valueNoise(x / 2.5, y / 2.5, 58);
   double hair_cut = y - 258;  // hair falls to the ears, not over the jaw
   if (hair_cut > hair) hair = hair_cut;
   double ax = x < 0 ? -x : x;

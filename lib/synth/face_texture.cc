@@ -34,7 +34,7 @@ double relief(double x, double y) {
   h += 5 * bump2(ax - 48, y - 196, 40, 13);   // brow ridge
   h -= 9 * bump2(ax - 50, y - 222, 32, 22);   // eye sockets
   h += 4 * bump2(ax - 50, y - 223, 22, 12);   // eyeballs
-  h += 7 * bump2(ax - 64, y - 262, 40, 30);   // cheekbones
+  h += 5 * bump2(ax - 62, y - 262, 50, 38);   // cheekbones
   double nose_w = 8 + 8 * smoothstep(225, 285, y);
   double nose_h = 12 * smoothstep(205, 280, y) * (1 - smoothstep(286, 297, y));
   h += nose_h * bump2(x, 0, nose_w, 1);
@@ -101,7 +101,7 @@ double eye(double x, double y, Bgr* colour, double* lash, double* crease) {
   if (k > 0) open = smoothstep(yu - 0.6, yu + 0.6, ye) * smoothstep(yl + 0.6, yl - 0.6, ye);
   // Upper lid line and lashes, tapering past the outer corner.
   double kk = k > 0 ? k : 0;
-  double lash_th = 1.6 + 1.2 * kk;
+  double lash_th = 1.2 + 1.0 * kk;
   double yu_l = t < 1 ? yu : -0.5 - (t - 1) * 6;  // the lash line flicks up at the outer corner
   double lash_len = t > 1 ? clamp01(1 - (t - 1) / 0.3) : (t <= -1 ? 0 : 1);
   *lash = lash_len * smoothstep(yu_l - lash_th - 0.8, yu_l - lash_th + 0.4, ye) *
@@ -134,8 +134,9 @@ Bgr skin(double x, double y) {
   Bgr c{146, 176, 224};
   double lum = fbm(x, y, 45, 3, 11) * 7 + fbm(x, y, 10, 2, 12) * 4 + fbm(x, y, 2.8, 2, 13) * 4.5;
   c = c + grey(lum);
-  double cheek = bump2(ax - 62, y - 285, 42, 32);
-  c = c + Bgr{-2, -6, 14} * cheek;
+  double cheek = bump2(ax - 60, y - 283, 52, 40);
+  c = c + Bgr{-1, -4, 8} * cheek;
+  c = c * (1 - 0.06 * bump2(ax - 49, y - 237, 22, 7));  // faint shade under the eyes
   c = c + Bgr{-2, -4, 8} * bump2(x, y - 282, 14, 10);
   c = c + grey(5 * smoothstep(200, 120, y));
   // Nostrils.
@@ -164,11 +165,15 @@ Bgr skin(double x, double y) {
   if (ax > 18 && ax < 88 && y > 178 && y < 199) {
     double tb = (ax - 53) / 33;
     double yb = 190.5 - 6 * (1 - tb * tb) + 2 * tb;
-    double th = 7.5 - 3.5 * smoothstep(40, 86, ax);
-    double ady = y - yb < 0 ? yb - y : y - yb;
-    double mb = smoothstep(th / 2 + 0.8, th / 2 - 0.8, ady) * smoothstep(20, 27, ax) * smoothstep(87, 80, ax);
-    double strands = 0.65 + 0.35 * valueNoise(ax / 4.0, (y - yb + 0.3 * (ax - 53)) / 0.9, 41);
-    c = lerpc(c, Bgr{40, 52, 72}, mb * strands);
+    // Thickest a third of the way out, thin at both ends; a soft lower edge.
+    double th = 7.0 * (1 - 0.55 * smoothstep(42, 86, ax)) * (0.75 + 0.25 * smoothstep(20, 34, ax));
+    double up = y < yb;
+    double ady = up ? yb - y : y - yb;
+    double soft = up ? 0.8 : 1.6;
+    double mb = smoothstep(th / 2 + soft, th / 2 - soft, ady) * smoothstep(20, 28, ax) * smoothstep(87, 79, ax);
+    double strands = 0.72 + 0.22 * valueNoise(ax / 4.0, (y - yb + 0.3 * (ax - 53)) / 0.9, 41) +
+                     0.12 * valueNoise(ax / 1.5, (y - yb + 0.25 * (ax - 53)) / 0.7, 42);
+    c = lerpc(c, Bgr{42, 54, 74}, mb * strands);
   }
 
   double sh = shading(x, y);
@@ -195,8 +200,9 @@ Bgr skin(double x, double y) {
   c = c * (1 - 0.12 * lower_lid);
 
   // Hair: above the hairline and at the sides down to the ears.
-  double hairline = 118 + 0.0036 * x * x;
-  double hair = smoothstep(hairline + 2.5, hairline - 2.5, y);
+  // A slightly irregular hairline with fine wisps, rather than a clean arc.
+  double hairline = 118 + 0.0036 * x * x + 2.5 * valueNoise(x / 9, 0.5, 55) + 0.9 * valueNoise(x / 2.2, y / 9, 56);
+  double hair = smoothstep(hairline + 3, hairline - 2, y);
   double half = geo::headHalfWidth(y);
   double side = smoothstep(half - 9, half - 5, ax) * smoothstep(252, 242, y);
   if (side > hair) hair = side;

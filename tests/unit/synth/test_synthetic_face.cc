@@ -128,7 +128,7 @@ TEST(SynthFace, RenderIsDeterministicAcrossRunsAndThreadCounts) {
 TEST(SynthFace, PinnedChecksumOfOneRender) {
   // Changes whenever the subject's look changes: update it on purpose only, and
   // rebuild the default model with it.
-  EXPECT_EQ(sha256(render(V("aa"))), "06b5c99fa357667c5b34baf27ca053942b6b9dd2ca9451972f8f9936f16af8b1");
+  EXPECT_EQ(sha256(render(V("aa"))), "ad6bd922ced93dec06935496d2e68ed4255e865e8e2c5ac2c4560399d2a790c6");
 }
 
 TEST(SynthFace, LerpEndpointsRenderTheEndpoints) {
