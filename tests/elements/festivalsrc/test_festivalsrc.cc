@@ -318,6 +318,17 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
   EXPECT_TRUE(errors.empty());
   unrefAll(errors);
 
+  // The last utterance's event stays on the pad for pads linked later.
+  GstPad* src = gst_element_get_static_pad(h->element, "src");
+  GstEvent* sticky = gst_pad_get_sticky_event(src, GST_EVENT_CUSTOM_DOWNSTREAM_STICKY, 0);
+  ASSERT_NE(sticky, nullptr);
+  miketalk::UtteranceTimeline last;
+  std::string sticky_error;
+  EXPECT_TRUE(miketalk::parseUtteranceEvent(sticky, &last, nullptr, &sticky_error)) << sticky_error;
+  EXPECT_EQ(last.id, 2u);
+  gst_event_unref(sticky);
+  gst_object_unref(src);
+
   // Duration and position in TIME once the whole text is known.
   gint64 duration = -1, position = -1;
   EXPECT_TRUE(gst_element_query_duration(h->element, GST_FORMAT_TIME, &duration));
@@ -590,6 +601,9 @@ TEST(FestivalSrc, OneMegabyteOfTextStreamsWithMemoryBoundedByAFewUtterances) {
     if (baseline == 0 && rec.utteranceCount() >= 4) baseline = residentBytes();
     rec.clear();  // the log itself holds audio; keep it empty
   }
+  // Far from the end of the text, its duration is not known yet.
+  gint64 duration = -1;
+  EXPECT_FALSE(gst_element_query_duration(h->element, GST_FORMAT_TIME, &duration));
   const size_t grown = residentBytes() - std::min(residentBytes(), baseline);
   printf("resident memory: %zu bytes after 4 utterances, grew %zu bytes over the next 12\n", baseline, grown);
   // Each utterance here is about 5 s of 16 kHz audio (160 KB); the source
