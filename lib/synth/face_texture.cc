@@ -320,7 +320,7 @@ Bgr backdrop(double x, double y) {
     c = lerpc(c, skin_c, neck);
   }
   // Shirt with a round collar.
-  double collar = 446 + 0.0028 * x * x - 14 * bump2(x, 0, 40, 1);
+  double collar = 446 + 0.0013 * x * x - 14 * bump2(x, 0, 40, 1);
   double shirt = smoothstep(collar - 1, collar + 1, y);
   if (shirt > 0) {
     Bgr cloth = Bgr{112, 78, 56} * (1 + 0.1 * valueNoise(x / 2, y / 2, 105) + 0.1 * fbm(x, y, 20, 2, 106));

@@ -84,6 +84,23 @@ TEST(SynthFace, DefaultSizeIsEvenAndTallEnough) {
   EXPECT_EQ(img.size(), cv::Size(384, 480));
 }
 
+TEST(SynthFace, OtherSizesKeepTheClosedMouthClosed) {
+  // Edge offsets are in pixels, so a small face must not leak teeth through the seam either.
+  for (cv::Size size : {cv::Size(192, 240), cv::Size(640, 480)}) {
+    SyntheticFace f(size);
+    cv::Mat img, ids, flow, valid;
+    f.render(V("aa"), img);
+    EXPECT_EQ(img.size(), size);
+    f.surfaces(V("#"), ids);
+    EXPECT_EQ(countInterior(ids), 0) << size;
+    f.surfaces(V("aa"), ids);
+    EXPECT_GT(countInterior(ids), 2000 * size.area() / (384 * 480) / 2) << size;
+    f.correspondence(V("k"), V("k"), flow, valid);
+    EXPECT_LT(cv::norm(flow, cv::NORM_INF), 1e-4) << size;
+    EXPECT_GT(cv::countNonZero(valid), 0.9 * valid.total()) << size;
+  }
+}
+
 TEST(SynthFace, RejectsBadSizes) {
   EXPECT_THROW(SyntheticFace(cv::Size(385, 480)), miketalk::Error);
   EXPECT_THROW(SyntheticFace(cv::Size(384, 200)), miketalk::Error);
@@ -128,7 +145,7 @@ TEST(SynthFace, RenderIsDeterministicAcrossRunsAndThreadCounts) {
 TEST(SynthFace, PinnedChecksumOfOneRender) {
   // Changes whenever the subject's look changes: update it on purpose only, and
   // rebuild the default model with it.
-  EXPECT_EQ(sha256(render(V("aa"))), "ad6bd922ced93dec06935496d2e68ed4255e865e8e2c5ac2c4560399d2a790c6");
+  EXPECT_EQ(sha256(render(V("aa"))), "17c08366a1a9b17d90c0dbf5efed9ba5f3df66e8df11d54953fac7616ec461e6");
 }
 
 TEST(SynthFace, LerpEndpointsRenderTheEndpoints) {
