@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -173,35 +174,46 @@ int cmdBench(const cv::Size& size, bool json) {
   struct Row {
     int threads;
     double construct_ms, render_ms, corr_ms;
+    double construct_cpu, render_cpu, corr_cpu;  // process CPU time (all threads): robust to a busy machine
   };
   std::vector<Row> rows;
   for (int threads : {1, all}) {
     cv::setNumThreads(threads);
     int64 t0 = cv::getTickCount();
+    std::clock_t c0 = std::clock();
     synth::SyntheticFace face(size);
     int64 t1 = cv::getTickCount();
+    std::clock_t c1 = std::clock();
     cv::Mat img, flow, valid;
     for (const auto& n : names) face.render(synth::visemeArticulation(n), img);
     int64 t2 = cv::getTickCount();
+    std::clock_t c2 = std::clock();
     for (size_t i = 0; i < names.size(); ++i)
       face.correspondence(synth::visemeArticulation(names[i]), synth::visemeArticulation(names[(i + 5) % names.size()]),
                           flow, valid);
     int64 t3 = cv::getTickCount();
-    const double ms = 1000.0 / cv::getTickFrequency();
-    rows.push_back({threads, (t1 - t0) * ms, (t2 - t1) * ms / names.size(), (t3 - t2) * ms / names.size()});
+    std::clock_t c3 = std::clock();
+    const double ms = 1000.0 / cv::getTickFrequency(), cms = 1000.0 / CLOCKS_PER_SEC;
+    const double n = static_cast<double>(names.size());
+    rows.push_back({threads, (t1 - t0) * ms, (t2 - t1) * ms / n, (t3 - t2) * ms / n, (c1 - c0) * cms,
+                    (c2 - c1) * cms / n, (c3 - c2) * cms / n});
   }
   cv::setNumThreads(all);
   if (json) {
     std::printf("{\"width\": %d, \"height\": %d, \"runs\": [", size.width, size.height);
     for (size_t i = 0; i < rows.size(); ++i)
-      std::printf("%s{\"threads\": %d, \"construct_ms\": %.1f, \"render_ms\": %.2f, \"correspondence_ms\": %.2f}",
-                  i ? ", " : "", rows[i].threads, rows[i].construct_ms, rows[i].render_ms, rows[i].corr_ms);
+      std::printf("%s{\"threads\": %d, \"construct_ms\": %.1f, \"render_ms\": %.2f, \"correspondence_ms\": %.2f, "
+                  "\"construct_cpu_ms\": %.1f, \"render_cpu_ms\": %.2f, \"correspondence_cpu_ms\": %.2f}",
+                  i ? ", " : "", rows[i].threads, rows[i].construct_ms, rows[i].render_ms, rows[i].corr_ms,
+                  rows[i].construct_cpu, rows[i].render_cpu, rows[i].corr_cpu);
     std::printf("]}\n");
   } else {
     std::printf("synthetic face %dx%d\n", size.width, size.height);
-    std::printf("%8s %14s %12s %20s\n", "threads", "construct ms", "render ms", "correspondence ms");
+    std::printf("wall ms (CPU ms of all threads in brackets)\n");
+    std::printf("%8s %22s %20s %24s\n", "threads", "construct", "render", "correspondence");
     for (const auto& r : rows)
-      std::printf("%8d %14.1f %12.2f %20.2f\n", r.threads, r.construct_ms, r.render_ms, r.corr_ms);
+      std::printf("%8d %12.1f (%7.1f) %11.2f (%6.2f) %15.2f (%6.2f)\n", r.threads, r.construct_ms, r.construct_cpu,
+                  r.render_ms, r.render_cpu, r.corr_ms, r.corr_cpu);
   }
   return 0;
 }
