@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <future>
 #include <map>
@@ -143,6 +144,8 @@ struct FestivalEngine::Worker {
   };
   std::vector<Entry> jobs;  // in submission order
   size_t turn = 0;          // round-robin position in jobs
+  bool busy = false;        // the worker is inside Festival (a task or a job step)
+  bool exiting = false;     // the process is exiting: never call Festival again
 
   std::thread thread;
 
@@ -161,6 +164,7 @@ void FestivalEngine::Worker::run() {
     started = true;
     init_error = error;
     if (session) voices = session->voices();
+    if (!session) busy = false;
     changed.notify_all();
   }
   if (!session) return;
@@ -171,7 +175,12 @@ void FestivalEngine::Worker::run() {
     Progress* progress = nullptr;
     {
       std::unique_lock<std::mutex> lock(mutex);
+      busy = false;
+      changed.notify_all();
       for (;;) {
+        // Parked for good: the exit handler is tearing down the statics that
+        // Festival's code uses.
+        while (exiting) changed.wait(lock);
         if (!tasks.empty()) {
           task = std::move(tasks.front());
           tasks.pop_front();
@@ -200,6 +209,7 @@ void FestivalEngine::Worker::run() {
         if (job) break;
         changed.wait(lock);
       }
+      busy = true;
     }
     if (task) {
       task(*session);
@@ -256,7 +266,31 @@ FestivalEngine& FestivalEngine::instance() {
   return *engine;
 }
 
+namespace {
+FestivalEngine::Worker* g_worker = nullptr;  // for the exit handler
+}  // namespace
+
+void FestivalEngine::quiesceAtExit() {
+  // Runs before the destructors of Festival's and speech_tools' static
+  // objects (they were constructed before this handler was registered): let
+  // the worker finish the utterance it is on, then park it, so that it never
+  // runs Festival code over destroyed statics.
+  FestivalEngine::Worker* w = g_worker;
+  if (w == nullptr) return;
+  std::unique_lock<std::mutex> lock(w->mutex);
+  w->exiting = true;
+  w->changed.notify_all();
+  w->changed.wait(lock, [&] { return !w->busy; });
+}
+
 FestivalEngine::FestivalEngine() : worker_(std::make_unique<Worker>()) {
+  g_worker = worker_.get();
+  std::atexit(&FestivalEngine::quiesceAtExit);
+  {
+    // The worker starts busy: it initialises Festival before its first wait.
+    std::lock_guard<std::mutex> lock(worker_->mutex);
+    worker_->busy = true;
+  }
   worker_->thread = std::thread([w = worker_.get()] { w->run(); });
   worker_->thread.detach();
 }

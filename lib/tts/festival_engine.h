@@ -116,7 +116,8 @@ class FestivalEngine {
  public:
   // The process's engine; the first call starts the worker thread and
   // initialises Festival on it (about 0.3 s), later calls return at once.
-  // The engine lives until the process exits (Festival cannot be shut down).
+  // The engine lives until the process exits (Festival cannot be shut down);
+  // at exit it lets the worker finish its current utterance and parks it.
   static FestivalEngine& instance();
 
   FestivalEngine(const FestivalEngine&) = delete;
@@ -147,9 +148,14 @@ class FestivalEngine {
 
  private:
   FestivalEngine();
-  struct Worker;
   friend class SynthesisJob;
   void wake();
+  static void quiesceAtExit();
+
+ public:
+  struct Worker;  // defined in festival_engine.cc
+
+ private:
 
   std::unique_ptr<Worker> worker_;
 };
