@@ -17,6 +17,7 @@
 #include "timeline-event.h"
 #include "tts/festival_engine.h"
 #include "tts/festival_uri.h"
+#include "tts/utterance_log.h"
 
 GST_DEBUG_CATEGORY_STATIC(festivalsrc_debug);
 #define GST_CAT_DEFAULT festivalsrc_debug
@@ -47,14 +48,6 @@ struct Settings {
   bool is_live = kDefaultIsLive;
 };
 
-// One utterance of the stream as the source has seen it: where its first
-// sample lies in the stream, whatever job produced it.
-struct KnownUtterance {
-  uint64_t id = 0;
-  int64_t start = 0;  // stream sample offset of its first sample
-  int64_t samples = 0;
-};
-
 // Streaming state: reset by start() and stop() (under the object lock, no
 // streaming thread running); otherwise touched only with the pad's stream
 // lock held (create(), do_seek() and the buffer probe all run under it),
@@ -62,7 +55,7 @@ struct KnownUtterance {
 struct Streaming {
   Settings settings;  // the copy start() took; is_live is also read under the object lock (is_seekable)
   int sample_rate = 0;  // 0 until the first utterance says it
-  std::vector<KnownUtterance> known;  // every utterance seen so far, in stream order
+  miketalk::UtteranceLog known;  // every utterance seen so far, in stream order
 
   bool restart_pending = true;  // do_seek() asked to (re)start at restart_ns
   GstClockTime restart_ns = 0;
@@ -194,25 +187,10 @@ void restart(GstFestivalSrc* self) {
   st->drop_before_known = st->sample_rate > 0 || st->restart_ns == 0;
   st->drop_before = st->sample_rate > 0 ? seekSample(st->restart_ns, st->sample_rate) : 0;
 
-  uint64_t skip = 0;
-  int64_t start = 0;
-  if (!st->known.empty()) {
-    const KnownUtterance& last = st->known.back();
-    skip = last.id + 1;
-    start = last.start + last.samples;
-    if (st->drop_before_known) {
-      for (const KnownUtterance& k : st->known) {
-        if (st->drop_before < k.start + k.samples) {
-          skip = k.id;
-          start = k.start;
-          break;
-        }
-      }
-    }
-  }
-  // Known utterances after the restart point are seen again; forget them so
-  // that `known` stays in stream order.
-  while (!st->known.empty() && st->known.back().start >= start && st->known.back().id >= skip) st->known.pop_back();
+  const miketalk::RestartPoint point =
+      st->known.restartAt(st->drop_before_known ? std::optional<int64_t>(st->drop_before) : std::nullopt);
+  const uint64_t skip = point.skip;
+  const int64_t start = point.start;
   st->next_start = start;
   st->job_base = start;
 
@@ -289,7 +267,7 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
     const int64_t start = st->next_start;
     const int64_t samples = static_cast<int64_t>(u.samples.size());
     st->next_start += samples;
-    if (st->known.empty() || u.timeline.id > st->known.back().id) st->known.push_back({u.timeline.id, start, samples});
+    st->known.record(u.timeline.id, start, samples);
     updateDuration(self, *job);
     if (start + samples <= st->drop_before) continue;  // wholly before the seek point
 
