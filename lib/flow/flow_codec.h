@@ -18,7 +18,7 @@ struct FlowBox {
 };
 
 struct FlowCodecSettings {
-  int scale = 2;                    // reduction factor; must divide the image size
+  int scale = 1;                    // reduction factor; must divide the image size
   double still_threshold = 1.0 / 16; // |d| below this (px) counts as still, outside the box
   int margin = 2;                   // reduced pixels of still flow kept around the moving box
 };

@@ -66,22 +66,22 @@ void concatenatedFlow(const std::vector<cv::Mat>& frames, FlowEstimator& estimat
   concatenateFlows(steps, order, c_0n);
 }
 
-void mixedFlow(const std::vector<cv::Mat>& frames, int split, FlowEstimator& estimator,
-               ConcatOrder order, cv::Mat& c_0n) {
+void mixedFlow(const std::vector<cv::Mat>& frames, int split, FlowEstimator& direct_estimator,
+               FlowEstimator& step_estimator, ConcatOrder order, cv::Mat& c_0n) {
   const int n = static_cast<int>(frames.size()) - 1;
   if (n < 1 || split < 1 || split > n) {
     throw Error("mixed flow needs 1 <= split <= n (frames " + std::to_string(n + 1) + ", split " +
                 std::to_string(split) + ")");
   }
   cv::Mat direct;
-  estimator.compute(frames[0], frames[split], direct);
+  (split == 1 ? step_estimator : direct_estimator).compute(frames[0], frames[split], direct);
   if (split == n) {
     c_0n = direct;
     return;
   }
   cv::Mat rest;
   std::vector<cv::Mat> tail(frames.begin() + split, frames.end());
-  concatenatedFlow(tail, estimator, order, rest);
+  concatenatedFlow(tail, step_estimator, order, rest);
   concatenatePair(direct, rest, c_0n);
 }
 

@@ -38,7 +38,9 @@ void concatenatedFlow(const std::vector<cv::Mat>& frames, FlowEstimator& estimat
 // The mixed scheme of 5.2: direct flow from frames[0] to frames[split], then
 // concatenated flow from frames[split] on to frames[n], joined by equation 11.
 // split = n is the plain direct flow; split = 1 is full concatenation.
-void mixedFlow(const std::vector<cv::Mat>& frames, int split, FlowEstimator& estimator,
+// `direct` computes the first (possibly large) flow, `steps` the small ones
+// between consecutive frames; they may be the same estimator.
+void mixedFlow(const std::vector<cv::Mat>& frames, int split, FlowEstimator& direct, FlowEstimator& steps,
                ConcatOrder order, cv::Mat& c_0n);
 
 }  // namespace miketalk

@@ -1,6 +1,7 @@
 #include "model/flow_database.h"
 
 #include <glib.h>
+#include <sys/mman.h>
 
 #include <cstring>
 
@@ -104,6 +105,12 @@ std::unique_ptr<FlowDatabase> FlowDatabase::open(const std::string& path, int vi
   db->mapped_ = mapped;
   db->data_ = reinterpret_cast<const uint8_t*>(g_mapped_file_get_contents(mapped));
   db->file_size_ = g_mapped_file_get_length(mapped);
+#ifdef MADV_RANDOM
+  // Flows are read one at a time, in the order transitions come: without
+  // this, the kernel's read-ahead maps hundreds of KiB around every flow
+  // and resident memory no longer follows the flows used.
+  if (db->file_size_ > 0) madvise(const_cast<uint8_t*>(db->data_), db->file_size_, MADV_RANDOM);
+#endif
   db->visemes_ = visemes;
   db->size_ = size;
   db->scale_ = scale;

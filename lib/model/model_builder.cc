@@ -209,6 +209,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
   }
   // Fail on an unknown method now, not in a worker.
   const std::string method_parameters = FlowEstimator::create(settings.flow_method)->parameters();
+  const std::string step_parameters = FlowEstimator::create(settings.step_method)->parameters();
+  FlowEstimator::create(settings.probe_method);
 
   // ---- Flows, one job per ordered pair.
   std::vector<PairJob> jobs;
@@ -241,18 +243,29 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
   auto work = [&] {
     try {
       auto estimator = FlowEstimator::create(settings.flow_method);
+      auto step_estimator = FlowEstimator::create(settings.step_method);
+      auto probe = FlowEstimator::create(settings.probe_method);
       cv::Mat flow, decoded;
       for (size_t k; !failed && (k = next.fetch_add(1)) < jobs.size();) {
         const PairJob& job = jobs[k];
-        estimator->compute(images[job.from], images[job.to], flow);
-        if (job.frames != nullptr && maxDisplacement(flow) > settings.concat_min_displacement) {
+        bool concatenate = job.frames != nullptr;
+        if (concatenate && settings.concat_min_displacement > 0) {
+          // A cheap probe decides; a pair that stays below the threshold gets
+          // the direct flow of the main method.
+          probe->compute(images[job.from], images[job.to], flow);
+          concatenate = maxDisplacement(flow) > settings.concat_min_displacement;
+          if (!concatenate) estimator->compute(images[job.from], images[job.to], flow);
+        } else if (!concatenate) {
+          estimator->compute(images[job.from], images[job.to], flow);
+        }
+        if (concatenate) {
           std::vector<cv::Mat> seq{images[job.from]};
           for (const auto& p : job.frames->paths) seq.push_back(readInputImage(p, "intermediate frame"));
           if (job.reversed) std::reverse(seq.begin() + 1, seq.end());
           seq.push_back(images[job.to]);
           const int steps = int(seq.size()) - 1;
           const int split = std::clamp(settings.mixed_split, 1, steps);
-          mixedFlow(seq, split, *estimator, settings.concat_order, flow);
+          mixedFlow(seq, split, *estimator, *step_estimator, settings.concat_order, flow);
           used_concat[k] = 1;
         }
         encoded[k] = encodeFlow(flow, settings.codec);
@@ -307,6 +320,11 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
   mf.flow_scale = scale;
   mf.flow_method = settings.flow_method;
   mf.flow_method_parameters = method_parameters;
+  if (!frames_of.empty() && settings.concatenate) {
+    mf.flow_method_parameters += "; concatenation steps: " + settings.step_method + " (" + step_parameters +
+                                 "), for pairs whose " + settings.probe_method + " direct flow moves more than " +
+                                 std::to_string(settings.concat_min_displacement) + " px";
+  }
   mf.max_displacement = max_disp;
   BuildSummary summary;
   for (size_t k = 0; k < jobs.size(); ++k) {

@@ -38,7 +38,12 @@ std::vector<IntermediateFrames> readIntermediatesList(const std::string& path);
 
 struct BuildSettings {
   std::string flow_method = FlowEstimator::defaultMethod();
-  FlowCodecSettings codec;
+  // Method for the small flows between consecutive frames of a concatenation.
+  std::string step_method = FlowEstimator::defaultMethod();
+  // Cheap method whose direct flow decides whether a pair with frames moves
+  // more than concat_min_displacement (only its largest displacement is used).
+  std::string probe_method = "dis-medium";
+  FlowCodecSettings codec;  // scale 1: the default model's database fits in 64 MB at full resolution
   // Concatenation (paper 5.2) for pairs that have intermediate frames and
   // whose direct flow moves more than `concat_min_displacement` px.
   bool concatenate = true;

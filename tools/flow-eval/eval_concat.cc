@@ -21,11 +21,15 @@ namespace miketalk::floweval {
 
 int runConcat(int argc, char** argv) {
   gchar* method = nullptr;
+  gchar* step_method = nullptr;
   gint steps = 4;
-  gboolean all = FALSE, per_pair = FALSE;
+  gboolean all = FALSE, per_pair = FALSE, quick = FALSE;
   GOptionEntry entries[] = {
       {"method", 'm', 0, G_OPTION_ARG_STRING, &method, "optical-flow method (default: the builder's)", "NAME"},
-      {"steps", 'n', 0, G_OPTION_ARG_INT, &steps, "frames steps between the visemes (default 4)", "N"},
+      {"step-method", 0, 0, G_OPTION_ARG_STRING, &step_method,
+       "method for the flows between consecutive frames (default: --method)", "NAME"},
+      {"steps", 'n', 0, G_OPTION_ARG_INT, &steps, "steps between the visemes: N-1 in-between frames (default 4)", "N"},
+      {"quick", 'q', 0, G_OPTION_ARG_NONE, &quick, "direct and concat-down only", nullptr},
       {"all", 'a', 0, G_OPTION_ARG_NONE, &all, "all 240 pairs (default: the 30 pairs from or to '#')", nullptr},
       {"per-pair", 0, 0, G_OPTION_ARG_NONE, &per_pair, "print a row per pair", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
@@ -44,10 +48,13 @@ int runConcat(int argc, char** argv) {
     return 2;
   }
   const std::string name = method ? method : FlowEstimator::defaultMethod();
+  const std::string step_name = step_method ? step_method : name;
   g_free(method);
+  g_free(step_method);
   cv::setNumThreads(1);
   GroundTruth gt;
   auto est = FlowEstimator::create(name);
+  auto step_est = FlowEstimator::create(step_name);
   const auto pairs = all ? allPairs(int(gt.visemes().size())) : silencePairs(gt);
 
   // Bins of the true largest displacement, px.
@@ -68,14 +75,18 @@ int runConcat(int argc, char** argv) {
     est->compute(frames.front(), frames.back(), flows[0]);
     ms[0] += t0.ms();
     Timer t1;
-    concatenatedFlow(frames, *est, ConcatOrder::kDown, flows[1]);
+    concatenatedFlow(frames, *step_est, ConcatOrder::kDown, flows[1]);
     ms[1] += t1.ms();
-    Timer t2;
-    concatenatedFlow(frames, *est, ConcatOrder::kUp, flows[2]);
-    ms[2] += t2.ms();
-    Timer t3;
-    mixedFlow(frames, steps / 2, *est, ConcatOrder::kDown, flows[3]);
-    ms[3] += t3.ms();
+    if (quick) {
+      flows[2] = flows[3] = flows[1];
+    } else {
+      Timer t2;
+      concatenatedFlow(frames, *step_est, ConcatOrder::kUp, flows[2]);
+      ms[2] += t2.ms();
+      Timer t3;
+      mixedFlow(frames, steps / 2, *est, *step_est, ConcatOrder::kDown, flows[3]);
+      ms[3] += t3.ms();
+    }
     double e[kWays];
     for (int w = 0; w < kWays; ++w) e[w] = endpointError(flows[w], t.flow, t.moving).mean;
     int bin = 0;
@@ -93,9 +104,10 @@ int runConcat(int argc, char** argv) {
     if (isatty(2)) std::fprintf(stderr, "\r\033[K%s > %s", gt.visemes()[size_t(i)].c_str(), gt.visemes()[size_t(j)].c_str());
   }
   if (isatty(2)) std::fprintf(stderr, "\r\033[K");
-  std::printf("\nmethod %s, %d steps (%d in-between frames), %zu pairs; mean EPE over moving valid pixels, px; "
-              "'wins' = pairs where the scheme beats direct flow\n\n",
-              name.c_str(), steps, steps - 1, pairs.size());
+  std::printf("\nmethod %s (steps: %s), %d steps (%d in-between frames), %zu pairs; mean EPE over moving valid "
+              "pixels, px; 'wins' = pairs where the scheme beats direct flow%s\n\n",
+              name.c_str(), step_name.c_str(), steps, steps - 1, pairs.size(),
+              quick ? "; --quick: up and mixed not run (columns repeat down)" : "");
   std::printf("| true largest displacement | pairs | direct | concat-down (wins) | concat-up (wins) | mixed (wins) |\n");
   std::printf("|---|---|---|---|---|---|\n");
   for (int b = 0; b < kBins; ++b) {

@@ -27,9 +27,26 @@ long statusKiB(const char* field) {
   return -1;
 }
 
-void printMemory(const char* when) {
-  std::printf("%-34s VmRSS %6ld KiB  RssFile %6ld KiB  RssAnon %6ld KiB\n", when, statusKiB("VmRSS"),
-              statusKiB("RssFile"), statusKiB("RssAnon"));
+// Resident KiB of the mapping whose path ends with `suffix` (/proc/self/smaps).
+long mappingKiB(const std::string& suffix) {
+  if (suffix.empty()) return 0;
+  std::ifstream in("/proc/self/smaps");
+  long total = 0;
+  bool inside = false;
+  for (std::string line; std::getline(in, line);) {
+    const size_t colon = line.find(':'), space = line.find(' ');
+    if (!line.empty() && g_ascii_isxdigit(line[0]) && line.find('-') < space && colon > space) {
+      inside = line.size() >= suffix.size() && line.compare(line.size() - suffix.size(), suffix.size(), suffix) == 0;
+    } else if (inside && line.rfind("Rss:", 0) == 0) {
+      total += std::stol(line.substr(4));
+    }
+  }
+  return total;
+}
+
+void printMemory(const char* when, const std::string& db = {}) {
+  std::printf("%-26s VmRSS %6ld KiB  RssFile %6ld KiB  RssAnon %6ld KiB  flow database mapping %5ld KiB\n", when,
+              statusKiB("VmRSS"), statusKiB("RssFile"), statusKiB("RssAnon"), mappingKiB(db));
 }
 
 }  // namespace
@@ -57,7 +74,8 @@ int runLoad(int argc, char** argv) {
     Timer load_timer;
     auto model = LoadedFaceModel::open(dir);
     const double load_ms = load_timer.ms();
-    printMemory("after load");
+    const std::string db = "/" + model->manifest().flow_database;
+    printMemory("after load", db);
     const int n = int(model->visemes().size());
     std::vector<cv::Mat> out(static_cast<size_t>(flows));
     double first_ms = 0, again_ms = 0;
@@ -73,7 +91,7 @@ int runLoad(int argc, char** argv) {
       again_ms += t2.ms();
       stored += model->flowDatabase().entry(i, j).length;
     }
-    printMemory(("after decoding " + std::to_string(flows) + " flows").c_str());
+    printMemory(("after decoding " + std::to_string(flows) + " flows").c_str(), db);
     const double decoded_mib = double(flows) * model->size().area() * 8 / (1024.0 * 1024.0);
     std::printf("\nmodel %s: %d visemes, %dx%d, flow database %.1f MiB\n", dir.c_str(), n, model->size().width,
                 model->size().height, double(model->flowDatabase().fileSize()) / (1024 * 1024));

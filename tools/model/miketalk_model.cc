@@ -70,8 +70,10 @@ int build(int argc, char** argv) {
   gchar* phonemap = nullptr;
   gchar* intermediates = nullptr;
   gchar* method = nullptr;
+  gchar* step_method = nullptr;
   gchar* order = nullptr;
-  gint scale = 2, threads = 0, split = 0;
+  gchar* probe_method = nullptr;
+  gint scale = 1, threads = 0, split = 0;
   gdouble concat_min = 0;
   gboolean no_concat = FALSE;
   GOptionEntry entries[] = {
@@ -83,7 +85,13 @@ int build(int argc, char** argv) {
        "flow (paper 5.2)",
        "LIST"},
       {"method", 'm', 0, G_OPTION_ARG_STRING, &method, "optical-flow method (default: the measured best)", "NAME"},
-      {"scale", 0, 0, G_OPTION_ARG_INT, &scale, "store flows at 1/N resolution: 1, 2, 4 or 8 (default 2)", "N"},
+      {"step-method", 0, 0, G_OPTION_ARG_STRING, &step_method,
+       "method for the small flows between consecutive frames, and the displacement probe (default: the measured "
+       "best)",
+       "NAME"},
+      {"probe-method", 0, 0, G_OPTION_ARG_STRING, &probe_method,
+       "cheap method whose direct flow is compared with --concat-min-displacement (default dis-medium)", "NAME"},
+      {"scale", 0, 0, G_OPTION_ARG_INT, &scale, "store flows at 1/N resolution: 1, 2, 4 or 8 (default 1)", "N"},
       {"threads", 'j', 0, G_OPTION_ARG_INT, &threads, "worker threads (default: one per core; same bytes either way)",
        "N"},
       {"concat-min-displacement", 0, 0, G_OPTION_ARG_DOUBLE, &concat_min,
@@ -108,6 +116,8 @@ int build(int argc, char** argv) {
   try {
     BuildSettings s;
     if (method) s.flow_method = method;
+    if (step_method) s.step_method = step_method;
+    if (probe_method) s.probe_method = probe_method;
     if (scale != 1 && scale != 2 && scale != 4 && scale != 8) throw Error("--scale must be 1, 2, 4 or 8", std::to_string(scale));
     s.codec.scale = scale;
     s.threads = threads;
@@ -130,7 +140,7 @@ int build(int argc, char** argv) {
   } catch (const Error& e) {
     return fail(e);
   }
-  g_free(images), g_free(phonemap), g_free(intermediates), g_free(method), g_free(order);
+  g_free(images), g_free(phonemap), g_free(intermediates), g_free(method), g_free(step_method), g_free(probe_method), g_free(order);
   return 0;
 }
 

@@ -3,8 +3,10 @@
 # finds it), installed under datadir/miketalk/models/default.
 # Choices below are measured in docs/optical-flow.md.
 
-# In-between steps per viseme pair for flow concatenation (paper 5.2).
-default_model_steps = 4
+# In-between steps per viseme pair for flow concatenation (paper 5.2): 2 is
+# one in-between frame, which already beats direct flow on every pair that
+# moves more than 10 px (docs/optical-flow.md).
+default_model_steps = 2
 # Render and flow jobs: the bytes do not depend on them, only the build time.
 default_model_jobs = 2
 

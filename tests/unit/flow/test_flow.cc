@@ -121,7 +121,9 @@ TEST(FlowCodec, HalfResolutionRoundTripOfASmoothFlowIsAccurate) {
       const double a = 6.0 * std::exp(-r2 / (2 * 12.0 * 12.0));
       f.at<cv::Vec2f>(y, x) = cv::Vec2f(float(0.3 * a), float(a));
     }
-  const EncodedFlow e = encodeFlow(f, FlowCodecSettings{});
+  FlowCodecSettings half;
+  half.scale = 2;
+  const EncodedFlow e = encodeFlow(f, half);
   ASSERT_FALSE(e.box.empty());
   EXPECT_LT(e.bytes.size(), size_t(size.area()));  // well under 1/4 of a full int16 field
   cv::Mat out;
@@ -219,10 +221,10 @@ TEST(FlowEstimator, ConcatenatedStepsRecoverALargeShift) {
     EXPECT_LT(endpointError(flow, truth, mask).mean, 0.2);
   }
   cv::Mat mixed;
-  mixedFlow(frames, 2, *est, ConcatOrder::kDown, mixed);
+  mixedFlow(frames, 2, *est, *est, ConcatOrder::kDown, mixed);
   EXPECT_LT(endpointError(mixed, truth, mask).mean, 0.2);
-  EXPECT_THROW(mixedFlow(frames, 0, *est, ConcatOrder::kDown, mixed), Error);
-  EXPECT_THROW(mixedFlow(frames, 5, *est, ConcatOrder::kDown, mixed), Error);
+  EXPECT_THROW(mixedFlow(frames, 0, *est, *est, ConcatOrder::kDown, mixed), Error);
+  EXPECT_THROW(mixedFlow(frames, 5, *est, *est, ConcatOrder::kDown, mixed), Error);
 }
 
 TEST(FlowMetrics, EndpointErrorAndMaxDisplacement) {

@@ -3,6 +3,10 @@
 // out of memory until they are used, and its codec error is bounded.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cctype>
 #include <fstream>
 #include <string>
 
@@ -69,21 +73,46 @@ TEST(DefaultModel, MaxDisplacementIsThatOfTheStoredFlow) {
   EXPECT_EQ(model->maxDisplacement(aa, aa), 0.0);
 }
 
-// Memory grows with the flows used: after a warm-up (code pages of OpenCV and
-// GLib are resident), a fresh load plus 8 decoded flows makes the mapped
-// database resident only for the bytes of those 8 flows (plus header and
-// index), and the whole process grows by far less than 64 MB.
+// Resident KiB of this process's mapping of `path_suffix` (/proc/self/smaps);
+// 0 when it is not mapped.
+static long mappingRssKiB(const std::string& path_suffix) {
+  std::ifstream in("/proc/self/smaps");
+  long total = 0;
+  bool inside = false;
+  for (std::string line; std::getline(in, line);) {
+    const bool header = !line.empty() && std::isxdigit(static_cast<unsigned char>(line[0])) &&
+                        line.find('-') != std::string::npos && line.find(':') > line.find(' ');
+    if (header) {
+      inside = line.size() >= path_suffix.size() && line.compare(line.size() - path_suffix.size(), path_suffix.size(),
+                                                                 path_suffix) == 0;
+    } else if (inside && line.rfind("Rss:", 0) == 0) {
+      total += std::stol(line.substr(4));
+    }
+  }
+  return total;
+}
+
+// Memory grows with the flows used: the mapped database is resident only for
+// header, index and the flows decoded so far, and the process as a whole
+// grows by far less than 64 MB. The database's cached pages are dropped
+// first (a cold start): pages the builder just wrote sit in the page cache
+// as large folios, which the kernel maps whole on the first touch.
 TEST(DefaultModel, ResidentMemoryGrowsWithTheFlowsUsed) {
   {
-    auto warm = defaultModel();
-    cv::Mat f;
-    warm->flow(0, 1, f);
+    const std::string path = defaultModelDir() + "/flows.mtfdb";
+    const int fd = open(path.c_str(), O_RDONLY);
+    ASSERT_GE(fd, 0) << path;
+    posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+    close(fd);
   }
-  const long rss0 = statusKiB("VmRSS"), file0 = statusKiB("RssFile");
-  ASSERT_GT(rss0, 0);
-  ASSERT_GE(file0, 0);
+  const long rss0 = statusKiB("VmRSS");
   auto model = defaultModel();
+  const std::string db = "/" + model->manifest().flow_database;
   const int n = int(model->visemes().size());
+  const long db_kib = long(model->flowDatabase().fileSize() / 1024);
+  const long index_kib = long(128 + n * (n - 1) * 64) / 1024 + 1;
+  const long after_load = mappingRssKiB(db);
+  EXPECT_LE(after_load, index_kib + 64);
   std::vector<cv::Mat> flows(8);
   uint64_t touched = 0;
   for (int k = 0; k < 8; ++k) {
@@ -91,14 +120,15 @@ TEST(DefaultModel, ResidentMemoryGrowsWithTheFlowsUsed) {
     model->flow(i, j, flows[size_t(k)]);
     touched += model->flowDatabase().entry(i, j).length;
   }
-  const long rss1 = statusKiB("VmRSS"), file1 = statusKiB("RssFile");
-  const long db_kib = long(model->flowDatabase().fileSize() / 1024);
-  const long index_kib = long(n * (n - 1) * 64 / 1024) + 1;
-  RecordProperty("rss_growth_kib", std::to_string(rss1 - rss0));
-  RecordProperty("rss_file_growth_kib", std::to_string(file1 - file0));
-  // Each flow may straddle partly used pages on both ends: 8 KiB slack per flow.
-  EXPECT_LE(file1 - file0, long(touched / 1024) + index_kib + 8 * 8 + 256) << "database " << db_kib << " KiB";
-  EXPECT_LT(file1 - file0, db_kib / 4);
+  const long after_flows = mappingRssKiB(db);
+  const long rss1 = statusKiB("VmRSS");
+  RecordProperty("db_rss_kib_after_load", std::to_string(after_load));
+  RecordProperty("db_rss_kib_after_8_flows", std::to_string(after_flows));
+  RecordProperty("process_rss_growth_kib", std::to_string(rss1 - rss0));
+  EXPECT_GT(after_flows, after_load);
+  // Each flow may share a partly used page at either end.
+  EXPECT_LE(after_flows, after_load + long(touched / 1024) + 8 * 8 + 64) << "db " << db_kib;
+  EXPECT_LT(after_flows, db_kib / 4);
   EXPECT_LT(rss1 - rss0, 64 * 1024);
 }
 

@@ -52,7 +52,7 @@ TEST(ModelBuild, LoadsBackWhatWasBuilt) {
       estimator->compute(model->image(i), model->image(j), direct);
       cv::setNumThreads(-1);
       const EncodedFlow e = encodeFlow(direct, FlowCodecSettings{});
-      decodeFlow(e.box, e.fraction_bits, e.bytes.data(), got.size(), 2, expected);
+      decodeFlow(e.box, e.fraction_bits, e.bytes.data(), got.size(), 1, expected);
       EXPECT_EQ(cv::norm(got, expected, cv::NORM_INF), 0.0) << i << ">" << j;
       EXPECT_NEAR(model->maxDisplacement(i, j), maxDisplacement(got), 0.0005);
     }

@@ -234,7 +234,7 @@ TEST(ModelErrors, ManifestDisagreesWithTheFlowDatabase) {
   t.build();
   t.setManifest("flows", "scale", "4");
   expectBoth(t.dir, t.file("flows.mtfdb") +
-                        ": flow database is for 96x64 images at scale 2 but the manifest says 96x64 at scale 4; "
+                        ": flow database is for 96x64 images at scale 1 but the manifest says 96x64 at scale 4; "
                         "rebuild the model with miketalk-model build");
 }
 
@@ -301,5 +301,5 @@ TEST(ModelErrors, BuilderRejectsOddSizes) {
   for (auto& in : t.images) cv::imwrite(in.path, testing_model::texturedFace(cv::Size(95, 64), 0.0));
   EXPECT_EQ(buildError(t), t.images[0].path +
                                ": viseme images are 95x64; a model's images need even sides of at most 4096 px, "
-                               "divisible by the flow scale 2");
+                               "divisible by the flow scale 1");
 }
