@@ -6,7 +6,9 @@
 #include <gst/audio/audio.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -17,6 +19,7 @@
 #include "timeline-event.h"
 #include "tts/festival_engine.h"
 #include "tts/festival_uri.h"
+#include "tts/live_queue.h"
 #include "tts/utterance_log.h"
 
 GST_DEBUG_CATEGORY_STATIC(festivalsrc_debug);
@@ -26,6 +29,9 @@ namespace {
 
 constexpr double kDefaultRate = 1.0;
 constexpr gboolean kDefaultIsLive = FALSE;
+// Live mode: the synthesis budget (ms) and the length of every buffer (ms).
+constexpr guint kDefaultLatencyMs = 100;
+constexpr int kLiveBlockMs = 20;
 // Used only when Festival cannot say which voices are installed at class
 // initialisation (the element then fails at start with Festival's error).
 constexpr const char* kFallbackVoice = "kal_diphone";
@@ -37,7 +43,16 @@ enum {
   PROP_VOICES,
   PROP_RATE,
   PROP_IS_LIVE,
+  PROP_LATENCY,
+  PROP_QUEUED,
 };
+
+enum {
+  SIGNAL_SPEAK,
+  SIGNAL_CANCEL,
+  N_SIGNALS,
+};
+guint g_signals[N_SIGNALS];
 
 // Properties: written by any thread under the object lock; start() takes a
 // copy, so a change applies from the next READY->PAUSED.
@@ -46,6 +61,24 @@ struct Settings {
   std::string voice;
   double rate = kDefaultRate;
   bool is_live = kDefaultIsLive;
+  guint latency_ms = kDefaultLatencyMs;
+};
+
+// Live mode: one text of the LiveQueue on its way out, with its Festival job.
+struct LiveItem {
+  miketalk::LiveSpeech speech;
+  std::shared_ptr<miketalk::SynthesisJob> job;
+  bool started = false;  // its first sample went out (speak-start posted)
+};
+
+// Live streaming state: create() only (stream lock); reset by start()/stop().
+struct LiveStream {
+  bool have_origin = false;
+  GstClockTime origin = 0;  // running time of stream sample 0
+  std::optional<LiveItem> active;    // being spoken (or waiting for its time)
+  std::optional<LiveItem> prepared;  // the next text, synthesising while `active` speaks
+  uint64_t next_event_id = 0;        // id of the next miketalk/utterance event (silence and speech)
+  std::string phone_set;             // of the voice, for the silence timeline
 };
 
 // Streaming state: reset by start() and stop() (under the object lock, no
@@ -73,6 +106,7 @@ struct Streaming {
   // belongs to (after the segment GstBaseSrc pushes): the event and message.
   GstEvent* pending_event = nullptr;
   GstStructure* pending_message = nullptr;
+  std::vector<GstStructure*> pending_live_messages;  // speak-start / speak-end, posted with the buffer
 
   bool duration_known = false;
   GstClockTime duration = GST_CLOCK_TIME_NONE;  // also read by query(): guarded by the object lock
@@ -90,6 +124,15 @@ struct _GstFestivalSrc {
   std::mutex* job_mutex;
   std::shared_ptr<miketalk::SynthesisJob>* job;
   bool flushing;
+  GstClockID clock_id;  // live create()'s clock wait, unscheduled by unlock(): job_mutex
+
+  // Live mode. The queue is thread-safe itself (speak, text, the text pad).
+  miketalk::LiveQueue* live_queue;
+  LiveStream* live;  // stream lock, like Streaming
+  std::atomic<unsigned>* in_flight;  // texts taken from the queue and not finished (0..2)
+  std::atomic<bool>* cancel_requested;  // set by `cancel`, taken by create()
+  GstPad* textpad;  // the request pad, or null: object lock
+  GstSegment* text_segment;  // the text pad's segment: its stream lock
 };
 
 static void festivalUriHandlerInit(gpointer iface, gpointer data);
@@ -97,6 +140,9 @@ static void festivalUriHandlerInit(gpointer iface, gpointer data);
 G_DEFINE_TYPE_WITH_CODE(GstFestivalSrc, gst_festival_src, GST_TYPE_BASE_SRC,
                         G_IMPLEMENT_INTERFACE(GST_TYPE_URI_HANDLER, festivalUriHandlerInit))
 GST_ELEMENT_REGISTER_DEFINE(festivalsrc, "festivalsrc", GST_RANK_NONE, GST_TYPE_FESTIVAL_SRC)
+
+static GstStaticPadTemplate text_template =
+    GST_STATIC_PAD_TEMPLATE("text", GST_PAD_SINK, GST_PAD_REQUEST, GST_STATIC_CAPS("text/x-raw, format = (string) utf8"));
 
 static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
@@ -149,6 +195,8 @@ std::shared_ptr<miketalk::SynthesisJob> currentJob(GstFestivalSrc* self) {
 void clearPending(Streaming* st) {
   if (st->pending_event) gst_event_unref(st->pending_event);
   if (st->pending_message) gst_structure_free(st->pending_message);
+  for (GstStructure* m : st->pending_live_messages) gst_structure_free(m);
+  st->pending_live_messages.clear();
   st->pending_event = nullptr;
   st->pending_message = nullptr;
 }
@@ -160,6 +208,11 @@ void clearPending(Streaming* st) {
 GstPadProbeReturn beforeBuffer(GstPad* pad, GstPadProbeInfo*, gpointer user_data) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(user_data);
   Streaming* st = self->streaming;
+  // speak-end of the text before, then speak-start, then the utterance.
+  std::vector<GstStructure*> live_messages = std::move(st->pending_live_messages);
+  st->pending_live_messages.clear();
+  for (GstStructure* m : live_messages)
+    gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), m));
   if (st->pending_event == nullptr) return GST_PAD_PROBE_OK;
   GstEvent* event = st->pending_event;
   GstStructure* message = st->pending_message;
@@ -235,6 +288,7 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
     postWarnings(self, *job);
     switch (next) {
       case miketalk::SynthesisJob::Next::kInterrupted:
+      case miketalk::SynthesisJob::Next::kPending:  // next() never returns it
         return GST_FLOW_FLUSHING;
       case miketalk::SynthesisJob::Next::kError:
         GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("%s", job->error().c_str()),
@@ -279,6 +333,222 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
   }
 }
 
+// ---------------------------------------------------------------- live mode
+//
+// The live model (docs/live.md): stream sample 0 is the running time of the
+// first create() in PLAYING; every sample after it is one sample period
+// later, so PTS = origin + offset / rate and the output never drifts from the
+// sample count. Each buffer covers kLiveBlockMs and is decided and pushed
+// when the clock reaches its PTS plus the synthesis budget (`latency`): text
+// queued at running time T starts at T when Festival makes it within the
+// budget, else as soon as it is made. Meanwhile silence goes out, each
+// silence buffer with a one-`pau` timeline.
+
+GstClockTime liveLatencyNs(GstFestivalSrc* self) {
+  GST_OBJECT_LOCK(self);
+  guint ms = self->streaming->settings.latency_ms;
+  GST_OBJECT_UNLOCK(self);
+  return static_cast<GstClockTime>(ms) * GST_MSECOND;
+}
+
+GstStructure* speakMessage(const char* name, uint64_t id, GstClockTime running_time, bool cancelled) {
+  GstStructure* s = gst_structure_new(name, "id", G_TYPE_UINT64, static_cast<guint64>(id), "running-time",
+                                      G_TYPE_UINT64, static_cast<guint64>(running_time), nullptr);
+  if (std::strcmp(name, "miketalk/speak-end") == 0) gst_structure_set(s, "cancelled", G_TYPE_BOOLEAN, cancelled, nullptr);
+  return s;
+}
+
+std::optional<LiveItem> takeLiveItem(GstFestivalSrc* self, int64_t horizon_ns) {
+  std::optional<miketalk::LiveSpeech> speech = self->live_queue->takeDue(horizon_ns);
+  if (!speech) return std::nullopt;
+  Streaming* st = self->streaming;
+  miketalk::SynthesisRequest request;
+  request.text = speech->text;
+  request.voice = st->settings.voice;
+  request.rate = st->settings.rate;
+  LiveItem item;
+  item.speech = std::move(*speech);
+  item.job = miketalk::FestivalEngine::instance().submit(request);
+  self->in_flight->fetch_add(1);
+  GST_DEBUG_OBJECT(self, "text %" G_GUINT64_FORMAT " taken (%zu bytes)", item.speech.id, item.speech.text.size());
+  return item;
+}
+
+void endLiveItem(GstFestivalSrc* self, LiveItem& item, GstClockTime at, bool cancelled) {
+  postWarnings(self, *item.job);
+  if (!item.job->error().empty())
+    GST_ELEMENT_WARNING(self, LIBRARY, FAILED, ("%s", item.job->error().c_str()),
+                        ("text %" G_GUINT64_FORMAT " was not spoken", item.speech.id));
+  item.job->cancel();
+  if (item.started || cancelled)
+    self->streaming->pending_live_messages.push_back(speakMessage("miketalk/speak-end", item.speech.id, at, cancelled));
+  self->in_flight->fetch_sub(1);
+}
+
+// Waits until the running time `rt` on the pipeline clock; FLUSHING when
+// unlock() cut the wait short. No clock (a bare harness): no wait.
+GstFlowReturn waitUntil(GstFestivalSrc* self, GstClockTime rt) {
+  GstClock* clock = gst_element_get_clock(GST_ELEMENT(self));
+  if (clock == nullptr) return GST_FLOW_OK;
+  GstClockID id = gst_clock_new_single_shot_id(clock, gst_element_get_base_time(GST_ELEMENT(self)) + rt);
+  gst_object_unref(clock);
+  {
+    std::lock_guard<std::mutex> lock(*self->job_mutex);
+    if (self->flushing) {
+      gst_clock_id_unref(id);
+      return GST_FLOW_FLUSHING;
+    }
+    self->clock_id = id;
+  }
+  GstClockReturn r = gst_clock_id_wait(id, nullptr);
+  {
+    std::lock_guard<std::mutex> lock(*self->job_mutex);
+    self->clock_id = nullptr;
+  }
+  gst_clock_id_unref(id);
+  return r == GST_CLOCK_UNSCHEDULED ? GST_FLOW_FLUSHING : GST_FLOW_OK;
+}
+
+GstBuffer* liveBuffer(GstFestivalSrc* self, const int16_t* samples, int64_t n) {
+  Streaming* st = self->streaming;
+  LiveStream* lv = self->live;
+  const int rate = st->sample_rate;
+  const int64_t offset = st->next_start;
+  GstBuffer* buffer = gst_buffer_new_allocate(nullptr, static_cast<gsize>(n) * sizeof(int16_t), nullptr);
+  if (samples)
+    gst_buffer_fill(buffer, 0, samples, static_cast<gsize>(n) * sizeof(int16_t));
+  else
+    gst_buffer_memset(buffer, 0, 0, static_cast<gsize>(n) * sizeof(int16_t));
+  const GstClockTime pts = lv->origin + samplesToTime(offset, rate);
+  GST_BUFFER_PTS(buffer) = pts;
+  GST_BUFFER_DURATION(buffer) = lv->origin + samplesToTime(offset + n, rate) - pts;
+  GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(offset);
+  GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(offset + n);
+  st->next_start += n;
+  return buffer;
+}
+
+// A silence buffer of n samples, announced by its own one-phone timeline.
+GstBuffer* liveSilence(GstFestivalSrc* self, int64_t n) {
+  Streaming* st = self->streaming;
+  LiveStream* lv = self->live;
+  miketalk::UtteranceTimeline t;
+  t.id = lv->next_event_id++;
+  t.voice = st->settings.voice;
+  t.phone_set = lv->phone_set;
+  t.sample_rate = st->sample_rate;
+  t.samples = n;
+  t.phones.push_back({"pau", 0, t.duration_ns()});
+  const GstClockTime start = lv->origin + samplesToTime(st->next_start, st->sample_rate);
+  if (st->pending_event) gst_event_unref(st->pending_event);
+  st->pending_event = miketalk::utteranceEventNew(t, start);
+  return liveBuffer(self, nullptr, n);
+}
+
+GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
+  Streaming* st = self->streaming;
+  LiveStream* lv = self->live;
+  const int rate = st->sample_rate;
+  const int64_t block = std::max(1, rate * kLiveBlockMs / 1000);
+  const GstClockTime latency = liveLatencyNs(self);
+
+  if (!lv->have_origin) {
+    GstClock* clock = gst_element_get_clock(GST_ELEMENT(self));
+    if (clock) {
+      GstClockTime now = gst_clock_get_time(clock);
+      GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
+      lv->origin = now > base ? now - base : 0;
+      gst_object_unref(clock);
+    }
+    lv->have_origin = true;
+    GST_DEBUG_OBJECT(self, "live stream starts at running time %" GST_TIME_FORMAT, GST_TIME_ARGS(lv->origin));
+  }
+  const GstClockTime p = lv->origin + samplesToTime(st->next_start, rate);
+  // Decide this buffer as late as allowed: more time for Festival.
+  GstFlowReturn ret = waitUntil(self, p + latency);
+  if (ret != GST_FLOW_OK) return ret;
+
+  if (self->cancel_requested->exchange(false)) {
+    // What is queued goes; the sentence being spoken ends where it is due to.
+    if (lv->prepared) {
+      endLiveItem(self, *lv->prepared, p, true);
+      lv->prepared.reset();
+    }
+    if (lv->active) lv->active->job->cancel();
+  }
+
+  for (int round = 0; round < 3; ++round) {
+    if (st->current && st->current_pos < static_cast<int64_t>(st->current->samples.size())) {
+      const int64_t n = std::min<int64_t>(block, static_cast<int64_t>(st->current->samples.size()) - st->current_pos);
+      if (st->event_due) {
+        st->current->timeline.id = lv->next_event_id++;
+        if (st->pending_event) gst_event_unref(st->pending_event);
+        if (st->pending_message) gst_structure_free(st->pending_message);
+        st->pending_event = miketalk::utteranceEventNew(st->current->timeline, p);
+        st->pending_message = miketalk::utteranceStructureNew(st->current->timeline, p);
+        gst_structure_set(st->pending_message, "speak-id", G_TYPE_UINT64,
+                          static_cast<guint64>(lv->active ? lv->active->speech.id : 0), nullptr);
+        st->event_due = false;
+      }
+      *out = liveBuffer(self, st->current->samples.data() + st->current_pos, n);
+      st->current_pos += n;
+      return GST_FLOW_OK;
+    }
+    st->current.reset();
+
+    // Text due within the budget starts synthesising now.
+    const int64_t horizon = static_cast<int64_t>(p + latency + samplesToTime(block, rate));
+    if (!lv->active && lv->prepared) {
+      lv->active = std::move(lv->prepared);
+      lv->prepared.reset();
+    }
+    if (!lv->active) lv->active = takeLiveItem(self, horizon);
+    if (lv->active && lv->active->started && !lv->prepared) lv->prepared = takeLiveItem(self, horizon);
+    if (!lv->active) break;
+
+    LiveItem& item = *lv->active;
+    if (item.speech.at_ns && static_cast<GstClockTime>(*item.speech.at_ns) > p && !item.started) {
+      // Timed text: silence up to its start time, to the sample.
+      int64_t until = static_cast<int64_t>(gst_util_uint64_scale_int_ceil(*item.speech.at_ns - p, rate, GST_SECOND));
+      *out = liveSilence(self, std::max<int64_t>(1, std::min(block, until)));
+      return GST_FLOW_OK;
+    }
+    miketalk::SynthesizedUtterance u;
+    miketalk::SynthesisJob::Next next = item.job->poll(&u);
+    postWarnings(self, *item.job);
+    if (next == miketalk::SynthesisJob::Next::kPending) break;
+    if (next != miketalk::SynthesisJob::Next::kUtterance) {
+      endLiveItem(self, item, p, item.job->cancelled());
+      lv->active.reset();
+      continue;
+    }
+    if (u.timeline.sample_rate != rate) {
+      GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("Festival changed the sample rate within one stream (%d Hz to %d Hz).",
+                                               rate, u.timeline.sample_rate),
+                        ("voice %s", st->settings.voice.c_str()));
+      return GST_FLOW_ERROR;
+    }
+    if (!item.started) {
+      item.started = true;
+      st->pending_live_messages.push_back(speakMessage("miketalk/speak-start", item.speech.id, p, false));
+      if (item.speech.at_ns && p > static_cast<GstClockTime>(*item.speech.at_ns) + samplesToTime(block, rate))
+        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                            ("Timed text %" G_GUINT64_FORMAT " was due at %" GST_TIME_FORMAT
+                             " but starts at %" GST_TIME_FORMAT
+                             ": it came after its time, or Festival needed longer than the latency budget. It is "
+                             "spoken at once; send timed text earlier or raise `latency`.",
+                             item.speech.id, GST_TIME_ARGS(*item.speech.at_ns), GST_TIME_ARGS(p)),
+                            ("text pad of %s", GST_OBJECT_NAME(self)));
+    }
+    st->current = std::move(u);
+    st->current_pos = 0;
+    st->current_start = st->next_start;
+    st->event_due = true;
+  }
+  *out = liveSilence(self, block);
+  return GST_FLOW_OK;
+}
+
 // ---------------------------------------------------------------- GstBaseSrc
 
 gboolean festivalStart(GstBaseSrc* base) {
@@ -298,6 +568,20 @@ gboolean festivalStart(GstBaseSrc* base) {
     return FALSE;
   }
   gst_base_src_set_live(base, st->settings.is_live);
+  *self->live = LiveStream();
+  if (st->settings.is_live) {
+    // Caps before anything is said: the voice's rate (Festival has to make
+    // one word to tell it, once per voice and process).
+    try {
+      st->sample_rate = miketalk::FestivalEngine::instance().voiceSampleRate(st->settings.voice);
+      miketalk::FestivalEngine::instance().phoneSetPhones(st->settings.voice, &self->live->phone_set);
+    } catch (const miketalk::Error& e) {
+      GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
+                        ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
+      return FALSE;
+    }
+    st->restart_pending = false;
+  }
   {
     std::lock_guard<std::mutex> lock(*self->job_mutex);
     self->flushing = false;
@@ -305,9 +589,22 @@ gboolean festivalStart(GstBaseSrc* base) {
   return TRUE;
 }
 
+void dropLiveItems(GstFestivalSrc* self) {
+  LiveStream* lv = self->live;
+  for (std::optional<LiveItem>* item : {&lv->active, &lv->prepared}) {
+    if (*item) {
+      (*item)->job->cancel();
+      self->in_flight->fetch_sub(1);
+    }
+    item->reset();
+  }
+}
+
 gboolean festivalStop(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   setJob(self, nullptr);
+  dropLiveItems(self);
+  *self->live = LiveStream();
   clearPending(self->streaming);
   GST_OBJECT_LOCK(self);
   *self->streaming = Streaming();
@@ -320,6 +617,7 @@ gboolean festivalUnlock(GstBaseSrc* base) {
   std::lock_guard<std::mutex> lock(*self->job_mutex);
   self->flushing = true;
   if (*self->job) (*self->job)->interrupt();
+  if (self->clock_id) gst_clock_id_unschedule(self->clock_id);
   return TRUE;
 }
 
@@ -369,6 +667,18 @@ gboolean festivalNegotiate(GstBaseSrc* base) {
 
 gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
+  if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
+    GST_OBJECT_LOCK(self);
+    bool live = self->streaming->settings.is_live;
+    guint ms = self->streaming->settings.latency_ms;
+    GST_OBJECT_UNLOCK(self);
+    if (!live) return GST_BASE_SRC_CLASS(gst_festival_src_parent_class)->query(base, query);
+    // A buffer leaves when the clock passes its PTS plus the budget; one
+    // block more is the margin for the elements after us.
+    GstClockTime min = static_cast<GstClockTime>(ms) * GST_MSECOND + kLiveBlockMs * GST_MSECOND;
+    gst_query_set_latency(query, TRUE, min, GST_CLOCK_TIME_NONE);
+    return TRUE;
+  }
   if (GST_QUERY_TYPE(query) == GST_QUERY_DURATION) {
     GstFormat format;
     gst_query_parse_duration(query, &format, nullptr);
@@ -387,6 +697,7 @@ gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
 GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   Streaming* st = self->streaming;
+  if (st->settings.is_live) return liveCreate(self, out);
   if (st->restart_pending) {
     try {
       restart(self);
@@ -451,17 +762,34 @@ void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamS
     case PROP_IS_LIVE:
       self->settings->is_live = g_value_get_boolean(value);
       break;
+    case PROP_LATENCY:
+      self->settings->latency_ms = g_value_get_uint(value);
+      // A running stream reads it for its next buffer.
+      self->streaming->settings.latency_ms = self->settings->latency_ms;
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
   }
+  bool live_text = id == PROP_TEXT && self->settings->is_live;
+  std::string text = live_text ? self->settings->text : std::string();
   GST_OBJECT_UNLOCK(self);
+  // Live: every text set is queued, like `speak`.
+  if (live_text) self->live_queue->push(text);
+  // GstBaseSrc decides NO_PREROLL before start(): tell it now.
+  if (id == PROP_IS_LIVE) gst_base_src_set_live(GST_BASE_SRC(self), g_value_get_boolean(value));
+  if (id == PROP_LATENCY)
+    gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
 
 void festivalGetProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(object);
   if (id == PROP_VOICES) {
     g_value_set_string(value, installedVoicesOrEmpty().c_str());
+    return;
+  }
+  if (id == PROP_QUEUED) {
+    g_value_set_uint(value, static_cast<guint>(self->live_queue->size() + self->in_flight->load()));
     return;
   }
   GST_OBJECT_LOCK(self);
@@ -478,6 +806,9 @@ void festivalGetProperty(GObject* object, guint id, GValue* value, GParamSpec* p
     case PROP_IS_LIVE:
       g_value_set_boolean(value, self->settings->is_live);
       break;
+    case PROP_LATENCY:
+      g_value_set_uint(value, self->settings->latency_ms);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
@@ -493,10 +824,115 @@ void festivalFinalize(GObject* object) {
   delete self->streaming;
   delete self->job;
   delete self->job_mutex;
+  delete self->live_queue;
+  delete self->live;
+  delete self->in_flight;
+  delete self->cancel_requested;
+  gst_segment_free(self->text_segment);
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
 std::string g_default_voice;  // set once in class_init
+
+// ---------------------------------------------------------------- live text in
+
+bool isLiveSetting(GstFestivalSrc* self) {
+  GST_OBJECT_LOCK(self);
+  bool live = self->settings->is_live;
+  GST_OBJECT_UNLOCK(self);
+  return live;
+}
+
+guint64 speakAction(GstFestivalSrc* self, const gchar* text) {
+  if (!isLiveSetting(self)) {
+    GST_WARNING_OBJECT(self, "speak works in live mode (is-live=true); set the text property instead");
+    return 0;
+  }
+  uint64_t id = self->live_queue->push(text ? text : "");
+  if (id == 0) GST_INFO_OBJECT(self, "speak: nothing to say (empty or blank text), not queued");
+  return id;
+}
+
+guint cancelAction(GstFestivalSrc* self) {
+  size_t dropped = self->live_queue->cancel();
+  self->cancel_requested->store(true);
+  return static_cast<guint>(dropped);
+}
+
+GstFlowReturn textChain(GstPad* pad, GstObject* parent, GstBuffer* buffer) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
+  GstMapInfo map;
+  if (!gst_buffer_map(buffer, &map, GST_MAP_READ)) {
+    gst_buffer_unref(buffer);
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("festivalsrc could not read a text buffer."), (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  std::string text(reinterpret_cast<const char*>(map.data), map.size);
+  gst_buffer_unmap(buffer, &map);
+  std::optional<int64_t> at;
+  if (GST_BUFFER_PTS_IS_VALID(buffer)) {
+    guint64 rt = gst_segment_to_running_time(self->text_segment, GST_FORMAT_TIME, GST_BUFFER_PTS(buffer));
+    if (GST_CLOCK_TIME_IS_VALID(rt)) at = static_cast<int64_t>(rt);
+  }
+  gst_buffer_unref(buffer);
+  if (!isLiveSetting(self)) {
+    GST_ELEMENT_WARNING(self, STREAM, WRONG_TYPE, ("The text pad works in live mode only (is-live=true); this text was dropped."),
+                        ("pad %s", GST_PAD_NAME(pad)));
+    return GST_FLOW_OK;
+  }
+  uint64_t id = self->live_queue->push(std::move(text), at);
+  GST_DEBUG_OBJECT(self, "timed text %" G_GUINT64_FORMAT " for %" GST_TIME_FORMAT, id,
+                   GST_TIME_ARGS(at ? static_cast<GstClockTime>(*at) : GST_CLOCK_TIME_NONE));
+  return GST_FLOW_OK;
+}
+
+gboolean textEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
+  switch (GST_EVENT_TYPE(event)) {
+    case GST_EVENT_SEGMENT: {
+      const GstSegment* segment;
+      gst_event_parse_segment(event, &segment);
+      if (segment->format == GST_FORMAT_TIME) gst_segment_copy_into(segment, self->text_segment);
+      gst_event_unref(event);
+      return TRUE;
+    }
+    case GST_EVENT_CAPS:
+    case GST_EVENT_STREAM_START:
+    case GST_EVENT_EOS:  // the end of the text stream is not the end of the voice
+    case GST_EVENT_GAP:
+      gst_event_unref(event);
+      return TRUE;
+    default:
+      return gst_pad_event_default(pad, parent, event);
+  }
+}
+
+GstPad* requestTextPad(GstElement* element, GstPadTemplate* templ, const gchar*, const GstCaps*) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
+  GST_OBJECT_LOCK(self);
+  if (self->textpad) {
+    GST_OBJECT_UNLOCK(self);
+    GST_WARNING_OBJECT(self, "festivalsrc has one text pad, already requested");
+    return nullptr;
+  }
+  GstPad* pad = gst_pad_new_from_template(templ, "text");
+  self->textpad = pad;
+  GST_OBJECT_UNLOCK(self);
+  gst_pad_set_chain_function(pad, textChain);
+  gst_pad_set_event_function(pad, textEvent);
+  gst_pad_set_active(pad, TRUE);
+  gst_element_add_pad(element, pad);
+  return pad;
+}
+
+void releaseTextPad(GstElement* element, GstPad* pad) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
+  GST_OBJECT_LOCK(self);
+  if (self->textpad == pad) self->textpad = nullptr;
+  GST_OBJECT_UNLOCK(self);
+  gst_pad_set_active(pad, FALSE);
+  gst_element_remove_pad(element, pad);
+}
 
 // ---------------------------------------------------------------- GstURIHandler
 
@@ -592,10 +1028,39 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   g_object_class_install_property(
       gobject_class, PROP_IS_LIVE,
       g_param_spec_boolean("is-live", "Is live",
-                           "Act as a live source. For now this only makes the source live (no preroll, not "
-                           "seekable); timestamps still start at 0 and follow the text (live text input is later "
-                           "work).",
+                           "Act as a live source (docs/live.md): no preroll, not seekable, timestamps on the "
+                           "pipeline's running time, silence (with a one-pau timeline) whenever there is nothing "
+                           "to say. Text comes while playing through the speak action, the text property and the "
+                           "request pad 'text' (timed text/x-raw: a buffer's PTS is when to start speaking it).",
                            kDefaultIsLive, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_LATENCY,
+      g_param_spec_uint("latency", "Latency (ms)",
+                        "Live mode: the synthesis budget. Each buffer is decided and sent when the clock passes "
+                        "its PTS plus this, so text queued at running time T starts at T when Festival makes it "
+                        "in time (the LATENCY query answers this plus 20 ms)",
+                        0, 10000, kDefaultLatencyMs,
+                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_QUEUED,
+      g_param_spec_uint("queued", "Queued texts",
+                        "Live mode: texts queued (speak, text, the text pad) and not finished yet, the one being "
+                        "spoken included: poll it for back-pressure",
+                        0, G_MAXUINT, 0, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+
+  // guint64 speak(text): queues text (live mode) and returns its id (from
+  // 1; 0 when there is nothing to say).
+  g_signals[SIGNAL_SPEAK] = g_signal_new_class_handler(
+      "speak", G_TYPE_FROM_CLASS(klass), static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
+      G_CALLBACK(speakAction), nullptr, nullptr, nullptr, G_TYPE_UINT64, 1, G_TYPE_STRING);
+  // guint cancel(): drops the queued texts (returns how many had not
+  // started); the sentence being spoken ends as it would.
+  g_signals[SIGNAL_CANCEL] = g_signal_new_class_handler(
+      "cancel", G_TYPE_FROM_CLASS(klass), static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
+      G_CALLBACK(cancelAction), nullptr, nullptr, nullptr, G_TYPE_UINT, 0);
+  element_class->request_new_pad = requestTextPad;
+  element_class->release_pad = releaseTextPad;
+  gst_element_class_add_static_pad_template(element_class, &text_template);
 
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
@@ -624,6 +1089,14 @@ static void gst_festival_src_init(GstFestivalSrc* self) {
   self->job_mutex = new std::mutex();
   self->job = new std::shared_ptr<miketalk::SynthesisJob>();
   self->flushing = false;
+  self->clock_id = nullptr;
+  self->live_queue = new miketalk::LiveQueue();
+  self->live = new LiveStream();
+  self->in_flight = new std::atomic<unsigned>(0);
+  self->cancel_requested = new std::atomic<bool>(false);
+  self->textpad = nullptr;
+  self->text_segment = gst_segment_new();
+  gst_segment_init(self->text_segment, GST_FORMAT_TIME);
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
   gst_pad_add_probe(GST_BASE_SRC_PAD(self), GST_PAD_PROBE_TYPE_BUFFER, beforeBuffer, self, nullptr);
 }

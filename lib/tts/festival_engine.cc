@@ -49,6 +49,20 @@ SynthesisJob::Next SynthesisJob::next(SynthesizedUtterance* out) {
   return failed_ ? Next::kError : Next::kEnd;
 }
 
+SynthesisJob::Next SynthesisJob::poll(SynthesizedUtterance* out) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (cancelled_) return Next::kEnd;
+  if (!ready_.empty()) {
+    *out = std::move(ready_.front());
+    ready_.pop_front();
+    lock.unlock();
+    engine_->wake();
+    return Next::kUtterance;
+  }
+  if (failed_) return Next::kError;
+  return finished_ ? Next::kEnd : Next::kPending;
+}
+
 void SynthesisJob::interrupt() {
   std::lock_guard<std::mutex> lock(mutex_);
   interrupted_ = true;
@@ -362,6 +376,30 @@ std::vector<std::string> FestivalEngine::phoneSetPhones(const std::string& voice
   if (!error.empty()) throw Error(error, "voice " + voice);
   *phone_set_name = value.second;
   return value.first;
+}
+
+int FestivalEngine::voiceSampleRate(const std::string& voice) {
+  checkVoice(voice);
+  {
+    std::lock_guard<std::mutex> lock(rates_mutex_);
+    for (const auto& r : rates_)
+      if (r.first == voice) return r.second;
+  }
+  SynthesisRequest request;
+  request.text = "a";
+  request.voice = voice;
+  std::shared_ptr<SynthesisJob> job = submit(request);
+  SynthesizedUtterance u;
+  SynthesisJob::Next next = job->next(&u);
+  if (next != SynthesisJob::Next::kUtterance || u.timeline.sample_rate <= 0)
+    throw Error("Festival could not synthesise a test word with voice \"" + voice +
+                    "\" to learn its sample rate" + (job->error().empty() ? "" : ": " + job->error()) +
+                    "; reinstall the voice or pick another.",
+                "voice " + voice);
+  job->cancel();
+  std::lock_guard<std::mutex> lock(rates_mutex_);
+  rates_.emplace_back(voice, u.timeline.sample_rate);
+  return u.timeline.sample_rate;
 }
 
 }  // namespace miketalk

@@ -59,11 +59,16 @@ class SynthesisJob {
     kEnd,          // the text is done (or the job was cancelled)
     kInterrupted,  // interrupt() was called; nothing was taken
     kError,        // Festival failed for the whole request; see error()
+    kPending,      // poll() only: nothing ready yet, the worker is still on it
   };
 
   // Blocks until the next utterance is ready, the text ends, the job fails or
   // is interrupted.
   Next next(SynthesizedUtterance* out);
+
+  // next() without waiting: kPending when the next utterance is not ready
+  // yet (a live source keeps sending silence meanwhile). Never kInterrupted.
+  Next poll(SynthesizedUtterance* out);
 
   // Wakes a blocked next() and makes next() return kInterrupted until
   // resume() (GstBaseSrc unlock / unlock_stop). The worker keeps working.
@@ -146,6 +151,13 @@ class FestivalEngine {
   // set's name. Blocks until the worker has done it.
   std::vector<std::string> phoneSetPhones(const std::string& voice, std::string* phone_set_name);
 
+  // The sample rate of `voice`'s audio (a live source must announce its caps
+  // before it has anything to say). Festival has no query for it, so the
+  // worker synthesises one short word once per voice; later calls return the
+  // cached rate. Throws miketalk::Error for an unknown voice or when Festival
+  // fails.
+  int voiceSampleRate(const std::string& voice);
+
  private:
   FestivalEngine();
   friend class SynthesisJob;
@@ -158,6 +170,8 @@ class FestivalEngine {
  private:
 
   std::unique_ptr<Worker> worker_;
+  std::mutex rates_mutex_;  // guards rates_
+  std::vector<std::pair<std::string, int>> rates_;  // voiceSampleRate's cache
 };
 
 }  // namespace miketalk
