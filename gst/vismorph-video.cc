@@ -26,15 +26,45 @@ std::string formatList(GstCaps* caps) {
   return out;
 }
 
-}  // namespace
+// A queue item: an event (object) or a list of frames (object == nullptr).
+struct Item {
+  GstDataQueueItem base;
+  std::vector<FrameJob>* frames;
+};
 
-VisMorphVideoOut::VisMorphVideoOut(GstElement* element, GstPad* pad) : element_(element), pad_(pad) {
-  gst_video_info_init(&out_info_);
-  gst_video_info_init(&bgr_info_);
-  gst_segment_init(&segment_, GST_FORMAT_TIME);
+void freeItem(gpointer data) {
+  Item* item = static_cast<Item*>(data);
+  if (item->base.object != nullptr) gst_mini_object_unref(item->base.object);
+  delete item->frames;
+  g_free(item);
 }
 
-VisMorphVideoOut::~VisMorphVideoOut() { reset(); }
+// Frame lists count, events do not ("visible").
+gboolean queueFull(GstDataQueue*, guint visible, guint, guint64, gpointer) {
+  return visible >= VisMorphVideoOut::kMaxQueuedJobs;
+}
+
+}  // namespace
+
+VisMorphVideoOut::VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn render, CombineFn combine)
+    : element_(element),
+      pad_(pad),
+      render_(std::move(render)),
+      combine_(std::move(combine)),
+      queue_(gst_data_queue_new(queueFull, nullptr, nullptr, this)) {
+  gst_data_queue_set_flushing(queue_, TRUE);
+  g_mutex_init(&caps_lock_);
+  gst_video_info_init(&out_info_);
+  gst_video_info_init(&bgr_info_);
+}
+
+VisMorphVideoOut::~VisMorphVideoOut() {
+  gst_data_queue_set_flushing(queue_, TRUE);
+  gst_data_queue_flush(queue_);
+  g_object_unref(queue_);
+  reset();
+  g_mutex_clear(&caps_lock_);
+}
 
 GstCaps* VisMorphVideoOut::offeredCaps(GstPadTemplate* templ, cv::Size size) {
   GstCaps* caps = gst_caps_copy(gst_pad_template_get_caps(templ));
@@ -47,22 +77,36 @@ GstCaps* VisMorphVideoOut::offeredCaps(GstPadTemplate* templ, cv::Size size) {
 
 void VisMorphVideoOut::reset() {
   negotiated_ = false;
+  gst_clear_caps(&negotiated_caps_);
+  g_mutex_lock(&caps_lock_);
+  gst_clear_event(&caps_event_);
+  g_mutex_unlock(&caps_lock_);
+  have_caps_ = false;
   if (converter_ != nullptr) gst_video_converter_free(converter_);
   converter_ = nullptr;
+  gst_video_info_init(&bgr_info_);
   gst_clear_buffer(&last_);
+  have_last_ = false;
   if (pool_ != nullptr) {
     gst_buffer_pool_set_active(pool_, FALSE);
     gst_object_unref(pool_);
     pool_ = nullptr;
   }
-  segment_pending_ = false;
+  frame_.release();
   frames_pushed_ = 0;
+  g_atomic_int_set(&last_flow_, GST_FLOW_OK);
 }
 
-void VisMorphVideoOut::flush() {
-  gst_clear_buffer(&last_);
-  segment_pending_ = false;
-  frames_pushed_ = 0;
+gboolean VisMorphVideoOut::activate(gboolean active) {
+  if (active) {
+    g_atomic_int_set(&last_flow_, GST_FLOW_OK);
+    gst_data_queue_set_flushing(queue_, FALSE);
+    return gst_pad_start_task(pad_, loop, this, nullptr);
+  }
+  gst_data_queue_set_flushing(queue_, TRUE);
+  gboolean ok = gst_pad_stop_task(pad_);
+  gst_data_queue_flush(queue_);
+  return ok;
 }
 
 bool VisMorphVideoOut::negotiate(cv::Size size, bool may_change) {
@@ -113,38 +157,84 @@ bool VisMorphVideoOut::negotiate(cv::Size size, bool may_change) {
     gst_caps_unref(caps);
     return false;
   }
-
-  GstCaps* current = gst_pad_get_current_caps(pad_);
-  bool same = negotiated_ && current != nullptr && gst_caps_is_equal(current, caps);
-  if (current != nullptr) gst_caps_unref(current);
-  if (same) {
+  if (negotiated_ && negotiated_caps_ != nullptr && gst_caps_is_equal(negotiated_caps_, caps)) {
     gst_caps_unref(caps);
     return true;
   }
-
   GST_DEBUG_OBJECT(element_, "negotiated %" GST_PTR_FORMAT, caps);
-  if (!gst_pad_set_caps(pad_, caps)) {
-    gchar* str = gst_caps_to_string(caps);
-    GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION,
-                      ("downstream of vismorph refused the video caps it had offered."), ("caps %s", str));
-    g_free(str);
-    gst_caps_unref(caps);
-    return false;
-  }
-  out_info_ = info;
   fps_n_ = GST_VIDEO_INFO_FPS_N(&info);
   fps_d_ = GST_VIDEO_INFO_FPS_D(&info);
+  negotiated_ = true;
+  gst_caps_replace(&negotiated_caps_, caps);
+  GstEvent* event = gst_event_new_caps(caps);
+  gst_caps_unref(caps);
+  g_mutex_lock(&caps_lock_);
+  gst_event_replace(&caps_event_, event);
+  g_mutex_unlock(&caps_lock_);
+  queueItem(GST_MINI_OBJECT_CAST(event), nullptr);
+  return true;
+}
+
+void VisMorphVideoOut::queueItem(GstMiniObject* object, std::vector<FrameJob>* frames) {
+  Item* item = g_new0(Item, 1);
+  item->base.object = object;
+  item->base.size = frames != nullptr ? static_cast<guint>(frames->size()) : 0;
+  item->base.visible = frames != nullptr;
+  item->base.destroy = freeItem;
+  item->frames = frames;
+  // Refused only while flushing: it belongs to a stream being flushed away.
+  if (!gst_data_queue_push(queue_, &item->base)) freeItem(item);
+}
+
+void VisMorphVideoOut::queueEvent(GstEvent* event) { queueItem(GST_MINI_OBJECT_CAST(event), nullptr); }
+
+void VisMorphVideoOut::queueFrames(std::vector<FrameJob> frames) {
+  if (frames.empty()) return;
+  queueItem(nullptr, new std::vector<FrameJob>(std::move(frames)));
+}
+
+GstFlowReturn VisMorphVideoOut::lastFlow() const {
+  return static_cast<GstFlowReturn>(g_atomic_int_get(const_cast<gint*>(&last_flow_)));
+}
+
+void VisMorphVideoOut::flushStart(GstEvent* event) {
+  gst_data_queue_set_flushing(queue_, TRUE);
+  gst_pad_push_event(pad_, event);
+  gst_pad_pause_task(pad_);
+  gst_data_queue_flush(queue_);
+}
+
+void VisMorphVideoOut::flushStop(GstEvent* event) {
+  gst_data_queue_flush(queue_);
+  gst_pad_push_event(pad_, event);
+  gst_clear_buffer(&last_);  // the task is paused
+  have_last_ = false;
+  frames_pushed_ = 0;
+  g_atomic_int_set(&last_flow_, GST_FLOW_OK);
+  gst_data_queue_set_flushing(queue_, FALSE);
+  g_mutex_lock(&caps_lock_);
+  GstEvent* caps = caps_event_ != nullptr ? gst_event_ref(caps_event_) : nullptr;
+  g_mutex_unlock(&caps_lock_);
+  if (caps != nullptr) {
+    GstEvent* on_pad = gst_pad_get_sticky_event(pad_, GST_EVENT_CAPS, 0);
+    if (on_pad == caps)
+      gst_event_unref(caps);
+    else
+      queueItem(GST_MINI_OBJECT_CAST(caps), nullptr);  // flushed before it reached the pad
+    if (on_pad != nullptr) gst_event_unref(on_pad);
+  }
+  gst_pad_start_task(pad_, loop, this, nullptr);
+}
+
+bool VisMorphVideoOut::applyCaps(GstCaps* caps) {
+  GstVideoInfo info;
+  if (!gst_video_info_from_caps(&info, caps)) return false;
+  out_info_ = info;
   if (converter_ != nullptr) gst_video_converter_free(converter_);
   converter_ = nullptr;
   gst_video_info_init(&bgr_info_);
   gst_clear_buffer(&last_);
-  bool ok = setupPool(caps);
-  gst_caps_unref(caps);
-  negotiated_ = ok;
-  return ok;
-}
-
-bool VisMorphVideoOut::setupPool(GstCaps* caps) {
+  have_last_ = false;
   if (pool_ != nullptr) {
     gst_buffer_pool_set_active(pool_, FALSE);
     gst_object_unref(pool_);
@@ -159,7 +249,6 @@ bool VisMorphVideoOut::setupPool(GstCaps* caps) {
     if (min > min_buffers) min_buffers = min;
   }
   gst_query_unref(query);
-
   pool_ = gst_video_buffer_pool_new();
   GstStructure* config = gst_buffer_pool_get_config(pool_);
   gst_buffer_pool_config_set_params(config, caps, static_cast<guint>(GST_VIDEO_INFO_SIZE(&out_info_)),
@@ -171,6 +260,7 @@ bool VisMorphVideoOut::setupPool(GstCaps* caps) {
     pool_ = nullptr;
     return false;
   }
+  have_caps_ = true;
   return true;
 }
 
@@ -182,8 +272,8 @@ bool VisMorphVideoOut::setupConverter(size_t bgr_stride) {
                             GST_VIDEO_INFO_HEIGHT(&out_info_));
   bgr_info_.stride[0] = static_cast<gint>(bgr_stride);
   bgr_info_.size = bgr_stride * GST_VIDEO_INFO_HEIGHT(&out_info_);
-  GST_VIDEO_INFO_FPS_N(&bgr_info_) = fps_n_;
-  GST_VIDEO_INFO_FPS_D(&bgr_info_) = fps_d_;
+  GST_VIDEO_INFO_FPS_N(&bgr_info_) = GST_VIDEO_INFO_FPS_N(&out_info_);
+  GST_VIDEO_INFO_FPS_D(&bgr_info_) = GST_VIDEO_INFO_FPS_D(&out_info_);
   if (converter_ != nullptr) gst_video_converter_free(converter_);
   converter_ = nullptr;
   if (GST_VIDEO_INFO_FORMAT(&out_info_) == GST_VIDEO_FORMAT_BGR) return true;
@@ -192,59 +282,40 @@ bool VisMorphVideoOut::setupConverter(size_t bgr_stride) {
       GST_VIDEO_DITHER_NONE, GST_VIDEO_CONVERTER_OPT_THREADS, G_TYPE_UINT, g_get_num_processors(), nullptr);
   converter_ = gst_video_converter_new(&bgr_info_, &out_info_, config);
   if (converter_ == nullptr) {
-    GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION, ("vismorph cannot convert BGR to %s.",
-                                                    gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(&out_info_))),
+    GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION,
+                      ("vismorph cannot convert BGR to %s.",
+                       gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(&out_info_))),
                       (nullptr));
     return false;
   }
   return true;
 }
 
-void VisMorphVideoOut::setSegment(const GstSegment& segment) {
-  segment_ = segment;
-  segment_pending_ = true;
-}
-
-void VisMorphVideoOut::pushEvent(GstEvent* event) {
-  if (!negotiated_ && GST_EVENT_TYPE(event) != GST_EVENT_EOS) {
-    GST_DEBUG_OBJECT(pad_, "dropping %" GST_PTR_FORMAT " before caps", event);
-    gst_event_unref(event);
-    return;
-  }
-  if (segment_pending_ && negotiated_) {
-    segment_pending_ = false;
-    gst_pad_push_event(pad_, gst_event_new_segment(&segment_));
-  }
-  gst_pad_push_event(pad_, event);
-}
-
-GstFlowReturn VisMorphVideoOut::pushFrame(const cv::Mat& bgr, bool repeat, GstClockTime pts,
-                                          GstClockTime duration) {
-  if (!negotiated_) return GST_FLOW_NOT_NEGOTIATED;
-  if (segment_pending_) {
-    segment_pending_ = false;
-    gst_pad_push_event(pad_, gst_event_new_segment(&segment_));
-  }
-
+GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
+  if (!have_caps_) return GST_FLOW_NOT_NEGOTIATED;
+  if (!gst_pad_is_linked(pad_)) return GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
+  double alpha = job.from == job.to ? 0.0 : job.alpha;  // a hold: every alpha shows the same image
+  bool repeat = have_last_ && last_ != nullptr && job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_;
   GstBuffer* buffer = nullptr;
-  if (repeat && last_ != nullptr) {
-    buffer = gst_buffer_copy(last_);  // new metadata, same (read-only) memory
+  if (repeat) {
+    buffer = gst_buffer_copy(last_);  // new metadata, same (read-only) memory: no render, no conversion
     GST_BUFFER_FLAG_UNSET(buffer, GST_BUFFER_FLAG_DISCONT);
   } else {
-    if (bgr.type() != CV_8UC3 || bgr.cols != GST_VIDEO_INFO_WIDTH(&out_info_) ||
-        bgr.rows != GST_VIDEO_INFO_HEIGHT(&out_info_)) {
+    have_last_ = false;
+    if (!render_(job.from, job.to, alpha, frame_)) return GST_FLOW_ERROR;
+    if (frame_.type() != CV_8UC3 || frame_.cols != GST_VIDEO_INFO_WIDTH(&out_info_) ||
+        frame_.rows != GST_VIDEO_INFO_HEIGHT(&out_info_)) {
       GST_ELEMENT_ERROR(element_, CORE, FAILED, ("vismorph rendered a frame of the wrong size."),
-                        ("%dx%d type %d, negotiated %dx%d", bgr.cols, bgr.rows, bgr.type(),
+                        ("%dx%d type %d, negotiated %dx%d", frame_.cols, frame_.rows, frame_.type(),
                          GST_VIDEO_INFO_WIDTH(&out_info_), GST_VIDEO_INFO_HEIGHT(&out_info_)));
       return GST_FLOW_ERROR;
     }
-    if (!setupConverter(bgr.step[0])) return GST_FLOW_NOT_NEGOTIATED;
+    if (!setupConverter(frame_.step[0])) return GST_FLOW_NOT_NEGOTIATED;
     GstFlowReturn ret = gst_buffer_pool_acquire_buffer(pool_, &buffer, nullptr);
     if (ret != GST_FLOW_OK) return ret;
-
-    gsize bgr_size = bgr.step[0] * bgr.rows;
-    GstBuffer* wrapped = gst_buffer_new_wrapped_full(GST_MEMORY_FLAG_READONLY, bgr.data, bgr_size, 0, bgr_size,
-                                                     nullptr, nullptr);
+    gsize bgr_size = frame_.step[0] * frame_.rows;
+    GstBuffer* wrapped = gst_buffer_new_wrapped_full(GST_MEMORY_FLAG_READONLY, frame_.data, bgr_size, 0,
+                                                     bgr_size, nullptr, nullptr);
     GstVideoFrame in, out;
     bool mapped_in = gst_video_frame_map(&in, &bgr_info_, wrapped, GST_MAP_READ);
     bool mapped_out = gst_video_frame_map(&out, &out_info_, buffer, GST_MAP_WRITE);
@@ -263,16 +334,77 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const cv::Mat& bgr, bool repeat, GstCl
       return GST_FLOW_ERROR;
     }
     gst_buffer_replace(&last_, buffer);
+    have_last_ = true;
+    last_from_ = job.from;
+    last_to_ = job.to;
+    last_alpha_ = alpha;
   }
-
-  GST_BUFFER_PTS(buffer) = pts;
+  GST_BUFFER_PTS(buffer) = job.pts;
   GST_BUFFER_DTS(buffer) = GST_CLOCK_TIME_NONE;
-  GST_BUFFER_DURATION(buffer) = duration;
+  GST_BUFFER_DURATION(buffer) = job.duration;
   GST_BUFFER_OFFSET(buffer) = frames_pushed_;
   GST_BUFFER_OFFSET_END(buffer) = frames_pushed_ + 1;
   if (frames_pushed_ == 0) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
   ++frames_pushed_;
   return gst_pad_push(pad_, buffer);
+}
+
+void VisMorphVideoOut::loop(gpointer user_data) {
+  auto* self = static_cast<VisMorphVideoOut*>(user_data);
+  GstDataQueueItem* base = nullptr;
+  if (!gst_data_queue_pop(self->queue_, &base)) {
+    GST_DEBUG_OBJECT(self->pad_, "queue flushing, pausing the video task");
+    gst_pad_pause_task(self->pad_);
+    return;
+  }
+  Item* item = reinterpret_cast<Item*>(base);
+  if (item->base.object != nullptr) {
+    GstEvent* event = GST_EVENT_CAST(item->base.object);
+    item->base.object = nullptr;
+    freeItem(item);
+    GstEventType type = GST_EVENT_TYPE(event);
+    if (type == GST_EVENT_CAPS) {
+      GstCaps* caps = nullptr;
+      gst_event_parse_caps(event, &caps);
+      GstCaps* held = gst_caps_ref(caps);
+      bool ok = gst_pad_push_event(self->pad_, event) && self->applyCaps(held);
+      gst_caps_unref(held);
+      if (!ok) {
+        GST_ELEMENT_ERROR(self->element_, CORE, NEGOTIATION,
+                          ("downstream of vismorph refused the video caps it had offered."), (nullptr));
+        g_atomic_int_set(&self->last_flow_, GST_FLOW_NOT_NEGOTIATED);
+      }
+      return;
+    }
+    gst_pad_push_event(self->pad_, event);
+    if (type == GST_EVENT_EOS) {
+      GST_DEBUG_OBJECT(self->pad_, "EOS pushed, pausing the video task");
+      gst_pad_pause_task(self->pad_);
+    }
+    return;
+  }
+
+  std::vector<FrameJob>* frames = item->frames;
+  GstFlowReturn ret = GST_FLOW_OK;
+  for (const FrameJob& job : *frames) {
+    ret = self->pushFrame(job);
+    GstFlowReturn combined = self->combine_(self->pad_, ret);
+    g_atomic_int_set(&self->last_flow_, combined);
+    // An unlinked or finished `src` is normal while `audio` flows (the
+    // combiner decides); anything else ends this list.
+    if (ret != GST_FLOW_OK && ret != GST_FLOW_NOT_LINKED && ret != GST_FLOW_EOS) break;
+  }
+  freeItem(item);
+  if (ret == GST_FLOW_FLUSHING) {
+    GST_DEBUG_OBJECT(self->pad_, "flushing, pausing the video task");
+    gst_pad_pause_task(self->pad_);
+  } else if (ret != GST_FLOW_OK && ret != GST_FLOW_NOT_LINKED && ret != GST_FLOW_EOS) {
+    GST_DEBUG_OBJECT(self->pad_, "push returned %s, pausing", gst_flow_get_name(ret));
+    if (ret == GST_FLOW_NOT_NEGOTIATED || ret < GST_FLOW_ERROR || ret == GST_FLOW_ERROR)
+      GST_ELEMENT_FLOW_ERROR(self->element_, ret);
+    gst_pad_push_event(self->pad_, gst_event_new_eos());
+    gst_pad_pause_task(self->pad_);
+  }
 }
 
 }  // namespace miketalk

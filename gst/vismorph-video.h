@@ -1,20 +1,45 @@
-// vismorph's `src` pad: caps negotiation at the model's size, a buffer pool,
-// and conversion of rendered BGR frames to the negotiated format through
-// GstVideoConverter. Used from the streaming thread only (sink STREAM_LOCK).
+// vismorph's `src` pad: caps negotiation at the model's size, and a queue and
+// a task of its own that render the planned frames, convert them from BGR to
+// the negotiated format through GstVideoConverter and push them.
+//
+// Why a task: a muxer that has taken all audio an utterance has (an encoder
+// like opusenc keeps its last partial frame) waits for more audio before it
+// takes the utterance's last frames. More audio comes only with the next
+// utterance or EOS, which the sink pad can take only if it is not the thread
+// blocked pushing those frames. So the sink thread queues frame lists here
+// (up to kMaxQueuedJobs ahead) and goes on.
 #pragma once
 
+#include <gst/base/base.h>
 #include <gst/gst.h>
 #include <gst/video/video.h>
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <string>
+#include <vector>
 
 namespace miketalk {
 
+// One frame to show: the transition from -> to at alpha (phone map viseme
+// indices), at pts for duration.
+struct FrameJob {
+  int from = 0;
+  int to = 0;
+  double alpha = 0.0;
+  GstClockTime pts = 0;
+  GstClockTime duration = 0;
+};
+
 class VisMorphVideoOut {
  public:
-  VisMorphVideoOut(GstElement* element, GstPad* pad);
+  // Renders one frame into a BGR image (from the task thread); false after
+  // posting an error.
+  using RenderFn = std::function<bool(int from, int to, double alpha, cv::Mat& out)>;
+  using CombineFn = std::function<GstFlowReturn(GstPad*, GstFlowReturn)>;
+
+  VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn render, CombineFn combine);
   ~VisMorphVideoOut();
   VisMorphVideoOut(const VisMorphVideoOut&) = delete;
   VisMorphVideoOut& operator=(const VisMorphVideoOut&) = delete;
@@ -22,47 +47,75 @@ class VisMorphVideoOut {
   // The caps this pad can produce: the template at `size` (0x0: any size).
   static GstCaps* offeredCaps(GstPadTemplate* templ, cv::Size size);
 
-  // Forget the negotiated caps, pool and converter (PAUSED->READY).
-  void reset();
-  // After a flush: caps stay (they are sticky), the stream starts again.
-  void flush();
+  // --- the sink pad's streaming thread ---
 
   // Negotiates with downstream at the model's `size` when not negotiated yet,
   // or when downstream asked to reconfigure and `may_change` (between
-  // utterances: a frame plan is made for one frame rate). On failure posts a
-  // not-negotiated error saying what vismorph offers and returns false.
+  // utterances: a frame plan is made for one frame rate). Queues the caps.
+  // On failure posts a not-negotiated error saying what vismorph offers and
+  // returns false.
   bool negotiate(cv::Size size, bool may_change);
   bool negotiated() const { return negotiated_; }
   int fpsN() const { return fps_n_; }
   int fpsD() const { return fps_d_; }
 
-  // A segment to push before the next frame (sticky order: caps first).
-  void setSegment(const GstSegment& segment);
+  // Queued in order behind the frames; take ownership.
+  void queueEvent(GstEvent* event);
+  // Blocks while kMaxQueuedJobs lists wait (unblocked by flushing).
+  void queueFrames(std::vector<FrameJob> frames);
 
-  // Pushes `bgr` (CV_8UC3, the negotiated size) as a frame. With `repeat`,
-  // pushes the last frame's memory again instead (the plan asked for the same
-  // image), which costs no rendering or conversion.
-  GstFlowReturn pushFrame(const cv::Mat& bgr, bool repeat, GstClockTime pts, GstClockTime duration);
+  // What the task's pushes came to (combined with `audio`): the sink
+  // returns it upstream.
+  GstFlowReturn lastFlow() const;
 
-  // Pushes a serialized event after the caps (dropped before caps: tags).
-  void pushEvent(GstEvent* event);
+  // Flushing: forwards the event at once (unblocking a push in progress),
+  // empties the queue, stops or restarts the task. Take ownership.
+  void flushStart(GstEvent* event);
+  void flushStop(GstEvent* event);
+
+  // --- state changes ---
+
+  // Pad activation (push mode): starts or stops the task.
+  gboolean activate(gboolean active);
+  // Forget the caps, pool and converter (PAUSED->READY, after deactivation).
+  void reset();
+
+  static constexpr guint kMaxQueuedJobs = 4;
 
  private:
-  bool setupPool(GstCaps* caps);
+  static void loop(gpointer user_data);
+  void queueItem(GstMiniObject* object, std::vector<FrameJob>* frames);
+  bool applyCaps(GstCaps* caps);  // task thread
   bool setupConverter(size_t bgr_stride);
+  GstFlowReturn pushFrame(const FrameJob& job);
 
   GstElement* element_;
-  GstPad* pad_;
+  GstPad* pad_;  // not owned
+  RenderFn render_;
+  CombineFn combine_;
+  GstDataQueue* queue_;
+  gint last_flow_ = GST_FLOW_OK;  // atomic
+
+  // Sink thread: what was negotiated (the task applies it in order).
   bool negotiated_ = false;
+  GstCaps* negotiated_caps_ = nullptr;
   int fps_n_ = 30;
   int fps_d_ = 1;
+  // The caps last queued, for a flush that drops them before they reached the pad.
+  GMutex caps_lock_;
+  GstEvent* caps_event_ = nullptr;
+
+  // Task thread: the pad's caps, pool and converter, the last frame pushed.
+  bool have_caps_ = false;
   GstVideoInfo out_info_;
-  GstVideoInfo bgr_info_;  // the rendered frame: BGR, its row stride
+  GstVideoInfo bgr_info_;                   // the rendered frame: BGR, its row stride
   GstVideoConverter* converter_ = nullptr;  // nullptr when the output is BGR
   GstBufferPool* pool_ = nullptr;
+  cv::Mat frame_;              // render target, BGR
   GstBuffer* last_ = nullptr;  // the last frame pushed, for repeats
-  bool segment_pending_ = false;
-  GstSegment segment_;
+  bool have_last_ = false;
+  int last_from_ = -1, last_to_ = -1;
+  double last_alpha_ = -1;
   guint64 frames_pushed_ = 0;
 };
 

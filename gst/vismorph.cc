@@ -100,9 +100,6 @@ struct VisMorphImpl {
   GMutex flow_lock;
   GstFlowCombiner* combiner = nullptr;
 
-  // Set by FLUSH_START (any thread), cleared at FLUSH_STOP: stops rendering early.
-  gint flushing = 0;
-
   // Streaming state: the sink pad's STREAM_LOCK. Reset at FLUSH_STOP and PAUSED->READY.
   int rate = 0;
   GstSegment segment;
@@ -116,15 +113,12 @@ struct VisMorphImpl {
   int64_t audio_offset = 0;     // output samples pushed on `audio`
   bool audio_discont = true;
   GstFlowReturn sticky_flow = GST_FLOW_OK;
-  cv::Mat frame;  // render target, BGR
-  // The image last pushed: (from, to, alpha) of the frame, from == to for holds.
-  bool have_last = false;
-  int last_from = -1, last_to = -1;
-  double last_alpha = -1;
-  guint32 last_seek_seqnum = GST_SEQNUM_INVALID;
+  guint32 last_seek_seqnum = GST_SEQNUM_INVALID;  // GST_OBJECT_LOCK
 
-  std::unique_ptr<miketalk::VisMorphVideoOut> video;  // streaming thread
-  std::unique_ptr<miketalk::VisMorphAudioOut> audio;  // its own lock (GstDataQueue)
+  // Each pad has a queue (its own lock) and a task; the morpher is used by
+  // the video task only.
+  std::unique_ptr<miketalk::VisMorphVideoOut> video;
+  std::unique_ptr<miketalk::VisMorphAudioOut> audio;
 };
 
 struct _GstVisMorph {
@@ -163,7 +157,6 @@ void resetStream(GstVisMorph* self, bool keep_caps) {
   p->audio_offset = 0;
   p->audio_discont = true;
   p->sticky_flow = GST_FLOW_OK;
-  p->have_last = false;
   g_mutex_lock(&p->flow_lock);
   gst_flow_combiner_reset(p->combiner);
   g_mutex_unlock(&p->flow_lock);
@@ -192,33 +185,18 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
   }
 }
 
-// Pushes one frame of the transition from -> to (phone map indices) at alpha.
-GstFlowReturn pushFrame(GstVisMorph* self, int from, int to, double alpha, GstClockTime pts,
-                        GstClockTime duration) {
+// Renders one frame (the video task): the transition from -> to of phone map
+// visemes at alpha, through the morpher.
+bool renderFrame(GstVisMorph* self, int from, int to, double alpha, cv::Mat& out) {
   VisMorphImpl* p = self->impl;
-  if (g_atomic_int_get(&p->flushing)) return GST_FLOW_FLUSHING;
-  if (from == to) alpha = 0.0;  // a hold: every alpha shows the same image
-  bool repeat = p->have_last && from == p->last_from && to == p->last_to && alpha == p->last_alpha;
-  GstFlowReturn ret;
-  if (!gst_pad_is_linked(self->srcpad)) {
-    ret = GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
-  } else {
-    if (!repeat) {
-      try {
-        p->morpher->render(p->map_to_model[from], p->map_to_model[to], alpha, p->frame);
-      } catch (const std::exception& e) {
-        GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
-                          ("transition %d -> %d (phone map visemes), alpha %f", from, to, alpha));
-        return combineFlow(self, self->srcpad, GST_FLOW_ERROR);
-      }
-    }
-    ret = p->video->pushFrame(p->frame, repeat, pts, duration);
-    p->have_last = ret == GST_FLOW_OK;
-    p->last_from = from;
-    p->last_to = to;
-    p->last_alpha = alpha;
+  try {
+    p->morpher->render(p->map_to_model[from], p->map_to_model[to], alpha, out);
+    return true;
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
+                      ("transition %d -> %d (phone map visemes), alpha %f", from, to, alpha));
+    return false;
   }
-  return combineFlow(self, self->srcpad, ret);
 }
 
 void postPlanMessage(GstVisMorph* self, guint64 id, bool timed, int64_t out_start, int64_t out_duration,
@@ -257,17 +235,18 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
   UntimedRun& u = p->untimed;
   queueAudio(self, data, count, u.out_start, u.samples);
   u.samples += count;
-  // Push the frames that the audio so far covers completely; the last,
+  // Queue the frames that the audio so far covers completely; the last,
   // partial one waits for the run's end to know its duration.
   int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
   int64_t covered = miketalk::samplesToNs(u.samples, p->rate);
+  std::vector<miketalk::FrameJob> frames;
   while (miketalk::frameStartNs(u.frames + 1, fps_n, fps_d) <= covered) {
     GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
     GstClockTime next = u.out_start + gst_util_uint64_scale(u.frames + 1, fps_d * GST_SECOND, fps_n);
-    GstFlowReturn ret = pushFrame(self, p->silence_viseme, p->silence_viseme, 0.0, pts, next - pts);
+    frames.push_back({p->silence_viseme, p->silence_viseme, 0.0, pts, next - pts});
     ++u.frames;
-    if (ret != GST_FLOW_OK) return ret;
   }
+  p->video->queueFrames(std::move(frames));
   return GST_FLOW_OK;
 }
 
@@ -278,15 +257,14 @@ GstFlowReturn endUntimed(GstVisMorph* self) {
   UntimedRun& u = p->untimed;
   int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
   int64_t duration = miketalk::samplesToNs(u.samples, p->rate);
-  GstFlowReturn ret = GST_FLOW_OK;
   if (miketalk::frameStartNs(u.frames, fps_n, fps_d) < duration) {
     GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
-    ret = pushFrame(self, p->silence_viseme, p->silence_viseme, 0.0, pts, u.out_start + duration - pts);
+    p->video->queueFrames({{p->silence_viseme, p->silence_viseme, 0.0, pts, u.out_start + duration - pts}});
     ++u.frames;
   }
   p->clock.end(duration, duration);
   postPlanMessage(self, 0, false, u.out_start, duration, u.samples, u.samples, u.frames, 0);
-  return ret;
+  return GST_FLOW_OK;
 }
 
 // The utterance's audio is complete: stretch it, queue it on `audio` and
@@ -301,8 +279,12 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   int64_t out_start = p->clock.begin(u.in_start, sampleTolerance(p->rate));
   std::vector<int16_t> out;
   int oversampled = 0;
-  for (const auto& seg : plan.segments) oversampled += seg.oversampled ? 1 : 0;
-  if (oversampled == 0) {
+  bool stretch = false;
+  for (const auto& seg : plan.segments) {
+    oversampled += seg.oversampled ? 1 : 0;
+    stretch = stretch || seg.out_samples != seg.in_samples;
+  }
+  if (!stretch) {
     out = std::move(u.samples);
   } else {
     std::vector<miketalk::StretchRequest> requests;
@@ -342,16 +324,18 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   queueAudio(self, out.data(), static_cast<int64_t>(out.size()), out_start, 0);
 
   int fps_n = plan.fps_n, fps_d = plan.fps_d;
-  GstFlowReturn ret = GST_FLOW_OK;
-  for (size_t k = 0; k < plan.frames.size() && ret == GST_FLOW_OK; ++k) {
+  std::vector<miketalk::FrameJob> frames;
+  frames.reserve(plan.frames.size());
+  for (size_t k = 0; k < plan.frames.size(); ++k) {
     const miketalk::PlannedFrame& f = plan.frames[k];
     GstClockTime pts = gst_util_uint64_scale(k, fps_d * GST_SECOND, fps_n);
     GstClockTime next = std::min<GstClockTime>(gst_util_uint64_scale(k + 1, fps_d * GST_SECOND, fps_n),
                                                static_cast<GstClockTime>(out_duration));
-    ret = pushFrame(self, f.from_viseme, f.to_viseme, f.alpha, out_start + pts, next - pts);
+    frames.push_back({f.from_viseme, f.to_viseme, f.alpha, out_start + pts, next - pts});
   }
+  p->video->queueFrames(std::move(frames));
   p->clock.end(miketalk::samplesToNs(u.timeline.samples, p->rate), out_duration);
-  return ret;
+  return GST_FLOW_OK;
 }
 
 // An utterance ends before its audio did (a new event, EOS, a new segment):
@@ -473,7 +457,9 @@ GstFlowReturn sinkChain(GstPad* /*pad*/, GstObject* parent, GstBuffer* buffer) {
   }
   gst_buffer_unmap(buffer, &map);
   gst_buffer_unref(buffer);
-  return ret;
+  if (ret != GST_FLOW_OK) return ret;
+  // What the pads' tasks met downstream (combined): upstream stops on errors.
+  return p->video->lastFlow();
 }
 
 void pushStreamStart(GstVisMorph* self, GstEvent* event) {
@@ -491,7 +477,7 @@ void pushStreamStart(GstVisMorph* self, GstEvent* event) {
     gst_event_set_stream_flags(out, flags);
     gst_event_set_seqnum(out, gst_event_get_seqnum(event));
     if (i == 0)
-      gst_pad_push_event(self->srcpad, out);
+      self->impl->video->queueEvent(out);
     else
       self->impl->audio->queueEvent(out);
   }
@@ -546,32 +532,33 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
       GstSegment out = *segment;
       out.stop = GST_CLOCK_TIME_NONE;
       out.duration = GST_CLOCK_TIME_NONE;
-      p->video->setSegment(out);
-      GstEvent* audio_segment = gst_event_new_segment(&out);
-      gst_event_set_seqnum(audio_segment, gst_event_get_seqnum(event));
-      p->audio->queueEvent(audio_segment);
+      for (int i = 0; i < 2; ++i) {
+        GstEvent* e = gst_event_new_segment(&out);
+        gst_event_set_seqnum(e, gst_event_get_seqnum(event));
+        if (i == 0)
+          p->video->queueEvent(e);
+        else
+          p->audio->queueEvent(e);
+      }
       gst_event_unref(event);
       return TRUE;
     }
     case GST_EVENT_EOS: {
       GstFlowReturn ret = endRuns(self, "end of stream");
       if (ret != GST_FLOW_OK) GST_DEBUG_OBJECT(self, "last output at EOS: %s", gst_flow_get_name(ret));
-      p->video->pushEvent(gst_event_ref(event));
+      p->video->queueEvent(gst_event_ref(event));
       p->audio->queueEvent(event);
       return TRUE;
     }
     case GST_EVENT_FLUSH_START:
-      g_atomic_int_set(&p->flushing, 1);
-      gst_pad_push_event(self->srcpad, gst_event_ref(event));
+      p->video->flushStart(gst_event_ref(event));
       p->audio->flushStart(event);
       return TRUE;
     case GST_EVENT_FLUSH_STOP:
-      // Serialized: the chain has returned and nothing renders.
+      // Serialized: the chain has returned; both tasks are paused.
       resetStream(self, true);
-      p->video->flush();
-      gst_pad_push_event(self->srcpad, gst_event_ref(event));
+      p->video->flushStop(gst_event_ref(event));
       p->audio->flushStop(event);
-      g_atomic_int_set(&p->flushing, 0);
       return TRUE;
     case GST_EVENT_CUSTOM_DOWNSTREAM:
     case GST_EVENT_CUSTOM_DOWNSTREAM_STICKY:
@@ -589,7 +576,7 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
       break;
   }
   if (GST_EVENT_IS_SERIALIZED(event)) {
-    p->video->pushEvent(gst_event_ref(event));
+    p->video->queueEvent(gst_event_ref(event));
     p->audio->queueEvent(event);
     return TRUE;
   }
@@ -671,9 +658,10 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
   }
 }
 
-gboolean audioActivateMode(GstPad* /*pad*/, GstObject* parent, GstPadMode mode, gboolean active) {
+gboolean srcActivateMode(GstPad* pad, GstObject* parent, GstPadMode mode, gboolean active) {
   if (mode != GST_PAD_MODE_PUSH) return FALSE;
-  return GST_VISMORPH(parent)->impl->audio->activate(active);
+  GstVisMorph* self = GST_VISMORPH(parent);
+  return pad == self->srcpad ? self->impl->video->activate(active) : self->impl->audio->activate(active);
 }
 
 std::string joined(const std::vector<std::string>& names) {
@@ -789,7 +777,6 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
       resetStream(self, false);
       self->impl->warned_untimed = false;
       self->impl->video->reset();
-      g_atomic_int_set(&self->impl->flushing, 0);
       GST_OBJECT_LOCK(self);
       self->impl->last_seek_seqnum = GST_SEQNUM_INVALID;
       GST_OBJECT_UNLOCK(self);
@@ -803,7 +790,6 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
     case GST_STATE_CHANGE_PAUSED_TO_READY:
       resetStream(self, false);
       self->impl->video->reset();
-      self->impl->frame.release();
       break;
     case GST_STATE_CHANGE_READY_TO_NULL:
       releaseModel(self);
@@ -950,13 +936,14 @@ static void gst_vismorph_init(GstVisMorph* self) {
   self->srcpad = gst_pad_new_from_static_template(&src_template, "src");
   gst_pad_set_event_function(self->srcpad, srcEvent);
   gst_pad_set_query_function(self->srcpad, srcQuery);
+  gst_pad_set_activatemode_function(self->srcpad, srcActivateMode);
   gst_pad_use_fixed_caps(self->srcpad);
   gst_element_add_pad(GST_ELEMENT(self), self->srcpad);
 
   self->audiopad = gst_pad_new_from_static_template(&audio_template, "audio");
   gst_pad_set_event_function(self->audiopad, srcEvent);
   gst_pad_set_query_function(self->audiopad, srcQuery);
-  gst_pad_set_activatemode_function(self->audiopad, audioActivateMode);
+  gst_pad_set_activatemode_function(self->audiopad, srcActivateMode);
   gst_pad_use_fixed_caps(self->audiopad);
   gst_element_add_pad(GST_ELEMENT(self), self->audiopad);
 
@@ -964,7 +951,10 @@ static void gst_vismorph_init(GstVisMorph* self) {
   gst_flow_combiner_add_pad(p->combiner, self->audiopad);
 
   GstVisMorph* element = self;
-  p->video = std::make_unique<miketalk::VisMorphVideoOut>(GST_ELEMENT(self), self->srcpad);
+  p->video = std::make_unique<miketalk::VisMorphVideoOut>(
+      GST_ELEMENT(self), self->srcpad,
+      [element](int from, int to, double alpha, cv::Mat& out) { return renderFrame(element, from, to, alpha, out); },
+      [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
   p->audio = std::make_unique<miketalk::VisMorphAudioOut>(
       self->audiopad, [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
 }

@@ -1,1 +1,50 @@
-# real pipelines, decoded and checked
+# Real pipelines, written as in the README and issue 4, run by gst-launch-1.0
+# with the build's plugin and data (what `meson devenv` sets), decoded again
+# with ffprobe/ffmpeg and checked by check_pipeline (docs/vismorph.md).
+gst_launch = find_program('gst-launch-1.0', required : false)
+ffprobe = find_program('ffprobe', required : false)
+ffmpeg = find_program('ffmpeg', required : false)
+
+check_pipeline = executable('check_pipeline', 'check_pipeline.cc', dependencies : [gst_dep])
+
+pipeline_depends = [gstmiketalk]
+if is_variable('default_model')
+  pipeline_depends += default_model
+endif
+
+# Lip-sync needs sentences with several open and closed mouths to measure.
+pipeline_text = 'Bob bought a big map. Peter picked a peck of pickled peppers in May.'
+pipelines = {
+  'pipeline-1-mp4': ['festivalsrc text="Hello world" ! vismorph ! x264enc ! mp4mux ! filesink location=@OUT@',
+                     'mp4', false],
+  'pipeline-2-mp4-aac': ['festivalsrc text="' + pipeline_text + '" ! vismorph name=v ! x264enc ! mp4mux name=m ! ' +
+                         'filesink location=@OUT@ v.audio ! audioconvert ! audioresample ! avenc_aac ! m.',
+                         'mp4', true],
+  'pipeline-3-webm-opus': ['festivalsrc text="' + pipeline_text + '" ! vismorph name=v ! videoconvert ! vp8enc ! ' +
+                           'webmmux name=m ! filesink location=@OUT@ v.audio ! audioconvert ! audioresample ! ' +
+                           'opusenc ! m.',
+                           'webm', true],
+}
+
+if gst_launch.found() and ffprobe.found() and ffmpeg.found() and is_variable('default_model')
+  foreach name, p : pipelines
+    env = environment()
+    env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
+    env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+    env.set('GST_REGISTRY_1_0', meson.current_build_dir() / name + '.registry')
+    args = ['--launch', p[0], '--out', meson.current_build_dir() / name + '.' + p[1],
+            '--workdir', meson.current_build_dir()]
+    if p[2]
+      args += '--audio'
+    endif
+    test(name, check_pipeline, args : args, env : env, depends : pipeline_depends, suite : 'pipelines',
+         timeout : 300, is_parallel : false)
+  endforeach
+endif
+
+# Speed: run on demand with `meson test -C BUILD --benchmark --verbose`.
+bench_env = environment()
+bench_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
+bench_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+benchmark('bench-vismorph', find_program('bench-vismorph.sh'), args : ['60', meson.current_build_dir() / 'bench'],
+          env : bench_env, depends : pipeline_depends, timeout : 1200)

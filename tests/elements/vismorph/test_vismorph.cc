@@ -338,7 +338,7 @@ TEST(VisMorph, UtteranceCutShortIsFilledWithSilenceAtEos) {
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
   ASSERT_EQ(h.pushAudio(tone(t.samples / 2), 0), GST_FLOW_OK);
-  EXPECT_TRUE(h.takeVideo().empty());  // held back until the utterance is complete
+  EXPECT_TRUE(h.takeVideoNow().empty());  // nothing is planned to show before the utterance is complete
   ASSERT_TRUE(h.pushEos());
   FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
   std::vector<GstBuffer*> video = h.takeVideo();
@@ -411,6 +411,7 @@ TEST(VisMorph, LatencyIsUpstreamsPlusTheLongestUtteranceHeldBack) {
   EXPECT_EQ(gst_harness_query_latency(h.audio()), 10 * GST_MSECOND + 950 * GST_MSECOND);
   BusMessages m = h.messages();
   EXPECT_EQ(m.latency, 1);
+  ASSERT_TRUE(h.pushEos());
   std::vector<GstBuffer*> video = h.takeVideo();
   unrefAll(video);
 }

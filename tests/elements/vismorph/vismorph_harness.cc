@@ -75,6 +75,7 @@ VisMorphHarness::VisMorphHarness(std::shared_ptr<const FaceModel> model, const s
 
 VisMorphHarness::~VisMorphHarness() {
   unrefAll(audio_events_);
+  unrefAll(video_events_);
   if (audio_ != nullptr) gst_harness_teardown(audio_);
   gst_harness_teardown(video_);
   gst_element_set_bus(element_, nullptr);
@@ -121,31 +122,35 @@ GstFlowReturn VisMorphHarness::pushAudio(const std::vector<int16_t>& samples, Gs
 
 bool VisMorphHarness::pushEos() { return gst_harness_push_event(video_, gst_event_new_eos()); }
 
-std::vector<GstBuffer*> VisMorphHarness::takeVideo() {
+std::vector<GstBuffer*> VisMorphHarness::takeVideoNow() {
   std::vector<GstBuffer*> out;
   while (GstBuffer* b = gst_harness_try_pull(video_)) out.push_back(b);
   return out;
 }
 
-std::vector<GstBuffer*> VisMorphHarness::takeAudioUntilEos() {
+std::vector<GstBuffer*> VisMorphHarness::takeVideo() { return takeUntilEos(video_, video_events_); }
+std::vector<GstBuffer*> VisMorphHarness::takeAudioUntilEos() { return takeUntilEos(audio_, audio_events_); }
+
+std::vector<GstBuffer*> VisMorphHarness::takeUntilEos(GstHarness* h, std::vector<GstEvent*>& events) {
   std::vector<GstBuffer*> out;
-  // The audio task pushes buffers and then EOS, in order: once EOS is here,
-  // every buffer is too. gst_harness_pull_event waits (with the harness's
-  // own timeout), so a missing EOS fails the test instead of hanging it.
+  // The task pushes buffers and then EOS, in order: once EOS is here, every
+  // buffer is too. gst_harness_pull_event waits (with the harness's own
+  // timeout), so a missing EOS fails the test instead of hanging it.
   for (;;) {
-    GstEvent* e = gst_harness_pull_event(audio_);
+    GstEvent* e = gst_harness_pull_event(h);
     if (e == nullptr) break;
     bool eos = GST_EVENT_TYPE(e) == GST_EVENT_EOS;
-    audio_events_.push_back(e);
+    events.push_back(e);
     if (eos) break;
   }
-  while (GstBuffer* b = gst_harness_try_pull(audio_)) out.push_back(b);
+  while (GstBuffer* b = gst_harness_try_pull(h)) out.push_back(b);
   return out;
 }
 
 std::vector<GstEvent*> VisMorphHarness::takeEvents(GstHarness* h) {
   std::vector<GstEvent*> out;
   if (h == audio_) out.swap(audio_events_);
+  if (h == video_) out.swap(video_events_);
   while (GstEvent* e = gst_harness_try_pull_event(h)) out.push_back(e);
   return out;
 }

@@ -76,10 +76,12 @@ class VisMorphHarness {
                           int rate = kRate);
   bool pushEos();
 
-  // Every buffer on `src` so far (the video is pushed from the streaming thread).
+  // Each pad's task pushes its buffers and then EOS, in order: these wait
+  // for EOS and return every buffer before it.
   std::vector<GstBuffer*> takeVideo();
-  // Waits for EOS on `audio` (pushed by its task), then every buffer before it.
   std::vector<GstBuffer*> takeAudioUntilEos();
+  // The buffers on `src` so far, without waiting.
+  std::vector<GstBuffer*> takeVideoNow();
   // Events seen on a pad so far, in order (the harness keeps them).
   std::vector<GstEvent*> takeEvents(GstHarness* h);
 
@@ -90,7 +92,8 @@ class VisMorphHarness {
   GstBus* bus_ = nullptr;
   GstHarness* video_ = nullptr;
   GstHarness* audio_ = nullptr;
-  std::vector<GstEvent*> audio_events_;  // pulled while waiting for EOS
+  std::vector<GstBuffer*> takeUntilEos(GstHarness* h, std::vector<GstEvent*>& events);
+  std::vector<GstEvent*> audio_events_, video_events_;  // pulled while waiting for EOS
 };
 
 void unrefAll(std::vector<GstBuffer*>& buffers);

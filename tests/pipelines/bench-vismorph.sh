@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# vismorph's speed, measured side by side in one run (a benchmark, not a test;
+# `meson test -C BUILD --benchmark` or run it directly in `meson devenv`):
+#   A  festivalsrc ! fakesink                          (the speech alone)
+#   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x)
+#   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
+#   D  videotestsrc (same caps and frame count) ! x264enc ! mp4mux ! filesink
+# and prints B's real-time factor and what vismorph adds to the encode-bound
+# pipeline: C / D - 1 (goal <= 25%).
+# Usage: bench-vismorph.sh [SECONDS_OF_SPEECH (default 60)] [WORKDIR]
+set -euo pipefail
+want=${1:-60}
+work=${2:-$(mktemp -d)}
+mkdir -p "$work"
+# About 2.5 words a second: repeat a paragraph until it is long enough.
+para="Peter Piper picked a peck of pickled peppers. Bob bought a big blue map in May. \
+The quick brown fox jumps over the lazy dog while we watch the show. \
+Where are you going with all those shiny apples this morning?"
+text=""
+words=0
+while [ $words -lt $((want * 5 / 2)) ]; do text="$text $para"; words=$(echo "$text" | wc -w); done
+
+# Wall-clock seconds of a command (awk for arithmetic: no bc or time needed).
+now() { date +%s.%N; }
+secs() { local t0 t1; t0=$(now); "$@" > /dev/null; t1=$(now); awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'; }
+calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
+
+echo "text: $words words; work dir $work"
+ta=$(secs gst-launch-1.0 -q festivalsrc text="$text" ! fakesink)
+log="$work/plan.log"
+t0=$(now)
+gst-launch-1.0 -m festivalsrc text="$text" ! vismorph ! fakesink > "$log"
+t1=$(now)
+tb=$(calc "$t1 - $t0")
+# Output duration and frames from vismorph's plan messages.
+read -r frames dur_ns fps_n fps_d < <(grep -o 'miketalk/vismorph-plan.*' "$log" | awk '
+  { for (i = 1; i <= NF; i++) {
+      if ($i ~ /^frames=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); f += $i }
+      if ($i ~ /^duration=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); d += $i }
+      if ($i ~ /^framerate=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); split($i, r, "/"); n = r[1]; m = r[2] } } }
+  END { print f, d, n, m }')
+caps=$(gst-launch-1.0 -v festivalsrc text="Hi" ! vismorph ! fakesink 2>/dev/null | grep -o 'vismorph0.GstPad:src: caps = .*' | head -1)
+width=$(echo "$caps" | grep -o 'width=(int)[0-9]*' | grep -o '[0-9]*$')
+height=$(echo "$caps" | grep -o 'height=(int)[0-9]*' | grep -o '[0-9]*$')
+tc=$(secs gst-launch-1.0 -q festivalsrc text="$text" ! vismorph ! x264enc ! mp4mux ! filesink location="$work/c.mp4")
+td=$(secs gst-launch-1.0 -q videotestsrc num-buffers="$frames" ! \
+     "video/x-raw,format=I420,width=$width,height=$height,framerate=$fps_n/$fps_d" ! x264enc ! mp4mux ! \
+     filesink location="$work/d.mp4")
+speech=$(calc "$dur_ns / 1000000000")
+printf 'output: %.1f s of speech, %d frames at %s/%s fps, %sx%s\n' "$speech" "$frames" "$fps_n" "$fps_d" "$width" "$height"
+printf 'A festivalsrc ! fakesink:                     %6.2f s\n' "$ta"
+printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x)\n' "$tb" "$(calc "$speech / $tb")"
+printf 'C pipeline 1 (x264enc ! mp4mux):              %6.2f s\n' "$tc"
+printf 'D videotestsrc, same caps and frames:         %6.2f s  vismorph adds %.0f%% (goal <= 25%%)\n' "$td" "$(calc "($tc / $td - 1) * 100")"
