@@ -86,8 +86,7 @@ int build(int argc, char** argv) {
        "LIST"},
       {"method", 'm', 0, G_OPTION_ARG_STRING, &method, "optical-flow method (default: the measured best)", "NAME"},
       {"step-method", 0, 0, G_OPTION_ARG_STRING, &step_method,
-       "method for the small flows between consecutive frames, and the displacement probe (default: the measured "
-       "best)",
+       "method for the small flows between consecutive frames (default: the measured best)",
        "NAME"},
       {"probe-method", 0, 0, G_OPTION_ARG_STRING, &probe_method,
        "cheap method whose direct flow is compared with --concat-min-displacement (default dis-medium)", "NAME"},

@@ -33,4 +33,11 @@ default_model = custom_target('default-model',
   build_by_default : true,
   install : true,
   install_dir : miketalk_datadir / 'models' / 'default')
+
+# `miketalk-model verify` on the built default model, and its failure naming
+# a missing model (exit 1).
+test('model-verify-default', miketalk_model, args : ['verify', meson.current_build_dir()],
+  depends : default_model, suite : 'tools')
+test('model-verify-missing', miketalk_model, args : ['verify', meson.current_build_dir() / 'no-such-model'],
+  suite : 'tools', should_fail : true)
 endif
