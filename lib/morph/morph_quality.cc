@@ -7,6 +7,7 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include "common/error.h"
 #include "morph/image_metrics.h"
 #include "morph/morpher.h"
 
@@ -19,6 +20,23 @@ std::vector<std::pair<int, int>> allOrderedPairs(const FaceModel& model) {
     for (int j = 0; j < n; ++j)
       if (i != j) pairs.emplace_back(i, j);
   return pairs;
+}
+
+void checkModelMatchesTruth(const FaceModel& model, const SyntheticTruth& truth) {
+  const FaceModel& t = *truth.model();
+  if (model.size() != t.size())
+    throw Error("The model's image size differs from the synthetic subject's; measure at the model's size.",
+                model.directory());
+  for (size_t v = 0; v < model.visemes().size(); ++v) {
+    const std::string& name = model.visemes()[v];
+    const int k = t.visemeIndex(name);
+    if (k < 0) throw Error("The model has a viseme the synthetic subject does not know.", model.directory() + ": " + name);
+    if (cv::norm(model.image(int(v)), t.image(k), cv::NORM_INF) != 0.0)
+      throw Error("The model's viseme image is not the synthetic subject's current render of it (PSNR " +
+                      std::to_string(psnr(model.image(int(v)), t.image(k))) +
+                      " dB): the model was built from another version of the subject; rebuild it.",
+                  model.directory() + ": viseme " + name);
+  }
 }
 
 std::vector<std::pair<int, int>> spreadPairs(const std::vector<std::pair<int, int>>& pairs, size_t n) {

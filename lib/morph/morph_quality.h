@@ -41,6 +41,11 @@ std::vector<QualityRow> measureMorphQuality(const std::shared_ptr<const FaceMode
                                             const std::vector<double>& alphas, const MorphOptions& options,
                                             const std::function<void(size_t, size_t)>& progress = {});
 
+// Throws miketalk::Error unless every viseme image of `model` is the truth's
+// render of that viseme, byte for byte: a model built from an older
+// synthetic subject would be measured against the wrong truth.
+void checkModelMatchesTruth(const FaceModel& model, const SyntheticTruth& truth);
+
 struct QualitySummary {
   size_t pairs = 0, frames = 0;
   double meanMorphPsnr = 0, meanDissolvePsnr = 0;

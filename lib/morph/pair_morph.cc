@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -52,24 +53,46 @@ struct Bounds {
 // the in-image part of its path. Pixels whose flow rounds to no motion are
 // left out: sub-half-pixel flow noise never moves a pixel (Figure 6 rounds).
 // Rows [y0, y1); returns the first non-finite value's place as (x, y), or (-1, -1).
+// Whether any of n floats is not surely still (|v| >= kSurelyStill or NaN).
+// Vectorised: most rows of a face do not move, and this scan is most of the
+// cost of preparing a pair.
+bool anyMayMove(const float* f, int n) {
+  int k = 0;
+#if CV_SIMD
+  const cv::v_float32 limit = cv::vx_setall_f32(kSurelyStill);
+  cv::v_uint32 acc = cv::vx_setzero_u32();
+  for (; k + cv::v_float32::nlanes <= n; k += cv::v_float32::nlanes)
+    acc = acc | ~cv::v_reinterpret_as_u32(cv::v_abs(cv::vx_load(f + k)) < limit);  // NaN compares false
+  if (cv::v_check_any(cv::v_reinterpret_as_s32(acc))) return true;
+#endif
+  for (; k < n; ++k)
+    if (!(std::fabs(f[k]) < kSurelyStill)) return true;
+  return false;
+}
+
+// Every pixel that moves at some alpha in [0,1] (its rounded landing at full
+// strength differs from its place; landings are monotonic in alpha), with
+// the in-image part of its path. Pixels whose flow rounds to no motion are
+// left out: sub-half-pixel flow noise never moves a pixel (Figure 6 rounds).
+// Rows [y0, y1); returns the first non-finite value's place as (x, y), or (-1, -1).
 cv::Point addMovingRows(const cv::Mat& flow, int y0, int y1, Bounds& b) {
   const int w = flow.cols, h = flow.rows;
+  constexpr int kChunk = 16;  // pixels per vectorised test
   for (int y = y0; y < y1; ++y) {
     const float* f = flow.ptr<float>(y);
-    // Most rows of a face do not move: one branch-free pass finds them (NaN
-    // fails the comparison, so a bad value takes the careful path below).
-    bool any = false;
-    for (int k = 0; k < 2 * w; ++k) any |= !(std::fabs(f[k]) < kSurelyStill);
-    if (!any) continue;
-    for (int x = 0; x < w; ++x) {
-      const float dx = f[2 * x], dy = f[2 * x + 1];
-      if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) continue;
-      if (!std::isfinite(dx) || !std::isfinite(dy)) return {x, y};
-      const int ox = landingOffset(quantizeFlow(dx), kAlphaOne);
-      const int oy = landingOffset(quantizeFlow(dy), kAlphaOne);
-      if (ox == 0 && oy == 0) continue;
-      b.add(x, y);
-      b.add(std::clamp(x + ox, 0, w - 1), std::clamp(y + oy, 0, h - 1));
+    for (int c0 = 0; c0 < w; c0 += kChunk) {
+      const int c1 = std::min(w, c0 + kChunk);
+      if (!anyMayMove(f + 2 * c0, 2 * (c1 - c0))) continue;
+      for (int x = c0; x < c1; ++x) {
+        const float dx = f[2 * x], dy = f[2 * x + 1];
+        if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) continue;
+        if (!std::isfinite(dx) || !std::isfinite(dy)) return {x, y};
+        const int ox = landingOffset(quantizeFlow(dx), kAlphaOne);
+        const int oy = landingOffset(quantizeFlow(dy), kAlphaOne);
+        if (ox == 0 && oy == 0) continue;
+        b.add(x, y);
+        b.add(std::clamp(x + ox, 0, w - 1), std::clamp(y + oy, 0, h - 1));
+      }
     }
   }
   return {-1, -1};

@@ -36,7 +36,7 @@ struct MorphOptions {
   MedianScope median = MedianScope::kNoise;
   // kNoise: a pixel both warps cover is a median candidate when
   // min(alpha, 1-alpha) * max-channel |W0 - W1| exceeds this (grey levels).
-  int disagreement = 12;
+  int disagreement = 24;
   // false: the region is the whole frame (the full-frame morph, for the bench).
   bool restrictToRegion = true;
 };

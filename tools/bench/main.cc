@@ -25,7 +25,7 @@ const char kUsage[] =
     "  --model DIR                    the model (default: the default model)\n"
     "  --median noise|full|none       where the 3x3 median applies (default noise)\n"
     "  --collisions largest|last      forward-warp collision rule (default largest)\n"
-    "  --disagreement N               grey levels for the noise median's disagreement test (default 12)\n";
+    "  --disagreement N               grey levels for the noise median's disagreement test (default 24)\n";
 
 }  // namespace
 

@@ -1,5 +1,14 @@
-# unit tests of lib/morph
+# unit tests of lib/morph; with the synthetic subject present they also morph
+# the default model built at build time (data/models/default) with its real
+# optical flow.
+test_morph_sources = files('test_pair_morph.cc', 'test_morpher.cc', 'test_morph_quality.cc')
+test_morph_depends = []
+if is_variable('default_model')
+  test_morph_sources += files('test_default_model_morph.cc')
+  test_morph_depends += default_model
+endif
 test('unit-morph',
-  executable('test-morph', files('test_pair_morph.cc', 'test_morpher.cc', 'test_morph_quality.cc'),
+  executable('test-morph', test_morph_sources,
     dependencies : [libmiketalk_dep, gtest_dep]),
+  depends : test_morph_depends,
   env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)

@@ -67,17 +67,17 @@ TEST(MorphOnTruth, BeatsTheCrossDissolveAsMeasured) {
   ASSERT_EQ(rows.size(), 36u);
   const QualitySummary s = summarize(rows);
   // Measured (docs/morph.md, `miketalk-bench quality --flows truth --pairs 12`):
-  // morph 43.76 dB, dissolve 36.10 dB, morph better on 12/12 pairs; SSIM
-  // 0.9978 vs 0.9835, mouth box 0.9887 vs 0.9149; sharpness vs the lower
-  // endpoint 1.108 (mean), vs the truth 0.928.
-  EXPECT_GE(s.meanMorphPsnr, 43.3);
-  EXPECT_GE(s.meanMorphPsnr - s.meanDissolvePsnr, 7.2);
+  // morph 43.79 dB, dissolve 36.10 dB, morph better on 12/12 pairs; SSIM
+  // 0.9976 vs 0.9835, mouth box 0.9878 vs 0.9154; sharpness vs the lower
+  // endpoint 1.194 (mean), vs the truth 0.994.
+  EXPECT_GE(s.meanMorphPsnr, 43.4);
+  EXPECT_GE(s.meanMorphPsnr - s.meanDissolvePsnr, 7.3);
   EXPECT_GE(s.pairsMorphBetter, 11.0 / 12.0);
   EXPECT_GE(s.meanMorphSsim, 0.997);
   EXPECT_GE(s.meanMorphSsimMouth, 0.985);
   EXPECT_GT(s.meanMorphSsimMouth, s.meanDissolveSsimMouth + 0.05);
-  EXPECT_GE(s.meanSharpnessVsEndpoints, 1.0);  // in-betweens no softer than the endpoints
-  EXPECT_GE(s.meanSharpnessVsTruth, 0.9);
+  EXPECT_GE(s.meanSharpnessVsEndpoints, 1.1);  // in-betweens no softer than the endpoints
+  EXPECT_GE(s.meanSharpnessVsTruth, 0.95);
 }
 
 }  // namespace
