@@ -47,6 +47,9 @@ Args parseArgs(int argc, char** argv, int first) {
       a.worst = number(value());
     } else if (s == "--from") {
       a.from = value();
+    } else if (s == "--scale") {
+      a.scale = number(value());
+      if (a.scale < 1 || a.scale > 8) throw Error("--scale takes 1 to 8.", std::to_string(a.scale));
     } else if (s == "--to") {
       a.to = value();
     } else if (!s.empty() && s[0] == '-') {

@@ -20,6 +20,7 @@ struct Args {
   int limitPairs = 0;           // quality: first N pairs only (0: all)
   int worst = 10;               // quality: pairs listed worst first
   std::string from = "p", to = "aa";  // figure7
+  int scale = 1;                      // figure7: pixel repeat
 };
 
 // Parses argv[2..]; throws miketalk::Error naming a bad argument.

@@ -43,7 +43,7 @@ int figure7(const Args& args) {
   morph::MorphRenderer renderer;
 
   const cv::Rect crop = truth->mouthBox();
-  const int scale = crop.width < 240 ? 2 : 1;
+  const int scale = args.scale;
   const int tw = crop.width * scale, th = crop.height * scale, gap = 4, left = 36, top = 30;
   const int cols = int(kFigureAlphas.size());
   cv::Mat sheet(top + 4 * (th + gap), left + cols * (tw + gap), CV_8UC3, cv::Scalar::all(255));
@@ -64,7 +64,7 @@ int figure7(const Args& args) {
                               tile(st.blended, st.holes, crop, scale), tile(out, cv::Mat(), crop, scale)};
     for (int r = 0; r < 4; ++r) tiles[r].copyTo(sheet(cv::Rect(x, top + r * (th + gap), tw, th)));
   }
-  if (!cv::imwrite(path, sheet)) throw Error("Could not write the picture; check the directory exists and is writable.", path);
+  if (!cv::imwrite(path, sheet, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw Error("Could not write the picture; check the directory exists and is writable.", path);
   std::printf("%s: '%s' -> '%s', %s flows, %s, crop %dx%d at (%d, %d)\n", path.c_str(), args.from.c_str(),
               args.to.c_str(), args.flows.c_str(), optionsText(args.options).c_str(), crop.width, crop.height, crop.x,
               crop.y);

@@ -18,7 +18,7 @@ const char kUsage[] =
     "  morph [--json]                 ms per frame of the morph and of a cross-dissolve, 1 thread and all cores\n"
     "  quality [--json] [--pairs N] [--worst N]   (--pairs: N pairs spread over all; also for morph)\n"
     "                                 PSNR/SSIM of the morph and of a cross-dissolve against the true in-betweens\n"
-    "  figure7 OUT.png [--from V] [--to V]\n"
+    "  figure7 OUT.png [--from V] [--to V] [--scale N]\n"
     "                                 the paper's Figure 7 (forward warps, raw morph, filled and medianed)\n"
     "options for all:\n"
     "  --flows model|truth            a built model's optical flow (default) or the synthetic subject's true flow\n"
