@@ -37,6 +37,7 @@ enum {
   PROP_0,
   PROP_MODEL,
   PROP_MAX_DISPLACEMENT,
+  PROP_MAX_STRETCH,
   PROP_LOADED_MODEL,
   PROP_MODEL_WIDTH,
   PROP_MODEL_HEIGHT,
@@ -82,6 +83,7 @@ struct VisMorphImpl {
   // Settings: GST_OBJECT_LOCK.
   std::string model_setting;  // empty: the default model
   double max_displacement = kDefaultMaxDisplacement;
+  double max_stretch = 0.0;  // 0: no limit (FramePlanSettings::max_stretch)
   std::shared_ptr<const miketalk::FaceModel> injected_model;
 
   // The loaded model: written at NULL->READY and READY->NULL (no streaming
@@ -392,6 +394,7 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   settings.fps_d = p->video->fpsD();
   GST_OBJECT_LOCK(self);
   settings.max_displacement = p->max_displacement;
+  settings.max_stretch = p->max_stretch;
   GST_OBJECT_UNLOCK(self);
   auto model = p->model;
   const std::vector<int>& to_model = p->map_to_model;
@@ -812,6 +815,15 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
     case PROP_MAX_DISPLACEMENT:
       self->impl->max_displacement = g_value_get_double(value);
       break;
+    case PROP_MAX_STRETCH: {
+      double v = g_value_get_double(value);
+      if (v > 0.0 && v < 1.0) {
+        GST_WARNING_OBJECT(self, "max-stretch %f is below 1 (audio is never shortened); using 1", v);
+        v = 1.0;
+      }
+      self->impl->max_stretch = v;
+      break;
+    }
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
@@ -829,6 +841,9 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
       break;
     case PROP_MAX_DISPLACEMENT:
       g_value_set_double(value, p->max_displacement);
+      break;
+    case PROP_MAX_STRETCH:
+      g_value_set_double(value, p->max_stretch);
       break;
     case PROP_LOADED_MODEL:
       g_value_set_string(value, p->model ? p->model_dir.c_str() : nullptr);
@@ -885,6 +900,15 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
                           "move more gets more frames and its audio is lengthened to match (paper section 7). "
                           "0 turns this oversampling off. Applies from the next utterance",
                           0.0, 1000.0, kDefaultMaxDisplacement,
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                   GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      gobject_class, PROP_MAX_STRETCH,
+      g_param_spec_double("max-stretch", "Maximum audio stretch",
+                          "Largest factor by which oversampling may lengthen one diphone's audio (>= 1); where "
+                          "it caps the stretch, frames move more than max-displacement. 0: no limit. Applies "
+                          "from the next utterance",
+                          0.0, 100.0, 0.0,
                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                    GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(

@@ -195,6 +195,27 @@ TEST(VisMorph, OversampledTransitionsLengthenTheAudio) {
   unrefAll(audio);
 }
 
+TEST(VisMorph, MaxStretchCapsTheLengthening) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true,
+                    {{"max-displacement", "0.4"}, {"max-stretch", "1.2"}});
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  FramePlan capped = expectedPlan(t, model(), 30, 1, 0.4, 1.2);
+  FramePlan free = expectedPlan(t, model(), 30, 1, 0.4);
+  ASSERT_LT(capped.output_samples, free.output_samples) << "the test needs a cap that bites";
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(video.size(), capped.frames.size());
+  expectVideoFollowsPlan(video, 0, capped, 0, model());
+  EXPECT_EQ(totalSamples(audio), capped.output_samples);
+  unrefAll(video);
+  unrefAll(audio);
+}
+
 TEST(VisMorph, NextUtteranceStartsWhereTheStretchedOutputEnded) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"max-displacement", "0.4"}});
   ASSERT_TRUE(h.play());
@@ -536,13 +557,18 @@ TEST(VisMorph, StateCyclingLeaksNoGstObjects) {
   ASSERT_NE(leaks, nullptr) << "main() enables the leaks tracer";
 
   oneRun();  // first: global objects (task pool, formats) come into being
+  gst_task_cleanup_all();  // the pad tasks' threads have let go of their GstTasks
   g_signal_emit_by_name(leaks, "activity-start-tracking");
   oneRun();
+  gst_task_cleanup_all();
   GstStructure* checkpoint = nullptr;
   g_signal_emit_by_name(leaks, "activity-get-checkpoint", &checkpoint);
   g_signal_emit_by_name(leaks, "activity-stop-tracking");
   ASSERT_NE(checkpoint, nullptr);
-  // Objects created since tracking started and not freed since.
+  // Per type: objects created since tracking started minus objects freed
+  // since. By type, not address: a pad task's GstTask is freed by its thread
+  // a moment after the join, so one from the warm-up run may go while one of
+  // this run is still on its way out; a leak makes a type's count grow.
   std::map<std::string, int> alive;
   for (const char* field : {"objects-created-list", "objects-removed-list"}) {
     const GValue* list = gst_structure_get_value(checkpoint, field);
@@ -551,14 +577,14 @@ TEST(VisMorph, StateCyclingLeaksNoGstObjects) {
       const GstStructure* s = gst_value_get_structure(gst_value_list_get_value(list, i));
       const gchar* type = gst_structure_get_string(s, "type-name");
       gchar* address = g_strdup_value_contents(gst_structure_get_value(s, "address"));
-      std::string key = std::string(type != nullptr ? type : "?") + "@" + address;
+      std::string key = type != nullptr ? type : "?";
       g_free(address);
       alive[key] += field[8] == 'c' ? 1 : -1;
     }
   }
   std::string leaked;
   for (const auto& [key, count] : alive)
-    if (count != 0) leaked += key + " (" + std::to_string(count) + ") ";
+    if (count > 0) leaked += key + " (" + std::to_string(count) + ") ";
   EXPECT_TRUE(leaked.empty()) << "still alive: " << leaked;
   gst_structure_free(checkpoint);
   gst_object_unref(leaks);

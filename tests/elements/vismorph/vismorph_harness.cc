@@ -42,8 +42,9 @@ std::vector<int16_t> tone(int64_t samples, int rate) {
 }
 
 FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
-                       double max_displacement) {
+                       double max_displacement, double max_stretch) {
   FramePlanSettings settings;
+  settings.max_stretch = max_stretch;
   settings.fps_n = fps_n;
   settings.fps_d = fps_d;
   settings.max_displacement = max_displacement;

@@ -29,7 +29,7 @@ std::vector<int16_t> tone(int64_t samples, int rate = kRate);
 
 // What vismorph plans for `timeline` with `model` (model order = map order).
 FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
-                       double max_displacement);
+                       double max_displacement, double max_stretch = 0.0);
 
 struct BusMessages {
   std::vector<std::string> errors, warnings;  // first message texts
