@@ -72,7 +72,7 @@ const std::map<std::string, MethodSpec>& registry() {
         "optflow PCAFlow, OpenCV defaults (basis 18x14, no learnt prior)"}},
       {"deepflow",
        {[] { return cv::optflow::createOptFlow_DeepFlow(); },
-        "optflow DeepFlow, OpenCV defaults (DeepMatching-free variant, sigma 0.6, alpha 1, 5 levels)"}},
+        "optflow DeepFlow, OpenCV defaults (sigma 0.6, alpha 1, delta 0.5, gamma 5, downscale 0.95)"}},
       {"dualtvl1",
        {[] { return cv::optflow::createOptFlow_DualTVL1(); },
         "optflow DualTVL1, OpenCV defaults (tau 0.25, lambda 0.15, 5 scales, 5 warps)"}},
