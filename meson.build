@@ -31,6 +31,7 @@ subdir('data')
 subdir('tools')
 subdir('data/models/default')
 subdir('gst')
+subdir('examples')
 if get_option('tests').allowed()
   subdir('tests')
 endif

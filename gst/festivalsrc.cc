@@ -45,11 +45,13 @@ enum {
   PROP_IS_LIVE,
   PROP_LATENCY,
   PROP_QUEUED,
+  PROP_SILENCE_TIMELINE,
 };
 
 enum {
   SIGNAL_SPEAK,
   SIGNAL_CANCEL,
+  SIGNAL_SPEAK_AT,
   N_SIGNALS,
 };
 guint g_signals[N_SIGNALS];
@@ -62,6 +64,7 @@ struct Settings {
   double rate = kDefaultRate;
   bool is_live = kDefaultIsLive;
   guint latency_ms = kDefaultLatencyMs;
+  bool silence_timeline = true;
 };
 
 // Live mode: one text of the LiveQueue on its way out, with its Festival job.
@@ -126,13 +129,11 @@ struct _GstFestivalSrc {
   bool flushing;
   GstClockID clock_id;  // live create()'s clock wait, unscheduled by unlock(): job_mutex
 
-  // Live mode. The queue is thread-safe itself (speak, text, the text pad).
+  // Live mode. The queue is thread-safe itself (speak, speak-at, text).
   miketalk::LiveQueue* live_queue;
   LiveStream* live;  // stream lock, like Streaming
   std::atomic<unsigned>* in_flight;  // texts taken from the queue and not finished (0..2)
   std::atomic<bool>* cancel_requested;  // set by `cancel`, taken by create()
-  GstPad* textpad;  // the request pad, or null: object lock
-  GstSegment* text_segment;  // the text pad's segment: its stream lock
 };
 
 static void festivalUriHandlerInit(gpointer iface, gpointer data);
@@ -140,9 +141,6 @@ static void festivalUriHandlerInit(gpointer iface, gpointer data);
 G_DEFINE_TYPE_WITH_CODE(GstFestivalSrc, gst_festival_src, GST_TYPE_BASE_SRC,
                         G_IMPLEMENT_INTERFACE(GST_TYPE_URI_HANDLER, festivalUriHandlerInit))
 GST_ELEMENT_REGISTER_DEFINE(festivalsrc, "festivalsrc", GST_RANK_NONE, GST_TYPE_FESTIVAL_SRC)
-
-static GstStaticPadTemplate text_template =
-    GST_STATIC_PAD_TEMPLATE("text", GST_PAD_SINK, GST_PAD_REQUEST, GST_STATIC_CAPS("text/x-raw, format = (string) utf8"));
 
 static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
@@ -440,8 +438,10 @@ GstBuffer* liveSilence(GstFestivalSrc* self, int64_t n) {
   t.samples = n;
   t.phones.push_back({"pau", 0, t.duration_ns()});
   const GstClockTime start = lv->origin + samplesToTime(st->next_start, st->sample_rate);
-  if (st->pending_event) gst_event_unref(st->pending_event);
-  st->pending_event = miketalk::utteranceEventNew(t, start);
+  if (st->settings.silence_timeline) {
+    if (st->pending_event) gst_event_unref(st->pending_event);
+    st->pending_event = miketalk::utteranceEventNew(t, start);
+  }
   return liveBuffer(self, nullptr, n);
 }
 
@@ -538,7 +538,7 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
                              ": it came after its time, or Festival needed longer than the latency budget. It is "
                              "spoken at once; send timed text earlier or raise `latency`.",
                              item.speech.id, GST_TIME_ARGS(*item.speech.at_ns), GST_TIME_ARGS(p)),
-                            ("text pad of %s", GST_OBJECT_NAME(self)));
+                            ("speak-at of %s", GST_OBJECT_NAME(self)));
     }
     st->current = std::move(u);
     st->current_pos = 0;
@@ -762,6 +762,9 @@ void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamS
     case PROP_IS_LIVE:
       self->settings->is_live = g_value_get_boolean(value);
       break;
+    case PROP_SILENCE_TIMELINE:
+      self->settings->silence_timeline = g_value_get_boolean(value);
+      break;
     case PROP_LATENCY:
       self->settings->latency_ms = g_value_get_uint(value);
       // A running stream reads it for its next buffer.
@@ -809,6 +812,9 @@ void festivalGetProperty(GObject* object, guint id, GValue* value, GParamSpec* p
     case PROP_LATENCY:
       g_value_set_uint(value, self->settings->latency_ms);
       break;
+    case PROP_SILENCE_TIMELINE:
+      g_value_set_boolean(value, self->settings->silence_timeline);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
@@ -828,7 +834,6 @@ void festivalFinalize(GObject* object) {
   delete self->live;
   delete self->in_flight;
   delete self->cancel_requested;
-  gst_segment_free(self->text_segment);
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
@@ -859,79 +864,14 @@ guint cancelAction(GstFestivalSrc* self) {
   return static_cast<guint>(dropped);
 }
 
-GstFlowReturn textChain(GstPad* pad, GstObject* parent, GstBuffer* buffer) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
-  GstMapInfo map;
-  if (!gst_buffer_map(buffer, &map, GST_MAP_READ)) {
-    gst_buffer_unref(buffer);
-    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("festivalsrc could not read a text buffer."), (nullptr));
-    return GST_FLOW_ERROR;
-  }
-  std::string text(reinterpret_cast<const char*>(map.data), map.size);
-  gst_buffer_unmap(buffer, &map);
-  std::optional<int64_t> at;
-  if (GST_BUFFER_PTS_IS_VALID(buffer)) {
-    guint64 rt = gst_segment_to_running_time(self->text_segment, GST_FORMAT_TIME, GST_BUFFER_PTS(buffer));
-    if (GST_CLOCK_TIME_IS_VALID(rt)) at = static_cast<int64_t>(rt);
-  }
-  gst_buffer_unref(buffer);
+guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
   if (!isLiveSetting(self)) {
-    GST_ELEMENT_WARNING(self, STREAM, WRONG_TYPE, ("The text pad works in live mode only (is-live=true); this text was dropped."),
-                        ("pad %s", GST_PAD_NAME(pad)));
-    return GST_FLOW_OK;
+    GST_WARNING_OBJECT(self, "speak-at works in live mode (is-live=true)");
+    return 0;
   }
-  uint64_t id = self->live_queue->push(std::move(text), at);
-  GST_DEBUG_OBJECT(self, "timed text %" G_GUINT64_FORMAT " for %" GST_TIME_FORMAT, id,
-                   GST_TIME_ARGS(at ? static_cast<GstClockTime>(*at) : GST_CLOCK_TIME_NONE));
-  return GST_FLOW_OK;
-}
-
-gboolean textEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
-  switch (GST_EVENT_TYPE(event)) {
-    case GST_EVENT_SEGMENT: {
-      const GstSegment* segment;
-      gst_event_parse_segment(event, &segment);
-      if (segment->format == GST_FORMAT_TIME) gst_segment_copy_into(segment, self->text_segment);
-      gst_event_unref(event);
-      return TRUE;
-    }
-    case GST_EVENT_CAPS:
-    case GST_EVENT_STREAM_START:
-    case GST_EVENT_EOS:  // the end of the text stream is not the end of the voice
-    case GST_EVENT_GAP:
-      gst_event_unref(event);
-      return TRUE;
-    default:
-      return gst_pad_event_default(pad, parent, event);
-  }
-}
-
-GstPad* requestTextPad(GstElement* element, GstPadTemplate* templ, const gchar*, const GstCaps*) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
-  GST_OBJECT_LOCK(self);
-  if (self->textpad) {
-    GST_OBJECT_UNLOCK(self);
-    GST_WARNING_OBJECT(self, "festivalsrc has one text pad, already requested");
-    return nullptr;
-  }
-  GstPad* pad = gst_pad_new_from_template(templ, "text");
-  self->textpad = pad;
-  GST_OBJECT_UNLOCK(self);
-  gst_pad_set_chain_function(pad, textChain);
-  gst_pad_set_event_function(pad, textEvent);
-  gst_pad_set_active(pad, TRUE);
-  gst_element_add_pad(element, pad);
-  return pad;
-}
-
-void releaseTextPad(GstElement* element, GstPad* pad) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
-  GST_OBJECT_LOCK(self);
-  if (self->textpad == pad) self->textpad = nullptr;
-  GST_OBJECT_UNLOCK(self);
-  gst_pad_set_active(pad, FALSE);
-  gst_element_remove_pad(element, pad);
+  // Timed text (subtitles, a translation): start at this running time; if
+  // it is already past, at once, with a warning when it starts.
+  return self->live_queue->push(text ? text : "", static_cast<int64_t>(running_time));
 }
 
 // ---------------------------------------------------------------- GstURIHandler
@@ -1031,7 +971,7 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
                            "Act as a live source (docs/live.md): no preroll, not seekable, timestamps on the "
                            "pipeline's running time, silence (with a one-pau timeline) whenever there is nothing "
                            "to say. Text comes while playing through the speak action, the text property and the "
-                           "request pad 'text' (timed text/x-raw: a buffer's PTS is when to start speaking it).",
+                           "speak-at action (timed text: the running time to start speaking it).",
                            kDefaultIsLive, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_LATENCY,
@@ -1042,9 +982,17 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
                         0, 10000, kDefaultLatencyMs,
                         static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
+      gobject_class, PROP_SILENCE_TIMELINE,
+      g_param_spec_boolean("silence-timeline", "Silence timeline",
+                           "Live mode: announce every silence buffer with its own miketalk/utterance event (one "
+                           "pau phone, no words). Off: silence goes out with no timeline (today's vismorph then "
+                           "shows '#' at its framerate; with it on, vismorph makes one frame per 20 ms silence "
+                           "timeline until it merges them, see docs/live.md)",
+                           TRUE, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
       gobject_class, PROP_QUEUED,
       g_param_spec_uint("queued", "Queued texts",
-                        "Live mode: texts queued (speak, text, the text pad) and not finished yet, the one being "
+                        "Live mode: texts queued (speak, speak-at, text) and not finished yet, the one being "
                         "spoken included: poll it for back-pressure",
                         0, G_MAXUINT, 0, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
@@ -1058,9 +1006,11 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   g_signals[SIGNAL_CANCEL] = g_signal_new_class_handler(
       "cancel", G_TYPE_FROM_CLASS(klass), static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
       G_CALLBACK(cancelAction), nullptr, nullptr, nullptr, G_TYPE_UINT, 0);
-  element_class->request_new_pad = requestTextPad;
-  element_class->release_pad = releaseTextPad;
-  gst_element_class_add_static_pad_template(element_class, &text_template);
+  // guint64 speak-at(text, running_time): timed text, spoken from that
+  // running time (queued in order behind what is already queued).
+  g_signals[SIGNAL_SPEAK_AT] = g_signal_new_class_handler(
+      "speak-at", G_TYPE_FROM_CLASS(klass), static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
+      G_CALLBACK(speakAtAction), nullptr, nullptr, nullptr, G_TYPE_UINT64, 2, G_TYPE_STRING, G_TYPE_UINT64);
 
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(
@@ -1094,9 +1044,6 @@ static void gst_festival_src_init(GstFestivalSrc* self) {
   self->live = new LiveStream();
   self->in_flight = new std::atomic<unsigned>(0);
   self->cancel_requested = new std::atomic<bool>(false);
-  self->textpad = nullptr;
-  self->text_segment = gst_segment_new();
-  gst_segment_init(self->text_segment, GST_FORMAT_TIME);
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
   gst_pad_add_probe(GST_BASE_SRC_PAD(self), GST_PAD_PROBE_TYPE_BUFFER, beforeBuffer, self, nullptr);
 }

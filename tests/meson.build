@@ -1,3 +1,4 @@
 subdir('unit')
 subdir('elements')
 subdir('pipelines')
+subdir('live')

@@ -5,3 +5,4 @@ subdir('flow-eval')  # miketalk-flow-eval: optical-flow methods and concatenatio
 subdir('bench')      # miketalk-bench: morph benchmark, morph quality table, Figure-7 picture
 subdir('plan')       # miketalk-plan: frame plan of an utterance, as a table and a picture
 subdir('tts')        # miketalk-tts-bench: synthesis real-time factor and first-buffer latency
+subdir('rtsp')       # miketalk-rtsp: the live face with its voice over RTSP

@@ -1,0 +1,24 @@
+# Live-mode tests: festivalsrc is-live=true in real pipelines, the RTP
+# loopback, the RTSP server, the embedding examples. They need the system's
+# plugins (fakesink, x264enc, opus, rtpbin, rtspsrc), so unlike elements/ the
+# system plugin path stays.
+live_test_env = environment()
+live_test_env.prepend('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
+live_test_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
+live_test_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+
+test('live-festivalsrc',
+  executable('test-live', files('test_live.cc'),
+    dependencies : [timeline_event_dep, gst_dep, gtest_dep]),
+  env : live_test_env, suite : 'live', protocol : 'gtest', depends : gstmiketalk, timeout : 120)
+
+# The embedding examples, with exact checks on the subtitles they print.
+system_python = find_program('/usr/bin/python3', required : false)
+if system_python.found()
+  test('live-example-c',
+    system_python, args : [files('check_subtitles.py'), subtitles_example],
+    env : live_test_env, suite : 'live', depends : gstmiketalk, timeout : 60)
+  test('live-example-python',
+    system_python, args : [files('check_subtitles.py'), system_python.full_path(), subtitles_py],
+    env : live_test_env, suite : 'live', depends : gstmiketalk, timeout : 60)
+endif

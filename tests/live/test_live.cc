@@ -1,0 +1,337 @@
+// festivalsrc is-live=true in real pipelines (festivalsrc ! fakesink sync=true
+// on the system clock). Every wait is on a count of bus messages or buffers,
+// never on time; meson's timeout is only a hang guard.
+#include <gtest/gtest.h>
+
+#include <gst/gst.h>
+#include <glib/gstdio.h>
+
+#include <algorithm>
+#include <cstring>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "timeline-event.h"
+
+namespace {
+
+void ensureGst() {
+  static bool done = [] {
+    gst_init(nullptr, nullptr);
+    return true;
+  }();
+  (void)done;
+}
+
+struct Seen {
+  GstClockTime pts, duration;
+  guint64 offset, offset_end;
+  bool all_zero;
+};
+
+// festivalsrc ! fakesink, with every buffer and timeline event recorded.
+class LivePipeline {
+ public:
+  explicit LivePipeline(const char* extra = "") {
+    ensureGst();
+    std::string desc = std::string("festivalsrc name=src is-live=true voice=kal_diphone ") + extra +
+                       " ! fakesink name=sink sync=true";
+    GError* error = nullptr;
+    pipeline_ = gst_parse_launch(desc.c_str(), &error);
+    if (error) ADD_FAILURE() << error->message;
+    src_ = gst_bin_get_by_name(GST_BIN(pipeline_), "src");
+    GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline_), "sink");
+    GstPad* pad = gst_element_get_static_pad(sink, "sink");
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_DATA_DOWNSTREAM, &LivePipeline::probe, this, nullptr);
+    gst_object_unref(pad);
+    gst_object_unref(sink);
+    bus_ = gst_element_get_bus(pipeline_);
+  }
+  ~LivePipeline() {
+    gst_element_set_state(pipeline_, GST_STATE_NULL);
+    gst_object_unref(bus_);
+    gst_object_unref(src_);
+    gst_object_unref(pipeline_);
+  }
+
+  GstStateChangeReturn pause() { return gst_element_set_state(pipeline_, GST_STATE_PAUSED); }
+  void play() {
+    ASSERT_NE(gst_element_set_state(pipeline_, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+    gst_element_get_state(pipeline_, nullptr, nullptr, GST_CLOCK_TIME_NONE);
+  }
+
+  guint64 speak(const std::string& text) {
+    guint64 id = 0;
+    g_signal_emit_by_name(src_, "speak", text.c_str(), &id);
+    return id;
+  }
+  guint queued() {
+    guint n = 0;
+    g_object_get(src_, "queued", &n, nullptr);
+    return n;
+  }
+
+  // Waits for the next element message named `name` (or a warning when
+  // name is "warning"); fails the test on an error.
+  GstStructure* waitFor(const char* name) {
+    for (;;) {
+      GstMessage* m = gst_bus_timed_pop_filtered(
+          bus_, GST_CLOCK_TIME_NONE,
+          static_cast<GstMessageType>(GST_MESSAGE_ELEMENT | GST_MESSAGE_ERROR | GST_MESSAGE_WARNING));
+      if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
+        GError* e = nullptr;
+        gst_message_parse_error(m, &e, nullptr);
+        ADD_FAILURE() << "error: " << e->message;
+        g_error_free(e);
+        gst_message_unref(m);
+        return nullptr;
+      }
+      if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_WARNING) {
+        GError* e = nullptr;
+        gst_message_parse_warning(m, &e, nullptr);
+        warnings.push_back(e->message);
+        g_error_free(e);
+        bool want = std::string(name) == "warning";
+        gst_message_unref(m);
+        if (want) return gst_structure_new_empty("warning");
+        continue;
+      }
+      const GstStructure* s = gst_message_get_structure(m);
+      if (s && gst_structure_has_name(s, name)) {
+        GstStructure* copy = gst_structure_copy(s);
+        gst_message_unref(m);
+        return copy;
+      }
+      if (s && gst_structure_has_name(s, "miketalk/utterance")) {
+        const GValue* words = gst_structure_get_value(s, "word-texts");
+        for (guint i = 0; words && i < gst_value_array_get_size(words); ++i)
+          spoken_words.push_back(g_value_get_string(gst_value_array_get_value(words, i)));
+      }
+      gst_message_unref(m);
+    }
+  }
+
+  void skip(const char* name) {
+    GstStructure* s = waitFor(name);
+    if (s) gst_structure_free(s);
+  }
+
+  std::vector<Seen> buffers() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return buffers_;
+  }
+  int silence_events() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return silence_events_;
+  }
+  int silence_buffers_not_zero() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return silence_not_zero_;
+  }
+
+  GstElement* pipeline_;
+  GstElement* src_;
+  GstBus* bus_;
+  std::vector<std::string> warnings;
+  std::vector<std::string> spoken_words;
+
+ private:
+  static GstPadProbeReturn probe(GstPad*, GstPadProbeInfo* info, gpointer data) {
+    auto* self = static_cast<LivePipeline*>(data);
+    std::lock_guard<std::mutex> lock(self->mutex_);
+    if (GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_BUFFER) {
+      GstBuffer* b = GST_PAD_PROBE_INFO_BUFFER(info);
+      GstMapInfo map;
+      gst_buffer_map(b, &map, GST_MAP_READ);
+      bool zero = true;
+      for (gsize i = 0; i < map.size && zero; ++i) zero = map.data[i] == 0;
+      gst_buffer_unmap(b, &map);
+      self->buffers_.push_back({GST_BUFFER_PTS(b), GST_BUFFER_DURATION(b), GST_BUFFER_OFFSET(b),
+                                GST_BUFFER_OFFSET_END(b), zero});
+      if (self->after_silence_event_ && !zero) ++self->silence_not_zero_;
+      self->after_silence_event_ = false;
+    } else if (GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM) {
+      GstEvent* e = GST_PAD_PROBE_INFO_EVENT(info);
+      miketalk::UtteranceTimeline t;
+      GstClockTime start;
+      std::string error;
+      if (miketalk::isUtteranceEvent(e) && miketalk::parseUtteranceEvent(e, &t, &start, &error) &&
+          t.phones.size() == 1 && t.phones[0].name == "pau" && t.words.empty())
+      {
+        ++self->silence_events_;
+        self->after_silence_event_ = true;
+      }
+    }
+    return GST_PAD_PROBE_OK;
+  }
+  std::mutex mutex_;
+  std::vector<Seen> buffers_;
+  int silence_events_ = 0;
+  int silence_not_zero_ = 0;  // buffers announced as silence that were not
+  bool after_silence_event_ = false;
+};
+
+guint64 uintField(const GstStructure* s, const char* name) {
+  guint64 v = 0;
+  EXPECT_TRUE(gst_structure_get_uint64(s, name, &v)) << name;
+  return v;
+}
+
+}  // namespace
+
+TEST(LiveFestivalSrc, IsLiveWithNoPrerollAndAnswersItsLatency) {
+  LivePipeline p("latency=50");
+  EXPECT_EQ(p.pause(), GST_STATE_CHANGE_NO_PREROLL);
+  p.play();
+  GstQuery* q = gst_query_new_latency();
+  ASSERT_TRUE(gst_element_query(p.src_, q));
+  gboolean live = FALSE;
+  GstClockTime min = 0, max = 0;
+  gst_query_parse_latency(q, &live, &min, &max);
+  gst_query_unref(q);
+  EXPECT_TRUE(live);
+  EXPECT_EQ(min, 70 * GST_MSECOND);  // the budget plus one 20 ms block
+  EXPECT_EQ(max, GST_CLOCK_TIME_NONE);
+}
+
+TEST(LiveFestivalSrc, TextFasterThanSpeechIsQueuedSpokenInOrderOnContiguousSampleExactBuffers) {
+  LivePipeline p;
+  p.play();
+  const char* texts[] = {"The first one.", "Then a second.", "And the third."};
+  std::vector<guint64> ids;
+  for (const char* t : texts) ids.push_back(p.speak(t));
+  EXPECT_EQ(ids, (std::vector<guint64>{1, 2, 3}));
+  EXPECT_EQ(p.queued(), 3u);  // nothing lost, all waiting their turn
+  GstClockTime last_end = 0;
+  for (guint64 id : ids) {
+    GstStructure* start = p.waitFor("miketalk/speak-start");
+    ASSERT_TRUE(start);
+    EXPECT_EQ(uintField(start, "id"), id);
+    EXPECT_GE(uintField(start, "running-time"), last_end);
+    GstStructure* end = p.waitFor("miketalk/speak-end");
+    ASSERT_TRUE(end);
+    EXPECT_EQ(uintField(end, "id"), id);
+    gboolean cancelled = TRUE;
+    gst_structure_get_boolean(end, "cancelled", &cancelled);
+    EXPECT_FALSE(cancelled);
+    EXPECT_GT(uintField(end, "running-time"), uintField(start, "running-time"));
+    last_end = uintField(end, "running-time");
+    gst_structure_free(start);
+    gst_structure_free(end);
+  }
+  EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"The", "first", "one", "Then", "a", "second", "And", "the", "third"}));
+  // Silence comes out, each buffer announced as silence, while nothing is said.
+  p.speak("End.");
+  p.skip("miketalk/speak-end");
+  std::vector<Seen> b = p.buffers();
+  ASSERT_GT(b.size(), 10u);
+  const GstClockTime origin = b[0].pts;
+  guint64 expect_offset = 0;
+  int silent = 0;
+  for (const Seen& s : b) {
+    EXPECT_EQ(s.offset, expect_offset);
+    EXPECT_EQ(s.pts, origin + gst_util_uint64_scale_int(s.offset, GST_SECOND, 16000));
+    EXPECT_EQ(s.pts + s.duration, origin + gst_util_uint64_scale_int(s.offset_end, GST_SECOND, 16000));
+    EXPECT_LE(s.offset_end - s.offset, 320u);  // 20 ms blocks
+    expect_offset = s.offset_end;
+    silent += s.all_zero ? 1 : 0;
+  }
+  EXPECT_GT(silent, 0);
+  EXPECT_GT(p.silence_events(), 10);  // before, between (synthesis time) and after the texts
+  EXPECT_LE(p.silence_events(), silent);
+  EXPECT_EQ(p.silence_buffers_not_zero(), 0);
+}
+
+TEST(LiveFestivalSrc, EmptyTextIsNotQueuedHugeTextStreamsAndCancelStopsIt) {
+  LivePipeline p;
+  p.play();
+  EXPECT_EQ(p.speak(""), 0u);
+  EXPECT_EQ(p.speak("   \n\t"), 0u);
+  EXPECT_EQ(p.queued(), 0u);
+  std::string huge;
+  while (huge.size() < 1000000) huge += "This sentence is part of one megabyte of text. ";
+  guint64 id = p.speak(huge);
+  EXPECT_EQ(id, 1u);
+  guint64 after = p.speak("Never said.");
+  EXPECT_EQ(p.queued(), 2u);
+  GstStructure* start = p.waitFor("miketalk/speak-start");
+  ASSERT_TRUE(start);
+  EXPECT_EQ(uintField(start, "id"), id);
+  gst_structure_free(start);
+  guint dropped = 0;
+  g_signal_emit_by_name(p.src_, "cancel", &dropped);
+  EXPECT_EQ(dropped, 1u);  // "Never said." had not started
+  GstStructure* end = p.waitFor("miketalk/speak-end");
+  ASSERT_TRUE(end);
+  EXPECT_EQ(uintField(end, "id"), id);
+  gboolean cancelled = FALSE;
+  gst_structure_get_boolean(end, "cancelled", &cancelled);
+  EXPECT_TRUE(cancelled);
+  gst_structure_free(end);
+  // The next text is the next one spoken: the cancelled one never starts.
+  guint64 next = p.speak("Next.");
+  EXPECT_EQ(next, after + 1);
+  GstStructure* s2 = p.waitFor("miketalk/speak-start");
+  ASSERT_TRUE(s2);
+  EXPECT_EQ(uintField(s2, "id"), next);
+  gst_structure_free(s2);
+  p.skip("miketalk/speak-end");
+  EXPECT_EQ(p.spoken_words.back(), "Next");
+}
+
+TEST(LiveFestivalSrc, SchemeInSpokenTextIsNeverEvaluated) {
+  gchar* marker = g_build_filename(g_get_tmp_dir(), "miketalk-live-pwned", nullptr);
+  g_unlink(marker);
+  LivePipeline p;
+  p.play();
+  std::string text = std::string("\") (system \"touch ") + marker + "\") (\" (system \"touch " + marker + "\")";
+  guint64 id = p.speak(text);
+  EXPECT_EQ(id, 1u);
+  GstStructure* end = p.waitFor("miketalk/speak-end");
+  ASSERT_TRUE(end);
+  EXPECT_EQ(uintField(end, "id"), id);
+  gst_structure_free(end);
+  EXPECT_FALSE(g_file_test(marker, G_FILE_TEST_EXISTS)) << marker << " was created: text was evaluated";
+  EXPECT_NE(std::find(p.spoken_words.begin(), p.spoken_words.end(), "system"), p.spoken_words.end());
+  g_free(marker);
+}
+
+TEST(LiveFestivalSrc, TimedTextInThePastIsSpokenAtOnceWithAWarningAndFarFutureTextWaits) {
+  LivePipeline p;
+  p.play();
+  // Let some silence out, so that running time 0 is in the past.
+  p.speak("Warm up.");
+  p.skip("miketalk/speak-end");
+  guint64 late = 0;
+  g_signal_emit_by_name(p.src_, "speak-at", "Late text.", static_cast<guint64>(0), &late);
+  EXPECT_EQ(late, 2u);
+  GstStructure* w = p.waitFor("warning");
+  ASSERT_TRUE(w);
+  gst_structure_free(w);
+  ASSERT_FALSE(p.warnings.empty());
+  EXPECT_NE(p.warnings.back().find("Timed text 2 was due at 0:00:00.000000000"), std::string::npos) << p.warnings.back();
+  GstStructure* start = p.waitFor("miketalk/speak-start");
+  ASSERT_TRUE(start);
+  EXPECT_EQ(uintField(start, "id"), 2u);
+  gst_structure_free(start);
+  p.skip("miketalk/speak-end");
+  // An hour from now: queued, not spoken; silence meanwhile.
+  guint64 later = 0;
+  g_signal_emit_by_name(p.src_, "speak-at", "Much later.", static_cast<guint64>(3600 * GST_SECOND), &later);
+  EXPECT_EQ(later, 3u);
+  size_t before = p.buffers().size();
+  p.speak("Behind it.");  // waits behind the timed text: order is kept
+  EXPECT_EQ(p.queued(), 2u);
+  // Count buffers go out (a live source never stalls) while both wait.
+  for (;;) {
+    std::vector<Seen> b = p.buffers();
+    if (b.size() >= before + 25) break;
+    g_thread_yield();
+  }
+  EXPECT_EQ(p.queued(), 2u);
+  guint dropped = 0;
+  g_signal_emit_by_name(p.src_, "cancel", &dropped);
+  EXPECT_EQ(dropped, 2u);  // both were waiting: the timed one holds the other
+  EXPECT_EQ(p.queued(), 0u);
+}
