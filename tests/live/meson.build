@@ -22,3 +22,15 @@ if system_python.found()
     system_python, args : [files('check_subtitles.py'), system_python.full_path(), subtitles_py],
     env : live_test_env, suite : 'live', depends : gstmiketalk, timeout : 60)
 endif
+
+# RTP loopback and the RTSP server: the face needs the default model.
+if system_python.found() and is_variable('default_model')
+  test('live-rtp',
+    system_python, args : [files('test_rtp.py')],
+    env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 120)
+  if is_variable('miketalk_rtsp')
+    test('live-rtsp',
+      system_python, args : [files('test_rtsp.py'), miketalk_rtsp],
+      env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 120)
+  endif
+endif

@@ -1,0 +1,137 @@
+#!/usr/bin/python3
+"""miketalk-rtsp on loopback with two rtspsrc clients. Bounded by counts and
+messages, not time (meson's timeout is only a hang guard). Checks: the
+server binds 127.0.0.1 and prints its URL; both clients get frames and
+audio from the one shared pipeline; a line on standard input is spoken
+(voiced audio reaches the client); a client that disconnects mid-stream
+leaves the other served; closing standard input keeps the server serving;
+SIGTERM stops it with status 0."""
+import signal
+import subprocess
+import sys
+import threading
+
+import gi
+
+gi.require_version("Gst", "1.0")
+from gi.repository import Gst  # noqa: E402
+
+VOICED = 1000
+
+
+class Client:
+    def __init__(self, url):
+        self.cond = threading.Condition()
+        self.frames = 0
+        self.audio = 0
+        self.voiced = 0
+        self.errors = []
+        self.pipeline = Gst.parse_launch(
+            f"rtspsrc location={url} latency=4000 name=s "
+            "s. ! application/x-rtp,media=video ! rtph264depay ! avdec_h264 ! fakesink name=v sync=false "
+            "s. ! application/x-rtp,media=audio ! rtpopusdepay ! opusdec ! audioconvert "
+            "! audio/x-raw,format=S16LE ! fakesink name=a sync=false")
+        self.pipeline.get_by_name("v").get_static_pad("sink").add_probe(Gst.PadProbeType.BUFFER, self.on_video)
+        self.pipeline.get_by_name("a").get_static_pad("sink").add_probe(Gst.PadProbeType.BUFFER, self.on_audio)
+        bus = self.pipeline.get_bus()
+        bus.set_sync_handler(self.on_message)
+        self.pipeline.set_state(Gst.State.PLAYING)
+
+    def on_message(self, _bus, msg):
+        if msg.type == Gst.MessageType.ERROR:
+            err, dbg = msg.parse_error()
+            with self.cond:
+                self.errors.append(f"{err.message} ({dbg})")
+                self.cond.notify_all()
+        return Gst.BusSyncReply.PASS
+
+    def on_video(self, _pad, _info):
+        with self.cond:
+            self.frames += 1
+            self.cond.notify_all()
+        return Gst.PadProbeReturn.OK
+
+    def on_audio(self, _pad, info):
+        buf = info.get_buffer()
+        ok, m = buf.map(Gst.MapFlags.READ)
+        loud = any(abs(s) > VOICED for s in memoryview(m.data).cast("h"))
+        buf.unmap(m)
+        with self.cond:
+            self.audio += 1
+            self.voiced += 1 if loud else 0
+            self.cond.notify_all()
+        return Gst.PadProbeReturn.OK
+
+    def wait(self, predicate):
+        with self.cond:
+            self.cond.wait_for(lambda: predicate(self) or self.errors)
+            if self.errors:
+                raise RuntimeError("client error: " + "; ".join(self.errors))
+
+    def stop(self):
+        self.pipeline.set_state(Gst.State.NULL)
+
+
+class ServerOutput(threading.Thread):
+    def __init__(self, stream):
+        super().__init__(daemon=True)
+        self.stream = stream
+        self.lines = []
+        self.cond = threading.Condition()
+
+    def run(self):
+        for line in self.stream:
+            with self.cond:
+                self.lines.append(line.rstrip("\n"))
+                self.cond.notify_all()
+        with self.cond:
+            self.lines.append(None)  # end of output
+            self.cond.notify_all()
+
+    def wait_for(self, text):
+        with self.cond:
+            self.cond.wait_for(lambda: any(l is None or text in l for l in self.lines))
+            return next((l for l in self.lines if l is not None and text in l), None)
+
+
+def main(argv):
+    Gst.init(None)
+    server = subprocess.Popen([argv[1], "--port", "0", "--path", "/face"], stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, text=True)
+    out = ServerOutput(server.stdout)
+    out.start()
+    line = out.wait_for("serving rtsp://")
+    assert line is not None, "the server printed no URL"
+    url = line.split("serving ", 1)[1]
+    assert url.startswith("rtsp://127.0.0.1:") and url.endswith("/face"), url
+
+    a = Client(url)
+    b = Client(url)
+    a.wait(lambda c: c.frames >= 30 and c.audio >= 10)
+    b.wait(lambda c: c.frames >= 30 and c.audio >= 10)
+    server.stdin.write("Hello from the server.\n")
+    server.stdin.flush()
+    assert out.wait_for("text 1 queued") is not None
+    b.wait(lambda c: c.voiced >= 5)
+
+    a.stop()  # disconnects mid-stream
+    seen = b.frames
+    b.wait(lambda c: c.frames >= seen + 60)
+
+    server.stdin.close()  # standard input ends: documented, the server goes on
+    assert out.wait_for("end of standard input; still serving") is not None
+    seen = b.frames
+    b.wait(lambda c: c.frames >= seen + 30)
+    assert server.poll() is None, "the server exited when standard input closed"
+    b.stop()
+
+    server.send_signal(signal.SIGTERM)
+    status = server.wait()
+    assert status == 0, f"SIGTERM: exit status {status}"
+    assert out.wait_for("miketalk-rtsp: stopping") is not None
+    print(f"client a: {a.frames} frames; client b: {b.frames} frames, {b.audio} audio buffers ({b.voiced} voiced)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
