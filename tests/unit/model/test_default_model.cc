@@ -53,7 +53,8 @@ TEST(DefaultModel, FlowDatabaseIsAtMost64MB) {
 
 TEST(DefaultModel, LargeTransitionsAreConcatenated) {
   // docs/optical-flow.md: concatenation beats direct flow above ~10 px.
-  const auto& c = defaultModel()->manifest().concatenated;
+  auto model = defaultModel();
+  const auto& c = model->manifest().concatenated;
   EXPECT_NE(std::find(c.begin(), c.end(), "#>aa"), c.end());
   EXPECT_NE(std::find(c.begin(), c.end(), "aa>#"), c.end());
   EXPECT_EQ(std::find(c.begin(), c.end(), "#>p"), c.end());  // 2.5 px: direct
