@@ -15,7 +15,7 @@ gst_dep = dependency('gstreamer-1.0', version : '>= 1.22')
 gstbase_dep = dependency('gstreamer-base-1.0', version : '>= 1.22')
 gstvideo_dep = dependency('gstreamer-video-1.0', version : '>= 1.22')
 gstaudio_dep = dependency('gstreamer-audio-1.0', version : '>= 1.22')
-gstcheck_dep = dependency('gstreamer-check-1.0', version : '>= 1.22', required : false)
+gstcheck_dep = dependency('gstreamer-check-1.0', version : '>= 1.22', required : get_option('tests'))
 gstrtspserver_dep = dependency('gstreamer-rtsp-server-1.0', version : '>= 1.22', required : false)
 gtest_dep = dependency('gtest', main : true, required : get_option('tests'))
 

@@ -20,8 +20,8 @@ plugin_deps = [timeline_event_dep, gst_dep, gstbase_dep, gstaudio_dep]
 plugin_sources += files('festivalsrc.cc')
 plugin_deps += [libmiketalk_tts_dep]
 
-# vismorph (docs/vismorph.md); output_clock.cc is lib/ code that only vismorph uses so far
-plugin_sources += files('vismorph.cc', 'vismorph-audio.cc', 'vismorph-video.cc', '../lib/timeline/output_clock.cc')
+# vismorph (docs/vismorph.md)
+plugin_sources += files('vismorph.cc', 'vismorph-audio.cc', 'vismorph-video.cc')
 plugin_deps += [libmiketalk_dep, gstvideo_dep]
 
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,

@@ -1,2 +1,2 @@
 # lib/timeline: utterance timeline -> viseme targets -> transitions -> frame plan.
-miketalk_sources += files('viseme_targets.cc', 'frame_plan.cc', 'timeline_text.cc')
+miketalk_sources += files('viseme_targets.cc', 'frame_plan.cc', 'timeline_text.cc', 'output_clock.cc')

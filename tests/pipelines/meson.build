@@ -1,9 +1,9 @@
 # Real pipelines, written as in the README and issue 4, run by gst-launch-1.0
 # with the build's plugin and data (what `meson devenv` sets), decoded again
 # with ffprobe/ffmpeg and checked by check_pipeline (docs/vismorph.md).
-gst_launch = find_program('gst-launch-1.0', required : false)
-ffprobe = find_program('ffprobe', required : false)
-ffmpeg = find_program('ffmpeg', required : false)
+gst_launch = find_program('gst-launch-1.0')
+ffprobe = find_program('ffprobe')
+ffmpeg = find_program('ffmpeg')
 
 check_pipeline = executable('check_pipeline', 'check_pipeline.cc', dependencies : [gst_dep])
 
@@ -26,21 +26,19 @@ pipelines = {
                            'webm', true],
 }
 
-if gst_launch.found() and ffprobe.found() and ffmpeg.found() and is_variable('default_model')
-  foreach name, p : pipelines
-    env = environment()
-    env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
-    env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
-    env.set('GST_REGISTRY_1_0', meson.current_build_dir() / name + '.registry')
-    args = ['--launch', p[0], '--out', meson.current_build_dir() / name + '.' + p[1],
-            '--workdir', meson.current_build_dir()]
-    if p[2]
-      args += '--audio'
-    endif
-    test(name, check_pipeline, args : args, env : env, depends : pipeline_depends, suite : 'pipelines',
-         timeout : 300, is_parallel : false)
-  endforeach
-endif
+foreach name, p : pipelines
+  env = environment()
+  env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
+  env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+  env.set('GST_REGISTRY_1_0', meson.current_build_dir() / name + '.registry')
+  args = ['--launch', p[0], '--out', meson.current_build_dir() / name + '.' + p[1],
+          '--workdir', meson.current_build_dir()]
+  if p[2]
+    args += '--audio'
+  endif
+  test(name, check_pipeline, args : args, env : env, depends : pipeline_depends, suite : 'pipelines',
+       timeout : 300, is_parallel : false)
+endforeach
 
 # Speed: run on demand with `meson test -C BUILD --benchmark --verbose`.
 bench_env = environment()
