@@ -604,6 +604,7 @@ gboolean festivalStop(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   setJob(self, nullptr);
   dropLiveItems(self);
+  self->live_queue->cancel();  // nobody will hear it: a new stream starts empty
   *self->live = LiveStream();
   clearPending(self->streaming);
   GST_OBJECT_LOCK(self);
