@@ -112,6 +112,10 @@ struct VisMorphImpl {
   bool in_untimed = false;
   UntimedRun untimed;
   bool warned_untimed = false;  // once per stream (reset at PAUSED->READY only)
+  // The audio now coming was announced as silence by a silence timeline
+  // (one silence phone, no words: a live festivalsrc while it has nothing to
+  // say): shown as a '#' run without the no-timeline warning.
+  bool announced_silence = false;
   int64_t audio_offset = 0;     // output samples pushed on `audio`
   bool audio_discont = true;
   GstFlowReturn sticky_flow = GST_FLOW_OK;
@@ -156,6 +160,7 @@ void resetStream(GstVisMorph* self, bool keep_caps) {
   p->utterance = Utterance();
   p->in_untimed = false;
   p->untimed = UntimedRun();
+  p->announced_silence = false;
   p->audio_offset = 0;
   p->audio_discont = true;
   p->sticky_flow = GST_FLOW_OK;
@@ -219,7 +224,7 @@ void postPlanMessage(GstVisMorph* self, guint64 id, bool timed, int64_t out_star
 GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t in_start) {
   VisMorphImpl* p = self->impl;
   if (!p->in_untimed) {
-    if (!p->warned_untimed) {
+    if (!p->warned_untimed && !p->announced_silence) {
       p->warned_untimed = true;
       GST_ELEMENT_WARNING(self, STREAM, FORMAT,
                           ("vismorph got audio with no miketalk/utterance timeline; it shows the silence "
@@ -375,6 +380,21 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
     error = "its phone set '" + timeline.phone_set + "' is not the face model's phone map's ('" + map.phoneSet() +
             "')";
   }
+  // Consecutive silence timelines (a live source sends one per 20 ms buffer)
+  // continue one '#' run at the negotiated framerate: planning each on its
+  // own would make one short frame per piece (docs/live.md).
+  if (ok && timeline.words.empty() && timeline.phones.size() == 1) {
+    const std::vector<int>* targets = map.targets(timeline.phones[0].name);
+    if (targets != nullptr && targets->size() == 1 && (*targets)[0] == map.silenceViseme()) {
+      if (p->in_utterance) {
+        GstFlowReturn r = endRuns(self, "a silence timeline arrived");
+        if (r != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = r;
+      }
+      p->announced_silence = true;
+      return TRUE;
+    }
+  }
+  p->announced_silence = false;
   GstFlowReturn ret = endRuns(self, "a new timeline event arrived");
   if (ret != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = ret;
   if (!ok) {
@@ -779,6 +799,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
     case GST_STATE_CHANGE_READY_TO_PAUSED:
       resetStream(self, false);
       self->impl->warned_untimed = false;
+      self->impl->announced_silence = false;
       self->impl->video->reset();
       GST_OBJECT_LOCK(self);
       self->impl->last_seek_seqnum = GST_SEQNUM_INVALID;

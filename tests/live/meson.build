@@ -25,6 +25,9 @@ endif
 
 # RTP loopback and the RTSP server: the face needs the default model.
 if system_python.found() and is_variable('default_model')
+  test('live-face',
+    system_python, args : [files('test_live_face.py')],
+    env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 60)
   test('live-rtp',
     system_python, args : [files('test_rtp.py')],
     env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 120)

@@ -5,7 +5,7 @@ lip-syncs them."""
 
 SENDER = (
     "rtpbin name=rtp "
-    "festivalsrc name=voice is-live=true silence-timeline=false voice=kal_diphone "
+    "festivalsrc name=voice is-live=true voice=kal_diphone "
     "! vismorph name=face ! video/x-raw,framerate=30/1 ! queue ! videoconvert ! video/x-raw,format=I420 "
     "! identity name=sent_video ! x264enc tune=zerolatency speed-preset=ultrafast key-int-max=30 "
     "! rtph264pay pt=96 config-interval=-1 ! rtp.send_rtp_sink_0 "

@@ -112,10 +112,8 @@ gboolean onStopSignal(gpointer) {
 }
 
 std::string launchLine(const Options& o) {
-  // silence-timeline=false: today's vismorph shows untimed silence as '#'
-  // at its framerate (docs/live.md, "what vismorph needs").
   std::string model = o.model.empty() ? "" : " model=\"" + o.model + "\"";
-  return "( festivalsrc name=voice is-live=true silence-timeline=false voice=" + o.voice +
+  return "( festivalsrc name=voice is-live=true voice=" + o.voice +
          " latency=" + std::to_string(o.latency_ms) + " ! vismorph name=face" + model +
          " ! video/x-raw,framerate=" + std::to_string(o.fps) +
          "/1 ! queue ! videoconvert ! video/x-raw,format=I420 ! x264enc tune=zerolatency speed-preset=ultrafast "
@@ -224,7 +222,8 @@ int main(int argc, char** argv) {
   g_unix_signal_add(SIGTERM, onStopSignal, nullptr);
   g_main_loop_run(g_server.loop);
 
-  if (g_server.voice) gst_object_unref(g_server.voice);
+  // The media (and the voice in it) may still be playing: the process ends
+  // with it, so the voice's reference is not dropped here.
   g_object_unref(server);
   g_main_loop_unref(g_server.loop);
   return 0;
