@@ -986,9 +986,8 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
       gobject_class, PROP_SILENCE_TIMELINE,
       g_param_spec_boolean("silence-timeline", "Silence timeline",
                            "Live mode: announce every silence buffer with its own miketalk/utterance event (one "
-                           "pau phone, no words). Off: silence goes out with no timeline (today's vismorph then "
-                           "shows '#' at its framerate; with it on, vismorph makes one frame per 20 ms silence "
-                           "timeline until it merges them, see docs/live.md)",
+                           "pau phone, no words; vismorph shows them as one '#' run at its framerate). Off: "
+                           "silence goes out with no timeline (docs/live.md)",
                            TRUE, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_QUEUED,
