@@ -122,6 +122,40 @@ def sender_cpu(seconds):
     return 100.0 * cpu / wall, wall
 
 
+def drift(seconds):
+    """festivalsrc ! vismorph live with a sentence every 4 s: at the end, the
+    end of the last video frame and of the last audio buffer out of vismorph,
+    against the running time (ms; positive = ahead of the clock)."""
+    p = Gst.parse_launch("festivalsrc name=voice is-live=true voice=kal_diphone ! vismorph name=face "
+                         "! video/x-raw,framerate=30/1 ! fakesink name=v sync=true face.audio ! fakesink name=a sync=true")
+    last = {}
+
+    def probe(name):
+        def cb(_pad, info):
+            b = info.get_buffer()
+            last[name] = b.pts + b.duration
+            return Gst.PadProbeReturn.OK
+        return cb
+
+    for n in ("v", "a"):
+        p.get_by_name(n).get_static_pad("sink").add_probe(Gst.PadProbeType.BUFFER, probe(n))
+    bus = p.get_bus()
+    bus.add_signal_watch()
+    bus.connect("message::latency", lambda *_: p.recalculate_latency())
+    p.set_state(Gst.State.PLAYING)
+    start = time.monotonic()
+    voice = p.get_by_name("voice")
+    while time.monotonic() - start < seconds:
+        voice.emit("speak", TEN_WORDS)
+        time.sleep(4)
+    now = p.get_clock().get_time() - p.get_base_time()
+    q = Gst.Query.new_latency()
+    p.query(q)
+    lat = q.parse_latency()[1]
+    p.set_state(Gst.State.NULL)
+    return (last["v"] - now) / 1e6, (last["a"] - now) / 1e6, lat / 1e6
+
+
 def main(argv):
     Gst.init(None)
     loop = GLib.MainLoop()
@@ -137,6 +171,9 @@ def main(argv):
               f"mouth leaves '#' {both.get('video', float('nan')):7.1f} ms")
     cpu, wall = sender_cpu(seconds)
     print(f"live RTP sender, 30 fps, a sentence every 4 s: {cpu:.0f}% of one core over {wall:.0f} s")
+    v, a, lat = drift(seconds)
+    print(f"drift after {seconds:.0f} s live, a sentence every 4 s: last video end {v:+.1f} ms, last audio end "
+          f"{a:+.1f} ms from the running time (pipeline latency {lat:.1f} ms)")
     loop.quit()
 
 
