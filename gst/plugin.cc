@@ -13,4 +13,4 @@ static gboolean pluginInit(GstPlugin* plugin) {
 
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, miketalk,
                   "MikeTalk: text to a lip-synced talking face (Ezzat & Poggio 1998)", pluginInit,
-                  MIKETALK_VERSION, "LGPL", "gst-miketalk", "https://github.com/gst-miketalk/gst-miketalk")
+                  MIKETALK_VERSION, "LGPL", "gst-miketalk", "Unknown package origin")  // no public home yet
