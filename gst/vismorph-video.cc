@@ -1,6 +1,9 @@
 #include "vismorph-video.h"
 
+#include <algorithm>
+#include <cstring>
 #include <string>
+#include <utility>
 
 GST_DEBUG_CATEGORY_EXTERN(gst_vismorph_debug);
 #define GST_CAT_DEFAULT gst_vismorph_debug
@@ -75,6 +78,13 @@ GstCaps* VisMorphVideoOut::offeredCaps(GstPadTemplate* templ, cv::Size size) {
   return caps;
 }
 
+void VisMorphVideoOut::freeConverters() {
+  if (converter_ != nullptr) gst_video_converter_free(converter_);
+  if (tail_converter_ != nullptr) gst_video_converter_free(tail_converter_);
+  converter_ = nullptr;
+  tail_converter_ = nullptr;
+}
+
 void VisMorphVideoOut::reset() {
   negotiated_ = false;
   gst_clear_caps(&negotiated_caps_);
@@ -82,8 +92,7 @@ void VisMorphVideoOut::reset() {
   gst_clear_event(&caps_event_);
   g_mutex_unlock(&caps_lock_);
   have_caps_ = false;
-  if (converter_ != nullptr) gst_video_converter_free(converter_);
-  converter_ = nullptr;
+  freeConverters();
   gst_video_info_init(&bgr_info_);
   gst_clear_buffer(&last_);
   have_last_ = false;
@@ -93,6 +102,7 @@ void VisMorphVideoOut::reset() {
     pool_ = nullptr;
   }
   frame_.release();
+  prev_frame_.release();
   frames_pushed_ = 0;
   g_atomic_int_set(&last_flow_, GST_FLOW_OK);
 }
@@ -230,8 +240,7 @@ bool VisMorphVideoOut::applyCaps(GstCaps* caps) {
   GstVideoInfo info;
   if (!gst_video_info_from_caps(&info, caps)) return false;
   out_info_ = info;
-  if (converter_ != nullptr) gst_video_converter_free(converter_);
-  converter_ = nullptr;
+  freeConverters();
   gst_video_info_init(&bgr_info_);
   gst_clear_buffer(&last_);
   have_last_ = false;
@@ -274,14 +283,17 @@ bool VisMorphVideoOut::setupConverter(size_t bgr_stride) {
   bgr_info_.size = bgr_stride * GST_VIDEO_INFO_HEIGHT(&out_info_);
   GST_VIDEO_INFO_FPS_N(&bgr_info_) = GST_VIDEO_INFO_FPS_N(&out_info_);
   GST_VIDEO_INFO_FPS_D(&bgr_info_) = GST_VIDEO_INFO_FPS_D(&out_info_);
-  if (converter_ != nullptr) gst_video_converter_free(converter_);
-  converter_ = nullptr;
+  freeConverters();
   if (GST_VIDEO_INFO_FORMAT(&out_info_) == GST_VIDEO_FORMAT_BGR) return true;
-  GstStructure* config = gst_structure_new(
-      "GstVideoConverter", GST_VIDEO_CONVERTER_OPT_DITHER_METHOD, GST_TYPE_VIDEO_DITHER_METHOD,
-      GST_VIDEO_DITHER_NONE, GST_VIDEO_CONVERTER_OPT_THREADS, G_TYPE_UINT, g_get_num_processors(), nullptr);
-  converter_ = gst_video_converter_new(&bgr_info_, &out_info_, config);
-  if (converter_ == nullptr) {
+  const int height = GST_VIDEO_INFO_HEIGHT(&out_info_);
+  converter_ = newBandConverter(std::min(kBandRows, height));
+  bool tail_ok = true;
+  if (height > kBandRows && height % kBandRows != 0) {
+    tail_converter_ = newBandConverter(height % kBandRows);
+    tail_ok = tail_converter_ != nullptr;
+  }
+  if (converter_ == nullptr || !tail_ok) {
+    freeConverters();
     GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION,
                       ("vismorph cannot convert BGR to %s.",
                        gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(&out_info_))),
@@ -289,6 +301,72 @@ bool VisMorphVideoOut::setupConverter(size_t bgr_stride) {
     return false;
   }
   return true;
+}
+
+// A converter for `rows` rows of the frame, at its width and row strides.
+GstVideoConverter* VisMorphVideoOut::newBandConverter(int rows) {
+  GstVideoInfo in = bgr_info_, out = out_info_;
+  GST_VIDEO_INFO_HEIGHT(&in) = rows;
+  GST_VIDEO_INFO_HEIGHT(&out) = rows;
+  // One thread: a band is small, and the morph has the cores already.
+  GstStructure* config = gst_structure_new(
+      "GstVideoConverter", GST_VIDEO_CONVERTER_OPT_DITHER_METHOD, GST_TYPE_VIDEO_DITHER_METHOD,
+      GST_VIDEO_DITHER_NONE, GST_VIDEO_CONVERTER_OPT_THREADS, G_TYPE_UINT, 1u, nullptr);
+  return gst_video_converter_new(&in, &out, config);
+}
+
+namespace {
+
+// `frame` seen from row y0 on, `rows` rows high: the same memory and strides.
+GstVideoFrame bandOf(const GstVideoFrame* frame, int y0, int rows) {
+  GstVideoFrame band = *frame;
+  GST_VIDEO_INFO_HEIGHT(&band.info) = rows;
+  const GstVideoFormatInfo* finfo = frame->info.finfo;
+  for (guint c = 0; c < GST_VIDEO_FORMAT_INFO_N_COMPONENTS(finfo); ++c) {
+    guint p = GST_VIDEO_FORMAT_INFO_PLANE(finfo, c);
+    band.data[p] = static_cast<guint8*>(frame->data[p]) +
+                   static_cast<gsize>(GST_VIDEO_FORMAT_INFO_SCALE_HEIGHT(finfo, c, y0)) *
+                       GST_VIDEO_FRAME_PLANE_STRIDE(frame, p);
+  }
+  return band;
+}
+
+// Copies rows [y0, y0 + rows) of every plane from `from` to `to` (same format and size).
+void copyBand(const GstVideoFrame* from, GstVideoFrame* to, int y0, int rows) {
+  const GstVideoFormatInfo* finfo = from->info.finfo;
+  for (guint p = 0; p < GST_VIDEO_FRAME_N_PLANES(from); ++p) {
+    guint c = 0;
+    while (GST_VIDEO_FORMAT_INFO_PLANE(finfo, c) != p) ++c;
+    const int r0 = GST_VIDEO_FORMAT_INFO_SCALE_HEIGHT(finfo, c, y0);
+    const int r1 = GST_VIDEO_FORMAT_INFO_SCALE_HEIGHT(finfo, c, y0 + rows);
+    const gint from_stride = GST_VIDEO_FRAME_PLANE_STRIDE(from, p), to_stride = GST_VIDEO_FRAME_PLANE_STRIDE(to, p);
+    const gsize bytes = static_cast<gsize>(std::min(from_stride, to_stride));
+    for (int r = r0; r < r1; ++r)
+      std::memcpy(static_cast<guint8*>(to->data[p]) + static_cast<gsize>(r) * to_stride,
+                  static_cast<const guint8*>(from->data[p]) + static_cast<gsize>(r) * from_stride, bytes);
+  }
+}
+
+}  // namespace
+
+// Converts the bands whose BGR rows differ from prev_frame_'s, and copies the
+// others from prev_out (the previous output); all bands when prev_out is null.
+void VisMorphVideoOut::convertChangedBands(GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out) {
+  const int height = GST_VIDEO_INFO_HEIGHT(&out_info_);
+  const size_t row_bytes = static_cast<size_t>(frame_.cols) * 3;
+  for (int y0 = 0; y0 < height; y0 += kBandRows) {
+    const int rows = std::min(kBandRows, height - y0);
+    bool changed = prev_out == nullptr;
+    for (int y = y0; !changed && y < y0 + rows; ++y)
+      changed = std::memcmp(frame_.ptr(y), prev_frame_.ptr(y), row_bytes) != 0;
+    if (!changed) {
+      copyBand(prev_out, out, y0, rows);
+      continue;
+    }
+    GstVideoConverter* converter = rows == kBandRows || height < kBandRows ? converter_ : tail_converter_;
+    GstVideoFrame band_in = bandOf(in, y0, rows), band_out = bandOf(out, y0, rows);
+    gst_video_converter_frame(converter, &band_in, &band_out);
+  }
 }
 
 GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
@@ -320,10 +398,17 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
     bool mapped_in = gst_video_frame_map(&in, &bgr_info_, wrapped, GST_MAP_READ);
     bool mapped_out = gst_video_frame_map(&out, &out_info_, buffer, GST_MAP_WRITE);
     if (mapped_in && mapped_out) {
-      if (converter_ != nullptr)
-        gst_video_converter_frame(converter_, &in, &out);
-      else
+      if (converter_ != nullptr) {
+        // The previous output and its BGR, when they are of this stream and these caps.
+        GstVideoFrame prev;
+        bool have_prev = last_ != nullptr && prev_frame_.size() == frame_.size() &&
+                         prev_frame_.type() == frame_.type() &&
+                         gst_video_frame_map(&prev, &out_info_, last_, GST_MAP_READ);
+        convertChangedBands(&in, &out, have_prev ? &prev : nullptr);
+        if (have_prev) gst_video_frame_unmap(&prev);
+      } else {
         gst_video_frame_copy(&out, &in);
+      }
     }
     if (mapped_in) gst_video_frame_unmap(&in);
     if (mapped_out) gst_video_frame_unmap(&out);
@@ -334,6 +419,7 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
       return GST_FLOW_ERROR;
     }
     gst_buffer_replace(&last_, buffer);
+    if (converter_ != nullptr) std::swap(frame_, prev_frame_);  // keep last_'s BGR; render into the other
     have_last_ = true;
     last_from_ = job.from;
     last_to_ = job.to;

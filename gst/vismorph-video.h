@@ -87,6 +87,9 @@ class VisMorphVideoOut {
   void queueItem(GstMiniObject* object, std::vector<FrameJob>* frames);
   bool applyCaps(GstCaps* caps);  // task thread
   bool setupConverter(size_t bgr_stride);
+  GstVideoConverter* newBandConverter(int rows);
+  void freeConverters();
+  void convertChangedBands(GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out);
   GstFlowReturn pushFrame(const FrameJob& job);
 
   GstElement* element_;
@@ -109,9 +112,18 @@ class VisMorphVideoOut {
   bool have_caps_ = false;
   GstVideoInfo out_info_;
   GstVideoInfo bgr_info_;                   // the rendered frame: BGR, its row stride
-  GstVideoConverter* converter_ = nullptr;  // nullptr when the output is BGR
+  // Why bands: consecutive frames differ only around the mouth, and
+  // converting all of every frame cost a third of vismorph's time. Each band of
+  // kBandRows rows is converted only where its BGR rows changed since the
+  // previous frame, and otherwise copied from the previous output. kBandRows is
+  // even, so 4:2:0 chroma (from row pairs) never straddles two bands, and the
+  // result is byte for byte the full-frame conversion.
+  static constexpr int kBandRows = 16;
+  GstVideoConverter* converter_ = nullptr;       // one band; nullptr when the output is BGR
+  GstVideoConverter* tail_converter_ = nullptr;  // the last, shorter band (height % kBandRows)
   GstBufferPool* pool_ = nullptr;
   cv::Mat frame_;              // render target, BGR
+  cv::Mat prev_frame_;         // the BGR of last_, to find the bands that changed
   GstBuffer* last_ = nullptr;  // the last frame pushed, for repeats
   bool have_last_ = false;
   int last_from_ = -1, last_to_ = -1;
