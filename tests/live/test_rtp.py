@@ -116,6 +116,17 @@ def main():
     watch_bus(receiver, errors, (got, sent))
     probe(receiver, "got_video", "sink", got.on_video)
     probe(receiver, "got_audio", "sink", got.on_audio)
+    # Lip sync at the receiver starts with the first RTCP sender report of
+    # each stream (rtpbin then aligns them); speaking before both have
+    # arrived would measure the unsynchronised start, so wait for them.
+    rtcp_sessions = set()
+
+    def on_ssrc_active(_rtpbin, session, _ssrc):
+        with got.cond:
+            rtcp_sessions.add(session)
+            got.cond.notify_all()
+
+    receiver.get_by_name("rtp").connect("on-ssrc-active", on_ssrc_active)
     receiver.set_state(Gst.State.PLAYING)
     ports = {n: receiver.get_by_name(n).get_property("port") for n in ("video_rtp", "video_rtcp", "audio_rtp", "audio_rtcp")}
     assert all(p > 0 for p in ports.values()), ports
@@ -128,7 +139,8 @@ def main():
     sender.get_state(Gst.CLOCK_TIME_NONE)
 
     sent.wait(lambda s: s.frames >= 15 or errors)
-    print(f"sender running: {sent.frames} frames", flush=True)
+    got.wait(lambda s: len(rtcp_sessions) >= 2 or errors)
+    print(f"sender running: {sent.frames} frames; receiver has RTCP of sessions {sorted(rtcp_sessions)}", flush=True)
     sender.get_by_name("voice").emit("speak", "Hello there, viewers.")
     for side in (sent, got):
         side.wait(lambda s: (s.video_onset is not None and s.audio_onset is not None) or errors)
