@@ -6,8 +6,12 @@ if is_variable('default_model')
   test_model_sources += files('test_default_model.cc')
   test_model_depends += default_model
 endif
+# Not in parallel with other tests: ResidentMemoryGrowsWithTheFlowsUsed
+# drops the flow database's cached pages first, which the kernel cannot do
+# while another test process has the same file mapped (it then maps the
+# cached large folios whole and the measure is meaningless).
 test('unit-model',
   executable('test-model', test_model_sources,
     dependencies : [libmiketalk_dep, gtest_dep]),
   depends : test_model_depends,
-  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)
+  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120, is_parallel : false)
