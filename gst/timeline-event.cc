@@ -117,6 +117,24 @@ bool getInt64Array(const GstStructure* s, const char* field, std::vector<int64_t
   return true;
 }
 
+// Phones and words travel as three parallel arrays each: labels, starts, ends.
+template <typename Timed>
+void setTimedArrays(GstStructure* s, const std::vector<Timed>& items, std::string Timed::*label,
+                    const char* labels_field, const char* starts_field, const char* ends_field) {
+  GValue labels = G_VALUE_INIT, starts = G_VALUE_INIT, ends = G_VALUE_INIT;
+  g_value_init(&labels, GST_TYPE_ARRAY);
+  g_value_init(&starts, GST_TYPE_ARRAY);
+  g_value_init(&ends, GST_TYPE_ARRAY);
+  for (const Timed& item : items) {
+    appendString(&labels, item.*label);
+    appendInt64(&starts, item.start_ns);
+    appendInt64(&ends, item.end_ns);
+  }
+  takeArray(s, labels_field, &labels);
+  takeArray(s, starts_field, &starts);
+  takeArray(s, ends_field, &ends);
+}
+
 }  // namespace
 
 GstStructure* utteranceStructureNew(const UtteranceTimeline& u, GstClockTime stream_start) {
@@ -127,31 +145,8 @@ GstStructure* utteranceStructureNew(const UtteranceTimeline& u, GstClockTime str
                                       u.sample_rate, "samples", G_TYPE_INT64, static_cast<gint64>(u.samples),
                                       "voice", G_TYPE_STRING, u.voice.c_str(), "phone-set", G_TYPE_STRING,
                                       u.phone_set.c_str(), nullptr);
-  GValue names = G_VALUE_INIT, starts = G_VALUE_INIT, ends = G_VALUE_INIT;
-  g_value_init(&names, GST_TYPE_ARRAY);
-  g_value_init(&starts, GST_TYPE_ARRAY);
-  g_value_init(&ends, GST_TYPE_ARRAY);
-  for (const TimedPhone& p : u.phones) {
-    appendString(&names, p.name);
-    appendInt64(&starts, p.start_ns);
-    appendInt64(&ends, p.end_ns);
-  }
-  takeArray(s, "phone-names", &names);
-  takeArray(s, "phone-starts", &starts);
-  takeArray(s, "phone-ends", &ends);
-
-  GValue texts = G_VALUE_INIT, wstarts = G_VALUE_INIT, wends = G_VALUE_INIT;
-  g_value_init(&texts, GST_TYPE_ARRAY);
-  g_value_init(&wstarts, GST_TYPE_ARRAY);
-  g_value_init(&wends, GST_TYPE_ARRAY);
-  for (const TimedWord& w : u.words) {
-    appendString(&texts, w.text);
-    appendInt64(&wstarts, w.start_ns);
-    appendInt64(&wends, w.end_ns);
-  }
-  takeArray(s, "word-texts", &texts);
-  takeArray(s, "word-starts", &wstarts);
-  takeArray(s, "word-ends", &wends);
+  setTimedArrays(s, u.phones, &TimedPhone::name, "phone-names", "phone-starts", "phone-ends");
+  setTimedArrays(s, u.words, &TimedWord::text, "word-texts", "word-starts", "word-ends");
   return s;
 }
 

@@ -85,13 +85,9 @@ void VisMorphVideoOut::freeConverters() {
   tail_converter_ = nullptr;
 }
 
-void VisMorphVideoOut::reset() {
-  negotiated_ = false;
-  gst_clear_caps(&negotiated_caps_);
-  g_mutex_lock(&caps_lock_);
-  gst_clear_event(&caps_event_);
-  g_mutex_unlock(&caps_lock_);
-  have_caps_ = false;
+// What belongs to one negotiated output format: converters, the last
+// buffer (reused for repeated frames) and our buffer pool.
+void VisMorphVideoOut::dropOutputState() {
   freeConverters();
   gst_video_info_init(&bgr_info_);
   gst_clear_buffer(&last_);
@@ -101,6 +97,16 @@ void VisMorphVideoOut::reset() {
     gst_object_unref(pool_);
     pool_ = nullptr;
   }
+}
+
+void VisMorphVideoOut::reset() {
+  negotiated_ = false;
+  gst_clear_caps(&negotiated_caps_);
+  g_mutex_lock(&caps_lock_);
+  gst_clear_event(&caps_event_);
+  g_mutex_unlock(&caps_lock_);
+  have_caps_ = false;
+  dropOutputState();
   frame_.release();
   prev_frame_.release();
   frames_pushed_ = 0;
@@ -240,14 +246,7 @@ bool VisMorphVideoOut::applyCaps(GstCaps* caps) {
   GstVideoInfo info;
   if (!gst_video_info_from_caps(&info, caps)) return false;
   out_info_ = info;
-  freeConverters();
-  gst_video_info_init(&bgr_info_);
-  gst_clear_buffer(&last_);
-  have_last_ = false;
-  if (pool_ != nullptr) {
-    gst_buffer_pool_set_active(pool_, FALSE);
-    gst_object_unref(pool_);
-  }
+  dropOutputState();
   // Downstream's allocation answer only tells how many buffers it keeps; our
   // own pool of plain system memory suits every encoder and converter.
   guint min_buffers = 2;

@@ -89,6 +89,7 @@ class VisMorphVideoOut {
   bool setupConverter(size_t bgr_stride);
   GstVideoConverter* newBandConverter(int rows);
   void freeConverters();
+  void dropOutputState();
   void convertChangedBands(GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out);
   GstFlowReturn pushFrame(const FrameJob& job);
 
