@@ -20,6 +20,7 @@
 #include "tts/festival_engine.h"
 #include "tts/festival_uri.h"
 #include "tts/live_queue.h"
+#include "tts/markup_text.h"
 #include "tts/utterance_log.h"
 
 GST_DEBUG_CATEGORY_STATIC(festivalsrc_debug);
@@ -134,6 +135,12 @@ struct _GstFestivalSrc {
   LiveStream* live;  // stream lock, like Streaming
   std::atomic<unsigned>* in_flight;  // texts taken from the queue and not finished (0..2)
   std::atomic<bool>* cancel_requested;  // set by `cancel`, taken by create()
+
+  // The optional request sink pad `text` (timed text): the pad itself under
+  // the object lock; its segment and caps under that pad's stream lock.
+  GstPad* text_pad;
+  GstSegment* text_segment;
+  bool text_is_markup;
 };
 
 static void festivalUriHandlerInit(gpointer iface, gpointer data);
@@ -147,6 +154,12 @@ static GstStaticPadTemplate src_template =
                             GST_STATIC_CAPS("audio/x-raw, format = (string) " GST_AUDIO_NE(S16) ", "
                                             "layout = (string) interleaved, rate = (int) [ 1, MAX ], "
                                             "channels = (int) 1"));
+
+// Timed text (subtitles, a translation): each buffer's PTS, in running time,
+// is when to start speaking it.
+static GstStaticPadTemplate text_template =
+    GST_STATIC_PAD_TEMPLATE("text", GST_PAD_SINK, GST_PAD_REQUEST,
+                            GST_STATIC_CAPS("text/x-raw, format = (string) { utf8, pango-markup }"));
 
 namespace {
 
@@ -538,7 +551,7 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
                              ": it came after its time, or Festival needed longer than the latency budget. It is "
                              "spoken at once; send timed text earlier or raise `latency`.",
                              item.speech.id, GST_TIME_ARGS(*item.speech.at_ns), GST_TIME_ARGS(p)),
-                            ("speak-at of %s", GST_OBJECT_NAME(self)));
+                            ("timed text (speak-at or the text pad) of %s", GST_OBJECT_NAME(self)));
     }
     st->current = std::move(u);
     st->current_pos = 0;
@@ -835,6 +848,7 @@ void festivalFinalize(GObject* object) {
   delete self->live;
   delete self->in_flight;
   delete self->cancel_requested;
+  delete self->text_segment;
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
@@ -873,6 +887,133 @@ guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_t
   // Timed text (subtitles, a translation): start at this running time; if
   // it is already past, at once, with a warning when it starts.
   return self->live_queue->push(text ? text : "", static_cast<int64_t>(running_time));
+}
+
+// ---------------------------------------------------------------- the text pad
+
+GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
+  std::string text;
+  GstMapInfo map;
+  if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
+    text.assign(reinterpret_cast<const char*>(map.data), map.size);
+    gst_buffer_unmap(buffer, &map);
+  }
+  const GstClockTime pts = GST_BUFFER_PTS(buffer);
+  gst_buffer_unref(buffer);
+  if (!isLiveSetting(self)) {
+    GST_ELEMENT_WARNING(self, STREAM, WRONG_TYPE,
+                        ("Timed text on the text pad is spoken in live mode only; set is-live=true. This text "
+                         "was not spoken."),
+                        ("text pad of %s", GST_OBJECT_NAME(self)));
+    return GST_FLOW_OK;
+  }
+  if (self->text_is_markup) {
+    try {
+      text = miketalk::markupText(text);
+    } catch (const miketalk::Error& e) {
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s", e.what()), ("text pad of %s", GST_OBJECT_NAME(self)));
+      return GST_FLOW_OK;
+    }
+  }
+  // No PTS, or one outside the segment: at once, like `speak`. Otherwise the
+  // speak-at path: a running time already past is spoken at once with a
+  // warning when it starts; a future one waits for its time.
+  std::optional<int64_t> at;
+  if (GST_CLOCK_TIME_IS_VALID(pts)) {
+    GstClockTime rt = gst_segment_to_running_time(self->text_segment, GST_FORMAT_TIME, pts);
+    if (GST_CLOCK_TIME_IS_VALID(rt)) at = static_cast<int64_t>(rt);
+  }
+  uint64_t id = self->live_queue->push(text, at);
+  GST_DEBUG_OBJECT(self, "timed text %" G_GUINT64_FORMAT " queued (%zu bytes, at %" GST_TIME_FORMAT ")", id,
+                   text.size(), GST_TIME_ARGS(at ? static_cast<GstClockTime>(*at) : GST_CLOCK_TIME_NONE));
+  return GST_FLOW_OK;
+}
+
+gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
+  gboolean ok = TRUE;
+  switch (GST_EVENT_TYPE(event)) {
+    case GST_EVENT_CAPS: {
+      GstCaps* caps;
+      gst_event_parse_caps(event, &caps);
+      const gchar* format = gst_structure_get_string(gst_caps_get_structure(caps, 0), "format");
+      self->text_is_markup = format && std::strcmp(format, "pango-markup") == 0;
+      break;
+    }
+    case GST_EVENT_SEGMENT: {
+      const GstSegment* segment;
+      gst_event_parse_segment(event, &segment);
+      if (segment->format == GST_FORMAT_TIME) {
+        gst_segment_copy_into(segment, self->text_segment);
+      } else {
+        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
+                             "running time.",
+                             gst_format_get_name(segment->format)),
+                            ("text pad of %s", GST_OBJECT_NAME(self)));
+        ok = FALSE;
+      }
+      break;
+    }
+    case GST_EVENT_FLUSH_STOP:
+      gst_segment_init(self->text_segment, GST_FORMAT_TIME);
+      break;
+    case GST_EVENT_EOS:
+      // The end of the timed text, not of the audio: a live source keeps
+      // sending (silence, and text from speak/speak-at/text).
+      GST_DEBUG_OBJECT(self, "EOS on the text pad: no more timed text, the audio goes on");
+      break;
+    default:
+      // The text stream's other events (stream-start, tags, gaps) stay here:
+      // they are not the audio's.
+      break;
+  }
+  gst_event_unref(event);
+  return ok;
+}
+
+gboolean textQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
+  // Caps from the template; nothing else is answered for the text stream.
+  if (GST_QUERY_TYPE(query) == GST_QUERY_CAPS || GST_QUERY_TYPE(query) == GST_QUERY_ACCEPT_CAPS)
+    return gst_pad_query_default(pad, parent, query);
+  return FALSE;
+}
+
+GstPad* festivalRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name, const GstCaps*) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
+  if (name && std::strcmp(name, "text") != 0) {
+    GST_WARNING_OBJECT(self, "the timed-text pad is called \"text\", not \"%s\"", name);
+    return nullptr;
+  }
+  GstPad* pad = gst_pad_new_from_template(templ, "text");
+  gst_pad_set_chain_function(pad, textChain);
+  gst_pad_set_event_function(pad, textEvent);
+  gst_pad_set_query_function(pad, textQuery);
+  GST_PAD_SET_ACCEPT_TEMPLATE(pad);
+  GST_OBJECT_LOCK(self);
+  if (self->text_pad) {
+    GST_OBJECT_UNLOCK(self);
+    GST_WARNING_OBJECT(self, "festivalsrc has one text pad, and it is already requested");
+    gst_object_unref(pad);
+    return nullptr;
+  }
+  self->text_pad = pad;
+  GST_OBJECT_UNLOCK(self);
+  gst_segment_init(self->text_segment, GST_FORMAT_TIME);
+  self->text_is_markup = false;
+  // Added while PAUSED or PLAYING, the element activates it.
+  gst_element_add_pad(element, pad);
+  return pad;
+}
+
+void festivalReleasePad(GstElement* element, GstPad* pad) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
+  GST_OBJECT_LOCK(self);
+  if (self->text_pad == pad) self->text_pad = nullptr;
+  GST_OBJECT_UNLOCK(self);
+  gst_pad_set_active(pad, FALSE);
+  gst_element_remove_pad(element, pad);
 }
 
 // ---------------------------------------------------------------- GstURIHandler
@@ -1013,12 +1154,18 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
       G_CALLBACK(speakAtAction), nullptr, nullptr, nullptr, G_TYPE_UINT64, 2, G_TYPE_STRING, G_TYPE_UINT64);
 
   gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_add_static_pad_template(element_class, &text_template);
+  element_class->request_new_pad = festivalRequestNewPad;
+  element_class->release_pad = festivalReleasePad;
   gst_element_class_set_static_metadata(
       element_class, "Festival text-to-speech source", "Source/Audio",
       "Speaks text with the embedded Festival speech synthesiser: S16LE mono audio at the voice's rate, and before "
       "each utterance a sticky miketalk/utterance event (also posted as an element message) with its phones and "
       "words, sample-exact (docs/timeline-event.md). Example: gst-launch-1.0 festivalsrc text=\"Hello world\" ! "
-      "audioconvert ! wavenc ! filesink location=hello.wav; or by URI: gst-play-1.0 \"festival:Hello%20world\"",
+      "audioconvert ! wavenc ! filesink location=hello.wav; or by URI: gst-play-1.0 \"festival:Hello%20world\". "
+      "Live mode (is-live=true) has an optional request sink pad 'text' for timed text (text/x-raw, utf8 or "
+      "pango-markup, the markup stripped): each buffer is spoken from its PTS in running time, at once when it "
+      "has no PTS or its time is past (with a warning), and EOS on it leaves the audio running (docs/live.md)",
       "gst-miketalk developers");
 
   base_class->start = festivalStart;
@@ -1044,6 +1191,10 @@ static void gst_festival_src_init(GstFestivalSrc* self) {
   self->live = new LiveStream();
   self->in_flight = new std::atomic<unsigned>(0);
   self->cancel_requested = new std::atomic<bool>(false);
+  self->text_pad = nullptr;
+  self->text_segment = new GstSegment();
+  gst_segment_init(self->text_segment, GST_FORMAT_TIME);
+  self->text_is_markup = false;
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
   gst_pad_add_probe(GST_BASE_SRC_PAD(self), GST_PAD_PROBE_TYPE_BUFFER, beforeBuffer, self, nullptr);
 }

@@ -7,7 +7,7 @@ estbase_dep = cxx.find_library('estbase')
 eststring_dep = cxx.find_library('eststring')
 
 libmiketalk_tts = static_library('miketalk_tts',
-  files('festival_engine.cc', 'festival_session.cc', 'festival_uri.cc', 'text_input.cc', 'timeline_builder.cc', 'utterance_log.cc', 'live_queue.cc'),
+  files('festival_engine.cc', 'festival_session.cc', 'festival_uri.cc', 'text_input.cc', 'timeline_builder.cc', 'utterance_log.cc', 'live_queue.cc', 'markup_text.cc'),
   include_directories : [lib_inc, festival_inc],
   dependencies : [libmiketalk_dep, festival_lib, estools_dep, estbase_dep, eststring_dep],
   pic : true)

@@ -337,3 +337,200 @@ TEST(LiveFestivalSrc, TimedTextInThePastIsSpokenAtOnceWithAWarningAndFarFutureTe
   EXPECT_EQ(dropped, 2u);  // both were waiting: the timed one holds the other
   EXPECT_EQ(p.queued(), 0u);
 }
+
+// ------------------------------------------------------------ the text pad
+
+namespace {
+
+// A test-side source pad linked to festivalsrc's requested `text` pad, as a
+// subtitle parser or a translation pipeline would feed it (TIME segment from
+// 0, so a buffer's PTS is its running time).
+class TextFeeder {
+ public:
+  TextFeeder(GstElement* src, const char* format = "utf8") : src_(GST_ELEMENT(gst_object_ref(src))) {
+    sink_ = gst_element_request_pad_simple(src_, "text");
+    EXPECT_NE(sink_, nullptr);
+    pad_ = gst_pad_new("feeder", GST_PAD_SRC);
+    gst_pad_set_active(pad_, TRUE);
+    if (sink_) EXPECT_EQ(gst_pad_link(pad_, sink_), GST_PAD_LINK_OK);
+    EXPECT_TRUE(gst_pad_push_event(pad_, gst_event_new_stream_start("timed-text")));
+    GstCaps* caps = gst_caps_new_simple("text/x-raw", "format", G_TYPE_STRING, format, nullptr);
+    EXPECT_TRUE(gst_pad_push_event(pad_, gst_event_new_caps(caps)));
+    gst_caps_unref(caps);
+    GstSegment segment;
+    gst_segment_init(&segment, GST_FORMAT_TIME);
+    EXPECT_TRUE(gst_pad_push_event(pad_, gst_event_new_segment(&segment)));
+  }
+  ~TextFeeder() {
+    if (sink_) {
+      gst_pad_unlink(pad_, sink_);
+      gst_element_release_request_pad(src_, sink_);
+      gst_object_unref(sink_);
+    }
+    gst_pad_set_active(pad_, FALSE);
+    gst_object_unref(pad_);
+    gst_object_unref(src_);
+  }
+  GstFlowReturn push(const std::string& text, GstClockTime pts = GST_CLOCK_TIME_NONE) {
+    GstBuffer* b = gst_buffer_new_memdup(text.data(), text.size());
+    GST_BUFFER_PTS(b) = pts;
+    return gst_pad_push(pad_, b);
+  }
+  bool eos() { return gst_pad_push_event(pad_, gst_event_new_eos()); }
+
+ private:
+  GstElement* src_;
+  GstPad* sink_ = nullptr;
+  GstPad* pad_;
+};
+
+// Waits until `n` more buffers than `before` have gone out.
+void waitBuffers(LivePipeline& p, size_t n) {
+  const size_t target = p.buffers().size() + n;
+  while (p.buffers().size() < target) g_thread_yield();
+}
+
+}  // namespace
+
+TEST(LiveFestivalSrc, TextPadIsRequestedOnceReleasedAndRequestedAgain) {
+  LivePipeline p;
+  GstPad* pad = gst_element_request_pad_simple(p.src_, "text");
+  ASSERT_NE(pad, nullptr);
+  EXPECT_STREQ(GST_PAD_NAME(pad), "text");
+  EXPECT_EQ(GST_PAD_DIRECTION(pad), GST_PAD_SINK);
+  EXPECT_STREQ(GST_PAD_TEMPLATE_NAME_TEMPLATE(GST_PAD_PAD_TEMPLATE(pad)), "text");
+  GstCaps* caps = gst_pad_query_caps(pad, nullptr);
+  gchar* caps_text = gst_caps_to_string(caps);
+  EXPECT_STREQ(caps_text, "text/x-raw, format=(string){ utf8, pango-markup }");
+  g_free(caps_text);
+  gst_caps_unref(caps);
+  EXPECT_EQ(gst_element_request_pad_simple(p.src_, "text"), nullptr);  // one text pad only
+  gst_element_release_request_pad(p.src_, pad);
+  gst_object_unref(pad);
+  EXPECT_EQ(gst_element_get_static_pad(p.src_, "text"), nullptr);
+  GstPad* again = gst_element_request_pad_simple(p.src_, "text");
+  ASSERT_NE(again, nullptr);
+  gst_element_release_request_pad(p.src_, again);
+  gst_object_unref(again);
+}
+
+TEST(LiveFestivalSrc, TimedTextBufferStartsItsUtteranceAtItsPtsToTheSample) {
+  // A one-second budget: Festival makes the text in time even on a loaded
+  // machine (a text made late starts late, with a warning, by design).
+  LivePipeline p("latency=1000");
+  p.play();
+  TextFeeder feeder(p.src_);
+  waitBuffers(p, 5);
+  const GstClockTime origin = p.buffers()[0].pts;
+  // The last buffer out is about `latency` behind the clock: two seconds
+  // after it is one second ahead. Off the sample grid on purpose.
+  const GstClockTime at = p.buffers().back().pts + 2 * GST_SECOND + 12345;
+  EXPECT_EQ(feeder.push("Timed hello.", at), GST_FLOW_OK);
+  EXPECT_EQ(p.queued(), 1u);
+  GstStructure* start = p.waitFor("miketalk/speak-start");
+  ASSERT_TRUE(start);
+  EXPECT_EQ(uintField(start, "id"), 1u);
+  // kal_diphone: 16 kHz, 62 500 ns a sample, so sample times are exact. The
+  // first sample spoken is the first stream sample not before the PTS.
+  const GstClockTime period = GST_SECOND / 16000;
+  const GstClockTime expected = origin + (at - origin + period - 1) / period * period;
+  EXPECT_EQ(uintField(start, "running-time"), expected);
+  gst_structure_free(start);
+  p.skip("miketalk/speak-end");
+  EXPECT_TRUE(p.warnings.empty()) << p.warnings[0];
+  bool found = false;
+  for (const Seen& s : p.buffers()) {
+    if (s.pts == expected) found = true;
+    if (s.pts < expected) EXPECT_TRUE(s.all_zero) << "sound before the timed text's PTS, at " << s.pts;
+    if (s.pts < expected) EXPECT_LE(s.pts + s.duration, expected);
+  }
+  EXPECT_TRUE(found) << "no buffer starts at the timed text's PTS";
+  EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"Timed", "hello"}));
+}
+
+TEST(LiveFestivalSrc, TimedTextPadPastPtsWarnsAndSpeaksAtOnceNoPtsSpeaksAtOnceFutureWaits) {
+  LivePipeline p;
+  p.play();
+  TextFeeder feeder(p.src_);
+  p.speak("Warm up.");
+  p.skip("miketalk/speak-end");
+  EXPECT_EQ(feeder.push("Late text.", 0), GST_FLOW_OK);
+  GstStructure* w = p.waitFor("warning");
+  ASSERT_TRUE(w);
+  gst_structure_free(w);
+  EXPECT_NE(p.warnings.back().find("Timed text 2 was due at 0:00:00.000000000"), std::string::npos) << p.warnings.back();
+  GstStructure* start = p.waitFor("miketalk/speak-start");
+  ASSERT_TRUE(start);
+  EXPECT_EQ(uintField(start, "id"), 2u);
+  gst_structure_free(start);
+  p.skip("miketalk/speak-end");
+  // No PTS: at once, like speak, and no warning.
+  const size_t warnings = p.warnings.size();
+  EXPECT_EQ(feeder.push("Untimed."), GST_FLOW_OK);
+  GstStructure* s3 = p.waitFor("miketalk/speak-start");
+  ASSERT_TRUE(s3);
+  EXPECT_EQ(uintField(s3, "id"), 3u);
+  gst_structure_free(s3);
+  p.skip("miketalk/speak-end");
+  EXPECT_EQ(p.warnings.size(), warnings);
+  // An hour ahead: queued, holding what comes behind it; silence meanwhile.
+  EXPECT_EQ(feeder.push("Much later.", 3600 * GST_SECOND), GST_FLOW_OK);
+  EXPECT_EQ(feeder.push("Behind it."), GST_FLOW_OK);
+  EXPECT_EQ(p.queued(), 2u);
+  waitBuffers(p, 25);
+  EXPECT_EQ(p.queued(), 2u);
+  guint dropped = 0;
+  g_signal_emit_by_name(p.src_, "cancel", &dropped);
+  EXPECT_EQ(dropped, 2u);
+}
+
+TEST(LiveFestivalSrc, EosOnTheTextPadLeavesTheAudioRunning) {
+  LivePipeline p;
+  p.play();
+  {
+    TextFeeder feeder(p.src_);
+    EXPECT_EQ(feeder.push("Before the end."), GST_FLOW_OK);
+    p.skip("miketalk/speak-end");
+    EXPECT_TRUE(feeder.eos());
+    waitBuffers(p, 25);
+  }
+  GstMessage* eos = gst_bus_pop_filtered(p.bus_, GST_MESSAGE_EOS);
+  EXPECT_EQ(eos, nullptr);
+  if (eos) gst_message_unref(eos);
+  // Still live and speaking: the other inputs work after the text pad ended.
+  guint64 id = p.speak("Still here.");
+  GstStructure* start = p.waitFor("miketalk/speak-start");
+  ASSERT_TRUE(start);
+  EXPECT_EQ(uintField(start, "id"), id);
+  gst_structure_free(start);
+  p.skip("miketalk/speak-end");
+  EXPECT_EQ(p.spoken_words.back(), "here");
+}
+
+TEST(LiveFestivalSrc, TextPadInvalidUtf8WarnsLikeThePropertyAndMarkupIsStripped) {
+  LivePipeline p;
+  p.play();
+  {
+    TextFeeder feeder(p.src_);
+    EXPECT_EQ(feeder.push("Hello \xc3\x28 world."), GST_FLOW_OK);
+    GstStructure* w = p.waitFor("warning");
+    ASSERT_TRUE(w);
+    gst_structure_free(w);
+    EXPECT_EQ(p.warnings.back(),
+              "The text is not valid UTF-8: 1 invalid byte(s), the first at byte 6; they were replaced by spaces and "
+              "the rest is spoken. Pass UTF-8 text.");
+    p.skip("miketalk/speak-end");
+    EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"Hello", "world"}));
+  }
+  p.spoken_words.clear();
+  TextFeeder markup(p.src_, "pango-markup");
+  EXPECT_EQ(markup.push("<b>Bold</b> <span foreground=\"red\">words</span> here."), GST_FLOW_OK);
+  p.skip("miketalk/speak-end");
+  EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"Bold", "words", "here"}));
+  EXPECT_EQ(markup.push("<b>Unclosed"), GST_FLOW_OK);  // warned about, not queued
+  GstStructure* w = p.waitFor("warning");
+  ASSERT_TRUE(w);
+  gst_structure_free(w);
+  EXPECT_EQ(p.warnings.back().rfind("The timed text is not valid Pango markup (", 0), 0u) << p.warnings.back();
+  EXPECT_EQ(p.queued(), 0u);
+}

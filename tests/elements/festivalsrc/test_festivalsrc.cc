@@ -162,11 +162,22 @@ class Recorder {
   std::condition_variable changed_;
 };
 
+// The festivalsrc inside the harness's bin (borrowed: the bin holds it).
+GstElement* el(GstHarness* h) {
+  GstElement* e = gst_bin_get_by_name(GST_BIN(h->element), "festival");
+  gst_object_unref(e);
+  return e;
+}
+
+// festivalsrc has a request sink pad template (`text`), and GstHarness sets
+// any element with a sink template PLAYING as soon as it is added, before a
+// test could set the text. Wrapped in a bin (which has no pad templates, and
+// only a ghost src pad), it waits for gst_harness_play() as a source should.
 GstHarness* newSource(const char* text, const char* voice = "kal_diphone") {
   ensureGst();
-  GstHarness* h = gst_harness_new_with_padnames("festivalsrc", nullptr, "src");
-  g_object_set(h->element, "text", text, nullptr);
-  if (voice) g_object_set(h->element, "voice", voice, nullptr);
+  GstHarness* h = gst_harness_new_parse("festivalsrc name=festival");
+  g_object_set(el(h), "text", text, nullptr);
+  if (voice) g_object_set(el(h), "voice", voice, nullptr);
   return h;
 }
 
@@ -319,7 +330,7 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
   unrefAll(errors);
 
   // The last utterance's event stays on the pad for pads linked later.
-  GstPad* src = gst_element_get_static_pad(h->element, "src");
+  GstPad* src = gst_element_get_static_pad(el(h), "src");
   GstEvent* sticky = gst_pad_get_sticky_event(src, GST_EVENT_CUSTOM_DOWNSTREAM_STICKY, 0);
   ASSERT_NE(sticky, nullptr);
   miketalk::UtteranceTimeline last;
@@ -331,9 +342,9 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
 
   // Duration and position in TIME once the whole text is known.
   gint64 duration = -1, position = -1;
-  EXPECT_TRUE(gst_element_query_duration(h->element, GST_FORMAT_TIME, &duration));
+  EXPECT_TRUE(gst_element_query_duration(el(h), GST_FORMAT_TIME, &duration));
   EXPECT_EQ(duration, static_cast<gint64>(sampleTime(next_offset, rate)));
-  EXPECT_TRUE(gst_element_query_position(h->element, GST_FORMAT_TIME, &position));
+  EXPECT_TRUE(gst_element_query_position(el(h), GST_FORMAT_TIME, &position));
   EXPECT_EQ(position, duration);
   gst_harness_teardown(h);
 }
@@ -342,7 +353,7 @@ TEST(FestivalSrc, DefaultsToTheUsHtsVoiceAt32kHzAndListsTheVoices) {
   GstHarness* h = newSource("Hello world.", nullptr);
   gchar* voice = nullptr;
   gchar* voices = nullptr;
-  g_object_get(h->element, "voice", &voice, "voices", &voices, nullptr);
+  g_object_get(el(h), "voice", &voice, "voices", &voices, nullptr);
   EXPECT_STREQ(voice, "cmu_us_slt_arctic_hts");
   EXPECT_STREQ(voices, "cmu_us_slt_arctic_hts,kal_diphone");
   g_free(voice);
@@ -441,17 +452,17 @@ void captureLog(const gchar*, GLogLevelFlags, const gchar* message, gpointer) { 
 TEST(FestivalSrc, RateOutOfRangeIsRefusedByThePropertyRange) {
   GstHarness* h = newSource("Hello.");
   guint handler = g_log_set_handler("GLib-GObject", G_LOG_LEVEL_WARNING, captureLog, nullptr);
-  g_object_set(h->element, "rate", 5.0, nullptr);
-  g_object_set(h->element, "rate", 0.1, nullptr);
+  g_object_set(el(h), "rate", 5.0, nullptr);
+  g_object_set(el(h), "rate", 0.1, nullptr);
   g_log_remove_handler("GLib-GObject", handler);
   ASSERT_EQ(g_logged.size(), 2u);
   EXPECT_EQ(g_logged[0], "value \"5.000000\" of type 'gdouble' is invalid or out of range for property 'rate' of type 'gdouble'");
   EXPECT_EQ(g_logged[1], "value \"0.100000\" of type 'gdouble' is invalid or out of range for property 'rate' of type 'gdouble'");
   gdouble rate = 0;
-  g_object_get(h->element, "rate", &rate, nullptr);
+  g_object_get(el(h), "rate", &rate, nullptr);
   EXPECT_EQ(rate, 1.0);
   GParamSpecDouble* spec =
-      G_PARAM_SPEC_DOUBLE(g_object_class_find_property(G_OBJECT_GET_CLASS(h->element), "rate"));
+      G_PARAM_SPEC_DOUBLE(g_object_class_find_property(G_OBJECT_GET_CLASS(el(h)), "rate"));
   EXPECT_EQ(spec->minimum, 0.25);
   EXPECT_EQ(spec->maximum, 4.0);
   gst_harness_teardown(h);
@@ -603,7 +614,7 @@ TEST(FestivalSrc, OneMegabyteOfTextStreamsWithMemoryBoundedByAFewUtterances) {
   }
   // Far from the end of the text, its duration is not known yet.
   gint64 duration = -1;
-  EXPECT_FALSE(gst_element_query_duration(h->element, GST_FORMAT_TIME, &duration));
+  EXPECT_FALSE(gst_element_query_duration(el(h), GST_FORMAT_TIME, &duration));
   const size_t grown = residentBytes() - std::min(residentBytes(), baseline);
   printf("resident memory: %zu bytes after 4 utterances, grew %zu bytes over the next 12\n", baseline, grown);
   // Each utterance here is about 5 s of 16 kHz audio (160 KB); the source
