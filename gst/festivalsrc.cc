@@ -17,6 +17,7 @@
 
 #include "common/error.h"
 #include "timeline-event.h"
+#include "timeline/lead_in.h"
 #include "tts/festival_engine.h"
 #include "tts/festival_uri.h"
 #include "tts/live_queue.h"
@@ -33,6 +34,8 @@ constexpr gboolean kDefaultIsLive = FALSE;
 // Live mode: the synthesis budget (ms) and the length of every buffer (ms).
 constexpr guint kDefaultLatencyMs = 100;
 constexpr int kLiveBlockMs = 20;
+// Live mode: what is left of Festival's leading pause (docs/live.md, Latency).
+constexpr int kLiveLeadInMs = 20;
 // Used only when Festival cannot say which voices are installed at class
 // initialisation (the element then fails at start with Festival's error).
 constexpr const char* kFallbackVoice = "kal_diphone";
@@ -477,9 +480,14 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
     GST_DEBUG_OBJECT(self, "live stream starts at running time %" GST_TIME_FORMAT, GST_TIME_ARGS(lv->origin));
   }
   const GstClockTime p = lv->origin + samplesToTime(st->next_start, rate);
-  // Decide this buffer as late as allowed: more time for Festival.
-  GstFlowReturn ret = waitUntil(self, p + latency);
-  if (ret != GST_FLOW_OK) return ret;
+  // Silence is decided as late as allowed (more time for Festival). Speech
+  // already made goes out at once, ahead of the clock: downstream (vismorph
+  // above all) then has the whole utterance when its first sample is due.
+  const bool speaking = st->current && st->current_pos < static_cast<int64_t>(st->current->samples.size());
+  if (!speaking) {
+    GstFlowReturn ret = waitUntil(self, p + latency);
+    if (ret != GST_FLOW_OK) return ret;
+  }
 
   if (self->cancel_requested->exchange(false)) {
     // What is queued goes; the sentence being spoken ends where it is due to.
@@ -543,6 +551,10 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
     }
     if (!item.started) {
       item.started = true;
+      // The stream is silent already: Festival's leading pause would only
+      // delay the voice.
+      miketalk::shortenLeadingPause(u.timeline, u.samples, "pau",
+                                    static_cast<int64_t>(rate) * kLiveLeadInMs / 1000);
       st->pending_live_messages.push_back(speakMessage("miketalk/speak-start", item.speech.id, p, false));
       if (item.speech.at_ns && p > static_cast<GstClockTime>(*item.speech.at_ns) + samplesToTime(block, rate))
         GST_ELEMENT_WARNING(self, STREAM, FORMAT,

@@ -30,6 +30,9 @@ GST_DEBUG_CATEGORY(gst_vismorph_debug);
 namespace {
 
 constexpr double kDefaultMaxDisplacement = 3.0;
+// Live pipelines: time to stretch an utterance and queue its first frames once
+// its audio is in (docs/live.md, Latency).
+constexpr guint kDefaultLatencyMs = 50;
 // Output audio buffers: about 64 ms at 16 kHz; any size works downstream.
 constexpr int64_t kAudioChunkSamples = 1024;
 
@@ -38,6 +41,7 @@ enum {
   PROP_MODEL,
   PROP_MAX_DISPLACEMENT,
   PROP_MAX_STRETCH,
+  PROP_LATENCY,
   PROP_LOADED_MODEL,
   PROP_MODEL_WIDTH,
   PROP_MODEL_HEIGHT,
@@ -68,13 +72,16 @@ struct Utterance {
   miketalk::FramePlan plan;
   std::vector<int16_t> samples;  // input audio received so far
   int64_t in_start = -1;         // input time of its first sample (segment time)
+  GstClockTime arrived = GST_CLOCK_TIME_NONE;  // clock time its first sample came in
 };
 
 struct UntimedRun {
   int64_t in_start = -1;
   int64_t out_start = 0;
-  int64_t samples = 0;  // passed through so far
-  int64_t frames = 0;   // pushed so far
+  int64_t in_samples = 0;  // taken in so far
+  int64_t samples = 0;     // passed through so far
+  int64_t to_drop = 0;     // live silence still to drop, to take back what stretching added
+  int64_t frames = 0;      // pushed so far
 };
 
 }  // namespace
@@ -95,7 +102,10 @@ struct VisMorphImpl {
   std::vector<int> map_to_model;  // phone map viseme index -> model viseme index
   int silence_viseme = -1;        // phone map index of '#'
 
-  // Longest utterance held back so far (the latency vismorph adds): GST_OBJECT_LOCK.
+  // The latency vismorph reports: the `latency` setting, or the longest an
+  // utterance was held back so far on the clock when that was longer.
+  // GST_OBJECT_LOCK.
+  guint latency_ms = kDefaultLatencyMs;
   GstClockTime held_back = 0;
 
   // flow_lock: the combiner (the streaming thread and the audio task).
@@ -116,6 +126,9 @@ struct VisMorphImpl {
   // (one silence phone, no words: a live festivalsrc while it has nothing to
   // say): shown as a '#' run without the no-timeline warning.
   bool announced_silence = false;
+  // Upstream is live (its LATENCY answer, asked at the first buffer).
+  bool live = false;
+  bool live_known = false;
   int64_t audio_offset = 0;     // output samples pushed on `audio`
   bool audio_discont = true;
   GstFlowReturn sticky_flow = GST_FLOW_OK;
@@ -161,6 +174,8 @@ void resetStream(GstVisMorph* self, bool keep_caps) {
   p->in_untimed = false;
   p->untimed = UntimedRun();
   p->announced_silence = false;
+  p->live = false;
+  p->live_known = false;
   p->audio_offset = 0;
   p->audio_discont = true;
   p->sticky_flow = GST_FLOW_OK;
@@ -238,8 +253,18 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
     p->untimed = UntimedRun();
     p->untimed.in_start = in_start;
     p->untimed.out_start = p->clock.begin(in_start, sampleTolerance(p->rate));
+    // Live: the time stretching added comes back out of the silence that
+    // follows, so the output returns to the clock (docs/live.md, Drift).
+    // Only announced silence is dropped; other audio is never lost.
+    if (p->live && p->announced_silence && p->clock.lead() > 0)
+      p->untimed.to_drop = gst_util_uint64_scale_int(static_cast<guint64>(p->clock.lead()), p->rate, GST_SECOND);
   }
   UntimedRun& u = p->untimed;
+  u.in_samples += count;
+  const int64_t drop = std::min(count, u.to_drop);
+  u.to_drop -= drop;
+  data += drop;
+  count -= drop;
   queueAudio(self, data, count, u.out_start, u.samples);
   u.samples += count;
   // Queue the frames that the audio so far covers completely; the last,
@@ -269,9 +294,55 @@ GstFlowReturn endUntimed(GstVisMorph* self) {
     p->video->queueFrames({{p->silence_viseme, p->silence_viseme, 0.0, pts, u.out_start + duration - pts}});
     ++u.frames;
   }
-  p->clock.end(duration, duration);
-  postPlanMessage(self, 0, false, u.out_start, duration, u.samples, u.samples, u.frames, 0);
+  p->clock.end(miketalk::samplesToNs(u.in_samples, p->rate), duration);
+  postPlanMessage(self, 0, false, u.out_start, duration, u.in_samples, u.samples, u.frames, 0);
   return GST_FLOW_OK;
+}
+
+GstClockTime clockNow(GstVisMorph* self) {
+  GstClock* clock = gst_element_get_clock(GST_ELEMENT(self));
+  if (clock == nullptr) return GST_CLOCK_TIME_NONE;
+  GstClockTime now = gst_clock_get_time(clock);
+  gst_object_unref(clock);
+  return now;
+}
+
+// An utterance is planned and stretched once all its audio is in: from its
+// first sample's arrival to now it was held back. When that is longer than
+// the latency reported so far, the latency grows (and a latency message
+// says so): an upstream that sends speech at the pace of the clock makes
+// vismorph hold back whole utterances, festivalsrc sends each at once.
+void noteHeldBack(GstVisMorph* self, GstClockTime arrived) {
+  GstClockTime now = clockNow(self);
+  if (!GST_CLOCK_TIME_IS_VALID(arrived) || !GST_CLOCK_TIME_IS_VALID(now) || now < arrived) return;
+  GstClockTime held = now - arrived;
+  GST_OBJECT_LOCK(self);
+  VisMorphImpl* p = self->impl;
+  GstClockTime reported = std::max<GstClockTime>(p->held_back, p->latency_ms * GST_MSECOND);
+  bool grew = held > reported;
+  if (grew) p->held_back = held;
+  GST_OBJECT_UNLOCK(self);
+  GST_LOG_OBJECT(self, "utterance held back %" GST_TIME_FORMAT, GST_TIME_ARGS(held));
+  if (grew) {
+    GST_INFO_OBJECT(self, "an utterance was held back %" GST_TIME_FORMAT ", more than the latency reported; raising it",
+                    GST_TIME_ARGS(held));
+    gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
+  }
+}
+
+// Whether upstream is live: live silence may be dropped to take back stretch.
+void learnLiveness(GstVisMorph* self) {
+  VisMorphImpl* p = self->impl;
+  if (p->live_known) return;
+  p->live_known = true;
+  GstQuery* query = gst_query_new_latency();
+  if (gst_pad_peer_query(self->sinkpad, query)) {
+    gboolean live = FALSE;
+    gst_query_parse_latency(query, &live, nullptr, nullptr);
+    p->live = live;
+  }
+  gst_query_unref(query);
+  GST_DEBUG_OBJECT(self, "upstream is %slive", p->live ? "" : "not ");
 }
 
 // The utterance's audio is complete: stretch it, queue it on `audio` and
@@ -316,12 +387,7 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
     return GST_FLOW_ERROR;
   }
 
-  GstClockTime held = static_cast<GstClockTime>(u.timeline.duration_ns());
-  GST_OBJECT_LOCK(self);
-  bool grew = held > p->held_back;
-  if (grew) p->held_back = held;
-  GST_OBJECT_UNLOCK(self);
-  if (grew) gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
+  noteHeldBack(self, u.arrived);
 
   int64_t out_duration = plan.outputDurationNs();
   postPlanMessage(self, u.timeline.id, true, out_start, out_duration, u.timeline.samples, plan.output_samples,
@@ -459,6 +525,7 @@ GstFlowReturn sinkChain(GstPad* /*pad*/, GstObject* parent, GstBuffer* buffer) {
     GST_ELEMENT_ERROR(self, RESOURCE, READ, ("vismorph could not read an audio buffer."), (nullptr));
     return GST_FLOW_ERROR;
   }
+  learnLiveness(self);
   const auto* data = reinterpret_cast<const int16_t*>(map.data);
   int64_t n = static_cast<int64_t>(map.size / sizeof(int16_t));
   int64_t pts = GST_BUFFER_PTS_IS_VALID(buffer) ? static_cast<int64_t>(GST_BUFFER_PTS(buffer)) : -1;
@@ -467,7 +534,10 @@ GstFlowReturn sinkChain(GstPad* /*pad*/, GstObject* parent, GstBuffer* buffer) {
     int64_t at = pts < 0 ? -1 : pts + miketalk::samplesToNs(used, p->rate);
     if (p->in_utterance) {
       Utterance& u = p->utterance;
-      if (u.samples.empty()) u.in_start = at;
+      if (u.samples.empty()) {
+        u.in_start = at;
+        u.arrived = clockNow(self);
+      }
       int64_t want = u.timeline.samples - static_cast<int64_t>(u.samples.size());
       int64_t take = std::min(want, n - used);
       u.samples.insert(u.samples.end(), data + used, data + used + take);
@@ -666,10 +736,10 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
       gboolean live = FALSE;
       GstClockTime min = 0, max = GST_CLOCK_TIME_NONE;
       gst_query_parse_latency(query, &live, &min, &max);
-      // vismorph plans and stretches whole utterances, so it holds back the
-      // longest utterance seen so far (a latency message says when it grows).
+      // vismorph plans and stretches whole utterances: its setting, or the
+      // longest it held one back when that was longer (see noteHeldBack).
       GST_OBJECT_LOCK(self);
-      GstClockTime held = p->held_back;
+      GstClockTime held = std::max<GstClockTime>(p->held_back, p->latency_ms * GST_MSECOND);
       GST_OBJECT_UNLOCK(self);
       min += held;
       if (GST_CLOCK_TIME_IS_VALID(max)) max += held;
@@ -845,11 +915,15 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
       self->impl->max_stretch = v;
       break;
     }
+    case PROP_LATENCY:
+      self->impl->latency_ms = g_value_get_uint(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
   }
   GST_OBJECT_UNLOCK(self);
+  if (id == PROP_LATENCY) gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
 
 void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
@@ -865,6 +939,9 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
       break;
     case PROP_MAX_STRETCH:
       g_value_set_double(value, p->max_stretch);
+      break;
+    case PROP_LATENCY:
+      g_value_set_uint(value, p->latency_ms);
       break;
     case PROP_LOADED_MODEL:
       g_value_set_string(value, p->model ? p->model_dir.c_str() : nullptr);
@@ -932,6 +1009,17 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
                           0.0, 100.0, 0.0,
                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                    GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      gobject_class, PROP_LATENCY,
+      g_param_spec_uint("latency", "Latency (ms)",
+                        "Live pipelines: the time allowed to stretch an utterance and queue its first frames "
+                        "once all its audio is in, reported in the LATENCY query. When an utterance is held back "
+                        "longer (an upstream that sends speech at the pace of the clock rather than each "
+                        "utterance at once, as festivalsrc does), vismorph reports that instead and posts a "
+                        "latency message",
+                        0, 60000, kDefaultLatencyMs,
+                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                 GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_LOADED_MODEL,
       g_param_spec_string("loaded-model", "Loaded model", "Directory of the face model in use (from READY on)",

@@ -36,6 +36,9 @@ class OutputClock {
   bool started() const { return started_; }
   int64_t inputEnd() const { return in_end_; }    // where the last run's input ended
   int64_t outputEnd() const { return out_end_; }  // where the last run's output ended
+  // How far the output is ahead of the input after the last run (what
+  // stretching added and nothing has taken back yet; ns).
+  int64_t lead() const { return out_end_ - in_end_; }
 
  private:
   bool started_ = false;

@@ -534,3 +534,30 @@ TEST(LiveFestivalSrc, TextPadInvalidUtf8WarnsLikeThePropertyAndMarkupIsStripped)
   EXPECT_EQ(p.warnings.back().rfind("The timed text is not valid Pango markup (", 0), 0u) << p.warnings.back();
   EXPECT_EQ(p.queued(), 0u);
 }
+
+TEST(LiveFestivalSrc, FestivalsLeadingPauseIsCutTo20MsForEachTextNotBetweenItsSentences) {
+  LivePipeline p;
+  p.play();
+  p.speak("Hello world. Goodbye.");
+  std::vector<miketalk::UtteranceTimeline> said;
+  while (said.size() < 2) {
+    GstStructure* s = p.waitFor("miketalk/utterance");
+    ASSERT_TRUE(s);
+    miketalk::UtteranceTimeline t;
+    GstClockTime start;
+    std::string error;
+    ASSERT_TRUE(miketalk::parseUtteranceStructure(s, &t, &start, &error)) << error;
+    gst_structure_free(s);
+    if (!t.words.empty()) said.push_back(t);
+  }
+  // The stream was silent already: 20 ms of Festival's pause are left.
+  ASSERT_GE(said[0].phones.size(), 2u);
+  EXPECT_EQ(said[0].phones[0].name, "pau");
+  EXPECT_EQ(said[0].phones[0].end_ns, 20 * GST_MSECOND);
+  EXPECT_EQ(said[0].words[0].text, "Hello");
+  EXPECT_GE(said[0].words[0].start_ns, 20 * GST_MSECOND);
+  // Between the sentences of one text the pause is speech's own.
+  EXPECT_EQ(said[1].phones[0].name, "pau");
+  EXPECT_GT(said[1].phones[0].end_ns, 100 * GST_MSECOND);
+  EXPECT_EQ(said[1].phones.back().end_ns, said[1].duration_ns());
+}

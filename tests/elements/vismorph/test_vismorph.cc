@@ -4,6 +4,7 @@
 // state cycling and the bad-input errors. The element is linked into this
 // program and registered statically (see main()).
 #include <gst/check/gstharness.h>
+#include <gst/check/gsttestclock.h>
 #include <gst/gst.h>
 #include <gst/video/video.h>
 #include <gtest/gtest.h>
@@ -419,22 +420,144 @@ TEST(VisMorph, FlushingResetsBothPadsAndTheTimeline) {
   unrefAll(audio);
 }
 
-TEST(VisMorph, LatencyIsUpstreamsPlusTheLongestUtteranceHeldBack) {
+// The element's clock is the harness's test clock: time passes only when the
+// test says so.
+void advanceClock(VisMorphHarness& h, GstClockTime by) {
+  GstClock* clock = gst_element_get_clock(h.video()->element);
+  ASSERT_TRUE(clock != nullptr && GST_IS_TEST_CLOCK(clock));
+  gst_test_clock_advance_time(GST_TEST_CLOCK(clock), static_cast<GstClockTimeDiff>(by));
+  gst_object_unref(clock);
+}
+
+TEST(VisMorph, LatencyIsUpstreamsPlusItsSetting) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
   gst_harness_set_upstream_latency(h.video(), 10 * GST_MSECOND);
   ASSERT_TRUE(h.play());
-  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND);
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 50 * GST_MSECOND);
+  EXPECT_EQ(gst_harness_query_latency(h.audio()), 10 * GST_MSECOND + 50 * GST_MSECOND);
+  // An utterance whose audio comes at once (festivalsrc's way) holds nothing back.
   UtteranceTimeline t = helloWorld();
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
   ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
-  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 950 * GST_MSECOND);
-  EXPECT_EQ(gst_harness_query_latency(h.audio()), 10 * GST_MSECOND + 950 * GST_MSECOND);
-  BusMessages m = h.messages();
-  EXPECT_EQ(m.latency, 1);
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 50 * GST_MSECOND);
+  EXPECT_EQ(h.messages().latency, 0);
+  g_object_set(h.video()->element, "latency", 120u, nullptr);
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 120 * GST_MSECOND);
+  EXPECT_EQ(h.messages().latency, 1);
   ASSERT_TRUE(h.pushEos());
   std::vector<GstBuffer*> video = h.takeVideo();
   unrefAll(video);
+}
+
+TEST(VisMorph, LatencyGrowsToTheLongestAnUtteranceWasHeldBack) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  gst_harness_set_upstream_latency(h.video(), 10 * GST_MSECOND);
+  ASSERT_TRUE(h.play());
+  // Audio at the pace of the clock: the utterance is held until its last sample.
+  UtteranceTimeline t = helloWorld();
+  std::vector<int16_t> audio = tone(t.samples);
+  std::vector<int16_t> head(audio.begin(), audio.begin() + 800), rest(audio.begin() + 800, audio.end());
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(head, 0), GST_FLOW_OK);
+  advanceClock(h, 900 * GST_MSECOND);
+  ASSERT_EQ(h.pushAudio(rest, samplesToNs(800, kRate)), GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 900 * GST_MSECOND);
+  EXPECT_EQ(gst_harness_query_latency(h.audio()), 10 * GST_MSECOND + 900 * GST_MSECOND);
+  EXPECT_EQ(h.messages().latency, 1);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  unrefAll(video);
+}
+
+// A live festivalsrc's silence: one `pau` timeline per block.
+GstFlowReturn pushLiveSilence(VisMorphHarness& h, GstClockTime at, int64_t blocks, int64_t block_samples) {
+  for (int64_t i = 0; i < blocks; ++i) {
+    UtteranceTimeline s = makeTimeline(100 + static_cast<uint64_t>(i), {{"pau", 20}});
+    s.samples = block_samples;
+    s.phones[0].end_ns = s.duration_ns();
+    GstClockTime pts = at + samplesToNs(i * block_samples, kRate);
+    if (!h.pushUtteranceEvent(s, pts)) return GST_FLOW_ERROR;
+    GstFlowReturn r = h.pushAudio(std::vector<int16_t>(static_cast<size_t>(block_samples)), pts);
+    if (r != GST_FLOW_OK) return r;
+  }
+  return GST_FLOW_OK;
+}
+
+TEST(VisMorph, LiveSilenceTakesBackWhatStretchingAdded) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"max-displacement", "0.4"}});
+  ASSERT_TRUE(h.play());  // the harness upstream answers the LATENCY query as live
+  UtteranceTimeline t = helloWorld();
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.4);
+  const int64_t added = plan.output_samples - t.samples;
+  const int64_t block = kRate / 50;
+  const int64_t blocks = added / block + 10;  // more silence than the stretch added
+  ASSERT_GT(added, 0) << "the test needs a plan that oversamples";
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  const GstClockTime silence_in = samplesToNs(t.samples, kRate);
+  ASSERT_EQ(pushLiveSilence(h, silence_in, blocks, block), GST_FLOW_OK);
+  const int64_t in_samples = t.samples + blocks * block;
+  // The next utterance lands where its input is: the stretch was all taken back.
+  UtteranceTimeline next = helloWorld(2);
+  const GstClockTime next_in = samplesToNs(in_samples, kRate);
+  ASSERT_TRUE(h.pushUtteranceEvent(next, next_in));
+  ASSERT_EQ(h.pushAudio(tone(next.samples), next_in), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+
+  // Out: the stretched utterance, the silence less what the stretch added
+  // (to the sample: the lead is dropped rounded down), the next utterance.
+  const int64_t dropped = static_cast<int64_t>(gst_util_uint64_scale_int(
+      static_cast<guint64>(samplesToNs(plan.output_samples, kRate) - samplesToNs(t.samples, kRate)), kRate,
+      GST_SECOND));
+  EXPECT_GE(dropped, added - 1);
+  EXPECT_LE(dropped, added);
+  FramePlan next_plan = expectedPlan(next, model(), 30, 1, 0.4);
+  const int64_t kept = blocks * block - dropped;
+  EXPECT_EQ(totalSamples(audio), plan.output_samples + kept + next_plan.output_samples);
+  expectContinuousAudio(audio, 0);
+  // The next utterance's audio starts on its input time, within a sample.
+  int64_t at = 0;
+  bool found = false;
+  for (GstBuffer* buf : audio) {
+    if (at == plan.output_samples + kept) {
+      found = true;
+      EXPECT_LE(next_in - GST_BUFFER_PTS(buf), samplesToNs(1, kRate) + 1);
+    }
+    at += static_cast<int64_t>(gst_buffer_get_size(buf) / 2);
+  }
+  EXPECT_TRUE(found) << "no audio buffer starts where the next utterance does";
+  // Frames: the first utterance's plan, '#' frames over the kept silence,
+  // the next utterance's plan from its input time.
+  expectVideoFollowsPlan(video, 0, plan, 0, model());
+  ASSERT_GE(video.size(), plan.frames.size() + next_plan.frames.size());
+  const size_t next_first = video.size() - next_plan.frames.size();
+  expectVideoFollowsPlan(video, next_first, next_plan, GST_BUFFER_PTS(video[next_first]), model());
+  EXPECT_LE(next_in - GST_BUFFER_PTS(video[next_first]), samplesToNs(1, kRate) + 1);
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, AudioWithoutATimelineIsNeverDroppedToTakeBackTheStretch) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"max-displacement", "0.4"}});
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.4);
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_EQ(h.pushAudio(tone(16000), samplesToNs(t.samples, kRate)), GST_FLOW_OK);  // no timeline
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  EXPECT_EQ(totalSamples(audio), plan.output_samples + 16000);
+  expectContinuousAudio(audio, 0);
+  unrefAll(video);
+  unrefAll(audio);
 }
 
 TEST(VisMorph, AnUnlinkedAudioPadIsNormal) {
