@@ -30,9 +30,10 @@ GST_DEBUG_CATEGORY(gst_vismorph_debug);
 namespace {
 
 constexpr double kDefaultMaxDisplacement = 3.0;
-// Live pipelines: time to stretch an utterance and queue its first frames once
-// its audio is in (docs/live.md, Latency).
-constexpr guint kDefaultLatencyMs = 50;
+// Live pipelines: time to stretch an utterance's first 100 ms and queue them
+// with their frames once its audio is in; measured at 1-3 ms on 2 loaded
+// cores (docs/live.md, Latency), the rest is margin for rendering.
+constexpr guint kDefaultLatencyMs = 30;
 // Output audio buffers: about 64 ms at 16 kHz; any size works downstream.
 constexpr int64_t kAudioChunkSamples = 1024;
 
@@ -345,8 +346,14 @@ void learnLiveness(GstVisMorph* self) {
   GST_DEBUG_OBJECT(self, "upstream is %slive", p->live ? "" : "not ");
 }
 
-// The utterance's audio is complete: stretch it, queue it on `audio` and
-// render its frames on `src`.
+// Output queued at a time while an utterance is stretched: the first piece
+// goes out after one segment's work, not the whole utterance's.
+constexpr int64_t kQueueAheadNs = 100 * GST_MSECOND;
+
+// The utterance's audio is complete: stretch it diphone by diphone, and queue
+// each piece of audio on `audio`, then the frames it covers on `src`. The
+// audio goes first, so that a muxer waiting for it never stalls the thread
+// that renders the frames.
 GstFlowReturn finishUtterance(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
   p->in_utterance = false;
@@ -354,59 +361,69 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   p->utterance = Utterance();
   const miketalk::FramePlan& plan = u.plan;
 
-  int64_t out_start = p->clock.begin(u.in_start, sampleTolerance(p->rate));
-  std::vector<int16_t> out;
+  const int64_t out_start = p->clock.begin(u.in_start, sampleTolerance(p->rate));
+  const int64_t out_duration = plan.outputDurationNs();
   int oversampled = 0;
-  bool stretch = false;
+  std::vector<miketalk::StretchRequest> requests;
+  requests.reserve(plan.segments.size());
   for (const auto& seg : plan.segments) {
     oversampled += seg.oversampled ? 1 : 0;
-    stretch = stretch || seg.out_samples != seg.in_samples;
+    requests.push_back({seg.in_samples, seg.out_samples});
   }
-  if (!stretch) {
-    out = std::move(u.samples);
-  } else {
-    std::vector<miketalk::StretchRequest> requests;
-    requests.reserve(plan.segments.size());
-    for (const auto& seg : plan.segments) requests.push_back({seg.in_samples, seg.out_samples});
-    try {
-      miketalk::SegmentStretcher stretcher(p->rate);
-      stretcher.stretch(u.samples, requests, out);
-    } catch (const std::exception& e) {
-      GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not stretch utterance %" G_GUINT64_FORMAT "'s audio.",
-                                               u.timeline.id),
-                        ("%s", e.what()));
-      return GST_FLOW_ERROR;
+  postPlanMessage(self, u.timeline.id, true, out_start, out_duration, u.timeline.samples, plan.output_samples,
+                  static_cast<int64_t>(plan.frames.size()), oversampled);
+
+  const int fps_n = plan.fps_n, fps_d = plan.fps_d;
+  size_t next_frame = 0;
+  // Queues the frames that start before `until_ns` (utterance time).
+  auto queueFramesBefore = [&](int64_t until_ns) {
+    std::vector<miketalk::FrameJob> frames;
+    for (; next_frame < plan.frames.size(); ++next_frame) {
+      GstClockTime pts = gst_util_uint64_scale(next_frame, fps_d * GST_SECOND, fps_n);
+      if (static_cast<int64_t>(pts) >= until_ns) break;
+      GstClockTime next = std::min<GstClockTime>(gst_util_uint64_scale(next_frame + 1, fps_d * GST_SECOND, fps_n),
+                                                 static_cast<GstClockTime>(out_duration));
+      const miketalk::PlannedFrame& f = plan.frames[next_frame];
+      frames.push_back({f.from_viseme, f.to_viseme, f.alpha, out_start + pts, next - pts});
     }
+    if (!frames.empty()) p->video->queueFrames(std::move(frames));
+  };
+
+  std::vector<int16_t> piece;
+  int64_t queued = 0;  // output samples queued so far
+  bool first = true;
+  try {
+    miketalk::SegmentStretcher stretcher(p->rate);
+    stretcher.begin(u.samples, requests);
+    bool more = true;
+    while (more) {
+      more = stretcher.next(piece);
+      const bool full = miketalk::samplesToNs(static_cast<int64_t>(piece.size()), p->rate) >= kQueueAheadNs;
+      if (!full && more) continue;
+      if (queued + static_cast<int64_t>(piece.size()) > plan.output_samples) break;  // checked below
+      queueAudio(self, piece.data(), static_cast<int64_t>(piece.size()), out_start, queued);
+      queued += static_cast<int64_t>(piece.size());
+      piece.clear();
+      if (first) {
+        noteHeldBack(self, u.arrived);
+        first = false;
+      }
+      queueFramesBefore(more ? miketalk::samplesToNs(queued, p->rate) : out_duration);
+    }
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, STREAM, FAILED,
+                      ("vismorph could not stretch utterance %" G_GUINT64_FORMAT "'s audio.", u.timeline.id),
+                      ("%s", e.what()));
+    return GST_FLOW_ERROR;
   }
-  if (static_cast<int64_t>(out.size()) != plan.output_samples) {
+  if (queued != plan.output_samples || next_frame != plan.frames.size()) {
     // The plan and the stretcher are unit-tested to agree; never push a
     // timeline that would drift from the video.
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph's audio stretch gave the wrong length."),
-                      ("utterance %" G_GUINT64_FORMAT ": %zu samples, the plan says %" G_GINT64_FORMAT,
-                       u.timeline.id, out.size(), plan.output_samples));
+                      ("utterance %" G_GUINT64_FORMAT ": %" G_GINT64_FORMAT " samples, the plan says %" G_GINT64_FORMAT,
+                       u.timeline.id, queued + static_cast<int64_t>(piece.size()), plan.output_samples));
     return GST_FLOW_ERROR;
   }
-
-  noteHeldBack(self, u.arrived);
-
-  int64_t out_duration = plan.outputDurationNs();
-  postPlanMessage(self, u.timeline.id, true, out_start, out_duration, u.timeline.samples, plan.output_samples,
-                  static_cast<int64_t>(plan.frames.size()), oversampled);
-  // The audio goes first, so that a muxer waiting for it never stalls the
-  // thread that renders the frames.
-  queueAudio(self, out.data(), static_cast<int64_t>(out.size()), out_start, 0);
-
-  int fps_n = plan.fps_n, fps_d = plan.fps_d;
-  std::vector<miketalk::FrameJob> frames;
-  frames.reserve(plan.frames.size());
-  for (size_t k = 0; k < plan.frames.size(); ++k) {
-    const miketalk::PlannedFrame& f = plan.frames[k];
-    GstClockTime pts = gst_util_uint64_scale(k, fps_d * GST_SECOND, fps_n);
-    GstClockTime next = std::min<GstClockTime>(gst_util_uint64_scale(k + 1, fps_d * GST_SECOND, fps_n),
-                                               static_cast<GstClockTime>(out_duration));
-    frames.push_back({f.from_viseme, f.to_viseme, f.alpha, out_start + pts, next - pts});
-  }
-  p->video->queueFrames(std::move(frames));
   p->clock.end(miketalk::samplesToNs(u.timeline.samples, p->rate), out_duration);
   return GST_FLOW_OK;
 }
@@ -1012,8 +1029,8 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
   g_object_class_install_property(
       gobject_class, PROP_LATENCY,
       g_param_spec_uint("latency", "Latency (ms)",
-                        "Live pipelines: the time allowed to stretch an utterance and queue its first frames "
-                        "once all its audio is in, reported in the LATENCY query. When an utterance is held back "
+                        "Live pipelines: the time allowed to stretch the start of an utterance and render its "
+                        "first frames once all its audio is in, reported in the LATENCY query. When an utterance is held back "
                         "longer (an upstream that sends speech at the pace of the clock rather than each "
                         "utterance at once, as festivalsrc does), vismorph reports that instead and posts a "
                         "latency message",

@@ -55,9 +55,13 @@ int16_t toSample(float v) {
 struct SegmentStretcher::Impl {
   int rate = 0;
   soundtouch::SoundTouch touch;
+  std::vector<int16_t> input;    // the whole input, for pass-through segments
   std::vector<float> x;          // the whole input as float
   std::vector<float> stretched;  // SoundTouch's output of one window
   std::vector<float> y;          // one segment's output
+  std::vector<StretchRequest> segments;  // of the input begin() took
+  size_t next_segment = 0;
+  int64_t next_input = 0;  // where next_segment starts in x
 
   void runSoundTouch(int64_t w0, int64_t w1, double tempo) {
     touch.clear();
@@ -173,9 +177,8 @@ SegmentStretcher::SegmentStretcher(int sample_rate) : impl_(std::make_unique<Imp
 
 SegmentStretcher::~SegmentStretcher() = default;
 
-void SegmentStretcher::stretch(const std::vector<int16_t>& in, const std::vector<StretchRequest>& segments,
-                               std::vector<int16_t>& out) {
-  int64_t covered = 0, wanted = 0;
+void SegmentStretcher::begin(const std::vector<int16_t>& in, const std::vector<StretchRequest>& segments) {
+  int64_t covered = 0;
   for (size_t i = 0; i < segments.size(); ++i) {
     const StretchRequest& s = segments[i];
     if (s.in_samples < 0 || s.out_samples < 0) {
@@ -189,28 +192,43 @@ void SegmentStretcher::stretch(const std::vector<int16_t>& in, const std::vector
                   "segment stretcher");
     }
     covered += s.in_samples;
-    wanted += s.out_samples;
   }
   if (covered != static_cast<int64_t>(in.size())) {
     throw Error("the segments cover " + std::to_string(covered) + " input samples but the input has " +
                     std::to_string(in.size()),
                 "segment stretcher");
   }
-
   Impl& d = *impl_;
+  d.input = in;
   d.x.resize(in.size());
   for (size_t i = 0; i < in.size(); ++i) d.x[i] = static_cast<float>(in[i]) / 32768.0f;
+  d.segments = segments;
+  d.next_segment = 0;
+  d.next_input = 0;
+}
 
+bool SegmentStretcher::next(std::vector<int16_t>& out) {
+  Impl& d = *impl_;
+  if (d.next_segment >= d.segments.size()) return false;
+  const StretchRequest& s = d.segments[d.next_segment++];
+  const int64_t a = d.next_input;
+  d.next_input += s.in_samples;
+  if (s.out_samples == s.in_samples) {
+    out.insert(out.end(), d.input.begin() + a, d.input.begin() + a + s.in_samples);
+  } else if (s.out_samples > 0) {
+    d.stretchOne(a, s.in_samples, s.out_samples);
+    for (float v : d.y) out.push_back(toSample(v));
+  }
+  return true;
+}
+
+void SegmentStretcher::stretch(const std::vector<int16_t>& in, const std::vector<StretchRequest>& segments,
+                               std::vector<int16_t>& out) {
+  begin(in, segments);
+  int64_t wanted = 0;
+  for (const StretchRequest& s : segments) wanted += s.out_samples;
   out.reserve(out.size() + static_cast<size_t>(wanted));
-  int64_t a = 0;
-  for (const StretchRequest& s : segments) {
-    if (s.out_samples == s.in_samples) {
-      out.insert(out.end(), in.begin() + a, in.begin() + a + s.in_samples);
-    } else if (s.out_samples > 0) {
-      d.stretchOne(a, s.in_samples, s.out_samples);
-      for (float v : d.y) out.push_back(toSample(v));
-    }
-    a += s.in_samples;
+  while (next(out)) {
   }
 }
 

@@ -25,6 +25,14 @@ class SegmentStretcher {
   void stretch(const std::vector<int16_t>& in, const std::vector<StretchRequest>& segments,
                std::vector<int16_t>& out);
 
+  // The same, one segment at a time, for a caller that sends the output on
+  // before the rest is made (vismorph in a live pipeline): begin() checks the
+  // segments and takes a copy of `in`; each next() appends exactly the next
+  // segment's out_samples to `out`, and returns false once none is left.
+  // Output is identical to stretch().
+  void begin(const std::vector<int16_t>& in, const std::vector<StretchRequest>& segments);
+  bool next(std::vector<int16_t>& out);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -28,6 +28,9 @@ if system_python.found() and is_variable('default_model')
   test('live-face',
     system_python, args : [files('test_live_face.py')],
     env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 60)
+  test('live-drift',
+    system_python, args : [files('test_live_drift.py')],
+    env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 90)
   test('live-rtp',
     system_python, args : [files('test_rtp.py')],
     env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 120)

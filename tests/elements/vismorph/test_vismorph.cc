@@ -433,14 +433,14 @@ TEST(VisMorph, LatencyIsUpstreamsPlusItsSetting) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
   gst_harness_set_upstream_latency(h.video(), 10 * GST_MSECOND);
   ASSERT_TRUE(h.play());
-  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 50 * GST_MSECOND);
-  EXPECT_EQ(gst_harness_query_latency(h.audio()), 10 * GST_MSECOND + 50 * GST_MSECOND);
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 30 * GST_MSECOND);
+  EXPECT_EQ(gst_harness_query_latency(h.audio()), 10 * GST_MSECOND + 30 * GST_MSECOND);
   // An utterance whose audio comes at once (festivalsrc's way) holds nothing back.
   UtteranceTimeline t = helloWorld();
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
   ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
-  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 50 * GST_MSECOND);
+  EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 30 * GST_MSECOND);
   EXPECT_EQ(h.messages().latency, 0);
   g_object_set(h.video()->element, "latency", 120u, nullptr);
   EXPECT_EQ(gst_harness_query_latency(h.video()), 10 * GST_MSECOND + 120 * GST_MSECOND);

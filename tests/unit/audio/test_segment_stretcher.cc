@@ -70,6 +70,26 @@ TEST(SegmentStretcher, ExactLengthsForManySegmentCombinations) {
   }
 }
 
+TEST(SegmentStretcher, OneSegmentAtATimeGivesTheSameSamplesAsTheWhole) {
+  const auto in = testSignal(16000, 2);
+  const std::vector<StretchRequest> segments = {{3000, 3000}, {2000, 3100}, {4000, 4000}, {1500, 2400},
+                                                {500, 500},   {3000, 2200}, {2000, 2000}};
+  SegmentStretcher whole(kRate), stepwise(kRate);
+  std::vector<int16_t> expected, got;
+  whole.stretch(in, segments, expected);
+  stepwise.begin(in, segments);
+  size_t steps = 0;
+  int64_t wanted = 0;
+  while (stepwise.next(got)) {
+    wanted += segments[steps].out_samples;
+    ++steps;
+    ASSERT_EQ(static_cast<int64_t>(got.size()), wanted) << "after segment " << steps - 1;
+  }
+  EXPECT_EQ(steps, segments.size());
+  EXPECT_FALSE(stepwise.next(got));
+  EXPECT_EQ(got, expected);
+}
+
 TEST(SegmentStretcher, PassThroughSegmentsAreByteIdentical) {
   const auto in = testSignal(16000, 1);
   const std::vector<StretchRequest> segments = {{3000, 3000}, {2000, 3100}, {4000, 4000}, {1500, 2400},

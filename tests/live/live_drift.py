@@ -1,0 +1,93 @@
+"""A live run of festivalsrc ! vismorph with a sentence every few seconds,
+ended by EOS once the last sentence's stretch has had the silence to be taken
+back. Used by the drift test (short) and by bench_live.py (10 minutes).
+
+Records, per pad, the end (PTS + duration) of the last buffer: festivalsrc's
+output (the input to vismorph, on the clock's pace), vismorph's `audio` and
+`src`; and each utterance's plan (input and output durations)."""
+import threading
+import time
+
+import gi
+
+gi.require_version("Gst", "1.0")
+from gi.repository import Gst  # noqa: E402
+
+PIPELINE = ("festivalsrc name=voice is-live=true voice=kal_diphone ! vismorph name=face "
+            "! video/x-raw,framerate=30/1 ! fakesink name=v sync=true face.audio ! fakesink name=a sync=true")
+
+
+class DriftRun:
+    def __init__(self, sentence, every_s):
+        self.sentence = sentence
+        self.every_s = every_s
+        self.ends = {}
+        self.plans = []  # (input ns, output ns) of each spoken utterance
+        self.problems = []
+        self.lead_at_speech = []  # vismorph's output start minus input start, per utterance (ns)
+        self.eos = threading.Event()
+        self.cond = threading.Condition()
+        self.pipeline = Gst.parse_launch(PIPELINE)
+        voice = self.pipeline.get_by_name("voice")
+        face = self.pipeline.get_by_name("face")
+        self._probe(voice.get_static_pad("src"), "in")
+        self._probe(face.get_static_pad("audio"), "audio")
+        self._probe(face.get_static_pad("src"), "video")
+        bus = self.pipeline.get_bus()
+        bus.set_sync_handler(self._on_message)
+
+    def _probe(self, pad, name):
+        def on_data(_pad, info):
+            if info.type & Gst.PadProbeType.BUFFER:
+                b = info.get_buffer()
+                with self.cond:
+                    self.ends[name] = b.pts + b.duration
+            return Gst.PadProbeReturn.OK
+        pad.add_probe(Gst.PadProbeType.BUFFER, on_data)
+
+    def _on_message(self, _bus, msg):
+        if msg.type == Gst.MessageType.EOS:
+            self.eos.set()
+        elif msg.type in (Gst.MessageType.WARNING, Gst.MessageType.ERROR):
+            err, _ = msg.parse_warning() if msg.type == Gst.MessageType.WARNING else msg.parse_error()
+            with self.cond:
+                self.problems.append(err.message)
+            if msg.type == Gst.MessageType.ERROR:
+                self.eos.set()
+        elif msg.type == Gst.MessageType.LATENCY:
+            self.pipeline.call_async(lambda p: p.recalculate_latency())
+        elif msg.type == Gst.MessageType.ELEMENT:
+            s = msg.get_structure()
+            if s.has_name("miketalk/vismorph-plan") and s.get_value("timed"):
+                rate = s.get_value("rate")
+                with self.cond:
+                    self.plans.append((s.get_value("input-samples") * Gst.SECOND // rate, s.get_value("duration")))
+                    self.cond.notify_all()
+        return Gst.BusSyncReply.PASS
+
+    def run(self, seconds):
+        """Speaks every `every_s` for `seconds`, then waits for the last
+        stretch to be taken back (its added time plus a margin) and ends with
+        EOS. Returns the running time at EOS (ns)."""
+        self.pipeline.set_state(Gst.State.PLAYING)
+        voice = self.pipeline.get_by_name("voice")
+        start = time.monotonic()
+        spoken = 0
+        while time.monotonic() - start < seconds:
+            voice.emit("speak", self.sentence)
+            spoken += 1
+            time.sleep(self.every_s)
+        with self.cond:
+            self.cond.wait_for(lambda: len(self.plans) >= spoken or self.problems, timeout=60)
+            added = max(0, self.plans[-1][1] - self.plans[-1][0]) if self.plans else 0
+        time.sleep(added / Gst.SECOND + 1.0)
+        clock = self.pipeline.get_clock()
+        running = clock.get_time() - self.pipeline.get_base_time()
+        self.pipeline.send_event(Gst.Event.new_eos())
+        self.eos.wait(30)
+        q = Gst.Query.new_latency()
+        self.pipeline.query(q)
+        self.latency = q.parse_latency()[1]
+        self.pipeline.set_state(Gst.State.NULL)
+        self.spoken = spoken
+        return running
