@@ -7,7 +7,10 @@
   cpu: process CPU time of the live RTP sender (tests/live/rtp_pipelines.py)
   at 30 fps over a run with a sentence every few seconds, as % of one core.
 
-  meson devenv -C <build> /usr/bin/python3 tests/live/bench_live.py [seconds]
+  meson devenv -C <build> /usr/bin/python3 tests/live/bench_live.py [seconds [drift-seconds]]
+
+  drift: tests/live/live_drift.py for drift-seconds (600 for the 10-minute
+  figure), a ten-word sentence every 6 s, then silence and EOS.
 """
 import resource
 import sys
@@ -20,6 +23,7 @@ gi.require_version("Gst", "1.0")
 from gi.repository import GLib, Gst  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from live_drift import DriftRun  # noqa: E402
 from rtp_pipelines import SENDER  # noqa: E402
 
 TEN_WORDS = "Please tell me the quickest way to the train station."
@@ -27,26 +31,34 @@ VOICED = 1000
 
 
 def latency(voice, with_face):
+    """Clock times (ms after `speak`) at which the sinks render: the first
+    voiced sample (|s| > VOICED, to the sample: the handoff comes when the
+    buffer's first sample is due), the first frame that is not the silence
+    frame byte for byte, and the first where the mouth visibly moved (luma
+    changed by > 40 on 0.2% of the face)."""
     face = (" ! vismorph name=face ! video/x-raw,framerate=30/1 ! videoconvert ! video/x-raw,format=I420 "
             "! fakesink name=v sync=true signal-handoffs=true face.audio") if with_face else ""
     p = Gst.parse_launch(f"festivalsrc name=voice is-live=true silence-timeline=false voice={voice}{face} "
                          "! fakesink name=a sync=true signal-handoffs=true")
     clock_at = {}
-    state = {"t0": None, "first": None}
+    state = {"t0": None, "first": None, "rate": None}
     done = threading.Event()
 
     def now():
         return p.get_clock().get_time()
 
-    def on_audio(_sink, buf, _pad):
+    def on_audio(_sink, buf, pad):
         if state["t0"] is None or "audio" in clock_at:
             return
+        t = now()
+        rate = pad.get_current_caps().get_structure(0).get_value("rate")
         ok, m = buf.map(Gst.MapFlags.READ)
-        loud = any(abs(s) > VOICED for s in memoryview(m.data).cast("h"))
+        samples = memoryview(m.data).cast("h")
+        first = next((i for i, s in enumerate(samples) if abs(s) > VOICED), None)
         buf.unmap(m)
-        if loud:
-            clock_at["audio"] = now()
-            if not with_face or "video" in clock_at:
+        if first is not None:
+            clock_at["audio"] = t + first * Gst.SECOND // rate
+            if not with_face or "visible" in clock_at:
                 done.set()
 
     def on_video(_sink, buf, pad):
@@ -58,11 +70,13 @@ def latency(voice, with_face):
         if state["first"] is None:
             state["first"] = luma
             return
-        if state["t0"] is None or "video" in clock_at:
+        if state["t0"] is None or "visible" in clock_at:
             return
+        if "video" not in clock_at and luma != state["first"]:
+            clock_at["video"] = now()
         changed = sum(1 for i in range(0, n, 7) if abs(luma[i] - state["first"][i]) > 40)
         if changed > 0.002 * n / 7:
-            clock_at["video"] = now()
+            clock_at["visible"] = now()
             if "audio" in clock_at:
                 done.set()
 
@@ -93,12 +107,16 @@ def latency(voice, with_face):
     p.get_by_name("voice").emit("speak", TEN_WORDS)
     done.wait(30)
     base = p.get_base_time()
+    q = Gst.Query.new_latency()
+    p.query(q)
+    lat = q.parse_latency()[1]
     p.set_state(Gst.State.NULL)
     t0 = state["t0"]
-    out = {k: (v - t0) / 1e6 for k, v in clock_at.items() if k in ("audio", "video")}
+    out = {k: (v - t0) / 1e6 for k, v in clock_at.items() if k in ("audio", "video", "visible")}
     # Where the time goes: speech's first sample (its PTS, a running time)
-    # after the speak call, and Festival's own leading pau.
+    # after the speak call, the pipeline's latency, Festival's leading pau.
     out["start"] = (clock_at.get("start_rt", 0) + base - t0) / 1e6 if "start_rt" in clock_at else float("nan")
+    out["latency"] = lat / 1e6
     out["pau"] = clock_at.get("pau0", 0) / 1e6
     return out
 
@@ -122,38 +140,24 @@ def sender_cpu(seconds):
     return 100.0 * cpu / wall, wall
 
 
-def drift(seconds):
-    """festivalsrc ! vismorph live with a sentence every 4 s: at the end, the
-    end of the last video frame and of the last audio buffer out of vismorph,
-    against the running time (ms; positive = ahead of the clock)."""
-    p = Gst.parse_launch("festivalsrc name=voice is-live=true voice=kal_diphone ! vismorph name=face "
-                         "! video/x-raw,framerate=30/1 ! fakesink name=v sync=true face.audio ! fakesink name=a sync=true")
-    last = {}
-
-    def probe(name):
-        def cb(_pad, info):
-            b = info.get_buffer()
-            last[name] = b.pts + b.duration
-            return Gst.PadProbeReturn.OK
-        return cb
-
-    for n in ("v", "a"):
-        p.get_by_name(n).get_static_pad("sink").add_probe(Gst.PadProbeType.BUFFER, probe(n))
-    bus = p.get_bus()
-    bus.add_signal_watch()
-    bus.connect("message::latency", lambda *_: p.recalculate_latency())
-    p.set_state(Gst.State.PLAYING)
-    start = time.monotonic()
-    voice = p.get_by_name("voice")
-    while time.monotonic() - start < seconds:
-        voice.emit("speak", TEN_WORDS)
-        time.sleep(4)
-    now = p.get_clock().get_time() - p.get_base_time()
-    q = Gst.Query.new_latency()
-    p.query(q)
-    lat = q.parse_latency()[1]
-    p.set_state(Gst.State.NULL)
-    return (last["v"] - now) / 1e6, (last["a"] - now) / 1e6, lat / 1e6
+def drift(seconds, every_s):
+    """tests/live/live_drift.py for `seconds`, a sentence every `every_s`."""
+    run = DriftRun(TEN_WORDS, every_s)
+    running = run.run(seconds)
+    e = run.ends
+    added = [out - inp for inp, out in run.plans]
+    return {
+        "spoken": run.spoken,
+        "planned": len(run.plans),
+        "added_ms": sum(added) / len(added) / 1e6 if added else float("nan"),
+        "audio_vs_input_ms": (e["audio"] - e["in"]) / 1e6,
+        "video_vs_audio_ms": (e["video"] - e["audio"]) / 1e6,
+        # festivalsrc decides each buffer `latency` after its PTS: the input's
+        # end trails the running time by about that.
+        "input_vs_running_ms": (e["in"] - running) / 1e6,
+        "latency_ms": run.latency / 1e6,
+        "problems": run.problems,
+    }
 
 
 def main(argv):
@@ -161,19 +165,26 @@ def main(argv):
     loop = GLib.MainLoop()
     threading.Thread(target=loop.run, daemon=True).start()
     seconds = float(argv[1]) if len(argv) > 1 else 30
+    drift_seconds = float(argv[2]) if len(argv) > 2 else seconds
     print(f"speak -> rendered at the sink, pipeline clock, ten words: \"{TEN_WORDS}\"")
     for voice in ("kal_diphone", "cmu_us_slt_arctic_hts"):
-        audio_only = latency(voice, False)
-        both = latency(voice, True)
-        print(f"{voice:24s} audio only: speech PTS {audio_only['start']:6.1f} ms after speak, leading pau "
-              f"{audio_only['pau']:5.1f} ms, first voiced sample rendered {audio_only.get('audio', float('nan')):7.1f} ms | "
-              f"with vismorph: first voiced sample {both.get('audio', float('nan')):7.1f} ms, "
-              f"mouth leaves '#' {both.get('video', float('nan')):7.1f} ms")
+        a = latency(voice, False)
+        b = latency(voice, True)
+        nan = float("nan")
+        print(f"{voice}:\n"
+              f"  audio only:    speech PTS {a['start']:6.1f} ms after speak, leading pau {a['pau']:5.1f} ms, "
+              f"pipeline latency {a['latency']:6.1f} ms, first voiced sample {a.get('audio', nan):6.1f} ms\n"
+              f"  with vismorph: speech PTS {b['start']:6.1f} ms, pipeline latency {b['latency']:6.1f} ms, "
+              f"first voiced sample {b.get('audio', nan):6.1f} ms, first frame off '#' {b.get('video', nan):6.1f} ms, "
+              f"mouth visibly moved {b.get('visible', nan):6.1f} ms")
     cpu, wall = sender_cpu(seconds)
     print(f"live RTP sender, 30 fps, a sentence every 4 s: {cpu:.0f}% of one core over {wall:.0f} s")
-    v, a, lat = drift(seconds)
-    print(f"drift after {seconds:.0f} s live, a sentence every 4 s: last video end {v:+.1f} ms, last audio end "
-          f"{a:+.1f} ms from the running time (pipeline latency {lat:.1f} ms)")
+    d = drift(drift_seconds, 6.0)
+    print(f"drift, {drift_seconds:.0f} s live, a sentence every 6 s ({d['spoken']} spoken, {d['planned']} planned, "
+          f"stretch added {d['added_ms']:.1f} ms each), then silence and EOS: vismorph's audio ends "
+          f"{d['audio_vs_input_ms']:+.3f} ms from its input, video {d['video_vs_audio_ms']:+.3f} ms from the audio; "
+          f"input end {d['input_vs_running_ms']:+.1f} ms from the running time (pipeline latency "
+          f"{d['latency_ms']:.1f} ms); warnings {d['problems']}")
     loop.quit()
 
 
