@@ -7,10 +7,11 @@
   cpu: process CPU time of the live RTP sender (tests/live/rtp_pipelines.py)
   at 30 fps over a run with a sentence every few seconds, as % of one core.
 
-  meson devenv -C <build> /usr/bin/python3 tests/live/bench_live.py [seconds [drift-seconds]]
-
   drift: tests/live/live_drift.py for drift-seconds (600 for the 10-minute
-  figure), a ten-word sentence every 6 s, then silence and EOS.
+  figure), a ten-word sentence every `every` seconds (default 8), then
+  silence and EOS.
+
+  meson devenv -C <build> /usr/bin/python3 tests/live/bench_live.py [seconds [drift-seconds [every]]]
 """
 import resource
 import sys
@@ -156,6 +157,8 @@ def drift(seconds, every_s):
         # end trails the running time by about that.
         "input_vs_running_ms": (e["in"] - running) / 1e6,
         "latency_ms": run.latency / 1e6,
+        "queued": run.queued_at_end,
+        "in_out_s": (sum(i for i, _ in run.plans) / 1e9, sum(o for _, o in run.plans) / 1e9),
         "problems": run.problems,
     }
 
@@ -166,6 +169,7 @@ def main(argv):
     threading.Thread(target=loop.run, daemon=True).start()
     seconds = float(argv[1]) if len(argv) > 1 else 30
     drift_seconds = float(argv[2]) if len(argv) > 2 else seconds
+    every = float(argv[3]) if len(argv) > 3 else 8.0
     print(f"speak -> rendered at the sink, pipeline clock, ten words: \"{TEN_WORDS}\"")
     for voice in ("kal_diphone", "cmu_us_slt_arctic_hts"):
         a = latency(voice, False)
@@ -179,9 +183,10 @@ def main(argv):
               f"mouth visibly moved {b.get('visible', nan):6.1f} ms")
     cpu, wall = sender_cpu(seconds)
     print(f"live RTP sender, 30 fps, a sentence every 4 s: {cpu:.0f}% of one core over {wall:.0f} s")
-    d = drift(drift_seconds, 6.0)
-    print(f"drift, {drift_seconds:.0f} s live, a sentence every 6 s ({d['spoken']} spoken, {d['planned']} planned, "
-          f"stretch added {d['added_ms']:.1f} ms each), then silence and EOS: vismorph's audio ends "
+    d = drift(drift_seconds, every)
+    print(f"drift, {drift_seconds:.0f} s live, a sentence every {every:g} s ({d['spoken']} spoken, {d['planned']} planned, "
+          f"{d['in_out_s'][0]:.1f} s of speech in, {d['in_out_s'][1]:.1f} s out, stretch added {d['added_ms']:.1f} ms "
+          f"each; {d['queued']} texts still queued at the end), then silence and EOS: vismorph's audio ends "
           f"{d['audio_vs_input_ms']:+.3f} ms from its input, video {d['video_vs_audio_ms']:+.3f} ms from the audio; "
           f"input end {d['input_vs_running_ms']:+.1f} ms from the running time (pipeline latency "
           f"{d['latency_ms']:.1f} ms); warnings {d['problems']}")

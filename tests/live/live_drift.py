@@ -81,6 +81,7 @@ class DriftRun:
             self.cond.wait_for(lambda: len(self.plans) >= spoken or self.problems, timeout=60)
             added = max(0, self.plans[-1][1] - self.plans[-1][0]) if self.plans else 0
         time.sleep(added / Gst.SECOND + 1.0)
+        self.queued_at_end = voice.get_property("queued")
         clock = self.pipeline.get_clock()
         running = clock.get_time() - self.pipeline.get_base_time()
         self.pipeline.send_event(Gst.Event.new_eos())
