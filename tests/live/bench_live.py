@@ -158,6 +158,7 @@ def drift(seconds, every_s):
         "input_vs_running_ms": (e["in"] - running) / 1e6,
         "latency_ms": run.latency / 1e6,
         "queued": run.queued_at_end,
+        "slack_ms": {k: (v / 1e6 if v is not None else float("nan")) for k, v in run.least_slack.items()},
         "in_out_s": (sum(i for i, _ in run.plans) / 1e9, sum(o for _, o in run.plans) / 1e9),
         "problems": run.problems,
     }
@@ -189,7 +190,8 @@ def main(argv):
           f"each; {d['queued']} texts still queued at the end), then silence and EOS: vismorph's audio ends "
           f"{d['audio_vs_input_ms']:+.3f} ms from its input, video {d['video_vs_audio_ms']:+.3f} ms from the audio; "
           f"input end {d['input_vs_running_ms']:+.1f} ms from the running time (pipeline latency "
-          f"{d['latency_ms']:.1f} ms); warnings {d['problems']}")
+          f"{d['latency_ms']:.1f} ms); least slack of a buffer reaching a sink: audio {d['slack_ms']['a']:+.1f} ms, "
+          f"video {d['slack_ms']['v']:+.1f} ms; warnings {d['problems']}")
     loop.quit()
 
 

@@ -4,14 +4,18 @@ back. Used by the drift test (short) and by bench_live.py (10 minutes).
 
 Records, per pad, the end (PTS + duration) of the last buffer: festivalsrc's
 output (the input to vismorph, on the clock's pace), vismorph's `audio` and
-`src`; and each utterance's plan (input and output durations)."""
+`src`; each utterance's plan (input and output durations); and, per sink,
+the least slack a buffer arrived with (base time + PTS + the sink's latency,
+minus the clock time it reached the sink's pad: below 0, it came too late for
+the latency the pipeline reported)."""
 import threading
 import time
 
 import gi
 
 gi.require_version("Gst", "1.0")
-from gi.repository import Gst  # noqa: E402
+gi.require_version("GstBase", "1.0")
+from gi.repository import Gst, GstBase  # noqa: E402,F401  (GstBase: the sinks' get_latency)
 
 PIPELINE = ("festivalsrc name=voice is-live=true voice=kal_diphone ! vismorph name=face "
             "! video/x-raw,framerate=30/1 ! fakesink name=v sync=true face.audio ! fakesink name=a sync=true")
@@ -26,6 +30,7 @@ class DriftRun:
         self.problems = []
         self.lead_at_speech = []  # vismorph's output start minus input start, per utterance (ns)
         self.eos = threading.Event()
+        self.least_slack = {"a": None, "v": None}  # ns
         self.cond = threading.Condition()
         self.pipeline = Gst.parse_launch(PIPELINE)
         voice = self.pipeline.get_by_name("voice")
@@ -33,6 +38,9 @@ class DriftRun:
         self._probe(voice.get_static_pad("src"), "in")
         self._probe(face.get_static_pad("audio"), "audio")
         self._probe(face.get_static_pad("src"), "video")
+        for name in ("a", "v"):
+            sink = self.pipeline.get_by_name(name)
+            sink.get_static_pad("sink").add_probe(Gst.PadProbeType.BUFFER, self._on_arrival, sink, name)
         bus = self.pipeline.get_bus()
         bus.set_sync_handler(self._on_message)
 
@@ -44,6 +52,19 @@ class DriftRun:
                     self.ends[name] = b.pts + b.duration
             return Gst.PadProbeReturn.OK
         pad.add_probe(Gst.PadProbeType.BUFFER, on_data)
+
+    def _on_arrival(self, _pad, info, sink, name):
+        clock = sink.get_clock()
+        # Before the pipeline has distributed its latency (the first buffer) the
+        # sink has none to wait for. A sink blocks its pad until each buffer's
+        # time, so while output is ahead the slack is the previous buffer's
+        # duration; below 0 only when a buffer really came late.
+        if clock is not None and sink.get_latency() > 0:
+            slack = sink.get_base_time() + info.get_buffer().pts + sink.get_latency() - clock.get_time()
+            with self.cond:
+                if self.least_slack[name] is None or slack < self.least_slack[name]:
+                    self.least_slack[name] = slack
+        return Gst.PadProbeReturn.OK
 
     def _on_message(self, _bus, msg):
         if msg.type == Gst.MessageType.EOS:
