@@ -31,6 +31,12 @@ const char kUsage[] =
     "  visemes OUTDIR            one PNG per viseme, NN-<slug>.png, and OUTDIR/visemes.txt\n"
     "                            (lines '<viseme>\\t<filename>')\n"
     "  frames FROM TO N OUTDIR   N+1 frames at lerp(FROM, TO, k/N), k = 0..N, as NN.png\n"
+    "  intermediates VISEMES_TXT N OUT_LIST\n"
+    "                            for every unordered pair A, B of the visemes listed in\n"
+    "                            VISEMES_TXT (as `visemes` writes it), the in-betweens\n"
+    "                            lerp(A, B, k/N), k = 1..N-1, as frames/II-JJ/NN.png beside\n"
+    "                            OUT_LIST, and OUT_LIST ('A\\tB\\tframes/II-JJ/NN.png' lines:\n"
+    "                            the list `miketalk-model build --intermediates` reads)\n"
     "  contact-sheet OUT.png     the 16 visemes in a labelled grid\n"
     "  truth FROM TO OUTDIR      true correspondence FROM -> TO: flow.flo (Middlebury .flo),\n"
     "                            valid.png (255 where the point is visible in both),\n"
@@ -118,6 +124,58 @@ int cmdFrames(const synth::SyntheticFace& face, const std::string& from, const s
     writePng(join(outdir, twoDigits(k, width) + ".png"), img);
   }
   std::printf("wrote %d frames %s -> %s to %s\n", n + 1, from.c_str(), to.c_str(), outdir.c_str());
+  return 0;
+}
+
+// One process for all pairs: building the subject (its textures) costs six
+// renders, so a process per pair spent most of the default model's render time on it.
+int cmdIntermediates(const synth::SyntheticFace& face, const std::string& visemes_txt, const std::string& count,
+                     const std::string& out_list) {
+  gchar* text = nullptr;
+  GError* err = nullptr;
+  if (!g_file_get_contents(visemes_txt.c_str(), &text, nullptr, &err)) {
+    std::string msg = err ? err->message : "unknown error";
+    g_clear_error(&err);
+    throw Error("cannot read the viseme list (" + msg + "); write it with `miketalk-synth visemes DIR`", visemes_txt);
+  }
+  std::vector<std::string> names;
+  gchar** lines = g_strsplit(text, "\n", -1);
+  g_free(text);
+  for (gchar** it = lines; *it != nullptr; ++it) {
+    const std::string line(*it);
+    if (!line.empty()) names.push_back(line.substr(0, line.find('\t')));
+  }
+  g_strfreev(lines);
+  for (const auto& name : names) synth::visemeArticulation(name);  // an unknown name fails here, naming it
+  const int n = parseCount(count);
+  const int width = std::max<int>(2, static_cast<int>(std::to_string(n).size()));
+  gchar* dir = g_path_get_dirname(out_list.c_str());
+  const std::string out_dir(dir);
+  g_free(dir);
+
+  std::string list;
+  cv::Mat img;
+  for (size_t i = 0; i < names.size(); ++i) {
+    for (size_t j = i + 1; j < names.size(); ++j) {
+      const std::string pair_dir = "frames/" + twoDigits(static_cast<int>(i), 2) + "-" + twoDigits(static_cast<int>(j), 2);
+      makeDir(join(out_dir, pair_dir));
+      const synth::Articulation& a = synth::visemeArticulation(names[i]);
+      const synth::Articulation& b = synth::visemeArticulation(names[j]);
+      for (int k = 1; k < n; ++k) {
+        const std::string file = pair_dir + "/" + twoDigits(k, width) + ".png";
+        face.render(synth::lerp(a, b, static_cast<float>(k) / static_cast<float>(n)), img);
+        writePng(join(out_dir, file), img);
+        list += names[i] + "\t" + names[j] + "\t" + file + "\n";
+      }
+    }
+  }
+  if (!g_file_set_contents(out_list.c_str(), list.c_str(), static_cast<gssize>(list.size()), &err)) {
+    std::string msg = err ? err->message : "unknown error";
+    g_clear_error(&err);
+    throw Error("cannot write the intermediates list (" + msg + ")", out_list);
+  }
+  std::printf("wrote %zu in-between frames of %zu visemes and %s\n", names.size() * (names.size() - 1) / 2 * (n - 1),
+              names.size(), out_list.c_str());
   return 0;
 }
 
@@ -358,6 +416,12 @@ int run(std::vector<std::string> args) {
     synth::SyntheticFace face(size);
     return cmdFrames(face, pos[1], pos[2], pos[3], pos[4]);
   }
+  if (cmd == "intermediates") {
+    want(3, "intermediates VISEMES_TXT N OUT_LIST");
+    parseCount(pos[2]);
+    synth::SyntheticFace face(size);
+    return cmdIntermediates(face, pos[1], pos[2], pos[3]);
+  }
   if (cmd == "contact-sheet") {
     want(1, "contact-sheet OUT.png");
     synth::SyntheticFace face(size);
@@ -378,7 +442,8 @@ int run(std::vector<std::string> args) {
     want(0, "check-truth [--json]");
     return cmdCheckTruth(size, json);
   }
-  throw Error("unknown command; the commands are visemes, frames, contact-sheet, truth, bench and check-truth (see --help)",
+  throw Error("unknown command; the commands are visemes, frames, intermediates, contact-sheet, truth, bench and check-truth "
+              "(see --help)",
               cmd);
 }
 

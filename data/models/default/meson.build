@@ -7,7 +7,7 @@
 # one in-between frame, which already beats direct flow on every pair that
 # moves more than 10 px (docs/optical-flow.md).
 default_model_steps = 2
-# Render and flow jobs: the bytes do not depend on them, only the build time.
+# Flow jobs: the bytes do not depend on them, only the build time.
 default_model_jobs = 2
 
 # miketalk-synth (tools/synth) renders the subject; without it there is no default model.

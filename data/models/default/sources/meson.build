@@ -9,7 +9,6 @@ default_model_visemes = custom_target('default-model-visemes',
 default_model_intermediates = custom_target('default-model-intermediates',
   input : default_model_visemes,
   output : 'intermediates.txt',
-  command : [find_program('python3'), files('../render_intermediates.py'), miketalk_synth_exe, '@INPUT@',
-             default_model_steps.to_string(), default_model_jobs.to_string(), '@OUTPUT@'],
+  command : [miketalk_synth_exe, 'intermediates', '@INPUT@', default_model_steps.to_string(), '@OUTPUT@'],
   depends : miketalk_synth_exe,
   build_by_default : true)
