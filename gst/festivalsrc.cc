@@ -1130,9 +1130,10 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   g_object_class_install_property(
       gobject_class, PROP_LATENCY,
       g_param_spec_uint("latency", "Latency (ms)",
-                        "Live mode: the synthesis budget. Each buffer is decided and sent when the clock passes "
-                        "its PTS plus this, so text queued at running time T starts at T when Festival makes it "
-                        "in time (the LATENCY query answers this plus 20 ms)",
+                        "Live mode: the synthesis budget. Each silence buffer is decided and sent when the clock "
+                        "passes its PTS plus this, so text queued at running time T starts at T when Festival "
+                        "makes it in time; speech, once made, is sent at once, ahead of the clock (the LATENCY "
+                        "query answers this plus 20 ms)",
                         0, 10000, kDefaultLatencyMs,
                         static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
