@@ -34,7 +34,7 @@ constexpr gboolean kDefaultIsLive = FALSE;
 // Live mode: the synthesis budget (ms) and the length of every buffer (ms).
 constexpr guint kDefaultLatencyMs = 100;
 constexpr int kLiveBlockMs = 20;
-// Live mode: what is left of Festival's leading pause (docs/live.md, Latency).
+// Live mode: what is left of Festival's leading pause (docs/live.md, "Leading pause").
 constexpr int kLiveLeadInMs = 20;
 // Used only when Festival cannot say which voices are installed at class
 // initialisation (the element then fails at start with Festival's error).

@@ -32,7 +32,8 @@ namespace {
 constexpr double kDefaultMaxDisplacement = 3.0;
 // Live pipelines: time to stretch an utterance's first 100 ms and queue them
 // with their frames once its audio is in; measured at 1-3 ms on 2 loaded
-// cores (docs/live.md, Latency), the rest is margin for rendering.
+// cores (docs/live.md, "vismorph in a live pipeline"), the rest is margin
+// for rendering.
 constexpr guint kDefaultLatencyMs = 30;
 // Output audio buffers: about 64 ms at 16 kHz; any size works downstream.
 constexpr int64_t kAudioChunkSamples = 1024;
@@ -255,7 +256,8 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
     p->untimed.in_start = in_start;
     p->untimed.out_start = p->clock.begin(in_start, sampleTolerance(p->rate));
     // Live: the time stretching added comes back out of the silence that
-    // follows, so the output returns to the clock (docs/live.md, Drift).
+    // follows, so the output returns to the clock (docs/live.md, "vismorph in
+    // a live pipeline").
     // Only announced silence is dropped; other audio is never lost.
     if (p->live && p->announced_silence && p->clock.lead() > 0)
       p->untimed.to_drop = gst_util_uint64_scale_int(static_cast<guint64>(p->clock.lead()), p->rate, GST_SECOND);

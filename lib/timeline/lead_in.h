@@ -1,7 +1,7 @@
 // Shortening an utterance's leading pause. Festival starts every utterance
 // with a pause phone of 175-220 ms; a live stream is already silent when it
 // starts speaking, so that pause is only delay between `speak` and the voice
-// (docs/live.md, Latency).
+// (docs/live.md, "Leading pause").
 #pragma once
 
 #include <cstdint>
