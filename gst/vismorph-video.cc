@@ -57,6 +57,8 @@ VisMorphVideoOut::VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn re
       queue_(gst_data_queue_new(queueFull, nullptr, nullptr, this)) {
   gst_data_queue_set_flushing(queue_, TRUE);
   g_mutex_init(&caps_lock_);
+  g_mutex_init(&qos_lock_);
+  gst_segment_init(&segment_, GST_FORMAT_TIME);
   gst_video_info_init(&out_info_);
   gst_video_info_init(&bgr_info_);
 }
@@ -67,6 +69,7 @@ VisMorphVideoOut::~VisMorphVideoOut() {
   g_object_unref(queue_);
   reset();
   g_mutex_clear(&caps_lock_);
+  g_mutex_clear(&qos_lock_);
 }
 
 GstCaps* VisMorphVideoOut::offeredCaps(GstPadTemplate* templ, cv::Size size) {
@@ -111,6 +114,57 @@ void VisMorphVideoOut::reset() {
   prev_frame_.release();
   frames_pushed_ = 0;
   g_atomic_int_set(&last_flow_, GST_FLOW_OK);
+  resetQos();
+}
+
+void VisMorphVideoOut::resetQos() {
+  g_mutex_lock(&qos_lock_);
+  earliest_ = GST_CLOCK_TIME_NONE;
+  proportion_ = 1.0;
+  g_mutex_unlock(&qos_lock_);
+  gst_segment_init(&segment_, GST_FORMAT_TIME);
+  processed_ = 0;
+  dropped_ = 0;
+  discont_next_ = false;
+}
+
+// GstBaseTransform's rule: a frame starting at or before the running time
+// downstream last reported plus its jitter would be late.
+void VisMorphVideoOut::handleQos(GstEvent* event) {
+  GstQOSType type;
+  gdouble proportion = 1.0;
+  GstClockTimeDiff diff = 0;
+  GstClockTime timestamp = GST_CLOCK_TIME_NONE;
+  gst_event_parse_qos(event, &type, &proportion, &diff, &timestamp);
+  if (!GST_CLOCK_TIME_IS_VALID(timestamp)) return;
+  g_mutex_lock(&qos_lock_);
+  proportion_ = proportion;
+  earliest_ = diff >= 0 || timestamp > static_cast<GstClockTime>(-diff) ? timestamp + diff : 0;
+  g_mutex_unlock(&qos_lock_);
+  GST_LOG_OBJECT(pad_, "QoS: earliest %" GST_TIME_FORMAT, GST_TIME_ARGS(timestamp + diff));
+}
+
+bool VisMorphVideoOut::tooLate(const FrameJob& job) {
+  ++processed_;
+  if (g_atomic_int_get(&qos_enabled_) == 0) return false;
+  GstClockTime running = gst_segment_to_running_time(&segment_, GST_FORMAT_TIME, job.pts);
+  g_mutex_lock(&qos_lock_);
+  GstClockTime earliest = earliest_;
+  double proportion = proportion_;
+  g_mutex_unlock(&qos_lock_);
+  if (!GST_CLOCK_TIME_IS_VALID(running) || !GST_CLOCK_TIME_IS_VALID(earliest) || running > earliest) return false;
+  ++dropped_;
+  discont_next_ = true;
+  GST_DEBUG_OBJECT(pad_, "QoS: dropping the frame at %" GST_TIME_FORMAT " (running time %" GST_TIME_FORMAT
+                   ", earliest %" GST_TIME_FORMAT ")",
+                   GST_TIME_ARGS(job.pts), GST_TIME_ARGS(running), GST_TIME_ARGS(earliest));
+  GstMessage* m = gst_message_new_qos(GST_OBJECT(element_), FALSE, running,
+                                      gst_segment_to_stream_time(&segment_, GST_FORMAT_TIME, job.pts), job.pts,
+                                      job.duration);
+  gst_message_set_qos_values(m, static_cast<gint64>(earliest - running), proportion, 1000000);
+  gst_message_set_qos_stats(m, GST_FORMAT_BUFFERS, processed_, dropped_);
+  gst_element_post_message(element_, m);
+  return true;
 }
 
 gboolean VisMorphVideoOut::activate(gboolean active) {
@@ -226,6 +280,7 @@ void VisMorphVideoOut::flushStop(GstEvent* event) {
   gst_clear_buffer(&last_);  // the task is paused
   have_last_ = false;
   frames_pushed_ = 0;
+  resetQos();
   g_atomic_int_set(&last_flow_, GST_FLOW_OK);
   gst_data_queue_set_flushing(queue_, FALSE);
   g_mutex_lock(&caps_lock_);
@@ -429,7 +484,8 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
   GST_BUFFER_DURATION(buffer) = job.duration;
   GST_BUFFER_OFFSET(buffer) = frames_pushed_;
   GST_BUFFER_OFFSET_END(buffer) = frames_pushed_ + 1;
-  if (frames_pushed_ == 0) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
+  if (frames_pushed_ == 0 || discont_next_) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
+  discont_next_ = false;
   ++frames_pushed_;
   return gst_pad_push(pad_, buffer);
 }
@@ -461,6 +517,11 @@ void VisMorphVideoOut::loop(gpointer user_data) {
       }
       return;
     }
+    if (type == GST_EVENT_SEGMENT) {
+      const GstSegment* segment = nullptr;
+      gst_event_parse_segment(event, &segment);
+      if (segment->format == GST_FORMAT_TIME) gst_segment_copy_into(segment, &self->segment_);
+    }
     gst_pad_push_event(self->pad_, event);
     if (type == GST_EVENT_EOS) {
       GST_DEBUG_OBJECT(self->pad_, "EOS pushed, pausing the video task");
@@ -472,6 +533,7 @@ void VisMorphVideoOut::loop(gpointer user_data) {
   std::vector<FrameJob>* frames = item->frames;
   GstFlowReturn ret = GST_FLOW_OK;
   for (const FrameJob& job : *frames) {
+    if (self->tooLate(job)) continue;
     ret = self->pushFrame(job);
     GstFlowReturn combined = self->combine_(self->pad_, ret);
     g_atomic_int_set(&self->last_flow_, combined);

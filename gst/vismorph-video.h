@@ -75,6 +75,15 @@ class VisMorphVideoOut {
 
   // --- state changes ---
 
+  // --- QoS (the src pad's event handler, any thread) ---
+
+  // A QoS event from downstream: frames whose running time is not after the
+  // event's timestamp + jitter would reach the sink too late, so they are
+  // dropped (counted, with a QoS message) instead of rendered, while `qos`
+  // is on. Does not take ownership.
+  void handleQos(GstEvent* event);
+  void setQosEnabled(bool enabled) { g_atomic_int_set(&qos_enabled_, enabled ? 1 : 0); }
+
   // Pad activation (push mode): starts or stops the task.
   gboolean activate(gboolean active);
   // Forget the caps, pool and converter (PAUSED->READY, after deactivation).
@@ -92,6 +101,8 @@ class VisMorphVideoOut {
   void dropOutputState();
   void convertChangedBands(GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out);
   GstFlowReturn pushFrame(const FrameJob& job);
+  bool tooLate(const FrameJob& job);  // task thread: drops it (QoS)
+  void resetQos();
 
   GstElement* element_;
   GstPad* pad_;  // not owned
@@ -130,6 +141,17 @@ class VisMorphVideoOut {
   int last_from_ = -1, last_to_ = -1;
   double last_alpha_ = -1;
   guint64 frames_pushed_ = 0;
+
+  // QoS: earliest_ (running time) and proportion_ under qos_lock_; the
+  // segment of the frames and the counts in the task thread.
+  gint qos_enabled_ = 1;  // atomic
+  GMutex qos_lock_;
+  GstClockTime earliest_ = GST_CLOCK_TIME_NONE;
+  double proportion_ = 1.0;
+  GstSegment segment_;
+  guint64 processed_ = 0;
+  guint64 dropped_ = 0;
+  bool discont_next_ = false;  // a frame was dropped before the next one pushed
 };
 
 }  // namespace miketalk

@@ -44,6 +44,7 @@ enum {
   PROP_MAX_DISPLACEMENT,
   PROP_MAX_STRETCH,
   PROP_LATENCY,
+  PROP_QOS,
   PROP_LOADED_MODEL,
   PROP_MODEL_WIDTH,
   PROP_MODEL_HEIGHT,
@@ -109,6 +110,7 @@ struct VisMorphImpl {
   // GST_OBJECT_LOCK.
   guint latency_ms = kDefaultLatencyMs;
   GstClockTime held_back = 0;
+  bool qos = true;
 
   // flow_lock: the combiner (the streaming thread and the audio task).
   GMutex flow_lock;
@@ -712,6 +714,11 @@ gboolean srcEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
       return gst_pad_push_event(self->sinkpad, event);
     }
     case GST_EVENT_QOS:
+      // The face's sink is late: the video task drops the late frames. The
+      // voice is never dropped, so upstream is not told.
+      if (pad == self->srcpad) self->impl->video->handleQos(event);
+      gst_event_unref(event);
+      return pad == self->srcpad;
     case GST_EVENT_NAVIGATION:
       gst_event_unref(event);
       return FALSE;
@@ -937,6 +944,10 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
     case PROP_LATENCY:
       self->impl->latency_ms = g_value_get_uint(value);
       break;
+    case PROP_QOS:
+      self->impl->qos = g_value_get_boolean(value);
+      self->impl->video->setQosEnabled(self->impl->qos);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
@@ -961,6 +972,9 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
       break;
     case PROP_LATENCY:
       g_value_set_uint(value, p->latency_ms);
+      break;
+    case PROP_QOS:
+      g_value_set_boolean(value, p->qos);
       break;
     case PROP_LOADED_MODEL:
       g_value_set_string(value, p->model ? p->model_dir.c_str() : nullptr);
@@ -1039,6 +1053,14 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
                         0, 60000, kDefaultLatencyMs,
                         static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                  GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      gobject_class, PROP_QOS,
+      g_param_spec_boolean("qos", "QoS",
+                           "Drop the frames that the video sink's QoS events say would arrive late, instead of "
+                           "rendering them (a QoS message for each); the audio is never dropped",
+                           TRUE,
+                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                    GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_LOADED_MODEL,
       g_param_spec_string("loaded-model", "Loaded model", "Directory of the face model in use (from READY on)",

@@ -560,6 +560,56 @@ TEST(VisMorph, AudioWithoutATimelineIsNeverDroppedToTakeBackTheStretch) {
   unrefAll(audio);
 }
 
+TEST(VisMorph, FramesQosSaysWouldBeLateAreDroppedWithAQosMessageAndTheAudioKept) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  ASSERT_GT(plan.frames.size(), 20u);
+  ASSERT_TRUE(h.pushStreamHeader());
+  // The sink: 100 ms late at running time 200 ms, so frames up to 300 ms are too late.
+  ASSERT_TRUE(gst_harness_push_upstream_event(
+      h.video(), gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.5, 100 * GST_MSECOND, 200 * GST_MSECOND)));
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  const size_t dropped = 10;  // frames 0..9 start at or before 300 ms (frame 9 exactly at it)
+  ASSERT_EQ(video.size(), plan.frames.size() - dropped);
+  EXPECT_EQ(GST_BUFFER_PTS(video[0]), static_cast<GstClockTime>(frameStartNs(dropped, 30, 1)));
+  EXPECT_TRUE(GST_BUFFER_FLAG_IS_SET(video[0], GST_BUFFER_FLAG_DISCONT));
+  EXPECT_FALSE(GST_BUFFER_FLAG_IS_SET(video[1], GST_BUFFER_FLAG_DISCONT));
+  for (size_t i = 0; i < video.size(); ++i)
+    EXPECT_EQ(GST_BUFFER_PTS(video[i]), static_cast<GstClockTime>(frameStartNs(dropped + i, 30, 1))) << i;
+  EXPECT_EQ(totalSamples(audio), plan.output_samples);  // the voice is all there
+  BusMessages m = h.messages();
+  ASSERT_EQ(m.qos.size(), dropped);
+  for (size_t i = 0; i < dropped; ++i) {
+    EXPECT_EQ(m.qos[i].first, static_cast<GstClockTime>(frameStartNs(i, 30, 1)));
+    EXPECT_EQ(m.qos[i].second, i + 1);
+  }
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, QosOffRendersEveryFrame) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"qos", "false"}});
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(gst_harness_push_upstream_event(
+      h.video(), gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.5, 100 * GST_MSECOND, 200 * GST_MSECOND)));
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  EXPECT_EQ(video.size(), plan.frames.size());
+  EXPECT_TRUE(h.messages().qos.empty());
+  unrefAll(video);
+}
+
 TEST(VisMorph, AnUnlinkedAudioPadIsNormal) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR", false);
   ASSERT_TRUE(h.play());

@@ -194,6 +194,15 @@ BusMessages popMessages(GstBus* bus) {
       case GST_MESSAGE_LATENCY:
         ++m.latency;
         break;
+      case GST_MESSAGE_QOS: {
+        GstClockTime running = GST_CLOCK_TIME_NONE;
+        guint64 processed = 0, dropped = 0;
+        GstFormat format = GST_FORMAT_UNDEFINED;
+        gst_message_parse_qos(msg, nullptr, &running, nullptr, nullptr, nullptr);
+        gst_message_parse_qos_stats(msg, &format, &processed, &dropped);
+        m.qos.emplace_back(running, format == GST_FORMAT_BUFFERS ? dropped : 0);
+        break;
+      }
       case GST_MESSAGE_ELEMENT:
         if (gst_message_has_name(msg, kVisMorphPlanMessage))
           m.plans.push_back(gst_structure_copy(gst_message_get_structure(msg)));

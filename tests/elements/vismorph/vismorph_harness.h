@@ -36,6 +36,8 @@ struct BusMessages {
   std::vector<std::string> error_debug;
   std::vector<GstStructure*> plans;           // miketalk/vismorph-plan (owned)
   int latency = 0;
+  // QoS messages: (running time of the dropped frame, dropped count so far).
+  std::vector<std::pair<GstClockTime, guint64>> qos;
   ~BusMessages();
 };
 
