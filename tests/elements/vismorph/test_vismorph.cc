@@ -560,6 +560,13 @@ TEST(VisMorph, AudioWithoutATimelineIsNeverDroppedToTakeBackTheStretch) {
   unrefAll(audio);
 }
 
+// The video sink's QoS: 100 ms late at running time 200 ms, so frames up to
+// 300 ms would be too late.
+bool sinkReportsLate(VisMorphHarness& h) {
+  return gst_harness_push_upstream_event(
+      h.video(), gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.5, 100 * GST_MSECOND, 200 * GST_MSECOND));
+}
+
 TEST(VisMorph, FramesQosSaysWouldBeLateAreDroppedWithAQosMessageAndTheAudioKept) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
   ASSERT_TRUE(h.play());
@@ -567,9 +574,7 @@ TEST(VisMorph, FramesQosSaysWouldBeLateAreDroppedWithAQosMessageAndTheAudioKept)
   FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
   ASSERT_GT(plan.frames.size(), 20u);
   ASSERT_TRUE(h.pushStreamHeader());
-  // The sink: 100 ms late at running time 200 ms, so frames up to 300 ms are too late.
-  ASSERT_TRUE(gst_harness_push_upstream_event(
-      h.video(), gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.5, 100 * GST_MSECOND, 200 * GST_MSECOND)));
+  ASSERT_TRUE(sinkReportsLate(h));
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
   ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
   ASSERT_TRUE(h.pushEos());
@@ -599,8 +604,7 @@ TEST(VisMorph, QosOffRendersEveryFrame) {
   UtteranceTimeline t = helloWorld();
   FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
   ASSERT_TRUE(h.pushStreamHeader());
-  ASSERT_TRUE(gst_harness_push_upstream_event(
-      h.video(), gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.5, 100 * GST_MSECOND, 200 * GST_MSECOND)));
+  ASSERT_TRUE(sinkReportsLate(h));
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
   ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
   ASSERT_TRUE(h.pushEos());
