@@ -9,7 +9,6 @@ the least slack a buffer arrived with (base time + PTS + the sink's latency,
 minus the clock time it reached the sink's pad: below 0, it came too late for
 the latency the pipeline reported)."""
 import threading
-import time
 
 import gi
 
@@ -50,6 +49,7 @@ class DriftRun:
                 b = info.get_buffer()
                 with self.cond:
                     self.ends[name] = b.pts + b.duration
+                    self.cond.notify_all()
             return Gst.PadProbeReturn.OK
         pad.add_probe(Gst.PadProbeType.BUFFER, on_data)
 
@@ -86,22 +86,35 @@ class DriftRun:
                     self.cond.notify_all()
         return Gst.BusSyncReply.PASS
 
+    def _wait_input(self, until_ns):
+        """Waits until festivalsrc's output (vismorph's input) has reached
+        stream time `until_ns`: pacing by the stream, not by wall time, so a
+        loaded machine changes nothing. The timeout only guards a hang."""
+        with self.cond:
+            self.cond.wait_for(lambda: self.ends.get("in", 0) >= until_ns or self.problems, timeout=120)
+
     def run(self, seconds):
-        """Speaks every `every_s` for `seconds`, then waits for the last
-        stretch to be taken back (its added time plus a margin) and ends with
-        EOS. Returns the running time at EOS (ns)."""
+        """Speaks every `every_s` of stream time for `seconds`, then lets the
+        stream run on for the last sentence's added time plus a second of
+        silence (enough to take the stretch back) and ends with EOS. Returns
+        the running time at EOS (ns)."""
         self.pipeline.set_state(Gst.State.PLAYING)
         voice = self.pipeline.get_by_name("voice")
-        start = time.monotonic()
+        self._wait_input(1)
+        with self.cond:
+            origin = self.ends["in"]
+        every = int(self.every_s * Gst.SECOND)
         spoken = 0
-        while time.monotonic() - start < seconds:
+        while spoken * every < seconds * Gst.SECOND:
+            self._wait_input(origin + spoken * every)
             voice.emit("speak", self.sentence)
             spoken += 1
-            time.sleep(self.every_s)
+        self._wait_input(origin + spoken * every)
         with self.cond:
-            self.cond.wait_for(lambda: len(self.plans) >= spoken or self.problems, timeout=60)
+            self.cond.wait_for(lambda: len(self.plans) >= spoken or self.problems, timeout=120)
             added = max(0, self.plans[-1][1] - self.plans[-1][0]) if self.plans else 0
-        time.sleep(added / Gst.SECOND + 1.0)
+            last_in = self.ends.get("in", 0)  # the last sentence's audio is all in once it is planned
+        self._wait_input(last_in + added + Gst.SECOND)
         self.queued_at_end = voice.get_property("queued")
         clock = self.pipeline.get_clock()
         running = clock.get_time() - self.pipeline.get_base_time()

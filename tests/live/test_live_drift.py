@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""Live festivalsrc ! vismorph with a sentence every 4 s: oversampling
+"""Live festivalsrc ! vismorph with a sentence every 4 s of stream time: oversampling
 lengthens each sentence's audio, and the silence after it gives that time
 back, so at the end vismorph's audio ends on the input's last sample (within
 one sample) and its video within one frame of its audio. Bounded by the
-number of sentences; meson's timeout is only a hang guard.
+number of sentences and paced by the stream's own time, not by sleeps; meson's timeout is only a hang guard.
 (bench_live.py runs the same for 10 minutes and reports the figures.)"""
 import sys
 
