@@ -1,5 +1,9 @@
 #include "tts/festival_engine.h"
 
+#include <glib.h>
+#include <pthread.h>
+#include <signal.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -11,8 +15,11 @@
 #include <utility>
 
 #include "common/error.h"
-#include "tts/festival_session.h"
+#include "tts/festival_text.h"
+#include "tts/helper_process.h"
+#include "tts/helper_protocol.h"
 #include "tts/text_input.h"
+#include "tts/voice_directory.h"
 
 namespace miketalk {
 
@@ -136,79 +143,168 @@ void SynthesisJob::fail(std::string message) {
 }
 
 // ---------------------------------------------------------------- worker
+//
+// The worker thread is the only one that talks to miketalk-festival-helper,
+// the process Festival runs in (festival_helper.h). It starts the helper
+// with its own start, and again whenever the helper has died; it kills it
+// when a job being worked on is cancelled for longer than kCancelGraceMs,
+// and when the process exits.
+
+namespace {
+
+// A cancelled job's utterance is let finish this long (a seek or a cancel
+// mid-utterance then costs no restart of Festival); after that the helper is
+// killed and restarted.
+constexpr int kCancelGraceMs = 300;
+
+int64_t monotonicMs() { return g_get_monotonic_time() / 1000; }
+
+}  // namespace
 
 struct FestivalEngine::Worker {
-  std::mutex mutex;  // guards everything below but `thread`
+  std::mutex mutex;  // guards everything below but `helper` and `thread`
   std::condition_variable changed;
-  bool started = false;  // Festival initialised, or failed to (init_error)
+  bool started = false;  // Festival came up once, or failed to (init_error)
   std::string init_error;
   std::vector<std::string> voices;
-  std::deque<std::function<void(FestivalSession&)>> tasks;  // one-off calls (phone sets)
 
-  // Worker-thread state of one job: only the worker touches it (and frees
-  // it: the chunker holds Scheme roots).
+  // One-off calls (phone sets), answered through `done`.
+  struct PhoneSetTask {
+    std::string voice;
+    std::vector<std::string> phones;
+    std::string phone_set, error;
+    bool done = false;
+  };
+  std::deque<std::shared_ptr<PhoneSetTask>> tasks;
+
+  // Worker-thread state of one job: only the worker touches it.
   struct Progress {
-    std::unique_ptr<FestivalChunker> chunker;
-    uint64_t skip = 0;
-    uint64_t next_id = 0;
+    bool prepared = false;
+    FestivalText text;        // what reaches Festival (festival_text.h)
+    uint64_t generation = 0;  // of the helper it is open in (0: none)
+    uint64_t consumed = 0;    // utterances chunked so far, spoken or skipped
+    int crashes_without_progress = 0;
   };
   struct Entry {
+    uint64_t key = 0;                  // the job's number in the helper
     std::weak_ptr<SynthesisJob> job;  // the caller owns the job; dropping it ends the work
     std::unique_ptr<Progress> progress;
   };
   std::vector<Entry> jobs;  // in submission order
   size_t turn = 0;          // round-robin position in jobs
-  bool busy = false;        // the worker is inside Festival (a task or a job step)
-  bool exiting = false;     // the process is exiting: never call Festival again
+  uint64_t next_key = 1;
+  bool exiting = false;     // the process is exiting: kill the helper, work no more
+
+  // Worker thread only.
+  HelperProcess helper;
+  uint64_t generation = 0;  // of the running helper
 
   std::thread thread;
 
   void run();
-  void step(FestivalSession& session, SynthesisJob& job, Progress& progress);
+  bool startHelper();
+  void phoneSet(PhoneSetTask& task);
+  void step(uint64_t key, Progress& p, SynthesisJob& job);
+  void closeJob(uint64_t key);
+  bool shouldExit() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return exiting;
+  }
 };
 
-void FestivalEngine::Worker::run() {
-  // Outermost frame of the only thread that calls Festival: the Scheme
-  // collector scans the stack from here down (FestivalSession::start).
-  void* volatile stack_top = nullptr;
+bool FestivalEngine::Worker::startHelper() {
   std::string error;
-  std::unique_ptr<FestivalSession> session = FestivalSession::start((void*)&stack_top, &error);
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    started = true;
-    init_error = error;
-    if (session) voices = session->voices();
-    if (!session) busy = false;
-    changed.notify_all();
+  Frame frame;
+  int status = 0;
+  bool up = helper.spawn(&error);
+  if (up && !helper.receive(&frame, [this] { return shouldExit(); }, &status)) {
+    error = "The Festival helper " + festivalHelperPath() + " " + describeExit(status) +
+            " before Festival was ready; run it in a terminal to see why, or check the festival installation.";
+    up = false;
   }
-  if (!session) return;
+  std::vector<std::string> listed;
+  if (up) {
+    try {
+      FrameReader r(frame.payload);
+      if (frame.type == HelperMessage::kReady) {
+        listed = r.strings();
+      } else {
+        error = frame.type == HelperMessage::kInitFailed ? r.str() : "The Festival helper sent no voice list.";
+        up = false;
+      }
+    } catch (const Error& e) {
+      error = e.what();
+      up = false;
+    }
+    if (!up) helper.kill();
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  if (up) {
+    ++generation;
+    if (!started) voices = listed;
+    started = true;
+    changed.notify_all();
+    return true;
+  }
+  // Festival cannot run here: every caller, now and later, is told why.
+  started = true;
+  init_error = error;
+  for (Entry& e : jobs)
+    if (std::shared_ptr<SynthesisJob> j = e.job.lock()) j->fail(error);
+  jobs.clear();
+  for (auto& t : tasks) {
+    t->error = error;
+    t->done = true;
+  }
+  tasks.clear();
+  changed.notify_all();
+  return false;
+}
+
+void FestivalEngine::Worker::run() {
+  // Writes to a helper that has died fail with EPIPE instead of raising
+  // SIGPIPE: only this thread writes to it (helper_process.h).
+  sigset_t pipe_set;
+  sigemptyset(&pipe_set);
+  sigaddset(&pipe_set, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_set, nullptr);
 
   for (;;) {
-    std::function<void(FestivalSession&)> task;
+    if (!helper.running() && !startHelper()) return;
+    std::shared_ptr<PhoneSetTask> task;
     std::shared_ptr<SynthesisJob> job;
-    Progress* progress = nullptr;
+    Progress* progress = nullptr;  // owned by its entry; only this thread erases entries
+    uint64_t key = 0;
+    std::vector<uint64_t> to_close;  // jobs the helper can forget
     {
       std::unique_lock<std::mutex> lock(mutex);
-      busy = false;
-      changed.notify_all();
       for (;;) {
-        // Parked for good: the exit handler is tearing down the statics that
-        // Festival's code uses.
-        while (exiting) changed.wait(lock);
+        if (exiting) {
+          lock.unlock();
+          helper.kill();
+          return;
+        }
         if (!tasks.empty()) {
-          task = std::move(tasks.front());
+          task = tasks.front();
           tasks.pop_front();
           break;
         }
         // Forget jobs nobody waits for any more (cancelled, done, dropped).
-        jobs.erase(std::remove_if(jobs.begin(), jobs.end(),
-                                  [](const Entry& e) {
-                                    std::shared_ptr<SynthesisJob> j = e.job.lock();
-                                    if (!j) return true;
-                                    std::lock_guard<std::mutex> job_lock(j->mutex_);
-                                    return j->cancelled_ || j->finished_ || j->failed_;
-                                  }),
-                   jobs.end());
+        for (auto it = jobs.begin(); it != jobs.end();) {
+          std::shared_ptr<SynthesisJob> j = it->job.lock();
+          bool over = !j;
+          if (j) {
+            std::lock_guard<std::mutex> job_lock(j->mutex_);
+            over = j->cancelled_ || j->finished_ || j->failed_;
+          }
+          if (!over) {
+            ++it;
+            continue;
+          }
+          if (it->progress->generation == generation) to_close.push_back(it->key);
+          it = jobs.erase(it);
+        }
+        if (!to_close.empty()) break;
         for (size_t n = 0; n < jobs.size() && !job; ++n) {
           size_t i = (turn + n) % jobs.size();
           std::shared_ptr<SynthesisJob> j = jobs[i].job.lock();
@@ -217,65 +313,167 @@ void FestivalEngine::Worker::run() {
           if (j->wantsWork()) {
             job = j;
             progress = jobs[i].progress.get();
+            key = jobs[i].key;
             turn = i + 1;
           }
         }
         if (job) break;
         changed.wait(lock);
       }
-      busy = true;
     }
+    for (uint64_t k : to_close) closeJob(k);
     if (task) {
-      task(*session);
+      phoneSet(*task);
+      std::lock_guard<std::mutex> lock(mutex);
+      task->done = true;
+      changed.notify_all();
       continue;
     }
-    step(*session, *job, *progress);
+    if (job) step(key, *progress, *job);
   }
 }
 
-void FestivalEngine::Worker::step(FestivalSession& session, SynthesisJob& job, Progress& p) {
-  const SynthesisRequest& request = job.request();
-  std::string error;
-  if (!session.selectVoice(request.voice, &error)) {
-    job.fail(error);
+void FestivalEngine::Worker::closeJob(uint64_t key) {
+  FrameWriter w;
+  w.u64(key);
+  helper.send(HelperMessage::kClose, w.bytes());  // a dead helper forgot it anyway
+}
+
+void FestivalEngine::Worker::phoneSet(PhoneSetTask& task) {
+  FrameWriter w;
+  w.str(task.voice);
+  Frame frame;
+  int status = 0;
+  if (!helper.send(HelperMessage::kPhoneSet, w.bytes()) ||
+      !helper.receive(&frame, [this] { return shouldExit(); }, &status) || frame.type != HelperMessage::kPhones) {
+    if (helper.running()) helper.kill();
+    task.error = "Festival (its helper process " + describeExit(status) + ") failed while loading voice \"" +
+                 task.voice + "\"; reinstall the voice or pick another.";
     return;
   }
-  if (!p.chunker) {
+  try {
+    FrameReader r(frame.payload);
+    bool ok = r.u32() != 0;
+    task.error = r.str();
+    task.phone_set = r.str();
+    task.phones = r.strings();
+    if (!ok && task.error.empty()) task.error = "Festival could not load voice \"" + task.voice + "\".";
+  } catch (const Error& e) {
+    task.error = e.what();
+    helper.kill();
+  }
+}
+
+void FestivalEngine::Worker::step(uint64_t key, Progress& p, SynthesisJob& job) {
+  const SynthesisRequest& request = job.request();
+  if (!p.prepared) {
     PreparedText prepared = prepareText(request.text);
     if (prepared.invalid_utf8_bytes > 0)
       job.warn("The text is not valid UTF-8: " + std::to_string(prepared.invalid_utf8_bytes) +
                " invalid byte(s), the first at byte " + std::to_string(prepared.first_invalid_offset) +
                "; they were replaced by spaces and the rest is spoken. Pass UTF-8 text.");
-    p.chunker = session.newChunker(prepared.text);
-    p.skip = request.skip_utterances;
+    p.text = festivalText(prepared.text);
+    for (const std::string& w : p.text.warnings) job.warn(w);
+    p.consumed = 0;
+    p.prepared = true;
   }
-  FestivalChunker& chunker = *p.chunker;
-  if (!chunker.hasUtterance()) {
-    if (!chunker.done()) session.feed(chunker);
-    if (chunker.done()) job.finish();
-    return;
+  if (p.generation != generation) {
+    // New to this helper (or the helper was restarted): open it where it
+    // stopped, the utterances already done skipped.
+    FrameWriter w;
+    w.u64(key);
+    w.str(request.voice);
+    w.f64(request.rate);
+    w.u64(std::max<uint64_t>(request.skip_utterances, p.consumed));
+    w.str(p.text.text);
+    w.u32(static_cast<uint32_t>(p.text.spellings.size()));
+    for (const auto& s : p.text.spellings) {
+      w.str(s.first);
+      w.str(s.second);
+    }
+    if (!helper.send(HelperMessage::kOpen, w.bytes())) {
+      helper.kill();  // it died while idle; the next turn restarts it
+      return;
+    }
+    p.generation = generation;
   }
-  const uint64_t id = p.next_id++;
-  if (p.skip > 0) {
-    --p.skip;
-    session.skipUtterance(chunker);
-    return;
+  FrameWriter w;
+  w.u64(key);
+  bool sent = helper.send(HelperMessage::kStep, w.bytes());
+  const int64_t began = monotonicMs();
+  std::optional<uint64_t> synthesizing;  // the utterance the helper is on
+  std::string synthesizing_text;
+  bool cancelled_kill = false;
+  auto abandon = [&] {
+    if (shouldExit()) return true;
+    if (job.cancelled() && monotonicMs() - began >= kCancelGraceMs) return cancelled_kill = true;
+    return false;
+  };
+  Frame frame;
+  int status = 0;
+  while (sent && helper.receive(&frame, abandon, &status)) {
+    try {
+      FrameReader r(frame.payload);
+      if (frame.type == HelperMessage::kSynthesizing) {
+        r.u64();
+        synthesizing = r.u64();
+        synthesizing_text = r.str();
+        continue;
+      }
+      if (frame.type != HelperMessage::kStepDone || r.u64() != key) throw Error("A stray message came from the Festival helper.");
+      const StepStatus result = static_cast<StepStatus>(r.u32());
+      const std::string message = r.str();
+      p.crashes_without_progress = 0;
+      switch (result) {
+        case StepStatus::kProgress:
+          if (synthesizing) p.consumed = *synthesizing + 1;
+          else if (p.consumed < request.skip_utterances) ++p.consumed;
+          return;
+        case StepStatus::kFinished:
+          job.finish();
+          return;
+        case StepStatus::kFailed:
+          job.fail(message);
+          return;
+        case StepStatus::kWarning:
+          if (synthesizing) p.consumed = *synthesizing + 1;
+          job.warn(message);
+          return;
+        case StepStatus::kUtterance: {
+          SynthesizedUtterance u;
+          u.timeline = r.timeline();
+          u.samples = r.samples();
+          p.consumed = u.timeline.id + 1;
+          job.deliver(std::move(u));
+          return;
+        }
+      }
+      throw Error("An unknown step result came from the Festival helper.");
+    } catch (const Error&) {
+      helper.kill();
+      status = 0;
+      break;
+    }
   }
-  SynthesizedUtterance u;
-  if (!session.synthesizeUtterance(chunker, request.rate, &u, &error)) {
-    job.warn(error + " (utterance " + std::to_string(id) + "); its text was skipped.");
-    return;
+  // The helper is gone: killed (cancel, exit) or dead. The job goes on with
+  // the next utterance in a new helper (its next turn starts one).
+  if (helper.running()) status = helper.kill();
+  if (cancelled_kill || shouldExit()) return;
+  if (synthesizing) {
+    job.warn("Festival " + describeExit(status) + " on the text \"" + synthesizing_text + "\" (utterance " +
+             std::to_string(*synthesizing) + "); it was skipped and the rest is spoken.");
+    p.consumed = *synthesizing + 1;
+  } else if (++p.crashes_without_progress >= 2) {
+    job.fail("Festival " + describeExit(status) + " twice while reading the text, before any utterance of it; "
+             "the text was not spoken.");
   }
-  if (u.samples.empty()) return;  // tokens with nothing to say
-  u.timeline.id = id;
-  job.deliver(std::move(u));
 }
 
 // ---------------------------------------------------------------- engine
 
 FestivalEngine& FestivalEngine::instance() {
-  // Never destroyed: Festival has no shutdown, and its worker may be in the
-  // middle of a synthesis when the process exits.
+  // Never destroyed: the worker may be waiting on the helper when the
+  // process exits (the helper dies with the process: helper_process.h).
   static FestivalEngine* engine = new FestivalEngine();
   return *engine;
 }
@@ -285,26 +483,17 @@ FestivalEngine::Worker* g_worker = nullptr;  // for the exit handler
 }  // namespace
 
 void FestivalEngine::quiesceAtExit() {
-  // Runs before the destructors of Festival's and speech_tools' static
-  // objects (they were constructed before this handler was registered): let
-  // the worker finish the utterance it is on, then park it, so that it never
-  // runs Festival code over destroyed statics.
+  // The worker stops: it kills the helper and calls nothing more.
   FestivalEngine::Worker* w = g_worker;
   if (w == nullptr) return;
-  std::unique_lock<std::mutex> lock(w->mutex);
+  std::lock_guard<std::mutex> lock(w->mutex);
   w->exiting = true;
   w->changed.notify_all();
-  w->changed.wait(lock, [&] { return !w->busy; });
 }
 
 FestivalEngine::FestivalEngine() : worker_(std::make_unique<Worker>()) {
   g_worker = worker_.get();
   std::atexit(&FestivalEngine::quiesceAtExit);
-  {
-    // The worker starts busy: it initialises Festival before its first wait.
-    std::lock_guard<std::mutex> lock(worker_->mutex);
-    worker_->busy = true;
-  }
   worker_->thread = std::thread([w = worker_.get()] { w->run(); });
   worker_->thread.detach();
 }
@@ -322,14 +511,12 @@ std::vector<std::string> FestivalEngine::voices() {
 }
 
 std::string FestivalEngine::defaultVoice() {
-  std::vector<std::string> installed = voices();
-  for (const char* preferred : {"cmu_us_slt_arctic_hts", "kal_diphone"})
-    if (std::find(installed.begin(), installed.end(), preferred) != installed.end()) return preferred;
-  if (installed.empty())
+  std::string best = bestVoice(voices());
+  if (best.empty())
     throw Error("Festival has no voice installed; install one (Debian: festvox-kallpc16k or "
                 "festvox-us-slt-hts).",
                 "festival voice.list");
-  return installed.front();
+  return best;
 }
 
 void FestivalEngine::checkVoice(const std::string& voice) {
@@ -353,29 +540,24 @@ std::shared_ptr<SynthesisJob> FestivalEngine::submit(SynthesisRequest request) {
   std::shared_ptr<SynthesisJob> job(new SynthesisJob(std::move(request)));
   job->engine_ = this;
   std::lock_guard<std::mutex> lock(worker_->mutex);
-  worker_->jobs.push_back({job, std::make_unique<Worker::Progress>()});
+  if (!worker_->init_error.empty()) throw Error(worker_->init_error, "festival");
+  worker_->jobs.push_back({worker_->next_key++, job, std::make_unique<Worker::Progress>()});
   worker_->changed.notify_all();
   return job;
 }
 
 std::vector<std::string> FestivalEngine::phoneSetPhones(const std::string& voice, std::string* phone_set_name) {
   checkVoice(voice);
-  std::promise<std::pair<std::vector<std::string>, std::string>> result;
-  std::string error;
-  {
-    std::lock_guard<std::mutex> lock(worker_->mutex);
-    worker_->tasks.push_back([&](FestivalSession& session) {
-      std::vector<std::string> phones;
-      std::string name;
-      if (session.selectVoice(voice, &error)) phones = session.phoneSetPhones(&name);
-      result.set_value({phones, name});
-    });
-    worker_->changed.notify_all();
-  }
-  auto value = result.get_future().get();
-  if (!error.empty()) throw Error(error, "voice " + voice);
-  *phone_set_name = value.second;
-  return value.first;
+  auto task = std::make_shared<Worker::PhoneSetTask>();
+  task->voice = voice;
+  std::unique_lock<std::mutex> lock(worker_->mutex);
+  if (!worker_->init_error.empty()) throw Error(worker_->init_error, "festival");
+  worker_->tasks.push_back(task);
+  worker_->changed.notify_all();
+  worker_->changed.wait(lock, [&] { return task->done; });
+  if (!task->error.empty()) throw Error(task->error, "voice " + voice);
+  *phone_set_name = task->phone_set;
+  return task->phones;
 }
 
 int FestivalEngine::voiceSampleRate(const std::string& voice) {

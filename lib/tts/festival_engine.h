@@ -1,8 +1,12 @@
 // FestivalEngine: the one owner of Festival in the process (DESIGN.md,
-// Threads and state). Festival is not thread-safe and keeps its Scheme heap,
-// current voice and parameters in globals, so it is initialised once, on one
-// worker thread that makes every Festival call; any number of callers queue
-// requests to it and take results back utterance by utterance.
+// Threads and state). Festival runs in a helper process of its own
+// (miketalk-festival-helper, festival_helper.h) that one worker thread here
+// drives over pipes; any number of callers queue requests to it and take
+// results back utterance by utterance. A crash or runaway in Festival takes
+// only the helper: the engine reports the utterance it was on as a warning
+// of that job, starts a new helper and goes on with the next utterance. A
+// job cancelled mid-utterance has its helper killed after a short grace
+// (docs/festivalsrc.md, "Festival in its own process").
 //
 // User text never reaches Festival's Scheme evaluator: it goes into Festival's
 // tokenizer as data (EST_TokenStream over the text, Festival's own
@@ -119,22 +123,20 @@ class SynthesisJob {
 
 class FestivalEngine {
  public:
-  // The process's engine; the first call starts the worker thread and
-  // initialises Festival on it (about 0.3 s), later calls return at once.
-  // The engine lives until the process exits (Festival cannot be shut down);
-  // at exit it lets the worker finish its current utterance and parks it.
+  // The process's engine; the first call starts the worker thread, which
+  // starts the helper (Festival's initialisation, about 0.3 s, happens in
+  // it); later calls return at once. At exit the worker kills the helper.
   static FestivalEngine& instance();
 
   FestivalEngine(const FestivalEngine&) = delete;
   FestivalEngine& operator=(const FestivalEngine&) = delete;
 
-  // Installed voices as Festival lists them (voice.list). Throws
-  // miketalk::Error when Festival could not be initialised.
+  // Installed voices as Festival lists them (voice.list); waits for the
+  // helper to start. Throws miketalk::Error when Festival could not be
+  // started (voice_directory.h lists them without starting it).
   std::vector<std::string> voices();
 
-  // The best installed US English voice: cmu_us_slt_arctic_hts (HTS, 32 kHz,
-  // the most natural of Debian's packaged voices) if installed, else
-  // kal_diphone (diphone, 16 kHz), else the first voice listed. Throws
+  // bestVoice() of voices(). Throws
   // miketalk::Error when no voice is installed.
   std::string defaultVoice();
 

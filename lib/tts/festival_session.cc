@@ -6,6 +6,7 @@
 
 #include <csetjmp>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <utility>
 
@@ -154,20 +155,37 @@ bool FestivalSession::selectVoice(const std::string& voice, std::string* error) 
   // Only names from voices_ get here (FestivalEngine checks them first), so
   // the symbol voice_<name> is one Festival defined for an installed voice.
   const std::string function = "voice_" + voice;
+  // Under the jump target only Festival calls and LISP values (no object
+  // with a destructor in the guarded frame); read into C++ afterwards.
+  struct Selection {
+    const char* function;
+    LISP stretch, method, description;
+  } sel{function.c_str(), NIL, NIL, NIL};
+  gc_protect(&sel.stretch);
+  gc_protect(&sel.method);
+  gc_protect(&sel.description);
+  auto select = [](void* context) {
+    Selection& a = *static_cast<Selection*>(context);
+    call(a.function);
+    a.stretch = ft_get_param("Duration_Stretch");
+    a.method = ft_get_param("Synth_Method");
+    a.description = call("PhoneSet.description", quoted(cons(rintern("name"), NIL)));
+  };
+  bool selected = runGuarded(select, &sel);
   double stretch = 1.0;
   bool hts = false;
   std::string phone_set;
-  auto select = [&] {
-    call(function.c_str());
-    LISP s = ft_get_param("Duration_Stretch");
-    stretch = (s != NIL && numberp(s) != NIL) ? get_c_float(s) : 1.0;
-    LISP method = ft_get_param("Synth_Method");
-    hts = method != NIL && std::string(get_c_string(method)) == "HTS";
+  if (selected) {
+    stretch = (sel.stretch != NIL && numberp(sel.stretch) != NIL) ? get_c_float(sel.stretch) : 1.0;
+    hts = sel.method != NIL && std::strcmp(get_c_string(sel.method), "HTS") == 0;
     g_hts_params = hts ? siod_get_lval("hts_engine_params", NULL) : NIL;
-    LISP description = call("PhoneSet.description", quoted(cons(rintern("name"), NIL)));
-    phone_set = get_c_string(car(cdr(car(description))));
-  };
-  if (!guarded(select)) {
+    LISP entry = sel.description != NIL ? car(sel.description) : NIL;
+    if (entry != NIL && cdr(entry) != NIL) phone_set = get_c_string(car(cdr(entry)));
+  }
+  gc_unprotect(&sel.stretch);
+  gc_unprotect(&sel.method);
+  gc_unprotect(&sel.description);
+  if (!selected) {
     current_voice_.clear();
     *error = "Festival failed to load voice \"" + voice + "\"; reinstall its package or pick another voice.";
     return false;
@@ -224,13 +242,27 @@ void FestivalSession::feed(FestivalChunker& chunker) {
   }
 }
 
+std::string FestivalSession::nextUtteranceText(const FestivalChunker& chunker) const {
+  const FestivalChunker::State& s = *chunker.state_;
+  std::string text;
+  if (s.pending == NIL) return text;
+  EST_Utterance* u = get_c_utt(car(s.pending));
+  if (!u->relation_present("Token")) return text;
+  for (EST_Item* t = u->relation("Token")->head(); t != 0; t = inext(t)) {
+    if (!text.empty()) text += ' ';
+    text += std::string(t->S("prepunctuation", "").str()) + t->name().str() + t->S("punc", "").str();
+  }
+  return text;
+}
+
 void FestivalSession::skipUtterance(FestivalChunker& chunker) {
   FestivalChunker::State& s = *chunker.state_;
   if (s.pending != NIL) s.pending = cdr(s.pending);
 }
 
-bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate, SynthesizedUtterance* out,
-                                          std::string* error) {
+bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
+                                          const std::map<std::string, std::string>& spellings,
+                                          SynthesizedUtterance* out, std::string* error) {
   FestivalChunker::State& s = *chunker.state_;
   out->samples.clear();
   out->timeline = UtteranceTimeline();
@@ -242,27 +274,40 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
     return true;
   }
 
+  // Only Festival calls run under the jump target, with nothing in their
+  // frame that has a destructor (a longjmp out of it would skip it): the
+  // results are read from the utterance afterwards, in plain C++.
+  struct SynthesisCall {
+    double duration_stretch;
+    bool hts;
+    double rate;
+  } call_args{voice_duration_stretch_ / rate, voice_is_hts_, rate};
+  auto synthesize = [](void* context) {
+    const SynthesisCall& a = *static_cast<const SynthesisCall*>(context);
+    setParameter("Duration_Stretch", flocons(a.duration_stretch));
+    if (a.hts) {
+      // HTS ignores Duration_Stretch: its speed is the engine's -r option.
+      LISP params = NIL;
+      for (LISP l = g_hts_params; l != NIL; l = cdr(l))
+        if (std::strcmp(get_c_string(car(car(l))), "-r") != 0) params = cons(car(l), params);
+      params = cons(cons(strintern("-r"), cons(flocons(a.rate), NIL)), reverse(params));
+      siod_set_lval("hts_engine_params", params);
+    }
+    call("utt.synth", quoted(g_synthesizing));
+  };
+  bool festival_ok = runGuarded(synthesize, &call_args);
+
   std::vector<FestivalSegment> segments;
   std::vector<FestivalWord> words;
   int sample_rate = 0;
   bool ok = true;
-  auto synthesize = [&] {
-    setParameter("Duration_Stretch", flocons(voice_duration_stretch_ / rate));
-    if (voice_is_hts_) {
-      // HTS ignores Duration_Stretch: its speed is the engine's -r option.
-      LISP params = NIL;
-      for (LISP l = g_hts_params; l != NIL; l = cdr(l))
-        if (std::string(get_c_string(car(car(l)))) != "-r") params = cons(car(l), params);
-      params = cons(cons(strintern("-r"), cons(flocons(rate), NIL)), reverse(params));
-      siod_set_lval("hts_engine_params", params);
-    }
-    call("utt.synth", quoted(g_synthesizing));
-
-    EST_Utterance* u = get_c_utt(g_synthesizing);
-    if (!u->relation_present("Segment") || !u->relation_present("Wave") || u->relation("Wave")->head() == 0) {
-      ok = u->relation_present("Segment") && u->relation("Segment")->length() == 0;
-      return;  // no speech in this utterance (or no wave: reported below)
-    }
+  EST_Utterance* u = festival_ok ? get_c_utt(g_synthesizing) : nullptr;
+  if (u == nullptr) {
+    ok = false;
+  } else if (!u->relation_present("Segment") || !u->relation_present("Wave") || u->relation("Wave")->head() == 0) {
+    // No speech in this utterance (or no wave: reported below).
+    ok = u->relation_present("Segment") && u->relation("Segment")->length() == 0;
+  } else {
     std::map<EST_Item*, int> index;
     for (EST_Item* seg = u->relation("Segment")->head(); seg != 0; seg = inext(seg)) {
       index[seg] = static_cast<int>(segments.size());
@@ -271,6 +316,14 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
     if (u->relation_present("Word")) {
       for (EST_Item* w = u->relation("Word")->head(); w != 0; w = inext(w)) {
         FestivalWord word{w->name().str(), -1, -1};
+        // A word that is its token's only word takes the user's spelling of
+        // the token (café, not Festival's cafe: festival_text.h).
+        EST_Item* in_token = as(w, "Token");
+        EST_Item* token = in_token ? parent(in_token) : 0;
+        if (token && daughter1(token) == in_token && daughtern(token) == in_token) {
+          auto spelled = spellings.find(token->name().str());
+          if (spelled != spellings.end()) word.text = spelled->second;
+        }
         EST_Item* structure = as(w, "SylStructure");
         EST_Item* first_syl = structure ? daughter1(structure) : 0;
         EST_Item* last_syl = structure ? daughtern(structure) : 0;
@@ -287,8 +340,7 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
     sample_rate = wave_data->sample_rate();
     out->samples.resize(wave_data->num_samples());
     for (int i = 0; i < wave_data->num_samples(); ++i) out->samples[i] = wave_data->a_no_check(i, 0);
-  };
-  bool festival_ok = guarded(synthesize);
+  }
   g_synthesizing = NIL;
   user_gc(NIL);  // frees the utterance and its wave now, as Festival's tts does
   if (!festival_ok || !ok) {

@@ -1,10 +1,12 @@
-// The Festival calls of FestivalEngine's worker thread, and nothing else in
-// the project calls Festival. Every function here must run on that one
-// thread (the one that called FestivalSession::start()). Festival's headers
+// The Festival calls of miketalk-festival-helper (festival_helper.h), the
+// process FestivalEngine runs Festival in; nothing else in the project calls
+// Festival. Every function here must run on one thread (the one that called
+// FestivalSession::start()). Festival's headers
 // stay inside festival_session.cc: they put `using namespace std` in the
 // global namespace.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,8 +70,15 @@ class FestivalSession {
   // Returns false with *error when Festival fails on it (the utterance is
   // dropped either way); true with out->samples empty when it has no speech
   // (tokens that say nothing, like a lone punctuation mark).
-  bool synthesizeUtterance(FestivalChunker& chunker, double rate, SynthesizedUtterance* out,
+  // `spellings` maps Festival's token names to the user's spelling of them
+  // (festival_text.h): a token's only word is reported with it.
+  bool synthesizeUtterance(FestivalChunker& chunker, double rate,
+                           const std::map<std::string, std::string>& spellings, SynthesizedUtterance* out,
                            std::string* error);
+
+  // The tokens of the next chunked utterance, with their punctuation (what
+  // a failure on it is reported with).
+  std::string nextUtteranceText(const FestivalChunker& chunker) const;
 
  private:
   FestivalSession() = default;

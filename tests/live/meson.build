@@ -6,6 +6,7 @@ live_test_env = environment()
 live_test_env.prepend('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
 live_test_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.bin')
 live_test_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+live_test_env.set('MIKETALK_FESTIVAL_HELPER', festival_helper.full_path())
 
 test('live-festivalsrc',
   executable('test-live', files('test_live.cc'),

@@ -30,6 +30,7 @@ foreach name, p : pipelines
   env = environment()
   env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
   env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+  env.set('MIKETALK_FESTIVAL_HELPER', festival_helper.full_path())
   env.set('GST_REGISTRY_1_0', meson.current_build_dir() / name + '.registry')
   args = ['--launch', p[0], '--out', meson.current_build_dir() / name + '.' + p[1],
           '--workdir', meson.current_build_dir()]
@@ -44,5 +45,6 @@ endforeach
 bench_env = environment()
 bench_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
 bench_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+bench_env.set('MIKETALK_FESTIVAL_HELPER', festival_helper.full_path())
 benchmark('bench-vismorph', find_program('bench-vismorph.sh'), args : ['60', meson.current_build_dir() / 'bench'],
           env : bench_env, depends : pipeline_depends, timeout : 1200)

@@ -2,6 +2,7 @@
 unit_test_env = environment()
 unit_test_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
 unit_test_env.set('MIKETALK_SOURCE_DIR', meson.project_source_root())
+unit_test_env.set('MIKETALK_FESTIVAL_HELPER', festival_helper.full_path())
 
 test('unit-phones',
   executable('test-phones', files('test_phone_map.cc', 'test_error.cc'),
