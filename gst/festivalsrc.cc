@@ -23,6 +23,7 @@
 #include "tts/live_queue.h"
 #include "tts/markup_text.h"
 #include "tts/utterance_log.h"
+#include "tts/voice_directory.h"
 
 GST_DEBUG_CATEGORY_STATIC(festivalsrc_debug);
 #define GST_CAT_DEFAULT festivalsrc_debug
@@ -36,9 +37,9 @@ constexpr guint kDefaultLatencyMs = 100;
 constexpr int kLiveBlockMs = 20;
 // Live mode: what is left of Festival's leading pause (docs/live.md, "Leading pause").
 constexpr int kLiveLeadInMs = 20;
-// Used only when Festival cannot say which voices are installed at class
-// initialisation (the element then fails at start with Festival's error).
-constexpr const char* kFallbackVoice = "kal_diphone";
+// The voice property's default names the rule, resolved when the stream
+// starts (class_init must not start Festival: docs/festivalsrc.md).
+constexpr const char* kAutoVoice = "auto";
 
 enum {
   PROP_0,
@@ -172,13 +173,8 @@ std::string joined(const std::vector<std::string>& names) {
   return out;
 }
 
-std::string installedVoicesOrEmpty() {
-  try {
-    return joined(miketalk::FestivalEngine::instance().voices());
-  } catch (const miketalk::Error&) {
-    return "";
-  }
-}
+// From Festival's voice directories: reading the property starts no Festival.
+std::string installedVoices() { return joined(miketalk::installedVoices()); }
 
 GstClockTime samplesToTime(int64_t samples, int rate) {
   return gst_util_uint64_scale_int(static_cast<guint64>(samples), GST_SECOND, rate);
@@ -382,7 +378,16 @@ std::optional<LiveItem> takeLiveItem(GstFestivalSrc* self, int64_t horizon_ns) {
   request.rate = st->settings.rate;
   LiveItem item;
   item.speech = std::move(*speech);
-  item.job = miketalk::FestivalEngine::instance().submit(request);
+  try {
+    item.job = miketalk::FestivalEngine::instance().submit(request);
+  } catch (const miketalk::Error& e) {
+    // This text is lost, not the stream: say so, and end it.
+    GST_ELEMENT_WARNING(self, LIBRARY, FAILED, ("%s", e.what()),
+                        ("text %" G_GUINT64_FORMAT " was not spoken", item.speech.id));
+    st->pending_live_messages.push_back(speakMessage("miketalk/speak-end", item.speech.id,
+                                                     self->live->origin + samplesToTime(st->next_start, st->sample_rate), false));
+    return std::nullopt;
+  }
   self->in_flight->fetch_add(1);
   GST_DEBUG_OBJECT(self, "text %" G_GUINT64_FORMAT " taken (%zu bytes)", item.speech.id, item.speech.text.size());
   return item;
@@ -394,8 +399,9 @@ void endLiveItem(GstFestivalSrc* self, LiveItem& item, GstClockTime at, bool can
     GST_ELEMENT_WARNING(self, LIBRARY, FAILED, ("%s", item.job->error().c_str()),
                         ("text %" G_GUINT64_FORMAT " was not spoken", item.speech.id));
   item.job->cancel();
-  if (item.started || cancelled)
-    self->streaming->pending_live_messages.push_back(speakMessage("miketalk/speak-end", item.speech.id, at, cancelled));
+  // Every text taken gets its speak-end, one that made no speech (".",
+  // blank after normalisation) included: it has no speak-start.
+  self->streaming->pending_live_messages.push_back(speakMessage("miketalk/speak-end", item.speech.id, at, cancelled));
   self->in_flight->fetch_sub(1);
 }
 
@@ -576,7 +582,7 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
 
 // ---------------------------------------------------------------- GstBaseSrc
 
-gboolean festivalStart(GstBaseSrc* base) {
+gboolean festivalStartImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   Streaming* st = self->streaming;
   clearPending(st);
@@ -586,6 +592,7 @@ gboolean festivalStart(GstBaseSrc* base) {
   GST_OBJECT_UNLOCK(self);
   try {
     miketalk::FestivalEngine::checkRate(st->settings.rate);
+    if (st->settings.voice == kAutoVoice) st->settings.voice = miketalk::FestivalEngine::instance().defaultVoice();
     miketalk::FestivalEngine::instance().checkVoice(st->settings.voice);
   } catch (const miketalk::Error& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
@@ -720,7 +727,7 @@ gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
   return GST_BASE_SRC_CLASS(gst_festival_src_parent_class)->query(base, query);
 }
 
-GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) {
+GstFlowReturn festivalCreateImpl(GstBaseSrc* base, GstBuffer** out) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   Streaming* st = self->streaming;
   if (st->settings.is_live) return liveCreate(self, out);
@@ -764,6 +771,50 @@ GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) 
   st->current_pos += n;
   *out = buffer;
   return GST_FLOW_OK;
+}
+
+// No C++ exception crosses into GStreamer: what the library throws
+// (miketalk::Error, std::bad_alloc, std::system_error from a thread) becomes
+// an element error.
+void postException(GstFestivalSrc* self, const std::exception& e) {
+  if (const auto* m = dynamic_cast<const miketalk::Error*>(&e))
+    GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("%s", m->what()),
+                      ("at fault: %s (element %s)", m->where().c_str(), GST_OBJECT_NAME(self)));
+  else
+    GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("festivalsrc failed: %s", e.what()),
+                      ("element %s", GST_OBJECT_NAME(self)));
+}
+
+gboolean festivalStart(GstBaseSrc* base) {
+  try {
+    return festivalStartImpl(base);
+  } catch (const std::exception& e) {
+    postException(GST_FESTIVAL_SRC(base), e);
+    return FALSE;
+  }
+}
+
+GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) {
+  try {
+    return festivalCreateImpl(base, out);
+  } catch (const std::exception& e) {
+    postException(GST_FESTIVAL_SRC(base), e);
+    return GST_FLOW_ERROR;
+  }
+}
+
+// Festival starts when the element first leaves NULL (its helper process
+// comes up meanwhile), never at plugin load or class_init.
+GstStateChangeReturn festivalChangeState(GstElement* element, GstStateChange transition) {
+  if (transition == GST_STATE_CHANGE_NULL_TO_READY) {
+    try {
+      miketalk::FestivalEngine::instance();
+    } catch (const std::exception& e) {
+      postException(GST_FESTIVAL_SRC(element), e);
+      return GST_STATE_CHANGE_FAILURE;
+    }
+  }
+  return GST_ELEMENT_CLASS(gst_festival_src_parent_class)->change_state(element, transition);
 }
 
 // ---------------------------------------------------------------- GObject
@@ -814,7 +865,7 @@ void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamS
 void festivalGetProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(object);
   if (id == PROP_VOICES) {
-    g_value_set_string(value, installedVoicesOrEmpty().c_str());
+    g_value_set_string(value, installedVoices().c_str());
     return;
   }
   if (id == PROP_QUEUED) {
@@ -864,7 +915,6 @@ void festivalFinalize(GObject* object) {
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
-std::string g_default_voice;  // set once in class_init
 
 // ---------------------------------------------------------------- live text in
 
@@ -1082,16 +1132,6 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   gobject_class->get_property = festivalGetProperty;
   gobject_class->finalize = festivalFinalize;
 
-  // Asking Festival starts the process's engine (about 0.3 s, once).
-  std::string voices;
-  try {
-    g_default_voice = miketalk::FestivalEngine::instance().defaultVoice();
-    voices = joined(miketalk::FestivalEngine::instance().voices());
-  } catch (const miketalk::Error& e) {
-    GST_WARNING("Festival: %s", e.what());
-    g_default_voice = kFallbackVoice;
-  }
-
   g_object_class_install_property(
       gobject_class, PROP_TEXT,
       g_param_spec_string("text", "Text",
@@ -1103,15 +1143,18 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   g_object_class_install_property(
       gobject_class, PROP_VOICE,
       g_param_spec_string("voice", "Voice",
-                          "Festival voice (one of the 'voices' property). The default is the best installed US "
-                          "English voice: cmu_us_slt_arctic_hts (32 kHz), else kal_diphone (16 kHz). An unknown "
-                          "voice makes the READY->PAUSED change fail with the list of installed voices.",
-                          g_default_voice.c_str(),
+                          "Festival voice (one of the 'voices' property), or auto (the default): the best "
+                          "installed US English voice, chosen when the stream starts: cmu_us_slt_arctic_hts "
+                          "(32 kHz), else kal_diphone (16 kHz). An unknown voice makes the READY->PAUSED change "
+                          "fail with the list of installed voices.",
+                          kAutoVoice,
                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_VOICES,
-      g_param_spec_string("voices", "Voices", "The installed Festival voices, comma-separated (read-only)",
-                          voices.c_str(), static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_string("voices", "Voices",
+                          "The installed Festival voices, comma-separated (read-only; read from Festival's voice "
+                          "directories, without starting it)",
+                          "", static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_RATE,
       g_param_spec_double("rate", "Speaking rate",
@@ -1169,6 +1212,7 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_add_static_pad_template(element_class, &text_template);
   element_class->request_new_pad = festivalRequestNewPad;
+  element_class->change_state = festivalChangeState;
   element_class->release_pad = festivalReleasePad;
   gst_element_class_set_static_metadata(
       element_class, "Festival text-to-speech source", "Source/Audio",
@@ -1194,7 +1238,7 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
 
 static void gst_festival_src_init(GstFestivalSrc* self) {
   self->settings = new Settings();
-  self->settings->voice = g_default_voice;
+  self->settings->voice = kAutoVoice;
   self->streaming = new Streaming();
   self->job_mutex = new std::mutex();
   self->job = new std::shared_ptr<miketalk::SynthesisJob>();

@@ -349,12 +349,12 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
   gst_harness_teardown(h);
 }
 
-TEST(FestivalSrc, DefaultsToTheUsHtsVoiceAt32kHzAndListsTheVoices) {
+TEST(FestivalSrc, DefaultVoiceIsAutoResolvedToTheUsHtsVoiceAt32kHzAndListsTheVoices) {
   GstHarness* h = newSource("Hello world.", nullptr);
   gchar* voice = nullptr;
   gchar* voices = nullptr;
   g_object_get(el(h), "voice", &voice, "voices", &voices, nullptr);
-  EXPECT_STREQ(voice, "cmu_us_slt_arctic_hts");
+  EXPECT_STREQ(voice, "auto");
   EXPECT_STREQ(voices, "cmu_us_slt_arctic_hts,kal_diphone");
   g_free(voice);
   g_free(voices);
