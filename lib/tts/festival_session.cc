@@ -320,7 +320,12 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
         // the token (café, not Festival's cafe: festival_text.h).
         EST_Item* in_token = as(w, "Token");
         EST_Item* token = in_token ? parent(in_token) : 0;
-        if (token && daughter1(token) == in_token && daughtern(token) == in_token) {
+        // (Festival keeps a token's punctuation as a daughter that is no
+        // word: only daughters still in the Word relation count.)
+        int token_words = 0;
+        for (EST_Item* d = token ? daughter1(token) : 0; d != 0; d = inext(d))
+          if (as(d, "Word") != 0) ++token_words;
+        if (token && token_words == 1) {
           auto spelled = spellings.find(token->name().str());
           if (spelled != spellings.end()) word.text = spelled->second;
         }

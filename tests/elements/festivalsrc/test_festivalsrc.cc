@@ -625,3 +625,116 @@ TEST(FestivalSrc, OneMegabyteOfTextStreamsWithMemoryBoundedByAFewUtterances) {
   EXPECT_EQ(gst_element_set_state(h->element, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
   gst_harness_teardown(h);
 }
+
+// ---------------------------------------------------------------- Festival cannot take the host down
+// (issue 14, 6.1/6.2/6.6): each reproduction, with the exact outcome.
+
+namespace {
+
+// Runs `text` to EOS; the warnings' texts, in order.
+struct HardRun {
+  bool eos = false;
+  Stream stream;
+  std::vector<std::string> warnings;
+  size_t errors = 0;
+};
+
+HardRun hardRun(const std::string& text, const char* voice = "kal_diphone") {
+  HardRun r;
+  GstHarness* h = newSource(text.c_str(), voice);
+  Recorder rec(h);
+  gst_harness_play(h);
+  r.eos = drainToEos(h);
+  r.stream = streamOf(rec.items());
+  std::vector<GstMessage*> warnings = rec.messages(GST_MESSAGE_WARNING);
+  for (GstMessage* m : warnings) r.warnings.push_back(errorText(m));
+  unrefAll(warnings);
+  std::vector<GstMessage*> errors = rec.messages(GST_MESSAGE_ERROR);
+  r.errors = errors.size();
+  unrefAll(errors);
+  gst_harness_teardown(h);
+  return r;
+}
+
+std::vector<std::string> wordTexts(const Stream& s) {
+  std::vector<std::string> words;
+  for (const Item& u : s.utterances)
+    for (const auto& w : u.timeline.words) words.push_back(w.text);
+  return words;
+}
+
+}  // namespace
+
+TEST(FestivalSrcHardening, ALoneFullStopWithKalDiphoneEndsWithoutSpeechOrCrash) {
+  // Festival's own text2wave dies on this (SIGSEGV in targets_to_f0).
+  for (const char* text : {".", "--", "?!", " . , ; "}) {
+    HardRun r = hardRun(text);
+    EXPECT_TRUE(r.eos) << text;
+    EXPECT_EQ(r.errors, 0u) << text;
+    EXPECT_EQ(r.warnings, std::vector<std::string>()) << text;
+    EXPECT_EQ(r.stream.samples.size(), 0u) << text;
+  }
+  // The process is still here and Festival still speaks.
+  HardRun after = hardRun("Hello world.");
+  EXPECT_TRUE(after.eos);
+  EXPECT_EQ(wordTexts(after.stream), (std::vector<std::string>{"Hello", "world"}));
+}
+
+TEST(FestivalSrcHardening, NoBreakSpacesAreSpacesAndAloneSayNothing) {
+  HardRun alone = hardRun("\xc2\xa0");
+  EXPECT_TRUE(alone.eos);
+  EXPECT_EQ(alone.errors, 0u);
+  EXPECT_EQ(alone.stream.samples.size(), 0u);
+  HardRun r = hardRun("Hello\xc2\xa0world.");
+  EXPECT_TRUE(r.eos);
+  EXPECT_EQ(r.warnings, std::vector<std::string>());
+  EXPECT_EQ(wordTexts(r.stream), (std::vector<std::string>{"Hello", "world"}));
+}
+
+TEST(FestivalSrcHardening, SymbolsFestivalCannotSayAreLeftOutWithAWarning) {
+  HardRun r = hardRun("\xe2\x99\xaa");  // ♪, a subtitle's music cue
+  EXPECT_TRUE(r.eos);
+  EXPECT_EQ(r.errors, 0u);
+  EXPECT_EQ(r.warnings, (std::vector<std::string>{"Festival cannot say \xe2\x99\xaa (U+266A); left out of the speech."}));
+  EXPECT_EQ(r.stream.samples.size(), 0u);
+}
+
+TEST(FestivalSrcHardening, NonAsciiWordsKeepTheirSpellingInTheWordTexts) {
+  HardRun r = hardRun("A caf\xc3\xa9 in Z\xc3\xbcrich.");
+  EXPECT_TRUE(r.eos);
+  EXPECT_EQ(r.warnings, std::vector<std::string>());
+  EXPECT_EQ(wordTexts(r.stream), (std::vector<std::string>{"A", "caf\xc3\xa9", "in", "Z\xc3\xbcrich"}));
+}
+
+TEST(FestivalSrcHardening, AnOverlongWordIsLeftOutAndDoesNotStallAnotherSource) {
+  // Two sources of one process: the 8000-character word must not hold up
+  // the other's "Hello world" (it used to stall both for minutes).
+  std::string long_word(8000, 'a');
+  GstHarness* a = newSource(("Before " + long_word + " after.").c_str());
+  GstHarness* b = newSource("Hello world.");
+  Recorder rec_a(a), rec_b(b);
+  gst_harness_play(a);
+  gst_harness_play(b);
+  EXPECT_TRUE(drainToEos(b));
+  EXPECT_TRUE(drainToEos(a));
+  EXPECT_EQ(wordTexts(streamOf(rec_b.items())), (std::vector<std::string>{"Hello", "world"}));
+  EXPECT_EQ(wordTexts(streamOf(rec_a.items())), (std::vector<std::string>{"Before", "after"}));
+  std::vector<GstMessage*> warnings = rec_a.messages(GST_MESSAGE_WARNING);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(errorText(warnings[0]),
+            "A word of 8000 characters (\"aaaaaaaaaaaaaaaaaaaa...\") was left out: Festival speaks words of up to "
+            "100 characters. Put spaces in it to have it spoken.");
+  unrefAll(warnings);
+  gst_harness_teardown(a);
+  gst_harness_teardown(b);
+}
+
+TEST(FestivalSrcHardening, AHundredThousandDigitsAreBoundedToAWarning) {
+  HardRun r = hardRun(std::string(100000, '7'));
+  EXPECT_TRUE(r.eos);
+  EXPECT_EQ(r.errors, 0u);
+  EXPECT_EQ(r.warnings, (std::vector<std::string>{"A word of 100000 characters (\"77777777777777777777...\") was "
+                                                  "left out: Festival speaks words of up to 100 characters. Put "
+                                                  "spaces in it to have it spoken."}));
+  EXPECT_EQ(r.stream.samples.size(), 0u);
+}
