@@ -21,7 +21,7 @@ plugin_sources += files('festivalsrc.cc')
 plugin_deps += [libmiketalk_tts_dep]
 
 # vismorph (docs/vismorph.md)
-plugin_sources += files('vismorph.cc', 'vismorph-audio.cc', 'vismorph-video.cc')
+plugin_sources += files('vismorph.cc', 'vismorph-audio.cc', 'vismorph-video.cc', 'vismorph-pad-task.cc')
 plugin_deps += [libmiketalk_dep, gstvideo_dep]
 
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,

@@ -1,5 +1,7 @@
 #include "vismorph-video.h"
 
+#include "locks.h"
+
 #include <algorithm>
 #include <cstring>
 #include <string>
@@ -29,23 +31,11 @@ std::string formatList(GstCaps* caps) {
   return out;
 }
 
-// A queue item: an event (object) or a list of frames (object == nullptr).
-struct Item {
-  GstDataQueueItem base;
-  std::vector<FrameJob>* frames;
+// A queued frame list.
+struct FrameList : PadTaskJob {
+  explicit FrameList(std::vector<FrameJob> f) : frames(std::move(f)) {}
+  std::vector<FrameJob> frames;
 };
-
-void freeItem(gpointer data) {
-  Item* item = static_cast<Item*>(data);
-  if (item->base.object != nullptr) gst_mini_object_unref(item->base.object);
-  delete item->frames;
-  g_free(item);
-}
-
-// Frame lists count, events do not ("visible").
-gboolean queueFull(GstDataQueue*, guint visible, guint, guint64, gpointer) {
-  return visible >= VisMorphVideoOut::kMaxQueuedJobs;
-}
 
 }  // namespace
 
@@ -54,9 +44,13 @@ VisMorphVideoOut::VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn re
       pad_(pad),
       render_(std::move(render)),
       combine_(std::move(combine)),
-      queue_(gst_data_queue_new(queueFull, nullptr, nullptr, this)) {
-  gst_data_queue_set_flushing(queue_, TRUE);
-  g_mutex_init(&caps_lock_);
+      queue_(element, pad, kMaxQueuedJobs,
+             PadTaskQueue::Hooks{
+                 [this](GstBuffer* buffer, std::unique_ptr<PadTaskJob> job) {
+                   if (buffer != nullptr) gst_buffer_unref(buffer);  // never queued on this pad
+                   return pushFrames(std::move(job));
+                 },
+                 [this](GstEvent* event) { pushEvent(event); }, [this]() { flushed(); }}) {
   g_mutex_init(&qos_lock_);
   gst_segment_init(&segment_, GST_FORMAT_TIME);
   gst_video_info_init(&out_info_);
@@ -64,11 +58,7 @@ VisMorphVideoOut::VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn re
 }
 
 VisMorphVideoOut::~VisMorphVideoOut() {
-  gst_data_queue_set_flushing(queue_, TRUE);
-  gst_data_queue_flush(queue_);
-  g_object_unref(queue_);
   reset();
-  g_mutex_clear(&caps_lock_);
   g_mutex_clear(&qos_lock_);
 }
 
@@ -105,9 +95,6 @@ void VisMorphVideoOut::dropOutputState() {
 void VisMorphVideoOut::reset() {
   negotiated_ = false;
   gst_clear_caps(&negotiated_caps_);
-  g_mutex_lock(&caps_lock_);
-  gst_clear_event(&caps_event_);
-  g_mutex_unlock(&caps_lock_);
   have_caps_ = false;
   dropOutputState();
   frame_.release();
@@ -118,10 +105,11 @@ void VisMorphVideoOut::reset() {
 }
 
 void VisMorphVideoOut::resetQos() {
-  g_mutex_lock(&qos_lock_);
-  earliest_ = GST_CLOCK_TIME_NONE;
-  proportion_ = 1.0;
-  g_mutex_unlock(&qos_lock_);
+  {
+    MutexGuard lock(&qos_lock_);
+    earliest_ = GST_CLOCK_TIME_NONE;
+    proportion_ = 1.0;
+  }
   gst_segment_init(&segment_, GST_FORMAT_TIME);
   processed_ = 0;
   dropped_ = 0;
@@ -137,10 +125,11 @@ void VisMorphVideoOut::handleQos(GstEvent* event) {
   GstClockTime timestamp = GST_CLOCK_TIME_NONE;
   gst_event_parse_qos(event, &type, &proportion, &diff, &timestamp);
   if (!GST_CLOCK_TIME_IS_VALID(timestamp)) return;
-  g_mutex_lock(&qos_lock_);
-  proportion_ = proportion;
-  earliest_ = diff >= 0 || timestamp > static_cast<GstClockTime>(-diff) ? timestamp + diff : 0;
-  g_mutex_unlock(&qos_lock_);
+  {
+    MutexGuard lock(&qos_lock_);
+    proportion_ = proportion;
+    earliest_ = diff >= 0 || timestamp > static_cast<GstClockTime>(-diff) ? timestamp + diff : 0;
+  }
   GST_LOG_OBJECT(pad_, "QoS: earliest %" GST_TIME_FORMAT, GST_TIME_ARGS(timestamp + diff));
 }
 
@@ -148,10 +137,13 @@ bool VisMorphVideoOut::tooLate(const FrameJob& job) {
   ++processed_;
   if (g_atomic_int_get(&qos_enabled_) == 0) return false;
   GstClockTime running = gst_segment_to_running_time(&segment_, GST_FORMAT_TIME, job.pts);
-  g_mutex_lock(&qos_lock_);
-  GstClockTime earliest = earliest_;
-  double proportion = proportion_;
-  g_mutex_unlock(&qos_lock_);
+  GstClockTime earliest;
+  double proportion;
+  {
+    MutexGuard lock(&qos_lock_);
+    earliest = earliest_;
+    proportion = proportion_;
+  }
   if (!GST_CLOCK_TIME_IS_VALID(running) || !GST_CLOCK_TIME_IS_VALID(earliest) || running > earliest) return false;
   ++dropped_;
   discont_next_ = true;
@@ -168,15 +160,8 @@ bool VisMorphVideoOut::tooLate(const FrameJob& job) {
 }
 
 gboolean VisMorphVideoOut::activate(gboolean active) {
-  if (active) {
-    g_atomic_int_set(&last_flow_, GST_FLOW_OK);
-    gst_data_queue_set_flushing(queue_, FALSE);
-    return gst_pad_start_task(pad_, loop, this, nullptr);
-  }
-  gst_data_queue_set_flushing(queue_, TRUE);
-  gboolean ok = gst_pad_stop_task(pad_);
-  gst_data_queue_flush(queue_);
-  return ok;
+  if (active) g_atomic_int_set(&last_flow_, GST_FLOW_OK);
+  return queue_.activate(active);
 }
 
 bool VisMorphVideoOut::negotiate(cv::Size size, bool may_change) {
@@ -238,63 +223,33 @@ bool VisMorphVideoOut::negotiate(cv::Size size, bool may_change) {
   gst_caps_replace(&negotiated_caps_, caps);
   GstEvent* event = gst_event_new_caps(caps);
   gst_caps_unref(caps);
-  g_mutex_lock(&caps_lock_);
-  gst_event_replace(&caps_event_, event);
-  g_mutex_unlock(&caps_lock_);
-  queueItem(GST_MINI_OBJECT_CAST(event), nullptr);
+  queue_.queueEvent(event);
   return true;
 }
 
-void VisMorphVideoOut::queueItem(GstMiniObject* object, std::vector<FrameJob>* frames) {
-  Item* item = g_new0(Item, 1);
-  item->base.object = object;
-  item->base.size = frames != nullptr ? static_cast<guint>(frames->size()) : 0;
-  item->base.visible = frames != nullptr;
-  item->base.destroy = freeItem;
-  item->frames = frames;
-  // Refused only while flushing: it belongs to a stream being flushed away.
-  if (!gst_data_queue_push(queue_, &item->base)) freeItem(item);
-}
-
-void VisMorphVideoOut::queueEvent(GstEvent* event) { queueItem(GST_MINI_OBJECT_CAST(event), nullptr); }
+void VisMorphVideoOut::queueEvent(GstEvent* event) { queue_.queueEvent(event); }
 
 void VisMorphVideoOut::queueFrames(std::vector<FrameJob> frames) {
   if (frames.empty()) return;
-  queueItem(nullptr, new std::vector<FrameJob>(std::move(frames)));
+  const guint size = static_cast<guint>(frames.size());
+  queue_.queueJob(std::make_unique<FrameList>(std::move(frames)), size);
 }
 
 GstFlowReturn VisMorphVideoOut::lastFlow() const {
   return static_cast<GstFlowReturn>(g_atomic_int_get(const_cast<gint*>(&last_flow_)));
 }
 
-void VisMorphVideoOut::flushStart(GstEvent* event) {
-  gst_data_queue_set_flushing(queue_, TRUE);
-  gst_pad_push_event(pad_, event);
-  gst_pad_pause_task(pad_);
-  gst_data_queue_flush(queue_);
-}
+void VisMorphVideoOut::flushStart(GstEvent* event) { queue_.flushStart(event); }
 
-void VisMorphVideoOut::flushStop(GstEvent* event) {
-  gst_data_queue_flush(queue_);
-  gst_pad_push_event(pad_, event);
-  gst_clear_buffer(&last_);  // the task is paused
+void VisMorphVideoOut::flushStop(GstEvent* event) { queue_.flushStop(event); }
+
+// The task is paused: the next frame starts a new stream of buffers.
+void VisMorphVideoOut::flushed() {
+  gst_clear_buffer(&last_);
   have_last_ = false;
   frames_pushed_ = 0;
   resetQos();
   g_atomic_int_set(&last_flow_, GST_FLOW_OK);
-  gst_data_queue_set_flushing(queue_, FALSE);
-  g_mutex_lock(&caps_lock_);
-  GstEvent* caps = caps_event_ != nullptr ? gst_event_ref(caps_event_) : nullptr;
-  g_mutex_unlock(&caps_lock_);
-  if (caps != nullptr) {
-    GstEvent* on_pad = gst_pad_get_sticky_event(pad_, GST_EVENT_CAPS, 0);
-    if (on_pad == caps)
-      gst_event_unref(caps);
-    else
-      queueItem(GST_MINI_OBJECT_CAST(caps), nullptr);  // flushed before it reached the pad
-    if (on_pad != nullptr) gst_event_unref(on_pad);
-  }
-  gst_pad_start_task(pad_, loop, this, nullptr);
 }
 
 bool VisMorphVideoOut::applyCaps(GstCaps* caps) {
@@ -407,18 +362,14 @@ void copyBand(const GstVideoFrame* from, GstVideoFrame* to, int y0, int rows) {
 // others from prev_out (the previous output); all bands when prev_out is null.
 void VisMorphVideoOut::convertChangedBands(GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out) {
   const int height = GST_VIDEO_INFO_HEIGHT(&out_info_);
-  const size_t row_bytes = static_cast<size_t>(frame_.cols) * 3;
-  for (int y0 = 0; y0 < height; y0 += kBandRows) {
-    const int rows = std::min(kBandRows, height - y0);
-    bool changed = prev_out == nullptr;
-    for (int y = y0; !changed && y < y0 + rows; ++y)
-      changed = std::memcmp(frame_.ptr(y), prev_frame_.ptr(y), row_bytes) != 0;
-    if (!changed) {
-      copyBand(prev_out, out, y0, rows);
+  findChangedBands(frame_, prev_out != nullptr ? prev_frame_ : cv::Mat(), kBandRows, bands_);
+  for (const RowBand& b : bands_) {
+    if (!b.changed) {
+      copyBand(prev_out, out, b.y0, b.rows);
       continue;
     }
-    GstVideoConverter* converter = rows == kBandRows || height < kBandRows ? converter_ : tail_converter_;
-    GstVideoFrame band_in = bandOf(in, y0, rows), band_out = bandOf(out, y0, rows);
+    GstVideoConverter* converter = b.rows == kBandRows || height < kBandRows ? converter_ : tail_converter_;
+    GstVideoFrame band_in = bandOf(in, b.y0, b.rows), band_out = bandOf(out, b.y0, b.rows);
     gst_video_converter_frame(converter, &band_in, &band_out);
   }
 }
@@ -490,68 +441,43 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
   return gst_pad_push(pad_, buffer);
 }
 
-void VisMorphVideoOut::loop(gpointer user_data) {
-  auto* self = static_cast<VisMorphVideoOut*>(user_data);
-  GstDataQueueItem* base = nullptr;
-  if (!gst_data_queue_pop(self->queue_, &base)) {
-    GST_DEBUG_OBJECT(self->pad_, "queue flushing, pausing the video task");
-    gst_pad_pause_task(self->pad_);
-    return;
-  }
-  Item* item = reinterpret_cast<Item*>(base);
-  if (item->base.object != nullptr) {
-    GstEvent* event = GST_EVENT_CAST(item->base.object);
-    item->base.object = nullptr;
-    freeItem(item);
-    GstEventType type = GST_EVENT_TYPE(event);
-    if (type == GST_EVENT_CAPS) {
-      GstCaps* caps = nullptr;
-      gst_event_parse_caps(event, &caps);
-      GstCaps* held = gst_caps_ref(caps);
-      bool ok = gst_pad_push_event(self->pad_, event) && self->applyCaps(held);
-      gst_caps_unref(held);
-      if (!ok) {
-        GST_ELEMENT_ERROR(self->element_, CORE, NEGOTIATION,
-                          ("downstream of vismorph refused the video caps it had offered."), (nullptr));
-        g_atomic_int_set(&self->last_flow_, GST_FLOW_NOT_NEGOTIATED);
-      }
-      return;
-    }
-    if (type == GST_EVENT_SEGMENT) {
-      const GstSegment* segment = nullptr;
-      gst_event_parse_segment(event, &segment);
-      if (segment->format == GST_FORMAT_TIME) gst_segment_copy_into(segment, &self->segment_);
-    }
-    gst_pad_push_event(self->pad_, event);
-    if (type == GST_EVENT_EOS) {
-      GST_DEBUG_OBJECT(self->pad_, "EOS pushed, pausing the video task");
-      gst_pad_pause_task(self->pad_);
+// Caps are applied here, in order behind the frames made for the caps before.
+void VisMorphVideoOut::pushEvent(GstEvent* event) {
+  GstEventType type = GST_EVENT_TYPE(event);
+  if (type == GST_EVENT_CAPS) {
+    GstCaps* caps = nullptr;
+    gst_event_parse_caps(event, &caps);
+    GstCaps* held = gst_caps_ref(caps);
+    bool ok = gst_pad_push_event(pad_, event) && applyCaps(held);
+    gst_caps_unref(held);
+    if (!ok) {
+      GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION, ("downstream of vismorph refused the video caps it had offered."),
+                        (nullptr));
+      g_atomic_int_set(&last_flow_, GST_FLOW_NOT_NEGOTIATED);
     }
     return;
   }
+  if (type == GST_EVENT_SEGMENT) {
+    const GstSegment* segment = nullptr;
+    gst_event_parse_segment(event, &segment);
+    if (segment->format == GST_FORMAT_TIME) gst_segment_copy_into(segment, &segment_);
+  }
+  gst_pad_push_event(pad_, event);
+}
 
-  std::vector<FrameJob>* frames = item->frames;
+GstFlowReturn VisMorphVideoOut::pushFrames(std::unique_ptr<PadTaskJob> job) {
+  auto* list = static_cast<FrameList*>(job.get());
   GstFlowReturn ret = GST_FLOW_OK;
-  for (const FrameJob& job : *frames) {
-    if (self->tooLate(job)) continue;
-    ret = self->pushFrame(job);
-    GstFlowReturn combined = self->combine_(self->pad_, ret);
-    g_atomic_int_set(&self->last_flow_, combined);
+  for (const FrameJob& frame : list->frames) {
+    if (tooLate(frame)) continue;
+    ret = pushFrame(frame);
+    GstFlowReturn combined = combine_(pad_, ret);
+    g_atomic_int_set(&last_flow_, combined);
     // An unlinked or finished `src` is normal while `audio` flows (the
     // combiner decides); anything else ends this list.
     if (ret != GST_FLOW_OK && ret != GST_FLOW_NOT_LINKED && ret != GST_FLOW_EOS) break;
   }
-  freeItem(item);
-  if (ret == GST_FLOW_FLUSHING) {
-    GST_DEBUG_OBJECT(self->pad_, "flushing, pausing the video task");
-    gst_pad_pause_task(self->pad_);
-  } else if (ret != GST_FLOW_OK && ret != GST_FLOW_NOT_LINKED && ret != GST_FLOW_EOS) {
-    GST_DEBUG_OBJECT(self->pad_, "push returned %s, pausing", gst_flow_get_name(ret));
-    if (ret == GST_FLOW_NOT_NEGOTIATED || ret < GST_FLOW_ERROR || ret == GST_FLOW_ERROR)
-      GST_ELEMENT_FLOW_ERROR(self->element_, ret);
-    gst_pad_push_event(self->pad_, gst_event_new_eos());
-    gst_pad_pause_task(self->pad_);
-  }
+  return ret;
 }
 
 }  // namespace miketalk

@@ -1,6 +1,7 @@
 // vismorph's `src` pad: caps negotiation at the model's size, and a queue and
-// a task of its own that render the planned frames, convert them from BGR to
-// the negotiated format through GstVideoConverter and push them.
+// a task of its own (vismorph-pad-task.h) that render the planned frames,
+// convert them from BGR to the negotiated format through GstVideoConverter and
+// push them.
 //
 // Why a task: a muxer that has taken all audio an utterance has (an encoder
 // like opusenc keeps its last partial frame) waits for more audio before it
@@ -19,6 +20,9 @@
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "morph/changed_bands.h"
+#include "vismorph-pad-task.h"
 
 namespace miketalk {
 
@@ -92,8 +96,10 @@ class VisMorphVideoOut {
   static constexpr guint kMaxQueuedJobs = 4;
 
  private:
-  static void loop(gpointer user_data);
-  void queueItem(GstMiniObject* object, std::vector<FrameJob>* frames);
+  // The queue's hooks (task thread).
+  GstFlowReturn pushFrames(std::unique_ptr<PadTaskJob> job);
+  void pushEvent(GstEvent* event);
+  void flushed();
   bool applyCaps(GstCaps* caps);  // task thread
   bool setupConverter(size_t bgr_stride);
   GstVideoConverter* newBandConverter(int rows);
@@ -108,7 +114,6 @@ class VisMorphVideoOut {
   GstPad* pad_;  // not owned
   RenderFn render_;
   CombineFn combine_;
-  GstDataQueue* queue_;
   gint last_flow_ = GST_FLOW_OK;  // atomic
 
   // Sink thread: what was negotiated (the task applies it in order).
@@ -116,9 +121,6 @@ class VisMorphVideoOut {
   GstCaps* negotiated_caps_ = nullptr;
   int fps_n_ = 30;
   int fps_d_ = 1;
-  // The caps last queued, for a flush that drops them before they reached the pad.
-  GMutex caps_lock_;
-  GstEvent* caps_event_ = nullptr;
 
   // Task thread: the pad's caps, pool and converter, the last frame pushed.
   bool have_caps_ = false;
@@ -127,10 +129,12 @@ class VisMorphVideoOut {
   // Why bands: consecutive frames differ only around the mouth, and
   // converting all of every frame cost a third of vismorph's time. Each band of
   // kBandRows rows is converted only where its BGR rows changed since the
-  // previous frame, and otherwise copied from the previous output. kBandRows is
-  // even, so 4:2:0 chroma (from row pairs) never straddles two bands, and the
-  // result is byte for byte the full-frame conversion.
+  // previous frame (lib/morph/changed_bands.h), and otherwise copied from the
+  // previous output. kBandRows is even, so 4:2:0 chroma (from row pairs) never
+  // straddles two bands, and the result is byte for byte the full-frame
+  // conversion.
   static constexpr int kBandRows = 16;
+  std::vector<RowBand> bands_;
   GstVideoConverter* converter_ = nullptr;       // one band; nullptr when the output is BGR
   GstVideoConverter* tail_converter_ = nullptr;  // the last, shorter band (height % kBandRows)
   GstBufferPool* pool_ = nullptr;
@@ -152,6 +156,9 @@ class VisMorphVideoOut {
   guint64 processed_ = 0;
   guint64 dropped_ = 0;
   bool discont_next_ = false;  // a frame was dropped before the next one pushed
+
+  // Last: its task uses everything above, and stops first when destroyed.
+  PadTaskQueue queue_;
 };
 
 }  // namespace miketalk

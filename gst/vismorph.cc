@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "audio/segment_stretcher.h"
+#include "callback-guard.h"
 #include "common/data_dir.h"
 #include "common/error.h"
+#include "locks.h"
 #include "morph/morpher.h"
 #include "timeline-event.h"
 #include "timeline/frame_plan.h"
@@ -89,35 +91,42 @@ struct UntimedRun {
 
 }  // namespace
 
-struct VisMorphImpl {
-  // Settings: GST_OBJECT_LOCK.
-  std::string model_setting;  // empty: the default model
+// Settings: the properties. GST_OBJECT_LOCK.
+struct Settings {
+  std::string model;  // empty: the default model
   double max_displacement = kDefaultMaxDisplacement;
   double max_stretch = 0.0;  // 0: no limit (FramePlanSettings::max_stretch)
+  guint latency_ms = kDefaultLatencyMs;
+  bool qos = true;
   std::shared_ptr<const miketalk::FaceModel> injected_model;
+};
 
-  // The loaded model: written at NULL->READY and READY->NULL (no streaming
-  // then), read by the streaming thread; the read-only properties read it
-  // under GST_OBJECT_LOCK.
+// The loaded model: written at NULL->READY and READY->NULL under
+// GST_OBJECT_LOCK (no streaming then), read without a lock by the streaming
+// thread and the video task, and by the read-only properties under the lock.
+struct LoadedModel {
   std::shared_ptr<const miketalk::FaceModel> model;
-  std::string model_dir;
+  std::string dir;
   std::unique_ptr<miketalk::Morpher> morpher;
   std::vector<int> map_to_model;  // phone map viseme index -> model viseme index
   int silence_viseme = -1;        // phone map index of '#'
+};
 
-  // The latency vismorph reports: the `latency` setting, or the longest an
-  // utterance was held back so far on the clock when that was longer.
-  // GST_OBJECT_LOCK.
-  guint latency_ms = kDefaultLatencyMs;
-  GstClockTime held_back = 0;
-  bool qos = true;
-
-  // flow_lock: the combiner (the streaming thread and the audio task).
-  GMutex flow_lock;
+// Shared between the streaming thread, the pads' tasks and the application's
+// threads (queries, seeks): VisMorphImpl::shared_lock.
+struct Shared {
   GstFlowCombiner* combiner = nullptr;
+  // The latency vismorph reports is the `latency` setting, or the longest an
+  // utterance was held back so far on the clock when that was longer.
+  GstClockTime held_back = 0;
+  guint32 last_seek_seqnum = GST_SEQNUM_INVALID;  // seeks come from both branches' sinks
+};
 
-  // Streaming state: the sink pad's STREAM_LOCK. Reset at FLUSH_STOP and PAUSED->READY.
-  int rate = 0;
+// Per-stream state: the sink pad's STREAM_LOCK. Reset by assigning a fresh
+// value, in resetState() only.
+struct State {
+  State() { gst_segment_init(&segment, GST_FORMAT_TIME); }
+  int rate = 0;  // kept across a flush (caps are sticky: upstream does not send them again)
   GstSegment segment;
   bool have_segment = false;
   miketalk::OutputClock clock;
@@ -125,7 +134,7 @@ struct VisMorphImpl {
   Utterance utterance;
   bool in_untimed = false;
   UntimedRun untimed;
-  bool warned_untimed = false;  // once per stream (reset at PAUSED->READY only)
+  bool warned_untimed = false;  // once per stream: kept across a flush
   // The audio now coming was announced as silence by a silence timeline
   // (one silence phone, no words: a live festivalsrc while it has nothing to
   // say): shown as a '#' run without the no-timeline warning.
@@ -133,10 +142,17 @@ struct VisMorphImpl {
   // Upstream is live (its LATENCY answer, asked at the first buffer).
   bool live = false;
   bool live_known = false;
-  int64_t audio_offset = 0;     // output samples pushed on `audio`
+  int64_t audio_offset = 0;  // output samples pushed on `audio`
   bool audio_discont = true;
   GstFlowReturn sticky_flow = GST_FLOW_OK;
-  guint32 last_seek_seqnum = GST_SEQNUM_INVALID;  // GST_OBJECT_LOCK
+};
+
+struct VisMorphImpl {
+  Settings settings;  // GST_OBJECT_LOCK
+  LoadedModel loaded;
+  GMutex shared_lock;
+  Shared shared;  // shared_lock
+  State state;    // sink STREAM_LOCK
 
   // Each pad has a queue (its own lock) and a task; the morpher is used by
   // the video task only.
@@ -159,33 +175,38 @@ GST_ELEMENT_REGISTER_DEFINE(vismorph, "vismorph", GST_RANK_NONE, GST_TYPE_VISMOR
 namespace {
 
 GstFlowReturn combineFlow(GstVisMorph* self, GstPad* pad, GstFlowReturn ret) {
-  g_mutex_lock(&self->impl->flow_lock);
-  GstFlowReturn combined = gst_flow_combiner_update_pad_flow(self->impl->combiner, pad, ret);
-  g_mutex_unlock(&self->impl->flow_lock);
-  return combined;
+  miketalk::MutexGuard lock(&self->impl->shared_lock);
+  return gst_flow_combiner_update_pad_flow(self->impl->shared.combiner, pad, ret);
 }
 
-// `keep_caps`: a flush keeps the stream's caps (sticky: upstream does not
-// send them again); stopping forgets them.
-void resetStream(GstVisMorph* self, bool keep_caps) {
+enum class Reset {
+  kFlush,  // a flush: the stream goes on with its caps and its once-only warning
+  kStop,   // READY<->PAUSED: a new stream
+};
+
+// The one place the per-stream state is reset: by a fresh value.
+void resetState(GstVisMorph* self, Reset how) {
   VisMorphImpl* p = self->impl;
-  if (!keep_caps) p->rate = 0;
-  gst_segment_init(&p->segment, GST_FORMAT_TIME);
-  p->have_segment = false;
-  p->clock.reset();
-  p->in_utterance = false;
-  p->utterance = Utterance();
-  p->in_untimed = false;
-  p->untimed = UntimedRun();
-  p->announced_silence = false;
-  p->live = false;
-  p->live_known = false;
-  p->audio_offset = 0;
-  p->audio_discont = true;
-  p->sticky_flow = GST_FLOW_OK;
-  g_mutex_lock(&p->flow_lock);
-  gst_flow_combiner_reset(p->combiner);
-  g_mutex_unlock(&p->flow_lock);
+  State fresh;
+  if (how == Reset::kFlush) {
+    fresh.rate = p->state.rate;
+    fresh.warned_untimed = p->state.warned_untimed;
+  }
+  p->state = std::move(fresh);
+  miketalk::MutexGuard lock(&p->shared_lock);
+  gst_flow_combiner_reset(p->shared.combiner);
+}
+
+// The latency vismorph reports: its setting, or the longest it held an
+// utterance back when that was longer (see noteHeldBack).
+GstClockTime reportedLatency(GstVisMorph* self) {
+  guint latency_ms;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    latency_ms = self->impl->settings.latency_ms;
+  }
+  miketalk::MutexGuard lock(&self->impl->shared_lock);
+  return std::max<GstClockTime>(self->impl->shared.held_back, latency_ms * GST_MSECOND);
 }
 
 int64_t sampleTolerance(int rate) { return miketalk::samplesToNs(1, rate) + 1; }
@@ -197,15 +218,15 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
   for (int64_t done = 0; done < count;) {
     int64_t n = std::min(kAudioChunkSamples, count - done);
     GstBuffer* buffer = gst_buffer_new_memdup(data + done, static_cast<gsize>(n) * sizeof(int16_t));
-    int64_t start = run_out_start + miketalk::samplesToNs(first + done, p->rate);
-    int64_t end = run_out_start + miketalk::samplesToNs(first + done + n, p->rate);
+    int64_t start = run_out_start + miketalk::samplesToNs(first + done, p->state.rate);
+    int64_t end = run_out_start + miketalk::samplesToNs(first + done + n, p->state.rate);
     GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(start);
     GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(end - start);
-    GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(p->audio_offset);
-    GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(p->audio_offset + n);
-    if (p->audio_discont) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
-    p->audio_discont = false;
-    p->audio_offset += n;
+    GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(p->state.audio_offset);
+    GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(p->state.audio_offset + n);
+    if (p->state.audio_discont) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
+    p->state.audio_discont = false;
+    p->state.audio_offset += n;
     p->audio->queueBuffer(buffer);
     done += n;
   }
@@ -216,7 +237,7 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
 bool renderFrame(GstVisMorph* self, int from, int to, double alpha, cv::Mat& out) {
   VisMorphImpl* p = self->impl;
   try {
-    p->morpher->render(p->map_to_model[from], p->map_to_model[to], alpha, out);
+    p->loaded.morpher->render(p->loaded.map_to_model[from], p->loaded.map_to_model[to], alpha, out);
     return true;
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
@@ -232,9 +253,9 @@ void postPlanMessage(GstVisMorph* self, guint64 id, bool timed, int64_t out_star
       miketalk::kVisMorphPlanMessage, "id", G_TYPE_UINT64, id, "timed", G_TYPE_BOOLEAN, timed, "start",
       G_TYPE_UINT64, static_cast<guint64>(out_start), "duration", G_TYPE_UINT64,
       static_cast<guint64>(out_duration), "running-time", G_TYPE_UINT64,
-      gst_segment_to_running_time(&p->segment, GST_FORMAT_TIME, static_cast<guint64>(out_start)), "frames",
+      gst_segment_to_running_time(&p->state.segment, GST_FORMAT_TIME, static_cast<guint64>(out_start)), "frames",
       G_TYPE_INT64, frames, "input-samples", G_TYPE_INT64, in_samples, "output-samples", G_TYPE_INT64,
-      out_samples, "oversampled-transitions", G_TYPE_INT, oversampled, "rate", G_TYPE_INT, p->rate,
+      out_samples, "oversampled-transitions", G_TYPE_INT, oversampled, "rate", G_TYPE_INT, p->state.rate,
       "framerate", GST_TYPE_FRACTION, p->video->fpsN(), p->video->fpsD(), nullptr);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
 }
@@ -242,9 +263,9 @@ void postPlanMessage(GstVisMorph* self, guint64 id, bool timed, int64_t out_star
 // Audio with no timeline: passed through, shown as the silence viseme.
 GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t in_start) {
   VisMorphImpl* p = self->impl;
-  if (!p->in_untimed) {
-    if (!p->warned_untimed && !p->announced_silence) {
-      p->warned_untimed = true;
+  if (!p->state.in_untimed) {
+    if (!p->state.warned_untimed && !p->state.announced_silence) {
+      p->state.warned_untimed = true;
       GST_ELEMENT_WARNING(self, STREAM, FORMAT,
                           ("vismorph got audio with no miketalk/utterance timeline; it shows the silence "
                            "viseme '#' for that audio (and warns only once). Put festivalsrc, or another "
@@ -252,19 +273,19 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
                           ("audio at %" GST_TIME_FORMAT " has no timeline",
                            GST_TIME_ARGS(in_start < 0 ? GST_CLOCK_TIME_NONE : in_start)));
     }
-    if (!p->video->negotiate(p->model->size(), true)) return GST_FLOW_NOT_NEGOTIATED;
-    p->in_untimed = true;
-    p->untimed = UntimedRun();
-    p->untimed.in_start = in_start;
-    p->untimed.out_start = p->clock.begin(in_start, sampleTolerance(p->rate));
+    if (!p->video->negotiate(p->loaded.model->size(), true)) return GST_FLOW_NOT_NEGOTIATED;
+    p->state.in_untimed = true;
+    p->state.untimed = UntimedRun();
+    p->state.untimed.in_start = in_start;
+    p->state.untimed.out_start = p->state.clock.begin(in_start, sampleTolerance(p->state.rate));
     // Live: the time stretching added comes back out of the silence that
     // follows, so the output returns to the clock (docs/live.md, "vismorph in
     // a live pipeline").
     // Only announced silence is dropped; other audio is never lost.
-    if (p->live && p->announced_silence && p->clock.lead() > 0)
-      p->untimed.to_drop = gst_util_uint64_scale_int(static_cast<guint64>(p->clock.lead()), p->rate, GST_SECOND);
+    if (p->state.live && p->state.announced_silence && p->state.clock.lead() > 0)
+      p->state.untimed.to_drop = gst_util_uint64_scale_int(static_cast<guint64>(p->state.clock.lead()), p->state.rate, GST_SECOND);
   }
-  UntimedRun& u = p->untimed;
+  UntimedRun& u = p->state.untimed;
   u.in_samples += count;
   const int64_t drop = std::min(count, u.to_drop);
   u.to_drop -= drop;
@@ -275,12 +296,12 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
   // Queue the frames that the audio so far covers completely; the last,
   // partial one waits for the run's end to know its duration.
   int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
-  int64_t covered = miketalk::samplesToNs(u.samples, p->rate);
+  int64_t covered = miketalk::samplesToNs(u.samples, p->state.rate);
   std::vector<miketalk::FrameJob> frames;
   while (miketalk::frameStartNs(u.frames + 1, fps_n, fps_d) <= covered) {
     GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
     GstClockTime next = u.out_start + gst_util_uint64_scale(u.frames + 1, fps_d * GST_SECOND, fps_n);
-    frames.push_back({p->silence_viseme, p->silence_viseme, 0.0, pts, next - pts});
+    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts});
     ++u.frames;
   }
   p->video->queueFrames(std::move(frames));
@@ -289,17 +310,17 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
 
 GstFlowReturn endUntimed(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
-  if (!p->in_untimed) return GST_FLOW_OK;
-  p->in_untimed = false;
-  UntimedRun& u = p->untimed;
+  if (!p->state.in_untimed) return GST_FLOW_OK;
+  p->state.in_untimed = false;
+  UntimedRun& u = p->state.untimed;
   int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
-  int64_t duration = miketalk::samplesToNs(u.samples, p->rate);
+  int64_t duration = miketalk::samplesToNs(u.samples, p->state.rate);
   if (miketalk::frameStartNs(u.frames, fps_n, fps_d) < duration) {
     GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
-    p->video->queueFrames({{p->silence_viseme, p->silence_viseme, 0.0, pts, u.out_start + duration - pts}});
+    p->video->queueFrames({{p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, u.out_start + duration - pts}});
     ++u.frames;
   }
-  p->clock.end(miketalk::samplesToNs(u.in_samples, p->rate), duration);
+  p->state.clock.end(miketalk::samplesToNs(u.in_samples, p->state.rate), duration);
   postPlanMessage(self, 0, false, u.out_start, duration, u.in_samples, u.samples, u.frames, 0);
   return GST_FLOW_OK;
 }
@@ -321,12 +342,12 @@ void noteHeldBack(GstVisMorph* self, GstClockTime arrived) {
   GstClockTime now = clockNow(self);
   if (!GST_CLOCK_TIME_IS_VALID(arrived) || !GST_CLOCK_TIME_IS_VALID(now) || now < arrived) return;
   GstClockTime held = now - arrived;
-  GST_OBJECT_LOCK(self);
-  VisMorphImpl* p = self->impl;
-  GstClockTime reported = std::max<GstClockTime>(p->held_back, p->latency_ms * GST_MSECOND);
+  const GstClockTime reported = reportedLatency(self);
   bool grew = held > reported;
-  if (grew) p->held_back = held;
-  GST_OBJECT_UNLOCK(self);
+  if (grew) {
+    miketalk::MutexGuard lock(&self->impl->shared_lock);
+    self->impl->shared.held_back = std::max(self->impl->shared.held_back, held);
+  }
   GST_LOG_OBJECT(self, "utterance held back %" GST_TIME_FORMAT, GST_TIME_ARGS(held));
   if (grew) {
     GST_INFO_OBJECT(self, "an utterance was held back %" GST_TIME_FORMAT ", more than the latency reported; raising it",
@@ -338,16 +359,16 @@ void noteHeldBack(GstVisMorph* self, GstClockTime arrived) {
 // Whether upstream is live: live silence may be dropped to take back stretch.
 void learnLiveness(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
-  if (p->live_known) return;
-  p->live_known = true;
+  if (p->state.live_known) return;
+  p->state.live_known = true;
   GstQuery* query = gst_query_new_latency();
   if (gst_pad_peer_query(self->sinkpad, query)) {
     gboolean live = FALSE;
     gst_query_parse_latency(query, &live, nullptr, nullptr);
-    p->live = live;
+    p->state.live = live;
   }
   gst_query_unref(query);
-  GST_DEBUG_OBJECT(self, "upstream is %slive", p->live ? "" : "not ");
+  GST_DEBUG_OBJECT(self, "upstream is %slive", p->state.live ? "" : "not ");
 }
 
 // Output queued at a time while an utterance is stretched: the first piece
@@ -360,12 +381,12 @@ constexpr int64_t kQueueAheadNs = 100 * GST_MSECOND;
 // that renders the frames.
 GstFlowReturn finishUtterance(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
-  p->in_utterance = false;
-  Utterance u = std::move(p->utterance);
-  p->utterance = Utterance();
+  p->state.in_utterance = false;
+  Utterance u = std::move(p->state.utterance);
+  p->state.utterance = Utterance();
   const miketalk::FramePlan& plan = u.plan;
 
-  const int64_t out_start = p->clock.begin(u.in_start, sampleTolerance(p->rate));
+  const int64_t out_start = p->state.clock.begin(u.in_start, sampleTolerance(p->state.rate));
   const int64_t out_duration = plan.outputDurationNs();
   int oversampled = 0;
   std::vector<miketalk::StretchRequest> requests;
@@ -397,12 +418,12 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   int64_t queued = 0;  // output samples queued so far
   bool first = true;
   try {
-    miketalk::SegmentStretcher stretcher(p->rate);
+    miketalk::SegmentStretcher stretcher(p->state.rate);
     stretcher.begin(u.samples, requests);
     bool more = true;
     while (more) {
       more = stretcher.next(piece);
-      const bool full = miketalk::samplesToNs(static_cast<int64_t>(piece.size()), p->rate) >= kQueueAheadNs;
+      const bool full = miketalk::samplesToNs(static_cast<int64_t>(piece.size()), p->state.rate) >= kQueueAheadNs;
       if (!full && more) continue;
       if (queued + static_cast<int64_t>(piece.size()) > plan.output_samples) break;  // checked below
       queueAudio(self, piece.data(), static_cast<int64_t>(piece.size()), out_start, queued);
@@ -412,7 +433,7 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
         noteHeldBack(self, u.arrived);
         first = false;
       }
-      queueFramesBefore(more ? miketalk::samplesToNs(queued, p->rate) : out_duration);
+      queueFramesBefore(more ? miketalk::samplesToNs(queued, p->state.rate) : out_duration);
     }
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED,
@@ -428,7 +449,7 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
                        u.timeline.id, queued + static_cast<int64_t>(piece.size()), plan.output_samples));
     return GST_FLOW_ERROR;
   }
-  p->clock.end(miketalk::samplesToNs(u.timeline.samples, p->rate), out_duration);
+  p->state.clock.end(miketalk::samplesToNs(u.timeline.samples, p->state.rate), out_duration);
   return GST_FLOW_OK;
 }
 
@@ -436,8 +457,8 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
 // what is missing is silence, so that the video stays on the timeline.
 GstFlowReturn endRuns(GstVisMorph* self, const char* why) {
   VisMorphImpl* p = self->impl;
-  if (p->in_utterance) {
-    Utterance& u = p->utterance;
+  if (p->state.in_utterance) {
+    Utterance& u = p->state.utterance;
     int64_t have = static_cast<int64_t>(u.samples.size());
     GST_ELEMENT_WARNING(self, STREAM, FORMAT,
                         ("utterance %" G_GUINT64_FORMAT " ended (%s) after %" G_GINT64_FORMAT
@@ -456,11 +477,11 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   GstClockTime stream_start = GST_CLOCK_TIME_NONE;
   std::string error;
   bool ok = miketalk::parseUtteranceEvent(event, &timeline, &stream_start, &error);
-  const miketalk::PhoneMap& map = p->model->phoneMap();
-  if (ok && p->rate > 0 && timeline.sample_rate != p->rate) {
+  const miketalk::PhoneMap& map = p->loaded.model->phoneMap();
+  if (ok && p->state.rate > 0 && timeline.sample_rate != p->state.rate) {
     ok = false;
     error = "its sample-rate " + std::to_string(timeline.sample_rate) + " is not the audio's rate " +
-            std::to_string(p->rate);
+            std::to_string(p->state.rate);
   }
   if (ok && timeline.phone_set != map.phoneSet()) {
     ok = false;
@@ -473,17 +494,17 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   if (ok && timeline.words.empty() && timeline.phones.size() == 1) {
     const std::vector<int>* targets = map.targets(timeline.phones[0].name);
     if (targets != nullptr && targets->size() == 1 && (*targets)[0] == map.silenceViseme()) {
-      if (p->in_utterance) {
+      if (p->state.in_utterance) {
         GstFlowReturn r = endRuns(self, "a silence timeline arrived");
-        if (r != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = r;
+        if (r != GST_FLOW_OK && p->state.sticky_flow == GST_FLOW_OK) p->state.sticky_flow = r;
       }
-      p->announced_silence = true;
+      p->state.announced_silence = true;
       return TRUE;
     }
   }
-  p->announced_silence = false;
+  p->state.announced_silence = false;
   GstFlowReturn ret = endRuns(self, "a new timeline event arrived");
-  if (ret != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = ret;
+  if (ret != GST_FLOW_OK && p->state.sticky_flow == GST_FLOW_OK) p->state.sticky_flow = ret;
   if (!ok) {
     GST_ELEMENT_WARNING(self, STREAM, FORMAT,
                         ("vismorph ignored a malformed miketalk/utterance event: %s. Its audio is shown as the "
@@ -492,19 +513,20 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
                         ("event %" GST_PTR_FORMAT, event));
     return TRUE;
   }
-  if (!p->video->negotiate(p->model->size(), true)) {
-    p->sticky_flow = GST_FLOW_NOT_NEGOTIATED;
+  if (!p->video->negotiate(p->loaded.model->size(), true)) {
+    p->state.sticky_flow = GST_FLOW_NOT_NEGOTIATED;
     return FALSE;
   }
   miketalk::FramePlanSettings settings;
   settings.fps_n = p->video->fpsN();
   settings.fps_d = p->video->fpsD();
-  GST_OBJECT_LOCK(self);
-  settings.max_displacement = p->max_displacement;
-  settings.max_stretch = p->max_stretch;
-  GST_OBJECT_UNLOCK(self);
-  auto model = p->model;
-  const std::vector<int>& to_model = p->map_to_model;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    settings.max_displacement = p->settings.max_displacement;
+    settings.max_stretch = p->settings.max_stretch;
+  }
+  auto model = p->loaded.model;
+  const std::vector<int>& to_model = p->loaded.map_to_model;
   Utterance u;
   try {
     u.plan = miketalk::planFrames(
@@ -520,41 +542,57 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   if (timeline.samples <= 0) return TRUE;  // nothing to show
   u.timeline = std::move(timeline);
   u.samples.reserve(static_cast<size_t>(u.timeline.samples));
-  p->utterance = std::move(u);
-  p->in_utterance = true;
+  p->state.utterance = std::move(u);
+  p->state.in_utterance = true;
   GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": %zu phones, %" G_GINT64_FORMAT " samples, %zu frames",
-                   p->utterance.timeline.id, p->utterance.timeline.phones.size(), p->utterance.timeline.samples,
-                   p->utterance.plan.frames.size());
+                   p->state.utterance.timeline.id, p->state.utterance.timeline.phones.size(), p->state.utterance.timeline.samples,
+                   p->state.utterance.plan.frames.size());
   return TRUE;
 }
 
-GstFlowReturn sinkChain(GstPad* /*pad*/, GstObject* parent, GstBuffer* buffer) {
-  GstVisMorph* self = GST_VISMORPH(parent);
+// A buffer mapped for reading, unmapped and unreffed on every way out.
+class MappedBuffer {
+ public:
+  explicit MappedBuffer(GstBuffer* buffer) : buffer_(buffer) {
+    mapped_ = gst_buffer_map(buffer_, &map_, GST_MAP_READ);
+  }
+  ~MappedBuffer() {
+    if (mapped_) gst_buffer_unmap(buffer_, &map_);
+    gst_buffer_unref(buffer_);
+  }
+  MappedBuffer(const MappedBuffer&) = delete;
+  MappedBuffer& operator=(const MappedBuffer&) = delete;
+  bool mapped() const { return mapped_; }
+  const GstMapInfo& map() const { return map_; }
+
+ private:
+  GstBuffer* buffer_;
+  GstMapInfo map_{};
+  bool mapped_ = false;
+};
+
+GstFlowReturn sinkChainBody(GstVisMorph* self, GstBuffer* in) {
   VisMorphImpl* p = self->impl;
-  if (p->rate <= 0) {
-    gst_buffer_unref(buffer);
+  MappedBuffer buffer(in);
+  if (p->state.rate <= 0) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("vismorph got audio before its caps."), (nullptr));
     return GST_FLOW_NOT_NEGOTIATED;
   }
-  if (p->sticky_flow != GST_FLOW_OK) {
-    gst_buffer_unref(buffer);
-    return p->sticky_flow;
-  }
-  GstMapInfo map;
-  if (!gst_buffer_map(buffer, &map, GST_MAP_READ)) {
-    gst_buffer_unref(buffer);
+  if (p->state.sticky_flow != GST_FLOW_OK) return p->state.sticky_flow;
+  if (!buffer.mapped()) {
     GST_ELEMENT_ERROR(self, RESOURCE, READ, ("vismorph could not read an audio buffer."), (nullptr));
     return GST_FLOW_ERROR;
   }
+  const GstMapInfo& map = buffer.map();
   learnLiveness(self);
   const auto* data = reinterpret_cast<const int16_t*>(map.data);
   int64_t n = static_cast<int64_t>(map.size / sizeof(int16_t));
-  int64_t pts = GST_BUFFER_PTS_IS_VALID(buffer) ? static_cast<int64_t>(GST_BUFFER_PTS(buffer)) : -1;
+  int64_t pts = GST_BUFFER_PTS_IS_VALID(in) ? static_cast<int64_t>(GST_BUFFER_PTS(in)) : -1;
   GstFlowReturn ret = GST_FLOW_OK;
   for (int64_t used = 0; used < n && ret == GST_FLOW_OK;) {
-    int64_t at = pts < 0 ? -1 : pts + miketalk::samplesToNs(used, p->rate);
-    if (p->in_utterance) {
-      Utterance& u = p->utterance;
+    int64_t at = pts < 0 ? -1 : pts + miketalk::samplesToNs(used, p->state.rate);
+    if (p->state.in_utterance) {
+      Utterance& u = p->state.utterance;
       if (u.samples.empty()) {
         u.in_start = at;
         u.arrived = clockNow(self);
@@ -569,8 +607,6 @@ GstFlowReturn sinkChain(GstPad* /*pad*/, GstObject* parent, GstBuffer* buffer) {
       used = n;
     }
   }
-  gst_buffer_unmap(buffer, &map);
-  gst_buffer_unref(buffer);
   if (ret != GST_FLOW_OK) return ret;
   // What the pads' tasks met downstream (combined): upstream stops on errors.
   return p->video->lastFlow();
@@ -597,7 +633,7 @@ void pushStreamStart(GstVisMorph* self, GstEvent* event) {
   }
 }
 
-gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+gboolean sinkEventBody(GstPad* pad, GstObject* parent, GstEvent* event) {
   GstVisMorph* self = GST_VISMORPH(parent);
   VisMorphImpl* p = self->impl;
   switch (GST_EVENT_TYPE(event)) {
@@ -613,13 +649,13 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
         gst_event_unref(event);
         return FALSE;
       }
-      if (p->rate > 0 && GST_AUDIO_INFO_RATE(&info) != p->rate) {
+      if (p->state.rate > 0 && GST_AUDIO_INFO_RATE(&info) != p->state.rate) {
         GstFlowReturn ret = endRuns(self, "the sample rate changed");
-        if (ret != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = ret;
+        if (ret != GST_FLOW_OK && p->state.sticky_flow == GST_FLOW_OK) p->state.sticky_flow = ret;
       }
-      p->rate = GST_AUDIO_INFO_RATE(&info);
+      p->state.rate = GST_AUDIO_INFO_RATE(&info);
       // Negotiate video now, so that a caps mismatch fails the audio caps too.
-      if (!p->video->negotiate(p->model->size(), true)) {
+      if (!p->video->negotiate(p->loaded.model->size(), true)) {
         gst_event_unref(event);
         return FALSE;
       }
@@ -637,10 +673,10 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
         return FALSE;
       }
       GstFlowReturn ret = endRuns(self, "a new segment started");
-      if (ret != GST_FLOW_OK && p->sticky_flow == GST_FLOW_OK) p->sticky_flow = ret;
-      p->segment = *segment;
-      p->have_segment = true;
-      p->clock.reset();
+      if (ret != GST_FLOW_OK && p->state.sticky_flow == GST_FLOW_OK) p->state.sticky_flow = ret;
+      p->state.segment = *segment;
+      p->state.have_segment = true;
+      p->state.clock.reset();
       // Output times are the input's, moved later by the stretching before
       // them, so the output segment has no known stop.
       GstSegment out = *segment;
@@ -670,7 +706,7 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
       return TRUE;
     case GST_EVENT_FLUSH_STOP:
       // Serialized: the chain has returned; both tasks are paused.
-      resetStream(self, true);
+      resetState(self, Reset::kFlush);
       p->video->flushStop(gst_event_ref(event));
       p->audio->flushStop(event);
       return TRUE;
@@ -697,16 +733,18 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
   return gst_pad_event_default(pad, parent, event);
 }
 
-gboolean srcEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+gboolean srcEventBody(GstPad* pad, GstObject* parent, GstEvent* event) {
   GstVisMorph* self = GST_VISMORPH(parent);
   switch (GST_EVENT_TYPE(event)) {
     case GST_EVENT_SEEK: {
       // Seeks reach us from the sinks of both branches; upstream needs one.
       guint32 seqnum = gst_event_get_seqnum(event);
-      GST_OBJECT_LOCK(self);
-      bool dup = self->impl->last_seek_seqnum == seqnum;
-      self->impl->last_seek_seqnum = seqnum;
-      GST_OBJECT_UNLOCK(self);
+      bool dup;
+      {
+        miketalk::MutexGuard lock(&self->impl->shared_lock);
+        dup = self->impl->shared.last_seek_seqnum == seqnum;
+        self->impl->shared.last_seek_seqnum = seqnum;
+      }
       if (dup) {
         gst_event_unref(event);
         return TRUE;
@@ -730,7 +768,7 @@ gboolean srcEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
   }
 }
 
-gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
+gboolean srcQueryBody(GstPad* pad, GstObject* parent, GstQuery* query) {
   GstVisMorph* self = GST_VISMORPH(parent);
   VisMorphImpl* p = self->impl;
   switch (GST_QUERY_TYPE(query)) {
@@ -739,9 +777,11 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
       gst_query_parse_caps(query, &filter);
       GstCaps* caps;
       if (pad == self->srcpad) {
-        GST_OBJECT_LOCK(self);
-        cv::Size size = p->model ? p->model->size() : cv::Size();
-        GST_OBJECT_UNLOCK(self);
+        cv::Size size;
+        {
+          miketalk::ObjectLockGuard lock(self);
+          size = p->loaded.model ? p->loaded.model->size() : cv::Size();
+        }
         caps = miketalk::VisMorphVideoOut::offeredCaps(
             gst_element_class_get_pad_template(GST_ELEMENT_GET_CLASS(self), "src"), size);
       } else {
@@ -764,9 +804,7 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
       gst_query_parse_latency(query, &live, &min, &max);
       // vismorph plans and stretches whole utterances: its setting, or the
       // longest it held one back when that was longer (see noteHeldBack).
-      GST_OBJECT_LOCK(self);
-      GstClockTime held = std::max<GstClockTime>(p->held_back, p->latency_ms * GST_MSECOND);
-      GST_OBJECT_UNLOCK(self);
+      const GstClockTime held = reportedLatency(self);
       min += held;
       if (GST_CLOCK_TIME_IS_VALID(max)) max += held;
       gst_query_set_latency(query, live, min, max);
@@ -777,7 +815,7 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
   }
 }
 
-gboolean srcActivateMode(GstPad* pad, GstObject* parent, GstPadMode mode, gboolean active) {
+gboolean srcActivateModeBody(GstPad* pad, GstObject* parent, GstPadMode mode, gboolean active) {
   if (mode != GST_PAD_MODE_PUSH) return FALSE;
   GstVisMorph* self = GST_VISMORPH(parent);
   return pad == self->srcpad ? self->impl->video->activate(active) : self->impl->audio->activate(active);
@@ -791,10 +829,13 @@ std::string joined(const std::vector<std::string>& names) {
 
 bool loadModel(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
-  GST_OBJECT_LOCK(self);
-  std::string setting = p->model_setting;
-  auto injected = p->injected_model;
-  GST_OBJECT_UNLOCK(self);
+  std::string setting;
+  std::shared_ptr<const miketalk::FaceModel> injected;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    setting = p->settings.model;
+    injected = p->settings.injected_model;
+  }
 
   std::shared_ptr<const miketalk::FaceModel> model = injected;
   std::string dir = injected ? injected->directory() : setting.empty() ? miketalk::defaultModelDir() : setting;
@@ -861,13 +902,16 @@ bool loadModel(GstVisMorph* self) {
                       (nullptr));
     return false;
   }
-  GST_OBJECT_LOCK(self);
-  p->model = model;
-  p->model_dir = dir;
-  p->morpher = std::move(morpher);
-  p->map_to_model = std::move(to_model);
-  p->silence_viseme = map.silenceViseme();
-  GST_OBJECT_UNLOCK(self);
+  LoadedModel loaded;
+  loaded.model = model;
+  loaded.dir = dir;
+  loaded.morpher = std::move(morpher);
+  loaded.map_to_model = std::move(to_model);
+  loaded.silence_viseme = map.silenceViseme();
+  {
+    miketalk::ObjectLockGuard lock(self);
+    p->loaded = std::move(loaded);
+  }
   GST_INFO_OBJECT(self, "loaded face model %s: %dx%d, %zu visemes", dir.c_str(), model->size().width,
                   model->size().height, model->visemes().size());
   return true;
@@ -875,31 +919,32 @@ bool loadModel(GstVisMorph* self) {
 
 void releaseModel(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
-  GST_OBJECT_LOCK(self);
-  std::unique_ptr<miketalk::Morpher> morpher = std::move(p->morpher);
-  std::shared_ptr<const miketalk::FaceModel> model = std::move(p->model);
-  p->model.reset();
-  p->model_dir.clear();
-  p->map_to_model.clear();
-  p->held_back = 0;
-  GST_OBJECT_UNLOCK(self);
-  // Freed outside the lock: the model may unmap files.
+  LoadedModel old;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    old = std::move(p->loaded);
+    p->loaded = LoadedModel();
+  }
+  {
+    miketalk::MutexGuard lock(&p->shared_lock);
+    p->shared.held_back = 0;
+  }
+  // `old` is freed here, outside the locks: the model may unmap files.
 }
 
-GstStateChangeReturn changeState(GstElement* element, GstStateChange transition) {
+GstStateChangeReturn changeStateBody(GstElement* element, GstStateChange transition) {
   GstVisMorph* self = GST_VISMORPH(element);
   switch (transition) {
     case GST_STATE_CHANGE_NULL_TO_READY:
       if (!loadModel(self)) return GST_STATE_CHANGE_FAILURE;
       break;
     case GST_STATE_CHANGE_READY_TO_PAUSED:
-      resetStream(self, false);
-      self->impl->warned_untimed = false;
-      self->impl->announced_silence = false;
+      resetState(self, Reset::kStop);
       self->impl->video->reset();
-      GST_OBJECT_LOCK(self);
-      self->impl->last_seek_seqnum = GST_SEQNUM_INVALID;
-      GST_OBJECT_UNLOCK(self);
+      {
+        miketalk::MutexGuard lock(&self->impl->shared_lock);
+        self->impl->shared.last_seek_seqnum = GST_SEQNUM_INVALID;
+      }
       break;
     default:
       break;
@@ -908,7 +953,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
   if (ret == GST_STATE_CHANGE_FAILURE) return ret;
   switch (transition) {
     case GST_STATE_CHANGE_PAUSED_TO_READY:
-      resetStream(self, false);
+      resetState(self, Reset::kStop);
       self->impl->video->reset();
       break;
     case GST_STATE_CHANGE_READY_TO_NULL:
@@ -920,17 +965,17 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
   return ret;
 }
 
-void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
+void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
   GstVisMorph* self = GST_VISMORPH(object);
   GST_OBJECT_LOCK(self);
   switch (id) {
     case PROP_MODEL: {
       const gchar* s = g_value_get_string(value);
-      self->impl->model_setting = s != nullptr ? s : "";
+      self->impl->settings.model = s != nullptr ? s : "";
       break;
     }
     case PROP_MAX_DISPLACEMENT:
-      self->impl->max_displacement = g_value_get_double(value);
+      self->impl->settings.max_displacement = g_value_get_double(value);
       break;
     case PROP_MAX_STRETCH: {
       double v = g_value_get_double(value);
@@ -938,15 +983,15 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
         GST_WARNING_OBJECT(self, "max-stretch %f is below 1 (audio is never shortened); using 1", v);
         v = 1.0;
       }
-      self->impl->max_stretch = v;
+      self->impl->settings.max_stretch = v;
       break;
     }
     case PROP_LATENCY:
-      self->impl->latency_ms = g_value_get_uint(value);
+      self->impl->settings.latency_ms = g_value_get_uint(value);
       break;
     case PROP_QOS:
-      self->impl->qos = g_value_get_boolean(value);
-      self->impl->video->setQosEnabled(self->impl->qos);
+      self->impl->settings.qos = g_value_get_boolean(value);
+      self->impl->video->setQosEnabled(self->impl->settings.qos);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -956,37 +1001,37 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
   if (id == PROP_LATENCY) gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
 
-void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
+void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   GstVisMorph* self = GST_VISMORPH(object);
   VisMorphImpl* p = self->impl;
   GST_OBJECT_LOCK(self);
   switch (id) {
     case PROP_MODEL:
-      g_value_set_string(value, p->model_setting.empty() ? nullptr : p->model_setting.c_str());
+      g_value_set_string(value, p->settings.model.empty() ? nullptr : p->settings.model.c_str());
       break;
     case PROP_MAX_DISPLACEMENT:
-      g_value_set_double(value, p->max_displacement);
+      g_value_set_double(value, p->settings.max_displacement);
       break;
     case PROP_MAX_STRETCH:
-      g_value_set_double(value, p->max_stretch);
+      g_value_set_double(value, p->settings.max_stretch);
       break;
     case PROP_LATENCY:
-      g_value_set_uint(value, p->latency_ms);
+      g_value_set_uint(value, p->settings.latency_ms);
       break;
     case PROP_QOS:
-      g_value_set_boolean(value, p->qos);
+      g_value_set_boolean(value, p->settings.qos);
       break;
     case PROP_LOADED_MODEL:
-      g_value_set_string(value, p->model ? p->model_dir.c_str() : nullptr);
+      g_value_set_string(value, p->loaded.model ? p->loaded.dir.c_str() : nullptr);
       break;
     case PROP_MODEL_WIDTH:
-      g_value_set_int(value, p->model ? p->model->size().width : 0);
+      g_value_set_int(value, p->loaded.model ? p->loaded.model->size().width : 0);
       break;
     case PROP_MODEL_HEIGHT:
-      g_value_set_int(value, p->model ? p->model->size().height : 0);
+      g_value_set_int(value, p->loaded.model ? p->loaded.model->size().height : 0);
       break;
     case PROP_VISEMES:
-      g_value_set_string(value, p->model ? joined(p->model->visemes()).c_str() : nullptr);
+      g_value_set_string(value, p->loaded.model ? joined(p->loaded.model->visemes()).c_str() : nullptr);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -995,10 +1040,52 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   GST_OBJECT_UNLOCK(self);
 }
 
+// The entry points from GStreamer and GLib: nothing thrown crosses them.
+GstFlowReturn sinkChain(GstPad* /*pad*/, GstObject* parent, GstBuffer* buffer) {
+  GstVisMorph* self = GST_VISMORPH(parent);
+  return miketalk::callGuarded(GST_ELEMENT(self), "vismorph's audio input", GST_FLOW_ERROR,
+                               [&] { return sinkChainBody(self, buffer); });
+}
+
+gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "vismorph's handling of an event", FALSE,
+                               [&] { return sinkEventBody(pad, parent, event); });
+}
+
+gboolean srcEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "vismorph's handling of an upstream event", FALSE,
+                               [&] { return srcEventBody(pad, parent, event); });
+}
+
+gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "vismorph's answer to a query", FALSE,
+                               [&] { return srcQueryBody(pad, parent, query); });
+}
+
+gboolean srcActivateMode(GstPad* pad, GstObject* parent, GstPadMode mode, gboolean active) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "vismorph's pad activation", FALSE,
+                               [&] { return srcActivateModeBody(pad, parent, mode, active); });
+}
+
+GstStateChangeReturn changeState(GstElement* element, GstStateChange transition) {
+  return miketalk::callGuarded(element, "vismorph's state change", GST_STATE_CHANGE_FAILURE,
+                               [&] { return changeStateBody(element, transition); });
+}
+
+void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "setting a vismorph property",
+                            [&] { setPropertyBody(object, id, value, pspec); });
+}
+
+void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "reading a vismorph property",
+                            [&] { getPropertyBody(object, id, value, pspec); });
+}
+
 void finalize(GObject* object) {
   GstVisMorph* self = GST_VISMORPH(object);
-  gst_flow_combiner_free(self->impl->combiner);
-  g_mutex_clear(&self->impl->flow_lock);
+  gst_flow_combiner_free(self->impl->shared.combiner);
+  g_mutex_clear(&self->impl->shared_lock);
   delete self->impl;
   G_OBJECT_CLASS(gst_vismorph_parent_class)->finalize(object);
 }
@@ -1097,9 +1184,8 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
 static void gst_vismorph_init(GstVisMorph* self) {
   self->impl = new VisMorphImpl();
   VisMorphImpl* p = self->impl;
-  g_mutex_init(&p->flow_lock);
-  p->combiner = gst_flow_combiner_new();
-  gst_segment_init(&p->segment, GST_FORMAT_TIME);
+  g_mutex_init(&p->shared_lock);
+  p->shared.combiner = gst_flow_combiner_new();
 
   self->sinkpad = gst_pad_new_from_static_template(&sink_template, "sink");
   gst_pad_set_chain_function(self->sinkpad, sinkChain);
@@ -1121,8 +1207,8 @@ static void gst_vismorph_init(GstVisMorph* self) {
   gst_pad_use_fixed_caps(self->audiopad);
   gst_element_add_pad(GST_ELEMENT(self), self->audiopad);
 
-  gst_flow_combiner_add_pad(p->combiner, self->srcpad);
-  gst_flow_combiner_add_pad(p->combiner, self->audiopad);
+  gst_flow_combiner_add_pad(p->shared.combiner, self->srcpad);
+  gst_flow_combiner_add_pad(p->shared.combiner, self->audiopad);
 
   GstVisMorph* element = self;
   p->video = std::make_unique<miketalk::VisMorphVideoOut>(
@@ -1130,7 +1216,7 @@ static void gst_vismorph_init(GstVisMorph* self) {
       [element](int from, int to, double alpha, cv::Mat& out) { return renderFrame(element, from, to, alpha, out); },
       [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
   p->audio = std::make_unique<miketalk::VisMorphAudioOut>(
-      self->audiopad, [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
+      GST_ELEMENT(self), self->audiopad, [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
 }
 
 namespace miketalk {
@@ -1138,9 +1224,8 @@ namespace miketalk {
 void vismorphUseModel(GstElement* vismorph, std::shared_ptr<const FaceModel> model) {
   g_return_if_fail(GST_IS_VISMORPH(vismorph));
   GstVisMorph* self = GST_VISMORPH(vismorph);
-  GST_OBJECT_LOCK(self);
-  self->impl->injected_model = std::move(model);
-  GST_OBJECT_UNLOCK(self);
+  ObjectLockGuard lock(self);
+  self->impl->settings.injected_model = std::move(model);
 }
 
 }  // namespace miketalk

@@ -7,7 +7,7 @@ vismorph_gst_dir = meson.project_source_root() / 'gst'
 test_vismorph = executable('test_vismorph',
   'test_vismorph.cc', 'test_face_model.cc', 'vismorph_harness.cc',
   vismorph_gst_dir / 'vismorph.cc', vismorph_gst_dir / 'vismorph-audio.cc',
-  vismorph_gst_dir / 'vismorph-video.cc',
+  vismorph_gst_dir / 'vismorph-video.cc', vismorph_gst_dir / 'vismorph-pad-task.cc',
   include_directories : include_directories('../../../gst'),
   cpp_args : ['-DGST_PLUGINS_DIR="@0@"'.format(gst_dep.get_variable('pluginsdir')),
     '-DMIKETALK_TEST_PHONEMAP="@0@"'.format(meson.project_source_root() / 'data' / 'phonemaps' / 'radio.phonemap')],
