@@ -2,3 +2,7 @@ subdir('unit')
 subdir('elements')
 subdir('pipelines')
 subdir('live')
+subdir('soak')
+if get_option('fuzzing')
+  subdir('fuzz')
+endif

@@ -11,7 +11,7 @@ default_model_steps = 2
 default_model_jobs = 2
 
 # miketalk-synth (tools/synth) renders the subject; without it there is no default model.
-if is_variable('miketalk_synth_exe')
+if get_option('default_model') and is_variable('miketalk_synth_exe')
 subdir('sources')
 
 default_model_files = ['manifest.ini', 'radio.phonemap', 'flows.mtfdb']

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// LD_PRELOAD into a test program run with GST_TRACERS=leaks: when the
+// program exits, every GstObject and GstMiniObject the leaks tracer still
+// counts alive is printed and the exit status becomes 1. Test programs that
+// never call gst_deinit() (gtest_main) are checked this way without a change
+// to them (scripts/ci-sanitize runs the element tests under it).
+#include <gst/gst.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+namespace {
+
+std::vector<GstStructure*>& keptReports() {
+  static std::vector<GstStructure*>* reports = new std::vector<GstStructure*>();
+  return *reports;
+}
+
+void checkLeaks() {
+  if (!gst_is_initialized()) return;
+  GList* tracers = gst_tracing_get_active_tracers();
+  bool found = false;
+  guint leaked = 0;
+  for (GList* l = tracers; l != nullptr; l = l->next) {
+    if (std::strcmp(G_OBJECT_TYPE_NAME(l->data), "GstLeaksTracer") != 0) continue;
+    found = true;
+    GstStructure* live = nullptr;
+    g_signal_emit_by_name(l->data, "get-live-objects", &live);
+    const GValue* list = live != nullptr ? gst_structure_get_value(live, "live-objects-list") : nullptr;
+    leaked = list != nullptr ? gst_value_list_get_size(list) : 0;
+    for (guint k = 0; k < leaked; ++k) {
+      gchar* text = gst_structure_to_string(gst_value_get_structure(gst_value_list_get_value(list, k)));
+      std::fprintf(stderr, "leak-check: alive at exit: %s\n", text);
+      g_free(text);
+    }
+    // Not freed: GStreamer 1.22's leaks tracer puts the objects into the
+    // structure without taking a reference, so freeing it would unref (and
+    // destroy) live objects. Kept reachable so that LeakSanitizer does not
+    // count it either.
+    if (live != nullptr) keptReports().push_back(live);
+  }
+  g_list_free_full(tracers, gst_object_unref);
+  if (!found) {
+    std::fprintf(stderr, "leak-check: the leaks tracer is not active (set GST_TRACERS=leaks)\n");
+    _exit(1);
+  }
+  if (leaked > 0) {
+    std::fprintf(stderr, "leak-check: %u object(s) alive at exit\n", leaked);
+    _exit(1);
+  }
+  std::fprintf(stderr, "leak-check: no object alive at exit\n");
+}
+
+__attribute__((constructor)) void registerLeakCheck() { std::atexit(checkLeaks); }
+
+}  // namespace

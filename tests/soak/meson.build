@@ -1,0 +1,29 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# Soak and concurrency tests of festivalsrc ! vismorph in one process
+# (docs/testing.md): cycles, four pipelines in four threads, seeks, EOS,
+# state changes and unlinking mid-utterance. They need the default model.
+if is_variable('default_model') or not get_option('default_model')
+  soak_vars = {
+    'GST_PLUGIN_PATH': meson.project_build_root() / 'gst',
+    'GST_REGISTRY_1_0': meson.current_build_dir() / 'registry.bin',
+    # In-process registry scan: the sanitizer build's plugin cannot be loaded
+    # by the uninstrumented gst-plugin-scanner.
+    'GST_REGISTRY_FORK': 'no',
+    'MIKETALK_DATA_DIR': meson.project_build_root() / 'data',
+  }
+  soak_env = environment(soak_vars)
+  soak_depends = [gstmiketalk]
+  if is_variable('default_model')
+    soak_depends += default_model
+  endif
+  test_soak = executable('test-soak', files('test_soak.cc', 'soak_pipeline.cc'),
+    dependencies : [gst_dep, dependency('gtest', main : false)])
+  test('soak', test_soak, env : soak_env, depends : soak_depends, suite : 'soak', protocol : 'gtest',
+       timeout : 900, is_parallel : false)
+  soak_1000_env = environment(soak_vars + {'MIKETALK_SOAK_CYCLES': '1000'})
+  benchmark('soak-1000', test_soak, args : ['--gtest_filter=Soak.Cycles*'], env : soak_1000_env,
+            depends : soak_depends, timeout : 7200)
+endif
+
+# Preloaded into the element tests by scripts/ci-sanitize's leaks pass.
+leak_check_preload = shared_module('leak-check-preload', files('leak_check_preload.cc'), dependencies : [gst_dep])

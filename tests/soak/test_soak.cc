@@ -1,0 +1,390 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Soak and concurrency tests of festivalsrc ! vismorph (issue 14, section 5),
+// through the elements' properties and the pipeline only. No wall clock:
+// every wait is on a buffer, an event or a bus message, and a hang is caught
+// by the test runner's timeout.
+//
+// MIKETALK_SOAK_CYCLES sets the number of NULL->PLAYING->NULL cycles (the
+// suite runs a few dozen; the `soak-1000` benchmark runs 1000).
+#include <gtest/gtest.h>
+
+#include <glib/gstdio.h>
+#include <gst/gst.h>
+
+#include <condition_variable>
+#include <cstdlib>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "soak_pipeline.h"
+
+namespace {
+
+using soak::SinkRecord;
+using soak::SoakPipeline;
+
+// One sentence of about 4 s: Festival makes it one utterance.
+const char* kLongSentence =
+    "Peter picked a peck of pickled peppers on a bright morning in May while Bob bought a big map of the moon";
+// Three sentences: several utterances, so EOS, state changes and unlinking
+// land while Festival still has text to speak.
+const char* kThreeSentences =
+    "Bob bought a big map. Peter picked a peck of pickled peppers in May. "
+    "The quick brown fox jumps over the lazy dog.";
+
+std::string launchLine(const std::string& text, const std::string& extra_src = "",
+                       const std::string& extra_vismorph = "") {
+  return "festivalsrc name=src text=\"" + text + "\" " + extra_src + " ! vismorph name=v " + extra_vismorph +
+         " ! fakesink name=video sync=false v.audio ! fakesink name=audio sync=false";
+}
+
+int cycles() {
+  const char* env = g_getenv("MIKETALK_SOAK_CYCLES");
+  return env != nullptr ? std::atoi(env) : 25;
+}
+
+std::string errorText(GstMessage* message) {
+  if (message == nullptr || GST_MESSAGE_TYPE(message) != GST_MESSAGE_ERROR) return "";
+  GError* error = nullptr;
+  gchar* debug = nullptr;
+  gst_message_parse_error(message, &error, &debug);
+  std::string text = std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(message))) + ": " + error->message + " (" +
+                     (debug != nullptr ? debug : "") + ")";
+  g_clear_error(&error);
+  g_free(debug);
+  return text;
+}
+
+// An error already on the bus (non-blocking), as text; empty when none.
+std::string pendingError(SoakPipeline& p) {
+  GstBus* bus = gst_element_get_bus(p.pipeline());
+  GstMessage* message = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  gst_object_unref(bus);
+  std::string text = errorText(message);
+  if (message != nullptr) gst_message_unref(message);
+  return text;
+}
+
+struct Output {
+  SinkRecord video, audio;
+};
+
+// Runs `p` from NULL to EOS and back to NULL; what the sinks got.
+Output runToEos(SoakPipeline& p) {
+  if (::testing::Test::HasFailure()) return {};
+  p.resetRecords();
+  EXPECT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  GstMessage* message = p.waitEosOrError();
+  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
+  gst_message_unref(message);
+  Output out{p.video(), p.audio()};
+  EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  return out;
+}
+
+void expectSameOutput(const Output& a, const Output& b, const std::string& what) {
+  EXPECT_EQ(a.video.pts, b.video.pts) << what << ": video PTS";
+  EXPECT_EQ(a.video.bytes, b.video.bytes) << what << ": video bytes";
+  EXPECT_EQ(a.video.hash, b.video.hash) << what << ": video content";
+  EXPECT_EQ(a.audio.pts, b.audio.pts) << what << ": audio PTS";
+  EXPECT_EQ(a.audio.bytes, b.audio.bytes) << what << ": audio bytes (samples)";
+  EXPECT_EQ(a.audio.hash, b.audio.hash) << what << ": audio content";
+  EXPECT_TRUE(a.video.eos && a.audio.eos) << what << ": EOS on both sinks";
+}
+
+// One cycle: PLAYING until the first video frame and the first audio buffer
+// reached their sinks (Festival has spoken, vismorph renders), then NULL.
+void cycle(SoakPipeline& p, int k) {
+  p.resetRecords();
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE) << "cycle " << k;
+  p.waitVideoBuffers(1);
+  p.waitAudioBuffers(1);
+  ASSERT_EQ(pendingError(p), "") << "cycle " << k;
+  ASSERT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS) << "cycle " << k;
+}
+
+// Resident memory may grow by this much over the cycles after the first.
+// The first cycle starts Festival (its Scheme heap), maps the model and
+// fills the allocators' caches; after it, what a cycle allocates (the
+// utterance's samples, a few frames of 384x480, the element's state) is
+// freed at NULL, and glibc keeps freed blocks in its per-thread arenas for
+// reuse. 16 MiB is headroom for that reuse and for fragmentation, while a leak
+// of one frame per cycle (270 KiB in I420) exceeds it within 60 cycles and one
+// of the utterance's audio (about 36 KiB) within 450.
+constexpr long kRssGrowthBoundKiB = 16 * 1024;
+
+void soakCycles(bool live) {
+  SoakPipeline p(launchLine("Hello world", live ? "is-live=true" : ""));
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  cycle(p, 0);  // warm-up
+  std::string before_report;
+  const long objects_before = soak::liveObjects(&before_report);
+  ASSERT_GE(objects_before, 0) << "the leaks tracer is not active";
+  const long rss_before = soak::residentKiB();
+  const int n = cycles();
+  for (int k = 1; k <= n; ++k) {
+    cycle(p, k);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  const long rss_after = soak::residentKiB();
+  std::string after_report;
+  const long objects_after = soak::liveObjects(&after_report);
+  std::printf("%s: %d cycles, VmRSS %ld KiB after the first, %ld KiB after the last (%+ld KiB); "
+              "%ld objects alive after the first cycle, %ld after the last\n",
+              live ? "live" : "non-live", n, rss_before, rss_after, rss_after - rss_before, objects_before,
+              objects_after);
+  EXPECT_EQ(objects_after, objects_before) << "alive after the first cycle:\n"
+                                           << before_report << "alive after the last:\n"
+                                           << after_report;
+  EXPECT_LE(rss_after - rss_before, kRssGrowthBoundKiB);
+}
+
+TEST(Soak, CyclesNullPlayingNull) { soakCycles(false); }
+
+TEST(Soak, CyclesNullPlayingNullLive) { soakCycles(true); }
+
+// Four pipelines in four threads of one process, each with its own text and
+// its own copy of the default model: every output equals the same pipeline's
+// output run alone.
+TEST(Soak, FourPipelinesInFourThreads) {
+  const std::string model = soak::defaultModelDir();
+  gchar* tmp = g_dir_make_tmp("soak-models-XXXXXX", nullptr);
+  ASSERT_NE(tmp, nullptr);
+  const std::string root = tmp;
+  g_free(tmp);
+  const std::vector<std::string> texts = {"Hello world.", "Bob bought a big map.", "Peter picked a peck of peppers.",
+                                          "The quick brown fox jumps over the lazy dog."};
+  std::vector<std::string> lines;
+  for (size_t i = 0; i < texts.size(); ++i) {
+    const std::string dir = root + "/model-" + std::to_string(i);
+    soak::copyDirectory(model, dir);
+    lines.push_back(launchLine(texts[i], "", "model=\"" + dir + "\""));
+  }
+  std::vector<Output> alone;
+  for (const std::string& line : lines) {
+    SoakPipeline p(line);
+    alone.push_back(runToEos(p));
+    EXPECT_GT(alone.back().video.pts.size(), 0u) << line;
+  }
+  std::vector<Output> together(lines.size());
+  std::vector<std::thread> threads;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    threads.emplace_back([&, i] {
+      SoakPipeline p(lines[i]);
+      together[i] = runToEos(p);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (size_t i = 0; i < lines.size(); ++i) expectSameOutput(together[i], alone[i], texts[i]);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string dir = root + "/model-" + std::to_string(i);
+    GDir* d = g_dir_open(dir.c_str(), 0, nullptr);
+    while (const gchar* name = d != nullptr ? g_dir_read_name(d) : nullptr) g_unlink((dir + "/" + name).c_str());
+    if (d != nullptr) g_dir_close(d);
+    g_rmdir(dir.c_str());
+  }
+  g_rmdir(root.c_str());
+}
+
+// Time of the first frame of the grid (k * fps_d / fps_n s from 0) at or
+// after t.
+GstClockTime firstFrameAtOrAfter(GstClockTime t, int fps_n, int fps_d) {
+  const guint64 k = gst_util_uint64_scale_ceil(t, guint64(fps_n), guint64(fps_d) * GST_SECOND);
+  return gst_util_uint64_scale(k, guint64(fps_d) * GST_SECOND, guint64(fps_n));
+}
+
+// A flushing seek every 200 ms of stream time through one utterance: when
+// the video sink gets the first frame at or after the next multiple of 200 ms,
+// the test thread seeks (flushing, accurate) to that multiple. The stream
+// then goes on from there: the frames after the last seek are the frames of
+// an unseeked run from that point on, and the stream ends where it did.
+TEST(Soak, FlushingSeekEvery200ms) {
+  const std::string line = launchLine(kLongSentence);
+  Output reference;
+  {
+    SoakPipeline p(line);
+    reference = runToEos(p);
+  }
+  ASSERT_GT(reference.video.pts.size(), 30u);
+  const GstClockTime end = reference.video.pts.back();
+  constexpr GstClockTime kStep = 200 * GST_MSECOND;
+
+  SoakPipeline p(line);
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::deque<GstClockTime> requests;
+  GstClockTime next = kStep;
+  p.onVideoBuffer([&](GstClockTime pts) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (pts == GST_CLOCK_TIME_NONE || pts < next || next >= end) return;
+    requests.push_back(next);
+    next += kStep;
+    wake.notify_all();
+  });
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  int seeks = 0;
+  GstClockTime last_target = 0;
+  GstBus* bus = gst_element_get_bus(p.pipeline());
+  GstMessage* done = nullptr;
+  while (done == nullptr) {
+    GstClockTime target = GST_CLOCK_TIME_NONE;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      // Wakes on a request, or on EOS/ERROR posted meanwhile (the bus is
+      // polled after each buffer the sink records: it notifies the cond).
+      wake.wait_for(lock, std::chrono::milliseconds(50), [&] { return !requests.empty(); });
+      if (!requests.empty()) {
+        target = requests.front();
+        requests.pop_front();
+      }
+    }
+    if (target != GST_CLOCK_TIME_NONE) {
+      ASSERT_TRUE(gst_element_seek_simple(p.pipeline(), GST_FORMAT_TIME,
+                                          GstSeekFlags(GST_SEEK_FLAG_FLUSH | GST_SEEK_FLAG_ACCURATE), gint64(target)))
+          << "seek to " << target;
+      ++seeks;
+      last_target = target;
+    }
+    done = gst_bus_pop_filtered(bus, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    if (done != nullptr) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!requests.empty() && GST_MESSAGE_TYPE(done) == GST_MESSAGE_EOS) {
+        // EOS of a segment a pending seek replaces: go on with the seek.
+        gst_message_unref(done);
+        done = nullptr;
+      }
+    }
+  }
+  gst_object_unref(bus);
+  EXPECT_EQ(GST_MESSAGE_TYPE(done), GST_MESSAGE_EOS) << errorText(done);
+  gst_message_unref(done);
+  const Output seeked{p.video(), p.audio()};
+  ASSERT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+
+  EXPECT_EQ(GstClockTime(seeks), (end - 1) / kStep) << "one seek per 200 ms of the utterance";
+  EXPECT_EQ(seeked.video.flush_stops, seeks);
+  EXPECT_EQ(seeked.video.segment.start, last_target);
+  std::vector<GstClockTime> expected_video;
+  for (GstClockTime t : reference.video.pts) {
+    if (t >= firstFrameAtOrAfter(last_target, 30, 1)) expected_video.push_back(t);
+  }
+  EXPECT_EQ(seeked.video.pts, expected_video) << "frames after the last seek, to " << last_target;
+  ASSERT_FALSE(seeked.audio.pts.empty());
+  EXPECT_EQ(seeked.audio.pts.front(), last_target) << "audio restarts at the seek target's sample";
+  EXPECT_EQ(seeked.audio.pts.back(), reference.audio.pts.back());
+  EXPECT_TRUE(seeked.video.eos && seeked.audio.eos);
+}
+
+// EOS sent into the pipeline while Festival is mid-text: both sinks get EOS
+// and the pipeline stops at once, with less audio than the full text.
+TEST(Soak, EosMidUtterance) {
+  const std::string line = launchLine(kThreeSentences);
+  Output full;
+  {
+    SoakPipeline p(line);
+    full = runToEos(p);
+  }
+  SoakPipeline p(line);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  p.waitAudioBuffers(1);
+  ASSERT_TRUE(gst_element_send_event(p.pipeline(), gst_event_new_eos()));
+  GstMessage* message = p.waitEosOrError();
+  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
+  gst_message_unref(message);
+  const Output out{p.video(), p.audio()};
+  EXPECT_TRUE(out.video.eos && out.audio.eos);
+  EXPECT_LT(out.audio.bytes, full.audio.bytes);
+  EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+}
+
+// PLAYING -> PAUSED -> PLAYING -> PAUSED -> READY mid-text, then PLAYING to
+// EOS: READY ends the stream, so the run after it is the full run, exactly.
+TEST(Soak, StateChangesMidUtterance) {
+  const std::string line = launchLine(kThreeSentences);
+  Output full;
+  {
+    SoakPipeline p(line);
+    full = runToEos(p);
+  }
+  SoakPipeline p(line);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  p.waitAudioBuffers(1);
+  ASSERT_NE(p.setState(GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  p.waitAudioBuffers(3);
+  ASSERT_NE(p.setState(GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+  ASSERT_EQ(p.setState(GST_STATE_READY), GST_STATE_CHANGE_SUCCESS);
+  ASSERT_EQ(pendingError(p), "");
+  const Output again = runToEos(p);
+  expectSameOutput(again, full, "run after READY");
+}
+
+// vismorph's audio pad unlinked mid-text: the video still reaches EOS with
+// every frame of the full run (the flow combiner only stops when every pad is
+// unlinked).
+TEST(Soak, AudioPadUnlinkedMidUtterance) {
+  const std::string line = launchLine(kThreeSentences);
+  Output full;
+  {
+    SoakPipeline p(line);
+    full = runToEos(p);
+  }
+  SoakPipeline p(line);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  p.waitAudioBuffers(1);
+  GstElement* v = p.byName("v");
+  GstElement* sink = p.byName("audio");
+  GstPad* src = gst_element_get_static_pad(v, "audio");
+  GstPad* peer = gst_element_get_static_pad(sink, "sink");
+  ASSERT_TRUE(gst_pad_unlink(src, peer));
+  GstMessage* message = p.waitEosOrError();
+  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
+  gst_message_unref(message);
+  const SinkRecord video = p.video();
+  EXPECT_EQ(video.pts, full.video.pts);
+  EXPECT_EQ(video.hash, full.video.hash);
+  EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  gst_object_unref(peer);
+  gst_object_unref(src);
+  gst_object_unref(sink);
+  gst_object_unref(v);
+}
+
+// festivalsrc unlinked from vismorph mid-text: festivalsrc stops with a
+// not-linked streaming error on the bus, and the pipeline goes to NULL.
+TEST(Soak, SourceUnlinkedMidUtterance) {
+  SoakPipeline p(launchLine(kThreeSentences));
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  p.waitAudioBuffers(1);
+  GstElement* src = p.byName("src");
+  GstElement* v = p.byName("v");
+  gst_element_unlink(src, v);
+  GstMessage* message = p.waitEosOrError();
+  ASSERT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_ERROR);
+  EXPECT_EQ(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(message))), "src");
+  EXPECT_NE(errorText(message).find("not-linked"), std::string::npos) << errorText(message);
+  gst_message_unref(message);
+  EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  gst_object_unref(v);
+  gst_object_unref(src);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Every object and buffer is counted, so that the cycle tests can say
+  // whether a cycle left one alive.
+  g_setenv("GST_TRACERS", "leaks", FALSE);
+  gst_init(&argc, &argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  const int result = RUN_ALL_TESTS();
+  gst_deinit();
+  return result;
+}
