@@ -24,6 +24,9 @@ plugin_deps += [libmiketalk_tts_dep]
 plugin_sources += files('vismorph.cc', 'vismorph-audio.cc', 'vismorph-video.cc')
 plugin_deps += [libmiketalk_dep, gstvideo_dep]
 
+# speechalign (docs/speechalign.md)
+plugin_sources += files('speechalign.cc')
+
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,
   dependencies : plugin_deps,
   cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"'],

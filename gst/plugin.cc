@@ -2,12 +2,14 @@
 #include <gst/gst.h>
 
 #include "festivalsrc.h"
+#include "speechalign.h"
 #include "vismorph.h"
 
 static gboolean pluginInit(GstPlugin* plugin) {
   gboolean registered = FALSE;
   registered |= GST_ELEMENT_REGISTER(festivalsrc, plugin);
   registered |= GST_ELEMENT_REGISTER(vismorph, plugin);
+  registered |= GST_ELEMENT_REGISTER(speechalign, plugin);
   return registered;
 }
 

@@ -12,6 +12,7 @@ subdir('model')
 subdir('morph')
 subdir('timeline')
 subdir('audio')
+subdir('align')
 
 libmiketalk = static_library('miketalk', miketalk_sources,
   include_directories : lib_inc,

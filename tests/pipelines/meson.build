@@ -46,3 +46,15 @@ bench_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
 bench_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
 benchmark('bench-vismorph', find_program('bench-vismorph.sh'), args : ['60', meson.current_build_dir() / 'bench'],
           env : bench_env, depends : pipeline_depends, timeout : 1200)
+
+# speechalign in label mode: festivalsrc's WAV and its exact timeline as a
+# TextGrid, read back by speechalign (same timeline, same samples), then
+# speechalign ! vismorph through check_pipeline (docs/speechalign.md).
+speechalign_env = environment()
+speechalign_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
+speechalign_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+speechalign_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'speechalign.registry')
+test('pipeline-speechalign-labels', find_program('speechalign_labels.py'),
+     args : [check_pipeline.full_path(), meson.current_build_dir() / 'speechalign'],
+     env : speechalign_env, depends : pipeline_depends + [check_pipeline], suite : 'pipelines',
+     timeout : 300, is_parallel : false)

@@ -1,0 +1,422 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// speechalign (docs/speechalign.md). The element holds the audio of one
+// utterance at a time (up to max-hold-time), cut at buffer boundaries that
+// fall in a pause of the labels, so every buffer leaves exactly as it came
+// (same memory, PTS, duration, flags) and the utterance's event goes out
+// before its first buffer. All timing decisions are lib/align's
+// (LabelTimeline); this file only moves buffers and events.
+//
+// Locks: Settings (the properties) under the object lock. State belongs to
+// the streaming thread (chain and serialized events); it is replaced by a
+// fresh value on READY->PAUSED (after the labels are read) and PAUSED->READY,
+// when no streaming thread runs.
+#include "speechalign.h"
+
+#include <gst/audio/audio.h>
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "align/label_formats.h"
+#include "align/label_timeline.h"
+#include "common/error.h"
+#include "locks.h"
+#include "timeline-event.h"
+#include "timeline/integer_time.h"
+
+GST_DEBUG_CATEGORY_STATIC(speechalign_debug);
+#define GST_CAT_DEFAULT speechalign_debug
+
+namespace {
+
+constexpr guint64 kDefaultMaxHold = 10 * GST_SECOND;
+constexpr const char* kVoice = "speechalign";  // the event's `voice`: no Festival voice spoke this
+
+enum { PROP_0, PROP_LABELS_LOCATION, PROP_LABELS_FORMAT, PROP_MAX_HOLD_TIME };
+
+struct Settings {
+  std::string labels_location;
+  std::string labels_format = "auto";
+  guint64 max_hold = kDefaultMaxHold;
+};
+
+struct State {
+  std::shared_ptr<const miketalk::LabelTrack> labels;  // null: every utterance neutral
+  std::optional<miketalk::LabelTimeline> timeline;     // labels at the negotiated rate
+  int rate = 0;
+  int64_t max_hold_samples = 0;
+  int64_t position = -1;  // sample index of the next input sample; -1 before the first buffer
+  // Held back: the current utterance's buffers and the serialized events
+  // between them, in arrival order.
+  std::deque<GstMiniObject*> held;
+  int64_t held_begin = 0;  // sample index of the first held buffer's first sample
+  GstClockTime held_pts = GST_CLOCK_TIME_NONE;
+  bool held_has_buffer = false;
+  uint64_t next_id = 0;
+  bool warned_past_end = false;
+
+  State() = default;
+  State(const State&) = delete;
+  State& operator=(const State&) = delete;
+  State& operator=(State&& o) noexcept {
+    clearHeld();
+    labels = std::move(o.labels);
+    timeline = std::move(o.timeline);
+    rate = o.rate;
+    max_hold_samples = o.max_hold_samples;
+    position = o.position;
+    held.swap(o.held);
+    held_begin = o.held_begin;
+    held_pts = o.held_pts;
+    held_has_buffer = o.held_has_buffer;
+    next_id = o.next_id;
+    warned_past_end = o.warned_past_end;
+    return *this;
+  }
+  ~State() { clearHeld(); }
+  void clearHeld() {
+    for (GstMiniObject* m : held) gst_mini_object_unref(m);
+    held.clear();
+    held_has_buffer = false;
+    held_pts = GST_CLOCK_TIME_NONE;
+  }
+};
+
+}  // namespace
+
+struct _GstSpeechAlign {
+  GstElement parent;
+  GstPad* sinkpad;
+  GstPad* srcpad;
+  Settings* settings;  // object lock
+  State* state;        // streaming thread
+};
+
+G_DEFINE_TYPE_WITH_CODE(GstSpeechAlign, gst_speech_align, GST_TYPE_ELEMENT,
+                        GST_DEBUG_CATEGORY_INIT(speechalign_debug, "speechalign", 0,
+                                                "speech audio + labels -> miketalk/utterance events"))
+GST_ELEMENT_REGISTER_DEFINE(speechalign, "speechalign", GST_RANK_NONE, GST_TYPE_SPEECH_ALIGN)
+
+namespace {
+
+GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, 1000000], "
+                    "layout=(string)interleaved"));
+GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, 1000000], "
+                    "layout=(string)interleaved"));
+
+// The labels the settings name, read now (READY->PAUSED, before any data
+// flows). A problem is a warning and the stream goes on with neutral
+// timelines: the audio always passes.
+std::shared_ptr<const miketalk::LabelTrack> loadLabels(GstSpeechAlign* self) {
+  Settings s;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    s = *self->settings;
+  }
+  try {
+    if (s.labels_location.empty())
+      throw miketalk::Error("speechalign has no timing to send: set labels-location to a label file");
+    auto format = miketalk::labelFormatFromName(s.labels_format);
+    if (!format)
+      throw miketalk::Error("labels-format '" + s.labels_format + "' is not one of " +
+                            miketalk::labelFormatNames());
+    return std::make_shared<const miketalk::LabelTrack>(miketalk::readLabelFile(s.labels_location, *format));
+  } catch (const miketalk::Error& e) {
+    GST_ELEMENT_WARNING(
+        self, RESOURCE, READ, ("%s. The audio passes through with the mouth at rest.", e.describe().c_str()),
+        ("labels-location=%s labels-format=%s", s.labels_location.c_str(), s.labels_format.c_str()));
+  } catch (const std::exception& e) {
+    GST_ELEMENT_WARNING(self, RESOURCE, READ,
+                        ("%s. The audio passes through with the mouth at rest.", e.what()),
+                        ("labels-location=%s", s.labels_location.c_str()));
+  }
+  return nullptr;
+}
+
+GstFlowReturn pushEvent(GstSpeechAlign* self, GstEvent* event) {
+  return gst_pad_push_event(self->srcpad, event) ? GST_FLOW_OK
+                                                 : GST_FLOW_OK;  // a refused event is not an error
+}
+
+// Sends the held utterance: its event (and bus message), then what was held.
+GstFlowReturn flushHeld(GstSpeechAlign* self) {
+  State& st = *self->state;
+  GstFlowReturn ret = GST_FLOW_OK;
+  if (st.held_has_buffer && st.timeline) {
+    miketalk::UtteranceTimeline t = st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice);
+    GstClockTime start = GST_CLOCK_TIME_IS_VALID(st.held_pts)
+                             ? st.held_pts
+                             : miketalk::scaleFloor(st.held_begin, GST_SECOND, st.rate);
+    gst_element_post_message(
+        GST_ELEMENT(self),
+        gst_message_new_element(GST_OBJECT(self), miketalk::utteranceStructureNew(t, start)));
+    pushEvent(self, miketalk::utteranceEventNew(t, start));
+  }
+  while (!st.held.empty()) {
+    GstMiniObject* m = st.held.front();
+    st.held.pop_front();
+    if (GST_IS_BUFFER(m)) {
+      GstFlowReturn r = gst_pad_push(self->srcpad, GST_BUFFER(m));
+      if (r != GST_FLOW_OK && ret == GST_FLOW_OK) ret = r;
+    } else {
+      gst_pad_push_event(self->srcpad, GST_EVENT(m));
+    }
+  }
+  st.held_has_buffer = false;
+  st.held_pts = GST_CLOCK_TIME_NONE;
+  return ret;
+}
+
+GstFlowReturn sinkChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
+  State& st = *self->state;
+  if (st.rate <= 0) {
+    gst_buffer_unref(buffer);
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("speechalign got audio before its caps."), (nullptr));
+    return GST_FLOW_NOT_NEGOTIATED;
+  }
+  const int64_t n = static_cast<int64_t>(gst_buffer_get_size(buffer) / sizeof(int16_t));
+  const GstClockTime pts = GST_BUFFER_PTS(buffer);
+  // A discontinuity ends the utterance held so far; the position follows PTS.
+  if (st.position < 0 || GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DISCONT)) {
+    GstFlowReturn r = flushHeld(self);
+    if (r != GST_FLOW_OK) {
+      gst_buffer_unref(buffer);
+      return r;
+    }
+    st.position = GST_CLOCK_TIME_IS_VALID(pts) ? miketalk::nsToNearestSample(pts, st.rate)
+                                               : std::max<int64_t>(st.position, 0);
+  }
+  if (!st.timeline) {
+    // No timing: each buffer is announced as silence (the mouth at rest),
+    // nothing is held.
+    miketalk::UtteranceTimeline t = miketalk::neutralTimeline(n, st.rate, st.next_id++, kVoice);
+    GstClockTime start =
+        GST_CLOCK_TIME_IS_VALID(pts) ? pts : miketalk::scaleFloor(st.position, GST_SECOND, st.rate);
+    pushEvent(self, miketalk::utteranceEventNew(t, start));
+    st.position += n;
+    return gst_pad_push(self->srcpad, buffer);
+  }
+  if (!st.held_has_buffer) {
+    st.held_begin = st.position;
+    st.held_pts = pts;
+    st.held_has_buffer = true;
+  }
+  st.held.push_back(GST_MINI_OBJECT(buffer));
+  st.position += n;
+  const bool pause = st.timeline->isPause(st.position) && st.timeline->hasSpeech(st.held_begin, st.position);
+  if (pause || st.position - st.held_begin >= st.max_hold_samples) return flushHeld(self);
+  return GST_FLOW_OK;
+}
+
+void warnPastEnd(GstSpeechAlign* self) {
+  State& st = *self->state;
+  if (!st.timeline || st.warned_past_end || st.position < 0) return;
+  int64_t last = st.timeline->lastLabelEnd();
+  if (last <= st.position) return;
+  st.warned_past_end = true;
+  std::string source = st.labels->source;
+  GST_ELEMENT_WARNING(
+      self, STREAM, FORMAT,
+      ("%s: the labels go on to %.3f s but the audio ends at %.3f s; the labels past the audio's end "
+       "were not used. Are they the labels of this recording?",
+       source.c_str(), static_cast<double>(last) / st.rate, static_cast<double>(st.position) / st.rate),
+      ("last label end sample %" G_GINT64_FORMAT ", audio end sample %" G_GINT64_FORMAT, last, st.position));
+}
+
+gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
+  State& st = *self->state;
+  switch (GST_EVENT_TYPE(event)) {
+    case GST_EVENT_CAPS: {
+      GstCaps* caps = nullptr;
+      gst_event_parse_caps(event, &caps);
+      GstAudioInfo info;
+      if (!gst_audio_info_from_caps(&info, caps)) {
+        gst_event_unref(event);
+        return FALSE;
+      }
+      flushHeld(self);
+      if (GST_AUDIO_INFO_RATE(&info) != st.rate) {
+        st.rate = GST_AUDIO_INFO_RATE(&info);
+        guint64 hold;
+        {
+          miketalk::ObjectLockGuard lock(self);
+          hold = self->settings->max_hold;
+        }
+        st.max_hold_samples =
+            std::max<int64_t>(1, miketalk::scaleCeil(static_cast<int64_t>(hold), st.rate, GST_SECOND));
+        if (st.labels) st.timeline.emplace(*st.labels, st.rate);
+      }
+      return gst_pad_event_default(pad, parent, event);
+    }
+    case GST_EVENT_EOS:
+      flushHeld(self);
+      warnPastEnd(self);
+      return gst_pad_event_default(pad, parent, event);
+    case GST_EVENT_FLUSH_STOP:
+      st.clearHeld();
+      st.position = -1;
+      return gst_pad_event_default(pad, parent, event);
+    case GST_EVENT_SEGMENT:
+    case GST_EVENT_STREAM_START:
+    case GST_EVENT_GAP:
+      flushHeld(self);
+      return gst_pad_event_default(pad, parent, event);
+    default:
+      if (GST_EVENT_IS_SERIALIZED(event) && st.held_has_buffer) {
+        st.held.push_back(GST_MINI_OBJECT(event));  // stays in order with the held buffers
+        return TRUE;
+      }
+      return gst_pad_event_default(pad, parent, event);
+  }
+}
+
+gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
+  if (GST_QUERY_TYPE(query) != GST_QUERY_LATENCY) return gst_pad_query_default(pad, parent, query);
+  if (!gst_pad_peer_query(self->sinkpad, query)) return FALSE;
+  gboolean live;
+  GstClockTime min, max;
+  gst_query_parse_latency(query, &live, &min, &max);
+  // A live stream waits for up to one held utterance.
+  guint64 hold;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    hold = self->settings->max_hold;
+  }
+  min += hold;
+  if (GST_CLOCK_TIME_IS_VALID(max)) max += hold;
+  gst_query_set_latency(query, live, min, max);
+  return TRUE;
+}
+
+GstStateChangeReturn changeState(GstElement* element, GstStateChange transition) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(element);
+  if (transition == GST_STATE_CHANGE_READY_TO_PAUSED) {
+    State fresh;
+    fresh.labels = loadLabels(self);
+    *self->state = std::move(fresh);
+  }
+  GstStateChangeReturn ret =
+      GST_ELEMENT_CLASS(gst_speech_align_parent_class)->change_state(element, transition);
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) *self->state = State();
+  return ret;
+}
+
+void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(object);
+  miketalk::ObjectLockGuard lock(self);
+  Settings& s = *self->settings;
+  switch (id) {
+    case PROP_LABELS_LOCATION: {
+      const gchar* v = g_value_get_string(value);
+      s.labels_location = v != nullptr ? v : "";
+      break;
+    }
+    case PROP_LABELS_FORMAT: {
+      const gchar* v = g_value_get_string(value);
+      std::string f = v != nullptr ? v : "auto";
+      if (!miketalk::labelFormatFromName(f)) {
+        lock.unlock();
+        GST_ELEMENT_WARNING(self, LIBRARY, SETTINGS,
+                            ("labels-format '%s' is not one of %s; it stays '%s'.", f.c_str(),
+                             miketalk::labelFormatNames().c_str(), s.labels_format.c_str()),
+                            (nullptr));
+        return;
+      }
+      s.labels_format = f;
+      break;
+    }
+    case PROP_MAX_HOLD_TIME:
+      s.max_hold = g_value_get_uint64(value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+  }
+}
+
+void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(object);
+  miketalk::ObjectLockGuard lock(self);
+  const Settings& s = *self->settings;
+  switch (id) {
+    case PROP_LABELS_LOCATION:
+      g_value_set_string(value, s.labels_location.c_str());
+      break;
+    case PROP_LABELS_FORMAT:
+      g_value_set_string(value, s.labels_format.c_str());
+      break;
+    case PROP_MAX_HOLD_TIME:
+      g_value_set_uint64(value, s.max_hold);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+  }
+}
+
+void finalize(GObject* object) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(object);
+  delete self->state;
+  delete self->settings;
+  G_OBJECT_CLASS(gst_speech_align_parent_class)->finalize(object);
+}
+
+}  // namespace
+
+static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
+  GObjectClass* gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass* element_class = GST_ELEMENT_CLASS(klass);
+  gobject_class->set_property = setProperty;
+  gobject_class->get_property = getProperty;
+  gobject_class->finalize = finalize;
+  element_class->change_state = changeState;
+  const std::string formats = "Format of labels-location: " + miketalk::labelFormatNames() +
+                              " (auto: detected from the content, then the file name)";
+  g_object_class_install_property(
+      gobject_class, PROP_LABELS_LOCATION,
+      g_param_spec_string(
+          "labels-location", "Labels location",
+          "Label file with the recording's phone or viseme timing (docs/speechalign.md)", "",
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_LABELS_FORMAT,
+      g_param_spec_string(
+          "labels-format", "Labels format", g_intern_string(formats.c_str()), "auto",
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_MAX_HOLD_TIME,
+      g_param_spec_uint64(
+          "max-hold-time", "Maximum hold time",
+          "Longest stretch of audio (ns) held back for one utterance before it is sent anyway; "
+          "utterances are cut at pauses before that",
+          1, G_MAXUINT64 / 2, kDefaultMaxHold,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_set_static_metadata(element_class, "Speech aligner", "Filter/Audio",
+                                        "Passes speech audio through unchanged and sends the "
+                                        "miketalk/utterance phone timeline of each utterance "
+                                        "(from a label file) before its first sample",
+                                        "gst-miketalk");
+}
+
+static void gst_speech_align_init(GstSpeechAlign* self) {
+  self->settings = new Settings();
+  self->state = new State();
+  self->sinkpad = gst_pad_new_from_static_template(&sink_template, "sink");
+  gst_pad_set_chain_function(self->sinkpad, sinkChain);
+  gst_pad_set_event_function(self->sinkpad, sinkEvent);
+  GST_PAD_SET_PROXY_CAPS(self->sinkpad);
+  gst_element_add_pad(GST_ELEMENT(self), self->sinkpad);
+  self->srcpad = gst_pad_new_from_static_template(&src_template, "src");
+  gst_pad_set_query_function(self->srcpad, srcQuery);
+  GST_PAD_SET_PROXY_CAPS(self->srcpad);
+  gst_element_add_pad(GST_ELEMENT(self), self->srcpad);
+}

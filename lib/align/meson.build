@@ -1,0 +1,7 @@
+# lib/align: label-file readers and the label timeline on a stream's sample
+# grid (docs/speechalign.md). JSON formats go through json-glib.
+json_glib_dep = dependency('json-glib-1.0', version : '>= 1.6')
+miketalk_sources += files('decimal_time.cc', 'label_phones.cc', 'label_parse.cc', 'textgrid_reader.cc',
+  'htk_lab_reader.cc', 'audacity_reader.cc', 'festival_segs_reader.cc', 'rhubarb_tsv_reader.cc',
+  'json_input.cc', 'json_label_readers.cc', 'label_formats.cc', 'label_timeline.cc')
+miketalk_deps += [json_glib_dep]
