@@ -3,6 +3,8 @@ miketalk_sources += files(
   'image_metrics.cc',   # PSNR, SSIM, sharpness for quality tables and tests
   'morph_quality.cc',   # the morph and a cross-dissolve against the synthetic subject's truth
   'morpher.cc',         # Morpher: a face model's visemes through the pair morph, with a pair cache
+  'multi_morph.cc',     # up to four visemes at once: reference geometry, renormalised hole-aware blend
+  'multi_quality.cc',   # random 3- and 4-viseme blends against the synthetic subject's truth
   'pair_morph.cc',      # two images, two flows: region-restricted forward-warp morph
   'reference_morph.cc', # the same, plainly over the full frame (the tests' specification)
   'synthetic_truth.cc', # the synthetic subject as a model with true flows, and true in-betweens

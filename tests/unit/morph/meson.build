@@ -1,7 +1,7 @@
 # unit tests of lib/morph; with the synthetic subject present they also morph
 # the default model built at build time (data/models/default) with its real
 # optical flow.
-test_morph_sources = files('test_pair_morph.cc', 'test_morpher.cc', 'test_morph_quality.cc')
+test_morph_sources = files('test_pair_morph.cc', 'test_morpher.cc', 'test_morph_quality.cc', 'test_multi_morph.cc')
 test_morph_depends = []
 if is_variable('default_model')
   test_morph_sources += files('test_default_model_morph.cc')

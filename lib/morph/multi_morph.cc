@@ -1,0 +1,589 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "morph/multi_morph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "common/error.h"
+#include "morph/morph_arith.h"
+
+namespace miketalk::morph {
+
+namespace {
+
+using namespace arith;
+
+// Per-pixel state bits: bit k (0..3) = covered by warp k.
+constexpr uint8_t kCoverMask = 15, kMedianBit = 16, kSingleBit = 32;
+constexpr int kLandingShift = kFlowFracBits + kAlphaBits;
+
+std::string describeMat(const cv::Mat& m) {
+  return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " " + cv::typeToString(m.type());
+}
+
+// Inclusive pixel bounds of everything that moves or differs.
+struct Bounds {
+  int x0 = INT32_MAX, y0 = INT32_MAX, x1 = -1, y1 = -1;
+  void add(int x, int y) {
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
+  }
+  void add(const cv::Rect& r) {
+    if (r.area() == 0) return;
+    add(r.x, r.y);
+    add(r.x + r.width - 1, r.y + r.height - 1);
+  }
+  bool empty() const { return x1 < 0; }
+  cv::Rect grown(int margin, cv::Size size) const {
+    if (empty()) return {};
+    return cv::Rect(cv::Point(x0 - margin, y0 - margin), cv::Point(x1 + 1 + margin, y1 + 1 + margin)) &
+           cv::Rect(cv::Point(), size);
+  }
+};
+
+// The pixels of one flow that move at full strength, with their landings
+// (the pair morph's rule: a flow rounding to no motion never moves a pixel).
+// Throws for a non-finite value, naming the flow.
+cv::Rect movingBounds(const cv::Mat& flow, const std::string& name) {
+  Bounds b;
+  for (int y = 0; y < flow.rows; ++y) {
+    const float* f = flow.ptr<float>(y);
+    for (int x = 0; x < flow.cols; ++x) {
+      const float dx = f[2 * x], dy = f[2 * x + 1];
+      if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) continue;
+      if (!std::isfinite(dx) || !std::isfinite(dy))
+        throw Error("The flow holds a non-finite value; rebuild the model or fix the flow.",
+                    name + " at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+      const int ox = landingOffset(quantizeFlow(dx), kAlphaOne),
+                oy = landingOffset(quantizeFlow(dy), kAlphaOne);
+      if (ox == 0 && oy == 0) continue;
+      b.add(x, y);
+      b.add(std::clamp(x + ox, 0, flow.cols - 1), std::clamp(y + oy, 0, flow.rows - 1));
+    }
+  }
+  return b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
+}
+
+cv::Rect differingBounds(const cv::Mat& a, const cv::Mat& b) {
+  Bounds bb;
+  const size_t rowBytes = size_t(a.cols) * 3;
+  for (int y = 0; y < a.rows; ++y) {
+    const uint8_t* p = a.ptr<uint8_t>(y);
+    const uint8_t* q = b.ptr<uint8_t>(y);
+    if (std::memcmp(p, q, rowBytes) == 0) continue;
+    size_t first = 0, last = rowBytes - 1;
+    while (p[first] == q[first]) ++first;
+    while (p[last] == q[last]) --last;
+    bb.add(int(first / 3), y);
+    bb.add(int(last / 3), y);
+  }
+  return bb.empty() ? cv::Rect() : cv::Rect(cv::Point(bb.x0, bb.y0), cv::Point(bb.x1 + 1, bb.y1 + 1));
+}
+
+// Bilinear lookup of a CV_32FC2 flow at (x, y), border replicated.
+inline cv::Vec2f lookup(const cv::Mat& flow, float x, float y) {
+  const int w = flow.cols, h = flow.rows;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  const int x0 = std::clamp(int(fx0), 0, w - 1), x1 = std::clamp(int(fx0) + 1, 0, w - 1);
+  const int y0 = std::clamp(int(fy0), 0, h - 1), y1 = std::clamp(int(fy0) + 1, 0, h - 1);
+  const cv::Vec2f a = flow.at<cv::Vec2f>(y0, x0), b = flow.at<cv::Vec2f>(y0, x1);
+  const cv::Vec2f c = flow.at<cv::Vec2f>(y1, x0), d = flow.at<cv::Vec2f>(y1, x1);
+  return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+}
+
+inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShift - 1))) >> kLandingShift); }
+
+inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax)); }
+
+// One render's inputs, flows with their moving bounds.
+struct Inputs {
+  const std::vector<cv::Mat>* images = nullptr;
+  std::vector<int> a;  // quantized weights
+  int r = 0;
+  std::vector<const cv::Mat*> toRef, fromRef;  // C_kr, C_rk; null at r
+  cv::Rect moving;                             // all flows' moving pixels and image differences
+  MorphOptions options;
+};
+
+// Per-frame buffers, grown to the largest region seen.
+struct Workspace {
+  std::vector<int> tx, ty;        // landing per viseme per region pixel (n * area)
+  std::vector<uint8_t> prio;      // collision priority per viseme per region pixel
+  std::vector<uint32_t> warp;     // n * area, BGR | priority << 24, 0 = hole
+  std::vector<uint8_t> pre, med;  // BGR after blend and fill; after the median
+  std::vector<uint8_t> state;
+};
+
+// Landings of every pixel of rect `src` in every warp; returns the bounds of
+// those inside the frame.
+Bounds computeLandings(const Inputs& in, cv::Rect src, Workspace& ws) {
+  const int n = int(in.images->size());
+  const size_t area = size_t(src.area());
+  const cv::Size size = (*in.images)[0].size();
+  ws.tx.resize(area * n);
+  ws.ty.resize(area * n);
+  ws.prio.resize(area * n);
+  const bool largest = in.options.collisions == CollisionRule::kLargestMotion;
+  Bounds land;
+  const int r = in.r;
+  for (int k = 0; k < n; ++k) {
+    int* TX = ws.tx.data() + area * k;
+    int* TY = ws.ty.data() + area * k;
+    uint8_t* P = ws.prio.data() + area * k;
+    for (int y = 0; y < src.height; ++y) {
+      const int Y = src.y + y;
+      for (int x = 0; x < src.width; ++x) {
+        const int X = src.x + x;
+        int64_t nx = 0, ny = 0;
+        int prio = 1;
+        if (k == r) {
+          prio = largest ? 0 : 1;
+          for (int m = 0; m < n; ++m) {
+            if (m == r) continue;
+            const cv::Vec2f c = in.fromRef[m]->at<cv::Vec2f>(Y, X);
+            const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
+            nx += int64_t(in.a[m]) * qx;
+            ny += int64_t(in.a[m]) * qy;
+            if (largest) prio = std::max<int>(prio, motionPriority(qx, qy));
+          }
+        } else {
+          const cv::Vec2f c = in.toRef[k]->at<cv::Vec2f>(Y, X);
+          const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
+          nx = int64_t(kAlphaOne - in.a[k]) * qx;
+          ny = int64_t(kAlphaOne - in.a[k]) * qy;
+          if (largest) prio = motionPriority(qx, qy);
+          const float xr = float(X) + c[0], yr = float(Y) + c[1];
+          for (int m = 0; m < n; ++m) {
+            if (m == r || m == k) continue;
+            const cv::Vec2f l = lookup(*in.fromRef[m], xr, yr);
+            const int lx = quantizeFlow(l[0]), ly = quantizeFlow(l[1]);
+            nx += int64_t(in.a[m]) * lx;
+            ny += int64_t(in.a[m]) * ly;
+            if (largest) prio = std::max<int>(prio, motionPriority(clamp16(qx + lx), clamp16(qy + ly)));
+          }
+        }
+        const size_t i = size_t(y) * src.width + x;
+        TX[i] = X + landing(nx);
+        TY[i] = Y + landing(ny);
+        P[i] = uint8_t(prio);
+        if (TX[i] >= 0 && TY[i] >= 0 && TX[i] < size.width && TY[i] < size.height) land.add(TX[i], TY[i]);
+      }
+    }
+  }
+  return land;
+}
+
+// Whether the 3x3 neighbourhood (border replicated in the region) holds
+// another source class than the centre's.
+bool mixesSources(const std::vector<uint8_t>& state, cv::Size rs, int x, int y) {
+  const uint8_t mine = state[size_t(y) * rs.width + x] & kCoverMask;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int yy = std::clamp(y + dy, 0, rs.height - 1), xx = std::clamp(x + dx, 0, rs.width - 1);
+      if ((state[size_t(yy) * rs.width + xx] & kCoverMask) != mine) return true;
+    }
+  return false;
+}
+
+void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* stages) {
+  const std::vector<cv::Mat>& images = *in.images;
+  const int n = int(images.size());
+  const cv::Size size = images[0].size();
+  const cv::Rect frame(cv::Point(), size);
+  const MedianScope scope = in.options.median;
+
+  // The region: what moves or differs, grown until it holds every landing
+  // of its own pixels. Pixels outside it are still in every flow they read
+  // (a bilinear lookup within a pixel of a still pixel reads still values),
+  // so they land on themselves in every warp and are image 0.
+  cv::Rect R;
+  if (!in.options.restrictToRegion || scope == MedianScope::kFullFrame) {
+    R = frame;
+    computeLandings(in, R, ws);
+  } else {
+    Bounds b;
+    b.add(in.moving);
+    R = b.grown(2, size);
+    for (int pass = 0; R.area() > 0; ++pass) {
+      Bounds land = computeLandings(in, R, ws);
+      land.add(R);
+      const cv::Rect grown = land.grown(1, size);
+      if (grown == R) break;
+      R = pass < 4 ? grown : frame;
+    }
+  }
+
+  images[0].copyTo(out);
+  if (stages) {
+    stages->warps.assign(size_t(n), cv::Mat());
+    stages->holes.assign(size_t(n), cv::Mat());
+    for (int k = 0; k < n; ++k) {
+      images[k].copyTo(stages->warps[k]);
+      stages->holes[k] = cv::Mat::zeros(size, CV_8U);
+    }
+    images[0].copyTo(stages->blended);
+    stages->holesAll = cv::Mat::zeros(size, CV_8U);
+    stages->medianed = cv::Mat::zeros(size, CV_8U);
+  }
+  if (R.area() == 0) return;
+
+  // Forward warps, sources in scan order; the largest-motion rule keeps the
+  // farther-moving pixel, the later one on a tie (Figure 6's last write).
+  const size_t area = size_t(R.area());
+  ws.warp.assign(area * n, 0u);
+  for (int k = 0; k < n; ++k) {
+    uint32_t* W = ws.warp.data() + area * k;
+    const int* TX = ws.tx.data() + area * k;
+    const int* TY = ws.ty.data() + area * k;
+    const uint8_t* P = ws.prio.data() + area * k;
+    const cv::Mat& img = images[k];
+    for (int y = 0; y < R.height; ++y) {
+      const uint8_t* p = img.ptr<uint8_t>(R.y + y) + 3 * R.x;
+      for (int x = 0; x < R.width; ++x) {
+        const size_t i = size_t(y) * R.width + x;
+        const int lx = TX[i] - R.x, ly = TY[i] - R.y;
+        if (lx < 0 || ly < 0 || lx >= R.width || ly >= R.height) continue;
+        uint32_t& d = W[size_t(ly) * R.width + lx];
+        const uint32_t prio = P[i];
+        if (prio >= (d >> 24))
+          d = uint32_t(p[3 * x]) | uint32_t(p[3 * x + 1]) << 8 | uint32_t(p[3 * x + 2]) << 16 | prio << 24;
+      }
+    }
+  }
+
+  // Blend: the covering warps with their weights renormalised.
+  ws.pre.assign(area * 3, 0);
+  ws.state.assign(area, 0);
+  const uint8_t all = uint8_t((1 << n) - 1);
+  std::vector<uint8_t> rowCovered(size_t(R.height), 0);
+  bool anyMarks = false;
+  for (int y = 0; y < R.height; ++y) {
+    for (int x = 0; x < R.width; ++x) {
+      const size_t i = size_t(y) * R.width + x;
+      uint32_t v[kMaxBlend];
+      uint8_t s = 0;
+      int64_t A = 0;
+      for (int k = 0; k < n; ++k) {
+        v[k] = ws.warp[area * k + i];
+        if (v[k] >> 24) {
+          s |= uint8_t(1 << k);
+          A += in.a[k];
+        }
+      }
+      uint8_t* o = ws.pre.data() + 3 * i;
+      if (s) {
+        for (int c = 0; c < 3; ++c) {
+          int64_t sum = 0;
+          for (int k = 0; k < n; ++k)
+            if (s & (1 << k)) sum += int64_t(in.a[k]) * ((v[k] >> (8 * c)) & 255);
+          o[c] = uint8_t((sum + A / 2) / A);
+        }
+        if (scope == MedianScope::kNoise) {
+          // Two warps disagreeing, weighted by the lesser weight (the 2-way
+          // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair.
+          for (int k = 0; k < n && !(s & kMedianBit); ++k)
+            for (int l = k + 1; l < n; ++l) {
+              if (!(s & (1 << k)) || !(s & (1 << l))) continue;
+              int diff = 0;
+              for (int c = 0; c < 3; ++c)
+                diff = std::max(diff, std::abs(int((v[k] >> (8 * c)) & 255) - int((v[l] >> (8 * c)) & 255)));
+              if ((int64_t(diff) * std::min(in.a[k], in.a[l]) >> kAlphaBits) > in.options.disagreement) {
+                s |= kMedianBit;
+                break;
+              }
+            }
+          // Not every warp here: differs from blended neighbours by the
+          // missing weight (every blended viseme has weight > 0).
+          if ((s & kCoverMask) != all) s |= kSingleBit;
+        }
+        rowCovered[size_t(y)] = 1;
+      } else if (scope == MedianScope::kNoise) {
+        s |= kMedianBit;  // a filled hole
+      }
+      if (scope == MedianScope::kFullFrame) s |= kMedianBit;
+      ws.state[i] = s;
+      anyMarks |= (s & (kMedianBit | kSingleBit)) != 0;
+    }
+  }
+  if (stages) {
+    for (int y = 0; y < R.height; ++y)
+      for (int x = 0; x < R.width; ++x) {
+        const size_t i = size_t(y) * R.width + x;
+        for (int k = 0; k < n; ++k) {
+          const uint32_t v = ws.warp[area * k + i];
+          stages->warps[k].at<cv::Vec3b>(R.y + y, R.x + x) =
+              (v >> 24) ? cv::Vec3b(uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16)) : cv::Vec3b(0, 0, 0);
+          stages->holes[k].at<uint8_t>(R.y + y, R.x + x) = (v >> 24) ? 0 : 255;
+        }
+        const bool covered = ws.state[i] & kCoverMask;
+        stages->blended.at<cv::Vec3b>(R.y + y, R.x + x) =
+            covered ? cv::Vec3b(ws.pre[3 * i], ws.pre[3 * i + 1], ws.pre[3 * i + 2]) : cv::Vec3b(0, 0, 0);
+        stages->holesAll.at<uint8_t>(R.y + y, R.x + x) = covered ? 0 : 255;
+      }
+  }
+
+  // Scanline filling, as the 2-way morph (pair_morph.cc fillHoleRow).
+  for (int y = 0; y < R.height; ++y) {
+    uint8_t* row = ws.pre.data() + size_t(y) * R.width * 3;
+    const uint8_t* st = ws.state.data() + size_t(y) * R.width;
+    if (!rowCovered[size_t(y)]) {
+      const uint8_t* above =
+          y > 0 ? row - size_t(R.width) * 3 : images[0].ptr<uint8_t>(R.y) + size_t(R.x) * 3;
+      std::memcpy(row, above, size_t(R.width) * 3);
+      continue;
+    }
+    int x = 0;
+    while (x < R.width) {
+      if (st[x] & kCoverMask) {
+        ++x;
+        continue;
+      }
+      const int start = x;
+      while (x < R.width && !(st[x] & kCoverMask)) ++x;
+      const int left = start - 1, right = x;
+      for (int c = 0; c < 3; ++c) {
+        if (left >= 0 && right < R.width) {
+          for (int k = start; k < right; ++k)
+            row[3 * k + c] = interpolate(row[3 * left + c], row[3 * right + c], k - left, right - left);
+        } else {
+          const uint8_t v = left >= 0 ? row[3 * left + c] : row[3 * right + c];
+          for (int k = start; k < right; ++k) row[3 * k + c] = v;
+        }
+      }
+    }
+  }
+
+  const cv::Mat pre(R.height, R.width, CV_8UC3, ws.pre.data());
+  cv::Mat roi = out(R);
+  pre.copyTo(roi);
+  if (!anyMarks) return;
+  ws.med.resize(area * 3);
+  cv::Mat med(R.height, R.width, CV_8UC3, ws.med.data());
+  cv::medianBlur(pre, med, 3);
+  for (int y = 0; y < R.height; ++y)
+    for (int x = 0; x < R.width; ++x) {
+      const uint8_t s = ws.state[size_t(y) * R.width + x];
+      if (!(s & (kMedianBit | kSingleBit))) continue;
+      if (!(s & kMedianBit) && !mixesSources(ws.state, R.size(), x, y)) continue;
+      roi.at<cv::Vec3b>(y, x) = med.at<cv::Vec3b>(y, x);
+      if (stages) stages->medianed.at<uint8_t>(R.y + y, R.x + x) = 255;
+    }
+}
+
+void checkImages(const std::vector<cv::Mat>& images) {
+  if (images.empty() || images.size() > size_t(kMaxBlend))
+    throw Error("The multi-way morph blends 1 to " + std::to_string(kMaxBlend) + " images.",
+                std::to_string(images.size()) + " images given");
+  for (size_t k = 0; k < images.size(); ++k)
+    if (images[k].type() != CV_8UC3 || images[k].size() != images[0].size() || images[k].empty())
+      throw Error("The images of a multi-way morph must be CV_8UC3 of one size.",
+                  "image " + std::to_string(k) + " (" + describeMat(images[k]) + ")");
+}
+
+}  // namespace
+
+std::vector<int> quantizeWeights(const std::vector<double>& weights) {
+  std::vector<int> q(weights.size(), 0);
+  if (weights.empty()) return q;
+  int rest = kAlphaOne;
+  for (size_t k = 1; k < weights.size(); ++k) {
+    q[k] = quantizeAlpha(weights[k]);
+    rest -= q[k];
+  }
+  q[0] = rest;
+  if (q[0] < 0) {
+    const size_t big = size_t(std::max_element(q.begin() + 1, q.end()) - q.begin());
+    q[big] += q[0];
+    q[0] = 0;
+  }
+  return q;
+}
+
+void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quantized, int r,
+                const std::vector<cv::Mat>& toRef, const std::vector<cv::Mat>& fromRef,
+                const MorphOptions& options, cv::Mat& out, MultiMorphStages* stages) {
+  checkImages(images);
+  const int n = int(images.size());
+  if (quantized.size() != images.size() || toRef.size() != images.size() || fromRef.size() != images.size())
+    throw Error("The multi-way morph needs one weight and one flow each way per image.");
+  if (r < 0 || r >= n)
+    throw Error("The reference of a multi-way morph must be one of its images.", "r = " + std::to_string(r));
+  int64_t sum = 0;
+  for (int k = 0; k < n; ++k) {
+    if (quantized[k] <= 0)
+      throw Error("Each blended image needs a weight above zero; leave out the others.",
+                  "image " + std::to_string(k));
+    sum += quantized[k];
+  }
+  if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
+  Inputs in;
+  in.images = &images;
+  in.a = quantized;
+  in.r = r;
+  in.options = options;
+  in.toRef.assign(size_t(n), nullptr);
+  in.fromRef.assign(size_t(n), nullptr);
+  Bounds b;
+  for (int k = 0; k < n; ++k) {
+    if (k > 0) b.add(differingBounds(images[0], images[k]));
+    if (k == r) continue;
+    for (const cv::Mat* f : {&toRef[k], &fromRef[k]})
+      if (f->type() != CV_32FC2 || f->size() != images[0].size())
+        throw Error("The flows of a multi-way morph must be CV_32FC2 at the images' size.",
+                    "flow of image " + std::to_string(k) + " (" + describeMat(*f) + ")");
+    b.add(movingBounds(toRef[k], "flow " + std::to_string(k) + " -> reference"));
+    b.add(movingBounds(fromRef[k], "flow reference -> " + std::to_string(k)));
+    in.toRef[k] = &toRef[k];
+    in.fromRef[k] = &fromRef[k];
+  }
+  in.moving = b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
+  Workspace ws;
+  render(in, ws, out, stages);
+}
+
+// ---------------------------------------------------------------------------
+
+namespace {
+// A 4-way blend reads 6 flows; consecutive frames of a coarticulated
+// sentence share most of them. 24 decoded flows (1.5 MB each at 384x480).
+constexpr size_t kCachedFlows = 24;
+}  // namespace
+
+struct MultiMorpher::Impl {
+  struct Flow {
+    cv::Mat flow;
+    cv::Rect moving;
+    uint64_t lastUse = 0;
+  };
+  std::shared_ptr<const FaceModel> model;
+  MultiMorphOptions options;
+  std::map<std::pair<int, int>, Flow> flows;
+  std::map<std::pair<int, int>, cv::Rect> differing;  // image bounds, kept (small)
+  uint64_t clock = 0;
+  int lastReference = -1;
+  Workspace ws;
+  std::vector<cv::Mat> images;
+
+  const Flow& flow(int i, int j) {
+    auto it = flows.find({i, j});
+    if (it == flows.end()) {
+      if (flows.size() >= kCachedFlows) {
+        auto victim = flows.begin();
+        for (auto e = flows.begin(); e != flows.end(); ++e)
+          if (e->second.lastUse < victim->second.lastUse) victim = e;
+        flows.erase(victim);
+      }
+      Flow f;
+      model->flow(i, j, f.flow);
+      const auto& names = model->visemes();
+      f.moving = movingBounds(f.flow, "flow " + names[size_t(i)] + " -> " + names[size_t(j)]);
+      it = flows.emplace(std::make_pair(i, j), std::move(f)).first;
+    }
+    it->second.lastUse = ++clock;
+    return it->second;
+  }
+
+  cv::Rect differ(int i, int j) {
+    if (i > j) std::swap(i, j);
+    auto it = differing.find({i, j});
+    if (it == differing.end())
+      it = differing.emplace(std::make_pair(i, j), differingBounds(model->image(i), model->image(j))).first;
+    return it->second;
+  }
+};
+
+MultiMorpher::MultiMorpher(std::shared_ptr<const FaceModel> model, const MultiMorphOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  if (!model) throw Error("MultiMorpher needs a face model; load one with FaceModel::load().");
+  impl_->model = std::move(model);
+  impl_->options = options;
+}
+
+MultiMorpher::~MultiMorpher() = default;
+
+int MultiMorpher::lastReference() const { return impl_->lastReference; }
+const FaceModel& MultiMorpher::model() const { return *impl_->model; }
+
+void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, MultiMorphStages* stages) {
+  const int nv = int(impl_->model->visemes().size());
+  if (blend.empty() || blend.size() > size_t(kMaxBlend))
+    throw Error("A multi-way morph blends 1 to " + std::to_string(kMaxBlend) + " visemes.",
+                std::to_string(blend.size()) + " given");
+  // Merge repeats, keep the caller's order of first appearance.
+  std::vector<int> ids;
+  std::vector<double> w;
+  double total = 0;
+  for (size_t e = 0; e < blend.size(); ++e) {
+    const VisemeWeight& vw = blend[e];
+    const std::string where = "blend entry " + std::to_string(e) + " (viseme " + std::to_string(vw.viseme) +
+                              ", weight " + std::to_string(vw.weight) + ")";
+    if (vw.viseme < 0 || vw.viseme >= nv)
+      throw Error("Viseme index out of range; the model has " + std::to_string(nv) + " visemes.", where);
+    if (!std::isfinite(vw.weight) || vw.weight < 0)
+      throw Error("Blend weights must be finite and not negative.", where);
+    total += vw.weight;
+    const auto it = std::find(ids.begin(), ids.end(), vw.viseme);
+    if (it == ids.end()) {
+      ids.push_back(vw.viseme);
+      w.push_back(vw.weight);
+    } else {
+      w[size_t(it - ids.begin())] += vw.weight;
+    }
+  }
+  if (!(std::fabs(total - 1.0) <= 1e-6))
+    throw Error("Blend weights must sum to 1.", "sum = " + std::to_string(total));
+  std::vector<int> q = quantizeWeights(w);
+  // Drop what rounds to nothing.
+  std::vector<int> keepIds, keepQ;
+  for (size_t k = 0; k < ids.size(); ++k)
+    if (q[k] > 0) {
+      keepIds.push_back(ids[k]);
+      keepQ.push_back(q[k]);
+    }
+  const int n = int(keepIds.size());
+  int r = 0;
+  for (int k = 1; k < n; ++k) {
+    const bool better =
+        impl_->options.reference == ReferenceRule::kLargestWeight ? keepQ[k] > keepQ[r] : keepQ[k] < keepQ[r];
+    if (better) r = k;
+  }
+  impl_->lastReference = keepIds[size_t(r)];
+  const FaceModel& model = *impl_->model;
+  impl_->images.assign(size_t(n), cv::Mat());
+  for (int k = 0; k < n; ++k) impl_->images[k] = model.image(keepIds[k]);
+  out.create(model.size(), CV_8UC3);
+  if (n == 1 && !stages) {
+    impl_->images[0].copyTo(out);
+    return;
+  }
+  Inputs in;
+  in.images = &impl_->images;
+  in.a = keepQ;
+  in.r = r;
+  in.options = impl_->options.morph;
+  in.toRef.assign(size_t(n), nullptr);
+  in.fromRef.assign(size_t(n), nullptr);
+  Bounds b;
+  for (int k = 0; k < n; ++k) {
+    if (k > 0) b.add(impl_->differ(keepIds[0], keepIds[k]));
+    if (k == r) continue;
+    const Impl::Flow& to = impl_->flow(keepIds[k], keepIds[r]);
+    const Impl::Flow& from = impl_->flow(keepIds[r], keepIds[k]);
+    in.toRef[k] = &to.flow;
+    in.fromRef[k] = &from.flow;
+    b.add(to.moving);
+    b.add(from.moving);
+  }
+  in.moving = b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
+  morph::render(in, impl_->ws, out, stages);
+}
+
+}  // namespace miketalk::morph

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// The multi-way morph: a convex combination of up to four visemes rendered
+// from the model's N^2 flows without new ones (docs/morph.md, "Multi-way
+// morph"). Coarticulation (lib/timeline/coarticulation.h) asks for it.
+//
+// One viseme r is the reference. A surface point seen at q in viseme k is at
+// x_r = q + C_kr(q) in the reference and at x_m = x_r + C_rm(x_r) in viseme
+// m (bilinear lookup); in the blend it is at sum_m w_m x_m. So viseme k's
+// pixel q is forward-warped by
+//   (1 - w_k) C_kr(q) + sum_{m != k, r} w_m C_rm(q + C_kr(q))
+// and the reference's own pixels by sum_{m != r} w_m C_rm(q). Only C_kr and
+// C_rk are read: 2(n-1) flows. The warps are blended with the weights; where
+// some warps leave a hole the others' weights are renormalised; where all do,
+// the 2-way morph's scanline fill and noise median apply.
+//
+// With two visemes the formula is the 2-way morph's ((1-alpha) C_10 for I1,
+// alpha C_01 for I0), and the arithmetic is the same integers, so the result
+// is referenceMorph()'s bytes (and so Morpher's); the tests hold it to that.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "model/face_model.h"
+#include "morph/pair_morph.h"
+
+namespace miketalk::morph {
+
+constexpr int kMaxBlend = 4;
+
+struct VisemeWeight {
+  int viseme = 0;
+  double weight = 0;
+};
+
+// Which of the blended visemes is the reference (measured in docs/morph.md).
+enum class ReferenceRule {
+  kLargestWeight,   // default: the measured best
+  kSmallestWeight,  // for the measurement only
+};
+
+struct MultiMorphOptions {
+  MorphOptions morph;  // collisions, median scope, disagreement, region restriction
+  ReferenceRule reference = ReferenceRule::kLargestWeight;
+};
+
+// Weights quantised to 1/32768 (morph_arith.h), summing to exactly one.
+// Entry 0 takes whatever the others' rounding leaves (as the 2-way morph's
+// viseme i takes 1 - alpha); if that would fall below zero the largest gives
+// up the difference.
+std::vector<int> quantizeWeights(const std::vector<double>& weights);
+
+// The intermediate images of one render, full frame (the docs' picture).
+struct MultiMorphStages {
+  std::vector<cv::Mat> warps;  // CV_8UC3 forward warp of each viseme, holes black
+  std::vector<cv::Mat> holes;  // CV_8U 255 where that warp left a hole
+  cv::Mat blended;             // CV_8UC3 weighted blend, holes of all warps black
+  cv::Mat holesAll;            // CV_8U 255 where no warp covers the pixel
+  cv::Mat medianed;            // CV_8U 255 where the median applied
+};
+
+// The morph of n (1..4) images. images: CV_8UC3 of one size. quantized:
+// per image, > 0, summing to 1 << 15 (quantizeWeights). r: the reference.
+// toRef[k] = C_kr and fromRef[k] = C_rk (CV_32FC2, pixels) for k != r;
+// entries k == r are ignored. Throws miketalk::Error on a mismatch. Outside
+// the region where anything moves or differs, out is image 0.
+void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quantized, int r,
+                const std::vector<cv::Mat>& toRef, const std::vector<cv::Mat>& fromRef,
+                const MorphOptions& options, cv::Mat& out, MultiMorphStages* stages = nullptr);
+
+// A face model's visemes through multiMorph(), with a cache of decoded flows.
+class MultiMorpher {
+ public:
+  explicit MultiMorpher(std::shared_ptr<const FaceModel> model, const MultiMorphOptions& options = {});
+  ~MultiMorpher();
+  MultiMorpher(const MultiMorpher&) = delete;
+  MultiMorpher& operator=(const MultiMorpher&) = delete;
+
+  // Renders the blend (1..4 entries, weights finite, >= 0, summing to 1
+  // within 1e-6; a viseme listed twice has its weights added) into out
+  // (CV_8UC3 at the model's size). One viseme of weight 1 gives its image.
+  // {(i, 1-alpha), (j, alpha)} gives Morpher::render(i, j, alpha)'s bytes.
+  // Throws miketalk::Error naming the bad entry.
+  void render(const std::vector<VisemeWeight>& blend, cv::Mat& out, MultiMorphStages* stages = nullptr);
+
+  // The reference viseme of the last render() (-1 before any).
+  int lastReference() const;
+  const FaceModel& model() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace miketalk::morph

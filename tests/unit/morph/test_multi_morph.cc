@@ -1,0 +1,227 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// The multi-way morph: the 2-way morph's bytes with two visemes, the region
+// path equal to the full frame, weights (quantisation, merging, dropping),
+// the reference rule, errors, and one blend against the subject's truth.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "common/error.h"
+#include "morph/image_metrics.h"
+#include "morph/morph_arith.h"
+#include "morph/morpher.h"
+#include "morph/multi_morph.h"
+#include "morph/multi_quality.h"
+#include "morph/reference_morph.h"
+#include "morph/synthetic_truth.h"
+
+namespace miketalk::morph {
+namespace {
+
+// The smallest subject the renderer allows: true flows in little time.
+const SyntheticTruth& truth() {
+  static const SyntheticTruth t(cv::Size(192, 240));
+  return t;
+}
+int vis(const char* name) { return truth().model()->visemeIndex(name); }
+
+bool sameBytes(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+
+std::string expectError(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.describe();
+  }
+  return "<no error>";
+}
+
+TEST(MultiMorph, TwoVisemesGiveTheTwoWayMorphsBytes) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  Morpher pair(model);
+  cv::Mat a, b;
+  const std::pair<const char*, const char*> pairs[] = {
+      {"p", "aa"}, {"f", "oo"}, {"#", "i"}, {"u", "e"}, {"w", "ch"}};
+  for (const auto& [from, to] : pairs)
+    for (double alpha : {0.1, 1.0 / 3.0, 0.5, 0.62, 0.9, 0.999}) {
+      multi.render({{vis(from), 1.0 - alpha}, {vis(to), alpha}}, a);
+      pair.render(vis(from), vis(to), alpha, b);
+      ASSERT_TRUE(sameBytes(a, b)) << from << " -> " << to << " at " << alpha << ": PSNR " << psnr(a, b);
+    }
+}
+
+TEST(MultiMorph, TwoVisemesMatchTheReferenceUnderEveryOption) {
+  const auto model = truth().model();
+  const int i = vis("p"), j = vis("oo");
+  cv::Mat cij, cji, a, b;
+  model->flow(i, j, cij);
+  model->flow(j, i, cji);
+  MorphOptions last, none, full;
+  last.collisions = CollisionRule::kLastWriteWins;
+  none.median = MedianScope::kNone;
+  full.median = MedianScope::kFullFrame;
+  for (const MorphOptions& o : {last, none, full}) {
+    MultiMorphOptions mo;
+    mo.morph = o;
+    MultiMorpher multi(model, mo);
+    for (double alpha : {0.25, 0.7}) {
+      multi.render({{i, 1.0 - alpha}, {j, alpha}}, a);
+      referenceMorph(model->image(i), model->image(j), cij, cji, alpha, o, b);
+      ASSERT_TRUE(sameBytes(a, b)) << "alpha " << alpha << ": PSNR " << psnr(a, b);
+    }
+  }
+}
+
+TEST(MultiMorph, RegionPathEqualsFullFrame) {
+  const auto model = truth().model();
+  MultiMorphOptions whole;
+  whole.morph.restrictToRegion = false;
+  MultiMorpher region(model), full(model, whole);
+  cv::Mat a, b;
+  const std::vector<std::vector<VisemeWeight>> blends{
+      {{vis("aa"), 0.5}, {vis("oo"), 0.3}, {vis("f"), 0.2}},
+      {{vis("p"), 0.1}, {vis("i"), 0.2}, {vis("u"), 0.3}, {vis("e"), 0.4}},
+      {{vis("#"), 0.34}, {vis("ch"), 0.33}, {vis("w"), 0.33}},
+  };
+  for (const auto& blend : blends) {
+    region.render(blend, a);
+    full.render(blend, b);
+    ASSERT_TRUE(sameBytes(a, b)) << "PSNR " << psnr(a, b);
+  }
+}
+
+TEST(MultiMorph, OneVisemeGivesItsImageAndNothingWeighsNothing) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  cv::Mat out;
+  multi.render({{vis("aa"), 1.0}}, out);
+  EXPECT_TRUE(sameBytes(out, model->image(vis("aa"))));
+  // Weights that round to zero in 1/32768 are left out.
+  multi.render({{vis("f"), 1.0}, {vis("aa"), 0.0}, {vis("oo"), 1e-6}}, out);
+  EXPECT_TRUE(sameBytes(out, model->image(vis("f"))));
+  EXPECT_EQ(multi.lastReference(), vis("f"));
+}
+
+TEST(MultiMorph, RepeatedVisemesAddTheirWeights) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  cv::Mat a, b;
+  multi.render({{vis("p"), 0.3}, {vis("aa"), 0.5}, {vis("p"), 0.2}}, a);
+  multi.render({{vis("p"), 0.5}, {vis("aa"), 0.5}}, b);
+  EXPECT_TRUE(sameBytes(a, b));
+}
+
+TEST(MultiMorph, TheLargestWeightIsTheReference) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  MultiMorphOptions o;
+  o.reference = ReferenceRule::kSmallestWeight;
+  MultiMorpher smallest(model, o);
+  cv::Mat out;
+  const std::vector<VisemeWeight> blend{{vis("e"), 0.25}, {vis("oo"), 0.45}, {vis("t"), 0.3}};
+  multi.render(blend, out);
+  EXPECT_EQ(multi.lastReference(), vis("oo"));
+  smallest.render(blend, out);
+  EXPECT_EQ(smallest.lastReference(), vis("e"));
+}
+
+TEST(MultiMorph, WeightsQuantizeToExactlyOne) {
+  EXPECT_EQ(quantizeWeights({0.5, 0.25, 0.25}), (std::vector<int>{16384, 8192, 8192}));
+  // Entry 0 takes what rounding leaves: 1/3 is 10922.67, rounded 10923.
+  EXPECT_EQ(quantizeWeights({1.0 / 3, 1.0 / 3, 1.0 / 3}), (std::vector<int>{10922, 10923, 10923}));
+  // As the 2-way morph: the second entry rounds, the first is the rest.
+  EXPECT_EQ(quantizeWeights({0.3, 0.7}),
+            (std::vector<int>{32768 - arith::quantizeAlpha(0.7), arith::quantizeAlpha(0.7)}));
+  // A first entry below what the others' rounding takes: the largest gives it up.
+  EXPECT_EQ(quantizeWeights({0.00001, 0.33333, 0.33333, 0.33333}),
+            (std::vector<int>{0, 10922, 10923, 10923}));
+}
+
+TEST(MultiMorph, BadBlendsAreRefusedNamingTheEntry) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  cv::Mat out;
+  EXPECT_EQ(expectError([&] { multi.render({}, out); }), "0 given: A multi-way morph blends 1 to 4 visemes.");
+  EXPECT_EQ(expectError([&] {
+              multi.render({{0, 0.2}, {1, 0.2}, {2, 0.2}, {3, 0.2}, {4, 0.2}}, out);
+            }),
+            "5 given: A multi-way morph blends 1 to 4 visemes.");
+  EXPECT_EQ(
+      expectError([&] {
+        multi.render({{0, 0.5}, {16, 0.5}}, out);
+      }),
+      "blend entry 1 (viseme 16, weight 0.500000): Viseme index out of range; the model has 16 visemes.");
+  EXPECT_EQ(expectError([&] {
+              multi.render({{0, 1.5}, {1, -0.5}}, out);
+            }),
+            "blend entry 1 (viseme 1, weight -0.500000): Blend weights must be finite and not negative.");
+  EXPECT_EQ(expectError([&] {
+              multi.render({{0, std::nan("")}, {1, 0.5}}, out);
+            }),
+            "blend entry 0 (viseme 0, weight nan): Blend weights must be finite and not negative.");
+  EXPECT_EQ(expectError([&] {
+              multi.render({{0, 0.5}, {1, 0.4}}, out);
+            }),
+            "sum = 0.900000: Blend weights must sum to 1.");
+}
+
+TEST(MultiMorph, LowLevelInputsAreChecked) {
+  const auto model = truth().model();
+  const cv::Mat& i0 = model->image(0);
+  cv::Mat out, flow = cv::Mat::zeros(i0.size(), CV_32FC2), small = cv::Mat::zeros(10, 10, CV_32FC2);
+  EXPECT_EQ(expectError([&] {
+              multiMorph({i0, i0}, {16384, 16383}, 0, {flow, flow}, {flow, flow}, {}, out);
+            }),
+            "The quantized weights must sum to 32768 (use quantizeWeights()).");
+  EXPECT_EQ(expectError([&] {
+              multiMorph({i0, i0}, {16384, 16384}, 0, {flow, small}, {flow, flow}, {}, out);
+            }),
+            "flow of image 1 (10x10 CV_32FC2): The flows of a multi-way morph must be CV_32FC2 at the "
+            "images' size.");
+  cv::Mat bad = flow.clone();
+  bad.at<cv::Vec2f>(5, 7) = cv::Vec2f(std::nanf(""), 0);
+  EXPECT_EQ(
+      expectError([&] {
+        multiMorph({i0, i0}, {16384, 16384}, 0, {flow, bad}, {flow, flow}, {}, out);
+      }),
+      "flow 1 -> reference at (7, 5): The flow holds a non-finite value; rebuild the model or fix the flow.");
+}
+
+// One blend of three visemes against the subject's render of the same
+// articulation: the multi-way morph is far nearer than the dissolve.
+TEST(MultiMorph, ThreeVisemesBeatTheDissolveOnTheTruth) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  const std::vector<VisemeWeight> blend{{vis("aa"), 0.45}, {vis("oo"), 0.35}, {vis("f"), 0.2}};
+  cv::Mat real, morphed, dissolved;
+  trueBlend(*model, truth(), blend, real);
+  multi.render(blend, morphed);
+  blendDissolve(*model, blend, dissolved);
+  const cv::Rect mouth = truth().mouthBox();
+  const double m = psnr(morphed, real, mouth), d = psnr(dissolved, real, mouth);
+  EXPECT_GT(m, d + 4.0) << "multi-way " << m << " dB, dissolve " << d << " dB";
+}
+
+TEST(MultiMorph, RandomBlendsAreDeterministicAndConvex) {
+  const auto model = truth().model();
+  const auto a = randomBlends(*model, 4, 50, 7), b = randomBlends(*model, 4, 50, 7);
+  ASSERT_EQ(a.size(), 50u);
+  for (size_t k = 0; k < a.size(); ++k) {
+    ASSERT_EQ(a[k].size(), 4u);
+    double sum = 0;
+    for (size_t e = 0; e < 4; ++e) {
+      EXPECT_EQ(a[k][e].viseme, b[k][e].viseme);
+      EXPECT_EQ(a[k][e].weight, b[k][e].weight);
+      EXPECT_GT(a[k][e].weight, 0.0);
+      for (size_t f = 0; f < e; ++f) EXPECT_NE(a[k][e].viseme, a[k][f].viseme);
+      sum += a[k][e].weight;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace miketalk::morph
