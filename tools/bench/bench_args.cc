@@ -43,6 +43,8 @@ Args parseArgs(int argc, char** argv, int first) {
       a.options.disagreement = number(value());
     } else if (s == "--pairs") {
       a.limitPairs = number(value());
+    } else if (s == "--blends") {
+      a.blends = number(value());
     } else if (s == "--worst") {
       a.worst = number(value());
     } else if (s == "--from") {

@@ -21,6 +21,7 @@ struct Args {
   int worst = 10;               // quality: pairs listed worst first
   std::string from = "p", to = "aa";  // figure7
   int scale = 1;                      // figure7: pixel repeat
+  int blends = 200;                   // multiway: random blends per size (3 and 4 visemes)
 };
 
 // Parses argv[2..]; throws miketalk::Error naming a bad argument.
@@ -36,5 +37,9 @@ std::string optionsText(const morph::MorphOptions& o);
 int morphSpeed(const Args& args);    // `morph`
 int quality(const Args& args);       // `quality`
 int figure7(const Args& args);       // `figure7 OUT.png`
+int multiway(const Args& args);      // `multiway` (multiway.cc)
+int multiwayFigure(const Args& args);  // `multiway-figure OUT.png`
+// The 3- and 4-way rows of `morph`: ms per frame beside the 2-way morph and a dissolve.
+std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const morph::MorphOptions& options, bool json);
 
 }  // namespace miketalk::bench

@@ -20,6 +20,10 @@ const char kUsage[] =
     "                                 PSNR/SSIM of the morph and of a cross-dissolve against the true in-betweens\n"
     "  figure7 OUT.png [--from V] [--to V] [--scale N]\n"
     "                                 the paper's Figure 7 (forward warps, raw morph, filled and medianed)\n"
+    "  multiway [--json] [--blends N] [--worst N]\n"
+    "                                 N random blends of 3 and of 4 visemes (default 200 each): mouth-box PSNR/SSIM of\n"
+    "                                 the multi-way morph, a cross-dissolve and the best 2-way morph against the truth\n"
+    "  multiway-figure OUT.png [--scale N]   truth, multi-way, best 2-way and dissolve of a few blends\n"
     "options for all:\n"
     "  --flows model|truth            a built model's optical flow (default) or the synthetic subject's true flow\n"
     "  --model DIR                    the model (default: the default model)\n"
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
     if (command == "morph") return miketalk::bench::morphSpeed(args);
     if (command == "quality") return miketalk::bench::quality(args);
     if (command == "figure7") return miketalk::bench::figure7(args);
+    if (command == "multiway") return miketalk::bench::multiway(args);
+    if (command == "multiway-figure") return miketalk::bench::multiwayFigure(args);
     std::fprintf(stderr, "miketalk-bench: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const miketalk::Error& e) {

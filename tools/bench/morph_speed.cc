@@ -139,7 +139,7 @@ int morphSpeed(const Args& args) {
                   k ? "," : "", t.threads, t.dissolveMs, t.regionMs, t.fullMs, t.regionMs / t.dissolveMs,
                   t.fullMs / t.dissolveMs, t.regionFirstMs, t.fullFirstMs, t.regionAllInMs);
     }
-    std::printf("]}\n");
+    std::printf("], \"multiway\": %s}\n", multiwaySpeed(model, args.options, true).c_str());
     return 0;
   }
   std::printf("morph speed: %dx%d, %s flows (%s), %zu pairs x %zu alphas, %s\n", size.width, size.height,
@@ -156,6 +156,7 @@ int morphSpeed(const Args& args) {
               "region and packing, then the frame; all-in: %d frames per transition, the first of them a cache miss.\n"
               "reference (plain full-frame code, tests' specification): %.2f ms per frame\n",
               kFramesPerTransition, referenceMs);
+  std::printf("\n%s", multiwaySpeed(model, args.options, false).c_str());
   return 0;
 }
 

@@ -1,0 +1,267 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// `miketalk-bench multiway`, `multiway-figure` and the 3-/4-way rows of
+// `morph`: the multi-way morph (lib/morph/multi_morph.h) against the
+// synthetic subject's truth, in a picture, and its cost (docs/morph.md).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "bench_args.h"
+#include "common/error.h"
+#include "morph/image_metrics.h"
+#include "morph/morph_quality.h"
+#include "morph/morpher.h"
+#include "morph/multi_quality.h"
+
+namespace miketalk::bench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// Seeds of the measured blend sets (docs/morph.md quotes these).
+constexpr uint64_t kSeed3 = 3003, kSeed4 = 4004;
+
+std::string blendText(const FaceModel& model, const std::vector<morph::VisemeWeight>& blend) {
+  std::string s;
+  for (const auto& e : blend) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s%s %.2f", s.empty() ? "" : ", ",
+                  model.visemes()[size_t(e.viseme)].c_str(), e.weight);
+    s += buf;
+  }
+  return s;
+}
+
+void printSummary(const char* label, const morph::MultiQualitySummary& s) {
+  std::printf("%-8s %6zu %9.2f %9.2f %9.2f %9.2f %8.4f %8.4f %8.4f %8.2f %7.1f%% %7.1f%% %7.1f%% %8.2f\n",
+              label, s.blends, s.meanMultiPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr, s.meanDissolvePsnr,
+              s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb, 100 * s.fractionGain4Db,
+              100 * s.fractionBeatsDissolve, 100 * s.fractionBeatsBest2, s.minGainDb);
+}
+
+void jsonSummary(const char* label, const morph::MultiQualitySummary& s, bool comma) {
+  std::printf(
+      "  \"%s\": {\"blends\": %zu, \"multi_psnr\": %.3f, \"multi_smallest_ref_psnr\": %.3f, \"best2_psnr\": "
+      "%.3f, "
+      "\"dissolve_psnr\": %.3f, \"multi_ssim\": %.4f, \"best2_ssim\": %.4f, \"dissolve_ssim\": %.4f, "
+      "\"gain_db\": %.3f, \"fraction_gain_4db\": %.4f, \"fraction_beats_dissolve\": %.4f, "
+      "\"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f}%s\n",
+      label, s.blends, s.meanMultiPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr, s.meanDissolvePsnr,
+      s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb, s.fractionGain4Db,
+      s.fractionBeatsDissolve, s.fractionBeatsBest2, s.minGainDb, comma ? "," : "");
+}
+
+}  // namespace
+
+int multiway(const Args& args) {
+  std::unique_ptr<morph::SyntheticTruth> truth;
+  const auto model = openModel(args, truth);
+  const size_t n = size_t(std::max(1, args.blends));
+  const auto b3 = morph::randomBlends(*model, 3, n, kSeed3), b4 = morph::randomBlends(*model, 4, n, kSeed4);
+  auto progress = [](size_t done, size_t total) {
+    if (done % 50 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu blends", done, total);
+    if (done == total) std::fputc('\n', stderr);
+  };
+  const auto r3 = morph::measureMultiQuality(model, *truth, b3, args.options, progress);
+  const auto r4 = morph::measureMultiQuality(model, *truth, b4, args.options, progress);
+  std::vector<morph::MultiQualityRow> all = r3;
+  all.insert(all.end(), r4.begin(), r4.end());
+  const auto s3 = morph::summarizeMulti(r3), s4 = morph::summarizeMulti(r4), sa = morph::summarizeMulti(all);
+  if (args.json) {
+    std::printf("{\"flows\": \"%s\", \"model\": \"%s\", \"options\": \"%s\", \"seeds\": [%llu, %llu],\n",
+                args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
+                (unsigned long long)kSeed3, (unsigned long long)kSeed4);
+    jsonSummary("three", s3, true);
+    jsonSummary("four", s4, true);
+    jsonSummary("all", sa, false);
+    std::printf("}\n");
+    return 0;
+  }
+  std::printf("multi-way morph vs truth: %s flows (%s), %s, mouth box %dx%d, seeds %llu/%llu\n\n",
+              args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
+              truth->mouthBox().width, truth->mouthBox().height, (unsigned long long)kSeed3,
+              (unsigned long long)kSeed4);
+  std::printf("%-8s %6s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes", "blends", "multi dB",
+              "smallRef", "best2 dB", "dissol dB", "multi SS", "best2 SS", "dissolSS", "gain dB", ">=4dB",
+              ">dissol", ">best2", "min gain");
+  printSummary("3", s3);
+  printSummary("4", s4);
+  printSummary("3 and 4", sa);
+  std::printf(
+      "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; smallRef: the multi-way morph "
+      "with the\n"
+      "smallest weight as the reference instead of the largest; best2: the best-scoring 2-way morph of two "
+      "of the\n"
+      "blend's visemes (alpha w_l / (w_k + w_l)).\n");
+  if (args.worst > 0) {
+    std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
+      return a.multiPsnr - a.dissolvePsnr < b.multiPsnr - b.dissolvePsnr;
+    });
+    std::printf("\nworst %d blends by gain over the dissolve:\n", args.worst);
+    for (size_t k = 0; k < std::min(all.size(), size_t(args.worst)); ++k)
+      std::printf("  %6.2f dB  multi %6.2f  best2 %6.2f  dissolve %6.2f   %s\n",
+                  all[k].multiPsnr - all[k].dissolvePsnr, all[k].multiPsnr, all[k].best2Psnr,
+                  all[k].dissolvePsnr, blendText(*model, all[k].blend).c_str());
+  }
+  return 0;
+}
+
+int multiwayFigure(const Args& args) {
+  if (args.positional.size() != 1)
+    throw Error("multiway-figure takes one output file: miketalk-bench multiway-figure OUT.png");
+  std::unique_ptr<morph::SyntheticTruth> truth;
+  const auto model = openModel(args, truth);
+  morph::checkModelMatchesTruth(*model, *truth);
+  auto v = [&](const char* name) {
+    const int k = model->visemeIndex(name);
+    if (k < 0) throw Error("The model lacks a viseme the figure shows.", name);
+    return k;
+  };
+  // Blends that coarticulation asks for: rounding carried into an open
+  // vowel, a tuck under a spread vowel, closure releasing into two vowels.
+  const std::vector<std::vector<morph::VisemeWeight>> blends{
+      {{v("aa"), 0.5}, {v("u"), 0.3}, {v("t"), 0.2}},
+      {{v("f"), 0.45}, {v("i"), 0.35}, {v("oo"), 0.2}},
+      {{v("e"), 0.4}, {v("w"), 0.3}, {v("p"), 0.2}, {v("aa"), 0.1}},
+      {{v("o-ou"), 0.35}, {v("ch"), 0.3}, {v("i"), 0.2}, {v("#"), 0.15}},
+  };
+  const cv::Rect crop = truth->mouthBox();
+  const int scale = std::max(1, args.scale);
+  const int tw = crop.width * scale, th = crop.height * scale, gap = 6, top = 34, label = 22;
+  const char* heads[4] = {"truth", "multi-way", "best 2-way", "dissolve"};
+  cv::Mat sheet(top + int(blends.size()) * (th + label + gap), 4 * (tw + gap) + gap, CV_8UC3,
+                cv::Scalar::all(255));
+  for (int c = 0; c < 4; ++c)
+    cv::putText(sheet, heads[c], {gap + c * (tw + gap), 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                cv::Scalar::all(0), 1, cv::LINE_AA);
+  morph::MultiMorpher multi(model, {args.options, morph::ReferenceRule::kLargestWeight});
+  Morpher pair(model, args.options);
+  for (size_t b = 0; b < blends.size(); ++b) {
+    const auto& blend = blends[b];
+    cv::Mat imgs[4];
+    morph::trueBlend(*model, *truth, blend, imgs[0]);
+    multi.render(blend, imgs[1]);
+    double best = -1;
+    cv::Mat tmp;
+    for (size_t k = 0; k < blend.size(); ++k)
+      for (size_t l = k + 1; l < blend.size(); ++l) {
+        pair.render(blend[k].viseme, blend[l].viseme, blend[l].weight / (blend[k].weight + blend[l].weight),
+                    tmp);
+        const double p = morph::psnr(tmp, imgs[0], crop);
+        if (p > best) {
+          best = p;
+          imgs[2] = tmp.clone();
+        }
+      }
+    morph::blendDissolve(*model, blend, imgs[3]);
+    const int y = top + int(b) * (th + label + gap);
+    for (int c = 0; c < 4; ++c) {
+      cv::Mat t;
+      cv::resize(imgs[c](crop), t, cv::Size(), scale, scale, cv::INTER_NEAREST);
+      t.copyTo(sheet(cv::Rect(gap + c * (tw + gap), y, tw, th)));
+      if (c > 0) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.1f dB", morph::psnr(imgs[c], imgs[0], crop));
+        cv::putText(sheet, buf, {gap + c * (tw + gap), y + th + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                    cv::Scalar::all(0), 1, cv::LINE_AA);
+      } else {
+        cv::putText(sheet, blendText(*model, blend), {gap, y + th + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                    cv::Scalar::all(0), 1, cv::LINE_AA);
+      }
+    }
+  }
+  if (!cv::imwrite(args.positional[0], sheet))
+    throw Error("Could not write the picture.", args.positional[0]);
+  std::printf("wrote %s (%dx%d)\n", args.positional[0].c_str(), sheet.cols, sheet.rows);
+  return 0;
+}
+
+std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const morph::MorphOptions& options,
+                          bool json) {
+  const int threadsBefore = cv::getNumThreads();
+  cv::setNumThreads(1);
+  constexpr int kBlends = 12, kSteps = 5;  // a set of visemes held over 5 frames, the weights moving
+  struct Row {
+    int n;
+    double dissolveMs, morphMs, firstMs;
+  };
+  std::vector<Row> rows;
+  cv::Mat out;
+  for (int n = 2; n <= 4; ++n) {
+    const auto blends = morph::randomBlends(*model, n, kBlends, 77 + uint64_t(n));
+    double d = 0, m = 0, f = 0;
+    int frames = 0;
+    morph::MultiMorpher multi(model, {options, morph::ReferenceRule::kLargestWeight});
+    Morpher pair(model, options);
+    pair.setParallel(false);
+    for (const auto& base : blends) {
+      for (int s = 0; s < kSteps; ++s) {
+        auto blend = base;
+        // Move weight from the last entry to the first, frame by frame.
+        const double shift = blend.back().weight * 0.15 * s;
+        blend.front().weight += shift;
+        blend.back().weight -= shift;
+        auto t0 = Clock::now();
+        if (n == 2)
+          pair.render(blend[0].viseme, blend[1].viseme, blend[1].weight, out);
+        else
+          multi.render(blend, out);
+        const double ms = msSince(t0);
+        if (s == 0) {
+          f += ms;
+          continue;
+        }
+        m += ms;
+        t0 = Clock::now();
+        if (n == 2)
+          morph::crossDissolve(model->image(blend[0].viseme), model->image(blend[1].viseme), blend[1].weight,
+                               out);
+        else
+          morph::blendDissolve(*model, blend, out);
+        d += msSince(t0);
+        ++frames;
+      }
+    }
+    rows.push_back({n, d / frames, m / frames, f / kBlends});
+  }
+  cv::setNumThreads(threadsBefore);
+  std::string s;
+  char buf[256];
+  if (json) {
+    s = "[";
+    for (size_t k = 0; k < rows.size(); ++k) {
+      std::snprintf(
+          buf, sizeof buf,
+          "%s{\"visemes\": %d, \"dissolve_ms\": %.4f, \"morph_ms\": %.4f, \"first_frame_ms\": %.3f, "
+          "\"ratio_to_2way\": %.3f}",
+          k ? ", " : "", rows[k].n, rows[k].dissolveMs, rows[k].morphMs, rows[k].firstMs,
+          rows[k].morphMs / rows[0].morphMs);
+      s += buf;
+    }
+    return s + "]";
+  }
+  s = "multi-way morph, 1 thread (2: Morpher, 3 and 4: MultiMorpher), 12 random blends x 4 steady frames "
+      "each:\n";
+  std::snprintf(buf, sizeof buf, "%7s %12s %10s %10s %16s %14s\n", "visemes", "dissolve ms", "morph ms",
+                "vs 2-way", "vs own dissolve", "1st frame ms");
+  s += buf;
+  for (const Row& r : rows) {
+    std::snprintf(buf, sizeof buf, "%7d %12.4f %10.3f %10.2f %16.1f %14.3f\n", r.n, r.dissolveMs, r.morphMs,
+                  r.morphMs / rows[0].morphMs, r.morphMs / r.dissolveMs, r.firstMs);
+    s += buf;
+  }
+  s += "steady: the blend's flows decoded before; 1st frame: decoding 2(n-1) flows (2-way: C_ij, C_ji and "
+       "packing).\n"
+       "2-way dissolve: cv::addWeighted; 3/4-way dissolve: float sum of the weighted images.\n";
+  return s;
+}
+
+}  // namespace miketalk::bench
