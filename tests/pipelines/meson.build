@@ -55,6 +55,7 @@ benchmark('bench-vismorph', find_program('bench-vismorph.sh'), args : ['60', mes
 speechalign_env = environment()
 speechalign_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
 speechalign_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+speechalign_env.set('MIKETALK_FESTIVAL_HELPER', festival_helper.full_path())
 speechalign_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'speechalign.registry')
 test('pipeline-speechalign-labels', find_program('speechalign_labels.py'),
      args : [check_pipeline.full_path(), meson.current_build_dir() / 'speechalign'],

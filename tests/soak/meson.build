@@ -10,6 +10,7 @@ if is_variable('default_model') or not get_option('default_model')
     # by the uninstrumented gst-plugin-scanner.
     'GST_REGISTRY_FORK': 'no',
     'MIKETALK_DATA_DIR': meson.project_build_root() / 'data',
+    'MIKETALK_FESTIVAL_HELPER': festival_helper.full_path(),
   }
   soak_env = environment(soak_vars)
   soak_depends = [gstmiketalk]
