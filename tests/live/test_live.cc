@@ -561,3 +561,72 @@ TEST(LiveFestivalSrc, FestivalsLeadingPauseIsCutTo20MsForEachTextNotBetweenItsSe
   EXPECT_GT(said[1].phones[0].end_ns, 100 * GST_MSECOND);
   EXPECT_EQ(said[1].phones.back().end_ns, said[1].duration_ns());
 }
+
+// ---------------------------------------------------------------- issue 14: Festival cannot take the host down
+
+namespace {
+
+// The speak-end of text `id` (others' are skipped); its `cancelled` field.
+bool waitForEnd(LivePipeline& p, guint64 id, gboolean* cancelled) {
+  for (;;) {
+    GstStructure* end = p.waitFor("miketalk/speak-end");
+    if (!end) return false;
+    bool match = uintField(end, "id") == id;
+    if (match) gst_structure_get_boolean(end, "cancelled", cancelled);
+    gst_structure_free(end);
+    if (match) return true;
+  }
+}
+
+}  // namespace
+
+TEST(LiveFestivalSrc, TextsThatMakeNoSpeechGetTheirSpeakEndAndTheStreamGoesOn) {
+  LivePipeline p;
+  p.play();
+  // "." alone kills Festival with kal_diphone; it says nothing, and ends.
+  guint64 dot = p.speak(".");
+  EXPECT_EQ(dot, 1u);
+  gboolean cancelled = TRUE;
+  ASSERT_TRUE(waitForEnd(p, dot, &cancelled));
+  EXPECT_FALSE(cancelled);
+  {
+    // A subtitle's music cue on the text pad.
+    TextFeeder feeder(p.src_, "pango-markup");
+    EXPECT_EQ(feeder.push("<i>\xe2\x99\xaa</i>"), GST_FLOW_OK);
+    GstStructure* w = p.waitFor("warning");
+    ASSERT_TRUE(w);
+    gst_structure_free(w);
+    EXPECT_EQ(p.warnings.back(), "Festival cannot say \xe2\x99\xaa (U+266A); left out of the speech.");
+    ASSERT_TRUE(waitForEnd(p, 2, &cancelled));
+    EXPECT_FALSE(cancelled);
+  }
+  guint64 hello = p.speak("Hello\xc2\xa0world.");
+  ASSERT_TRUE(waitForEnd(p, hello, &cancelled));
+  EXPECT_FALSE(cancelled);
+  EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"Hello", "world"}));
+}
+
+TEST(LiveFestivalSrc, CancelStopsAnUtteranceFestivalIsStillMakingAndTheNextTextIsSpoken) {
+  LivePipeline p;
+  p.play();
+  // One long utterance (no punctuation, 190 words: about a second of
+  // Festival's time). The streaming thread takes it at its next buffer: once
+  // buffers went out after speak(), Festival is on it, and it is not queued.
+  std::string long_text;
+  for (int i = 0; i < 190; ++i) long_text += "word ";
+  guint64 slow = p.speak(long_text);
+  waitBuffers(p, 3);
+  guint dropped = 99;
+  g_signal_emit_by_name(p.src_, "cancel", &dropped);
+  EXPECT_EQ(dropped, 0u);  // it was no longer queued: Festival was making it
+  gboolean cancelled = FALSE;
+  ASSERT_TRUE(waitForEnd(p, slow, &cancelled));
+  EXPECT_TRUE(cancelled);
+  p.spoken_words.clear();
+  guint64 next = p.speak("Hello world.");
+  cancelled = TRUE;
+  ASSERT_TRUE(waitForEnd(p, next, &cancelled));
+  EXPECT_FALSE(cancelled);
+  EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"Hello", "world"}));
+  EXPECT_EQ(std::find(p.spoken_words.begin(), p.spoken_words.end(), "word"), p.spoken_words.end());
+}
