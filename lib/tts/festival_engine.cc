@@ -268,6 +268,8 @@ void FestivalEngine::Worker::run() {
   sigemptyset(&pipe_set);
   sigaddset(&pipe_set, SIGPIPE);
   pthread_sigmask(SIG_BLOCK, &pipe_set, nullptr);
+  // Named, so that one can see (and a test can check) whether it started.
+  pthread_setname_np(pthread_self(), "festival-engine");
 
   for (;;) {
     if (!helper.running() && !startHelper()) return;
