@@ -36,6 +36,9 @@ if system_python.found() and is_variable('default_model')
     system_python, args : [files('test_rtp.py')],
     env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 120)
   if is_variable('miketalk_rtsp')
+    test('live-rtsp-festival',
+      system_python, args : [files('test_rtsp_festival.py'), miketalk_rtsp],
+      env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model, festival_helper], timeout : 120)
     test('live-rtsp',
       system_python, args : [files('test_rtsp.py'), miketalk_rtsp],
       env : live_test_env, suite : 'live', depends : [gstmiketalk, default_model], timeout : 120)
