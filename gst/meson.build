@@ -27,7 +27,7 @@ plugin_deps += [libmiketalk_dep, gstvideo_dep]
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,
   dependencies : plugin_deps,
   cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"'],
-  # libFestival.a is linked into the plugin; export only the plugin symbols.
+  # Export only the plugin symbols (Festival itself runs in miketalk-festival-helper).
   gnu_symbol_visibility : 'hidden',
   install : true,
   install_dir : plugins_install_dir)
