@@ -62,7 +62,8 @@ enum {
 guint g_signals[N_SIGNALS];
 
 // Properties: written by any thread under the object lock; start() takes a
-// copy, so a change applies from the next READY->PAUSED.
+// copy, so a change applies from the next READY->PAUSED (except latency_ms,
+// which a running live stream reads from here, under the object lock).
 struct Settings {
   std::string text;
   std::string voice;
@@ -120,10 +121,26 @@ struct Streaming {
   GstClockTime duration = GST_CLOCK_TIME_NONE;  // also read by query(): guarded by the object lock
 };
 
+// The element's C++ state, made in instance_init and destroyed in finalize
+// as one object; the instance's pointers below name its parts (and say which
+// lock guards each).
+struct FestivalSrcParts {
+  Settings settings;
+  Streaming streaming;
+  std::mutex job_mutex;
+  std::shared_ptr<miketalk::SynthesisJob> job;
+  miketalk::LiveQueue live_queue;
+  LiveStream live;
+  std::atomic<unsigned> in_flight{0};
+  std::atomic<bool> cancel_requested{false};
+  GstSegment text_segment;
+};
+
 }  // namespace
 
 struct _GstFestivalSrc {
   GstBaseSrc parent;
+  FestivalSrcParts* parts;  // owns everything the pointers below point at
 
   Settings* settings;    // object lock
   Streaming* streaming;  // stream lock (see Streaming)
@@ -354,9 +371,11 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
 // budget, else as soon as it is made. Meanwhile silence goes out, each
 // silence buffer with a one-`pau` timeline.
 
+// The one setting a running stream follows (docs/live.md): read from the
+// Settings each time, never copied into the streaming state.
 GstClockTime liveLatencyNs(GstFestivalSrc* self) {
   GST_OBJECT_LOCK(self);
-  guint ms = self->streaming->settings.latency_ms;
+  guint ms = self->settings->latency_ms;
   GST_OBJECT_UNLOCK(self);
   return static_cast<GstClockTime>(ms) * GST_MSECOND;
 }
@@ -703,7 +722,7 @@ gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
   if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
     GST_OBJECT_LOCK(self);
     bool live = self->streaming->settings.is_live;
-    guint ms = self->streaming->settings.latency_ms;
+    guint ms = self->settings->latency_ms;
     GST_OBJECT_UNLOCK(self);
     if (!live) return GST_BASE_SRC_CLASS(gst_festival_src_parent_class)->query(base, query);
     // A buffer leaves when the clock passes its PTS plus the budget; one
@@ -843,9 +862,8 @@ void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamS
       self->settings->silence_timeline = g_value_get_boolean(value);
       break;
     case PROP_LATENCY:
+      // A running stream reads it from the settings for its next buffer.
       self->settings->latency_ms = g_value_get_uint(value);
-      // A running stream reads it for its next buffer.
-      self->streaming->settings.latency_ms = self->settings->latency_ms;
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -903,15 +921,7 @@ void festivalFinalize(GObject* object) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(object);
   setJob(self, nullptr);
   clearPending(self->streaming);
-  delete self->settings;
-  delete self->streaming;
-  delete self->job;
-  delete self->job_mutex;
-  delete self->live_queue;
-  delete self->live;
-  delete self->in_flight;
-  delete self->cancel_requested;
-  delete self->text_segment;
+  delete self->parts;
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
@@ -1237,19 +1247,20 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
 }
 
 static void gst_festival_src_init(GstFestivalSrc* self) {
-  self->settings = new Settings();
+  self->parts = new FestivalSrcParts();
+  self->settings = &self->parts->settings;
   self->settings->voice = kAutoVoice;
-  self->streaming = new Streaming();
-  self->job_mutex = new std::mutex();
-  self->job = new std::shared_ptr<miketalk::SynthesisJob>();
+  self->streaming = &self->parts->streaming;
+  self->job_mutex = &self->parts->job_mutex;
+  self->job = &self->parts->job;
   self->flushing = false;
   self->clock_id = nullptr;
-  self->live_queue = new miketalk::LiveQueue();
-  self->live = new LiveStream();
-  self->in_flight = new std::atomic<unsigned>(0);
-  self->cancel_requested = new std::atomic<bool>(false);
+  self->live_queue = &self->parts->live_queue;
+  self->live = &self->parts->live;
+  self->in_flight = &self->parts->in_flight;
+  self->cancel_requested = &self->parts->cancel_requested;
   self->text_pad = nullptr;
-  self->text_segment = new GstSegment();
+  self->text_segment = &self->parts->text_segment;
   gst_segment_init(self->text_segment, GST_FORMAT_TIME);
   self->text_is_markup = false;
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);

@@ -6,13 +6,17 @@ the last text). A hang is caught by meson's timeout, not by a timer here."""
 import subprocess
 import sys
 
-TEXTS = ["Hello there, viewers.", "The face speaks 21 words."]
-WORDS = ["Hello", "there", "viewers", "The", "face", "speaks", "twenty", "one", "words"]
+# The third: non-ASCII words reach word-texts whole (they used to come as
+# single bytes of their UTF-8, and subtitles.py died on UnicodeDecodeError).
+TEXTS = ["Hello there, viewers.", "The face speaks 21 words.", "A caf\u00e9 in Z\u00fcrich."]
+WORDS = ["Hello", "there", "viewers", "The", "face", "speaks", "twenty", "one", "words",
+         "A", "caf\u00e9", "in", "Z\u00fcrich"]
 
 
 def main(argv):
     command = argv[1:] + TEXTS
-    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, check=False)
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, encoding="utf-8",
+                            check=False)
     if result.returncode != 0:
         print(f"{command} exited with {result.returncode}\n{result.stderr}")
         return 1
