@@ -873,7 +873,13 @@ void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamS
   std::string text = live_text ? self->settings->text : std::string();
   GST_OBJECT_UNLOCK(self);
   // Live: every text set is queued, like `speak`.
-  if (live_text) self->live_queue->push(text);
+  if (live_text) {
+    try {
+      self->live_queue->push(text);
+    } catch (const std::exception& e) {
+      postException(self, e);
+    }
+  }
   // GstBaseSrc decides NO_PREROLL before start(): tell it now.
   if (id == PROP_IS_LIVE) gst_base_src_set_live(GST_BASE_SRC(self), g_value_get_boolean(value));
   if (id == PROP_LATENCY)
@@ -935,7 +941,7 @@ bool isLiveSetting(GstFestivalSrc* self) {
   return live;
 }
 
-guint64 speakAction(GstFestivalSrc* self, const gchar* text) {
+guint64 speakActionImpl(GstFestivalSrc* self, const gchar* text) {
   if (!isLiveSetting(self)) {
     GST_WARNING_OBJECT(self, "speak works in live mode (is-live=true); set the text property instead");
     return 0;
@@ -951,7 +957,7 @@ guint cancelAction(GstFestivalSrc* self) {
   return static_cast<guint>(dropped);
 }
 
-guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
+guint64 speakAtActionImpl(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
   if (!isLiveSetting(self)) {
     GST_WARNING_OBJECT(self, "speak-at works in live mode (is-live=true)");
     return 0;
@@ -961,9 +967,28 @@ guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_t
   return self->live_queue->push(text ? text : "", static_cast<int64_t>(running_time));
 }
 
+// The action signals' entry points: nothing thrown gets into GLib.
+guint64 speakAction(GstFestivalSrc* self, const gchar* text) {
+  try {
+    return speakActionImpl(self, text);
+  } catch (const std::exception& e) {
+    postException(self, e);
+    return 0;
+  }
+}
+
+guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
+  try {
+    return speakAtActionImpl(self, text, running_time);
+  } catch (const std::exception& e) {
+    postException(self, e);
+    return 0;
+  }
+}
+
 // ---------------------------------------------------------------- the text pad
 
-GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
+GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
   std::string text;
   GstMapInfo map;
@@ -1000,6 +1025,15 @@ GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
   GST_DEBUG_OBJECT(self, "timed text %" G_GUINT64_FORMAT " queued (%zu bytes, at %" GST_TIME_FORMAT ")", id,
                    text.size(), GST_TIME_ARGS(at ? static_cast<GstClockTime>(*at) : GST_CLOCK_TIME_NONE));
   return GST_FLOW_OK;
+}
+
+GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
+  try {
+    return textChainImpl(parent, buffer);
+  } catch (const std::exception& e) {
+    postException(GST_FESTIVAL_SRC(parent), e);
+    return GST_FLOW_ERROR;
+  }
 }
 
 gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
@@ -1112,6 +1146,9 @@ gboolean uriSet(GstURIHandler* handler, const gchar* uri, GError** error) {
     parsed = miketalk::parseFestivalUri(uri ? uri : "");
   } catch (const miketalk::Error& e) {
     g_set_error(error, GST_URI_ERROR, GST_URI_ERROR_BAD_URI, "%s", e.describe().c_str());
+    return FALSE;
+  } catch (const std::exception& e) {
+    g_set_error(error, GST_URI_ERROR, GST_URI_ERROR_BAD_URI, "%s", e.what());
     return FALSE;
   }
   GST_OBJECT_LOCK(self);

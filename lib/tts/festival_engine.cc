@@ -202,6 +202,7 @@ struct FestivalEngine::Worker {
   std::thread thread;
 
   void run();
+  void serve();
   bool startHelper();
   void phoneSet(PhoneSetTask& task);
   void step(uint64_t key, Progress& p, SynthesisJob& job);
@@ -262,6 +263,28 @@ bool FestivalEngine::Worker::startHelper() {
 }
 
 void FestivalEngine::Worker::run() {
+  // Nothing thrown may end the thread (std::terminate would take the host):
+  // every caller is told instead, and the helper goes.
+  try {
+    serve();
+  } catch (const std::exception& e) {
+    helper.kill();
+    std::lock_guard<std::mutex> lock(mutex);
+    started = true;
+    init_error = std::string("The Festival engine stopped: ") + e.what();
+    for (Entry& entry : jobs)
+      if (std::shared_ptr<SynthesisJob> j = entry.job.lock()) j->fail(init_error);
+    jobs.clear();
+    for (auto& t : tasks) {
+      t->error = init_error;
+      t->done = true;
+    }
+    tasks.clear();
+    changed.notify_all();
+  }
+}
+
+void FestivalEngine::Worker::serve() {
   // Writes to a helper that has died fail with EPIPE instead of raising
   // SIGPIPE: only this thread writes to it (helper_process.h).
   sigset_t pipe_set;
