@@ -62,7 +62,8 @@ enum {
 guint g_signals[N_SIGNALS];
 
 // Properties: written by any thread under the object lock; start() takes a
-// copy, so a change applies from the next READY->PAUSED.
+// copy, so a change applies from the next READY->PAUSED (except latency_ms,
+// which a running live stream reads from here, under the object lock).
 struct Settings {
   std::string text;
   std::string voice;
@@ -120,10 +121,26 @@ struct Streaming {
   GstClockTime duration = GST_CLOCK_TIME_NONE;  // also read by query(): guarded by the object lock
 };
 
+// The element's C++ state, made in instance_init and destroyed in finalize
+// as one object; the instance's pointers below name its parts (and say which
+// lock guards each).
+struct FestivalSrcParts {
+  Settings settings;
+  Streaming streaming;
+  std::mutex job_mutex;
+  std::shared_ptr<miketalk::SynthesisJob> job;
+  miketalk::LiveQueue live_queue;
+  LiveStream live;
+  std::atomic<unsigned> in_flight{0};
+  std::atomic<bool> cancel_requested{false};
+  GstSegment text_segment;
+};
+
 }  // namespace
 
 struct _GstFestivalSrc {
   GstBaseSrc parent;
+  FestivalSrcParts* parts;  // owns everything the pointers below point at
 
   Settings* settings;    // object lock
   Streaming* streaming;  // stream lock (see Streaming)
@@ -354,9 +371,11 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
 // budget, else as soon as it is made. Meanwhile silence goes out, each
 // silence buffer with a one-`pau` timeline.
 
+// The one setting a running stream follows (docs/live.md): read from the
+// Settings each time, never copied into the streaming state.
 GstClockTime liveLatencyNs(GstFestivalSrc* self) {
   GST_OBJECT_LOCK(self);
-  guint ms = self->streaming->settings.latency_ms;
+  guint ms = self->settings->latency_ms;
   GST_OBJECT_UNLOCK(self);
   return static_cast<GstClockTime>(ms) * GST_MSECOND;
 }
@@ -703,7 +722,7 @@ gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
   if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
     GST_OBJECT_LOCK(self);
     bool live = self->streaming->settings.is_live;
-    guint ms = self->streaming->settings.latency_ms;
+    guint ms = self->settings->latency_ms;
     GST_OBJECT_UNLOCK(self);
     if (!live) return GST_BASE_SRC_CLASS(gst_festival_src_parent_class)->query(base, query);
     // A buffer leaves when the clock passes its PTS plus the budget; one
@@ -843,9 +862,8 @@ void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamS
       self->settings->silence_timeline = g_value_get_boolean(value);
       break;
     case PROP_LATENCY:
+      // A running stream reads it from the settings for its next buffer.
       self->settings->latency_ms = g_value_get_uint(value);
-      // A running stream reads it for its next buffer.
-      self->streaming->settings.latency_ms = self->settings->latency_ms;
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -855,7 +873,13 @@ void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamS
   std::string text = live_text ? self->settings->text : std::string();
   GST_OBJECT_UNLOCK(self);
   // Live: every text set is queued, like `speak`.
-  if (live_text) self->live_queue->push(text);
+  if (live_text) {
+    try {
+      self->live_queue->push(text);
+    } catch (const std::exception& e) {
+      postException(self, e);
+    }
+  }
   // GstBaseSrc decides NO_PREROLL before start(): tell it now.
   if (id == PROP_IS_LIVE) gst_base_src_set_live(GST_BASE_SRC(self), g_value_get_boolean(value));
   if (id == PROP_LATENCY)
@@ -903,15 +927,7 @@ void festivalFinalize(GObject* object) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(object);
   setJob(self, nullptr);
   clearPending(self->streaming);
-  delete self->settings;
-  delete self->streaming;
-  delete self->job;
-  delete self->job_mutex;
-  delete self->live_queue;
-  delete self->live;
-  delete self->in_flight;
-  delete self->cancel_requested;
-  delete self->text_segment;
+  delete self->parts;
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
@@ -925,7 +941,7 @@ bool isLiveSetting(GstFestivalSrc* self) {
   return live;
 }
 
-guint64 speakAction(GstFestivalSrc* self, const gchar* text) {
+guint64 speakActionImpl(GstFestivalSrc* self, const gchar* text) {
   if (!isLiveSetting(self)) {
     GST_WARNING_OBJECT(self, "speak works in live mode (is-live=true); set the text property instead");
     return 0;
@@ -941,7 +957,7 @@ guint cancelAction(GstFestivalSrc* self) {
   return static_cast<guint>(dropped);
 }
 
-guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
+guint64 speakAtActionImpl(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
   if (!isLiveSetting(self)) {
     GST_WARNING_OBJECT(self, "speak-at works in live mode (is-live=true)");
     return 0;
@@ -951,9 +967,28 @@ guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_t
   return self->live_queue->push(text ? text : "", static_cast<int64_t>(running_time));
 }
 
+// The action signals' entry points: nothing thrown gets into GLib.
+guint64 speakAction(GstFestivalSrc* self, const gchar* text) {
+  try {
+    return speakActionImpl(self, text);
+  } catch (const std::exception& e) {
+    postException(self, e);
+    return 0;
+  }
+}
+
+guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
+  try {
+    return speakAtActionImpl(self, text, running_time);
+  } catch (const std::exception& e) {
+    postException(self, e);
+    return 0;
+  }
+}
+
 // ---------------------------------------------------------------- the text pad
 
-GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
+GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
   std::string text;
   GstMapInfo map;
@@ -990,6 +1025,15 @@ GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
   GST_DEBUG_OBJECT(self, "timed text %" G_GUINT64_FORMAT " queued (%zu bytes, at %" GST_TIME_FORMAT ")", id,
                    text.size(), GST_TIME_ARGS(at ? static_cast<GstClockTime>(*at) : GST_CLOCK_TIME_NONE));
   return GST_FLOW_OK;
+}
+
+GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
+  try {
+    return textChainImpl(parent, buffer);
+  } catch (const std::exception& e) {
+    postException(GST_FESTIVAL_SRC(parent), e);
+    return GST_FLOW_ERROR;
+  }
 }
 
 gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
@@ -1102,6 +1146,9 @@ gboolean uriSet(GstURIHandler* handler, const gchar* uri, GError** error) {
     parsed = miketalk::parseFestivalUri(uri ? uri : "");
   } catch (const miketalk::Error& e) {
     g_set_error(error, GST_URI_ERROR, GST_URI_ERROR_BAD_URI, "%s", e.describe().c_str());
+    return FALSE;
+  } catch (const std::exception& e) {
+    g_set_error(error, GST_URI_ERROR, GST_URI_ERROR_BAD_URI, "%s", e.what());
     return FALSE;
   }
   GST_OBJECT_LOCK(self);
@@ -1237,19 +1284,20 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
 }
 
 static void gst_festival_src_init(GstFestivalSrc* self) {
-  self->settings = new Settings();
+  self->parts = new FestivalSrcParts();
+  self->settings = &self->parts->settings;
   self->settings->voice = kAutoVoice;
-  self->streaming = new Streaming();
-  self->job_mutex = new std::mutex();
-  self->job = new std::shared_ptr<miketalk::SynthesisJob>();
+  self->streaming = &self->parts->streaming;
+  self->job_mutex = &self->parts->job_mutex;
+  self->job = &self->parts->job;
   self->flushing = false;
   self->clock_id = nullptr;
-  self->live_queue = new miketalk::LiveQueue();
-  self->live = new LiveStream();
-  self->in_flight = new std::atomic<unsigned>(0);
-  self->cancel_requested = new std::atomic<bool>(false);
+  self->live_queue = &self->parts->live_queue;
+  self->live = &self->parts->live;
+  self->in_flight = &self->parts->in_flight;
+  self->cancel_requested = &self->parts->cancel_requested;
   self->text_pad = nullptr;
-  self->text_segment = new GstSegment();
+  self->text_segment = &self->parts->text_segment;
   gst_segment_init(self->text_segment, GST_FORMAT_TIME);
   self->text_is_markup = false;
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
