@@ -26,7 +26,9 @@ plugin_deps += [libmiketalk_dep, gstvideo_dep]
 
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,
   dependencies : plugin_deps,
-  cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"'],
+  cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"',
+              '-DMIKETALK_PACKAGE_NAME="@0@"'.format(miketalk_package_name),
+              '-DMIKETALK_PACKAGE_ORIGIN="@0@"'.format(miketalk_package_origin)],
   # libFestival.a is linked into the plugin; export only the plugin symbols.
   gnu_symbol_visibility : 'hidden',
   install : true,

@@ -11,6 +11,9 @@ static gboolean pluginInit(GstPlugin* plugin) {
   return registered;
 }
 
+// Version from meson.build; "LGPL" is GStreamer's one licence name for every LGPL
+// version (ours is LGPL-2.1-or-later, LICENSE); PACKAGE is the source module;
+// the binary package and origin are meson options (docs/install.md).
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, miketalk,
                   "MikeTalk: text to a lip-synced talking face (Ezzat & Poggio 1998)", pluginInit,
-                  MIKETALK_VERSION, "LGPL", "gst-miketalk", "Unknown package origin")  // no public home yet
+                  MIKETALK_VERSION, "LGPL", MIKETALK_PACKAGE_NAME, MIKETALK_PACKAGE_ORIGIN)
