@@ -136,9 +136,11 @@ def main():
     build_dir, version, package_name, origin = sys.argv[1:]
     log = os.path.join(build_dir, "meson-logs", "install-log.txt")
     saved_log = log + ".before-install-layout-test"
+    # Moved aside rather than copied: renaming needs only the directory to be
+    # writable, so a log left root-owned by `sudo meson install` survives too.
     had_log = os.path.exists(log)
     if had_log:
-        shutil.copy2(log, saved_log)
+        os.replace(log, saved_log)
     destdir = tempfile.mkdtemp(prefix="miketalk-destdir-")
     try:
         run(["meson", "install", "-C", build_dir, "--no-rebuild", "--quiet", "--destdir", destdir])
