@@ -29,7 +29,9 @@ plugin_sources += files('speechalign.cc')
 
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,
   dependencies : plugin_deps,
-  cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"'],
+  cpp_args : ['-DMIKETALK_VERSION="@0@"'.format(meson.project_version()), '-DPACKAGE="gst-miketalk"',
+              '-DMIKETALK_PACKAGE_NAME="@0@"'.format(miketalk_package_name),
+              '-DMIKETALK_PACKAGE_ORIGIN="@0@"'.format(miketalk_package_origin)],
   # Export only the plugin symbols (Festival itself runs in miketalk-festival-helper).
   gnu_symbol_visibility : 'hidden',
   install : true,

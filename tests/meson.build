@@ -6,3 +6,4 @@ subdir('soak')
 if get_option('fuzzing')
   subdir('fuzz')
 endif
+subdir('install')
