@@ -7,16 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "timeline/integer_time.h"
+
 namespace miketalk {
 
 namespace {
 
 constexpr int kVersion = 1;
 constexpr int kMaxSampleRate = 1000000;
-
-int64_t samplesToNs(int64_t samples, int rate) {
-  return static_cast<int64_t>((static_cast<__int128>(samples) * 1000000000) / rate);
-}
 
 void appendString(GValue* array, const std::string& s) {
   GValue v = G_VALUE_INIT;

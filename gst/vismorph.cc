@@ -22,6 +22,7 @@
 #include "morph/morpher.h"
 #include "timeline-event.h"
 #include "timeline/frame_plan.h"
+#include "timeline/integer_time.h"
 #include "timeline/output_clock.h"
 #include "vismorph-audio.h"
 #include "vismorph-video.h"
@@ -218,10 +219,9 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
   for (int64_t done = 0; done < count;) {
     int64_t n = std::min(kAudioChunkSamples, count - done);
     GstBuffer* buffer = gst_buffer_new_memdup(data + done, static_cast<gsize>(n) * sizeof(int16_t));
-    int64_t start = run_out_start + miketalk::samplesToNs(first + done, p->state.rate);
-    int64_t end = run_out_start + miketalk::samplesToNs(first + done + n, p->state.rate);
-    GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(start);
-    GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(end - start);
+    const miketalk::TimeSpan span = miketalk::sampleSpan(run_out_start, first + done, n, p->state.rate);
+    GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(span.pts);
+    GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(span.duration);
     GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(p->state.audio_offset);
     GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(p->state.audio_offset + n);
     if (p->state.audio_discont) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
@@ -283,7 +283,7 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
     // a live pipeline").
     // Only announced silence is dropped; other audio is never lost.
     if (p->state.live && p->state.announced_silence && p->state.clock.lead() > 0)
-      p->state.untimed.to_drop = gst_util_uint64_scale_int(static_cast<guint64>(p->state.clock.lead()), p->state.rate, GST_SECOND);
+      p->state.untimed.to_drop = miketalk::nsToSamplesFloor(p->state.clock.lead(), p->state.rate);
   }
   UntimedRun& u = p->state.untimed;
   u.in_samples += count;
@@ -299,9 +299,9 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
   int64_t covered = miketalk::samplesToNs(u.samples, p->state.rate);
   std::vector<miketalk::FrameJob> frames;
   while (miketalk::frameStartNs(u.frames + 1, fps_n, fps_d) <= covered) {
-    GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
-    GstClockTime next = u.out_start + gst_util_uint64_scale(u.frames + 1, fps_d * GST_SECOND, fps_n);
-    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts});
+    const miketalk::TimeSpan span = miketalk::frameSpan(u.out_start, u.frames, fps_n, fps_d);
+    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, static_cast<GstClockTime>(span.pts),
+                      static_cast<GstClockTime>(span.duration)});
     ++u.frames;
   }
   p->video->queueFrames(std::move(frames));
@@ -316,8 +316,9 @@ GstFlowReturn endUntimed(GstVisMorph* self) {
   int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
   int64_t duration = miketalk::samplesToNs(u.samples, p->state.rate);
   if (miketalk::frameStartNs(u.frames, fps_n, fps_d) < duration) {
-    GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
-    p->video->queueFrames({{p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, u.out_start + duration - pts}});
+    const miketalk::TimeSpan span = miketalk::frameSpan(u.out_start, u.frames, fps_n, fps_d, duration);
+    p->video->queueFrames({{p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0,
+                            static_cast<GstClockTime>(span.pts), static_cast<GstClockTime>(span.duration)}});
     ++u.frames;
   }
   p->state.clock.end(miketalk::samplesToNs(u.in_samples, p->state.rate), duration);
@@ -404,12 +405,12 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   auto queueFramesBefore = [&](int64_t until_ns) {
     std::vector<miketalk::FrameJob> frames;
     for (; next_frame < plan.frames.size(); ++next_frame) {
-      GstClockTime pts = gst_util_uint64_scale(next_frame, fps_d * GST_SECOND, fps_n);
-      if (static_cast<int64_t>(pts) >= until_ns) break;
-      GstClockTime next = std::min<GstClockTime>(gst_util_uint64_scale(next_frame + 1, fps_d * GST_SECOND, fps_n),
-                                                 static_cast<GstClockTime>(out_duration));
+      const miketalk::TimeSpan span = miketalk::frameSpan(out_start, static_cast<int64_t>(next_frame), fps_n, fps_d,
+                                                           out_duration);
+      if (span.pts - out_start >= until_ns) break;
       const miketalk::PlannedFrame& f = plan.frames[next_frame];
-      frames.push_back({f.from_viseme, f.to_viseme, f.alpha, out_start + pts, next - pts});
+      frames.push_back({f.from_viseme, f.to_viseme, f.alpha, static_cast<GstClockTime>(span.pts),
+                        static_cast<GstClockTime>(span.duration)});
     }
     if (!frames.empty()) p->video->queueFrames(std::move(frames));
   };

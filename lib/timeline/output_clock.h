@@ -7,17 +7,9 @@
 
 #include <cstdint>
 
+#include "timeline/integer_time.h"  // samplesToNs, frameStartNs, framesStartingBefore
+
 namespace miketalk {
-
-// Start of frame k in ns at fps_n/fps_d frames per second, rounded down; the
-// same integer formula as FramePlan::frameTimeNs and gst_util_uint64_scale.
-int64_t frameStartNs(int64_t k, int fps_n, int fps_d);
-
-// How many frames start before `duration_ns` (frames k >= 0 with start < duration).
-int64_t framesStartingBefore(int64_t duration_ns, int fps_n, int fps_d);
-
-// Samples -> ns, rounded down (the elements' buffer timestamp formula).
-int64_t samplesToNs(int64_t samples, int rate);
 
 class OutputClock {
  public:

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "timeline/integer_time.h"
+
 namespace miketalk {
 
 struct TimedPhone {
@@ -32,10 +34,7 @@ struct UtteranceTimeline {
 
   // samples / sample_rate in ns, rounded down (the same integer scaling the
   // elements use for buffer timestamps).
-  int64_t duration_ns() const {
-    return sample_rate > 0 ? static_cast<int64_t>((static_cast<__int128>(samples) * 1000000000) / sample_rate)
-                           : 0;
-  }
+  int64_t duration_ns() const { return samplesToNs(samples, sample_rate); }
 };
 
 }  // namespace miketalk
