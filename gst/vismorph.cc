@@ -24,6 +24,7 @@
 #include "timeline/frame_plan.h"
 #include "timeline/integer_time.h"
 #include "timeline/output_clock.h"
+#include "timeline/timeline_bounds.h"
 #include "vismorph-audio.h"
 #include "vismorph-video.h"
 
@@ -484,6 +485,14 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
     error = "its sample-rate " + std::to_string(timeline.sample_rate) + " is not the audio's rate " +
             std::to_string(p->state.rate);
   }
+  if (ok) {
+    // Before anything is planned or held for it (docs/vismorph.md, "Limits").
+    std::string problem = miketalk::timelineDemandProblem(timeline);
+    if (!problem.empty()) {
+      ok = false;
+      error = "utterance " + std::to_string(timeline.id) + ": " + problem;
+    }
+  }
   if (ok && timeline.phone_set != map.phoneSet()) {
     ok = false;
     error = "its phone set '" + timeline.phone_set + "' is not the face model's phone map's ('" + map.phoneSet() +
@@ -540,9 +549,19 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
                         ("event %" GST_PTR_FORMAT, event));
     return TRUE;
   }
+  std::string problem = miketalk::planDemandProblem(u.plan, timeline);
+  if (!problem.empty()) {
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                        ("vismorph ignored the miketalk/utterance event of utterance %" G_GUINT64_FORMAT
+                         ": %s. Its audio is shown as the silence viseme.",
+                         timeline.id, problem.c_str()),
+                        ("event %" GST_PTR_FORMAT, event));
+    return TRUE;
+  }
   if (timeline.samples <= 0) return TRUE;  // nothing to show
+  // The samples are kept as they arrive; nothing is reserved from the
+  // event's claim.
   u.timeline = std::move(timeline);
-  u.samples.reserve(static_cast<size_t>(u.timeline.samples));
   p->state.utterance = std::move(u);
   p->state.in_utterance = true;
   GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": %zu phones, %" G_GINT64_FORMAT " samples, %zu frames",

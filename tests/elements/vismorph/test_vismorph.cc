@@ -335,6 +335,54 @@ TEST(VisMorph, MalformedTimelineEventIsIgnoredWithAWarningAndAudioFlows) {
   unrefAll(audio);
 }
 
+// An event's counts are outside input (docs/vismorph.md, "Limits"): a claim
+// beyond what its audio can carry is refused with a warning before anything
+// is allocated or planned for it, and the audio that does come flows as
+// untimed audio. One second of audio follows each claim.
+void expectClaimRefused(const UtteranceTimeline& t, const std::string& warning) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(kRate), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  EXPECT_EQ(totalSamples(audio), kRate);
+  expectContinuousAudio(audio, 0);
+  EXPECT_EQ(video.size(), 30u);  // one second of the silence viseme at 30/1
+  BusMessages m = h.messages();
+  EXPECT_TRUE(contains(m.warnings, warning)) << (m.warnings.empty() ? "(no warning)" : m.warnings[0]);
+  EXPECT_TRUE(m.errors.empty()) << m.errors[0];
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+TEST(VisMorph, AnEventClaiming3e9SamplesIsRefusedWithoutAllocating) {
+  UtteranceTimeline t = makeTimeline(7, {{"pau", 187500000}});  // 3e9 samples at 16 kHz
+  ASSERT_EQ(t.samples, 3000000000);
+  expectClaimRefused(t, "utterance 7: it claims 3000000000 samples at 16000 Hz, more than the 600 s (9600000 "
+                        "samples) an utterance may last");
+}
+
+TEST(VisMorph, AnEventClaiming3e8SamplesIsRefusedWithoutAllocating) {
+  UtteranceTimeline t = makeTimeline(8, {{"pau", 18750000}});  // 3e8 samples at 16 kHz
+  ASSERT_EQ(t.samples, 300000000);
+  expectClaimRefused(t, "utterance 8: it claims 300000000 samples at 16000 Hz");
+}
+
+TEST(VisMorph, HundredThousandPhonesOverOneSecondAreRefused) {
+  UtteranceTimeline t;
+  t.id = 9;
+  t.voice = "kal_diphone";
+  t.phone_set = "radio";
+  t.sample_rate = kRate;
+  t.samples = kRate;
+  for (int64_t i = 0; i < 100000; ++i) t.phones.push_back({i % 2 == 0 ? "p" : "aa", i * 10000, (i + 1) * 10000});
+  ASSERT_EQ(t.phones.back().end_ns, t.duration_ns());
+  expectClaimRefused(t, "utterance 9: it has 100000 phones over 16000 samples at 16000 Hz, more than the 66");
+}
+
 TEST(VisMorph, UtteranceWithPhonesTheMapLacksIsIgnoredWithAWarning) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
   ASSERT_TRUE(h.play());
