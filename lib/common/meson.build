@@ -1,1 +1,1 @@
-miketalk_sources += files('error.cc', 'data_dir.cc')
+miketalk_sources += files('error.cc', 'data_dir.cc', 'regular_file.cc')

@@ -5,6 +5,8 @@
 
 #include <cstring>
 
+#include "common/regular_file.h"
+#include "model/model_files.h"
 #include "common/error.h"
 
 namespace miketalk {
@@ -93,13 +95,8 @@ std::vector<uint8_t> serializeFlowDatabase(int visemes, cv::Size size, int scale
 }
 
 std::unique_ptr<FlowDatabase> FlowDatabase::open(const std::string& path, int visemes, cv::Size size, int scale) {
-  GError* error = nullptr;
-  GMappedFile* mapped = g_mapped_file_new(path.c_str(), FALSE, &error);
-  if (mapped == nullptr) {
-    std::string reason = error ? error->message : "unknown error";
-    g_clear_error(&error);
-    throw Error("cannot read the flow database (" + reason + "); rebuild the model with miketalk-model build", path);
-  }
+  // A regular file only (a FIFO would block the open forever), of a bounded size.
+  GMappedFile* mapped = mapRegularFile(path, "flow database", kMaxFlowDatabaseBytes);
   std::unique_ptr<FlowDatabase> db(new FlowDatabase());
   db->path_ = path;
   db->mapped_ = mapped;

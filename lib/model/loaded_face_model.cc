@@ -2,7 +2,11 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
+#include <cstdio>
+
 #include "common/error.h"
+#include "flow/flow_metrics.h"
 #include "model/model_files.h"
 
 namespace miketalk {
@@ -36,7 +40,7 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
   const Manifest& mf = m->manifest_;
 
   const std::string map_path = modelFilePath(dir, mf.phone_map, manifest_path);
-  const std::vector<uint8_t> map_bytes = readModelFile(map_path, "phone map");
+  const std::vector<uint8_t> map_bytes = readModelFile(map_path, "phone map", kMaxModelTextBytes);
   checkSha(map_bytes, mf.phone_map_sha256, map_path, "phone map");
   m->phone_map_ = PhoneMap::parse(std::string(map_bytes.begin(), map_bytes.end()), map_path);
   const auto missing = m->phone_map_.missingVisemes(mf.visemes);
@@ -120,11 +124,25 @@ void verifyModel(const std::string& dir, const ModelProgress& progress) {
   const int n = int(mf.visemes.size());
   const size_t total = size_t(n) * (n - 1) + 1;
   size_t done = 0;
+  cv::Mat flow;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
       if (i == j) continue;
       if (progress) progress(done, total, "flow " + mf.visemes[i] + " > " + mf.visemes[j]);
       db.checkFlow(i, j);
+      // The manifest's max-displacement steers oversampling: a value that is
+      // not the flow's (all zeros: no oversampling at all) would pass
+      // silently. Stored with three decimals, so it must agree to 0.0005 px.
+      db.decode(i, j, flow);
+      const double actual = miketalk::maxDisplacement(flow);
+      const double stated = mf.maxDisplacement(i, j);
+      if (!(std::fabs(actual - stated) <= 0.0005 + 1e-9)) {
+        char text[160];
+        std::snprintf(text, sizeof text, "manifest [flows] max-displacement of %s > %s is %.3f px but the flow moves %.3f px",
+                      mf.visemes[i].c_str(), mf.visemes[j].c_str(), stated, actual);
+        throw Error(std::string(text) + "; the manifest was edited or belongs to other flows: rebuild the model with "
+                    "miketalk-model build", model->manifestPath());
+      }
       ++done;
     }
   }

@@ -11,10 +11,14 @@
 #include <memory>
 #include <set>
 
+#include "common/regular_file.h"
 #include "common/error.h"
 
 namespace miketalk {
 namespace {
+
+// A manifest is a few kilobytes; a huge one is not a manifest.
+constexpr uint64_t kManifestMaxBytes = 1u << 20;
 
 constexpr const char* kFormat = "miketalk-face-model";
 constexpr const char* kEncoding = "int16-fixed-cropped";
@@ -98,24 +102,18 @@ std::string formatDouble(double v) {
 }  // namespace
 
 Manifest Manifest::read(const std::string& path) {
-  gchar* contents = nullptr;
-  gsize length = 0;
-  GError* error = nullptr;
-  if (!g_file_get_contents(path.c_str(), &contents, &length, &error)) {
-    std::string reason = error ? error->message : "unknown error";
-    g_clear_error(&error);
-    throw Error("cannot read the model manifest (" + reason +
-                    "); point at a directory made by miketalk-model build",
-                path);
+  std::vector<uint8_t> bytes;
+  try {
+    bytes = readRegularFile(path, "model manifest", kManifestMaxBytes);
+  } catch (const Error& e) {
+    throw Error(std::string(e.what()) + "; point at a directory made by miketalk-model build", e.where());
   }
-  std::string text(contents, length);
-  g_free(contents);
-  return parse(text, path);
+  return parse(std::string(bytes.begin(), bytes.end()), path);
 }
 
 Manifest Manifest::parse(const std::string& text, const std::string& path) {
   // A manifest is a few kilobytes; a huge one is not a manifest.
-  if (text.size() > (1u << 20)) throw Error("manifest is larger than 1 MiB; it is not a model manifest", path);
+  if (text.size() > kManifestMaxBytes) throw Error("manifest is larger than 1 MiB; it is not a model manifest", path);
   if (text.find('\0') != std::string::npos) throw Error("manifest contains a NUL byte; it must be a UTF-8 key file", path);
   KeyFile k;
   GError* error = nullptr;

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "common/error.h"
+#include "common/regular_file.h"
 
 namespace miketalk {
 namespace {
@@ -49,22 +50,10 @@ std::string modelFilePath(const std::string& dir, const std::string& name, const
   return path;
 }
 
-std::vector<uint8_t> readModelFile(const std::string& path, const std::string& what) {
-  // Said plainly, without GLib's wording, because a missing file is the
-  // commonest mistake and its message is asserted in tests.
-  if (!g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) throw Error("the " + what + " is missing; check the path", path);
-  if (g_file_test(path.c_str(), G_FILE_TEST_IS_DIR)) throw Error("the " + what + " is a directory, not a file", path);
-  gchar* contents = nullptr;
-  gsize length = 0;
-  GError* error = nullptr;
-  if (!g_file_get_contents(path.c_str(), &contents, &length, &error)) {
-    std::string reason = error ? error->message : "unknown error";
-    g_clear_error(&error);
-    throw Error("cannot read the " + what + " (" + reason + "); rebuild the model with miketalk-model build", path);
-  }
-  std::vector<uint8_t> bytes(reinterpret_cast<uint8_t*>(contents), reinterpret_cast<uint8_t*>(contents) + length);
-  g_free(contents);
-  return bytes;
+std::vector<uint8_t> readModelFile(const std::string& path, const std::string& what, uint64_t max_bytes) {
+  // Regular files only, read through one descriptor up to a bound: a FIFO
+  // or a link to a device would hang or never end (common/regular_file.h).
+  return readRegularFile(path, what, max_bytes);
 }
 
 std::string sha256Hex(const uint8_t* data, size_t size) {
@@ -78,14 +67,7 @@ std::string sha256Hex(const uint8_t* data, size_t size) {
 }
 
 std::string sha256OfFile(const std::string& path, const std::string& what) {
-  GMappedFile* mapped = nullptr;
-  GError* error = nullptr;
-  mapped = g_mapped_file_new(path.c_str(), FALSE, &error);
-  if (mapped == nullptr) {
-    std::string reason = error ? error->message : "unknown error";
-    g_clear_error(&error);
-    throw Error("cannot read the " + what + " (" + reason + "); rebuild the model with miketalk-model build", path);
-  }
+  GMappedFile* mapped = mapRegularFile(path, what, kMaxFlowDatabaseBytes);
   const std::string hex = sha256Hex(reinterpret_cast<const uint8_t*>(g_mapped_file_get_contents(mapped)),
                                     g_mapped_file_get_length(mapped));
   g_mapped_file_unref(mapped);

@@ -16,9 +16,18 @@ namespace miketalk {
 // miketalk::Error naming the manifest and the offending name.
 std::string modelFilePath(const std::string& dir, const std::string& name, const std::string& manifest_path);
 
-// The bytes of a file; throws miketalk::Error naming it when it cannot be read.
-// `what` says what the file is ("viseme image 'aa'", "phone map", ...).
-std::vector<uint8_t> readModelFile(const std::string& path, const std::string& what);
+// Bounds on what the loader reads: a PNG of the largest model side, a flow
+// database of 64 visemes at full resolution, text files of a model.
+constexpr uint64_t kMaxModelFileBytes = uint64_t(256) << 20;
+constexpr uint64_t kMaxFlowDatabaseBytes = uint64_t(16) << 30;
+constexpr uint64_t kMaxModelTextBytes = uint64_t(1) << 20;
+
+// The bytes of a regular file of at most `max_bytes`; throws miketalk::Error
+// naming it when it is missing, not a regular file (a FIFO, a device), too
+// large or unreadable. `what` says what the file is ("viseme image 'aa'",
+// "phone map", ...).
+std::vector<uint8_t> readModelFile(const std::string& path, const std::string& what,
+                                   uint64_t max_bytes = kMaxModelFileBytes);
 
 // Lower-case hex SHA-256 (GChecksum).
 std::string sha256Hex(const uint8_t* data, size_t size);

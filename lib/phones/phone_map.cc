@@ -7,6 +7,7 @@
 #include <set>
 
 #include "common/error.h"
+#include "common/regular_file.h"
 
 namespace miketalk {
 namespace {
@@ -57,15 +58,10 @@ std::vector<std::string> splitList(const std::string& value) {
 }  // namespace
 
 PhoneMap PhoneMap::load(const std::string& path) {
-  gchar* contents = nullptr;
-  gsize length = 0;
-  GError* error = nullptr;
-  if (!g_file_get_contents(path.c_str(), &contents, &length, &error)) {
-    throw Error("cannot read the phone map (" + takeError(error) + "); check the path", path);
-  }
-  std::string text(contents, length);
-  g_free(contents);
-  return parse(text, path);
+  // A regular file of at most 1 MiB (a map is a few kilobytes): a FIFO or a
+  // link to a device is refused, not read forever.
+  const std::vector<uint8_t> bytes = readRegularFile(path, "phone map", uint64_t(1) << 20);
+  return parse(std::string(bytes.begin(), bytes.end()), path);
 }
 
 PhoneMap PhoneMap::parse(const std::string& text, const std::string& source) {

@@ -101,7 +101,7 @@ TEST(PhoneMap, RejectsMissingFile) {
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.where(), "/nonexistent/dir/x.phonemap");
-    EXPECT_NE(std::string(e.what()).find("cannot read the phone map"), std::string::npos) << e.what();
+    EXPECT_STREQ(e.what(), "the phone map is missing; check the path");
   }
 }
 

@@ -3,8 +3,13 @@
 // loader, from verifyModel and from the builder alike.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <glib/gstdio.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <future>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -78,9 +83,85 @@ TEST(ModelErrors, IntactModelLoadsAndVerifies) {
 
 TEST(ModelErrors, MissingDirectory) {
   EXPECT_EQ(loadError("/nonexistent/model"),
-            "/nonexistent/model/manifest.ini: cannot read the model manifest (Failed to open file "
-            "\xE2\x80\x9C/nonexistent/model/manifest.ini\xE2\x80\x9D: No such file or directory); point at a "
+            "/nonexistent/model/manifest.ini: the model manifest is missing; check the path; point at a "
             "directory made by miketalk-model build");
+}
+
+namespace {
+
+// Loads and verifies `dir` in a thread and returns both errors. A loader
+// that blocks on a FIFO must make the test fail, not hang: after a generous
+// wait (a guard against a regression, not a timing assertion) the FIFO's
+// write end is opened and closed, which ends the blocked open or read, and
+// the test fails.
+std::pair<std::string, std::string> errorsWithoutHanging(const std::string& dir, const std::string& fifo) {
+  auto both = std::async(std::launch::async, [dir] { return std::make_pair(loadError(dir), verifyError(dir)); });
+  if (both.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
+    ADD_FAILURE() << "the loader blocked on the FIFO " << fifo;
+    while (both.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+      const int fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0) close(fd);
+    }
+  }
+  return both.get();
+}
+
+// Replaces model file `name` by a FIFO and expects both loader and verify to
+// refuse it with `message` (after the path).
+void expectFifoRefused(const std::string& name, const std::string& what) {
+  TempModel t;
+  t.build();
+  const std::string path = t.file(name);
+  ASSERT_EQ(g_unlink(path.c_str()), 0);
+  ASSERT_EQ(mkfifo(path.c_str(), 0644), 0);
+  const std::string expected = path + ": the " + what +
+                               " is a FIFO, not a regular file; model files must be plain files (copy the data "
+                               "into one)";
+  auto [load, verify] = errorsWithoutHanging(t.dir, path);
+  EXPECT_EQ(load, expected);
+  EXPECT_EQ(verify, expected);
+}
+
+}  // namespace
+
+TEST(ModelErrors, FifoAsFlowDatabaseIsRefusedNotWaitedOn) { expectFifoRefused("flows.mtfdb", "flow database"); }
+
+TEST(ModelErrors, FifoAsVisemeImageIsRefusedNotWaitedOn) {
+  expectFifoRefused("01-b.png", "viseme image of 'b'");
+}
+
+TEST(ModelErrors, FifoAsPhoneMapIsRefusedNotWaitedOn) { expectFifoRefused("test.phonemap", "phone map"); }
+
+TEST(ModelErrors, FifoAsManifestIsRefusedNotWaitedOn) {
+  TempModel t;
+  t.build();
+  ASSERT_EQ(g_unlink(t.manifest().c_str()), 0);
+  ASSERT_EQ(mkfifo(t.manifest().c_str(), 0644), 0);
+  const std::string expected = t.manifest() +
+                               ": the model manifest is a FIFO, not a regular file; model files must be plain "
+                               "files (copy the data into one); point at a directory made by miketalk-model build";
+  auto [load, verify] = errorsWithoutHanging(t.dir, t.manifest());
+  EXPECT_EQ(load, expected);
+  EXPECT_EQ(verify, expected);
+}
+
+TEST(ModelErrors, ManifestLinkedToDevZeroIsRefusedNotReadForever) {
+  TempModel t;
+  t.build();
+  ASSERT_EQ(g_unlink(t.manifest().c_str()), 0);
+  ASSERT_EQ(symlink("/dev/zero", t.manifest().c_str()), 0);
+  expectBoth(t.dir, t.manifest() +
+                        ": the model manifest is a character device, not a regular file; model files must be "
+                        "plain files (copy the data into one); point at a directory made by miketalk-model build");
+}
+
+TEST(ModelErrors, OversizedModelFileIsRefusedBeforeItIsRead) {
+  TempModel t;
+  t.build();
+  // A phone map of 1 MiB + 1 byte: its bound is 1 MiB.
+  writeText(t.file("test.phonemap"), std::string((1u << 20) + 1, ';'));
+  expectBoth(t.dir, t.file("test.phonemap") +
+                        ": the phone map is 1048577 bytes, larger than the 1048576 bytes such a file may have");
 }
 
 TEST(ModelErrors, MissingImage) {
@@ -302,4 +383,22 @@ TEST(ModelErrors, BuilderRejectsOddSizes) {
   EXPECT_EQ(buildError(t), t.images[0].path +
                                ": viseme images are 95x64; a model's images need even sides of at most 4096 px, "
                                "divisible by the flow scale 1");
+}
+
+TEST(ModelErrors, VerifyChecksMaxDisplacementAgainstTheFlows) {
+  TempModel t;
+  t.build();
+  // Every value zeroed: the model still loads (the loader trusts the
+  // manifest it checksums the other files with), but verify must say so.
+  for (const char* row : {"max-displacement-00", "max-displacement-01", "max-displacement-02"})
+    t.setManifest("flows", row, "0.000;0.000;0.000");
+  EXPECT_EQ(loadError(t.dir), "(no error)");
+  cv::Mat flow;
+  FaceModel::load(t.dir)->flow(0, 1, flow);
+  char moves[32];
+  std::snprintf(moves, sizeof moves, "%.3f", maxDisplacement(flow));
+  ASSERT_STRNE(moves, "0.000");
+  EXPECT_EQ(verifyError(t.dir), t.manifest() + ": manifest [flows] max-displacement of a > b is 0.000 px but the flow moves " +
+                                    moves + " px; the manifest was edited or belongs to other flows: rebuild the model "
+                                            "with miketalk-model build");
 }
