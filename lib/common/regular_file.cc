@@ -84,7 +84,8 @@ std::vector<uint8_t> readRegularFile(const std::string& path, const std::string&
   ssize_t more;
   do more = read(f.fd, &extra, 1);
   while (more < 0 && errno == EINTR);
-  if (more > 0) throw Error("the " + what + " grew while it was read; do not change a model while it loads", path);
+  if (more > 0)
+    throw Error("the " + what + " grew while it was read; do not change a model while it loads", path);
   return bytes;
 }
 

@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/error.h"
+#include "flow/flow_metrics.h"
 #include "model/flow_database.h"
 #include "model/loaded_face_model.h"
 #include "model/manifest.h"
