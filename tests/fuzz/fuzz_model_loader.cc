@@ -49,7 +49,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     std::abort();
   }
   while (const gchar* name = g_dir_read_name(listing)) {
-    if (std::string(name) != "manifest.ini") copyFile(source + "/" + name, model_dir + "/" + name);
+    const std::string path = source + "/" + name;
+    if (std::string(name) != "manifest.ini" && g_file_test(path.c_str(), G_FILE_TEST_IS_REGULAR)) copyFile(source + "/" + name, model_dir + "/" + name);
   }
   g_dir_close(listing);
   return 0;

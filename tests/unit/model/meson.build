@@ -2,9 +2,13 @@
 # the default model built at build time (data/models/default).
 test_model_sources = files('test_model_build.cc', 'test_model_errors.cc')
 test_model_depends = []
-if is_variable('default_model')
+# -Ddefault_model=false (the sanitizer build): the model is copied in from
+# the normal build (scripts/ci-sanitize), so these tests still run.
+if is_variable('default_model') or not get_option('default_model')
   test_model_sources += files('test_default_model.cc')
-  test_model_depends += default_model
+  if is_variable('default_model')
+    test_model_depends += default_model
+  endif
 endif
 # Not in parallel with other tests: ResidentMemoryGrowsWithTheFlowsUsed
 # drops the flow database's cached pages first, which the kernel cannot do

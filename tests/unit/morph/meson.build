@@ -3,9 +3,13 @@
 # optical flow.
 test_morph_sources = files('test_pair_morph.cc', 'test_morpher.cc', 'test_morph_quality.cc')
 test_morph_depends = []
-if is_variable('default_model')
+# -Ddefault_model=false (the sanitizer build): the model is copied in from
+# the normal build (scripts/ci-sanitize), so these tests still run.
+if is_variable('default_model') or not get_option('default_model')
   test_morph_sources += files('test_default_model_morph.cc')
-  test_morph_depends += default_model
+  if is_variable('default_model')
+    test_morph_depends += default_model
+  endif
 endif
 test('unit-morph',
   executable('test-morph', test_morph_sources,
