@@ -9,7 +9,10 @@ namespace {
 
 gboolean neverFull(GstDataQueue*, guint, guint, guint64, gpointer) { return FALSE; }
 
-void freeItem(GstDataQueueItem* item) {
+// A GDestroyNotify by its own type: calling a function through a pointer to
+// another function type is undefined (UBSan's -fsanitize=function).
+void freeItem(gpointer data) {
+  auto* item = static_cast<GstDataQueueItem*>(data);
   if (item->object != nullptr) gst_mini_object_unref(item->object);
   g_free(item);
 }
@@ -52,7 +55,7 @@ void VisMorphAudioOut::queueItem(GstMiniObject* object, guint size, GstClockTime
   item->size = size;
   item->duration = duration;
   item->visible = TRUE;
-  item->destroy = reinterpret_cast<GDestroyNotify>(freeItem);
+  item->destroy = freeItem;
   // Refused only while flushing: the data belongs to a stream being flushed away.
   if (!gst_data_queue_push(queue_, item)) item->destroy(item);
 }
