@@ -3,12 +3,15 @@
 // program exits, every GstObject and GstMiniObject the leaks tracer still
 // counts alive is printed and the exit status becomes 1. Test programs that
 // never call gst_deinit() (gtest_main) are checked this way without a change
-// to them (scripts/ci-sanitize runs the element tests under it).
+// to them; programs that call gst_deinit() are checked just before it
+// (scripts/ci-sanitize runs the element tests under it).
 #include <gst/gst.h>
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <cerrno>
 #include <cstring>
 #include <vector>
 
@@ -19,8 +22,13 @@ std::vector<GstStructure*>& keptReports() {
   return *reports;
 }
 
+bool checked = false;
+
 void checkLeaks() {
-  if (!gst_is_initialized()) return;
+  if (checked || !gst_is_initialized()) return;
+  checked = true;
+  // The registry's plugin scanner inherits the preload; it is GStreamer's.
+  if (std::strcmp(program_invocation_short_name, "gst-plugin-scanner") == 0) return;
   GList* tracers = gst_tracing_get_active_tracers();
   bool found = false;
   guint leaked = 0;
@@ -30,9 +38,18 @@ void checkLeaks() {
     GstStructure* live = nullptr;
     g_signal_emit_by_name(l->data, "get-live-objects", &live);
     const GValue* list = live != nullptr ? gst_structure_get_value(live, "live-objects-list") : nullptr;
-    leaked = list != nullptr ? gst_value_list_get_size(list) : 0;
-    for (guint k = 0; k < leaked; ++k) {
-      gchar* text = gst_structure_to_string(gst_value_get_structure(gst_value_list_get_value(list, k)));
+    const guint alive = list != nullptr ? gst_value_list_get_size(list) : 0;
+    for (guint k = 0; k < alive; ++k) {
+      const GstStructure* object = gst_value_get_structure(gst_value_list_get_value(list, k));
+      // Plugins and features a test registers itself (gst_element_register)
+      // belong to the registry, which lives until gst_deinit().
+      const GValue* value = gst_structure_get_value(object, "object");
+      if (value != nullptr && (g_type_is_a(G_VALUE_TYPE(value), GST_TYPE_PLUGIN_FEATURE) ||
+                               g_type_is_a(G_VALUE_TYPE(value), GST_TYPE_PLUGIN))) {
+        continue;
+      }
+      ++leaked;
+      gchar* text = gst_structure_to_string(object);
       std::fprintf(stderr, "leak-check: alive at exit: %s\n", text);
       g_free(text);
     }
@@ -57,3 +74,12 @@ void checkLeaks() {
 __attribute__((constructor)) void registerLeakCheck() { std::atexit(checkLeaks); }
 
 }  // namespace
+
+// A program that calls gst_deinit() itself is checked just before it: after
+// it, the tracer is gone.
+extern "C" void gst_deinit(void) {
+  checkLeaks();
+  using Deinit = void (*)();
+  auto real = reinterpret_cast<Deinit>(dlsym(RTLD_NEXT, "gst_deinit"));
+  if (real != nullptr) real();
+}

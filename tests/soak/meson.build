@@ -26,4 +26,5 @@ if is_variable('default_model') or not get_option('default_model')
 endif
 
 # Preloaded into the element tests by scripts/ci-sanitize's leaks pass.
-leak_check_preload = shared_module('leak-check-preload', files('leak_check_preload.cc'), dependencies : [gst_dep])
+leak_check_preload = shared_module('leak-check-preload', files('leak_check_preload.cc'),
+  dependencies : [gst_dep, cxx.find_library('dl', required : false)])
