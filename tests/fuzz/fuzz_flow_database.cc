@@ -26,7 +26,9 @@ namespace {
 
 std::string database_path;
 
-uint32_t get32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
+uint32_t get32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
 uint64_t get64(const uint8_t* p) { return uint64_t(get32(p)) | uint64_t(get32(p + 4)) << 32; }
 
 void sha256(const uint8_t* a, size_t a_size, const uint8_t* b, size_t b_size, uint8_t* out) {
@@ -50,7 +52,8 @@ void fixChecksums(std::vector<uint8_t>& file) {
   for (uint64_t k = 0; k < count; ++k) {
     uint8_t* e = index + k * miketalk::kFlowDatabaseEntrySize;
     const uint64_t offset = get64(e + 16), length = get64(e + 24);
-    if (offset <= file.size() && length <= file.size() - offset) sha256(h + offset, length, nullptr, 0, e + 32);
+    if (offset <= file.size() && length <= file.size() - offset)
+      sha256(h + offset, length, nullptr, 0, e + 32);
   }
   // The header checksum covers the entries' checksums: computed last.
   sha256(h, 64, index, count * miketalk::kFlowDatabaseEntrySize, h + 64);
@@ -69,8 +72,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<uint8_t> file(data, data + size);
   fixChecksums(file);
-  if (!g_file_set_contents(database_path.c_str(), reinterpret_cast<const gchar*>(file.data()), gssize(file.size()),
-                           nullptr)) {
+  if (!g_file_set_contents(database_path.c_str(), reinterpret_cast<const gchar*>(file.data()),
+                           gssize(file.size()), nullptr)) {
     std::abort();
   }
   // What the manifest would say: taken from the header, bounded like the

@@ -35,7 +35,8 @@ void copyFile(const std::string& from, const std::string& to) {
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const char* data_dir = g_getenv("MIKETALK_DATA_DIR");
   if (data_dir == nullptr) {
-    std::fprintf(stderr, "fuzz_model_loader: set MIKETALK_DATA_DIR to a data directory with models/default\n");
+    std::fprintf(stderr,
+                 "fuzz_model_loader: set MIKETALK_DATA_DIR to a data directory with models/default\n");
     std::abort();
   }
   const std::string source = std::string(data_dir) + "/models/default";
@@ -50,7 +51,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   }
   while (const gchar* name = g_dir_read_name(listing)) {
     const std::string path = source + "/" + name;
-    if (std::string(name) != "manifest.ini" && g_file_test(path.c_str(), G_FILE_TEST_IS_REGULAR)) copyFile(source + "/" + name, model_dir + "/" + name);
+    if (std::string(name) != "manifest.ini" && g_file_test(path.c_str(), G_FILE_TEST_IS_REGULAR))
+      copyFile(source + "/" + name, model_dir + "/" + name);
   }
   g_dir_close(listing);
   return 0;

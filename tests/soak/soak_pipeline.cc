@@ -36,8 +36,9 @@ SoakPipeline::SoakPipeline(const std::string& launch) {
       continue;
     }
     GstPad* pad = gst_element_get_static_pad(sink, "sink");
-    gst_pad_add_probe(pad, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_BOTH |
-                                           GST_PAD_PROBE_TYPE_EVENT_FLUSH),
+    gst_pad_add_probe(pad,
+                      GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_BOTH |
+                                      GST_PAD_PROBE_TYPE_EVENT_FLUSH),
                       &SoakPipeline::probe, this, nullptr);
     g_object_set_data(G_OBJECT(pad), "soak-video", GINT_TO_POINTER(std::strcmp(name, "video") == 0));
     gst_object_unref(pad);
@@ -57,14 +58,15 @@ GstElement* SoakPipeline::byName(const char* name) const {
 
 GstStateChangeReturn SoakPipeline::setState(GstState state) {
   GstStateChangeReturn ret = gst_element_set_state(pipeline_, state);
-  if (ret == GST_STATE_CHANGE_ASYNC) ret = gst_element_get_state(pipeline_, nullptr, nullptr, GST_CLOCK_TIME_NONE);
+  if (ret == GST_STATE_CHANGE_ASYNC)
+    ret = gst_element_get_state(pipeline_, nullptr, nullptr, GST_CLOCK_TIME_NONE);
   return ret;
 }
 
 GstMessage* SoakPipeline::waitEosOrError() {
   GstBus* bus = gst_element_get_bus(pipeline_);
-  GstMessage* message =
-      gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  GstMessage* message = gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
+                                                   GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
   gst_object_unref(bus);
   return message;
 }
@@ -182,7 +184,8 @@ std::string defaultModelDir() {
   const char* data = g_getenv("MIKETALK_DATA_DIR");
   EXPECT_NE(data, nullptr) << "MIKETALK_DATA_DIR is not set (meson test sets it)";
   const std::string dir = std::string(data != nullptr ? data : "") + "/models/default";
-  EXPECT_TRUE(g_file_test((dir + "/manifest.ini").c_str(), G_FILE_TEST_IS_REGULAR)) << "no default model in " << dir;
+  EXPECT_TRUE(g_file_test((dir + "/manifest.ini").c_str(), G_FILE_TEST_IS_REGULAR))
+      << "no default model in " << dir;
   return dir;
 }
 

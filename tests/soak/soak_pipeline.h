@@ -18,10 +18,10 @@ namespace soak {
 
 // What one sink received since the last flush-stop (and in all).
 struct SinkRecord {
-  std::vector<GstClockTime> pts;  // of the buffers since the last flush-stop
-  uint64_t bytes = 0;              // since the last flush-stop
+  std::vector<GstClockTime> pts;           // of the buffers since the last flush-stop
+  uint64_t bytes = 0;                      // since the last flush-stop
   uint64_t hash = 1469598103934665603ull;  // FNV-1a over PTS and bytes, since the last flush-stop
-  uint64_t buffers_total = 0;      // every buffer, flushes or not
+  uint64_t buffers_total = 0;              // every buffer, flushes or not
   int flush_stops = 0;
   bool eos = false;
   GstSegment segment{};  // the last one

@@ -28,7 +28,8 @@ using soak::SoakPipeline;
 
 // One sentence of about 4 s: Festival makes it one utterance.
 const char* kLongSentence =
-    "Peter picked a peck of pickled peppers on a bright morning in May while Bob bought a big map of the moon";
+    "Peter picked a peck of pickled peppers on a bright morning in May while Bob bought a big map of the "
+    "moon";
 // Three sentences: several utterances, so EOS, state changes and unlinking
 // land while Festival still has text to speak.
 const char* kThreeSentences =
@@ -132,10 +133,11 @@ void soakCycles(bool live) {
   const long rss_after = soak::residentKiB();
   std::string after_report;
   const long objects_after = soak::liveObjects(&after_report);
-  std::printf("%s: %d cycles, VmRSS %ld KiB after the first, %ld KiB after the last (%+ld KiB); "
-              "%ld objects alive after the first cycle, %ld after the last\n",
-              live ? "live" : "non-live", n, rss_before, rss_after, rss_after - rss_before, objects_before,
-              objects_after);
+  std::printf(
+      "%s: %d cycles, VmRSS %ld KiB after the first, %ld KiB after the last (%+ld KiB); "
+      "%ld objects alive after the first cycle, %ld after the last\n",
+      live ? "live" : "non-live", n, rss_before, rss_after, rss_after - rss_before, objects_before,
+      objects_after);
   EXPECT_EQ(objects_after, objects_before) << "alive after the first cycle:\n"
                                            << before_report << "alive after the last:\n"
                                            << after_report;
@@ -155,7 +157,8 @@ TEST(Soak, FourPipelinesInFourThreads) {
   ASSERT_NE(tmp, nullptr);
   const std::string root = tmp;
   g_free(tmp);
-  const std::vector<std::string> texts = {"Hello world.", "Bob bought a big map.", "Peter picked a peck of peppers.",
+  const std::vector<std::string> texts = {"Hello world.", "Bob bought a big map.",
+                                          "Peter picked a peck of peppers.",
                                           "The quick brown fox jumps over the lazy dog."};
   std::vector<std::string> lines;
   for (size_t i = 0; i < texts.size(); ++i) {
@@ -182,7 +185,8 @@ TEST(Soak, FourPipelinesInFourThreads) {
   for (size_t i = 0; i < lines.size(); ++i) {
     const std::string dir = root + "/model-" + std::to_string(i);
     GDir* d = g_dir_open(dir.c_str(), 0, nullptr);
-    while (const gchar* name = d != nullptr ? g_dir_read_name(d) : nullptr) g_unlink((dir + "/" + name).c_str());
+    while (const gchar* name = d != nullptr ? g_dir_read_name(d) : nullptr)
+      g_unlink((dir + "/" + name).c_str());
     if (d != nullptr) g_dir_close(d);
     g_rmdir(dir.c_str());
   }
@@ -215,7 +219,8 @@ TEST(Soak, DISABLED_FlushingSeekEvery200ms) {
   }
   ASSERT_GT(reference.video.pts.size(), 30u);
   const GstClockTime end = reference.video.pts.back();
-  std::printf("reference: %zu frames, last at %" GST_TIME_FORMAT ", %zu audio buffers, last at %" GST_TIME_FORMAT "\n",
+  std::printf("reference: %zu frames, last at %" GST_TIME_FORMAT
+              ", %zu audio buffers, last at %" GST_TIME_FORMAT "\n",
               reference.video.pts.size(), GST_TIME_ARGS(end), reference.audio.pts.size(),
               GST_TIME_ARGS(reference.audio.pts.back()));
   constexpr GstClockTime kStep = 200 * GST_MSECOND;
@@ -251,7 +256,8 @@ TEST(Soak, DISABLED_FlushingSeekEvery200ms) {
     }
     if (target != GST_CLOCK_TIME_NONE) {
       ASSERT_TRUE(gst_element_seek_simple(p.pipeline(), GST_FORMAT_TIME,
-                                          GstSeekFlags(GST_SEEK_FLAG_FLUSH | GST_SEEK_FLAG_ACCURATE), gint64(target)))
+                                          GstSeekFlags(GST_SEEK_FLAG_FLUSH | GST_SEEK_FLAG_ACCURATE),
+                                          gint64(target)))
           << "seek to " << target;
       ++seeks;
       last_target = target;
