@@ -117,12 +117,33 @@ void cycle(SoakPipeline& p, int k) {
 // of the utterance's audio (about 36 KiB) within 450.
 constexpr long kRssGrowthBoundKiB = 16 * 1024;
 
+// ASan holds freed memory in its quarantine (up to 256 MiB by design), so
+// resident memory says nothing there; LeakSanitizer checks leaks instead.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kRssMeaningful = false;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kRssMeaningful = false;
+#else
+constexpr bool kRssMeaningful = true;
+#endif
+#else
+constexpr bool kRssMeaningful = true;
+#endif
+
+// Live objects once every pad task thread has finished: a stopped task is
+// released by its thread as it exits, which may come after set_state returns.
+long settledLiveObjects(std::string* report) {
+  gst_task_cleanup_all();
+  return soak::liveObjects(report);
+}
+
 void soakCycles(bool live) {
   SoakPipeline p(launchLine("Hello world", live ? "is-live=true" : ""));
   ASSERT_FALSE(::testing::Test::HasFailure());
   cycle(p, 0);  // warm-up
   std::string before_report;
-  const long objects_before = soak::liveObjects(&before_report);
+  const long objects_before = settledLiveObjects(&before_report);
   ASSERT_GE(objects_before, 0) << "the leaks tracer is not active";
   const long rss_before = soak::residentKiB();
   const int n = cycles();
@@ -132,7 +153,7 @@ void soakCycles(bool live) {
   }
   const long rss_after = soak::residentKiB();
   std::string after_report;
-  const long objects_after = soak::liveObjects(&after_report);
+  const long objects_after = settledLiveObjects(&after_report);
   std::printf(
       "%s: %d cycles, VmRSS %ld KiB after the first, %ld KiB after the last (%+ld KiB); "
       "%ld objects alive after the first cycle, %ld after the last\n",
@@ -141,7 +162,7 @@ void soakCycles(bool live) {
   EXPECT_EQ(objects_after, objects_before) << "alive after the first cycle:\n"
                                            << before_report << "alive after the last:\n"
                                            << after_report;
-  EXPECT_LE(rss_after - rss_before, kRssGrowthBoundKiB);
+  if (kRssMeaningful) EXPECT_LE(rss_after - rss_before, kRssGrowthBoundKiB);
 }
 
 TEST(Soak, CyclesNullPlayingNull) { soakCycles(false); }
