@@ -6,3 +6,4 @@ element_test_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'registry.b
 element_test_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
 subdir('festivalsrc')
 subdir('vismorph')
+subdir('speechalign')

@@ -1,0 +1,6 @@
+# GstHarness tests of speechalign (the plugin from the build tree).
+speechalign_gtest_dep = dependency('gtest', main : false)
+test('elements-speechalign',
+  executable('test-speechalign', files('test_speechalign.cc'),
+    dependencies : [timeline_event_dep, gstcheck_dep, gst_dep, speechalign_gtest_dep]),
+  env : element_test_env, suite : 'elements', protocol : 'gtest', depends : gstmiketalk, timeout : 120)

@@ -1,0 +1,336 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// GstHarness tests of speechalign (the plugin from the build tree): the audio
+// leaves unchanged (the same buffers, PTS, durations and bytes), each
+// utterance's miketalk/utterance event comes before its first buffer, and bad
+// input warns, names the file, and still lets every sample through.
+#include <glib/gstdio.h>
+#include <gst/check/gstharness.h>
+#include <gst/gst.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "timeline-event.h"
+
+namespace {
+
+constexpr int kRate = 16000;
+constexpr int kBufferSamples = 1600;  // 100 ms
+
+class TempDir {
+ public:
+  TempDir() : path_(g_dir_make_tmp("speechalign-test-XXXXXX", nullptr)) {}
+  ~TempDir() {
+    for (const auto& f : files_) g_remove(f.c_str());
+    g_rmdir(path_);
+    g_free(path_);
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    std::string p = std::string(path_) + "/" + name;
+    std::ofstream(p, std::ios::binary) << text;
+    files_.push_back(p);
+    return p;
+  }
+
+ private:
+  gchar* path_;
+  std::vector<std::string> files_;
+};
+
+// "hello" at 0.25-0.70 s, a pause to 1.2 s (HTK units of 100 ns).
+const char* kHelloLab =
+    "0 2500000 sil\n2500000 3300000 hh\n3300000 4000000 ax\n4000000 5000000 l\n5000000 7000000 ow\n"
+    "7000000 12000000 sil\n";
+
+// The order of what leaves speechalign's src pad, as a pad probe sees it
+// (the harness queues events and buffers apart): "E<id>" for an utterance
+// event, "T" for a tag event, "B<n>" for the n-th buffer.
+GstPadProbeReturn recordOrder(GstPad*, GstPadProbeInfo* info, gpointer data) {
+  auto* order = static_cast<std::vector<std::string>*>(data);
+  if (GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_BUFFER) {
+    int n = 0;
+    for (const auto& o : *order) n += o[0] == 'B';
+    order->push_back("B" + std::to_string(n));
+  } else if (GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM) {
+    GstEvent* e = GST_PAD_PROBE_INFO_EVENT(info);
+    if (GST_EVENT_TYPE(e) == GST_EVENT_TAG) order->push_back("T");
+    if (miketalk::isUtteranceEvent(e)) {
+      guint64 id = 0;
+      gst_structure_get_uint64(gst_event_get_structure(e), "id", &id);
+      order->push_back("E" + std::to_string(id));
+    }
+  }
+  return GST_PAD_PROBE_OK;
+}
+
+struct Harnessed {
+  GstHarness* h = nullptr;
+  GstBus* bus = nullptr;
+  std::vector<std::string> order;
+  Harnessed(const std::string& labels, const char* format = nullptr) {
+    GstElement* e = gst_element_factory_make("speechalign", nullptr);
+    EXPECT_NE(e, nullptr);
+    if (!labels.empty()) g_object_set(e, "labels-location", labels.c_str(), nullptr);
+    if (format != nullptr) g_object_set(e, "labels-format", format, nullptr);
+    bus = gst_bus_new();
+    gst_element_set_bus(e, bus);
+    h = gst_harness_new_with_element(e, "sink", "src");
+    GstPad* src = gst_element_get_static_pad(e, "src");
+    gst_pad_add_probe(
+        src, static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+        recordOrder, &order, nullptr);
+    gst_object_unref(src);
+    gst_object_unref(e);
+    gst_harness_play(h);
+    gst_harness_set_src_caps_str(h, "audio/x-raw, format=S16LE, channels=1, rate=16000, layout=interleaved");
+  }
+  ~Harnessed() {
+    gst_harness_teardown(h);
+    gst_object_unref(bus);
+  }
+  std::vector<std::string> warnings() {
+    std::vector<std::string> out;
+    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+      GError* err = nullptr;
+      gst_message_parse_warning(m, &err, nullptr);
+      out.push_back(err->message);
+      g_error_free(err);
+      gst_message_unref(m);
+    }
+    return out;
+  }
+  int utteranceMessages() {
+    int n = 0;
+    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT)) {
+      if (gst_structure_has_name(gst_message_get_structure(m), "miketalk/utterance")) ++n;
+      gst_message_unref(m);
+    }
+    return n;
+  }
+};
+
+// Buffer k: 100 ms of a ramp that differs per buffer, PTS k * 100 ms.
+GstBuffer* audioBuffer(int k) {
+  std::vector<int16_t> s(kBufferSamples);
+  for (int i = 0; i < kBufferSamples; ++i) s[i] = static_cast<int16_t>(k * 1000 + i);
+  GstBuffer* b = gst_buffer_new_memdup(s.data(), s.size() * sizeof(int16_t));
+  GST_BUFFER_PTS(b) = k * 100 * GST_MSECOND;
+  GST_BUFFER_DURATION(b) = 100 * GST_MSECOND;
+  return b;
+}
+
+// What came out: the utterance timelines and how many buffers are unchanged.
+struct Output {
+  std::vector<miketalk::UtteranceTimeline> timelines;
+  std::vector<GstClockTime> starts;
+  int buffers_ok = 0;  // buffers equal to what went in (PTS, duration, bytes)
+};
+
+Output drain(GstHarness* h, int pushed) {
+  Output out;
+  int buffers = 0;
+  for (;;) {
+    // Events first: everything up to the next buffer.
+    while (GstEvent* e = gst_harness_try_pull_event(h)) {
+      if (miketalk::isUtteranceEvent(e)) {
+        miketalk::UtteranceTimeline t;
+        GstClockTime start;
+        std::string error;
+        EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &t, &start, &error)) << error;
+        out.timelines.push_back(t);
+        out.starts.push_back(start);
+      }
+      gst_event_unref(e);
+    }
+    GstBuffer* b = gst_harness_try_pull(h);
+    if (b == nullptr) break;
+    GstBuffer* expect = audioBuffer(buffers);
+    if (GST_BUFFER_PTS(b) == GST_BUFFER_PTS(expect) &&
+        GST_BUFFER_DURATION(b) == GST_BUFFER_DURATION(expect) &&
+        gst_buffer_memcmp(
+            b, 0,
+            [&] {
+              static std::vector<int16_t> s;
+              s.assign(kBufferSamples, 0);
+              gst_buffer_extract(expect, 0, s.data(), s.size() * 2);
+              return s.data();
+            }(),
+            kBufferSamples * 2) == 0)
+      ++out.buffers_ok;
+    gst_buffer_unref(expect);
+    gst_buffer_unref(b);
+    ++buffers;
+  }
+  EXPECT_EQ(buffers, pushed);
+  return out;
+}
+
+void pushAll(GstHarness* h, int n) {
+  for (int k = 0; k < n; ++k) ASSERT_EQ(gst_harness_push(h, audioBuffer(k)), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+}
+
+TEST(SpeechAlign, LabelModeCutsAtThePauseAndPassesEveryBuffer) {
+  TempDir dir;
+  Harnessed r(dir.write("hello.lab", kHelloLab));
+  pushAll(r.h, 12);
+  Output out = drain(r.h, 12);
+  // hello ends at 0.7 s, the end of buffer 6: the first utterance is
+  // buffers 0-6, the pause after it the second.
+  EXPECT_EQ(r.order, (std::vector<std::string>{"E0", "B0", "B1", "B2", "B3", "B4", "B5", "B6", "E1", "B7",
+                                               "B8", "B9", "B10", "B11"}));
+  EXPECT_EQ(out.buffers_ok, 12);
+  ASSERT_EQ(out.timelines.size(), 2u);
+  const auto& t = out.timelines[0];
+  EXPECT_EQ(out.starts[0], 0u);
+  EXPECT_EQ(t.samples, 7 * kBufferSamples);
+  EXPECT_EQ(t.sample_rate, kRate);
+  EXPECT_EQ(t.phone_set, "radio");
+  std::vector<std::string> names;
+  for (const auto& p : t.phones) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"pau", "hh", "ax", "l", "ow"}));
+  EXPECT_EQ(t.phones[1].start_ns, 250000000);
+  EXPECT_EQ(t.phones.back().end_ns, 700000000);
+  EXPECT_EQ(out.starts[1], 700000000u);
+  EXPECT_EQ(out.timelines[1].samples, 5 * kBufferSamples);
+  EXPECT_EQ(out.timelines[1].phones.size(), 1u);
+  EXPECT_EQ(r.utteranceMessages(), 2);
+  EXPECT_TRUE(r.warnings().empty());
+}
+
+TEST(SpeechAlign, MaxHoldTimeCutsLongSpeech) {
+  TempDir dir;
+  Harnessed r(dir.write("long.lab", "0 20000000 aa\n"));  // 2 s of one vowel, no pause
+  g_object_set(r.h->element, "max-hold-time", static_cast<guint64>(500 * GST_MSECOND), nullptr);
+  // The setting is read at caps; send them again so the new hold applies.
+  gst_harness_set_src_caps_str(r.h, "audio/x-raw, format=S16LE, channels=1, rate=8000, layout=interleaved");
+  gst_harness_set_src_caps_str(r.h, "audio/x-raw, format=S16LE, channels=1, rate=16000, layout=interleaved");
+  pushAll(r.h, 12);
+  Output out = drain(r.h, 12);
+  EXPECT_EQ(r.order, (std::vector<std::string>{"E0", "B0", "B1", "B2", "B3", "B4", "E1", "B5", "B6", "B7",
+                                               "B8", "B9", "E2", "B10", "B11"}));
+  EXPECT_EQ(out.buffers_ok, 12);
+}
+
+TEST(SpeechAlign, BadLabelFileWarnsAndSendsTheMouthAtRest) {
+  TempDir dir;
+  std::string path = dir.write("bad.lab", "0 2000000 hh\n4000000 5000000 ax\n1000000 2000000 l\n");
+  Harnessed r(path);
+  std::vector<std::string> w = r.warnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0], path +
+                      ":3: the label 'l' starts at 0.100000 s, before the label 'ax' of line 2 (0.400000 s); "
+                      "labels must be sorted by time. The audio passes through with the mouth at rest.");
+  pushAll(r.h, 5);
+  Output out = drain(r.h, 5);
+  // Nothing held: each buffer announced as silence.
+  EXPECT_EQ(r.order, (std::vector<std::string>{"E0", "B0", "E1", "B1", "E2", "B2", "E3", "B3", "E4", "B4"}));
+  EXPECT_EQ(out.buffers_ok, 5);
+  for (const auto& t : out.timelines) {
+    ASSERT_EQ(t.phones.size(), 1u);
+    EXPECT_EQ(t.phones[0].name, "pau");
+    EXPECT_EQ(t.samples, kBufferSamples);
+  }
+}
+
+TEST(SpeechAlign, NoLabelsWarnsSayingWhatToSet) {
+  Harnessed r("");
+  std::vector<std::string> w = r.warnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0],
+            "speechalign has no timing to send: set labels-location to a label file. The audio passes "
+            "through with the mouth at rest.");
+  pushAll(r.h, 3);
+  EXPECT_EQ(drain(r.h, 3).buffers_ok, 3);
+}
+
+TEST(SpeechAlign, UnknownFormatNameWarnsAndPassesAudio) {
+  TempDir dir;
+  std::string path = dir.write("notes.txt", "this is prose\n");
+  Harnessed r(path);
+  std::vector<std::string> w = r.warnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0],
+            path +
+                ": speechalign could not tell the format of this label file; set labels-format to one of "
+                "auto, textgrid, htk, audacity, festival-segs, polly, azure, rhubarb-tsv, rhubarb-json. The "
+                "audio passes through with the mouth at rest.");
+  pushAll(r.h, 2);
+  EXPECT_EQ(drain(r.h, 2).buffers_ok, 2);
+}
+
+TEST(SpeechAlign, BadLabelsFormatPropertyIsRefused) {
+  GstElement* e = gst_element_factory_make("speechalign", nullptr);
+  GstBus* bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  g_object_set(e, "labels-format", "srt", nullptr);
+  gchar* f = nullptr;
+  g_object_get(e, "labels-format", &f, nullptr);
+  EXPECT_STREQ(f, "auto");
+  g_free(f);
+  GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING);
+  ASSERT_NE(m, nullptr);
+  GError* err = nullptr;
+  gst_message_parse_warning(m, &err, nullptr);
+  EXPECT_EQ(std::string(err->message),
+            "labels-format 'srt' is not one of auto, textgrid, htk, audacity, festival-segs, polly, azure, "
+            "rhubarb-tsv, rhubarb-json; it stays 'auto'.");
+  g_error_free(err);
+  gst_message_unref(m);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_object_unref(e);
+}
+
+TEST(SpeechAlign, LabelsPastTheAudiosEndWarnAtEos) {
+  TempDir dir;
+  std::string path = dir.write("hello.lab", kHelloLab);
+  Harnessed r(path);
+  pushAll(r.h, 9);  // 0.9 s of audio; the labels go to 1.2 s
+  Output out = drain(r.h, 9);
+  EXPECT_EQ(out.buffers_ok, 9);
+  std::vector<std::string> w = r.warnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0],
+            path +
+                ": the labels go on to 1.200 s but the audio ends at 0.900 s; the labels past the audio's "
+                "end were not used. Are they the labels of this recording?");
+}
+
+TEST(SpeechAlign, OtherSerializedEventsKeepTheirPlace) {
+  TempDir dir;
+  Harnessed r(dir.write("hello.lab", kHelloLab));
+  ASSERT_EQ(gst_harness_push(r.h, audioBuffer(0)), GST_FLOW_OK);
+  GstTagList* tags = gst_tag_list_new(GST_TAG_TITLE, "voice-over", nullptr);
+  ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_tag(tags)));
+  for (int k = 1; k < 12; ++k) ASSERT_EQ(gst_harness_push(r.h, audioBuffer(k)), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
+  // The tag event comes out after buffer 0, before buffer 1.
+  drain(r.h, 12);
+  EXPECT_EQ(r.order, (std::vector<std::string>{"E0", "B0", "T", "B1", "B2", "B3", "B4", "B5", "B6", "E1",
+                                               "B7", "B8", "B9", "B10", "B11"}));
+}
+
+TEST(SpeechAlign, LatencyQueryAddsTheHoldBack) {
+  TempDir dir;
+  Harnessed r(dir.write("hello.lab", kHelloLab));
+  GstQuery* q = gst_query_new_latency();
+  // The harness's upstream answers live with 0 latency.
+  gst_harness_set_upstream_latency(r.h, 0);
+  ASSERT_TRUE(gst_pad_peer_query(r.h->sinkpad, q));
+  gboolean live;
+  GstClockTime min, max;
+  gst_query_parse_latency(q, &live, &min, &max);
+  EXPECT_EQ(min, 10 * GST_SECOND);
+  gst_query_unref(q);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gst_init(&argc, &argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
