@@ -12,6 +12,7 @@
 // when no streaming thread runs.
 #include "speechalign.h"
 
+#include <glib/gstdio.h>
 #include <gst/audio/audio.h>
 
 #include <deque>
@@ -21,6 +22,7 @@
 
 #include "align/label_formats.h"
 #include "align/label_timeline.h"
+#include "align/sphinx_aligner.h"
 #include "common/error.h"
 #include "locks.h"
 #include "timeline-event.h"
@@ -34,9 +36,24 @@ namespace {
 constexpr guint64 kDefaultMaxHold = 10 * GST_SECOND;
 constexpr const char* kVoice = "speechalign";  // the event's `voice`: no Festival voice spoke this
 
-enum { PROP_0, PROP_LABELS_LOCATION, PROP_LABELS_FORMAT, PROP_MAX_HOLD_TIME };
+// A transcript is aligned to the whole stream at EOS; past this much audio
+// the stream goes on with neutral timelines (long-file chunking is not
+// written yet: docs/speechalign.md).
+constexpr guint64 kMaxTranscriptAudio = 10 * 60 * GST_SECOND;
+constexpr gsize kMaxTranscriptBytes = 1 << 20;
+
+enum {
+  PROP_0,
+  PROP_LABELS_LOCATION,
+  PROP_LABELS_FORMAT,
+  PROP_MAX_HOLD_TIME,
+  PROP_TRANSCRIPT,
+  PROP_TRANSCRIPT_LOCATION
+};
 
 struct Settings {
+  std::string transcript;
+  std::string transcript_location;
   std::string labels_location;
   std::string labels_format = "auto";
   guint64 max_hold = kDefaultMaxHold;
@@ -45,6 +62,8 @@ struct Settings {
 struct State {
   std::shared_ptr<const miketalk::LabelTrack> labels;  // null: every utterance neutral
   std::optional<miketalk::LabelTimeline> timeline;     // labels at the negotiated rate
+  std::optional<std::string> transcript;               // aligned at EOS when set (and no labels)
+  bool transcript_overflow = false;                    // too much audio held: neutral from then on
   int rate = 0;
   int64_t max_hold_samples = 0;
   int64_t position = -1;  // sample index of the next input sample; -1 before the first buffer
@@ -64,6 +83,8 @@ struct State {
     clearHeld();
     labels = std::move(o.labels);
     timeline = std::move(o.timeline);
+    transcript = std::move(o.transcript);
+    transcript_overflow = o.transcript_overflow;
     rate = o.rate;
     max_hold_samples = o.max_hold_samples;
     position = o.position;
@@ -120,8 +141,12 @@ std::shared_ptr<const miketalk::LabelTrack> loadLabels(GstSpeechAlign* self) {
     s = *self->settings;
   }
   try {
+    if (s.labels_location.empty() && (!s.transcript.empty() || !s.transcript_location.empty()))
+      return nullptr;
     if (s.labels_location.empty())
-      throw miketalk::Error("speechalign has no timing to send: set labels-location to a label file");
+      throw miketalk::Error(
+          "speechalign has no timing to send: set labels-location to a label file, or transcript or "
+          "transcript-location to the words spoken");
     auto format = miketalk::labelFormatFromName(s.labels_format);
     if (!format)
       throw miketalk::Error("labels-format '" + s.labels_format + "' is not one of " +
@@ -139,17 +164,87 @@ std::shared_ptr<const miketalk::LabelTrack> loadLabels(GstSpeechAlign* self) {
   return nullptr;
 }
 
-GstFlowReturn pushEvent(GstSpeechAlign* self, GstEvent* event) {
-  return gst_pad_push_event(self->srcpad, event) ? GST_FLOW_OK
-                                                 : GST_FLOW_OK;  // a refused event is not an error
+// The transcript the settings give (transcript-location read now), or
+// nullopt (with a warning when the file cannot be used).
+std::optional<std::string> loadTranscript(GstSpeechAlign* self) {
+  Settings s;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    s = *self->settings;
+  }
+  if (!s.labels_location.empty() || (s.transcript.empty() && s.transcript_location.empty()))
+    return std::nullopt;
+  if (s.transcript_location.empty()) return s.transcript;
+  GStatBuf st;
+  gchar* text = nullptr;
+  gsize length = 0;
+  GError* error = nullptr;
+  std::string problem;
+  if (g_stat(s.transcript_location.c_str(), &st) != 0)
+    problem = "the transcript file cannot be opened; check transcript-location";
+  else if (static_cast<guint64>(st.st_size) > kMaxTranscriptBytes)
+    problem = "the transcript file is " + std::to_string(static_cast<guint64>(st.st_size)) +
+              " bytes; transcripts over 1 MiB are refused (is this the audio?)";
+  else if (!g_file_get_contents(s.transcript_location.c_str(), &text, &length, &error))
+    problem = std::string("the transcript file cannot be read (") + error->message + ")";
+  else if (!g_utf8_validate(text, static_cast<gssize>(length), nullptr))
+    problem = "the transcript file is not UTF-8 text; save it as UTF-8";
+  g_clear_error(&error);
+  if (!problem.empty()) {
+    g_free(text);
+    GST_ELEMENT_WARNING(self, RESOURCE, READ,
+                        ("%s: %s. The audio passes through with the mouth at rest.",
+                         s.transcript_location.c_str(), problem.c_str()),
+                        (nullptr));
+    return std::nullopt;
+  }
+  std::string t(text, length);
+  g_free(text);
+  return t;
+}
+
+void pushEvent(GstSpeechAlign* self, GstEvent* event) {
+  gst_pad_push_event(self->srcpad, event);  // a refused event is not an error: the audio still goes
+}
+
+// Aligns the held audio to the transcript; on failure a warning naming the
+// utterance and why, and the neutral timeline.
+miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self) {
+  State& st = *self->state;
+  const uint64_t id = st.next_id++;
+  std::vector<int16_t> samples;
+  samples.reserve(static_cast<size_t>(st.position - st.held_begin));
+  for (GstMiniObject* m : st.held) {
+    if (!GST_IS_BUFFER(m)) continue;
+    GstMapInfo map;
+    if (!gst_buffer_map(GST_BUFFER(m), &map, GST_MAP_READ)) continue;
+    const auto* d = reinterpret_cast<const int16_t*>(map.data);
+    samples.insert(samples.end(), d, d + map.size / sizeof(int16_t));
+    gst_buffer_unmap(GST_BUFFER(m), &map);
+  }
+  try {
+    miketalk::SphinxAligner aligner(st.rate);  // one per utterance (sphinx_aligner.h)
+    return aligner.align(samples.data(), static_cast<int64_t>(samples.size()), *st.transcript, id).timeline;
+  } catch (const std::exception& e) {
+    const auto* me = dynamic_cast<const miketalk::Error*>(&e);
+    GST_ELEMENT_WARNING(
+        self, STREAM, FAILED,
+        ("utterance %" G_GUINT64_FORMAT " (%.3f s of audio from %.3f s) was not aligned: %s. It goes "
+         "out with the mouth at rest.",
+         id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
+         me != nullptr ? me->describe().c_str() : e.what()),
+        ("transcript: %s", st.transcript->c_str()));
+  }
+  return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
 }
 
 // Sends the held utterance: its event (and bus message), then what was held.
 GstFlowReturn flushHeld(GstSpeechAlign* self) {
   State& st = *self->state;
   GstFlowReturn ret = GST_FLOW_OK;
-  if (st.held_has_buffer && st.timeline) {
-    miketalk::UtteranceTimeline t = st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice);
+  if (st.held_has_buffer && (st.timeline || st.transcript)) {
+    miketalk::UtteranceTimeline t =
+        st.timeline ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice) : alignHeld(self);
     GstClockTime start = GST_CLOCK_TIME_IS_VALID(st.held_pts)
                              ? st.held_pts
                              : miketalk::scaleFloor(st.held_begin, GST_SECOND, st.rate);
@@ -192,6 +287,32 @@ GstFlowReturn sinkChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
     }
     st.position = GST_CLOCK_TIME_IS_VALID(pts) ? miketalk::nsToNearestSample(pts, st.rate)
                                                : std::max<int64_t>(st.position, 0);
+  }
+  if (st.transcript && !st.transcript_overflow) {
+    // The whole stream is one utterance, aligned at EOS.
+    if (!st.held_has_buffer) {
+      st.held_begin = st.position;
+      st.held_pts = pts;
+      st.held_has_buffer = true;
+    }
+    st.held.push_back(GST_MINI_OBJECT(buffer));
+    st.position += n;
+    if (st.position - st.held_begin > miketalk::scaleFloor(kMaxTranscriptAudio, st.rate, GST_SECOND)) {
+      st.transcript_overflow = true;
+      GST_ELEMENT_WARNING(
+          self, STREAM, FAILED,
+          ("the audio is longer than the %d minutes speechalign aligns to one transcript; it goes "
+           "out with the mouth at rest. Cut it, or use a label file.",
+           static_cast<int>(kMaxTranscriptAudio / (60 * GST_SECOND))),
+          (nullptr));
+      st.transcript.reset();
+      miketalk::UtteranceTimeline t =
+          miketalk::neutralTimeline(st.position - st.held_begin, st.rate, st.next_id++, kVoice);
+      pushEvent(self, miketalk::utteranceEventNew(t, GST_CLOCK_TIME_IS_VALID(st.held_pts) ? st.held_pts : 0));
+      st.held_has_buffer = false;
+      return flushHeld(self);
+    }
+    return GST_FLOW_OK;
   }
   if (!st.timeline) {
     // No timing: each buffer is announced as silence (the mouth at rest),
@@ -267,6 +388,11 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
     case GST_EVENT_SEGMENT:
     case GST_EVENT_STREAM_START:
     case GST_EVENT_GAP:
+      if (st.transcript &&
+          st.held_has_buffer) {  // a transcript spans the stream: keep the event in its place
+        st.held.push_back(GST_MINI_OBJECT(event));
+        return TRUE;
+      }
       flushHeld(self);
       return gst_pad_event_default(pad, parent, event);
     default:
@@ -302,6 +428,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
   if (transition == GST_STATE_CHANGE_READY_TO_PAUSED) {
     State fresh;
     fresh.labels = loadLabels(self);
+    fresh.transcript = loadTranscript(self);
     *self->state = std::move(fresh);
   }
   GstStateChangeReturn ret =
@@ -337,6 +464,16 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
     case PROP_MAX_HOLD_TIME:
       s.max_hold = g_value_get_uint64(value);
       break;
+    case PROP_TRANSCRIPT: {
+      const gchar* v = g_value_get_string(value);
+      s.transcript = v != nullptr ? v : "";
+      break;
+    }
+    case PROP_TRANSCRIPT_LOCATION: {
+      const gchar* v = g_value_get_string(value);
+      s.transcript_location = v != nullptr ? v : "";
+      break;
+    }
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
   }
@@ -355,6 +492,12 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
       break;
     case PROP_MAX_HOLD_TIME:
       g_value_set_uint64(value, s.max_hold);
+      break;
+    case PROP_TRANSCRIPT:
+      g_value_set_string(value, s.transcript.c_str());
+      break;
+    case PROP_TRANSCRIPT_LOCATION:
+      g_value_set_string(value, s.transcript_location.c_str());
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -397,6 +540,20 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
           "Longest stretch of audio (ns) held back for one utterance before it is sent anyway; "
           "utterances are cut at pauses before that",
           1, G_MAXUINT64 / 2, kDefaultMaxHold,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_TRANSCRIPT,
+      g_param_spec_string(
+          "transcript", "Transcript",
+          "The words spoken, aligned to the audio with PocketSphinx at EOS (used when "
+          "labels-location is unset)",
+          "",
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_TRANSCRIPT_LOCATION,
+      g_param_spec_string(
+          "transcript-location", "Transcript location",
+          "UTF-8 text file with the words spoken (instead of transcript)", "",
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);

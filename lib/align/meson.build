@@ -5,3 +5,8 @@ miketalk_sources += files('decimal_time.cc', 'label_phones.cc', 'label_parse.cc'
   'htk_lab_reader.cc', 'audacity_reader.cc', 'festival_segs_reader.cc', 'rhubarb_tsv_reader.cc',
   'json_input.cc', 'json_label_readers.cc', 'label_formats.cc', 'label_timeline.cc')
 miketalk_deps += [json_glib_dep]
+
+# Forced alignment with PocketSphinx (Debian 12: 0.8+5prealpha, libpocketsphinx-dev, pocketsphinx-en-us).
+pocketsphinx_dep = dependency('pocketsphinx')
+miketalk_sources += files('sphinx_aligner.cc')
+miketalk_deps += [pocketsphinx_dep]

@@ -8,6 +8,7 @@
 #include <gst/gst.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -69,11 +70,12 @@ struct Harnessed {
   GstHarness* h = nullptr;
   GstBus* bus = nullptr;
   std::vector<std::string> order;
-  Harnessed(const std::string& labels, const char* format = nullptr) {
+  Harnessed(const std::string& labels, const char* format = nullptr, const char* transcript = nullptr) {
     GstElement* e = gst_element_factory_make("speechalign", nullptr);
     EXPECT_NE(e, nullptr);
     if (!labels.empty()) g_object_set(e, "labels-location", labels.c_str(), nullptr);
     if (format != nullptr) g_object_set(e, "labels-format", format, nullptr);
+    if (transcript != nullptr) g_object_set(e, "transcript", transcript, nullptr);
     bus = gst_bus_new();
     gst_element_set_bus(e, bus);
     h = gst_harness_new_with_element(e, "sink", "src");
@@ -240,8 +242,8 @@ TEST(SpeechAlign, NoLabelsWarnsSayingWhatToSet) {
   std::vector<std::string> w = r.warnings();
   ASSERT_EQ(w.size(), 1u);
   EXPECT_EQ(w[0],
-            "speechalign has no timing to send: set labels-location to a label file. The audio passes "
-            "through with the mouth at rest.");
+            "speechalign has no timing to send: set labels-location to a label file, or transcript or "
+            "transcript-location to the words spoken. The audio passes through with the mouth at rest.");
   pushAll(r.h, 3);
   EXPECT_EQ(drain(r.h, 3).buffers_ok, 3);
 }
@@ -325,6 +327,108 @@ TEST(SpeechAlign, LatencyQueryAddsTheHoldBack) {
   gst_query_parse_latency(q, &live, &min, &max);
   EXPECT_EQ(min, 10 * GST_SECOND);
   gst_query_unref(q);
+}
+
+}  // namespace
+
+namespace {
+
+// Transcript mode: the whole stream is one utterance, aligned at EOS.
+struct TranscriptRun {
+  Output out;
+  std::vector<std::string> warnings;
+};
+
+TranscriptRun alignTranscript(const std::vector<int16_t>& audio, const char* transcript) {
+  TranscriptRun t;
+  Harnessed r("", nullptr, transcript);
+  int buffers = 0;
+  for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++buffers) {
+    size_t n = std::min<size_t>(kBufferSamples, audio.size() - at);
+    GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, n * sizeof(int16_t));
+    GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(at, GST_SECOND, kRate);
+    GST_BUFFER_DURATION(b) = gst_util_uint64_scale_int(at + n, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
+    EXPECT_EQ(gst_harness_push(r.h, b), GST_FLOW_OK);
+  }
+  EXPECT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
+  // Every buffer comes out after the one event, unchanged.
+  std::vector<int16_t> got;
+  for (int k = 0; k < buffers; ++k) {
+    GstBuffer* b = gst_harness_pull(r.h);
+    GstMapInfo map;
+    gst_buffer_map(b, &map, GST_MAP_READ);
+    got.insert(got.end(), reinterpret_cast<int16_t*>(map.data),
+               reinterpret_cast<int16_t*>(map.data + map.size));
+    gst_buffer_unmap(b, &map);
+    gst_buffer_unref(b);
+  }
+  EXPECT_EQ(got, audio);
+  while (GstEvent* e = gst_harness_try_pull_event(r.h)) {
+    if (miketalk::isUtteranceEvent(e)) {
+      miketalk::UtteranceTimeline tl;
+      GstClockTime start;
+      std::string error;
+      EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &tl, &start, &error)) << error;
+      t.out.timelines.push_back(tl);
+    }
+    gst_event_unref(e);
+  }
+  std::vector<std::string> expected_order = {"E0"};
+  for (int k = 0; k < buffers; ++k) expected_order.push_back("B" + std::to_string(k));
+  EXPECT_EQ(r.order, expected_order);
+  t.warnings = r.warnings();
+  return t;
+}
+
+std::vector<int16_t> goForward() {
+  std::ifstream f("/usr/share/pocketsphinx/test/data/goforward.raw", std::ios::binary | std::ios::ate);
+  EXPECT_TRUE(f.good()) << "install pocketsphinx-testdata";
+  std::vector<int16_t> s(static_cast<size_t>(f.tellg()) / 2);
+  f.seekg(0);
+  f.read(reinterpret_cast<char*>(s.data()), static_cast<std::streamsize>(s.size() * 2));
+  return s;
+}
+
+TEST(SpeechAlignTranscript, RealSpeechAlignsWithTheWordsInOrder) {
+  // pocketsphinx-testdata's goforward.raw: a person saying "go forward ten meters", 16 kHz.
+  TranscriptRun t = alignTranscript(goForward(), "Go forward ten meters.");
+  EXPECT_TRUE(t.warnings.empty()) << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  const auto& tl = t.out.timelines[0];
+  std::vector<std::string> words;
+  for (const auto& w : tl.words) words.push_back(w.text);
+  EXPECT_EQ(words, (std::vector<std::string>{"go", "forward", "ten", "meters"}));
+  for (size_t i = 0; i < tl.words.size(); ++i) {
+    EXPECT_LT(tl.words[i].start_ns, tl.words[i].end_ns) << tl.words[i].text;
+    if (i > 0) {
+      EXPECT_GE(tl.words[i].start_ns, tl.words[i - 1].end_ns);
+    }
+  }
+  EXPECT_EQ(tl.phones[1].name, "g");  // after the leading pause
+}
+
+TEST(SpeechAlignTranscript, WhitespaceTranscriptWarnsAndRests) {
+  TranscriptRun t = alignTranscript(goForward(), "  \n\t ");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0].rfind("utterance 0 (", 0), 0u) << t.warnings[0];
+  EXPECT_NE(t.warnings[0].find("was not aligned: the transcript has no words to align (it is empty or only "
+                               "punctuation). It goes out with the mouth at rest."),
+            std::string::npos)
+      << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
+}
+
+TEST(SpeechAlignTranscript, WordsInNoDictionaryAreNamed) {
+  TranscriptRun t = alignTranscript(goForward(), "Go forward zqxv meters café.");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_NE(
+      t.warnings[0].find("the pronunciation dictionary lacks 'zqxv', 'café'; spell the word(s) out or use a "
+                         "label file"),
+      std::string::npos)
+      << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones[0].name, "pau");
 }
 
 }  // namespace
