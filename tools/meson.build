@@ -6,3 +6,4 @@ subdir('bench')      # miketalk-bench: morph benchmark, morph quality table, Fig
 subdir('plan')       # miketalk-plan: frame plan of an utterance, as a table and a picture
 subdir('tts')        # miketalk-tts-bench: synthesis real-time factor and first-buffer latency
 subdir('rtsp')       # miketalk-rtsp: the live face with its voice over RTSP
+subdir('align-bench')  # miketalk-align-speed and align_bench.py: forced-alignment speed and accuracy

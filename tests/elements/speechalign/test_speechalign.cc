@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
+#include <sstream>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -405,6 +407,61 @@ TEST(SpeechAlignTranscript, RealSpeechAlignsWithTheWordsInOrder) {
     }
   }
   EXPECT_EQ(tl.phones[1].name, "g");  // after the leading pause
+}
+
+// The samples of a 16-bit mono WAV file (its "data" chunk).
+std::vector<int16_t> wavSamples(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_GT(bytes.size(), 44u) << path;
+  size_t at = 12;
+  while (at + 8 <= bytes.size()) {
+    uint32_t size = 0;
+    std::memcpy(&size, bytes.data() + at + 4, 4);
+    if (bytes.compare(at, 4, "data") == 0) {
+      size = std::min<uint32_t>(size, static_cast<uint32_t>(bytes.size() - at - 8));
+      std::vector<int16_t> s(size / 2);
+      std::memcpy(s.data(), bytes.data() + at + 8, s.size() * 2);
+      return s;
+    }
+    at += 8 + size + (size & 1);
+  }
+  ADD_FAILURE() << path << ": no data chunk";
+  return {};
+}
+
+TEST(SpeechAlignTranscript, LibriVoxClipsAlignWithTheirWordsInOrder) {
+  // pocketsphinx-testdata's LibriVox clips (Sense and Sensibility, a human
+  // reader) with their transcription lines "<s> words </s> (file id)".
+  const std::string dir = "/usr/share/pocketsphinx/test/data/librivox/";
+  std::ifstream list(dir + "transcription");
+  ASSERT_TRUE(list.good()) << "install pocketsphinx-testdata";
+  std::string line;
+  int clips = 0;
+  while (std::getline(list, line)) {
+    size_t open = line.rfind('(');
+    std::string id = line.substr(open + 1, line.rfind(')') - open - 1);
+    std::string text = line.substr(0, open);
+    std::vector<std::string> expected;
+    std::istringstream words(text);
+    for (std::string w; words >> w;)
+      if (w != "<s>" && w != "</s>") expected.push_back(w);
+    std::string transcript;
+    for (const auto& w : expected) transcript += w + " ";
+    TranscriptRun t = alignTranscript(wavSamples(dir + id + ".wav"), transcript.c_str());
+    EXPECT_TRUE(t.warnings.empty()) << id << ": " << t.warnings[0];
+    ASSERT_EQ(t.out.timelines.size(), 1u) << id;
+    const auto& tl = t.out.timelines[0];
+    std::vector<std::string> got;
+    for (const auto& w : tl.words) got.push_back(w.text);
+    EXPECT_EQ(got, expected) << id;
+    for (size_t i = 0; i < tl.words.size(); ++i) {
+      EXPECT_LT(tl.words[i].start_ns, tl.words[i].end_ns) << id << " " << tl.words[i].text;
+      if (i > 0) EXPECT_GE(tl.words[i].start_ns, tl.words[i - 1].end_ns) << id;
+    }
+    ++clips;
+  }
+  EXPECT_EQ(clips, 5);
 }
 
 TEST(SpeechAlignTranscript, WhitespaceTranscriptWarnsAndRests) {

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// miketalk-align-speed: PocketSphinx forced-alignment speed on one recording,
+// model loading and alignment timed apart (each run loads a fresh decoder,
+// as speechalign does per utterance).
+//
+// Usage: miketalk-align-speed RAW_S16LE_MONO RATE "TRANSCRIPT" [RUNS]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <vector>
+
+#include "align/sphinx_aligner.h"
+#include "common/error.h"
+
+int main(int argc, char** argv) {
+  if (argc < 4) {
+    std::fprintf(stderr, "usage: %s RAW_S16LE_MONO RATE \"TRANSCRIPT\" [RUNS]\n", argv[0]);
+    return 2;
+  }
+  std::ifstream f(argv[1], std::ios::binary | std::ios::ate);
+  if (!f) {
+    std::fprintf(stderr, "%s: cannot open\n", argv[1]);
+    return 1;
+  }
+  std::vector<int16_t> samples(static_cast<size_t>(f.tellg()) / 2);
+  f.seekg(0);
+  f.read(reinterpret_cast<char*>(samples.data()), static_cast<std::streamsize>(samples.size() * 2));
+  const int rate = std::atoi(argv[2]);
+  const int runs = argc > 4 ? std::atoi(argv[4]) : 5;
+  using Clock = std::chrono::steady_clock;
+  double load = 0, align = 0;
+  try {
+    for (int k = 0; k < runs; ++k) {
+      auto t0 = Clock::now();
+      miketalk::SphinxAligner a(rate);
+      auto t1 = Clock::now();
+      a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
+      auto t2 = Clock::now();
+      load += std::chrono::duration<double>(t1 - t0).count();
+      align += std::chrono::duration<double>(t2 - t1).count();
+    }
+  } catch (const miketalk::Error& e) {
+    std::fprintf(stderr, "%s\n", e.describe().c_str());
+    return 1;
+  }
+  const double audio = static_cast<double>(samples.size()) / rate;
+  std::printf(
+      "%.3f s of audio at %d Hz, %d runs: model load %.3f s, alignment %.3f s = %.1fx real time "
+      "(%.1fx with the load)\n",
+      audio, rate, runs, load / runs, align / runs, audio / (align / runs), audio / ((load + align) / runs));
+  return 0;
+}
