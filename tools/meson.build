@@ -7,3 +7,4 @@ subdir('plan')       # miketalk-plan: frame plan of an utterance, as a table and
 subdir('tts')        # miketalk-tts-bench: synthesis real-time factor and first-buffer latency
 subdir('rtsp')       # miketalk-rtsp: the live face with its voice over RTSP
 subdir('align-bench')  # miketalk-align-speed and align_bench.py: forced-alignment speed and accuracy
+subdir('timeline')   # miketalk-timeline: label-file timelines as JSON, WebVTT, SRT, Rhubarb TSV/JSON

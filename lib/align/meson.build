@@ -3,7 +3,7 @@
 json_glib_dep = dependency('json-glib-1.0', version : '>= 1.6')
 miketalk_sources += files('decimal_time.cc', 'label_phones.cc', 'label_parse.cc', 'textgrid_reader.cc',
   'htk_lab_reader.cc', 'audacity_reader.cc', 'festival_segs_reader.cc', 'rhubarb_tsv_reader.cc',
-  'json_input.cc', 'json_label_readers.cc', 'label_formats.cc', 'label_timeline.cc')
+  'json_input.cc', 'json_label_readers.cc', 'label_formats.cc', 'label_timeline.cc', 'timeline_writers.cc')
 miketalk_deps += [json_glib_dep]
 
 # Forced alignment with PocketSphinx (Debian 12: 0.8+5prealpha, libpocketsphinx-dev, pocketsphinx-en-us).

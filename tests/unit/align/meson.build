@@ -1,5 +1,5 @@
 # unit tests of lib/align
 test('unit-align',
-  executable('test-align', files('test_label_formats.cc', 'test_label_timeline.cc'),
+  executable('test-align', files('test_label_formats.cc', 'test_label_timeline.cc', 'test_timeline_writers.cc'),
     dependencies : [libmiketalk_dep, gtest_dep]),
   env : unit_test_env, suite : 'unit', protocol : 'gtest')

@@ -1,0 +1,4 @@
+# tools/timeline: miketalk-timeline, a label file's timeline as JSON, WebVTT,
+# SRT or Rhubarb TSV/JSON (docs/speechalign.md).
+miketalk_timeline = executable('miketalk-timeline', files('timeline.cc'), dependencies : [libmiketalk_dep],
+  install : true)
