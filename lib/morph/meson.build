@@ -1,5 +1,6 @@
 # lib/morph: the morph of paper 5.3-5.4 (docs/morph.md).
 miketalk_sources += files(
+  'exposure_average.cc', # the shutter: the mean of sub-frame morphs
   'image_metrics.cc',   # PSNR, SSIM, sharpness for quality tables and tests
   'morph_quality.cc',   # the morph and a cross-dissolve against the synthetic subject's truth
   'morpher.cc',         # Morpher: a face model's visemes through the pair morph, with a pair cache

@@ -7,28 +7,48 @@
 #include <string>
 
 #include "common/error.h"
+#include "timeline/alpha_schedule.h"
+#include "timeline/frame_grid.h"
 #include "timeline/integer_time.h"
 #include "timeline/viseme_targets.h"
 
 namespace miketalk {
 namespace {
 
-// Frame k starts at output sample q_k = k * step_num / step_den, a rational
-// number of samples (k * rate * fps_d / fps_n); all comparisons with it are
-// done on the cross-multiplied integers.
-struct FrameClock {
-  int64_t step_num = 1;  // rate * fps_d
-  int64_t step_den = 1;  // fps_n
+// floor and ceil of a / b for b > 0 and any sign of a.
+__int128 floorDiv(__int128 a, __int128 b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+__int128 ceilDiv(__int128 a, __int128 b) { return a >= 0 ? (a + b - 1) / b : -((-a) / b); }
 
+// Frame k of the plan is grid frame n = n0 + k, which starts at output sample
+// q_k = (n * fps_d / fps_n - start_ns / 1e9) * rate, a rational number of
+// samples; all comparisons with it are done on integers scaled by
+// fps_n * 1e9 (for start_ns = 0 this is k * rate * fps_d / fps_n).
+struct FrameClock {
+  __int128 per_frame = 1;   // fps_d * 1e9 * rate
+  __int128 offset = 0;      // start_ns * fps_n * rate
+  __int128 per_sample = 1;  // fps_n * 1e9
+  int64_t n0 = 0;           // first grid frame at or after the output start
+
+  FrameClock(int rate, const FramePlanSettings& s) {
+    per_frame = static_cast<__int128>(s.fps_d) * 1000000000 * rate;
+    offset = static_cast<__int128>(s.start_ns) * s.fps_n * rate;
+    per_sample = static_cast<__int128>(s.fps_n) * 1000000000;
+    n0 = static_cast<int64_t>(ceilDiv(offset, per_frame));
+  }
   // Smallest k with q_k >= x.
-  int64_t firstAtOrAfter(int64_t x) const { return scaleCeil(x, step_den, step_num); }
+  int64_t firstAtOrAfter(int64_t x) const {
+    return static_cast<int64_t>(ceilDiv(scaledSample(x) + offset, per_frame)) - n0;
+  }
   // Smallest k with q_k > x.
-  int64_t firstAfter(int64_t x) const { return scaleFloor(x, step_den, step_num) + 1; }
+  int64_t firstAfter(int64_t x) const {
+    return static_cast<int64_t>(floorDiv(scaledSample(x) + offset, per_frame)) + 1 - n0;
+  }
   // ceil(q_k): the first sample at or after frame k's start.
-  int64_t ceilSample(int64_t k) const { return scaleCeil(k, step_num, step_den); }
-  // q_k * step_den, exact.
-  __int128 scaled(int64_t k) const { return static_cast<__int128>(k) * step_num; }
-  __int128 scaledSample(int64_t x) const { return static_cast<__int128>(x) * step_den; }
+  int64_t ceilSample(int64_t k) const { return static_cast<int64_t>(ceilDiv(scaled(k), per_sample)); }
+  // q_k * fps_n * 1e9, exact.
+  __int128 scaled(int64_t k) const { return static_cast<__int128>(n0 + k) * per_frame - offset; }
+  __int128 scaledSample(int64_t x) const { return static_cast<__int128>(x) * per_sample; }
+  double frameSamples() const { return static_cast<double>(per_frame) / static_cast<double>(per_sample); }
 };
 
 // A closure: consecutive targets of one closed-lip viseme. Between them the
@@ -56,6 +76,11 @@ void checkSettings(const FramePlanSettings& s, const MaxDisplacementFn& fn) {
   }
   if (!std::isfinite(s.max_stretch) || !(s.max_stretch == 0.0 || s.max_stretch >= 1.0)) {
     throw Error("max-stretch " + std::to_string(s.max_stretch) + " must be >= 1, or 0 for no limit",
+                "frame plan settings");
+  }
+  if (s.start_ns < 0) {
+    throw Error("the utterance's start on the frame grid is " + std::to_string(s.start_ns) +
+                    " ns; it must be >= 0 (the grid starts at the segment start)",
                 "frame plan settings");
   }
   if (s.max_displacement > 0.0 && !fn) {
@@ -131,7 +156,7 @@ std::string visemeName(const PhoneMap& map, int v) { return "'" + map.visemes()[
 int64_t displacementSamples(const PlanSegment& s, double displacement, const FramePlanSettings& settings,
                             const FrameClock& clock, const PhoneMap& map) {
   if (settings.max_displacement <= 0.0 || displacement <= 0.0) return s.in_samples;
-  const double frame_samples = static_cast<double>(clock.step_num) / static_cast<double>(clock.step_den);
+  const double frame_samples = clock.frameSamples();
   const double needed = std::ceil(displacement * frame_samples / settings.max_displacement);
   if (!(needed < 1e15)) {
     throw Error("the transition from viseme " + visemeName(map, s.from_viseme) + " to " +
@@ -158,7 +183,7 @@ PlannedFrame frameIn(const PlanSegment& s, int index, int64_t k, const FrameCloc
   if (s.from_viseme != s.to_viseme) {
     const __int128 elapsed = clock.scaled(k) - clock.scaledSample(s.out_start);
     const __int128 length = clock.scaledSample(s.out_samples);
-    f.alpha = static_cast<double>(elapsed) / static_cast<double>(length);
+    f.alpha = s.alphaAt(static_cast<double>(elapsed) / static_cast<double>(length));
   }
   return f;
 }
@@ -236,8 +261,17 @@ std::vector<int> closedLipVisemes(const PhoneMap& map) {
   return visemes;
 }
 
+namespace {
+int64_t gridNs(int64_t n, int fps_n, int fps_d) { return gridFrameNs(n, fps_n, fps_d); }
+}  // namespace
+
 int64_t FramePlan::frameTimeNs(int64_t k) const {
-  return fps_n > 0 ? scaleFloor(k, static_cast<int64_t>(fps_d) * 1000000000, fps_n) : 0;
+  return fps_n > 0 ? gridNs(first_grid_frame + k, fps_n, fps_d) - start_ns : 0;
+}
+
+int64_t FramePlan::frameDurationNs(int64_t k) const {
+  return fps_n > 0 ? gridNs(first_grid_frame + k + 1, fps_n, fps_d) - gridNs(first_grid_frame + k, fps_n, fps_d)
+                   : 0;
 }
 
 int64_t FramePlan::outputDurationNs() const {
@@ -245,7 +279,59 @@ int64_t FramePlan::outputDurationNs() const {
 }
 
 int64_t FramePlan::frameSample(int64_t k) const {
-  return fps_n > 0 ? scaleFloor(k, static_cast<int64_t>(sample_rate) * fps_d, fps_n) : 0;
+  if (fps_n <= 0) return 0;
+  FramePlanSettings s;
+  s.fps_n = fps_n;
+  s.fps_d = fps_d;
+  s.start_ns = start_ns;
+  const FrameClock clock(sample_rate, s);
+  return static_cast<int64_t>(floorDiv(clock.scaled(k), clock.per_sample));
+}
+
+double FramePlan::framePosition(int64_t k) const {
+  if (fps_n <= 0) return 0.0;
+  FramePlanSettings s;
+  s.fps_n = fps_n;
+  s.fps_d = fps_d;
+  s.start_ns = start_ns;
+  const FrameClock clock(sample_rate, s);
+  return static_cast<double>(clock.scaled(k)) / static_cast<double>(clock.per_sample);
+}
+
+double FramePlan::frameSamples() const {
+  return fps_n > 0 ? static_cast<double>(sample_rate) * fps_d / fps_n : 0.0;
+}
+
+int FramePlan::segmentAt(double x) const {
+  if (segments.empty()) return 0;
+  auto it = std::upper_bound(segments.begin(), segments.end(), x,
+                             [](double v, const PlanSegment& seg) { return v < static_cast<double>(seg.out_start); });
+  const int i = static_cast<int>(it - segments.begin()) - 1;
+  return std::max(0, i);
+}
+
+namespace {
+double fractionIn(const PlanSegment& seg, double x) {
+  const double s = (x - static_cast<double>(seg.out_start)) / static_cast<double>(seg.out_samples);
+  return std::min(1.0, std::max(0.0, s));
+}
+}  // namespace
+
+double FramePlan::pathAt(double x) const {
+  if (segments.empty()) return 0.0;
+  const PlanSegment& seg = segments[static_cast<size_t>(segmentAt(x))];
+  return seg.path_start + seg.max_displacement * seg.alphaAt(fractionIn(seg, x));
+}
+
+PlannedFrame FramePlan::frameAt(double x) const {
+  PlannedFrame f;
+  if (segments.empty()) return f;
+  f.segment = segmentAt(x);
+  const PlanSegment& seg = segments[static_cast<size_t>(f.segment)];
+  f.from_viseme = seg.from_viseme;
+  f.to_viseme = seg.to_viseme;
+  f.alpha = seg.from_viseme == seg.to_viseme ? 0.0 : seg.alphaAt(fractionIn(seg, x));
+  return f;
 }
 
 FramePlan planFrames(const UtteranceTimeline& utterance, const PhoneMap& map,
@@ -257,15 +343,15 @@ FramePlan planFrames(const UtteranceTimeline& utterance, const PhoneMap& map,
   plan.sample_rate = utterance.sample_rate;
   plan.fps_n = settings.fps_n;
   plan.fps_d = settings.fps_d;
+  plan.start_ns = settings.start_ns;
   plan.input_samples = utterance.samples;
   plan.targets = visemeTargets(utterance, map);
   plan.closed_lip_visemes = closedLipVisemes(map);
   plan.segments = segmentsOf(plan.targets, utterance.samples);
   std::vector<Closure> closures = closuresOf(plan.targets, plan.closed_lip_visemes, utterance.samples);
 
-  FrameClock clock;
-  clock.step_num = static_cast<int64_t>(utterance.sample_rate) * settings.fps_d;
-  clock.step_den = settings.fps_n;
+  const FrameClock clock(utterance.sample_rate, settings);
+  plan.first_grid_frame = clock.n0;
   const bool oversampling = settings.max_displacement > 0.0;
 
   // Lay the segments out in output time, one after the other.
@@ -307,9 +393,13 @@ FramePlan planFrames(const UtteranceTimeline& utterance, const PhoneMap& map,
     out += s.out_samples;
   }
   plan.output_samples = out;
+  applySchedule(settings.schedule, static_cast<bool>(max_displacement), plan.segments);
 
-  // Frames: k runs while frame k starts before the end of the output (eq. 9).
-  const int64_t total = clock.firstAtOrAfter(plan.output_samples);
+  // Frames: k runs while frame k starts before the end of the output (eq. 9),
+  // the end being the output's duration in whole ns as the stream lays it out
+  // (frame_grid.h: the next run starts there and owns the frames from there).
+  const int64_t total =
+      gridFrameAtOrAfter(settings.start_ns + plan.outputDurationNs(), settings.fps_n, settings.fps_d) - clock.n0;
   plan.frames.reserve(static_cast<size_t>(total));
   size_t i = 0;
   for (int64_t k = 0; k < total; ++k) {
@@ -317,8 +407,8 @@ FramePlan planFrames(const UtteranceTimeline& utterance, const PhoneMap& map,
     plan.frames.push_back(frameIn(plan.segments[i], static_cast<int>(i), k, clock));
   }
   for (PlanSegment& s : plan.segments) {
-    s.first_frame = clock.firstAtOrAfter(s.out_start);
-    s.frame_count = clock.firstAtOrAfter(s.out_start + s.out_samples) - s.first_frame;
+    s.first_frame = std::min(total, clock.firstAtOrAfter(s.out_start));
+    s.frame_count = std::min(total, clock.firstAtOrAfter(s.out_start + s.out_samples)) - s.first_frame;
   }
 
   for (Closure& c : closures) {

@@ -13,9 +13,26 @@
 
 namespace miketalk {
 
+// How alpha runs through a transition (docs/lip-sync.md, "Schedule").
+enum class AlphaSchedule {
+  // The paper's eq. 10: alpha linear in time inside each transition, so the
+  // mouth changes speed abruptly at every target.
+  kLinear,
+  // A monotone cubic (Fritsch-Carlson, in its PCHIP form) through the
+  // cumulative mouth path at the targets: pixel speed is continuous at every
+  // target, zero where a hold begins or ends, and each target is still
+  // reached at its time.
+  kMonotoneCubic,
+};
+
 struct FramePlanSettings {
   int fps_n = 30;  // frame rate fps_n / fps_d
   int fps_d = 1;
+  // Where the utterance's output starts on the stream's one frame grid: ns
+  // after the grid's origin (the segment start; >= 0). The plan's frames are
+  // the grid frames n with n * fps_d / fps_n s in the utterance's output.
+  int64_t start_ns = 0;
+  AlphaSchedule schedule = AlphaSchedule::kLinear;
   // Largest displacement in pixels one frame may show; a transition that would
   // move more gets more frames and longer audio. 0 turns oversampling off.
   double max_displacement = 3.0;
@@ -50,6 +67,19 @@ struct PlanSegment {
   // Frames whose start falls in [out_start, out_start + out_samples).
   int64_t first_frame = 0;
   int64_t frame_count = 0;
+  // The alpha schedule's shape: d(alpha)/ds at the segment's start and end,
+  // s being the linear time fraction (1, 1 for the linear schedule; 0 where
+  // the mouth is at rest). Pixel speed in px per output sample is
+  // max_displacement / out_samples times this slope.
+  double slope_start = 1.0;
+  double slope_end = 1.0;
+  // Path length in px of the transitions before this one (the mouth's
+  // cumulative path at out_start).
+  double path_start = 0.0;
+
+  // Alpha and d(alpha)/ds at the time fraction s in [0, 1] (holds: 0).
+  double alphaAt(double s) const;
+  double slopeAt(double s) const;
 };
 
 // A viseme target: the middle of a phone, or of each half of a diphthong.
@@ -83,21 +113,39 @@ struct FramePlan {
   int sample_rate = 0;
   int fps_n = 30;
   int fps_d = 1;
+  int64_t start_ns = 0;          // FramePlanSettings::start_ns
+  int64_t first_grid_frame = 0;  // the grid index of frames[0]
   std::vector<PlanSegment> segments;
-  // Frame k starts at k * fps_d / fps_n seconds from the utterance's output
-  // start; frames cover [0, output_samples) and no frame starts at or after it.
+  // Frame k is grid frame n = first_grid_frame + k, at n * fps_d / fps_n s on
+  // the grid, start_ns before that the utterance's output starts; frames
+  // cover [0, output_samples) and no frame starts at or after it.
   std::vector<PlannedFrame> frames;
   int64_t output_samples = 0;
   int64_t input_samples = 0;
   std::vector<VisemeTarget> targets;
   std::vector<int> closed_lip_visemes;  // see closedLipVisemes()
 
-  // Start of frame k in ns from the utterance's output start, integer-exact.
+  // Start of frame k in ns from the utterance's output start: the grid
+  // time of frame n, floor(n * fps_d * 1e9 / fps_n) (gst_util_uint64_scale),
+  // minus start_ns.
   int64_t frameTimeNs(int64_t k) const;
+  // Frame k lasts until the next grid frame (past the output's end for the last).
+  int64_t frameDurationNs(int64_t k) const;
   // Output duration in ns (output_samples / sample_rate, rounded down).
   int64_t outputDurationNs() const;
-  // Start of frame k in output samples, rounded down (k * rate * fps_d / fps_n).
+  // Start of frame k in output samples, rounded down.
   int64_t frameSample(int64_t k) const;
+  // Start of frame k in output samples, exactly (as a double).
+  double framePosition(int64_t k) const;
+  // Output samples per frame period.
+  double frameSamples() const;
+
+  // The segment and its time fraction s at output position x (clamped to
+  // [0, output_samples)); the mouth's path position in px there.
+  int segmentAt(double x) const;
+  double pathAt(double x) const;
+  // The (from, to, alpha) the schedule gives at output position x.
+  PlannedFrame frameAt(double x) const;
 };
 
 // The visemes of the map's bilabial phones (p, b, m, em): the lips close for

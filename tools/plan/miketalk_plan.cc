@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "model/face_model.h"
 #include "phones/phone_map.h"
+#include "motion_report.h"
 #include "plan_picture.h"
 #include "timeline/frame_plan.h"
 #include "timeline/timeline_text.h"
@@ -27,7 +28,11 @@ struct Options {
   gint rate = 0;
   gint64 samples = -1;
   gchar* fps = nullptr;
-  gdouble max_displacement = 3.0;
+  // vismorph's defaults (docs/lip-sync.md); the paper's mode is -d 3 --schedule linear.
+  gdouble max_displacement = 0.0;
+  gchar* schedule = nullptr;
+  gdouble shutter = 0.5;
+  gboolean motion = FALSE;
   gdouble max_stretch = 0.0;
   gchar* model = nullptr;
   gchar* max_disp_file = nullptr;
@@ -214,7 +219,13 @@ int run(int argc, char** argv) {
        "length of the audio (with --labels; default: the last label's end)", "N"},
       {"fps", 'f', 0, G_OPTION_ARG_STRING, &o.fps, "frame rate (default 30/1)", "N[/D]"},
       {"max-displacement", 'd', 0, G_OPTION_ARG_DOUBLE, &o.max_displacement,
-       "largest displacement per frame in px (default 3.0; 0 = no oversampling)", "PX"},
+       "largest displacement per frame in px (default 0 = no oversampling, as vismorph; the paper: 3)", "PX"},
+      {"schedule", 0, 0, G_OPTION_ARG_STRING, &o.schedule,
+       "alpha schedule: cubic (continuous speed, default) or linear (the paper's eq. 10)", "NAME"},
+      {"shutter", 0, 0, G_OPTION_ARG_DOUBLE, &o.shutter,
+       "exposure as a fraction of the frame period, for the motion report (default 0.5, as vismorph)", "F"},
+      {"motion", 0, 0, G_OPTION_ARG_NONE, &o.motion,
+       "report the speed jumps at the targets and the motion no exposure covers", nullptr},
       {"max-stretch", 0, 0, G_OPTION_ARG_DOUBLE, &o.max_stretch, "largest out/in ratio of one segment (0 = none)",
        "X"},
       {"model", 'm', 0, G_OPTION_ARG_FILENAME, &o.model,
@@ -259,6 +270,15 @@ int run(int argc, char** argv) {
   if (o.fps) parseFps(o.fps, settings);
   settings.max_displacement = o.max_displacement;
   settings.max_stretch = o.max_stretch;
+  const std::string schedule = o.schedule ? o.schedule : "cubic";
+  if (schedule == "cubic") {
+    settings.schedule = miketalk::AlphaSchedule::kMonotoneCubic;
+  } else if (schedule == "linear") {
+    settings.schedule = miketalk::AlphaSchedule::kLinear;
+  } else {
+    throw Error("--schedule takes cubic or linear", schedule);
+  }
+  if (!(o.shutter >= 0.0 && o.shutter <= 1.0)) throw Error("--shutter takes a fraction in [0, 1]");
 
   miketalk::UtteranceTimeline utterance =
       o.labels ? miketalk::parseFestivalLabels(readFile(input), input, o.rate, o.samples)
@@ -308,6 +328,7 @@ int run(int argc, char** argv) {
   off.max_displacement = 0.0;
   const miketalk::FramePlan plain = miketalk::planFrames(utterance, map, displacement, off);
   printPlan(plan, plain, map, source, settings.max_displacement, o.frames);
+  if (o.motion) miketalk::printMotionReport(plan, o.shutter);
   if (o.picture) {
     const std::string title = o.title ? o.title : input;
     miketalk::drawPlanPicture(utterance, map, plan, plain, title, o.picture);
@@ -323,6 +344,7 @@ int run(int argc, char** argv) {
   }
   if (o.stretch_wav) stretchWave(plan, o.stretch_wav);
   g_free(o.fps);
+  g_free(o.schedule);
   g_free(o.model);
   g_free(o.max_disp_file);
   g_free(o.phone_map);

@@ -2,6 +2,7 @@
 // expected frames can be worked out by hand (1000 Hz audio: 1 sample = 1 ms).
 #pragma once
 
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,6 +49,36 @@ inline miketalk::FramePlanSettings settings(int fps_n, int fps_d, double max_dis
 
 inline miketalk::MaxDisplacementFn constantDisplacement(double px) {
   return [px](int, int) { return px; };
+}
+
+// A generated utterance, its settings and a displacement table (visemes a b p #).
+struct Case {
+  miketalk::UtteranceTimeline utterance;
+  miketalk::FramePlanSettings settings;
+  double displacement[4][4] = {};
+};
+
+inline Case randomCase(std::mt19937& rng) {
+  static const char* phones[] = {"A", "B", "m", "p", "sil", "ai"};
+  static const int rates[] = {1000, 8000, 16000, 22050, 48000};
+  static const int fps[][2] = {{10, 1}, {24, 1}, {25, 1}, {30, 1}, {30000, 1001}, {60, 1}};
+  static const double max_disp[] = {0.0, 1.5, 3.0};
+  Case c;
+  std::vector<std::pair<std::string, int>> list = {{"sil", 1 + static_cast<int>(rng() % 300)}};
+  const int n = 1 + static_cast<int>(rng() % 14);
+  for (int i = 0; i < n; ++i) {
+    // Mostly speech-like lengths, sometimes a very short phone.
+    const int ms = rng() % 5 == 0 ? 1 + static_cast<int>(rng() % 20) : 20 + static_cast<int>(rng() % 200);
+    list.push_back({phones[rng() % 6], ms});
+  }
+  if (rng() % 2) list.push_back({"sil", 1 + static_cast<int>(rng() % 300)});
+  c.utterance = timeline(list, rates[rng() % 5]);
+  const auto& f = fps[rng() % 6];
+  c.settings = settings(f[0], f[1], max_disp[rng() % 3]);
+  for (auto& row : c.displacement) {
+    for (double& d : row) d = static_cast<double>(rng() % 4000) / 100.0;  // 0 .. 40 px
+  }
+  return c;
 }
 
 template <typename F>

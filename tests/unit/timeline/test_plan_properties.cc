@@ -12,35 +12,6 @@ using miketalk::FramePlan;
 
 namespace {
 
-struct Case {
-  miketalk::UtteranceTimeline utterance;
-  miketalk::FramePlanSettings settings;
-  double displacement[4][4] = {};
-};
-
-Case randomCase(std::mt19937& rng) {
-  static const char* phones[] = {"A", "B", "m", "p", "sil", "ai"};
-  static const int rates[] = {1000, 8000, 16000, 22050, 48000};
-  static const int fps[][2] = {{10, 1}, {24, 1}, {25, 1}, {30, 1}, {30000, 1001}, {60, 1}};
-  static const double max_disp[] = {0.0, 1.5, 3.0};
-  Case c;
-  std::vector<std::pair<std::string, int>> list = {{"sil", 1 + static_cast<int>(rng() % 300)}};
-  const int n = 1 + static_cast<int>(rng() % 14);
-  for (int i = 0; i < n; ++i) {
-    // Mostly speech-like lengths, sometimes a very short phone.
-    const int ms = rng() % 5 == 0 ? 1 + static_cast<int>(rng() % 20) : 20 + static_cast<int>(rng() % 200);
-    list.push_back({phones[rng() % 6], ms});
-  }
-  if (rng() % 2) list.push_back({"sil", 1 + static_cast<int>(rng() % 300)});
-  c.utterance = timeline(list, rates[rng() % 5]);
-  const auto& f = fps[rng() % 6];
-  c.settings = settings(f[0], f[1], max_disp[rng() % 3]);
-  for (auto& row : c.displacement) {
-    for (double& d : row) d = static_cast<double>(rng() % 4000) / 100.0;  // 0 .. 40 px
-  }
-  return c;
-}
-
 // Largest move of any pixel between two frames, along the path of
 // transitions the plan runs through (the triangle inequality makes this an
 // upper bound of the true move).
@@ -82,11 +53,13 @@ TEST_F(PlanProperties, SegmentsAndFramesAddUp) {
     ASSERT_EQ(in, c.utterance.samples);
     ASSERT_EQ(out, plan.output_samples);
 
-    // Frame count: every frame starts before the end, the next would not.
+    // Frame count: every frame starts before the end (the output's duration
+    // in whole ns, where the stream's next run starts), the next would not.
     const int64_t step_num = static_cast<int64_t>(plan.sample_rate) * plan.fps_d;
     const int64_t frames = static_cast<int64_t>(plan.frames.size());
-    ASSERT_LT(static_cast<__int128>(frames - 1) * step_num, static_cast<__int128>(out) * plan.fps_n);
-    ASSERT_GE(static_cast<__int128>(frames) * step_num, static_cast<__int128>(out) * plan.fps_n);
+    const __int128 end = static_cast<__int128>(plan.outputDurationNs()) * plan.fps_n;
+    ASSERT_LT(static_cast<__int128>(frames - 1) * plan.fps_d * 1000000000, end);
+    ASSERT_GE(static_cast<__int128>(frames) * plan.fps_d * 1000000000, end);
     int64_t counted = 0;
     for (const auto& s : plan.segments) counted += s.frame_count;
     ASSERT_EQ(counted, frames);
