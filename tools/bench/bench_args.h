@@ -36,5 +36,6 @@ std::string optionsText(const morph::MorphOptions& o);
 int morphSpeed(const Args& args);    // `morph`
 int quality(const Args& args);       // `quality`
 int figure7(const Args& args);       // `figure7 OUT.png`
+int shutterQuality(const Args& args);  // `shutter`
 
 }  // namespace miketalk::bench

@@ -18,6 +18,7 @@ const char kUsage[] =
     "  morph [--json]                 ms per frame of the morph and of a cross-dissolve, 1 thread and all cores\n"
     "  quality [--json] [--pairs N] [--worst N]   (--pairs: N pairs spread over all; also for morph)\n"
     "                                 PSNR/SSIM of the morph and of a cross-dissolve against the true in-betweens\n"
+    "  shutter [--pairs N]            the shutter's blurred frame and the sharp morph against the true exposure\n"
     "  figure7 OUT.png [--from V] [--to V] [--scale N]\n"
     "                                 the paper's Figure 7 (forward warps, raw morph, filled and medianed)\n"
     "options for all:\n"
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     if (command == "morph") return miketalk::bench::morphSpeed(args);
     if (command == "quality") return miketalk::bench::quality(args);
     if (command == "figure7") return miketalk::bench::figure7(args);
+    if (command == "shutter") return miketalk::bench::shutterQuality(args);
     std::fprintf(stderr, "miketalk-bench: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const miketalk::Error& e) {

@@ -1,5 +1,6 @@
 # tools/bench: miketalk-bench (morph speed, morph quality table, Figure-7 picture; docs/morph.md)
 miketalk_bench = executable('miketalk-bench',
-  files('main.cc', 'bench_args.cc', 'morph_speed.cc', 'quality.cc', 'figure7.cc'),
+  files('main.cc', 'bench_args.cc', 'morph_speed.cc', 'quality.cc', 'figure7.cc',
+    'shutter_quality.cc'),
   dependencies : [libmiketalk_dep],
   install : true)

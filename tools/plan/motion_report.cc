@@ -54,8 +54,8 @@ void printMotionReport(const FramePlan& plan, double shutter) {
     ++joins;
   }
   // On the frames: the move into a target's frame and the move out of it.
-  double fjump_max = 0.0, fjump_sum = 0.0;
-  int fjoins = 0;
+  double fjump_max = 0.0, fjump_sum = 0.0, open_max = 0.0, open_sum = 0.0;
+  int fjoins = 0, open_joins = 0;
   for (const VisemeTarget& t : plan.targets) {
     if (t.frame < 1 || t.frame + 1 >= static_cast<int64_t>(plan.frames.size())) continue;
     const size_t k = static_cast<size_t>(t.frame);
@@ -66,12 +66,19 @@ void printMotionReport(const FramePlan& plan, double shutter) {
     fjump_max = std::max(fjump_max, jump);
     fjump_sum += jump;
     ++fjoins;
+    // The same without the frames a closure snapped (they jump by design).
+    if (plan.frames[k - 1].closed_lip || plan.frames[k].closed_lip || plan.frames[k + 1].closed_lip) continue;
+    open_max = std::max(open_max, jump);
+    open_sum += jump;
+    ++open_joins;
   }
   std::printf(
       "\nspeed jump at a target (px/frame), %d joins of moving transitions: largest %.2f, mean %.2f\n", joins,
       jump_max, joins ? jump_sum / joins : 0.0);
   std::printf("frame motion around a target's frame (|out - in| px), %d targets: largest %.2f, mean %.2f\n",
               fjoins, fjump_max, fjoins ? fjump_sum / fjoins : 0.0);
+  std::printf("  the same without closure-snapped frames, %d targets: largest %.2f, mean %.2f\n", open_joins, open_max,
+              open_joins ? open_sum / open_joins : 0.0);
 
   std::vector<double> uncovered, moved;
   for (int64_t k = 0; k + 1 < static_cast<int64_t>(plan.frames.size()); ++k) {
