@@ -378,14 +378,15 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
   if (!have_caps_) return GST_FLOW_NOT_NEGOTIATED;
   if (!gst_pad_is_linked(pad_)) return GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
   double alpha = job.from == job.to ? 0.0 : job.alpha;  // a hold: every alpha shows the same image
-  bool repeat = have_last_ && last_ != nullptr && job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_;
+  bool repeat = have_last_ && last_ != nullptr && job.exposure.empty() && !last_blurred_ && job.from == last_from_ &&
+                job.to == last_to_ && alpha == last_alpha_;
   GstBuffer* buffer = nullptr;
   if (repeat) {
     buffer = gst_buffer_copy(last_);  // new metadata, same (read-only) memory: no render, no conversion
     GST_BUFFER_FLAG_UNSET(buffer, GST_BUFFER_FLAG_DISCONT);
   } else {
     have_last_ = false;
-    if (!render_(job.from, job.to, alpha, frame_)) return GST_FLOW_ERROR;
+    if (!render_(job, alpha, frame_)) return GST_FLOW_ERROR;
     if (frame_.type() != CV_8UC3 || frame_.cols != GST_VIDEO_INFO_WIDTH(&out_info_) ||
         frame_.rows != GST_VIDEO_INFO_HEIGHT(&out_info_)) {
       GST_ELEMENT_ERROR(element_, CORE, FAILED, ("vismorph rendered a frame of the wrong size."),
@@ -429,6 +430,7 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
     last_from_ = job.from;
     last_to_ = job.to;
     last_alpha_ = alpha;
+    last_blurred_ = !job.exposure.empty();
   }
   GST_BUFFER_PTS(buffer) = job.pts;
   GST_BUFFER_DTS(buffer) = GST_CLOCK_TIME_NONE;

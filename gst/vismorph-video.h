@@ -22,25 +22,28 @@
 #include <vector>
 
 #include "morph/changed_bands.h"
+#include "morph/exposure_average.h"
 #include "vismorph-pad-task.h"
 
 namespace miketalk {
 
 // One frame to show: the transition from -> to at alpha (phone map viseme
-// indices), at pts for duration.
+// indices), at pts for duration; with a shutter, the mean of `exposure`'s
+// sub-frame morphs instead (empty: the sharp morph).
 struct FrameJob {
   int from = 0;
   int to = 0;
   double alpha = 0.0;
   GstClockTime pts = 0;
   GstClockTime duration = 0;
+  std::vector<MorphSample> exposure;
 };
 
 class VisMorphVideoOut {
  public:
   // Renders one frame into a BGR image (from the task thread); false after
   // posting an error.
-  using RenderFn = std::function<bool(int from, int to, double alpha, cv::Mat& out)>;
+  using RenderFn = std::function<bool(const FrameJob& job, double alpha, cv::Mat& out)>;
   using CombineFn = std::function<GstFlowReturn(GstPad*, GstFlowReturn)>;
 
   VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn render, CombineFn combine);
@@ -144,6 +147,7 @@ class VisMorphVideoOut {
   bool have_last_ = false;
   int last_from_ = -1, last_to_ = -1;
   double last_alpha_ = -1;
+  bool last_blurred_ = false;  // the last frame was a mean of sub-frame morphs: never repeated
   guint64 frames_pushed_ = 0;
 
   // QoS: earliest_ (running time) and proportion_ under qos_lock_; the

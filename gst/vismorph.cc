@@ -22,6 +22,8 @@
 #include "morph/morpher.h"
 #include "timeline-event.h"
 #include "timeline/frame_plan.h"
+#include "timeline/exposure.h"
+#include "timeline/frame_grid.h"
 #include "timeline/output_clock.h"
 #include "vismorph-audio.h"
 #include "vismorph-video.h"
@@ -31,7 +33,11 @@ GST_DEBUG_CATEGORY(gst_vismorph_debug);
 
 namespace {
 
-constexpr double kDefaultMaxDisplacement = 3.0;
+// Speech at its own pace: no oversampling by default (docs/lip-sync.md,
+// "Pace"); the paper's mode is max-displacement=3 schedule=linear shutter=0.
+constexpr double kDefaultMaxDisplacement = 0.0;
+constexpr double kDefaultShutter = 0.5;
+constexpr miketalk::AlphaSchedule kDefaultSchedule = miketalk::AlphaSchedule::kMonotoneCubic;
 // Live pipelines: time to stretch an utterance's first 100 ms and queue them
 // with their frames once its audio is in; measured at 1-3 ms on 2 loaded
 // cores (docs/live.md, "vismorph in a live pipeline"), the rest is margin
@@ -45,6 +51,8 @@ enum {
   PROP_MODEL,
   PROP_MAX_DISPLACEMENT,
   PROP_MAX_STRETCH,
+  PROP_SCHEDULE,
+  PROP_SHUTTER,
   PROP_LATENCY,
   PROP_QOS,
   PROP_LOADED_MODEL,
@@ -75,6 +83,8 @@ GstStaticPadTemplate audio_template = GST_STATIC_PAD_TEMPLATE(
 struct Utterance {
   miketalk::UtteranceTimeline timeline;
   miketalk::FramePlan plan;
+  miketalk::FramePlanSettings plan_settings;  // planned again on the frame grid once out_start is known
+  double shutter = 0.0;
   std::vector<int16_t> samples;  // input audio received so far
   int64_t in_start = -1;         // input time of its first sample (segment time)
   GstClockTime arrived = GST_CLOCK_TIME_NONE;  // clock time its first sample came in
@@ -87,6 +97,7 @@ struct UntimedRun {
   int64_t samples = 0;     // passed through so far
   int64_t to_drop = 0;     // live silence still to drop, to take back what stretching added
   int64_t frames = 0;      // pushed so far
+  int64_t next_grid_frame = 0;  // the stream's frame grid: the next frame to queue
 };
 
 }  // namespace
@@ -96,6 +107,8 @@ struct Settings {
   std::string model;  // empty: the default model
   double max_displacement = kDefaultMaxDisplacement;
   double max_stretch = 0.0;  // 0: no limit (FramePlanSettings::max_stretch)
+  miketalk::AlphaSchedule schedule = kDefaultSchedule;
+  double shutter = kDefaultShutter;
   guint latency_ms = kDefaultLatencyMs;
   bool qos = true;
   std::shared_ptr<const miketalk::FaceModel> injected_model;
@@ -157,6 +170,7 @@ struct VisMorphImpl {
   // Each pad has a queue (its own lock) and a task; the morpher is used by
   // the video task only.
   std::unique_ptr<miketalk::VisMorphVideoOut> video;
+  miketalk::ExposureAverage exposure_average;  // the video task only
   std::unique_ptr<miketalk::VisMorphAudioOut> audio;
 };
 
@@ -173,6 +187,20 @@ G_DEFINE_TYPE(GstVisMorph, gst_vismorph, GST_TYPE_ELEMENT)
 GST_ELEMENT_REGISTER_DEFINE(vismorph, "vismorph", GST_RANK_NONE, GST_TYPE_VISMORPH)
 
 namespace {
+
+GType alphaScheduleType() {
+  static gsize type_once = 0;
+  if (g_once_init_enter(&type_once)) {
+    static const GEnumValue values[] = {
+        {static_cast<gint>(miketalk::AlphaSchedule::kLinear), "Linear in time inside each transition (the paper)",
+         "linear"},
+        {static_cast<gint>(miketalk::AlphaSchedule::kMonotoneCubic),
+         "Monotone cubic through the mouth's path: continuous speed", "cubic"},
+        {0, nullptr, nullptr}};
+    g_once_init_leave(&type_once, g_enum_register_static("GstVisMorphSchedule", values));
+  }
+  return static_cast<GType>(type_once);
+}
 
 GstFlowReturn combineFlow(GstVisMorph* self, GstPad* pad, GstFlowReturn ret) {
   miketalk::MutexGuard lock(&self->impl->shared_lock);
@@ -234,16 +262,37 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
 
 // Renders one frame (the video task): the transition from -> to of phone map
 // visemes at alpha, through the morpher.
-bool renderFrame(GstVisMorph* self, int from, int to, double alpha, cv::Mat& out) {
+// With a shutter, the mean of the job's sub-frame morphs.
+bool renderFrame(GstVisMorph* self, const miketalk::FrameJob& job, double alpha, cv::Mat& out) {
   VisMorphImpl* p = self->impl;
+  const std::vector<int>& to_model = p->loaded.map_to_model;
   try {
-    p->loaded.morpher->render(p->loaded.map_to_model[from], p->loaded.map_to_model[to], alpha, out);
+    if (job.exposure.empty()) {
+      p->loaded.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
+    } else {
+      p->exposure_average.render(
+          [&](const miketalk::MorphSample& s, cv::Mat& o) {
+            p->loaded.morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
+          },
+          job.exposure, out);
+    }
     return true;
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
-                      ("transition %d -> %d (phone map visemes), alpha %f", from, to, alpha));
+                      ("transition %d -> %d (phone map visemes), alpha %f, %zu sub-frame morphs", job.from, job.to,
+                       alpha, job.exposure.size()));
     return false;
   }
+}
+
+// Where output time `t` (segment time) lies on the stream's frame grid, whose
+// origin is the segment start (docs/lip-sync.md, "One frame grid").
+int64_t gridOffset(GstVisMorph* self, int64_t t) {
+  const int64_t origin = static_cast<int64_t>(self->impl->state.segment.start);
+  return std::max<int64_t>(0, t - origin);
+}
+GstClockTime gridPts(GstVisMorph* self, int64_t n, int fps_n, int fps_d) {
+  return self->impl->state.segment.start + static_cast<GstClockTime>(miketalk::gridFrameNs(n, fps_n, fps_d));
 }
 
 void postPlanMessage(GstVisMorph* self, guint64 id, bool timed, int64_t out_start, int64_t out_duration,
@@ -278,6 +327,8 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
     p->state.untimed = UntimedRun();
     p->state.untimed.in_start = in_start;
     p->state.untimed.out_start = p->state.clock.begin(in_start, sampleTolerance(p->state.rate));
+    p->state.untimed.next_grid_frame = miketalk::gridFrameAtOrAfter(gridOffset(self, p->state.untimed.out_start),
+                                                                    p->video->fpsN(), p->video->fpsD());
     // Live: the time stretching added comes back out of the silence that
     // follows, so the output returns to the clock (docs/live.md, "vismorph in
     // a live pipeline").
@@ -293,16 +344,17 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
   count -= drop;
   queueAudio(self, data, count, u.out_start, u.samples);
   u.samples += count;
-  // Queue the frames that the audio so far covers completely; the last,
-  // partial one waits for the run's end to know its duration.
+  // Queue the grid frames that the audio so far covers up to the next
+  // frame's start; the last waits for the run's end (it may be the next
+  // run's).
   int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
-  int64_t covered = miketalk::samplesToNs(u.samples, p->state.rate);
+  const int64_t covered = gridOffset(self, u.out_start + miketalk::samplesToNs(u.samples, p->state.rate));
+  const int64_t owned = miketalk::gridFrameAtOrAfter(covered, fps_n, fps_d);
   std::vector<miketalk::FrameJob> frames;
-  while (miketalk::frameStartNs(u.frames + 1, fps_n, fps_d) <= covered) {
-    GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
-    GstClockTime next = u.out_start + gst_util_uint64_scale(u.frames + 1, fps_d * GST_SECOND, fps_n);
-    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts});
-    ++u.frames;
+  for (; u.next_grid_frame + 1 < owned; ++u.next_grid_frame, ++u.frames) {
+    GstClockTime pts = gridPts(self, u.next_grid_frame, fps_n, fps_d);
+    GstClockTime next = gridPts(self, u.next_grid_frame + 1, fps_n, fps_d);
+    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}});
   }
   p->video->queueFrames(std::move(frames));
   return GST_FLOW_OK;
@@ -315,11 +367,14 @@ GstFlowReturn endUntimed(GstVisMorph* self) {
   UntimedRun& u = p->state.untimed;
   int fps_n = p->video->fpsN(), fps_d = p->video->fpsD();
   int64_t duration = miketalk::samplesToNs(u.samples, p->state.rate);
-  if (miketalk::frameStartNs(u.frames, fps_n, fps_d) < duration) {
-    GstClockTime pts = u.out_start + gst_util_uint64_scale(u.frames, fps_d * GST_SECOND, fps_n);
-    p->video->queueFrames({{p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, u.out_start + duration - pts}});
-    ++u.frames;
+  const int64_t owned = miketalk::gridFrameAtOrAfter(gridOffset(self, u.out_start + duration), fps_n, fps_d);
+  std::vector<miketalk::FrameJob> frames;
+  for (; u.next_grid_frame < owned; ++u.next_grid_frame, ++u.frames) {
+    GstClockTime pts = gridPts(self, u.next_grid_frame, fps_n, fps_d);
+    GstClockTime next = gridPts(self, u.next_grid_frame + 1, fps_n, fps_d);
+    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}});
   }
+  if (!frames.empty()) p->video->queueFrames(std::move(frames));
   p->state.clock.end(miketalk::samplesToNs(u.in_samples, p->state.rate), duration);
   postPlanMessage(self, 0, false, u.out_start, duration, u.in_samples, u.samples, u.frames, 0);
   return GST_FLOW_OK;
@@ -384,9 +439,24 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   p->state.in_utterance = false;
   Utterance u = std::move(p->state.utterance);
   p->state.utterance = Utterance();
-  const miketalk::FramePlan& plan = u.plan;
 
   const int64_t out_start = p->state.clock.begin(u.in_start, sampleTolerance(p->state.rate));
+  // Planned again where the output lands on the stream's one frame grid (the
+  // plan made at the event checked the timeline; this one only moves frames).
+  try {
+    u.plan_settings.start_ns = gridOffset(self, out_start);
+    auto model = p->loaded.model;
+    const std::vector<int>& to_model = p->loaded.map_to_model;
+    u.plan = miketalk::planFrames(
+        u.timeline, model->phoneMap(),
+        [&](int i, int j) { return model->maxDisplacement(to_model[i], to_model[j]); }, u.plan_settings);
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, STREAM, FAILED,
+                      ("vismorph could not place utterance %" G_GUINT64_FORMAT " on the frame grid.", u.timeline.id),
+                      ("%s", e.what()));
+    return GST_FLOW_ERROR;
+  }
+  const miketalk::FramePlan& plan = u.plan;
   const int64_t out_duration = plan.outputDurationNs();
   int oversampled = 0;
   std::vector<miketalk::StretchRequest> requests;
@@ -403,13 +473,23 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   // Queues the frames that start before `until_ns` (utterance time).
   auto queueFramesBefore = [&](int64_t until_ns) {
     std::vector<miketalk::FrameJob> frames;
+    miketalk::ExposureSettings exposure;
+    exposure.shutter = u.shutter;
     for (; next_frame < plan.frames.size(); ++next_frame) {
-      GstClockTime pts = gst_util_uint64_scale(next_frame, fps_d * GST_SECOND, fps_n);
-      if (static_cast<int64_t>(pts) >= until_ns) break;
-      GstClockTime next = std::min<GstClockTime>(gst_util_uint64_scale(next_frame + 1, fps_d * GST_SECOND, fps_n),
-                                                 static_cast<GstClockTime>(out_duration));
+      const int64_t k = static_cast<int64_t>(next_frame);
+      if (plan.frameTimeNs(k) >= until_ns) break;
+      const int64_t n = plan.first_grid_frame + k;
+      GstClockTime pts = gridPts(self, n, fps_n, fps_d);
+      GstClockTime next = gridPts(self, n + 1, fps_n, fps_d);
       const miketalk::PlannedFrame& f = plan.frames[next_frame];
-      frames.push_back({f.from_viseme, f.to_viseme, f.alpha, out_start + pts, next - pts});
+      miketalk::FrameJob job{f.from_viseme, f.to_viseme, f.alpha, pts, next - pts, {}};
+      if (exposure.shutter > 0.0) {
+        const std::vector<miketalk::PlannedFrame> samples = miketalk::exposureSamples(plan, k, exposure);
+        if (samples.size() > 1) {
+          for (const auto& s : samples) job.exposure.push_back({s.from_viseme, s.to_viseme, s.alpha});
+        }
+      }
+      frames.push_back(std::move(job));
     }
     if (!frames.empty()) p->video->queueFrames(std::move(frames));
   };
@@ -520,14 +600,17 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   miketalk::FramePlanSettings settings;
   settings.fps_n = p->video->fpsN();
   settings.fps_d = p->video->fpsD();
+  Utterance u;
   {
     miketalk::ObjectLockGuard lock(self);
     settings.max_displacement = p->settings.max_displacement;
     settings.max_stretch = p->settings.max_stretch;
+    settings.schedule = p->settings.schedule;
+    u.shutter = p->settings.shutter;
   }
+  u.plan_settings = settings;
   auto model = p->loaded.model;
   const std::vector<int>& to_model = p->loaded.map_to_model;
-  Utterance u;
   try {
     u.plan = miketalk::planFrames(
         timeline, map, [&](int i, int j) { return model->maxDisplacement(to_model[i], to_model[j]); }, settings);
@@ -986,6 +1069,12 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
       self->impl->settings.max_stretch = v;
       break;
     }
+    case PROP_SCHEDULE:
+      self->impl->settings.schedule = static_cast<miketalk::AlphaSchedule>(g_value_get_enum(value));
+      break;
+    case PROP_SHUTTER:
+      self->impl->settings.shutter = g_value_get_double(value);
+      break;
     case PROP_LATENCY:
       self->impl->settings.latency_ms = g_value_get_uint(value);
       break;
@@ -1014,6 +1103,12 @@ void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec
       break;
     case PROP_MAX_STRETCH:
       g_value_set_double(value, p->settings.max_stretch);
+      break;
+    case PROP_SCHEDULE:
+      g_value_set_enum(value, static_cast<gint>(p->settings.schedule));
+      break;
+    case PROP_SHUTTER:
+      g_value_set_double(value, p->settings.shutter);
       break;
     case PROP_LATENCY:
       g_value_set_uint(value, p->settings.latency_ms);
@@ -1130,6 +1225,28 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                    GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
+      gobject_class, PROP_SCHEDULE,
+      g_param_spec_enum("schedule", "Alpha schedule",
+                        "How the mouth moves through the viseme targets: 'cubic' (default) keeps its pixel speed "
+                        "continuous at every target (a monotone cubic through the mouth's path; each target still "
+                        "reached at its phone's middle, to the sample); 'linear' is the paper's eq. 10, whose speed "
+                        "jumps at every target. The paper's mode: max-displacement=3 schedule=linear shutter=0. "
+                        "Applies from the next utterance",
+                        alphaScheduleType(), static_cast<gint>(kDefaultSchedule),
+                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                 GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      gobject_class, PROP_SHUTTER,
+      g_param_spec_double("shutter", "Shutter",
+                          "Exposure as a fraction of the frame period (0.5: film's 180 degrees): a frame shows the "
+                          "mean of the morph over that interval around its time, from sub-frame morphs no more than "
+                          "1 px apart, so fast speech blurs like video of a real face instead of strobing. Still "
+                          "frames and closed-lip frames stay one sharp morph. 0: sharp frames. Applies from the "
+                          "next utterance",
+                          0.0, 1.0, kDefaultShutter,
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                   GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
       gobject_class, PROP_LATENCY,
       g_param_spec_uint("latency", "Latency (ms)",
                         "Live pipelines: the time allowed to stretch the start of an utterance and render its "
@@ -1213,7 +1330,7 @@ static void gst_vismorph_init(GstVisMorph* self) {
   GstVisMorph* element = self;
   p->video = std::make_unique<miketalk::VisMorphVideoOut>(
       GST_ELEMENT(self), self->srcpad,
-      [element](int from, int to, double alpha, cv::Mat& out) { return renderFrame(element, from, to, alpha, out); },
+      [element](const miketalk::FrameJob& job, double alpha, cv::Mat& out) { return renderFrame(element, job, alpha, out); },
       [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
   p->audio = std::make_unique<miketalk::VisMorphAudioOut>(
       GST_ELEMENT(self), self->audiopad, [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });

@@ -19,6 +19,7 @@
 
 #include "test_face_model.h"
 #include "timeline-event.h"
+#include "timeline/exposure.h"
 #include "timeline/output_clock.h"
 #include "vismorph.h"
 #include "vismorph_harness.h"
@@ -87,27 +88,35 @@ void expectContinuousAudio(const std::vector<GstBuffer*>& audio, GstClockTime st
   }
 }
 
-// Video: frame k of the plan at start + k/F, lasting to the next one, the
-// last ending at the plan's output end; the code block shows the plan's
-// (from, to, alpha); holds are the viseme's image exactly.
+// Video: frame k of the plan is grid frame n = first_grid_frame + k, at the
+// segment start (start - plan.start_ns) + n/F, lasting one period to the
+// next grid frame; the code block shows the plan's (from, to, alpha), with
+// the shutter the mean over its sub-frame samples; holds are the viseme's
+// image exactly.
 void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, const FramePlan& plan,
-                            GstClockTime start, const TestFaceModel& model) {
+                            GstClockTime start, const TestFaceModel& model, double shutter = 0.5) {
   ASSERT_GE(video.size(), first + plan.frames.size());
-  GstClockTime end = start + static_cast<GstClockTime>(plan.outputDurationNs());
+  const GstClockTime origin = start - static_cast<GstClockTime>(plan.start_ns);
+  ExposureSettings exposure;
+  exposure.shutter = shutter;
   for (size_t k = 0; k < plan.frames.size(); ++k) {
     GstBuffer* b = video[first + k];
-    GstClockTime pts = start + frameTime(static_cast<int64_t>(k), plan.fps_n, plan.fps_d);
-    GstClockTime next = k + 1 < plan.frames.size()
-                            ? start + frameTime(static_cast<int64_t>(k + 1), plan.fps_n, plan.fps_d)
-                            : end;
+    const int64_t n = plan.first_grid_frame + static_cast<int64_t>(k);
+    GstClockTime pts = origin + frameTime(n, plan.fps_n, plan.fps_d);
+    GstClockTime next = origin + frameTime(n + 1, plan.fps_n, plan.fps_d);
     ASSERT_EQ(GST_BUFFER_PTS(b), pts) << "frame " << k;
     ASSERT_EQ(GST_BUFFER_DURATION(b), next - pts) << "frame " << k;
     const PlannedFrame& f = plan.frames[k];
-    double alpha = f.from_viseme == f.to_viseme ? 0.0 : f.alpha;
-    double code = (1 - alpha) * TestFaceModel::code(f.from_viseme) + alpha * TestFaceModel::code(f.to_viseme);
+    double code = 0.0;
+    const std::vector<PlannedFrame> samples = exposureSamples(plan, static_cast<int64_t>(k), exposure);
+    for (const PlannedFrame& s : samples) {
+      const double a = s.from_viseme == s.to_viseme ? 0.0 : s.alpha;
+      code += ((1 - a) * TestFaceModel::code(s.from_viseme) + a * TestFaceModel::code(s.to_viseme)) /
+              static_cast<double>(samples.size());
+    }
     ASSERT_NEAR(pixel(b, 1, 1)[0], code, 1.0) << "frame " << k << ": " << f.from_viseme << "->" << f.to_viseme
-                                              << " alpha " << f.alpha;
-    if (f.from_viseme == f.to_viseme) {
+                                              << " alpha " << f.alpha << ", " << samples.size() << " samples";
+    if (f.from_viseme == f.to_viseme && samples.size() == 1) {
       ASSERT_TRUE(equalsImage(b, model.image(f.from_viseme))) << "hold frame " << k;
     }
   }
@@ -125,16 +134,19 @@ TEST(VisMorph, TimedUtteranceFramesAndAudioFollowThePlan) {
   ASSERT_EQ(h.pushAudio(tone(t.samples), start), GST_FLOW_OK);
   ASSERT_TRUE(h.pushEos());
 
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
   std::vector<GstBuffer*> video = h.takeVideo();
   std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
   ASSERT_EQ(video.size(), plan.frames.size());
   expectVideoFollowsPlan(video, 0, plan, start, model());
   EXPECT_EQ(totalSamples(audio), plan.output_samples);
   expectContinuousAudio(audio, start);
-  // Audio and video end together.
+  // The last frame is the last grid frame before the audio's end and lasts
+  // one period, to where the next frame of the stream would be.
   GstBuffer* last = video.back();
-  EXPECT_EQ(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last), start + plan.outputDurationNs());
+  EXPECT_LT(GST_BUFFER_PTS(last), start + plan.outputDurationNs());
+  EXPECT_GE(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last), start + plan.outputDurationNs());
+  EXPECT_EQ(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last), frameTime(static_cast<int64_t>(video.size()), 30, 1));
 
   // The video caps are the model's size at the default 30/1.
   GstCaps* caps = gst_pad_get_current_caps(h.video()->sinkpad);
@@ -221,7 +233,10 @@ TEST(VisMorph, NextUtteranceStartsWhereTheStretchedOutputEnded) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"max-displacement", "0.4"}});
   ASSERT_TRUE(h.play());
   UtteranceTimeline a = helloWorld(1), b = helloWorld(2);
-  FramePlan pa = expectedPlan(a, model(), 30, 1, 0.4), pb = expectedPlan(b, model(), 30, 1, 0.4);
+  FramePlan pa = expectedPlan(a, model(), 30, 1, 0.4);
+  // b lands where a's stretched output ends, on the same frame grid.
+  FramePlan pb = expectedPlan(b, model(), 30, 1, 0.4, 0.0, AlphaSchedule::kMonotoneCubic, pa.outputDurationNs());
+  ASSERT_EQ(pb.first_grid_frame, static_cast<int64_t>(pa.frames.size()));
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(h.pushUtteranceEvent(a, 0));
   ASSERT_EQ(h.pushAudio(tone(a.samples), 0), GST_FLOW_OK);
@@ -236,6 +251,11 @@ TEST(VisMorph, NextUtteranceStartsWhereTheStretchedOutputEnded) {
   ASSERT_GT(b_out, b_in);
   expectVideoFollowsPlan(video, 0, pa, 0, model());
   expectVideoFollowsPlan(video, pa.frames.size(), pb, b_out, model());
+  // One frame grid across both: frame i at i/30 s, one period long.
+  for (size_t i = 0; i < video.size(); ++i) {
+    ASSERT_EQ(GST_BUFFER_PTS(video[i]), frameTime(static_cast<int64_t>(i), 30, 1)) << "frame " << i;
+    ASSERT_EQ(GST_BUFFER_DURATION(video[i]), frameTime(static_cast<int64_t>(i + 1), 30, 1) - GST_BUFFER_PTS(video[i]));
+  }
   EXPECT_EQ(totalSamples(audio), pa.output_samples + pb.output_samples);
   // Audio of b starts right after a's stretched audio.
   int64_t at = 0;
@@ -257,7 +277,7 @@ TEST(VisMorph, NegotiatesTheFrameRateAndFormatDownstreamAsksFor) {
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
   ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
   ASSERT_TRUE(h.pushEos());
-  FramePlan plan = expectedPlan(t, model(), 25, 1, 3.0);
+  FramePlan plan = expectedPlan(t, model(), 25, 1, 0.0);
   std::vector<GstBuffer*> video = h.takeVideo();
   ASSERT_EQ(video.size(), plan.frames.size());
   GstVideoInfo info;
@@ -362,7 +382,7 @@ TEST(VisMorph, UtteranceCutShortIsFilledWithSilenceAtEos) {
   ASSERT_EQ(h.pushAudio(tone(t.samples / 2), 0), GST_FLOW_OK);
   EXPECT_TRUE(h.takeVideoNow().empty());  // nothing is planned to show before the utterance is complete
   ASSERT_TRUE(h.pushEos());
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
   std::vector<GstBuffer*> video = h.takeVideo();
   std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
   EXPECT_EQ(video.size(), plan.frames.size());
@@ -391,7 +411,7 @@ TEST(VisMorph, FlushingResetsBothPadsAndTheTimeline) {
   ASSERT_EQ(h.pushAudio(tone(t.samples), 2 * GST_SECOND), GST_FLOW_OK);
   ASSERT_TRUE(h.pushEos());
 
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
   std::vector<GstBuffer*> video = h.takeVideo();
   std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
   ASSERT_EQ(video.size(), plan.frames.size());
@@ -516,8 +536,9 @@ TEST(VisMorph, LiveSilenceTakesBackWhatStretchingAdded) {
       GST_SECOND));
   EXPECT_GE(dropped, added - 1);
   EXPECT_LE(dropped, added);
-  FramePlan next_plan = expectedPlan(next, model(), 30, 1, 0.4);
   const int64_t kept = blocks * block - dropped;
+  const int64_t next_out = samplesToNs(plan.output_samples + kept, kRate);
+  FramePlan next_plan = expectedPlan(next, model(), 30, 1, 0.4, 0.0, AlphaSchedule::kMonotoneCubic, next_out);
   EXPECT_EQ(totalSamples(audio), plan.output_samples + kept + next_plan.output_samples);
   expectContinuousAudio(audio, 0);
   // The next utterance's audio starts on its input time, within a sample.
@@ -536,8 +557,13 @@ TEST(VisMorph, LiveSilenceTakesBackWhatStretchingAdded) {
   expectVideoFollowsPlan(video, 0, plan, 0, model());
   ASSERT_GE(video.size(), plan.frames.size() + next_plan.frames.size());
   const size_t next_first = video.size() - next_plan.frames.size();
-  expectVideoFollowsPlan(video, next_first, next_plan, GST_BUFFER_PTS(video[next_first]), model());
-  EXPECT_LE(next_in - GST_BUFFER_PTS(video[next_first]), samplesToNs(1, kRate) + 1);
+  expectVideoFollowsPlan(video, next_first, next_plan, static_cast<GstClockTime>(next_out), model());
+  EXPECT_GE(GST_BUFFER_PTS(video[next_first]), static_cast<GstClockTime>(next_out));
+  // One frame grid through the utterance, the silence and the next: frame i at i/30 s.
+  for (size_t i = 0; i < video.size(); ++i) {
+    ASSERT_EQ(GST_BUFFER_PTS(video[i]), frameTime(static_cast<int64_t>(i), 30, 1)) << "frame " << i;
+    ASSERT_EQ(GST_BUFFER_DURATION(video[i]), frameTime(static_cast<int64_t>(i + 1), 30, 1) - GST_BUFFER_PTS(video[i]));
+  }
   unrefAll(video);
   unrefAll(audio);
 }
@@ -571,7 +597,7 @@ TEST(VisMorph, FramesQosSaysWouldBeLateAreDroppedWithAQosMessageAndTheAudioKept)
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
   ASSERT_TRUE(h.play());
   UtteranceTimeline t = helloWorld();
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
   ASSERT_GT(plan.frames.size(), 20u);
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(sinkReportsLate(h));
@@ -602,7 +628,7 @@ TEST(VisMorph, QosOffRendersEveryFrame) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"qos", "false"}});
   ASSERT_TRUE(h.play());
   UtteranceTimeline t = helloWorld();
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(sinkReportsLate(h));
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
@@ -624,9 +650,11 @@ TEST(VisMorph, AnUnlinkedAudioPadIsNormal) {
   ASSERT_TRUE(h.pushUtteranceEvent(helloWorld(2), samplesToNs(t.samples, kRate)));
   ASSERT_EQ(h.pushAudio(tone(t.samples), samplesToNs(t.samples, kRate)), GST_FLOW_OK);
   ASSERT_TRUE(h.pushEos());
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 3.0);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
+  FramePlan second = expectedPlan(helloWorld(2), model(), 30, 1, 0.0, 0.0, AlphaSchedule::kMonotoneCubic,
+                                  plan.outputDurationNs());
   std::vector<GstBuffer*> video = h.takeVideo();
-  EXPECT_EQ(video.size(), 2 * plan.frames.size());
+  EXPECT_EQ(video.size(), plan.frames.size() + second.frames.size());
   unrefAll(video);
 }
 
@@ -646,7 +674,7 @@ TEST(VisMorph, ReadOnlyPropertiesDescribeTheLoadedModel) {
   EXPECT_EQ(height, 48);
   EXPECT_STREQ(visemes, "p, f, t, w, ch, k, i, e, aa, uh, @@, oo, u, w-au, o-ou, #");
   EXPECT_STREQ(loaded, "(in-memory test model)");
-  EXPECT_EQ(max_displacement, 3.0);
+  EXPECT_EQ(max_displacement, 0.0);
   g_free(visemes);
   g_free(loaded);
   // Back in NULL the model is released.

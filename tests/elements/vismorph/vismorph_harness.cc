@@ -42,8 +42,10 @@ std::vector<int16_t> tone(int64_t samples, int rate) {
 }
 
 FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
-                       double max_displacement, double max_stretch) {
+                       double max_displacement, double max_stretch, AlphaSchedule schedule, int64_t start_ns) {
   FramePlanSettings settings;
+  settings.schedule = schedule;
+  settings.start_ns = start_ns;
   settings.max_stretch = max_stretch;
   settings.fps_n = fps_n;
   settings.fps_d = fps_d;

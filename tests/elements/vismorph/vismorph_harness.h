@@ -27,9 +27,11 @@ UtteranceTimeline helloWorld(uint64_t id = 1);
 // A 200 Hz tone of `samples` samples (any voice-like signal serves).
 std::vector<int16_t> tone(int64_t samples, int rate = kRate);
 
-// What vismorph plans for `timeline` with `model` (model order = map order).
+// What vismorph plans for `timeline` with `model` (model order = map order),
+// landing `start_ns` after the segment start on the frame grid.
 FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
-                       double max_displacement, double max_stretch = 0.0);
+                       double max_displacement, double max_stretch = 0.0,
+                       AlphaSchedule schedule = AlphaSchedule::kMonotoneCubic, int64_t start_ns = 0);
 
 struct BusMessages {
   std::vector<std::string> errors, warnings;  // first message texts
