@@ -1,7 +1,9 @@
 // Runs one gst-launch-1.0 pipeline as a user would write it, then decodes what
 // it wrote and checks it: the video frame count is vismorph's planned count
 // (from its miketalk/vismorph-plan messages, printed by gst-launch -m), every
-// frame's PTS is utterance start + k/F to the container's time base, audio and
+// frame's PTS is k/F on the stream's one frame grid (every difference one
+// frame, across utterances) to the container's time base, ffprobe's
+// r_frame_rate is the framerate, audio and
 // video start together and end within one frame, and the mouth moves with the
 // voice (the lag that best lines up mouth motion in the decoded pixels with
 // the decoded audio's energy is within one frame).
@@ -91,6 +93,7 @@ struct Stream {
   std::string type;
   Rational time_base;
   int width = 0, height = 0;
+  std::string r_frame_rate;
   std::vector<gint64> pts, duration;  // packets, in time base units
 };
 
@@ -100,7 +103,7 @@ std::vector<Stream> probe(const std::string& file) {
   std::string out;
   std::vector<Stream> streams;
   if (!run({"ffprobe", "-v", "error", "-show_entries",
-            "stream=index,codec_type,time_base,width,height:packet=stream_index,pts,duration", "-of", "flat=s=_",
+            "stream=index,codec_type,time_base,r_frame_rate,width,height:packet=stream_index,pts,duration", "-of", "flat=s=_",
             file},
            &out))
     return streams;
@@ -120,6 +123,7 @@ std::vector<Stream> probe(const std::string& file) {
       std::string f = field;
       if (f == "codec_type") s.type = value;
       if (f == "time_base") std::sscanf(value.c_str(), "%" G_GINT64_FORMAT "/%" G_GINT64_FORMAT, &s.time_base.num, &s.time_base.den);
+      if (f == "r_frame_rate") s.r_frame_rate = value;
       if (f == "width") s.width = std::atoi(value.c_str());
       if (f == "height") s.height = std::atoi(value.c_str());
     } else if (std::sscanf(key.c_str(), "packets_packet_%d_%63s", &index, field) == 2) {
@@ -233,21 +237,26 @@ int main(int argc, char** argv) {
   check(static_cast<gint64>(vpts.size()) == planned,
         "video frames: " + std::to_string(vpts.size()) + ", planned " + std::to_string(planned));
 
-  // Frame k of utterance u at start(u) + k/F: relative to the first frame,
-  // to within one tick of the time base (the muxer rounds).
+  // Frame k of the stream at k/F, whichever utterance it shows: relative to
+  // the first frame, to within one tick of the time base (the muxer rounds).
   double tick_ns = ticksToNs(1, v->time_base);
-  std::vector<double> expected;
-  for (const Plan& p : plans)
-    for (gint64 k = 0; k < p.frames; ++k)
-      expected.push_back(static_cast<double>(p.running - plans[0].running) +
-                         static_cast<double>(gst_util_uint64_scale(k, p.fps_d * GST_SECOND, p.fps_n)));
-  double worst = 0;
-  size_t n = std::min(expected.size(), vpts.size());
-  for (size_t k = 0; k < n; ++k)
-    worst = std::max(worst, std::fabs(ticksToNs(vpts[k] - vpts[0], v->time_base) - expected[k]));
-  check(n > 0 && worst <= tick_ns + 1,
-        "every frame's PTS is start + k/F (worst error " + std::to_string(worst / 1e6) + " ms, time base " +
+  double worst = 0, worst_step = 0;
+  for (size_t k = 0; k < vpts.size(); ++k) {
+    const double expected = static_cast<double>(gst_util_uint64_scale(k, fps_d * GST_SECOND, fps_n));
+    worst = std::max(worst, std::fabs(ticksToNs(vpts[k] - vpts[0], v->time_base) - expected));
+    if (k > 0) {
+      const double step = static_cast<double>(gst_util_uint64_scale(k, fps_d * GST_SECOND, fps_n) -
+                                              gst_util_uint64_scale(k - 1, fps_d * GST_SECOND, fps_n));
+      worst_step = std::max(worst_step, std::fabs(ticksToNs(vpts[k] - vpts[k - 1], v->time_base) - step));
+    }
+  }
+  check(!vpts.empty() && worst <= tick_ns + 1,
+        "every frame's PTS is k/F on one grid (worst error " + std::to_string(worst / 1e6) + " ms, time base " +
             std::to_string(v->time_base.num) + "/" + std::to_string(v->time_base.den) + ")");
+  check(worst_step <= tick_ns + 1,
+        "every PTS difference is one frame (worst error " + std::to_string(worst_step / 1e6) + " ms)");
+  const std::string rate_text = std::to_string(fps_n) + "/" + std::to_string(fps_d);
+  check(v->r_frame_rate == rate_text, "ffprobe's r_frame_rate is " + v->r_frame_rate + ", want " + rate_text);
 
   double frame_ns = 1e9 * fps_d / fps_n;
   double v_start = ticksToNs(vpts.front(), v->time_base);

@@ -24,6 +24,11 @@ pipelines = {
                            'webmmux name=m ! filesink location=@OUT@ v.audio ! audioconvert ! audioresample ! ' +
                            'opusenc ! m.',
                            'webm', true],
+  # Three sentences: three utterances, one frame grid (issue 9).
+  'pipeline-4-grid-mp4': ['festivalsrc text="Hello there. ' + pipeline_text + '" ! vismorph name=v ! x264enc ! ' +
+                          'mp4mux name=m ! filesink location=@OUT@ v.audio ! audioconvert ! audioresample ! ' +
+                          'avenc_aac ! m.',
+                          'mp4', true],
 }
 
 foreach name, p : pipelines
