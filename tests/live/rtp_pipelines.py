@@ -25,7 +25,7 @@ RECEIVER = (
     "udpsrc name=audio_rtp port=0 caps=\"application/x-rtp,media=audio,clock-rate=48000,encoding-name=OPUS,payload=97\" "
     "! rtp.recv_rtp_sink_1 "
     "udpsrc name=audio_rtcp port=0 ! rtp.recv_rtcp_sink_1 "
-    "rtp. ! rtph264depay ! avdec_h264 ! videoconvert ! video/x-raw,format=I420 ! fakesink name=got_video sync=true "
+    "rtp. ! rtph264depay name=got_rtp ! avdec_h264 ! videoconvert ! video/x-raw,format=I420 ! fakesink name=got_video sync=true "
     "rtp. ! rtpopusdepay ! opusdec ! audioconvert ! audio/x-raw,format=S16LE,channels=1 "
     "! fakesink name=got_audio sync=true"
 )

@@ -4,16 +4,24 @@ sender pipeline to the documented receiver (rtp_pipelines.py), with RTCP
 through rtpbin. Bounded by counts (frames, audio buffers, one spoken
 sentence), not by time; meson's timeout is only a hang guard.
 
-Checks: frames and audio arrive; and lip sync: the offset between the first
+Checks: frames and audio arrive; lip sync: the offset between the first
 frame where the mouth moves and the first voiced audio sample is the same at
-the receiver as at the sender, within one frame (33.3 ms at 30 fps)."""
+the receiver as at the sender, within one frame (33.3 ms at 30 fps); and the
+frame grid: at the sender every frame is exactly one period after the last
+(gst_util_uint64_scale of the frame index), through the silence and the
+sentence, and the receiver gets them one period apart: the RTP timestamps of
+consecutive frames differ by 3000 ticks of the 90 kHz clock (+-1 for the
+rounding of ns), or a whole number of periods where a frame was lost. (The
+receiver's buffer PTS are rtpjitterbuffer's smoothing of arrival times, not
+the sender's grid, so they are printed, not checked.)"""
 import sys
 import threading
 
 import gi
 
 gi.require_version("Gst", "1.0")
-from gi.repository import GLib, Gst  # noqa: E402
+gi.require_version("GstRtp", "1.0")
+from gi.repository import GLib, Gst, GstRtp  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from rtp_pipelines import RECEIVER, SENDER  # noqa: E402
@@ -36,6 +44,7 @@ class Onsets:
         self.first_frame = None
         self.video_onset = None
         self.audio_onset = None
+        self.video_pts = []  # running time of every frame
 
     def running_time(self, pad, pts):
         seg = pad.get_sticky_event(Gst.EventType.SEGMENT, 0).parse_segment()
@@ -50,6 +59,7 @@ class Onsets:
         buf.unmap(m)
         with self.cond:
             self.frames += 1
+            self.video_pts.append(self.running_time(pad, buf.pts))
             if self.first_frame is None:
                 self.first_frame = luma
             elif self.video_onset is None:
@@ -77,6 +87,26 @@ class Onsets:
     def wait(self, predicate):
         with self.cond:
             self.cond.wait_for(lambda: predicate(self))
+
+
+class RtpTimes:
+    """The RTP timestamp of every video frame the receiver gets (one per
+    access unit; its packets share it)."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.stamps = []
+
+    def on_packet(self, pad, info):
+        buf = info.get_buffer()
+        ok, rtp = GstRtp.RTPBuffer.map(buf, Gst.MapFlags.READ)
+        if ok:
+            ts = rtp.get_timestamp()
+            rtp.unmap()
+            with self.lock:
+                if not self.stamps or self.stamps[-1] != ts:
+                    self.stamps.append(ts)
+        return Gst.PadProbeReturn.OK
 
 
 def probe(pipeline, element, pad_name, callback):
@@ -116,6 +146,8 @@ def main():
     watch_bus(receiver, errors, (got, sent))
     probe(receiver, "got_video", "sink", got.on_video)
     probe(receiver, "got_audio", "sink", got.on_audio)
+    rtp_times = RtpTimes()
+    probe(receiver, "got_rtp", "sink", rtp_times.on_packet)
     # Lip sync at the receiver starts with the first RTCP sender report of
     # each stream (rtpbin then aligns them); speaking before both have
     # arrived would measure the unsynchronised start, so wait for them.
@@ -158,9 +190,26 @@ def main():
     got_offset = got.video_onset - got.audio_onset
     print(f"mouth moves minus voice starts: sender {sent_offset / 1e6:.1f} ms, receiver {got_offset / 1e6:.1f} ms")
     ok = got.frames >= 60 and got.audio_buffers > 0
-    if abs(got_offset - sent_offset) > FRAME_NS:
-        print(f"lip sync off by {(got_offset - sent_offset) / 1e6:.1f} ms, more than one frame")
+    # One frame grid: the sender's frames exactly one period apart (frame n at
+    # n * 1/30 s, rounded down to ns: steps of 33333333 or 33333334 ns).
+    sent_steps = [b - a for a, b in zip(sent.video_pts, sent.video_pts[1:])]
+    off_grid = [d for d in sent_steps if d not in (FRAME_NS, FRAME_NS + 1)]
+    print(f"sender: {len(sent_steps)} frame steps, {len(off_grid)} not one period {off_grid[:5]}")
+    if off_grid:
         ok = False
+    # The receiver: RTP timestamps one period (3000 ticks) apart.
+    with rtp_times.lock:
+        stamps = list(rtp_times.stamps)
+    rtp_steps = [(b - a) % (1 << 32) for a, b in zip(stamps, stamps[1:])]
+    bad = [d for d in rtp_steps if round(d / 3000) < 1 or abs(d - round(d / 3000) * 3000) > 1]
+    lost = sum(round(d / 3000) - 1 for d in rtp_steps if round(d / 3000) > 1)
+    print(f"receiver: {len(rtp_steps)} RTP timestamp steps, {len(bad)} not a whole period {bad[:5]}, "
+          f"{lost} frame(s) lost")
+    if len(rtp_steps) < 59 or bad:
+        ok = False
+    got_steps = [b - a for a, b in zip(got.video_pts, got.video_pts[1:])]
+    print(f"receiver PTS steps (rtpjitterbuffer's, not checked): min {min(got_steps) / 1e6:.2f} ms, "
+          f"max {max(got_steps) / 1e6:.2f} ms")
     return 0 if ok else 1
 
 

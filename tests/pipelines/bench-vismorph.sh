@@ -2,11 +2,15 @@
 # vismorph's speed, measured side by side in one run (a benchmark, not a test;
 # `meson test -C BUILD --benchmark` or run it directly in `meson devenv`):
 #   A  festivalsrc ! fakesink                          (the speech alone)
-#   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x)
+#   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x; default shutter)
+#   B0 the same with shutter=0 (sharp frames), side by side with B
+#   P  the same in the paper's mode (max-displacement=3 schedule=linear shutter=0): its speech length
 #   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
 #   D  videotestsrc (same caps and frame count) ! x264enc ! mp4mux ! filesink
-# and prints B's real-time factor and what vismorph adds to the encode-bound
-# pipeline: C / D - 1 (goal <= 25%).
+# and prints B's and B0's real-time factors, the speech-length ratio (output
+# audio / input audio, from vismorph's plan messages) at the defaults and in
+# the paper's mode, and what vismorph adds to the encode-bound pipeline:
+# C / D - 1 (goal <= 25%).
 # Usage: bench-vismorph.sh [SECONDS_OF_SPEECH (default 60)] [WORKDIR]
 set -euo pipefail
 want=${1:-60}
@@ -27,18 +31,30 @@ calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
 
 echo "text: $words words; work dir $work"
 ta=$(secs gst-launch-1.0 -q festivalsrc text="$text" ! fakesink)
+# Sums over vismorph's plan messages: frames, output ns, input and output samples, framerate.
+planSums() {
+  grep -o 'miketalk/vismorph-plan.*' "$1" | awk '
+  { for (i = 1; i <= NF; i++) {
+      if ($i ~ /^frames=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); f += $i }
+      if ($i ~ /^duration=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); d += $i }
+      if ($i ~ /^input-samples=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); a += $i }
+      if ($i ~ /^output-samples=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); o += $i }
+      if ($i ~ /^framerate=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); split($i, r, "/"); n = r[1]; m = r[2] } } }
+  END { print f, d, a, o, n, m }'
+}
 log="$work/plan.log"
 t0=$(now)
 gst-launch-1.0 -m festivalsrc text="$text" ! vismorph ! fakesink > "$log"
 t1=$(now)
 tb=$(calc "$t1 - $t0")
-# Output duration and frames from vismorph's plan messages.
-read -r frames dur_ns fps_n fps_d < <(grep -o 'miketalk/vismorph-plan.*' "$log" | awk '
-  { for (i = 1; i <= NF; i++) {
-      if ($i ~ /^frames=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); f += $i }
-      if ($i ~ /^duration=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); d += $i }
-      if ($i ~ /^framerate=/) { sub(/.*\)/, "", $i); sub(/[,;]/, "", $i); split($i, r, "/"); n = r[1]; m = r[2] } } }
-  END { print f, d, n, m }')
+t0=$(now)
+gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0 ! fakesink > "$work/plan-sharp.log"
+t1=$(now)
+tb0=$(calc "$t1 - $t0")
+gst-launch-1.0 -m festivalsrc text="$text" ! vismorph max-displacement=3 schedule=linear shutter=0 ! fakesink \
+  > "$work/plan-paper.log"
+read -r frames dur_ns in_samples out_samples fps_n fps_d < <(planSums "$log")
+read -r _ paper_ns paper_in paper_out _ _ < <(planSums "$work/plan-paper.log")
 caps=$(gst-launch-1.0 -v festivalsrc text="Hi" ! vismorph ! fakesink 2>/dev/null | grep -o 'vismorph0.GstPad:src: caps = .*' | head -1)
 width=$(echo "$caps" | grep -o 'width=(int)[0-9]*' | grep -o '[0-9]*$')
 height=$(echo "$caps" | grep -o 'height=(int)[0-9]*' | grep -o '[0-9]*$')
@@ -49,6 +65,9 @@ td=$(secs gst-launch-1.0 -q videotestsrc num-buffers="$frames" ! \
 speech=$(calc "$dur_ns / 1000000000")
 printf 'output: %.1f s of speech, %d frames at %s/%s fps, %sx%s\n' "$speech" "$frames" "$fps_n" "$fps_d" "$width" "$height"
 printf 'A festivalsrc ! fakesink:                     %6.2f s\n' "$ta"
-printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x)\n' "$tb" "$(calc "$speech / $tb")"
+printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x; shutter default)\n' "$tb" "$(calc "$speech / $tb")"
+printf 'B0 the same, shutter=0:                       %6.2f s  real-time factor %.1fx\n' "$tb0" "$(calc "$speech / $tb0")"
+printf 'speech length out/in: default %.4f, paper mode (max-displacement=3 schedule=linear shutter=0) %.4f (%.1f s)\n' \
+  "$(calc "$out_samples / $in_samples")" "$(calc "$paper_out / $paper_in")" "$(calc "$paper_ns / 1000000000")"
 printf 'C pipeline 1 (x264enc ! mp4mux):              %6.2f s\n' "$tc"
 printf 'D videotestsrc, same caps and frames:         %6.2f s  vismorph adds %.0f%% (goal <= 25%%)\n' "$td" "$(calc "($tc / $td - 1) * 100")"
