@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -139,6 +140,31 @@ void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const Fram
     }
     previous = p;
     previous_segment = f.segment;
+  }
+
+  // The mouth's pixel speed of the schedule (px/frame), over the alpha row,
+  // scaled to its own maximum (right axis).
+  double top_speed = 0.0;
+  std::vector<double> speed(static_cast<size_t>(kWidth - kLeft - kRight + 1), 0.0);
+  for (size_t i = 0; i < speed.size(); ++i) {
+    const double x = static_cast<double>(i) / axis.px_per_sample;
+    if (x >= static_cast<double>(plan.output_samples)) break;
+    const PlanSegment& seg = plan.segments[static_cast<size_t>(plan.segmentAt(x))];
+    if (seg.from_viseme == seg.to_viseme) continue;
+    const double t = (x - static_cast<double>(seg.out_start)) / static_cast<double>(seg.out_samples);
+    speed[i] = seg.max_displacement / static_cast<double>(seg.out_samples) * seg.slopeAt(t) * plan.frameSamples();
+    top_speed = std::max(top_speed, speed[i]);
+  }
+  if (top_speed > 0.0) {
+    const cv::Scalar kSpeed(40, 40, 200);
+    for (size_t i = 1; i < speed.size(); ++i) {
+      const int x0 = kLeft + static_cast<int>(i) - 1, x1 = kLeft + static_cast<int>(i);
+      const int y0 = ay1 - static_cast<int>(speed[i - 1] / top_speed * (ay1 - ay0) + 0.5);
+      const int y1 = ay1 - static_cast<int>(speed[i] / top_speed * (ay1 - ay0) + 0.5);
+      cv::line(img, {x0, y0}, {x1, y1}, kSpeed, 1, cv::LINE_AA);
+    }
+    text(img, fmt("speed %.1f px/frame", top_speed), kWidth - kRight - textWidth(fmt("speed %.1f px/frame", top_speed), 0.38),
+         ay0 - 6, 0.38, kSpeed);
   }
 
   // Legend.
