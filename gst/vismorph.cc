@@ -36,7 +36,7 @@ namespace {
 // Speech at its own pace: no oversampling by default (docs/lip-sync.md,
 // "Pace"); the paper's mode is max-displacement=3 schedule=linear shutter=0.
 constexpr double kDefaultMaxDisplacement = 0.0;
-constexpr double kDefaultShutter = 0.5;
+constexpr double kDefaultShutter = 0.0;
 constexpr miketalk::AlphaSchedule kDefaultSchedule = miketalk::AlphaSchedule::kMonotoneCubic;
 // Live pipelines: time to stretch an utterance's first 100 ms and queue them
 // with their frames once its audio is in; measured at 1-3 ms on 2 loaded

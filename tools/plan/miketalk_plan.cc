@@ -31,7 +31,7 @@ struct Options {
   // vismorph's defaults (docs/lip-sync.md); the paper's mode is -d 3 --schedule linear.
   gdouble max_displacement = 0.0;
   gchar* schedule = nullptr;
-  gdouble shutter = 0.5;
+  gdouble shutter = 0.0;
   gboolean motion = FALSE;
   gdouble max_stretch = 0.0;
   gchar* model = nullptr;
@@ -223,7 +223,7 @@ int run(int argc, char** argv) {
       {"schedule", 0, 0, G_OPTION_ARG_STRING, &o.schedule,
        "alpha schedule: cubic (continuous speed, default) or linear (the paper's eq. 10)", "NAME"},
       {"shutter", 0, 0, G_OPTION_ARG_DOUBLE, &o.shutter,
-       "exposure as a fraction of the frame period, for the motion report (default 0.5, as vismorph)", "F"},
+       "exposure as a fraction of the frame period, for the motion report (default 0, as vismorph; 0.5 is film's 180 degrees)", "F"},
       {"motion", 0, 0, G_OPTION_ARG_NONE, &o.motion,
        "report the speed jumps at the targets and the motion no exposure covers", nullptr},
       {"max-stretch", 0, 0, G_OPTION_ARG_DOUBLE, &o.max_stretch, "largest out/in ratio of one segment (0 = none)",

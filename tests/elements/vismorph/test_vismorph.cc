@@ -94,7 +94,7 @@ void expectContinuousAudio(const std::vector<GstBuffer*>& audio, GstClockTime st
 // the shutter the mean over its sub-frame samples; holds are the viseme's
 // image exactly.
 void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, const FramePlan& plan,
-                            GstClockTime start, const TestFaceModel& model, double shutter = 0.5) {
+                            GstClockTime start, const TestFaceModel& model, double shutter = 0.0) {
   ASSERT_GE(video.size(), first + plan.frames.size());
   const GstClockTime origin = start - static_cast<GstClockTime>(plan.start_ns);
   ExposureSettings exposure;
@@ -184,6 +184,33 @@ TEST(VisMorph, TimedUtteranceFramesAndAudioFollowThePlan) {
   EXPECT_EQ(out_samples, plan.output_samples);
   EXPECT_TRUE(m.errors.empty()) << m.errors[0];
   EXPECT_TRUE(m.warnings.empty()) << m.warnings[0];
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+// shutter=0.5: each moving frame is the mean of its sub-frame morphs (the
+// code block's value is the mean of theirs), on the same grid; still frames
+// stay the viseme's image exactly.
+TEST(VisMorph, ShutterFramesAreTheMeanOfTheirExposure) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"shutter", "0.5"}});
+  ASSERT_TRUE(h.play());
+  UtteranceTimeline t = helloWorld();
+  ASSERT_TRUE(h.pushStreamHeader());
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(video.size(), plan.frames.size());
+  expectVideoFollowsPlan(video, 0, plan, 0, model(), 0.5);
+  ExposureSettings exposure;
+  exposure.shutter = 0.5;
+  size_t blurred = 0;
+  for (size_t k = 0; k < plan.frames.size(); ++k)
+    blurred += exposureSamples(plan, static_cast<int64_t>(k), exposure).size() > 1 ? 1 : 0;
+  EXPECT_EQ(blurred, 5u) << "hello world with the test model has 5 frames that need sub-frame morphs";
+  EXPECT_EQ(totalSamples(audio), t.samples);  // speech at its own pace
   unrefAll(video);
   unrefAll(audio);
 }
