@@ -2,8 +2,8 @@
 # vismorph's speed, measured side by side in one run (a benchmark, not a test;
 # `meson test -C BUILD --benchmark` or run it directly in `meson devenv`):
 #   A  festivalsrc ! fakesink                          (the speech alone)
-#   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x; default shutter)
-#   B0 the same with shutter=0 (sharp frames), side by side with B
+#   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x; defaults: shutter 0)
+#   BS the same with shutter=0.5 (motion blur), side by side with B
 #   P  the same in the paper's mode (max-displacement=3 schedule=linear shutter=0): its speech length
 #   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
 #   D  videotestsrc (same caps and frame count) ! x264enc ! mp4mux ! filesink
@@ -48,7 +48,7 @@ gst-launch-1.0 -m festivalsrc text="$text" ! vismorph ! fakesink > "$log"
 t1=$(now)
 tb=$(calc "$t1 - $t0")
 t0=$(now)
-gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0 ! fakesink > "$work/plan-sharp.log"
+gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0.5 ! fakesink > "$work/plan-shutter.log"
 t1=$(now)
 tb0=$(calc "$t1 - $t0")
 gst-launch-1.0 -m festivalsrc text="$text" ! vismorph max-displacement=3 schedule=linear shutter=0 ! fakesink \
@@ -65,8 +65,8 @@ td=$(secs gst-launch-1.0 -q videotestsrc num-buffers="$frames" ! \
 speech=$(calc "$dur_ns / 1000000000")
 printf 'output: %.1f s of speech, %d frames at %s/%s fps, %sx%s\n' "$speech" "$frames" "$fps_n" "$fps_d" "$width" "$height"
 printf 'A festivalsrc ! fakesink:                     %6.2f s\n' "$ta"
-printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x; shutter default)\n' "$tb" "$(calc "$speech / $tb")"
-printf 'B0 the same, shutter=0:                       %6.2f s  real-time factor %.1fx\n' "$tb0" "$(calc "$speech / $tb0")"
+printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x; defaults, shutter 0)\n' "$tb" "$(calc "$speech / $tb")"
+printf 'BS the same, shutter=0.5:                     %6.2f s  real-time factor %.1fx\n' "$tb0" "$(calc "$speech / $tb0")"
 printf 'speech length out/in: default %.4f, paper mode (max-displacement=3 schedule=linear shutter=0) %.4f (%.1f s)\n' \
   "$(calc "$out_samples / $in_samples")" "$(calc "$paper_out / $paper_in")" "$(calc "$paper_ns / 1000000000")"
 printf 'C pipeline 1 (x264enc ! mp4mux):              %6.2f s\n' "$tc"
