@@ -41,5 +41,6 @@ int multiway(const Args& args);      // `multiway` (multiway.cc)
 int multiwayFigure(const Args& args);  // `multiway-figure OUT.png`
 // The 3- and 4-way rows of `morph`: ms per frame beside the 2-way morph and a dissolve.
 std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const morph::MorphOptions& options, bool json);
+int shutterQuality(const Args& args);  // `shutter`
 
 }  // namespace miketalk::bench
