@@ -1,4 +1,5 @@
 # Copied into the build tree so that MIKETALK_DATA_DIR=<build>/data holds the
 # same layout as the installed datadir.
 radio_phonemap = import('fs').copyfile('radio.phonemap')
-install_data('radio.phonemap', install_dir : miketalk_datadir / 'phonemaps')
+radio_dominance = import('fs').copyfile('radio.dominance')
+install_data('radio.phonemap', 'radio.dominance', install_dir : miketalk_datadir / 'phonemaps')

@@ -1,3 +1,4 @@
 # lib/timeline: utterance timeline -> viseme targets -> transitions -> frame plan.
 miketalk_sources += files('viseme_targets.cc', 'frame_plan.cc', 'timeline_text.cc', 'output_clock.cc',
-  'lead_in.cc')
+  'lead_in.cc',
+  'coarticulation.cc')  # dominance blending of viseme targets (docs/lip-sync.md, Coarticulation)

@@ -5,3 +5,9 @@ test('unit-timeline',
       'test_output_clock.cc'),
     dependencies : [libmiketalk_dep, gtest_dep]),
   depends : radio_phonemap, env : unit_test_env, suite : 'unit', protocol : 'gtest')
+
+# lib/timeline/coarticulation: dominance blending over generated utterances
+test('unit-coarticulation',
+  executable('test-coarticulation', files('test_coarticulation.cc'),
+    dependencies : [libmiketalk_dep, gtest_dep]),
+  depends : [radio_phonemap, radio_dominance], env : unit_test_env, suite : 'unit', protocol : 'gtest')
