@@ -4,5 +4,6 @@ subdir('model')      # miketalk-model: build / info / verify face models
 subdir('flow-eval')  # miketalk-flow-eval: optical-flow methods and concatenation against ground truth, load benchmark
 subdir('bench')      # miketalk-bench: morph benchmark, morph quality table, Figure-7 picture
 subdir('plan')       # miketalk-plan: frame plan of an utterance, as a table and a picture
+subdir('coart')      # miketalk-coart: coarticulation weights on a frame grid, over-articulation measures
 subdir('tts')        # miketalk-tts-bench: synthesis real-time factor and first-buffer latency
 subdir('rtsp')       # miketalk-rtsp: the live face with its voice over RTSP
