@@ -123,7 +123,7 @@ struct Workspace {
 };
 
 // Landings of every pixel of rect `src` in every warp; returns the bounds of
-// those inside the frame.
+// the pixels that move and of their landings inside the frame.
 Bounds computeLandings(const Inputs& in, cv::Rect src, Workspace& ws) {
   const int n = int(in.images->size());
   const size_t area = size_t(src.area());
@@ -174,7 +174,12 @@ Bounds computeLandings(const Inputs& in, cv::Rect src, Workspace& ws) {
         TX[i] = X + landing(nx);
         TY[i] = Y + landing(ny);
         P[i] = uint8_t(prio);
-        if (TX[i] >= 0 && TY[i] >= 0 && TX[i] < size.width && TY[i] < size.height) land.add(TX[i], TY[i]);
+        // Only moving pixels count: a still one lands on itself, inside R.
+        if ((TX[i] != X || TY[i] != Y) && TX[i] >= 0 && TY[i] >= 0 && TX[i] < size.width &&
+            TY[i] < size.height) {
+          land.add(TX[i], TY[i]);
+          land.add(X, Y);
+        }
       }
     }
   }
@@ -213,9 +218,10 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
     b.add(in.moving);
     R = b.grown(2, size);
     for (int pass = 0; R.area() > 0; ++pass) {
-      Bounds land = computeLandings(in, R, ws);
-      land.add(R);
-      const cv::Rect grown = land.grown(1, size);
+      // Every landing needs a pixel of margin inside R (the median's neighbours, hole runs ending on a
+      // covered pixel); pixels of R that do not move land on themselves.
+      const Bounds land = computeLandings(in, R, ws);
+      const cv::Rect grown = land.grown(1, size) | R;
       if (grown == R) break;
       R = pass < 4 ? grown : frame;
     }

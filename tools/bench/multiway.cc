@@ -3,8 +3,8 @@
 // `morph`: the multi-way morph (lib/morph/multi_morph.h) against the
 // synthetic subject's truth, in a picture, and its cost (docs/morph.md).
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
+#include <ctime>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -21,10 +21,17 @@ namespace miketalk::bench {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
+// Thread CPU time: the speed rows run on one thread, and on a loaded
+// machine wall-clock time mostly measures the other processes.
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+  }
+};
+double msSince(double t) { return Clock::now() - t; }
 
 // Seeds of the measured blend sets (docs/morph.md quotes these).
 constexpr uint64_t kSeed3 = 3003, kSeed4 = 4004;
@@ -135,9 +142,9 @@ int multiwayFigure(const Args& args) {
   };
   const cv::Rect crop = truth->mouthBox();
   const int scale = std::max(1, args.scale);
-  const int tw = crop.width * scale, th = crop.height * scale, gap = 6, top = 34, label = 22;
+  const int tw = crop.width * scale, th = crop.height * scale, gap = 6, top = 34, label = 22, head = 18;
   const char* heads[4] = {"truth", "multi-way", "best 2-way", "dissolve"};
-  cv::Mat sheet(top + int(blends.size()) * (th + label + gap), 4 * (tw + gap) + gap, CV_8UC3,
+  cv::Mat sheet(top + int(blends.size()) * (head + th + label + gap), 4 * (tw + gap) + gap, CV_8UC3,
                 cv::Scalar::all(255));
   for (int c = 0; c < 4; ++c)
     cv::putText(sheet, heads[c], {gap + c * (tw + gap), 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
@@ -162,20 +169,18 @@ int multiwayFigure(const Args& args) {
         }
       }
     morph::blendDissolve(*model, blend, imgs[3]);
-    const int y = top + int(b) * (th + label + gap);
+    const int y = top + int(b) * (head + th + label + gap) + head;
+    cv::putText(sheet, blendText(*model, blend), {gap, y - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar::all(0), 1, cv::LINE_AA);
     for (int c = 0; c < 4; ++c) {
       cv::Mat t;
       cv::resize(imgs[c](crop), t, cv::Size(), scale, scale, cv::INTER_NEAREST);
       t.copyTo(sheet(cv::Rect(gap + c * (tw + gap), y, tw, th)));
-      if (c > 0) {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.1f dB", morph::psnr(imgs[c], imgs[0], crop));
-        cv::putText(sheet, buf, {gap + c * (tw + gap), y + th + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
-                    cv::Scalar::all(0), 1, cv::LINE_AA);
-      } else {
-        cv::putText(sheet, blendText(*model, blend), {gap, y + th + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                    cv::Scalar::all(0), 1, cv::LINE_AA);
-      }
+      char buf[32];
+      std::snprintf(buf, sizeof buf,
+                    c ? "%.1f dB" : "mouth-box PSNR:", c ? morph::psnr(imgs[c], imgs[0], crop) : 0.0);
+      cv::putText(sheet, buf, {gap + c * (tw + gap), y + th + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                  cv::Scalar::all(0), 1, cv::LINE_AA);
     }
   }
   if (!cv::imwrite(args.positional[0], sheet))
