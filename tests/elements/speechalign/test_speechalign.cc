@@ -464,6 +464,31 @@ TEST(SpeechAlignTranscript, LibriVoxClipsAlignWithTheirWordsInOrder) {
   EXPECT_EQ(clips, 5);
 }
 
+TEST(SpeechAlignTranscript, AnotherSentenceIsRefused) {
+  // goforward.raw says "go forward ten meters"; the transcript is another sentence.
+  TranscriptRun t = alignTranscript(goForward(), "Peter picked a peck of pickled peppers in May.");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_NE(t.warnings[0].find("was not aligned: the audio does not fit the transcript (the aligner found no "
+                               "path through all its words). It goes out with the mouth at rest."),
+            std::string::npos)
+      << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
+}
+
+TEST(SpeechAlignTranscript, SilenceOnlyIsRefused) {
+  TranscriptRun t = alignTranscript(std::vector<int16_t>(32000, 0), "go forward ten meters");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(
+      t.warnings[0].rfind("utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio does not "
+                          "fit the transcript",
+                          0),
+      0u)
+      << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones[0].name, "pau");
+}
+
 TEST(SpeechAlignTranscript, WhitespaceTranscriptWarnsAndRests) {
   TranscriptRun t = alignTranscript(goForward(), "  \n\t ");
   ASSERT_EQ(t.warnings.size(), 1u);
