@@ -16,7 +16,10 @@ gi.require_version("Gst", "1.0")
 gi.require_version("GstBase", "1.0")
 from gi.repository import Gst, GstBase  # noqa: E402,F401  (GstBase: the sinks' get_latency)
 
-PIPELINE = ("festivalsrc name=voice is-live=true voice=kal_diphone ! vismorph name=face "
+# The paper's mode: only oversampling stretches speech, and the drift is what
+# live silence must take back (the defaults keep Festival's pace: no drift).
+PIPELINE = ("festivalsrc name=voice is-live=true voice=kal_diphone ! "
+            "vismorph name=face max-displacement=3 schedule=linear shutter=0 "
             "! video/x-raw,framerate=30/1 ! fakesink name=v sync=true face.audio ! fakesink name=a sync=true")
 
 
