@@ -1211,7 +1211,8 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
       g_param_spec_double("max-displacement", "Maximum displacement per frame",
                           "Largest mouth motion in pixels between two frames; a viseme transition that would "
                           "move more gets more frames and its audio is lengthened to match (paper section 7). "
-                          "0 turns this oversampling off. Applies from the next utterance",
+                          "0 (default) turns this oversampling off, so speech keeps its own pace; the paper used 3 "
+                          "(about twice as long speech). Applies from the next utterance",
                           0.0, 1000.0, kDefaultMaxDisplacement,
                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                    GST_PARAM_MUTABLE_PLAYING)));
@@ -1241,8 +1242,8 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
                           "Exposure as a fraction of the frame period (0.5: film's 180 degrees): a frame shows the "
                           "mean of the morph over that interval around its time, from sub-frame morphs no more than "
                           "1 px apart, so fast speech blurs like video of a real face instead of strobing. Still "
-                          "frames and closed-lip frames stay one sharp morph. 0: sharp frames. Applies from the "
-                          "next utterance",
+                          "frames and closed-lip frames stay one sharp morph. 0 (default): sharp frames; 0.5 costs "
+                          "about twice the rendering time, for offline output. Applies from the next utterance",
                           0.0, 1.0, kDefaultShutter,
                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                    GST_PARAM_MUTABLE_PLAYING)));
