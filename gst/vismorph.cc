@@ -24,7 +24,9 @@
 #include "timeline/frame_plan.h"
 #include "timeline/exposure.h"
 #include "timeline/frame_grid.h"
+#include "timeline/integer_time.h"
 #include "timeline/output_clock.h"
+#include "timeline/timeline_bounds.h"
 #include "vismorph-audio.h"
 #include "vismorph-video.h"
 
@@ -246,10 +248,9 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
   for (int64_t done = 0; done < count;) {
     int64_t n = std::min(kAudioChunkSamples, count - done);
     GstBuffer* buffer = gst_buffer_new_memdup(data + done, static_cast<gsize>(n) * sizeof(int16_t));
-    int64_t start = run_out_start + miketalk::samplesToNs(first + done, p->state.rate);
-    int64_t end = run_out_start + miketalk::samplesToNs(first + done + n, p->state.rate);
-    GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(start);
-    GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(end - start);
+    const miketalk::TimeSpan span = miketalk::sampleSpan(run_out_start, first + done, n, p->state.rate);
+    GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(span.pts);
+    GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(span.duration);
     GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(p->state.audio_offset);
     GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(p->state.audio_offset + n);
     if (p->state.audio_discont) GST_BUFFER_FLAG_SET(buffer, GST_BUFFER_FLAG_DISCONT);
@@ -334,7 +335,7 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
     // a live pipeline").
     // Only announced silence is dropped; other audio is never lost.
     if (p->state.live && p->state.announced_silence && p->state.clock.lead() > 0)
-      p->state.untimed.to_drop = gst_util_uint64_scale_int(static_cast<guint64>(p->state.clock.lead()), p->state.rate, GST_SECOND);
+      p->state.untimed.to_drop = miketalk::nsToSamplesFloor(p->state.clock.lead(), p->state.rate);
   }
   UntimedRun& u = p->state.untimed;
   u.in_samples += count;
@@ -563,6 +564,14 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
     error = "its sample-rate " + std::to_string(timeline.sample_rate) + " is not the audio's rate " +
             std::to_string(p->state.rate);
   }
+  if (ok) {
+    // Before anything is planned or held for it (docs/vismorph.md, "Limits").
+    std::string problem = miketalk::timelineDemandProblem(timeline);
+    if (!problem.empty()) {
+      ok = false;
+      error = "utterance " + std::to_string(timeline.id) + ": " + problem;
+    }
+  }
   if (ok && timeline.phone_set != map.phoneSet()) {
     ok = false;
     error = "its phone set '" + timeline.phone_set + "' is not the face model's phone map's ('" + map.phoneSet() +
@@ -622,9 +631,19 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
                         ("event %" GST_PTR_FORMAT, event));
     return TRUE;
   }
+  std::string problem = miketalk::planDemandProblem(u.plan, timeline);
+  if (!problem.empty()) {
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                        ("vismorph ignored the miketalk/utterance event of utterance %" G_GUINT64_FORMAT
+                         ": %s. Its audio is shown as the silence viseme.",
+                         timeline.id, problem.c_str()),
+                        ("event %" GST_PTR_FORMAT, event));
+    return TRUE;
+  }
   if (timeline.samples <= 0) return TRUE;  // nothing to show
+  // The samples are kept as they arrive; nothing is reserved from the
+  // event's claim.
   u.timeline = std::move(timeline);
-  u.samples.reserve(static_cast<size_t>(u.timeline.samples));
   p->state.utterance = std::move(u);
   p->state.in_utterance = true;
   GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": %zu phones, %" G_GINT64_FORMAT " samples, %zu frames",
