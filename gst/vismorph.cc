@@ -19,6 +19,7 @@
 #include "common/data_dir.h"
 #include "common/error.h"
 #include "locks.h"
+#include "model/phone_map_binding.h"
 #include "morph/morpher.h"
 #include "timeline-event.h"
 #include "timeline/frame_plan.h"
@@ -892,27 +893,15 @@ bool loadModel(GstVisMorph* self) {
     }
   }
 
-  const miketalk::PhoneMap& map = model->phoneMap();
-  std::vector<std::string> missing = map.missingVisemes(model->visemes());
-  if (!missing.empty()) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
-                      ("the face model in %s lacks visemes its phone map uses: %s. Give the model an image "
-                       "for each (rebuild it), or use a model made for this phone map.",
-                       dir.c_str(), joined(missing).c_str()),
+  miketalk::PhoneMapBinding binding;
+  try {
+    binding = miketalk::bindPhoneMap(*model, model->phoneMap(), miketalk::NeedSilence::kYes);
+  } catch (const miketalk::Error& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
                       ("model visemes: %s; phone map visemes: %s", joined(model->visemes()).c_str(),
-                       joined(map.visemes()).c_str()));
+                       joined(model->phoneMap().visemes()).c_str()));
     return false;
   }
-  if (map.silenceViseme() < 0) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
-                      ("the face model in %s has a phone map without a silence viseme; vismorph needs one for "
-                       "audio without a timeline.",
-                       dir.c_str()),
-                      (nullptr));
-    return false;
-  }
-  std::vector<int> to_model;
-  for (const auto& name : map.visemes()) to_model.push_back(model->visemeIndex(name));
 
   std::unique_ptr<miketalk::Morpher> morpher;
   try {
@@ -926,8 +915,8 @@ bool loadModel(GstVisMorph* self) {
   loaded.model = model;
   loaded.dir = dir;
   loaded.morpher = std::move(morpher);
-  loaded.map_to_model = std::move(to_model);
-  loaded.silence_viseme = map.silenceViseme();
+  loaded.silence_viseme = binding.silence;
+  loaded.map_to_model = std::move(binding.to_model);
   {
     miketalk::ObjectLockGuard lock(self);
     p->loaded = std::move(loaded);

@@ -5,4 +5,5 @@ miketalk_sources += files(
   'manifest.cc',
   'model_builder.cc',
   'model_files.cc',
+  'phone_map_binding.cc', # a phone map's viseme indices -> a model's (vismorph, miketalk-plan)
 )

@@ -11,6 +11,7 @@
 #include "common/data_dir.h"
 #include "common/error.h"
 #include "model/face_model.h"
+#include "model/phone_map_binding.h"
 #include "phones/phone_map.h"
 #include "plan_picture.h"
 #include "timeline/frame_plan.h"
@@ -107,20 +108,6 @@ miketalk::MaxDisplacementFn displacementFile(const std::string& path, const mike
                   path);
     }
     return v;
-  };
-}
-
-// Phone-map viseme index -> the model's own index.
-miketalk::MaxDisplacementFn modelDisplacement(std::shared_ptr<const miketalk::FaceModel> model,
-                                              const miketalk::PhoneMap& map) {
-  std::vector<int> to_model;
-  for (const auto& v : map.visemes()) {
-    const int index = model->visemeIndex(v);
-    if (index < 0) throw Error("the model has no image for viseme '" + v + "' of its phone map", model->directory());
-    to_model.push_back(index);
-  }
-  return [model, to_model](int i, int j) {
-    return model->maxDisplacement(to_model[static_cast<size_t>(i)], to_model[static_cast<size_t>(j)]);
   };
 }
 
@@ -298,7 +285,7 @@ int run(int argc, char** argv) {
     displacement = [px](int, int) { return px; };
     source = "--max-disp " + std::to_string(px) + " for every transition";
   } else if (model) {
-    displacement = modelDisplacement(model, map);
+    displacement = miketalk::boundDisplacement(model, miketalk::bindPhoneMap(*model, map));
   } else {
     source = "nowhere (oversampling off)";
   }

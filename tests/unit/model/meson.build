@@ -1,6 +1,6 @@
 # unit tests of lib/model; with the synthetic subject present they also check
 # the default model built at build time (data/models/default).
-test_model_sources = files('test_model_build.cc', 'test_model_errors.cc')
+test_model_sources = files('test_model_build.cc', 'test_model_errors.cc', 'test_phone_map_binding.cc')
 test_model_depends = []
 if is_variable('default_model')
   test_model_sources += files('test_default_model.cc')
