@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Embedding examples (docs/live.md): the same subtitle program in C and in
 # Python (GObject introspection). tests/live runs both and checks their output.
 add_languages('c', native : false)

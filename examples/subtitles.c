@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 /* subtitles: embed a live festivalsrc in a C program.
  *
  * Builds `festivalsrc is-live=true ! audioconvert ! <sink>`, speaks each

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """subtitles.py: embed a live festivalsrc from Python (GObject introspection).
 
 The same program as subtitles.c: builds `festivalsrc is-live=true !

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // festivalsrc: GstBaseSrc glue over miketalk::FestivalEngine. No synthesis
 // or timeline arithmetic lives here (lib/tts does both); this file turns
 // utterances into sample-exact buffers, events, messages, seeks and queries.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // festivalsrc: speaks its `text` property with the process's embedded
 // Festival (lib/tts FestivalEngine) and sends, before the first sample of
 // each utterance, the sticky miketalk/utterance event with the utterance's

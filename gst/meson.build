@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # gst/: the `miketalk` plugin, thin GStreamer glue over libmiketalk.
 gst_inc = include_directories('.')
 

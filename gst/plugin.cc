@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The `miketalk` plugin: one registration line per element.
 #include <gst/gst.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The miketalk/utterance wire format (docs/timeline-event.md): one place that
 // writes it and one that reads it, so that producer and consumers cannot
 // drift apart. Parsing trusts nothing: every field's type, every count and

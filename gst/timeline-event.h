@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The one wire format of the utterance timeline: the sticky, serialized custom
 // downstream event `miketalk/utterance` (and the identical element message).
 // Fields are documented in docs/timeline-event.md.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // vismorph's `src` pad: caps negotiation at the model's size, and a queue and
 // a task of its own (vismorph-pad-task.h) that render the planned frames,
 // convert them from BGR to the negotiated format through GstVideoConverter and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // vismorph: GObject and pad glue. The frame plan (lib/timeline), the morph
 // (lib/morph), the audio stretch (lib/audio) and the output clock
 // (lib/timeline/output_clock.h) make every decision; this file routes buffers

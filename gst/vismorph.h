@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // vismorph: speech audio + its phone timeline in, a lip-synced talking face out
 // (MikeTalk, Ezzat & Poggio 1998, section 7). docs/vismorph.md describes the
 // pads, properties, timing and latency.

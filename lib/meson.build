@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # libmiketalk: every algorithm of the project, with no GStreamer in it.
 # Each folder appends its sources to miketalk_sources (and deps to miketalk_deps).
 lib_inc = include_directories('.')

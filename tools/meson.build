@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # tools/: command-line programs over libmiketalk, one folder each.
 subdir('synth')      # miketalk-synth: the synthetic subject (viseme images, ground truth, contact sheet)
 subdir('model')      # miketalk-model: build / info / verify face models

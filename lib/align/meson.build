@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # lib/align: label-file readers and the label timeline on a stream's sample
 # grid (docs/speechalign.md). JSON formats go through json-glib.
 json_glib_dep = dependency('json-glib-1.0', version : '>= 1.6')

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Segment time-stretching: SoundTouch (WSOLA, speech settings) does the
 // stretching; this file makes each stretched segment exactly as long as
 // planned and joins it to the original audio around it without a click.

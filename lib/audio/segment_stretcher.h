@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Time-stretches consecutive segments of mono speech to exact sample counts,
 // pitch kept (SoundTouch, speech settings), with no click at segment joins.
 // Interface shared by lib/audio (implements it) and gst/vismorph (uses it).

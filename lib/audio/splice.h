@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Joining a time-stretched stretch of audio to the original around it: where
 // two signals line up best (normalised cross-correlation) and a raised-cosine
 // crossfade between them. SoundTouch stretches; it cannot say where in its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Where the project's data (phone maps, the default face model) is found.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Error type of libmiketalk: every failure a user can fix is reported as a
 // miketalk::Error whose message says what is wrong and how to fix it, and whose
 // where() names the file, field or value at fault (DESIGN.md, Errors).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Compact storage of one flow field (docs/model-format.md, "Flow encoding"):
 // sampled at 1/scale of the image resolution, cropped to the box where it
 // moves, and written as fixed-point int16 (dx, dy) pairs. Decoding upsamples

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Flow concatenation (paper 5.2 and appendix): correspondence across a
 // sequence of frames I0..In whose consecutive motions are small, built from
 // the flows between neighbours instead of one direct flow across the whole

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Dense optical flow between two images through OpenCV (paper 5.2): the
 // correspondence map C_01, for each pixel p of I0 the displacement to its
 // correspondent in I1. Methods are named configurations (method + parameters)

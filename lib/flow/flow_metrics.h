@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Measures of a flow field against ground truth (docs/optical-flow.md).
 #pragma once
 

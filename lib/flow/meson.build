@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # lib/flow: optical flow (OpenCV), flow concatenation (paper appendix), flow codec.
 miketalk_sources += files(
   'flow_codec.cc',

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A face model (DESIGN.md, Face model): viseme images, the optical flow C_ij
 // between every ordered pair, and the phone map it was built for. Interface
 // shared by lib/model (implements it), lib/morph and gst/vismorph (use it).

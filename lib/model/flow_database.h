@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The flow database (docs/model-format.md, "Flow database"): one binary file
 // holding the encoded C_ij of every ordered pair i != j, with an index that
 // carries each flow's box, position and SHA-256, and a SHA-256 over header

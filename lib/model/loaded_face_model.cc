@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "model/loaded_face_model.h"
 
 #include <opencv2/imgcodecs.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The FaceModel that FaceModel::load returns, with what the tools need beyond
 // the shared interface (the manifest and the flow database).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The face model's manifest (docs/model-format.md): a versioned GKeyFile that
 // names the visemes, image size, files, flow encoding, the SHA-256 of every
 // file and the largest displacement of every flow.

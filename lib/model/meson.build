@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # lib/model: the face model's manifest, flow database, loader, verifier and builder.
 miketalk_sources += files(
   'flow_database.cc',

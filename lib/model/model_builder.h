@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Builds a face model (docs/model-format.md) from viseme images: checks the
 // inputs, computes C_ij for every ordered pair (directly, or through
 // intermediate frames by the concatenation of paper 5.2), encodes the flows

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // File helpers of the face model: paths that must stay inside the model
 // directory, whole-file reads with their SHA-256, PNG header sizes.
 #pragma once

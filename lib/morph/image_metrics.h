@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Image measures for the morph's quality table and tests (docs/morph.md).
 #pragma once
 

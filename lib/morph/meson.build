@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # lib/morph: the morph of paper 5.3-5.4 (docs/morph.md).
 miketalk_sources += files(
   'changed_bands.cc',   # which row bands of a frame changed (vismorph converts only those)

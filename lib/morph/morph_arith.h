@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The integer arithmetic of the morph (paper 5.3-5.4), shared by the fast
 // region-restricted path and the full-frame reference so that both compute
 // the same bytes on every platform. Integers rather than floats because a

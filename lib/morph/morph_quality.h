@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The morph against ground truth (docs/morph.md): PSNR and SSIM of
 // Morpher frames and of a plain cross-dissolve, both against the true
 // in-between of the synthetic subject.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Renders the morph between two visemes of a face model (paper 5.3-5.4).
 // Interface shared by lib/morph (implements it) and gst/vismorph (uses it).
 #pragma once

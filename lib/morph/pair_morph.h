@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The morph of two images along their two flows (paper 5.3-5.4), below the
 // face model: forward warp of I0 along alpha*C0 and of I1 along
 // (1-alpha)*C1 (Figure 6), the three-case blend, scanline hole filling and a

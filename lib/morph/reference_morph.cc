@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "morph/reference_morph.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The morph of paper 5.3-5.4 written as plainly as possible over the whole
 // frame: one full-size image per step, cv::medianBlur for the median. It is
 // the specification MorphRenderer (pair_morph.h) is tested against byte for

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Ground truth for the morph from the synthetic subject (lib/synth): a
 // FaceModel whose flows are the subject's true correspondences, and the true
 // in-between of two visemes, render(lerp(A, B, alpha)).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Phone -> viseme map (paper section 4). Loaded from a GKeyFile data file
 // (data/phonemaps/*.phonemap) and validated like any other input.
 #pragma once

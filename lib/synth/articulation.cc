@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Articulation arithmetic and the 16 viseme settings of the synthetic subject.
 #include <algorithm>
 #include <map>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Displacement fields and layer outlines of the synthetic subject (design units).
 #include "synth/face_geometry.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Geometry of the synthetic subject in design units: a frame 480 units high, x
 // measured from the vertical centre line (positive to the image's right), y down.
 // SyntheticFace scales design units to pixels (H / 480 pixels per unit).

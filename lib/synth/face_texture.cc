@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Procedural canonical textures of the synthetic subject. Shapes are simple
 // polynomial curves in design units (face_geometry.h); the noise gives every
 // region gradients at several scales so optical flow has something to track.

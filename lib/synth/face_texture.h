@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The canonical (rest-pose) colours of the synthetic subject's layers, as
 // procedural functions of design coordinates (see face_geometry.h). Shading is
 // baked into the texture, so it moves with the surface and the ground truth stays

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # lib/synth: the synthetic default subject (docs/synthetic-subject.md).
 miketalk_sources += files(
   'articulation.cc',

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Deterministic procedural building blocks of the synthetic subject: integer hash
 // value noise and smooth polynomial bumps.
 //

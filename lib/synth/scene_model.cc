@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Layer compositing and displacement inversion of the synthetic subject.
 #include "synth/scene_model.h"
 

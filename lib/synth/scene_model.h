@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The synthetic subject as a stack of layers at one image size: canonical
 // textures (painted once, at two texels per pixel) and the per-point evaluation
 // that inverts each layer's displacement and composites front to back.

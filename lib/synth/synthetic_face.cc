@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // SyntheticFace: rendering and exact ground-truth correspondence.
 #include "synth/synthetic_face.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The synthetic default subject: a frontal face rendered deterministically from
 // a few articulatory parameters, with exact ground truth (docs/synthetic-subject.md).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame plan (paper section 7, eq. 8-10) with oversampling and closed-lip
 // frames; docs/lip-sync.md explains the definitions this file implements.
 #include "timeline/frame_plan.h"

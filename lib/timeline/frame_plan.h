@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Utterance timeline -> viseme targets -> transitions V_i -> frames (paper
 // section 7, eq. 8-10), with oversampling of transitions that move too far per
 // frame and the audio stretch plan that keeps sync. Interface shared by

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Shortening an utterance's leading pause. Festival starts every utterance
 // with a pause phone of 175-220 ms; a live stream is already silent when it
 // starts speaking, so that pause is only delay between `speak` and the voice

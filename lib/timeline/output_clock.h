@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Where vismorph's output lands in time (no GStreamer here, so it is unit-tested
 // on its own). Stretching makes an utterance's output longer than its input, so
 // the next utterance must start where the stretched output ended, not where its

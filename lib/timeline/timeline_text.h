@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Utterance timelines as text, for tools and tests (docs/lip-sync.md, "Input
 // files"): the project's own small format, and Festival's segment label
 // files (utt.save.segs, xlabel format).

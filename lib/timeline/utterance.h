@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // One utterance's timeline as the text-to-speech side reports it and the
 // face side consumes it (the payload of the `miketalk/utterance` event).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // First step of the frame plan: check an utterance timeline and turn its phones
 // into viseme targets at integer sample positions (paper section 7: a diphone
 // runs from the middle of one phone to the middle of the next).

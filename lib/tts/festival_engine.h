@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // FestivalEngine: the one owner of Festival in the process (DESIGN.md,
 // Threads and state). Festival runs in a helper process of its own
 // (miketalk-festival-helper, festival_helper.h) that one worker thread here

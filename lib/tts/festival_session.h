@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The Festival calls of miketalk-festival-helper (festival_helper.h), the
 // process FestivalEngine runs Festival in; nothing else in the project calls
 // Festival. Every function here must run on one thread (the one that called

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // festival: URIs, so that URI-driven programs (playbin, gst-play-1.0) can
 // use festivalsrc: `festival:Hello%20world` speaks the text with the
 // default voice; `festival:?text=Hello%20world&voice=kal_diphone&rate=1.5`

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The text queue of a live festivalsrc: what `speak`, the `text` property and
 // the timed-text pad asked to say, in order, until the streaming thread takes
 // it. Thread-safe (any thread queues; the streaming thread takes). Nothing is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Timed text arrives on festivalsrc's `text` pad as text/x-raw in UTF-8 or
 // in Pango markup; Festival needs the plain text of the markup.
 #pragma once

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # lib/tts: FestivalEngine (libmiketalk_tts) and the process Festival runs in.
 # The engine does not link Festival: it drives miketalk-festival-helper
 # (installed under libexecdir, found by MIKETALK_FESTIVAL_HELPER first) over

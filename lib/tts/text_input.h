@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Text as FestivalEngine feeds it to Festival's tokenizer: cleaned of what
 // Festival's C strings cannot carry, and cut into pieces at token boundaries
 // so that long text is chunked into utterances bit by bit (memory stays

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Turns the times Festival reports for one utterance (segment ends in
 // seconds, words as segment ranges) into a sample-exact UtteranceTimeline:
 // phones contiguous from 0 to the end of the audio, every boundary on a sample.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Where each utterance of a stream lies, as a source has seen them, and
 // where a seek restarts: a source re-synthesises from the utterance holding
 // the seek point, skipping (chunking without synthesis) the ones before it.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # GstHarness tests of the elements, one folder per element.
 element_test_env = environment()
 element_test_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')

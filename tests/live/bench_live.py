@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Live benchmarks (run on demand, not a test; docs/live.md has the figures):
 
   latency: from `speak` to the first voiced audio sample rendered by the audio

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Runs a subtitle example (examples/subtitles.c or .py) and checks its output
 exactly: one "<seconds> <word>" line per word, the words in the order of the
 texts, the times non-decreasing, and exit status 0 (it stopped by itself after

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """A live run of festivalsrc ! vismorph with a sentence every few seconds,
 ended by EOS once the last sentence's stretch has had the silence to be taken
 back. Used by the drift test (short) and by bench_live.py (10 minutes).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Live-mode tests: festivalsrc is-live=true in real pipelines, the RTP
 # loopback, the RTSP server, the embedding examples. They need the system's
 # plugins (fakesink, x264enc, opus, rtpbin, rtspsrc), so unlike elements/ the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """The documented RTP pipelines (docs/live.md), as strings, for the RTP test
 and for anyone copying them: H.264 (x264enc tune=zerolatency) and Opus, each
 over RTP/UDP, with RTCP sender reports through rtpbin so that the receiver

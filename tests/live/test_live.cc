@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // festivalsrc is-live=true in real pipelines (festivalsrc ! fakesink sync=true
 // on the system clock). Every wait is on a count of bus messages or buffers,
 // never on time; meson's timeout is only a hang guard.

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Live festivalsrc ! vismorph with a sentence every 4 s of stream time: oversampling
 lengthens each sentence's audio, and the silence after it gives that time
 back, so at the end vismorph's audio ends on the input's last sample (within

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """festivalsrc is-live=true (silence timelines on) ! vismorph: while silent the
 face is '#' at the negotiated framerate, without a warning, frames contiguous
 and one frame period long; bounded by a count of frames (45 = 1.5 s at 30 fps),

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """RTP loopback: the face (H.264) and its voice (Opus) from the documented
 sender pipeline to the documented receiver (rtp_pipelines.py), with RTCP
 through rtpbin. Bounded by counts (frames, audio buffers, one spoken

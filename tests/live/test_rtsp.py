@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """miketalk-rtsp on loopback with two rtspsrc clients. Bounded by counts and
 messages, not time (meson's timeout is only a hang guard). Checks: the
 server binds 127.0.0.1 and prints its URL; both clients get frames and

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # vismorph's speed, measured side by side in one run (a benchmark, not a test;
 # `meson test -C BUILD --benchmark` or run it directly in `meson devenv`):
 #   A  festivalsrc ! fakesink                          (the speech alone)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Runs one gst-launch-1.0 pipeline as a user would write it, then decodes what
 // it wrote and checks it: the video frame count is vismorph's planned count
 // (from its miketalk/vismorph-plan messages, printed by gst-launch -m), every

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Real pipelines, written as in the README and issue 4, run by gst-launch-1.0
 # with the build's plugin and data (what `meson devenv` sets), decoded again
 # with ffprobe/ffmpeg and checked by check_pipeline (docs/vismorph.md).

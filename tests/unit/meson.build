@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # One GoogleTest program per lib/ area; each area's file adds its own.
 unit_test_env = environment()
 unit_test_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')

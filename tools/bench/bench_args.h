@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Command-line arguments shared by the miketalk-bench commands.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // `miketalk-bench figure7 OUT.png`: the paper's Figure 7 from the real morph
 // code. Rows: A forward warps of I0, B forward warps of I1, C the
 // three-case blend with its holes (painted magenta here only), D after

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-bench: the morph's speed against a cross-dissolve, its quality
 // against the synthetic subject's truth, and the Figure-7 picture
 // (docs/morph.md).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // `miketalk-bench morph`: ms per frame of the morph (region-restricted and
 // full-frame) and of a cross-dissolve (cv::addWeighted) of the same frames,
 // single-threaded and with all cores, side by side in one run.

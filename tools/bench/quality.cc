@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // `miketalk-bench quality`: the morph and a cross-dissolve against the
 // synthetic subject's true in-betweens, for every ordered pair at alpha
 // 0.25, 0.5 and 0.75.

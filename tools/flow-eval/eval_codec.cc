@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-flow-eval codec: what the flow database's encoding costs in
 // accuracy (round-trip endpoint error) and buys in size, at each scale.
 #include <glib.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-flow-eval concat: direct flow against the concatenation of paper
 // 5.2 / appendix (CONCATENATION-DOWN and -UP) and the mixed scheme, on the
 // synthetic subject, whose in-between frames are renders at lerp poses.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-flow-eval load: the first load of a model in a fresh process, the
 // decode time of flows (first decode checks the flow's SHA-256), and what
 // both cost in resident memory (/proc/self/status).

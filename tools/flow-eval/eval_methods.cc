@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-flow-eval methods: every optical-flow configuration against the
 // synthetic subject's true correspondence, single-threaded so that times
 // compare. Prints the Markdown table of docs/optical-flow.md.

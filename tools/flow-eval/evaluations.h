@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The sub-commands of miketalk-flow-eval, one file each.
 #pragma once
 

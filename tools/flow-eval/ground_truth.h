@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The synthetic subject's viseme images and true correspondences, rendered
 // once and shared by the evaluations of miketalk-flow-eval.
 #pragma once

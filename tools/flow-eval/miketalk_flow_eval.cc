@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-flow-eval: the measurements behind docs/optical-flow.md.
 #include <cstdio>
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-model: build, describe and check face models (docs/model-format.md).
 //   miketalk-model build --images visemes.txt [options] OUTDIR
 //   miketalk-model info [--json] [DIR]

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-plan: the frame plan of one utterance (docs/lip-sync.md), as a
 // table and optionally a picture.
 #include <glib.h>

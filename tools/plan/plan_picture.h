@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The picture of a frame plan (docs/lip-sync.md): phones and viseme targets
 // on the input time axis, the segments on the output axis with the stretch
 // between them, alpha per frame, closed-lip frames and the frames that

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // 16-bit mono PCM RIFF WAVE files, the format Festival's text2wave and
 // utt.save.wave write; only what miketalk-plan needs to stretch one.
 // (GLib and OpenCV have no audio file support; GStreamer is not used in tools

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-rtsp: serves the live talking face with its voice over RTSP
 // (gst-rtsp-server), one shared pipeline for every client, text in on
 // standard input (one utterance a line) and optionally from a FIFO or a file.

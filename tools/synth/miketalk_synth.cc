@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-synth: images and ground truth of the synthetic default subject
 // (docs/synthetic-subject.md).
 #include <algorithm>

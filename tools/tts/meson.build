@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # tools/tts: miketalk-tts-bench, synthesis real-time factor of each installed
 # voice and PLAYING-to-first-buffer latency, measured through festivalsrc
 # (run it in `meson devenv`, which puts the plugin on GST_PLUGIN_PATH).

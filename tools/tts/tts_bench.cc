@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-tts-bench: how fast festivalsrc speaks. For each installed voice:
 // the synthesis real-time factor (synthesis time / audio duration, pipeline
 // festivalsrc ! fakesink sync=false, so the source runs as fast as Festival

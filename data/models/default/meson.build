@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The default face model: rendered from the synthetic subject and built into
 # <build>/data/models/default at build time (so MIKETALK_DATA_DIR=<build>/data
 # finds it), installed under datadir/miketalk/models/default.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # GstHarness tests of festivalsrc (the plugin from the build tree) and of the
 # timeline event wire format.
 test('elements-festivalsrc',

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // festivalsrc through GstHarness, with the plugin loaded from the build tree
 // (element_test_env). Every item the element pushes is logged in order by a
 // probe on the harness's sink pad, so that event/buffer order is checked.

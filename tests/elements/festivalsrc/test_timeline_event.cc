@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The miketalk/utterance wire format: exact round trip, and every malformed
 // field rejected with a message naming it.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # GstHarness tests of speechalign (the plugin from the build tree).
 speechalign_gtest_dep = dependency('gtest', main : false)
 test('elements-speechalign',

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # GstHarness tests of vismorph (docs/vismorph.md).
 # test_vismorph links the element itself, with an in-memory face model, so it
 # tests the element apart from the default model; test_vismorph_plugin loads

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A small in-memory face model for vismorph's element tests, so that they do
 // not depend on the default model: 64x48 images, one per viseme of a phone map,
 // each a grey face with a dark mouth whose height is the viseme's openness,

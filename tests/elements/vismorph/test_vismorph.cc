@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // vismorph through GstHarness with a small in-memory face model: caps, every
 // buffer's PTS and duration against the frame plan recomputed with the lib,
 // the pixels of every frame, the audio on `audio`, events, flushing, latency,

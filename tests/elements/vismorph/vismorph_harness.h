@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Helpers of vismorph's element tests: a harness on both src pads, utterance
 // timelines and their audio, and the expected plan recomputed with the lib.
 #pragma once

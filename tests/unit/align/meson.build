@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/align
 test('unit-align',
   executable('test-align', files('test_label_formats.cc', 'test_label_timeline.cc', 'test_timeline_writers.cc'),

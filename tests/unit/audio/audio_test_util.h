@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Signals and measurements for the segment stretcher tests.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // measure-plan-stretch ORIGINAL.wav STRETCHED.wav SEGMENTS: how a real plan's
 // stretch changed the audio, for docs/lip-sync.md. SEGMENTS has one line per
 // plan segment, "in_start in_samples out_start out_samples" (miketalk-plan

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/audio
 test('unit-audio',
   executable('test-audio', files('test_segment_stretcher.cc', 'test_stretch_pitch.cc', 'audio_test_util.cc'),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // SegmentStretcher: exact lengths, byte-identical pass-through, joins without
 // clicks, and its errors.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Pitch is kept: the fundamental of a stretched voiced segment stays within
 // 2% of the original's, on a synthetic vowel and on real synthetic speech
 // made by Festival's text2wave at test time.

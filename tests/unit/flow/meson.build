@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/flow
 test('unit-flow',
   executable('test-flow', files('test_flow.cc'),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // lib/flow against exact expectations: codec round trips and quantisation
 // bounds, the concatenation algebra of the appendix on fields whose
 // composition is known in closed form, and flow estimation on textured images

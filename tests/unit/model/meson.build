@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/model; with the synthetic subject present they also check
 # the default model built at build time (data/models/default).
 test_model_sources = files('test_model_build.cc', 'test_model_errors.cc', 'test_phone_map_binding.cc')

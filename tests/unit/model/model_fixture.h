@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A small face model built in a temporary directory from generated textured
 // images, and helpers to damage it in the ways the loader must reject.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The default model built from the synthetic subject at build time
 // (data/models/default): it loads, verifies, is compact on disk, keeps flows
 // out of memory until they are used, and its codec error is bounded.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Building a model and loading it back: every file byte-exact, flows exactly
 // what the codec makes of the estimated flow, builds independent of threads.
 #include <gtest/gtest.h>

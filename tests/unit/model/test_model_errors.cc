@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Bad input (issue 2, section 6): each damage to a model or to the builder's
 // inputs gives a miketalk::Error naming the file and the problem, from the
 // loader, from verifyModel and from the builder alike.

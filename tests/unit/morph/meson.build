@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/morph; with the synthetic subject present they also morph
 # the default model built at build time (data/models/default) with its real
 # optical flow.

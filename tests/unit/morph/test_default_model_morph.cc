@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The morph of the default model (data/models/default, real OpenCV optical
 // flow) against the synthetic subject's truth: endpoints, the region path
 // against the reference, and the figures of docs/morph.md held with a small

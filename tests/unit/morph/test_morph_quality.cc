@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The morph on the synthetic subject against its ground truth: endpoints,
 // the region path against the reference on real face flows, and the quality
 // figures of docs/morph.md held with a small margin. 12 of the 240 ordered

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Morpher over a face model: the same bytes as the pair morph, the flow
 // cache, the caller's buffer, errors.
 #include <gtest/gtest.h>

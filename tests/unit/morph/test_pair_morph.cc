@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The pair morph on images and flows made here, where the right answer is
 // known: integer translations, hand-made hole runs, an expanding disc, and
 // the region-restricted path against the full-frame reference.

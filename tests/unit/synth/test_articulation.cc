@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Viseme table and articulation arithmetic of the synthetic subject.
 #include <gtest/gtest.h>
 

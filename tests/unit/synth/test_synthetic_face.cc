@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Rendering and ground truth of the synthetic subject.
 #include <cmath>
 #include <string>

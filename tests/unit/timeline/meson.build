@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/timeline
 test('unit-timeline',
   executable('test-timeline', files('test_viseme_targets.cc', 'test_frame_plan.cc', 'test_plan_properties.cc',

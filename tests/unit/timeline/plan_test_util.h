@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Small timelines and a toy phone map for the frame plan tests, so that the
 // expected frames can be worked out by hand (1000 Hz audio: 1 sample = 1 ms).
 #pragma once

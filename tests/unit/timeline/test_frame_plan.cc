@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame plan on small utterances whose frames are worked out by hand
 // (1000 Hz audio, so a sample is a millisecond).
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Shortening the leading pause of a live utterance (lib/timeline/lead_in.h).
 #include <gtest/gtest.h>
 

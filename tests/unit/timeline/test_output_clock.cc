@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Where vismorph's runs land on the output (lib/timeline/output_clock.h).
 #include <gtest/gtest.h>
 

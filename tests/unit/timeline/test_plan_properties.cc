@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Invariants of the frame plan over many generated utterances (fixed seed):
 // contiguity, exact counts, the motion bound that defines oversampling, and
 // the closed-lip frames.

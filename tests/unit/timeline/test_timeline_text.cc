@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The text forms of a timeline: the project's format and Festival labels.
 #include <gtest/gtest.h>
 

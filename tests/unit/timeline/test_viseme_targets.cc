@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Timeline checks (exact messages) and viseme targets.
 #include <gtest/gtest.h>
 

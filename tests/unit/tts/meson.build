@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/tts (FestivalEngine and its pure parts)
 test('unit-tts',
   executable('test-tts',

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // FestivalEngine against Festival itself: the voices this machine installs
 // (scripts/debian-packages.txt: festvox-kallpc16k, festvox-us-slt-hts).
 // Most tests use kal_diphone, the faster voice (about 50x real time).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // LiveQueue: the live festivalsrc's text queue (ids, order, due times, cancel).
 #include <gtest/gtest.h>
 

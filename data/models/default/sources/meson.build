@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The default model's sources, rendered from the synthetic subject into
 # <build>/data/models/default/sources: the 16 viseme images (visemes.txt) and
 # the in-between frames of every viseme pair (intermediates.txt).
