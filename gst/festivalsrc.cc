@@ -84,7 +84,7 @@ struct LiveItem {
 // Live streaming state: create() only (stream lock); reset by start()/stop().
 struct LiveStream {
   bool have_origin = false;
-  GstClockTime origin = 0;  // running time of stream sample 0
+  GstClockTime origin = 0;           // running time of stream sample 0
   std::optional<LiveItem> active;    // being spoken (or waiting for its time)
   std::optional<LiveItem> prepared;  // the next text, synthesising while `active` speaks
   uint64_t next_event_id = 0;        // id of the next miketalk/utterance event (silence and speech)
@@ -96,13 +96,13 @@ struct LiveStream {
 // lock held (create(), do_seek() and the buffer probe all run under it),
 // except where a field says otherwise.
 struct Streaming {
-  Settings settings;  // the copy start() took; is_live is also read under the object lock (is_seekable)
+  Settings settings;    // the copy start() took; is_live is also read under the object lock (is_seekable)
   int sample_rate = 0;  // 0 until the first utterance says it
   miketalk::UtteranceLog known;  // every utterance seen so far, in stream order
 
   bool restart_pending = true;  // do_seek() asked to (re)start at restart_ns
   GstClockTime restart_ns = 0;
-  int64_t drop_before = 0;  // stream sample offset of the seek point: earlier samples are not output
+  int64_t drop_before = 0;        // stream sample offset of the seek point: earlier samples are not output
   bool drop_before_known = true;  // false while a seek point waits for the sample rate
 
   int64_t next_start = 0;  // stream offset the job's next utterance starts at
@@ -154,8 +154,8 @@ struct _GstFestivalSrc {
 
   // Live mode. The queue is thread-safe itself (speak, speak-at, text).
   miketalk::LiveQueue* live_queue;
-  LiveStream* live;  // stream lock, like Streaming
-  std::atomic<unsigned>* in_flight;  // texts taken from the queue and not finished (0..2)
+  LiveStream* live;                     // stream lock, like Streaming
+  std::atomic<unsigned>* in_flight;     // texts taken from the queue and not finished (0..2)
   std::atomic<bool>* cancel_requested;  // set by `cancel`, taken by create()
 
   // The optional request sink pad `text` (timed text): the pad itself under
@@ -173,9 +173,10 @@ GST_ELEMENT_REGISTER_DEFINE(festivalsrc, "festivalsrc", GST_RANK_NONE, GST_TYPE_
 
 static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
-                            GST_STATIC_CAPS("audio/x-raw, format = (string) " GST_AUDIO_NE(S16) ", "
-                                            "layout = (string) interleaved, rate = (int) [ 1, MAX ], "
-                                            "channels = (int) 1"));
+                            GST_STATIC_CAPS("audio/x-raw, format = (string) " GST_AUDIO_NE(
+                                S16) ", "
+                                     "layout = (string) interleaved, rate = (int) [ 1, MAX ], "
+                                     "channels = (int) 1"));
 
 // Timed text (subtitles, a translation): each buffer's PTS, in running time,
 // is when to start speaking it.
@@ -199,8 +200,9 @@ GstClockTime samplesToTime(int64_t samples, int rate) {
 }
 
 GstCaps* capsForRate(int rate) {
-  return gst_caps_new_simple("audio/x-raw", "format", G_TYPE_STRING, GST_AUDIO_NE(S16), "layout", G_TYPE_STRING,
-                             "interleaved", "rate", G_TYPE_INT, rate, "channels", G_TYPE_INT, 1, nullptr);
+  return gst_caps_new_simple("audio/x-raw", "format", G_TYPE_STRING, GST_AUDIO_NE(S16), "layout",
+                             G_TYPE_STRING, "interleaved", "rate", G_TYPE_INT, rate, "channels", G_TYPE_INT,
+                             1, nullptr);
 }
 
 void setJob(GstFestivalSrc* self, std::shared_ptr<miketalk::SynthesisJob> job) {
@@ -247,7 +249,8 @@ GstPadProbeReturn beforeBuffer(GstPad* pad, GstPadProbeInfo*, gpointer user_data
   st->pending_event = nullptr;
   st->pending_message = nullptr;
   gst_pad_push_event(pad, event);
-  if (message) gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), message));
+  if (message)
+    gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), message));
   return GST_PAD_PROBE_OK;
 }
 
@@ -280,14 +283,17 @@ void restart(GstFestivalSrc* self) {
   request.voice = st->settings.voice;
   request.rate = st->settings.rate;
   request.skip_utterances = skip;
-  GST_DEBUG_OBJECT(self, "starting at %" GST_TIME_FORMAT ": utterance %" G_GUINT64_FORMAT " (stream sample %" G_GINT64_FORMAT ")",
+  GST_DEBUG_OBJECT(self,
+                   "starting at %" GST_TIME_FORMAT ": utterance %" G_GUINT64_FORMAT
+                   " (stream sample %" G_GINT64_FORMAT ")",
                    GST_TIME_ARGS(st->restart_ns), skip, start);
   setJob(self, miketalk::FestivalEngine::instance().submit(request));
 }
 
 void postWarnings(GstFestivalSrc* self, miketalk::SynthesisJob& job) {
   for (const std::string& w : job.takeWarnings())
-    GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s", w.c_str()), ("text property of %s", GST_OBJECT_NAME(self)));
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s", w.c_str()),
+                        ("text property of %s", GST_OBJECT_NAME(self)));
 }
 
 void updateDuration(GstFestivalSrc* self, miketalk::SynthesisJob& job) {
@@ -319,8 +325,9 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
       case miketalk::SynthesisJob::Next::kPending:  // next() never returns it
         return GST_FLOW_FLUSHING;
       case miketalk::SynthesisJob::Next::kError:
-        GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("%s", job->error().c_str()),
-                          ("Festival synthesis for %s, voice %s", GST_OBJECT_NAME(self), st->settings.voice.c_str()));
+        GST_ELEMENT_ERROR(
+            self, LIBRARY, FAILED, ("%s", job->error().c_str()),
+            ("Festival synthesis for %s, voice %s", GST_OBJECT_NAME(self), st->settings.voice.c_str()));
         return GST_FLOW_ERROR;
       case miketalk::SynthesisJob::Next::kEnd:
         if (job->cancelled()) return GST_FLOW_FLUSHING;
@@ -341,9 +348,10 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
         st->drop_before_known = true;
       }
     } else if (rate != st->sample_rate) {
-      GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("Festival changed the sample rate within one stream (%d Hz to %d Hz).",
-                                               st->sample_rate, rate),
-                        ("voice %s", st->settings.voice.c_str()));
+      GST_ELEMENT_ERROR(
+          self, STREAM, FORMAT,
+          ("Festival changed the sample rate within one stream (%d Hz to %d Hz).", st->sample_rate, rate),
+          ("voice %s", st->settings.voice.c_str()));
       return GST_FLOW_ERROR;
     }
     const int64_t start = st->next_start;
@@ -384,7 +392,8 @@ GstClockTime liveLatencyNs(GstFestivalSrc* self) {
 GstStructure* speakMessage(const char* name, uint64_t id, GstClockTime running_time, bool cancelled) {
   GstStructure* s = gst_structure_new(name, "id", G_TYPE_UINT64, static_cast<guint64>(id), "running-time",
                                       G_TYPE_UINT64, static_cast<guint64>(running_time), nullptr);
-  if (std::strcmp(name, "miketalk/speak-end") == 0) gst_structure_set(s, "cancelled", G_TYPE_BOOLEAN, cancelled, nullptr);
+  if (std::strcmp(name, "miketalk/speak-end") == 0)
+    gst_structure_set(s, "cancelled", G_TYPE_BOOLEAN, cancelled, nullptr);
   return s;
 }
 
@@ -404,12 +413,14 @@ std::optional<LiveItem> takeLiveItem(GstFestivalSrc* self, int64_t horizon_ns) {
     // This text is lost, not the stream: say so, and end it.
     GST_ELEMENT_WARNING(self, LIBRARY, FAILED, ("%s", e.what()),
                         ("text %" G_GUINT64_FORMAT " was not spoken", item.speech.id));
-    st->pending_live_messages.push_back(speakMessage("miketalk/speak-end", item.speech.id,
-                                                     self->live->origin + samplesToTime(st->next_start, st->sample_rate), false));
+    st->pending_live_messages.push_back(
+        speakMessage("miketalk/speak-end", item.speech.id,
+                     self->live->origin + samplesToTime(st->next_start, st->sample_rate), false));
     return std::nullopt;
   }
   self->in_flight->fetch_add(1);
-  GST_DEBUG_OBJECT(self, "text %" G_GUINT64_FORMAT " taken (%zu bytes)", item.speech.id, item.speech.text.size());
+  GST_DEBUG_OBJECT(self, "text %" G_GUINT64_FORMAT " taken (%zu bytes)", item.speech.id,
+                   item.speech.text.size());
   return item;
 }
 
@@ -421,7 +432,8 @@ void endLiveItem(GstFestivalSrc* self, LiveItem& item, GstClockTime at, bool can
   item.job->cancel();
   // Every text taken gets its speak-end, one that made no speech (".",
   // blank after normalisation) included: it has no speak-start.
-  self->streaming->pending_live_messages.push_back(speakMessage("miketalk/speak-end", item.speech.id, at, cancelled));
+  self->streaming->pending_live_messages.push_back(
+      speakMessage("miketalk/speak-end", item.speech.id, at, cancelled));
   self->in_flight->fetch_sub(1);
 }
 
@@ -526,7 +538,8 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
 
   for (int round = 0; round < 3; ++round) {
     if (st->current && st->current_pos < static_cast<int64_t>(st->current->samples.size())) {
-      const int64_t n = std::min<int64_t>(block, static_cast<int64_t>(st->current->samples.size()) - st->current_pos);
+      const int64_t n =
+          std::min<int64_t>(block, static_cast<int64_t>(st->current->samples.size()) - st->current_pos);
       if (st->event_due) {
         st->current->timeline.id = lv->next_event_id++;
         if (st->pending_event) gst_event_unref(st->pending_event);
@@ -556,7 +569,8 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
     LiveItem& item = *lv->active;
     if (item.speech.at_ns && static_cast<GstClockTime>(*item.speech.at_ns) > p && !item.started) {
       // Timed text: silence up to its start time, to the sample.
-      int64_t until = static_cast<int64_t>(gst_util_uint64_scale_int_ceil(*item.speech.at_ns - p, rate, GST_SECOND));
+      int64_t until =
+          static_cast<int64_t>(gst_util_uint64_scale_int_ceil(*item.speech.at_ns - p, rate, GST_SECOND));
       *out = liveSilence(self, std::max<int64_t>(1, std::min(block, until)));
       return GST_FLOW_OK;
     }
@@ -570,8 +584,9 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
       continue;
     }
     if (u.timeline.sample_rate != rate) {
-      GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("Festival changed the sample rate within one stream (%d Hz to %d Hz).",
-                                               rate, u.timeline.sample_rate),
+      GST_ELEMENT_ERROR(self, STREAM, FORMAT,
+                        ("Festival changed the sample rate within one stream (%d Hz to %d Hz).", rate,
+                         u.timeline.sample_rate),
                         ("voice %s", st->settings.voice.c_str()));
       return GST_FLOW_ERROR;
     }
@@ -583,13 +598,14 @@ GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
                                     static_cast<int64_t>(rate) * kLiveLeadInMs / 1000);
       st->pending_live_messages.push_back(speakMessage("miketalk/speak-start", item.speech.id, p, false));
       if (item.speech.at_ns && p > static_cast<GstClockTime>(*item.speech.at_ns) + samplesToTime(block, rate))
-        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
-                            ("Timed text %" G_GUINT64_FORMAT " was due at %" GST_TIME_FORMAT
-                             " but starts at %" GST_TIME_FORMAT
-                             ": it came after its time, or Festival needed longer than the latency budget. It is "
-                             "spoken at once; send timed text earlier or raise `latency`.",
-                             item.speech.id, GST_TIME_ARGS(*item.speech.at_ns), GST_TIME_ARGS(p)),
-                            ("timed text (speak-at or the text pad) of %s", GST_OBJECT_NAME(self)));
+        GST_ELEMENT_WARNING(
+            self, STREAM, FORMAT,
+            ("Timed text %" G_GUINT64_FORMAT " was due at %" GST_TIME_FORMAT
+             " but starts at %" GST_TIME_FORMAT
+             ": it came after its time, or Festival needed longer than the latency budget. It is "
+             "spoken at once; send timed text earlier or raise `latency`.",
+             item.speech.id, GST_TIME_ARGS(*item.speech.at_ns), GST_TIME_ARGS(p)),
+            ("timed text (speak-at or the text pad) of %s", GST_OBJECT_NAME(self)));
     }
     st->current = std::move(u);
     st->current_pos = 0;
@@ -612,7 +628,8 @@ gboolean festivalStartImpl(GstBaseSrc* base) {
   GST_OBJECT_UNLOCK(self);
   try {
     miketalk::FestivalEngine::checkRate(st->settings.rate);
-    if (st->settings.voice == kAutoVoice) st->settings.voice = miketalk::FestivalEngine::instance().defaultVoice();
+    if (st->settings.voice == kAutoVoice)
+      st->settings.voice = miketalk::FestivalEngine::instance().defaultVoice();
     miketalk::FestivalEngine::instance().checkVoice(st->settings.voice);
   } catch (const miketalk::Error& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
@@ -775,7 +792,8 @@ GstFlowReturn festivalCreateImpl(GstBaseSrc* base, GstBuffer** out) {
   const int64_t left = static_cast<int64_t>(st->current->samples.size()) - st->current_pos;
   const int64_t n = std::min(block, left);
   GstBuffer* buffer = gst_buffer_new_allocate(nullptr, static_cast<gsize>(n) * sizeof(int16_t), nullptr);
-  gst_buffer_fill(buffer, 0, st->current->samples.data() + st->current_pos, static_cast<gsize>(n) * sizeof(int16_t));
+  gst_buffer_fill(buffer, 0, st->current->samples.data() + st->current_pos,
+                  static_cast<gsize>(n) * sizeof(int16_t));
   // Both ends from the sample count: contiguous, no accumulated rounding.
   GST_BUFFER_PTS(buffer) = pts;
   GST_BUFFER_DURATION(buffer) = samplesToTime(offset + n, rate) - pts;
@@ -932,7 +950,6 @@ void festivalFinalize(GObject* object) {
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
-
 // ---------------------------------------------------------------- live text in
 
 bool isLiveSetting(GstFestivalSrc* self) {
@@ -1000,10 +1017,11 @@ GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
   const GstClockTime pts = GST_BUFFER_PTS(buffer);
   gst_buffer_unref(buffer);
   if (!isLiveSetting(self)) {
-    GST_ELEMENT_WARNING(self, STREAM, WRONG_TYPE,
-                        ("Timed text on the text pad is spoken in live mode only; set is-live=true. This text "
-                         "was not spoken."),
-                        ("text pad of %s", GST_OBJECT_NAME(self)));
+    GST_ELEMENT_WARNING(
+        self, STREAM, WRONG_TYPE,
+        ("Timed text on the text pad is spoken in live mode only; set is-live=true. This text "
+         "was not spoken."),
+        ("text pad of %s", GST_OBJECT_NAME(self)));
     return GST_FLOW_OK;
   }
   if (self->text_is_markup) {
@@ -1054,11 +1072,12 @@ gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
       if (segment->format == GST_FORMAT_TIME) {
         gst_segment_copy_into(segment, self->text_segment);
       } else {
-        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
-                            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
-                             "running time.",
-                             gst_format_get_name(segment->format)),
-                            ("text pad of %s", GST_OBJECT_NAME(self)));
+        GST_ELEMENT_WARNING(
+            self, STREAM, FORMAT,
+            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
+             "running time.",
+             gst_format_get_name(segment->format)),
+            ("text pad of %s", GST_OBJECT_NAME(self)));
         ok = FALSE;
       }
       break;
@@ -1182,64 +1201,70 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
 
   g_object_class_install_property(
       gobject_class, PROP_TEXT,
-      g_param_spec_string("text", "Text",
-                          "UTF-8 text to speak. Festival cuts it into utterances (sentences) and each is sent as "
-                          "soon as it is synthesised. Quotes, parentheses and backslashes are plain text; invalid "
-                          "UTF-8 bytes and control characters are spoken as spaces (with a warning for invalid "
-                          "UTF-8).",
-                          "", static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_string(
+          "text", "Text",
+          "UTF-8 text to speak. Festival cuts it into utterances (sentences) and each is sent as "
+          "soon as it is synthesised. Quotes, parentheses and backslashes are plain text; invalid "
+          "UTF-8 bytes and control characters are spoken as spaces (with a warning for invalid "
+          "UTF-8).",
+          "", static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_VOICE,
-      g_param_spec_string("voice", "Voice",
-                          "Festival voice (one of the 'voices' property), or auto (the default): the best "
-                          "installed US English voice, chosen when the stream starts: cmu_us_slt_arctic_hts "
-                          "(32 kHz), else kal_diphone (16 kHz). An unknown voice makes the READY->PAUSED change "
-                          "fail with the list of installed voices.",
-                          kAutoVoice,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_string(
+          "voice", "Voice",
+          "Festival voice (one of the 'voices' property), or auto (the default): the best "
+          "installed US English voice, chosen when the stream starts: cmu_us_slt_arctic_hts "
+          "(32 kHz), else kal_diphone (16 kHz). An unknown voice makes the READY->PAUSED change "
+          "fail with the list of installed voices.",
+          kAutoVoice, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_VOICES,
-      g_param_spec_string("voices", "Voices",
-                          "The installed Festival voices, comma-separated (read-only; read from Festival's voice "
-                          "directories, without starting it)",
-                          "", static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_string(
+          "voices", "Voices",
+          "The installed Festival voices, comma-separated (read-only; read from Festival's voice "
+          "directories, without starting it)",
+          "", static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_RATE,
-      g_param_spec_double("rate", "Speaking rate",
-                          "Speaking-rate factor: 2 speaks twice as fast, 0.5 half as fast (1 is the voice's own "
-                          "pace)",
-                          miketalk::kMinSpeakingRate, miketalk::kMaxSpeakingRate, kDefaultRate,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_double(
+          "rate", "Speaking rate",
+          "Speaking-rate factor: 2 speaks twice as fast, 0.5 half as fast (1 is the voice's own "
+          "pace)",
+          miketalk::kMinSpeakingRate, miketalk::kMaxSpeakingRate, kDefaultRate,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_IS_LIVE,
-      g_param_spec_boolean("is-live", "Is live",
-                           "Act as a live source (docs/live.md): no preroll, not seekable, timestamps on the "
-                           "pipeline's running time, silence (with a one-pau timeline) whenever there is nothing "
-                           "to say. Text comes while playing through the speak action, the text property and the "
-                           "speak-at action (timed text: the running time to start speaking it).",
-                           kDefaultIsLive, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_boolean(
+          "is-live", "Is live",
+          "Act as a live source (docs/live.md): no preroll, not seekable, timestamps on the "
+          "pipeline's running time, silence (with a one-pau timeline) whenever there is nothing "
+          "to say. Text comes while playing through the speak action, the text property and the "
+          "speak-at action (timed text: the running time to start speaking it).",
+          kDefaultIsLive, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_LATENCY,
-      g_param_spec_uint("latency", "Latency (ms)",
-                        "Live mode: the synthesis budget. Each silence buffer is decided and sent when the clock "
-                        "passes its PTS plus this, so text queued at running time T starts at T when Festival "
-                        "makes it in time; speech, once made, is sent at once, ahead of the clock (the LATENCY "
-                        "query answers this plus 20 ms)",
-                        0, 10000, kDefaultLatencyMs,
-                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_uint(
+          "latency", "Latency (ms)",
+          "Live mode: the synthesis budget. Each silence buffer is decided and sent when the clock "
+          "passes its PTS plus this, so text queued at running time T starts at T when Festival "
+          "makes it in time; speech, once made, is sent at once, ahead of the clock (the LATENCY "
+          "query answers this plus 20 ms)",
+          0, 10000, kDefaultLatencyMs, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_SILENCE_TIMELINE,
-      g_param_spec_boolean("silence-timeline", "Silence timeline",
-                           "Live mode: announce every silence buffer with its own miketalk/utterance event (one "
-                           "pau phone, no words; vismorph shows them as one '#' run at its framerate). Off: "
-                           "silence goes out with no timeline (docs/live.md)",
-                           TRUE, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_boolean(
+          "silence-timeline", "Silence timeline",
+          "Live mode: announce every silence buffer with its own miketalk/utterance event (one "
+          "pau phone, no words; vismorph shows them as one '#' run at its framerate). Off: "
+          "silence goes out with no timeline (docs/live.md)",
+          TRUE, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_QUEUED,
       g_param_spec_uint("queued", "Queued texts",
                         "Live mode: texts queued (speak, speak-at, text) and not finished yet, the one being "
                         "spoken included: poll it for back-pressure",
-                        0, G_MAXUINT, 0, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+                        0, G_MAXUINT, 0,
+                        static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
   // guint64 speak(text): queues text (live mode) and returns its id (from
   // 1; 0 when there is nothing to say).
@@ -1264,13 +1289,19 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   element_class->release_pad = festivalReleasePad;
   gst_element_class_set_static_metadata(
       element_class, "Festival text-to-speech source", "Source/Audio",
-      "Speaks text with the embedded Festival speech synthesiser: S16LE mono audio at the voice's rate, and before "
-      "each utterance a sticky miketalk/utterance event (also posted as an element message) with its phones and "
-      "words, sample-exact (docs/timeline-event.md). Example: gst-launch-1.0 festivalsrc text=\"Hello world\" ! "
-      "audioconvert ! wavenc ! filesink location=hello.wav; or by URI: gst-play-1.0 \"festival:Hello%20world\". "
+      "Speaks text with the embedded Festival speech synthesiser: S16LE mono audio at the voice's rate, and "
+      "before "
+      "each utterance a sticky miketalk/utterance event (also posted as an element message) with its phones "
+      "and "
+      "words, sample-exact (docs/timeline-event.md). Example: gst-launch-1.0 festivalsrc text=\"Hello "
+      "world\" ! "
+      "audioconvert ! wavenc ! filesink location=hello.wav; or by URI: gst-play-1.0 "
+      "\"festival:Hello%20world\". "
       "Live mode (is-live=true) has an optional request sink pad 'text' for timed text (text/x-raw, utf8 or "
-      "pango-markup, the markup stripped): each buffer is spoken from its PTS in running time, at once when it "
-      "has no PTS or its time is past (with a warning), and EOS on it leaves the audio running (docs/live.md)",
+      "pango-markup, the markup stripped): each buffer is spoken from its PTS in running time, at once when "
+      "it "
+      "has no PTS or its time is past (with a warning), and EOS on it leaves the audio running "
+      "(docs/live.md)",
       "gst-miketalk developers");
 
   base_class->start = festivalStart;

@@ -31,7 +31,9 @@ void appendInt64(GValue* array, int64_t x) {
   gst_value_array_append_and_take_value(array, &v);
 }
 
-void takeArray(GstStructure* s, const char* field, GValue* array) { gst_structure_take_value(s, field, array); }
+void takeArray(GstStructure* s, const char* field, GValue* array) {
+  gst_structure_take_value(s, field, array);
+}
 
 // Typed field readers: false and *error naming the field when it is missing
 // or of another type.
@@ -76,7 +78,8 @@ bool getString(const GstStructure* s, const char* field, std::string* out, std::
   return true;
 }
 
-bool getStringArray(const GstStructure* s, const char* field, std::vector<std::string>* out, std::string* error) {
+bool getStringArray(const GstStructure* s, const char* field, std::vector<std::string>* out,
+                    std::string* error) {
   const GValue* v = gst_structure_get_value(s, field);
   if (v == nullptr || !GST_VALUE_HOLDS_ARRAY(v)) {
     *error = std::string("field '") + field + "' is missing or not a GstValueArray";
@@ -137,20 +140,20 @@ void setTimedArrays(GstStructure* s, const std::vector<Timed>& items, std::strin
 }  // namespace
 
 GstStructure* utteranceStructureNew(const UtteranceTimeline& u, GstClockTime stream_start) {
-  GstStructure* s = gst_structure_new(kUtteranceEventName, "version", G_TYPE_INT, kVersion, "id", G_TYPE_UINT64,
-                                      static_cast<guint64>(u.id), "stream-start", G_TYPE_UINT64,
-                                      static_cast<guint64>(stream_start), "duration", G_TYPE_UINT64,
-                                      static_cast<guint64>(u.duration_ns()), "sample-rate", G_TYPE_INT,
-                                      u.sample_rate, "samples", G_TYPE_INT64, static_cast<gint64>(u.samples),
-                                      "voice", G_TYPE_STRING, u.voice.c_str(), "phone-set", G_TYPE_STRING,
-                                      u.phone_set.c_str(), nullptr);
+  GstStructure* s = gst_structure_new(
+      kUtteranceEventName, "version", G_TYPE_INT, kVersion, "id", G_TYPE_UINT64, static_cast<guint64>(u.id),
+      "stream-start", G_TYPE_UINT64, static_cast<guint64>(stream_start), "duration", G_TYPE_UINT64,
+      static_cast<guint64>(u.duration_ns()), "sample-rate", G_TYPE_INT, u.sample_rate, "samples",
+      G_TYPE_INT64, static_cast<gint64>(u.samples), "voice", G_TYPE_STRING, u.voice.c_str(), "phone-set",
+      G_TYPE_STRING, u.phone_set.c_str(), nullptr);
   setTimedArrays(s, u.phones, &TimedPhone::name, "phone-names", "phone-starts", "phone-ends");
   setTimedArrays(s, u.words, &TimedWord::text, "word-texts", "word-starts", "word-ends");
   return s;
 }
 
 GstEvent* utteranceEventNew(const UtteranceTimeline& utterance, GstClockTime stream_start) {
-  return gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_STICKY, utteranceStructureNew(utterance, stream_start));
+  return gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_STICKY,
+                              utteranceStructureNew(utterance, stream_start));
 }
 
 bool isUtteranceEvent(GstEvent* event) {
@@ -172,7 +175,8 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
   int version = 0;
   if (!getInt(s, "version", &version, &e)) return fail(e);
   if (version != kVersion)
-    return fail("version " + std::to_string(version) + " is not the supported version " + std::to_string(kVersion));
+    return fail("version " + std::to_string(version) + " is not the supported version " +
+                std::to_string(kVersion));
 
   UtteranceTimeline u;
   guint64 id = 0, start = 0, duration = 0;
@@ -194,8 +198,8 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
   u.samples = samples;
   const int64_t expected_duration = samplesToNs(samples, u.sample_rate);
   if (duration != static_cast<guint64>(expected_duration))
-    return fail("field 'duration' " + std::to_string(duration) + " ns is not samples/sample-rate = " +
-                std::to_string(expected_duration) + " ns");
+    return fail("field 'duration' " + std::to_string(duration) +
+                " ns is not samples/sample-rate = " + std::to_string(expected_duration) + " ns");
 
   std::vector<std::string> names, texts;
   std::vector<int64_t> starts, ends, wstarts, wends;
@@ -216,8 +220,8 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
     const std::string where = "phone " + std::to_string(i) + " (" + names[i] + ")";
     if (names[i].empty()) return fail("phone " + std::to_string(i) + " has an empty name");
     if (starts[i] != previous_end)
-      return fail(where + " starts at " + std::to_string(starts[i]) + " ns, not at the previous phone's end " +
-                  std::to_string(previous_end) + " ns");
+      return fail(where + " starts at " + std::to_string(starts[i]) +
+                  " ns, not at the previous phone's end " + std::to_string(previous_end) + " ns");
     if (ends[i] < starts[i]) return fail(where + " ends before it starts");
     if (ends[i] > expected_duration) return fail(where + " ends after the utterance");
     previous_end = ends[i];
@@ -230,7 +234,8 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
   int64_t previous_start = 0;
   for (size_t i = 0; i < texts.size(); ++i) {
     const std::string where = "word " + std::to_string(i);
-    if (wstarts[i] < previous_start || wstarts[i] < 0) return fail(where + " starts before the word before it");
+    if (wstarts[i] < previous_start || wstarts[i] < 0)
+      return fail(where + " starts before the word before it");
     if (wends[i] < wstarts[i]) return fail(where + " ends before it starts");
     if (wends[i] > expected_duration) return fail(where + " ends after the utterance");
     previous_start = wstarts[i];
@@ -242,7 +247,8 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
   return true;
 }
 
-bool parseUtteranceEvent(GstEvent* event, UtteranceTimeline* out, GstClockTime* stream_start, std::string* error) {
+bool parseUtteranceEvent(GstEvent* event, UtteranceTimeline* out, GstClockTime* stream_start,
+                         std::string* error) {
   if (!isUtteranceEvent(event)) {
     *error = std::string(kUtteranceEventName) + ": not a sticky custom downstream event of that name";
     return false;

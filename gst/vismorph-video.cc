@@ -46,12 +46,12 @@ VisMorphVideoOut::VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn re
       render_(std::move(render)),
       combine_(std::move(combine)),
       queue_(element, pad, kMaxQueuedJobs,
-             PadTaskQueue::Hooks{
-                 [this](GstBuffer* buffer, std::unique_ptr<PadTaskJob> job) {
-                   if (buffer != nullptr) gst_buffer_unref(buffer);  // never queued on this pad
-                   return pushFrames(std::move(job));
-                 },
-                 [this](GstEvent* event) { pushEvent(event); }, [this]() { flushed(); }}) {
+             PadTaskQueue::Hooks{[this](GstBuffer* buffer, std::unique_ptr<PadTaskJob> job) {
+                                   if (buffer != nullptr)
+                                     gst_buffer_unref(buffer);  // never queued on this pad
+                                   return pushFrames(std::move(job));
+                                 },
+                                 [this](GstEvent* event) { pushEvent(event); }, [this]() { flushed(); }}) {
   g_mutex_init(&qos_lock_);
   gst_segment_init(&segment_, GST_FORMAT_TIME);
   gst_video_info_init(&out_info_);
@@ -145,15 +145,17 @@ bool VisMorphVideoOut::tooLate(const FrameJob& job) {
     earliest = earliest_;
     proportion = proportion_;
   }
-  if (!GST_CLOCK_TIME_IS_VALID(running) || !GST_CLOCK_TIME_IS_VALID(earliest) || running > earliest) return false;
+  if (!GST_CLOCK_TIME_IS_VALID(running) || !GST_CLOCK_TIME_IS_VALID(earliest) || running > earliest)
+    return false;
   ++dropped_;
   discont_next_ = true;
-  GST_DEBUG_OBJECT(pad_, "QoS: dropping the frame at %" GST_TIME_FORMAT " (running time %" GST_TIME_FORMAT
+  GST_DEBUG_OBJECT(pad_,
+                   "QoS: dropping the frame at %" GST_TIME_FORMAT " (running time %" GST_TIME_FORMAT
                    ", earliest %" GST_TIME_FORMAT ")",
                    GST_TIME_ARGS(job.pts), GST_TIME_ARGS(running), GST_TIME_ARGS(earliest));
   GstMessage* m = gst_message_new_qos(GST_OBJECT(element_), FALSE, running,
-                                      gst_segment_to_stream_time(&segment_, GST_FORMAT_TIME, job.pts), job.pts,
-                                      job.duration);
+                                      gst_segment_to_stream_time(&segment_, GST_FORMAT_TIME, job.pts),
+                                      job.pts, job.duration);
   gst_message_set_qos_values(m, static_cast<gint64>(earliest - running), proportion, 1000000);
   gst_message_set_qos_stats(m, GST_FORMAT_BUFFERS, processed_, dropped_);
   gst_element_post_message(element_, m);
@@ -304,10 +306,10 @@ bool VisMorphVideoOut::setupConverter(size_t bgr_stride) {
   }
   if (converter_ == nullptr || !tail_ok) {
     freeConverters();
-    GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION,
-                      ("vismorph cannot convert BGR to %s.",
-                       gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(&out_info_))),
-                      (nullptr));
+    GST_ELEMENT_ERROR(
+        element_, CORE, NEGOTIATION,
+        ("vismorph cannot convert BGR to %s.", gst_video_format_to_string(GST_VIDEO_INFO_FORMAT(&out_info_))),
+        (nullptr));
     return false;
   }
   return true;
@@ -319,9 +321,9 @@ GstVideoConverter* VisMorphVideoOut::newBandConverter(int rows) {
   GST_VIDEO_INFO_HEIGHT(&in) = rows;
   GST_VIDEO_INFO_HEIGHT(&out) = rows;
   // One thread: a band is small, and the morph has the cores already.
-  GstStructure* config = gst_structure_new(
-      "GstVideoConverter", GST_VIDEO_CONVERTER_OPT_DITHER_METHOD, GST_TYPE_VIDEO_DITHER_METHOD,
-      GST_VIDEO_DITHER_NONE, GST_VIDEO_CONVERTER_OPT_THREADS, G_TYPE_UINT, 1u, nullptr);
+  GstStructure* config = gst_structure_new("GstVideoConverter", GST_VIDEO_CONVERTER_OPT_DITHER_METHOD,
+                                           GST_TYPE_VIDEO_DITHER_METHOD, GST_VIDEO_DITHER_NONE,
+                                           GST_VIDEO_CONVERTER_OPT_THREADS, G_TYPE_UINT, 1u, nullptr);
   return gst_video_converter_new(&in, &out, config);
 }
 
@@ -349,7 +351,8 @@ void copyBand(const GstVideoFrame* from, GstVideoFrame* to, int y0, int rows) {
     while (GST_VIDEO_FORMAT_INFO_PLANE(finfo, c) != p) ++c;
     const int r0 = GST_VIDEO_FORMAT_INFO_SCALE_HEIGHT(finfo, c, y0);
     const int r1 = GST_VIDEO_FORMAT_INFO_SCALE_HEIGHT(finfo, c, y0 + rows);
-    const gint from_stride = GST_VIDEO_FRAME_PLANE_STRIDE(from, p), to_stride = GST_VIDEO_FRAME_PLANE_STRIDE(to, p);
+    const gint from_stride = GST_VIDEO_FRAME_PLANE_STRIDE(from, p),
+               to_stride = GST_VIDEO_FRAME_PLANE_STRIDE(to, p);
     const gsize bytes = static_cast<gsize>(std::min(from_stride, to_stride));
     for (int r = r0; r < r1; ++r)
       std::memcpy(static_cast<guint8*>(to->data[p]) + static_cast<gsize>(r) * to_stride,
@@ -378,9 +381,9 @@ void VisMorphVideoOut::convertChangedBands(GstVideoFrame* in, GstVideoFrame* out
 GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
   if (!have_caps_) return GST_FLOW_NOT_NEGOTIATED;
   if (!gst_pad_is_linked(pad_)) return GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
-  double alpha = job.from == job.to ? 0.0 : job.alpha;  // a hold: every alpha shows the same image
-  bool repeat = have_last_ && last_ != nullptr && job.exposure.empty() && !last_blurred_ && job.from == last_from_ &&
-                job.to == last_to_ && alpha == last_alpha_;
+  double alpha = job.from == job.to ? 0.0 : job.alpha;       // a hold: every alpha shows the same image
+  bool repeat = have_last_ && last_ != nullptr && job.exposure.empty() && !last_blurred_ &&
+                job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_;
   GstBuffer* buffer = nullptr;
   if (repeat) {
     buffer = gst_buffer_copy(last_);  // new metadata, same (read-only) memory: no render, no conversion
@@ -454,8 +457,8 @@ void VisMorphVideoOut::pushEvent(GstEvent* event) {
     bool ok = gst_pad_push_event(pad_, event) && applyCaps(held);
     gst_caps_unref(held);
     if (!ok) {
-      GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION, ("downstream of vismorph refused the video caps it had offered."),
-                        (nullptr));
+      GST_ELEMENT_ERROR(element_, CORE, NEGOTIATION,
+                        ("downstream of vismorph refused the video caps it had offered."), (nullptr));
       g_atomic_int_set(&last_flow_, GST_FLOW_NOT_NEGOTIATED);
     }
     return;

@@ -129,7 +129,7 @@ class VisMorphVideoOut {
   // Task thread: the pad's caps, pool and converter, the last frame pushed.
   bool have_caps_ = false;
   GstVideoInfo out_info_;
-  GstVideoInfo bgr_info_;                   // the rendered frame: BGR, its row stride
+  GstVideoInfo bgr_info_;  // the rendered frame: BGR, its row stride
   // Why bands: consecutive frames differ only around the mouth, and
   // converting all of every frame cost a third of vismorph's time. Each band of
   // kBandRows rows is converted only where its BGR rows changed since the

@@ -89,18 +89,18 @@ struct Utterance {
   miketalk::FramePlan plan;
   miketalk::FramePlanSettings plan_settings;  // planned again on the frame grid once out_start is known
   double shutter = 0.0;
-  std::vector<int16_t> samples;  // input audio received so far
-  int64_t in_start = -1;         // input time of its first sample (segment time)
+  std::vector<int16_t> samples;                // input audio received so far
+  int64_t in_start = -1;                       // input time of its first sample (segment time)
   GstClockTime arrived = GST_CLOCK_TIME_NONE;  // clock time its first sample came in
 };
 
 struct UntimedRun {
   int64_t in_start = -1;
   int64_t out_start = 0;
-  int64_t in_samples = 0;  // taken in so far
-  int64_t samples = 0;     // passed through so far
-  int64_t to_drop = 0;     // live silence still to drop, to take back what stretching added
-  int64_t frames = 0;      // pushed so far
+  int64_t in_samples = 0;       // taken in so far
+  int64_t samples = 0;          // passed through so far
+  int64_t to_drop = 0;          // live silence still to drop, to take back what stretching added
+  int64_t frames = 0;           // pushed so far
   int64_t next_grid_frame = 0;  // the stream's frame grid: the next frame to queue
 };
 
@@ -196,8 +196,8 @@ GType alphaScheduleType() {
   static gsize type_once = 0;
   if (g_once_init_enter(&type_once)) {
     static const GEnumValue values[] = {
-        {static_cast<gint>(miketalk::AlphaSchedule::kLinear), "Linear in time inside each transition (the paper)",
-         "linear"},
+        {static_cast<gint>(miketalk::AlphaSchedule::kLinear),
+         "Linear in time inside each transition (the paper)", "linear"},
         {static_cast<gint>(miketalk::AlphaSchedule::kMonotoneCubic),
          "Monotone cubic through the mouth's path: continuous speed", "cubic"},
         {0, nullptr, nullptr}};
@@ -282,8 +282,8 @@ bool renderFrame(GstVisMorph* self, const miketalk::FrameJob& job, double alpha,
     return true;
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
-                      ("transition %d -> %d (phone map visemes), alpha %f, %zu sub-frame morphs", job.from, job.to,
-                       alpha, job.exposure.size()));
+                      ("transition %d -> %d (phone map visemes), alpha %f, %zu sub-frame morphs", job.from,
+                       job.to, alpha, job.exposure.size()));
     return false;
   }
 }
@@ -305,10 +305,10 @@ void postPlanMessage(GstVisMorph* self, guint64 id, bool timed, int64_t out_star
       miketalk::kVisMorphPlanMessage, "id", G_TYPE_UINT64, id, "timed", G_TYPE_BOOLEAN, timed, "start",
       G_TYPE_UINT64, static_cast<guint64>(out_start), "duration", G_TYPE_UINT64,
       static_cast<guint64>(out_duration), "running-time", G_TYPE_UINT64,
-      gst_segment_to_running_time(&p->state.segment, GST_FORMAT_TIME, static_cast<guint64>(out_start)), "frames",
-      G_TYPE_INT64, frames, "input-samples", G_TYPE_INT64, in_samples, "output-samples", G_TYPE_INT64,
-      out_samples, "oversampled-transitions", G_TYPE_INT, oversampled, "rate", G_TYPE_INT, p->state.rate,
-      "framerate", GST_TYPE_FRACTION, p->video->fpsN(), p->video->fpsD(), nullptr);
+      gst_segment_to_running_time(&p->state.segment, GST_FORMAT_TIME, static_cast<guint64>(out_start)),
+      "frames", G_TYPE_INT64, frames, "input-samples", G_TYPE_INT64, in_samples, "output-samples",
+      G_TYPE_INT64, out_samples, "oversampled-transitions", G_TYPE_INT, oversampled, "rate", G_TYPE_INT,
+      p->state.rate, "framerate", GST_TYPE_FRACTION, p->video->fpsN(), p->video->fpsD(), nullptr);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s));
 }
 
@@ -318,20 +318,21 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
   if (!p->state.in_untimed) {
     if (!p->state.warned_untimed && !p->state.announced_silence) {
       p->state.warned_untimed = true;
-      GST_ELEMENT_WARNING(self, STREAM, FORMAT,
-                          ("vismorph got audio with no miketalk/utterance timeline; it shows the silence "
-                           "viseme '#' for that audio (and warns only once). Put festivalsrc, or another "
-                           "element that sends miketalk/utterance events (docs/timeline-event.md), upstream."),
-                          ("audio at %" GST_TIME_FORMAT " has no timeline",
-                           GST_TIME_ARGS(in_start < 0 ? GST_CLOCK_TIME_NONE : in_start)));
+      GST_ELEMENT_WARNING(
+          self, STREAM, FORMAT,
+          ("vismorph got audio with no miketalk/utterance timeline; it shows the silence "
+           "viseme '#' for that audio (and warns only once). Put festivalsrc, or another "
+           "element that sends miketalk/utterance events (docs/timeline-event.md), upstream."),
+          ("audio at %" GST_TIME_FORMAT " has no timeline",
+           GST_TIME_ARGS(in_start < 0 ? GST_CLOCK_TIME_NONE : in_start)));
     }
     if (!p->video->negotiate(p->loaded.model->size(), true)) return GST_FLOW_NOT_NEGOTIATED;
     p->state.in_untimed = true;
     p->state.untimed = UntimedRun();
     p->state.untimed.in_start = in_start;
     p->state.untimed.out_start = p->state.clock.begin(in_start, sampleTolerance(p->state.rate));
-    p->state.untimed.next_grid_frame = miketalk::gridFrameAtOrAfter(gridOffset(self, p->state.untimed.out_start),
-                                                                    p->video->fpsN(), p->video->fpsD());
+    p->state.untimed.next_grid_frame = miketalk::gridFrameAtOrAfter(
+        gridOffset(self, p->state.untimed.out_start), p->video->fpsN(), p->video->fpsD());
     // Live: the time stretching added comes back out of the silence that
     // follows, so the output returns to the clock (docs/live.md, "vismorph in
     // a live pipeline").
@@ -408,8 +409,9 @@ void noteHeldBack(GstVisMorph* self, GstClockTime arrived) {
   }
   GST_LOG_OBJECT(self, "utterance held back %" GST_TIME_FORMAT, GST_TIME_ARGS(held));
   if (grew) {
-    GST_INFO_OBJECT(self, "an utterance was held back %" GST_TIME_FORMAT ", more than the latency reported; raising it",
-                    GST_TIME_ARGS(held));
+    GST_INFO_OBJECT(
+        self, "an utterance was held back %" GST_TIME_FORMAT ", more than the latency reported; raising it",
+        GST_TIME_ARGS(held));
     gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
   }
 }
@@ -454,9 +456,10 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
         u.timeline, model->phoneMap(),
         [&](int i, int j) { return model->maxDisplacement(to_model[i], to_model[j]); }, u.plan_settings);
   } catch (const std::exception& e) {
-    GST_ELEMENT_ERROR(self, STREAM, FAILED,
-                      ("vismorph could not place utterance %" G_GUINT64_FORMAT " on the frame grid.", u.timeline.id),
-                      ("%s", e.what()));
+    GST_ELEMENT_ERROR(
+        self, STREAM, FAILED,
+        ("vismorph could not place utterance %" G_GUINT64_FORMAT " on the frame grid.", u.timeline.id),
+        ("%s", e.what()));
     return GST_FLOW_ERROR;
   }
   const miketalk::FramePlan& plan = u.plan;
@@ -506,7 +509,8 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
     bool more = true;
     while (more) {
       more = stretcher.next(piece);
-      const bool full = miketalk::samplesToNs(static_cast<int64_t>(piece.size()), p->state.rate) >= kQueueAheadNs;
+      const bool full =
+          miketalk::samplesToNs(static_cast<int64_t>(piece.size()), p->state.rate) >= kQueueAheadNs;
       if (!full && more) continue;
       if (queued + static_cast<int64_t>(piece.size()) > plan.output_samples) break;  // checked below
       queueAudio(self, piece.data(), static_cast<int64_t>(piece.size()), out_start, queued);
@@ -527,9 +531,10 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   if (queued != plan.output_samples || next_frame != plan.frames.size()) {
     // The plan and the stretcher are unit-tested to agree; never push a
     // timeline that would drift from the video.
-    GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph's audio stretch gave the wrong length."),
-                      ("utterance %" G_GUINT64_FORMAT ": %" G_GINT64_FORMAT " samples, the plan says %" G_GINT64_FORMAT,
-                       u.timeline.id, queued + static_cast<int64_t>(piece.size()), plan.output_samples));
+    GST_ELEMENT_ERROR(
+        self, STREAM, FAILED, ("vismorph's audio stretch gave the wrong length."),
+        ("utterance %" G_GUINT64_FORMAT ": %" G_GINT64_FORMAT " samples, the plan says %" G_GINT64_FORMAT,
+         u.timeline.id, queued + static_cast<int64_t>(piece.size()), plan.output_samples));
     return GST_FLOW_ERROR;
   }
   p->state.clock.end(miketalk::samplesToNs(u.timeline.samples, p->state.rate), out_duration);
@@ -543,11 +548,12 @@ GstFlowReturn endRuns(GstVisMorph* self, const char* why) {
   if (p->state.in_utterance) {
     Utterance& u = p->state.utterance;
     int64_t have = static_cast<int64_t>(u.samples.size());
-    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
-                        ("utterance %" G_GUINT64_FORMAT " ended (%s) after %" G_GINT64_FORMAT
-                         " of its %" G_GINT64_FORMAT " samples; vismorph filled the rest with silence.",
-                         u.timeline.id, why, have, u.timeline.samples),
-                        ("the miketalk/utterance event promised %" G_GINT64_FORMAT " samples", u.timeline.samples));
+    GST_ELEMENT_WARNING(
+        self, STREAM, FORMAT,
+        ("utterance %" G_GUINT64_FORMAT " ended (%s) after %" G_GINT64_FORMAT " of its %" G_GINT64_FORMAT
+         " samples; vismorph filled the rest with silence.",
+         u.timeline.id, why, have, u.timeline.samples),
+        ("the miketalk/utterance event promised %" G_GINT64_FORMAT " samples", u.timeline.samples));
     u.samples.resize(static_cast<size_t>(u.timeline.samples), 0);
     return finishUtterance(self);
   }
@@ -576,8 +582,8 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   }
   if (ok && timeline.phone_set != map.phoneSet()) {
     ok = false;
-    error = "its phone set '" + timeline.phone_set + "' is not the face model's phone map's ('" + map.phoneSet() +
-            "')";
+    error = "its phone set '" + timeline.phone_set + "' is not the face model's phone map's ('" +
+            map.phoneSet() + "')";
   }
   // Consecutive silence timelines (a live source sends one per 20 ms buffer)
   // continue one '#' run at the negotiated framerate: planning each on its
@@ -597,11 +603,12 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   GstFlowReturn ret = endRuns(self, "a new timeline event arrived");
   if (ret != GST_FLOW_OK && p->state.sticky_flow == GST_FLOW_OK) p->state.sticky_flow = ret;
   if (!ok) {
-    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
-                        ("vismorph ignored a malformed miketalk/utterance event: %s. Its audio is shown as the "
-                         "silence viseme.",
-                         error.c_str()),
-                        ("event %" GST_PTR_FORMAT, event));
+    GST_ELEMENT_WARNING(
+        self, STREAM, FORMAT,
+        ("vismorph ignored a malformed miketalk/utterance event: %s. Its audio is shown as the "
+         "silence viseme.",
+         error.c_str()),
+        ("event %" GST_PTR_FORMAT, event));
     return TRUE;
   }
   if (!p->video->negotiate(p->loaded.model->size(), true)) {
@@ -624,7 +631,8 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   const std::vector<int>& to_model = p->loaded.map_to_model;
   try {
     u.plan = miketalk::planFrames(
-        timeline, map, [&](int i, int j) { return model->maxDisplacement(to_model[i], to_model[j]); }, settings);
+        timeline, map, [&](int i, int j) { return model->maxDisplacement(to_model[i], to_model[j]); },
+        settings);
   } catch (const std::exception& e) {
     GST_ELEMENT_WARNING(self, STREAM, FORMAT,
                         ("vismorph ignored the miketalk/utterance event of utterance %" G_GUINT64_FORMAT
@@ -648,9 +656,10 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   u.timeline = std::move(timeline);
   p->state.utterance = std::move(u);
   p->state.in_utterance = true;
-  GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": %zu phones, %" G_GINT64_FORMAT " samples, %zu frames",
-                   p->state.utterance.timeline.id, p->state.utterance.timeline.phones.size(), p->state.utterance.timeline.samples,
-                   p->state.utterance.plan.frames.size());
+  GST_DEBUG_OBJECT(self,
+                   "utterance %" G_GUINT64_FORMAT ": %zu phones, %" G_GINT64_FORMAT " samples, %zu frames",
+                   p->state.utterance.timeline.id, p->state.utterance.timeline.phones.size(),
+                   p->state.utterance.timeline.samples, p->state.utterance.plan.frames.size());
   return TRUE;
 }
 
@@ -724,7 +733,8 @@ void pushStreamStart(GstVisMorph* self, GstEvent* event) {
   GstStreamFlags flags = GST_STREAM_FLAG_NONE;
   gst_event_parse_stream_flags(event, &flags);
   for (int i = 0; i < 2; ++i) {
-    gchar* id = g_strdup_printf("%s/%s", upstream_id != nullptr ? upstream_id : "vismorph", i == 0 ? "video" : "audio");
+    gchar* id = g_strdup_printf("%s/%s", upstream_id != nullptr ? upstream_id : "vismorph",
+                                i == 0 ? "video" : "audio");
     GstEvent* out = gst_event_new_stream_start(id);
     g_free(id);
     if (has_group) gst_event_set_group_id(out, group);
@@ -942,7 +952,9 @@ bool loadModel(GstVisMorph* self) {
   }
 
   std::shared_ptr<const miketalk::FaceModel> model = injected;
-  std::string dir = injected ? injected->directory() : setting.empty() ? miketalk::defaultModelDir() : setting;
+  std::string dir = injected          ? injected->directory()
+                    : setting.empty() ? miketalk::defaultModelDir()
+                                      : setting;
   if (!model) {
     if (!g_file_test(dir.c_str(), G_FILE_TEST_IS_DIR)) {
       if (setting.empty()) {
@@ -966,11 +978,13 @@ bool loadModel(GstVisMorph* self) {
     try {
       model = miketalk::FaceModel::load(dir);
     } catch (const miketalk::Error& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                        ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
                         ("%s", e.describe().c_str()));
       return false;
     } catch (const std::exception& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                        ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
                         ("model=%s", dir.c_str()));
       return false;
     }
@@ -990,7 +1004,8 @@ bool loadModel(GstVisMorph* self) {
   try {
     morpher = std::make_unique<miketalk::Morpher>(model);
   } catch (const std::exception& e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                      ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
                       (nullptr));
     return false;
   }
@@ -1096,7 +1111,8 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
       break;
   }
   GST_OBJECT_UNLOCK(self);
-  if (id == PROP_LATENCY) gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
+  if (id == PROP_LATENCY)
+    gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
 
 void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
@@ -1207,82 +1223,84 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
 
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
-      g_param_spec_string("model", "Face model",
-                          "Directory of the face model (manifest, viseme images, flow database, phone map). "
-                          "Unset: the default model, <datadir>/miketalk/models/default, or "
-                          "$MIKETALK_DATA_DIR/models/default when that is set (meson devenv sets it). "
-                          "Read when the element starts (NULL to READY)",
-                          nullptr,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                   GST_PARAM_MUTABLE_READY)));
+      g_param_spec_string(
+          "model", "Face model",
+          "Directory of the face model (manifest, viseme images, flow database, phone map). "
+          "Unset: the default model, <datadir>/miketalk/models/default, or "
+          "$MIKETALK_DATA_DIR/models/default when that is set (meson devenv sets it). "
+          "Read when the element starts (NULL to READY)",
+          nullptr,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   g_object_class_install_property(
       gobject_class, PROP_MAX_DISPLACEMENT,
-      g_param_spec_double("max-displacement", "Maximum displacement per frame",
-                          "Largest mouth motion in pixels between two frames; a viseme transition that would "
-                          "move more gets more frames and its audio is lengthened to match (paper section 7). "
-                          "0 (default) turns this oversampling off, so speech keeps its own pace; the paper used 3 "
-                          "(about twice as long speech). Applies from the next utterance",
-                          0.0, 1000.0, kDefaultMaxDisplacement,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                   GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_double(
+          "max-displacement", "Maximum displacement per frame",
+          "Largest mouth motion in pixels between two frames; a viseme transition that would "
+          "move more gets more frames and its audio is lengthened to match (paper section 7). "
+          "0 (default) turns this oversampling off, so speech keeps its own pace; the paper used 3 "
+          "(about twice as long speech). Applies from the next utterance",
+          0.0, 1000.0, kDefaultMaxDisplacement,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_MAX_STRETCH,
-      g_param_spec_double("max-stretch", "Maximum audio stretch",
-                          "Largest factor by which oversampling may lengthen one diphone's audio (>= 1); where "
-                          "it caps the stretch, frames move more than max-displacement. 0: no limit. Applies "
-                          "from the next utterance",
-                          0.0, 100.0, 0.0,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                   GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_double(
+          "max-stretch", "Maximum audio stretch",
+          "Largest factor by which oversampling may lengthen one diphone's audio (>= 1); where "
+          "it caps the stretch, frames move more than max-displacement. 0: no limit. Applies "
+          "from the next utterance",
+          0.0, 100.0, 0.0,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_SCHEDULE,
-      g_param_spec_enum("schedule", "Alpha schedule",
-                        "How the mouth moves through the viseme targets: 'cubic' (default) keeps its pixel speed "
-                        "continuous at every target (a monotone cubic through the mouth's path; each target still "
-                        "reached at its phone's middle, to the sample); 'linear' is the paper's eq. 10, whose speed "
-                        "jumps at every target. The paper's mode: max-displacement=3 schedule=linear shutter=0. "
-                        "Applies from the next utterance",
-                        alphaScheduleType(), static_cast<gint>(kDefaultSchedule),
-                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                 GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_enum(
+          "schedule", "Alpha schedule",
+          "How the mouth moves through the viseme targets: 'cubic' (default) keeps its pixel speed "
+          "continuous at every target (a monotone cubic through the mouth's path; each target still "
+          "reached at its phone's middle, to the sample); 'linear' is the paper's eq. 10, whose speed "
+          "jumps at every target. The paper's mode: max-displacement=3 schedule=linear shutter=0. "
+          "Applies from the next utterance",
+          alphaScheduleType(), static_cast<gint>(kDefaultSchedule),
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_SHUTTER,
-      g_param_spec_double("shutter", "Shutter",
-                          "Exposure as a fraction of the frame period (0.5: film's 180 degrees): a frame shows the "
-                          "mean of the morph over that interval around its time, from sub-frame morphs no more than "
-                          "1 px apart, so fast speech blurs like video of a real face instead of strobing. Still "
-                          "frames and closed-lip frames stay one sharp morph. 0 (default): sharp frames; 0.5 costs "
-                          "about twice the rendering time, for offline output. Applies from the next utterance",
-                          0.0, 1.0, kDefaultShutter,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                   GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_double(
+          "shutter", "Shutter",
+          "Exposure as a fraction of the frame period (0.5: film's 180 degrees): a frame shows the "
+          "mean of the morph over that interval around its time, from sub-frame morphs no more than "
+          "1 px apart, so fast speech blurs like video of a real face instead of strobing. Still "
+          "frames and closed-lip frames stay one sharp morph. 0 (default): sharp frames; 0.5 costs "
+          "about twice the rendering time, for offline output. Applies from the next utterance",
+          0.0, 1.0, kDefaultShutter,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_LATENCY,
-      g_param_spec_uint("latency", "Latency (ms)",
-                        "Live pipelines: the time allowed to stretch the start of an utterance and render its "
-                        "first frames once all its audio is in, reported in the LATENCY query. When an utterance is held back "
-                        "longer (an upstream that sends speech at the pace of the clock rather than each "
-                        "utterance at once, as festivalsrc does), vismorph reports that instead and posts a "
-                        "latency message",
-                        0, 60000, kDefaultLatencyMs,
-                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                 GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_uint(
+          "latency", "Latency (ms)",
+          "Live pipelines: the time allowed to stretch the start of an utterance and render its "
+          "first frames once all its audio is in, reported in the LATENCY query. When an utterance is held "
+          "back "
+          "longer (an upstream that sends speech at the pace of the clock rather than each "
+          "utterance at once, as festivalsrc does), vismorph reports that instead and posts a "
+          "latency message",
+          0, 60000, kDefaultLatencyMs,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_QOS,
-      g_param_spec_boolean("qos", "QoS",
-                           "Drop the frames that the video sink's QoS events say would arrive late, instead of "
-                           "rendering them (a QoS message for each); the audio is never dropped",
-                           TRUE,
-                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                    GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_boolean(
+          "qos", "QoS",
+          "Drop the frames that the video sink's QoS events say would arrive late, instead of "
+          "rendering them (a QoS message for each); the audio is never dropped",
+          TRUE,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_LOADED_MODEL,
-      g_param_spec_string("loaded-model", "Loaded model", "Directory of the face model in use (from READY on)",
-                          nullptr, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_string("loaded-model", "Loaded model",
+                          "Directory of the face model in use (from READY on)", nullptr,
+                          static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_MODEL_WIDTH,
-      g_param_spec_int("model-width", "Model width", "Width of the face model's images: the video width",
-                       0, G_MAXINT, 0, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_int("model-width", "Model width", "Width of the face model's images: the video width", 0,
+                       G_MAXINT, 0, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_MODEL_HEIGHT,
       g_param_spec_int("model-height", "Model height", "Height of the face model's images: the video height",
@@ -1340,10 +1358,13 @@ static void gst_vismorph_init(GstVisMorph* self) {
   GstVisMorph* element = self;
   p->video = std::make_unique<miketalk::VisMorphVideoOut>(
       GST_ELEMENT(self), self->srcpad,
-      [element](const miketalk::FrameJob& job, double alpha, cv::Mat& out) { return renderFrame(element, job, alpha, out); },
+      [element](const miketalk::FrameJob& job, double alpha, cv::Mat& out) {
+        return renderFrame(element, job, alpha, out);
+      },
       [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
   p->audio = std::make_unique<miketalk::VisMorphAudioOut>(
-      GST_ELEMENT(self), self->audiopad, [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
+      GST_ELEMENT(self), self->audiopad,
+      [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
 }
 
 namespace miketalk {

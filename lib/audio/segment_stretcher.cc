@@ -56,10 +56,10 @@ int16_t toSample(float v) {
 struct SegmentStretcher::Impl {
   int rate = 0;
   soundtouch::SoundTouch touch;
-  std::vector<int16_t> input;    // the whole input, for pass-through segments
-  std::vector<float> x;          // the whole input as float
-  std::vector<float> stretched;  // SoundTouch's output of one window
-  std::vector<float> y;          // one segment's output
+  std::vector<int16_t> input;            // the whole input, for pass-through segments
+  std::vector<float> x;                  // the whole input as float
+  std::vector<float> stretched;          // SoundTouch's output of one window
+  std::vector<float> y;                  // one segment's output
   std::vector<StretchRequest> segments;  // of the input begin() took
   size_t next_segment = 0;
   int64_t next_input = 0;  // where next_segment starts in x
@@ -109,7 +109,8 @@ struct SegmentStretcher::Impl {
         bestAlignment(x, a, stretched, start_nominal - search, start_nominal + search, start_nominal, fade);
     const int64_t end_nominal = start + m - fade;
     const int64_t end =
-        bestAlignment(x, b - fade, stretched, end_nominal - search, end_nominal + search, end_nominal, fade) + fade;
+        bestAlignment(x, b - fade, stretched, end_nominal - search, end_nominal + search, end_nominal, fade) +
+        fade;
     const int64_t shift = end - (start + m);
 
     // The body: SoundTouch's samples from `start` up to a splice point, and
@@ -118,7 +119,9 @@ struct SegmentStretcher::Impl {
     // pitch periods, so in general the two differ by a fraction of a period
     // that has to slip somewhere: the splice goes where it costs least, where
     // the two agree best or the signal is quiet.
-    auto sample = [&](int64_t at) { return at >= 0 && at < have ? stretched[static_cast<size_t>(at)] : 0.0f; };
+    auto sample = [&](int64_t at) {
+      return at >= 0 && at < have ? stretched[static_cast<size_t>(at)] : 0.0f;
+    };
     int64_t splice = m;  // no splice when shift == 0
     if (shift != 0) {
       double best = 1e300;

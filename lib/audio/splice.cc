@@ -11,7 +11,8 @@ int64_t bestAlignment(const std::vector<float>& fixed, int64_t fixed_at, const s
   const int64_t n_moving = static_cast<int64_t>(moving.size());
   if (length <= 0 || fixed_at < 0 || fixed_at + length > n_fixed) return preferred;
   double fixed_energy = 0.0;
-  for (int64_t i = 0; i < length; ++i) fixed_energy += static_cast<double>(fixed[fixed_at + i]) * fixed[fixed_at + i];
+  for (int64_t i = 0; i < length; ++i)
+    fixed_energy += static_cast<double>(fixed[fixed_at + i]) * fixed[fixed_at + i];
 
   const double span = static_cast<double>(std::max<int64_t>(1, hi - lo));
   int64_t best = preferred;

@@ -17,8 +17,6 @@ std::string dataDir() {
 
 std::string defaultModelDir() { return dataDir() + "/models/default"; }
 
-std::string phoneMapPath(const std::string& name) {
-  return dataDir() + "/phonemaps/" + name + ".phonemap";
-}
+std::string phoneMapPath(const std::string& name) { return dataDir() + "/phonemaps/" + name + ".phonemap"; }
 
 }  // namespace miketalk

@@ -51,9 +51,11 @@ EncodedFlow encodeFlow(const cv::Mat& flow, const FlowCodecSettings& settings) {
   CV_Assert(flow.type() == CV_32FC2 && settings.scale >= 1);
   CV_Assert(flow.cols % settings.scale == 0 && flow.rows % settings.scale == 0);
   cv::Mat small;
-  if (settings.scale == 1) small = flow;
-  else cv::resize(flow, small, cv::Size(flow.cols / settings.scale, flow.rows / settings.scale), 0, 0,
-                  cv::INTER_AREA);
+  if (settings.scale == 1)
+    small = flow;
+  else
+    cv::resize(flow, small, cv::Size(flow.cols / settings.scale, flow.rows / settings.scale), 0, 0,
+               cv::INTER_AREA);
 
   EncodedFlow enc;
   enc.box = movingBox(small, settings.still_threshold, settings.margin);
@@ -92,7 +94,8 @@ void decodeFlow(const FlowBox& box, int fraction_bits, const uint8_t* bytes, cv:
     swapped.create(q.size(), q.type());
     const uint8_t* src = bytes;
     int16_t* dst = swapped.ptr<int16_t>();
-    for (size_t k = 0; k < q.total() * 2; ++k, src += 2) dst[k] = int16_t(uint16_t(src[0]) | uint16_t(src[1]) << 8);
+    for (size_t k = 0; k < q.total() * 2; ++k, src += 2)
+      dst[k] = int16_t(uint16_t(src[0]) | uint16_t(src[1]) << 8);
     q = swapped;
   }
   const cv::Rect target(box.x * scale, box.y * scale, box.width * scale, box.height * scale);

@@ -19,15 +19,15 @@ struct FlowBox {
 };
 
 struct FlowCodecSettings {
-  int scale = 1;                    // reduction factor; must divide the image size
-  double still_threshold = 1.0 / 16; // |d| below this (px) counts as still, outside the box
-  int margin = 2;                   // reduced pixels of still flow kept around the moving box
+  int scale = 1;                      // reduction factor; must divide the image size
+  double still_threshold = 1.0 / 16;  // |d| below this (px) counts as still, outside the box
+  int margin = 2;                     // reduced pixels of still flow kept around the moving box
 };
 
 struct EncodedFlow {
   FlowBox box;
-  int fraction_bits = 0;        // value = int16 / 2^fraction_bits, full-resolution px
-  std::vector<uint8_t> bytes;   // box.height rows of box.width (dx, dy) int16 pairs, little-endian
+  int fraction_bits = 0;       // value = int16 / 2^fraction_bits, full-resolution px
+  std::vector<uint8_t> bytes;  // box.height rows of box.width (dx, dy) int16 pairs, little-endian
 };
 
 // Most fraction bits that still hold `max_abs` in an int16 (0..12).

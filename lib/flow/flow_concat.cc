@@ -59,8 +59,8 @@ void concatenateFlows(const std::vector<cv::Mat>& steps, ConcatOrder order, cv::
   c_0n = acc;
 }
 
-void concatenatedFlow(const std::vector<cv::Mat>& frames, FlowEstimator& estimator,
-                      ConcatOrder order, cv::Mat& c_0n) {
+void concatenatedFlow(const std::vector<cv::Mat>& frames, FlowEstimator& estimator, ConcatOrder order,
+                      cv::Mat& c_0n) {
   if (frames.size() < 2) throw Error("flow concatenation needs at least two frames");
   std::vector<cv::Mat> steps(frames.size() - 1);
   for (size_t k = 0; k + 1 < frames.size(); ++k) estimator.compute(frames[k], frames[k + 1], steps[k]);

@@ -33,8 +33,8 @@ void concatenateFlows(const std::vector<cv::Mat>& steps, ConcatOrder order, cv::
 
 // C_0n of frames[0]..frames[n] (n >= 1) by concatenating the consecutive
 // flows computed with `estimator`.
-void concatenatedFlow(const std::vector<cv::Mat>& frames, FlowEstimator& estimator,
-                      ConcatOrder order, cv::Mat& c_0n);
+void concatenatedFlow(const std::vector<cv::Mat>& frames, FlowEstimator& estimator, ConcatOrder order,
+                      cv::Mat& c_0n);
 
 // The mixed scheme of 5.2: direct flow from frames[0] to frames[split], then
 // concatenated flow from frames[split] on to frames[n], joined by equation 11.

@@ -108,11 +108,15 @@ class OpenCvFlowEstimator final : public FlowEstimator {
  private:
   void prepare(const cv::Mat& in, cv::Mat& out) const {
     if (spec_.wants_colour) {
-      if (in.channels() == 3) out = in;
-      else cv::cvtColor(in, out, cv::COLOR_GRAY2BGR);
+      if (in.channels() == 3)
+        out = in;
+      else
+        cv::cvtColor(in, out, cv::COLOR_GRAY2BGR);
     } else {
-      if (in.channels() == 1) out = in;
-      else cv::cvtColor(in, out, cv::COLOR_BGR2GRAY);
+      if (in.channels() == 1)
+        out = in;
+      else
+        cv::cvtColor(in, out, cv::COLOR_BGR2GRAY);
     }
   }
 
@@ -139,9 +143,9 @@ const char* FlowEstimator::defaultMethod() { return "dis-fine-vr10"; }
 
 const std::vector<std::string>& flowMethodNames() {
   static const std::vector<std::string> names = {
-      "dis-ultrafast", "dis-fast",       "dis-medium", "dis-fine", "dis-fine-vr10",
-      "dis-fine-smooth", "dis-fine-p12", "farneback",  "farneback-wide", "pcaflow",
-      "rlof",          "deepflow",       "dualtvl1"};
+      "dis-ultrafast", "dis-fast",  "dis-medium",     "dis-fine", "dis-fine-vr10", "dis-fine-smooth",
+      "dis-fine-p12",  "farneback", "farneback-wide", "pcaflow",  "rlof",          "deepflow",
+      "dualtvl1"};
   return names;
 }
 

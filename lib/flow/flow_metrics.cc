@@ -32,7 +32,8 @@ double maxDisplacement(const cv::Mat& flow) {
   double best = 0;
   for (int y = 0; y < flow.rows; ++y) {
     const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
-    for (int x = 0; x < flow.cols; ++x) best = std::max(best, double(f[x][0]) * f[x][0] + double(f[x][1]) * f[x][1]);
+    for (int x = 0; x < flow.cols; ++x)
+      best = std::max(best, double(f[x][0]) * f[x][0] + double(f[x][1]) * f[x][1]);
   }
   return std::sqrt(best);
 }

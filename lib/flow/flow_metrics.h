@@ -7,9 +7,9 @@
 namespace miketalk {
 
 struct EndpointError {
-  double mean = 0;     // mean |estimate - truth| over the counted pixels, px
-  double max = 0;      // largest endpoint error among them, px
-  long long count = 0; // pixels counted
+  double mean = 0;      // mean |estimate - truth| over the counted pixels, px
+  double max = 0;       // largest endpoint error among them, px
+  long long count = 0;  // pixels counted
 };
 
 // Endpoint error over the pixels where `mask` (CV_8U) is non-zero; an empty

@@ -24,7 +24,7 @@ class FaceModel {
   static std::shared_ptr<const FaceModel> load(const std::string& dir);
 
   virtual const std::string& directory() const = 0;
-  virtual cv::Size size() const = 0;                         // even width and height
+  virtual cv::Size size() const = 0;                            // even width and height
   virtual const std::vector<std::string>& visemes() const = 0;  // model order
   virtual int visemeIndex(const std::string& name) const = 0;   // -1 when absent
   virtual const PhoneMap& phoneMap() const = 0;

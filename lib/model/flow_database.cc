@@ -15,11 +15,23 @@ namespace {
 
 // The file is little-endian whatever the host; these read and write it.
 void put16(uint8_t* p, uint32_t v) { p[0] = uint8_t(v), p[1] = uint8_t(v >> 8); }
-void put32(uint8_t* p, uint32_t v) { for (int k = 0; k < 4; ++k) p[k] = uint8_t(v >> (8 * k)); }
-void put64(uint8_t* p, uint64_t v) { for (int k = 0; k < 8; ++k) p[k] = uint8_t(v >> (8 * k)); }
+void put32(uint8_t* p, uint32_t v) {
+  for (int k = 0; k < 4; ++k) p[k] = uint8_t(v >> (8 * k));
+}
+void put64(uint8_t* p, uint64_t v) {
+  for (int k = 0; k < 8; ++k) p[k] = uint8_t(v >> (8 * k));
+}
 uint32_t get16(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8; }
-uint32_t get32(const uint8_t* p) { uint32_t v = 0; for (int k = 3; k >= 0; --k) v = v << 8 | p[k]; return v; }
-uint64_t get64(const uint8_t* p) { uint64_t v = 0; for (int k = 7; k >= 0; --k) v = v << 8 | p[k]; return v; }
+uint32_t get32(const uint8_t* p) {
+  uint32_t v = 0;
+  for (int k = 3; k >= 0; --k) v = v << 8 | p[k];
+  return v;
+}
+uint64_t get64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int k = 7; k >= 0; --k) v = v << 8 | p[k];
+  return v;
+}
 
 constexpr size_t kChecksumOffset = 64;
 
@@ -95,7 +107,8 @@ std::vector<uint8_t> serializeFlowDatabase(int visemes, cv::Size size, int scale
   return file;
 }
 
-std::unique_ptr<FlowDatabase> FlowDatabase::open(const std::string& path, int visemes, cv::Size size, int scale) {
+std::unique_ptr<FlowDatabase> FlowDatabase::open(const std::string& path, int visemes, cv::Size size,
+                                                 int scale) {
   // A regular file only (a FIFO would block the open forever), of a bounded size.
   GMappedFile* mapped = mapRegularFile(path, "flow database", kMaxFlowDatabaseBytes);
   std::unique_ptr<FlowDatabase> db(new FlowDatabase());
@@ -121,7 +134,8 @@ std::unique_ptr<FlowDatabase> FlowDatabase::open(const std::string& path, int vi
     fail("is truncated: the file has " + std::to_string(length) + " bytes, less than its " +
          std::to_string(kFlowDatabaseHeaderSize) + "-byte header");
   }
-  if (std::memcmp(h, kFlowDatabaseMagic, 8) != 0) fail("does not start with the MKTFLOWS magic: it is not a flow database");
+  if (std::memcmp(h, kFlowDatabaseMagic, 8) != 0)
+    fail("does not start with the MKTFLOWS magic: it is not a flow database");
   if (get32(h + 8) != kFlowDatabaseVersion) {
     fail("version " + std::to_string(get32(h + 8)) + " is not supported (this build reads version " +
          std::to_string(kFlowDatabaseVersion) + ")");
@@ -147,9 +161,10 @@ std::unique_ptr<FlowDatabase> FlowDatabase::open(const std::string& path, int vi
   }
   if (get32(h + 20) != uint32_t(size.width) || get32(h + 24) != uint32_t(size.height) ||
       get32(h + 28) != uint32_t(scale)) {
-    fail("is for " + std::to_string(get32(h + 20)) + "x" + std::to_string(get32(h + 24)) + " images at scale " +
-         std::to_string(get32(h + 28)) + " but the manifest says " + std::to_string(size.width) + "x" +
-         std::to_string(size.height) + " at scale " + std::to_string(scale));
+    fail("is for " + std::to_string(get32(h + 20)) + "x" + std::to_string(get32(h + 24)) +
+         " images at scale " + std::to_string(get32(h + 28)) + " but the manifest says " +
+         std::to_string(size.width) + "x" + std::to_string(size.height) + " at scale " +
+         std::to_string(scale));
   }
   const int small_w = size.width / scale, small_h = size.height / scale;
   const uint64_t data_offset = get64(h + 48);
@@ -168,8 +183,8 @@ std::unique_ptr<FlowDatabase> FlowDatabase::open(const std::string& path, int vi
       const FlowBox& b = entry.box;
       const bool box_ok = b.x + b.width <= small_w && b.y + b.height <= small_h;
       if (get16(e) != uint32_t(i) || get16(e + 2) != uint32_t(j) || entry.fraction_bits > 15 || !box_ok ||
-          entry.length != uint64_t(b.width) * b.height * 4 || entry.offset < data_offset || entry.offset % 2 != 0 ||
-          entry.offset > length || entry.length > length - entry.offset) {
+          entry.length != uint64_t(b.width) * b.height * 4 || entry.offset < data_offset ||
+          entry.offset % 2 != 0 || entry.offset > length || entry.length > length - entry.offset) {
         fail("index entry " + std::to_string(k) + " (flow " + std::to_string(i) + ">" + std::to_string(j) +
              ") is inconsistent: its pair, box or byte range does not fit the file");
       }
@@ -186,7 +201,8 @@ FlowDatabase::~FlowDatabase() {
 }
 
 std::string FlowDatabase::pairName(int i, int j) const {
-  if (size_t(i) < names_.size() && size_t(j) < names_.size()) return "'" + names_[i] + "' to '" + names_[j] + "'";
+  if (size_t(i) < names_.size() && size_t(j) < names_.size())
+    return "'" + names_[i] + "' to '" + names_[j] + "'";
   return std::to_string(i) + " to " + std::to_string(j);
 }
 

@@ -17,8 +17,9 @@ void checkSha(const std::vector<uint8_t>& bytes, const std::string& expected, co
               const std::string& what) {
   const std::string actual = sha256Hex(bytes);
   if (actual != expected) {
-    throw Error(what + " fails its SHA-256 check (the manifest says " + expected.substr(0, 12) + "..., the file has " +
-                    actual.substr(0, 12) + "...); the file was changed after the model was built: rebuild the model",
+    throw Error(what + " fails its SHA-256 check (the manifest says " + expected.substr(0, 12) +
+                    "..., the file has " + actual.substr(0, 12) +
+                    "...); the file was changed after the model was built: rebuild the model",
                 path);
   }
 }
@@ -31,7 +32,9 @@ std::string joinQuoted(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::shared_ptr<const FaceModel> FaceModel::load(const std::string& dir) { return LoadedFaceModel::open(dir); }
+std::shared_ptr<const FaceModel> FaceModel::load(const std::string& dir) {
+  return LoadedFaceModel::open(dir);
+}
 
 std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& dir) {
   std::shared_ptr<LoadedFaceModel> m(new LoadedFaceModel());
@@ -73,8 +76,9 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
   const std::string db_path = modelFilePath(dir, mf.flow_database, manifest_path);
   m->flows_ = FlowDatabase::open(db_path, int(mf.visemes.size()), mf.size, mf.flow_scale);
   if (m->flows_->fileSize() != uint64_t(mf.flow_database_size)) {
-    throw Error("flow database has " + std::to_string(m->flows_->fileSize()) + " bytes but the manifest says " +
-                    std::to_string(mf.flow_database_size) + "; rebuild the model with miketalk-model build",
+    throw Error("flow database has " + std::to_string(m->flows_->fileSize()) +
+                    " bytes but the manifest says " + std::to_string(mf.flow_database_size) +
+                    "; rebuild the model with miketalk-model build",
                 db_path);
   }
   m->flows_->setVisemeNames(mf.visemes);
@@ -139,10 +143,13 @@ void verifyModel(const std::string& dir, const ModelProgress& progress) {
       const double stated = mf.maxDisplacement(i, j);
       if (!(std::fabs(actual - stated) <= 0.0005 + 1e-9)) {
         char text[160];
-        std::snprintf(text, sizeof text, "manifest [flows] max-displacement of %s > %s is %.3f px but the flow moves %.3f px",
+        std::snprintf(text, sizeof text,
+                      "manifest [flows] max-displacement of %s > %s is %.3f px but the flow moves %.3f px",
                       mf.visemes[i].c_str(), mf.visemes[j].c_str(), stated, actual);
-        throw Error(std::string(text) + "; the manifest was edited or belongs to other flows: rebuild the model with "
-                    "miketalk-model build", model->manifestPath());
+        throw Error(std::string(text) +
+                        "; the manifest was edited or belongs to other flows: rebuild the model with "
+                        "miketalk-model build",
+                    model->manifestPath());
       }
       ++done;
     }
@@ -150,8 +157,9 @@ void verifyModel(const std::string& dir, const ModelProgress& progress) {
   if (progress) progress(done, total, "flow database SHA-256");
   const std::string actual = sha256OfFile(db.path(), "flow database");
   if (actual != mf.flow_database_sha256) {
-    throw Error("flow database fails its SHA-256 check (the manifest says " + mf.flow_database_sha256.substr(0, 12) +
-                    "..., the file has " + actual.substr(0, 12) + "...); rebuild the model with miketalk-model build",
+    throw Error("flow database fails its SHA-256 check (the manifest says " +
+                    mf.flow_database_sha256.substr(0, 12) + "..., the file has " + actual.substr(0, 12) +
+                    "...); rebuild the model with miketalk-model build",
                 db.path());
   }
   if (progress) progress(total, total, "done");

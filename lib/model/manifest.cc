@@ -114,8 +114,10 @@ Manifest Manifest::read(const std::string& path) {
 
 Manifest Manifest::parse(const std::string& text, const std::string& path) {
   // A manifest is a few kilobytes; a huge one is not a manifest.
-  if (text.size() > kManifestMaxBytes) throw Error("manifest is larger than 1 MiB; it is not a model manifest", path);
-  if (text.find('\0') != std::string::npos) throw Error("manifest contains a NUL byte; it must be a UTF-8 key file", path);
+  if (text.size() > kManifestMaxBytes)
+    throw Error("manifest is larger than 1 MiB; it is not a model manifest", path);
+  if (text.find('\0') != std::string::npos)
+    throw Error("manifest contains a NUL byte; it must be a UTF-8 key file", path);
   KeyFile k;
   GError* error = nullptr;
   if (!g_key_file_load_from_data(k.kf, text.data(), text.size(), G_KEY_FILE_NONE, &error)) {
@@ -135,14 +137,15 @@ Manifest Manifest::parse(const std::string& text, const std::string& path) {
   m.size.width = int(r.integer("model", "width", 2, kMaxModelSide, side_rule.c_str()));
   m.size.height = int(r.integer("model", "height", 2, kMaxModelSide, side_rule.c_str()));
   if (m.size.width % 2 != 0 || m.size.height % 2 != 0) {
-    r.fail("image size " + std::to_string(m.size.width) + "x" + std::to_string(m.size.height) + " is odd; it must be " +
-           side_rule);
+    r.fail("image size " + std::to_string(m.size.width) + "x" + std::to_string(m.size.height) +
+           " is odd; it must be " + side_rule);
   }
 
   m.visemes = r.list("model", "visemes");
   const size_t n = m.visemes.size();
   if (n < 2 || n > size_t(kMaxModelVisemes)) {
-    r.fail("names " + std::to_string(n) + " visemes; a model has from 2 to " + std::to_string(kMaxModelVisemes));
+    r.fail("names " + std::to_string(n) + " visemes; a model has from 2 to " +
+           std::to_string(kMaxModelVisemes));
   }
   std::set<std::string> seen;
   for (const auto& v : m.visemes) {
@@ -151,30 +154,35 @@ Manifest Manifest::parse(const std::string& text, const std::string& path) {
   }
   m.images = r.list("model", "images");
   if (m.images.size() != n) {
-    r.fail("[model] images names " + std::to_string(m.images.size()) + " files for " + std::to_string(n) + " visemes");
+    r.fail("[model] images names " + std::to_string(m.images.size()) + " files for " + std::to_string(n) +
+           " visemes");
   }
   m.phone_map = r.string("model", "phone-map");
   m.flow_database = r.string("model", "flow-database");
 
   if (r.string("flows", "encoding") != kEncoding) {
-    r.fail("[flows] encoding '" + r.string("flows", "encoding") + "' is unknown (this build reads " + kEncoding + ")");
+    r.fail("[flows] encoding '" + r.string("flows", "encoding") + "' is unknown (this build reads " +
+           kEncoding + ")");
   }
   m.flow_encoding = kEncoding;
   m.flow_scale = int(r.integer("flows", "scale", 1, 8, "1, 2, 4 or 8"));
   if ((m.flow_scale & (m.flow_scale - 1)) != 0 || m.size.width % m.flow_scale != 0 ||
       m.size.height % m.flow_scale != 0) {
-    r.fail("[flows] scale " + std::to_string(m.flow_scale) + " must be 1, 2, 4 or 8 and divide the image size");
+    r.fail("[flows] scale " + std::to_string(m.flow_scale) +
+           " must be 1, 2, 4 or 8 and divide the image size");
   }
   m.flow_database_size = r.integer("flows", "database-bytes", 1, INT64_MAX, "a positive byte count");
   m.flow_method = r.has("flows", "method") ? r.string("flows", "method") : "";
-  m.flow_method_parameters = r.has("flows", "method-parameters") ? r.string("flows", "method-parameters") : "";
+  m.flow_method_parameters =
+      r.has("flows", "method-parameters") ? r.string("flows", "method-parameters") : "";
   if (r.has("flows", "concatenated")) m.concatenated = r.list("flows", "concatenated");
   m.max_displacement.assign(n * n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     const std::string key = rowKey(i);
     const auto row = r.list("flows", key.c_str());
     if (row.size() != n) {
-      r.fail("[flows] " + key + " has " + std::to_string(row.size()) + " values for " + std::to_string(n) + " visemes");
+      r.fail("[flows] " + key + " has " + std::to_string(row.size()) + " values for " + std::to_string(n) +
+             " visemes");
     }
     for (size_t j = 0; j < n; ++j) {
       char* end = nullptr;
@@ -189,8 +197,8 @@ Manifest Manifest::parse(const std::string& text, const std::string& path) {
 
   m.image_sha256 = r.list("sha256", "images");
   if (m.image_sha256.size() != n) {
-    r.fail("[sha256] images has " + std::to_string(m.image_sha256.size()) + " checksums for " + std::to_string(n) +
-           " images");
+    r.fail("[sha256] images has " + std::to_string(m.image_sha256.size()) + " checksums for " +
+           std::to_string(n) + " images");
   }
   m.phone_map_sha256 = r.string("sha256", "phone-map");
   m.flow_database_sha256 = r.string("sha256", "flow-database");

@@ -21,19 +21,19 @@ struct Manifest {
   int version = kManifestVersion;
   cv::Size size;
   std::vector<std::string> visemes;
-  std::vector<std::string> images;         // file per viseme, same order
-  std::vector<std::string> image_sha256;   // same order
-  std::string phone_map;                   // file name
+  std::vector<std::string> images;        // file per viseme, same order
+  std::vector<std::string> image_sha256;  // same order
+  std::string phone_map;                  // file name
   std::string phone_map_sha256;
-  std::string flow_database;               // file name
+  std::string flow_database;  // file name
   std::string flow_database_sha256;
   long long flow_database_size = 0;
-  std::string flow_encoding;               // e.g. "int16-fixed-cropped"
+  std::string flow_encoding;  // e.g. "int16-fixed-cropped"
   int flow_scale = 1;
-  std::string flow_method;                 // provenance: the estimator's name
+  std::string flow_method;  // provenance: the estimator's name
   std::string flow_method_parameters;
-  std::vector<std::string> concatenated;   // "from>to" pairs whose flow was concatenated
-  std::vector<double> max_displacement;    // N*N, row-major [from][to], diagonal 0
+  std::vector<std::string> concatenated;  // "from>to" pairs whose flow was concatenated
+  std::vector<double> max_displacement;   // N*N, row-major [from][to], diagonal 0
 
   double maxDisplacement(int i, int j) const { return max_displacement[size_t(i) * visemes.size() + j]; }
 

@@ -74,7 +74,8 @@ std::vector<std::pair<int, std::vector<std::string>>> readTabList(const std::str
 cv::Mat readInputImage(const std::string& path, const std::string& what) {
   const std::vector<uint8_t> bytes = readModelFile(path, what);
   cv::Mat image = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  if (image.empty()) throw Error("cannot decode the " + what + "; give a PNG (or another image OpenCV reads)", path);
+  if (image.empty())
+    throw Error("cannot decode the " + what + "; give a PNG (or another image OpenCV reads)", path);
   return image;
 }
 
@@ -97,7 +98,8 @@ std::vector<VisemeImage> readVisemeList(const std::string& path) {
     }
     images.push_back({fields[0], relativeTo(folder, fields[1])});
   }
-  if (images.empty()) throw Error("viseme image list names no images; write one '<viseme><TAB><file>' per line", path);
+  if (images.empty())
+    throw Error("viseme image list names no images; write one '<viseme><TAB><file>' per line", path);
   return images;
 }
 
@@ -107,7 +109,9 @@ std::vector<IntermediateFrames> readIntermediatesList(const std::string& path) {
   const std::string folder = folderOf(path);
   for (const auto& [number, fields] : readTabList(path, "intermediate frame list")) {
     if (fields.size() != 3 || fields[0].empty() || fields[1].empty() || fields[2].empty()) {
-      throw Error("line " + std::to_string(number) + " is not '<from viseme><TAB><to viseme><TAB><frame file>'", path);
+      throw Error(
+          "line " + std::to_string(number) + " is not '<from viseme><TAB><to viseme><TAB><frame file>'",
+          path);
     }
     auto key = std::make_pair(fields[0], fields[1]);
     auto it = where.find(key);
@@ -145,7 +149,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
   std::map<std::string, size_t> by_name;
   for (size_t k = 0; k < inputs.size(); ++k) {
     if (!by_name.emplace(inputs[k].viseme, k).second) {
-      throw Error("viseme '" + inputs[k].viseme + "' has two images; give one image per viseme", inputs[k].path);
+      throw Error("viseme '" + inputs[k].viseme + "' has two images; give one image per viseme",
+                  inputs[k].path);
     }
   }
   std::vector<std::string> given;
@@ -154,7 +159,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
   if (!missing.empty()) {
     std::string names;
     for (const auto& n : missing) names += (names.empty() ? "'" : ", '") + n + "'";
-    throw Error("no image for viseme(s) " + names + " that the phone map uses; add an image for each", phone_map_path);
+    throw Error("no image for viseme(s) " + names + " that the phone map uses; add an image for each",
+                phone_map_path);
   }
   std::vector<const VisemeImage*> ordered;
   for (const auto& v : map.visemes()) ordered.push_back(&inputs[by_name.at(v)]);
@@ -162,24 +168,26 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
     if (map.visemeIndex(in.viseme) < 0) ordered.push_back(&in);
   }
   const int n = int(ordered.size());
-  if (n > kMaxModelVisemes) throw Error("a model holds at most " + std::to_string(kMaxModelVisemes) + " visemes", phone_map_path);
+  if (n > kMaxModelVisemes)
+    throw Error("a model holds at most " + std::to_string(kMaxModelVisemes) + " visemes", phone_map_path);
 
   std::vector<cv::Mat> images(n);
   for (int v = 0; v < n; ++v) {
     images[v] = readInputImage(ordered[v]->path, "viseme image of '" + ordered[v]->viseme + "'");
     if (images[v].size() != images[0].size()) {
-      throw Error("viseme image of '" + ordered[v]->viseme + "' is " + sizeText(images[v].size()) + " but that of '" +
-                      ordered[0]->viseme + "' is " + sizeText(images[0].size()) +
+      throw Error("viseme image of '" + ordered[v]->viseme + "' is " + sizeText(images[v].size()) +
+                      " but that of '" + ordered[0]->viseme + "' is " + sizeText(images[0].size()) +
                       "; every viseme image must have one size",
                   ordered[v]->path);
     }
   }
   const cv::Size size = images[0].size();
   const int scale = settings.codec.scale;
-  if (size.width % 2 != 0 || size.height % 2 != 0 || size.width > kMaxModelSide || size.height > kMaxModelSide ||
-      size.width % scale != 0 || size.height % scale != 0) {
+  if (size.width % 2 != 0 || size.height % 2 != 0 || size.width > kMaxModelSide ||
+      size.height > kMaxModelSide || size.width % scale != 0 || size.height % scale != 0) {
     throw Error("viseme images are " + sizeText(size) + "; a model's images need even sides of at most " +
-                    std::to_string(kMaxModelSide) + " px, divisible by the flow scale " + std::to_string(scale),
+                    std::to_string(kMaxModelSide) + " px, divisible by the flow scale " +
+                    std::to_string(scale),
                 ordered[0]->path);
   }
   std::map<std::pair<int, int>, const IntermediateFrames*> frames_of;
@@ -190,12 +198,14 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
       if (ordered[v]->viseme == f.to) b = v;
     }
     if (a < 0 || b < 0 || a == b) {
-      throw Error("intermediate frames from '" + f.from + "' to '" + f.to + "' do not join two visemes of the model",
-                  f.paths.empty() ? std::string() : f.paths[0]);
+      throw Error(
+          "intermediate frames from '" + f.from + "' to '" + f.to + "' do not join two visemes of the model",
+          f.paths.empty() ? std::string() : f.paths[0]);
     }
     if (frames_of.count({a, b}) || frames_of.count({b, a})) {
-      throw Error("intermediate frames between '" + f.from + "' and '" + f.to + "' are given twice; give them once",
-                  f.paths.empty() ? std::string() : f.paths[0]);
+      throw Error(
+          "intermediate frames between '" + f.from + "' and '" + f.to + "' are given twice; give them once",
+          f.paths.empty() ? std::string() : f.paths[0]);
     }
     for (const auto& p : f.paths) {
       const std::vector<uint8_t> head = readModelFile(p, "intermediate frame");
@@ -203,7 +213,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
       if (probe.empty()) throw Error("cannot decode the intermediate frame", p);
       if (probe.size() != size) {
         throw Error("intermediate frame is " + sizeText(probe.size()) + " but the viseme images are " +
-                        sizeText(size), p);
+                        sizeText(size),
+                    p);
       }
     }
     frames_of[{a, b}] = &f;
@@ -221,7 +232,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
       PairJob job{i, j};
       if (settings.concatenate) {
         if (auto it = frames_of.find({i, j}); it != frames_of.end()) job.frames = it->second;
-        if (auto it = frames_of.find({j, i}); it != frames_of.end()) job.frames = it->second, job.reversed = true;
+        if (auto it = frames_of.find({j, i}); it != frames_of.end())
+          job.frames = it->second, job.reversed = true;
       }
       jobs.push_back(job);
     }
@@ -275,7 +287,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
         std::lock_guard<std::mutex> g(lock);
         ++done;
         if (settings.progress) {
-          settings.progress(done, jobs.size(), "flow " + ordered[job.from]->viseme + " > " + ordered[job.to]->viseme);
+          settings.progress(done, jobs.size(),
+                            "flow " + ordered[job.from]->viseme + " > " + ordered[job.to]->viseme);
         }
       }
     } catch (const Error& e) {
@@ -286,7 +299,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
       if (!failed.exchange(true)) first_error = std::string("flow computation failed: ") + e.what();
     }
   };
-  int threads = settings.threads > 0 ? settings.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  int threads =
+      settings.threads > 0 ? settings.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::min<int>(threads, int(jobs.size()));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
@@ -305,7 +319,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
     mf.visemes.push_back(ordered[v]->viseme);
     mf.images.push_back(visemeFileName(size_t(v), ordered[v]->viseme));
     std::vector<uint8_t> png;
-    if (!cv::imencode(".png", images[v], png)) throw Error("cannot encode the viseme image as PNG", ordered[v]->path);
+    if (!cv::imencode(".png", images[v], png))
+      throw Error("cannot encode the viseme image as PNG", ordered[v]->path);
     writeModelFile(outdir + "/" + mf.images.back(), png.data(), png.size());
     mf.image_sha256.push_back(sha256Hex(png));
   }
@@ -323,7 +338,8 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
   mf.flow_method_parameters = method_parameters;
   if (!frames_of.empty() && settings.concatenate) {
     mf.flow_method_parameters += "; concatenation steps: " + settings.step_method + " (" + step_parameters +
-                                 "), for pairs whose " + settings.probe_method + " direct flow moves more than " +
+                                 "), for pairs whose " + settings.probe_method +
+                                 " direct flow moves more than " +
                                  std::to_string(settings.concat_min_displacement) + " px";
   }
   mf.max_displacement = max_disp;

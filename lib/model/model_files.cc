@@ -28,13 +28,17 @@ uint32_t bigEndian32(const uint8_t* p) {
 }  // namespace
 
 std::string modelFilePath(const std::string& dir, const std::string& name, const std::string& manifest_path) {
-  if (name.empty()) throw Error("a file name in the manifest is empty; name a file in the model directory", manifest_path);
+  if (name.empty())
+    throw Error("a file name in the manifest is empty; name a file in the model directory", manifest_path);
   if (g_path_is_absolute(name.c_str())) {
-    throw Error("file name '" + name + "' is an absolute path; model files must be named relative to the model directory",
+    throw Error("file name '" + name +
+                    "' is an absolute path; model files must be named relative to the model directory",
                 manifest_path);
   }
-  if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name == "." || name == "..") {
-    throw Error("file name '" + name + "' is not a plain file name; model files must lie directly in the model directory",
+  if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name == "." ||
+      name == "..") {
+    throw Error("file name '" + name +
+                    "' is not a plain file name; model files must lie directly in the model directory",
                 manifest_path);
   }
   const std::string path = dir + G_DIR_SEPARATOR_S + name;
@@ -61,7 +65,8 @@ std::string sha256Hex(const uint8_t* data, size_t size) {
   GChecksum* sum = g_checksum_new(G_CHECKSUM_SHA256);
   // g_checksum_update takes gssize; feed large buffers in pieces.
   constexpr size_t kPiece = size_t(1) << 30;
-  for (size_t off = 0; off < size; off += kPiece) g_checksum_update(sum, data + off, gssize(std::min(kPiece, size - off)));
+  for (size_t off = 0; off < size; off += kPiece)
+    g_checksum_update(sum, data + off, gssize(std::min(kPiece, size - off)));
   std::string hex = g_checksum_get_string(sum);
   g_checksum_free(sum);
   return hex;
@@ -92,7 +97,8 @@ void writeModelFile(const std::string& path, const void* bytes, size_t size) {
   if (!g_file_set_contents(path.c_str(), static_cast<const gchar*>(bytes), gssize(size), &error)) {
     std::string reason = error ? error->message : "unknown error";
     g_clear_error(&error);
-    throw Error("cannot write the model file (" + reason + "); check that the output directory is writable", path);
+    throw Error("cannot write the model file (" + reason + "); check that the output directory is writable",
+                path);
   }
 }
 

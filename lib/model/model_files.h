@@ -32,7 +32,9 @@ std::vector<uint8_t> readModelFile(const std::string& path, const std::string& w
 
 // Lower-case hex SHA-256 (GChecksum).
 std::string sha256Hex(const uint8_t* data, size_t size);
-inline std::string sha256Hex(const std::vector<uint8_t>& bytes) { return sha256Hex(bytes.data(), bytes.size()); }
+inline std::string sha256Hex(const std::vector<uint8_t>& bytes) {
+  return sha256Hex(bytes.data(), bytes.size());
+}
 std::string sha256OfFile(const std::string& path, const std::string& what);
 
 // The size a PNG's IHDR chunk declares, read before any decoding so that a

@@ -31,7 +31,9 @@ void checkModelMatchesTruth(const FaceModel& model, const SyntheticTruth& truth)
   for (size_t v = 0; v < model.visemes().size(); ++v) {
     const std::string& name = model.visemes()[v];
     const int k = t.visemeIndex(name);
-    if (k < 0) throw Error("The model has a viseme the synthetic subject does not know.", model.directory() + ": " + name);
+    if (k < 0)
+      throw Error("The model has a viseme the synthetic subject does not know.",
+                  model.directory() + ": " + name);
     if (cv::norm(model.image(int(v)), t.image(k), cv::NORM_INF) != 0.0)
       throw Error("The model's viseme image is not the synthetic subject's current render of it (PSNR " +
                       std::to_string(psnr(model.image(int(v)), t.image(k))) +
@@ -47,7 +49,8 @@ std::vector<std::pair<int, int>> spreadPairs(const std::vector<std::pair<int, in
   return out;
 }
 
-std::vector<QualityRow> measureMorphQuality(const std::shared_ptr<const FaceModel>& model, const SyntheticTruth& truth,
+std::vector<QualityRow> measureMorphQuality(const std::shared_ptr<const FaceModel>& model,
+                                            const SyntheticTruth& truth,
                                             const std::vector<std::pair<int, int>>& pairs,
                                             const std::vector<double>& alphas, const MorphOptions& options,
                                             const std::function<void(size_t, size_t)>& progress) {
@@ -144,8 +147,9 @@ QualitySummary summarize(const std::vector<QualityRow>& rows) {
   const std::vector<PairGain> gains = pairGains(rows);
   s.pairs = gains.size();
   s.minGainDb = gains.front().gainDb;
-  s.pairsMorphBetter = double(std::count_if(gains.begin(), gains.end(), [](const PairGain& g) { return g.gainDb > 0; })) /
-                       double(gains.size());
+  s.pairsMorphBetter =
+      double(std::count_if(gains.begin(), gains.end(), [](const PairGain& g) { return g.gainDb > 0; })) /
+      double(gains.size());
   return s;
 }
 

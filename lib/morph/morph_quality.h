@@ -19,8 +19,8 @@ namespace miketalk::morph {
 struct QualityRow {
   int i = 0, j = 0;  // model viseme indices
   double alpha = 0;
-  double morphPsnr = 0, dissolvePsnr = 0;          // dB, whole frame
-  double morphSsim = 0, dissolveSsim = 0;          // whole frame
+  double morphPsnr = 0, dissolvePsnr = 0;            // dB, whole frame
+  double morphSsim = 0, dissolveSsim = 0;            // whole frame
   double morphSsimMouth = 0, dissolveSsimMouth = 0;  // SyntheticTruth::mouthBox()
   // Sharpness (Laplacian variance) over the mouth box.
   double morphSharpness = 0, truthSharpness = 0, endpointSharpness = 0;  // endpoint: the lower of I0, I1
@@ -37,7 +37,8 @@ std::vector<std::pair<int, int>> spreadPairs(const std::vector<std::pair<int, in
 // measures it and the cross-dissolve of the same endpoints against
 // truth.inBetween(). The model's visemes are looked up in the truth by name.
 // Pairs run in parallel over cv::parallel_for_. progress(done, total) may be empty.
-std::vector<QualityRow> measureMorphQuality(const std::shared_ptr<const FaceModel>& model, const SyntheticTruth& truth,
+std::vector<QualityRow> measureMorphQuality(const std::shared_ptr<const FaceModel>& model,
+                                            const SyntheticTruth& truth,
                                             const std::vector<std::pair<int, int>>& pairs,
                                             const std::vector<double>& alphas, const MorphOptions& options,
                                             const std::function<void(size_t, size_t)>& progress = {});

@@ -30,7 +30,8 @@ std::string describeMat(const cv::Mat& m) {
 
 void checkInputs(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, const cv::Mat& c1) {
   if (i0.empty() || i0.type() != CV_8UC3)
-    throw Error("The morph needs 8-bit BGR images; give image 0 as CV_8UC3.", "image 0 (" + describeMat(i0) + ")");
+    throw Error("The morph needs 8-bit BGR images; give image 0 as CV_8UC3.",
+                "image 0 (" + describeMat(i0) + ")");
   if (i1.size() != i0.size() || i1.type() != CV_8UC3)
     throw Error("The two images of a morph must be CV_8UC3 of one size.",
                 "image 1 (" + describeMat(i1) + ", image 0 is " + describeMat(i0) + ")");
@@ -43,8 +44,10 @@ void checkInputs(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, const 
 struct Bounds {
   int x0 = INT32_MAX, y0 = INT32_MAX, x1 = -1, y1 = -1;  // inclusive
   void add(int x, int y) {
-    x0 = std::min(x0, x); x1 = std::max(x1, x);
-    y0 = std::min(y0, y); y1 = std::max(y1, y);
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    y0 = std::min(y0, y);
+    y1 = std::max(y1, y);
   }
   bool empty() const { return x1 < 0; }
 };
@@ -107,10 +110,13 @@ void addMovingPixels(const cv::Mat& flow, const char* name, bool parallel, Bound
   std::vector<cv::Point> bad(size_t(stripes), cv::Point(-1, -1));
   auto body = [&](const cv::Range& r) {
     for (int k = r.start; k < r.end; ++k)
-      bad[size_t(k)] = addMovingRows(flow, flow.rows * k / stripes, flow.rows * (k + 1) / stripes, part[size_t(k)]);
+      bad[size_t(k)] =
+          addMovingRows(flow, flow.rows * k / stripes, flow.rows * (k + 1) / stripes, part[size_t(k)]);
   };
-  if (stripes > 1) cv::parallel_for_(cv::Range(0, stripes), body, stripes);
-  else body(cv::Range(0, 1));
+  if (stripes > 1)
+    cv::parallel_for_(cv::Range(0, stripes), body, stripes);
+  else
+    body(cv::Range(0, 1));
   for (int k = 0; k < stripes; ++k) {
     const cv::Point p = bad[size_t(k)];
     if (p.x >= 0)
@@ -206,7 +212,8 @@ void MorphPair::prepare(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0,
   pack(i1, c1, w1_);
 }
 
-void MorphRenderer::warpBand(const MorphPair::Warp& w, int a, std::vector<uint32_t>& dst, int y0, int y1) const {
+void MorphRenderer::warpBand(const MorphPair::Warp& w, int a, std::vector<uint32_t>& dst, int y0,
+                             int y1) const {
   const cv::Rect r = pair_->region_;
   const int rw = r.width, rh = r.height;
   // Only source rows that can land in [y0, y1): offsets lie in [dyMin, dyMax].
@@ -286,7 +293,10 @@ void MorphRenderer::fillHoleRow(int y) {
   const uint8_t* st = state_.data() + size_t(y) * rw;
   int x = 0;
   while (x < rw) {
-    if (st[x] & (kHas0 | kHas1)) { ++x; continue; }
+    if (st[x] & (kHas0 | kHas1)) {
+      ++x;
+      continue;
+    }
     const int start = x;
     while (x < rw && !(st[x] & (kHas0 | kHas1))) ++x;
     const int left = start - 1, right = x;  // covered ends, -1 / rw when absent
@@ -326,7 +336,8 @@ void MorphRenderer::finishRows(const MorphPair& p, cv::Mat& out, int y0, int y1)
     // region meets the frame's edge, where that is the frame's border.
     const uint8_t* med = med_.data() + size_t(ly) * r.width * 3;
     const uint8_t* states[3];
-    for (int k = -1; k <= 1; ++k) states[k + 1] = state_.data() + size_t(std::clamp(ly + k, 0, r.height - 1)) * r.width;
+    for (int k = -1; k <= 1; ++k)
+      states[k + 1] = state_.data() + size_t(std::clamp(ly + k, 0, r.height - 1)) * r.width;
     const uint8_t* st = states[1];
     for (int x = 0; x < r.width; ++x) {
       if (!(st[x] & (kMedian | kSingle))) continue;
@@ -368,19 +379,22 @@ void MorphRenderer::render(const MorphPair& pair, double alpha, cv::Mat& out, bo
         blendBand(y0, y1);
       }
     };
-    if (bands > 1) cv::parallel_for_(cv::Range(0, bands), bandBody, bands);
-    else bandBody(cv::Range(0, 1));
+    if (bands > 1)
+      cv::parallel_for_(cv::Range(0, bands), bandBody, bands);
+    else
+      bandBody(cv::Range(0, 1));
     // A row that neither warp covers at all takes the filled row above it,
     // or I0's row at the top of the frame (never seen on a face: the
     // background does not move). In order, after all bands: it reads across them.
     for (int y = 0; y < r.height; ++y) {
       if (!rowWithoutPixels_[y]) continue;
       uint8_t* row = pre_.data() + size_t(y) * r.width * 3;
-      const uint8_t* above = y > 0 ? pre_.data() + size_t(y - 1) * r.width * 3
-                                   : pair.i0_.ptr<uint8_t>(r.y) + size_t(r.x) * 3;
+      const uint8_t* above =
+          y > 0 ? pre_.data() + size_t(y - 1) * r.width * 3 : pair.i0_.ptr<uint8_t>(r.y) + size_t(r.x) * 3;
       std::memcpy(row, above, size_t(r.width) * 3);
     }
-    anyMedian_ = std::any_of(rowHasMarks_.begin(), rowHasMarks_.begin() + r.height, [](uint8_t v) { return v != 0; });
+    anyMedian_ =
+        std::any_of(rowHasMarks_.begin(), rowHasMarks_.begin() + r.height, [](uint8_t v) { return v != 0; });
     if (anyMedian_) {
       // OpenCV's vectorised 3x3 median over the whole region costs less than
       // a scalar median at each candidate (about a tenth of the pixels).
@@ -394,8 +408,9 @@ void MorphRenderer::render(const MorphPair& pair, double alpha, cv::Mat& out, bo
   }
   const int h = pair.size_.height;
   if (parallel) {
-    cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) { finishRows(pair, out, rows.start, rows.end); },
-                      std::max(1, cv::getNumThreads()));
+    cv::parallel_for_(
+        cv::Range(0, h), [&](const cv::Range& rows) { finishRows(pair, out, rows.start, rows.end); },
+        std::max(1, cv::getNumThreads()));
   } else {
     finishRows(pair, out, 0, h);
   }
@@ -418,7 +433,8 @@ void MorphRenderer::stages(const MorphPair& p, MorphStages& st) const {
       const int X = r.x + x, Y = r.y + y;
       auto put = [&](cv::Mat& img, cv::Mat& hole, uint32_t v) {
         const bool has = (v >> 24) != 0;
-        img.at<cv::Vec3b>(Y, X) = has ? cv::Vec3b(uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16)) : cv::Vec3b(0, 0, 0);
+        img.at<cv::Vec3b>(Y, X) =
+            has ? cv::Vec3b(uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16)) : cv::Vec3b(0, 0, 0);
         hole.at<uint8_t>(Y, X) = has ? 0 : 255;
       };
       put(st.warp0, st.hole0, warp0_[i]);
@@ -431,7 +447,8 @@ void MorphRenderer::stages(const MorphPair& p, MorphStages& st) const {
       bool median = state_[i] & kMedian;
       if (!median && (state_[i] & kSingle)) {
         const uint8_t* states[3];
-        for (int k = -1; k <= 1; ++k) states[k + 1] = state_.data() + size_t(std::clamp(y + k, 0, r.height - 1)) * r.width;
+        for (int k = -1; k <= 1; ++k)
+          states[k + 1] = state_.data() + size_t(std::clamp(y + k, 0, r.height - 1)) * r.width;
         const int xs[3] = {std::max(x - 1, 0), x, std::min(x + 1, r.width - 1)};
         median = mixesSources(states, xs);
       }

@@ -66,9 +66,9 @@ class MorphPair {
  private:
   friend class MorphRenderer;
   struct Warp {
-    std::vector<int16_t> flow;   // (dx, dy) per region pixel, 1/64 px
-    std::vector<uint32_t> src;   // B | G<<8 | R<<16 | priority<<24 per region pixel
-    int dyMin = 0, dyMax = 0;    // row offsets of landings at full strength
+    std::vector<int16_t> flow;  // (dx, dy) per region pixel, 1/64 px
+    std::vector<uint32_t> src;  // B | G<<8 | R<<16 | priority<<24 per region pixel
+    int dyMin = 0, dyMax = 0;   // row offsets of landings at full strength
   };
   void pack(const cv::Mat& img, const cv::Mat& flow, Warp& w) const;
 
@@ -81,12 +81,12 @@ class MorphPair {
 
 // The intermediate images of one render, full frame, for Figure 7.
 struct MorphStages {
-  cv::Mat warp0, warp1;      // CV_8UC3 forward warps of I0 and I1
-  cv::Mat hole0, hole1;      // CV_8U 255 where that warp left a hole
-  cv::Mat blended;           // CV_8UC3 three-case blend, holes still unfilled (value 0)
-  cv::Mat holes;             // CV_8U 255 where neither warp covers the pixel
-  cv::Mat filled;            // CV_8UC3 after scanline filling, before the median
-  cv::Mat medianed;          // CV_8U 255 where the median was applied
+  cv::Mat warp0, warp1;  // CV_8UC3 forward warps of I0 and I1
+  cv::Mat hole0, hole1;  // CV_8U 255 where that warp left a hole
+  cv::Mat blended;       // CV_8UC3 three-case blend, holes still unfilled (value 0)
+  cv::Mat holes;         // CV_8U 255 where neither warp covers the pixel
+  cv::Mat filled;        // CV_8UC3 after scanline filling, before the median
+  cv::Mat medianed;      // CV_8U 255 where the median was applied
 };
 
 // Per-frame workspaces; grows to the largest region seen, then never

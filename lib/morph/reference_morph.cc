@@ -87,7 +87,8 @@ void referenceMorph(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, con
     for (int x = 0; x < i0.cols; ++x) {
       if (!single.at<uint8_t>(y, x)) continue;
       for (int k = 0; k < 9; ++k) {
-        const int yy = std::clamp(y + k / 3 - 1, 0, i0.rows - 1), xx = std::clamp(x + k % 3 - 1, 0, i0.cols - 1);
+        const int yy = std::clamp(y + k / 3 - 1, 0, i0.rows - 1),
+                  xx = std::clamp(x + k % 3 - 1, 0, i0.cols - 1);
         if (source.at<uint8_t>(yy, xx) != source.at<uint8_t>(y, x)) candidate.at<uint8_t>(y, x) = 255;
       }
     }
@@ -108,7 +109,10 @@ void referenceMorph(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, con
       continue;
     }
     for (int x = 0; x < morph.cols;) {
-      if (cov[x]) { ++x; continue; }
+      if (cov[x]) {
+        ++x;
+        continue;
+      }
       int end = x;
       while (end < morph.cols && !cov[end]) ++end;
       const int left = x - 1, right = end;
@@ -116,7 +120,8 @@ void referenceMorph(const cv::Mat& i0, const cv::Mat& i1, const cv::Mat& c0, con
         for (int c = 0; c < 3; ++c) {
           uint8_t v;
           if (left >= 0 && right < morph.cols)
-            v = interpolate(morph.at<cv::Vec3b>(y, left)[c], morph.at<cv::Vec3b>(y, right)[c], k - left, right - left);
+            v = interpolate(morph.at<cv::Vec3b>(y, left)[c], morph.at<cv::Vec3b>(y, right)[c], k - left,
+                            right - left);
           else
             v = left >= 0 ? morph.at<cv::Vec3b>(y, left)[c] : morph.at<cv::Vec3b>(y, right)[c];
           morph.at<cv::Vec3b>(y, k)[c] = v;

@@ -68,8 +68,10 @@ SyntheticTruth::SyntheticTruth(cv::Size size)
   mouth_ = cv::Rect(box.x - 8, box.y - 8, box.width + 16, box.height + 16) & cv::Rect(cv::Point(), size);
 }
 
-void SyntheticTruth::inBetween(const std::string& from, const std::string& to, double alpha, cv::Mat& out) const {
-  face_->render(synth::lerp(synth::visemeArticulation(from), synth::visemeArticulation(to), float(alpha)), out);
+void SyntheticTruth::inBetween(const std::string& from, const std::string& to, double alpha,
+                               cv::Mat& out) const {
+  face_->render(synth::lerp(synth::visemeArticulation(from), synth::visemeArticulation(to), float(alpha)),
+                out);
 }
 
 }  // namespace miketalk::morph

@@ -17,7 +17,8 @@ namespace miketalk::morph {
 
 class SyntheticTruth {
  public:
-  explicit SyntheticTruth(cv::Size size = {synth::SyntheticFace::kDefaultWidth, synth::SyntheticFace::kDefaultHeight});
+  explicit SyntheticTruth(cv::Size size = {synth::SyntheticFace::kDefaultWidth,
+                                           synth::SyntheticFace::kDefaultHeight});
 
   // The 16 visemes in synth::visemeNames() order, rendered once; flow(i, j)
   // is the true correspondence (computed on each call, as a model decodes).

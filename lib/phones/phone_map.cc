@@ -37,8 +37,7 @@ std::string requireString(GKeyFile* kf, const char* group, const char* key, cons
   GError* error = nullptr;
   gchar* value = g_key_file_get_string(kf, group, key, &error);
   if (value == nullptr) {
-    throw Error("phone map lacks [" + std::string(group) + "] " + key + " (" + takeError(error) +
-                    "); add it",
+    throw Error("phone map lacks [" + std::string(group) + "] " + key + " (" + takeError(error) + "); add it",
                 source);
   }
   std::string result = value;
@@ -119,9 +118,9 @@ PhoneMap PhoneMap::parse(const std::string& text, const std::string& source) {
     for (const auto& name : names) {
       const int index = map.visemeIndex(name);
       if (index < 0) {
-        throw Error("phone '" + phone + "' maps to '" + name +
-                        "', which is not one of the visemes in [map] visemes",
-                    source);
+        throw Error(
+            "phone '" + phone + "' maps to '" + name + "', which is not one of the visemes in [map] visemes",
+            source);
       }
       targets.push_back(index);
     }
@@ -164,10 +163,9 @@ std::vector<std::string> PhoneMap::missingVisemes(const std::vector<std::string>
 const std::vector<std::string>& PhoneMap::radioPhones() {
   // Festival 2.5, lib/radio_phones.scm, in its order.
   static const std::vector<std::string> phones = {
-      "aa", "ae", "ah", "ao", "aw", "ax", "axr", "ay", "b",  "ch", "d",  "dh", "dx", "eh",
-      "el", "em", "en", "er", "ey", "f",  "g",   "hh", "hv", "ih", "iy", "jh", "k",  "l",
-      "m",  "n",  "nx", "ng", "ow", "oy", "p",   "r",  "s",  "sh", "t",  "th", "uh", "uw",
-      "v",  "w",  "y",  "z",  "zh", "pau", "h#", "brth"};
+      "aa", "ae", "ah", "ao", "aw", "ax", "axr", "ay", "b",  "ch", "d", "dh", "dx", "eh",  "el", "em",  "en",
+      "er", "ey", "f",  "g",  "hh", "hv", "ih",  "iy", "jh", "k",  "l", "m",  "n",  "nx",  "ng", "ow",  "oy",
+      "p",  "r",  "s",  "sh", "t",  "th", "uh",  "uw", "v",  "w",  "y", "z",  "zh", "pau", "h#", "brth"};
   return phones;
 }
 

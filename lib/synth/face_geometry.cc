@@ -96,7 +96,7 @@ Vec skinDisplacement(Side side, const Coeffs& c, double x, double y) {
       w = p * (1 - r) + r * q;
     }
     v.y += c.jaw * kJawDrop * w;
-    const double bl = 1 - smoothstep(8, 60, d);  // lower lip and skin below it
+    const double bl = 1 - smoothstep(8, 60, d);   // lower lip and skin below it
     const double bl2 = 1 - smoothstep(4, 36, d);  // the lip's margin
     const double bt = 1 - smoothstep(6, 30, d);   // tucked lip
     const double hl = d <= 0 ? 0 : smoothstep(0, 13, d) * (1 - smoothstep(17, 55, d));
@@ -178,7 +178,8 @@ double lowerSkinOutline(double x, double y) {
 double upperSkinOutline(double x, double y) {
   double head = lowerSkinOutline(x, y);
   // The hair's outline is a little uneven (static, far from the mouth).
-  double hair = ellipseSdf(x, y - 202, 134, 148) + 1.2 * valueNoise(x / 7, y / 7, 57) + 0.5 * valueNoise(x / 2.5, y / 2.5, 58);
+  double hair = ellipseSdf(x, y - 202, 134, 148) + 1.2 * valueNoise(x / 7, y / 7, 57) +
+                0.5 * valueNoise(x / 2.5, y / 2.5, 58);
   double hair_cut = y - 258;  // hair falls to the ears, not over the jaw
   if (hair_cut > hair) hair = hair_cut;
   double ax = x < 0 ? -x : x;

@@ -32,24 +32,25 @@ double relief(double x, double y) {
   double h = 0;
   double q = 1 - (x / 128) * (x / 128) - ((y - 235) / 178) * ((y - 235) / 178);
   if (q > 0) h += 80 * std::sqrt(q);
-  h += 5 * bump2(ax - 48, y - 196, 40, 13);   // brow ridge
-  h -= 9 * bump2(ax - 50, y - 222, 32, 22);   // eye sockets
-  h += 4 * bump2(ax - 50, y - 223, 22, 12);   // eyeballs
-  h += 5 * bump2(ax - 62, y - 262, 50, 38);   // cheekbones
+  h += 5 * bump2(ax - 48, y - 196, 40, 13);  // brow ridge
+  h -= 9 * bump2(ax - 50, y - 222, 32, 22);  // eye sockets
+  h += 4 * bump2(ax - 50, y - 223, 22, 12);  // eyeballs
+  h += 5 * bump2(ax - 62, y - 262, 50, 38);  // cheekbones
   double nose_w = 8 + 8 * smoothstep(225, 285, y);
   double nose_h = 12 * smoothstep(205, 280, y) * (1 - smoothstep(286, 297, y));
   h += nose_h * bump2(x, 0, nose_w, 1);
-  h += 9 * bump2(x, y - 281, 14, 11);         // nose tip
-  h += 6 * bump2(ax - 15, y - 287, 9, 8);     // nose wings
+  h += 9 * bump2(x, y - 281, 14, 11);      // nose tip
+  h += 6 * bump2(ax - 15, y - 287, 9, 8);  // nose wings
   const double d = geo::lipD(x, y);
-  h += 3 * bump2(x, d + 5, 50, 7);            // upper lip
-  h += 4.5 * bump2(x, d - 6, 48, 8);          // lower lip
-  h += 0.9 * bump2(ax - 5, y - 309, 4.5, 12); // philtrum ridges
-  h -= 2.0 * bump2(x, d - 23, 30, 9);         // groove above the chin
-  h += 7 * bump2(x, y - 372, 32, 20);         // chin
+  h += 3 * bump2(x, d + 5, 50, 7);             // upper lip
+  h += 4.5 * bump2(x, d - 6, 48, 8);           // lower lip
+  h += 0.9 * bump2(ax - 5, y - 309, 4.5, 12);  // philtrum ridges
+  h -= 2.0 * bump2(x, d - 23, 30, 9);          // groove above the chin
+  h += 7 * bump2(x, y - 372, 32, 20);          // chin
   // Nasolabial folds: a broad, shallow groove fading toward its lower end.
   double fold = segmentDistance(ax, y, 20, 292, 56, 336);
-  if (fold < 9) h -= 1.6 * (1 - (fold / 9) * (fold / 9)) * (1 - (fold / 9) * (fold / 9)) * smoothstep(345, 300, y);
+  if (fold < 9)
+    h -= 1.6 * (1 - (fold / 9) * (fold / 9)) * (1 - (fold / 9) * (fold / 9)) * smoothstep(345, 300, y);
   return h;
 }
 
@@ -115,8 +116,8 @@ double eye(double x, double y, Bgr* colour, double* lash, double* crease) {
   sclera = sclera * (1 - 0.28 * smoothstep(yu + 4.5, yu, ye)) * (1 - 0.18 * t * t);
   double ry = ye - 0.5;
   double r = std::sqrt(xe * xe + ry * ry);
-  double streak = valueNoise(7 * xe / (r + 0.6), 7 * ry / (r + 0.6), 31) * 0.18 +
-                  valueNoise(x / 1.3, y / 1.3, 32) * 0.08;
+  double streak =
+      valueNoise(7 * xe / (r + 0.6), 7 * ry / (r + 0.6), 31) * 0.18 + valueNoise(x / 1.3, y / 1.3, 32) * 0.08;
   Bgr iris = Bgr{58, 86, 112} * (1 + streak) * (1 - 0.35 * smoothstep(6.5, 9.5, r)) *
              (1 - 0.3 * smoothstep(yu + 5, yu, ye));
   Bgr c = lerpc(sclera, iris, smoothstep(9.9, 9.1, r));
@@ -149,7 +150,8 @@ Bgr skin(double x, double y) {
   if (y > 305 && y < 345) ls = lipShape(x);
   if (ls.present) {
     double m = smoothstep(ls.upper - 0.7, ls.upper + 0.7, y) * smoothstep(ls.lower + 0.8, ls.lower - 0.8, y);
-    double roll = smoothstep(ls.upper - 2.2, ls.upper - 0.6, y) * smoothstep(ls.upper + 0.2, ls.upper - 0.6, y);
+    double roll =
+        smoothstep(ls.upper - 2.2, ls.upper - 0.6, y) * smoothstep(ls.upper + 0.2, ls.upper - 0.6, y);
     c = c + grey(3 * roll);  // the pale rim above the upper lip
     if (m > 0) {
       Bgr lip{98, 94, 182};
@@ -171,7 +173,8 @@ Bgr skin(double x, double y) {
     double up = y < yb;
     double ady = up ? yb - y : y - yb;
     double soft = up ? 0.8 : 1.6;
-    double mb = smoothstep(th / 2 + soft, th / 2 - soft, ady) * smoothstep(20, 28, ax) * smoothstep(87, 79, ax);
+    double mb =
+        smoothstep(th / 2 + soft, th / 2 - soft, ady) * smoothstep(20, 28, ax) * smoothstep(87, 79, ax);
     double strands = 0.72 + 0.22 * valueNoise(ax / 4.0, (y - yb + 0.3 * (ax - 53)) / 0.9, 41) +
                      0.12 * valueNoise(ax / 1.5, (y - yb + 0.25 * (ax - 53)) / 0.7, 42);
     c = lerpc(c, Bgr{42, 54, 74}, mb * strands);
@@ -202,7 +205,8 @@ Bgr skin(double x, double y) {
 
   // Hair: above the hairline and at the sides down to the ears.
   // A slightly irregular hairline with fine wisps, rather than a clean arc.
-  double hairline = 118 + 0.0036 * x * x + 2.5 * valueNoise(x / 9, 0.5, 55) + 0.9 * valueNoise(x / 2.2, y / 9, 56);
+  double hairline =
+      118 + 0.0036 * x * x + 2.5 * valueNoise(x / 9, 0.5, 55) + 0.9 * valueNoise(x / 2.2, y / 9, 56);
   double hair = smoothstep(hairline + 3, hairline - 2, y);
   double half = geo::headHalfWidth(y);
   double side = smoothstep(half - 9, half - 5, ax) * smoothstep(252, 242, y);
@@ -223,8 +227,8 @@ Bgr skin(double x, double y) {
     double px = x + 28, py = y - 52;
     double dist = std::sqrt(px * px + py * py) + 1e-9;
     double across = px / dist, along = dist;
-    double strands = valueNoise(across * 95, along / 14, 51) * 0.2 + valueNoise(across * 36, along / 30, 52) * 0.18 +
-                     valueNoise(x / 1.4, y / 1.4, 53) * 0.06;
+    double strands = valueNoise(across * 95, along / 14, 51) * 0.2 +
+                     valueNoise(across * 36, along / 30, 52) * 0.18 + valueNoise(x / 1.4, y / 1.4, 53) * 0.06;
     double parting = bump2(x + 28, y - 62, 2.2, 26);  // a thin line of scalp
     double sheen = 34 * bump2(x + 20, y - 95, 60, 20) * (0.6 + 0.4 * valueNoise(across * 60, along / 9, 54));
     double edge_shadow = 1 - 0.35 * smoothstep(-14, 0, geo::upperSkinOutline(x, y));
@@ -272,7 +276,8 @@ Bgr upperTeeth(double x, double y) {
   Bgr tooth = Bgr{200, 216, 226} * toothShade(s, ed) * (1 - 0.5 * (ax / 43) * (ax / 43));
   tooth = tooth * (1 - 0.12 * smoothstep(line - 6, line - 1, y));  // translucent tips
   tooth = tooth + grey(valueNoise(x / 2.2, y / 2.2, 71) * 4);
-  Bgr gum = Bgr{112, 112, 196} * (1 + 0.08 * valueNoise(x / 2.5, y / 2.5, 72)) * (1 - 0.4 * (ax / 43) * (ax / 43));
+  Bgr gum =
+      Bgr{112, 112, 196} * (1 + 0.08 * valueNoise(x / 2.5, y / 2.5, 72)) * (1 - 0.4 * (ax / 43) * (ax / 43));
   return lerpc(tooth, gum, smoothstep(gum_y + 0.7, gum_y - 0.7, y));
 }
 
@@ -286,7 +291,8 @@ Bgr lowerTeeth(double x, double y) {
   double gum_y = line + 9 + 2 * (1 - (2 * s - 1) * (2 * s - 1)) - 0.4 * idx;
   Bgr tooth = Bgr{190, 206, 216} * toothShade(s, ed) * (1 - 0.5 * (ax / 37) * (ax / 37));
   tooth = tooth + grey(valueNoise(x / 2.2, y / 2.2, 73) * 4);
-  Bgr gum = Bgr{104, 104, 186} * (1 + 0.08 * valueNoise(x / 2.5, y / 2.5, 74)) * (1 - 0.4 * (ax / 37) * (ax / 37));
+  Bgr gum =
+      Bgr{104, 104, 186} * (1 + 0.08 * valueNoise(x / 2.5, y / 2.5, 74)) * (1 - 0.4 * (ax / 37) * (ax / 37));
   return lerpc(tooth, gum, smoothstep(gum_y - 0.7, gum_y + 0.7, y)) * 0.85;
 }
 
@@ -316,7 +322,8 @@ Bgr backdrop(double x, double y) {
   double neck = smoothstep(neck_half + 0.75, neck_half - 0.75, ax) * smoothstep(250, 253, y);
   if (neck > 0) {
     // Darker at the top, in the shadow of the jaw (the chin covers more of it as it drops).
-    Bgr skin_c = Bgr{128, 156, 206} * (0.55 + 0.32 * smoothstep(380, 440, y)) * (1 - 0.25 * (ax / neck_half) * (ax / neck_half));
+    Bgr skin_c = Bgr{128, 156, 206} * (0.55 + 0.32 * smoothstep(380, 440, y)) *
+                 (1 - 0.25 * (ax / neck_half) * (ax / neck_half));
     skin_c = skin_c + grey(fbm(x, y, 9, 2, 103) * 4 + fbm(x, y, 2.8, 2, 104) * 3);
     c = lerpc(c, skin_c, neck);
   }

@@ -16,6 +16,6 @@ Bgr upperTeeth(double x, double y);  // upper teeth and gum
 Bgr lowerTeeth(double x, double y);  // lower teeth and gum
 Bgr tongue(double x, double y);
 Bgr cavity(double x, double y);
-Bgr backdrop(double x, double y);    // neck, shoulders, background
+Bgr backdrop(double x, double y);  // neck, shoulders, background
 
 }  // namespace miketalk::synth::tex

@@ -21,7 +21,8 @@ constexpr double kMouthX = 90;
 }  // namespace
 
 template <typename Painter>
-SceneModel::Texture SceneModel::paint(double x0, double y0, double x1, double y1, int k, Painter painter) const {
+SceneModel::Texture SceneModel::paint(double x0, double y0, double x1, double y1, int k,
+                                      Painter painter) const {
   Texture t;
   t.k = k;
   t.ox = std::floor(cx_ + x0 * s_);
@@ -183,7 +184,8 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
       warm.has_upper = solveSkin(Side::kUpper, c, p, uu);
       warm.upper = uu;
     }
-    double a_upper = geo::upperSideAlpha(geo::lipD(uu.x, uu.y), s_) * geo::cover(geo::upperSkinOutline(uu.x, uu.y) * s_);
+    double a_upper =
+        geo::upperSideAlpha(geo::lipD(uu.x, uu.y), s_) * geo::cover(geo::upperSkinOutline(uu.x, uu.y) * s_);
     add(a_upper, Surface::kSkin, Side::kUpper, uu, skinTexture(uu));
   } else {
     warm.has_upper = false;
@@ -191,7 +193,9 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
 
   const bool near_mouth = p.y > geo::kLineY - 60 && p.y < geo::kLineY + 130 && std::abs(p.x) < kMouthX + 10;
   // 2. Upper teeth, fixed to the skull.
-  if (!done && near_mouth) add(geo::cover(geo::upperTeethShape(p.x, p.y, s_) * s_), Surface::kUpperTeeth, Side::kUpper, p, upper_teeth_);
+  if (!done && near_mouth)
+    add(geo::cover(geo::upperTeethShape(p.x, p.y, s_) * s_), Surface::kUpperTeeth, Side::kUpper, p,
+        upper_teeth_);
   // 3. Skin, lower side.
   if (!done && geo::lowerSideReachable(p.x, p.y)) {
     Vec ul;
@@ -203,14 +207,16 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
     }
     warm.has_lower = solveSkin(Side::kLower, c, p, ul);
     warm.lower = ul;
-    const double a_lower = geo::lowerSideAlpha(geo::lipD(ul.x, ul.y), s_) * geo::cover(geo::lowerSkinOutline(ul.x, ul.y) * s_);
+    const double a_lower =
+        geo::lowerSideAlpha(geo::lipD(ul.x, ul.y), s_) * geo::cover(geo::lowerSkinOutline(ul.x, ul.y) * s_);
     add(a_lower, Surface::kSkin, Side::kLower, ul, skinTexture(ul));
   }
   if (!done && near_mouth) {
     // 4-6. Lower teeth, tongue and cavity, rigidly moved.
     Vec o = geo::lowerTeethOffset(c);
     Vec u{p.x - o.x, p.y - o.y};
-    add(geo::cover(geo::lowerTeethShape(u.x, u.y, s_) * s_), Surface::kLowerTeeth, Side::kLower, u, lower_teeth_);
+    add(geo::cover(geo::lowerTeethShape(u.x, u.y, s_) * s_), Surface::kLowerTeeth, Side::kLower, u,
+        lower_teeth_);
     o = geo::tongueOffset(c);
     u = {p.x - o.x, p.y - o.y};
     add(geo::cover(geo::tongueShape(u.x, u.y) * s_), Surface::kTongue, Side::kLower, u, tongue_);
@@ -253,12 +259,21 @@ void SceneModel::evaluateImage(const geo::Coeffs& c, cv::Mat* bgr, std::vector<S
 cv::Point2d SceneModel::imagePosition(Surface s, Side side, const geo::Coeffs& c, Vec u) const {
   Vec d;
   switch (s) {
-    case Surface::kSkin: d = geo::skinDisplacement(side, c, u.x, u.y); break;
-    case Surface::kLowerTeeth: d = geo::lowerTeethOffset(c); break;
-    case Surface::kTongue: d = geo::tongueOffset(c); break;
-    case Surface::kCavity: d = geo::cavityOffset(c); break;
+    case Surface::kSkin:
+      d = geo::skinDisplacement(side, c, u.x, u.y);
+      break;
+    case Surface::kLowerTeeth:
+      d = geo::lowerTeethOffset(c);
+      break;
+    case Surface::kTongue:
+      d = geo::tongueOffset(c);
+      break;
+    case Surface::kCavity:
+      d = geo::cavityOffset(c);
+      break;
     case Surface::kUpperTeeth:
-    case Surface::kBackdrop: break;
+    case Surface::kBackdrop:
+      break;
   }
   return {cx_ + (u.x + d.x) * s_, (u.y + d.y) * s_};
 }

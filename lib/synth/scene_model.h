@@ -21,10 +21,10 @@ class SceneModel {
   // What one image point shows.
   struct Sample {
     Surface front = Surface::kBackdrop;
-    float coverage = 1;   // alpha of the front surface
-    bool pure = true;     // one surface point fills the point (no edge blending)
+    float coverage = 1;                  // alpha of the front surface
+    bool pure = true;                    // one surface point fills the point (no edge blending)
     geo::Side side = geo::Side::kUpper;  // which skin field, for kSkin
-    geo::Vec u;           // canonical design coordinates of the front surface point
+    geo::Vec u;                          // canonical design coordinates of the front surface point
   };
 
   // Newton warm starts carried along a row (never across rows, so results do not
@@ -35,7 +35,8 @@ class SceneModel {
   };
 
   // Evaluates image point (px, py) (pixels) of the pose. colour and sample may be null.
-  void evaluate(const geo::Coeffs& c, double px, double py, Warm& warm, tex::Bgr* colour, Sample* sample) const;
+  void evaluate(const geo::Coeffs& c, double px, double py, Warm& warm, tex::Bgr* colour,
+                Sample* sample) const;
 
   // Every pixel of the pose, in parallel by rows: bgr (CV_8UC3) and/or samples
   // (row-major, width*height).
@@ -52,10 +53,10 @@ class SceneModel {
  private:
   // A canonical texture over a pixel-aligned box, one or two texels per pixel.
   struct Texture {
-    double ox = 0, oy = 0;  // pixel position of texel (0, 0)
-    int k = 2;              // texels per pixel
+    double ox = 0, oy = 0;                  // pixel position of texel (0, 0)
+    int k = 2;                              // texels per pixel
     double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // covered box in pixels
-    cv::Mat data;           // CV_32FC3 (b, g, r)
+    cv::Mat data;                           // CV_32FC3 (b, g, r)
   };
   template <typename Painter>
   Texture paint(double x0_units, double y0_units, double x1_units, double y1_units, int texels_per_px,

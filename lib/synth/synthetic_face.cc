@@ -21,7 +21,8 @@ cv::Size checkedSize(cv::Size size) {
   if (size.height < 240 || size.height > 8192)
     throw Error("the synthetic face needs a height between 240 and 8192 pixels", where);
   if (size.width * 4 < size.height * 3 || size.width > 4 * size.height)
-    throw Error("the synthetic face needs a width between 0.75 and 4 times its height, so the head fits", where);
+    throw Error("the synthetic face needs a width between 0.75 and 4 times its height, so the head fits",
+                where);
   return size;
 }
 
@@ -33,7 +34,9 @@ SyntheticFace::SyntheticFace(cv::Size size) : scene_(new SceneModel(checkedSize(
 
 SyntheticFace::~SyntheticFace() { delete scene_; }
 
-SyntheticFace::SyntheticFace(SyntheticFace&& other) noexcept : scene_(other.scene_) { other.scene_ = nullptr; }
+SyntheticFace::SyntheticFace(SyntheticFace&& other) noexcept : scene_(other.scene_) {
+  other.scene_ = nullptr;
+}
 
 SyntheticFace& SyntheticFace::operator=(SyntheticFace&& other) noexcept {
   if (this != &other) {
@@ -126,7 +129,8 @@ void SyntheticFace::correspondence(const Articulation& from, const Articulation&
   });
 }
 
-bool SyntheticFace::mapPoint(const Articulation& from, const Articulation& to, cv::Point2d p, cv::Point2d& q) const {
+bool SyntheticFace::mapPoint(const Articulation& from, const Articulation& to, cv::Point2d p,
+                             cv::Point2d& q) const {
   SceneModel::Warm warm;
   SceneModel::Sample s;
   scene_->evaluate(geo::coeffsOf(from), p.x, p.y, warm, nullptr, &s);

@@ -53,8 +53,8 @@ enum class Surface : std::uint8_t {
   kUpperTeeth = 2,  // upper teeth and gum, fixed to the skull
   kLowerTeeth = 3,  // lower teeth and gum, moving with the jaw
   kTongue = 4,
-  kCavity = 5,      // the dark inside of the mouth
-  kBackdrop = 6,    // neck, shoulders and background (static)
+  kCavity = 5,    // the dark inside of the mouth
+  kBackdrop = 6,  // neck, shoulders and background (static)
 };
 // True for the layers only seen through the parted lips.
 inline bool isMouthInterior(Surface s) {

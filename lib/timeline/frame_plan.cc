@@ -85,13 +85,16 @@ void checkSettings(const FramePlanSettings& s, const MaxDisplacementFn& fn) {
                 "frame plan settings");
   }
   if (s.max_displacement > 0.0 && !fn) {
-    throw Error("oversampling needs the model's maximal displacements but none were given; "
-                "pass a MaxDisplacementFn or set max-displacement to 0",
-                "frame plan settings");
+    throw Error(
+        "oversampling needs the model's maximal displacements but none were given; "
+        "pass a MaxDisplacementFn or set max-displacement to 0",
+        "frame plan settings");
   }
 }
 
-bool contains(const std::vector<int>& set, int v) { return std::find(set.begin(), set.end(), v) != set.end(); }
+bool contains(const std::vector<int>& set, int v) {
+  return std::find(set.begin(), set.end(), v) != set.end();
+}
 
 // Holds before the first and after the last target, transitions between
 // consecutive targets (eq. 8: each starts where the previous ends). Segments
@@ -168,7 +171,8 @@ int64_t displacementSamples(const PlanSegment& s, double displacement, const Fra
   }
   int64_t out = std::max(s.in_samples, static_cast<int64_t>(needed));
   if (settings.max_stretch > 0.0) {
-    const int64_t cap = static_cast<int64_t>(std::floor(static_cast<double>(s.in_samples) * settings.max_stretch));
+    const int64_t cap =
+        static_cast<int64_t>(std::floor(static_cast<double>(s.in_samples) * settings.max_stretch));
     out = std::min(out, std::max(s.in_samples, cap));
   }
   return out;
@@ -271,8 +275,9 @@ int64_t FramePlan::frameTimeNs(int64_t k) const {
 }
 
 int64_t FramePlan::frameDurationNs(int64_t k) const {
-  return fps_n > 0 ? gridNs(first_grid_frame + k + 1, fps_n, fps_d) - gridNs(first_grid_frame + k, fps_n, fps_d)
-                   : 0;
+  return fps_n > 0
+             ? gridNs(first_grid_frame + k + 1, fps_n, fps_d) - gridNs(first_grid_frame + k, fps_n, fps_d)
+             : 0;
 }
 
 int64_t FramePlan::outputDurationNs() const {
@@ -305,8 +310,9 @@ double FramePlan::frameSamples() const {
 
 int FramePlan::segmentAt(double x) const {
   if (segments.empty()) return 0;
-  auto it = std::upper_bound(segments.begin(), segments.end(), x,
-                             [](double v, const PlanSegment& seg) { return v < static_cast<double>(seg.out_start); });
+  auto it = std::upper_bound(segments.begin(), segments.end(), x, [](double v, const PlanSegment& seg) {
+    return v < static_cast<double>(seg.out_start);
+  });
   const int i = static_cast<int>(it - segments.begin()) - 1;
   return std::max(0, i);
 }
@@ -400,11 +406,13 @@ FramePlan planFrames(const UtteranceTimeline& utterance, const PhoneMap& map,
   // the end being the output's duration in whole ns as the stream lays it out
   // (frame_grid.h: the next run starts there and owns the frames from there).
   const int64_t total =
-      gridFrameAtOrAfter(settings.start_ns + plan.outputDurationNs(), settings.fps_n, settings.fps_d) - clock.n0;
+      gridFrameAtOrAfter(settings.start_ns + plan.outputDurationNs(), settings.fps_n, settings.fps_d) -
+      clock.n0;
   plan.frames.reserve(static_cast<size_t>(total));
   size_t i = 0;
   for (int64_t k = 0; k < total; ++k) {
-    while (clock.scaled(k) >= clock.scaledSample(plan.segments[i].out_start + plan.segments[i].out_samples)) ++i;
+    while (clock.scaled(k) >= clock.scaledSample(plan.segments[i].out_start + plan.segments[i].out_samples))
+      ++i;
     plan.frames.push_back(frameIn(plan.segments[i], static_cast<int>(i), k, clock));
   }
   for (PlanSegment& s : plan.segments) {

@@ -54,10 +54,10 @@ using MaxDisplacementFn = std::function<double(int from, int to)>;
 struct PlanSegment {
   int from_viseme = 0;
   int to_viseme = 0;
-  int64_t in_start = 0;     // first input sample
-  int64_t in_samples = 0;   // input samples of this segment
-  int64_t out_start = 0;    // first output sample
-  int64_t out_samples = 0;  // output samples: in_samples unless oversampled
+  int64_t in_start = 0;      // first input sample
+  int64_t in_samples = 0;    // input samples of this segment
+  int64_t out_start = 0;     // first output sample
+  int64_t out_samples = 0;   // output samples: in_samples unless oversampled
   bool oversampled = false;  // out_samples > in_samples
   // Largest displacement of this transition in px (0 for from == to).
   double max_displacement = 0.0;

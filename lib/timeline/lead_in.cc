@@ -9,7 +9,8 @@ namespace miketalk {
 
 int64_t shortenLeadingPause(UtteranceTimeline& timeline, std::vector<int16_t>& samples,
                             const std::string& pause_phone, int64_t keep_samples) {
-  if (timeline.phones.size() < 2 || timeline.phones[0].name != pause_phone || timeline.sample_rate <= 0) return 0;
+  if (timeline.phones.size() < 2 || timeline.phones[0].name != pause_phone || timeline.sample_rate <= 0)
+    return 0;
   if (static_cast<int64_t>(samples.size()) != timeline.samples) return 0;
   // The pause's last whole sample: its end rounded down to samples.
   const int64_t pause_samples = static_cast<int64_t>(static_cast<__int128>(timeline.phones[0].end_ns) *

@@ -82,8 +82,9 @@ UtteranceTimeline parseTimelineText(const std::string& text, const std::string& 
       u.phone_set = w[1];
     } else {
       if (w.size() != 3) {
-        throw Error("expected '<phone> <start_ns> <end_ns>', 'rate <Hz>', 'samples <count>' or 'phone-set <name>'",
-                    at(source, number));
+        throw Error(
+            "expected '<phone> <start_ns> <end_ns>', 'rate <Hz>', 'samples <count>' or 'phone-set <name>'",
+            at(source, number));
       }
       const int64_t start = parseCount(w[1]), end = parseCount(w[2]);
       if (start < 0 || end < 0) {
@@ -102,7 +103,9 @@ UtteranceTimeline parseTimelineText(const std::string& text, const std::string& 
 
 UtteranceTimeline parseFestivalLabels(const std::string& text, const std::string& source, int sample_rate,
                                       int64_t samples) {
-  if (sample_rate <= 0) throw Error("a label file needs the audio's sample rate (got " + std::to_string(sample_rate) + ")", source);
+  if (sample_rate <= 0)
+    throw Error("a label file needs the audio's sample rate (got " + std::to_string(sample_rate) + ")",
+                source);
   UtteranceTimeline u;
   u.sample_rate = sample_rate;
   std::istringstream in(text);

@@ -19,9 +19,9 @@ std::string phoneName(const UtteranceTimeline& u, size_t i) {
 
 void checkTimeline(const UtteranceTimeline& u, const PhoneMap& map) {
   if (u.sample_rate <= 0) {
-    throw Error("the utterance's sample rate is " + std::to_string(u.sample_rate) +
-                    " Hz; it must be positive",
-                where(u));
+    throw Error(
+        "the utterance's sample rate is " + std::to_string(u.sample_rate) + " Hz; it must be positive",
+        where(u));
   }
   if (u.samples <= 0) {
     throw Error("the utterance has no audio (" + std::to_string(u.samples) +
@@ -54,8 +54,8 @@ void checkTimeline(const UtteranceTimeline& u, const PhoneMap& map) {
         const bool gap = p.start_ns > prev.end_ns;
         const int64_t amount = gap ? p.start_ns - prev.end_ns : prev.end_ns - p.start_ns;
         throw Error(phoneName(u, i) + " starts at " + std::to_string(p.start_ns) + " ns but " +
-                        phoneName(u, i - 1) + " ends at " + std::to_string(prev.end_ns) + " ns: " +
-                        (gap ? "a gap" : "an overlap") + " of " + std::to_string(amount) +
+                        phoneName(u, i - 1) + " ends at " + std::to_string(prev.end_ns) +
+                        " ns: " + (gap ? "a gap" : "an overlap") + " of " + std::to_string(amount) +
                         " ns; phones must be contiguous",
                     where(u));
       }

@@ -187,14 +187,14 @@ struct FestivalEngine::Worker {
     int crashes_without_progress = 0;
   };
   struct Entry {
-    uint64_t key = 0;                  // the job's number in the helper
+    uint64_t key = 0;                 // the job's number in the helper
     std::weak_ptr<SynthesisJob> job;  // the caller owns the job; dropping it ends the work
     std::unique_ptr<Progress> progress;
   };
   std::vector<Entry> jobs;  // in submission order
   size_t turn = 0;          // round-robin position in jobs
   uint64_t next_key = 1;
-  bool exiting = false;     // the process is exiting: kill the helper, work no more
+  bool exiting = false;  // the process is exiting: kill the helper, work no more
 
   // Worker thread only.
   HelperProcess helper;
@@ -219,9 +219,11 @@ bool FestivalEngine::Worker::startHelper() {
   Frame frame;
   int status = 0;
   bool up = helper.spawn(&error);
-  if (up && !helper.receive(&frame, [this] { return shouldExit(); }, &status)) {
-    error = "The Festival helper " + festivalHelperPath() + " " + describeExit(status) +
-            " before Festival was ready; run it in a terminal to see why, or check the festival installation.";
+  if (up && !helper.receive(
+                &frame, [this] { return shouldExit(); }, &status)) {
+    error =
+        "The Festival helper " + festivalHelperPath() + " " + describeExit(status) +
+        " before Festival was ready; run it in a terminal to see why, or check the festival installation.";
     up = false;
   }
   std::vector<std::string> listed;
@@ -231,7 +233,8 @@ bool FestivalEngine::Worker::startHelper() {
       if (frame.type == HelperMessage::kReady) {
         listed = r.strings();
       } else {
-        error = frame.type == HelperMessage::kInitFailed ? r.str() : "The Festival helper sent no voice list.";
+        error =
+            frame.type == HelperMessage::kInitFailed ? r.str() : "The Festival helper sent no voice list.";
         up = false;
       }
     } catch (const Error& e) {
@@ -371,7 +374,9 @@ void FestivalEngine::Worker::phoneSet(PhoneSetTask& task) {
   Frame frame;
   int status = 0;
   if (!helper.send(HelperMessage::kPhoneSet, w.bytes()) ||
-      !helper.receive(&frame, [this] { return shouldExit(); }, &status) || frame.type != HelperMessage::kPhones) {
+      !helper.receive(
+          &frame, [this] { return shouldExit(); }, &status) ||
+      frame.type != HelperMessage::kPhones) {
     if (helper.running()) helper.kill();
     task.error = "Festival (its helper process " + describeExit(status) + ") failed while loading voice \"" +
                  task.voice + "\"; reinstall the voice or pick another.";
@@ -446,14 +451,17 @@ void FestivalEngine::Worker::step(uint64_t key, Progress& p, SynthesisJob& job) 
         synthesizing_text = r.str();
         continue;
       }
-      if (frame.type != HelperMessage::kStepDone || r.u64() != key) throw Error("A stray message came from the Festival helper.");
+      if (frame.type != HelperMessage::kStepDone || r.u64() != key)
+        throw Error("A stray message came from the Festival helper.");
       const StepStatus result = static_cast<StepStatus>(r.u32());
       const std::string message = r.str();
       p.crashes_without_progress = 0;
       switch (result) {
         case StepStatus::kProgress:
-          if (synthesizing) p.consumed = *synthesizing + 1;
-          else if (p.consumed < request.skip_utterances) ++p.consumed;
+          if (synthesizing)
+            p.consumed = *synthesizing + 1;
+          else if (p.consumed < request.skip_utterances)
+            ++p.consumed;
           return;
         case StepStatus::kFinished:
           job.finish();
@@ -490,7 +498,8 @@ void FestivalEngine::Worker::step(uint64_t key, Progress& p, SynthesisJob& job) 
              std::to_string(*synthesizing) + "); it was skipped and the rest is spoken.");
     p.consumed = *synthesizing + 1;
   } else if (++p.crashes_without_progress >= 2) {
-    job.fail("Festival " + describeExit(status) + " twice while reading the text, before any utterance of it; "
+    job.fail("Festival " + describeExit(status) +
+             " twice while reading the text, before any utterance of it; "
              "the text was not spoken.");
   }
 }
@@ -539,9 +548,10 @@ std::vector<std::string> FestivalEngine::voices() {
 std::string FestivalEngine::defaultVoice() {
   std::string best = bestVoice(voices());
   if (best.empty())
-    throw Error("Festival has no voice installed; install one (Debian: festvox-kallpc16k or "
-                "festvox-us-slt-hts).",
-                "festival voice.list");
+    throw Error(
+        "Festival has no voice installed; install one (Debian: festvox-kallpc16k or "
+        "festvox-us-slt-hts).",
+        "festival voice.list");
   return best;
 }
 
@@ -556,7 +566,8 @@ void FestivalEngine::checkVoice(const std::string& voice) {
 void FestivalEngine::checkRate(double rate) {
   if (!(rate >= kMinSpeakingRate && rate <= kMaxSpeakingRate))
     throw Error("Speaking rate " + formatRate(rate) + " is out of range; use a factor from " +
-                    formatRate(kMinSpeakingRate) + " to " + formatRate(kMaxSpeakingRate) + " (1 is the voice's own).",
+                    formatRate(kMinSpeakingRate) + " to " + formatRate(kMaxSpeakingRate) +
+                    " (1 is the voice's own).",
                 "rate");
 }
 
@@ -572,7 +583,8 @@ std::shared_ptr<SynthesisJob> FestivalEngine::submit(SynthesisRequest request) {
   return job;
 }
 
-std::vector<std::string> FestivalEngine::phoneSetPhones(const std::string& voice, std::string* phone_set_name) {
+std::vector<std::string> FestivalEngine::phoneSetPhones(const std::string& voice,
+                                                        std::string* phone_set_name) {
   checkVoice(voice);
   auto task = std::make_shared<Worker::PhoneSetTask>();
   task->voice = voice;

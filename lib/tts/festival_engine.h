@@ -171,9 +171,8 @@ class FestivalEngine {
   struct Worker;  // defined in festival_engine.cc
 
  private:
-
   std::unique_ptr<Worker> worker_;
-  std::mutex rates_mutex_;  // guards rates_
+  std::mutex rates_mutex_;                          // guards rates_
   std::vector<std::pair<std::string, int>> rates_;  // voiceSampleRate's cache
 };
 

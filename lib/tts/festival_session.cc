@@ -126,8 +126,9 @@ std::unique_ptr<FestivalSession> FestivalSession::start(void* stack_top, std::st
   // ~/.festivalrc would otherwise exit() the whole process.
   auto initialize = [] { festival_initialize(/*load_init_files=*/1, kHeapCells); };
   if (!guarded(initialize)) {
-    *error = "Festival failed to initialise (an error in its init.scm, siteinit.scm or ~/.festivalrc); run "
-             "`festival -b '(voice.list)'` to see it.";
+    *error =
+        "Festival failed to initialise (an error in its init.scm, siteinit.scm or ~/.festivalrc); run "
+        "`festival -b '(voice.list)'` to see it.";
     return nullptr;
   }
   // init_storage() took a stack address inside festival_initialize; the
@@ -305,7 +306,8 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
   EST_Utterance* u = festival_ok ? get_c_utt(g_synthesizing) : nullptr;
   if (u == nullptr) {
     ok = false;
-  } else if (!u->relation_present("Segment") || !u->relation_present("Wave") || u->relation("Wave")->head() == 0) {
+  } else if (!u->relation_present("Segment") || !u->relation_present("Wave") ||
+             u->relation("Wave")->head() == 0) {
     // No speech in this utterance (or no wave: reported below).
     ok = u->relation_present("Segment") && u->relation("Segment")->length() == 0;
   } else {
@@ -356,7 +358,8 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
   }
   if (out->samples.empty()) return true;
   try {
-    out->timeline = buildUtteranceTimeline(segments, words, sample_rate, static_cast<int64_t>(out->samples.size()));
+    out->timeline =
+        buildUtteranceTimeline(segments, words, sample_rate, static_cast<int64_t>(out->samples.size()));
   } catch (const Error& e) {
     out->samples.clear();
     *error = e.describe();

@@ -16,7 +16,8 @@ constexpr const char* kScheme = "festival:";
 
 std::string unescape(const std::string& s, const std::string& uri) {
   gchar* out = g_uri_unescape_string(s.c_str(), nullptr);
-  if (out == nullptr) throw Error("The URI has invalid percent-encoding; encode the text with %XX escapes.", uri);
+  if (out == nullptr)
+    throw Error("The URI has invalid percent-encoding; encode the text with %XX escapes.", uri);
   std::string text(out);
   g_free(out);
   return text;
@@ -47,7 +48,8 @@ FestivalUri parseFestivalUri(const std::string& uri) {
   if (!params) {
     std::string why = error ? error->message : "unparsable parameters";
     g_clear_error(&error);
-    throw Error("The URI's parameters cannot be read (" + why + "); write ?text=TEXT&voice=NAME&rate=R.", uri);
+    throw Error("The URI's parameters cannot be read (" + why + "); write ?text=TEXT&voice=NAME&rate=R.",
+                uri);
   }
   GHashTableIter it;
   gpointer key, value;
@@ -62,11 +64,13 @@ FestivalUri parseFestivalUri(const std::string& uri) {
       gchar* end = nullptr;
       double rate = g_ascii_strtod(v.c_str(), &end);
       if (v.empty() || end == nullptr || *end != '\0')
-        throw Error("The URI's rate \"" + v + "\" is not a number; give a speaking-rate factor like 1.5.", uri);
+        throw Error("The URI's rate \"" + v + "\" is not a number; give a speaking-rate factor like 1.5.",
+                    uri);
       FestivalEngine::checkRate(rate);
       out.rate = rate;
     } else {
-      throw Error("The URI has an unknown parameter \"" + k + "\"; festival: URIs take text, voice and rate.", uri);
+      throw Error("The URI has an unknown parameter \"" + k + "\"; festival: URIs take text, voice and rate.",
+                  uri);
     }
   }
   return out;

@@ -15,7 +15,7 @@
 namespace miketalk {
 
 struct LiveSpeech {
-  uint64_t id = 0;       // from 1, in queueing order
+  uint64_t id = 0;  // from 1, in queueing order
   std::string text;
   // Running time (ns) to start at: timed text's PTS; nullopt = as soon as
   // possible (speak, the text property).
@@ -37,7 +37,7 @@ class LiveQueue {
   // Drops every waiting item; returns how many.
   size_t cancel();
 
-  size_t size() const;         // items waiting
+  size_t size() const;          // items waiting
   size_t waitingBytes() const;  // bytes of text waiting
 
  private:

@@ -24,8 +24,9 @@ std::string markupText(const std::string& markup) {
   GMarkupParseContext* context = g_markup_parse_context_new(&parser, G_MARKUP_DEFAULT_FLAGS, &out, nullptr);
   const std::string wrapped = "<markup>" + markup + "</markup>";
   GError* error = nullptr;
-  bool ok = g_markup_parse_context_parse(context, wrapped.data(), static_cast<gssize>(wrapped.size()), &error) &&
-            g_markup_parse_context_end_parse(context, &error);
+  bool ok =
+      g_markup_parse_context_parse(context, wrapped.data(), static_cast<gssize>(wrapped.size()), &error) &&
+      g_markup_parse_context_end_parse(context, &error);
   g_markup_parse_context_free(context);
   if (!ok) {
     std::string what = error ? error->message : "unknown error";

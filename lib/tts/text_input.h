@@ -12,7 +12,7 @@ namespace miketalk {
 
 struct PreparedText {
   std::string text;
-  size_t invalid_utf8_bytes = 0;  // bytes of invalid UTF-8, each replaced by a space
+  size_t invalid_utf8_bytes = 0;    // bytes of invalid UTF-8, each replaced by a space
   size_t first_invalid_offset = 0;  // byte offset of the first one (when there is one)
   size_t control_chars = 0;         // NUL and other C0 controls except \t \n \r, replaced by spaces
 };

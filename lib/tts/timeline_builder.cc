@@ -22,7 +22,8 @@ std::vector<int64_t> segmentEndSamples(const std::vector<FestivalSegment>& segme
     // NaN or negative ends (never seen, but the value is Festival's) clamp to
     // the previous boundary instead of producing a backwards phone.
     double scaled = s.end_seconds * sample_rate;
-    int64_t end = std::isfinite(scaled) ? static_cast<int64_t>(std::llround(std::max(0.0, scaled))) : previous;
+    int64_t end =
+        std::isfinite(scaled) ? static_cast<int64_t>(std::llround(std::max(0.0, scaled))) : previous;
     end = std::clamp<int64_t>(end, previous, samples);
     ends.push_back(end);
     previous = end;
@@ -40,9 +41,10 @@ UtteranceTimeline buildUtteranceTimeline(const std::vector<FestivalSegment>& seg
   if (samples < 0)
     throw Error("The utterance's sample count is negative.", "samples " + std::to_string(samples));
   if (samples > 0 && segments.empty())
-    throw Error("Festival returned audio without any segment to time it; the utterance cannot be "
-                "timed.",
-                std::to_string(samples) + " samples");
+    throw Error(
+        "Festival returned audio without any segment to time it; the utterance cannot be "
+        "timed.",
+        std::to_string(samples) + " samples");
 
   UtteranceTimeline t;
   t.sample_rate = sample_rate;

@@ -11,14 +11,14 @@
 namespace miketalk {
 
 struct KnownUtterance {
-  uint64_t id = 0;     // the utterance's index in the text (SynthesizedUtterance timeline id)
-  int64_t start = 0;   // stream sample offset of its first sample
+  uint64_t id = 0;    // the utterance's index in the text (SynthesizedUtterance timeline id)
+  int64_t start = 0;  // stream sample offset of its first sample
   int64_t samples = 0;
 };
 
 struct RestartPoint {
-  uint64_t skip = 0;   // utterances to skip (SynthesisRequest::skip_utterances)
-  int64_t start = 0;   // stream sample offset of the first utterance the new request returns
+  uint64_t skip = 0;  // utterances to skip (SynthesisRequest::skip_utterances)
+  int64_t start = 0;  // stream sample offset of the first utterance the new request returns
 };
 
 class UtteranceLog {

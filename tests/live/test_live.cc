@@ -148,8 +148,8 @@ class LivePipeline {
       bool zero = true;
       for (gsize i = 0; i < map.size && zero; ++i) zero = map.data[i] == 0;
       gst_buffer_unmap(b, &map);
-      self->buffers_.push_back({GST_BUFFER_PTS(b), GST_BUFFER_DURATION(b), GST_BUFFER_OFFSET(b),
-                                GST_BUFFER_OFFSET_END(b), zero});
+      self->buffers_.push_back(
+          {GST_BUFFER_PTS(b), GST_BUFFER_DURATION(b), GST_BUFFER_OFFSET(b), GST_BUFFER_OFFSET_END(b), zero});
       if (self->after_silence_event_ && !zero) ++self->silence_not_zero_;
       self->after_silence_event_ = false;
     } else if (GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM) {
@@ -158,8 +158,7 @@ class LivePipeline {
       GstClockTime start;
       std::string error;
       if (miketalk::isUtteranceEvent(e) && miketalk::parseUtteranceEvent(e, &t, &start, &error) &&
-          t.phones.size() == 1 && t.phones[0].name == "pau" && t.words.empty())
-      {
+          t.phones.size() == 1 && t.phones[0].name == "pau" && t.words.empty()) {
         ++self->silence_events_;
         self->after_silence_event_ = true;
       }
@@ -223,7 +222,8 @@ TEST(LiveFestivalSrc, TextFasterThanSpeechIsQueuedSpokenInOrderOnContiguousSampl
     gst_structure_free(start);
     gst_structure_free(end);
   }
-  EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"The", "first", "one", "Then", "a", "second", "And", "the", "third"}));
+  EXPECT_EQ(p.spoken_words,
+            (std::vector<std::string>{"The", "first", "one", "Then", "a", "second", "And", "the", "third"}));
   // Silence comes out, each buffer announced as silence, while nothing is said.
   p.speak("End.");
   p.skip("miketalk/speak-end");
@@ -288,7 +288,8 @@ TEST(LiveFestivalSrc, SchemeInSpokenTextIsNeverEvaluated) {
   g_unlink(marker);
   LivePipeline p;
   p.play();
-  std::string text = std::string("\") (system \"touch ") + marker + "\") (\" (system \"touch " + marker + "\")";
+  std::string text =
+      std::string("\") (system \"touch ") + marker + "\") (\" (system \"touch " + marker + "\")";
   guint64 id = p.speak(text);
   EXPECT_EQ(id, 1u);
   GstStructure* end = p.waitFor("miketalk/speak-end");
@@ -313,7 +314,8 @@ TEST(LiveFestivalSrc, TimedTextInThePastIsSpokenAtOnceWithAWarningAndFarFutureTe
   ASSERT_TRUE(w);
   gst_structure_free(w);
   ASSERT_FALSE(p.warnings.empty());
-  EXPECT_NE(p.warnings.back().find("Timed text 2 was due at 0:00:00.000000000"), std::string::npos) << p.warnings.back();
+  EXPECT_NE(p.warnings.back().find("Timed text 2 was due at 0:00:00.000000000"), std::string::npos)
+      << p.warnings.back();
   GstStructure* start = p.waitFor("miketalk/speak-start");
   ASSERT_TRUE(start);
   EXPECT_EQ(uintField(start, "id"), 2u);
@@ -459,7 +461,8 @@ TEST(LiveFestivalSrc, TimedTextPadPastPtsWarnsAndSpeaksAtOnceNoPtsSpeaksAtOnceFu
   GstStructure* w = p.waitFor("warning");
   ASSERT_TRUE(w);
   gst_structure_free(w);
-  EXPECT_NE(p.warnings.back().find("Timed text 2 was due at 0:00:00.000000000"), std::string::npos) << p.warnings.back();
+  EXPECT_NE(p.warnings.back().find("Timed text 2 was due at 0:00:00.000000000"), std::string::npos)
+      << p.warnings.back();
   GstStructure* start = p.waitFor("miketalk/speak-start");
   ASSERT_TRUE(start);
   EXPECT_EQ(uintField(start, "id"), 2u);
@@ -518,7 +521,8 @@ TEST(LiveFestivalSrc, TextPadInvalidUtf8WarnsLikeThePropertyAndMarkupIsStripped)
     ASSERT_TRUE(w);
     gst_structure_free(w);
     EXPECT_EQ(p.warnings.back(),
-              "The text is not valid UTF-8: 1 invalid byte(s), the first at byte 6; they were replaced by spaces and "
+              "The text is not valid UTF-8: 1 invalid byte(s), the first at byte 6; they were replaced by "
+              "spaces and "
               "the rest is spoken. Pass UTF-8 text.");
     p.skip("miketalk/speak-end");
     EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"Hello", "world"}));
@@ -532,7 +536,8 @@ TEST(LiveFestivalSrc, TextPadInvalidUtf8WarnsLikeThePropertyAndMarkupIsStripped)
   GstStructure* w = p.waitFor("warning");
   ASSERT_TRUE(w);
   gst_structure_free(w);
-  EXPECT_EQ(p.warnings.back().rfind("The timed text is not valid Pango markup (", 0), 0u) << p.warnings.back();
+  EXPECT_EQ(p.warnings.back().rfind("The timed text is not valid Pango markup (", 0), 0u)
+      << p.warnings.back();
   EXPECT_EQ(p.queued(), 0u);
 }
 
@@ -563,7 +568,8 @@ TEST(LiveFestivalSrc, FestivalsLeadingPauseIsCutTo20MsForEachTextNotBetweenItsSe
   EXPECT_EQ(said[1].phones.back().end_ns, said[1].duration_ns());
 }
 
-// ---------------------------------------------------------------- issue 14: Festival cannot take the host down
+// ---------------------------------------------------------------- issue 14: Festival cannot take the host
+// down
 
 namespace {
 

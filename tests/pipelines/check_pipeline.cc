@@ -104,8 +104,8 @@ std::vector<Stream> probe(const std::string& file) {
   std::string out;
   std::vector<Stream> streams;
   if (!run({"ffprobe", "-v", "error", "-show_entries",
-            "stream=index,codec_type,time_base,r_frame_rate,width,height:packet=stream_index,pts,duration", "-of", "flat=s=_",
-            file},
+            "stream=index,codec_type,time_base,r_frame_rate,width,height:packet=stream_index,pts,duration",
+            "-of", "flat=s=_", file},
            &out))
     return streams;
   std::map<int, std::map<std::string, std::string>> packets;
@@ -123,7 +123,9 @@ std::vector<Stream> probe(const std::string& file) {
       Stream& s = streams[static_cast<size_t>(index)];
       std::string f = field;
       if (f == "codec_type") s.type = value;
-      if (f == "time_base") std::sscanf(value.c_str(), "%" G_GINT64_FORMAT "/%" G_GINT64_FORMAT, &s.time_base.num, &s.time_base.den);
+      if (f == "time_base")
+        std::sscanf(value.c_str(), "%" G_GINT64_FORMAT "/%" G_GINT64_FORMAT, &s.time_base.num,
+                    &s.time_base.den);
       if (f == "r_frame_rate") s.r_frame_rate = value;
       if (f == "width") s.width = std::atoi(value.c_str());
       if (f == "height") s.height = std::atoi(value.c_str());
@@ -135,7 +137,8 @@ std::vector<Stream> probe(const std::string& file) {
     int si = std::atoi(p["stream_index"].c_str());
     if (si < 0 || si >= static_cast<int>(streams.size()) || p["pts"] == "N/A") continue;
     streams[static_cast<size_t>(si)].pts.push_back(g_ascii_strtoll(p["pts"].c_str(), nullptr, 10));
-    streams[static_cast<size_t>(si)].duration.push_back(p["duration"] == "N/A" ? 0 : g_ascii_strtoll(p["duration"].c_str(), nullptr, 10));
+    streams[static_cast<size_t>(si)].duration.push_back(
+        p["duration"] == "N/A" ? 0 : g_ascii_strtoll(p["duration"].c_str(), nullptr, 10));
   }
   return streams;
 }
@@ -151,7 +154,8 @@ std::vector<unsigned char> readFile(const std::string& path) {
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   size_t n = std::min(a.size(), b.size());
   if (n < 3) return 0;
-  double ma = std::accumulate(a.begin(), a.begin() + n, 0.0) / n, mb = std::accumulate(b.begin(), b.begin() + n, 0.0) / n;
+  double ma = std::accumulate(a.begin(), a.begin() + n, 0.0) / n,
+         mb = std::accumulate(b.begin(), b.begin() + n, 0.0) / n;
   double sab = 0, saa = 0, sbb = 0;
   for (size_t i = 0; i < n; ++i) {
     sab += (a[i] - ma) * (b[i] - mb);
@@ -162,7 +166,8 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 // The lag (frames) at which mouth(k) best matches energy(k + lag), |lag| <= max.
-int bestLag(const std::vector<double>& mouth, const std::vector<double>& energy, int max_lag, double* best_r) {
+int bestLag(const std::vector<double>& mouth, const std::vector<double>& energy, int max_lag,
+            double* best_r) {
   int best = 0;
   *best_r = -2;
   for (int lag = -max_lag; lag <= max_lag; ++lag) {
@@ -190,13 +195,18 @@ int main(int argc, char** argv) {
   bool audio = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--launch" && i + 1 < argc) launch = argv[++i];
-    else if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--workdir" && i + 1 < argc) workdir = argv[++i];
-    else if (a == "--audio") audio = true;
+    if (a == "--launch" && i + 1 < argc)
+      launch = argv[++i];
+    else if (a == "--out" && i + 1 < argc)
+      out = argv[++i];
+    else if (a == "--workdir" && i + 1 < argc)
+      workdir = argv[++i];
+    else if (a == "--audio")
+      audio = true;
   }
   if (launch.empty() || out.empty()) {
-    std::printf("usage: check_pipeline --launch 'PIPELINE with @OUT@' --out FILE [--audio] [--workdir DIR]\n");
+    std::printf(
+        "usage: check_pipeline --launch 'PIPELINE with @OUT@' --out FILE [--audio] [--workdir DIR]\n");
     return 2;
   }
   for (size_t at; (at = launch.find("@OUT@")) != std::string::npos;) launch.replace(at, 5, out);
@@ -251,9 +261,10 @@ int main(int argc, char** argv) {
       worst_step = std::max(worst_step, std::fabs(ticksToNs(vpts[k] - vpts[k - 1], v->time_base) - step));
     }
   }
-  check(!vpts.empty() && worst <= tick_ns + 1,
-        "every frame's PTS is k/F on one grid (worst error " + std::to_string(worst / 1e6) + " ms, time base " +
-            std::to_string(v->time_base.num) + "/" + std::to_string(v->time_base.den) + ")");
+  check(!vpts.empty() && worst <= tick_ns + 1, "every frame's PTS is k/F on one grid (worst error " +
+                                                   std::to_string(worst / 1e6) + " ms, time base " +
+                                                   std::to_string(v->time_base.num) + "/" +
+                                                   std::to_string(v->time_base.den) + ")");
   check(worst_step <= tick_ns + 1,
         "every PTS difference is one frame (worst error " + std::to_string(worst_step / 1e6) + " ms)");
   const std::string rate_text = std::to_string(fps_n) + "/" + std::to_string(fps_d);
@@ -278,16 +289,17 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < a->pts.size(); ++i)
     if (a->pts[i] == apts.back()) a_last_dur = a->duration[i];
   double a_end = ticksToNs(apts.back() + a_last_dur, a->time_base);
-  check(std::fabs(a_start - v_start) <= frame_ns / 2,
-        "audio and video start together (audio " + std::to_string((a_start - v_start) / 1e6) + " ms after video)");
-  check(std::fabs(a_end - v_end) <= frame_ns,
-        "audio and video end within one frame (audio " + std::to_string((a_end - v_end) / 1e6) + " ms after video)");
+  check(std::fabs(a_start - v_start) <= frame_ns / 2, "audio and video start together (audio " +
+                                                          std::to_string((a_start - v_start) / 1e6) +
+                                                          " ms after video)");
+  check(std::fabs(a_end - v_end) <= frame_ns, "audio and video end within one frame (audio " +
+                                                  std::to_string((a_end - v_end) / 1e6) + " ms after video)");
 
   // 3. Decoded pixels and samples: does the mouth move with the voice?
   std::string raw_v = workdir + "/decoded-video.gray", raw_a = workdir + "/decoded-audio.s16";
   const int rate = 16000;
-  check(run({"ffmpeg", "-v", "error", "-y", "-i", out, "-map", "0:v:0", "-fps_mode", "passthrough", "-f", "rawvideo",
-             "-pix_fmt", "gray", raw_v},
+  check(run({"ffmpeg", "-v", "error", "-y", "-i", out, "-map", "0:v:0", "-fps_mode", "passthrough", "-f",
+             "rawvideo", "-pix_fmt", "gray", raw_v},
             nullptr) &&
             run({"ffmpeg", "-v", "error", "-y", "-i", out, "-map", "0:a:0", "-f", "s16le", "-ac", "1", "-ar",
                  std::to_string(rate), raw_a},
@@ -317,7 +329,8 @@ int main(int argc, char** argv) {
   std::vector<double> mouth(frames, 0), energy(frames, 0);
   for (size_t f = 0; f < frames; ++f) {
     double sum = 0;
-    for (size_t i : mouth_pixels) sum += std::fabs(static_cast<double>(pixels[f * frame_size + i]) - pixels[i]);
+    for (size_t i : mouth_pixels)
+      sum += std::fabs(static_cast<double>(pixels[f * frame_size + i]) - pixels[i]);
     mouth[f] = sum / static_cast<double>(mouth_pixels.size());
   }
   const auto* samples = reinterpret_cast<const int16_t*>(bytes.data());
@@ -326,7 +339,8 @@ int main(int argc, char** argv) {
     // Frame f's interval, in the decoded audio's samples.
     double t0 = ticksToNs(vpts[f], v->time_base) - a_start;
     double t1 = f + 1 < frames ? ticksToNs(vpts[f + 1], v->time_base) - a_start : t0 + frame_ns;
-    size_t s0 = static_cast<size_t>(std::max(0.0, t0 * rate / 1e9)), s1 = static_cast<size_t>(std::max(0.0, t1 * rate / 1e9));
+    size_t s0 = static_cast<size_t>(std::max(0.0, t0 * rate / 1e9)),
+           s1 = static_cast<size_t>(std::max(0.0, t1 * rate / 1e9));
     double e = 0;
     size_t cnt = 0;
     for (size_t s = s0; s < s1 && s < nsamples; ++s, ++cnt) e += static_cast<double>(samples[s]) * samples[s];

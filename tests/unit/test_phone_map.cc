@@ -24,8 +24,7 @@ std::string messageOf(const std::string& text) {
   return "(no error)";
 }
 
-const char* kMinimal =
-    "[map]\nversion=1\nphone-set=x\nvisemes=a;#\nsilence-viseme=#\n[phones]\n";
+const char* kMinimal = "[map]\nversion=1\nphone-set=x\nvisemes=a;#\nsilence-viseme=#\n[phones]\n";
 
 }  // namespace
 
@@ -38,8 +37,8 @@ TEST(PhoneMap, RadioMapCoversEveryRadioPhone) {
 
 TEST(PhoneMap, RadioMapHasThePapersSixteenVisemes) {
   const PhoneMap map = radioMap();
-  const std::vector<std::string> expected = {"p", "f", "t",  "w",  "ch", "k",    "i",    "e",
-                                             "aa", "uh", "@@", "oo", "u", "w-au", "o-ou", "#"};
+  const std::vector<std::string> expected = {"p",  "f",  "t",  "w",  "ch", "k",    "i",    "e",
+                                             "aa", "uh", "@@", "oo", "u",  "w-au", "o-ou", "#"};
   EXPECT_EQ(map.visemes(), expected);
   EXPECT_EQ(map.visemes()[map.silenceViseme()], "#");
   EXPECT_EQ(map.missingVisemes(expected), std::vector<std::string>{});
@@ -91,8 +90,8 @@ TEST(PhoneMap, UnknownPhoneIsNull) { EXPECT_EQ(radioMap().targets("xx"), nullptr
 
 TEST(PhoneMap, ReportsMissingVisemesOfAModel) {
   const PhoneMap map = radioMap();
-  const std::vector<std::string> model = {"p", "f", "t", "w", "ch", "k", "i", "e",
-                                          "aa", "uh", "@@", "oo", "u", "#"};
+  const std::vector<std::string> model = {"p", "f",  "t",  "w",  "ch", "k", "i",
+                                          "e", "aa", "uh", "@@", "oo", "u", "#"};
   EXPECT_EQ(map.missingVisemes(model), (std::vector<std::string>{"w-au", "o-ou"}));
 }
 

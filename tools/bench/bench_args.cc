@@ -19,7 +19,8 @@ Args parseArgs(int argc, char** argv, int first) {
     auto number = [&](const std::string& v) {
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end || n < 0 || n > 1000000) throw Error("The option needs a whole number >= 0.", s + " " + v);
+      if (v.empty() || *end || n < 0 || n > 1000000)
+        throw Error("The option needs a whole number >= 0.", s + " " + v);
       return int(n);
     };
     if (s == "--json") {
@@ -31,15 +32,22 @@ Args parseArgs(int argc, char** argv, int first) {
       a.modelDir = value();
     } else if (s == "--median") {
       const std::string v = value();
-      if (v == "noise") a.options.median = morph::MedianScope::kNoise;
-      else if (v == "full") a.options.median = morph::MedianScope::kFullFrame;
-      else if (v == "none") a.options.median = morph::MedianScope::kNone;
-      else throw Error("--median takes 'noise', 'full' or 'none'.", v);
+      if (v == "noise")
+        a.options.median = morph::MedianScope::kNoise;
+      else if (v == "full")
+        a.options.median = morph::MedianScope::kFullFrame;
+      else if (v == "none")
+        a.options.median = morph::MedianScope::kNone;
+      else
+        throw Error("--median takes 'noise', 'full' or 'none'.", v);
     } else if (s == "--collisions") {
       const std::string v = value();
-      if (v == "largest") a.options.collisions = morph::CollisionRule::kLargestMotion;
-      else if (v == "last") a.options.collisions = morph::CollisionRule::kLastWriteWins;
-      else throw Error("--collisions takes 'largest' or 'last'.", v);
+      if (v == "largest")
+        a.options.collisions = morph::CollisionRule::kLargestMotion;
+      else if (v == "last")
+        a.options.collisions = morph::CollisionRule::kLastWriteWins;
+      else
+        throw Error("--collisions takes 'largest' or 'last'.", v);
     } else if (s == "--disagreement") {
       a.options.disagreement = number(value());
     } else if (s == "--pairs") {
@@ -75,8 +83,11 @@ std::shared_ptr<const FaceModel> openModel(const Args& args, std::unique_ptr<mor
 }
 
 std::string optionsText(const morph::MorphOptions& o) {
-  std::string s = o.collisions == morph::CollisionRule::kLargestMotion ? "collisions=largest" : "collisions=last";
-  s += o.median == morph::MedianScope::kNoise ? " median=noise" : o.median == morph::MedianScope::kFullFrame ? " median=full" : " median=none";
+  std::string s =
+      o.collisions == morph::CollisionRule::kLargestMotion ? "collisions=largest" : "collisions=last";
+  s += o.median == morph::MedianScope::kNoise       ? " median=noise"
+       : o.median == morph::MedianScope::kFullFrame ? " median=full"
+                                                    : " median=none";
   s += " disagreement=" + std::to_string(o.disagreement);
   return s;
 }

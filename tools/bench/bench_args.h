@@ -18,8 +18,8 @@ struct Args {
   std::string flows = "model";  // "model": a built model's flows; "truth": the synthetic subject's true ones
   std::string modelDir;         // empty: the default model
   morph::MorphOptions options;
-  int limitPairs = 0;           // quality: first N pairs only (0: all)
-  int worst = 10;               // quality: pairs listed worst first
+  int limitPairs = 0;                 // quality: first N pairs only (0: all)
+  int worst = 10;                     // quality: pairs listed worst first
   std::string from = "p", to = "aa";  // figure7
   int scale = 1;                      // figure7: pixel repeat
   int blends = 200;                   // multiway: random blends per size (3 and 4 visemes)
@@ -35,13 +35,14 @@ std::shared_ptr<const FaceModel> openModel(const Args& args, std::unique_ptr<mor
 
 std::string optionsText(const morph::MorphOptions& o);
 
-int morphSpeed(const Args& args);    // `morph`
-int quality(const Args& args);       // `quality`
-int figure7(const Args& args);       // `figure7 OUT.png`
-int multiway(const Args& args);      // `multiway` (multiway.cc)
+int morphSpeed(const Args& args);      // `morph`
+int quality(const Args& args);         // `quality`
+int figure7(const Args& args);         // `figure7 OUT.png`
+int multiway(const Args& args);        // `multiway` (multiway.cc)
 int multiwayFigure(const Args& args);  // `multiway-figure OUT.png`
 // The 3- and 4-way rows of `morph`: ms per frame beside the 2-way morph and a dissolve.
-std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const morph::MorphOptions& options, bool json);
+std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const morph::MorphOptions& options,
+                          bool json);
 int shutterQuality(const Args& args);  // `shutter`
 
 }  // namespace miketalk::bench

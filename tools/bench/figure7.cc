@@ -29,7 +29,8 @@ cv::Mat tile(const cv::Mat& img, const cv::Mat& holes, cv::Rect crop, int scale)
 }  // namespace
 
 int figure7(const Args& args) {
-  if (args.positional.size() != 1) throw Error("figure7 takes one output file: miketalk-bench figure7 OUT.png");
+  if (args.positional.size() != 1)
+    throw Error("figure7 takes one output file: miketalk-bench figure7 OUT.png");
   const std::string path = args.positional[0];
   std::unique_ptr<morph::SyntheticTruth> truth;
   const auto model = openModel(args, truth);
@@ -50,7 +51,8 @@ int figure7(const Args& args) {
   cv::Mat sheet(top + 4 * (th + gap), left + cols * (tw + gap), CV_8UC3, cv::Scalar::all(255));
   const char* rows[4] = {"A", "B", "C", "D"};
   for (int r = 0; r < 4; ++r)
-    cv::putText(sheet, rows[r], {8, top + r * (th + gap) + th / 2 + 8}, cv::FONT_HERSHEY_SIMPLEX, 0.8, cv::Scalar::all(0), 2);
+    cv::putText(sheet, rows[r], {8, top + r * (th + gap) + th / 2 + 8}, cv::FONT_HERSHEY_SIMPLEX, 0.8,
+                cv::Scalar::all(0), 2);
   cv::Mat out;
   morph::MorphStages st;
   for (int c = 0; c < cols; ++c) {
@@ -65,10 +67,11 @@ int figure7(const Args& args) {
                               tile(st.blended, st.holes, crop, scale), tile(out, cv::Mat(), crop, scale)};
     for (int r = 0; r < 4; ++r) tiles[r].copyTo(sheet(cv::Rect(x, top + r * (th + gap), tw, th)));
   }
-  if (!cv::imwrite(path, sheet, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw Error("Could not write the picture; check the directory exists and is writable.", path);
+  if (!cv::imwrite(path, sheet, {cv::IMWRITE_PNG_COMPRESSION, 9}))
+    throw Error("Could not write the picture; check the directory exists and is writable.", path);
   std::printf("%s: '%s' -> '%s', %s flows, %s, crop %dx%d at (%d, %d)\n", path.c_str(), args.from.c_str(),
-              args.to.c_str(), args.flows.c_str(), optionsText(args.options).c_str(), crop.width, crop.height, crop.x,
-              crop.y);
+              args.to.c_str(), args.flows.c_str(), optionsText(args.options).c_str(), crop.width, crop.height,
+              crop.x, crop.y);
   return 0;
 }
 

@@ -20,7 +20,9 @@ namespace miketalk::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 constexpr int kFramesPerTransition = 4;  // a ~130 ms phone at 30 fps
 const std::vector<double> kAlphas{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
@@ -122,23 +124,29 @@ int morphSpeed(const Args& args) {
     model->flow(i, j, c0);
     model->flow(j, i, c1);
     const auto t0 = Clock::now();
-    for (double a : {0.25, 0.5, 0.75}) morph::referenceMorph(model->image(i), model->image(j), c0, c1, a, args.options, out);
+    for (double a : {0.25, 0.5, 0.75})
+      morph::referenceMorph(model->image(i), model->image(j), c0, c1, a, args.options, out);
     referenceMs = msSince(t0) / 3.0;
   }
 
   const cv::Size size = model->size();
   if (args.json) {
-    std::printf("{\"flows\": \"%s\", \"model\": \"%s\", \"size\": [%d, %d], \"pairs\": %zu, \"alphas\": %zu, \"options\": \"%s\", "
-                "\"region_fraction\": %.4f, \"frames_per_transition\": %d, \"reference_ms\": %.3f, \"runs\": [",
-                args.flows.c_str(), model->directory().c_str(), size.width, size.height, pairs.size(), kAlphas.size(),
-                optionsText(args.options).c_str(), regionFraction, kFramesPerTransition, referenceMs);
+    std::printf(
+        "{\"flows\": \"%s\", \"model\": \"%s\", \"size\": [%d, %d], \"pairs\": %zu, \"alphas\": %zu, "
+        "\"options\": \"%s\", "
+        "\"region_fraction\": %.4f, \"frames_per_transition\": %d, \"reference_ms\": %.3f, \"runs\": [",
+        args.flows.c_str(), model->directory().c_str(), size.width, size.height, pairs.size(), kAlphas.size(),
+        optionsText(args.options).c_str(), regionFraction, kFramesPerTransition, referenceMs);
     for (size_t k = 0; k < timings.size(); ++k) {
       const Timing& t = timings[k];
-      std::printf("%s\n  {\"threads\": %d, \"dissolve_ms\": %.4f, \"morph_region_ms\": %.4f, \"morph_full_ms\": %.4f, "
-                  "\"ratio_region\": %.3f, \"ratio_full\": %.3f, \"first_frame_region_ms\": %.3f, \"first_frame_full_ms\": %.3f, "
-                  "\"all_in_region_ms\": %.4f}",
-                  k ? "," : "", t.threads, t.dissolveMs, t.regionMs, t.fullMs, t.regionMs / t.dissolveMs,
-                  t.fullMs / t.dissolveMs, t.regionFirstMs, t.fullFirstMs, t.regionAllInMs);
+      std::printf(
+          "%s\n  {\"threads\": %d, \"dissolve_ms\": %.4f, \"morph_region_ms\": %.4f, \"morph_full_ms\": "
+          "%.4f, "
+          "\"ratio_region\": %.3f, \"ratio_full\": %.3f, \"first_frame_region_ms\": %.3f, "
+          "\"first_frame_full_ms\": %.3f, "
+          "\"all_in_region_ms\": %.4f}",
+          k ? "," : "", t.threads, t.dissolveMs, t.regionMs, t.fullMs, t.regionMs / t.dissolveMs,
+          t.fullMs / t.dissolveMs, t.regionFirstMs, t.fullFirstMs, t.regionAllInMs);
     }
     std::printf("], \"multiway\": %s}\n", multiwaySpeed(model, args.options, true).c_str());
     return 0;
@@ -147,16 +155,18 @@ int morphSpeed(const Args& args) {
               args.flows.c_str(), model->directory().c_str(), pairs.size(), kAlphas.size(),
               optionsText(args.options).c_str());
   std::printf("moving region: %.1f%% of the frame on average\n\n", 100 * regionFraction);
-  std::printf("%7s %12s %16s %7s %14s %7s %18s %18s %14s\n", "threads", "dissolve ms", "morph region ms", "ratio",
-              "morph full ms", "ratio", "1st frame reg. ms", "1st frame full ms", "all-in reg. ms");
+  std::printf("%7s %12s %16s %7s %14s %7s %18s %18s %14s\n", "threads", "dissolve ms", "morph region ms",
+              "ratio", "morph full ms", "ratio", "1st frame reg. ms", "1st frame full ms", "all-in reg. ms");
   for (const Timing& t : timings)
-    std::printf("%7d %12.4f %16.4f %7.2f %14.4f %7.2f %18.3f %18.3f %14.4f\n", t.threads, t.dissolveMs, t.regionMs,
-                t.regionMs / t.dissolveMs, t.fullMs, t.fullMs / t.dissolveMs, t.regionFirstMs, t.fullFirstMs,
-                t.regionAllInMs);
-  std::printf("\nsteady frames: the transition's flows already prepared; 1st frame: flow decode of C_ij and C_ji,\n"
-              "region and packing, then the frame; all-in: %d frames per transition, the first of them a cache miss.\n"
-              "reference (plain full-frame code, tests' specification): %.2f ms per frame\n",
-              kFramesPerTransition, referenceMs);
+    std::printf("%7d %12.4f %16.4f %7.2f %14.4f %7.2f %18.3f %18.3f %14.4f\n", t.threads, t.dissolveMs,
+                t.regionMs, t.regionMs / t.dissolveMs, t.fullMs, t.fullMs / t.dissolveMs, t.regionFirstMs,
+                t.fullFirstMs, t.regionAllInMs);
+  std::printf(
+      "\nsteady frames: the transition's flows already prepared; 1st frame: flow decode of C_ij and C_ji,\n"
+      "region and packing, then the frame; all-in: %d frames per transition, the first of them a cache "
+      "miss.\n"
+      "reference (plain full-frame code, tests' specification): %.2f ms per frame\n",
+      kFramesPerTransition, referenceMs);
   std::printf("\n%s", multiwaySpeed(model, args.options, false).c_str());
   return 0;
 }

@@ -18,12 +18,14 @@ namespace miketalk::floweval {
 
 int runCodec(int argc, char** argv) {
   gboolean all = FALSE;
-  GOptionEntry entries[] = {
-      {"all", 'a', 0, G_OPTION_ARG_NONE, &all, "all 240 pairs (default: the 30 pairs from or to '#')", nullptr},
-      {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
+  GOptionEntry entries[] = {{"all", 'a', 0, G_OPTION_ARG_NONE, &all,
+                             "all 240 pairs (default: the 30 pairs from or to '#')", nullptr},
+                            {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   GOptionContext* ctx = g_option_context_new("");
-  g_option_context_set_summary(ctx, "Round-trip error and size of the int16 cropped flow encoding at scales 1, 2, 4, "
-                                    "on the builder's flows of the synthetic subject.");
+  g_option_context_set_summary(
+      ctx,
+      "Round-trip error and size of the int16 cropped flow encoding at scales 1, 2, 4, "
+      "on the builder's flows of the synthetic subject.");
   g_option_context_add_main_entries(ctx, entries, nullptr);
   GError* error = nullptr;
   const bool ok = g_option_context_parse(ctx, &argc, &argv, &error);
@@ -64,12 +66,13 @@ int runCodec(int argc, char** argv) {
   const double n = double(pairs.size());
   std::printf("method %s, %zu pairs, image %dx%d\n\n", FlowEstimator::defaultMethod(), pairs.size(),
               gt.image(0).cols, gt.image(0).rows);
-  std::printf("| scale | round-trip EPE mean | round-trip EPE max | EPE vs truth (moving) before -> after | "
-              "KiB per flow | 240 flows, MiB | decode ms |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| scale | round-trip EPE mean | round-trip EPE max | EPE vs truth (moving) before -> after | "
+      "KiB per flow | 240 flows, MiB | decode ms |\n|---|---|---|---|---|---|---|\n");
   for (int s = 0; s < 3; ++s) {
-    std::printf("| 1/%d | %.4f | %.3f | %.3f -> %.3f | %.1f | %.1f | %.2f |\n", scales[s], sums[s].rt_mean / n,
-                sums[s].rt_max, sums[s].truth_before / n, sums[s].truth_after / n, sums[s].bytes / n / 1024,
-                sums[s].bytes / n * 240 / (1024 * 1024), sums[s].decode_ms / n);
+    std::printf("| 1/%d | %.4f | %.3f | %.3f -> %.3f | %.1f | %.1f | %.2f |\n", scales[s],
+                sums[s].rt_mean / n, sums[s].rt_max, sums[s].truth_before / n, sums[s].truth_after / n,
+                sums[s].bytes / n / 1024, sums[s].bytes / n * 240 / (1024 * 1024), sums[s].decode_ms / n);
   }
   return 0;
 }

@@ -43,11 +43,12 @@ int runMethods(int argc, char** argv) {
       {"subset", 0, 0, G_OPTION_ARG_NONE, &subset_only, "run every method on the 30 '#' pairs only", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   GOptionContext* ctx = g_option_context_new("");
-  g_option_context_set_summary(ctx,
-                               "Mean endpoint error of each optical-flow method against the synthetic subject's true "
-                               "correspondence, over valid pixels and over moving ones (|truth| > 0.5 px), per pair "
-                               "and overall. Fast methods run on all 240 ordered viseme pairs, slow ones on the 30 "
-                               "pairs from or to '#'.");
+  g_option_context_set_summary(
+      ctx,
+      "Mean endpoint error of each optical-flow method against the synthetic subject's true "
+      "correspondence, over valid pixels and over moving ones (|truth| > 0.5 px), per pair "
+      "and overall. Fast methods run on all 240 ordered viseme pairs, slow ones on the 30 "
+      "pairs from or to '#'.");
   g_option_context_add_main_entries(ctx, entries, nullptr);
   GError* error = nullptr;
   const bool ok = g_option_context_parse(ctx, &argc, &argv, &error);
@@ -65,8 +66,10 @@ int runMethods(int argc, char** argv) {
   const auto sil = silencePairs(gt);
   std::set<std::pair<int, int>> in_sil(sil.begin(), sil.end());
 
-  std::printf("| method | pairs | mean EPE valid, '#' pairs | mean EPE moving, '#' pairs | mean EPE valid, all | mean "
-              "EPE moving, all | worst pair (EPE moving) | ms/pair |\n");
+  std::printf(
+      "| method | pairs | mean EPE valid, '#' pairs | mean EPE moving, '#' pairs | mean EPE valid, all | "
+      "mean "
+      "EPE moving, all | worst pair (EPE moving) | ms/pair |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const auto& name : names) {
     auto est = FlowEstimator::create(name);
@@ -85,8 +88,9 @@ int runMethods(int argc, char** argv) {
       sum_valid += ev, sum_moving += em;
       if (in_sil.count({i, j})) sil_valid += ev, sil_moving += em;
       if (em > worst) worst = em, worst_pair = gt.visemes()[size_t(i)] + " > " + gt.visemes()[size_t(j)];
-      if (isatty(2)) std::fprintf(stderr, "\r\033[K%s %s > %s", name.c_str(), gt.visemes()[size_t(i)].c_str(),
-                                  gt.visemes()[size_t(j)].c_str());
+      if (isatty(2))
+        std::fprintf(stderr, "\r\033[K%s %s > %s", name.c_str(), gt.visemes()[size_t(i)].c_str(),
+                     gt.visemes()[size_t(j)].c_str());
     }
     if (isatty(2)) std::fprintf(stderr, "\r\033[K");
     const double n = double(pairs.size()), ns = double(sil.size());
@@ -100,7 +104,8 @@ int runMethods(int argc, char** argv) {
     std::fflush(stdout);
   }
   std::printf("\n| method | parameters |\n|---|---|\n");
-  for (const auto& name : names) std::printf("| %s | %s |\n", name.c_str(), FlowEstimator::create(name)->parameters().c_str());
+  for (const auto& name : names)
+    std::printf("| %s | %s |\n", name.c_str(), FlowEstimator::create(name)->parameters().c_str());
   return 0;
 }
 

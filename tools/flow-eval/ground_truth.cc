@@ -23,8 +23,8 @@ const Truth& GroundTruth::truth(int from, int to) {
   auto it = truths_.find({from, to});
   if (it != truths_.end()) return it->second;
   Truth t;
-  face_.correspondence(synth::visemeArticulation(names_[size_t(from)]), synth::visemeArticulation(names_[size_t(to)]),
-                       t.flow, t.valid);
+  face_.correspondence(synth::visemeArticulation(names_[size_t(from)]),
+                       synth::visemeArticulation(names_[size_t(to)]), t.flow, t.valid);
   t.moving = cv::Mat::zeros(t.valid.size(), CV_8U);
   for (int y = 0; y < t.flow.rows; ++y) {
     const cv::Vec2f* f = t.flow.ptr<cv::Vec2f>(y);

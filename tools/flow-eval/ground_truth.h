@@ -15,9 +15,9 @@
 namespace miketalk::floweval {
 
 struct Truth {
-  cv::Mat flow;    // CV_32FC2
-  cv::Mat valid;   // CV_8U, 255 where the point is visible in both images
-  cv::Mat moving;  // valid and |flow| > 0.5 px
+  cv::Mat flow;                 // CV_32FC2
+  cv::Mat valid;                // CV_8U, 255 where the point is visible in both images
+  cv::Mat moving;               // valid and |flow| > 0.5 px
   double max_displacement = 0;  // over valid pixels
 };
 

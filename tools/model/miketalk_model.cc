@@ -79,31 +79,39 @@ int build(int argc, char** argv) {
   gboolean no_concat = FALSE;
   GOptionEntry entries[] = {
       {"images", 'i', 0, G_OPTION_ARG_FILENAME, &images,
-       "viseme image list: one '<viseme><TAB><file>' per line (miketalk-synth visemes writes visemes.txt)", "LIST"},
-      {"phonemap", 'p', 0, G_OPTION_ARG_FILENAME, &phonemap, "phone map the model is for (default: radio)", "MAP"},
+       "viseme image list: one '<viseme><TAB><file>' per line (miketalk-synth visemes writes visemes.txt)",
+       "LIST"},
+      {"phonemap", 'p', 0, G_OPTION_ARG_FILENAME, &phonemap, "phone map the model is for (default: radio)",
+       "MAP"},
       {"intermediates", 0, 0, G_OPTION_ARG_FILENAME, &intermediates,
-       "frames between visemes: one '<from><TAB><to><TAB><file>' per line, in order; such pairs get concatenated "
+       "frames between visemes: one '<from><TAB><to><TAB><file>' per line, in order; such pairs get "
+       "concatenated "
        "flow (paper 5.2)",
        "LIST"},
-      {"method", 'm', 0, G_OPTION_ARG_STRING, &method, "optical-flow method (default: the measured best)", "NAME"},
-      {"step-method", 0, 0, G_OPTION_ARG_STRING, &step_method,
-       "method for the small flows between consecutive frames (default: the measured best)",
+      {"method", 'm', 0, G_OPTION_ARG_STRING, &method, "optical-flow method (default: the measured best)",
        "NAME"},
+      {"step-method", 0, 0, G_OPTION_ARG_STRING, &step_method,
+       "method for the small flows between consecutive frames (default: the measured best)", "NAME"},
       {"probe-method", 0, 0, G_OPTION_ARG_STRING, &probe_method,
-       "cheap method whose direct flow is compared with --concat-min-displacement (default dis-medium)", "NAME"},
-      {"scale", 0, 0, G_OPTION_ARG_INT, &scale, "store flows at 1/N resolution: 1, 2, 4 or 8 (default 1)", "N"},
-      {"threads", 'j', 0, G_OPTION_ARG_INT, &threads, "worker threads (default: one per core; same bytes either way)",
+       "cheap method whose direct flow is compared with --concat-min-displacement (default dis-medium)",
+       "NAME"},
+      {"scale", 0, 0, G_OPTION_ARG_INT, &scale, "store flows at 1/N resolution: 1, 2, 4 or 8 (default 1)",
        "N"},
+      {"threads", 'j', 0, G_OPTION_ARG_INT, &threads,
+       "worker threads (default: one per core; same bytes either way)", "N"},
       {"concat-min-displacement", 0, 0, G_OPTION_ARG_DOUBLE, &concat_min,
        "concatenate only pairs whose direct flow moves more than PX pixels (default 0)", "PX"},
       {"mixed-split", 0, 0, G_OPTION_ARG_INT, &split,
-       "mixed scheme: direct flow to intermediate K, concatenated after it (default 0: concatenate all)", "K"},
-      {"concat-order", 0, 0, G_OPTION_ARG_STRING, &order, "down (default) or up: the appendix's two variants", "WAY"},
-      {"no-concatenate", 0, 0, G_OPTION_ARG_NONE, &no_concat, "ignore intermediates: direct flow for every pair",
-       nullptr},
+       "mixed scheme: direct flow to intermediate K, concatenated after it (default 0: concatenate all)",
+       "K"},
+      {"concat-order", 0, 0, G_OPTION_ARG_STRING, &order, "down (default) or up: the appendix's two variants",
+       "WAY"},
+      {"no-concatenate", 0, 0, G_OPTION_ARG_NONE, &no_concat,
+       "ignore intermediates: direct flow for every pair", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
-  Options opts("OUTDIR", "Build a face model: viseme images, every flow C_ij, checksums, manifest.\n\n"
-                         "Methods: see 'miketalk-flow-eval methods' and docs/optical-flow.md.");
+  Options opts("OUTDIR",
+               "Build a face model: viseme images, every flow C_ij, checksums, manifest.\n\n"
+               "Methods: see 'miketalk-flow-eval methods' and docs/optical-flow.md.");
   if (!opts.parse(entries, argc, argv)) return 2;
   if (argc != 2) {
     std::fprintf(stderr, "miketalk-model build: give one OUTDIR (see --help)\n");
@@ -118,15 +126,18 @@ int build(int argc, char** argv) {
     if (method) s.flow_method = method;
     if (step_method) s.step_method = step_method;
     if (probe_method) s.probe_method = probe_method;
-    if (scale != 1 && scale != 2 && scale != 4 && scale != 8) throw Error("--scale must be 1, 2, 4 or 8", std::to_string(scale));
+    if (scale != 1 && scale != 2 && scale != 4 && scale != 8)
+      throw Error("--scale must be 1, 2, 4 or 8", std::to_string(scale));
     s.codec.scale = scale;
     s.threads = threads;
     s.concatenate = !no_concat;
     s.concat_min_displacement = concat_min;
     s.mixed_split = split;
     if (order != nullptr) {
-      if (std::string(order) == "up") s.concat_order = ConcatOrder::kUp;
-      else if (std::string(order) != "down") throw Error("--concat-order must be down or up", order);
+      if (std::string(order) == "up")
+        s.concat_order = ConcatOrder::kUp;
+      else if (std::string(order) != "down")
+        throw Error("--concat-order must be down or up", order);
     }
     s.progress = terminalProgress("build");
     const std::string map = phonemap ? std::string(phonemap) : phoneMapPath("radio");
@@ -135,24 +146,28 @@ int build(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     const BuildSummary summary = buildModel(readVisemeList(images), map, frames, s, argv[1]);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("%s: %zu flows (%zu concatenated), flow database %llu bytes, %.1f s\n", argv[1], summary.flows,
-                summary.concatenated, (unsigned long long)summary.flow_database_bytes, seconds);
+    std::printf("%s: %zu flows (%zu concatenated), flow database %llu bytes, %.1f s\n", argv[1],
+                summary.flows, summary.concatenated, (unsigned long long)summary.flow_database_bytes,
+                seconds);
   } catch (const Error& e) {
     return fail(e);
   }
-  g_free(images), g_free(phonemap), g_free(intermediates), g_free(method), g_free(step_method), g_free(probe_method), g_free(order);
+  g_free(images), g_free(phonemap), g_free(intermediates), g_free(method), g_free(step_method),
+      g_free(probe_method), g_free(order);
   return 0;
 }
 
 std::string jsonString(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
-    if (c == '"' || c == '\\') out += '\\', out += char(c);
+    if (c == '"' || c == '\\')
+      out += '\\', out += char(c);
     else if (c < 0x20) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\u%04x", c);
       out += buf;
-    } else out += char(c);
+    } else
+      out += char(c);
   }
   return out + "\"";
 }
@@ -191,14 +206,15 @@ int info(int argc, char** argv) {
                   jsonString(dir).c_str(), m.version, m.size.width, m.size.height);
       std::printf("  \"phone_set\": %s,\n  \"visemes\": [", jsonString(model->phoneMap().phoneSet()).c_str());
       for (size_t v = 0; v < n; ++v) std::printf("%s%s", v ? ", " : "", jsonString(m.visemes[v]).c_str());
-      std::printf("],\n  \"flows\": {\"count\": %zu, \"encoding\": %s, \"scale\": %d, \"method\": %s, "
-                  "\"concatenated\": %zu, \"largest_displacement\": %.3f},\n",
-                  n * (n - 1), jsonString(m.flow_encoding).c_str(), m.flow_scale, jsonString(m.flow_method).c_str(),
-                  m.concatenated.size(), largest);
+      std::printf(
+          "],\n  \"flows\": {\"count\": %zu, \"encoding\": %s, \"scale\": %d, \"method\": %s, "
+          "\"concatenated\": %zu, \"largest_displacement\": %.3f},\n",
+          n * (n - 1), jsonString(m.flow_encoding).c_str(), m.flow_scale, jsonString(m.flow_method).c_str(),
+          m.concatenated.size(), largest);
       std::printf("  \"files\": [");
       for (size_t k = 0; k < files.size(); ++k) {
-        std::printf("%s\n    {\"name\": %s, \"bytes\": %lld}", k ? "," : "", jsonString(files[k].first).c_str(),
-                    files[k].second);
+        std::printf("%s\n    {\"name\": %s, \"bytes\": %lld}", k ? "," : "",
+                    jsonString(files[k].first).c_str(), files[k].second);
       }
       std::printf("\n  ],\n  \"total_bytes\": %lld\n}\n", total);
       return 0;
@@ -206,7 +222,8 @@ int info(int argc, char** argv) {
     std::printf("model        %s\n", dir.c_str());
     std::printf("format       version %d\n", m.version);
     std::printf("image size   %dx%d\n", m.size.width, m.size.height);
-    std::printf("phone map    %s (phone set %s)\n", m.phone_map.c_str(), model->phoneMap().phoneSet().c_str());
+    std::printf("phone map    %s (phone set %s)\n", m.phone_map.c_str(),
+                model->phoneMap().phoneSet().c_str());
     std::printf("visemes      %zu:", n);
     for (const auto& v : m.visemes) std::printf(" %s", v.c_str());
     std::printf("\nflows        %zu stored (C_ij, i != j; C_ii is the zero flow)\n", n * (n - 1));
@@ -225,8 +242,9 @@ int info(int argc, char** argv) {
 
 int verify(int argc, char** argv) {
   GOptionEntry entries[] = {{nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
-  Options opts("[DIR]", "Check every file and checksum of a face model (default: the default model).\n"
-                        "Exits 1 and names the file at fault when anything is wrong.");
+  Options opts("[DIR]",
+               "Check every file and checksum of a face model (default: the default model).\n"
+               "Exits 1 and names the file at fault when anything is wrong.");
   if (!opts.parse(entries, argc, argv)) return 2;
   if (argc > 2) {
     std::fprintf(stderr, "miketalk-model verify: give at most one DIR (see --help)\n");
@@ -237,8 +255,9 @@ int verify(int argc, char** argv) {
     verifyModel(dir, terminalProgress("verify"));
     auto model = LoadedFaceModel::open(dir);
     const size_t n = model->visemes().size();
-    std::printf("%s: OK (manifest, %zu images, phone map, flow database with %zu flows: every SHA-256 matches)\n",
-                dir.c_str(), n, n * (n - 1));
+    std::printf(
+        "%s: OK (manifest, %zu images, phone map, flow database with %zu flows: every SHA-256 matches)\n",
+        dir.c_str(), n, n * (n - 1));
   } catch (const Error& e) {
     return fail(e);
   }

@@ -110,7 +110,8 @@ miketalk::MaxDisplacementFn displacementFile(const std::string& path, const mike
   return [table, n, path, map](int i, int j) {
     const double v = (*table)[static_cast<size_t>(i * n + j)];
     if (v < 0) {
-      throw Error("no displacement for '" + map.visemes()[i] + "' -> '" + map.visemes()[j] + "'; add a line (or '* * px')",
+      throw Error("no displacement for '" + map.visemes()[i] + "' -> '" + map.visemes()[j] +
+                      "'; add a line (or '* * px')",
                   path);
     }
     return v;
@@ -123,17 +124,17 @@ std::string ms(int64_t samples, int rate) {
   return b;
 }
 
-void printPlan(const miketalk::FramePlan& plan, const miketalk::FramePlan& plain, const miketalk::PhoneMap& map,
-               const std::string& source, double max_disp, bool frames) {
+void printPlan(const miketalk::FramePlan& plan, const miketalk::FramePlan& plain,
+               const miketalk::PhoneMap& map, const std::string& source, double max_disp, bool frames) {
   const auto& v = map.visemes();
   const int rate = plan.sample_rate;
   std::printf("utterance: %ld samples at %d Hz (%s ms) -> %ld samples (%s ms); %zu frames at %d/%d fps\n",
               static_cast<long>(plan.input_samples), rate, ms(plan.input_samples, rate).c_str(),
-              static_cast<long>(plan.output_samples), ms(plan.output_samples, rate).c_str(), plan.frames.size(),
-              plan.fps_n, plan.fps_d);
+              static_cast<long>(plan.output_samples), ms(plan.output_samples, rate).c_str(),
+              plan.frames.size(), plan.fps_n, plan.fps_d);
   std::printf("max displacement %.2f px per frame; displacements from %s\n\n", max_disp, source.c_str());
-  std::printf("%4s %-5s %-5s %9s %8s %9s %8s %7s %8s %6s %6s  %s\n", "seg", "from", "to", "in_start", "in_len",
-              "out_start", "out_len", "stretch", "disp_px", "frames", "dframes", "note");
+  std::printf("%4s %-5s %-5s %9s %8s %9s %8s %7s %8s %6s %6s  %s\n", "seg", "from", "to", "in_start",
+              "in_len", "out_start", "out_len", "stretch", "disp_px", "frames", "dframes", "note");
   int transitions = 0, displaced = 0, closures = 0;
   for (size_t i = 0; i < plan.segments.size(); ++i) {
     const auto& s = plan.segments[i];
@@ -144,19 +145,22 @@ void printPlan(const miketalk::FramePlan& plan, const miketalk::FramePlan& plain
     closures += s.closure_samples > 0 ? 1 : 0;
     std::string note = hold ? "hold" : "";
     if (by_disp) note += "oversampled";
-    if (s.closure_samples > 0) note += std::string(note.empty() ? "" : ", ") + "closure +" + std::to_string(s.closure_samples);
-    std::printf("%4zu %-5s %-5s %9ld %8ld %9ld %8ld %7.3f %8.1f %6ld %+6ld  %s\n", i, v[s.from_viseme].c_str(),
-                v[s.to_viseme].c_str(), static_cast<long>(s.in_start), static_cast<long>(s.in_samples),
-                static_cast<long>(s.out_start), static_cast<long>(s.out_samples),
+    if (s.closure_samples > 0)
+      note += std::string(note.empty() ? "" : ", ") + "closure +" + std::to_string(s.closure_samples);
+    std::printf("%4zu %-5s %-5s %9ld %8ld %9ld %8ld %7.3f %8.1f %6ld %+6ld  %s\n", i,
+                v[s.from_viseme].c_str(), v[s.to_viseme].c_str(), static_cast<long>(s.in_start),
+                static_cast<long>(s.in_samples), static_cast<long>(s.out_start),
+                static_cast<long>(s.out_samples),
                 static_cast<double>(s.out_samples) / static_cast<double>(s.in_samples), s.max_displacement,
-                static_cast<long>(s.frame_count), static_cast<long>(s.frame_count - plain.segments[i].frame_count),
-                note.c_str());
+                static_cast<long>(s.frame_count),
+                static_cast<long>(s.frame_count - plain.segments[i].frame_count), note.c_str());
   }
   const int64_t added = plan.output_samples - plan.input_samples;
   std::printf("\n%d of %d transitions oversampled for displacement, %d lengthened for a closed-lip frame;\n",
               displaced, transitions, closures);
   std::printf("audio +%ld samples (+%s ms, +%.1f%%); frames %zu -> %zu\n", static_cast<long>(added),
-              ms(added, rate).c_str(), 100.0 * static_cast<double>(added) / static_cast<double>(plan.input_samples),
+              ms(added, rate).c_str(),
+              100.0 * static_cast<double>(added) / static_cast<double>(plan.input_samples),
               plain.frames.size(), plan.frames.size());
   int snapped = 0;
   for (const auto& f : plan.frames) snapped += f.closed_lip ? 1 : 0;
@@ -165,21 +169,24 @@ void printPlan(const miketalk::FramePlan& plan, const miketalk::FramePlan& plain
         plan.closed_lip_visemes.end())
       continue;
     std::printf("closed-lip target '%s' at output sample %ld: frame %ld (%ld)\n", v[t.viseme].c_str(),
-                static_cast<long>(t.out_sample), static_cast<long>(t.frame), static_cast<long>(plan.frameSample(t.frame)));
+                static_cast<long>(t.out_sample), static_cast<long>(t.frame),
+                static_cast<long>(plan.frameSample(t.frame)));
   }
   if (snapped > 0) std::printf("%d frame(s) snapped to a closed-lip viseme\n", snapped);
   if (!frames) return;
   std::printf("\n%6s %10s %4s %-5s %-5s %8s  %s\n", "frame", "time_ns", "seg", "from", "to", "alpha", "note");
   for (size_t k = 0; k < plan.frames.size(); ++k) {
     const auto& f = plan.frames[k];
-    std::printf("%6zu %10ld %4d %-5s %-5s %8.5f  %s\n", k, static_cast<long>(plan.frameTimeNs(static_cast<int64_t>(k))),
-                f.segment, v[f.from_viseme].c_str(), v[f.to_viseme].c_str(), f.alpha, f.closed_lip ? "closed-lip" : "");
+    std::printf("%6zu %10ld %4d %-5s %-5s %8.5f  %s\n", k,
+                static_cast<long>(plan.frameTimeNs(static_cast<int64_t>(k))), f.segment,
+                v[f.from_viseme].c_str(), v[f.to_viseme].c_str(), f.alpha, f.closed_lip ? "closed-lip" : "");
   }
 }
 
 // Applies the plan's stretch to the utterance's wave, so it can be heard.
 void stretchWave(const miketalk::FramePlan& plan, gchar** paths) {
-  if (g_strv_length(paths) != 2) throw Error("--stretch-wav is given twice: the input wave, then the output wave");
+  if (g_strv_length(paths) != 2)
+    throw Error("--stretch-wav is given twice: the input wave, then the output wave");
   int rate = 0;
   const std::vector<int16_t> in = miketalk::readWav16(paths[0], &rate);
   if (rate != plan.sample_rate || static_cast<int64_t>(in.size()) != plan.input_samples) {
@@ -200,8 +207,8 @@ void stretchWave(const miketalk::FramePlan& plan, gchar** paths) {
 int run(int argc, char** argv) {
   Options o;
   GOptionEntry entries[] = {
-      {"labels", 'l', 0, G_OPTION_ARG_NONE, &o.labels, "FILE is a Festival label file (utt.save.segs); needs --rate",
-       nullptr},
+      {"labels", 'l', 0, G_OPTION_ARG_NONE, &o.labels,
+       "FILE is a Festival label file (utt.save.segs); needs --rate", nullptr},
       {"rate", 'r', 0, G_OPTION_ARG_INT, &o.rate, "sample rate of the audio (with --labels)", "HZ"},
       {"samples", 's', 0, G_OPTION_ARG_INT64, &o.samples,
        "length of the audio (with --labels; default: the last label's end)", "N"},
@@ -211,16 +218,21 @@ int run(int argc, char** argv) {
       {"schedule", 0, 0, G_OPTION_ARG_STRING, &o.schedule,
        "alpha schedule: cubic (continuous speed, default) or linear (the paper's eq. 10)", "NAME"},
       {"shutter", 0, 0, G_OPTION_ARG_DOUBLE, &o.shutter,
-       "exposure as a fraction of the frame period, for the motion report (default 0, as vismorph; 0.5 is film's 180 degrees)", "F"},
+       "exposure as a fraction of the frame period, for the motion report (default 0, as vismorph; 0.5 is "
+       "film's 180 degrees)",
+       "F"},
       {"motion", 0, 0, G_OPTION_ARG_NONE, &o.motion,
        "report the speed jumps at the targets and the motion no exposure covers", nullptr},
-      {"max-stretch", 0, 0, G_OPTION_ARG_DOUBLE, &o.max_stretch, "largest out/in ratio of one segment (0 = none)",
-       "X"},
+      {"max-stretch", 0, 0, G_OPTION_ARG_DOUBLE, &o.max_stretch,
+       "largest out/in ratio of one segment (0 = none)", "X"},
       {"model", 'm', 0, G_OPTION_ARG_FILENAME, &o.model,
        "face model whose maximal displacements and phone map to use (default: the default model)", "DIR"},
       {"max-disp-file", 0, 0, G_OPTION_ARG_FILENAME, &o.max_disp_file,
-       "maximal displacements as '<from> <to> <px>' lines ('*' = any viseme, ';' comments) instead of a model", "FILE"},
-      {"max-disp", 0, 0, G_OPTION_ARG_DOUBLE, &o.max_disp, "one maximal displacement for every transition", "PX"},
+       "maximal displacements as '<from> <to> <px>' lines ('*' = any viseme, ';' comments) instead of a "
+       "model",
+       "FILE"},
+      {"max-disp", 0, 0, G_OPTION_ARG_DOUBLE, &o.max_disp, "one maximal displacement for every transition",
+       "PX"},
       {"phone-map", 'p', 0, G_OPTION_ARG_STRING, &o.phone_map,
        "phone map, a name under the data dir or a path (default radio; a model brings its own)", "MAP"},
       {"frames", 0, 0, G_OPTION_ARG_NONE, &o.frames, "also list every frame", nullptr},
@@ -294,9 +306,9 @@ int run(int argc, char** argv) {
   }
   const miketalk::PhoneMap map =
       model ? model->phoneMap()
-            : miketalk::PhoneMap::load(o.phone_map == nullptr ? miketalk::phoneMapPath("radio")
+            : miketalk::PhoneMap::load(o.phone_map == nullptr        ? miketalk::phoneMapPath("radio")
                                        : g_strrstr(o.phone_map, "/") ? o.phone_map
-                                                                      : miketalk::phoneMapPath(o.phone_map));
+                                                                     : miketalk::phoneMapPath(o.phone_map));
   miketalk::MaxDisplacementFn displacement;
   if (o.max_disp_file) {
     displacement = displacementFile(o.max_disp_file, map);

@@ -77,8 +77,8 @@ void printMotionReport(const FramePlan& plan, double shutter) {
       jump_max, joins ? jump_sum / joins : 0.0);
   std::printf("frame motion around a target's frame (|out - in| px), %d targets: largest %.2f, mean %.2f\n",
               fjoins, fjump_max, fjoins ? fjump_sum / fjoins : 0.0);
-  std::printf("  the same without closure-snapped frames, %d targets: largest %.2f, mean %.2f\n", open_joins, open_max,
-              open_joins ? open_sum / open_joins : 0.0);
+  std::printf("  the same without closure-snapped frames, %d targets: largest %.2f, mean %.2f\n", open_joins,
+              open_max, open_joins ? open_sum / open_joins : 0.0);
 
   std::vector<double> uncovered, moved;
   for (int64_t k = 0; k + 1 < static_cast<int64_t>(plan.frames.size()); ++k) {

@@ -20,7 +20,9 @@ constexpr int kWidth = 1800, kLeft = 120, kRight = 30;
 
 struct Axis {
   double px_per_sample;
-  int x(int64_t sample) const { return kLeft + static_cast<int>(px_per_sample * static_cast<double>(sample) + 0.5); }
+  int x(int64_t sample) const {
+    return kLeft + static_cast<int>(px_per_sample * static_cast<double>(sample) + 0.5);
+  }
 };
 
 void text(cv::Mat& img, const std::string& s, int x, int y, double scale = 0.42, const cv::Scalar& c = kInk,
@@ -28,7 +30,8 @@ void text(cv::Mat& img, const std::string& s, int x, int y, double scale = 0.42,
   cv::putText(img, s, {x, y}, cv::FONT_HERSHEY_SIMPLEX, scale, c, thickness, cv::LINE_AA);
 }
 
-void centred(cv::Mat& img, const std::string& s, int x, int y, double scale = 0.42, const cv::Scalar& c = kInk) {
+void centred(cv::Mat& img, const std::string& s, int x, int y, double scale = 0.42,
+             const cv::Scalar& c = kInk) {
   int base = 0;
   const cv::Size size = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
   text(img, s, x - size.width / 2, y, scale, c);
@@ -47,8 +50,8 @@ std::string fmt(const char* f, double v) {
 
 }  // namespace
 
-void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const FramePlan& plan, const FramePlan& plain,
-                     const std::string& title, const std::string& path) {
+void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const FramePlan& plan,
+                     const FramePlan& plain, const std::string& title, const std::string& path) {
   const int height = 640;
   cv::Mat img(height, kWidth, CV_8UC3, cv::Scalar(255, 255, 255));
   const Axis axis{static_cast<double>(kWidth - kLeft - kRight) /
@@ -67,7 +70,8 @@ void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const Fram
   const int64_t tick = plan.sample_rate / 10;
   for (int64_t s = 0; s <= plan.output_samples; s += tick) {
     cv::line(img, {axis.x(s), 200}, {axis.x(s), 520}, kGrid, 1);
-    if ((s / tick) % 2 == 0) centred(img, fmt("%.1f s", static_cast<double>(s) / plan.sample_rate), axis.x(s), 536, 0.38);
+    if ((s / tick) % 2 == 0)
+      centred(img, fmt("%.1f s", static_cast<double>(s) / plan.sample_rate), axis.x(s), 536, 0.38);
   }
 
   // Row 1: phones and viseme targets on the input axis.
@@ -104,17 +108,23 @@ void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const Fram
     const int xd = axis.x(s.out_start + s.out_samples - s.closure_samples);
     const bool hold = s.from_viseme == s.to_viseme;
     const bool displaced = s.out_samples - s.closure_samples > s.in_samples;
-    cv::rectangle(img, {x0, sy0}, {xd, sy1}, hold ? kHold : displaced ? kOversampled : kTransition, cv::FILLED);
+    cv::rectangle(img, {x0, sy0}, {xd, sy1},
+                  hold        ? kHold
+                  : displaced ? kOversampled
+                              : kTransition,
+                  cv::FILLED);
     if (s.closure_samples > 0) cv::rectangle(img, {xd, sy0}, {x1, sy1}, kClosure, cv::FILLED);
     cv::rectangle(img, {x0, sy0}, {x1, sy1}, kInk, 1);
-    const std::string label = visemes[static_cast<size_t>(s.from_viseme)] + ">" + visemes[static_cast<size_t>(s.to_viseme)];
+    const std::string label =
+        visemes[static_cast<size_t>(s.from_viseme)] + ">" + visemes[static_cast<size_t>(s.to_viseme)];
     if (textWidth(label, 0.36) + 4 < x1 - x0) centred(img, label, (x0 + x1) / 2, 192, 0.36);
     if (!hold && textWidth("00.0px", 0.34) < x1 - x0) {
       centred(img, fmt("%.1fpx", s.max_displacement), (x0 + x1) / 2, 220, 0.34);
     }
     // Frames added by oversampling, against the plan without it.
     const int64_t added = s.frame_count - plain.segments[i].frame_count;
-    if (added > 0 && s.oversampled) centred(img, "+" + std::to_string(added), (x0 + x1) / 2, 162, 0.45, kAdded);
+    if (added > 0 && s.oversampled)
+      centred(img, "+" + std::to_string(added), (x0 + x1) / 2, 162, 0.45, kAdded);
   }
 
   // Row 3: alpha per frame.
@@ -133,9 +143,14 @@ void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const Fram
     const PlanSegment& s = plan.segments[static_cast<size_t>(f.segment)];
     const cv::Point p(axis.x(plan.frameSample(static_cast<int64_t>(k))),
                       ay1 - static_cast<int>(f.alpha * (ay1 - ay0) + 0.5));
-    if (f.segment == previous_segment && s.from_viseme != s.to_viseme) cv::line(img, previous, p, kGrid, 1, cv::LINE_AA);
+    if (f.segment == previous_segment && s.from_viseme != s.to_viseme)
+      cv::line(img, previous, p, kGrid, 1, cv::LINE_AA);
     const bool hold = f.from_viseme == f.to_viseme;
-    cv::circle(img, p, 4, hold ? cv::Scalar(150, 150, 150) : s.oversampled ? kAdded : kFrame, cv::FILLED, cv::LINE_AA);
+    cv::circle(img, p, 4,
+               hold            ? cv::Scalar(150, 150, 150)
+               : s.oversampled ? kAdded
+                               : kFrame,
+               cv::FILLED, cv::LINE_AA);
     for (int v : plan.closed_lip_visemes) {
       if (f.renders(v)) cv::circle(img, p, 8, kClosedLip, 2, cv::LINE_AA);
     }
@@ -153,7 +168,8 @@ void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const Fram
     const PlanSegment& seg = plan.segments[static_cast<size_t>(plan.segmentAt(x))];
     if (seg.from_viseme == seg.to_viseme) continue;
     const double t = (x - static_cast<double>(seg.out_start)) / static_cast<double>(seg.out_samples);
-    speed[i] = seg.max_displacement / static_cast<double>(seg.out_samples) * seg.slopeAt(t) * plan.frameSamples();
+    speed[i] =
+        seg.max_displacement / static_cast<double>(seg.out_samples) * seg.slopeAt(t) * plan.frameSamples();
     top_speed = std::max(top_speed, speed[i]);
   }
   if (top_speed > 0.0) {
@@ -164,8 +180,8 @@ void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const Fram
       const int y1 = ay1 - static_cast<int>(speed[i] / top_speed * (ay1 - ay0) + 0.5);
       cv::line(img, {x0, y0}, {x1, y1}, kSpeed, 1, cv::LINE_AA);
     }
-    text(img, fmt("speed %.1f px/frame", top_speed), kWidth - kRight - textWidth(fmt("speed %.1f px/frame", top_speed), 0.38),
-         ay0 - 6, 0.38, kSpeed);
+    text(img, fmt("speed %.1f px/frame", top_speed),
+         kWidth - kRight - textWidth(fmt("speed %.1f px/frame", top_speed), 0.38), ay0 - 6, 0.38, kSpeed);
   }
 
   // Legend.
@@ -193,7 +209,8 @@ void drawPlanPicture(const UtteranceTimeline& u, const PhoneMap& map, const Fram
   lx += 40 + textWidth("frame showing the closed-lip viseme exactly");
   text(img, "+n  frames more than without oversampling", lx, ly, 0.42, kAdded);
 
-  if (!cv::imwrite(path, img)) throw Error("cannot write the picture; check the directory exists and is writable", path);
+  if (!cv::imwrite(path, img))
+    throw Error("cannot write the picture; check the directory exists and is writable", path);
 }
 
 }  // namespace miketalk

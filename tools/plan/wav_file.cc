@@ -17,7 +17,8 @@ uint32_t u32(const std::string& b, size_t at) {
          static_cast<uint32_t>(static_cast<unsigned char>(b[at + 3])) << 24;
 }
 uint16_t u16(const std::string& b, size_t at) {
-  return static_cast<uint16_t>(static_cast<unsigned char>(b[at]) | static_cast<unsigned char>(b[at + 1]) << 8);
+  return static_cast<uint16_t>(static_cast<unsigned char>(b[at]) | static_cast<unsigned char>(b[at + 1])
+                                                                       << 8);
 }
 void put32(std::string& b, uint32_t v) {
   for (int i = 0; i < 4; ++i) b.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
@@ -32,7 +33,8 @@ void put16(std::string& b, uint16_t v) {
 std::vector<int16_t> readWav16(const std::string& path, int* sample_rate) {
   gchar* contents = nullptr;
   gsize length = 0;
-  if (!g_file_get_contents(path.c_str(), &contents, &length, nullptr)) throw Error("cannot read the wave file", path);
+  if (!g_file_get_contents(path.c_str(), &contents, &length, nullptr))
+    throw Error("cannot read the wave file", path);
   const std::string b(contents, length);
   g_free(contents);
   if (b.size() < 12 || b.compare(0, 4, "RIFF") != 0 || b.compare(8, 4, "WAVE") != 0) {

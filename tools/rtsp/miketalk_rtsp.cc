@@ -32,7 +32,7 @@ struct Options {
 struct Server {
   Options options;
   GMainLoop* loop = nullptr;
-  GstElement* voice = nullptr;  // festivalsrc of the shared media, when prepared
+  GstElement* voice = nullptr;      // festivalsrc of the shared media, when prepared
   std::deque<std::string> waiting;  // lines read while no client watched
   guint64 spoken = 0;
 };
@@ -117,8 +117,10 @@ std::string launchLine(const Options& o) {
   return "( festivalsrc name=voice is-live=true voice=" + o.voice +
          " latency=" + std::to_string(o.latency_ms) + " ! vismorph name=face" + model +
          " ! video/x-raw,framerate=" + std::to_string(o.fps) +
-         "/1 ! queue ! videoconvert ! video/x-raw,format=I420 ! x264enc tune=zerolatency speed-preset=ultrafast "
-         "key-int-max=" + std::to_string(o.fps) +
+         "/1 ! queue ! videoconvert ! video/x-raw,format=I420 ! x264enc tune=zerolatency "
+         "speed-preset=ultrafast "
+         "key-int-max=" +
+         std::to_string(o.fps) +
          " ! rtph264pay name=pay0 pt=96 config-interval=-1 "
          "face.audio ! queue ! audioconvert ! audioresample ! audio/x-raw,rate=48000 ! opusenc ! "
          "rtpopuspay name=pay1 pt=97 )";
@@ -137,21 +139,24 @@ int main(int argc, char** argv) {
   guint latency = o.latency_ms;
   gboolean print_launch = FALSE;
   GOptionEntry entries[] = {
-      {"port", 'p', 0, G_OPTION_ARG_INT, &port, "TCP port (default 8554; 0 picks a free one and prints it)", "N"},
+      {"port", 'p', 0, G_OPTION_ARG_INT, &port, "TCP port (default 8554; 0 picks a free one and prints it)",
+       "N"},
       {"path", 0, 0, G_OPTION_ARG_STRING, &path, "Mount path (default /face)", "/NAME"},
       {"address", 0, 0, G_OPTION_ARG_STRING, &address,
        "Address to bind (default 127.0.0.1, loopback only; 0.0.0.0 serves every interface)", "ADDR"},
       {"voice", 0, 0, G_OPTION_ARG_STRING, &voice, "Festival voice (default kal_diphone)", "NAME"},
-      {"text-file", 0, 0, G_OPTION_ARG_FILENAME, &text_file, "Also read text lines from this FIFO or file", "PATH"},
+      {"text-file", 0, 0, G_OPTION_ARG_FILENAME, &text_file, "Also read text lines from this FIFO or file",
+       "PATH"},
       {"model", 0, 0, G_OPTION_ARG_FILENAME, &model, "Face model directory (default: vismorph's)", "DIR"},
       {"fps", 0, 0, G_OPTION_ARG_INT, &fps, "Video frame rate (default 30)", "N"},
       {"latency", 0, 0, G_OPTION_ARG_INT, &latency, "festivalsrc synthesis budget in ms (default 100)", "MS"},
       {"print-launch", 0, 0, G_OPTION_ARG_NONE, &print_launch, "Print the media pipeline and exit", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   GOptionContext* context = g_option_context_new("- serve the live MikeTalk face over RTSP");
-  g_option_context_set_description(context,
-                                   "Text comes on standard input, one utterance a line. When standard input ends "
-                                   "the server keeps serving until SIGINT or SIGTERM, then exits with status 0.");
+  g_option_context_set_description(
+      context,
+      "Text comes on standard input, one utterance a line. When standard input ends "
+      "the server keeps serving until SIGINT or SIGTERM, then exits with status 0.");
   g_option_context_add_main_entries(context, entries, nullptr);
   g_option_context_add_group(context, gst_init_get_option_group());
   GError* error = nullptr;

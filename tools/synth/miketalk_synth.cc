@@ -130,14 +130,15 @@ int cmdFrames(const synth::SyntheticFace& face, const std::string& from, const s
 
 // One process for all pairs: building the subject (its textures) costs six
 // renders, so a process per pair spent most of the default model's render time on it.
-int cmdIntermediates(const synth::SyntheticFace& face, const std::string& visemes_txt, const std::string& count,
-                     const std::string& out_list) {
+int cmdIntermediates(const synth::SyntheticFace& face, const std::string& visemes_txt,
+                     const std::string& count, const std::string& out_list) {
   gchar* text = nullptr;
   GError* err = nullptr;
   if (!g_file_get_contents(visemes_txt.c_str(), &text, nullptr, &err)) {
     std::string msg = err ? err->message : "unknown error";
     g_clear_error(&err);
-    throw Error("cannot read the viseme list (" + msg + "); write it with `miketalk-synth visemes DIR`", visemes_txt);
+    throw Error("cannot read the viseme list (" + msg + "); write it with `miketalk-synth visemes DIR`",
+                visemes_txt);
   }
   std::vector<std::string> names;
   gchar** lines = g_strsplit(text, "\n", -1);
@@ -158,7 +159,8 @@ int cmdIntermediates(const synth::SyntheticFace& face, const std::string& viseme
   cv::Mat img;
   for (size_t i = 0; i < names.size(); ++i) {
     for (size_t j = i + 1; j < names.size(); ++j) {
-      const std::string pair_dir = "frames/" + twoDigits(static_cast<int>(i), 2) + "-" + twoDigits(static_cast<int>(j), 2);
+      const std::string pair_dir =
+          "frames/" + twoDigits(static_cast<int>(i), 2) + "-" + twoDigits(static_cast<int>(j), 2);
       makeDir(join(out_dir, pair_dir));
       const synth::Articulation& a = synth::visemeArticulation(names[i]);
       const synth::Articulation& b = synth::visemeArticulation(names[j]);
@@ -175,8 +177,8 @@ int cmdIntermediates(const synth::SyntheticFace& face, const std::string& viseme
     g_clear_error(&err);
     throw Error("cannot write the intermediates list (" + msg + ")", out_list);
   }
-  std::printf("wrote %zu in-between frames of %zu visemes and %s\n", names.size() * (names.size() - 1) / 2 * (n - 1),
-              names.size(), out_list.c_str());
+  std::printf("wrote %zu in-between frames of %zu visemes and %s\n",
+              names.size() * (names.size() - 1) / 2 * (n - 1), names.size(), out_list.c_str());
   return 0;
 }
 
@@ -184,8 +186,8 @@ int cmdContactSheet(const synth::SyntheticFace& face, const std::string& out) {
   // Each cell: the face from the brows to below the chin, scaled to 3/4.
   const cv::Size sz = face.size();
   const double s = sz.height / 480.0;
-  cv::Rect crop(static_cast<int>(sz.width / 2 - 128 * s), static_cast<int>(130 * s), static_cast<int>(256 * s),
-                static_cast<int>(320 * s));
+  cv::Rect crop(static_cast<int>(sz.width / 2 - 128 * s), static_cast<int>(130 * s),
+                static_cast<int>(256 * s), static_cast<int>(320 * s));
   const cv::Size cell(192, 240);
   const int label_h = 26, cols = 4;
   const auto& names = synth::visemeNames();
@@ -195,11 +197,12 @@ int cmdContactSheet(const synth::SyntheticFace& face, const std::string& out) {
   for (size_t i = 0; i < names.size(); ++i) {
     face.render(synth::visemeArticulation(names[i]), img);
     cv::resize(img(crop), small, cell, 0, 0, cv::INTER_AREA);
-    int cx = static_cast<int>(i % cols) * cell.width, cy = static_cast<int>(i / cols) * (cell.height + label_h);
+    int cx = static_cast<int>(i % cols) * cell.width,
+        cy = static_cast<int>(i / cols) * (cell.height + label_h);
     small.copyTo(sheet(cv::Rect(cx, cy + label_h, cell.width, cell.height)));
     std::string label = std::to_string(i) + "  " + names[i];
-    cv::putText(sheet, label, cv::Point(cx + 8, cy + 19), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(235, 235, 235), 1,
-                cv::LINE_AA);
+    cv::putText(sheet, label, cv::Point(cx + 8, cy + 19), cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                cv::Scalar(235, 235, 235), 1, cv::LINE_AA);
   }
   writePng(out, sheet);
   std::printf("wrote %s\n", out.c_str());
@@ -220,8 +223,8 @@ int cmdTruth(const synth::SyntheticFace& face, const std::string& from, const st
   writePng(join(outdir, "from.png"), img);
   face.render(b, img);
   writePng(join(outdir, "to.png"), img);
-  std::printf("wrote flow.flo, valid.png (%d of %d pixels valid), from.png, to.png to %s\n", cv::countNonZero(valid),
-              static_cast<int>(valid.total()), outdir.c_str());
+  std::printf("wrote flow.flo, valid.png (%d of %d pixels valid), from.png, to.png to %s\n",
+              cv::countNonZero(valid), static_cast<int>(valid.total()), outdir.c_str());
   return 0;
 }
 
@@ -248,8 +251,8 @@ int cmdBench(const cv::Size& size, bool json) {
     int64 t2 = cv::getTickCount();
     std::clock_t c2 = std::clock();
     for (size_t i = 0; i < names.size(); ++i)
-      face.correspondence(synth::visemeArticulation(names[i]), synth::visemeArticulation(names[(i + 5) % names.size()]),
-                          flow, valid);
+      face.correspondence(synth::visemeArticulation(names[i]),
+                          synth::visemeArticulation(names[(i + 5) % names.size()]), flow, valid);
     int64 t3 = cv::getTickCount();
     std::clock_t c3 = std::clock();
     const double ms = 1000.0 / cv::getTickFrequency(), cms = 1000.0 / CLOCKS_PER_SEC;
@@ -261,18 +264,19 @@ int cmdBench(const cv::Size& size, bool json) {
   if (json) {
     std::printf("{\"width\": %d, \"height\": %d, \"runs\": [", size.width, size.height);
     for (size_t i = 0; i < rows.size(); ++i)
-      std::printf("%s{\"threads\": %d, \"construct_ms\": %.1f, \"render_ms\": %.2f, \"correspondence_ms\": %.2f, "
-                  "\"construct_cpu_ms\": %.1f, \"render_cpu_ms\": %.2f, \"correspondence_cpu_ms\": %.2f}",
-                  i ? ", " : "", rows[i].threads, rows[i].construct_ms, rows[i].render_ms, rows[i].corr_ms,
-                  rows[i].construct_cpu, rows[i].render_cpu, rows[i].corr_cpu);
+      std::printf(
+          "%s{\"threads\": %d, \"construct_ms\": %.1f, \"render_ms\": %.2f, \"correspondence_ms\": %.2f, "
+          "\"construct_cpu_ms\": %.1f, \"render_cpu_ms\": %.2f, \"correspondence_cpu_ms\": %.2f}",
+          i ? ", " : "", rows[i].threads, rows[i].construct_ms, rows[i].render_ms, rows[i].corr_ms,
+          rows[i].construct_cpu, rows[i].render_cpu, rows[i].corr_cpu);
     std::printf("]}\n");
   } else {
     std::printf("synthetic face %dx%d\n", size.width, size.height);
     std::printf("wall ms (CPU ms of all threads in brackets)\n");
     std::printf("%8s %22s %20s %24s\n", "threads", "construct", "render", "correspondence");
     for (const auto& r : rows)
-      std::printf("%8d %12.1f (%7.1f) %11.2f (%6.2f) %15.2f (%6.2f)\n", r.threads, r.construct_ms, r.construct_cpu,
-                  r.render_ms, r.render_cpu, r.corr_ms, r.corr_cpu);
+      std::printf("%8d %12.1f (%7.1f) %11.2f (%6.2f) %15.2f (%6.2f)\n", r.threads, r.construct_ms,
+                  r.construct_cpu, r.render_ms, r.render_cpu, r.corr_ms, r.corr_cpu);
   }
   return 0;
 }
@@ -315,7 +319,8 @@ int cmdCheckTruth(const cv::Size& size, bool json) {
     for (size_t j = 0; j < names.size(); ++j) {
       if (i == j) continue;
       // Flow from the target back to the source: where each target pixel's point is in the source.
-      face.correspondence(synth::visemeArticulation(names[j]), synth::visemeArticulation(names[i]), flow, valid);
+      face.correspondence(synth::visemeArticulation(names[j]), synth::visemeArticulation(names[i]), flow,
+                          valid);
       double max_disp = 0;
       for (int y = 0; y < size.height; ++y)
         for (int x = 0; x < size.width; ++x) {
@@ -352,14 +357,18 @@ int cmdCheckTruth(const cv::Size& size, bool json) {
   if (json) {
     std::printf("{\"width\": %d, \"height\": %d, \"pairs\": [", size.width, size.height);
     for (size_t k = 0; k < pairs.size(); ++k)
-      std::printf("%s{\"from\": \"%s\", \"to\": \"%s\", \"psnr_db\": %.2f, \"psnr_moving_db\": %.2f, \"valid_fraction\": %.4f, \"max_displacement_px\": %.2f}",
-                  k ? ", " : "", names[pairs[k].from].c_str(), names[pairs[k].to].c_str(), pairs[k].psnr,
-                  pairs[k].psnr_moving, pairs[k].valid_fraction, pairs[k].max_disp);
-    std::printf("], \"psnr_db\": {\"min\": %.2f, \"mean\": %.2f, \"max\": %.2f}, \"psnr_moving_db\": {\"min\": %.2f, \"mean\": %.2f}, \"min_valid_fraction\": %.4f, \"max_displacement_px\": %.2f}\n",
-                lo, mean, hi, mlo, msum / pairs.size(), vlo, dmax);
+      std::printf(
+          "%s{\"from\": \"%s\", \"to\": \"%s\", \"psnr_db\": %.2f, \"psnr_moving_db\": %.2f, "
+          "\"valid_fraction\": %.4f, \"max_displacement_px\": %.2f}",
+          k ? ", " : "", names[pairs[k].from].c_str(), names[pairs[k].to].c_str(), pairs[k].psnr,
+          pairs[k].psnr_moving, pairs[k].valid_fraction, pairs[k].max_disp);
+    std::printf(
+        "], \"psnr_db\": {\"min\": %.2f, \"mean\": %.2f, \"max\": %.2f}, \"psnr_moving_db\": {\"min\": %.2f, "
+        "\"mean\": %.2f}, \"min_valid_fraction\": %.4f, \"max_displacement_px\": %.2f}\n",
+        lo, mean, hi, mlo, msum / pairs.size(), vlo, dmax);
   } else {
-    std::printf("true-flow backward warp of the source against the target, %zu ordered pairs, %dx%d\n", pairs.size(),
-                size.width, size.height);
+    std::printf("true-flow backward warp of the source against the target, %zu ordered pairs, %dx%d\n",
+                pairs.size(), size.width, size.height);
     std::printf("PSNR on valid pixels: min %.2f dB (%s -> %s), mean %.2f dB, max %.2f dB\n", lo,
                 names[pairs[worst].from].c_str(), names[pairs[worst].to].c_str(), mean, hi);
     std::printf("PSNR on valid pixels that move (> 0.5 px): min %.2f dB (%s -> %s), mean %.2f dB\n", mlo,
@@ -443,9 +452,11 @@ int run(std::vector<std::string> args) {
     want(0, "check-truth [--json]");
     return cmdCheckTruth(size, json);
   }
-  throw Error("unknown command; the commands are visemes, frames, intermediates, contact-sheet, truth, bench and check-truth "
-              "(see --help)",
-              cmd);
+  throw Error(
+      "unknown command; the commands are visemes, frames, intermediates, contact-sheet, truth, bench and "
+      "check-truth "
+      "(see --help)",
+      cmd);
 }
 
 }  // namespace

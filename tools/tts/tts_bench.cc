@@ -24,7 +24,8 @@ const char* kSentence = "The quick brown fox jumps over the lazy dog.";
 const char* kParagraph =
     "MikeTalk is a text to audiovisual speech synthesizer. It converts input text into an audiovisual speech "
     "stream incorporating the head and mouth movements of a human speaker. The system uses a set of viseme "
-    "images, one for each phoneme, and morphs between them with optical flow. Festival produces the audio and the "
+    "images, one for each phoneme, and morphs between them with optical flow. Festival produces the audio "
+    "and the "
     "phoneme timing. The video frames follow the timing of the audio. Each transition lasts as long as its "
     "diphone. A frame rate is chosen and every frame gets a morph parameter. The result looks like a person "
     "speaking the text.";
@@ -80,8 +81,8 @@ Measure run(const std::string& text, const std::string& voice, bool to_end) {
   gst_element_set_state(pipeline, GST_STATE_PLAYING);
   GstBus* bus = gst_element_get_bus(pipeline);
   if (to_end) {
-    GstMessage* msg = gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
-                                                 static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+    GstMessage* msg = gst_bus_timed_pop_filtered(
+        bus, GST_CLOCK_TIME_NONE, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
     m.total_s = std::chrono::duration<double>(Clock::now() - start).count();
     if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR) {
       GError* e = nullptr;
@@ -138,12 +139,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> voices = installedVoices();
   const double init_s = std::chrono::duration<double>(Clock::now() - cold).count();
   if (voices.empty()) {
-    std::fprintf(stderr, "miketalk-tts-bench: no festivalsrc or no voice (run inside `meson devenv -C <build>`)\n");
+    std::fprintf(stderr,
+                 "miketalk-tts-bench: no festivalsrc or no voice (run inside `meson devenv -C <build>`)\n");
     return 1;
   }
   std::printf("Festival start-up (first festivalsrc in the process): %.3f s\n\n", init_s);
-  std::printf("%-24s %6s %10s %9s %9s %11s %14s %14s %14s\n", "voice", "rate", "load_s", "audio_s", "synth_s", "RTF",
-              "x_real_time", "first_1sent_ms", "first_1MB_ms");
+  std::printf("%-24s %6s %10s %9s %9s %11s %14s %14s %14s\n", "voice", "rate", "load_s", "audio_s", "synth_s",
+              "RTF", "x_real_time", "first_1sent_ms", "first_1MB_ms");
   int status = 0;
   for (const std::string& voice : voices) {
     Measure load = run(kSentence, voice, true);  // cold: loads the voice
@@ -158,10 +160,12 @@ int main(int argc, char** argv) {
     }
     const double audio_s = static_cast<double>(paragraph.audio) / GST_SECOND;
     std::printf("%-24s %6d %10.3f %9.2f %9.3f %11.4f %14.1f %14.1f %14.1f\n", voice.c_str(), paragraph.rate,
-                load.total_s, audio_s, paragraph.total_s, paragraph.total_s / audio_s, audio_s / paragraph.total_s,
-                sentence.first_buffer_s * 1e3, big.first_buffer_s * 1e3);
+                load.total_s, audio_s, paragraph.total_s, paragraph.total_s / audio_s,
+                audio_s / paragraph.total_s, sentence.first_buffer_s * 1e3, big.first_buffer_s * 1e3);
   }
-  std::printf("\nRTF = synthesis time / audio duration (below 1 is faster than real time); load_s: the first\n"
-              "sentence with the voice, loading included; first_*: PLAYING request to the first buffer, voice loaded.\n");
+  std::printf(
+      "\nRTF = synthesis time / audio duration (below 1 is faster than real time); load_s: the first\n"
+      "sentence with the voice, loading included; first_*: PLAYING request to the first buffer, voice "
+      "loaded.\n");
   return status;
 }

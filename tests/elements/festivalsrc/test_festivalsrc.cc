@@ -219,7 +219,9 @@ Stream referenceRun(const char* text, const char* voice = "kal_diphone") {
   return s;
 }
 
-GstClockTime sampleTime(guint64 sample, int rate) { return gst_util_uint64_scale_int(sample, GST_SECOND, rate); }
+GstClockTime sampleTime(guint64 sample, int rate) {
+  return gst_util_uint64_scale_int(sample, GST_SECOND, rate);
+}
 
 std::string errorText(GstMessage* m) {
   GError* error = nullptr;
@@ -290,7 +292,8 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
       EXPECT_EQ(it.timeline.phones.front().start_ns, 0);
       for (size_t p = 1; p < it.timeline.phones.size(); ++p)
         EXPECT_EQ(it.timeline.phones[p].start_ns, it.timeline.phones[p - 1].end_ns);
-      EXPECT_EQ(it.timeline.phones.back().end_ns, static_cast<int64_t>(sampleTime(it.timeline.samples, rate)));
+      EXPECT_EQ(it.timeline.phones.back().end_ns,
+                static_cast<int64_t>(sampleTime(it.timeline.samples, rate)));
       events.push_back(it);
       open_utterance = it;
       samples_of_open = 0;
@@ -326,7 +329,8 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
     EXPECT_EQ(t.phones.size(), events[i].timeline.phones.size());
   }
   unrefAll(messages);
-  std::vector<GstMessage*> errors = rec.messages(static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING));
+  std::vector<GstMessage*> errors =
+      rec.messages(static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING));
   EXPECT_TRUE(errors.empty());
   unrefAll(errors);
 
@@ -379,7 +383,8 @@ TEST(FestivalSrc, EmptyAndWhitespaceTextGiveEosWithoutError) {
     Stream s = streamOf(rec.items());
     EXPECT_TRUE(s.samples.empty());
     EXPECT_TRUE(s.utterances.empty());
-    std::vector<GstMessage*> errors = rec.messages(static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING));
+    std::vector<GstMessage*> errors =
+        rec.messages(static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING));
     EXPECT_TRUE(errors.empty());
     unrefAll(errors);
     gst_harness_teardown(h);
@@ -415,9 +420,10 @@ TEST(FestivalSrc, InvalidUtf8WarnsAndSpeaksTheValidPart) {
   ASSERT_TRUE(drainToEos(h));
   std::vector<GstMessage*> warnings = rec.messages(GST_MESSAGE_WARNING);
   ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_EQ(errorText(warnings[0]),
-            "The text is not valid UTF-8: 1 invalid byte(s), the first at byte 6; they were replaced by spaces and "
-            "the rest is spoken. Pass UTF-8 text.");
+  EXPECT_EQ(
+      errorText(warnings[0]),
+      "The text is not valid UTF-8: 1 invalid byte(s), the first at byte 6; they were replaced by spaces and "
+      "the rest is spoken. Pass UTF-8 text.");
   unrefAll(warnings);
   Stream s = streamOf(rec.items());
   ASSERT_EQ(s.utterances.size(), 1u);
@@ -436,9 +442,10 @@ TEST(FestivalSrc, UnknownOrSchemeVoiceFailsTheStateChangeListingTheVoices) {
     // Ours, then GstBaseSrc's generic "Failed to start" fallback.
     std::vector<GstMessage*> errors = rec.messages(GST_MESSAGE_ERROR);
     ASSERT_GE(errors.size(), 1u);
-    EXPECT_EQ(errorText(errors[0]), std::string("Unknown voice \"") + voice +
-                                        "\". Installed voices: cmu_us_slt_arctic_hts, kal_diphone. Set the voice to "
-                                        "one of them.");
+    EXPECT_EQ(errorText(errors[0]),
+              std::string("Unknown voice \"") + voice +
+                  "\". Installed voices: cmu_us_slt_arctic_hts, kal_diphone. Set the voice to "
+                  "one of them.");
     unrefAll(errors);
     gst_element_set_state(h->element, GST_STATE_NULL);
     gst_harness_teardown(h);
@@ -457,8 +464,12 @@ TEST(FestivalSrc, RateOutOfRangeIsRefusedByThePropertyRange) {
   g_object_set(el(h), "rate", 0.1, nullptr);
   g_log_remove_handler("GLib-GObject", handler);
   ASSERT_EQ(g_logged.size(), 2u);
-  EXPECT_EQ(g_logged[0], "value \"5.000000\" of type 'gdouble' is invalid or out of range for property 'rate' of type 'gdouble'");
-  EXPECT_EQ(g_logged[1], "value \"0.100000\" of type 'gdouble' is invalid or out of range for property 'rate' of type 'gdouble'");
+  EXPECT_EQ(g_logged[0],
+            "value \"5.000000\" of type 'gdouble' is invalid or out of range for property 'rate' of type "
+            "'gdouble'");
+  EXPECT_EQ(g_logged[1],
+            "value \"0.100000\" of type 'gdouble' is invalid or out of range for property 'rate' of type "
+            "'gdouble'");
   gdouble rate = 0;
   g_object_get(el(h), "rate", &rate, nullptr);
   EXPECT_EQ(rate, 1.0);
@@ -483,8 +494,8 @@ TEST(FestivalSrc, FlushingSeeksRestartAtTheRightSampleOfTheRightUtterance) {
   const GstClockTime target = ref.utterances[1].stream_start + 300 * GST_MSECOND + 12345;
   rec.clear();
   ASSERT_TRUE(gst_harness_push_upstream_event(
-      h, gst_event_new_seek(1.0, GST_FORMAT_TIME, static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH), GST_SEEK_TYPE_SET,
-                            target, GST_SEEK_TYPE_NONE, -1)));
+      h, gst_event_new_seek(1.0, GST_FORMAT_TIME, static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH),
+                            GST_SEEK_TYPE_SET, target, GST_SEEK_TYPE_NONE, -1)));
   ASSERT_TRUE(drainToEos(h));
   std::vector<Item> items = rec.items();
   size_t i = 0;
@@ -502,15 +513,16 @@ TEST(FestivalSrc, FlushingSeeksRestartAtTheRightSampleOfTheRightUtterance) {
   // From there on the audio is the reference's, to the end.
   Stream after = streamOf(std::vector<Item>(items.begin() + static_cast<long>(i), items.end()));
   ASSERT_EQ(after.samples.size(), ref.samples.size() - first);
-  EXPECT_TRUE(std::equal(after.samples.begin(), after.samples.end(), ref.samples.begin() + static_cast<long>(first)));
+  EXPECT_TRUE(
+      std::equal(after.samples.begin(), after.samples.end(), ref.samples.begin() + static_cast<long>(first)));
   EXPECT_EQ(after.utterances.size(), 2u);
 
   // After EOS, back to the exact start of the third utterance.
   rec.clear();
   const GstClockTime third = ref.utterances[2].stream_start;
   ASSERT_TRUE(gst_harness_push_upstream_event(
-      h, gst_event_new_seek(1.0, GST_FORMAT_TIME, static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH), GST_SEEK_TYPE_SET,
-                            third, GST_SEEK_TYPE_NONE, -1)));
+      h, gst_event_new_seek(1.0, GST_FORMAT_TIME, static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH),
+                            GST_SEEK_TYPE_SET, third, GST_SEEK_TYPE_NONE, -1)));
   ASSERT_TRUE(rec.waitEos(2));
   Stream last = streamOf(rec.items());
   ASSERT_EQ(last.utterances.size(), 1u);
@@ -527,8 +539,8 @@ TEST(FestivalSrc, SeekBeyondWhatIsSynthesisedSoFar) {
   gst_harness_play(h);
   const GstClockTime target = ref.utterances[2].stream_start + 100 * GST_MSECOND;
   ASSERT_TRUE(gst_harness_push_upstream_event(
-      h, gst_event_new_seek(1.0, GST_FORMAT_TIME, static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH), GST_SEEK_TYPE_SET,
-                            target, GST_SEEK_TYPE_NONE, -1)));
+      h, gst_event_new_seek(1.0, GST_FORMAT_TIME, static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH),
+                            GST_SEEK_TYPE_SET, target, GST_SEEK_TYPE_NONE, -1)));
   ASSERT_TRUE(drainToEos(h));
   std::vector<Item> items = rec.items();
   // The last segment is the seek's; what follows it is the third utterance from the target on.
@@ -541,7 +553,8 @@ TEST(FestivalSrc, SeekBeyondWhatIsSynthesisedSoFar) {
   ASSERT_EQ(after.utterances.size(), 1u);
   EXPECT_EQ(after.utterances[0].timeline.id, 2u);
   ASSERT_EQ(after.samples.size(), ref.samples.size() - first);
-  EXPECT_TRUE(std::equal(after.samples.begin(), after.samples.end(), ref.samples.begin() + static_cast<long>(first)));
+  EXPECT_TRUE(
+      std::equal(after.samples.begin(), after.samples.end(), ref.samples.begin() + static_cast<long>(first)));
   gst_harness_teardown(h);
 }
 
@@ -586,8 +599,10 @@ TEST(FestivalSrc, TwoInstancesAtOnceEachGetTheirOwnSpeech) {
       if (*done) continue;
       GstBuffer* buf = nullptr;
       ASSERT_TRUE(gst_harness_pull_until_eos(h, &buf));
-      if (buf) gst_buffer_unref(buf);
-      else *done = true;
+      if (buf)
+        gst_buffer_unref(buf);
+      else
+        *done = true;
     }
   }
   Stream sa = streamOf(rec_a.items()), sb = streamOf(rec_b.items());
@@ -601,7 +616,8 @@ TEST(FestivalSrc, TwoInstancesAtOnceEachGetTheirOwnSpeech) {
 
 TEST(FestivalSrc, OneMegabyteOfTextStreamsWithMemoryBoundedByAFewUtterances) {
   std::string text;
-  while (text.size() < (1u << 20)) text += "A megabyte of text is streamed one utterance at a time, as it is made. ";
+  while (text.size() < (1u << 20))
+    text += "A megabyte of text is streamed one utterance at a time, as it is made. ";
   GstHarness* h = newSource(text.c_str());
   Recorder rec(h);
   gst_harness_play(h);
@@ -696,7 +712,8 @@ TEST(FestivalSrcHardening, SymbolsFestivalCannotSayAreLeftOutWithAWarning) {
   HardRun r = hardRun("\xe2\x99\xaa");  // ♪, a subtitle's music cue
   EXPECT_TRUE(r.eos);
   EXPECT_EQ(r.errors, 0u);
-  EXPECT_EQ(r.warnings, (std::vector<std::string>{"Festival cannot say \xe2\x99\xaa (U+266A); left out of the speech."}));
+  EXPECT_EQ(r.warnings,
+            (std::vector<std::string>{"Festival cannot say \xe2\x99\xaa (U+266A); left out of the speech."}));
   EXPECT_EQ(r.stream.samples.size(), 0u);
 }
 
@@ -722,9 +739,10 @@ TEST(FestivalSrcHardening, AnOverlongWordIsLeftOutAndDoesNotStallAnotherSource) 
   EXPECT_EQ(wordTexts(streamOf(rec_a.items())), (std::vector<std::string>{"Before", "after"}));
   std::vector<GstMessage*> warnings = rec_a.messages(GST_MESSAGE_WARNING);
   ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_EQ(errorText(warnings[0]),
-            "A word of 8000 characters (\"aaaaaaaaaaaaaaaaaaaa...\") was left out: Festival speaks words of up to "
-            "100 characters. Put spaces in it to have it spoken.");
+  EXPECT_EQ(
+      errorText(warnings[0]),
+      "A word of 8000 characters (\"aaaaaaaaaaaaaaaaaaaa...\") was left out: Festival speaks words of up to "
+      "100 characters. Put spaces in it to have it spoken.");
   unrefAll(warnings);
   gst_harness_teardown(a);
   gst_harness_teardown(b);
@@ -734,8 +752,9 @@ TEST(FestivalSrcHardening, AHundredThousandDigitsAreBoundedToAWarning) {
   HardRun r = hardRun(std::string(100000, '7'));
   EXPECT_TRUE(r.eos);
   EXPECT_EQ(r.errors, 0u);
-  EXPECT_EQ(r.warnings, (std::vector<std::string>{"A word of 100000 characters (\"77777777777777777777...\") was "
-                                                  "left out: Festival speaks words of up to 100 characters. Put "
-                                                  "spaces in it to have it spoken."}));
+  EXPECT_EQ(r.warnings,
+            (std::vector<std::string>{"A word of 100000 characters (\"77777777777777777777...\") was "
+                                      "left out: Festival speaks words of up to 100 characters. Put "
+                                      "spaces in it to have it spoken."}));
   EXPECT_EQ(r.stream.samples.size(), 0u);
 }

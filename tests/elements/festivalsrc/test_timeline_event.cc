@@ -107,29 +107,42 @@ TEST(TimelineEvent, RejectsMalformedFieldsNamingThem) {
             p + "field 'samples' is missing or not a gint64");
   EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "sample-rate", G_TYPE_INT, 0, nullptr); }),
             p + "field 'sample-rate' 0 is outside 1..1000000");
-  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "samples", G_TYPE_INT64, G_GINT64_CONSTANT(-1), nullptr); }),
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              gst_structure_set(s, "samples", G_TYPE_INT64, G_GINT64_CONSTANT(-1), nullptr);
+            }),
             p + "field 'samples' -1 is negative");
-  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "duration", G_TYPE_UINT64, G_GUINT64_CONSTANT(1), nullptr); }),
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              gst_structure_set(s, "duration", G_TYPE_UINT64, G_GUINT64_CONSTANT(1), nullptr);
+            }),
             p + "field 'duration' 1 ns is not samples/sample-rate = 500000000 ns");
-  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "stream-start", G_TYPE_UINT64, GST_CLOCK_TIME_NONE, nullptr); }),
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              gst_structure_set(s, "stream-start", G_TYPE_UINT64, GST_CLOCK_TIME_NONE, nullptr);
+            }),
             p + "field 'stream-start' is GST_CLOCK_TIME_NONE");
   EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "voice", G_TYPE_STRING, "", nullptr); }),
             p + "field 'voice' is missing, not a string or empty");
-  EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "phone-starts", {0, 100000000}); }),
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              setInt64Array(s, "phone-starts", {0, 100000000});
+            }),
             p + "phone-names, phone-starts and phone-ends have 3, 2 and 3 elements");
-  EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "phone-starts", {0, 100000001, 250000000}); }),
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              setInt64Array(s, "phone-starts", {0, 100000001, 250000000});
+            }),
             p + "phone 1 (hh) starts at 100000001 ns, not at the previous phone's end 100000000 ns");
   EXPECT_EQ(parseError([](GstStructure* s) {
               setInt64Array(s, "phone-starts", {0, 100000000, 250000000});
               setInt64Array(s, "phone-ends", {100000000, 250000000, 400000000});
             }),
             p + "the phones end at 400000000 ns, not at the utterance's end 500000000 ns");
-  EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "phone-ends", {100000000, 250000000, 600000000}); }),
+  EXPECT_EQ(parseError([](GstStructure* s) {
+              setInt64Array(s, "phone-ends", {100000000, 250000000, 600000000});
+            }),
             p + "phone 2 (ay) ends after the utterance");
   EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "word-ends", {50000000}); }),
             p + "word 0 ends before it starts");
-  EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "phone-names", G_TYPE_STRING, "pau", nullptr); }),
-            p + "field 'phone-names' is missing or not a GstValueArray");
+  EXPECT_EQ(
+      parseError([](GstStructure* s) { gst_structure_set(s, "phone-names", G_TYPE_STRING, "pau", nullptr); }),
+      p + "field 'phone-names' is missing or not a GstValueArray");
   EXPECT_EQ(parseError([](GstStructure* s) {
               GValue array = G_VALUE_INIT, e = G_VALUE_INIT;
               g_value_init(&array, GST_TYPE_ARRAY);
@@ -151,7 +164,8 @@ TEST(TimelineEvent, OtherEventsAreNotUtteranceEvents) {
   EXPECT_EQ(error, "miketalk/utterance: not a sticky custom downstream event of that name");
   gst_event_unref(eos);
   // The right name on a non-sticky event is refused too.
-  GstEvent* oob = gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_OOB, miketalk::utteranceStructureNew(sample(), 0));
+  GstEvent* oob =
+      gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_OOB, miketalk::utteranceStructureNew(sample(), 0));
   EXPECT_FALSE(miketalk::isUtteranceEvent(oob));
   gst_event_unref(oob);
 }

@@ -14,8 +14,8 @@ namespace {
 // Mouth heights: closed lips for p, wide open for aa, the rest in between.
 int opennessOf(const std::string& viseme) {
   static const std::map<std::string, int> heights = {
-      {"p", 1}, {"f", 3}, {"t", 4},  {"w", 5},  {"ch", 5},  {"k", 6},    {"i", 5},    {"e", 9},
-      {"aa", 13}, {"uh", 9}, {"@@", 7}, {"oo", 11}, {"u", 6}, {"w-au", 7}, {"o-ou", 10}, {"#", 2}};
+      {"p", 1},   {"f", 3},  {"t", 4},  {"w", 5},   {"ch", 5}, {"k", 6},    {"i", 5},     {"e", 9},
+      {"aa", 13}, {"uh", 9}, {"@@", 7}, {"oo", 11}, {"u", 6},  {"w-au", 7}, {"o-ou", 10}, {"#", 2}};
   auto it = heights.find(viseme);
   return it != heights.end() ? it->second : 6;
 }
@@ -29,7 +29,8 @@ TestFaceModel::TestFaceModel(const PhoneMap& map, const std::vector<std::string>
     int h = opennessOf(visemes_[v]);
     openness_.push_back(h);
     cv::Mat img(size_, CV_8UC3, cv::Scalar(128, 128, 128));
-    cv::rectangle(img, cv::Rect(kMouthX - kMouthHalfWidth, kMouthY - h / 2, 2 * kMouthHalfWidth, std::max(h, 1)),
+    cv::rectangle(img,
+                  cv::Rect(kMouthX - kMouthHalfWidth, kMouthY - h / 2, 2 * kMouthHalfWidth, std::max(h, 1)),
                   cv::Scalar(20, 20, 60), cv::FILLED);
     cv::rectangle(img, cv::Rect(0, 0, 4, 4), cv::Scalar(code(static_cast<int>(v)), 0, 0), cv::FILLED);
     images_.push_back(img);

@@ -36,12 +36,13 @@ std::shared_ptr<const FaceModel> testModel() {
 GstClockTime frameTime(int64_t k, int n, int d) { return gst_util_uint64_scale(k, d * GST_SECOND, n); }
 
 bool contains(const std::vector<std::string>& texts, const std::string& part) {
-  return std::any_of(texts.begin(), texts.end(), [&](const std::string& t) { return t.find(part) != std::string::npos; });
+  return std::any_of(texts.begin(), texts.end(),
+                     [&](const std::string& t) { return t.find(part) != std::string::npos; });
 }
 
 int countContaining(const std::vector<std::string>& texts, const std::string& part) {
-  return static_cast<int>(
-      std::count_if(texts.begin(), texts.end(), [&](const std::string& t) { return t.find(part) != std::string::npos; }));
+  return static_cast<int>(std::count_if(
+      texts.begin(), texts.end(), [&](const std::string& t) { return t.find(part) != std::string::npos; }));
 }
 
 // The BGR pixel (x, y) of a BGR video buffer of the test model's size.
@@ -147,7 +148,8 @@ TEST(VisMorph, TimedUtteranceFramesAndAudioFollowThePlan) {
   GstBuffer* last = video.back();
   EXPECT_LT(GST_BUFFER_PTS(last), start + plan.outputDurationNs());
   EXPECT_GE(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last), start + plan.outputDurationNs());
-  EXPECT_EQ(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last), frameTime(static_cast<int64_t>(video.size()), 30, 1));
+  EXPECT_EQ(GST_BUFFER_PTS(last) + GST_BUFFER_DURATION(last),
+            frameTime(static_cast<int64_t>(video.size()), 30, 1));
 
   // The video caps are the model's size at the default 30/1.
   GstCaps* caps = gst_pad_get_current_caps(h.video()->sinkpad);
@@ -263,7 +265,8 @@ TEST(VisMorph, NextUtteranceStartsWhereTheStretchedOutputEnded) {
   UtteranceTimeline a = helloWorld(1), b = helloWorld(2);
   FramePlan pa = expectedPlan(a, model(), 30, 1, 0.4);
   // b lands where a's stretched output ends, on the same frame grid.
-  FramePlan pb = expectedPlan(b, model(), 30, 1, 0.4, 0.0, AlphaSchedule::kMonotoneCubic, pa.outputDurationNs());
+  FramePlan pb =
+      expectedPlan(b, model(), 30, 1, 0.4, 0.0, AlphaSchedule::kMonotoneCubic, pa.outputDurationNs());
   ASSERT_EQ(pb.first_grid_frame, static_cast<int64_t>(pa.frames.size()));
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(h.pushUtteranceEvent(a, 0));
@@ -282,7 +285,8 @@ TEST(VisMorph, NextUtteranceStartsWhereTheStretchedOutputEnded) {
   // One frame grid across both: frame i at i/30 s, one period long.
   for (size_t i = 0; i < video.size(); ++i) {
     ASSERT_EQ(GST_BUFFER_PTS(video[i]), frameTime(static_cast<int64_t>(i), 30, 1)) << "frame " << i;
-    ASSERT_EQ(GST_BUFFER_DURATION(video[i]), frameTime(static_cast<int64_t>(i + 1), 30, 1) - GST_BUFFER_PTS(video[i]));
+    ASSERT_EQ(GST_BUFFER_DURATION(video[i]),
+              frameTime(static_cast<int64_t>(i + 1), 30, 1) - GST_BUFFER_PTS(video[i]));
   }
   EXPECT_EQ(totalSamples(audio), pa.output_samples + pb.output_samples);
   // Audio of b starts right after a's stretched audio.
@@ -331,10 +335,12 @@ TEST(VisMorph, CapsThatCannotBeMetFailWithWhatVismorphOffers) {
   EXPECT_EQ(h.pushAudio(tone(1600), 0), GST_FLOW_NOT_NEGOTIATED);
   BusMessages m = h.messages();
   ASSERT_FALSE(m.errors.empty());
-  EXPECT_TRUE(contains(m.errors, "vismorph offers video/x-raw at the face model's size 64x48 in the formats I420, "
-                                 "YV12, NV12, Y42B, Y444, BGR, RGB"))
+  EXPECT_TRUE(contains(m.errors,
+                       "vismorph offers video/x-raw at the face model's size 64x48 in the formats I420, "
+                       "YV12, NV12, Y42B, Y444, BGR, RGB"))
       << m.errors[0];
-  EXPECT_TRUE(contains(m.error_debug, "downstream accepts video/x-raw, format=(string)GRAY8")) << m.error_debug[0];
+  EXPECT_TRUE(contains(m.error_debug, "downstream accepts video/x-raw, format=(string)GRAY8"))
+      << m.error_debug[0];
 }
 
 TEST(VisMorph, AudioWithoutTimelineShowsTheSilenceVisemeAndWarnsOnce) {
@@ -409,8 +415,9 @@ void expectClaimRefused(const UtteranceTimeline& t, const std::string& warning) 
 TEST(VisMorph, AnEventClaiming3e9SamplesIsRefusedWithoutAllocating) {
   UtteranceTimeline t = makeTimeline(7, {{"pau", 187500000}});  // 3e9 samples at 16 kHz
   ASSERT_EQ(t.samples, 3000000000);
-  expectClaimRefused(t, "utterance 7: it claims 3000000000 samples at 16000 Hz, more than the 600 s (9600000 "
-                        "samples) an utterance may last");
+  expectClaimRefused(t,
+                     "utterance 7: it claims 3000000000 samples at 16000 Hz, more than the 600 s (9600000 "
+                     "samples) an utterance may last");
 }
 
 TEST(VisMorph, AnEventClaiming3e8SamplesIsRefusedWithoutAllocating) {
@@ -426,7 +433,8 @@ TEST(VisMorph, HundredThousandPhonesOverOneSecondAreRefused) {
   t.phone_set = "radio";
   t.sample_rate = kRate;
   t.samples = kRate;
-  for (int64_t i = 0; i < 100000; ++i) t.phones.push_back({i % 2 == 0 ? "p" : "aa", i * 10000, (i + 1) * 10000});
+  for (int64_t i = 0; i < 100000; ++i)
+    t.phones.push_back({i % 2 == 0 ? "p" : "aa", i * 10000, (i + 1) * 10000});
   ASSERT_EQ(t.phones.back().end_ns, t.duration_ns());
   expectClaimRefused(t, "utterance 9: it has 100000 phones over 16000 samples at 16000 Hz, more than the 66");
 }
@@ -638,7 +646,8 @@ TEST(VisMorph, LiveSilenceTakesBackWhatStretchingAdded) {
   // One frame grid through the utterance, the silence and the next: frame i at i/30 s.
   for (size_t i = 0; i < video.size(); ++i) {
     ASSERT_EQ(GST_BUFFER_PTS(video[i]), frameTime(static_cast<int64_t>(i), 30, 1)) << "frame " << i;
-    ASSERT_EQ(GST_BUFFER_DURATION(video[i]), frameTime(static_cast<int64_t>(i + 1), 30, 1) - GST_BUFFER_PTS(video[i]));
+    ASSERT_EQ(GST_BUFFER_DURATION(video[i]),
+              frameTime(static_cast<int64_t>(i + 1), 30, 1) - GST_BUFFER_PTS(video[i]));
   }
   unrefAll(video);
   unrefAll(audio);
@@ -765,9 +774,10 @@ TEST(VisMorph, ModelWithoutThePhoneMapsVisemesFailsAtStartNamingThem) {
   EXPECT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_FAILURE);
   BusMessages m = popMessages(v.bus);
   ASSERT_EQ(m.errors.size(), 1u);
-  EXPECT_EQ(m.errors[0],
-            "the face model in (in-memory test model) lacks visemes its phone map uses: ch, w-au. Give the model "
-            "an image for each (rebuild it), or use a model made for this phone map.");
+  EXPECT_EQ(
+      m.errors[0],
+      "the face model in (in-memory test model) lacks visemes its phone map uses: ch, w-au. Give the model "
+      "an image for each (rebuild it), or use a model made for this phone map.");
 }
 
 TEST(VisMorph, NoModelAtTheGivenPathSaysWhereItLookedAndHowToSetModel) {
@@ -775,10 +785,11 @@ TEST(VisMorph, NoModelAtTheGivenPathSaysWhereItLookedAndHowToSetModel) {
   EXPECT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_FAILURE);
   BusMessages m = popMessages(v.bus);
   ASSERT_EQ(m.errors.size(), 1u);
-  EXPECT_EQ(m.errors[0].rfind("vismorph found no face model at /nonexistent/face: no such directory. Set model= "
-                              "to a face model directory",
-                              0),
-            0u)
+  EXPECT_EQ(
+      m.errors[0].rfind("vismorph found no face model at /nonexistent/face: no such directory. Set model= "
+                        "to a face model directory",
+                        0),
+      0u)
       << m.errors[0];
 }
 
@@ -837,7 +848,7 @@ TEST(VisMorph, StateCyclingLeaksNoGstObjects) {
   g_list_free_full(tracers, gst_object_unref);
   ASSERT_NE(leaks, nullptr) << "main() enables the leaks tracer";
 
-  oneRun();  // first: global objects (task pool, formats) come into being
+  oneRun();                // first: global objects (task pool, formats) come into being
   gst_task_cleanup_all();  // the pad tasks' threads have let go of their GstTasks
   g_signal_emit_by_name(leaks, "activity-start-tracking");
   oneRun();

@@ -9,7 +9,8 @@
 
 namespace miketalk::test {
 
-UtteranceTimeline makeTimeline(uint64_t id, const std::vector<std::pair<std::string, int>>& phones_ms, int rate) {
+UtteranceTimeline makeTimeline(uint64_t id, const std::vector<std::pair<std::string, int>>& phones_ms,
+                               int rate) {
   UtteranceTimeline t;
   t.id = id;
   t.voice = "kal_diphone";
@@ -29,8 +30,16 @@ UtteranceTimeline makeTimeline(uint64_t id, const std::vector<std::pair<std::str
 }
 
 UtteranceTimeline helloWorld(uint64_t id) {
-  UtteranceTimeline t = makeTimeline(id, {{"pau", 150}, {"hh", 60}, {"ax", 50}, {"l", 70}, {"ow", 150},
-                                          {"w", 60}, {"er", 110}, {"l", 80}, {"d", 60}, {"pau", 160}});
+  UtteranceTimeline t = makeTimeline(id, {{"pau", 150},
+                                          {"hh", 60},
+                                          {"ax", 50},
+                                          {"l", 70},
+                                          {"ow", 150},
+                                          {"w", 60},
+                                          {"er", 110},
+                                          {"l", 80},
+                                          {"d", 60},
+                                          {"pau", 160}});
   t.words = {{"hello", 150000000, 480000000}, {"world", 480000000, 790000000}};
   return t;
 }
@@ -43,7 +52,8 @@ std::vector<int16_t> tone(int64_t samples, int rate) {
 }
 
 FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
-                       double max_displacement, double max_stretch, AlphaSchedule schedule, int64_t start_ns) {
+                       double max_displacement, double max_stretch, AlphaSchedule schedule,
+                       int64_t start_ns) {
   FramePlanSettings settings;
   settings.schedule = schedule;
   settings.start_ns = start_ns;
@@ -55,7 +65,8 @@ FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model
   return planFrames(
       timeline, map,
       [&](int i, int j) {
-        return model.maxDisplacement(model.visemeIndex(map.visemes()[i]), model.visemeIndex(map.visemes()[j]));
+        return model.maxDisplacement(model.visemeIndex(map.visemes()[i]),
+                                     model.visemeIndex(map.visemes()[j]));
       },
       settings);
 }
@@ -65,11 +76,13 @@ BusMessages::~BusMessages() {
 }
 
 VisMorphHarness::VisMorphHarness(std::shared_ptr<const FaceModel> model, const std::string& video_caps,
-                                 bool with_audio, const std::vector<std::pair<std::string, std::string>>& properties) {
+                                 bool with_audio,
+                                 const std::vector<std::pair<std::string, std::string>>& properties) {
   element_ = gst_element_factory_make("vismorph", nullptr);
   g_assert_nonnull(element_);
   vismorphUseModel(element_, std::move(model));
-  for (const auto& [name, value] : properties) gst_util_set_object_arg(G_OBJECT(element_), name.c_str(), value.c_str());
+  for (const auto& [name, value] : properties)
+    gst_util_set_object_arg(G_OBJECT(element_), name.c_str(), value.c_str());
   bus_ = gst_bus_new();
   gst_element_set_bus(element_, bus_);
   video_ = gst_harness_new_with_element(element_, "sink", "src");
@@ -93,8 +106,9 @@ bool VisMorphHarness::play() {
 
 bool VisMorphHarness::pushStreamHeader(int rate, GstClockTime segment_start) {
   bool ok = gst_harness_push_event(video_, gst_event_new_stream_start("test-voice"));
-  GstCaps* caps = gst_caps_new_simple("audio/x-raw", "format", G_TYPE_STRING, "S16LE", "channels", G_TYPE_INT, 1,
-                                      "rate", G_TYPE_INT, rate, "layout", G_TYPE_STRING, "interleaved", nullptr);
+  GstCaps* caps =
+      gst_caps_new_simple("audio/x-raw", "format", G_TYPE_STRING, "S16LE", "channels", G_TYPE_INT, 1, "rate",
+                          G_TYPE_INT, rate, "layout", G_TYPE_STRING, "interleaved", nullptr);
   ok = gst_harness_push_event(video_, gst_event_new_caps(caps)) && ok;
   gst_caps_unref(caps);
   GstSegment segment;
@@ -110,8 +124,8 @@ bool VisMorphHarness::pushUtteranceEvent(const UtteranceTimeline& timeline, GstC
   return gst_harness_push_event(video_, utteranceEventNew(timeline, start));
 }
 
-GstFlowReturn VisMorphHarness::pushAudio(const std::vector<int16_t>& samples, GstClockTime start, int64_t chunk,
-                                         int rate) {
+GstFlowReturn VisMorphHarness::pushAudio(const std::vector<int16_t>& samples, GstClockTime start,
+                                         int64_t chunk, int rate) {
   int64_t n = static_cast<int64_t>(samples.size());
   for (int64_t at = 0; at < n; at += chunk) {
     int64_t len = std::min(chunk, n - at);
@@ -167,7 +181,8 @@ BareVisMorph::BareVisMorph(std::shared_ptr<const FaceModel> model,
   g_assert_nonnull(element);
   gst_object_ref_sink(element);
   vismorphUseModel(element, std::move(model));
-  for (const auto& [name, value] : properties) gst_util_set_object_arg(G_OBJECT(element), name.c_str(), value.c_str());
+  for (const auto& [name, value] : properties)
+    gst_util_set_object_arg(G_OBJECT(element), name.c_str(), value.c_str());
   bus = gst_bus_new();
   gst_element_set_bus(element, bus);
 }

@@ -37,7 +37,7 @@ FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model
 struct BusMessages {
   std::vector<std::string> errors, warnings;  // first message texts
   std::vector<std::string> error_debug;
-  std::vector<GstStructure*> plans;           // miketalk/vismorph-plan (owned)
+  std::vector<GstStructure*> plans;  // miketalk/vismorph-plan (owned)
   int latency = 0;
   // QoS messages: (running time of the dropped frame, dropped count so far).
   std::vector<std::pair<GstClockTime, guint64>> qos;
@@ -61,7 +61,8 @@ class VisMorphHarness {
  public:
   // `model` is injected (vismorphUseModel); nullptr loads the `model` property.
   // `video_caps`: what the video sink accepts; `with_audio`: a harness on `audio`.
-  VisMorphHarness(std::shared_ptr<const FaceModel> model, const std::string& video_caps, bool with_audio = true,
+  VisMorphHarness(std::shared_ptr<const FaceModel> model, const std::string& video_caps,
+                  bool with_audio = true,
                   const std::vector<std::pair<std::string, std::string>>& properties = {});
   ~VisMorphHarness();
 

@@ -18,7 +18,8 @@ constexpr int kRate = 16000;
 
 // A harmonic vowel with some noise mixed in, so it has both structure and grit.
 std::vector<int16_t> testSignal(size_t samples, unsigned seed) {
-  std::vector<int16_t> x = audio_test::harmonicVowel(kRate, 130.0, static_cast<double>(samples) / kRate + 0.01);
+  std::vector<int16_t> x =
+      audio_test::harmonicVowel(kRate, 130.0, static_cast<double>(samples) / kRate + 0.01);
   x.resize(samples);
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 300.0);
@@ -34,7 +35,8 @@ std::vector<StretchRequest> randomSegments(std::mt19937& rng, int64_t* total_in)
   for (int i = 0; i < count; ++i) {
     const int64_t n = rng() % 6 == 0 ? 1 + rng() % 60 : 200 + rng() % 4000;
     const double f = factors[rng() % 10];
-    const int64_t m = f == 0.0 ? 0 : std::max<int64_t>(1, static_cast<int64_t>(n * f) + static_cast<int64_t>(rng() % 3));
+    const int64_t m =
+        f == 0.0 ? 0 : std::max<int64_t>(1, static_cast<int64_t>(n * f) + static_cast<int64_t>(rng() % 3));
     segments.push_back({n, m});
     *total_in += n;
   }
@@ -101,7 +103,8 @@ TEST(SegmentStretcher, PassThroughSegmentsAreByteIdentical) {
   int64_t a = 0, o = 0;
   for (const auto& s : segments) {
     if (s.in_samples == s.out_samples) {
-      for (int64_t j = 0; j < s.in_samples; ++j) ASSERT_EQ(out[o + j], in[a + j]) << "at input sample " << a + j;
+      for (int64_t j = 0; j < s.in_samples; ++j)
+        ASSERT_EQ(out[o + j], in[a + j]) << "at input sample " << a + j;
     }
     a += s.in_samples;
     o += s.out_samples;
@@ -157,9 +160,10 @@ TEST(SegmentStretcher, Errors) {
   const auto in = testSignal(1000, 2);
   EXPECT_EQ(errorOf(in, {{600, 600}, {300, 300}}),
             "segment stretcher: the segments cover 900 input samples but the input has 1000");
-  EXPECT_EQ(errorOf(in, {{1000, 1000}, {0, 10}}),
-            "segment stretcher: segment 1 asks for 10 samples from no input; a segment to stretch needs input "
-            "samples");
+  EXPECT_EQ(
+      errorOf(in, {{1000, 1000}, {0, 10}}),
+      "segment stretcher: segment 1 asks for 10 samples from no input; a segment to stretch needs input "
+      "samples");
   EXPECT_EQ(errorOf(in, {{1000, -1}}),
             "segment stretcher: segment 0 asks for 1000 -> -1 samples; counts must not be negative");
   try {

@@ -36,7 +36,8 @@ TEST(StretchPitch, SyntheticVowelKeepsItsPitch) {
       for (double factor : {1.1, 1.5, 2.0, 3.0}) {
         const int64_t n = rate / 5;  // a 200 ms vowel
         const auto [before, after] = pitchBeforeAfter(x, rate, rate / 5, n, static_cast<int64_t>(n * factor));
-        SCOPED_TRACE("rate " + std::to_string(rate) + ", f0 " + std::to_string(f0) + ", x" + std::to_string(factor));
+        SCOPED_TRACE("rate " + std::to_string(rate) + ", f0 " + std::to_string(f0) + ", x" +
+                     std::to_string(factor));
         EXPECT_NEAR(before, f0, f0 * 0.005);
         EXPECT_NEAR(after, before, before * 0.02);
       }
@@ -54,8 +55,8 @@ TEST(StretchPitch, FestivalSpeechKeepsItsPitch) {
                    const_cast<gchar*>(wave_path.c_str()), nullptr};
   gint status = -1;
   GError* error = nullptr;
-  const gboolean ran = g_spawn_sync(nullptr, argv, nullptr, G_SPAWN_DEFAULT, nullptr, nullptr, nullptr, nullptr,
-                                    &status, &error);
+  const gboolean ran = g_spawn_sync(nullptr, argv, nullptr, G_SPAWN_DEFAULT, nullptr, nullptr, nullptr,
+                                    nullptr, &status, &error);
   g_free(text2wave);
   ASSERT_TRUE(ran) << (error ? error->message : "");
   ASSERT_TRUE(g_spawn_check_wait_status(status, nullptr)) << "text2wave failed";
@@ -67,7 +68,8 @@ TEST(StretchPitch, FestivalSpeechKeepsItsPitch) {
   // the best few (non-overlapping).
   const int64_t n = rate * 15 / 100;
   std::vector<std::pair<double, int64_t>> windows;
-  for (int64_t begin = rate / 10; begin + n + rate / 10 < static_cast<int64_t>(x.size()); begin += rate / 100) {
+  for (int64_t begin = rate / 10; begin + n + rate / 10 < static_cast<int64_t>(x.size());
+       begin += rate / 100) {
     const double f = audio_test::estimatePitch(x, begin, begin + n, rate);
     if (f <= 0.0) continue;
     // Score periodicity as agreement of the pitch of both halves.

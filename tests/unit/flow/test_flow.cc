@@ -37,11 +37,14 @@ cv::Mat texture(cv::Size size, int seed) {
 cv::Mat zoomField(cv::Size size, double s, cv::Point2d c) {
   cv::Mat f(size, CV_32FC2);
   for (int y = 0; y < size.height; ++y)
-    for (int x = 0; x < size.width; ++x) f.at<cv::Vec2f>(y, x) = cv::Vec2f(float(s * (x - c.x)), float(s * (y - c.y)));
+    for (int x = 0; x < size.width; ++x)
+      f.at<cv::Vec2f>(y, x) = cv::Vec2f(float(s * (x - c.x)), float(s * (y - c.y)));
   return f;
 }
 
-cv::Mat constantField(cv::Size size, float dx, float dy) { return cv::Mat(size, CV_32FC2, cv::Scalar(dx, dy)); }
+cv::Mat constantField(cv::Size size, float dx, float dy) {
+  return cv::Mat(size, CV_32FC2, cv::Scalar(dx, dy));
+}
 
 cv::Mat innerMask(cv::Size size, int border) {
   cv::Mat m = cv::Mat::zeros(size, CV_8U);
@@ -60,10 +63,10 @@ cv::Mat shifted(const cv::Mat& img, double dx, double dy) {
 
 TEST(FlowCodec, FractionBitsHoldTheLargestValue) {
   EXPECT_EQ(fractionBitsFor(0.0), 12);
-  EXPECT_EQ(fractionBitsFor(7.99), 12);    // 7.99 * 4096 = 32727 fits
-  EXPECT_EQ(fractionBitsFor(8.0), 11);     // 32768 does not
-  EXPECT_EQ(fractionBitsFor(100.0), 8);    // 25600
-  EXPECT_EQ(fractionBitsFor(1000.0), 5);   // 32000
+  EXPECT_EQ(fractionBitsFor(7.99), 12);   // 7.99 * 4096 = 32727 fits
+  EXPECT_EQ(fractionBitsFor(8.0), 11);    // 32768 does not
+  EXPECT_EQ(fractionBitsFor(100.0), 8);   // 25600
+  EXPECT_EQ(fractionBitsFor(1000.0), 5);  // 32000
   EXPECT_EQ(fractionBitsFor(40000.0), 0);
 }
 
@@ -183,7 +186,9 @@ TEST(FlowEstimator, UnknownMethodIsNamed) {
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.where(), "lucas-kanade-9000");
-    EXPECT_EQ(std::string(e.what()).rfind("unknown optical-flow method; use one of dis-ultrafast, dis-fast,", 0), 0u)
+    EXPECT_EQ(
+        std::string(e.what()).rfind("unknown optical-flow method; use one of dis-ultrafast, dis-fast,", 0),
+        0u)
         << e.what();
   }
 }
@@ -203,7 +208,8 @@ TEST(FlowEstimator, DefaultMethodRecoversASubpixelShift) {
   auto est = FlowEstimator::create(FlowEstimator::defaultMethod());
   cv::Mat flow;
   est->compute(a, b, flow);
-  const EndpointError err = endpointError(flow, constantField(a.size(), 2.5f, -1.25f), innerMask(a.size(), 16));
+  const EndpointError err =
+      endpointError(flow, constantField(a.size(), 2.5f, -1.25f), innerMask(a.size(), 16));
   EXPECT_LT(err.mean, 0.1);
 }
 

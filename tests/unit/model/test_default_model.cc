@@ -85,8 +85,8 @@ static long mappingRssKiB(const std::string& path_suffix) {
     const bool header = !line.empty() && std::isxdigit(static_cast<unsigned char>(line[0])) &&
                         line.find('-') != std::string::npos && line.find(':') > line.find(' ');
     if (header) {
-      inside = line.size() >= path_suffix.size() && line.compare(line.size() - path_suffix.size(), path_suffix.size(),
-                                                                 path_suffix) == 0;
+      inside = line.size() >= path_suffix.size() &&
+               line.compare(line.size() - path_suffix.size(), path_suffix.size(), path_suffix) == 0;
     } else if (inside && line.rfind("Rss:", 0) == 0) {
       total += std::stol(line.substr(4));
     }
@@ -153,7 +153,8 @@ TEST(DefaultModel, CodecRoundTripErrorIsBounded) {
     const EndpointError rt = endpointError(decoded, flow);
     if (scale == 1) {
       // Outside the box the flow is below the still threshold; inside, half a quantum.
-      EXPECT_LE(rt.max, std::max(settings.still_threshold, std::ldexp(0.5, -e.fraction_bits) * std::sqrt(2.0)) + 1e-6)
+      EXPECT_LE(rt.max,
+                std::max(settings.still_threshold, std::ldexp(0.5, -e.fraction_bits) * std::sqrt(2.0)) + 1e-6)
           << other;
       EXPECT_LT(rt.mean, 0.005) << other;
     } else {

@@ -14,8 +14,8 @@
 #include "model_fixture.h"
 
 using namespace miketalk;
-using testing_model::TempModel;
 using testing_model::readText;
+using testing_model::TempModel;
 
 TEST(ModelBuild, LoadsBackWhatWasBuilt) {
   TempModel t;
@@ -28,8 +28,7 @@ TEST(ModelBuild, LoadsBackWhatWasBuilt) {
   EXPECT_EQ(model->visemeIndex("#"), 2);
   EXPECT_EQ(model->visemeIndex("zz"), -1);
   EXPECT_EQ(model->phoneMap().phoneSet(), "test");
-  EXPECT_EQ(model->manifest().images,
-            (std::vector<std::string>{"00-a.png", "01-b.png", "02-x23.png"}));
+  EXPECT_EQ(model->manifest().images, (std::vector<std::string>{"00-a.png", "01-b.png", "02-x23.png"}));
   EXPECT_EQ(model->manifest().flow_method, FlowEstimator::defaultMethod());
   EXPECT_EQ(uint64_t(model->manifest().flow_database_size), summary.flow_database_bytes);
 
@@ -69,7 +68,8 @@ TEST(ModelBuild, SameBytesWhateverTheThreadCount) {
   TempModel t;
   t.build(1, t.root + "/one");
   t.build(2, t.root + "/two");
-  for (const char* name : {"manifest.ini", "flows.mtfdb", "00-a.png", "01-b.png", "02-x23.png", "test.phonemap"}) {
+  for (const char* name :
+       {"manifest.ini", "flows.mtfdb", "00-a.png", "01-b.png", "02-x23.png", "test.phonemap"}) {
     const std::string a = readText(t.root + "/one/" + name), b = readText(t.root + "/two/" + name);
     EXPECT_FALSE(a.empty()) << name;
     EXPECT_EQ(a, b) << name;

@@ -22,8 +22,8 @@
 #include "model_fixture.h"
 
 using namespace miketalk;
-using testing_model::TempModel;
 using testing_model::readText;
+using testing_model::TempModel;
 using testing_model::writeText;
 
 namespace {
@@ -97,7 +97,8 @@ namespace {
 // write end is opened and closed, which ends the blocked open or read, and
 // the test fails.
 std::pair<std::string, std::string> errorsWithoutHanging(const std::string& dir, const std::string& fifo) {
-  auto both = std::async(std::launch::async, [dir] { return std::make_pair(loadError(dir), verifyError(dir)); });
+  auto both =
+      std::async(std::launch::async, [dir] { return std::make_pair(loadError(dir), verifyError(dir)); });
   if (both.wait_for(std::chrono::seconds(120)) != std::future_status::ready) {
     ADD_FAILURE() << "the loader blocked on the FIFO " << fifo;
     while (both.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
@@ -116,9 +117,10 @@ void expectFifoRefused(const std::string& name, const std::string& what) {
   const std::string path = t.file(name);
   ASSERT_EQ(g_unlink(path.c_str()), 0);
   ASSERT_EQ(mkfifo(path.c_str(), 0644), 0);
-  const std::string expected = path + ": the " + what +
-                               " is a FIFO, not a regular file; model files must be plain files (copy the data "
-                               "into one)";
+  const std::string expected =
+      path + ": the " + what +
+      " is a FIFO, not a regular file; model files must be plain files (copy the data "
+      "into one)";
   auto [load, verify] = errorsWithoutHanging(t.dir, path);
   EXPECT_EQ(load, expected);
   EXPECT_EQ(verify, expected);
@@ -126,7 +128,9 @@ void expectFifoRefused(const std::string& name, const std::string& what) {
 
 }  // namespace
 
-TEST(ModelErrors, FifoAsFlowDatabaseIsRefusedNotWaitedOn) { expectFifoRefused("flows.mtfdb", "flow database"); }
+TEST(ModelErrors, FifoAsFlowDatabaseIsRefusedNotWaitedOn) {
+  expectFifoRefused("flows.mtfdb", "flow database");
+}
 
 TEST(ModelErrors, FifoAsVisemeImageIsRefusedNotWaitedOn) {
   expectFifoRefused("01-b.png", "viseme image of 'b'");
@@ -139,9 +143,10 @@ TEST(ModelErrors, FifoAsManifestIsRefusedNotWaitedOn) {
   t.build();
   ASSERT_EQ(g_unlink(t.manifest().c_str()), 0);
   ASSERT_EQ(mkfifo(t.manifest().c_str(), 0644), 0);
-  const std::string expected = t.manifest() +
-                               ": the model manifest is a FIFO, not a regular file; model files must be plain "
-                               "files (copy the data into one); point at a directory made by miketalk-model build";
+  const std::string expected =
+      t.manifest() +
+      ": the model manifest is a FIFO, not a regular file; model files must be plain "
+      "files (copy the data into one); point at a directory made by miketalk-model build";
   auto [load, verify] = errorsWithoutHanging(t.dir, t.manifest());
   EXPECT_EQ(load, expected);
   EXPECT_EQ(verify, expected);
@@ -152,9 +157,10 @@ TEST(ModelErrors, ManifestLinkedToDevZeroIsRefusedNotReadForever) {
   t.build();
   ASSERT_EQ(g_unlink(t.manifest().c_str()), 0);
   ASSERT_EQ(symlink("/dev/zero", t.manifest().c_str()), 0);
-  expectBoth(t.dir, t.manifest() +
-                        ": the model manifest is a character device, not a regular file; model files must be "
-                        "plain files (copy the data into one); point at a directory made by miketalk-model build");
+  expectBoth(t.dir,
+             t.manifest() +
+                 ": the model manifest is a character device, not a regular file; model files must be "
+                 "plain files (copy the data into one); point at a directory made by miketalk-model build");
 }
 
 TEST(ModelErrors, OversizedModelFileIsRefusedBeforeItIsRead) {
@@ -162,8 +168,9 @@ TEST(ModelErrors, OversizedModelFileIsRefusedBeforeItIsRead) {
   t.build();
   // A phone map of 1 MiB + 1 byte: its bound is 1 MiB.
   writeText(t.file("test.phonemap"), std::string((1u << 20) + 1, ';'));
-  expectBoth(t.dir, t.file("test.phonemap") +
-                        ": the phone map is 1048577 bytes, larger than the 1048576 bytes such a file may have");
+  expectBoth(t.dir,
+             t.file("test.phonemap") +
+                 ": the phone map is 1048577 bytes, larger than the 1048576 bytes such a file may have");
 }
 
 TEST(ModelErrors, MissingImage) {
@@ -186,8 +193,8 @@ TEST(ModelErrors, ImageChangedAfterBuild) {
   const std::string sha = t.getManifest("sha256", "images").substr(65, 12);
   const std::vector<uint8_t> other = png(testing_model::texturedFace(cv::Size(96, 64), 1.0, 99));
   writeText(t.file("01-b.png"), std::string(other.begin(), other.end()));
-  expectBoth(t.dir, t.file("01-b.png") + ": viseme image of 'b' fails its SHA-256 check (the manifest says " + sha +
-                        "..., the file has " + sha256Hex(other).substr(0, 12) +
+  expectBoth(t.dir, t.file("01-b.png") + ": viseme image of 'b' fails its SHA-256 check (the manifest says " +
+                        sha + "..., the file has " + sha256Hex(other).substr(0, 12) +
                         "...); the file was changed after the model was built: rebuild the model");
 }
 
@@ -195,9 +202,10 @@ TEST(ModelErrors, ImageOfAnotherSize) {
   TempModel t;
   t.build();
   t.replaceImage(1, png(testing_model::texturedFace(cv::Size(48, 32), 0.0)));
-  expectBoth(t.dir, t.file("01-b.png") +
-                        ": viseme image of 'b' is 48x32 but the manifest says 96x64; every viseme image must have "
-                        "the model's size");
+  expectBoth(t.dir,
+             t.file("01-b.png") +
+                 ": viseme image of 'b' is 48x32 but the manifest says 96x64; every viseme image must have "
+                 "the model's size");
 }
 
 TEST(ModelErrors, PhoneMapNeedsAVisemeTheModelLacks) {
@@ -209,9 +217,10 @@ TEST(ModelErrors, PhoneMapNeedsAVisemeTheModelLacks) {
   writeText(t.file("test.phonemap"), with_c);
   const std::vector<uint8_t> bytes(with_c.begin(), with_c.end());
   t.setManifest("sha256", "phone-map", sha256Hex(bytes));
-  expectBoth(t.dir, t.manifest() +
-                        ": the model lacks viseme(s) 'c' that its phone map test.phonemap uses; add an image for "
-                        "each and rebuild the model");
+  expectBoth(t.dir,
+             t.manifest() +
+                 ": the model lacks viseme(s) 'c' that its phone map test.phonemap uses; add an image for "
+                 "each and rebuild the model");
 }
 
 TEST(ModelErrors, TruncatedFlowDatabase) {
@@ -223,9 +232,10 @@ TEST(ModelErrors, TruncatedFlowDatabase) {
                         std::to_string(db.size()) + " bytes, the file has " + std::to_string(db.size() / 2) +
                         "; rebuild the model with miketalk-model build");
   writeText(t.file("flows.mtfdb"), db.substr(0, 100));
-  expectBoth(t.dir, t.file("flows.mtfdb") +
-                        ": flow database is truncated: the file has 100 bytes, less than its 128-byte header; "
-                        "rebuild the model with miketalk-model build");
+  expectBoth(t.dir,
+             t.file("flows.mtfdb") +
+                 ": flow database is truncated: the file has 100 bytes, less than its 128-byte header; "
+                 "rebuild the model with miketalk-model build");
 }
 
 TEST(ModelErrors, BitFlipInAFlowIsCaughtWhenThatFlowIsUsed) {
@@ -257,9 +267,10 @@ TEST(ModelErrors, BitFlipInTheIndex) {
   TempModel t;
   t.build();
   flipByte(t.file("flows.mtfdb"), kFlowDatabaseHeaderSize + kFlowDatabaseEntrySize + 9);
-  expectBoth(t.dir, t.file("flows.mtfdb") +
-                        ": flow database header or index is corrupt (SHA-256 mismatch); rebuild the model with "
-                        "miketalk-model build");
+  expectBoth(t.dir,
+             t.file("flows.mtfdb") +
+                 ": flow database header or index is corrupt (SHA-256 mismatch); rebuild the model with "
+                 "miketalk-model build");
 }
 
 TEST(ModelErrors, BitFlipOutsideEveryFlowIsCaughtByVerify) {
@@ -269,7 +280,8 @@ TEST(ModelErrors, BitFlipOutsideEveryFlowIsCaughtByVerify) {
   flipByte(t.file("flows.mtfdb"), 100);  // reserved header bytes: no flow covers them
   EXPECT_EQ(loadError(t.dir), "(no error)");
   const std::string actual = sha256OfFile(t.file("flows.mtfdb"), "flow database");
-  EXPECT_EQ(verifyError(t.dir), t.file("flows.mtfdb") + ": flow database fails its SHA-256 check (the manifest says " +
+  EXPECT_EQ(verifyError(t.dir), t.file("flows.mtfdb") +
+                                    ": flow database fails its SHA-256 check (the manifest says " +
                                     sha.substr(0, 12) + "..., the file has " + actual.substr(0, 12) +
                                     "...); rebuild the model with miketalk-model build");
 }
@@ -282,20 +294,24 @@ TEST(ModelErrors, FlowDatabaseClaimingAbsurdCounts) {
   std::string db = readText(t.file("flows.mtfdb"));
   db[32] = db[33] = db[34] = char(0xff);  // flow count ~ 2^24
   writeText(t.file("flows.mtfdb"), db);
-  expectBoth(t.dir, t.file("flows.mtfdb") +
-                        ": flow database header has an impossible layout (header, index or data offsets disagree "
-                        "with the file); rebuild the model with miketalk-model build");
+  expectBoth(t.dir,
+             t.file("flows.mtfdb") +
+                 ": flow database header has an impossible layout (header, index or data offsets disagree "
+                 "with the file); rebuild the model with miketalk-model build");
 }
 
 TEST(ModelErrors, ManifestWithAbsurdDimensions) {
   TempModel t;
   t.build();
   t.setManifest("model", "width", "100000");
-  expectBoth(t.dir, t.manifest() + ": manifest [model] width is '100000'; it must be an even number from 2 to 4096");
+  expectBoth(t.dir,
+             t.manifest() + ": manifest [model] width is '100000'; it must be an even number from 2 to 4096");
   t.setManifest("model", "width", "95");
-  expectBoth(t.dir, t.manifest() + ": manifest image size 95x64 is odd; it must be an even number from 2 to 4096");
+  expectBoth(t.dir,
+             t.manifest() + ": manifest image size 95x64 is odd; it must be an even number from 2 to 4096");
   t.setManifest("model", "width", "-96");
-  expectBoth(t.dir, t.manifest() + ": manifest [model] width is '-96'; it must be an even number from 2 to 4096");
+  expectBoth(t.dir,
+             t.manifest() + ": manifest [model] width is '-96'; it must be an even number from 2 to 4096");
 }
 
 TEST(ModelErrors, ManifestWithAbsurdCounts) {
@@ -309,16 +325,18 @@ TEST(ModelErrors, ManifestWithAbsurdCounts) {
   expectBoth(t.dir, t.manifest() + ": manifest [model] images names 3 files for 4 visemes");
   t.setManifest("model", "visemes", "a;b;#");
   t.setManifest("flows", "max-displacement-01", "1;5;2");  // C_bb is the zero flow
-  expectBoth(t.dir, t.manifest() + ": manifest [flows] max-displacement-01 value '5' is not a displacement in pixels");
+  expectBoth(t.dir, t.manifest() +
+                        ": manifest [flows] max-displacement-01 value '5' is not a displacement in pixels");
 }
 
 TEST(ModelErrors, ManifestDisagreesWithTheFlowDatabase) {
   TempModel t;
   t.build();
   t.setManifest("flows", "scale", "4");
-  expectBoth(t.dir, t.file("flows.mtfdb") +
-                        ": flow database is for 96x64 images at scale 1 but the manifest says 96x64 at scale 4; "
-                        "rebuild the model with miketalk-model build");
+  expectBoth(t.dir,
+             t.file("flows.mtfdb") +
+                 ": flow database is for 96x64 images at scale 1 but the manifest says 96x64 at scale 4; "
+                 "rebuild the model with miketalk-model build");
 }
 
 TEST(ModelErrors, PathsThatLeaveTheModelDirectory) {
@@ -326,18 +344,22 @@ TEST(ModelErrors, PathsThatLeaveTheModelDirectory) {
   t.build();
   const std::string images = t.getManifest("model", "images");
   t.setManifest("model", "images", "00-a.png;../src/in-1.png;02-x23.png");
-  expectBoth(t.dir, t.manifest() +
-                        ": file name '../src/in-1.png' is not a plain file name; model files must lie directly in the "
-                        "model directory");
+  expectBoth(
+      t.dir,
+      t.manifest() +
+          ": file name '../src/in-1.png' is not a plain file name; model files must lie directly in the "
+          "model directory");
   t.setManifest("model", "images", images);
   t.setManifest("model", "flow-database", "/etc/hostname");
-  expectBoth(t.dir, t.manifest() +
-                        ": file name '/etc/hostname' is an absolute path; model files must be named relative to the "
-                        "model directory");
+  expectBoth(t.dir,
+             t.manifest() +
+                 ": file name '/etc/hostname' is an absolute path; model files must be named relative to the "
+                 "model directory");
   t.setManifest("model", "flow-database", "..");
-  expectBoth(t.dir, t.manifest() +
-                        ": file name '..' is not a plain file name; model files must lie directly in the model "
-                        "directory");
+  expectBoth(t.dir,
+             t.manifest() +
+                 ": file name '..' is not a plain file name; model files must lie directly in the model "
+                 "directory");
   t.setManifest("model", "flow-database", "flows.mtfdb");
   // A symlink to an identical file outside: the checksum would pass, the path must not.
   const std::string outside = t.root + "/outside.png";
@@ -361,30 +383,34 @@ TEST(ModelErrors, BuilderRejectsAMissingImage) {
 TEST(ModelErrors, BuilderRejectsAnUnreadableImage) {
   TempModel t;
   writeText(t.images[1].path, "garbage");
-  EXPECT_EQ(buildError(t), t.images[1].path +
-                               ": cannot decode the viseme image of 'b'; give a PNG (or another image OpenCV reads)");
+  EXPECT_EQ(buildError(t),
+            t.images[1].path +
+                ": cannot decode the viseme image of 'b'; give a PNG (or another image OpenCV reads)");
 }
 
 TEST(ModelErrors, BuilderRejectsImagesOfDifferentSizes) {
   TempModel t;
   cv::imwrite(t.images[2].path, testing_model::texturedFace(cv::Size(48, 32), 0.0));
-  EXPECT_EQ(buildError(t), t.images[2].path +
-                               ": viseme image of '#' is 48x32 but that of 'a' is 96x64; every viseme image must have "
-                               "one size");
+  EXPECT_EQ(buildError(t),
+            t.images[2].path +
+                ": viseme image of '#' is 48x32 but that of 'a' is 96x64; every viseme image must have "
+                "one size");
 }
 
 TEST(ModelErrors, BuilderRejectsAVisemeThePhoneMapNeeds) {
   TempModel t;
   t.images.pop_back();
-  EXPECT_EQ(buildError(t), t.phone_map + ": no image for viseme(s) '#' that the phone map uses; add an image for each");
+  EXPECT_EQ(buildError(t),
+            t.phone_map + ": no image for viseme(s) '#' that the phone map uses; add an image for each");
 }
 
 TEST(ModelErrors, BuilderRejectsOddSizes) {
   TempModel t;
   for (auto& in : t.images) cv::imwrite(in.path, testing_model::texturedFace(cv::Size(95, 64), 0.0));
-  EXPECT_EQ(buildError(t), t.images[0].path +
-                               ": viseme images are 95x64; a model's images need even sides of at most 4096 px, "
-                               "divisible by the flow scale 1");
+  EXPECT_EQ(buildError(t),
+            t.images[0].path +
+                ": viseme images are 95x64; a model's images need even sides of at most 4096 px, "
+                "divisible by the flow scale 1");
 }
 
 TEST(ModelErrors, VerifyChecksMaxDisplacementAgainstTheFlows) {
@@ -400,7 +426,9 @@ TEST(ModelErrors, VerifyChecksMaxDisplacementAgainstTheFlows) {
   char moves[32];
   std::snprintf(moves, sizeof moves, "%.3f", maxDisplacement(flow));
   ASSERT_STRNE(moves, "0.000");
-  EXPECT_EQ(verifyError(t.dir), t.manifest() + ": manifest [flows] max-displacement of a > b is 0.000 px but the flow moves " +
-                                    moves + " px; the manifest was edited or belongs to other flows: rebuild the model "
-                                            "with miketalk-model build");
+  EXPECT_EQ(verifyError(t.dir),
+            t.manifest() + ": manifest [flows] max-displacement of a > b is 0.000 px but the flow moves " +
+                moves +
+                " px; the manifest was edited or belongs to other flows: rebuild the model "
+                "with miketalk-model build");
 }

@@ -58,8 +58,8 @@ TEST(MorphDefaultModel, RegionPathEqualsReferenceOnRealFlows) {
 TEST(MorphDefaultModel, BeatsTheCrossDissolveAsMeasured) {
   const SyntheticTruth truth(model()->size());
   ASSERT_NO_THROW(checkModelMatchesTruth(*model(), truth));
-  const auto rows = measureMorphQuality(model(), truth, spreadPairs(allOrderedPairs(*model()), 12), {0.25, 0.5, 0.75},
-                                        MorphOptions());
+  const auto rows = measureMorphQuality(model(), truth, spreadPairs(allOrderedPairs(*model()), 12),
+                                        {0.25, 0.5, 0.75}, MorphOptions());
   ASSERT_EQ(rows.size(), 36u);
   const QualitySummary s = summarize(rows);
   // Measured (docs/morph.md, `miketalk-bench quality --pairs 12`) on the

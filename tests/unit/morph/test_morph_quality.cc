@@ -28,7 +28,8 @@ TEST(MorphOnTruth, EndpointsGiveBackTheVisemes) {
   const auto model = truth().model();
   Morpher m(model);
   cv::Mat out;
-  for (auto [from, to] : {std::pair<const char*, const char*>{"p", "aa"}, {"aa", "#"}, {"f", "oo"}, {"i", "u"}}) {
+  for (auto [from, to] :
+       {std::pair<const char*, const char*>{"p", "aa"}, {"aa", "#"}, {"f", "oo"}, {"i", "u"}}) {
     const int i = model->visemeIndex(from), j = model->visemeIndex(to);
     m.render(i, j, 0.0, out);
     EXPECT_GE(psnr(out, model->image(i)), 40.0);

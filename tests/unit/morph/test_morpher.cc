@@ -46,7 +46,9 @@ class SquareModel final : public FaceModel {
     const cv::Point d = places_[size_t(j)] - places_[size_t(i)];
     out(cv::Rect(places_[size_t(i)], cv::Size(20, 20))).setTo(cv::Scalar(d.x, d.y));
   }
-  double maxDisplacement(int i, int j) const override { return cv::norm(places_[size_t(j)] - places_[size_t(i)]); }
+  double maxDisplacement(int i, int j) const override {
+    return cv::norm(places_[size_t(j)] - places_[size_t(i)]);
+  }
 
   mutable std::atomic<int> decodes{0};
 

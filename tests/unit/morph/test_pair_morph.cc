@@ -257,9 +257,9 @@ TEST(PairMorph, RegionRestrictedEqualsFullFrameReferenceByteForByte) {
               cv::Mat fast, ref;
               r.render(pair, alpha, fast, parallel);
               referenceMorph(rc.i0, rc.i1, rc.c0, rc.c1, alpha, opt, ref);
-              ASSERT_TRUE(identical(fast, ref)) << "blob " << blob << " rule " << int(rule) << " scope " << int(scope)
-                                                << " restrict " << restrict << " alpha " << alpha << " parallel "
-                                                << parallel;
+              ASSERT_TRUE(identical(fast, ref))
+                  << "blob " << blob << " rule " << int(rule) << " scope " << int(scope) << " restrict "
+                  << restrict << " alpha " << alpha << " parallel " << parallel;
               ++cases;
             }
         }

@@ -8,8 +8,8 @@
 namespace synth = miketalk::synth;
 
 TEST(SynthArticulation, SixteenVisemesInPhoneMapOrder) {
-  const std::vector<std::string> expected = {"p", "f", "t", "w", "ch", "k", "i", "e",
-                                             "aa", "uh", "@@", "oo", "u", "w-au", "o-ou", "#"};
+  const std::vector<std::string> expected = {"p",  "f",  "t",  "w",  "ch", "k",    "i",    "e",
+                                             "aa", "uh", "@@", "oo", "u",  "w-au", "o-ou", "#"};
   EXPECT_EQ(synth::visemeNames(), expected);
   for (const auto& n : expected) EXPECT_NO_THROW(synth::visemeArticulation(n));
 }

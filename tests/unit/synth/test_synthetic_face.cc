@@ -42,7 +42,8 @@ std::string sha256(const cv::Mat& m) {
 int countInterior(const cv::Mat& ids) {
   int n = 0;
   for (int y = 0; y < ids.rows; ++y)
-    for (int x = 0; x < ids.cols; ++x) n += synth::isMouthInterior(static_cast<Surface>(ids.at<uint8_t>(y, x)));
+    for (int x = 0; x < ids.cols; ++x)
+      n += synth::isMouthInterior(static_cast<Surface>(ids.at<uint8_t>(y, x)));
   return n;
 }
 
@@ -53,8 +54,10 @@ cv::Vec2f bilinear(const cv::Mat& f, double x, double y) {
   int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
   double ax = x - ix, ay = y - iy;
   auto at = [&](int xx, int yy) { return f.at<cv::Vec2f>(yy, xx); };
-  cv::Vec2f r = at(ix, iy) * static_cast<float>((1 - ax) * (1 - ay)) + at(ix + 1, iy) * static_cast<float>(ax * (1 - ay)) +
-                at(ix, iy + 1) * static_cast<float>((1 - ax) * ay) + at(ix + 1, iy + 1) * static_cast<float>(ax * ay);
+  cv::Vec2f r = at(ix, iy) * static_cast<float>((1 - ax) * (1 - ay)) +
+                at(ix + 1, iy) * static_cast<float>(ax * (1 - ay)) +
+                at(ix, iy + 1) * static_cast<float>((1 - ax) * ay) +
+                at(ix + 1, iy + 1) * static_cast<float>(ax * ay);
   return r;
 }
 
@@ -110,7 +113,8 @@ TEST(SynthFace, RejectsBadSizes) {
     SyntheticFace f(cv::Size(384, 481));
     FAIL();
   } catch (const miketalk::Error& e) {
-    EXPECT_EQ(e.describe(), "384x481: the synthetic face needs an even width and height; round the size to even numbers");
+    EXPECT_EQ(e.describe(),
+              "384x481: the synthetic face needs an even width and height; round the size to even numbers");
   }
 }
 
@@ -293,7 +297,8 @@ TEST(SynthFace, GridRoundTripIsIdentityOnValidPixels) {
 }
 
 TEST(SynthFace, TrueFlowWarpReproducesTheTarget) {
-  const std::pair<const char*, const char*> pairs[] = {{"#", "aa"}, {"aa", "#"}, {"i", "u"}, {"f", "ch"}, {"oo", "t"}};
+  const std::pair<const char*, const char*> pairs[] = {
+      {"#", "aa"}, {"aa", "#"}, {"i", "u"}, {"f", "ch"}, {"oo", "t"}};
   for (const auto& pr : pairs) {
     cv::Mat a = render(V(pr.first)), b = render(V(pr.second));
     // Backward warp: for each pixel of b, read a where that point is in a.
@@ -301,7 +306,8 @@ TEST(SynthFace, TrueFlowWarpReproducesTheTarget) {
     face().correspondence(V(pr.second), V(pr.first), fba, vba);
     cv::Mat map(fba.size(), CV_32FC2);
     for (int y = 0; y < map.rows; ++y)
-      for (int x = 0; x < map.cols; ++x) map.at<cv::Vec2f>(y, x) = fba.at<cv::Vec2f>(y, x) + cv::Vec2f(float(x), float(y));
+      for (int x = 0; x < map.cols; ++x)
+        map.at<cv::Vec2f>(y, x) = fba.at<cv::Vec2f>(y, x) + cv::Vec2f(float(x), float(y));
     cv::Mat warped;
     cv::remap(a, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     double psnr = maskedPsnr(warped, b, vba);

@@ -13,7 +13,9 @@ using miketalk::planFrames;
 namespace {
 
 // sil [0,200) A [200,400) B [400,800) sil [800,1000): targets at 100, 300, 600, 900.
-miketalk::UtteranceTimeline fourPhones() { return timeline({{"sil", 200}, {"A", 200}, {"B", 400}, {"sil", 200}}); }
+miketalk::UtteranceTimeline fourPhones() {
+  return timeline({{"sil", 200}, {"A", 200}, {"B", 400}, {"sil", 200}});
+}
 
 struct Expected {
   int from, to;
@@ -103,9 +105,9 @@ TEST(FramePlan, LongUtteranceTimesStayExact) {
   u.samples = int64_t{48000} * 36000;
   u.phones = {{"sil", 0, int64_t{36000} * 1000000000}};
   const auto plan = planFrames(u, toyMap(), nullptr, settings(30000, 1001, 0.0));
-  EXPECT_EQ(plan.frames.size(), 1078922u);  // ceil(36000 * 30000 / 1001)
+  EXPECT_EQ(plan.frames.size(), 1078922u);               // ceil(36000 * 30000 / 1001)
   EXPECT_EQ(plan.frameTimeNs(1078921), 35999997366666);  // floor(1078921 * 1001e9 / 30000)
-  EXPECT_EQ(plan.frameSample(1078921), 1727999873);   // floor(1078921 * 48000 * 1001 / 30000)
+  EXPECT_EQ(plan.frameSample(1078921), 1727999873);      // floor(1078921 * 48000 * 1001 / 30000)
 }
 
 TEST(FramePlan, OversampledTransitionsGetFramesAndAudio) {
@@ -166,7 +168,8 @@ TEST(FramePlan, MaxStretchCapsTheDisplacementRule) {
 
 TEST(FramePlan, IdentityPlanWithoutOversampling) {
   const auto map = toyMap();
-  const auto u = timeline({{"sil", 130}, {"A", 77}, {"m", 23}, {"ai", 190}, {"p", 41}, {"B", 99}, {"sil", 87}});
+  const auto u =
+      timeline({{"sil", 130}, {"A", 77}, {"m", 23}, {"ai", 190}, {"p", 41}, {"B", 99}, {"sil", 87}});
   const auto plan = planFrames(u, map, constantDisplacement(50.0), settings(30, 1, 0.0));
   EXPECT_EQ(plan.output_samples, u.samples);
   for (const auto& s : plan.segments) {
@@ -302,9 +305,9 @@ TEST(RadioMap, HelloWorldTargets) {
   miketalk::UtteranceTimeline u;
   u.phone_set = "radio";
   u.sample_rate = 16000;
-  const std::vector<std::pair<std::string, int>> phones = {
-      {"pau", 200}, {"hh", 60}, {"ax", 50}, {"l", 70}, {"ow", 180}, {"w", 60},
-      {"er", 120},  {"l", 80},  {"d", 70},  {"pau", 200}};
+  const std::vector<std::pair<std::string, int>> phones = {{"pau", 200}, {"hh", 60},  {"ax", 50},  {"l", 70},
+                                                           {"ow", 180},  {"w", 60},   {"er", 120}, {"l", 80},
+                                                           {"d", 70},    {"pau", 200}};
   int64_t t = 0;
   for (const auto& [name, ms] : phones) {
     u.phones.push_back({name, t * 1000000, (t + ms) * 1000000});

@@ -36,7 +36,8 @@ TEST_F(PlanProperties, SegmentsAndFramesAddUp) {
   const auto map = toyMap();
   for (int iteration = 0; iteration < 3000; ++iteration) {
     const Case c = randomCase(rng_);
-    const auto plan = planFrames(c.utterance, map, [&](int i, int j) { return c.displacement[i][j]; }, c.settings);
+    const auto plan = planFrames(
+        c.utterance, map, [&](int i, int j) { return c.displacement[i][j]; }, c.settings);
     SCOPED_TRACE("iteration " + std::to_string(iteration));
     int64_t in = 0, out = 0;
     for (const auto& s : plan.segments) {
@@ -87,7 +88,8 @@ TEST_F(PlanProperties, NoFrameMovesMoreThanMaxDisplacement) {
   for (int iteration = 0; iteration < 3000; ++iteration) {
     Case c = randomCase(rng_);
     if (c.settings.max_displacement == 0.0) c.settings.max_displacement = 2.5;
-    const auto plan = planFrames(c.utterance, map, [&](int i, int j) { return c.displacement[i][j]; }, c.settings);
+    const auto plan = planFrames(
+        c.utterance, map, [&](int i, int j) { return c.displacement[i][j]; }, c.settings);
     SCOPED_TRACE("iteration " + std::to_string(iteration));
     const double frame_samples = static_cast<double>(plan.sample_rate) * plan.fps_d / plan.fps_n;
     for (const auto& s : plan.segments) {
@@ -101,7 +103,8 @@ TEST_F(PlanProperties, NoFrameMovesMoreThanMaxDisplacement) {
     // segment joins too; a closed-lip snap adds less than one sample's worth.
     const double limit = c.settings.max_displacement * (1.0 + 1.0 / frame_samples) + 1e-9;
     for (size_t k = 1; k < plan.frames.size(); ++k) {
-      ASSERT_LE(pathMotion(plan, plan.frames[k - 1], plan.frames[k]), limit) << "frames " << k - 1 << ", " << k;
+      ASSERT_LE(pathMotion(plan, plan.frames[k - 1], plan.frames[k]), limit)
+          << "frames " << k - 1 << ", " << k;
     }
   }
   EXPECT_GT(oversampled, 1000);  // the generator does exercise the rule
@@ -112,7 +115,8 @@ TEST_F(PlanProperties, EveryClosureIsShownByAFrame) {
   int snapped = 0, aligned = 0;
   for (int iteration = 0; iteration < 3000; ++iteration) {
     const Case c = randomCase(rng_);
-    const auto plan = planFrames(c.utterance, map, [&](int i, int j) { return c.displacement[i][j]; }, c.settings);
+    const auto plan = planFrames(
+        c.utterance, map, [&](int i, int j) { return c.displacement[i][j]; }, c.settings);
     SCOPED_TRACE("iteration " + std::to_string(iteration));
     const double frame_samples = static_cast<double>(plan.sample_rate) * plan.fps_d / plan.fps_n;
     const auto& targets = plan.targets;
@@ -124,8 +128,8 @@ TEST_F(PlanProperties, EveryClosureIsShownByAFrame) {
       // A closure of one target between other visemes is a single instant:
       // its frame is the nearest one (at most half a frame away), or, where
       // the audio may change, within one sample of it.
-      const bool alone = j > 0 && j + 1 < targets.size() && targets[j - 1].viseme != kP &&
-                         targets[j + 1].viseme != kP;
+      const bool alone =
+          j > 0 && j + 1 < targets.size() && targets[j - 1].viseme != kP && targets[j + 1].viseme != kP;
       if (!alone) continue;
       const double frame_start = static_cast<double>(k) * frame_samples;
       const double distance = std::abs(frame_start - static_cast<double>(targets[j].out_sample));
@@ -144,4 +148,3 @@ TEST_F(PlanProperties, EveryClosureIsShownByAFrame) {
   EXPECT_GT(snapped, 500);
   EXPECT_GT(aligned, 500);
 }
-

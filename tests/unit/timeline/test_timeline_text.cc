@@ -20,7 +20,8 @@ const char* kHelloLabels =
 
 TEST(TimelineText, ReadsTheFormatAndWritesItBack) {
   const std::string text =
-      "# hello\nrate 16000\nsamples 3200\nphone-set radio\n\npau 0 100000000  # silence\nhh 100000000 200000000\n";
+      "# hello\nrate 16000\nsamples 3200\nphone-set radio\n\npau 0 100000000  # silence\nhh 100000000 "
+      "200000000\n";
   const auto u = parseTimelineText(text, "t.timeline");
   EXPECT_EQ(u.sample_rate, 16000);
   EXPECT_EQ(u.samples, 3200);
@@ -37,8 +38,9 @@ TEST(TimelineText, Errors) {
   EXPECT_EQ(errorOf([] { parseTimelineText("rate 0\n", "t"); }), "t:1: expected 'rate <positive integer>'");
   EXPECT_EQ(errorOf([] { parseTimelineText("rate 16000\nsamples x\n", "t"); }),
             "t:2: expected 'samples <positive integer>'");
-  EXPECT_EQ(errorOf([] { parseTimelineText("rate 16000\nsamples 10\npau 0\n", "t"); }),
-            "t:3: expected '<phone> <start_ns> <end_ns>', 'rate <Hz>', 'samples <count>' or 'phone-set <name>'");
+  EXPECT_EQ(
+      errorOf([] { parseTimelineText("rate 16000\nsamples 10\npau 0\n", "t"); }),
+      "t:3: expected '<phone> <start_ns> <end_ns>', 'rate <Hz>', 'samples <count>' or 'phone-set <name>'");
   EXPECT_EQ(errorOf([] { parseTimelineText("rate 16000\nsamples 10\npau 0 -5\n", "t"); }),
             "t:3: phone 'pau' needs start and end as whole nanoseconds");
   EXPECT_EQ(errorOf([] { parseTimelineText("rate 16000\nsamples 10\n0.2200 100 pau\n", "t"); }),

@@ -80,9 +80,10 @@ TEST(TimelineErrors, ExactMessages) {
 
   bad = u;
   bad.phones[1].start_ns = 120000000;  // gap after phone 0
-  EXPECT_EQ(planError(bad),
-            "utterance 7: phone 1 ('A') starts at 120000000 ns but phone 0 ('sil') ends at 100000000 ns: a gap "
-            "of 20000000 ns; phones must be contiguous");
+  EXPECT_EQ(
+      planError(bad),
+      "utterance 7: phone 1 ('A') starts at 120000000 ns but phone 0 ('sil') ends at 100000000 ns: a gap "
+      "of 20000000 ns; phones must be contiguous");
 
   bad = u;
   bad.phones[1].start_ns = 90000000;  // overlap
@@ -133,9 +134,10 @@ TEST(SettingsErrors, ExactMessages) {
   EXPECT_EQ(errorOf([&] { planFrames(u, map, nullptr, settings(30, 1, 3.0)); }),
             "frame plan settings: oversampling needs the model's maximal displacements but none were given; "
             "pass a MaxDisplacementFn or set max-displacement to 0");
-  EXPECT_EQ(errorOf([&] { planFrames(u, map, constantDisplacement(-2.0), settings(30, 1, 3.0)); }),
-            "frame plan: the maximal displacement from viseme '#' to 'a' is -2.000000 px; it must be a finite "
-            "number >= 0 (check the model's flow statistics)");
+  EXPECT_EQ(
+      errorOf([&] { planFrames(u, map, constantDisplacement(-2.0), settings(30, 1, 3.0)); }),
+      "frame plan: the maximal displacement from viseme '#' to 'a' is -2.000000 px; it must be a finite "
+      "number >= 0 (check the model's flow statistics)");
 }
 
 TEST(ClosedLipVisemes, RadioBilabialsAreThePViseme) {

@@ -35,7 +35,7 @@ struct JobRun {
 };
 
 JobRun runAll(const std::string& text, const std::string& voice = "kal_diphone", double rate = 1.0,
-           uint64_t skip = 0) {
+              uint64_t skip = 0) {
   SynthesisRequest request;
   request.text = text;
   request.voice = voice;
@@ -62,7 +62,8 @@ std::vector<std::string> wordsOf(const JobRun& run) {
 
 std::vector<int16_t> allSamples(const JobRun& run) {
   std::vector<int16_t> all;
-  for (const SynthesizedUtterance& u : run.utterances) all.insert(all.end(), u.samples.begin(), u.samples.end());
+  for (const SynthesizedUtterance& u : run.utterances)
+    all.insert(all.end(), u.samples.begin(), u.samples.end());
   return all;
 }
 
@@ -115,10 +116,10 @@ std::vector<int16_t> text2wave(const std::string& text, const std::string& voice
   std::string eval = "(voice_" + voice + ")";
   const gchar* argv[] = {"text2wave", "-eval", eval.c_str(), in.c_str(), "-o", out.c_str(), nullptr};
   gint status = -1;
-  EXPECT_TRUE(g_spawn_sync(nullptr, const_cast<gchar**>(argv), nullptr,
-                           static_cast<GSpawnFlags>(G_SPAWN_SEARCH_PATH | G_SPAWN_STDOUT_TO_DEV_NULL |
-                                                    G_SPAWN_STDERR_TO_DEV_NULL),
-                           nullptr, nullptr, nullptr, nullptr, &status, nullptr));
+  EXPECT_TRUE(g_spawn_sync(
+      nullptr, const_cast<gchar**>(argv), nullptr,
+      static_cast<GSpawnFlags>(G_SPAWN_SEARCH_PATH | G_SPAWN_STDOUT_TO_DEV_NULL | G_SPAWN_STDERR_TO_DEV_NULL),
+      nullptr, nullptr, nullptr, nullptr, &status, nullptr));
   EXPECT_EQ(status, 0);
   std::vector<int16_t> samples = readWav(out);
   g_remove(in.c_str());
@@ -145,12 +146,14 @@ TEST(FestivalEngine, RefusesUnknownAndSchemeVoiceNamesListingTheInstalledOnes) {
     }
     return std::string("(no error)");
   };
-  EXPECT_EQ(message("nope"),
-            "Unknown voice \"nope\". Installed voices: cmu_us_slt_arctic_hts, kal_diphone. Set the voice to one "
-            "of them.");
-  EXPECT_EQ(message("kal_diphone) (system \"touch /tmp/x\")"),
-            "Unknown voice \"kal_diphone) (system \"touch /tmp/x\")\". Installed voices: cmu_us_slt_arctic_hts, "
-            "kal_diphone. Set the voice to one of them.");
+  EXPECT_EQ(
+      message("nope"),
+      "Unknown voice \"nope\". Installed voices: cmu_us_slt_arctic_hts, kal_diphone. Set the voice to one "
+      "of them.");
+  EXPECT_EQ(
+      message("kal_diphone) (system \"touch /tmp/x\")"),
+      "Unknown voice \"kal_diphone) (system \"touch /tmp/x\")\". Installed voices: cmu_us_slt_arctic_hts, "
+      "kal_diphone. Set the voice to one of them.");
   EXPECT_EQ(message("kal_diphone"), "(no error)");
   SynthesisRequest request{"Hello.", "voice_kal_diphone", 1.0, 0};
   EXPECT_THROW(FestivalEngine::instance().submit(request), Error);
@@ -165,7 +168,8 @@ TEST(FestivalEngine, RefusesRatesOutsideTheRangeWithTheRange) {
     }
     return std::string("(no error)");
   };
-  EXPECT_EQ(message(5), "rate: Speaking rate 5 is out of range; use a factor from 0.25 to 4 (1 is the voice's own).");
+  EXPECT_EQ(message(5),
+            "rate: Speaking rate 5 is out of range; use a factor from 0.25 to 4 (1 is the voice's own).");
   EXPECT_EQ(message(0.1),
             "rate: Speaking rate 0.1 is out of range; use a factor from 0.25 to 4 (1 is the voice's own).");
   EXPECT_EQ(message(std::nan("")),
@@ -199,7 +203,8 @@ TEST(FestivalEngine, MatchesFestivalsOwnTextToSpeechSampleForSample) {
   // Several utterances and a paragraph break; over 4 KiB so that the text is
   // fed to the chunker in more than one piece.
   std::string text;
-  for (int i = 0; i < 80; ++i) text += "The quick brown fox jumps over the lazy dog number " + std::to_string(i) + ". ";
+  for (int i = 0; i < 80; ++i)
+    text += "The quick brown fox jumps over the lazy dog number " + std::to_string(i) + ". ";
   text += "\n\nA new paragraph begins here without a full stop";
   ASSERT_GT(text.size(), 4096u);
   JobRun run = runAll(text);
@@ -261,9 +266,10 @@ TEST(FestivalEngine, EmptyAndWhitespaceTextEndWithoutUtterancesOrWarnings) {
 TEST(FestivalEngine, InvalidUtf8IsReportedAndTheValidPartSpoken) {
   JobRun run = runAll("Hello \xff\xfe world.");
   ASSERT_EQ(run.warnings.size(), 1u);
-  EXPECT_EQ(run.warnings[0],
-            "The text is not valid UTF-8: 2 invalid byte(s), the first at byte 6; they were replaced by spaces and "
-            "the rest is spoken. Pass UTF-8 text.");
+  EXPECT_EQ(
+      run.warnings[0],
+      "The text is not valid UTF-8: 2 invalid byte(s), the first at byte 6; they were replaced by spaces and "
+      "the rest is spoken. Pass UTF-8 text.");
   EXPECT_EQ(wordsOf(run), (std::vector<std::string>{"Hello", "world"}));
 }
 

@@ -30,7 +30,8 @@ TEST(FestivalUri, PlainTextAfterTheScheme) {
 }
 
 TEST(FestivalUri, Parameters) {
-  miketalk::FestivalUri u = parseFestivalUri("festival:?text=%22%29%20(system%20x)&voice=kal_diphone&rate=1.5");
+  miketalk::FestivalUri u =
+      parseFestivalUri("festival:?text=%22%29%20(system%20x)&voice=kal_diphone&rate=1.5");
   EXPECT_EQ(u.text, "\") (system x)");
   EXPECT_EQ(u.voice.value_or(""), "kal_diphone");
   EXPECT_EQ(u.rate.value_or(0), 1.5);
@@ -47,11 +48,13 @@ TEST(FestivalUri, RoundTrips) {
 TEST(FestivalUri, RejectsWithTheUriAndWhatIsWrong) {
   EXPECT_EQ(messageOf("file:///x"),
             "file:///x: Not a festival: URI; write festival:TEXT or festival:?text=TEXT&voice=NAME&rate=R.");
-  EXPECT_EQ(messageOf("festival:?text=a&pitch=2"),
-            "festival:?text=a&pitch=2: The URI has an unknown parameter \"pitch\"; festival: URIs take text, voice "
-            "and rate.");
-  EXPECT_EQ(messageOf("festival:?rate=fast"),
-            "festival:?rate=fast: The URI's rate \"fast\" is not a number; give a speaking-rate factor like 1.5.");
+  EXPECT_EQ(
+      messageOf("festival:?text=a&pitch=2"),
+      "festival:?text=a&pitch=2: The URI has an unknown parameter \"pitch\"; festival: URIs take text, voice "
+      "and rate.");
+  EXPECT_EQ(
+      messageOf("festival:?rate=fast"),
+      "festival:?rate=fast: The URI's rate \"fast\" is not a number; give a speaking-rate factor like 1.5.");
   EXPECT_EQ(messageOf("festival:?rate=9"),
             "rate: Speaking rate 9 is out of range; use a factor from 0.25 to 4 (1 is the voice's own).");
   EXPECT_EQ(messageOf("festival:%zz"),

@@ -63,10 +63,12 @@ TEST(TimelineBuilder, RejectsWhatCannotBeTimed) {
     }
     return std::string("(no error)");
   };
-  EXPECT_EQ(message({}, {}, 16000, 10),
-            "10 samples: Festival returned audio without any segment to time it; the utterance cannot be timed.");
-  EXPECT_EQ(message({{"a", 1}}, {}, 0, 10),
-            "sample rate 0: The utterance's sample rate must be positive; Festival returned a wave without one.");
+  EXPECT_EQ(
+      message({}, {}, 16000, 10),
+      "10 samples: Festival returned audio without any segment to time it; the utterance cannot be timed.");
+  EXPECT_EQ(
+      message({{"a", 1}}, {}, 0, 10),
+      "sample rate 0: The utterance's sample rate must be positive; Festival returned a wave without one.");
   EXPECT_EQ(message({{"a", 1}}, {{"w", 0, 1}}, 10, 10),
             "word \"w\" segments 0..1 of 1: A word's segments are outside the utterance's segments.");
   EXPECT_EQ(message({}, {}, 16000, 0), "(no error)");
