@@ -40,6 +40,9 @@ class VisMorphAudioOut {
   GstPad* pad_;  // not owned: the element owns its pads
   std::function<GstFlowReturn(GstPad*, GstFlowReturn)> combine_;
   PadTaskQueue queue_;
+
+ public:
+  PadTaskQueue& taskQueue() { return queue_; }
 };
 
 }  // namespace miketalk

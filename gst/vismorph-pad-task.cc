@@ -24,11 +24,6 @@ void freeItem(gpointer data) {
   delete item;
 }
 
-gboolean queueFull(GstDataQueue*, guint visible, guint, guint64, gpointer checkdata) {
-  const guint max = *static_cast<const guint*>(checkdata);
-  return max > 0 && visible >= max;
-}
-
 }  // namespace
 
 PadTaskQueue::PadTaskQueue(GstElement* element, GstPad* pad, guint max_jobs, Hooks hooks)
@@ -36,7 +31,7 @@ PadTaskQueue::PadTaskQueue(GstElement* element, GstPad* pad, guint max_jobs, Hoo
       pad_(pad),
       hooks_(std::move(hooks)),
       max_jobs_(max_jobs),
-      queue_(gst_data_queue_new(queueFull, nullptr, nullptr, &max_jobs_)) {
+      queue_(gst_data_queue_new(isFull, nullptr, drained, this)) {
   gst_data_queue_set_flushing(queue_, TRUE);
   g_mutex_init(&sticky_lock_);
 }
@@ -138,6 +133,24 @@ guint PadTaskQueue::queuedBytes() {
   GstDataQueueSize level;
   gst_data_queue_get_level(queue_, &level);
   return level.bytes;
+}
+
+gboolean PadTaskQueue::isFull(GstDataQueue*, guint visible, guint, guint64, gpointer self) {
+  auto* q = static_cast<PadTaskQueue*>(self);
+  if (q->max_jobs_ == 0 || visible < q->max_jobs_) return FALSE;
+  // Lock order: this queue's lock (held here), then the partner's.
+  return q->starved_partner_ == nullptr || !gst_data_queue_is_empty(q->starved_partner_->queue_);
+}
+
+// Called by gst_data_queue_pop without this queue's lock when it finds it empty.
+void PadTaskQueue::drained(GstDataQueue*, gpointer self) {
+  auto* q = static_cast<PadTaskQueue*>(self);
+  if (q->wake_on_drain_ != nullptr) gst_data_queue_limits_changed(q->wake_on_drain_->queue_);
+}
+
+void PadTaskQueue::liftLimitWhileStarved(PadTaskQueue* partner) {
+  starved_partner_ = partner;
+  partner->wake_on_drain_ = this;
 }
 
 // A GstTaskFunction: nothing thrown by a hook may cross into GStreamer.

@@ -60,8 +60,18 @@ class PadTaskQueue {
   // Bytes of data waiting in the queue (for debugging and tests).
   guint queuedBytes();
 
+  // This queue's max_jobs stops holding while `partner`'s queue is empty, and
+  // `partner` draining wakes a queueJob() blocked here. Why (multiqueue's
+  // rule): in PAUSED a sink waits for one buffer to preroll; if this queue is
+  // full behind a prerolled sink and the partner's sink still waits for data,
+  // the streaming thread blocked here can never feed it. Call before
+  // activation; `partner` must outlive this queue's use.
+  void liftLimitWhileStarved(PadTaskQueue* partner);
+
  private:
   static void loop(gpointer user_data);
+  static gboolean isFull(GstDataQueue*, guint visible, guint, guint64, gpointer self);
+  static void drained(GstDataQueue*, gpointer self);
   void step();
   void queueItem(GstMiniObject* object, std::unique_ptr<PadTaskJob> job, guint size, GstClockTime duration,
                  bool visible);
@@ -72,6 +82,8 @@ class PadTaskQueue {
   GstPad* pad_;
   Hooks hooks_;
   guint max_jobs_;
+  PadTaskQueue* starved_partner_ = nullptr;  // its emptiness lifts max_jobs_
+  PadTaskQueue* wake_on_drain_ = nullptr;    // woken when this queue runs empty
   GstDataQueue* queue_;
   // sticky_lock_: the last stream-start and caps queued (the streaming thread
   // writes them, flushStop reads them).

@@ -164,6 +164,9 @@ class VisMorphVideoOut {
 
   // Last: its task uses everything above, and stops first when destroyed.
   PadTaskQueue queue_;
+
+ public:
+  PadTaskQueue& taskQueue() { return queue_; }
 };
 
 }  // namespace miketalk

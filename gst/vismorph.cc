@@ -1365,6 +1365,8 @@ static void gst_vismorph_init(GstVisMorph* self) {
   p->audio = std::make_unique<miketalk::VisMorphAudioOut>(
       GST_ELEMENT(self), self->audiopad,
       [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
+  // The voice's sink must never starve behind a full video queue (prerolling in PAUSED).
+  p->video->taskQueue().liftLimitWhileStarved(&p->audio->taskQueue());
 }
 
 namespace miketalk {
