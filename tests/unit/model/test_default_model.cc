@@ -104,6 +104,9 @@ TEST(DefaultModel, ResidentMemoryGrowsWithTheFlowsUsed) {
     const std::string path = defaultModelDir() + "/flows.mtfdb";
     const int fd = open(path.c_str(), O_RDONLY);
     ASSERT_GE(fd, 0) << path;
+    // Dirty pages cannot be dropped: a database the build wrote seconds ago
+    // is still being written back, so write it back first.
+    fdatasync(fd);
     posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
     close(fd);
   }
