@@ -75,7 +75,12 @@ int main() {
       w.u64(id);
       w.str(job.words[id]);
       writeFrame(1, HelperMessage::kSynthesizing, w.bytes());
-      if (job.words[id] == "crash") raise(SIGSEGV);
+      if (job.words[id] == "crash") {
+        // The default action, not a sanitizer's handler (which would turn
+        // the crash into an abort): die of SIGSEGV as Festival does.
+        signal(SIGSEGV, SIG_DFL);
+        raise(SIGSEGV);
+      }
       while (job.words[id] == "hang") pause();
       SynthesizedUtterance u;
       u.timeline.id = id;
