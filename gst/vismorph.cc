@@ -1319,8 +1319,9 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
       element_class, "MikeTalk viseme morpher", "Converter/Video/Audio",
       "Turns speech audio and its miketalk/utterance phone timeline into a lip-synced talking-face video "
       "(Ezzat & Poggio 1998): morphs between the face model's viseme images along their optical flow, one "
-      "frame per 1/framerate of the audio, and puts the audio, lengthened where large mouth motion needed "
-      "more frames, on its `audio` pad. Example: gst-launch-1.0 festivalsrc text=\"Hello world\" ! vismorph "
+      "frame per 1/framerate of the audio, and puts the audio on its `audio` pad (at its own pace; "
+      "lengthened only in the paper's mode, max-displacement > 0). Example: gst-launch-1.0 festivalsrc "
+      "text=\"Hello world\" ! vismorph "
       "name=v ! x264enc ! mp4mux name=m ! filesink location=out.mp4 v.audio ! audioconvert ! audioresample ! "
       "avenc_aac ! m.",
       "gst-miketalk developers");
