@@ -22,8 +22,10 @@
 #include <string>
 #include <vector>
 
+#include "face/face_state.h"
 #include "morph/changed_bands.h"
 #include "morph/exposure_average.h"
+#include "morph/multi_morph.h"
 #include "vismorph-pad-task.h"
 
 namespace miketalk {
@@ -38,6 +40,13 @@ struct FrameJob {
   GstClockTime pts = 0;
   GstClockTime duration = 0;
   std::vector<MorphSample> exposure;
+  // Coarticulation (issue 10): when not empty, the frame is this convex
+  // blend of up to morph::kMaxBlend visemes (phone map indices) instead of
+  // from -> to at alpha.
+  std::vector<morph::VisemeWeight> blend;
+  // Blinks, brows, gaze and head motion over the mouth (issue 11); at rest:
+  // the mouth frame unchanged.
+  face::FaceState face;
 };
 
 class VisMorphVideoOut {
