@@ -1,27 +1,35 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
-// festivalsrc: GstBaseSrc glue over miketalk::FestivalEngine. No synthesis
-// or timeline arithmetic lives here (lib/tts does both); this file turns
-// utterances into sample-exact buffers, events, messages, seeks and queries.
+// festivalsrc: GstBaseSrc glue over miketalk::FestivalEngine. No synthesis,
+// scheduling or timeline arithmetic lives here (lib/tts does them: the
+// engine, the live schedule, the utterance log); this file turns utterances
+// into sample-exact buffers, events, messages, seeks and queries.
+//
+// State (DESIGN.md, "Threads and state"): Settings (the properties, under
+// the object lock), Shared (what other threads read or interrupt, under
+// FestivalSrcImpl::shared_lock), and the per-stream State (the src pad's
+// stream lock), reset by assigning a fresh value in resetState() only. Every
+// entry point from GStreamer and GLib runs its body through callGuarded
+// (gst/callback-guard.h): no C++ exception crosses into C.
 #include "festivalsrc.h"
 
 #include <gst/audio/audio.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstring>
-#include <deque>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "callback-guard.h"
 #include "common/error.h"
+#include "locks.h"
 #include "timeline-event.h"
-#include "timeline/lead_in.h"
+#include "timeline/integer_time.h"
 #include "tts/festival_engine.h"
 #include "tts/festival_uri.h"
 #include "tts/live_queue.h"
+#include "tts/live_schedule.h"
 #include "tts/markup_text.h"
 #include "tts/utterance_log.h"
 #include "tts/voice_directory.h"
@@ -30,6 +38,9 @@ GST_DEBUG_CATEGORY_STATIC(festivalsrc_debug);
 #define GST_CAT_DEFAULT festivalsrc_debug
 
 namespace {
+
+using miketalk::MutexGuard;
+using miketalk::ObjectLockGuard;
 
 constexpr double kDefaultRate = 1.0;
 constexpr gboolean kDefaultIsLive = FALSE;
@@ -67,102 +78,98 @@ guint g_signals[N_SIGNALS];
 // which a running live stream reads from here, under the object lock).
 struct Settings {
   std::string text;
-  std::string voice;
+  std::string voice = kAutoVoice;
   double rate = kDefaultRate;
   bool is_live = kDefaultIsLive;
   guint latency_ms = kDefaultLatencyMs;
   bool silence_timeline = true;
 };
 
-// Live mode: one text of the LiveQueue on its way out, with its Festival job.
-struct LiveItem {
-  miketalk::LiveSpeech speech;
-  std::shared_ptr<miketalk::SynthesisJob> job;
-  bool started = false;  // its first sample went out (speak-start posted)
+// Owners of what create() makes for the buffer probe, so that dropping the
+// State frees them.
+struct EventUnref {
+  void operator()(GstEvent* e) const { gst_event_unref(e); }
+};
+struct StructureFree {
+  void operator()(GstStructure* s) const { gst_structure_free(s); }
+};
+using EventPtr = std::unique_ptr<GstEvent, EventUnref>;
+using StructurePtr = std::unique_ptr<GstStructure, StructureFree>;
+
+// Shared with the threads that do not hold the stream lock: unlock() and
+// unlock_stop() (they interrupt the job and the clock wait), queries and
+// is_seekable. FestivalSrcImpl::shared_lock guards every field.
+struct Shared {
+  std::shared_ptr<miketalk::SynthesisJob> job;  // the non-live stream's
+  bool flushing = false;                        // between unlock() and unlock_stop()
+  GstClockID clock_id = nullptr;                // live create()'s clock wait, unscheduled by unlock()
+  bool stream_is_live = false;                  // the running stream's mode (is_seekable, LATENCY)
+  bool duration_known = false;
+  GstClockTime duration = GST_CLOCK_TIME_NONE;
 };
 
-// Live streaming state: create() only (stream lock); reset by start()/stop().
-struct LiveStream {
-  bool have_origin = false;
-  GstClockTime origin = 0;           // running time of stream sample 0
-  std::optional<LiveItem> active;    // being spoken (or waiting for its time)
-  std::optional<LiveItem> prepared;  // the next text, synthesising while `active` speaks
-  uint64_t next_event_id = 0;        // id of the next miketalk/utterance event (silence and speech)
-  std::string phone_set;             // of the voice, for the silence timeline
-};
+// Per-stream state: the src pad's stream lock (create(), do_seek() and the
+// buffer probe all run under it). start() and stop() (no streaming thread
+// then) replace it whole, in resetState().
+struct State {
+  Settings settings;             // the copy start() took, the voice resolved
+  int sample_rate = 0;           // non-live: 0 until the first utterance says it
+  miketalk::UtteranceLog known;  // non-live: every utterance seen so far, in stream order
 
-// Streaming state: reset by start() and stop() (under the object lock, no
-// streaming thread running); otherwise touched only with the pad's stream
-// lock held (create(), do_seek() and the buffer probe all run under it),
-// except where a field says otherwise.
-struct Streaming {
-  Settings settings;    // the copy start() took; is_live is also read under the object lock (is_seekable)
-  int sample_rate = 0;  // 0 until the first utterance says it
-  miketalk::UtteranceLog known;  // every utterance seen so far, in stream order
-
+  // Non-live.
   bool restart_pending = true;  // do_seek() asked to (re)start at restart_ns
   GstClockTime restart_ns = 0;
   int64_t drop_before = 0;        // stream sample offset of the seek point: earlier samples are not output
   bool drop_before_known = true;  // false while a seek point waits for the sample rate
-
-  int64_t next_start = 0;  // stream offset the job's next utterance starts at
-  int64_t job_base = 0;    // stream offset of the job's first utterance
+  int64_t next_start = 0;         // stream offset the job's next utterance starts at
+  int64_t job_base = 0;           // stream offset of the job's first utterance
   std::optional<miketalk::SynthesizedUtterance> current;
   int64_t current_start = 0;  // stream offset of current's first sample
   int64_t current_pos = 0;    // next sample of current to output
   bool event_due = false;     // current's event goes out before its next buffer
 
-  // Set by create(), taken by the buffer probe just before the buffer it
-  // belongs to (after the segment GstBaseSrc pushes): the event and message.
-  GstEvent* pending_event = nullptr;
-  GstStructure* pending_message = nullptr;
-  std::vector<GstStructure*> pending_live_messages;  // speak-start / speak-end, posted with the buffer
+  // Live mode: the schedule (it holds the texts in hand).
+  std::unique_ptr<miketalk::LiveSchedule> live;
 
-  bool duration_known = false;
-  GstClockTime duration = GST_CLOCK_TIME_NONE;  // also read by query(): guarded by the object lock
+  // Set by create(), taken by the buffer probe just before the buffer they
+  // belong to (after the segment GstBaseSrc pushes): the event, its message
+  // and the live speak-start / speak-end messages.
+  EventPtr pending_event;
+  StructurePtr pending_message;
+  std::vector<StructurePtr> pending_live_messages;
 };
 
-// The element's C++ state, made in instance_init and destroyed in finalize
-// as one object; the instance's pointers below name its parts (and say which
-// lock guards each).
-struct FestivalSrcParts {
-  Settings settings;
-  Streaming streaming;
-  std::mutex job_mutex;
-  std::shared_ptr<miketalk::SynthesisJob> job;
-  miketalk::LiveQueue live_queue;
-  LiveStream live;
-  std::atomic<unsigned> in_flight{0};
-  std::atomic<bool> cancel_requested{false};
-  GstSegment text_segment;
+// The optional request sink pad `text` (timed text): `pad` under the object
+// lock; segment and is_markup under that pad's stream lock.
+struct TextPad {
+  TextPad() { gst_segment_init(&segment, GST_FORMAT_TIME); }
+  GstPad* pad = nullptr;
+  GstSegment segment;
+  bool is_markup = false;
+};
+
+// The element's C++ part, made in instance_init and deleted in finalize.
+// Members are destroyed in reverse order: the State's live schedule tells
+// the queue about the texts it drops, so the queue comes before it.
+struct FestivalSrcImpl {
+  FestivalSrcImpl() { g_mutex_init(&shared_lock); }
+  ~FestivalSrcImpl() { g_mutex_clear(&shared_lock); }
+  FestivalSrcImpl(const FestivalSrcImpl&) = delete;
+  FestivalSrcImpl& operator=(const FestivalSrcImpl&) = delete;
+
+  Settings settings;  // object lock
+  GMutex shared_lock;
+  Shared shared;                   // shared_lock
+  miketalk::LiveQueue live_queue;  // thread-safe itself (speak, speak-at, text, cancel, queued)
+  State state;                     // the src pad's stream lock
+  TextPad text;
 };
 
 }  // namespace
 
 struct _GstFestivalSrc {
   GstBaseSrc parent;
-  FestivalSrcParts* parts;  // owns everything the pointers below point at
-
-  Settings* settings;    // object lock
-  Streaming* streaming;  // stream lock (see Streaming)
-  // The job, shared with unlock()/unlock_stop(), which run on other threads
-  // without the stream lock: guarded by job_mutex, as is `flushing`.
-  std::mutex* job_mutex;
-  std::shared_ptr<miketalk::SynthesisJob>* job;
-  bool flushing;
-  GstClockID clock_id;  // live create()'s clock wait, unscheduled by unlock(): job_mutex
-
-  // Live mode. The queue is thread-safe itself (speak, speak-at, text).
-  miketalk::LiveQueue* live_queue;
-  LiveStream* live;                     // stream lock, like Streaming
-  std::atomic<unsigned>* in_flight;     // texts taken from the queue and not finished (0..2)
-  std::atomic<bool>* cancel_requested;  // set by `cancel`, taken by create()
-
-  // The optional request sink pad `text` (timed text): the pad itself under
-  // the object lock; its segment and caps under that pad's stream lock.
-  GstPad* text_pad;
-  GstSegment* text_segment;
-  bool text_is_markup;
+  FestivalSrcImpl* impl;
 };
 
 static void festivalUriHandlerInit(gpointer iface, gpointer data);
@@ -196,7 +203,7 @@ std::string joined(const std::vector<std::string>& names) {
 std::string installedVoices() { return joined(miketalk::installedVoices()); }
 
 GstClockTime samplesToTime(int64_t samples, int rate) {
-  return gst_util_uint64_scale_int(static_cast<guint64>(samples), GST_SECOND, rate);
+  return static_cast<GstClockTime>(miketalk::samplesToNs(samples, rate));
 }
 
 GstCaps* capsForRate(int rate) {
@@ -205,88 +212,104 @@ GstCaps* capsForRate(int rate) {
                              1, nullptr);
 }
 
+// The one place the per-stream state is reset (start() and stop(), no
+// streaming thread running): by a fresh value. What other threads read of
+// the stream goes with it.
+void resetState(GstFestivalSrc* self, State fresh) {
+  FestivalSrcImpl* p = self->impl;
+  {
+    MutexGuard lock(&p->shared_lock);
+    p->shared.stream_is_live = fresh.settings.is_live;
+    p->shared.duration_known = false;
+    p->shared.duration = GST_CLOCK_TIME_NONE;
+  }
+  p->state = std::move(fresh);
+}
+
 void setJob(GstFestivalSrc* self, std::shared_ptr<miketalk::SynthesisJob> job) {
   std::shared_ptr<miketalk::SynthesisJob> old;
   {
-    std::lock_guard<std::mutex> lock(*self->job_mutex);
-    old = std::move(*self->job);
-    *self->job = job;
-    if (job && self->flushing) job->interrupt();
+    MutexGuard lock(&self->impl->shared_lock);
+    old = std::move(self->impl->shared.job);
+    self->impl->shared.job = job;
+    if (job && self->impl->shared.flushing) job->interrupt();
   }
   // Nobody wants the old job's text any more: the engine drops it at once.
   if (old) old->cancel();
 }
 
 std::shared_ptr<miketalk::SynthesisJob> currentJob(GstFestivalSrc* self) {
-  std::lock_guard<std::mutex> lock(*self->job_mutex);
-  return *self->job;
+  MutexGuard lock(&self->impl->shared_lock);
+  return self->impl->shared.job;
 }
 
-void clearPending(Streaming* st) {
-  if (st->pending_event) gst_event_unref(st->pending_event);
-  if (st->pending_message) gst_structure_free(st->pending_message);
-  for (GstStructure* m : st->pending_live_messages) gst_structure_free(m);
-  st->pending_live_messages.clear();
-  st->pending_event = nullptr;
-  st->pending_message = nullptr;
+void clearPending(State& st) {
+  st.pending_event.reset();
+  st.pending_message.reset();
+  st.pending_live_messages.clear();
+}
+
+void postElementMessage(GstFestivalSrc* self, StructurePtr s) {
+  gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), s.release()));
 }
 
 // Sends the utterance event (and posts its message) right before the buffer
 // create() made for the utterance's first output sample. GstBaseSrc pushes
 // the segment between create() and this point, so the order downstream is
 // stream-start, caps, segment, miketalk/utterance, buffer.
+GstPadProbeReturn beforeBufferImpl(GstPad* pad, GstFestivalSrc* self) {
+  State& st = self->impl->state;
+  // speak-end of the text before, then speak-start, then the utterance.
+  std::vector<StructurePtr> live_messages = std::move(st.pending_live_messages);
+  st.pending_live_messages.clear();
+  for (StructurePtr& m : live_messages) postElementMessage(self, std::move(m));
+  if (!st.pending_event) return GST_PAD_PROBE_OK;
+  EventPtr event = std::move(st.pending_event);
+  StructurePtr message = std::move(st.pending_message);
+  gst_pad_push_event(pad, event.release());
+  if (message) postElementMessage(self, std::move(message));
+  return GST_PAD_PROBE_OK;
+}
+
 GstPadProbeReturn beforeBuffer(GstPad* pad, GstPadProbeInfo*, gpointer user_data) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(user_data);
-  Streaming* st = self->streaming;
-  // speak-end of the text before, then speak-start, then the utterance.
-  std::vector<GstStructure*> live_messages = std::move(st->pending_live_messages);
-  st->pending_live_messages.clear();
-  for (GstStructure* m : live_messages)
-    gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), m));
-  if (st->pending_event == nullptr) return GST_PAD_PROBE_OK;
-  GstEvent* event = st->pending_event;
-  GstStructure* message = st->pending_message;
-  st->pending_event = nullptr;
-  st->pending_message = nullptr;
-  gst_pad_push_event(pad, event);
-  if (message)
-    gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), message));
-  return GST_PAD_PROBE_OK;
+  return miketalk::callGuarded(GST_ELEMENT(self), "festivalsrc's buffer probe", GST_PAD_PROBE_OK,
+                               [&] { return beforeBufferImpl(pad, self); });
 }
 
 // Stream offset of the seek point once the sample rate is known: the first
 // sample whose time is not before it.
 int64_t seekSample(GstClockTime ns, int rate) {
-  return static_cast<int64_t>(gst_util_uint64_scale_int_ceil(ns, rate, GST_SECOND));
+  return miketalk::scaleCeil(static_cast<int64_t>(ns), rate, miketalk::kNsPerSecond);
 }
 
-// Starts a job at the utterance holding st->drop_before (or after the last
+// Starts a job at the utterance holding st.drop_before (or after the last
 // known one when the seek point lies beyond what is known).
 void restart(GstFestivalSrc* self) {
-  Streaming* st = self->streaming;
-  st->restart_pending = false;
-  st->current.reset();
-  st->event_due = false;
+  State& st = self->impl->state;
+  st.restart_pending = false;
+  st.current.reset();
+  st.event_due = false;
   clearPending(st);
-  st->drop_before_known = st->sample_rate > 0 || st->restart_ns == 0;
-  st->drop_before = st->sample_rate > 0 ? seekSample(st->restart_ns, st->sample_rate) : 0;
+  st.drop_before_known = st.sample_rate > 0 || st.restart_ns == 0;
+  st.drop_before = st.sample_rate > 0 ? seekSample(st.restart_ns, st.sample_rate) : 0;
 
   const miketalk::RestartPoint point =
-      st->known.restartAt(st->drop_before_known ? std::optional<int64_t>(st->drop_before) : std::nullopt);
+      st.known.restartAt(st.drop_before_known ? std::optional<int64_t>(st.drop_before) : std::nullopt);
   const uint64_t skip = point.skip;
   const int64_t start = point.start;
-  st->next_start = start;
-  st->job_base = start;
+  st.next_start = start;
+  st.job_base = start;
 
   miketalk::SynthesisRequest request;
-  request.text = st->settings.text;
-  request.voice = st->settings.voice;
-  request.rate = st->settings.rate;
+  request.text = st.settings.text;
+  request.voice = st.settings.voice;
+  request.rate = st.settings.rate;
   request.skip_utterances = skip;
   GST_DEBUG_OBJECT(self,
                    "starting at %" GST_TIME_FORMAT ": utterance %" G_GUINT64_FORMAT
                    " (stream sample %" G_GINT64_FORMAT ")",
-                   GST_TIME_ARGS(st->restart_ns), skip, start);
+                   GST_TIME_ARGS(st.restart_ns), skip, start);
   setJob(self, miketalk::FestivalEngine::instance().submit(request));
 }
 
@@ -297,23 +320,27 @@ void postWarnings(GstFestivalSrc* self, miketalk::SynthesisJob& job) {
 }
 
 void updateDuration(GstFestivalSrc* self, miketalk::SynthesisJob& job) {
-  Streaming* st = self->streaming;
-  if (st->duration_known || st->sample_rate <= 0) return;
+  State& st = self->impl->state;
+  {
+    MutexGuard lock(&self->impl->shared_lock);
+    if (self->impl->shared.duration_known || st.sample_rate <= 0) return;
+  }
   std::optional<int64_t> total = job.totalSamples();
   if (!total) return;
-  GstClockTime duration = samplesToTime(st->job_base + *total, st->sample_rate);
-  GST_OBJECT_LOCK(self);
-  st->duration = duration;
-  st->duration_known = true;
-  GST_OBJECT_UNLOCK(self);
+  GstClockTime duration = samplesToTime(st.job_base + *total, st.sample_rate);
+  {
+    MutexGuard lock(&self->impl->shared_lock);
+    self->impl->shared.duration = duration;
+    self->impl->shared.duration_known = true;
+  }
   GST_DEBUG_OBJECT(self, "duration %" GST_TIME_FORMAT, GST_TIME_ARGS(duration));
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_duration_changed(GST_OBJECT(self)));
 }
 
 // Takes utterances from the job until one has samples to output. Returns
-// GST_FLOW_OK with st->current set, or the flow return to give GstBaseSrc.
+// GST_FLOW_OK with st.current set, or the flow return to give GstBaseSrc.
 GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
-  Streaming* st = self->streaming;
+  State& st = self->impl->state;
   for (;;) {
     std::shared_ptr<miketalk::SynthesisJob> job = currentJob(self);
     if (!job) return GST_FLOW_FLUSHING;
@@ -327,7 +354,7 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
       case miketalk::SynthesisJob::Next::kError:
         GST_ELEMENT_ERROR(
             self, LIBRARY, FAILED, ("%s", job->error().c_str()),
-            ("Festival synthesis for %s, voice %s", GST_OBJECT_NAME(self), st->settings.voice.c_str()));
+            ("Festival synthesis for %s, voice %s", GST_OBJECT_NAME(self), st.settings.voice.c_str()));
         return GST_FLOW_ERROR;
       case miketalk::SynthesisJob::Next::kEnd:
         if (job->cancelled()) return GST_FLOW_FLUSHING;
@@ -337,104 +364,84 @@ GstFlowReturn fetchUtterance(GstFestivalSrc* self) {
         break;
     }
     const int rate = u.timeline.sample_rate;
-    if (st->sample_rate == 0) {
-      st->sample_rate = rate;
+    if (st.sample_rate == 0) {
+      st.sample_rate = rate;
       GstCaps* caps = capsForRate(rate);
       bool ok = gst_base_src_set_caps(GST_BASE_SRC(self), caps);
       gst_caps_unref(caps);
       if (!ok) return GST_FLOW_NOT_NEGOTIATED;
-      if (!st->drop_before_known) {
-        st->drop_before = seekSample(st->restart_ns, rate);
-        st->drop_before_known = true;
+      if (!st.drop_before_known) {
+        st.drop_before = seekSample(st.restart_ns, rate);
+        st.drop_before_known = true;
       }
-    } else if (rate != st->sample_rate) {
+    } else if (rate != st.sample_rate) {
       GST_ELEMENT_ERROR(
           self, STREAM, FORMAT,
-          ("Festival changed the sample rate within one stream (%d Hz to %d Hz).", st->sample_rate, rate),
-          ("voice %s", st->settings.voice.c_str()));
+          ("Festival changed the sample rate within one stream (%d Hz to %d Hz).", st.sample_rate, rate),
+          ("voice %s", st.settings.voice.c_str()));
       return GST_FLOW_ERROR;
     }
-    const int64_t start = st->next_start;
+    const int64_t start = st.next_start;
     const int64_t samples = static_cast<int64_t>(u.samples.size());
-    st->next_start += samples;
-    st->known.record(u.timeline.id, start, samples);
+    st.next_start += samples;
+    st.known.record(u.timeline.id, start, samples);
     updateDuration(self, *job);
-    if (start + samples <= st->drop_before) continue;  // wholly before the seek point
+    if (start + samples <= st.drop_before) continue;  // wholly before the seek point
 
-    st->current_start = start;
-    st->current_pos = std::max<int64_t>(0, st->drop_before - start);
-    st->current = std::move(u);
-    st->event_due = true;
+    st.current_start = start;
+    st.current_pos = std::max<int64_t>(0, st.drop_before - start);
+    st.current = std::move(u);
+    st.event_due = true;
     return GST_FLOW_OK;
   }
 }
 
 // ---------------------------------------------------------------- live mode
 //
-// The live model (docs/live.md): stream sample 0 is the running time of the
-// first create() in PLAYING; every sample after it is one sample period
-// later, so PTS = origin + offset / rate and the output never drifts from the
-// sample count. Each buffer covers kLiveBlockMs and is decided and pushed
-// when the clock reaches its PTS plus the synthesis budget (`latency`): text
-// queued at running time T starts at T when Festival makes it within the
-// budget, else as soon as it is made. Meanwhile silence goes out, each
-// silence buffer with a one-`pau` timeline.
+// The live model (docs/live.md) is lib/tts/live_schedule's: this part reads
+// the pipeline clock for it, waits on it, and turns its buffers, timelines,
+// notices and warnings into GStreamer's.
 
 // The one setting a running stream follows (docs/live.md): read from the
 // Settings each time, never copied into the streaming state.
 GstClockTime liveLatencyNs(GstFestivalSrc* self) {
-  GST_OBJECT_LOCK(self);
-  guint ms = self->settings->latency_ms;
-  GST_OBJECT_UNLOCK(self);
-  return static_cast<GstClockTime>(ms) * GST_MSECOND;
+  ObjectLockGuard lock(self);
+  return static_cast<GstClockTime>(self->impl->settings.latency_ms) * GST_MSECOND;
 }
 
-GstStructure* speakMessage(const char* name, uint64_t id, GstClockTime running_time, bool cancelled) {
-  GstStructure* s = gst_structure_new(name, "id", G_TYPE_UINT64, static_cast<guint64>(id), "running-time",
-                                      G_TYPE_UINT64, static_cast<guint64>(running_time), nullptr);
-  if (std::strcmp(name, "miketalk/speak-end") == 0)
-    gst_structure_set(s, "cancelled", G_TYPE_BOOLEAN, cancelled, nullptr);
+StructurePtr speakMessage(const miketalk::LiveNotice& notice) {
+  const bool end = notice.kind == miketalk::LiveNotice::Kind::kSpeakEnd;
+  StructurePtr s(gst_structure_new(end ? "miketalk/speak-end" : "miketalk/speak-start", "id", G_TYPE_UINT64,
+                                   static_cast<guint64>(notice.id), "running-time", G_TYPE_UINT64,
+                                   static_cast<guint64>(notice.running_time_ns), nullptr));
+  if (end) gst_structure_set(s.get(), "cancelled", G_TYPE_BOOLEAN, notice.cancelled, nullptr);
   return s;
 }
 
-std::optional<LiveItem> takeLiveItem(GstFestivalSrc* self, int64_t horizon_ns) {
-  std::optional<miketalk::LiveSpeech> speech = self->live_queue->takeDue(horizon_ns);
-  if (!speech) return std::nullopt;
-  Streaming* st = self->streaming;
-  miketalk::SynthesisRequest request;
-  request.text = speech->text;
-  request.voice = st->settings.voice;
-  request.rate = st->settings.rate;
-  LiveItem item;
-  item.speech = std::move(*speech);
-  try {
-    item.job = miketalk::FestivalEngine::instance().submit(request);
-  } catch (const miketalk::Error& e) {
-    // This text is lost, not the stream: say so, and end it.
-    GST_ELEMENT_WARNING(self, LIBRARY, FAILED, ("%s", e.what()),
-                        ("text %" G_GUINT64_FORMAT " was not spoken", item.speech.id));
-    st->pending_live_messages.push_back(
-        speakMessage("miketalk/speak-end", item.speech.id,
-                     self->live->origin + samplesToTime(st->next_start, st->sample_rate), false));
-    return std::nullopt;
+void postLiveWarnings(GstFestivalSrc* self, const std::vector<miketalk::LiveWarning>& warnings) {
+  for (const miketalk::LiveWarning& w : warnings) {
+    switch (w.kind) {
+      case miketalk::LiveWarning::Kind::kNotSpoken:
+        GST_ELEMENT_WARNING(self, LIBRARY, FAILED, ("%s", w.message.c_str()),
+                            ("text %" G_GUINT64_FORMAT " was not spoken", w.id));
+        break;
+      case miketalk::LiveWarning::Kind::kSynthesis:
+        GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s", w.message.c_str()),
+                            ("text %" G_GUINT64_FORMAT " of %s", w.id, GST_OBJECT_NAME(self)));
+        break;
+      case miketalk::LiveWarning::Kind::kLate:
+        GST_ELEMENT_WARNING(
+            self, STREAM, FORMAT,
+            ("Timed text %" G_GUINT64_FORMAT " was due at %" GST_TIME_FORMAT
+             " but starts at %" GST_TIME_FORMAT
+             ": it came after its time, or Festival needed longer than the latency budget. It is "
+             "spoken at once; send timed text earlier or raise `latency`.",
+             w.id, GST_TIME_ARGS(static_cast<GstClockTime>(w.due_ns)),
+             GST_TIME_ARGS(static_cast<GstClockTime>(w.start_ns))),
+            ("timed text (speak-at or the text pad) of %s", GST_OBJECT_NAME(self)));
+        break;
+    }
   }
-  self->in_flight->fetch_add(1);
-  GST_DEBUG_OBJECT(self, "text %" G_GUINT64_FORMAT " taken (%zu bytes)", item.speech.id,
-                   item.speech.text.size());
-  return item;
-}
-
-void endLiveItem(GstFestivalSrc* self, LiveItem& item, GstClockTime at, bool cancelled) {
-  postWarnings(self, *item.job);
-  if (!item.job->error().empty())
-    GST_ELEMENT_WARNING(self, LIBRARY, FAILED, ("%s", item.job->error().c_str()),
-                        ("text %" G_GUINT64_FORMAT " was not spoken", item.speech.id));
-  item.job->cancel();
-  // Every text taken gets its speak-end, one that made no speech (".",
-  // blank after normalisation) included: it has no speak-start.
-  self->streaming->pending_live_messages.push_back(
-      speakMessage("miketalk/speak-end", item.speech.id, at, cancelled));
-  self->in_flight->fetch_sub(1);
 }
 
 // Waits until the running time `rt` on the pipeline clock; FLUSHING when
@@ -445,289 +452,189 @@ GstFlowReturn waitUntil(GstFestivalSrc* self, GstClockTime rt) {
   GstClockID id = gst_clock_new_single_shot_id(clock, gst_element_get_base_time(GST_ELEMENT(self)) + rt);
   gst_object_unref(clock);
   {
-    std::lock_guard<std::mutex> lock(*self->job_mutex);
-    if (self->flushing) {
+    MutexGuard lock(&self->impl->shared_lock);
+    if (self->impl->shared.flushing) {
+      lock.unlock();
       gst_clock_id_unref(id);
       return GST_FLOW_FLUSHING;
     }
-    self->clock_id = id;
+    self->impl->shared.clock_id = id;
   }
   GstClockReturn r = gst_clock_id_wait(id, nullptr);
   {
-    std::lock_guard<std::mutex> lock(*self->job_mutex);
-    self->clock_id = nullptr;
+    MutexGuard lock(&self->impl->shared_lock);
+    self->impl->shared.clock_id = nullptr;
   }
   gst_clock_id_unref(id);
   return r == GST_CLOCK_UNSCHEDULED ? GST_FLOW_FLUSHING : GST_FLOW_OK;
 }
 
-GstBuffer* liveBuffer(GstFestivalSrc* self, const int16_t* samples, int64_t n) {
-  Streaming* st = self->streaming;
-  LiveStream* lv = self->live;
-  const int rate = st->sample_rate;
-  const int64_t offset = st->next_start;
-  GstBuffer* buffer = gst_buffer_new_allocate(nullptr, static_cast<gsize>(n) * sizeof(int16_t), nullptr);
-  if (samples)
-    gst_buffer_fill(buffer, 0, samples, static_cast<gsize>(n) * sizeof(int16_t));
+GstBuffer* liveBufferNew(const miketalk::LiveBuffer& b) {
+  const gsize bytes = static_cast<gsize>(b.samples) * sizeof(int16_t);
+  GstBuffer* buffer = gst_buffer_new_allocate(nullptr, bytes, nullptr);
+  if (b.data)
+    gst_buffer_fill(buffer, 0, b.data, bytes);
   else
-    gst_buffer_memset(buffer, 0, 0, static_cast<gsize>(n) * sizeof(int16_t));
-  const GstClockTime pts = lv->origin + samplesToTime(offset, rate);
-  GST_BUFFER_PTS(buffer) = pts;
-  GST_BUFFER_DURATION(buffer) = lv->origin + samplesToTime(offset + n, rate) - pts;
-  GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(offset);
-  GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(offset + n);
-  st->next_start += n;
+    gst_buffer_memset(buffer, 0, 0, bytes);
+  GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(b.pts_ns);
+  GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(b.duration_ns);
+  GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(b.offset);
+  GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(b.offset + b.samples);
   return buffer;
 }
 
-// A silence buffer of n samples, announced by its own one-phone timeline.
-GstBuffer* liveSilence(GstFestivalSrc* self, int64_t n) {
-  Streaming* st = self->streaming;
-  LiveStream* lv = self->live;
-  miketalk::UtteranceTimeline t;
-  t.id = lv->next_event_id++;
-  t.voice = st->settings.voice;
-  t.phone_set = lv->phone_set;
-  t.sample_rate = st->sample_rate;
-  t.samples = n;
-  t.phones.push_back({"pau", 0, t.duration_ns()});
-  const GstClockTime start = lv->origin + samplesToTime(st->next_start, st->sample_rate);
-  if (st->settings.silence_timeline) {
-    if (st->pending_event) gst_event_unref(st->pending_event);
-    st->pending_event = miketalk::utteranceEventNew(t, start);
-  }
-  return liveBuffer(self, nullptr, n);
+// The running time now on the pipeline clock; 0 without one.
+GstClockTime runningTimeNow(GstFestivalSrc* self) {
+  GstClock* clock = gst_element_get_clock(GST_ELEMENT(self));
+  if (clock == nullptr) return 0;
+  GstClockTime now = gst_clock_get_time(clock);
+  GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
+  gst_object_unref(clock);
+  return now > base ? now - base : 0;
 }
 
 GstFlowReturn liveCreate(GstFestivalSrc* self, GstBuffer** out) {
-  Streaming* st = self->streaming;
-  LiveStream* lv = self->live;
-  const int rate = st->sample_rate;
-  const int64_t block = std::max(1, rate * kLiveBlockMs / 1000);
-  const GstClockTime latency = liveLatencyNs(self);
-
-  if (!lv->have_origin) {
-    GstClock* clock = gst_element_get_clock(GST_ELEMENT(self));
-    if (clock) {
-      GstClockTime now = gst_clock_get_time(clock);
-      GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
-      lv->origin = now > base ? now - base : 0;
-      gst_object_unref(clock);
-    }
-    lv->have_origin = true;
-    GST_DEBUG_OBJECT(self, "live stream starts at running time %" GST_TIME_FORMAT, GST_TIME_ARGS(lv->origin));
+  State& st = self->impl->state;
+  miketalk::LiveSchedule& schedule = *st.live;
+  if (!schedule.hasOrigin()) {
+    // Stream sample 0 is the running time of the first create() in PLAYING.
+    schedule.setOrigin(static_cast<int64_t>(runningTimeNow(self)));
+    GST_DEBUG_OBJECT(self, "live stream starts at running time %" GST_TIME_FORMAT,
+                     GST_TIME_ARGS(static_cast<GstClockTime>(schedule.origin())));
   }
-  const GstClockTime p = lv->origin + samplesToTime(st->next_start, rate);
+  const GstClockTime latency = liveLatencyNs(self);
   // Silence is decided as late as allowed (more time for Festival). Speech
   // already made goes out at once, ahead of the clock: downstream (vismorph
   // above all) then has the whole utterance when its first sample is due.
-  const bool speaking = st->current && st->current_pos < static_cast<int64_t>(st->current->samples.size());
-  if (!speaking) {
-    GstFlowReturn ret = waitUntil(self, p + latency);
+  if (!schedule.speaking()) {
+    GstFlowReturn ret = waitUntil(self, static_cast<GstClockTime>(schedule.nextPts()) + latency);
     if (ret != GST_FLOW_OK) return ret;
   }
-
-  if (self->cancel_requested->exchange(false)) {
-    // What is queued goes; the sentence being spoken ends where it is due to.
-    if (lv->prepared) {
-      endLiveItem(self, *lv->prepared, p, true);
-      lv->prepared.reset();
-    }
-    if (lv->active) lv->active->job->cancel();
+  miketalk::LiveStep step = schedule.next(static_cast<int64_t>(latency));
+  postLiveWarnings(self, step.warnings);
+  for (const miketalk::LiveNotice& n : step.notices) st.pending_live_messages.push_back(speakMessage(n));
+  if (!step.error.empty()) {
+    GST_ELEMENT_ERROR(self, STREAM, FORMAT, ("%s", step.error.c_str()),
+                      ("voice %s", st.settings.voice.c_str()));
+    return GST_FLOW_ERROR;
   }
-
-  for (int round = 0; round < 3; ++round) {
-    if (st->current && st->current_pos < static_cast<int64_t>(st->current->samples.size())) {
-      const int64_t n =
-          std::min<int64_t>(block, static_cast<int64_t>(st->current->samples.size()) - st->current_pos);
-      if (st->event_due) {
-        st->current->timeline.id = lv->next_event_id++;
-        if (st->pending_event) gst_event_unref(st->pending_event);
-        if (st->pending_message) gst_structure_free(st->pending_message);
-        st->pending_event = miketalk::utteranceEventNew(st->current->timeline, p);
-        st->pending_message = miketalk::utteranceStructureNew(st->current->timeline, p);
-        gst_structure_set(st->pending_message, "speak-id", G_TYPE_UINT64,
-                          static_cast<guint64>(lv->active ? lv->active->speech.id : 0), nullptr);
-        st->event_due = false;
-      }
-      *out = liveBuffer(self, st->current->samples.data() + st->current_pos, n);
-      st->current_pos += n;
-      return GST_FLOW_OK;
-    }
-    st->current.reset();
-
-    // Text due within the budget starts synthesising now.
-    const int64_t horizon = static_cast<int64_t>(p + latency + samplesToTime(block, rate));
-    if (!lv->active && lv->prepared) {
-      lv->active = std::move(lv->prepared);
-      lv->prepared.reset();
-    }
-    if (!lv->active) lv->active = takeLiveItem(self, horizon);
-    if (lv->active && lv->active->started && !lv->prepared) lv->prepared = takeLiveItem(self, horizon);
-    if (!lv->active) break;
-
-    LiveItem& item = *lv->active;
-    if (item.speech.at_ns && static_cast<GstClockTime>(*item.speech.at_ns) > p && !item.started) {
-      // Timed text: silence up to its start time, to the sample.
-      int64_t until =
-          static_cast<int64_t>(gst_util_uint64_scale_int_ceil(*item.speech.at_ns - p, rate, GST_SECOND));
-      *out = liveSilence(self, std::max<int64_t>(1, std::min(block, until)));
-      return GST_FLOW_OK;
-    }
-    miketalk::SynthesizedUtterance u;
-    miketalk::SynthesisJob::Next next = item.job->poll(&u);
-    postWarnings(self, *item.job);
-    if (next == miketalk::SynthesisJob::Next::kPending) break;
-    if (next != miketalk::SynthesisJob::Next::kUtterance) {
-      endLiveItem(self, item, p, item.job->cancelled());
-      lv->active.reset();
-      continue;
-    }
-    if (u.timeline.sample_rate != rate) {
-      GST_ELEMENT_ERROR(self, STREAM, FORMAT,
-                        ("Festival changed the sample rate within one stream (%d Hz to %d Hz).", rate,
-                         u.timeline.sample_rate),
-                        ("voice %s", st->settings.voice.c_str()));
-      return GST_FLOW_ERROR;
-    }
-    if (!item.started) {
-      item.started = true;
-      // The stream is silent already: Festival's leading pause would only
-      // delay the voice.
-      miketalk::shortenLeadingPause(u.timeline, u.samples, "pau",
-                                    static_cast<int64_t>(rate) * kLiveLeadInMs / 1000);
-      st->pending_live_messages.push_back(speakMessage("miketalk/speak-start", item.speech.id, p, false));
-      if (item.speech.at_ns && p > static_cast<GstClockTime>(*item.speech.at_ns) + samplesToTime(block, rate))
-        GST_ELEMENT_WARNING(
-            self, STREAM, FORMAT,
-            ("Timed text %" G_GUINT64_FORMAT " was due at %" GST_TIME_FORMAT
-             " but starts at %" GST_TIME_FORMAT
-             ": it came after its time, or Festival needed longer than the latency budget. It is "
-             "spoken at once; send timed text earlier or raise `latency`.",
-             item.speech.id, GST_TIME_ARGS(*item.speech.at_ns), GST_TIME_ARGS(p)),
-            ("timed text (speak-at or the text pad) of %s", GST_OBJECT_NAME(self)));
-    }
-    st->current = std::move(u);
-    st->current_pos = 0;
-    st->current_start = st->next_start;
-    st->event_due = true;
+  const miketalk::LiveBuffer& b = *step.buffer;
+  if (b.timeline && b.data) {
+    // Speech: the event, and the message with the text it is of.
+    const GstClockTime start = static_cast<GstClockTime>(b.pts_ns);
+    st.pending_event.reset(miketalk::utteranceEventNew(*b.timeline, start));
+    st.pending_message.reset(miketalk::utteranceStructureNew(*b.timeline, start));
+    gst_structure_set(st.pending_message.get(), "speak-id", G_TYPE_UINT64, static_cast<guint64>(b.speak_id),
+                      nullptr);
+  } else if (b.timeline && st.settings.silence_timeline) {
+    // Silence timelines are events only.
+    st.pending_event.reset(miketalk::utteranceEventNew(*b.timeline, static_cast<GstClockTime>(b.pts_ns)));
   }
-  *out = liveSilence(self, block);
+  *out = liveBufferNew(b);
   return GST_FLOW_OK;
 }
 
 // ---------------------------------------------------------------- GstBaseSrc
 
+// No C++ exception crosses into GStreamer: what the library throws as
+// miketalk::Error becomes an element error with its at-fault part (anything
+// else is callGuarded's).
+void postLibraryError(GstFestivalSrc* self, const miketalk::Error& e) {
+  GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
+                    ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
+}
+
 gboolean festivalStartImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  Streaming* st = self->streaming;
-  clearPending(st);
-  GST_OBJECT_LOCK(self);
-  *st = Streaming();
-  st->settings = *self->settings;
-  GST_OBJECT_UNLOCK(self);
+  State fresh;
+  {
+    ObjectLockGuard lock(self);
+    fresh.settings = self->impl->settings;
+  }
   try {
-    miketalk::FestivalEngine::checkRate(st->settings.rate);
-    if (st->settings.voice == kAutoVoice)
-      st->settings.voice = miketalk::FestivalEngine::instance().defaultVoice();
-    miketalk::FestivalEngine::instance().checkVoice(st->settings.voice);
+    miketalk::FestivalEngine::checkRate(fresh.settings.rate);
+    miketalk::FestivalEngine& engine = miketalk::FestivalEngine::instance();
+    if (fresh.settings.voice == kAutoVoice) fresh.settings.voice = engine.defaultVoice();
+    engine.checkVoice(fresh.settings.voice);
+    if (fresh.settings.is_live) {
+      // Caps before anything is said: the voice's rate (Festival has to make
+      // one word to tell it, once per voice and process).
+      miketalk::LiveScheduleConfig config;
+      config.sample_rate = engine.voiceSampleRate(fresh.settings.voice);
+      config.block_ms = kLiveBlockMs;
+      config.lead_in_ms = kLiveLeadInMs;
+      config.voice = fresh.settings.voice;
+      engine.phoneSetPhones(fresh.settings.voice, &config.phone_set);
+      fresh.sample_rate = config.sample_rate;
+      fresh.restart_pending = false;
+      fresh.live = std::make_unique<miketalk::LiveSchedule>(
+          config, &self->impl->live_queue,
+          miketalk::engineLiveSubmit(fresh.settings.voice, fresh.settings.rate));
+    }
   } catch (const miketalk::Error& e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
-                      ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
+    postLibraryError(self, e);
     return FALSE;
   }
-  gst_base_src_set_live(base, st->settings.is_live);
-  *self->live = LiveStream();
-  if (st->settings.is_live) {
-    // Caps before anything is said: the voice's rate (Festival has to make
-    // one word to tell it, once per voice and process).
-    try {
-      st->sample_rate = miketalk::FestivalEngine::instance().voiceSampleRate(st->settings.voice);
-      miketalk::FestivalEngine::instance().phoneSetPhones(st->settings.voice, &self->live->phone_set);
-    } catch (const miketalk::Error& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
-                        ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
-      return FALSE;
-    }
-    st->restart_pending = false;
-  }
-  {
-    std::lock_guard<std::mutex> lock(*self->job_mutex);
-    self->flushing = false;
-  }
+  gst_base_src_set_live(base, fresh.settings.is_live);
+  resetState(self, std::move(fresh));
+  MutexGuard lock(&self->impl->shared_lock);
+  self->impl->shared.flushing = false;
   return TRUE;
 }
 
-void dropLiveItems(GstFestivalSrc* self) {
-  LiveStream* lv = self->live;
-  for (std::optional<LiveItem>* item : {&lv->active, &lv->prepared}) {
-    if (*item) {
-      (*item)->job->cancel();
-      self->in_flight->fetch_sub(1);
-    }
-    item->reset();
-  }
-}
-
-gboolean festivalStop(GstBaseSrc* base) {
+gboolean festivalStopImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   setJob(self, nullptr);
-  dropLiveItems(self);
-  self->live_queue->cancel();  // nobody will hear it: a new stream starts empty
-  *self->live = LiveStream();
-  clearPending(self->streaming);
-  GST_OBJECT_LOCK(self);
-  *self->streaming = Streaming();
-  GST_OBJECT_UNLOCK(self);
+  self->impl->live_queue.clear();  // nobody will hear it: a new stream starts empty
+  resetState(self, State());       // the live schedule drops the texts in hand
   return TRUE;
 }
 
-gboolean festivalUnlock(GstBaseSrc* base) {
+gboolean festivalUnlockImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  std::lock_guard<std::mutex> lock(*self->job_mutex);
-  self->flushing = true;
-  if (*self->job) (*self->job)->interrupt();
-  if (self->clock_id) gst_clock_id_unschedule(self->clock_id);
+  MutexGuard lock(&self->impl->shared_lock);
+  Shared& sh = self->impl->shared;
+  sh.flushing = true;
+  if (sh.job) sh.job->interrupt();
+  if (sh.clock_id) gst_clock_id_unschedule(sh.clock_id);
   return TRUE;
 }
 
-gboolean festivalUnlockStop(GstBaseSrc* base) {
+gboolean festivalUnlockStopImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  std::lock_guard<std::mutex> lock(*self->job_mutex);
-  self->flushing = false;
-  if (*self->job) (*self->job)->resume();
+  MutexGuard lock(&self->impl->shared_lock);
+  Shared& sh = self->impl->shared;
+  sh.flushing = false;
+  if (sh.job) sh.job->resume();
   return TRUE;
 }
 
-gboolean festivalIsSeekable(GstBaseSrc* base) {
-  // Called from query handlers on any thread: start()/stop() write the
-  // streaming copy of the settings under the object lock, so read it so.
+gboolean festivalIsSeekableImpl(GstBaseSrc* base) {
+  // Called from query handlers on any thread.
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  GST_OBJECT_LOCK(self);
-  bool live = self->streaming->settings.is_live;
-  GST_OBJECT_UNLOCK(self);
-  return !live;
+  MutexGuard lock(&self->impl->shared_lock);
+  return !self->impl->shared.stream_is_live;
 }
 
-gboolean festivalDoSeek(GstBaseSrc* base, GstSegment* segment) {
+gboolean festivalDoSeekImpl(GstBaseSrc* base, GstSegment* segment) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   if (segment->format != GST_FORMAT_TIME || segment->rate < 0) {
     GST_WARNING_OBJECT(self, "only forward seeks in TIME are supported");
     return FALSE;
   }
-  Streaming* st = self->streaming;
-  st->restart_pending = true;
-  st->restart_ns = segment->start;
+  State& st = self->impl->state;
+  st.restart_pending = true;
+  st.restart_ns = segment->start;
   segment->time = segment->start;
   segment->position = segment->start;
   return TRUE;
 }
 
-gboolean festivalNegotiate(GstBaseSrc* base) {
-  // The rate is the voice's, known with the first utterance: create() sets
-  // the caps then. Renegotiation later keeps them.
+gboolean festivalNegotiateImpl(GstBaseSrc* base) {
+  // The rate is the voice's, known with the first utterance (non-live) or
+  // at start (live): create() sets the caps then. Renegotiation keeps them.
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  int rate = self->streaming->sample_rate;
+  int rate = self->impl->state.sample_rate;
   if (rate <= 0) return TRUE;
   GstCaps* caps = capsForRate(rate);
   gboolean ok = gst_base_src_set_caps(base, caps);
@@ -735,17 +642,18 @@ gboolean festivalNegotiate(GstBaseSrc* base) {
   return ok;
 }
 
-gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
+gboolean festivalQueryImpl(GstBaseSrc* base, GstQuery* query) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY) {
-    GST_OBJECT_LOCK(self);
-    bool live = self->streaming->settings.is_live;
-    guint ms = self->settings->latency_ms;
-    GST_OBJECT_UNLOCK(self);
+    bool live;
+    {
+      MutexGuard lock(&self->impl->shared_lock);
+      live = self->impl->shared.stream_is_live;
+    }
     if (!live) return GST_BASE_SRC_CLASS(gst_festival_src_parent_class)->query(base, query);
     // A buffer leaves when the clock passes its PTS plus the budget; one
     // block more is the margin for the elements after us.
-    GstClockTime min = static_cast<GstClockTime>(ms) * GST_MSECOND + kLiveBlockMs * GST_MSECOND;
+    GstClockTime min = liveLatencyNs(self) + kLiveBlockMs * GST_MSECOND;
     gst_query_set_latency(query, TRUE, min, GST_CLOCK_TIME_NONE);
     return TRUE;
   }
@@ -753,10 +661,13 @@ gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
     GstFormat format;
     gst_query_parse_duration(query, &format, nullptr);
     if (format != GST_FORMAT_TIME) return FALSE;
-    GST_OBJECT_LOCK(self);
-    bool known = self->streaming->duration_known;
-    GstClockTime duration = self->streaming->duration;
-    GST_OBJECT_UNLOCK(self);
+    bool known;
+    GstClockTime duration;
+    {
+      MutexGuard lock(&self->impl->shared_lock);
+      known = self->impl->shared.duration_known;
+      duration = self->impl->shared.duration;
+    }
     if (!known) return FALSE;  // not known before the whole text is synthesised
     gst_query_set_duration(query, GST_FORMAT_TIME, static_cast<gint64>(duration));
     return TRUE;
@@ -766,197 +677,217 @@ gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
 
 GstFlowReturn festivalCreateImpl(GstBaseSrc* base, GstBuffer** out) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  Streaming* st = self->streaming;
-  if (st->settings.is_live) return liveCreate(self, out);
-  if (st->restart_pending) {
+  State& st = self->impl->state;
+  if (st.live) return liveCreate(self, out);
+  if (st.restart_pending) {
     try {
       restart(self);
     } catch (const miketalk::Error& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", e.what()),
-                        ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
+      postLibraryError(self, e);
       return GST_FLOW_ERROR;
     }
   }
-  if (!st->current || st->current_pos >= static_cast<int64_t>(st->current->samples.size())) {
-    st->current.reset();
+  if (!st.current || st.current_pos >= static_cast<int64_t>(st.current->samples.size())) {
+    st.current.reset();
     GstFlowReturn ret = fetchUtterance(self);
     if (ret != GST_FLOW_OK) return ret;
   }
 
-  const int rate = st->sample_rate;
-  const int64_t offset = st->current_start + st->current_pos;
+  const int rate = st.sample_rate;
+  const int64_t offset = st.current_start + st.current_pos;
   const GstClockTime pts = samplesToTime(offset, rate);
   if (GST_CLOCK_TIME_IS_VALID(base->segment.stop) && pts >= base->segment.stop) return GST_FLOW_EOS;
 
   const int64_t block = std::max<int64_t>(1, gst_base_src_get_blocksize(base) / sizeof(int16_t));
-  const int64_t left = static_cast<int64_t>(st->current->samples.size()) - st->current_pos;
+  const int64_t left = static_cast<int64_t>(st.current->samples.size()) - st.current_pos;
   const int64_t n = std::min(block, left);
   GstBuffer* buffer = gst_buffer_new_allocate(nullptr, static_cast<gsize>(n) * sizeof(int16_t), nullptr);
-  gst_buffer_fill(buffer, 0, st->current->samples.data() + st->current_pos,
+  gst_buffer_fill(buffer, 0, st.current->samples.data() + st.current_pos,
                   static_cast<gsize>(n) * sizeof(int16_t));
   // Both ends from the sample count: contiguous, no accumulated rounding.
-  GST_BUFFER_PTS(buffer) = pts;
-  GST_BUFFER_DURATION(buffer) = samplesToTime(offset + n, rate) - pts;
+  const miketalk::TimeSpan span = miketalk::sampleSpan(0, offset, n, rate);
+  GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(span.pts);
+  GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(span.duration);
   GST_BUFFER_OFFSET(buffer) = static_cast<guint64>(offset);
   GST_BUFFER_OFFSET_END(buffer) = static_cast<guint64>(offset + n);
-  if (st->event_due) {
-    const GstClockTime utterance_start = samplesToTime(st->current_start, rate);
+  if (st.event_due) {
+    const GstClockTime utterance_start = samplesToTime(st.current_start, rate);
     clearPending(st);
-    st->pending_event = miketalk::utteranceEventNew(st->current->timeline, utterance_start);
-    st->pending_message = miketalk::utteranceStructureNew(st->current->timeline, utterance_start);
-    st->event_due = false;
+    st.pending_event.reset(miketalk::utteranceEventNew(st.current->timeline, utterance_start));
+    st.pending_message.reset(miketalk::utteranceStructureNew(st.current->timeline, utterance_start));
+    st.event_due = false;
   }
-  st->current_pos += n;
+  st.current_pos += n;
   *out = buffer;
   return GST_FLOW_OK;
 }
 
-// No C++ exception crosses into GStreamer: what the library throws
-// (miketalk::Error, std::bad_alloc, std::system_error from a thread) becomes
-// an element error.
-void postException(GstFestivalSrc* self, const std::exception& e) {
-  if (const auto* m = dynamic_cast<const miketalk::Error*>(&e))
-    GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("%s", m->what()),
-                      ("at fault: %s (element %s)", m->where().c_str(), GST_OBJECT_NAME(self)));
-  else
-    GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("festivalsrc failed: %s", e.what()),
-                      ("element %s", GST_OBJECT_NAME(self)));
-}
-
-gboolean festivalStart(GstBaseSrc* base) {
-  try {
-    return festivalStartImpl(base);
-  } catch (const std::exception& e) {
-    postException(GST_FESTIVAL_SRC(base), e);
-    return FALSE;
-  }
-}
-
-GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) {
-  try {
-    return festivalCreateImpl(base, out);
-  } catch (const std::exception& e) {
-    postException(GST_FESTIVAL_SRC(base), e);
-    return GST_FLOW_ERROR;
-  }
-}
-
 // Festival starts when the element first leaves NULL (its helper process
 // comes up meanwhile), never at plugin load or class_init.
-GstStateChangeReturn festivalChangeState(GstElement* element, GstStateChange transition) {
+GstStateChangeReturn festivalChangeStateImpl(GstElement* element, GstStateChange transition) {
   if (transition == GST_STATE_CHANGE_NULL_TO_READY) {
     try {
       miketalk::FestivalEngine::instance();
-    } catch (const std::exception& e) {
-      postException(GST_FESTIVAL_SRC(element), e);
+    } catch (const miketalk::Error& e) {
+      GST_ELEMENT_ERROR(element, LIBRARY, FAILED, ("%s", e.what()),
+                        ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(element)));
       return GST_STATE_CHANGE_FAILURE;
     }
   }
   return GST_ELEMENT_CLASS(gst_festival_src_parent_class)->change_state(element, transition);
 }
 
+// The entry points from GstBaseSrc and GstElement: each runs its body under
+// callGuarded.
+gboolean festivalStart(GstBaseSrc* base) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc start", FALSE,
+                               [&] { return festivalStartImpl(base); });
+}
+gboolean festivalStop(GstBaseSrc* base) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc stop", FALSE,
+                               [&] { return festivalStopImpl(base); });
+}
+gboolean festivalUnlock(GstBaseSrc* base) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc unlock", FALSE,
+                               [&] { return festivalUnlockImpl(base); });
+}
+gboolean festivalUnlockStop(GstBaseSrc* base) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc unlock_stop", FALSE,
+                               [&] { return festivalUnlockStopImpl(base); });
+}
+gboolean festivalIsSeekable(GstBaseSrc* base) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc is_seekable", FALSE,
+                               [&] { return festivalIsSeekableImpl(base); });
+}
+gboolean festivalDoSeek(GstBaseSrc* base, GstSegment* segment) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc seek", FALSE,
+                               [&] { return festivalDoSeekImpl(base, segment); });
+}
+gboolean festivalNegotiate(GstBaseSrc* base) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc negotiation", FALSE,
+                               [&] { return festivalNegotiateImpl(base); });
+}
+gboolean festivalQuery(GstBaseSrc* base, GstQuery* query) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc query", FALSE,
+                               [&] { return festivalQueryImpl(base, query); });
+}
+GstFlowReturn festivalCreate(GstBaseSrc* base, guint64, guint, GstBuffer** out) {
+  return miketalk::callGuarded(GST_ELEMENT(base), "festivalsrc", GST_FLOW_ERROR,
+                               [&] { return festivalCreateImpl(base, out); });
+}
+GstStateChangeReturn festivalChangeState(GstElement* element, GstStateChange transition) {
+  return miketalk::callGuarded(element, "festivalsrc state change", GST_STATE_CHANGE_FAILURE,
+                               [&] { return festivalChangeStateImpl(element, transition); });
+}
+
 // ---------------------------------------------------------------- GObject
 
-void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
+void festivalSetPropertyImpl(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(object);
-  GST_OBJECT_LOCK(self);
-  switch (id) {
-    case PROP_TEXT: {
-      const char* text = g_value_get_string(value);
-      self->settings->text = text ? text : "";
-      break;
-    }
-    case PROP_VOICE: {
-      const char* voice = g_value_get_string(value);
-      self->settings->voice = voice ? voice : "";
-      break;
-    }
-    case PROP_RATE:
-      self->settings->rate = g_value_get_double(value);
-      break;
-    case PROP_IS_LIVE:
-      self->settings->is_live = g_value_get_boolean(value);
-      break;
-    case PROP_SILENCE_TIMELINE:
-      self->settings->silence_timeline = g_value_get_boolean(value);
-      break;
-    case PROP_LATENCY:
-      // A running stream reads it from the settings for its next buffer.
-      self->settings->latency_ms = g_value_get_uint(value);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
-      break;
-  }
-  bool live_text = id == PROP_TEXT && self->settings->is_live;
-  std::string text = live_text ? self->settings->text : std::string();
-  GST_OBJECT_UNLOCK(self);
-  // Live: every text set is queued, like `speak`.
-  if (live_text) {
-    try {
-      self->live_queue->push(text);
-    } catch (const std::exception& e) {
-      postException(self, e);
+  std::optional<std::string> live_text;
+  {
+    ObjectLockGuard lock(self);
+    Settings& s = self->impl->settings;
+    switch (id) {
+      case PROP_TEXT: {
+        const char* text = g_value_get_string(value);
+        s.text = text ? text : "";
+        // Live: every text set is queued, like `speak`.
+        if (s.is_live) live_text = s.text;
+        break;
+      }
+      case PROP_VOICE: {
+        const char* voice = g_value_get_string(value);
+        s.voice = voice ? voice : "";
+        break;
+      }
+      case PROP_RATE:
+        s.rate = g_value_get_double(value);
+        break;
+      case PROP_IS_LIVE:
+        s.is_live = g_value_get_boolean(value);
+        break;
+      case PROP_SILENCE_TIMELINE:
+        s.silence_timeline = g_value_get_boolean(value);
+        break;
+      case PROP_LATENCY:
+        // A running stream reads it from the settings for its next buffer.
+        s.latency_ms = g_value_get_uint(value);
+        break;
+      default:
+        G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+        break;
     }
   }
+  if (live_text) self->impl->live_queue.push(std::move(*live_text));
   // GstBaseSrc decides NO_PREROLL before start(): tell it now.
   if (id == PROP_IS_LIVE) gst_base_src_set_live(GST_BASE_SRC(self), g_value_get_boolean(value));
   if (id == PROP_LATENCY)
     gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
 
-void festivalGetProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
+void festivalGetPropertyImpl(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(object);
   if (id == PROP_VOICES) {
     g_value_set_string(value, installedVoices().c_str());
     return;
   }
   if (id == PROP_QUEUED) {
-    g_value_set_uint(value, static_cast<guint>(self->live_queue->size() + self->in_flight->load()));
+    g_value_set_uint(value, static_cast<guint>(self->impl->live_queue.pending()));
     return;
   }
-  GST_OBJECT_LOCK(self);
+  ObjectLockGuard lock(self);
+  const Settings& s = self->impl->settings;
   switch (id) {
     case PROP_TEXT:
-      g_value_set_string(value, self->settings->text.c_str());
+      g_value_set_string(value, s.text.c_str());
       break;
     case PROP_VOICE:
-      g_value_set_string(value, self->settings->voice.c_str());
+      g_value_set_string(value, s.voice.c_str());
       break;
     case PROP_RATE:
-      g_value_set_double(value, self->settings->rate);
+      g_value_set_double(value, s.rate);
       break;
     case PROP_IS_LIVE:
-      g_value_set_boolean(value, self->settings->is_live);
+      g_value_set_boolean(value, s.is_live);
       break;
     case PROP_LATENCY:
-      g_value_set_uint(value, self->settings->latency_ms);
+      g_value_set_uint(value, s.latency_ms);
       break;
     case PROP_SILENCE_TIMELINE:
-      g_value_set_boolean(value, self->settings->silence_timeline);
+      g_value_set_boolean(value, s.silence_timeline);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
   }
-  GST_OBJECT_UNLOCK(self);
+}
+
+void festivalSetProperty(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "setting a festivalsrc property",
+                            [&] { festivalSetPropertyImpl(object, id, value, pspec); });
+}
+
+void festivalGetProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "reading a festivalsrc property",
+                            [&] { festivalGetPropertyImpl(object, id, value, pspec); });
 }
 
 void festivalFinalize(GObject* object) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(object);
-  setJob(self, nullptr);
-  clearPending(self->streaming);
-  delete self->parts;
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "festivalsrc finalize", [&] {
+    setJob(self, nullptr);
+    delete self->impl;
+  });
+  self->impl = nullptr;
   G_OBJECT_CLASS(gst_festival_src_parent_class)->finalize(object);
 }
 
 // ---------------------------------------------------------------- live text in
 
 bool isLiveSetting(GstFestivalSrc* self) {
-  GST_OBJECT_LOCK(self);
-  bool live = self->settings->is_live;
-  GST_OBJECT_UNLOCK(self);
-  return live;
+  ObjectLockGuard lock(self);
+  return self->impl->settings.is_live;
 }
 
 guint64 speakActionImpl(GstFestivalSrc* self, const gchar* text) {
@@ -964,15 +895,9 @@ guint64 speakActionImpl(GstFestivalSrc* self, const gchar* text) {
     GST_WARNING_OBJECT(self, "speak works in live mode (is-live=true); set the text property instead");
     return 0;
   }
-  uint64_t id = self->live_queue->push(text ? text : "");
+  uint64_t id = self->impl->live_queue.push(text ? text : "");
   if (id == 0) GST_INFO_OBJECT(self, "speak: nothing to say (empty or blank text), not queued");
   return id;
-}
-
-guint cancelAction(GstFestivalSrc* self) {
-  size_t dropped = self->live_queue->cancel();
-  self->cancel_requested->store(true);
-  return static_cast<guint>(dropped);
 }
 
 guint64 speakAtActionImpl(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
@@ -981,27 +906,28 @@ guint64 speakAtActionImpl(GstFestivalSrc* self, const gchar* text, guint64 runni
     return 0;
   }
   // Timed text (subtitles, a translation): start at this running time; if
-  // it is already past, at once, with a warning when it starts.
-  return self->live_queue->push(text ? text : "", static_cast<int64_t>(running_time));
+  // it is already past, at once, with a warning when it starts. A time past
+  // what int64 holds (GST_CLOCK_TIME_NONE among them) is the far future.
+  const int64_t at = static_cast<int64_t>(std::min<guint64>(running_time, G_MAXINT64));
+  return self->impl->live_queue.push(text ? text : "", at);
 }
 
 // The action signals' entry points: nothing thrown gets into GLib.
 guint64 speakAction(GstFestivalSrc* self, const gchar* text) {
-  try {
-    return speakActionImpl(self, text);
-  } catch (const std::exception& e) {
-    postException(self, e);
-    return 0;
-  }
+  return miketalk::callGuarded(GST_ELEMENT(self), "festivalsrc speak", static_cast<guint64>(0),
+                               [&] { return speakActionImpl(self, text); });
 }
 
 guint64 speakAtAction(GstFestivalSrc* self, const gchar* text, guint64 running_time) {
-  try {
-    return speakAtActionImpl(self, text, running_time);
-  } catch (const std::exception& e) {
-    postException(self, e);
-    return 0;
-  }
+  return miketalk::callGuarded(GST_ELEMENT(self), "festivalsrc speak-at", static_cast<guint64>(0),
+                               [&] { return speakAtActionImpl(self, text, running_time); });
+}
+
+// Drops the queued texts (returns how many had not started); the schedule
+// ends the ones in hand at its next buffer.
+guint cancelAction(GstFestivalSrc* self) {
+  return miketalk::callGuarded(GST_ELEMENT(self), "festivalsrc cancel", 0u,
+                               [&] { return static_cast<guint>(self->impl->live_queue.cancel()); });
 }
 
 // ---------------------------------------------------------------- the text pad
@@ -1024,7 +950,7 @@ GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
         ("text pad of %s", GST_OBJECT_NAME(self)));
     return GST_FLOW_OK;
   }
-  if (self->text_is_markup) {
+  if (self->impl->text.is_markup) {
     try {
       text = miketalk::markupText(text);
     } catch (const miketalk::Error& e) {
@@ -1037,25 +963,21 @@ GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
   // warning when it starts; a future one waits for its time.
   std::optional<int64_t> at;
   if (GST_CLOCK_TIME_IS_VALID(pts)) {
-    GstClockTime rt = gst_segment_to_running_time(self->text_segment, GST_FORMAT_TIME, pts);
+    GstClockTime rt = gst_segment_to_running_time(&self->impl->text.segment, GST_FORMAT_TIME, pts);
     if (GST_CLOCK_TIME_IS_VALID(rt)) at = static_cast<int64_t>(rt);
   }
-  uint64_t id = self->live_queue->push(text, at);
+  uint64_t id = self->impl->live_queue.push(text, at);
   GST_DEBUG_OBJECT(self, "timed text %" G_GUINT64_FORMAT " queued (%zu bytes, at %" GST_TIME_FORMAT ")", id,
                    text.size(), GST_TIME_ARGS(at ? static_cast<GstClockTime>(*at) : GST_CLOCK_TIME_NONE));
   return GST_FLOW_OK;
 }
 
 GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
-  try {
-    return textChainImpl(parent, buffer);
-  } catch (const std::exception& e) {
-    postException(GST_FESTIVAL_SRC(parent), e);
-    return GST_FLOW_ERROR;
-  }
+  return miketalk::callGuarded(GST_ELEMENT(parent), "festivalsrc's text pad", GST_FLOW_ERROR,
+                               [&] { return textChainImpl(parent, buffer); });
 }
 
-gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
+gboolean textEventImpl(GstObject* parent, GstEvent* event) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
   gboolean ok = TRUE;
   switch (GST_EVENT_TYPE(event)) {
@@ -1063,14 +985,14 @@ gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
       GstCaps* caps;
       gst_event_parse_caps(event, &caps);
       const gchar* format = gst_structure_get_string(gst_caps_get_structure(caps, 0), "format");
-      self->text_is_markup = format && std::strcmp(format, "pango-markup") == 0;
+      self->impl->text.is_markup = format && std::strcmp(format, "pango-markup") == 0;
       break;
     }
     case GST_EVENT_SEGMENT: {
       const GstSegment* segment;
       gst_event_parse_segment(event, &segment);
       if (segment->format == GST_FORMAT_TIME) {
-        gst_segment_copy_into(segment, self->text_segment);
+        gst_segment_copy_into(segment, &self->impl->text.segment);
       } else {
         GST_ELEMENT_WARNING(
             self, STREAM, FORMAT,
@@ -1083,7 +1005,7 @@ gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
       break;
     }
     case GST_EVENT_FLUSH_STOP:
-      gst_segment_init(self->text_segment, GST_FORMAT_TIME);
+      gst_segment_init(&self->impl->text.segment, GST_FORMAT_TIME);
       break;
     case GST_EVENT_EOS:
       // The end of the timed text, not of the audio: a live source keeps
@@ -1097,6 +1019,11 @@ gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
   }
   gst_event_unref(event);
   return ok;
+}
+
+gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "festivalsrc's text pad", FALSE,
+                               [&] { return textEventImpl(parent, event); });
 }
 
 gboolean textQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
@@ -1117,17 +1044,18 @@ GstPad* festivalRequestNewPad(GstElement* element, GstPadTemplate* templ, const 
   gst_pad_set_event_function(pad, textEvent);
   gst_pad_set_query_function(pad, textQuery);
   GST_PAD_SET_ACCEPT_TEMPLATE(pad);
-  GST_OBJECT_LOCK(self);
-  if (self->text_pad) {
-    GST_OBJECT_UNLOCK(self);
-    GST_WARNING_OBJECT(self, "festivalsrc has one text pad, and it is already requested");
-    gst_object_unref(pad);
-    return nullptr;
+  {
+    ObjectLockGuard lock(self);
+    if (self->impl->text.pad) {
+      lock.unlock();
+      GST_WARNING_OBJECT(self, "festivalsrc has one text pad, and it is already requested");
+      gst_object_unref(pad);
+      return nullptr;
+    }
+    self->impl->text.pad = pad;
   }
-  self->text_pad = pad;
-  GST_OBJECT_UNLOCK(self);
-  gst_segment_init(self->text_segment, GST_FORMAT_TIME);
-  self->text_is_markup = false;
+  gst_segment_init(&self->impl->text.segment, GST_FORMAT_TIME);
+  self->impl->text.is_markup = false;
   // Added while PAUSED or PLAYING, the element activates it.
   gst_element_add_pad(element, pad);
   return pad;
@@ -1135,9 +1063,10 @@ GstPad* festivalRequestNewPad(GstElement* element, GstPadTemplate* templ, const 
 
 void festivalReleasePad(GstElement* element, GstPad* pad) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
-  GST_OBJECT_LOCK(self);
-  if (self->text_pad == pad) self->text_pad = nullptr;
-  GST_OBJECT_UNLOCK(self);
+  {
+    ObjectLockGuard lock(self);
+    if (self->impl->text.pad == pad) self->impl->text.pad = nullptr;
+  }
   gst_pad_set_active(pad, FALSE);
   gst_element_remove_pad(element, pad);
 }
@@ -1153,14 +1082,17 @@ const gchar* const* uriProtocols(GType) {
 
 gchar* uriGet(GstURIHandler* handler) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(handler);
-  GST_OBJECT_LOCK(self);
-  std::string uri = miketalk::festivalUri(self->settings->text, self->settings->voice, self->settings->rate);
-  GST_OBJECT_UNLOCK(self);
-  return g_strdup(uri.c_str());
+  return miketalk::callGuarded(GST_ELEMENT(self), "festivalsrc get_uri", static_cast<gchar*>(nullptr), [&] {
+    Settings s;
+    {
+      ObjectLockGuard lock(self);
+      s = self->impl->settings;
+    }
+    return g_strdup(miketalk::festivalUri(s.text, s.voice, s.rate).c_str());
+  });
 }
 
-gboolean uriSet(GstURIHandler* handler, const gchar* uri, GError** error) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(handler);
+gboolean uriSetImpl(GstFestivalSrc* self, const gchar* uri, GError** error) {
   miketalk::FestivalUri parsed;
   try {
     parsed = miketalk::parseFestivalUri(uri ? uri : "");
@@ -1171,12 +1103,18 @@ gboolean uriSet(GstURIHandler* handler, const gchar* uri, GError** error) {
     g_set_error(error, GST_URI_ERROR, GST_URI_ERROR_BAD_URI, "%s", e.what());
     return FALSE;
   }
-  GST_OBJECT_LOCK(self);
-  self->settings->text = parsed.text;
-  if (parsed.voice) self->settings->voice = *parsed.voice;
-  if (parsed.rate) self->settings->rate = *parsed.rate;
-  GST_OBJECT_UNLOCK(self);
+  ObjectLockGuard lock(self);
+  Settings& s = self->impl->settings;
+  s.text = parsed.text;
+  if (parsed.voice) s.voice = *parsed.voice;
+  if (parsed.rate) s.rate = *parsed.rate;
   return TRUE;
+}
+
+gboolean uriSet(GstURIHandler* handler, const gchar* uri, GError** error) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(handler);
+  return miketalk::callGuarded(GST_ELEMENT(self), "festivalsrc set_uri", FALSE,
+                               [&] { return uriSetImpl(self, uri, error); });
 }
 
 }  // namespace
@@ -1316,22 +1254,7 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
 }
 
 static void gst_festival_src_init(GstFestivalSrc* self) {
-  self->parts = new FestivalSrcParts();
-  self->settings = &self->parts->settings;
-  self->settings->voice = kAutoVoice;
-  self->streaming = &self->parts->streaming;
-  self->job_mutex = &self->parts->job_mutex;
-  self->job = &self->parts->job;
-  self->flushing = false;
-  self->clock_id = nullptr;
-  self->live_queue = &self->parts->live_queue;
-  self->live = &self->parts->live;
-  self->in_flight = &self->parts->in_flight;
-  self->cancel_requested = &self->parts->cancel_requested;
-  self->text_pad = nullptr;
-  self->text_segment = &self->parts->text_segment;
-  gst_segment_init(self->text_segment, GST_FORMAT_TIME);
-  self->text_is_markup = false;
+  self->impl = new FestivalSrcImpl();
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
   gst_pad_add_probe(GST_BASE_SRC_PAD(self), GST_PAD_PROBE_TYPE_BUFFER, beforeBuffer, self, nullptr);
 }

@@ -28,7 +28,13 @@ std::optional<LiveSpeech> LiveQueue::takeDue(int64_t horizon_ns) {
   LiveSpeech item = std::move(waiting_.front());
   waiting_.pop_front();
   bytes_ -= item.bytes;
+  ++in_hand_;
   return item;
+}
+
+void LiveQueue::finished() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (in_hand_ > 0) --in_hand_;
 }
 
 size_t LiveQueue::cancel() {
@@ -36,7 +42,22 @@ size_t LiveQueue::cancel() {
   size_t n = waiting_.size();
   waiting_.clear();
   bytes_ = 0;
+  cancel_requested_ = true;
   return n;
+}
+
+bool LiveQueue::takeCancelRequest() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  bool requested = cancel_requested_;
+  cancel_requested_ = false;
+  return requested;
+}
+
+void LiveQueue::clear() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  waiting_.clear();
+  bytes_ = 0;
+  cancel_requested_ = false;
 }
 
 size_t LiveQueue::size() const {
@@ -47,6 +68,16 @@ size_t LiveQueue::size() const {
 size_t LiveQueue::waitingBytes() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return bytes_;
+}
+
+size_t LiveQueue::inHand() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return in_hand_;
+}
+
+size_t LiveQueue::pending() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return waiting_.size() + in_hand_;
 }
 
 }  // namespace miketalk

@@ -13,7 +13,7 @@ festival_helper_path = get_option('prefix') / get_option('libexecdir') / 'miketa
 
 libmiketalk_tts = static_library('miketalk_tts',
   files('festival_engine.cc', 'helper_process.cc', 'helper_protocol.cc', 'festival_text.cc', 'voice_directory.cc',
-        'festival_uri.cc', 'text_input.cc', 'timeline_builder.cc', 'utterance_log.cc', 'live_queue.cc', 'markup_text.cc'),
+        'festival_uri.cc', 'text_input.cc', 'timeline_builder.cc', 'utterance_log.cc', 'live_queue.cc', 'live_schedule.cc', 'markup_text.cc'),
   include_directories : lib_inc,
   cpp_args : ['-DMIKETALK_FESTIVAL_HELPER_PATH="@0@"'.format(festival_helper_path)],
   dependencies : [libmiketalk_dep, threads_dep],
