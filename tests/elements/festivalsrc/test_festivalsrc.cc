@@ -54,7 +54,13 @@ class Recorder {
     gst_element_set_bus(h->element, bus_);
   }
   // May outlive the harness: the element keeps its own reference to the bus.
-  ~Recorder() { gst_object_unref(bus_); }
+  // The messages a test did not take hold the element that posted them, and
+  // the element holds the bus: flushing drops them, or neither is ever freed
+  // (the leaks tracer found every harness's bin alive at exit).
+  ~Recorder() {
+    gst_bus_set_flushing(bus_, TRUE);
+    gst_object_unref(bus_);
+  }
 
   std::vector<Item> items() {
     std::lock_guard<std::mutex> lock(mutex_);
