@@ -23,6 +23,7 @@
 #include "align/label_formats.h"
 #include "align/label_timeline.h"
 #include "align/sphinx_aligner.h"
+#include "callback-guard.h"
 #include "common/error.h"
 #include "locks.h"
 #include "timeline-event.h"
@@ -511,15 +512,46 @@ void finalize(GObject* object) {
   G_OBJECT_CLASS(gst_speech_align_parent_class)->finalize(object);
 }
 
+// The entry points from GStreamer and GLib run the functions above under
+// callGuarded (gst/callback-guard.h): nothing thrown (std::bad_alloc from a
+// held queue, miketalk::Error from lib/align) unwinds into C.
+GstFlowReturn guardedSinkChain(GstPad* pad, GstObject* parent, GstBuffer* buffer) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign", GST_FLOW_ERROR,
+                               [&] { return sinkChain(pad, parent, buffer); });
+}
+gboolean guardedSinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign event", FALSE,
+                               [&] { return sinkEvent(pad, parent, event); });
+}
+gboolean guardedSrcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign query", FALSE,
+                               [&] { return srcQuery(pad, parent, query); });
+}
+GstStateChangeReturn guardedChangeState(GstElement* element, GstStateChange transition) {
+  return miketalk::callGuarded(element, "speechalign state change", GST_STATE_CHANGE_FAILURE,
+                               [&] { return changeState(element, transition); });
+}
+void guardedSetProperty(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "setting a speechalign property",
+                            [&] { setProperty(object, id, value, pspec); });
+}
+void guardedGetProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "reading a speechalign property",
+                            [&] { getProperty(object, id, value, pspec); });
+}
+void guardedFinalize(GObject* object) {
+  miketalk::callGuardedVoid(GST_ELEMENT(object), "speechalign finalize", [&] { finalize(object); });
+}
+
 }  // namespace
 
 static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
   GObjectClass* gobject_class = G_OBJECT_CLASS(klass);
   GstElementClass* element_class = GST_ELEMENT_CLASS(klass);
-  gobject_class->set_property = setProperty;
-  gobject_class->get_property = getProperty;
-  gobject_class->finalize = finalize;
-  element_class->change_state = changeState;
+  gobject_class->set_property = guardedSetProperty;
+  gobject_class->get_property = guardedGetProperty;
+  gobject_class->finalize = guardedFinalize;
+  element_class->change_state = guardedChangeState;
   const std::string formats = "Format of labels-location: " + miketalk::labelFormatNames() +
                               " (auto: detected from the content, then the file name)";
   g_object_class_install_property(
@@ -568,12 +600,12 @@ static void gst_speech_align_init(GstSpeechAlign* self) {
   self->settings = new Settings();
   self->state = new State();
   self->sinkpad = gst_pad_new_from_static_template(&sink_template, "sink");
-  gst_pad_set_chain_function(self->sinkpad, sinkChain);
-  gst_pad_set_event_function(self->sinkpad, sinkEvent);
+  gst_pad_set_chain_function(self->sinkpad, guardedSinkChain);
+  gst_pad_set_event_function(self->sinkpad, guardedSinkEvent);
   GST_PAD_SET_PROXY_CAPS(self->sinkpad);
   gst_element_add_pad(GST_ELEMENT(self), self->sinkpad);
   self->srcpad = gst_pad_new_from_static_template(&src_template, "src");
-  gst_pad_set_query_function(self->srcpad, srcQuery);
+  gst_pad_set_query_function(self->srcpad, guardedSrcQuery);
   GST_PAD_SET_PROXY_CAPS(self->srcpad);
   gst_element_add_pad(GST_ELEMENT(self), self->srcpad);
 }

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <type_traits>
 #include <utility>
 
 #include "common/error.h"
@@ -55,6 +56,12 @@ bool runGuarded(void (*fn)(void*), void* context) {
 
 template <typename Fn>
 bool guarded(Fn& fn) {
+  // What fn captures lives in the caller's frame, which the longjmp does not
+  // skip, but the closure itself must not need destroying either: reference
+  // captures and plain values only. (fn's own body must still keep objects
+  // with destructors out: the compiler cannot check that.)
+  static_assert(std::is_trivially_destructible_v<Fn>,
+                "a function run under Festival's jump target captures an object with a destructor");
   return runGuarded([](void* p) { (*static_cast<Fn*>(p))(); }, &fn);
 }
 
