@@ -3,8 +3,11 @@
 # (docs/testing.md): cycles, four pipelines in four threads, seeks, EOS,
 # state changes and unlinking mid-utterance. They need the default model.
 if is_variable('default_model') or not get_option('default_model')
+  subdir('plugins')
   soak_vars = {
-    'GST_PLUGIN_PATH': meson.project_build_root() / 'gst',
+    # The plugin, fakesink and the leaks tracer, and no other (plugins/meson.build).
+    'GST_PLUGIN_PATH': meson.project_build_root() / 'gst' + ':' + soak_plugin_dir,
+    'GST_PLUGIN_SYSTEM_PATH_1_0': '',
     'GST_REGISTRY_1_0': meson.current_build_dir() / 'registry.bin',
     # In-process registry scan: the sanitizer build's plugin cannot be loaded
     # by the uninstrumented gst-plugin-scanner.
