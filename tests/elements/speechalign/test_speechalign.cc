@@ -92,6 +92,9 @@ struct Harnessed {
   }
   ~Harnessed() {
     gst_harness_teardown(h);
+    // The messages not taken hold the element, which holds the bus: flushing
+    // drops them, or neither is freed (the leaks tracer's finding).
+    gst_bus_set_flushing(bus, TRUE);
     gst_object_unref(bus);
   }
   std::vector<std::string> warnings() {
