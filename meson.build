@@ -13,6 +13,8 @@ cxx = meson.get_compiler('cpp')
 glib_dep = dependency('glib-2.0', version : '>= 2.70')
 gio_dep = dependency('gio-2.0')
 opencv_dep = dependency('opencv4', version : '>= 4.5')
+# The model loader's PNGs (lib/model/png_decode.h: not imgcodecs, which brings GDAL and HDF5).
+png_dep = dependency('libpng', version : '>= 1.6')
 threads_dep = dependency('threads')
 soundtouch_dep = dependency('soundtouch', version : '>= 2.1')
 gst_dep = dependency('gstreamer-1.0', version : '>= 1.22')

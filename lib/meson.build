@@ -3,7 +3,7 @@
 # Each folder appends its sources to miketalk_sources (and deps to miketalk_deps).
 lib_inc = include_directories('.')
 miketalk_sources = []
-miketalk_deps = [glib_dep, gio_dep, opencv_dep, threads_dep]
+miketalk_deps = [glib_dep, gio_dep, opencv_dep, png_dep, threads_dep]
 
 subdir('common')
 subdir('phones')

@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "model/loaded_face_model.h"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
 #include <cstdio>
 
 #include "common/error.h"
 #include "flow/flow_metrics.h"
 #include "model/model_files.h"
+#include "model/png_decode.h"
 
 namespace miketalk {
 namespace {
@@ -60,17 +59,7 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
     const std::string path = modelFilePath(dir, mf.images[v], manifest_path);
     const std::vector<uint8_t> bytes = readModelFile(path, what);
     checkSha(bytes, mf.image_sha256[v], path, what);
-    const cv::Size declared = pngSize(bytes, path);
-    if (declared != mf.size) {
-      throw Error(what + " is " + std::to_string(declared.width) + "x" + std::to_string(declared.height) +
-                      " but the manifest says " + std::to_string(mf.size.width) + "x" +
-                      std::to_string(mf.size.height) + "; every viseme image must have the model's size",
-                  path);
-    }
-    m->images_[v] = cv::imdecode(bytes, cv::IMREAD_COLOR);
-    if (m->images_[v].empty() || m->images_[v].size() != mf.size) {
-      throw Error(what + " cannot be decoded as a PNG; rebuild the model", path);
-    }
+    m->images_[v] = decodePngBgr(bytes, mf.size, path, what);
   }
 
   const std::string db_path = modelFilePath(dir, mf.flow_database, manifest_path);

@@ -6,5 +6,6 @@ miketalk_sources += files(
   'manifest.cc',
   'model_builder.cc',
   'model_files.cc',
+  'png_decode.cc', # viseme images through libpng, not imgcodecs (png_decode.h says why)
   'phone_map_binding.cc', # a phone map's viseme indices -> a model's (vismorph, miketalk-plan)
 )

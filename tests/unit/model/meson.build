@@ -6,7 +6,7 @@ test_model_depends = []
 # -Ddefault_model=false (the sanitizer build): the model is copied in from
 # the normal build (scripts/ci-sanitize), so these tests still run.
 if is_variable('default_model') or not get_option('default_model')
-  test_model_sources += files('test_default_model.cc')
+  test_model_sources += files('test_default_model.cc', 'test_png_decode.cc')
   if is_variable('default_model')
     test_model_depends += default_model
   endif
