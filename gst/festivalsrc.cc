@@ -709,6 +709,20 @@ gboolean festivalIsSeekable(GstBaseSrc* base) {
   return !live;
 }
 
+// A reverse seek is refused before GstBaseSrc flushes (it flushes before
+// do_seek, so do_seek refusing left the stream flushed with no segment).
+gboolean festivalEvent(GstBaseSrc* base, GstEvent* event) {
+  if (GST_EVENT_TYPE(event) == GST_EVENT_SEEK) {
+    gdouble rate = 1.0;
+    gst_event_parse_seek(event, &rate, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr);
+    if (rate < 0.0) {
+      GST_WARNING_OBJECT(base, "refused a seek with rate %g: festivalsrc only plays forwards", rate);
+      return FALSE;
+    }
+  }
+  return GST_BASE_SRC_CLASS(gst_festival_src_parent_class)->event(base, event);
+}
+
 gboolean festivalDoSeek(GstBaseSrc* base, GstSegment* segment) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   if (segment->format != GST_FORMAT_TIME || segment->rate < 0) {
@@ -1310,6 +1324,7 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
   base_class->unlock_stop = festivalUnlockStop;
   base_class->is_seekable = festivalIsSeekable;
   base_class->do_seek = festivalDoSeek;
+  base_class->event = festivalEvent;
   base_class->negotiate = festivalNegotiate;
   base_class->query = festivalQuery;
   base_class->create = festivalCreate;

@@ -29,6 +29,7 @@
 #include "timeline/frame_grid.h"
 #include "timeline/output_clock.h"
 #include "timeline/timeline_bounds.h"
+#include "timeline/timeline_remainder.h"
 #include "vismorph-audio.h"
 #include "vismorph-video.h"
 
@@ -91,6 +92,10 @@ struct Utterance {
   double shutter = 0.0;
   std::vector<int16_t> samples;                // input audio received so far
   int64_t in_start = -1;                       // input time of its first sample (segment time)
+  // Stream time of the utterance's first sample (the event's stream-start):
+  // audio that starts later (a flushing seek into the utterance) is the
+  // rest of it, planned on its own (startUtteranceAudio).
+  GstClockTime stream_start = GST_CLOCK_TIME_NONE;
   GstClockTime arrived = GST_CLOCK_TIME_NONE;  // clock time its first sample came in
 };
 
@@ -137,6 +142,7 @@ struct Shared {
   // utterance was held back so far on the clock when that was longer.
   GstClockTime held_back = 0;
   guint32 last_seek_seqnum = GST_SEQNUM_INVALID;  // seeks come from both branches' sinks
+  bool last_seek_refused = false;                 // that seek's answer (a reverse seek is refused)
 };
 
 // Per-stream state: the sink pad's STREAM_LOCK. Reset by assigning a fresh
@@ -654,6 +660,7 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   // The samples are kept as they arrive; nothing is reserved from the
   // event's claim.
   u.timeline = std::move(timeline);
+  u.stream_start = stream_start;
   p->state.utterance = std::move(u);
   p->state.in_utterance = true;
   GST_DEBUG_OBJECT(self,
@@ -661,6 +668,34 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
                    p->state.utterance.timeline.id, p->state.utterance.timeline.phones.size(),
                    p->state.utterance.timeline.samples, p->state.utterance.plan.frames.size());
   return TRUE;
+}
+
+// The utterance's first audio arrives at input time `at` (-1: unknown). When
+// that is later than the utterance's first sample (after a flushing seek into
+// it, festivalsrc sends the utterance's event again and its audio from the
+// seek point), only the rest of the utterance is coming: it becomes the
+// utterance, planned from where its audio starts, so that the speech left is
+// shown as it plays (docs/vismorph.md, "Seeking").
+void startUtteranceAudio(GstVisMorph* self, int64_t at) {
+  VisMorphImpl* p = self->impl;
+  Utterance& u = p->state.utterance;
+  if (at < 0 || !GST_CLOCK_TIME_IS_VALID(u.stream_start)) return;
+  const guint64 at_stream = gst_segment_to_stream_time(&p->state.segment, GST_FORMAT_TIME, guint64(at));
+  if (!GST_CLOCK_TIME_IS_VALID(at_stream) || at_stream <= u.stream_start) return;
+  const int64_t skip = miketalk::nsToNearestSample(int64_t(at_stream - u.stream_start), u.timeline.sample_rate);
+  if (skip <= 0) return;
+  if (skip >= u.timeline.samples) {
+    // None of the utterance's audio is coming: nothing of it to show.
+    GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": its audio would start %" G_GINT64_FORMAT
+                     " samples in, past its end; dropped", u.timeline.id, skip);
+    p->state.in_utterance = false;
+    p->state.utterance = Utterance();
+    return;
+  }
+  GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": audio starts %" G_GINT64_FORMAT
+                   " of %" G_GINT64_FORMAT " samples in; planning the rest", u.timeline.id, skip,
+                   u.timeline.samples);
+  u.timeline = miketalk::remainingTimeline(u.timeline, skip);
 }
 
 // A buffer mapped for reading, unmapped and unreffed on every way out.
@@ -704,6 +739,7 @@ GstFlowReturn sinkChainBody(GstVisMorph* self, GstBuffer* in) {
   GstFlowReturn ret = GST_FLOW_OK;
   for (int64_t used = 0; used < n && ret == GST_FLOW_OK;) {
     int64_t at = pts < 0 ? -1 : pts + miketalk::samplesToNs(used, p->state.rate);
+    if (p->state.in_utterance && p->state.utterance.samples.empty()) startUtteranceAudio(self, at);
     if (p->state.in_utterance) {
       Utterance& u = p->state.utterance;
       if (u.samples.empty()) {
@@ -851,13 +887,33 @@ gboolean srcEventBody(GstPad* pad, GstObject* parent, GstEvent* event) {
   GstVisMorph* self = GST_VISMORPH(parent);
   switch (GST_EVENT_TYPE(event)) {
     case GST_EVENT_SEEK: {
-      // Seeks reach us from the sinks of both branches; upstream needs one.
+      // A reverse seek is refused here, before anything upstream flushes:
+      // the frame plan and the audio stretch run forwards only. Seeks reach
+      // us from the sinks of both branches; upstream needs one, and both
+      // get the same answer.
+      gdouble rate = 1.0;
+      gst_event_parse_seek(event, &rate, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr);
       guint32 seqnum = gst_event_get_seqnum(event);
-      bool dup;
+      bool dup, refused;
       {
         miketalk::MutexGuard lock(&self->impl->shared_lock);
         dup = self->impl->shared.last_seek_seqnum == seqnum;
-        self->impl->shared.last_seek_seqnum = seqnum;
+        if (!dup) {
+          self->impl->shared.last_seek_seqnum = seqnum;
+          self->impl->shared.last_seek_refused = rate < 0.0;
+        }
+        refused = self->impl->shared.last_seek_refused;
+      }
+      if (refused) {
+        if (!dup) {
+          GST_ELEMENT_WARNING(self, STREAM, NOT_IMPLEMENTED,
+                              ("vismorph cannot play backwards: it refused a seek with rate %g (nothing was "
+                               "flushed). Seek with a positive rate.",
+                               rate),
+                              ("seek %" GST_PTR_FORMAT, event));
+        }
+        gst_event_unref(event);
+        return FALSE;
       }
       if (dup) {
         gst_event_unref(event);
@@ -1051,6 +1107,7 @@ GstStateChangeReturn changeStateBody(GstElement* element, GstStateChange transit
       {
         miketalk::MutexGuard lock(&self->impl->shared_lock);
         self->impl->shared.last_seek_seqnum = GST_SEQNUM_INVALID;
+        self->impl->shared.last_seek_refused = false;
       }
       break;
     default:

@@ -122,6 +122,9 @@ void SoakPipeline::record(bool is_video, GstPadProbeInfo* info) {
     GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
     const GstClockTime pts = GST_BUFFER_PTS(buffer);
     r.pts.push_back(pts);
+    r.end = GST_BUFFER_PTS_IS_VALID(buffer) && GST_BUFFER_DURATION_IS_VALID(buffer)
+                ? pts + GST_BUFFER_DURATION(buffer)
+                : GST_CLOCK_TIME_NONE;
     mix(&r.hash, reinterpret_cast<const uint8_t*>(&pts), sizeof pts);
     GstMapInfo map;
     if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
@@ -137,11 +140,18 @@ void SoakPipeline::record(bool is_video, GstPadProbeInfo* info) {
   switch (GST_EVENT_TYPE(event)) {
     case GST_EVENT_FLUSH_STOP:
       r.pts.clear();
+      r.end = GST_CLOCK_TIME_NONE;
       r.bytes = 0;
       r.hash = SinkRecord().hash;
       r.eos = false;
       ++r.flush_stops;
       break;
+    case GST_EVENT_CAPS: {
+      GstCaps* caps = nullptr;
+      gst_event_parse_caps(event, &caps);
+      gst_structure_get_int(gst_caps_get_structure(caps, 0), "rate", &r.rate);
+      break;
+    }
     case GST_EVENT_SEGMENT:
       gst_event_copy_segment(event, &r.segment);
       break;

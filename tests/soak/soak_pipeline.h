@@ -21,6 +21,8 @@ struct SinkRecord {
   std::vector<GstClockTime> pts;           // of the buffers since the last flush-stop
   uint64_t bytes = 0;                      // since the last flush-stop
   uint64_t hash = 1469598103934665603ull;  // FNV-1a over PTS and bytes, since the last flush-stop
+  GstClockTime end = GST_CLOCK_TIME_NONE;  // PTS + duration of the last buffer since the last flush-stop
+  int rate = 0;                            // the caps' rate (audio)
   uint64_t buffers_total = 0;              // every buffer, flushes or not
   int flush_stops = 0;
   bool eos = false;

@@ -224,14 +224,11 @@ GstClockTime firstFrameAtOrAfter(GstClockTime t, int fps_n, int fps_d) {
 // A flushing seek every 200 ms of stream time through one utterance: when
 // the video sink gets the first frame at or after the next multiple of 200 ms,
 // the test thread seeks (flushing, accurate) to that multiple. The stream
-// then goes on from there: the frames after the last seek are the frames of
-// an unseeked run from that point on, and the stream ends where it did.
-//
-// DISABLED: fails on the landed tree, deterministically: after the 32nd seek
-// (to 6.4 s of this 14.67 s utterance) both sinks get FLUSH_STOP, then EOS
-// with no segment and no buffer (issue 14 section 6.5 territory; reported to
-// the coordinator). Run it with --gtest_also_run_disabled_tests.
-TEST(Soak, DISABLED_FlushingSeekEvery200ms) {
+// then goes on from there: vismorph plans the rest of the utterance from the
+// seek point (issue 14, 6.5), so the frames after the last seek are the
+// frames of an unseeked run from that point on, and the audio is the
+// unseeked run's samples from the seek point to the same end.
+TEST(Soak, FlushingSeekEvery200ms) {
   const std::string line = launchLine(kLongSentence);
   Output reference;
   {
@@ -312,8 +309,53 @@ TEST(Soak, DISABLED_FlushingSeekEvery200ms) {
   EXPECT_EQ(seeked.video.pts, expected_video) << "frames after the last seek, to " << last_target;
   ASSERT_FALSE(seeked.audio.pts.empty());
   EXPECT_EQ(seeked.audio.pts.front(), last_target) << "audio restarts at the seek target's sample";
-  EXPECT_EQ(seeked.audio.pts.back(), reference.audio.pts.back());
+  EXPECT_EQ(seeked.audio.end, reference.audio.end) << "audio ends where the unseeked run's does";
+  // festivalsrc's first sample is the first not before the target; the
+  // rest is the unseeked run's, neither padded nor cut.
+  ASSERT_GT(reference.audio.rate, 0);
+  const uint64_t skipped = gst_util_uint64_scale_int_ceil(last_target, reference.audio.rate, GST_SECOND);
+  EXPECT_EQ(seeked.audio.bytes, reference.audio.bytes - 2 * skipped) << "samples after the seek point";
   EXPECT_TRUE(seeked.video.eos && seeked.audio.eos);
+}
+
+// A reverse-rate seek mid-utterance is refused before anything flushes
+// (issue 14, 6.5): the seek fails, vismorph says why on the bus, no sink sees
+// a flush, and the stream goes on to the same output as an unseeked run.
+TEST(Soak, ReverseSeekIsRefusedBeforeFlushing) {
+  const std::string line = launchLine(kLongSentence);
+  Output full;
+  {
+    SoakPipeline p(line);
+    full = runToEos(p);
+  }
+  SoakPipeline p(line);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  p.waitVideoBuffers(1);
+  EXPECT_FALSE(gst_element_seek(p.pipeline(), -1.0, GST_FORMAT_TIME, GST_SEEK_FLAG_FLUSH, GST_SEEK_TYPE_SET,
+                                0, GST_SEEK_TYPE_SET, gint64(GST_SECOND)));
+  // Posted while the seek was handled (waiting for EOS would drop it).
+  GstBus* bus = gst_element_get_bus(p.pipeline());
+  GstMessage* warning = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING);
+  gst_object_unref(bus);
+  ASSERT_NE(warning, nullptr) << "no warning on the bus";
+  GError* error = nullptr;
+  gst_message_parse_warning(warning, &error, nullptr);
+  EXPECT_EQ(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(warning))), "v");
+  EXPECT_STREQ(
+      error->message,
+      "vismorph cannot play backwards: it refused a seek with rate -1 (nothing was flushed). Seek with a "
+      "positive rate.");
+  g_clear_error(&error);
+  gst_message_unref(warning);
+  GstMessage* message = p.waitEosOrError();
+  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
+  gst_message_unref(message);
+  const Output out{p.video(), p.audio()};
+  EXPECT_EQ(out.video.flush_stops, 0);
+  EXPECT_EQ(out.audio.flush_stops, 0);
+  expectSameOutput(out, full, "after the refused seek");
+  EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
 }
 
 // EOS sent into the pipeline while Festival is mid-text: both sinks get EOS
