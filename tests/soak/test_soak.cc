@@ -406,13 +406,11 @@ TEST(Soak, StateChangesMidUtterance) {
 
 // vismorph's audio pad unlinked mid-text: the video still reaches EOS with
 // every frame of the full run (the flow combiner only stops when every pad is
-// unlinked).
-//
-// DISABLED: hangs on the landed tree: once vismorph's audio pad is unlinked
-// mid-text the pipeline never reaches EOS (the src task waits, the audio task
-// has stopped on not-linked; reported to the coordinator). Run it with
-// --gtest_also_run_disabled_tests.
-TEST(Soak, DISABLED_AudioPadUnlinkedMidUtterance) {
+// unlinked). The unlinked audio sink is taken out of the pipeline, as an
+// application that unlinks a branch must do: a bin posts EOS once every sink
+// in it has had EOS, and none can reach a sink that nothing links to (this
+// test hung there before, with vismorph and festivalsrc done and paused).
+TEST(Soak, AudioPadUnlinkedMidUtterance) {
   const std::string line = launchLine(kThreeSentences);
   Output full;
   {
@@ -428,10 +426,13 @@ TEST(Soak, DISABLED_AudioPadUnlinkedMidUtterance) {
   GstPad* src = gst_element_get_static_pad(v, "audio");
   GstPad* peer = gst_element_get_static_pad(sink, "sink");
   ASSERT_TRUE(gst_pad_unlink(src, peer));
+  ASSERT_EQ(gst_element_set_state(sink, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  ASSERT_TRUE(gst_bin_remove(GST_BIN(p.pipeline()), sink));
   GstMessage* message = p.waitEosOrError();
   EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
   gst_message_unref(message);
   const SinkRecord video = p.video();
+  EXPECT_TRUE(video.eos);
   EXPECT_EQ(video.pts, full.video.pts);
   EXPECT_EQ(video.hash, full.video.hash);
   EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
