@@ -4,13 +4,14 @@ gst_inc = include_directories('.')
 
 # The one wire format of the utterance timeline (timeline-event.h), for the
 # plugin and for tests and programs that read or write the event.
+# Its value rules are lib's (lib/timeline/timeline_rules.h).
 libmiketalk_gst_event = static_library('miketalk_gst_event', files('timeline-event.cc'),
   include_directories : [gst_inc, lib_inc],
-  dependencies : [gst_dep],
+  dependencies : [gst_dep, libmiketalk_dep],
   pic : true)
 timeline_event_dep = declare_dependency(link_with : libmiketalk_gst_event,
   include_directories : [gst_inc, lib_inc],
-  dependencies : [gst_dep])
+  dependencies : [gst_dep, libmiketalk_dep])
 
 # Each element adds its sources and dependencies here, and one
 # GST_ELEMENT_REGISTER line in plugin.cc.

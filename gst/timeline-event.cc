@@ -9,13 +9,13 @@
 #include <vector>
 
 #include "timeline/integer_time.h"
+#include "timeline/timeline_rules.h"
 
 namespace miketalk {
 
 namespace {
 
 constexpr int kVersion = 1;
-constexpr int kMaxSampleRate = 1000000;
 
 void appendString(GValue* array, const std::string& s) {
   GValue v = G_VALUE_INIT;
@@ -187,19 +187,8 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
       !getString(s, "phone-set", &u.phone_set, &e))
     return fail(e);
   if (!GST_CLOCK_TIME_IS_VALID(start)) return fail("field 'stream-start' is GST_CLOCK_TIME_NONE");
-  if (u.sample_rate <= 0 || u.sample_rate > kMaxSampleRate)
-    return fail("field 'sample-rate' " + std::to_string(u.sample_rate) + " is outside 1.." +
-                std::to_string(kMaxSampleRate));
-  if (samples < 0) return fail("field 'samples' " + std::to_string(samples) + " is negative");
-  // Beyond ~292 years of audio the ns arithmetic would overflow.
-  if (samples > static_cast<gint64>(u.sample_rate) * 1000000000LL)
-    return fail("field 'samples' " + std::to_string(samples) + " is implausibly large");
   u.id = id;
   u.samples = samples;
-  const int64_t expected_duration = samplesToNs(samples, u.sample_rate);
-  if (duration != static_cast<guint64>(expected_duration))
-    return fail("field 'duration' " + std::to_string(duration) +
-                " ns is not samples/sample-rate = " + std::to_string(expected_duration) + " ns");
 
   std::vector<std::string> names, texts;
   std::vector<int64_t> starts, ends, wstarts, wends;
@@ -213,34 +202,19 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
   if (wstarts.size() != texts.size() || wends.size() != texts.size())
     return fail("word-texts, word-starts and word-ends have " + std::to_string(texts.size()) + ", " +
                 std::to_string(wstarts.size()) + " and " + std::to_string(wends.size()) + " elements");
-  if (samples > 0 && names.empty()) return fail("an utterance with audio has no phones");
+  u.phones.reserve(names.size());
+  for (size_t i = 0; i < names.size(); ++i) u.phones.push_back({names[i], starts[i], ends[i]});
+  u.words.reserve(texts.size());
+  for (size_t i = 0; i < texts.size(); ++i) u.words.push_back({texts[i], wstarts[i], wends[i]});
 
-  int64_t previous_end = 0;
-  for (size_t i = 0; i < names.size(); ++i) {
-    const std::string where = "phone " + std::to_string(i) + " (" + names[i] + ")";
-    if (names[i].empty()) return fail("phone " + std::to_string(i) + " has an empty name");
-    if (starts[i] != previous_end)
-      return fail(where + " starts at " + std::to_string(starts[i]) +
-                  " ns, not at the previous phone's end " + std::to_string(previous_end) + " ns");
-    if (ends[i] < starts[i]) return fail(where + " ends before it starts");
-    if (ends[i] > expected_duration) return fail(where + " ends after the utterance");
-    previous_end = ends[i];
-    u.phones.push_back({names[i], starts[i], ends[i]});
-  }
-  if (!names.empty() && previous_end != expected_duration)
-    return fail("the phones end at " + std::to_string(previous_end) + " ns, not at the utterance's end " +
-                std::to_string(expected_duration) + " ns");
-
-  int64_t previous_start = 0;
-  for (size_t i = 0; i < texts.size(); ++i) {
-    const std::string where = "word " + std::to_string(i);
-    if (wstarts[i] < previous_start || wstarts[i] < 0)
-      return fail(where + " starts before the word before it");
-    if (wends[i] < wstarts[i]) return fail(where + " ends before it starts");
-    if (wends[i] > expected_duration) return fail(where + " ends after the utterance");
-    previous_start = wstarts[i];
-    u.words.push_back({texts[i], wstarts[i], wends[i]});
-  }
+  // The values: the one rule every reader of a timeline applies
+  // (lib/timeline/timeline_rules.h), then the field only the wire carries.
+  const std::string problem = timelineShapeProblem(u);
+  if (!problem.empty()) return fail(problem);
+  const int64_t expected_duration = u.duration_ns();
+  if (duration != static_cast<guint64>(expected_duration))
+    return fail("field 'duration' " + std::to_string(duration) +
+                " ns is not samples/sample-rate = " + std::to_string(expected_duration) + " ns");
 
   *out = std::move(u);
   if (stream_start != nullptr) *stream_start = start;

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "timeline/integer_time.h"
+#include "timeline/timeline_rules.h"
 
 namespace miketalk {
 namespace {
@@ -18,64 +19,25 @@ std::string phoneName(const UtteranceTimeline& u, size_t i) {
 }  // namespace
 
 void checkTimeline(const UtteranceTimeline& u, const PhoneMap& map) {
-  if (u.sample_rate <= 0) {
-    throw Error(
-        "the utterance's sample rate is " + std::to_string(u.sample_rate) + " Hz; it must be positive",
-        where(u));
-  }
   if (u.samples <= 0) {
     throw Error("the utterance has no audio (" + std::to_string(u.samples) +
                     " samples); a frame plan needs at least one sample",
                 where(u));
   }
+  // The shape of the timeline: the one rule the event parser applies too.
+  const std::string problem = timelineShapeProblem(u);
+  if (!problem.empty()) throw Error(problem, where(u));
   if (!u.phone_set.empty() && u.phone_set != map.phoneSet()) {
     throw Error("the utterance uses phone set '" + u.phone_set + "' but the phone map is for '" +
                     map.phoneSet() + "'; use a map (or model) built for the voice's phone set",
                 where(u));
   }
-  if (u.phones.empty()) {
-    throw Error("the utterance has no phones; its timeline must cover the audio with phones", where(u));
-  }
-  if (u.phones.front().start_ns != 0) {
-    throw Error(phoneName(u, 0) + " starts at " + std::to_string(u.phones.front().start_ns) +
-                    " ns; the first phone must start at 0",
-                where(u));
-  }
   for (size_t i = 0; i < u.phones.size(); ++i) {
-    const TimedPhone& p = u.phones[i];
-    if (p.end_ns < p.start_ns) {
-      throw Error(phoneName(u, i) + " ends at " + std::to_string(p.end_ns) + " ns, before its start at " +
-                      std::to_string(p.start_ns) + " ns",
-                  where(u));
-    }
-    if (i > 0) {
-      const TimedPhone& prev = u.phones[i - 1];
-      if (p.start_ns != prev.end_ns) {
-        const bool gap = p.start_ns > prev.end_ns;
-        const int64_t amount = gap ? p.start_ns - prev.end_ns : prev.end_ns - p.start_ns;
-        throw Error(phoneName(u, i) + " starts at " + std::to_string(p.start_ns) + " ns but " +
-                        phoneName(u, i - 1) + " ends at " + std::to_string(prev.end_ns) +
-                        " ns: " + (gap ? "a gap" : "an overlap") + " of " + std::to_string(amount) +
-                        " ns; phones must be contiguous",
-                    where(u));
-      }
-    }
-    if (map.targets(p.name) == nullptr) {
+    if (map.targets(u.phones[i].name) == nullptr) {
       throw Error(phoneName(u, i) + " is not in the phone map for phone set '" + map.phoneSet() +
                       "'; add it to the map or check the voice's phone set",
                   where(u));
     }
-  }
-  // The end is compared in samples: a timeline whose last end rounds to the
-  // last sample covers the audio (duration_ns() itself is rounded down).
-  const TimedPhone& last = u.phones.back();
-  const int64_t end_sample = nsToNearestSample(last.end_ns, u.sample_rate);
-  if (end_sample != u.samples) {
-    throw Error("the last phone ('" + last.name + "') ends at " + std::to_string(last.end_ns) +
-                    " ns (sample " + std::to_string(end_sample) + ") but the audio has " +
-                    std::to_string(u.samples) + " samples (" + std::to_string(u.duration_ns()) + " ns at " +
-                    std::to_string(u.sample_rate) + " Hz); the phones must cover the audio exactly",
-                where(u));
   }
 }
 

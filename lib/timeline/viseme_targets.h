@@ -13,9 +13,9 @@
 
 namespace miketalk {
 
-// Throws miketalk::Error when the timeline is unusable: no audio, a bad
-// sample rate, no phones, phones not contiguous from 0 to the end of the
-// audio, or a phone the map lacks.
+// Throws miketalk::Error when the timeline is unusable for a frame plan:
+// malformed (timelineShapeProblem(), the rule the event parser applies too),
+// no audio, another phone set than the map's, or a phone the map lacks.
 void checkTimeline(const UtteranceTimeline& utterance, const PhoneMap& map);
 
 // The targets of a checked timeline in time order: one per phone at its

@@ -5,10 +5,12 @@
 
 #include <gst/gst.h>
 
+#include <algorithm>
 #include <functional>
 #include <string>
 
 #include "timeline-event.h"
+#include "timeline/timeline_rules.h"
 
 namespace {
 
@@ -106,11 +108,11 @@ TEST(TimelineEvent, RejectsMalformedFieldsNamingThem) {
   EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "samples", G_TYPE_INT, 8000, nullptr); }),
             p + "field 'samples' is missing or not a gint64");
   EXPECT_EQ(parseError([](GstStructure* s) { gst_structure_set(s, "sample-rate", G_TYPE_INT, 0, nullptr); }),
-            p + "field 'sample-rate' 0 is outside 1..1000000");
+            p + "the utterance's sample rate is 0 Hz; it must be 1 to 1000000 Hz");
   EXPECT_EQ(parseError([](GstStructure* s) {
               gst_structure_set(s, "samples", G_TYPE_INT64, G_GINT64_CONSTANT(-1), nullptr);
             }),
-            p + "field 'samples' -1 is negative");
+            p + "the utterance has -1 samples; it cannot be negative");
   EXPECT_EQ(parseError([](GstStructure* s) {
               gst_structure_set(s, "duration", G_TYPE_UINT64, G_GUINT64_CONSTANT(1), nullptr);
             }),
@@ -125,21 +127,24 @@ TEST(TimelineEvent, RejectsMalformedFieldsNamingThem) {
               setInt64Array(s, "phone-starts", {0, 100000000});
             }),
             p + "phone-names, phone-starts and phone-ends have 3, 2 and 3 elements");
-  EXPECT_EQ(parseError([](GstStructure* s) {
-              setInt64Array(s, "phone-starts", {0, 100000001, 250000000});
-            }),
-            p + "phone 1 (hh) starts at 100000001 ns, not at the previous phone's end 100000000 ns");
+  EXPECT_EQ(
+      parseError([](GstStructure* s) {
+        setInt64Array(s, "phone-starts", {0, 100000001, 250000000});
+      }),
+      p + "phone 1 ('hh') starts at 100000001 ns but phone 0 ('pau') ends at 100000000 ns: a gap of 1 ns; "
+          "phones must be contiguous");
   EXPECT_EQ(parseError([](GstStructure* s) {
               setInt64Array(s, "phone-starts", {0, 100000000, 250000000});
               setInt64Array(s, "phone-ends", {100000000, 250000000, 400000000});
             }),
-            p + "the phones end at 400000000 ns, not at the utterance's end 500000000 ns");
+            p + "the last phone ('ay') ends at 400000000 ns (sample 6400) but the audio has 8000 samples "
+                "(500000000 ns at 16000 Hz); the phones must cover the audio exactly");
   EXPECT_EQ(parseError([](GstStructure* s) {
               setInt64Array(s, "phone-ends", {100000000, 250000000, 600000000});
             }),
-            p + "phone 2 (ay) ends after the utterance");
+            p + "phone 2 ('ay') ends at 600000000 ns, after the audio's end at 500000000 ns (sample 8000)");
   EXPECT_EQ(parseError([](GstStructure* s) { setInt64Array(s, "word-ends", {50000000}); }),
-            p + "word 0 ends before it starts");
+            p + "word 0 ('hi') ends at 50000000 ns, before its start at 100000000 ns");
   EXPECT_EQ(
       parseError([](GstStructure* s) { gst_structure_set(s, "phone-names", G_TYPE_STRING, "pau", nullptr); }),
       p + "field 'phone-names' is missing or not a GstValueArray");
@@ -168,4 +173,35 @@ TEST(TimelineEvent, OtherEventsAreNotUtteranceEvents) {
       gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM_OOB, miketalk::utteranceStructureNew(sample(), 0));
   EXPECT_FALSE(miketalk::isUtteranceEvent(oob));
   gst_event_unref(oob);
+}
+
+// The parser applies lib's one rule of a well-formed timeline
+// (lib/timeline/timeline_rules.h), the one the frame planner applies: at the
+// last phone's end, half a sample (31250 ns at 16 kHz) either side of the
+// utterance's end, it takes and refuses what the rule does, with its words.
+TEST(TimelineEvent, LastPhoneEndBoundaryIsLibsRule) {
+  const std::string p = "miketalk/utterance: ";
+  const std::pair<gint64, std::string> cases[] = {
+      {500000000, "(parsed)"},
+      {500031249, "(parsed)"},
+      {500031250,
+       p + "phone 2 ('ay') ends at 500031250 ns, after the audio's end at 500000000 ns (sample 8000)"},
+      {499968750, "(parsed)"},
+      {499968749,
+       p + "the last phone ('ay') ends at 499968749 ns (sample 7999) but the audio has 8000 samples "
+           "(500000000 ns at 16000 Hz); the phones must cover the audio exactly"},
+  };
+  for (const auto& [end, expected] : cases) {
+    EXPECT_EQ(parseError([&](GstStructure* s) {
+                setInt64Array(s, "phone-ends", {100000000, 250000000, end});
+                setInt64Array(s, "word-ends", {std::min<gint64>(end, 500000000)});
+              }),
+              expected)
+        << end;
+    miketalk::UtteranceTimeline t = sample();
+    t.phones[2].end_ns = end;
+    t.words[0].end_ns = std::min<gint64>(end, 500000000);
+    const std::string rule = miketalk::timelineShapeProblem(t);
+    EXPECT_EQ(expected, rule.empty() ? "(parsed)" : p + rule) << end;
+  }
 }

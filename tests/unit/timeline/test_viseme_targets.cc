@@ -56,7 +56,7 @@ TEST(TimelineErrors, ExactMessages) {
 
   auto bad = u;
   bad.sample_rate = 0;
-  EXPECT_EQ(planError(bad), "utterance 7: the utterance's sample rate is 0 Hz; it must be positive");
+  EXPECT_EQ(planError(bad), "utterance 7: the utterance's sample rate is 0 Hz; it must be 1 to 1000000 Hz");
 
   bad = u;
   bad.samples = 0;
