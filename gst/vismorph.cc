@@ -120,7 +120,6 @@ struct Settings {
   double shutter = kDefaultShutter;
   guint latency_ms = kDefaultLatencyMs;
   bool qos = true;
-  std::shared_ptr<const miketalk::FaceModel> injected_model;
 };
 
 // The loaded model: written at NULL->READY and READY->NULL under
@@ -1000,50 +999,44 @@ std::string joined(const std::vector<std::string>& names) {
 bool loadModel(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
   std::string setting;
-  std::shared_ptr<const miketalk::FaceModel> injected;
   {
     miketalk::ObjectLockGuard lock(self);
     setting = p->settings.model;
-    injected = p->settings.injected_model;
   }
 
-  std::shared_ptr<const miketalk::FaceModel> model = injected;
-  std::string dir = injected          ? injected->directory()
-                    : setting.empty() ? miketalk::defaultModelDir()
-                                      : setting;
-  if (!model) {
-    if (!g_file_test(dir.c_str(), G_FILE_TEST_IS_DIR)) {
-      if (setting.empty()) {
-        const char* env = g_getenv("MIKETALK_DATA_DIR");
-        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
-                          ("vismorph found no face model: the default model %s does not exist. Set the "
-                           "model property to a face model directory (model=/path/to/model), or set "
-                           "MIKETALK_DATA_DIR to a data directory holding models/default.",
-                           dir.c_str()),
-                          ("looked in %s (MIKETALK_DATA_DIR=%s, installed data dir %s)", dir.c_str(),
-                           env != nullptr ? env : "(unset)", MIKETALK_DATADIR));
-      } else {
-        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
-                          ("vismorph found no face model at %s: no such directory. Set model= to a face "
-                           "model directory, or leave it unset for the default model (%s).",
-                           dir.c_str(), miketalk::defaultModelDir().c_str()),
-                          ("model=%s", setting.c_str()));
-      }
-      return false;
+  const std::string dir = setting.empty() ? miketalk::defaultModelDir() : setting;
+  std::shared_ptr<const miketalk::FaceModel> model;
+  if (!g_file_test(dir.c_str(), G_FILE_TEST_IS_DIR)) {
+    if (setting.empty()) {
+      const char* env = g_getenv("MIKETALK_DATA_DIR");
+      GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
+                        ("vismorph found no face model: the default model %s does not exist. Set the "
+                         "model property to a face model directory (model=/path/to/model), or set "
+                         "MIKETALK_DATA_DIR to a data directory holding models/default.",
+                         dir.c_str()),
+                        ("looked in %s (MIKETALK_DATA_DIR=%s, installed data dir %s)", dir.c_str(),
+                         env != nullptr ? env : "(unset)", MIKETALK_DATADIR));
+    } else {
+      GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
+                        ("vismorph found no face model at %s: no such directory. Set model= to a face "
+                         "model directory, or leave it unset for the default model (%s).",
+                         dir.c_str(), miketalk::defaultModelDir().c_str()),
+                        ("model=%s", setting.c_str()));
     }
-    try {
-      model = miketalk::FaceModel::load(dir);
-    } catch (const miketalk::Error& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                        ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
-                        ("%s", e.describe().c_str()));
-      return false;
-    } catch (const std::exception& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                        ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
-                        ("model=%s", dir.c_str()));
-      return false;
-    }
+    return false;
+  }
+  try {
+    model = miketalk::FaceModel::load(dir);
+  } catch (const miketalk::Error& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                      ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+                      ("%s", e.describe().c_str()));
+    return false;
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                      ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+                      ("model=%s", dir.c_str()));
+    return false;
   }
 
   miketalk::PhoneMapBinding binding;
@@ -1426,14 +1419,3 @@ static void gst_vismorph_init(GstVisMorph* self) {
   // The voice's sink must never starve behind a full video queue (prerolling in PAUSED).
   p->video->taskQueue().liftLimitWhileStarved(&p->audio->taskQueue());
 }
-
-namespace miketalk {
-
-void vismorphUseModel(GstElement* vismorph, std::shared_ptr<const FaceModel> model) {
-  g_return_if_fail(GST_IS_VISMORPH(vismorph));
-  GstVisMorph* self = GST_VISMORPH(vismorph);
-  ObjectLockGuard lock(self);
-  self->impl->settings.injected_model = std::move(model);
-}
-
-}  // namespace miketalk

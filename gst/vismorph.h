@@ -6,10 +6,6 @@
 
 #include <gst/gst.h>
 
-#include <memory>
-
-#include "model/face_model.h"
-
 G_BEGIN_DECLS
 
 #define GST_TYPE_VISMORPH (gst_vismorph_get_type())
@@ -20,12 +16,6 @@ GST_ELEMENT_REGISTER_DECLARE(vismorph);
 G_END_DECLS
 
 namespace miketalk {
-
-// For programs that link the element statically (the element tests): use
-// `model` instead of loading the `model` property's directory at the next
-// NULL->READY. The model is validated against its phone map like a loaded one.
-// Pass nullptr to go back to loading from the property.
-void vismorphUseModel(GstElement* vismorph, std::shared_ptr<const FaceModel> model);
 
 // Name of the element message vismorph posts once per utterance it plans.
 constexpr const char* kVisMorphPlanMessage = "miketalk/vismorph-plan";

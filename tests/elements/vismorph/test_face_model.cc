@@ -5,7 +5,18 @@
 #include <cmath>
 #include <map>
 
+#include <glib.h>
+#include <glib/gstdio.h>
+
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "flow/flow_codec.h"
+#include "flow/flow_metrics.h"
+#include "model/flow_database.h"
+#include "model/manifest.h"
+#include "model/model_builder.h"
+#include "model/model_files.h"
 
 namespace miketalk::test {
 
@@ -72,6 +83,72 @@ double TestFaceModel::maxDisplacement(int i, int j) const {
 const PhoneMap& radioMap() {
   static const PhoneMap map = PhoneMap::load(MIKETALK_TEST_PHONEMAP);
   return map;
+}
+
+std::shared_ptr<const FaceModel> writtenModel(const FaceModel& model, std::string* dir_out,
+                                              const std::vector<std::string>& drop_from_manifest) {
+  gchar* tmp = g_dir_make_tmp("vismorph-model-XXXXXX", nullptr);
+  const std::string dir = tmp != nullptr ? tmp : "";
+  g_free(tmp);
+  if (dir_out != nullptr) *dir_out = dir;
+  std::vector<int> kept;  // model viseme indices written
+  for (size_t v = 0; v < model.visemes().size(); ++v) {
+    const std::string& name = model.visemes()[v];
+    if (std::find(drop_from_manifest.begin(), drop_from_manifest.end(), name) == drop_from_manifest.end())
+      kept.push_back(static_cast<int>(v));
+  }
+  const int n = static_cast<int>(kept.size());
+  Manifest mf;
+  mf.size = model.size();
+  for (int k = 0; k < n; ++k) {
+    const std::string& name = model.visemes()[static_cast<size_t>(kept[static_cast<size_t>(k)])];
+    mf.visemes.push_back(name);
+    mf.images.push_back(visemeFileName(static_cast<size_t>(k), name));
+    std::vector<uint8_t> png;
+    cv::imencode(".png", model.image(kept[static_cast<size_t>(k)]), png);
+    writeModelFile(dir + "/" + mf.images.back(), png.data(), png.size());
+    mf.image_sha256.push_back(sha256Hex(png));
+  }
+  const std::vector<uint8_t> map_bytes =
+      readModelFile(MIKETALK_TEST_PHONEMAP, "phone map", kMaxModelTextBytes);
+  mf.phone_map = "radio.phonemap";
+  writeModelFile(dir + "/" + mf.phone_map, map_bytes.data(), map_bytes.size());
+  mf.phone_map_sha256 = sha256Hex(map_bytes);
+  // The flows through the format's codec; the max displacements of what is stored.
+  std::vector<EncodedFlow> flows(static_cast<size_t>(n) * static_cast<size_t>(std::max(n - 1, 0)));
+  mf.max_displacement.assign(static_cast<size_t>(n) * static_cast<size_t>(n), 0.0);
+  cv::Mat flow, decoded;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (i == j) continue;
+      model.flow(kept[static_cast<size_t>(i)], kept[static_cast<size_t>(j)], flow);
+      EncodedFlow& e = flows[flowEntryIndex(i, j, n)];
+      e = encodeFlow(flow, FlowCodecSettings());
+      decodeFlow(e.box, e.fraction_bits, e.bytes.data(), model.size(), 1, decoded);
+      mf.max_displacement[static_cast<size_t>(i) * static_cast<size_t>(n) + static_cast<size_t>(j)] =
+          maxDisplacement(decoded);
+    }
+  }
+  const std::vector<uint8_t> db = serializeFlowDatabase(n, model.size(), 1, flows);
+  mf.flow_database = "flows.mtfdb";
+  writeModelFile(dir + "/" + mf.flow_database, db.data(), db.size());
+  mf.flow_database_sha256 = sha256Hex(db);
+  mf.flow_database_size = static_cast<long long>(db.size());
+  mf.flow_method = "test-model";
+  mf.flow_method_parameters =
+      "the in-memory test model's own flows (tests/elements/vismorph/test_face_model.h)";
+  const std::string text = mf.toText();
+  writeModelFile(dir + "/" + kManifestName, text.data(), text.size());
+  if (!drop_from_manifest.empty()) return nullptr;
+  return FaceModel::load(dir);
+}
+
+void removeModelDirectory(const std::string& dir) {
+  GDir* d = g_dir_open(dir.c_str(), 0, nullptr);
+  while (const gchar* name = d != nullptr ? g_dir_read_name(d) : nullptr)
+    g_unlink((dir + "/" + name).c_str());
+  if (d != nullptr) g_dir_close(d);
+  g_rmdir(dir.c_str());
 }
 
 }  // namespace miketalk::test

@@ -50,4 +50,17 @@ class TestFaceModel : public FaceModel {
 // The phone map the tests use: data/phonemaps/radio.phonemap of the source tree.
 const PhoneMap& radioMap();
 
+// `model` written as a face model directory (docs/model-format.md) in a new
+// temporary directory, with radio.phonemap, and loaded back (FaceModel::load):
+// what vismorph's `model` property reads. The flows are stored through the
+// model format's codec, so the loaded model (its flows and max displacements)
+// is the one to compute expectations from. `drop_from_manifest`: visemes left
+// out of the written model while its phone map keeps them (the loader must
+// refuse it); nullptr is returned then, and `*dir` says where it is.
+std::shared_ptr<const FaceModel> writtenModel(const FaceModel& model, std::string* dir = nullptr,
+                                              const std::vector<std::string>& drop_from_manifest = {});
+
+// Removes a directory writtenModel() made, and what is in it.
+void removeModelDirectory(const std::string& dir);
+
 }  // namespace miketalk::test

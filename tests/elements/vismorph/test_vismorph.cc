@@ -23,14 +23,25 @@
 #include "timeline/exposure.h"
 #include "timeline/output_clock.h"
 #include "vismorph.h"
+#include "timeline/timeline_remainder.h"
 #include "vismorph_harness.h"
 
 namespace miketalk::test {
 namespace {
 
+// The in-memory test model written to a temporary directory once and loaded
+// back: vismorph reads it through its `model` property, and the expectations
+// are computed from this loaded model (its stored flows).
+struct WrittenTestModel {
+  WrittenTestModel() { model = writtenModel(TestFaceModel(radioMap()), &dir); }
+  ~WrittenTestModel() { removeModelDirectory(dir); }
+  std::string dir;
+  std::shared_ptr<const FaceModel> model;
+};
+
 std::shared_ptr<const FaceModel> testModel() {
-  static auto model = std::make_shared<const TestFaceModel>(radioMap());
-  return model;
+  static WrittenTestModel written;
+  return written.model;
 }
 
 GstClockTime frameTime(int64_t k, int n, int d) { return gst_util_uint64_scale(k, d * GST_SECOND, n); }
@@ -96,7 +107,7 @@ void expectContinuousAudio(const std::vector<GstBuffer*>& audio, GstClockTime st
 // the shutter the mean over its sub-frame samples; holds are the viseme's
 // image exactly.
 void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, const FramePlan& plan,
-                            GstClockTime start, const TestFaceModel& model, double shutter = 0.0) {
+                            GstClockTime start, const FaceModel& model, double shutter = 0.0) {
   ASSERT_GE(video.size(), first + plan.frames.size());
   const GstClockTime origin = start - static_cast<GstClockTime>(plan.start_ns);
   ExposureSettings exposure;
@@ -124,7 +135,40 @@ void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, 
   }
 }
 
-const TestFaceModel& model() { return static_cast<const TestFaceModel&>(*testModel()); }
+const FaceModel& model() { return *testModel(); }
+
+// After a flushing seek into an utterance, upstream sends the utterance's
+// event again (its stream-start the utterance's first sample, before the
+// segment) and its audio from the seek point: vismorph plans the rest of the
+// utterance from there (lib/timeline/timeline_remainder.h), no silence after
+// it and no warning (issue 14, 6.5).
+TEST(VisMorph, UtteranceEnteredAfterItsStartIsPlannedFromWhereItsAudioStarts) {
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  ASSERT_TRUE(h.play());
+  const UtteranceTimeline t = helloWorld();     // 900 ms at 16 kHz
+  const GstClockTime seek = 300 * GST_MSECOND;  // inside "l" (260-330 ms)
+  const int64_t from = 4800;                    // the sample at 300 ms
+  ASSERT_TRUE(h.pushStreamHeader(16000, seek));
+  ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
+  const std::vector<int16_t> all = tone(t.samples);
+  ASSERT_EQ(h.pushAudio(std::vector<int16_t>(all.begin() + from, all.end()), seek), GST_FLOW_OK);
+  ASSERT_TRUE(h.pushEos());
+
+  const UtteranceTimeline rest = remainingTimeline(t, from);
+  ASSERT_EQ(rest.phones.front().name, "l");
+  FramePlan plan = expectedPlan(rest, model(), 30, 1, 0.0);
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  ASSERT_EQ(video.size(), plan.frames.size());
+  expectVideoFollowsPlan(video, 0, plan, seek, model());
+  EXPECT_EQ(totalSamples(audio), t.samples - from);
+  EXPECT_EQ(plan.output_samples, t.samples - from);
+  expectContinuousAudio(audio, seek);
+  BusMessages m = h.messages();
+  EXPECT_TRUE(m.warnings.empty()) << m.warnings[0];
+  unrefAll(video);
+  unrefAll(audio);
+}
 
 TEST(VisMorph, TimedUtteranceFramesAndAudioFollowThePlan) {
   VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
@@ -758,7 +802,7 @@ TEST(VisMorph, ReadOnlyPropertiesDescribeTheLoadedModel) {
   EXPECT_EQ(width, 64);
   EXPECT_EQ(height, 48);
   EXPECT_STREQ(visemes, "p, f, t, w, ch, k, i, e, aa, uh, @@, oo, u, w-au, o-ou, #");
-  EXPECT_STREQ(loaded, "(in-memory test model)");
+  EXPECT_EQ(std::string(loaded), testModel()->directory());
   EXPECT_EQ(max_displacement, 0.0);
   g_free(visemes);
   g_free(loaded);
@@ -769,15 +813,18 @@ TEST(VisMorph, ReadOnlyPropertiesDescribeTheLoadedModel) {
 }
 
 TEST(VisMorph, ModelWithoutThePhoneMapsVisemesFailsAtStartNamingThem) {
-  auto partial = std::make_shared<const TestFaceModel>(radioMap(), std::vector<std::string>{"ch", "w-au"});
-  BareVisMorph v(partial);
-  EXPECT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_FAILURE);
-  BusMessages m = popMessages(v.bus);
-  ASSERT_EQ(m.errors.size(), 1u);
-  EXPECT_EQ(
-      m.errors[0],
-      "the face model in (in-memory test model) lacks visemes its phone map uses: ch, w-au. Give the model "
-      "an image for each (rebuild it), or use a model made for this phone map.");
+  std::string dir;
+  EXPECT_EQ(writtenModel(TestFaceModel(radioMap()), &dir, {"ch", "w-au"}), nullptr);
+  {
+    BareVisMorph v(nullptr, {{"model", dir}});
+    EXPECT_EQ(gst_element_set_state(v.element, GST_STATE_READY), GST_STATE_CHANGE_FAILURE);
+    BusMessages m = popMessages(v.bus);
+    ASSERT_EQ(m.errors.size(), 1u);
+    EXPECT_EQ(m.errors[0], "vismorph could not load the face model in " + dir +
+                               ": the model lacks viseme(s) 'ch', 'w-au' that its phone map radio.phonemap "
+                               "uses; add an image for each and rebuild the model");
+  }
+  removeModelDirectory(dir);
 }
 
 TEST(VisMorph, NoModelAtTheGivenPathSaysWhereItLookedAndHowToSetModel) {

@@ -80,7 +80,7 @@ VisMorphHarness::VisMorphHarness(std::shared_ptr<const FaceModel> model, const s
                                  const std::vector<std::pair<std::string, std::string>>& properties) {
   element_ = gst_element_factory_make("vismorph", nullptr);
   g_assert_nonnull(element_);
-  vismorphUseModel(element_, std::move(model));
+  if (model) g_object_set(element_, "model", model->directory().c_str(), nullptr);
   for (const auto& [name, value] : properties)
     gst_util_set_object_arg(G_OBJECT(element_), name.c_str(), value.c_str());
   bus_ = gst_bus_new();
@@ -180,7 +180,7 @@ BareVisMorph::BareVisMorph(std::shared_ptr<const FaceModel> model,
   element = gst_element_factory_make("vismorph", nullptr);
   g_assert_nonnull(element);
   gst_object_ref_sink(element);
-  vismorphUseModel(element, std::move(model));
+  if (model) g_object_set(element, "model", model->directory().c_str(), nullptr);
   for (const auto& [name, value] : properties)
     gst_util_set_object_arg(G_OBJECT(element), name.c_str(), value.c_str());
   bus = gst_bus_new();

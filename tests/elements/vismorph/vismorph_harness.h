@@ -50,6 +50,7 @@ BusMessages popMessages(GstBus* bus);
 // A vismorph with no harness (the harness starts the element at once), for
 // the tests of start-up errors and properties.
 struct BareVisMorph {
+  // `model` as for VisMorphHarness.
   explicit BareVisMorph(std::shared_ptr<const FaceModel> model,
                         const std::vector<std::pair<std::string, std::string>>& properties = {});
   ~BareVisMorph();
@@ -59,7 +60,8 @@ struct BareVisMorph {
 
 class VisMorphHarness {
  public:
-  // `model` is injected (vismorphUseModel); nullptr loads the `model` property.
+  // `model`: a model loaded from a directory (writtenModel()), which becomes
+  // the `model` property; nullptr leaves the property to `properties`.
   // `video_caps`: what the video sink accepts; `with_audio`: a harness on `audio`.
   VisMorphHarness(std::shared_ptr<const FaceModel> model, const std::string& video_caps,
                   bool with_audio = true,
