@@ -221,7 +221,9 @@ enum class Reset {
   kStop,   // READY<->PAUSED: a new stream
 };
 
-// The one place the per-stream state is reset: by a fresh value.
+// The one place the per-stream state is reset: State by a fresh value, and
+// the per-stream part of Shared (the flow combiner; at a new stream, the
+// seek seqnum) under its lock.
 void resetState(GstVisMorph* self, Reset how) {
   VisMorphImpl* p = self->impl;
   State fresh;
@@ -232,6 +234,11 @@ void resetState(GstVisMorph* self, Reset how) {
   p->state = std::move(fresh);
   miketalk::MutexGuard lock(&p->shared_lock);
   gst_flow_combiner_reset(p->shared.combiner);
+  if (how == Reset::kStop) {
+    // A new stream: no seek of the old one is a duplicate of the next.
+    p->shared.last_seek_seqnum = GST_SEQNUM_INVALID;
+    p->shared.last_seek_refused = false;
+  }
 }
 
 // The latency vismorph reports: its setting, or the longest it held an
@@ -1097,11 +1104,6 @@ GstStateChangeReturn changeStateBody(GstElement* element, GstStateChange transit
     case GST_STATE_CHANGE_READY_TO_PAUSED:
       resetState(self, Reset::kStop);
       self->impl->video->reset();
-      {
-        miketalk::MutexGuard lock(&self->impl->shared_lock);
-        self->impl->shared.last_seek_seqnum = GST_SEQNUM_INVALID;
-        self->impl->shared.last_seek_refused = false;
-      }
       break;
     default:
       break;
@@ -1124,7 +1126,7 @@ GstStateChangeReturn changeStateBody(GstElement* element, GstStateChange transit
 
 void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
   GstVisMorph* self = GST_VISMORPH(object);
-  GST_OBJECT_LOCK(self);
+  miketalk::ObjectLockGuard lock(self);  // released on every way out, a throw included
   switch (id) {
     case PROP_MODEL: {
       const gchar* s = g_value_get_string(value);
@@ -1160,7 +1162,7 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
   }
-  GST_OBJECT_UNLOCK(self);
+  lock.unlock();
   if (id == PROP_LATENCY)
     gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
@@ -1168,7 +1170,7 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
 void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   GstVisMorph* self = GST_VISMORPH(object);
   VisMorphImpl* p = self->impl;
-  GST_OBJECT_LOCK(self);
+  miketalk::ObjectLockGuard lock(self);  // released on every way out, a throw included
   switch (id) {
     case PROP_MODEL:
       g_value_set_string(value, p->settings.model.empty() ? nullptr : p->settings.model.c_str());
@@ -1207,7 +1209,7 @@ void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
   }
-  GST_OBJECT_UNLOCK(self);
+  lock.unlock();
 }
 
 // The entry points from GStreamer and GLib: nothing thrown crosses them.
