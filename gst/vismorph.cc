@@ -29,6 +29,7 @@
 #include "timeline/frame_grid.h"
 #include "timeline/output_clock.h"
 #include "timeline/timeline_bounds.h"
+#include "timeline/timeline_remainder.h"
 #include "vismorph-audio.h"
 #include "vismorph-video.h"
 
@@ -91,6 +92,10 @@ struct Utterance {
   double shutter = 0.0;
   std::vector<int16_t> samples;                // input audio received so far
   int64_t in_start = -1;                       // input time of its first sample (segment time)
+  // Stream time of the utterance's first sample (the event's stream-start):
+  // audio that starts later (a flushing seek into the utterance) is the
+  // rest of it, planned on its own (startUtteranceAudio).
+  GstClockTime stream_start = GST_CLOCK_TIME_NONE;
   GstClockTime arrived = GST_CLOCK_TIME_NONE;  // clock time its first sample came in
 };
 
@@ -115,7 +120,6 @@ struct Settings {
   double shutter = kDefaultShutter;
   guint latency_ms = kDefaultLatencyMs;
   bool qos = true;
-  std::shared_ptr<const miketalk::FaceModel> injected_model;
 };
 
 // The loaded model: written at NULL->READY and READY->NULL under
@@ -137,6 +141,7 @@ struct Shared {
   // utterance was held back so far on the clock when that was longer.
   GstClockTime held_back = 0;
   guint32 last_seek_seqnum = GST_SEQNUM_INVALID;  // seeks come from both branches' sinks
+  bool last_seek_refused = false;                 // that seek's answer (a reverse seek is refused)
 };
 
 // Per-stream state: the sink pad's STREAM_LOCK. Reset by assigning a fresh
@@ -216,7 +221,9 @@ enum class Reset {
   kStop,   // READY<->PAUSED: a new stream
 };
 
-// The one place the per-stream state is reset: by a fresh value.
+// The one place the per-stream state is reset: State by a fresh value, and
+// the per-stream part of Shared (the flow combiner; at a new stream, the
+// seek seqnum) under its lock.
 void resetState(GstVisMorph* self, Reset how) {
   VisMorphImpl* p = self->impl;
   State fresh;
@@ -227,6 +234,11 @@ void resetState(GstVisMorph* self, Reset how) {
   p->state = std::move(fresh);
   miketalk::MutexGuard lock(&p->shared_lock);
   gst_flow_combiner_reset(p->shared.combiner);
+  if (how == Reset::kStop) {
+    // A new stream: no seek of the old one is a duplicate of the next.
+    p->shared.last_seek_seqnum = GST_SEQNUM_INVALID;
+    p->shared.last_seek_refused = false;
+  }
 }
 
 // The latency vismorph reports: its setting, or the longest it held an
@@ -654,6 +666,7 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   // The samples are kept as they arrive; nothing is reserved from the
   // event's claim.
   u.timeline = std::move(timeline);
+  u.stream_start = stream_start;
   p->state.utterance = std::move(u);
   p->state.in_utterance = true;
   GST_DEBUG_OBJECT(self,
@@ -661,6 +674,34 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
                    p->state.utterance.timeline.id, p->state.utterance.timeline.phones.size(),
                    p->state.utterance.timeline.samples, p->state.utterance.plan.frames.size());
   return TRUE;
+}
+
+// The utterance's first audio arrives at input time `at` (-1: unknown). When
+// that is later than the utterance's first sample (after a flushing seek into
+// it, festivalsrc sends the utterance's event again and its audio from the
+// seek point), only the rest of the utterance is coming: it becomes the
+// utterance, planned from where its audio starts, so that the speech left is
+// shown as it plays (docs/vismorph.md, "Seeking").
+void startUtteranceAudio(GstVisMorph* self, int64_t at) {
+  VisMorphImpl* p = self->impl;
+  Utterance& u = p->state.utterance;
+  if (at < 0 || !GST_CLOCK_TIME_IS_VALID(u.stream_start)) return;
+  const guint64 at_stream = gst_segment_to_stream_time(&p->state.segment, GST_FORMAT_TIME, guint64(at));
+  if (!GST_CLOCK_TIME_IS_VALID(at_stream) || at_stream <= u.stream_start) return;
+  const int64_t skip = miketalk::nsToNearestSample(int64_t(at_stream - u.stream_start), u.timeline.sample_rate);
+  if (skip <= 0) return;
+  if (skip >= u.timeline.samples) {
+    // None of the utterance's audio is coming: nothing of it to show.
+    GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": its audio would start %" G_GINT64_FORMAT
+                     " samples in, past its end; dropped", u.timeline.id, skip);
+    p->state.in_utterance = false;
+    p->state.utterance = Utterance();
+    return;
+  }
+  GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": audio starts %" G_GINT64_FORMAT
+                   " of %" G_GINT64_FORMAT " samples in; planning the rest", u.timeline.id, skip,
+                   u.timeline.samples);
+  u.timeline = miketalk::remainingTimeline(u.timeline, skip);
 }
 
 // A buffer mapped for reading, unmapped and unreffed on every way out.
@@ -704,6 +745,7 @@ GstFlowReturn sinkChainBody(GstVisMorph* self, GstBuffer* in) {
   GstFlowReturn ret = GST_FLOW_OK;
   for (int64_t used = 0; used < n && ret == GST_FLOW_OK;) {
     int64_t at = pts < 0 ? -1 : pts + miketalk::samplesToNs(used, p->state.rate);
+    if (p->state.in_utterance && p->state.utterance.samples.empty()) startUtteranceAudio(self, at);
     if (p->state.in_utterance) {
       Utterance& u = p->state.utterance;
       if (u.samples.empty()) {
@@ -851,13 +893,33 @@ gboolean srcEventBody(GstPad* pad, GstObject* parent, GstEvent* event) {
   GstVisMorph* self = GST_VISMORPH(parent);
   switch (GST_EVENT_TYPE(event)) {
     case GST_EVENT_SEEK: {
-      // Seeks reach us from the sinks of both branches; upstream needs one.
+      // A reverse seek is refused here, before anything upstream flushes:
+      // the frame plan and the audio stretch run forwards only. Seeks reach
+      // us from the sinks of both branches; upstream needs one, and both
+      // get the same answer.
+      gdouble rate = 1.0;
+      gst_event_parse_seek(event, &rate, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr);
       guint32 seqnum = gst_event_get_seqnum(event);
-      bool dup;
+      bool dup, refused;
       {
         miketalk::MutexGuard lock(&self->impl->shared_lock);
         dup = self->impl->shared.last_seek_seqnum == seqnum;
-        self->impl->shared.last_seek_seqnum = seqnum;
+        if (!dup) {
+          self->impl->shared.last_seek_seqnum = seqnum;
+          self->impl->shared.last_seek_refused = rate < 0.0;
+        }
+        refused = self->impl->shared.last_seek_refused;
+      }
+      if (refused) {
+        if (!dup) {
+          GST_ELEMENT_WARNING(self, STREAM, NOT_IMPLEMENTED,
+                              ("vismorph cannot play backwards: it refused a seek with rate %g (nothing was "
+                               "flushed). Seek with a positive rate.",
+                               rate),
+                              ("seek %" GST_PTR_FORMAT, event));
+        }
+        gst_event_unref(event);
+        return FALSE;
       }
       if (dup) {
         gst_event_unref(event);
@@ -944,50 +1006,44 @@ std::string joined(const std::vector<std::string>& names) {
 bool loadModel(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
   std::string setting;
-  std::shared_ptr<const miketalk::FaceModel> injected;
   {
     miketalk::ObjectLockGuard lock(self);
     setting = p->settings.model;
-    injected = p->settings.injected_model;
   }
 
-  std::shared_ptr<const miketalk::FaceModel> model = injected;
-  std::string dir = injected          ? injected->directory()
-                    : setting.empty() ? miketalk::defaultModelDir()
-                                      : setting;
-  if (!model) {
-    if (!g_file_test(dir.c_str(), G_FILE_TEST_IS_DIR)) {
-      if (setting.empty()) {
-        const char* env = g_getenv("MIKETALK_DATA_DIR");
-        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
-                          ("vismorph found no face model: the default model %s does not exist. Set the "
-                           "model property to a face model directory (model=/path/to/model), or set "
-                           "MIKETALK_DATA_DIR to a data directory holding models/default.",
-                           dir.c_str()),
-                          ("looked in %s (MIKETALK_DATA_DIR=%s, installed data dir %s)", dir.c_str(),
-                           env != nullptr ? env : "(unset)", MIKETALK_DATADIR));
-      } else {
-        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
-                          ("vismorph found no face model at %s: no such directory. Set model= to a face "
-                           "model directory, or leave it unset for the default model (%s).",
-                           dir.c_str(), miketalk::defaultModelDir().c_str()),
-                          ("model=%s", setting.c_str()));
-      }
-      return false;
+  const std::string dir = setting.empty() ? miketalk::defaultModelDir() : setting;
+  std::shared_ptr<const miketalk::FaceModel> model;
+  if (!g_file_test(dir.c_str(), G_FILE_TEST_IS_DIR)) {
+    if (setting.empty()) {
+      const char* env = g_getenv("MIKETALK_DATA_DIR");
+      GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
+                        ("vismorph found no face model: the default model %s does not exist. Set the "
+                         "model property to a face model directory (model=/path/to/model), or set "
+                         "MIKETALK_DATA_DIR to a data directory holding models/default.",
+                         dir.c_str()),
+                        ("looked in %s (MIKETALK_DATA_DIR=%s, installed data dir %s)", dir.c_str(),
+                         env != nullptr ? env : "(unset)", MIKETALK_DATADIR));
+    } else {
+      GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
+                        ("vismorph found no face model at %s: no such directory. Set model= to a face "
+                         "model directory, or leave it unset for the default model (%s).",
+                         dir.c_str(), miketalk::defaultModelDir().c_str()),
+                        ("model=%s", setting.c_str()));
     }
-    try {
-      model = miketalk::FaceModel::load(dir);
-    } catch (const miketalk::Error& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                        ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
-                        ("%s", e.describe().c_str()));
-      return false;
-    } catch (const std::exception& e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                        ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
-                        ("model=%s", dir.c_str()));
-      return false;
-    }
+    return false;
+  }
+  try {
+    model = miketalk::FaceModel::load(dir);
+  } catch (const miketalk::Error& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                      ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+                      ("%s", e.describe().c_str()));
+    return false;
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                      ("vismorph could not load the face model in %s: %s", dir.c_str(), e.what()),
+                      ("model=%s", dir.c_str()));
+    return false;
   }
 
   miketalk::PhoneMapBinding binding;
@@ -1048,10 +1104,6 @@ GstStateChangeReturn changeStateBody(GstElement* element, GstStateChange transit
     case GST_STATE_CHANGE_READY_TO_PAUSED:
       resetState(self, Reset::kStop);
       self->impl->video->reset();
-      {
-        miketalk::MutexGuard lock(&self->impl->shared_lock);
-        self->impl->shared.last_seek_seqnum = GST_SEQNUM_INVALID;
-      }
       break;
     default:
       break;
@@ -1074,7 +1126,7 @@ GstStateChangeReturn changeStateBody(GstElement* element, GstStateChange transit
 
 void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec* pspec) {
   GstVisMorph* self = GST_VISMORPH(object);
-  GST_OBJECT_LOCK(self);
+  miketalk::ObjectLockGuard lock(self);  // released on every way out, a throw included
   switch (id) {
     case PROP_MODEL: {
       const gchar* s = g_value_get_string(value);
@@ -1110,7 +1162,7 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
   }
-  GST_OBJECT_UNLOCK(self);
+  lock.unlock();
   if (id == PROP_LATENCY)
     gst_element_post_message(GST_ELEMENT(self), gst_message_new_latency(GST_OBJECT(self)));
 }
@@ -1118,7 +1170,7 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
 void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   GstVisMorph* self = GST_VISMORPH(object);
   VisMorphImpl* p = self->impl;
-  GST_OBJECT_LOCK(self);
+  miketalk::ObjectLockGuard lock(self);  // released on every way out, a throw included
   switch (id) {
     case PROP_MODEL:
       g_value_set_string(value, p->settings.model.empty() ? nullptr : p->settings.model.c_str());
@@ -1157,7 +1209,7 @@ void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
   }
-  GST_OBJECT_UNLOCK(self);
+  lock.unlock();
 }
 
 // The entry points from GStreamer and GLib: nothing thrown crosses them.
@@ -1369,14 +1421,3 @@ static void gst_vismorph_init(GstVisMorph* self) {
   // The voice's sink must never starve behind a full video queue (prerolling in PAUSED).
   p->video->taskQueue().liftLimitWhileStarved(&p->audio->taskQueue());
 }
-
-namespace miketalk {
-
-void vismorphUseModel(GstElement* vismorph, std::shared_ptr<const FaceModel> model) {
-  g_return_if_fail(GST_IS_VISMORPH(vismorph));
-  GstVisMorph* self = GST_VISMORPH(vismorph);
-  ObjectLockGuard lock(self);
-  self->impl->settings.injected_model = std::move(model);
-}
-
-}  // namespace miketalk
