@@ -11,6 +11,7 @@
 #include <glib/gstdio.h>
 #include <gst/gst.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
@@ -258,6 +259,7 @@ TEST(Soak, FlushingSeekEvery200ms) {
   ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
   int seeks = 0;
   GstClockTime last_target = 0;
+  guint32 last_seqnum = GST_SEQNUM_INVALID;
   GstBus* bus = gst_element_get_bus(p.pipeline());
   GstMessage* done = nullptr;
   while (done == nullptr) {
@@ -273,10 +275,11 @@ TEST(Soak, FlushingSeekEvery200ms) {
       }
     }
     if (target != GST_CLOCK_TIME_NONE) {
-      ASSERT_TRUE(gst_element_seek_simple(p.pipeline(), GST_FORMAT_TIME,
-                                          GstSeekFlags(GST_SEEK_FLAG_FLUSH | GST_SEEK_FLAG_ACCURATE),
-                                          gint64(target)))
-          << "seek to " << target;
+      GstEvent* seek =
+          gst_event_new_seek(1.0, GST_FORMAT_TIME, GstSeekFlags(GST_SEEK_FLAG_FLUSH | GST_SEEK_FLAG_ACCURATE),
+                             GST_SEEK_TYPE_SET, gint64(target), GST_SEEK_TYPE_NONE, -1);
+      last_seqnum = gst_event_get_seqnum(seek);
+      ASSERT_TRUE(gst_element_send_event(p.pipeline(), seek)) << "seek to " << target;
       ++seeks;
       last_target = target;
       const SinkRecord v = p.video();
@@ -284,10 +287,13 @@ TEST(Soak, FlushingSeekEvery200ms) {
                   GST_TIME_ARGS(target), v.pts.size());
     }
     done = gst_bus_pop_filtered(bus, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
-    if (done != nullptr) {
+    if (done != nullptr && GST_MESSAGE_TYPE(done) == GST_MESSAGE_EOS) {
       std::lock_guard<std::mutex> lock(mutex);
-      if (!requests.empty() && GST_MESSAGE_TYPE(done) == GST_MESSAGE_EOS) {
-        // EOS of a segment a pending seek replaces: go on with the seek.
+      // EOS of a segment a pending seek replaces, or of one a seek already
+      // replaced (the rest of the utterance after a seek is short, so its
+      // EOS may be posted while the next seek is made; it carries the seqnum
+      // of the seek that started it): go on.
+      if (!requests.empty() || (seeks > 0 && gst_message_get_seqnum(done) != last_seqnum)) {
         gst_message_unref(done);
         done = nullptr;
       }
@@ -356,6 +362,44 @@ TEST(Soak, ReverseSeekIsRefusedBeforeFlushing) {
   EXPECT_EQ(out.audio.flush_stops, 0);
   expectSameOutput(out, full, "after the refused seek");
   EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+}
+
+// festivalsrc alone refuses a reverse seek before GstBaseSrc would flush
+// (which left the stream flushed and without a segment): no flush reaches
+// the sink, and the stream plays on to EOS.
+TEST(Soak, FestivalsrcRefusesAReverseSeekBeforeFlushing) {
+  GstElement* pipeline =
+      gst_parse_launch("festivalsrc text=\"Hello world.\" ! fakesink name=sink sync=false", nullptr);
+  ASSERT_NE(pipeline, nullptr);
+  gst_object_ref_sink(pipeline);
+  GstElement* sink = gst_bin_get_by_name(GST_BIN(pipeline), "sink");
+  GstPad* pad = gst_element_get_static_pad(sink, "sink");
+  std::atomic<int> flushes{0};
+  gst_pad_add_probe(
+      pad, GST_PAD_PROBE_TYPE_EVENT_FLUSH,
+      [](GstPad*, GstPadProbeInfo* info, gpointer data) {
+        if (GST_EVENT_TYPE(GST_PAD_PROBE_INFO_EVENT(info)) == GST_EVENT_FLUSH_START)
+          ++*static_cast<std::atomic<int>*>(data);
+        return GST_PAD_PROBE_OK;
+      },
+      &flushes, nullptr);
+  ASSERT_NE(gst_element_set_state(pipeline, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+  ASSERT_EQ(gst_element_get_state(pipeline, nullptr, nullptr, GST_CLOCK_TIME_NONE), GST_STATE_CHANGE_SUCCESS);
+  EXPECT_FALSE(gst_element_seek(pipeline, -1.0, GST_FORMAT_TIME, GST_SEEK_FLAG_FLUSH, GST_SEEK_TYPE_SET, 0,
+                                GST_SEEK_TYPE_SET, gint64(GST_SECOND)));
+  EXPECT_EQ(flushes.load(), 0);
+  ASSERT_NE(gst_element_set_state(pipeline, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  GstBus* bus = gst_element_get_bus(pipeline);
+  GstMessage* message = gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
+                                                   GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
+  gst_message_unref(message);
+  gst_object_unref(bus);
+  EXPECT_EQ(flushes.load(), 0);
+  EXPECT_EQ(gst_element_set_state(pipeline, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  gst_object_unref(pad);
+  gst_object_unref(sink);
+  gst_object_unref(pipeline);
 }
 
 // EOS sent into the pipeline while Festival is mid-text: both sinks get EOS
