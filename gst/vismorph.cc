@@ -688,19 +688,23 @@ void startUtteranceAudio(GstVisMorph* self, int64_t at) {
   if (at < 0 || !GST_CLOCK_TIME_IS_VALID(u.stream_start)) return;
   const guint64 at_stream = gst_segment_to_stream_time(&p->state.segment, GST_FORMAT_TIME, guint64(at));
   if (!GST_CLOCK_TIME_IS_VALID(at_stream) || at_stream <= u.stream_start) return;
-  const int64_t skip = miketalk::nsToNearestSample(int64_t(at_stream - u.stream_start), u.timeline.sample_rate);
+  const int64_t skip =
+      miketalk::nsToNearestSample(int64_t(at_stream - u.stream_start), u.timeline.sample_rate);
   if (skip <= 0) return;
   if (skip >= u.timeline.samples) {
     // None of the utterance's audio is coming: nothing of it to show.
-    GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": its audio would start %" G_GINT64_FORMAT
-                     " samples in, past its end; dropped", u.timeline.id, skip);
+    GST_DEBUG_OBJECT(self,
+                     "utterance %" G_GUINT64_FORMAT ": its audio would start %" G_GINT64_FORMAT
+                     " samples in, past its end; dropped",
+                     u.timeline.id, skip);
     p->state.in_utterance = false;
     p->state.utterance = Utterance();
     return;
   }
-  GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": audio starts %" G_GINT64_FORMAT
-                   " of %" G_GINT64_FORMAT " samples in; planning the rest", u.timeline.id, skip,
-                   u.timeline.samples);
+  GST_DEBUG_OBJECT(self,
+                   "utterance %" G_GUINT64_FORMAT ": audio starts %" G_GINT64_FORMAT " of %" G_GINT64_FORMAT
+                   " samples in; planning the rest",
+                   u.timeline.id, skip, u.timeline.samples);
   u.timeline = miketalk::remainingTimeline(u.timeline, skip);
 }
 
