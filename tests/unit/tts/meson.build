@@ -7,7 +7,9 @@
 # read the same bytes, both processes fill the heap alike: glibc's
 # MALLOC_PERTURB_=165 fills allocations with 0x5a and freed memory with 0xa5,
 # and in the sanitizer build (where ASan's allocator ignores it) ASan's fill
-# options write the same two bytes. Appended to what the caller sets.
+# options write the same two bytes. (meson test sets a random MALLOC_PERTURB_
+# for every test that sets none: that is why the GCC build matched before;
+# by hand the test fails without it.) Appended to what the caller sets.
 tts_test_env = environment()
 tts_test_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
 tts_test_env.set('MIKETALK_SOURCE_DIR', meson.project_source_root())
