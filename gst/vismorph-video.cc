@@ -32,6 +32,12 @@ std::string formatList(GstCaps* caps) {
   return out;
 }
 
+bool sameBlend(const std::vector<morph::VisemeWeight>& a, const std::vector<morph::VisemeWeight>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const auto& x, const auto& y) {
+    return x.viseme == y.viseme && x.weight == y.weight;
+  });
+}
+
 // A queued frame list.
 struct FrameList : PadTaskJob {
   explicit FrameList(std::vector<FrameJob> f) : frames(std::move(f)) {}
@@ -383,7 +389,8 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
   if (!gst_pad_is_linked(pad_)) return GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
   double alpha = job.from == job.to ? 0.0 : job.alpha;       // a hold: every alpha shows the same image
   bool repeat = have_last_ && last_ != nullptr && job.exposure.empty() && !last_blurred_ &&
-                job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_;
+                job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_ &&
+                sameBlend(job.blend, last_blend_);
   GstBuffer* buffer = nullptr;
   if (repeat) {
     buffer = gst_buffer_copy(last_);  // new metadata, same (read-only) memory: no render, no conversion
@@ -434,6 +441,7 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
     last_from_ = job.from;
     last_to_ = job.to;
     last_alpha_ = alpha;
+    last_blend_ = job.blend;
     last_blurred_ = !job.exposure.empty();
   }
   GST_BUFFER_PTS(buffer) = job.pts;

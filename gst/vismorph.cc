@@ -21,8 +21,11 @@
 #include "common/error.h"
 #include "locks.h"
 #include "model/phone_map_binding.h"
+#include "morph/blend_renderer.h"
 #include "morph/morpher.h"
 #include "timeline-event.h"
+#include "timeline/coarticulated_plan.h"
+#include "timeline/coarticulation.h"
 #include "timeline/frame_plan.h"
 #include "timeline/integer_time.h"
 #include "timeline/exposure.h"
@@ -42,6 +45,9 @@ namespace {
 constexpr double kDefaultMaxDisplacement = 0.0;
 constexpr double kDefaultShutter = 0.0;
 constexpr miketalk::AlphaSchedule kDefaultSchedule = miketalk::AlphaSchedule::kMonotoneCubic;
+// The dominance model's weights alone (docs/lip-sync.md, "Coarticulation in
+// vismorph": chosen by looking at the frames and measuring the motion).
+constexpr double kDefaultCoarticulation = 1.0;
 // Live pipelines: time to stretch an utterance's first 100 ms and queue them
 // with their frames once its audio is in; measured at 1-3 ms on 2 loaded
 // cores (docs/live.md, "vismorph in a live pipeline"), the rest is margin
@@ -57,6 +63,7 @@ enum {
   PROP_MAX_STRETCH,
   PROP_SCHEDULE,
   PROP_SHUTTER,
+  PROP_COARTICULATION,
   PROP_LATENCY,
   PROP_QOS,
   PROP_LOADED_MODEL,
@@ -89,6 +96,9 @@ struct Utterance {
   miketalk::FramePlan plan;
   miketalk::FramePlanSettings plan_settings;  // planned again on the frame grid once out_start is known
   double shutter = 0.0;
+  double coarticulation = 0.0;
+  // The dominance model over this utterance; null with coarticulation 0.
+  std::shared_ptr<const miketalk::Coarticulation> coart;
   std::vector<int16_t> samples;                // input audio received so far
   int64_t in_start = -1;                       // input time of its first sample (segment time)
   GstClockTime arrived = GST_CLOCK_TIME_NONE;  // clock time its first sample came in
@@ -113,6 +123,7 @@ struct Settings {
   double max_stretch = 0.0;  // 0: no limit (FramePlanSettings::max_stretch)
   miketalk::AlphaSchedule schedule = kDefaultSchedule;
   double shutter = kDefaultShutter;
+  double coarticulation = kDefaultCoarticulation;
   guint latency_ms = kDefaultLatencyMs;
   bool qos = true;
   std::shared_ptr<const miketalk::FaceModel> injected_model;
@@ -125,6 +136,11 @@ struct LoadedModel {
   std::shared_ptr<const miketalk::FaceModel> model;
   std::string dir;
   std::unique_ptr<miketalk::Morpher> morpher;
+  std::unique_ptr<miketalk::morph::BlendRenderer> blender;  // coarticulated frames; shares `morpher`
+  // The dominance data for coarticulation; null when there is none for the
+  // phone set (dominance_missing says where it was looked for).
+  std::shared_ptr<const miketalk::DominanceTable> dominance;
+  std::string dominance_missing;
   std::vector<int> map_to_model;  // phone map viseme index -> model viseme index
   int silence_viseme = -1;        // phone map index of '#'
 };
@@ -152,6 +168,7 @@ struct State {
   bool in_untimed = false;
   UntimedRun untimed;
   bool warned_untimed = false;  // once per stream: kept across a flush
+  bool warned_no_dominance = false;  // once per stream, likewise
   // The audio now coming was announced as silence by a silence timeline
   // (one silence phone, no words: a live festivalsrc while it has nothing to
   // say): shown as a '#' run without the no-timeline warning.
@@ -223,6 +240,7 @@ void resetState(GstVisMorph* self, Reset how) {
   if (how == Reset::kFlush) {
     fresh.rate = p->state.rate;
     fresh.warned_untimed = p->state.warned_untimed;
+    fresh.warned_no_dominance = p->state.warned_no_dominance;
   }
   p->state = std::move(fresh);
   miketalk::MutexGuard lock(&p->shared_lock);
@@ -263,27 +281,42 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
   }
 }
 
+// A blend of phone map visemes in model indices.
+std::vector<miketalk::morph::VisemeWeight> toModel(const std::vector<miketalk::morph::VisemeWeight>& blend,
+                                                   const std::vector<int>& to_model) {
+  std::vector<miketalk::morph::VisemeWeight> out = blend;
+  for (auto& e : out) e.viseme = to_model[static_cast<size_t>(e.viseme)];
+  return out;
+}
+
 // Renders one frame (the video task): the transition from -> to of phone map
-// visemes at alpha, through the morpher.
-// With a shutter, the mean of the job's sub-frame morphs.
+// visemes at alpha, through the morpher, or the job's blend (coarticulation)
+// through the blend renderer. With a shutter, the mean of the job's sub-frame
+// morphs.
 bool renderFrame(GstVisMorph* self, const miketalk::FrameJob& job, double alpha, cv::Mat& out) {
   VisMorphImpl* p = self->impl;
   const std::vector<int>& to_model = p->loaded.map_to_model;
   try {
     if (job.exposure.empty()) {
-      p->loaded.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
+      if (job.blend.empty())
+        p->loaded.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
+      else
+        p->loaded.blender->render(toModel(job.blend, to_model), out);
     } else {
       p->exposure_average.render(
           [&](const miketalk::MorphSample& s, cv::Mat& o) {
-            p->loaded.morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
+            if (s.blend.empty())
+              p->loaded.morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
+            else
+              p->loaded.blender->render(toModel(s.blend, to_model), o);
           },
           job.exposure, out);
     }
     return true;
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
-                      ("transition %d -> %d (phone map visemes), alpha %f, %zu sub-frame morphs", job.from,
-                       job.to, alpha, job.exposure.size()));
+                      ("transition %d -> %d (phone map visemes), alpha %f, blend of %zu, %zu sub-frame morphs",
+                       job.from, job.to, alpha, job.blend.size(), job.exposure.size()));
     return false;
   }
 }
@@ -455,6 +488,7 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
     u.plan = miketalk::planFrames(
         u.timeline, model->phoneMap(),
         [&](int i, int j) { return model->maxDisplacement(to_model[i], to_model[j]); }, u.plan_settings);
+    if (u.coart) miketalk::coarticulateFrames(u.plan, *u.coart, u.coarticulation);
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(
         self, STREAM, FAILED,
@@ -476,6 +510,16 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
 
   const int fps_n = plan.fps_n, fps_d = plan.fps_d;
   size_t next_frame = 0;
+  auto model = p->loaded.model;
+  const std::vector<int>& to_model = p->loaded.map_to_model;
+  const miketalk::MaxDisplacementFn displacement = [&](int i, int j) {
+    return model->maxDisplacement(to_model[i], to_model[j]);
+  };
+  auto blendOf = [](const std::vector<miketalk::WeightedViseme>& w) {
+    std::vector<miketalk::morph::VisemeWeight> out;
+    for (const auto& e : w) out.push_back({e.viseme, e.weight});
+    return out;
+  };
   // Queues the frames that start before `until_ns` (utterance time).
   auto queueFramesBefore = [&](int64_t until_ns) {
     std::vector<miketalk::FrameJob> frames;
@@ -489,7 +533,14 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
       GstClockTime next = gridPts(self, n + 1, fps_n, fps_d);
       const miketalk::PlannedFrame& f = plan.frames[next_frame];
       miketalk::FrameJob job{f.from_viseme, f.to_viseme, f.alpha, pts, next - pts, {}};
-      if (exposure.shutter > 0.0) {
+      job.blend = blendOf(f.blend);
+      if (exposure.shutter > 0.0 && u.coart) {
+        const auto samples =
+            miketalk::blendedExposureSamples(plan, *u.coart, u.coarticulation, k, exposure, displacement);
+        if (samples.size() > 1) {
+          for (const auto& s : samples) job.exposure.push_back({f.from_viseme, f.to_viseme, 0.0, blendOf(s)});
+        }
+      } else if (exposure.shutter > 0.0) {
         const std::vector<miketalk::PlannedFrame> samples = miketalk::exposureSamples(plan, k, exposure);
         if (samples.size() > 1) {
           for (const auto& s : samples) job.exposure.push_back({s.from_viseme, s.to_viseme, s.alpha});
@@ -625,6 +676,7 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
     settings.max_stretch = p->settings.max_stretch;
     settings.schedule = p->settings.schedule;
     u.shutter = p->settings.shutter;
+    u.coarticulation = p->settings.coarticulation;
   }
   u.plan_settings = settings;
   auto model = p->loaded.model;
@@ -651,6 +703,35 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
     return TRUE;
   }
   if (timeline.samples <= 0) return TRUE;  // nothing to show
+  if (u.coarticulation > 0.0 && !p->loaded.dominance) {
+    if (!p->state.warned_no_dominance) {
+      p->state.warned_no_dominance = true;
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                          ("vismorph has no dominance data for the phone set '%s', so it shows the "
+                           "pairwise plan (coarticulation=0); put the data at %s or set "
+                           "coarticulation=0 (warned once).",
+                           map.phoneSet().c_str(), p->loaded.dominance_missing.c_str()),
+                          (nullptr));
+    }
+    u.coarticulation = 0.0;
+  }
+  if (u.coarticulation > 0.0) {
+    try {
+      u.coart = std::make_shared<const miketalk::Coarticulation>(timeline, map, *p->loaded.dominance);
+    } catch (const std::exception& e) {
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                          ("vismorph ignored the miketalk/utterance event of utterance %" G_GUINT64_FORMAT
+                           ": %s. Its audio is shown as the silence viseme.",
+                           timeline.id, e.what()),
+                          ("event %" GST_PTR_FORMAT, event));
+      return TRUE;
+    }
+    // A phone with no dominance entry takes the fallback: said once per utterance.
+    for (const std::string& w : u.coart->warnings())
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("vismorph, utterance %" G_GUINT64_FORMAT ": %s", timeline.id,
+                                                 w.c_str()),
+                          (nullptr));
+  }
   // The samples are kept as they arrive; nothing is reserved from the
   // event's claim.
   u.timeline = std::move(timeline);
@@ -1009,10 +1090,44 @@ bool loadModel(GstVisMorph* self) {
                       (nullptr));
     return false;
   }
+  // The dominance data: the model's own (<model>/<phone set>.dominance) or the
+  // data directory's beside the phone maps. None is no error (coarticulation
+  // then falls back to 0 with a warning); a bad file is.
+  std::shared_ptr<const miketalk::DominanceTable> dominance;
+  const std::string phone_set = model->phoneMap().phoneSet();
+  std::string own = injected ? std::string() : dir + "/" + phone_set + ".dominance";
+  std::string dominance_path = !own.empty() && g_file_test(own.c_str(), G_FILE_TEST_EXISTS)
+                                   ? own
+                                   : miketalk::dominancePath(phone_set);
+  if (g_file_test(dominance_path.c_str(), G_FILE_TEST_EXISTS)) {
+    try {
+      dominance = std::make_shared<const miketalk::DominanceTable>(
+          miketalk::DominanceTable::load(dominance_path, model->phoneMap()));
+    } catch (const miketalk::Error& e) {
+      GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                        ("vismorph could not read the dominance data %s: %s (in %s). Fix the file, or "
+                         "remove it and set coarticulation=0.",
+                         dominance_path.c_str(), e.what(), e.where().c_str()),
+                        ("%s", e.describe().c_str()));
+      return false;
+    }
+  }
+  std::unique_ptr<miketalk::morph::BlendRenderer> blender;
+  try {
+    blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
+  } catch (const std::exception& e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
+                      ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
+                      (nullptr));
+    return false;
+  }
   LoadedModel loaded;
   loaded.model = model;
   loaded.dir = dir;
   loaded.morpher = std::move(morpher);
+  loaded.blender = std::move(blender);
+  loaded.dominance = std::move(dominance);
+  loaded.dominance_missing = dominance_path;
   loaded.silence_viseme = binding.silence;
   loaded.map_to_model = std::move(binding.to_model);
   {
@@ -1099,6 +1214,9 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
     case PROP_SHUTTER:
       self->impl->settings.shutter = g_value_get_double(value);
       break;
+    case PROP_COARTICULATION:
+      self->impl->settings.coarticulation = g_value_get_double(value);
+      break;
     case PROP_LATENCY:
       self->impl->settings.latency_ms = g_value_get_uint(value);
       break;
@@ -1134,6 +1252,9 @@ void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec
       break;
     case PROP_SHUTTER:
       g_value_set_double(value, p->settings.shutter);
+      break;
+    case PROP_COARTICULATION:
+      g_value_set_double(value, p->settings.coarticulation);
       break;
     case PROP_LATENCY:
       g_value_set_uint(value, p->settings.latency_ms);
@@ -1271,6 +1392,18 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
           "frames and closed-lip frames stay one sharp morph. 0 (default): sharp frames; 0.5 costs "
           "about twice the rendering time, for offline output. Applies from the next utterance",
           0.0, 1.0, kDefaultShutter,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      gobject_class, PROP_COARTICULATION,
+      g_param_spec_double(
+          "coarticulation", "Coarticulation",
+          "How much the mouth follows the dominance model of coarticulation (Cohen and Massaro 1993; "
+          "data/phonemaps/<phone set>.dominance) rather than reaching every viseme in turn: 0 is the "
+          "paper's pairwise plan exactly (each phone pulls the mouth all the way to its viseme); 1 "
+          "(default) blends up to four visemes per frame by their dominance, so short, weakly visible "
+          "phones take their neighbours' shape; in between mixes the two. Every p/b/m closure and f/v lip "
+          "tuck is still shown alone on a frame at any value. Applies from the next utterance",
+          0.0, 1.0, kDefaultCoarticulation,
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_LATENCY,

@@ -9,12 +9,16 @@
 
 #include <opencv2/core.hpp>
 
+#include "morph/multi_morph.h"
+
 namespace miketalk {
 
 struct MorphSample {
   int from = 0;
   int to = 0;
   double alpha = 0.0;
+  // Coarticulation: when not empty, this blend instead of from -> to at alpha.
+  std::vector<morph::VisemeWeight> blend;
 };
 
 class ExposureAverage {

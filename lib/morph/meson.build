@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 # lib/morph: the morph of paper 5.3-5.4 (docs/morph.md).
 miketalk_sources += files(
+  'blend_renderer.cc',  # a viseme blend by the cheapest exact morph (image, 2-way, multi-way)
   'changed_bands.cc',   # which row bands of a frame changed (vismorph converts only those)
   'exposure_average.cc', # the shutter: the mean of sub-frame morphs
   'image_metrics.cc',   # PSNR, SSIM, sharpness for quality tables and tests

@@ -123,27 +123,11 @@ void addTarget(std::vector<CoarticulationTarget>& out, int viseme, int phone, in
   out.push_back(t);
 }
 
-// Heaviest first, ties by viseme index; at most `limit`, renormalised.
 std::vector<WeightedViseme> normalised(std::vector<WeightedViseme> w, size_t limit) {
-  std::sort(w.begin(), w.end(), [](const WeightedViseme& a, const WeightedViseme& b) {
-    return a.weight != b.weight ? a.weight > b.weight : a.viseme < b.viseme;
-  });
-  while (!w.empty() && !(w.back().weight > 0)) w.pop_back();
-  if (w.size() > limit) w.resize(limit);
-  double sum = 0;
-  for (const WeightedViseme& e : w) sum += e.weight;
-  for (WeightedViseme& e : w) e.weight /= sum;
-  return w;
+  return normaliseBlend(std::move(w), limit);
 }
 
-void addWeight(std::vector<WeightedViseme>& w, int viseme, double weight) {
-  for (WeightedViseme& e : w)
-    if (e.viseme == viseme) {
-      e.weight += weight;
-      return;
-    }
-  w.push_back({viseme, weight});
-}
+void addWeight(std::vector<WeightedViseme>& w, int viseme, double weight) { addToBlend(w, viseme, weight); }
 
 }  // namespace
 

@@ -18,6 +18,7 @@
 
 #include "phones/phone_map.h"
 #include "timeline/utterance.h"
+#include "timeline/weighted_viseme.h"
 
 namespace miketalk {
 
@@ -67,11 +68,6 @@ struct CoarticulationTarget {
   int64_t start_ns = 0;   // the phone (or half) it stands for
   int64_t end_ns = 0;
   DominanceParams params;
-};
-
-struct WeightedViseme {
-  int viseme = 0;
-  double weight = 0;
 };
 
 class Coarticulation {

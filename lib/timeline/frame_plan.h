@@ -11,6 +11,7 @@
 
 #include "phones/phone_map.h"
 #include "timeline/utterance.h"
+#include "timeline/weighted_viseme.h"
 
 namespace miketalk {
 
@@ -102,10 +103,18 @@ struct PlannedFrame {
   // Alpha (or the visemes) were snapped so that this frame shows a closed-lip
   // target exactly (docs/lip-sync.md, "Closed lips").
   bool closed_lip = false;
+  // Coarticulation (coarticulated_plan.h): when not empty, the frame shows
+  // this convex blend of up to four visemes, heaviest first, instead of
+  // from -> to at alpha (which stay the pairwise plan's, for reference).
+  std::vector<WeightedViseme> blend;
+  // The blend is a must-reach gesture alone (a p/b/m closure or an f/v lip
+  // tuck at its centre, or a pairwise closure frame): never blurred.
+  bool must_reach = false;
 
   // True when the frame's image is exactly viseme v (alpha 0 from v, alpha 1
-  // into v, or a hold of v).
+  // into v, or a hold of v; with a blend: the blend is v alone).
   bool renders(int v) const {
+    if (!blend.empty()) return blend.size() == 1 && blend[0].viseme == v;
     return (from_viseme == v && (to_viseme == v || alpha == 0.0)) || (to_viseme == v && alpha == 1.0);
   }
 };

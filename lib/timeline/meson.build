@@ -2,4 +2,4 @@
 # lib/timeline: utterance timeline -> viseme targets -> transitions -> frame plan.
 miketalk_sources += files('viseme_targets.cc', 'frame_plan.cc', 'timeline_text.cc', 'output_clock.cc', 'integer_time.cc',
   'timeline_bounds.cc', 'lead_in.cc', 'alpha_schedule.cc', 'exposure.cc',
-  'coarticulation.cc')  # dominance blending of viseme targets (docs/lip-sync.md, Coarticulation)
+  'coarticulation.cc', 'weighted_viseme.cc', 'coarticulated_plan.cc')  # dominance blending of viseme targets (docs/lip-sync.md, Coarticulation)

@@ -18,8 +18,11 @@
 #include <memory>
 #include <string>
 
+#include "morph/blend_renderer.h"
+#include "morph/morpher.h"
 #include "test_face_model.h"
 #include "timeline-event.h"
+#include "timeline/coarticulated_plan.h"
 #include "timeline/exposure.h"
 #include "timeline/output_clock.h"
 #include "vismorph.h"
@@ -92,15 +95,32 @@ void expectContinuousAudio(const std::vector<GstBuffer*>& audio, GstClockTime st
 
 // Video: frame k of the plan is grid frame n = first_grid_frame + k, at the
 // segment start (start - plan.start_ns) + n/F, lasting one period to the
-// next grid frame; the code block shows the plan's (from, to, alpha), with
-// the shutter the mean over its sub-frame samples; holds are the viseme's
-// image exactly.
+// next grid frame; the code block shows the plan's (from, to, alpha), or its
+// blend's weighted codes (coarticulation: the code block does not move, so
+// every warp covers it and the multi-way morph blends it by the weights),
+// with the shutter the mean over its sub-frame samples; a frame of one
+// viseme is that viseme's image exactly. `timeline` gives the dominance
+// model of a coarticulated plan's sub-frame blends.
+double codeOf(const std::vector<WeightedViseme>& blend) {
+  double code = 0.0;
+  for (const WeightedViseme& e : blend) code += e.weight * TestFaceModel::code(e.viseme);
+  return code;
+}
+
 void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, const FramePlan& plan,
-                            GstClockTime start, const TestFaceModel& model, double shutter = 0.0) {
+                            GstClockTime start, const TestFaceModel& model, double shutter = 0.0,
+                            const UtteranceTimeline* timeline = nullptr,
+                            double coarticulation = kDefaultCoarticulation) {
   ASSERT_GE(video.size(), first + plan.frames.size());
   const GstClockTime origin = start - static_cast<GstClockTime>(plan.start_ns);
   ExposureSettings exposure;
   exposure.shutter = shutter;
+  const bool blended = !plan.frames.empty() && !plan.frames[0].blend.empty();
+  std::shared_ptr<const Coarticulation> coart;
+  if (blended && shutter > 0.0) {
+    ASSERT_NE(timeline, nullptr) << "a coarticulated plan with a shutter needs its timeline";
+    coart = expectedCoarticulation(*timeline);
+  }
   for (size_t k = 0; k < plan.frames.size(); ++k) {
     GstBuffer* b = video[first + k];
     const int64_t n = plan.first_grid_frame + static_cast<int64_t>(k);
@@ -110,17 +130,30 @@ void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, 
     ASSERT_EQ(GST_BUFFER_DURATION(b), next - pts) << "frame " << k;
     const PlannedFrame& f = plan.frames[k];
     double code = 0.0;
-    const std::vector<PlannedFrame> samples = exposureSamples(plan, static_cast<int64_t>(k), exposure);
-    for (const PlannedFrame& s : samples) {
-      const double a = s.from_viseme == s.to_viseme ? 0.0 : s.alpha;
-      code += ((1 - a) * TestFaceModel::code(s.from_viseme) + a * TestFaceModel::code(s.to_viseme)) /
-              static_cast<double>(samples.size());
+    size_t count = 0;
+    if (blended) {
+      std::vector<std::vector<WeightedViseme>> samples = {f.blend};
+      if (coart)
+        samples = blendedExposureSamples(plan, *coart, coarticulation, static_cast<int64_t>(k), exposure,
+                                         [&](int i, int j) { return model.maxDisplacement(i, j); });
+      for (const auto& s : samples) code += codeOf(s) / static_cast<double>(samples.size());
+      count = samples.size();
+      if (f.blend.size() == 1 && count == 1)
+        ASSERT_TRUE(equalsImage(b, model.image(f.blend[0].viseme))) << "frame " << k << " of one viseme";
+    } else {
+      const std::vector<PlannedFrame> samples = exposureSamples(plan, static_cast<int64_t>(k), exposure);
+      for (const PlannedFrame& s : samples) {
+        const double a = s.from_viseme == s.to_viseme ? 0.0 : s.alpha;
+        code += ((1 - a) * TestFaceModel::code(s.from_viseme) + a * TestFaceModel::code(s.to_viseme)) /
+                static_cast<double>(samples.size());
+      }
+      count = samples.size();
+      if (f.from_viseme == f.to_viseme && count == 1)
+        ASSERT_TRUE(equalsImage(b, model.image(f.from_viseme))) << "hold frame " << k;
     }
     ASSERT_NEAR(pixel(b, 1, 1)[0], code, 1.0) << "frame " << k << ": " << f.from_viseme << "->" << f.to_viseme
-                                              << " alpha " << f.alpha << ", " << samples.size() << " samples";
-    if (f.from_viseme == f.to_viseme && samples.size() == 1) {
-      ASSERT_TRUE(equalsImage(b, model.image(f.from_viseme))) << "hold frame " << k;
-    }
+                                              << " alpha " << f.alpha << ", blend of " << f.blend.size()
+                                              << ", " << count << " samples";
   }
 }
 
@@ -195,14 +228,14 @@ TEST(VisMorph, TimedUtteranceFramesAndAudioFollowThePlan) {
 // code block's value is the mean of theirs), on the same grid; still frames
 // stay the viseme's image exactly.
 TEST(VisMorph, ShutterFramesAreTheMeanOfTheirExposure) {
-  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"shutter", "0.5"}});
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"shutter", "0.5"}, {"coarticulation", "0"}});
   ASSERT_TRUE(h.play());
   UtteranceTimeline t = helloWorld();
   ASSERT_TRUE(h.pushStreamHeader());
   ASSERT_TRUE(h.pushUtteranceEvent(t, 0));
   ASSERT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
   ASSERT_TRUE(h.pushEos());
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0, 0.0, AlphaSchedule::kMonotoneCubic, 0, 0.0);
   std::vector<GstBuffer*> video = h.takeVideo();
   std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
   ASSERT_EQ(video.size(), plan.frames.size());
@@ -216,6 +249,112 @@ TEST(VisMorph, ShutterFramesAreTheMeanOfTheirExposure) {
   EXPECT_EQ(totalSamples(audio), t.samples);  // speech at its own pace
   unrefAll(video);
   unrefAll(audio);
+}
+
+// Phones with closures (m, b, p) and lip tucks (f, v) between short vowels
+// and consonants that coarticulate.
+UtteranceTimeline closuresAndTucks(uint64_t id = 1) {
+  return makeTimeline(id, {{"pau", 150}, {"f", 70}, {"ay", 120}, {"v", 60}, {"b", 60}, {"ih", 70}, {"g", 60},
+                           {"m", 60}, {"aa", 120}, {"p", 70}, {"s", 80}, {"t", 40}, {"uw", 130}, {"pau", 150}});
+}
+
+// Pushes one utterance through a harness and returns its video frames.
+std::vector<GstBuffer*> runOne(VisMorphHarness& h, const UtteranceTimeline& t) {
+  EXPECT_TRUE(h.play());
+  EXPECT_TRUE(h.pushStreamHeader());
+  EXPECT_TRUE(h.pushUtteranceEvent(t, 0));
+  EXPECT_EQ(h.pushAudio(tone(t.samples), 0), GST_FLOW_OK);
+  EXPECT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  unrefAll(audio);
+  return h.takeVideo();
+}
+
+// coarticulation=0 is today's pairwise plan exactly: every frame is the 2-way
+// morph of the plan's (from, to, alpha), byte for byte, and no frame has a blend.
+TEST(VisMorph, CoarticulationZeroIsThePairwisePlanByteForByte) {
+  for (const UtteranceTimeline& t : {helloWorld(), closuresAndTucks()}) {
+    VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"coarticulation", "0"}});
+    std::vector<GstBuffer*> video = runOne(h, t);
+    FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0, 0.0, AlphaSchedule::kMonotoneCubic, 0, 0.0);
+    ASSERT_EQ(video.size(), plan.frames.size());
+    Morpher morpher(testModel());
+    cv::Mat want;
+    for (size_t k = 0; k < plan.frames.size(); ++k) {
+      const PlannedFrame& f = plan.frames[k];
+      ASSERT_TRUE(f.blend.empty());
+      morpher.render(f.from_viseme, f.to_viseme, f.from_viseme == f.to_viseme ? 0.0 : f.alpha, want);
+      ASSERT_TRUE(equalsImage(video[k], want)) << "frame " << k;
+    }
+    expectVideoFollowsPlan(video, 0, plan, 0, model());
+    EXPECT_TRUE(h.messages().warnings.empty());
+    unrefAll(video);
+  }
+}
+
+// The default (coarticulation 1): every frame is its plan blend rendered by the
+// blend renderer (one viseme: its image; two: the 2-way morph; three or four:
+// the multi-way morph), byte for byte; every closure and tuck is a frame of
+// the closed-lip or tucked viseme alone.
+TEST(VisMorph, CoarticulatedFramesAreTheirBlendsAndShowEveryClosure) {
+  const UtteranceTimeline t = closuresAndTucks();
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
+  std::vector<GstBuffer*> video = runOne(h, t);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
+  ASSERT_EQ(video.size(), plan.frames.size());
+  expectVideoFollowsPlan(video, 0, plan, 0, model());
+  Morpher pair(testModel());
+  morph::BlendRenderer blender(testModel(), &pair);
+  cv::Mat want;
+  size_t sizes[5] = {0, 0, 0, 0, 0};
+  for (size_t k = 0; k < plan.frames.size(); ++k) {
+    std::vector<morph::VisemeWeight> blend;
+    for (const WeightedViseme& e : plan.frames[k].blend) blend.push_back({e.viseme, e.weight});
+    blender.render(blend, want);
+    ASSERT_TRUE(equalsImage(video[k], want)) << "frame " << k << ", blend of " << blend.size();
+    ++sizes[blend.size()];
+  }
+  // The dominance tails overlap: nearly every frame blends four visemes;
+  // closures and tucks are one.
+  EXPECT_GT(sizes[4], plan.frames.size() / 2) << "the multi-way morph rendered most frames";
+  EXPECT_GE(sizes[1], 5u);
+  const std::shared_ptr<const Coarticulation> c = expectedCoarticulation(t);
+  int reached = 0;
+  for (const CoarticulationTarget& target : c->targets()) {
+    if (!target.params.must_reach) continue;
+    // The frame nearest the centre shows the viseme alone: its image exactly.
+    const size_t k = static_cast<size_t>((target.centre_ns * 30 + 500000000) / 1000000000);
+    ASSERT_LT(k, video.size());
+    ASSERT_TRUE(equalsImage(video[k], model().image(target.viseme)))
+        << radioMap().visemes()[target.viseme] << " at " << target.centre_ns << " ns, frame " << k;
+    ++reached;
+  }
+  EXPECT_EQ(reached, 5);  // f, v, b, m, p
+  EXPECT_TRUE(h.messages().warnings.empty());
+  unrefAll(video);
+}
+
+// The shutter on the coarticulated path: each moving frame is the mean of its
+// sub-frame blends, no two more than 1 px apart; closures and tucks stay sharp.
+TEST(VisMorph, ShutterOnCoarticulatedFramesIsTheMeanOfTheirSubFrameBlends) {
+  const UtteranceTimeline t = closuresAndTucks();
+  VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true, {{"shutter", "0.5"}});
+  std::vector<GstBuffer*> video = runOne(h, t);
+  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
+  ASSERT_EQ(video.size(), plan.frames.size());
+  expectVideoFollowsPlan(video, 0, plan, 0, model(), 0.5, &t);
+  ExposureSettings exposure;
+  exposure.shutter = 0.5;
+  const std::shared_ptr<const Coarticulation> c = expectedCoarticulation(t);
+  size_t blurred = 0;
+  for (size_t k = 0; k < plan.frames.size(); ++k)
+    blurred += blendedExposureSamples(plan, *c, 1.0, static_cast<int64_t>(k), exposure,
+                                      [&](int i, int j) { return model().maxDisplacement(i, j); })
+                           .size() > 1
+                   ? 1
+                   : 0;
+  EXPECT_GT(blurred, 3u);
+  unrefAll(video);
 }
 
 TEST(VisMorph, OversampledTransitionsLengthenTheAudio) {

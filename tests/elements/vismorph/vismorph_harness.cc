@@ -3,7 +3,9 @@
 
 #include <cmath>
 
+#include "common/data_dir.h"
 #include "timeline-event.h"
+#include "timeline/coarticulated_plan.h"
 #include "timeline/output_clock.h"
 #include "vismorph.h"
 
@@ -51,9 +53,15 @@ std::vector<int16_t> tone(int64_t samples, int rate) {
   return out;
 }
 
+std::shared_ptr<const Coarticulation> expectedCoarticulation(const UtteranceTimeline& timeline) {
+  static const PhoneMap map = PhoneMap::load(phoneMapPath("radio"));
+  static const DominanceTable table = DominanceTable::load(dominancePath("radio"), map);
+  return std::make_shared<const Coarticulation>(timeline, map, table);
+}
+
 FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
                        double max_displacement, double max_stretch, AlphaSchedule schedule,
-                       int64_t start_ns) {
+                       int64_t start_ns, double coarticulation) {
   FramePlanSettings settings;
   settings.schedule = schedule;
   settings.start_ns = start_ns;
@@ -62,13 +70,15 @@ FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model
   settings.fps_d = fps_d;
   settings.max_displacement = max_displacement;
   const PhoneMap& map = model.phoneMap();
-  return planFrames(
+  FramePlan plan = planFrames(
       timeline, map,
       [&](int i, int j) {
         return model.maxDisplacement(model.visemeIndex(map.visemes()[i]),
                                      model.visemeIndex(map.visemes()[j]));
       },
       settings);
+  if (coarticulation > 0.0) coarticulateFrames(plan, *expectedCoarticulation(timeline), coarticulation);
+  return plan;
 }
 
 BusMessages::~BusMessages() {

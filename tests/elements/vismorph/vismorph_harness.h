@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "model/face_model.h"
+#include "timeline/coarticulation.h"
 #include "timeline/frame_plan.h"
 #include "timeline/utterance.h"
 
@@ -28,11 +29,18 @@ UtteranceTimeline helloWorld(uint64_t id = 1);
 // A 200 Hz tone of `samples` samples (any voice-like signal serves).
 std::vector<int16_t> tone(int64_t samples, int rate = kRate);
 
+// vismorph's default `coarticulation` (a test checks the property's default).
+constexpr double kDefaultCoarticulation = 1.0;
+
 // What vismorph plans for `timeline` with `model` (model order = map order),
-// landing `start_ns` after the segment start on the frame grid.
+// landing `start_ns` after the segment start on the frame grid, with the
+// frames' blends at `coarticulation` (data/phonemaps/radio.dominance).
 FramePlan expectedPlan(const UtteranceTimeline& timeline, const FaceModel& model, int fps_n, int fps_d,
                        double max_displacement, double max_stretch = 0.0,
-                       AlphaSchedule schedule = AlphaSchedule::kMonotoneCubic, int64_t start_ns = 0);
+                       AlphaSchedule schedule = AlphaSchedule::kMonotoneCubic, int64_t start_ns = 0,
+                       double coarticulation = kDefaultCoarticulation);
+// The dominance model vismorph uses for `timeline`.
+std::shared_ptr<const Coarticulation> expectedCoarticulation(const UtteranceTimeline& timeline);
 
 struct BusMessages {
   std::vector<std::string> errors, warnings;  // first message texts

@@ -10,6 +10,6 @@ test('unit-timeline',
 
 # lib/timeline/coarticulation: dominance blending over generated utterances
 test('unit-coarticulation',
-  executable('test-coarticulation', files('test_coarticulation.cc'),
+  executable('test-coarticulation', files('test_coarticulation.cc', 'test_coarticulated_plan.cc'),
     dependencies : [libmiketalk_dep, gtest_dep]),
   depends : [radio_phonemap, radio_dominance], env : unit_test_env, suite : 'unit', protocol : 'gtest')
