@@ -14,12 +14,16 @@
 #include "model/face_model.h"
 #include "model/phone_map_binding.h"
 #include "phones/phone_map.h"
+#include "coart_report.h"
 #include "motion_report.h"
 #include "plan_picture.h"
+#include "timeline/coarticulated_plan.h"
+#include "timeline/coarticulation.h"
 #include "timeline/frame_plan.h"
 #include "timeline/timeline_text.h"
 #include "audio/segment_stretcher.h"
 #include "wav_file.h"
+#include "weights_picture.h"
 
 namespace {
 
@@ -46,6 +50,9 @@ struct Options {
   gchar* write_timeline = nullptr;
   gchar** stretch_wav = nullptr;
   gchar* segments = nullptr;
+  gdouble coarticulation = 1.0;  // vismorph's default
+  gchar* dominance = nullptr;
+  gchar* weights = nullptr;
 };
 
 std::string readFile(const std::string& path) {
@@ -236,6 +243,14 @@ int run(int argc, char** argv) {
       {"phone-map", 'p', 0, G_OPTION_ARG_STRING, &o.phone_map,
        "phone map, a name under the data dir or a path (default radio; a model brings its own)", "MAP"},
       {"frames", 0, 0, G_OPTION_ARG_NONE, &o.frames, "also list every frame", nullptr},
+      {"coarticulation", 'c', 0, G_OPTION_ARG_DOUBLE, &o.coarticulation,
+       "how much the dominance model blends the visemes, 0 (the pairwise plan) to 1 (default, as vismorph): "
+       "reported beside the pairwise plan",
+       "X"},
+      {"dominance", 0, 0, G_OPTION_ARG_FILENAME, &o.dominance,
+       "dominance data (default <datadir>/phonemaps/<phone set>.dominance)", "FILE"},
+      {"weights", 'w', 0, G_OPTION_ARG_FILENAME, &o.weights,
+       "draw each frame's viseme weights under the phones into a PNG, coarticulated and pairwise", "OUT.png"},
       {"picture", 'o', 0, G_OPTION_ARG_FILENAME, &o.picture, "draw the plan into a PNG", "OUT.png"},
       {"title", 0, 0, G_OPTION_ARG_STRING, &o.title, "title of the picture", "TEXT"},
       {"write-timeline", 0, 0, G_OPTION_ARG_FILENAME, &o.write_timeline,
@@ -329,6 +344,22 @@ int run(int argc, char** argv) {
   const miketalk::FramePlan plain = miketalk::planFrames(utterance, map, displacement, off);
   printPlan(plan, plain, map, source, settings.max_displacement, o.frames);
   if (o.motion) miketalk::printMotionReport(plan, o.shutter);
+  if (!(o.coarticulation >= 0.0 && o.coarticulation <= 1.0))
+    throw Error("--coarticulation takes a fraction in [0, 1]");
+  if (o.coarticulation > 0.0) {
+    const miketalk::DominanceTable table = miketalk::DominanceTable::load(
+        o.dominance ? std::string(o.dominance) : miketalk::dominancePath(map.phoneSet()), map);
+    const miketalk::Coarticulation coart(utterance, map, table);
+    for (const std::string& w : coart.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    miketalk::FramePlan blended = plan;
+    miketalk::coarticulateFrames(blended, coart, o.coarticulation);
+    if (displacement) miketalk::printCoarticulationReport(plan, blended, coart, map, displacement);
+    if (o.weights) {
+      const std::string title = o.title ? o.title : input;
+      miketalk::drawWeightsPicture(utterance, map, blended, plan, o.coarticulation, title, o.weights);
+      std::printf("weights picture: %s\n", o.weights);
+    }
+  }
   if (o.picture) {
     const std::string title = o.title ? o.title : input;
     miketalk::drawPlanPicture(utterance, map, plan, plain, title, o.picture);
@@ -353,6 +384,8 @@ int run(int argc, char** argv) {
   g_free(o.write_timeline);
   g_strfreev(o.stretch_wav);
   g_free(o.segments);
+  g_free(o.dominance);
+  g_free(o.weights);
   return 0;
 }
 
