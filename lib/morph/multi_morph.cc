@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <array>
 #include <map>
 #include <string>
 
@@ -104,6 +105,33 @@ inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShif
 inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax)); }
 
 // One render's inputs, flows with their moving bounds.
+// The weight-independent part of the landings, kept between frames by
+// MultiMorpher (why: the bilinear lookups of the composed flows were most of
+// a 3- or 4-way frame's cost, and consecutive frames mostly blend the same
+// visemes about the same reference). Per flow, full frame: its quantized
+// values and collision priority. Per (k, r, m): over a rect, the quantized
+// lookup C_rm(q + C_kr(q)) and the priority of the composed motion, exactly
+// what landPixel() computes for them.
+struct FlowTerms {
+  cv::Mat q;     // CV_16SC2: quantizeFlow of each component
+  cv::Mat prio;  // CV_8U: motionPriority of q
+};
+struct ComposedTerms {
+  cv::Rect rect;
+  std::vector<int16_t> l;       // 2 per pixel of rect
+  std::vector<uint8_t> prio;    // 1 per pixel of rect
+  uint64_t lastUse = 0;
+};
+class TermSource {
+ public:
+  virtual ~TermSource() = default;
+  // Makes every composed term of the render cover `rect`.
+  virtual void cover(const cv::Rect& rect) = 0;
+  const FlowTerms* to[kMaxBlend] = {};    // C_kr, null at r
+  const FlowTerms* from[kMaxBlend] = {};  // C_rk, null at r
+  const ComposedTerms* composed[kMaxBlend][kMaxBlend] = {};  // [k][m], k, m != r, k != m
+};
+
 struct Inputs {
   const std::vector<cv::Mat>* images = nullptr;
   std::vector<int> a;  // quantized weights
@@ -111,69 +139,137 @@ struct Inputs {
   std::vector<const cv::Mat*> toRef, fromRef;  // C_kr, C_rk; null at r
   cv::Rect moving;                             // all flows' moving pixels and image differences
   MorphOptions options;
+  TermSource* terms = nullptr;  // cached terms (MultiMorpher), or computed per pixel (multiMorph())
 };
 
 // Per-frame buffers, grown to the largest region seen.
 struct Workspace {
   std::vector<int> tx, ty;        // landing per viseme per region pixel (n * area)
   std::vector<uint8_t> prio;      // collision priority per viseme per region pixel
+  std::vector<int> oldTx, oldTy;  // the same for the region before it grew
+  std::vector<uint8_t> oldPrio;
   std::vector<uint32_t> warp;     // n * area, BGR | priority << 24, 0 = hole
   std::vector<uint8_t> pre, med;  // BGR after blend and fill; after the median
   std::vector<uint8_t> state;
 };
 
-// Landings of every pixel of rect `src` in every warp; returns the bounds of
-// the pixels that move and of their landings inside the frame.
-Bounds computeLandings(const Inputs& in, cv::Rect src, Workspace& ws) {
+// landPixel() from the cached terms: the same integers.
+inline void landPixelCached(const Inputs& in, int k, int X, int Y, bool largest, int& tx, int& ty,
+                            uint8_t& priority) {
+  const int n = int(in.a.size());
+  const int r = in.r;
+  const TermSource& t = *in.terms;
+  int64_t nx = 0, ny = 0;
+  int prio = 1;
+  if (k == r) {
+    prio = largest ? 0 : 1;
+    for (int m = 0; m < n; ++m) {
+      if (m == r) continue;
+      const cv::Vec2s q = t.from[m]->q.at<cv::Vec2s>(Y, X);
+      nx += int64_t(in.a[m]) * q[0];
+      ny += int64_t(in.a[m]) * q[1];
+      if (largest) prio = std::max<int>(prio, t.from[m]->prio.at<uint8_t>(Y, X));
+    }
+  } else {
+    const cv::Vec2s q = t.to[k]->q.at<cv::Vec2s>(Y, X);
+    nx = int64_t(kAlphaOne - in.a[k]) * q[0];
+    ny = int64_t(kAlphaOne - in.a[k]) * q[1];
+    if (largest) prio = t.to[k]->prio.at<uint8_t>(Y, X);
+    for (int m = 0; m < n; ++m) {
+      if (m == r || m == k) continue;
+      const ComposedTerms& c = *t.composed[k][m];
+      const size_t i = size_t(Y - c.rect.y) * c.rect.width + size_t(X - c.rect.x);
+      nx += int64_t(in.a[m]) * c.l[2 * i];
+      ny += int64_t(in.a[m]) * c.l[2 * i + 1];
+      if (largest) prio = std::max<int>(prio, c.prio[i]);
+    }
+  }
+  tx = X + landing(nx);
+  ty = Y + landing(ny);
+  priority = uint8_t(prio);
+}
+
+// Landing and collision priority of pixel (X, Y) in warp k.
+inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& tx, int& ty, uint8_t& priority) {
+  if (in.terms) {
+    landPixelCached(in, k, X, Y, largest, tx, ty, priority);
+    return;
+  }
+  const int n = int(in.a.size());
+  const int r = in.r;
+  int64_t nx = 0, ny = 0;
+  int prio = 1;
+  if (k == r) {
+    prio = largest ? 0 : 1;
+    for (int m = 0; m < n; ++m) {
+      if (m == r) continue;
+      const cv::Vec2f c = in.fromRef[m]->at<cv::Vec2f>(Y, X);
+      const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
+      nx += int64_t(in.a[m]) * qx;
+      ny += int64_t(in.a[m]) * qy;
+      if (largest) prio = std::max<int>(prio, motionPriority(qx, qy));
+    }
+  } else {
+    const cv::Vec2f c = in.toRef[k]->at<cv::Vec2f>(Y, X);
+    const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
+    nx = int64_t(kAlphaOne - in.a[k]) * qx;
+    ny = int64_t(kAlphaOne - in.a[k]) * qy;
+    if (largest) prio = motionPriority(qx, qy);
+    const float xr = float(X) + c[0], yr = float(Y) + c[1];
+    for (int m = 0; m < n; ++m) {
+      if (m == r || m == k) continue;
+      const cv::Vec2f l = lookup(*in.fromRef[m], xr, yr);
+      const int lx = quantizeFlow(l[0]), ly = quantizeFlow(l[1]);
+      nx += int64_t(in.a[m]) * lx;
+      ny += int64_t(in.a[m]) * ly;
+      if (largest) prio = std::max<int>(prio, motionPriority(clamp16(qx + lx), clamp16(qy + ly)));
+    }
+  }
+  tx = X + landing(nx);
+  ty = Y + landing(ny);
+  priority = uint8_t(prio);
+}
+
+// Landings of every pixel of rect `src` in every warp, into ws (indexed by
+// src). Pixels of `done` (inside src) were computed by the previous call, for
+// the rect `done`: they are moved, not computed again (the region grows a few
+// times per frame, and the landings are most of a frame's cost). `land` gets
+// the bounds of the pixels that move and of their landings inside the frame.
+void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Workspace& ws, Bounds& land) {
   const int n = int(in.images->size());
   const size_t area = size_t(src.area());
   const cv::Size size = (*in.images)[0].size();
+  const bool reuse = done.area() > 0 && (done & src) == done;
+  if (in.terms) in.terms->cover(src);
+  if (reuse) {
+    ws.oldTx.swap(ws.tx);
+    ws.oldTy.swap(ws.ty);
+    ws.oldPrio.swap(ws.prio);
+  }
   ws.tx.resize(area * n);
   ws.ty.resize(area * n);
   ws.prio.resize(area * n);
   const bool largest = in.options.collisions == CollisionRule::kLargestMotion;
-  Bounds land;
-  const int r = in.r;
+  const size_t oldArea = reuse ? size_t(done.area()) : 0;
   for (int k = 0; k < n; ++k) {
     int* TX = ws.tx.data() + area * k;
     int* TY = ws.ty.data() + area * k;
     uint8_t* P = ws.prio.data() + area * k;
     for (int y = 0; y < src.height; ++y) {
       const int Y = src.y + y;
+      const bool rowDone = reuse && Y >= done.y && Y < done.y + done.height;
       for (int x = 0; x < src.width; ++x) {
         const int X = src.x + x;
-        int64_t nx = 0, ny = 0;
-        int prio = 1;
-        if (k == r) {
-          prio = largest ? 0 : 1;
-          for (int m = 0; m < n; ++m) {
-            if (m == r) continue;
-            const cv::Vec2f c = in.fromRef[m]->at<cv::Vec2f>(Y, X);
-            const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
-            nx += int64_t(in.a[m]) * qx;
-            ny += int64_t(in.a[m]) * qy;
-            if (largest) prio = std::max<int>(prio, motionPriority(qx, qy));
-          }
-        } else {
-          const cv::Vec2f c = in.toRef[k]->at<cv::Vec2f>(Y, X);
-          const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
-          nx = int64_t(kAlphaOne - in.a[k]) * qx;
-          ny = int64_t(kAlphaOne - in.a[k]) * qy;
-          if (largest) prio = motionPriority(qx, qy);
-          const float xr = float(X) + c[0], yr = float(Y) + c[1];
-          for (int m = 0; m < n; ++m) {
-            if (m == r || m == k) continue;
-            const cv::Vec2f l = lookup(*in.fromRef[m], xr, yr);
-            const int lx = quantizeFlow(l[0]), ly = quantizeFlow(l[1]);
-            nx += int64_t(in.a[m]) * lx;
-            ny += int64_t(in.a[m]) * ly;
-            if (largest) prio = std::max<int>(prio, motionPriority(clamp16(qx + lx), clamp16(qy + ly)));
-          }
-        }
         const size_t i = size_t(y) * src.width + x;
-        TX[i] = X + landing(nx);
-        TY[i] = Y + landing(ny);
-        P[i] = uint8_t(prio);
+        if (rowDone && X >= done.x && X < done.x + done.width) {
+          // The previous rect's values; its bounds are already in `land`.
+          const size_t j = oldArea * k + size_t(Y - done.y) * done.width + size_t(X - done.x);
+          TX[i] = ws.oldTx[j];
+          TY[i] = ws.oldTy[j];
+          P[i] = ws.oldPrio[j];
+          continue;
+        }
+        landPixel(in, k, X, Y, largest, TX[i], TY[i], P[i]);
         // Only moving pixels count: a still one lands on itself, inside R.
         if ((TX[i] != X || TY[i] != Y) && TX[i] >= 0 && TY[i] >= 0 && TX[i] < size.width &&
             TY[i] < size.height) {
@@ -183,7 +279,6 @@ Bounds computeLandings(const Inputs& in, cv::Rect src, Workspace& ws) {
       }
     }
   }
-  return land;
 }
 
 // Whether the 3x3 neighbourhood (border replicated in the region) holds
@@ -212,15 +307,19 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   cv::Rect R;
   if (!in.options.restrictToRegion || scope == MedianScope::kFullFrame) {
     R = frame;
-    computeLandings(in, R, ws);
+    Bounds land;
+    computeLandings(in, R, cv::Rect(), ws, land);
   } else {
     Bounds b;
     b.add(in.moving);
     R = b.grown(2, size);
+    Bounds land;  // over every rect computed so far: the landings of R's moving pixels
+    cv::Rect done;
     for (int pass = 0; R.area() > 0; ++pass) {
       // Every landing needs a pixel of margin inside R (the median's neighbours, hole runs ending on a
       // covered pixel); pixels of R that do not move land on themselves.
-      const Bounds land = computeLandings(in, R, ws);
+      computeLandings(in, R, done, ws, land);
+      done = R;
       const cv::Rect grown = land.grown(1, size) | R;
       if (grown == R) break;
       R = pass < 4 ? grown : frame;
@@ -461,14 +560,92 @@ namespace {
 // A 4-way blend reads 6 flows; consecutive frames of a coarticulated
 // sentence share most of them. 24 decoded flows (1.5 MB each at 384x480).
 constexpr size_t kCachedFlows = 24;
+// Composed terms of (k, r, m) triples: a 4-way blend uses 6; about 300 kB
+// each over a mouth region of this model.
+constexpr size_t kCachedComposed = 64;
+
+FlowTerms termsOf(const cv::Mat& flow) {
+  FlowTerms t;
+  t.q.create(flow.size(), CV_16SC2);
+  t.prio.create(flow.size(), CV_8U);
+  for (int y = 0; y < flow.rows; ++y) {
+    const float* f = flow.ptr<float>(y);
+    int16_t* q = t.q.ptr<int16_t>(y);
+    uint8_t* p = t.prio.ptr<uint8_t>(y);
+    for (int x = 0; x < flow.cols; ++x) {
+      q[2 * x] = quantizeFlow(f[2 * x]);
+      q[2 * x + 1] = quantizeFlow(f[2 * x + 1]);
+      p[x] = motionPriority(q[2 * x], q[2 * x + 1]);
+    }
+  }
+  return t;
+}
+
+// The composed terms of C_kr (toRef) and C_rm (fromRefM) over `rect`.
+void computeComposed(const cv::Mat& toRef, const cv::Mat& fromRefM, const cv::Rect& rect, ComposedTerms& c) {
+  c.rect = rect;
+  c.l.resize(size_t(rect.area()) * 2);
+  c.prio.resize(size_t(rect.area()));
+  for (int y = 0; y < rect.height; ++y) {
+    const int Y = rect.y + y;
+    for (int x = 0; x < rect.width; ++x) {
+      const int X = rect.x + x;
+      const cv::Vec2f f = toRef.at<cv::Vec2f>(Y, X);
+      const int qx = quantizeFlow(f[0]), qy = quantizeFlow(f[1]);
+      const cv::Vec2f l = lookup(fromRefM, float(X) + f[0], float(Y) + f[1]);
+      const int16_t lx = quantizeFlow(l[0]), ly = quantizeFlow(l[1]);
+      const size_t i = size_t(y) * rect.width + x;
+      c.l[2 * i] = lx;
+      c.l[2 * i + 1] = ly;
+      c.prio[i] = motionPriority(clamp16(qx + lx), clamp16(qy + ly));
+    }
+  }
+}
 }  // namespace
 
 struct MultiMorpher::Impl {
   struct Flow {
     cv::Mat flow;
     cv::Rect moving;
+    FlowTerms terms;
     uint64_t lastUse = 0;
   };
+  // The cached terms of one render (see TermSource).
+  struct Terms : TermSource {
+    Impl* impl = nullptr;
+    int n = 0, r = 0;
+    int ids[kMaxBlend] = {};
+    const Flow* toFlow[kMaxBlend] = {};
+    const Flow* fromFlow[kMaxBlend] = {};
+    void cover(const cv::Rect& rect) override {
+      for (int k = 0; k < n; ++k)
+        for (int m = 0; m < n; ++m) {
+          if (k == r || m == r || k == m) continue;
+          ComposedTerms& c = impl->composedTerms(ids[k], ids[r], ids[m]);
+          if ((c.rect & rect) != rect)
+            computeComposed(toFlow[k]->flow, fromFlow[m]->flow, c.rect.area() ? c.rect | rect : rect, c);
+          composed[k][m] = &c;
+        }
+    }
+  };
+  std::map<std::array<int, 3>, ComposedTerms> composed;
+  ComposedTerms& composedTerms(int k, int r, int m) {
+    auto it = composed.find({k, r, m});
+    if (it == composed.end()) {
+      ComposedTerms c;
+      if (composed.size() >= kCachedComposed) {
+        auto victim = composed.begin();
+        for (auto e = composed.begin(); e != composed.end(); ++e)
+          if (e->second.lastUse < victim->second.lastUse) victim = e;
+        c.l = std::move(victim->second.l);
+        c.prio = std::move(victim->second.prio);
+        composed.erase(victim);
+      }
+      it = composed.emplace(std::array<int, 3>{k, r, m}, std::move(c)).first;
+    }
+    it->second.lastUse = ++clock;
+    return it->second;
+  }
   std::shared_ptr<const FaceModel> model;
   MultiMorphOptions options;
   std::map<std::pair<int, int>, Flow> flows;
@@ -481,14 +658,18 @@ struct MultiMorpher::Impl {
   const Flow& flow(int i, int j) {
     auto it = flows.find({i, j});
     if (it == flows.end()) {
+      Flow f;
       if (flows.size() >= kCachedFlows) {
         auto victim = flows.begin();
         for (auto e = flows.begin(); e != flows.end(); ++e)
           if (e->second.lastUse < victim->second.lastUse) victim = e;
+        // Its memory serves the new flow: a fresh 1.5 MB buffer per decode
+        // cost more in page faults than the decode itself.
+        f.flow = std::move(victim->second.flow);
         flows.erase(victim);
       }
-      Flow f;
       model->flow(i, j, f.flow);
+      f.terms = termsOf(f.flow);
       const auto& names = model->visemes();
       f.moving = movingBounds(f.flow, "flow " + names[size_t(i)] + " -> " + names[size_t(j)]);
       it = flows.emplace(std::make_pair(i, j), std::move(f)).first;
@@ -578,16 +759,26 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
   in.toRef.assign(size_t(n), nullptr);
   in.fromRef.assign(size_t(n), nullptr);
   Bounds b;
+  Impl::Terms terms;
+  terms.impl = impl_.get();
+  terms.n = n;
+  terms.r = r;
   for (int k = 0; k < n; ++k) {
+    terms.ids[k] = keepIds[size_t(k)];
     if (k > 0) b.add(impl_->differ(keepIds[0], keepIds[k]));
     if (k == r) continue;
     const Impl::Flow& to = impl_->flow(keepIds[k], keepIds[r]);
     const Impl::Flow& from = impl_->flow(keepIds[r], keepIds[k]);
     in.toRef[k] = &to.flow;
     in.fromRef[k] = &from.flow;
+    terms.toFlow[k] = &to;
+    terms.fromFlow[k] = &from;
+    terms.to[k] = &to.terms;
+    terms.from[k] = &from.terms;
     b.add(to.moving);
     b.add(from.moving);
   }
+  in.terms = &terms;
   in.moving = b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
   morph::render(in, impl_->ws, out, stages);
 }

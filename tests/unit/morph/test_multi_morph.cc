@@ -93,6 +93,49 @@ TEST(MultiMorph, RegionPathEqualsFullFrame) {
   }
 }
 
+// MultiMorpher keeps the weight-independent terms (quantized flows, composed
+// lookups) between renders; they must give exactly what multiMorph() computes
+// per pixel from the same flows, over a sequence that reuses, grows and
+// evicts them (blends sharing visemes and references, weights moving).
+TEST(MultiMorph, CachedTermsGiveTheDirectMorphsBytes) {
+  const auto model = truth().model();
+  MultiMorpher cached(model);
+  const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
+  uint64_t seed = 99;
+  auto next = [&]() { return (seed = seed * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
+  cv::Mat a, b;
+  for (int frame = 0; frame < 24; ++frame) {
+    const int n = 3 + frame % 2;
+    std::vector<VisemeWeight> blend;
+    double sum = 0;
+    for (int k = 0; k < n; ++k) {
+      const double w = 1.0 + double(next() % 100);
+      blend.push_back({set[size_t((frame / 3 + k) % set.size())], w});
+      sum += w;
+    }
+    for (auto& e : blend) e.weight /= sum;
+    cached.render(blend, a);
+    std::vector<cv::Mat> images;
+    std::vector<cv::Mat> to(static_cast<size_t>(n)), from(static_cast<size_t>(n));
+    std::vector<double> w;
+    for (const auto& e : blend) {
+      images.push_back(model->image(e.viseme));
+      w.push_back(e.weight);
+    }
+    const std::vector<int> q = quantizeWeights(w);
+    int r = 0;
+    for (int k = 1; k < n; ++k)
+      if (q[size_t(k)] > q[size_t(r)]) r = k;
+    for (int k = 0; k < n; ++k) {
+      if (k == r) continue;
+      model->flow(blend[size_t(k)].viseme, blend[size_t(r)].viseme, to[size_t(k)]);
+      model->flow(blend[size_t(r)].viseme, blend[size_t(k)].viseme, from[size_t(k)]);
+    }
+    multiMorph(images, q, r, to, from, MorphOptions(), b);
+    ASSERT_TRUE(sameBytes(a, b)) << "frame " << frame << ": PSNR " << psnr(a, b);
+  }
+}
+
 TEST(MultiMorph, OneVisemeGivesItsImageAndNothingWeighsNothing) {
   const auto model = truth().model();
   MultiMorpher multi(model);
