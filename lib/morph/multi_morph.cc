@@ -113,8 +113,10 @@ inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax
 // lookup C_rm(q + C_kr(q)) and the priority of the composed motion, exactly
 // what landPixel() computes for them.
 struct FlowTerms {
-  cv::Mat q;     // CV_16SC2: quantizeFlow of each component
-  cv::Mat prio;  // CV_8U: motionPriority of q
+  cv::Rect rect;               // computed over this rect only (what renders read)
+  std::vector<int16_t> q;      // 2 per pixel: quantizeFlow of each component
+  std::vector<uint8_t> prio;   // 1 per pixel: motionPriority of q
+  size_t at(int X, int Y) const { return size_t(Y - rect.y) * rect.width + size_t(X - rect.x); }
 };
 struct ComposedTerms {
   cv::Rect rect;
@@ -165,16 +167,18 @@ inline void landPixelCached(const Inputs& in, int k, int X, int Y, bool largest,
     prio = largest ? 0 : 1;
     for (int m = 0; m < n; ++m) {
       if (m == r) continue;
-      const cv::Vec2s q = t.from[m]->q.at<cv::Vec2s>(Y, X);
-      nx += int64_t(in.a[m]) * q[0];
-      ny += int64_t(in.a[m]) * q[1];
-      if (largest) prio = std::max<int>(prio, t.from[m]->prio.at<uint8_t>(Y, X));
+      const FlowTerms& f = *t.from[m];
+      const size_t i = f.at(X, Y);
+      nx += int64_t(in.a[m]) * f.q[2 * i];
+      ny += int64_t(in.a[m]) * f.q[2 * i + 1];
+      if (largest) prio = std::max<int>(prio, f.prio[i]);
     }
   } else {
-    const cv::Vec2s q = t.to[k]->q.at<cv::Vec2s>(Y, X);
-    nx = int64_t(kAlphaOne - in.a[k]) * q[0];
-    ny = int64_t(kAlphaOne - in.a[k]) * q[1];
-    if (largest) prio = t.to[k]->prio.at<uint8_t>(Y, X);
+    const FlowTerms& f = *t.to[k];
+    const size_t j = f.at(X, Y);
+    nx = int64_t(kAlphaOne - in.a[k]) * f.q[2 * j];
+    ny = int64_t(kAlphaOne - in.a[k]) * f.q[2 * j + 1];
+    if (largest) prio = f.prio[j];
     for (int m = 0; m < n; ++m) {
       if (m == r || m == k) continue;
       const ComposedTerms& c = *t.composed[k][m];
@@ -564,21 +568,21 @@ constexpr size_t kCachedFlows = 24;
 // each over a mouth region of this model.
 constexpr size_t kCachedComposed = 64;
 
-FlowTerms termsOf(const cv::Mat& flow) {
-  FlowTerms t;
-  t.q.create(flow.size(), CV_16SC2);
-  t.prio.create(flow.size(), CV_8U);
-  for (int y = 0; y < flow.rows; ++y) {
-    const float* f = flow.ptr<float>(y);
-    int16_t* q = t.q.ptr<int16_t>(y);
-    uint8_t* p = t.prio.ptr<uint8_t>(y);
-    for (int x = 0; x < flow.cols; ++x) {
+// A flow's terms over `rect`.
+void computeFlowTerms(const cv::Mat& flow, const cv::Rect& rect, FlowTerms& t) {
+  t.rect = rect;
+  t.q.resize(size_t(rect.area()) * 2);
+  t.prio.resize(size_t(rect.area()));
+  for (int y = 0; y < rect.height; ++y) {
+    const float* f = flow.ptr<float>(rect.y + y) + 2 * rect.x;
+    int16_t* q = t.q.data() + size_t(y) * rect.width * 2;
+    uint8_t* p = t.prio.data() + size_t(y) * rect.width;
+    for (int x = 0; x < rect.width; ++x) {
       q[2 * x] = quantizeFlow(f[2 * x]);
       q[2 * x + 1] = quantizeFlow(f[2 * x + 1]);
       p[x] = motionPriority(q[2 * x], q[2 * x + 1]);
     }
   }
-  return t;
 }
 
 // The composed terms of C_kr (toRef) and C_rm (fromRefM) over `rect`.
@@ -618,6 +622,13 @@ struct MultiMorpher::Impl {
     const Flow* toFlow[kMaxBlend] = {};
     const Flow* fromFlow[kMaxBlend] = {};
     void cover(const cv::Rect& rect) override {
+      for (int k = 0; k < n; ++k) {
+        if (k == r) continue;
+        for (const Flow* f : {toFlow[k], fromFlow[k]}) {
+          FlowTerms& t = const_cast<Flow*>(f)->terms;
+          if ((t.rect & rect) != rect) computeFlowTerms(f->flow, t.rect.area() ? t.rect | rect : rect, t);
+        }
+      }
       for (int k = 0; k < n; ++k)
         for (int m = 0; m < n; ++m) {
           if (k == r || m == r || k == m) continue;
@@ -669,7 +680,7 @@ struct MultiMorpher::Impl {
         flows.erase(victim);
       }
       model->flow(i, j, f.flow);
-      f.terms = termsOf(f.flow);
+      f.terms.rect = cv::Rect();
       const auto& names = model->visemes();
       f.moving = movingBounds(f.flow, "flow " + names[size_t(i)] + " -> " + names[size_t(j)]);
       it = flows.emplace(std::make_pair(i, j), std::move(f)).first;
