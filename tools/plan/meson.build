@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 # tools/plan: miketalk-plan, the frame plan of an utterance as a table and a picture.
 miketalk_plan = executable('miketalk-plan',
-  files('miketalk_plan.cc', 'plan_picture.cc', 'weights_picture.cc', 'coart_report.cc', 'wav_file.cc', 'motion_report.cc'),
+  files('miketalk_plan.cc', 'plan_picture.cc', 'weights_picture.cc', 'coart_report.cc', 'contact_sheet.cc', 'wav_file.cc', 'motion_report.cc'),
   dependencies : [libmiketalk_dep],
   install : true)
 

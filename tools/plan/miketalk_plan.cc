@@ -15,6 +15,7 @@
 #include "model/phone_map_binding.h"
 #include "phones/phone_map.h"
 #include "coart_report.h"
+#include "contact_sheet.h"
 #include "motion_report.h"
 #include "plan_picture.h"
 #include "timeline/coarticulated_plan.h"
@@ -53,6 +54,7 @@ struct Options {
   gdouble coarticulation = 1.0;  // vismorph's default
   gchar* dominance = nullptr;
   gchar* weights = nullptr;
+  gchar* contact_sheet = nullptr;
 };
 
 std::string readFile(const std::string& path) {
@@ -251,6 +253,8 @@ int run(int argc, char** argv) {
        "dominance data (default <datadir>/phonemaps/<phone set>.dominance)", "FILE"},
       {"weights", 'w', 0, G_OPTION_ARG_FILENAME, &o.weights,
        "draw each frame's viseme weights under the phones into a PNG, coarticulated and pairwise", "OUT.png"},
+      {"contact-sheet", 0, 0, G_OPTION_ARG_FILENAME, &o.contact_sheet,
+       "render every frame's mouth with the model, pairwise above coarticulated, into a PNG", "OUT.png"},
       {"picture", 'o', 0, G_OPTION_ARG_FILENAME, &o.picture, "draw the plan into a PNG", "OUT.png"},
       {"title", 0, 0, G_OPTION_ARG_STRING, &o.title, "title of the picture", "TEXT"},
       {"write-timeline", 0, 0, G_OPTION_ARG_FILENAME, &o.write_timeline,
@@ -354,6 +358,13 @@ int run(int argc, char** argv) {
     miketalk::FramePlan blended = plan;
     miketalk::coarticulateFrames(blended, coart, o.coarticulation);
     if (displacement) miketalk::printCoarticulationReport(plan, blended, coart, map, displacement);
+    if (o.contact_sheet) {
+      if (!model) throw Error("--contact-sheet renders with a face model; give --model or build the default");
+      const std::string title = o.title ? o.title : input;
+      miketalk::drawContactSheet(model, miketalk::bindPhoneMap(*model, map).to_model, plan, blended,
+                                 o.coarticulation, title, o.contact_sheet);
+      std::printf("contact sheet: %s\n", o.contact_sheet);
+    }
     if (o.weights) {
       const std::string title = o.title ? o.title : input;
       miketalk::drawWeightsPicture(utterance, map, blended, plan, o.coarticulation, title, o.weights);
@@ -386,6 +397,7 @@ int run(int argc, char** argv) {
   g_free(o.segments);
   g_free(o.dominance);
   g_free(o.weights);
+  g_free(o.contact_sheet);
   return 0;
 }
 
