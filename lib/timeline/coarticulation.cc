@@ -87,21 +87,23 @@ void readParams(GKeyFile* kf, const std::string& group, const std::string& where
                   where + " field " + f.key);
     *f.value = v;
   }
-  if (g_key_file_has_key(kf, group.c_str(), "must-reach", nullptr)) {
+  for (const char* key : {"must-reach", "hold"}) {
+    if (!g_key_file_has_key(kf, group.c_str(), key, nullptr)) continue;
     GError* error = nullptr;
-    const gboolean b = g_key_file_get_boolean(kf, group.c_str(), "must-reach", &error);
+    const gboolean b = g_key_file_get_boolean(kf, group.c_str(), key, &error);
     if (error)
-      throw Error("The dominance field 'must-reach' must be true or false (" + takeError(error) + ").",
-                  where + " field must-reach");
-    p.must_reach = b;
+      throw Error("The dominance field '" + std::string(key) + "' must be true or false (" + takeError(error) +
+                      ").",
+                  where + " field " + key);
+    (std::string(key) == "hold" ? p.hold : p.must_reach) = b;
   }
   StrvPtr keys(g_key_file_get_keys(kf, group.c_str(), nullptr, nullptr));
-  static const std::set<std::string> known{"phones",    "magnitude", "anticipation",
-                                           "carryover", "exponent",  "must-reach"};
+  static const std::set<std::string> known{"phones",   "magnitude",  "anticipation", "carryover",
+                                           "exponent", "must-reach", "hold"};
   for (gchar** k = keys.get(); k && *k; ++k)
     if (!known.count(*k))
       throw Error("Unknown dominance field '" + std::string(*k) +
-                      "'; the fields are phones, magnitude, anticipation, carryover, exponent, must-reach.",
+                      "'; the fields are phones, magnitude, anticipation, carryover, exponent, must-reach, hold.",
                   where + " field " + *k);
 }
 
@@ -292,7 +294,13 @@ std::vector<WeightedViseme> Coarticulation::at(int64_t t) const {
   }
   std::vector<WeightedViseme> w;
   for (const CoarticulationTarget& c : targets_) {
-    double d = c.params.dominance(t - c.centre_ns);
+    // A held target (silence) is at its peak throughout its phone and decays
+    // from the phone's edges; the others from their centre.
+    const int64_t tau = !c.params.hold        ? t - c.centre_ns
+                        : t < c.start_ns      ? t - c.start_ns
+                        : t > c.end_ns        ? t - c.end_ns
+                                              : 0;
+    double d = c.params.dominance(tau);
     if (reach && &c != reach) d *= 1.0 - silence;
     if (d > 0) addWeight(w, c.viseme, d);
   }

@@ -30,6 +30,9 @@ struct DominanceParams {
   double carryover = 0;     // 1/s after the centre, [0, 1000]
   double exponent = 1;      // (0, 4]
   bool must_reach = false;  // never skipped: weight 1 at the phone's centre
+  // At its peak throughout the phone, decaying from the phone's edges instead
+  // of its centre (silence: the mouth rests for the whole pause).
+  bool hold = false;
 
   // magnitude * exp(-(rate * |tau|)^exponent), tau = t - centre in ns.
   double dominance(int64_t tau_ns) const;

@@ -3,7 +3,9 @@
 # vismorph's speed, measured side by side in one run (a benchmark, not a test;
 # `meson test -C BUILD --benchmark` or run it directly in `meson devenv`):
 #   A  festivalsrc ! fakesink                          (the speech alone)
-#   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x; defaults: shutter 0)
+#   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x; defaults: shutter 0,
+#                                                       coarticulation 1)
+#   B0 the same with coarticulation=0 (the pairwise plan), side by side with B
 #   BS the same with shutter=0.5 (motion blur), side by side with B
 #   P  the same in the paper's mode (max-displacement=3 schedule=linear shutter=0): its speech length
 #   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
@@ -49,6 +51,10 @@ gst-launch-1.0 -m festivalsrc text="$text" ! vismorph ! fakesink > "$log"
 t1=$(now)
 tb=$(calc "$t1 - $t0")
 t0=$(now)
+gst-launch-1.0 -q festivalsrc text="$text" ! vismorph coarticulation=0 ! fakesink
+t1=$(now)
+tbc=$(calc "$t1 - $t0")
+t0=$(now)
 gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0.5 ! fakesink > "$work/plan-shutter.log"
 t1=$(now)
 tb0=$(calc "$t1 - $t0")
@@ -67,6 +73,7 @@ speech=$(calc "$dur_ns / 1000000000")
 printf 'output: %.1f s of speech, %d frames at %s/%s fps, %sx%s\n' "$speech" "$frames" "$fps_n" "$fps_d" "$width" "$height"
 printf 'A festivalsrc ! fakesink:                     %6.2f s\n' "$ta"
 printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x; defaults, shutter 0)\n' "$tb" "$(calc "$speech / $tb")"
+printf 'B0 the same, coarticulation=0:                %6.2f s  real-time factor %.1fx (B / B0 = %.2f)\n' "$tbc" "$(calc "$speech / $tbc")" "$(calc "$tb / $tbc")"
 printf 'BS the same, shutter=0.5:                     %6.2f s  real-time factor %.1fx\n' "$tb0" "$(calc "$speech / $tb0")"
 printf 'speech length out/in: default %.4f, paper mode (max-displacement=3 schedule=linear shutter=0) %.4f (%.1f s)\n' \
   "$(calc "$out_samples / $in_samples")" "$(calc "$paper_out / $paper_in")" "$(calc "$paper_ns / 1000000000")"

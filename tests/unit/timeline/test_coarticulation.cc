@@ -141,8 +141,9 @@ TEST(Coarticulation, AShortAlveolarBetweenVowelsIsNotFullyArticulated) {
   double t = 0;
   for (const auto& e : w)
     if (e.viseme == vis("t")) t = e.weight;
-  // aa: 0.7 * exp(-11 * 0.08) twice; t: 0.25; pau 0.6 * exp(-10 * 0.19) twice, ...
-  const double aa = 2 * 0.7 * std::exp(-11 * 0.080), pau = 2 * 0.6 * std::exp(-10 * 0.190);
+  // aa: 0.7 * exp(-11 * 0.08) twice; t: 0.25; pau (held: from its edge,
+  // 140 ms away) 0.6 * exp(-10 * 0.14) twice.
+  const double aa = 2 * 0.7 * std::exp(-11 * 0.080), pau = 2 * 0.6 * std::exp(-10 * 0.140);
   EXPECT_NEAR(t, 0.25 / (aa + 0.25 + pau), 1e-9);
   EXPECT_LT(t, 0.3);
   // The pairwise plan goes all the way to t.
@@ -247,7 +248,7 @@ TEST(Coarticulation, BadDataIsRefusedNamingFilePhoneAndField) {
                     "magnitude=1\nanticipation=3\ncarryover=5\nexponent=1\nanticipaton=2\n"),
             "test.dominance: [class:stops] (phones p, b) field anticipaton: Unknown dominance field "
             "'anticipaton'; the "
-            "fields are phones, magnitude, anticipation, carryover, exponent, must-reach.");
+            "fields are phones, magnitude, anticipation, carryover, exponent, must-reach, hold.");
   EXPECT_EQ(
       errorOf("[dominance]\nversion=1\nphone-set=radio\n"),
       "test.dominance: [class:default]: The dominance data needs a [class:default] for phones in no class.");
