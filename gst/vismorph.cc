@@ -45,9 +45,11 @@ namespace {
 constexpr double kDefaultMaxDisplacement = 0.0;
 constexpr double kDefaultShutter = 0.0;
 constexpr miketalk::AlphaSchedule kDefaultSchedule = miketalk::AlphaSchedule::kMonotoneCubic;
-// The dominance model's weights alone (docs/lip-sync.md, "Coarticulation in
-// vismorph": chosen by looking at the frames and measuring the motion).
-constexpr double kDefaultCoarticulation = 1.0;
+// Half the dominance model, half the pairwise plan (docs/lip-sync.md,
+// "Coarticulation in vismorph"): at 1 the anticipation makes the decoded
+// mouth lead the voice by 3 frames (pipeline-4-grid-mp4); at 0.5 it stays
+// within one frame and still takes a sixth off the largest motion per frame.
+constexpr double kDefaultCoarticulation = 0.5;
 // Live pipelines: time to stretch an utterance's first 100 ms and queue them
 // with their frames once its audio is in; measured at 1-3 ms on 2 loaded
 // cores (docs/live.md, "vismorph in a live pipeline"), the rest is margin
@@ -1400,8 +1402,9 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
           "How much the mouth follows the dominance model of coarticulation (Cohen and Massaro 1993; "
           "data/phonemaps/<phone set>.dominance) rather than reaching every viseme in turn: 0 is the "
           "paper's pairwise plan exactly (each phone pulls the mouth all the way to its viseme); 1 "
-          "(default) blends up to four visemes per frame by their dominance, so short, weakly visible "
-          "phones take their neighbours' shape; in between mixes the two. Every p/b/m closure and f/v lip "
+          "blends up to four visemes per frame by their dominance alone, so short, weakly visible "
+          "phones take their neighbours' shape; in between mixes the two (0.5, the default: at 1 the "
+          "mouth anticipates the voice by about 3 frames). Every p/b/m closure and f/v lip "
           "tuck is still shown alone on a frame at any value. Applies from the next utterance",
           0.0, 1.0, kDefaultCoarticulation,
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));

@@ -51,7 +51,7 @@ struct Options {
   gchar* write_timeline = nullptr;
   gchar** stretch_wav = nullptr;
   gchar* segments = nullptr;
-  gdouble coarticulation = 1.0;  // vismorph's default
+  gdouble coarticulation = 0.5;  // vismorph's default
   gchar* dominance = nullptr;
   gchar* weights = nullptr;
   gchar* contact_sheet = nullptr;
@@ -246,8 +246,8 @@ int run(int argc, char** argv) {
        "phone map, a name under the data dir or a path (default radio; a model brings its own)", "MAP"},
       {"frames", 0, 0, G_OPTION_ARG_NONE, &o.frames, "also list every frame", nullptr},
       {"coarticulation", 'c', 0, G_OPTION_ARG_DOUBLE, &o.coarticulation,
-       "how much the dominance model blends the visemes, 0 (the pairwise plan) to 1 (default, as vismorph): "
-       "reported beside the pairwise plan",
+       "how much the dominance model blends the visemes, 0 (the pairwise plan) to 1 (default 0.5, as "
+       "vismorph): reported beside the pairwise plan",
        "X"},
       {"dominance", 0, 0, G_OPTION_ARG_FILENAME, &o.dominance,
        "dominance data (default <datadir>/phonemaps/<phone set>.dominance)", "FILE"},

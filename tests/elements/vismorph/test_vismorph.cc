@@ -292,46 +292,61 @@ TEST(VisMorph, CoarticulationZeroIsThePairwisePlanByteForByte) {
   }
 }
 
-// The default (coarticulation 1): every frame is its plan blend rendered by the
+// Coarticulation 1 (and the default, 0.5): every frame is its plan blend rendered by the
 // blend renderer (one viseme: its image; two: the 2-way morph; three or four:
 // the multi-way morph), byte for byte; every closure and tuck is a frame of
 // the closed-lip or tucked viseme alone.
 TEST(VisMorph, CoarticulatedFramesAreTheirBlendsAndShowEveryClosure) {
-  const UtteranceTimeline t = closuresAndTucks();
-  VisMorphHarness h(testModel(), "video/x-raw, format=BGR");
-  std::vector<GstBuffer*> video = runOne(h, t);
-  FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0);
-  ASSERT_EQ(video.size(), plan.frames.size());
-  expectVideoFollowsPlan(video, 0, plan, 0, model());
-  Morpher pair(testModel());
-  morph::BlendRenderer blender(testModel(), &pair);
-  cv::Mat want;
-  size_t sizes[5] = {0, 0, 0, 0, 0};
-  for (size_t k = 0; k < plan.frames.size(); ++k) {
-    std::vector<morph::VisemeWeight> blend;
-    for (const WeightedViseme& e : plan.frames[k].blend) blend.push_back({e.viseme, e.weight});
-    blender.render(blend, want);
-    ASSERT_TRUE(equalsImage(video[k], want)) << "frame " << k << ", blend of " << blend.size();
-    ++sizes[blend.size()];
+  for (const double amount : {1.0, kDefaultCoarticulation}) {
+    const UtteranceTimeline t = closuresAndTucks();
+    VisMorphHarness h(testModel(), "video/x-raw, format=BGR", true,
+                      {{"coarticulation", amount == 1.0 ? "1" : "0.5"}});
+    std::vector<GstBuffer*> video = runOne(h, t);
+    FramePlan plan = expectedPlan(t, model(), 30, 1, 0.0, 0.0, AlphaSchedule::kMonotoneCubic, 0, amount);
+    ASSERT_EQ(video.size(), plan.frames.size());
+    expectVideoFollowsPlan(video, 0, plan, 0, model());
+    Morpher pair(testModel());
+    morph::BlendRenderer blender(testModel(), &pair);
+    cv::Mat want;
+    size_t sizes[5] = {0, 0, 0, 0, 0};
+    for (size_t k = 0; k < plan.frames.size(); ++k) {
+      std::vector<morph::VisemeWeight> blend;
+      for (const WeightedViseme& e : plan.frames[k].blend) blend.push_back({e.viseme, e.weight});
+      blender.render(blend, want);
+      ASSERT_TRUE(equalsImage(video[k], want)) << "frame " << k << ", blend of " << blend.size();
+      ++sizes[blend.size()];
+    }
+    // The dominance tails overlap: nearly every frame blends four visemes;
+    // closures and tucks are one.
+    EXPECT_GT(sizes[4], plan.frames.size() / 2) << "the multi-way morph rendered most frames";
+    EXPECT_GE(sizes[1], 5u);
+    const std::shared_ptr<const Coarticulation> c = expectedCoarticulation(t);
+    int reached = 0;
+    for (const CoarticulationTarget& target : c->targets()) {
+      if (!target.params.must_reach) continue;
+      // The frame nearest the centre shows the viseme alone: its image exactly.
+      const size_t k = static_cast<size_t>((target.centre_ns * 30 + 500000000) / 1000000000);
+      ASSERT_LT(k, video.size());
+      ASSERT_TRUE(equalsImage(video[k], model().image(target.viseme)))
+          << radioMap().visemes()[target.viseme] << " at " << target.centre_ns << " ns, frame " << k;
+      ++reached;
+    }
+    EXPECT_EQ(reached, 5);  // f, v, b, m, p
+    EXPECT_TRUE(h.messages().warnings.empty());
+    unrefAll(video);
   }
-  // The dominance tails overlap: nearly every frame blends four visemes;
-  // closures and tucks are one.
-  EXPECT_GT(sizes[4], plan.frames.size() / 2) << "the multi-way morph rendered most frames";
-  EXPECT_GE(sizes[1], 5u);
-  const std::shared_ptr<const Coarticulation> c = expectedCoarticulation(t);
-  int reached = 0;
-  for (const CoarticulationTarget& target : c->targets()) {
-    if (!target.params.must_reach) continue;
-    // The frame nearest the centre shows the viseme alone: its image exactly.
-    const size_t k = static_cast<size_t>((target.centre_ns * 30 + 500000000) / 1000000000);
-    ASSERT_LT(k, video.size());
-    ASSERT_TRUE(equalsImage(video[k], model().image(target.viseme)))
-        << radioMap().visemes()[target.viseme] << " at " << target.centre_ns << " ns, frame " << k;
-    ++reached;
-  }
-  EXPECT_EQ(reached, 5);  // f, v, b, m, p
-  EXPECT_TRUE(h.messages().warnings.empty());
-  unrefAll(video);
+}
+
+TEST(VisMorph, CoarticulationPropertyDefaultsToHalfAndExplainsItself) {
+  BareVisMorph v(testModel());
+  GParamSpec* spec = g_object_class_find_property(G_OBJECT_GET_CLASS(v.element), "coarticulation");
+  ASSERT_NE(spec, nullptr);
+  EXPECT_EQ(G_PARAM_SPEC_DOUBLE(spec)->default_value, kDefaultCoarticulation);
+  EXPECT_EQ(G_PARAM_SPEC_DOUBLE(spec)->minimum, 0.0);
+  EXPECT_EQ(G_PARAM_SPEC_DOUBLE(spec)->maximum, 1.0);
+  const std::string blurb = g_param_spec_get_blurb(spec);
+  EXPECT_NE(blurb.find("0 is the paper's pairwise plan exactly"), std::string::npos) << blurb;
+  EXPECT_NE(blurb.find("0.5, the default"), std::string::npos) << blurb;
 }
 
 // The shutter on the coarticulated path: each moving frame is the mean of its
@@ -348,7 +363,7 @@ TEST(VisMorph, ShutterOnCoarticulatedFramesIsTheMeanOfTheirSubFrameBlends) {
   const std::shared_ptr<const Coarticulation> c = expectedCoarticulation(t);
   size_t blurred = 0;
   for (size_t k = 0; k < plan.frames.size(); ++k)
-    blurred += blendedExposureSamples(plan, *c, 1.0, static_cast<int64_t>(k), exposure,
+    blurred += blendedExposureSamples(plan, *c, kDefaultCoarticulation, static_cast<int64_t>(k), exposure,
                                       [&](int i, int j) { return model().maxDisplacement(i, j); })
                            .size() > 1
                    ? 1

@@ -30,7 +30,7 @@ UtteranceTimeline helloWorld(uint64_t id = 1);
 std::vector<int16_t> tone(int64_t samples, int rate = kRate);
 
 // vismorph's default `coarticulation` (a test checks the property's default).
-constexpr double kDefaultCoarticulation = 1.0;
+constexpr double kDefaultCoarticulation = 0.5;
 
 // What vismorph plans for `timeline` with `model` (model order = map order),
 // landing `start_ns` after the segment start on the frame grid, with the
