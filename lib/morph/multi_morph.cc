@@ -410,8 +410,15 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
               }
             }
           // Not every warp here: differs from blended neighbours by the
-          // missing weight (every blended viseme has weight > 0).
-          if ((s & kCoverMask) != all) s |= kSingleBit;
+          // missing weight (every blended viseme has weight > 0) times the
+          // warps' difference. With two visemes always (the 2-way morph's
+          // rule, its bytes); with more only where the missing weight could
+          // show, missing * 255 > disagreement: a light viseme's warp is
+          // full of small holes, and smoothing all of them cost 5 dB on
+          // blends with one viseme at 0.9 or more (docs/morph.md).
+          if ((s & kCoverMask) != all &&
+              (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
+            s |= kSingleBit;
         }
         rowCovered[size_t(y)] = 1;
       } else if (scope == MedianScope::kNoise) {
