@@ -18,6 +18,7 @@
 
 #include "phones/phone_map.h"
 #include "timeline/utterance.h"
+#include "timeline/weighted_viseme.h"
 
 namespace miketalk {
 
@@ -29,6 +30,9 @@ struct DominanceParams {
   double carryover = 0;     // 1/s after the centre, [0, 1000]
   double exponent = 1;      // (0, 4]
   bool must_reach = false;  // never skipped: weight 1 at the phone's centre
+  // At its peak throughout the phone, decaying from the phone's edges instead
+  // of its centre (silence: the mouth rests for the whole pause).
+  bool hold = false;
 
   // magnitude * exp(-(rate * |tau|)^exponent), tau = t - centre in ns.
   double dominance(int64_t tau_ns) const;
@@ -67,11 +71,6 @@ struct CoarticulationTarget {
   int64_t start_ns = 0;   // the phone (or half) it stands for
   int64_t end_ns = 0;
   DominanceParams params;
-};
-
-struct WeightedViseme {
-  int viseme = 0;
-  double weight = 0;
 };
 
 class Coarticulation {
