@@ -27,6 +27,7 @@
 #include "locks.h"
 #include "timeline-event.h"
 #include "timeline/integer_time.h"
+#include "tts/festival_engine.h"
 
 GST_DEBUG_CATEGORY_STATIC(speechalign_debug);
 #define GST_CAT_DEFAULT speechalign_debug
@@ -42,13 +43,18 @@ constexpr const char* kVoice = "speechalign";  // the event's `voice`: no Festiv
 constexpr guint64 kMaxTranscriptAudio = 10 * 60 * GST_SECOND;
 constexpr gsize kMaxTranscriptBytes = 1 << 20;
 
+// Below this phone agreement an alignment is refused (docs/speechalign.md,
+// "Confidence": the measured spread of right and wrong transcripts).
+constexpr double kDefaultMinConfidence = 0.25;
+
 enum {
   PROP_0,
   PROP_LABELS_LOCATION,
   PROP_LABELS_FORMAT,
   PROP_MAX_HOLD_TIME,
   PROP_TRANSCRIPT,
-  PROP_TRANSCRIPT_LOCATION
+  PROP_TRANSCRIPT_LOCATION,
+  PROP_MIN_CONFIDENCE
 };
 
 struct Settings {
@@ -57,6 +63,7 @@ struct Settings {
   std::string labels_location;
   std::string labels_format = "auto";
   guint64 max_hold = kDefaultMaxHold;
+  double min_confidence = kDefaultMinConfidence;
 };
 
 struct State {
@@ -64,6 +71,7 @@ struct State {
   std::optional<miketalk::LabelTimeline> timeline;     // labels at the negotiated rate
   std::optional<std::string> transcript;               // aligned at EOS when set (and no labels)
   bool transcript_overflow = false;                    // too much audio held: neutral from then on
+  std::unique_ptr<miketalk::SphinxAligner> aligner;    // made at the first alignment, reused after
   int rate = 0;
   int64_t max_hold_samples = 0;
   int64_t position = -1;  // sample index of the next input sample; -1 before the first buffer
@@ -85,6 +93,7 @@ struct State {
     timeline = std::move(o.timeline);
     transcript = std::move(o.transcript);
     transcript_overflow = o.transcript_overflow;
+    aligner = std::move(o.aligner);
     rate = o.rate;
     max_hold_samples = o.max_hold_samples;
     position = o.position;
@@ -207,9 +216,36 @@ void pushEvent(GstSpeechAlign* self, GstEvent* event) {
   gst_pad_push_event(self->srcpad, event);  // a refused event is not an error: the audio still goes
 }
 
+// Festival's pronunciations (its lexicon, then letter-to-sound rules) of
+// the words the aligner's dictionary lacks, with the default voice's lexicon
+// when it speaks the radio phone set the aligner reads. The words go to
+// Festival as data (FestivalEngine::pronunciations), never to its evaluator.
+// Festival missing or failing leaves the words unknown (the warning names them).
+miketalk::Pronunciations festivalPronunciations(GstSpeechAlign* self, const std::vector<std::string>& words) {
+  miketalk::Pronunciations out;
+  if (words.empty()) return out;
+  try {
+    miketalk::FestivalEngine& engine = miketalk::FestivalEngine::instance();
+    const std::string voice = engine.defaultVoice();
+    std::string phone_set;
+    engine.phoneSetPhones(voice, &phone_set);
+    if (phone_set != "radio") {
+      GST_INFO_OBJECT(self, "Festival's voice %s uses phone set %s, not radio: no fallback pronunciations",
+                      voice.c_str(), phone_set.c_str());
+      return out;
+    }
+    std::vector<std::vector<std::string>> phones = engine.pronunciations(voice, words);
+    for (size_t i = 0; i < words.size() && i < phones.size(); ++i) out[words[i]] = phones[i];
+  } catch (const miketalk::Error& e) {
+    GST_INFO_OBJECT(self, "no fallback pronunciations from Festival: %s", e.describe().c_str());
+  }
+  return out;
+}
+
 // Aligns the held audio to the transcript; on failure a warning naming the
 // utterance and why, and the neutral timeline.
-miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self) {
+miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, double* confidence,
+                                      std::vector<double>* word_confidence) {
   State& st = *self->state;
   const uint64_t id = st.next_id++;
   std::vector<int16_t> samples;
@@ -223,8 +259,27 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self) {
     gst_buffer_unmap(GST_BUFFER(m), &map);
   }
   try {
-    miketalk::SphinxAligner aligner(st.rate);  // one per utterance (sphinx_aligner.h)
-    return aligner.align(samples.data(), static_cast<int64_t>(samples.size()), *st.transcript, id).timeline;
+    if (!st.aligner || st.aligner->sampleRate() != st.rate) st.aligner.reset(new miketalk::SphinxAligner(st.rate));
+    miketalk::SphinxAlignment a =
+        st.aligner->align(samples.data(), static_cast<int64_t>(samples.size()), *st.transcript, id,
+                          festivalPronunciations(self, st.aligner->missingWords(*st.transcript)));
+    *confidence = a.confidence;
+    *word_confidence = a.word_confidence;
+    double min_confidence;
+    {
+      miketalk::ObjectLockGuard lock(self);
+      min_confidence = self->settings->min_confidence;
+    }
+    if (a.confidence >= min_confidence) return a.timeline;
+    GST_ELEMENT_WARNING(
+        self, STREAM, FAILED,
+        ("utterance %" G_GUINT64_FORMAT " (%.3f s of audio from %.3f s) was not aligned: its confidence %.2f is "
+         "below min-confidence %.2f (does the transcript match the audio?). It goes out with the mouth at "
+         "rest.",
+         id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
+         a.confidence, min_confidence),
+        ("transcript: %s", st.transcript->c_str()));
+    return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
   } catch (const std::exception& e) {
     const auto* me = dynamic_cast<const miketalk::Error*>(&e);
     GST_ELEMENT_WARNING(
@@ -238,20 +293,45 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self) {
   return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
 }
 
+// The alignment's confidence on the utterance's event and message
+// (docs/speechalign.md): `confidence` (double, 0..1) and, when the words went
+// out, `word-confidences` (one double per entry of `words`).
+void addConfidence(GstStructure* s, double confidence, const std::vector<double>& words,
+                   const miketalk::UtteranceTimeline& t) {
+  gst_structure_set(s, "confidence", G_TYPE_DOUBLE, confidence, nullptr);
+  if (words.empty() || words.size() != t.words.size()) return;
+  GValue array = G_VALUE_INIT;
+  gst_value_array_init(&array, static_cast<guint>(words.size()));
+  for (double c : words) {
+    GValue v = G_VALUE_INIT;
+    g_value_init(&v, G_TYPE_DOUBLE);
+    g_value_set_double(&v, c);
+    gst_value_array_append_and_take_value(&array, &v);
+  }
+  gst_structure_take_value(s, "word-confidences", &array);
+}
+
 // Sends the held utterance: its event (and bus message), then what was held.
 GstFlowReturn flushHeld(GstSpeechAlign* self) {
   State& st = *self->state;
   GstFlowReturn ret = GST_FLOW_OK;
   if (st.held_has_buffer && (st.timeline || st.transcript)) {
-    miketalk::UtteranceTimeline t =
-        st.timeline ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice) : alignHeld(self);
+    double confidence = -1;  // label mode: none
+    std::vector<double> word_confidence;
+    miketalk::UtteranceTimeline t = st.timeline
+                                        ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice)
+                                        : alignHeld(self, &confidence, &word_confidence);
     GstClockTime start = GST_CLOCK_TIME_IS_VALID(st.held_pts)
                              ? st.held_pts
                              : miketalk::scaleFloor(st.held_begin, GST_SECOND, st.rate);
-    gst_element_post_message(
-        GST_ELEMENT(self),
-        gst_message_new_element(GST_OBJECT(self), miketalk::utteranceStructureNew(t, start)));
-    pushEvent(self, miketalk::utteranceEventNew(t, start));
+    GstStructure* message = miketalk::utteranceStructureNew(t, start);
+    GstEvent* event = miketalk::utteranceEventNew(t, start);
+    if (confidence >= 0) {
+      addConfidence(message, confidence, word_confidence, t);
+      addConfidence(gst_event_writable_structure(event), confidence, word_confidence, t);
+    }
+    gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), message));
+    pushEvent(self, event);
   }
   while (!st.held.empty()) {
     GstMiniObject* m = st.held.front();
@@ -474,6 +554,9 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
       s.transcript_location = v != nullptr ? v : "";
       break;
     }
+    case PROP_MIN_CONFIDENCE:
+      s.min_confidence = g_value_get_double(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
   }
@@ -498,6 +581,9 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
       break;
     case PROP_TRANSCRIPT_LOCATION:
       g_value_set_string(value, s.transcript_location.c_str());
+      break;
+    case PROP_MIN_CONFIDENCE:
+      g_value_set_double(value, s.min_confidence);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -554,6 +640,15 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
       g_param_spec_string(
           "transcript-location", "Transcript location",
           "UTF-8 text file with the words spoken (instead of transcript)", "",
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_MIN_CONFIDENCE,
+      g_param_spec_double(
+          "min-confidence", "Minimum confidence",
+          "Transcript mode: an alignment whose confidence (0..1, the share of its speech frames where a free "
+          "phone loop hears the aligned phone) is below this is refused with a warning and sent with the "
+          "mouth at rest; 0 accepts every alignment the decoder finds",
+          0.0, 1.0, kDefaultMinConfidence,
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);

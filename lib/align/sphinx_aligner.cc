@@ -2,10 +2,13 @@
 #include "align/sphinx_aligner.h"
 
 #include <pocketsphinx.h>
+#include <glib.h>
 #include <sphinxbase/err.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
+#include <map>
 #include <set>
 
 #include "common/error.h"
@@ -36,8 +39,12 @@ struct SphinxAligner::Impl {
   ps_decoder_t* ps = nullptr;
   cmd_ln_t* config = nullptr;
   int rate = 0;
-  std::set<std::string> phone_words;  // "ph_<cmu phone>" added to the dictionary
-  bool used = false;                  // align() was called
+  std::set<std::string> phone_words;  // "ph_<radio phone>" added to the dictionary
+  uint64_t searches = 0;              // grammars made so far (each search gets a new name)
+  bool loop_ready = false;            // the allphone search "loop" exists
+  void ensureLoop() {
+    if (!loop_ready) loop_ready = ps_set_allphone(ps, "loop", nullptr) == 0;
+  }
   ~Impl() {
     if (ps != nullptr) ps_free(ps);
     if (config != nullptr) cmd_ln_free_r(config);
@@ -57,7 +64,13 @@ SphinxAligner::SphinxAligner(int sample_rate, const std::string& model_dir) : im
   const std::string nfft = std::to_string(fftSize(sample_rate));
   impl_->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-dict", dict.c_str(),
                               "-samprate", rate.c_str(), "-nfft", nfft.c_str(), "-bestpath", "no", "-beam",
-                              "1e-60", "-pbeam", "1e-60", "-wbeam", "1e-50", "-remove_noise", "no", nullptr);
+                              "1e-60", "-pbeam", "1e-60", "-wbeam", "1e-50", "-remove_noise", "no",
+                              // The VAD drops "silent" frames, so times after a pause shift
+                              // and a second utterance starts from the first's state.
+                              "-remove_silence", "no",
+                              // The confidence's phone loop: context-independent phones
+                              // (the triphone loop at these beams is ~100x slower).
+                              "-allphone_ci", "yes", nullptr);
   if (impl_->config == nullptr)
     throw Error("PocketSphinx refused its settings (is pocketsphinx-en-us installed?)", base);
   impl_->ps = ps_init(impl_->config);
@@ -94,6 +107,13 @@ std::vector<std::string> SphinxAligner::transcriptWords(const std::string& trans
 std::vector<std::string> SphinxAligner::pronunciation(const std::string& word) {
   char* p = ps_lookup_word(impl_->ps, word.c_str());
   std::vector<std::string> phones;
+  if (p == nullptr && std::any_of(word.begin(), word.end(), [](unsigned char c) { return c >= 0x80; })) {
+    // An accented spelling of a dictionary word (café, naïve): GLib's
+    // transliteration to ASCII; a word with no ASCII form stays unknown.
+    gchar* ascii = g_str_to_ascii(word.c_str(), "C");
+    if (ascii != nullptr && std::strchr(ascii, '?') == nullptr) p = ps_lookup_word(impl_->ps, lower(ascii).c_str());
+    g_free(ascii);
+  }
   if (p == nullptr) return phones;
   std::string s(p);
   ckd_free(p);
@@ -107,41 +127,95 @@ std::vector<std::string> SphinxAligner::pronunciation(const std::string& word) {
   return phones;
 }
 
+std::vector<std::string> SphinxAligner::missingWords(const std::string& transcript) {
+  std::vector<std::string> missing;
+  std::set<std::string> seen;
+  for (const auto& w : transcriptWords(transcript))
+    if (seen.insert(w).second && pronunciation(w).empty()) missing.push_back(w);
+  return missing;
+}
+
+std::vector<std::string> SphinxAligner::modelPhones(const std::string& radio_phone) {
+  // The en-us model's 39 phones (CMUdict's set), lower case here.
+  static const std::set<std::string> kModel = {
+      "aa", "ae", "ah", "ao", "aw", "ay", "b",  "ch", "d",  "dh", "eh", "er", "ey",
+      "f",  "g",  "hh", "ih", "iy", "jh", "k",  "l",  "m",  "n",  "ng", "ow", "oy",
+      "p",  "r",  "s",  "sh", "t",  "th", "uh", "uw", "v",  "w",  "y",  "z",  "zh"};
+  // Radio phones the model lacks, as CMUdict writes them.
+  static const std::map<std::string, std::vector<std::string>> kRadio = {
+      {"ax", {"AH"}},      {"axr", {"ER"}},     {"dx", {"D"}},      {"nx", {"N"}},
+      {"hv", {"HH"}},      {"el", {"AH", "L"}}, {"em", {"AH", "M"}}, {"en", {"AH", "N"}},
+      {"ix", {"IH"}},      {"ux", {"UW"}}};
+  std::string p = lower(radio_phone);
+  if (kModel.count(p) != 0) {
+    std::transform(p.begin(), p.end(), p.begin(), [](unsigned char c) { return std::toupper(c); });
+    return {p};
+  }
+  auto it = kRadio.find(p);
+  return it != kRadio.end() ? it->second : std::vector<std::string>{};
+}
+
 SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, const std::string& transcript,
-                                     uint64_t id) {
-  if (impl_->used) throw Error("a SphinxAligner aligns one utterance; make a new one for the next");
-  impl_->used = true;
+                                     uint64_t id, const Pronunciations& fallback) {
   std::vector<std::string> words = transcriptWords(transcript);
   if (words.empty()) throw Error("the transcript has no words to align (it is empty or only punctuation)");
-  std::vector<std::vector<std::string>> prons;
+  std::vector<std::vector<std::string>> prons;  // radio phones per word
+  std::vector<std::string> from_fallback;
   std::string missing;
   for (const auto& w : words) {
     prons.push_back(pronunciation(w));
-    if (prons.back().empty()) missing += (missing.empty() ? "'" : ", '") + w + "'";
+    if (prons.back().empty()) {
+      auto it = fallback.find(w);
+      if (it != fallback.end()) {
+        for (const auto& ph : it->second)
+          if (!modelPhones(ph).empty()) prons.back().push_back(lower(ph));  // pauses dropped
+        if (!prons.back().empty() &&
+            std::find(from_fallback.begin(), from_fallback.end(), w) == from_fallback.end())
+          from_fallback.push_back(w);
+      }
+    }
+    if (prons.back().empty() && missing.find("'" + w + "'") == std::string::npos)
+      missing += (missing.empty() ? "'" : ", '") + w + "'";
   }
   if (!missing.empty())
     throw Error("the pronunciation dictionary lacks " + missing +
+                (fallback.empty() ? "" : " (and Festival's lexicon and letter-to-sound rules give no phones)") +
                 "; spell the word(s) out or use a label file");
-  // The grammar: the transcript's phones in order, each a one-phone word.
+  // The grammar: the transcript's phones in order, each a one-phone word
+  // named by its radio phone and pronounced with the model's phones.
   std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <s> =";
   for (const auto& pron : prons)
     for (const auto& ph : pron) {
       std::string name = "ph_" + ph;
       if (impl_->phone_words.insert(name).second) {
-        std::string upper = ph;
-        std::transform(upper.begin(), upper.end(), upper.begin(),
-                       [](unsigned char c) { return std::toupper(c); });
-        ps_add_word(impl_->ps, name.c_str(), upper.c_str(), 0);
+        std::string model;
+        for (const auto& m : modelPhones(ph)) model += (model.empty() ? "" : " ") + m;
+        ps_add_word(impl_->ps, name.c_str(), model.c_str(), 0);
       }
       grammar += " " + name;
     }
   grammar += ";\n";
-  if (ps_set_jsgf_string(impl_->ps, "align", grammar.c_str()) != 0 || ps_set_search(impl_->ps, "align") != 0)
+  // A new search name each time: replacing the current search in place is
+  // what broke a second alignment on one decoder.
+  const std::string search = "align" + std::to_string(impl_->searches++);
+  if (ps_set_jsgf_string(impl_->ps, search.c_str(), grammar.c_str()) != 0 ||
+      ps_set_search(impl_->ps, search.c_str()) != 0)
     throw Error("PocketSphinx could not build the transcript's grammar");
+  // The grammar's search is dropped however this ends (each utterance's
+  // grammar would otherwise stay in the decoder for good).
+  struct Retire {
+    SphinxAligner::Impl& impl;
+    std::string name;
+    ~Retire() {
+      impl.ensureLoop();
+      ps_set_search(impl.ps, "loop");
+      ps_unset_search(impl.ps, name.c_str());
+    }
+  } retire{*impl_, search};
   if (ps_start_utt(impl_->ps) < 0) throw Error("PocketSphinx could not start decoding");
-  const int64_t chunk = 4096;
-  for (int64_t at = 0; at < count; at += chunk)
-    ps_process_raw(impl_->ps, samples + at, static_cast<size_t>(std::min(chunk, count - at)), FALSE, FALSE);
+  // One call with full_utt: cepstral mean normalisation over this utterance
+  // alone (nothing carried from the previous one).
+  ps_process_raw(impl_->ps, samples, static_cast<size_t>(count), FALSE, TRUE);
   ps_end_utt(impl_->ps);
   int32 score = 0;
   const char* hyp = ps_get_hyp(impl_->ps, &score);
@@ -203,6 +277,44 @@ SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, cons
     at = end;
   }
   if (t.phones.front().start_ns != 0) t.phones.front().start_ns = 0;
+  out.festival_words = from_fallback;
+
+  // Confidence: the free phone loop over the same audio, frame by frame
+  // against the alignment's phones (a goodness-of-pronunciation measure;
+  // PocketSphinx 0.8 has no posterior for an FSG path).
+  const int64_t frames = segs.empty() ? 0 : segs.back().ef;
+  std::vector<std::string> heard(static_cast<size_t>(frames));
+  impl_->ensureLoop();
+  if (impl_->loop_ready && ps_set_search(impl_->ps, "loop") == 0 && ps_start_utt(impl_->ps) >= 0) {
+    ps_process_raw(impl_->ps, samples, static_cast<size_t>(count), FALSE, TRUE);
+    ps_end_utt(impl_->ps);
+    for (ps_seg_t* s = ps_seg_iter(impl_->ps); s != nullptr; s = ps_seg_next(s)) {
+      int sf = 0, ef = 0;
+      ps_seg_frames(s, &sf, &ef);
+      for (int64_t f = std::max(0, sf); f <= ef && f < frames; ++f) heard[static_cast<size_t>(f)] = ps_seg_word(s);
+    }
+  }
+  int64_t speech = 0, agree = 0, word_frames = 0, word_agree = 0;
+  in_word = 0;
+  word = 0;
+  for (const auto& sg : segs) {
+    if (sg.phone == "pau") continue;
+    const std::vector<std::string> model = modelPhones(sg.phone);
+    for (int64_t f = sg.sf; f < sg.ef && f < frames; ++f) {
+      const bool same = std::find(model.begin(), model.end(), heard[static_cast<size_t>(f)]) != model.end();
+      ++speech;
+      ++word_frames;
+      agree += same;
+      word_agree += same;
+    }
+    if (++in_word == prons[word].size()) {
+      out.word_confidence.push_back(word_frames > 0 ? static_cast<double>(word_agree) / word_frames : 0.0);
+      word_frames = word_agree = 0;
+      in_word = 0;
+      ++word;
+    }
+  }
+  out.confidence = speech > 0 ? static_cast<double>(agree) / speech : 0.0;
   return out;
 }
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,7 +21,21 @@ struct SphinxAlignment {
   UtteranceTimeline timeline;  // radio phones, words as in the transcript
   double frames_per_second = 100;
   int64_t score = 0;  // PocketSphinx's path score (log, more negative is worse)
+  // Phone agreement, 0..1: of the frames the alignment gives to the
+  // transcript's phones, the share where a free phone loop (PocketSphinx's
+  // allphone search, context-independent phones, no grammar) hears the same
+  // phone. Speech that fits the transcript scores high; another sentence or
+  // noise forced through the grammar scores low (docs/speechalign.md has
+  // the measured spread and the threshold).
+  double confidence = 0;
+  std::vector<double> word_confidence;  // the same per word of timeline.words (0 for a word of no frames)
+  std::vector<std::string> festival_words;  // words pronounced by the fallback, not the dictionary
 };
+
+// Pronunciations for words the aligner's dictionary lacks, in radio phones
+// (Festival's lexicon and letter-to-sound rules give them: FestivalEngine::
+// pronunciations). An empty list: no one can say the word.
+using Pronunciations = std::map<std::string, std::vector<std::string>>;
 
 class SphinxAligner {
  public:
@@ -42,13 +57,23 @@ class SphinxAligner {
   // Dictionary phones (radio names) of a word; empty when the dictionary lacks it.
   std::vector<std::string> pronunciation(const std::string& word);
 
-  // Aligns `samples` to `transcript`. Once per aligner: PocketSphinx
-  // 0.8+5prealpha's FSG search gives a broken segmentation when a decoder
-  // decodes a second utterance (every phone after the first at the end), so
-  // a second call throws. Throws miketalk::Error saying why: an
-  // empty transcript, words the dictionary lacks (named), or no alignment
-  // (the decoder found no path through the whole transcript).
-  SphinxAlignment align(const int16_t* samples, int64_t count, const std::string& transcript, uint64_t id);
+  // The transcript's words the dictionary lacks, each once, in order (ask
+  // Festival for these).
+  std::vector<std::string> missingWords(const std::string& transcript);
+
+  // The acoustic model's phone for a radio phone (ax -> AH, axr -> ER, dx ->
+  // D, el -> AH L, ...); empty for a pause or a phone the model cannot say.
+  static std::vector<std::string> modelPhones(const std::string& radio_phone);
+
+  // Aligns `samples` to `transcript`; a word the dictionary lacks takes its
+  // phones from `fallback`. An aligner aligns any number of utterances, one
+  // at a time (each decoded as a whole, with the VAD off, so one utterance
+  // leaves nothing behind for the next). Throws miketalk::Error saying why:
+  // an empty transcript, words neither the dictionary nor the fallback can
+  // say (named), or no alignment (the decoder found no path through the
+  // whole transcript).
+  SphinxAlignment align(const int16_t* samples, int64_t count, const std::string& transcript, uint64_t id,
+                        const Pronunciations& fallback = {});
 
  private:
   struct Impl;

@@ -169,9 +169,12 @@ struct FestivalEngine::Worker {
   std::string init_error;
   std::vector<std::string> voices;
 
-  // One-off calls (phone sets), answered through `done`.
+  // One-off calls (phone sets, pronunciations), answered through `done`.
   struct PhoneSetTask {
     std::string voice;
+    bool pronounce = false;          // a kPronounce of `words`, not a phone set
+    std::vector<std::string> words;  // pronounce: the words; answered in pronunciations
+    std::vector<std::vector<std::string>> pronunciations;
     std::vector<std::string> phones;
     std::string phone_set, error;
     bool done = false;
@@ -206,6 +209,7 @@ struct FestivalEngine::Worker {
   void serve();
   bool startHelper();
   void phoneSet(PhoneSetTask& task);
+  void pronounce(PhoneSetTask& task);
   void step(uint64_t key, Progress& p, SynthesisJob& job);
   void closeJob(uint64_t key);
   bool shouldExit() {
@@ -352,7 +356,10 @@ void FestivalEngine::Worker::serve() {
     }
     for (uint64_t k : to_close) closeJob(k);
     if (task) {
-      phoneSet(*task);
+      if (task->pronounce)
+        pronounce(*task);
+      else
+        phoneSet(*task);
       std::lock_guard<std::mutex> lock(mutex);
       task->done = true;
       changed.notify_all();
@@ -388,6 +395,35 @@ void FestivalEngine::Worker::phoneSet(PhoneSetTask& task) {
     task.error = r.str();
     task.phone_set = r.str();
     task.phones = r.strings();
+    if (!ok && task.error.empty()) task.error = "Festival could not load voice \"" + task.voice + "\".";
+  } catch (const Error& e) {
+    task.error = e.what();
+    helper.kill();
+  }
+}
+
+void FestivalEngine::Worker::pronounce(PhoneSetTask& task) {
+  FrameWriter w;
+  w.str(task.voice);
+  w.strings(task.words);
+  Frame frame;
+  int status = 0;
+  if (!helper.send(HelperMessage::kPronounce, w.bytes()) ||
+      !helper.receive(
+          &frame, [this] { return shouldExit(); }, &status) ||
+      frame.type != HelperMessage::kPronunciations) {
+    if (helper.running()) helper.kill();
+    task.error = "Festival (its helper process " + describeExit(status) +
+                 ") failed while looking up pronunciations with voice \"" + task.voice + "\".";
+    return;
+  }
+  try {
+    FrameReader r(frame.payload);
+    bool ok = r.u32() != 0;
+    task.error = r.str();
+    uint32_t n = r.u32();
+    if (ok && n != task.words.size()) throw Error("The Festival helper answered for the wrong number of words.");
+    for (uint32_t i = 0; i < n; ++i) task.pronunciations.push_back(r.strings());
     if (!ok && task.error.empty()) task.error = "Festival could not load voice \"" + task.voice + "\".";
   } catch (const Error& e) {
     task.error = e.what();
@@ -596,6 +632,22 @@ std::vector<std::string> FestivalEngine::phoneSetPhones(const std::string& voice
   if (!task->error.empty()) throw Error(task->error, "voice " + voice);
   *phone_set_name = task->phone_set;
   return task->phones;
+}
+
+std::vector<std::vector<std::string>> FestivalEngine::pronunciations(const std::string& voice,
+                                                                     const std::vector<std::string>& words) {
+  checkVoice(voice);
+  auto task = std::make_shared<Worker::PhoneSetTask>();
+  task->voice = voice;
+  task->pronounce = true;
+  task->words = words;
+  std::unique_lock<std::mutex> lock(worker_->mutex);
+  if (!worker_->init_error.empty()) throw Error(worker_->init_error, "festival");
+  worker_->tasks.push_back(task);
+  worker_->changed.notify_all();
+  worker_->changed.wait(lock, [&] { return task->done; });
+  if (!task->error.empty()) throw Error(task->error, "voice " + voice);
+  return task->pronunciations;
 }
 
 int FestivalEngine::voiceSampleRate(const std::string& voice) {

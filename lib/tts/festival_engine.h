@@ -154,6 +154,14 @@ class FestivalEngine {
   // set's name. Blocks until the worker has done it.
   std::vector<std::string> phoneSetPhones(const std::string& voice, std::string* phone_set_name);
 
+  // `voice`'s pronunciation of each word (Festival's lexicon, then its
+  // letter-to-sound rules), in the voice's phone set: one list per word,
+  // empty for a word Festival cannot say. The words reach Festival's lexicon
+  // lookup as data, never its evaluator. Blocks until the worker has done it;
+  // throws miketalk::Error for an unknown voice or when Festival fails.
+  std::vector<std::vector<std::string>> pronunciations(const std::string& voice,
+                                                       const std::vector<std::string>& words);
+
   // The sample rate of `voice`'s audio (a live source must announce its caps
   // before it has anything to say). Festival has no query for it, so the
   // worker synthesises one short word once per voice; later calls return the

@@ -79,6 +79,20 @@ bool phoneSet(FestivalSession& session, int out, const std::string& voice) {
   return writeFrame(out, HelperMessage::kPhones, w.bytes());
 }
 
+bool pronounce(FestivalSession& session, int out, const std::string& voice,
+               const std::vector<std::string>& words) {
+  std::string error;
+  std::vector<std::vector<std::string>> phones;
+  bool ok = session.selectVoice(voice, &error);
+  if (ok) phones = session.pronunciations(words);
+  FrameWriter w;
+  w.u32(ok ? 1 : 0);
+  w.str(error);
+  w.u32(static_cast<uint32_t>(phones.size()));
+  for (const auto& p : phones) w.strings(p);
+  return writeFrame(out, HelperMessage::kPronunciations, w.bytes());
+}
+
 }  // namespace
 
 int runFestivalHelper(int in_fd, int out_fd, void* stack_top) {
@@ -132,6 +146,11 @@ int runFestivalHelper(int in_fd, int out_fd, void* stack_top) {
         case HelperMessage::kPhoneSet:
           ok = phoneSet(*session, out_fd, r.str());
           break;
+        case HelperMessage::kPronounce: {
+          std::string voice = r.str();
+          ok = pronounce(*session, out_fd, voice, r.strings());
+          break;
+        }
         default:
           return 2;  // not a message of ours: the engine restarts us
       }

@@ -2,6 +2,7 @@
 #include "tts/festival_session.h"
 
 #include <festival.h>
+#include <lexicon.h>
 #include <text.h>
 #include <EST_wave_aux.h>
 
@@ -206,6 +207,36 @@ std::vector<std::string> FestivalSession::phoneSetPhones(std::string* phone_set_
   if (set == nullptr) return phones;
   for (LISP l = set->get_phones(); l != NIL; l = cdr(l)) phones.push_back(get_c_string(car(car(l))));
   return phones;
+}
+
+std::vector<std::vector<std::string>> FestivalSession::pronunciations(const std::vector<std::string>& words) {
+  std::vector<std::vector<std::string>> out;
+  for (const std::string& word : words) {
+    // As in selectVoice: only Festival calls and LISP values under the jump
+    // target; the entry (word pos syllables) is read afterwards.
+    struct Lookup {
+      const EST_String* word;
+      LISP entry;
+    };
+    const EST_String w(word.c_str());
+    Lookup lookup{&w, NIL};
+    gc_protect(&lookup.entry);
+    auto look = [](void* context) {
+      Lookup& l = *static_cast<Lookup*>(context);
+      l.entry = lex_lookup_word(*l.word, NIL);
+    };
+    std::vector<std::string> phones;
+    // (word pos ((phones stress) ...)): every syllable's phones in order.
+    LISP e = lookup.entry;
+    if (runGuarded(look, &lookup) && (e = lookup.entry, CONSP(e)) && CONSP(cdr(e)) && CONSP(cdr(cdr(e)))) {
+      for (LISP s = car(cdr(cdr(e))); CONSP(s); s = cdr(s))
+        for (LISP p = CONSP(car(s)) ? car(car(s)) : NIL; CONSP(p); p = cdr(p))
+          if (SYMBOLP(car(p))) phones.push_back(get_c_string(car(p)));
+    }
+    gc_unprotect(&lookup.entry);
+    out.push_back(std::move(phones));
+  }
+  return out;
 }
 
 std::unique_ptr<FestivalChunker> FestivalSession::newChunker(const std::string& text) {

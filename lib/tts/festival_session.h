@@ -57,6 +57,12 @@ class FestivalSession {
   // The phones of the current voice's phone set, and its name.
   std::vector<std::string> phoneSetPhones(std::string* phone_set_name);
 
+  // The current voice's pronunciation of each word (its lexicon, then its
+  // letter-to-sound rules), in its phone set; an empty list for a word
+  // Festival cannot say (lex_lookup_word gives no syllables or fails). The
+  // words go to lex_lookup_word as strings, never to the evaluator.
+  std::vector<std::vector<std::string>> pronunciations(const std::vector<std::string>& words);
+
   // A chunker over `text` (already prepared: no NULs, valid UTF-8).
   std::unique_ptr<FestivalChunker> newChunker(const std::string& text);
 

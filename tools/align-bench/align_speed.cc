@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // miketalk-align-speed: PocketSphinx forced-alignment speed on one recording,
-// model loading and alignment timed apart (each run loads a fresh decoder,
-// as speechalign does per utterance).
+// model loading (once) and alignment (each run, on the same decoder, as
+// speechalign aligns every utterance of a stream) timed apart.
 //
 // Usage: miketalk-align-speed RAW_S16LE_MONO RATE "TRANSCRIPT" [RUNS]
 #include <chrono>
@@ -31,14 +31,15 @@ int main(int argc, char** argv) {
   using Clock = std::chrono::steady_clock;
   double load = 0, align = 0;
   try {
+    // One decoder for all runs, as speechalign keeps one per stream.
+    auto t0 = Clock::now();
+    miketalk::SphinxAligner a(rate);
+    load = std::chrono::duration<double>(Clock::now() - t0).count() * runs;
     for (int k = 0; k < runs; ++k) {
-      auto t0 = Clock::now();
-      miketalk::SphinxAligner a(rate);
       auto t1 = Clock::now();
-      a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
-      auto t2 = Clock::now();
-      load += std::chrono::duration<double>(t1 - t0).count();
-      align += std::chrono::duration<double>(t2 - t1).count();
+      miketalk::SphinxAlignment r = a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
+      align += std::chrono::duration<double>(Clock::now() - t1).count();
+      if (k == 0) std::printf("confidence %.3f\n", r.confidence);
     }
   } catch (const miketalk::Error& e) {
     std::fprintf(stderr, "%s\n", e.describe().c_str());
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   }
   const double audio = static_cast<double>(samples.size()) / rate;
   std::printf(
-      "%.3f s of audio at %d Hz, %d runs: model load %.3f s, alignment %.3f s = %.1fx real time "
+      "%.3f s of audio at %d Hz, %d runs: model load %.3f s (once), alignment %.3f s = %.1fx real time "
       "(%.1fx with the load)\n",
       audio, rate, runs, load / runs, align / runs, audio / (align / runs), audio / ((load + align) / runs));
   return 0;

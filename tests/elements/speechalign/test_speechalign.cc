@@ -339,11 +339,17 @@ namespace {
 struct TranscriptRun {
   Output out;
   std::vector<std::string> warnings;
+  double confidence = -1;             // the event's `confidence` (-1: absent)
+  std::vector<double> word_confidence;  // its `word-confidences`
+  double message_confidence = -1;     // the bus message's `confidence`
 };
 
-TranscriptRun alignTranscript(const std::vector<int16_t>& audio, const char* transcript) {
+// `min_confidence` < 0 keeps the element's default.
+TranscriptRun alignTranscript(const std::vector<int16_t>& audio, const char* transcript,
+                              double min_confidence = -1) {
   TranscriptRun t;
   Harnessed r("", nullptr, transcript);
+  if (min_confidence >= 0) g_object_set(r.h->element, "min-confidence", min_confidence, nullptr);
   int buffers = 0;
   for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++buffers) {
     size_t n = std::min<size_t>(kBufferSamples, audio.size() - at);
@@ -372,13 +378,29 @@ TranscriptRun alignTranscript(const std::vector<int16_t>& audio, const char* tra
       std::string error;
       EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &tl, &start, &error)) << error;
       t.out.timelines.push_back(tl);
+      const GstStructure* st = gst_event_get_structure(e);
+      gst_structure_get_double(st, "confidence", &t.confidence);
+      if (const GValue* words = gst_structure_get_value(st, "word-confidences"))
+        for (guint i = 0; i < gst_value_array_get_size(words); ++i)
+          t.word_confidence.push_back(g_value_get_double(gst_value_array_get_value(words, i)));
     }
     gst_event_unref(e);
   }
   std::vector<std::string> expected_order = {"E0"};
   for (int k = 0; k < buffers; ++k) expected_order.push_back("B" + std::to_string(k));
   EXPECT_EQ(r.order, expected_order);
-  t.warnings = r.warnings();
+  // Warnings and element messages in one pass (a filtered pop drops the other kind).
+  while (GstMessage* m = gst_bus_pop(r.bus)) {
+    if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_WARNING) {
+      GError* err = nullptr;
+      gst_message_parse_warning(m, &err, nullptr);
+      t.warnings.push_back(err->message);
+      g_error_free(err);
+    } else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT) {
+      gst_structure_get_double(gst_message_get_structure(m), "confidence", &t.message_confidence);
+    }
+    gst_message_unref(m);
+  }
   return t;
 }
 
@@ -501,16 +523,71 @@ TEST(SpeechAlignTranscript, WhitespaceTranscriptWarnsAndRests) {
   EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
 }
 
-TEST(SpeechAlignTranscript, WordsInNoDictionaryAreNamed) {
-  TranscriptRun t = alignTranscript(goForward(), "Go forward zqxv meters café.");
+TEST(SpeechAlignTranscript, WordsInNoDictionaryComeFromFestival) {
+  // "forwrd" and "meeterz" are in no CMU dictionary: Festival's
+  // letter-to-sound rules say them (f ao er d, m iy t er z); "café" is the
+  // dictionary's "cafe" (transliterated). goforward.raw says "go forward ten
+  // meters".
+  TranscriptRun t = alignTranscript(goForward(), "Go forwrd ten meeterz.");
+  EXPECT_TRUE(t.warnings.empty()) << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  std::vector<std::string> words, phones;
+  for (const auto& w : t.out.timelines[0].words) words.push_back(w.text);
+  for (const auto& p : t.out.timelines[0].phones) phones.push_back(p.name);
+  EXPECT_EQ(words, (std::vector<std::string>{"go", "forwrd", "ten", "meeterz"}));
+  EXPECT_EQ(phones, (std::vector<std::string>{"pau", "g", "ow", "f", "ao", "er", "d", "t", "eh", "n", "m", "iy",
+                                              "t", "er", "z", "pau"}));
+  TranscriptRun accented = alignTranscript(goForward(), "café forward ten meters");
+  EXPECT_TRUE(accented.warnings.empty()) << accented.warnings[0];
+  ASSERT_EQ(accented.out.timelines.size(), 1u);
+  ASSERT_EQ(accented.out.timelines[0].words.size(), 4u);
+  EXPECT_EQ(accented.out.timelines[0].words[0].text, "café");
+}
+
+TEST(SpeechAlignTranscript, WordsNoOneCanSayAreNamed) {
+  // No dictionary word, no ASCII form, and Festival's rules give no phones.
+  TranscriptRun t = alignTranscript(goForward(), "Go forward \u65e5\u672c meters.");
   ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_NE(
-      t.warnings[0].find("the pronunciation dictionary lacks 'zqxv', 'café'; spell the word(s) out or use a "
-                         "label file"),
-      std::string::npos)
+  EXPECT_NE(t.warnings[0].find("was not aligned: the pronunciation dictionary lacks '\u65e5\u672c' (and "
+                               "Festival's lexicon and letter-to-sound rules give no phones); spell the "
+                               "word(s) out or use a label file. It goes out with the mouth at rest."),
+            std::string::npos)
       << t.warnings[0];
   ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
   EXPECT_EQ(t.out.timelines[0].phones[0].name, "pau");
+}
+
+TEST(SpeechAlignTranscript, ConfidenceIsOnTheEventAndTheMessage) {
+  TranscriptRun right = alignTranscript(goForward(), "Go forward ten meters.");
+  TranscriptRun near = alignTranscript(goForward(), "Go backward two meters.", 0);
+  EXPECT_TRUE(near.warnings.empty()) << near.warnings[0];
+  // The same alignment gives the same figure (the decoder keeps no state
+  // between utterances), on the event and the bus message alike.
+  EXPECT_NEAR(right.confidence, 0.590, 0.0005);
+  EXPECT_EQ(right.message_confidence, right.confidence);
+  EXPECT_NEAR(near.confidence, 0.428, 0.0005);
+  ASSERT_EQ(right.word_confidence.size(), 4u);
+  ASSERT_EQ(near.word_confidence.size(), 4u);
+  // A word that differs in most of its phones scores lower than the right
+  // one (backward / forward); two / ten share their first phone and score
+  // alike (0.46 both), so the per-word figure is a hint, not a verdict.
+  EXPECT_LT(near.word_confidence[1], right.word_confidence[1] - 0.2);
+  for (double c : right.word_confidence) {
+    EXPECT_GE(c, 0.0);
+    EXPECT_LE(c, 1.0);
+  }
+}
+
+TEST(SpeechAlignTranscript, LowConfidenceIsRefusedWithItsScore) {
+  TranscriptRun t = alignTranscript(goForward(), "Go backward two meters.", 0.5);
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0],
+            "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence 0.43 is below "
+            "min-confidence 0.50 (does the transcript match the audio?). It goes out with the mouth at rest.");
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
+  EXPECT_NEAR(t.confidence, 0.428, 0.0005);  // the score still goes out
 }
 
 }  // namespace
