@@ -259,7 +259,8 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, double* confidence,
     gst_buffer_unmap(GST_BUFFER(m), &map);
   }
   try {
-    if (!st.aligner || st.aligner->sampleRate() != st.rate) st.aligner.reset(new miketalk::SphinxAligner(st.rate));
+    if (!st.aligner || st.aligner->sampleRate() != st.rate)
+      st.aligner.reset(new miketalk::SphinxAligner(st.rate));
     miketalk::SphinxAlignment a =
         st.aligner->align(samples.data(), static_cast<int64_t>(samples.size()), *st.transcript, id,
                           festivalPronunciations(self, st.aligner->missingWords(*st.transcript)));
@@ -273,7 +274,8 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, double* confidence,
     if (a.confidence >= min_confidence) return a.timeline;
     GST_ELEMENT_WARNING(
         self, STREAM, FAILED,
-        ("utterance %" G_GUINT64_FORMAT " (%.3f s of audio from %.3f s) was not aligned: its confidence %.2f is "
+        ("utterance %" G_GUINT64_FORMAT
+         " (%.3f s of audio from %.3f s) was not aligned: its confidence %.2f is "
          "below min-confidence %.2f (does the transcript match the audio?). It goes out with the mouth at "
          "rest.",
          id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,

@@ -111,7 +111,8 @@ std::vector<std::string> SphinxAligner::pronunciation(const std::string& word) {
     // An accented spelling of a dictionary word (café, naïve): GLib's
     // transliteration to ASCII; a word with no ASCII form stays unknown.
     gchar* ascii = g_str_to_ascii(word.c_str(), "C");
-    if (ascii != nullptr && std::strchr(ascii, '?') == nullptr) p = ps_lookup_word(impl_->ps, lower(ascii).c_str());
+    if (ascii != nullptr && std::strchr(ascii, '?') == nullptr)
+      p = ps_lookup_word(impl_->ps, lower(ascii).c_str());
     g_free(ascii);
   }
   if (p == nullptr) return phones;
@@ -137,15 +138,14 @@ std::vector<std::string> SphinxAligner::missingWords(const std::string& transcri
 
 std::vector<std::string> SphinxAligner::modelPhones(const std::string& radio_phone) {
   // The en-us model's 39 phones (CMUdict's set), lower case here.
-  static const std::set<std::string> kModel = {
-      "aa", "ae", "ah", "ao", "aw", "ay", "b",  "ch", "d",  "dh", "eh", "er", "ey",
-      "f",  "g",  "hh", "ih", "iy", "jh", "k",  "l",  "m",  "n",  "ng", "ow", "oy",
-      "p",  "r",  "s",  "sh", "t",  "th", "uh", "uw", "v",  "w",  "y",  "z",  "zh"};
+  static const std::set<std::string> kModel = {"aa", "ae", "ah", "ao", "aw", "ay", "b",  "ch", "d",  "dh",
+                                               "eh", "er", "ey", "f",  "g",  "hh", "ih", "iy", "jh", "k",
+                                               "l",  "m",  "n",  "ng", "ow", "oy", "p",  "r",  "s",  "sh",
+                                               "t",  "th", "uh", "uw", "v",  "w",  "y",  "z",  "zh"};
   // Radio phones the model lacks, as CMUdict writes them.
   static const std::map<std::string, std::vector<std::string>> kRadio = {
-      {"ax", {"AH"}},      {"axr", {"ER"}},     {"dx", {"D"}},      {"nx", {"N"}},
-      {"hv", {"HH"}},      {"el", {"AH", "L"}}, {"em", {"AH", "M"}}, {"en", {"AH", "N"}},
-      {"ix", {"IH"}},      {"ux", {"UW"}}};
+      {"ax", {"AH"}},      {"axr", {"ER"}},     {"dx", {"D"}},       {"nx", {"N"}},  {"hv", {"HH"}},
+      {"el", {"AH", "L"}}, {"em", {"AH", "M"}}, {"en", {"AH", "N"}}, {"ix", {"IH"}}, {"ux", {"UW"}}};
   std::string p = lower(radio_phone);
   if (kModel.count(p) != 0) {
     std::transform(p.begin(), p.end(), p.begin(), [](unsigned char c) { return std::toupper(c); });
@@ -178,9 +178,10 @@ SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, cons
       missing += (missing.empty() ? "'" : ", '") + w + "'";
   }
   if (!missing.empty())
-    throw Error("the pronunciation dictionary lacks " + missing +
-                (fallback.empty() ? "" : " (and Festival's lexicon and letter-to-sound rules give no phones)") +
-                "; spell the word(s) out or use a label file");
+    throw Error(
+        "the pronunciation dictionary lacks " + missing +
+        (fallback.empty() ? "" : " (and Festival's lexicon and letter-to-sound rules give no phones)") +
+        "; spell the word(s) out or use a label file");
   // The grammar: the transcript's phones in order, each a one-phone word
   // named by its radio phone and pronounced with the model's phones.
   std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <s> =";
@@ -291,7 +292,8 @@ SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, cons
     for (ps_seg_t* s = ps_seg_iter(impl_->ps); s != nullptr; s = ps_seg_next(s)) {
       int sf = 0, ef = 0;
       ps_seg_frames(s, &sf, &ef);
-      for (int64_t f = std::max(0, sf); f <= ef && f < frames; ++f) heard[static_cast<size_t>(f)] = ps_seg_word(s);
+      for (int64_t f = std::max(0, sf); f <= ef && f < frames; ++f)
+        heard[static_cast<size_t>(f)] = ps_seg_word(s);
     }
   }
   int64_t speech = 0, agree = 0, word_frames = 0, word_agree = 0;

@@ -28,7 +28,7 @@ struct SphinxAlignment {
   // noise forced through the grammar scores low (docs/speechalign.md has
   // the measured spread and the threshold).
   double confidence = 0;
-  std::vector<double> word_confidence;  // the same per word of timeline.words (0 for a word of no frames)
+  std::vector<double> word_confidence;      // the same per word of timeline.words (0 for a word of no frames)
   std::vector<std::string> festival_words;  // words pronounced by the fallback, not the dictionary
 };
 

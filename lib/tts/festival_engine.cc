@@ -422,7 +422,8 @@ void FestivalEngine::Worker::pronounce(PhoneSetTask& task) {
     bool ok = r.u32() != 0;
     task.error = r.str();
     uint32_t n = r.u32();
-    if (ok && n != task.words.size()) throw Error("The Festival helper answered for the wrong number of words.");
+    if (ok && n != task.words.size())
+      throw Error("The Festival helper answered for the wrong number of words.");
     for (uint32_t i = 0; i < n; ++i) task.pronunciations.push_back(r.strings());
     if (!ok && task.error.empty()) task.error = "Festival could not load voice \"" + task.voice + "\".";
   } catch (const Error& e) {

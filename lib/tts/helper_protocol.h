@@ -27,13 +27,15 @@ enum class HelperMessage : uint32_t {
   kSynthesizing = 3,  // job, utterance id, its text: what a crash from now on would be blamed on
   kStepDone = 4,      // job, StepStatus, message, [utterance]
   kPhones = 5,        // ok, message, phone set name, phones
-  kPronunciations = 6,  // ok, message, word count, each word's phones (string list; empty: none)
+  // ok, message, word count, each word's phones (string list; empty: none)
+  kPronunciations = 6,
   // engine -> helper
   kOpen = 16,      // job, voice, rate, skip, text, spellings
   kStep = 17,      // job: one step of its work
   kClose = 18,     // job: forget it
   kPhoneSet = 19,  // voice
-  kPronounce = 20,  // voice, words (string list)
+  // voice, words (string list)
+  kPronounce = 20,
 };
 
 enum class StepStatus : uint32_t {

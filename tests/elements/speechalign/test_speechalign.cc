@@ -339,9 +339,9 @@ namespace {
 struct TranscriptRun {
   Output out;
   std::vector<std::string> warnings;
-  double confidence = -1;             // the event's `confidence` (-1: absent)
+  double confidence = -1;               // the event's `confidence` (-1: absent)
   std::vector<double> word_confidence;  // its `word-confidences`
-  double message_confidence = -1;     // the bus message's `confidence`
+  double message_confidence = -1;       // the bus message's `confidence`
 };
 
 // `min_confidence` < 0 keeps the element's default.
@@ -535,8 +535,8 @@ TEST(SpeechAlignTranscript, WordsInNoDictionaryComeFromFestival) {
   for (const auto& w : t.out.timelines[0].words) words.push_back(w.text);
   for (const auto& p : t.out.timelines[0].phones) phones.push_back(p.name);
   EXPECT_EQ(words, (std::vector<std::string>{"go", "forwrd", "ten", "meeterz"}));
-  EXPECT_EQ(phones, (std::vector<std::string>{"pau", "g", "ow", "f", "ao", "er", "d", "t", "eh", "n", "m", "iy",
-                                              "t", "er", "z", "pau"}));
+  EXPECT_EQ(phones, (std::vector<std::string>{"pau", "g", "ow", "f", "ao", "er", "d", "t", "eh", "n", "m",
+                                              "iy", "t", "er", "z", "pau"}));
   TranscriptRun accented = alignTranscript(goForward(), "café forward ten meters");
   EXPECT_TRUE(accented.warnings.empty()) << accented.warnings[0];
   ASSERT_EQ(accented.out.timelines.size(), 1u);
@@ -582,9 +582,10 @@ TEST(SpeechAlignTranscript, ConfidenceIsOnTheEventAndTheMessage) {
 TEST(SpeechAlignTranscript, LowConfidenceIsRefusedWithItsScore) {
   TranscriptRun t = alignTranscript(goForward(), "Go backward two meters.", 0.5);
   ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_EQ(t.warnings[0],
-            "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence 0.43 is below "
-            "min-confidence 0.50 (does the transcript match the audio?). It goes out with the mouth at rest.");
+  EXPECT_EQ(
+      t.warnings[0],
+      "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence 0.43 is below "
+      "min-confidence 0.50 (does the transcript match the audio?). It goes out with the mouth at rest.");
   ASSERT_EQ(t.out.timelines.size(), 1u);
   EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
   EXPECT_NEAR(t.confidence, 0.428, 0.0005);  // the score still goes out
