@@ -22,6 +22,7 @@
 
 #include "align/label_formats.h"
 #include "align/label_timeline.h"
+#include "align/pause_finder.h"
 #include "align/sphinx_aligner.h"
 #include "common/error.h"
 #include "locks.h"
@@ -37,15 +38,23 @@ namespace {
 constexpr guint64 kDefaultMaxHold = 10 * GST_SECOND;
 constexpr const char* kVoice = "speechalign";  // the event's `voice`: no Festival voice spoke this
 
-// A transcript is aligned to the whole stream at EOS; past this much audio
-// the stream goes on with neutral timelines (long-file chunking is not
-// written yet: docs/speechalign.md).
-constexpr guint64 kMaxTranscriptAudio = 10 * 60 * GST_SECOND;
+// Transcript mode cuts the stream into pieces aligned one by one (so memory
+// stays bounded and the first utterance leaves early): a piece ends at the
+// first buffer that ends in a pause (kPauseMs of quiet, lib/align's
+// PauseFinder) once kMinPiece of audio is held, or at kMaxPiece without a
+// pause; EOS ends the last. Each piece but the last takes the longest prefix
+// of the words left that it holds (SphinxAligner::alignPrefix), from a window
+// of kWindowWordsPerSecond words per second of audio (plus kWindowSlack).
+constexpr guint64 kMinPiece = 20 * GST_SECOND;
+constexpr guint64 kMaxPiece = 60 * GST_SECOND;
+constexpr int kPauseMs = 300;
+constexpr int kWindowWordsPerSecond = 8;  // fast speech is 4-5 words a second
+constexpr size_t kWindowSlack = 16;
 constexpr gsize kMaxTranscriptBytes = 1 << 20;
 
 // Below this phone agreement an alignment is refused (docs/speechalign.md,
 // "Confidence": the measured spread of right and wrong transcripts).
-constexpr double kDefaultMinConfidence = 0.25;
+constexpr double kDefaultMinConfidence = 0.35;
 
 enum {
   PROP_0,
@@ -70,7 +79,9 @@ struct State {
   std::shared_ptr<const miketalk::LabelTrack> labels;  // null: every utterance neutral
   std::optional<miketalk::LabelTimeline> timeline;     // labels at the negotiated rate
   std::optional<std::string> transcript;               // aligned at EOS when set (and no labels)
-  bool transcript_overflow = false;                    // too much audio held: neutral from then on
+  std::vector<std::string> words;                      // the transcript's words (transcriptWords)
+  size_t next_word = 0;                                // the first word no piece has taken yet
+  std::optional<miketalk::PauseFinder> pauses;         // transcript mode: the held piece's levels
   std::unique_ptr<miketalk::SphinxAligner> aligner;    // made at the first alignment, reused after
   int rate = 0;
   int64_t max_hold_samples = 0;
@@ -92,7 +103,9 @@ struct State {
     labels = std::move(o.labels);
     timeline = std::move(o.timeline);
     transcript = std::move(o.transcript);
-    transcript_overflow = o.transcript_overflow;
+    words = std::move(o.words);
+    next_word = o.next_word;
+    pauses = std::move(o.pauses);
     aligner = std::move(o.aligner);
     rate = o.rate;
     max_hold_samples = o.max_hold_samples;
@@ -244,7 +257,7 @@ miketalk::Pronunciations festivalPronunciations(GstSpeechAlign* self, const std:
 
 // Aligns the held audio to the transcript; on failure a warning naming the
 // utterance and why, and the neutral timeline.
-miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, double* confidence,
+miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* confidence,
                                       std::vector<double>* word_confidence) {
   State& st = *self->state;
   const uint64_t id = st.next_id++;
@@ -258,12 +271,28 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, double* confidence,
     samples.insert(samples.end(), d, d + map.size / sizeof(int16_t));
     gst_buffer_unmap(GST_BUFFER(m), &map);
   }
+  if (!st.words.empty() && st.next_word == st.words.size()) {
+    // Every word is placed: what is left (trailing silence, applause) rests.
+    GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": no words left, the mouth rests", id);
+    return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
+  }
   try {
     if (!st.aligner || st.aligner->sampleRate() != st.rate)
       st.aligner.reset(new miketalk::SphinxAligner(st.rate));
-    miketalk::SphinxAlignment a =
-        st.aligner->align(samples.data(), static_cast<int64_t>(samples.size()), *st.transcript, id,
-                          festivalPronunciations(self, st.aligner->missingWords(*st.transcript)));
+    // The last piece takes every word left; an earlier one the prefix it holds.
+    std::vector<std::string> words(st.words.begin() + static_cast<std::ptrdiff_t>(st.next_word), st.words.end());
+    if (!last) {
+      const size_t window =
+          kWindowSlack + static_cast<size_t>(kWindowWordsPerSecond * (samples.size() / st.rate + 1));
+      if (words.size() > window) words.resize(window);
+    }
+    std::string joined;
+    for (const auto& w : words) joined += w + " ";
+    miketalk::Pronunciations fallback = festivalPronunciations(self, st.aligner->missingWords(joined));
+    const auto* data = samples.data();
+    const auto count = static_cast<int64_t>(samples.size());
+    miketalk::SphinxAlignment a = last ? st.aligner->align(data, count, joined, id, fallback)
+                                       : st.aligner->alignPrefix(data, count, words, id, fallback);
     *confidence = a.confidence;
     *word_confidence = a.word_confidence;
     double min_confidence;
@@ -271,7 +300,10 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, double* confidence,
       miketalk::ObjectLockGuard lock(self);
       min_confidence = self->settings->min_confidence;
     }
-    if (a.confidence >= min_confidence) return a.timeline;
+    if (a.confidence >= min_confidence) {
+      st.next_word += a.timeline.words.size();
+      return a.timeline;
+    }
     GST_ELEMENT_WARNING(
         self, STREAM, FAILED,
         ("utterance %" G_GUINT64_FORMAT
@@ -314,7 +346,8 @@ void addConfidence(GstStructure* s, double confidence, const std::vector<double>
 }
 
 // Sends the held utterance: its event (and bus message), then what was held.
-GstFlowReturn flushHeld(GstSpeechAlign* self) {
+// `last`: the stream ends here (a transcript's piece takes every word left).
+GstFlowReturn flushHeld(GstSpeechAlign* self, bool last = true) {
   State& st = *self->state;
   GstFlowReturn ret = GST_FLOW_OK;
   if (st.held_has_buffer && (st.timeline || st.transcript)) {
@@ -322,7 +355,7 @@ GstFlowReturn flushHeld(GstSpeechAlign* self) {
     std::vector<double> word_confidence;
     miketalk::UtteranceTimeline t = st.timeline
                                         ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice)
-                                        : alignHeld(self, &confidence, &word_confidence);
+                                        : alignHeld(self, last, &confidence, &word_confidence);
     GstClockTime start = GST_CLOCK_TIME_IS_VALID(st.held_pts)
                              ? st.held_pts
                              : miketalk::scaleFloor(st.held_begin, GST_SECOND, st.rate);
@@ -347,6 +380,7 @@ GstFlowReturn flushHeld(GstSpeechAlign* self) {
   }
   st.held_has_buffer = false;
   st.held_pts = GST_CLOCK_TIME_NONE;
+  if (st.pauses) st.pauses->reset();
   return ret;
 }
 
@@ -370,30 +404,25 @@ GstFlowReturn sinkChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
     st.position = GST_CLOCK_TIME_IS_VALID(pts) ? miketalk::nsToNearestSample(pts, st.rate)
                                                : std::max<int64_t>(st.position, 0);
   }
-  if (st.transcript && !st.transcript_overflow) {
-    // The whole stream is one utterance, aligned at EOS.
+  if (st.transcript) {
+    // Pieces cut at pauses, each aligned when it ends (see kMinPiece).
     if (!st.held_has_buffer) {
       st.held_begin = st.position;
       st.held_pts = pts;
       st.held_has_buffer = true;
     }
+    if (!st.pauses) st.pauses.emplace(st.rate);
+    GstMapInfo map;
+    if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
+      st.pauses->add(reinterpret_cast<const int16_t*>(map.data), static_cast<int64_t>(map.size / sizeof(int16_t)));
+      gst_buffer_unmap(buffer, &map);
+    }
     st.held.push_back(GST_MINI_OBJECT(buffer));
     st.position += n;
-    if (st.position - st.held_begin > miketalk::scaleFloor(kMaxTranscriptAudio, st.rate, GST_SECOND)) {
-      st.transcript_overflow = true;
-      GST_ELEMENT_WARNING(
-          self, STREAM, FAILED,
-          ("the audio is longer than the %d minutes speechalign aligns to one transcript; it goes "
-           "out with the mouth at rest. Cut it, or use a label file.",
-           static_cast<int>(kMaxTranscriptAudio / (60 * GST_SECOND))),
-          (nullptr));
-      st.transcript.reset();
-      miketalk::UtteranceTimeline t =
-          miketalk::neutralTimeline(st.position - st.held_begin, st.rate, st.next_id++, kVoice);
-      pushEvent(self, miketalk::utteranceEventNew(t, GST_CLOCK_TIME_IS_VALID(st.held_pts) ? st.held_pts : 0));
-      st.held_has_buffer = false;
-      return flushHeld(self);
-    }
+    const int64_t held = st.position - st.held_begin;
+    if ((held >= miketalk::scaleFloor(kMinPiece, st.rate, GST_SECOND) && st.pauses->endsInPause(kPauseMs)) ||
+        held >= miketalk::scaleFloor(kMaxPiece, st.rate, GST_SECOND))
+      return flushHeld(self, /*last=*/false);
     return GST_FLOW_OK;
   }
   if (!st.timeline) {
@@ -493,11 +522,15 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
   gboolean live;
   GstClockTime min, max;
   gst_query_parse_latency(query, &live, &min, &max);
-  // A live stream waits for up to one held utterance.
+  // A live stream waits for up to one held utterance: max-hold-time of
+  // labels, or a transcript's longest piece.
   guint64 hold;
   {
     miketalk::ObjectLockGuard lock(self);
-    hold = self->settings->max_hold;
+    const Settings& set = *self->settings;
+    const bool transcript =
+        set.labels_location.empty() && (!set.transcript.empty() || !set.transcript_location.empty());
+    hold = transcript ? kMaxPiece : set.max_hold;
   }
   min += hold;
   if (GST_CLOCK_TIME_IS_VALID(max)) max += hold;
@@ -511,6 +544,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
     State fresh;
     fresh.labels = loadLabels(self);
     fresh.transcript = loadTranscript(self);
+    if (fresh.transcript) fresh.words = miketalk::SphinxAligner::transcriptWords(*fresh.transcript);
     *self->state = std::move(fresh);
   }
   GstStateChangeReturn ret =

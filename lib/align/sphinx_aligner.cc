@@ -157,7 +157,17 @@ std::vector<std::string> SphinxAligner::modelPhones(const std::string& radio_pho
 
 SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, const std::string& transcript,
                                      uint64_t id, const Pronunciations& fallback) {
-  std::vector<std::string> words = transcriptWords(transcript);
+  return alignWords(samples, count, transcriptWords(transcript), false, id, fallback);
+}
+
+SphinxAlignment SphinxAligner::alignPrefix(const int16_t* samples, int64_t count,
+                                           const std::vector<std::string>& words, uint64_t id,
+                                           const Pronunciations& fallback) {
+  return alignWords(samples, count, words, true, id, fallback);
+}
+
+SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count, std::vector<std::string> words,
+                                          bool prefix, uint64_t id, const Pronunciations& fallback) {
   if (words.empty()) throw Error("the transcript has no words to align (it is empty or only punctuation)");
   std::vector<std::vector<std::string>> prons;  // radio phones per word
   std::vector<std::string> from_fallback;
@@ -184,9 +194,13 @@ SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, cons
         "; spell the word(s) out or use a label file");
   // The grammar: the transcript's phones in order, each a one-phone word
   // named by its radio phone and pronounced with the model's phones.
+  // A prefix grammar nests each later word in an optional group,
+  // w1 [w2 [w3 ...]], so the decoder ends after whichever word the audio
+  // ends with.
   std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <s> =";
-  for (const auto& pron : prons)
-    for (const auto& ph : pron) {
+  for (size_t k = 0; k < prons.size(); ++k) {
+    if (prefix && k > 0) grammar += " [";
+    for (const auto& ph : prons[k]) {
       std::string name = "ph_" + ph;
       if (impl_->phone_words.insert(name).second) {
         std::string model;
@@ -195,6 +209,8 @@ SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, cons
       }
       grammar += " " + name;
     }
+  }
+  if (prefix) grammar += std::string(prons.size() - 1, ']');
   grammar += ";\n";
   // A new search name each time: replacing the current search in place is
   // what broke a second alignment on one decoder.
@@ -235,10 +251,17 @@ SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, cons
     std::string phone = w.rfind("ph_", 0) == 0 ? w.substr(3) : "pau";
     segs.push_back({phone, sf, static_cast<int64_t>(ef) + 1});
   }
-  size_t expected = 0;
-  for (const auto& p : prons) expected += p.size();
   size_t got = 0;
   for (const auto& s : segs) got += s.phone != "pau";
+  if (prefix) {
+    // The words the decoder went through: the prefix whose phones it matched.
+    size_t phones = 0, n = 0;
+    while (n < prons.size() && phones + prons[n].size() <= got) phones += prons[n++].size();
+    words.resize(n);
+    prons.resize(n);
+  }
+  size_t expected = 0;
+  for (const auto& p : prons) expected += p.size();
   if (got != expected)
     throw Error("the aligner matched " + std::to_string(got) + " of the transcript's " +
                 std::to_string(expected) + " phones");

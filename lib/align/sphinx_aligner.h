@@ -75,7 +75,16 @@ class SphinxAligner {
   SphinxAlignment align(const int16_t* samples, int64_t count, const std::string& transcript, uint64_t id,
                         const Pronunciations& fallback = {});
 
+  // Aligns `samples` to the longest prefix of `words` (transcriptWords'
+  // form) that the audio holds, at least the first word: the piece of a long
+  // recording cut at a pause. The timeline's words say how many were used.
+  // Throws as align() does.
+  SphinxAlignment alignPrefix(const int16_t* samples, int64_t count, const std::vector<std::string>& words,
+                              uint64_t id, const Pronunciations& fallback = {});
+
  private:
+  SphinxAlignment alignWords(const int16_t* samples, int64_t count, std::vector<std::string> words, bool prefix,
+                             uint64_t id, const Pronunciations& fallback);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -131,6 +131,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--voices", default="kal_diphone,cmu_us_slt_arctic_hts")
     ap.add_argument("--sentences", type=int, default=len(SENTENCES))
+    ap.add_argument("--wrong", action="store_true",
+                    help="also align each recording to the next sentence's text (the confidence's spread)")
     args = ap.parse_args()
     Gst.init(None)
     for voice in args.voices.split(","):
@@ -138,6 +140,7 @@ def main():
         skipped_words = compared_words = 0
         audio_s = wall_s = 0.0
         failures = 0
+        confidences, wrong_conf, wrong_refused = [], [], 0
         for text in SENTENCES[: args.sentences]:
             src = run_pipeline(Gst.parse_launch(
                 'festivalsrc voice=%s text="%s" ! appsink name=out sync=false' % (voice, text)))
@@ -151,6 +154,7 @@ def main():
                 "appsrc name=in format=time caps=audio/x-raw,format=S16LE,channels=1,rate=%d,layout=interleaved ! "
                 "speechalign name=a ! fakesink sync=false" % rate)
             p.get_by_name("a").set_property("transcript", text)
+            p.get_by_name("a").set_property("min-confidence", 0.0)  # every score is recorded
 
             def feed(pl):
                 b = Gst.Buffer.new_wrapped(data)
@@ -167,6 +171,20 @@ def main():
                 failures += 1
                 print("not aligned: %s %s" % (text, got["warnings"]))
                 continue
+            confidences.append(got["timelines"][0].get_double("confidence")[1])
+            if args.wrong:
+                # The same audio with the next sentence's text: refused (no
+                # path) or its confidence, which min-confidence must reject.
+                other = SENTENCES[(SENTENCES.index(text) + 1) % len(SENTENCES)]
+                q = Gst.parse_launch(
+                    "appsrc name=in format=time caps=audio/x-raw,format=S16LE,channels=1,rate=%d,layout=interleaved ! "
+                    "speechalign name=a min-confidence=0 ! fakesink sync=false" % rate)
+                q.get_by_name("a").set_property("transcript", other)
+                bad = run_pipeline(q, feed)
+                if bad["warnings"]:
+                    wrong_refused += 1
+                else:
+                    wrong_conf.append(bad["timelines"][0].get_double("confidence")[1])
             tw, gw = words_with_phones(truth[0]), words_with_phones(got["timelines"][0])
             if [w[0].lower() for w in tw] != [w[0] for w in gw]:
                 print("word lists differ: %s / %s" % ([w[0] for w in tw], [w[0] for w in gw]))
@@ -184,6 +202,14 @@ def main():
               % (voice, args.sentences, failures, len(word_err), statistics.median(word_err), pct(word_err, 0.9),
                  len(phone_err), compared_words, skipped_words, statistics.median(phone_err), pct(phone_err, 0.9),
                  audio_s / wall_s, audio_s, wall_s), flush=True)
+        print("%s: confidence of the right transcript: min %.3f, p10 %.3f, median %.3f"
+              % (voice, min(confidences), pct(confidences, 0.1), statistics.median(confidences)), flush=True)
+        if args.wrong:
+            print("%s: another sentence's transcript: %d refused (no path), %d aligned%s"
+                  % (voice, wrong_refused, len(wrong_conf),
+                     (": confidence median %.3f, p90 %.3f, max %.3f"
+                      % (statistics.median(wrong_conf), pct(wrong_conf, 0.9), max(wrong_conf))) if wrong_conf else ""),
+                  flush=True)
     return 0
 
 
