@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "align/sphinx_aligner.h"
 #include "timeline-event.h"
 
 namespace {
@@ -484,6 +485,86 @@ TEST(SpeechAlignTranscript, LibriVoxClipsAlignWithTheirWordsInOrder) {
     ++clips;
   }
   EXPECT_EQ(clips, 5);
+}
+
+TEST(SpeechAlignTranscript, LongRecordingsAreCutAtPausesAndAlignedPieceByPiece) {
+  // goforward.raw, the five LibriVox clips, goforward.raw again and the first
+  // clip again: 37.4 s of speech, 101 words. The first piece leaves once 20 s
+  // are held and a buffer ends in a pause, before the stream ends.
+  const std::string dir = "/usr/share/pocketsphinx/test/data/librivox/";
+  std::ifstream list(dir + "transcription");
+  ASSERT_TRUE(list.good()) << "install pocketsphinx-testdata";
+  std::vector<std::pair<std::string, std::string>> clips;  // id, words
+  for (std::string line; std::getline(list, line);) {
+    size_t open = line.rfind('(');
+    std::string text;
+    std::istringstream in(line.substr(0, open));
+    for (std::string w; in >> w;)
+      if (w != "<s>" && w != "</s>") text += w + " ";
+    clips.push_back({line.substr(open + 1, line.rfind(')') - open - 1), text});
+  }
+  ASSERT_EQ(clips.size(), 5u);
+  std::vector<int16_t> audio = goForward();
+  std::string transcript = "go forward ten meters ";
+  for (const auto& c : clips) {
+    std::vector<int16_t> s = wavSamples(dir + c.first + ".wav");
+    audio.insert(audio.end(), s.begin(), s.end());
+    transcript += c.second;
+  }
+  std::vector<int16_t> again = goForward();
+  audio.insert(audio.end(), again.begin(), again.end());
+  std::vector<int16_t> first = wavSamples(dir + clips[0].first + ".wav");
+  audio.insert(audio.end(), first.begin(), first.end());
+  transcript += "go forward ten meters " + clips[0].second;
+
+  Harnessed r("", nullptr, transcript.c_str());
+  size_t pushed_at_first_event = 0;
+  int buffers = 0;
+  for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++buffers) {
+    size_t n = std::min<size_t>(kBufferSamples, audio.size() - at);
+    GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, n * sizeof(int16_t));
+    GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(at, GST_SECOND, kRate);
+    GST_BUFFER_DURATION(b) = gst_util_uint64_scale_int(at + n, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
+    ASSERT_EQ(gst_harness_push(r.h, b), GST_FLOW_OK);
+    if (pushed_at_first_event == 0 && !r.order.empty())
+      pushed_at_first_event = static_cast<size_t>(buffers) + 1;
+  }
+  ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
+  // The first utterance left after 20 s (200 buffers) and before the end.
+  EXPECT_GE(pushed_at_first_event, 200u);
+  EXPECT_LT(pushed_at_first_event, static_cast<size_t>(buffers));
+  std::vector<int16_t> got;
+  for (int k = 0; k < buffers; ++k) {
+    GstBuffer* b = gst_harness_pull(r.h);
+    GstMapInfo map;
+    gst_buffer_map(b, &map, GST_MAP_READ);
+    got.insert(got.end(), reinterpret_cast<int16_t*>(map.data),
+               reinterpret_cast<int16_t*>(map.data + map.size));
+    gst_buffer_unmap(b, &map);
+    gst_buffer_unref(b);
+  }
+  EXPECT_EQ(got, audio);
+  std::vector<std::string> words;
+  int events = 0;
+  while (GstEvent* e = gst_harness_try_pull_event(r.h)) {
+    if (miketalk::isUtteranceEvent(e)) {
+      miketalk::UtteranceTimeline tl;
+      GstClockTime start;
+      std::string error;
+      EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &tl, &start, &error)) << error;
+      for (const auto& w : tl.words) words.push_back(w.text);
+      ++events;
+    }
+    gst_event_unref(e);
+  }
+  EXPECT_EQ(events, 2);
+  EXPECT_EQ(words, miketalk::SphinxAligner::transcriptWords(transcript));
+  EXPECT_EQ(words.size(), 101u);
+  EXPECT_TRUE(r.warnings().empty());
+  // Each event comes before its piece's first buffer, the second after the
+  // first piece's last.
+  ASSERT_EQ(r.order.front(), "E0");
+  EXPECT_EQ(std::count(r.order.begin(), r.order.end(), "E1"), 1);
 }
 
 TEST(SpeechAlignTranscript, AnotherSentenceIsRefused) {

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/align
 test('unit-align',
-  executable('test-align', files('test_label_formats.cc', 'test_label_timeline.cc', 'test_timeline_writers.cc'),
+  executable('test-align', files('test_label_formats.cc', 'test_label_timeline.cc', 'test_timeline_writers.cc',
+      'test_pause_finder.cc', 'test_sphinx_aligner.cc'),
     dependencies : [libmiketalk_dep, gtest_dep]),
   env : unit_test_env, suite : 'unit', protocol : 'gtest')
