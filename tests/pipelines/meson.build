@@ -67,3 +67,11 @@ test('pipeline-speechalign-labels', find_program('speechalign_labels.py'),
      args : [check_pipeline.full_path(), meson.current_build_dir() / 'speechalign'],
      env : speechalign_env, depends : pipeline_depends + [check_pipeline], suite : 'pipelines',
      timeout : 300, is_parallel : false)
+
+# speechalign in transcript mode on pocketsphinx-testdata's recordings (real
+# speech, its transcriptions): each face video through check_pipeline,
+# mouth-vs-voice lag included (docs/speechalign.md).
+test('pipeline-speechalign-transcripts', find_program('speechalign_transcripts.py'),
+     args : [check_pipeline.full_path(), meson.current_build_dir() / 'speechalign-transcripts'],
+     env : speechalign_env, depends : pipeline_depends + [check_pipeline], suite : 'pipelines',
+     timeout : 600, is_parallel : false)
