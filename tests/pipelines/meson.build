@@ -75,3 +75,8 @@ test('pipeline-speechalign-transcripts', find_program('speechalign_transcripts.p
      args : [check_pipeline.full_path(), meson.current_build_dir() / 'speechalign-transcripts'],
      env : speechalign_env, depends : pipeline_depends + [check_pipeline], suite : 'pipelines',
      timeout : 600, is_parallel : false)
+
+# miketalk-timeline from a text (festivalsrc) and from a recording with its
+# transcript (speechalign): the same timelines the elements report.
+test('tool-timeline-sources', find_program('timeline_tool.py'), args : [miketalk_timeline.full_path()],
+     env : speechalign_env, depends : pipeline_depends + [miketalk_timeline], suite : 'pipelines', timeout : 300)
