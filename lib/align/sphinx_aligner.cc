@@ -41,13 +41,33 @@ struct SphinxAligner::Impl {
   int rate = 0;
   std::set<std::string> phone_words;  // "ph_<radio phone>" added to the dictionary
   uint64_t searches = 0;              // grammars made so far (each search gets a new name)
-  bool loop_ready = false;            // the allphone search "loop" exists
-  void ensureLoop() {
-    if (!loop_ready) loop_ready = ps_set_allphone(ps, "loop", nullptr) == 0;
+  bool confidence = true;             // align() runs the phone loop
+  // The confidence's phone loop: a second decoder of the same model with
+  // PocketSphinx's default beams, made at the first alignment (a search of
+  // the aligner's own decoder works as well and costs the same; apart, the
+  // aligner's decoder holds only its grammars).
+  std::string hmm, dict, rate_arg, nfft_arg;
+  ps_decoder_t* loop = nullptr;
+  cmd_ln_t* loop_config = nullptr;
+  bool loop_failed = false;
+  bool ensureLoop() {
+    if (loop != nullptr || loop_failed) return loop != nullptr;
+    loop_config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-dict", dict.c_str(), "-samprate",
+                              rate_arg.c_str(), "-nfft", nfft_arg.c_str(), "-remove_noise", "no",
+                              "-remove_silence", "no", "-allphone_ci", "yes", nullptr);
+    if (loop_config != nullptr) loop = ps_init(loop_config);
+    if (loop != nullptr && (ps_set_allphone(loop, "loop", nullptr) != 0 || ps_set_search(loop, "loop") != 0)) {
+      ps_free(loop);
+      loop = nullptr;
+    }
+    loop_failed = loop == nullptr;
+    return loop != nullptr;
   }
   ~Impl() {
     if (ps != nullptr) ps_free(ps);
     if (config != nullptr) cmd_ln_free_r(config);
+    if (loop != nullptr) ps_free(loop);
+    if (loop_config != nullptr) cmd_ln_free_r(loop_config);
   }
 };
 
@@ -62,15 +82,17 @@ SphinxAligner::SphinxAligner(int sample_rate, const std::string& model_dir) : im
   impl_->rate = sample_rate;
   const std::string rate = std::to_string(sample_rate);
   const std::string nfft = std::to_string(fftSize(sample_rate));
+  impl_->hmm = hmm;
+  impl_->dict = dict;
+  impl_->rate_arg = rate;
+  impl_->nfft_arg = nfft;
   impl_->config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-dict", dict.c_str(),
                               "-samprate", rate.c_str(), "-nfft", nfft.c_str(), "-bestpath", "no", "-beam",
                               "1e-60", "-pbeam", "1e-60", "-wbeam", "1e-50", "-remove_noise", "no",
                               // The VAD drops "silent" frames, so times after a pause shift
                               // and a second utterance starts from the first's state.
                               "-remove_silence", "no",
-                              // The confidence's phone loop: context-independent phones
-                              // (the triphone loop at these beams is ~100x slower).
-                              "-allphone_ci", "yes", nullptr);
+                              nullptr);
   if (impl_->config == nullptr)
     throw Error("PocketSphinx refused its settings (is pocketsphinx-en-us installed?)", base);
   impl_->ps = ps_init(impl_->config);
@@ -81,6 +103,8 @@ SphinxAligner::SphinxAligner(int sample_rate, const std::string& model_dir) : im
 SphinxAligner::~SphinxAligner() = default;
 
 int SphinxAligner::sampleRate() const { return impl_->rate; }
+
+void SphinxAligner::setConfidence(bool on) { impl_->confidence = on; }
 
 std::vector<std::string> SphinxAligner::transcriptWords(const std::string& transcript) {
   std::vector<std::string> words;
@@ -223,11 +247,7 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
   struct Retire {
     SphinxAligner::Impl& impl;
     std::string name;
-    ~Retire() {
-      impl.ensureLoop();
-      ps_set_search(impl.ps, "loop");
-      ps_unset_search(impl.ps, name.c_str());
-    }
+    ~Retire() { ps_unset_search(impl.ps, name.c_str()); }
   } retire{*impl_, search};
   if (ps_start_utt(impl_->ps) < 0) throw Error("PocketSphinx could not start decoding");
   // One call with full_utt: cepstral mean normalisation over this utterance
@@ -308,11 +328,12 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
   // PocketSphinx 0.8 has no posterior for an FSG path).
   const int64_t frames = segs.empty() ? 0 : segs.back().ef;
   std::vector<std::string> heard(static_cast<size_t>(frames));
-  impl_->ensureLoop();
-  if (impl_->loop_ready && ps_set_search(impl_->ps, "loop") == 0 && ps_start_utt(impl_->ps) >= 0) {
-    ps_process_raw(impl_->ps, samples, static_cast<size_t>(count), FALSE, TRUE);
-    ps_end_utt(impl_->ps);
-    for (ps_seg_t* s = ps_seg_iter(impl_->ps); s != nullptr; s = ps_seg_next(s)) {
+  if (!impl_->confidence) return out;
+  // Context-independent phones: the triphone loop is ~100x slower.
+  if (impl_->ensureLoop() && ps_start_utt(impl_->loop) >= 0) {
+    ps_process_raw(impl_->loop, samples, static_cast<size_t>(count), FALSE, TRUE);
+    ps_end_utt(impl_->loop);
+    for (ps_seg_t* s = ps_seg_iter(impl_->loop); s != nullptr; s = ps_seg_next(s)) {
       int sf = 0, ef = 0;
       ps_seg_frames(s, &sf, &ef);
       for (int64_t f = std::max(0, sf); f <= ef && f < frames; ++f)

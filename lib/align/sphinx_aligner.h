@@ -49,6 +49,11 @@ class SphinxAligner {
 
   int sampleRate() const;
 
+  // Whether align() runs the phone loop that gives `confidence` (on by
+  // default; off, confidence and word_confidence are 0). For benchmarks: the
+  // loop is about as costly as the alignment itself.
+  void setConfidence(bool on);
+
   // The words of `transcript` as the dictionary spells them: lower case,
   // letters, digits, apostrophes and any non-ASCII UTF-8 (so an unknown
   // accented word is named, not cut up); everything else separates words.

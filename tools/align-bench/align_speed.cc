@@ -29,17 +29,24 @@ int main(int argc, char** argv) {
   const int rate = std::atoi(argv[2]);
   const int runs = argc > 4 ? std::atoi(argv[4]) : 5;
   using Clock = std::chrono::steady_clock;
-  double load = 0, align = 0;
+  double load = 0, align = 0, bare = 0;
   try {
     // One decoder for all runs, as speechalign keeps one per stream.
     auto t0 = Clock::now();
     miketalk::SphinxAligner a(rate);
     load = std::chrono::duration<double>(Clock::now() - t0).count() * runs;
+    // Alternating runs with and without the confidence's phone loop, so the
+    // two figures share the machine's load.
     for (int k = 0; k < runs; ++k) {
+      a.setConfidence(true);
       auto t1 = Clock::now();
       miketalk::SphinxAlignment r = a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
       align += std::chrono::duration<double>(Clock::now() - t1).count();
       if (k == 0) std::printf("confidence %.3f\n", r.confidence);
+      a.setConfidence(false);
+      auto t2 = Clock::now();
+      a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
+      bare += std::chrono::duration<double>(Clock::now() - t2).count();
     }
   } catch (const miketalk::Error& e) {
     std::fprintf(stderr, "%s\n", e.describe().c_str());
@@ -50,5 +57,7 @@ int main(int argc, char** argv) {
       "%.3f s of audio at %d Hz, %d runs: model load %.3f s (once), alignment %.3f s = %.1fx real time "
       "(%.1fx with the load)\n",
       audio, rate, runs, load / runs, align / runs, audio / (align / runs), audio / ((load + align) / runs));
+  std::printf("without the confidence's phone loop: alignment %.3f s = %.1fx real time (loop cost %.2fx)\n",
+              bare / runs, audio / (bare / runs), align / bare);
   return 0;
 }
