@@ -4,6 +4,7 @@
 #include <pocketsphinx.h>
 #include <glib.h>
 #include <sphinxbase/err.h>
+#include <sphinxbase/fsg_model.h>
 
 #include <algorithm>
 #include <cctype>
@@ -217,13 +218,25 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
         (fallback.empty() ? "" : " (and Festival's lexicon and letter-to-sound rules give no phones)") +
         "; spell the word(s) out or use a label file");
   // The grammar: the transcript's phones in order, each a one-phone word
-  // named by its radio phone and pronounced with the model's phones.
-  // A prefix grammar nests each later word in an optional group,
-  // w1 [w2 [w3 ...]], so the decoder ends after whichever word the audio
-  // ends with.
-  std::string grammar = "#JSGF V1.0;\ngrammar align;\npublic <s> =";
+  // named by its radio phone and pronounced with the model's phones, as a
+  // finite-state graph built directly (fsg_model): one state per phone
+  // boundary, each phone-word a transition, PocketSphinx's
+  // FSG search adding optional silences between them. (Its JSGF parser, the
+  // way of the last round, keeps every grammar it parsed: 0.2 MB a piece.)
+  // A prefix grammar also lets every word's end go to the final state, so
+  // the decoder ends after whichever word the audio ends with.
+  size_t n_phones = 0;
+  for (const auto& pron : prons) n_phones += pron.size();
+  // A new search name each time: replacing the current search in place is
+  // what broke a second alignment on one decoder.
+  const std::string search = "align" + std::to_string(impl_->searches++);
+  fsg_model_t* fsg = fsg_model_init(search.c_str(), ps_get_logmath(impl_->ps),
+                                    static_cast<float32>(cmd_ln_float32_r(impl_->config, "-lw")),
+                                    static_cast<int32>(n_phones + 1));
+  fsg->start_state = 0;
+  fsg->final_state = static_cast<int32>(n_phones);
+  int32 state = 0;
   for (size_t k = 0; k < prons.size(); ++k) {
-    if (prefix && k > 0) grammar += " [";
     for (const auto& ph : prons[k]) {
       std::string name = "ph_" + ph;
       if (impl_->phone_words.insert(name).second) {
@@ -231,17 +244,14 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
         for (const auto& m : modelPhones(ph)) model += (model.empty() ? "" : " ") + m;
         ps_add_word(impl_->ps, name.c_str(), model.c_str(), 0);
       }
-      grammar += " " + name;
+      fsg_model_trans_add(fsg, state, state + 1, 0, fsg_model_word_add(fsg, name.c_str()));
+      ++state;
     }
+    if (prefix && state != fsg->final_state) fsg_model_null_trans_add(fsg, state, fsg->final_state, 0);
   }
-  if (prefix) grammar += std::string(prons.size() - 1, ']');
-  grammar += ";\n";
-  // A new search name each time: replacing the current search in place is
-  // what broke a second alignment on one decoder.
-  const std::string search = "align" + std::to_string(impl_->searches++);
-  if (ps_set_jsgf_string(impl_->ps, search.c_str(), grammar.c_str()) != 0 ||
-      ps_set_search(impl_->ps, search.c_str()) != 0)
-    throw Error("PocketSphinx could not build the transcript's grammar");
+  const bool set = ps_set_fsg(impl_->ps, search.c_str(), fsg) == 0 && ps_set_search(impl_->ps, search.c_str()) == 0;
+  fsg_model_free(fsg);  // the search holds its own reference
+  if (!set) throw Error("PocketSphinx could not build the transcript's grammar");
   // The grammar's search is dropped however this ends (each utterance's
   // grammar would otherwise stay in the decoder for good).
   struct Retire {
