@@ -567,6 +567,19 @@ TEST(SpeechAlignTranscript, LongRecordingsAreCutAtPausesAndAlignedPieceByPiece) 
   EXPECT_EQ(std::count(r.order.begin(), r.order.end(), "E1"), 1);
 }
 
+TEST(SpeechAlignTranscript, LatencyQueryAddsTheLongestPiece) {
+  // Transcript mode holds up to one 60 s piece (cut at a pause after 20 s).
+  Harnessed r("", nullptr, "go forward ten meters");
+  GstQuery* q = gst_query_new_latency();
+  gst_harness_set_upstream_latency(r.h, 0);
+  ASSERT_TRUE(gst_pad_peer_query(r.h->sinkpad, q));
+  gboolean live;
+  GstClockTime min, max;
+  gst_query_parse_latency(q, &live, &min, &max);
+  EXPECT_EQ(min, 60 * GST_SECOND);
+  gst_query_unref(q);
+}
+
 TEST(SpeechAlignTranscript, AnotherSentenceIsRefused) {
   // goforward.raw says "go forward ten meters"; the transcript is another sentence.
   TranscriptRun t = alignTranscript(goForward(), "Peter picked a peck of pickled peppers in May.");
