@@ -349,3 +349,19 @@ TEST(FestivalEngine, EveryPhoneOfEachVoicesPhoneSetMapsToAViseme) {
         << voice;
   }
 }
+
+TEST(FestivalEngine, PronunciationsComeFromTheLexiconAndLetterToSoundRules) {
+  using V = std::vector<std::string>;
+  auto& engine = miketalk::FestivalEngine::instance();
+  // "hello" from the CMU lexicon, "forwrd" from the letter-to-sound rules,
+  // Scheme as a word (data, never evaluated), and a word Festival cannot say.
+  std::vector<V> got =
+      engine.pronunciations("kal_diphone", {"hello", "forwrd", "(quit)", "\xe6\x97\xa5\xe6\x9c\xac"});
+  ASSERT_EQ(got.size(), 4u);
+  EXPECT_EQ(got[0], (V{"hh", "ax", "l", "ow"}));
+  EXPECT_EQ(got[1], (V{"f", "ao", "er", "d"}));
+  EXPECT_TRUE(got[2].empty());  // no phones for the brackets; and Festival did not quit:
+  EXPECT_EQ(engine.pronunciations("kal_diphone", {"hello"})[0], (V{"hh", "ax", "l", "ow"}));
+  EXPECT_TRUE(got[3].empty());
+  EXPECT_THROW(engine.pronunciations("no_such_voice", {"hello"}), miketalk::Error);
+}
