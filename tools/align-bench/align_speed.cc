@@ -5,6 +5,7 @@
 //
 // Usage: miketalk-align-speed RAW_S16LE_MONO RATE "TRANSCRIPT" [RUNS]
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -29,23 +30,37 @@ int main(int argc, char** argv) {
   const int rate = std::atoi(argv[2]);
   const int runs = argc > 4 ? std::atoi(argv[4]) : 5;
   using Clock = std::chrono::steady_clock;
-  double load = 0, align = 0, bare = 0;
+  // CPU time of this thread as well as wall time: on a shared machine the
+  // wall clock mostly measures the other jobs.
+  auto cpu = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  };
+  double load = 0, align = 0, bare = 0, align_cpu = 0, bare_cpu = 0;
   try {
     // One decoder for all runs, as speechalign keeps one per stream.
     auto t0 = Clock::now();
     miketalk::SphinxAligner a(rate);
     load = std::chrono::duration<double>(Clock::now() - t0).count() * runs;
+    // One run untimed: the confidence's phone-loop decoder is made at the
+    // first alignment (a second model load, once per stream).
+    a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
     // Alternating runs with and without the confidence's phone loop, so the
     // two figures share the machine's load.
     for (int k = 0; k < runs; ++k) {
       a.setConfidence(true);
       auto t1 = Clock::now();
+      double c1 = cpu();
       miketalk::SphinxAlignment r = a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
+      align_cpu += cpu() - c1;
       align += std::chrono::duration<double>(Clock::now() - t1).count();
       if (k == 0) std::printf("confidence %.3f\n", r.confidence);
       a.setConfidence(false);
       auto t2 = Clock::now();
+      double c2 = cpu();
       a.align(samples.data(), static_cast<int64_t>(samples.size()), argv[3], 0);
+      bare_cpu += cpu() - c2;
       bare += std::chrono::duration<double>(Clock::now() - t2).count();
     }
   } catch (const miketalk::Error& e) {
@@ -59,5 +74,8 @@ int main(int argc, char** argv) {
       audio, rate, runs, load / runs, align / runs, audio / (align / runs), audio / ((load + align) / runs));
   std::printf("without the confidence's phone loop: alignment %.3f s = %.1fx real time (loop cost %.2fx)\n",
               bare / runs, audio / (bare / runs), align / bare);
+  std::printf(
+      "CPU time per run: alignment + confidence %.3f s = %.1fx real time, alignment alone %.3f s = %.1fx\n",
+      align_cpu / runs, audio / (align_cpu / runs), bare_cpu / runs, audio / (bare_cpu / runs));
   return 0;
 }
