@@ -78,7 +78,7 @@ struct Settings {
 struct State {
   std::shared_ptr<const miketalk::LabelTrack> labels;  // null: every utterance neutral
   std::optional<miketalk::LabelTimeline> timeline;     // labels at the negotiated rate
-  std::optional<std::string> transcript;               // aligned at EOS when set (and no labels)
+  std::optional<std::string> transcript;               // aligned piece by piece when set (and no labels)
   std::vector<std::string> words;                      // the transcript's words (transcriptWords)
   size_t next_word = 0;                                // the first word no piece has taken yet
   std::optional<miketalk::PauseFinder> pauses;         // transcript mode: the held piece's levels
@@ -667,8 +667,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
       gobject_class, PROP_TRANSCRIPT,
       g_param_spec_string(
           "transcript", "Transcript",
-          "The words spoken, aligned to the audio with PocketSphinx at EOS (used when "
-          "labels-location is unset)",
+          "The words spoken, aligned to the audio with PocketSphinx piece by piece (cut at pauses, 20-60 s "
+          "each; used when labels-location is unset)",
           "",
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   g_object_class_install_property(
@@ -691,7 +691,7 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
   gst_element_class_set_static_metadata(element_class, "Speech aligner", "Filter/Audio",
                                         "Passes speech audio through unchanged and sends the "
                                         "miketalk/utterance phone timeline of each utterance "
-                                        "(from a label file) before its first sample",
+                                        "(from a label file or a transcript) before its first sample",
                                         "gst-miketalk");
 }
 
