@@ -22,12 +22,14 @@
 
 #include "align/label_formats.h"
 #include "align/label_timeline.h"
+#include "align/pause_finder.h"
 #include "align/sphinx_aligner.h"
 #include "callback-guard.h"
 #include "common/error.h"
 #include "locks.h"
 #include "timeline-event.h"
 #include "timeline/integer_time.h"
+#include "tts/festival_engine.h"
 
 GST_DEBUG_CATEGORY_STATIC(speechalign_debug);
 #define GST_CAT_DEFAULT speechalign_debug
@@ -37,11 +39,23 @@ namespace {
 constexpr guint64 kDefaultMaxHold = 10 * GST_SECOND;
 constexpr const char* kVoice = "speechalign";  // the event's `voice`: no Festival voice spoke this
 
-// A transcript is aligned to the whole stream at EOS; past this much audio
-// the stream goes on with neutral timelines (long-file chunking is not
-// written yet: docs/speechalign.md).
-constexpr guint64 kMaxTranscriptAudio = 10 * 60 * GST_SECOND;
+// Transcript mode cuts the stream into pieces aligned one by one (so memory
+// stays bounded and the first utterance leaves early): a piece ends at the
+// first buffer that ends in a pause (kPauseMs of quiet, lib/align's
+// PauseFinder) once kMinPiece of audio is held, or at kMaxPiece without a
+// pause; EOS ends the last. Each piece but the last takes the longest prefix
+// of the words left that it holds (SphinxAligner::alignPrefix), from a window
+// of kWindowWordsPerSecond words per second of audio (plus kWindowSlack).
+constexpr guint64 kMinPiece = 20 * GST_SECOND;
+constexpr guint64 kMaxPiece = 60 * GST_SECOND;
+constexpr int kPauseMs = 300;
+constexpr int kWindowWordsPerSecond = 8;  // fast speech is 4-5 words a second
+constexpr size_t kWindowSlack = 16;
 constexpr gsize kMaxTranscriptBytes = 1 << 20;
+
+// Below this phone agreement an alignment is refused (docs/speechalign.md,
+// "Confidence": the measured spread of right and wrong transcripts).
+constexpr double kDefaultMinConfidence = 0.35;
 
 enum {
   PROP_0,
@@ -49,7 +63,8 @@ enum {
   PROP_LABELS_FORMAT,
   PROP_MAX_HOLD_TIME,
   PROP_TRANSCRIPT,
-  PROP_TRANSCRIPT_LOCATION
+  PROP_TRANSCRIPT_LOCATION,
+  PROP_MIN_CONFIDENCE
 };
 
 struct Settings {
@@ -58,13 +73,17 @@ struct Settings {
   std::string labels_location;
   std::string labels_format = "auto";
   guint64 max_hold = kDefaultMaxHold;
+  double min_confidence = kDefaultMinConfidence;
 };
 
 struct State {
   std::shared_ptr<const miketalk::LabelTrack> labels;  // null: every utterance neutral
   std::optional<miketalk::LabelTimeline> timeline;     // labels at the negotiated rate
-  std::optional<std::string> transcript;               // aligned at EOS when set (and no labels)
-  bool transcript_overflow = false;                    // too much audio held: neutral from then on
+  std::optional<std::string> transcript;               // aligned piece by piece when set (and no labels)
+  std::vector<std::string> words;                      // the transcript's words (transcriptWords)
+  size_t next_word = 0;                                // the first word no piece has taken yet
+  std::optional<miketalk::PauseFinder> pauses;         // transcript mode: the held piece's levels
+  std::unique_ptr<miketalk::SphinxAligner> aligner;    // made at the first alignment, reused after
   int rate = 0;
   int64_t max_hold_samples = 0;
   int64_t position = -1;  // sample index of the next input sample; -1 before the first buffer
@@ -85,7 +104,10 @@ struct State {
     labels = std::move(o.labels);
     timeline = std::move(o.timeline);
     transcript = std::move(o.transcript);
-    transcript_overflow = o.transcript_overflow;
+    words = std::move(o.words);
+    next_word = o.next_word;
+    pauses = std::move(o.pauses);
+    aligner = std::move(o.aligner);
     rate = o.rate;
     max_hold_samples = o.max_hold_samples;
     position = o.position;
@@ -208,9 +230,36 @@ void pushEvent(GstSpeechAlign* self, GstEvent* event) {
   gst_pad_push_event(self->srcpad, event);  // a refused event is not an error: the audio still goes
 }
 
+// Festival's pronunciations (its lexicon, then letter-to-sound rules) of
+// the words the aligner's dictionary lacks, with the default voice's lexicon
+// when it speaks the radio phone set the aligner reads. The words go to
+// Festival as data (FestivalEngine::pronunciations), never to its evaluator.
+// Festival missing or failing leaves the words unknown (the warning names them).
+miketalk::Pronunciations festivalPronunciations(GstSpeechAlign* self, const std::vector<std::string>& words) {
+  miketalk::Pronunciations out;
+  if (words.empty()) return out;
+  try {
+    miketalk::FestivalEngine& engine = miketalk::FestivalEngine::instance();
+    const std::string voice = engine.defaultVoice();
+    std::string phone_set;
+    engine.phoneSetPhones(voice, &phone_set);
+    if (phone_set != "radio") {
+      GST_INFO_OBJECT(self, "Festival's voice %s uses phone set %s, not radio: no fallback pronunciations",
+                      voice.c_str(), phone_set.c_str());
+      return out;
+    }
+    std::vector<std::vector<std::string>> phones = engine.pronunciations(voice, words);
+    for (size_t i = 0; i < words.size() && i < phones.size(); ++i) out[words[i]] = phones[i];
+  } catch (const miketalk::Error& e) {
+    GST_INFO_OBJECT(self, "no fallback pronunciations from Festival: %s", e.describe().c_str());
+  }
+  return out;
+}
+
 // Aligns the held audio to the transcript; on failure a warning naming the
 // utterance and why, and the neutral timeline.
-miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self) {
+miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* confidence,
+                                      std::vector<double>* word_confidence) {
   State& st = *self->state;
   const uint64_t id = st.next_id++;
   std::vector<int16_t> samples;
@@ -223,9 +272,49 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self) {
     samples.insert(samples.end(), d, d + map.size / sizeof(int16_t));
     gst_buffer_unmap(GST_BUFFER(m), &map);
   }
+  if (!st.words.empty() && st.next_word == st.words.size()) {
+    // Every word is placed: what is left (trailing silence, applause) rests.
+    GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": no words left, the mouth rests", id);
+    return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
+  }
   try {
-    miketalk::SphinxAligner aligner(st.rate);  // one per utterance (sphinx_aligner.h)
-    return aligner.align(samples.data(), static_cast<int64_t>(samples.size()), *st.transcript, id).timeline;
+    if (!st.aligner || st.aligner->sampleRate() != st.rate)
+      st.aligner.reset(new miketalk::SphinxAligner(st.rate));
+    // The last piece takes every word left; an earlier one the prefix it holds.
+    std::vector<std::string> words(st.words.begin() + static_cast<std::ptrdiff_t>(st.next_word), st.words.end());
+    if (!last) {
+      const size_t window =
+          kWindowSlack + static_cast<size_t>(kWindowWordsPerSecond * (samples.size() / st.rate + 1));
+      if (words.size() > window) words.resize(window);
+    }
+    std::string joined;
+    for (const auto& w : words) joined += w + " ";
+    miketalk::Pronunciations fallback = festivalPronunciations(self, st.aligner->missingWords(joined));
+    const auto* data = samples.data();
+    const auto count = static_cast<int64_t>(samples.size());
+    miketalk::SphinxAlignment a = last ? st.aligner->align(data, count, joined, id, fallback)
+                                       : st.aligner->alignPrefix(data, count, words, id, fallback);
+    *confidence = a.confidence;
+    *word_confidence = a.word_confidence;
+    double min_confidence;
+    {
+      miketalk::ObjectLockGuard lock(self);
+      min_confidence = self->settings->min_confidence;
+    }
+    if (a.confidence >= min_confidence) {
+      st.next_word += a.timeline.words.size();
+      return a.timeline;
+    }
+    GST_ELEMENT_WARNING(
+        self, STREAM, FAILED,
+        ("utterance %" G_GUINT64_FORMAT
+         " (%.3f s of audio from %.3f s) was not aligned: its confidence %.2f is "
+         "below min-confidence %.2f (does the transcript match the audio?). It goes out with the mouth at "
+         "rest.",
+         id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
+         a.confidence, min_confidence),
+        ("transcript: %s", st.transcript->c_str()));
+    return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
   } catch (const std::exception& e) {
     const auto* me = dynamic_cast<const miketalk::Error*>(&e);
     GST_ELEMENT_WARNING(
@@ -239,20 +328,46 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self) {
   return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
 }
 
+// The alignment's confidence on the utterance's event and message
+// (docs/speechalign.md): `confidence` (double, 0..1) and, when the words went
+// out, `word-confidences` (one double per entry of `words`).
+void addConfidence(GstStructure* s, double confidence, const std::vector<double>& words,
+                   const miketalk::UtteranceTimeline& t) {
+  gst_structure_set(s, "confidence", G_TYPE_DOUBLE, confidence, nullptr);
+  if (words.empty() || words.size() != t.words.size()) return;
+  GValue array = G_VALUE_INIT;
+  gst_value_array_init(&array, static_cast<guint>(words.size()));
+  for (double c : words) {
+    GValue v = G_VALUE_INIT;
+    g_value_init(&v, G_TYPE_DOUBLE);
+    g_value_set_double(&v, c);
+    gst_value_array_append_and_take_value(&array, &v);
+  }
+  gst_structure_take_value(s, "word-confidences", &array);
+}
+
 // Sends the held utterance: its event (and bus message), then what was held.
-GstFlowReturn flushHeld(GstSpeechAlign* self) {
+// `last`: the stream ends here (a transcript's piece takes every word left).
+GstFlowReturn flushHeld(GstSpeechAlign* self, bool last = true) {
   State& st = *self->state;
   GstFlowReturn ret = GST_FLOW_OK;
   if (st.held_has_buffer && (st.timeline || st.transcript)) {
-    miketalk::UtteranceTimeline t =
-        st.timeline ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice) : alignHeld(self);
+    double confidence = -1;  // label mode: none
+    std::vector<double> word_confidence;
+    miketalk::UtteranceTimeline t = st.timeline
+                                        ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice)
+                                        : alignHeld(self, last, &confidence, &word_confidence);
     GstClockTime start = GST_CLOCK_TIME_IS_VALID(st.held_pts)
                              ? st.held_pts
                              : miketalk::scaleFloor(st.held_begin, GST_SECOND, st.rate);
-    gst_element_post_message(
-        GST_ELEMENT(self),
-        gst_message_new_element(GST_OBJECT(self), miketalk::utteranceStructureNew(t, start)));
-    pushEvent(self, miketalk::utteranceEventNew(t, start));
+    GstStructure* message = miketalk::utteranceStructureNew(t, start);
+    GstEvent* event = miketalk::utteranceEventNew(t, start);
+    if (confidence >= 0) {
+      addConfidence(message, confidence, word_confidence, t);
+      addConfidence(gst_event_writable_structure(event), confidence, word_confidence, t);
+    }
+    gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), message));
+    pushEvent(self, event);
   }
   while (!st.held.empty()) {
     GstMiniObject* m = st.held.front();
@@ -266,6 +381,7 @@ GstFlowReturn flushHeld(GstSpeechAlign* self) {
   }
   st.held_has_buffer = false;
   st.held_pts = GST_CLOCK_TIME_NONE;
+  if (st.pauses) st.pauses->reset();
   return ret;
 }
 
@@ -289,30 +405,25 @@ GstFlowReturn sinkChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
     st.position = GST_CLOCK_TIME_IS_VALID(pts) ? miketalk::nsToNearestSample(pts, st.rate)
                                                : std::max<int64_t>(st.position, 0);
   }
-  if (st.transcript && !st.transcript_overflow) {
-    // The whole stream is one utterance, aligned at EOS.
+  if (st.transcript) {
+    // Pieces cut at pauses, each aligned when it ends (see kMinPiece).
     if (!st.held_has_buffer) {
       st.held_begin = st.position;
       st.held_pts = pts;
       st.held_has_buffer = true;
     }
+    if (!st.pauses) st.pauses.emplace(st.rate);
+    GstMapInfo map;
+    if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
+      st.pauses->add(reinterpret_cast<const int16_t*>(map.data), static_cast<int64_t>(map.size / sizeof(int16_t)));
+      gst_buffer_unmap(buffer, &map);
+    }
     st.held.push_back(GST_MINI_OBJECT(buffer));
     st.position += n;
-    if (st.position - st.held_begin > miketalk::scaleFloor(kMaxTranscriptAudio, st.rate, GST_SECOND)) {
-      st.transcript_overflow = true;
-      GST_ELEMENT_WARNING(
-          self, STREAM, FAILED,
-          ("the audio is longer than the %d minutes speechalign aligns to one transcript; it goes "
-           "out with the mouth at rest. Cut it, or use a label file.",
-           static_cast<int>(kMaxTranscriptAudio / (60 * GST_SECOND))),
-          (nullptr));
-      st.transcript.reset();
-      miketalk::UtteranceTimeline t =
-          miketalk::neutralTimeline(st.position - st.held_begin, st.rate, st.next_id++, kVoice);
-      pushEvent(self, miketalk::utteranceEventNew(t, GST_CLOCK_TIME_IS_VALID(st.held_pts) ? st.held_pts : 0));
-      st.held_has_buffer = false;
-      return flushHeld(self);
-    }
+    const int64_t held = st.position - st.held_begin;
+    if ((held >= miketalk::scaleFloor(kMinPiece, st.rate, GST_SECOND) && st.pauses->endsInPause(kPauseMs)) ||
+        held >= miketalk::scaleFloor(kMaxPiece, st.rate, GST_SECOND))
+      return flushHeld(self, /*last=*/false);
     return GST_FLOW_OK;
   }
   if (!st.timeline) {
@@ -412,11 +523,15 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
   gboolean live;
   GstClockTime min, max;
   gst_query_parse_latency(query, &live, &min, &max);
-  // A live stream waits for up to one held utterance.
+  // A live stream waits for up to one held utterance: max-hold-time of
+  // labels, or a transcript's longest piece.
   guint64 hold;
   {
     miketalk::ObjectLockGuard lock(self);
-    hold = self->settings->max_hold;
+    const Settings& set = *self->settings;
+    const bool transcript =
+        set.labels_location.empty() && (!set.transcript.empty() || !set.transcript_location.empty());
+    hold = transcript ? kMaxPiece : set.max_hold;
   }
   min += hold;
   if (GST_CLOCK_TIME_IS_VALID(max)) max += hold;
@@ -430,6 +545,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
     State fresh;
     fresh.labels = loadLabels(self);
     fresh.transcript = loadTranscript(self);
+    if (fresh.transcript) fresh.words = miketalk::SphinxAligner::transcriptWords(*fresh.transcript);
     *self->state = std::move(fresh);
   }
   GstStateChangeReturn ret =
@@ -475,6 +591,9 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
       s.transcript_location = v != nullptr ? v : "";
       break;
     }
+    case PROP_MIN_CONFIDENCE:
+      s.min_confidence = g_value_get_double(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
   }
@@ -499,6 +618,9 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
       break;
     case PROP_TRANSCRIPT_LOCATION:
       g_value_set_string(value, s.transcript_location.c_str());
+      break;
+    case PROP_MIN_CONFIDENCE:
+      g_value_set_double(value, s.min_confidence);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -577,8 +699,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
       gobject_class, PROP_TRANSCRIPT,
       g_param_spec_string(
           "transcript", "Transcript",
-          "The words spoken, aligned to the audio with PocketSphinx at EOS (used when "
-          "labels-location is unset)",
+          "The words spoken, aligned to the audio with PocketSphinx piece by piece (cut at pauses, 20-60 s "
+          "each; used when labels-location is unset)",
           "",
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   g_object_class_install_property(
@@ -587,12 +709,21 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
           "transcript-location", "Transcript location",
           "UTF-8 text file with the words spoken (instead of transcript)", "",
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_MIN_CONFIDENCE,
+      g_param_spec_double(
+          "min-confidence", "Minimum confidence",
+          "Transcript mode: an alignment whose confidence (0..1, the share of its speech frames where a free "
+          "phone loop hears the aligned phone) is below this is refused with a warning and sent with the "
+          "mouth at rest; 0 accepts every alignment the decoder finds",
+          0.0, 1.0, kDefaultMinConfidence,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(element_class, "Speech aligner", "Filter/Audio",
                                         "Passes speech audio through unchanged and sends the "
                                         "miketalk/utterance phone timeline of each utterance "
-                                        "(from a label file) before its first sample",
+                                        "(from a label file or a transcript) before its first sample",
                                         "gst-miketalk");
 }
 
