@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "model/expression_layers.h"
 #include "phones/phone_map.h"
 
 namespace miketalk {
@@ -40,6 +41,10 @@ class FaceModel {
 
   // Largest |C_ij(p)| over the image in pixels, precomputed by the builder.
   virtual double maxDisplacement(int i, int j) const = 0;
+
+  // The model's expression layers (blink, brows, gaze, head mask); empty for
+  // a model without them (manifest version 1) and by default.
+  virtual const ExpressionLayers& expressions() const;
 };
 
 }  // namespace miketalk

@@ -82,7 +82,69 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
                 db_path);
   }
   m->flows_->setVisemeNames(mf.visemes);
+  m->loadExpressions();
   return m;
+}
+
+namespace {
+
+// A checked image of the model's size: `flags` cv::IMREAD_COLOR or IMREAD_GRAYSCALE.
+cv::Mat readLayerImage(const std::string& path, const std::string& expected_sha, const std::string& what,
+                       cv::Size size, int flags) {
+  const std::vector<uint8_t> bytes = readModelFile(path, what);
+  checkSha(bytes, expected_sha, path, what);
+  const cv::Size declared = pngSize(bytes, path);
+  if (declared != size) {
+    throw Error(what + " is " + std::to_string(declared.width) + "x" + std::to_string(declared.height) +
+                    " but the visemes are " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                    "; every expression image and mask must have the visemes' size",
+                path);
+  }
+  cv::Mat image = cv::imdecode(bytes, flags);
+  if (image.empty() || image.size() != size) throw Error(what + " cannot be decoded as a PNG; rebuild the model", path);
+  return image;
+}
+
+}  // namespace
+
+void LoadedFaceModel::loadExpressions() {
+  const ManifestExpressions& e = manifest_.expressions;
+  if (!e.present()) return;
+  const std::string manifest_path = manifestPath();
+  const cv::Size size = manifest_.size;
+  expressions_.rest_viseme = visemeIndex(e.rest);
+  const size_t n = e.names.size();
+  if (n > 0) {
+    const std::string db_path = modelFilePath(dir_, e.flow_database, manifest_path);
+    expression_flows_ = FlowDatabase::open(db_path, int(n) + 1, size, manifest_.flow_scale);
+    if (expression_flows_->fileSize() != uint64_t(e.flow_database_size)) {
+      throw Error("expression flow database has " + std::to_string(expression_flows_->fileSize()) +
+                      " bytes but the manifest says " + std::to_string(e.flow_database_size) +
+                      "; rebuild the model with miketalk-model build",
+                  db_path);
+    }
+    std::vector<std::string> entry_names{e.rest};
+    entry_names.insert(entry_names.end(), e.names.begin(), e.names.end());
+    expression_flows_->setVisemeNames(entry_names);
+  }
+  for (size_t k = 0; k < n; ++k) {
+    ExpressionLayer layer;
+    layer.name = e.names[k];
+    layer.image = readLayerImage(modelFilePath(dir_, e.images[k], manifest_path), e.image_sha256[k],
+                                 "expression image of '" + layer.name + "'", size, cv::IMREAD_COLOR);
+    layer.mask = readLayerImage(modelFilePath(dir_, e.masks[k], manifest_path), e.mask_sha256[k],
+                                "expression mask of '" + layer.name + "'", size, cv::IMREAD_GRAYSCALE);
+    // Decoded once: the compositor reads them on every frame with the expression.
+    expression_flows_->decode(0, int(k) + 1, layer.flow_from_rest);
+    expression_flows_->decode(int(k) + 1, 0, layer.flow_to_rest);
+    expressions_.layers.push_back(std::move(layer));
+  }
+  if (!e.head_mask.empty()) {
+    expressions_.head_mask = readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256,
+                                            "head mask", size, cv::IMREAD_GRAYSCALE);
+    expressions_.background = readLayerImage(modelFilePath(dir_, e.background, manifest_path),
+                                             e.background_sha256, "background", size, cv::IMREAD_COLOR);
+  }
 }
 
 std::string LoadedFaceModel::manifestPath() const { return dir_ + "/" + kManifestName; }
@@ -161,6 +223,30 @@ void verifyModel(const std::string& dir, const ModelProgress& progress) {
                     mf.flow_database_sha256.substr(0, 12) + "..., the file has " + actual.substr(0, 12) +
                     "...); rebuild the model with miketalk-model build",
                 db.path());
+  }
+  const ManifestExpressions& e = mf.expressions;
+  if (const FlowDatabase* xdb = model->expressionFlowDatabase()) {
+    const int m = int(e.names.size()) + 1;
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < m; ++j) {
+        if (i == j) continue;
+        xdb->checkFlow(i, j);
+        // Only the flows to and from the rest image are used; the others are stored empty.
+        if (i != 0 && j != 0 && !xdb->entry(i, j).box.empty()) {
+          throw Error("expression flow database stores a flow from '" + e.names[i - 1] + "' to '" +
+                          e.names[j - 1] + "'; only flows to and from the rest image belong there: rebuild "
+                          "the model with miketalk-model build",
+                      xdb->path());
+        }
+      }
+    }
+    const std::string xactual = sha256OfFile(xdb->path(), "expression flow database");
+    if (xactual != e.flow_database_sha256) {
+      throw Error("expression flow database fails its SHA-256 check (the manifest says " +
+                      e.flow_database_sha256.substr(0, 12) + "..., the file has " + xactual.substr(0, 12) +
+                      "...); rebuild the model with miketalk-model build",
+                  xdb->path());
+    }
   }
   if (progress) progress(total, total, "done");
 }

@@ -27,21 +27,28 @@ class LoadedFaceModel final : public FaceModel {
   const cv::Mat& image(int v) const override { return images_.at(size_t(v)); }
   void flow(int i, int j, cv::Mat& out) const override;
   double maxDisplacement(int i, int j) const override;
+  const ExpressionLayers& expressions() const override { return expressions_; }
 
   const Manifest& manifest() const { return manifest_; }
   const FlowDatabase& flowDatabase() const { return *flows_; }
+  // The expressions' flow database (entry 0 the rest viseme, k the k-th
+  // expression), or nullptr when the model has no expression images.
+  const FlowDatabase* expressionFlowDatabase() const { return expression_flows_.get(); }
   std::string manifestPath() const;
   std::string filePath(const std::string& name) const;
 
  private:
   LoadedFaceModel() = default;
   void checkIndex(int v) const;
+  void loadExpressions();
 
   std::string dir_;
   Manifest manifest_;
   PhoneMap phone_map_;
   std::vector<cv::Mat> images_;
   std::unique_ptr<FlowDatabase> flows_;
+  ExpressionLayers expressions_;
+  std::unique_ptr<FlowDatabase> expression_flows_;
 };
 
 // Progress of long checks: done of total, and what is being checked.

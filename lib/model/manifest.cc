@@ -10,10 +10,12 @@
 #include <cstdlib>
 #include <cstdio>
 #include <memory>
+#include <algorithm>
 #include <set>
 
 #include "common/regular_file.h"
 #include "common/error.h"
+#include "model/expression_layers.h"
 
 namespace miketalk {
 namespace {
@@ -100,6 +102,80 @@ std::string formatDouble(double v) {
   return buf;
 }
 
+void checkShaList(const Reader& r, const std::vector<std::string>& list, const char* key, size_t n,
+                  const char* what) {
+  if (list.size() != n) {
+    r.fail("[expressions] " + std::string(key) + " has " + std::to_string(list.size()) + " checksums for " +
+           std::to_string(n) + " " + what);
+  }
+  for (const auto& s : list) {
+    if (!isSha256(s)) r.fail("[expressions] " + std::string(key) + " has '" + s + "', not a SHA-256 in lower-case hex");
+  }
+}
+
+// [expressions]: only in version 2, and a version-2 manifest has it.
+void parseExpressions(const Reader& r, bool has_group, Manifest& m) {
+  if (m.version == kManifestVersionWithoutExpressions) {
+    if (has_group)
+      r.fail("has an [expressions] group but is version 1; expression layers need version 2: rebuild the "
+             "model with this miketalk-model");
+    return;
+  }
+  if (!has_group) r.fail("is version 2 but has no [expressions] group; rebuild the model with miketalk-model build");
+  ManifestExpressions& e = m.expressions;
+  e.rest = r.string("expressions", "rest");
+  if (std::find(m.visemes.begin(), m.visemes.end(), e.rest) == m.visemes.end())
+    r.fail("[expressions] rest '" + e.rest + "' is not one of the model's visemes");
+  if (r.has("expressions", "names")) e.names = r.list("expressions", "names");
+  const auto& known = knownExpressions();
+  std::set<std::string> seen;
+  size_t last = 0;
+  for (const auto& name : e.names) {
+    const auto it = std::find(known.begin(), known.end(), name);
+    if (it == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      r.fail("[expressions] names '" + name + "', which is not an expression this build knows (" + list + ")");
+    }
+    if (!seen.insert(name).second) r.fail("[expressions] names '" + name + "' twice");
+    const size_t at = size_t(it - known.begin());
+    if (at < last) r.fail("[expressions] names are not in the order " + std::string("gaze-left;gaze-right;brow;blink"));
+    last = at;
+  }
+  const size_t n = e.names.size();
+  if (n > 0) {
+    e.images = r.list("expressions", "images");
+    if (e.images.size() != n)
+      r.fail("[expressions] images names " + std::to_string(e.images.size()) + " files for " + std::to_string(n) +
+             " expressions");
+    e.masks = r.list("expressions", "masks");
+    if (e.masks.size() != n)
+      r.fail("[expressions] masks names " + std::to_string(e.masks.size()) + " files for " + std::to_string(n) +
+             " expressions; every expression needs its mask");
+    e.flow_database = r.string("expressions", "flow-database");
+    e.flow_database_size =
+        r.integer("expressions", "flow-database-bytes", 1, INT64_MAX, "a positive byte count");
+    e.image_sha256 = r.list("expressions", "sha256-images");
+    checkShaList(r, e.image_sha256, "sha256-images", n, "images");
+    e.mask_sha256 = r.list("expressions", "sha256-masks");
+    checkShaList(r, e.mask_sha256, "sha256-masks", n, "masks");
+    e.flow_database_sha256 = r.string("expressions", "sha256-flow-database");
+    if (!isSha256(e.flow_database_sha256))
+      r.fail("[expressions] sha256-flow-database is not a SHA-256 in lower-case hex");
+  }
+  if (r.has("expressions", "head-mask")) {
+    e.head_mask = r.string("expressions", "head-mask");
+    e.background = r.string("expressions", "background");
+    e.head_mask_sha256 = r.string("expressions", "sha256-head-mask");
+    e.background_sha256 = r.string("expressions", "sha256-background");
+    if (!isSha256(e.head_mask_sha256) || !isSha256(e.background_sha256))
+      r.fail("[expressions] sha256-head-mask or sha256-background is not a SHA-256 in lower-case hex");
+  } else if (r.has("expressions", "background")) {
+    r.fail("[expressions] has a background but no head-mask; the background is only used with a head mask");
+  }
+  if (!e.present()) r.fail("[expressions] names no expression and no head mask; leave the group out (version 1)");
+}
+
 }  // namespace
 
 Manifest Manifest::read(const std::string& path) {
@@ -129,9 +205,10 @@ Manifest Manifest::parse(const std::string& text, const std::string& path) {
   Manifest m;
   if (r.string("model", "format") != kFormat) r.fail("[model] format is not " + std::string(kFormat));
   m.version = int(r.integer("model", "version", 0, INT32_MAX, "a whole number"));
-  if (m.version != kManifestVersion) {
-    r.fail("version " + std::to_string(m.version) + " is not supported (this build reads version " +
-           std::to_string(kManifestVersion) + "); rebuild the model with this miketalk-model");
+  if (m.version != kManifestVersion && m.version != kManifestVersionWithoutExpressions) {
+    r.fail("version " + std::to_string(m.version) + " is not supported (this build reads versions " +
+           std::to_string(kManifestVersionWithoutExpressions) + " and " + std::to_string(kManifestVersion) +
+           "); rebuild the model with this miketalk-model");
   }
   const std::string side_rule = "an even number from 2 to " + std::to_string(kMaxModelSide);
   m.size.width = int(r.integer("model", "width", 2, kMaxModelSide, side_rule.c_str()));
@@ -207,6 +284,7 @@ Manifest Manifest::parse(const std::string& text, const std::string& path) {
   }
   if (!isSha256(m.phone_map_sha256)) r.fail("[sha256] phone-map is not a SHA-256 in lower-case hex");
   if (!isSha256(m.flow_database_sha256)) r.fail("[sha256] flow-database is not a SHA-256 in lower-case hex");
+  parseExpressions(r, g_key_file_has_group(k.kf, "expressions"), m);
   return m;
 }
 
@@ -219,7 +297,9 @@ std::string Manifest::toText() const {
     g_key_file_set_string_list(kf, group, key, ptrs.data(), ptrs.size());
   };
   g_key_file_set_string(kf, "model", "format", kFormat);
-  g_key_file_set_integer(kf, "model", "version", version);
+  // A model without expressions stays version 1, byte for byte as before.
+  const int written_version = expressions.present() ? kManifestVersion : kManifestVersionWithoutExpressions;
+  g_key_file_set_integer(kf, "model", "version", written_version);
   g_key_file_set_integer(kf, "model", "width", size.width);
   g_key_file_set_integer(kf, "model", "height", size.height);
   setList("model", "visemes", visemes);
@@ -243,6 +323,27 @@ std::string Manifest::toText() const {
   setList("sha256", "images", image_sha256);
   g_key_file_set_string(kf, "sha256", "phone-map", phone_map_sha256.c_str());
   g_key_file_set_string(kf, "sha256", "flow-database", flow_database_sha256.c_str());
+
+  if (expressions.present()) {
+    const ManifestExpressions& e = expressions;
+    g_key_file_set_string(kf, "expressions", "rest", e.rest.c_str());
+    if (!e.names.empty()) {
+      setList("expressions", "names", e.names);
+      setList("expressions", "images", e.images);
+      setList("expressions", "masks", e.masks);
+      g_key_file_set_string(kf, "expressions", "flow-database", e.flow_database.c_str());
+      g_key_file_set_int64(kf, "expressions", "flow-database-bytes", e.flow_database_size);
+      setList("expressions", "sha256-images", e.image_sha256);
+      setList("expressions", "sha256-masks", e.mask_sha256);
+      g_key_file_set_string(kf, "expressions", "sha256-flow-database", e.flow_database_sha256.c_str());
+    }
+    if (!e.head_mask.empty()) {
+      g_key_file_set_string(kf, "expressions", "head-mask", e.head_mask.c_str());
+      g_key_file_set_string(kf, "expressions", "background", e.background.c_str());
+      g_key_file_set_string(kf, "expressions", "sha256-head-mask", e.head_mask_sha256.c_str());
+      g_key_file_set_string(kf, "expressions", "sha256-background", e.background_sha256.c_str());
+    }
+  }
 
   g_key_file_set_comment(kf, nullptr, nullptr,
                          " gst-miketalk face model; format described in docs/model-format.md.\n"

@@ -12,10 +12,32 @@
 namespace miketalk {
 
 constexpr const char* kManifestName = "manifest.ini";
-constexpr int kManifestVersion = 1;
+// Version 1: visemes and their flows. Version 2 adds the [expressions] group
+// (expression layers, docs/model-format.md); a model without expressions is
+// still written as version 1, byte for byte as before.
+constexpr int kManifestVersion = 2;
+constexpr int kManifestVersionWithoutExpressions = 1;
 // Limits of a sane model, checked before anything is allocated from the manifest.
 constexpr int kMaxModelVisemes = 64;
 constexpr int kMaxModelSide = 4096;
+
+// The [expressions] group of a version-2 manifest.
+struct ManifestExpressions {
+  std::string rest;                 // the viseme the expressions are relative to
+  std::vector<std::string> names;   // knownExpressions() order, each at most once
+  std::vector<std::string> images;  // file per name
+  std::vector<std::string> masks;   // file per name
+  std::vector<std::string> image_sha256, mask_sha256;
+  // Flows between the rest image (entry 0) and each expression (entry k =
+  // names[k-1]); the flows between two expressions are stored empty.
+  std::string flow_database;
+  std::string flow_database_sha256;
+  long long flow_database_size = 0;
+  std::string head_mask, head_mask_sha256;    // optional, with background
+  std::string background, background_sha256;
+
+  bool present() const { return !names.empty() || !head_mask.empty(); }
+};
 
 struct Manifest {
   int version = kManifestVersion;
@@ -34,6 +56,7 @@ struct Manifest {
   std::string flow_method_parameters;
   std::vector<std::string> concatenated;  // "from>to" pairs whose flow was concatenated
   std::vector<double> max_displacement;   // N*N, row-major [from][to], diagonal 0
+  ManifestExpressions expressions;        // version 2 only
 
   double maxDisplacement(int i, int j) const { return max_displacement[size_t(i) * visemes.size() + j]; }
 

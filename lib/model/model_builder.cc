@@ -14,9 +14,11 @@
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
 #include "flow/flow_metrics.h"
+#include "model/expression_layers.h"
 #include "model/model_files.h"
 
 namespace miketalk {
@@ -81,6 +83,86 @@ cv::Mat readInputImage(const std::string& path, const std::string& what) {
 
 std::string sizeText(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
+// One expression of the input folder, checked.
+struct ExpressionInput {
+  std::string name;
+  std::string image_path, mask_path;
+  cv::Mat image, mask;
+};
+
+struct ExpressionFolder {
+  std::vector<ExpressionInput> layers;  // knownExpressions() order
+  cv::Mat head_mask, background;
+  std::string head_mask_path;
+};
+
+bool isFile(const std::string& path) { return g_file_test(path.c_str(), G_FILE_TEST_EXISTS); }
+
+cv::Mat readInputMask(const std::string& path, const std::string& what) {
+  const std::vector<uint8_t> bytes = readModelFile(path, what);
+  cv::Mat mask = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+  if (mask.empty()) throw Error("cannot decode the " + what + "; give a PNG (white where it changes, black elsewhere)", path);
+  return mask;
+}
+
+void checkLayerSize(const cv::Mat& m, cv::Size size, const std::string& what, const std::string& path) {
+  if (m.size() != size) {
+    throw Error(what + " is " + sizeText(m.size()) + " but the viseme images are " + sizeText(size) +
+                    "; every expression image and mask must have the visemes' size",
+                path);
+  }
+}
+
+// The folder's layers, all checked before any flow is computed.
+ExpressionFolder readExpressionFolder(const std::string& dir, cv::Size size) {
+  if (!g_file_test(dir.c_str(), G_FILE_TEST_IS_DIR))
+    throw Error("the expression folder does not exist or is not a directory", dir);
+  ExpressionFolder f;
+  for (const auto& name : knownExpressions()) {
+    ExpressionInput in;
+    in.name = name;
+    in.image_path = dir + "/" + name + ".png";
+    in.mask_path = dir + "/" + name + "-mask.png";
+    const bool has_image = isFile(in.image_path), has_mask = isFile(in.mask_path);
+    if (!has_image && !has_mask) continue;
+    if (!has_mask)
+      throw Error("expression '" + name + "' has its image " + name + ".png but no mask " + name +
+                      "-mask.png; paint the region it changes white on black and save it there",
+                  in.image_path);
+    if (!has_image)
+      throw Error("expression '" + name + "' has its mask " + name + "-mask.png but no image " + name +
+                      ".png; add the image or remove the mask",
+                  in.mask_path);
+    in.image = readInputImage(in.image_path, "expression image of '" + name + "'");
+    checkLayerSize(in.image, size, "expression image of '" + name + "'", in.image_path);
+    in.mask = readInputMask(in.mask_path, "expression mask of '" + name + "'");
+    checkLayerSize(in.mask, size, "expression mask of '" + name + "'", in.mask_path);
+    if (cv::countNonZero(in.mask) == 0)
+      throw Error("expression mask of '" + name + "' is black all over; paint the region the expression changes white",
+                  in.mask_path);
+    f.layers.push_back(std::move(in));
+  }
+  const std::string head = dir + "/head-mask.png", back = dir + "/background.png";
+  if (isFile(head)) {
+    if (!isFile(back))
+      throw Error("head-mask.png needs background.png beside it: the frame without the head (shoot the empty "
+                  "background with the same camera)",
+                  head);
+    f.head_mask = readInputMask(head, "head mask");
+    checkLayerSize(f.head_mask, size, "head mask", head);
+    f.background = readInputImage(back, "background");
+    checkLayerSize(f.background, size, "background", back);
+    f.head_mask_path = head;
+  } else if (isFile(back)) {
+    throw Error("background.png is only used with head-mask.png; add the head mask or remove the background", back);
+  }
+  if (f.layers.empty() && f.head_mask.empty())
+    throw Error("the expression folder holds none of blink.png, brow.png, gaze-left.png, gaze-right.png (each "
+                "with its -mask.png) or head-mask.png",
+                dir);
+  return f;
+}
+
 struct PairJob {
   int from, to;
   const IntermediateFrames* frames = nullptr;  // intermediates, in either direction
@@ -139,6 +221,105 @@ std::string visemeFileName(size_t index, const std::string& viseme) {
   std::snprintf(prefix, sizeof prefix, "%02zu-", index);
   return prefix + slug + ".png";
 }
+
+namespace {
+
+void warn(const BuildSettings& settings, const std::string& text) {
+  if (settings.warning)
+    settings.warning(text);
+  else
+    std::fprintf(stderr, "warning: %s\n", text.c_str());
+}
+
+std::string writePng(const std::string& outdir, const std::string& name, const cv::Mat& image,
+                     const std::string& source) {
+  std::vector<uint8_t> png;
+  if (!cv::imencode(".png", image, png)) throw Error("cannot encode the image as PNG", source);
+  writeModelFile(outdir + "/" + name, png.data(), png.size());
+  return sha256Hex(png);
+}
+
+// Where the visemes move the face: any flow from the rest viseme moving a
+// pixel by more than 0.5 px, grown by 3 px (the compositor's feather).
+cv::Mat mouthRegion(int rest, int n, cv::Size size, int scale, const std::vector<EncodedFlow>& encoded) {
+  cv::Mat region(size, CV_8U, cv::Scalar(0)), flow;
+  for (int j = 0; j < n; ++j) {
+    if (j == rest) continue;
+    const EncodedFlow& e = encoded[flowEntryIndex(rest, j, n)];
+    decodeFlow(e.box, e.fraction_bits, e.bytes.data(), size, scale, flow);
+    for (int y = 0; y < size.height; ++y) {
+      const auto* f = flow.ptr<cv::Vec2f>(y);
+      uint8_t* r = region.ptr<uint8_t>(y);
+      for (int x = 0; x < size.width; ++x)
+        if (f[x][0] * f[x][0] + f[x][1] * f[x][1] > 0.25f) r[x] = 255;
+    }
+  }
+  cv::dilate(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  return region;
+}
+
+void writeExpressions(ExpressionFolder& f, int rest, const std::vector<cv::Mat>& images,
+                      const std::vector<EncodedFlow>& encoded, int n, const BuildSettings& settings,
+                      const std::string& outdir, Manifest& mf) {
+  const cv::Size size = images[0].size();
+  const int scale = settings.codec.scale;
+  ManifestExpressions& me = mf.expressions;
+  me.rest = mf.visemes[size_t(rest)];
+  if (!f.layers.empty()) {
+    // An expression combines with any mouth frame only where the mouth does
+    // not move: the overlap is taken out of the mask, with a warning.
+    const cv::Mat mouth = mouthRegion(rest, n, size, scale, encoded);
+    for (auto& l : f.layers) {
+      cv::Mat overlap;
+      cv::bitwise_and(l.mask, mouth, overlap);
+      const int pixels = cv::countNonZero(overlap);
+      if (pixels > 0) {
+        warn(settings, "expression mask of '" + l.name + "' overlaps the mouth region (where the visemes move the face "
+                       "by more than 0.5 px, grown by 3 px) on " +
+                           std::to_string(pixels) +
+                           " pixels; they are removed from the mask, so the mouth frame keeps them (" + l.mask_path +
+                           ")");
+        l.mask.setTo(0, mouth);
+      }
+    }
+    // Flows rest <-> expression, each single-threaded inside OpenCV like the visemes' (same bytes on any machine).
+    const int m = int(f.layers.size()) + 1;
+    std::vector<EncodedFlow> flows(size_t(m) * (m - 1));
+    const int saved_threads = cv::getNumThreads();
+    cv::setNumThreads(1);
+    auto estimator = FlowEstimator::create(settings.flow_method);
+    cv::Mat flow;
+    for (int k = 1; k < m; ++k) {
+      const cv::Mat& img = f.layers[size_t(k) - 1].image;
+      if (settings.progress) settings.progress(size_t(k - 1), size_t(m - 1), "expression " + f.layers[size_t(k) - 1].name);
+      estimator->compute(images[size_t(rest)], img, flow);
+      flows[flowEntryIndex(0, k, m)] = encodeFlow(flow, settings.codec);
+      estimator->compute(img, images[size_t(rest)], flow);
+      flows[flowEntryIndex(k, 0, m)] = encodeFlow(flow, settings.codec);
+    }
+    cv::setNumThreads(saved_threads);
+    const std::vector<uint8_t> db = serializeFlowDatabase(m, size, scale, flows);
+    me.flow_database = "expressions.mtfdb";
+    writeModelFile(outdir + "/" + me.flow_database, db.data(), db.size());
+    me.flow_database_sha256 = sha256Hex(db);
+    me.flow_database_size = (long long)db.size();
+    for (const auto& l : f.layers) {
+      me.names.push_back(l.name);
+      me.images.push_back("expr-" + l.name + ".png");
+      me.image_sha256.push_back(writePng(outdir, me.images.back(), l.image, l.image_path));
+      me.masks.push_back("expr-" + l.name + "-mask.png");
+      me.mask_sha256.push_back(writePng(outdir, me.masks.back(), l.mask, l.mask_path));
+    }
+  }
+  if (!f.head_mask.empty()) {
+    me.head_mask = "head-mask.png";
+    me.head_mask_sha256 = writePng(outdir, me.head_mask, f.head_mask, f.head_mask_path);
+    me.background = "background.png";
+    me.background_sha256 = writePng(outdir, me.background, f.background, f.head_mask_path);
+  }
+}
+
+}  // namespace
 
 BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::string& phone_map_path,
                         const std::vector<IntermediateFrames>& intermediates, const BuildSettings& settings,
@@ -218,6 +399,18 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
       }
     }
     frames_of[{a, b}] = &f;
+  }
+  ExpressionFolder expression_folder;
+  int rest = -1;
+  if (!settings.expressions_dir.empty()) {
+    for (int v = 0; v < n; ++v)
+      if (ordered[v]->viseme == settings.rest_viseme) rest = v;
+    if (rest < 0)
+      throw Error("the rest viseme '" + settings.rest_viseme +
+                      "' that the expression images share their mouth with is not among the visemes; give it "
+                      "an image or name another with --rest-viseme",
+                  settings.expressions_dir);
+    expression_folder = readExpressionFolder(settings.expressions_dir, size);
   }
   // Fail on an unknown method now, not in a worker.
   const std::string method_parameters = FlowEstimator::create(settings.flow_method)->parameters();
@@ -348,6 +541,11 @@ BuildSummary buildModel(const std::vector<VisemeImage>& inputs, const std::strin
     if (!used_concat[k]) continue;
     mf.concatenated.push_back(ordered[jobs[k].from]->viseme + ">" + ordered[jobs[k].to]->viseme);
     ++summary.concatenated;
+  }
+  if (!settings.expressions_dir.empty()) {
+    writeExpressions(expression_folder, rest, images, encoded, n, settings, outdir, mf);
+    summary.expressions = expression_folder.layers.size();
+    summary.head_mask = !expression_folder.head_mask.empty();
   }
   const std::string text = mf.toText();
   writeModelFile(outdir + "/" + kManifestName, text.data(), text.size());

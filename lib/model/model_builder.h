@@ -5,6 +5,7 @@
 // into one database and writes images, phone map and manifest.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -56,10 +57,20 @@ struct BuildSettings {
   ConcatOrder concat_order = ConcatOrder::kDown;
   int threads = 0;  // 0: one per core. The result does not depend on it.
   ModelProgress progress;
+  // Expression layers (docs/model-format.md, "Expression layers"): a folder
+  // with <name>.png and <name>-mask.png for any of blink, brow, gaze-left and
+  // gaze-right, and optionally head-mask.png with background.png. Empty: none
+  // (a version-1 model, as before).
+  std::string expressions_dir;
+  std::string rest_viseme = "#";  // the viseme the expression images share their mouth with
+  // Problems the builder handles itself (a mask overlapping the mouth region); default: stderr.
+  std::function<void(const std::string&)> warning;
 };
 
 struct BuildSummary {
   size_t flows = 0;
+  size_t expressions = 0;  // expression layers written
+  bool head_mask = false;
   size_t concatenated = 0;
   uint64_t flow_database_bytes = 0;
 };

@@ -8,6 +8,8 @@
 #include <glib/gstdio.h>
 #include <unistd.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -15,6 +17,7 @@
 #include "common/data_dir.h"
 #include "common/error.h"
 #include "flow/flow_estimator.h"
+#include "flow/flow_metrics.h"
 #include "model/loaded_face_model.h"
 #include "model/model_builder.h"
 
@@ -74,6 +77,8 @@ int build(int argc, char** argv) {
   gchar* step_method = nullptr;
   gchar* order = nullptr;
   gchar* probe_method = nullptr;
+  gchar* expressions = nullptr;
+  gchar* rest_viseme = nullptr;
   gint scale = 1, threads = 0, split = 0;
   gdouble concat_min = 0;
   gboolean no_concat = FALSE;
@@ -108,6 +113,12 @@ int build(int argc, char** argv) {
        "WAY"},
       {"no-concatenate", 0, 0, G_OPTION_ARG_NONE, &no_concat,
        "ignore intermediates: direct flow for every pair", nullptr},
+      {"expressions", 'e', 0, G_OPTION_ARG_FILENAME, &expressions,
+       "expression layers: a folder with blink.png, brow.png, gaze-left.png, gaze-right.png (any of them, each "
+       "with <name>-mask.png) and optionally head-mask.png with background.png (docs/model-format.md)",
+       "DIR"},
+      {"rest-viseme", 0, 0, G_OPTION_ARG_STRING, &rest_viseme,
+       "the viseme whose mouth the expression images share (default #, the closed relaxed mouth)", "NAME"},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   Options opts("OUTDIR",
                "Build a face model: viseme images, every flow C_ij, checksums, manifest.\n\n"
@@ -140,20 +151,23 @@ int build(int argc, char** argv) {
         throw Error("--concat-order must be down or up", order);
     }
     s.progress = terminalProgress("build");
+    if (expressions) s.expressions_dir = expressions;
+    if (rest_viseme) s.rest_viseme = rest_viseme;
+    s.warning = [](const std::string& text) { std::fprintf(stderr, "miketalk-model build: warning: %s\n", text.c_str()); };
     const std::string map = phonemap ? std::string(phonemap) : phoneMapPath("radio");
     std::vector<IntermediateFrames> frames;
     if (intermediates != nullptr) frames = readIntermediatesList(intermediates);
     const auto start = std::chrono::steady_clock::now();
     const BuildSummary summary = buildModel(readVisemeList(images), map, frames, s, argv[1]);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("%s: %zu flows (%zu concatenated), flow database %llu bytes, %.1f s\n", argv[1],
-                summary.flows, summary.concatenated, (unsigned long long)summary.flow_database_bytes,
-                seconds);
+    std::printf("%s: %zu flows (%zu concatenated), flow database %llu bytes, %zu expression layers%s, %.1f s\n",
+                argv[1], summary.flows, summary.concatenated, (unsigned long long)summary.flow_database_bytes,
+                summary.expressions, summary.head_mask ? " and a head mask" : "", seconds);
   } catch (const Error& e) {
     return fail(e);
   }
   g_free(images), g_free(phonemap), g_free(intermediates), g_free(method), g_free(step_method),
-      g_free(probe_method), g_free(order);
+      g_free(probe_method), g_free(order), g_free(expressions), g_free(rest_viseme);
   return 0;
 }
 
@@ -196,6 +210,29 @@ int info(int argc, char** argv) {
     for (const auto& f : m.images) files.push_back({f, fileSize(model->filePath(f))});
     files.push_back({m.phone_map, fileSize(model->filePath(m.phone_map))});
     files.push_back({m.flow_database, fileSize(model->filePath(m.flow_database))});
+    const ManifestExpressions& e = m.expressions;
+    for (size_t k = 0; k < e.names.size(); ++k) {
+      files.push_back({e.images[k], fileSize(model->filePath(e.images[k]))});
+      files.push_back({e.masks[k], fileSize(model->filePath(e.masks[k]))});
+    }
+    if (!e.flow_database.empty()) files.push_back({e.flow_database, fileSize(model->filePath(e.flow_database))});
+    if (!e.head_mask.empty()) {
+      files.push_back({e.head_mask, fileSize(model->filePath(e.head_mask))});
+      files.push_back({e.background, fileSize(model->filePath(e.background))});
+    }
+    // Per expression: mask area and the largest motion of its flows.
+    const ExpressionLayers& layers = model->expressions();
+    struct LayerInfo {
+      std::string name;
+      int mask_px;
+      cv::Rect box;
+      double from_rest, to_rest;
+    };
+    std::vector<LayerInfo> layer_info;
+    for (const auto& l : layers.layers)
+      layer_info.push_back({l.name, cv::countNonZero(l.mask), cv::boundingRect(l.mask),
+                            maxDisplacement(l.flow_from_rest), maxDisplacement(l.flow_to_rest)});
+    const int head_px = layers.head_mask.empty() ? 0 : cv::countNonZero(layers.head_mask);
     long long total = 0;
     for (const auto& f : files) total += f.second;
     const size_t n = m.visemes.size();
@@ -211,6 +248,16 @@ int info(int argc, char** argv) {
           "\"concatenated\": %zu, \"largest_displacement\": %.3f},\n",
           n * (n - 1), jsonString(m.flow_encoding).c_str(), m.flow_scale, jsonString(m.flow_method).c_str(),
           m.concatenated.size(), largest);
+      std::printf("  \"expressions\": {\"rest\": %s, \"layers\": [", jsonString(e.rest).c_str());
+      for (size_t k = 0; k < layer_info.size(); ++k) {
+        const auto& l = layer_info[k];
+        std::printf(
+            "%s\n    {\"name\": %s, \"mask_pixels\": %d, \"mask_box\": [%d, %d, %d, %d], "
+            "\"largest_displacement_from_rest\": %.3f, \"largest_displacement_to_rest\": %.3f}",
+            k ? "," : "", jsonString(l.name).c_str(), l.mask_px, l.box.x, l.box.y, l.box.width, l.box.height,
+            l.from_rest, l.to_rest);
+      }
+      std::printf("%s], \"head_mask_pixels\": %d},\n", layer_info.empty() ? "" : "\n  ", head_px);
       std::printf("  \"files\": [");
       for (size_t k = 0; k < files.size(); ++k) {
         std::printf("%s\n    {\"name\": %s, \"bytes\": %lld}", k ? "," : "",
@@ -231,6 +278,19 @@ int info(int argc, char** argv) {
     std::printf("method       %s: %s\n", m.flow_method.c_str(), m.flow_method_parameters.c_str());
     std::printf("concatenated %zu pairs\n", m.concatenated.size());
     std::printf("largest flow %.3f px\n", largest);
+    if (layer_info.empty() && head_px == 0) {
+      std::printf("expressions  none\n");
+    } else {
+      std::printf("expressions  %zu, relative to viseme %s\n", layer_info.size(), e.rest.c_str());
+      for (const auto& l : layer_info)
+        std::printf("  %-12s mask %d px in %dx%d at (%d, %d), largest flow %.3f px from rest, %.3f px back\n",
+                    l.name.c_str(), l.mask_px, l.box.width, l.box.height, l.box.x, l.box.y, l.from_rest,
+                    l.to_rest);
+      if (head_px > 0)
+        std::printf("  %-12s %d px, with a background\n", "head mask", head_px);
+      else
+        std::printf("  %-12s none (head motion warps the whole frame)\n", "head mask");
+    }
     std::printf("files\n");
     for (const auto& f : files) std::printf("  %-16s %10lld bytes\n", f.first.c_str(), f.second);
     std::printf("  %-16s %10lld bytes\n", "total", total);
@@ -255,9 +315,15 @@ int verify(int argc, char** argv) {
     verifyModel(dir, terminalProgress("verify"));
     auto model = LoadedFaceModel::open(dir);
     const size_t n = model->visemes().size();
+    const ExpressionLayers& x = model->expressions();
+    std::string extra;
+    if (!x.layers.empty())
+      extra = ", " + std::to_string(x.layers.size()) + " expression layers with " +
+              std::to_string(x.layers.size() * 2) + " flows";
+    if (!x.head_mask.empty()) extra += ", head mask and background";
     std::printf(
-        "%s: OK (manifest, %zu images, phone map, flow database with %zu flows: every SHA-256 matches)\n",
-        dir.c_str(), n, n * (n - 1));
+        "%s: OK (manifest, %zu images, phone map, flow database with %zu flows%s: every SHA-256 matches)\n",
+        dir.c_str(), n, n * (n - 1), extra.c_str());
   } catch (const Error& e) {
     return fail(e);
   }

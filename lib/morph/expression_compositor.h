@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Renders a FaceState (lib/face/face_state.h) over a mouth frame with a
+// model's expression layers (lib/model/expression_layers.h,
+// docs/morph.md "Expression layers"):
+//
+//  1. gaze: a morph (paper 5.3-5.4, the pair morph of pair_morph.h) from rest
+//     toward gaze-left (gaze < 0) or gaze-right (gaze > 0) at |gaze|;
+//  2. brow, then blink: a morph from the frame so far toward the expression
+//     at its amount;
+//     each morph runs on the bounding box of the layer's mask only and is
+//     blended into the frame through the mask, feathered;
+//  3. head motion: a similarity warp (cv::warpAffine, bilinear, sub-pixel) of
+//     the head region over the model's background, about the head's pivot;
+//     the whole frame when the model has no head mask.
+//
+// A FaceState at rest returns the mouth frame unchanged, byte for byte; a
+// model without expression layers ignores blink, brow and gaze.
+#pragma once
+
+#include <memory>
+
+#include <opencv2/core.hpp>
+
+#include "face/face_state.h"
+#include "model/face_model.h"
+
+namespace miketalk {
+
+class ExpressionCompositor {
+ public:
+  // Keeps the model (its layers are shared, not copied). Throws
+  // miketalk::Error when the layers are inconsistent with the model's size.
+  explicit ExpressionCompositor(std::shared_ptr<const FaceModel> model);
+  ~ExpressionCompositor();
+  ExpressionCompositor(const ExpressionCompositor&) = delete;
+  ExpressionCompositor& operator=(const ExpressionCompositor&) = delete;
+
+  // Whether the model has layers for blink, brow and gaze (each may be absent).
+  bool hasBlink() const;
+  bool hasBrow() const;
+  bool hasGaze() const;
+  bool hasHeadMask() const;
+
+  // The point the head rotates about, in pixels of the model's image: the
+  // head mask's centre column at 80% of its height (about the chin), or the
+  // frame's centre without a head mask.
+  cv::Point2d headPivot() const;
+
+  // out = `mouth` (CV_8UC3 BGR at the model's size, the rendered mouth frame)
+  // with `state` applied. `out` may be `mouth` itself (composited in place);
+  // at rest it is a copy of `mouth` (or untouched when it is `mouth`).
+  // Values are clamped to FaceState's ranges; non-finite values throw
+  // miketalk::Error naming the field. Not thread-safe: it keeps workspaces
+  // (one compositor per rendering thread; they share the model).
+  void compose(const cv::Mat& mouth, const face::FaceState& state, cv::Mat& out);
+
+  // Whether the next compose() may split rows over cv::parallel_for_ (same bytes either way).
+  void setParallel(bool allowed);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace miketalk
