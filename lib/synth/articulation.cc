@@ -21,6 +21,9 @@ Articulation lerp(const Articulation& a, const Articulation& b, float t) {
   r.lower_lip_tuck = mix(a.lower_lip_tuck, b.lower_lip_tuck);
   r.teeth = mix(a.teeth, b.teeth);
   r.tongue = mix(a.tongue, b.tongue);
+  r.blink = mix(a.blink, b.blink);
+  r.brow = mix(a.brow, b.brow);
+  r.gaze = mix(a.gaze, b.gaze);
   return r;
 }
 
@@ -37,6 +40,9 @@ Articulation clamped(const Articulation& a) {
   r.lower_lip_tuck = c01(a.lower_lip_tuck);
   r.teeth = c01(a.teeth);
   r.tongue = c01(a.tongue);
+  r.blink = c01(a.blink);
+  r.brow = c01(a.brow);
+  r.gaze = c11(a.gaze);
   return r;
 }
 

@@ -21,6 +21,9 @@ Coeffs coeffsOf(const Articulation& raw) {
   c.tuck = a.lower_lip_tuck;
   c.teeth = a.teeth;
   c.tongue = a.tongue;
+  c.blink = a.blink;
+  c.brow = a.brow;
+  c.gaze = a.gaze;
   return c;
 }
 
@@ -59,9 +62,60 @@ double mouthRegion(double x, double d) {
 
 }  // namespace
 
+// Eyes at (+-50, 222), 23 units to each corner: the same curves as the
+// texture's eye (face_texture.cc) in eye coordinates t = (|x| - 50) / 23 and
+// ye = y - 222.
+constexpr double kEyeX = 50, kEyeY = 222, kEyeHalf = 23;
+constexpr double kBlinkClose = 0.97;  // of the lid gap at blink 1: the opening keeps 3% (fold-free)
+constexpr double kLidReach = 12;      // skin above the lid line stretched by a blink
+constexpr double kGazeShift = 4.5;    // iris travel at gaze +-1
+constexpr double kBrowRaise = 7;      // brow travel at brow 1
+
+Vec expressionDisplacement(const Coeffs& c, double x, double y) {
+  Vec v;
+  if (!c.expressive()) return v;
+  const double ax = x < 0 ? -x : x;
+  if (ax > 100 || y < 120 || y > 240) return v;
+  const double xe = ax - kEyeX, ye = y - kEyeY;
+  const double t = xe / kEyeHalf;
+  if (c.blink != 0 && t > -1.45 && t < 1.45) {
+    // The upper lid comes down to the lower lid: the opening [yu, yl] closes
+    // toward yl, and the skin up to kLidReach above the lid line stretches
+    // after it. Only y moves, by at most the gap, so the map stays monotone
+    // in y (its y-derivative is at least 1 - kBlinkClose).
+    const double k = 1 - t * t, kk = k > 0 ? k : 0;
+    const double yu = -10.5 * kk * (1 + 0.12 * t) - 0.5, yl = 6.2 * kk;
+    const double gap = yl - yu;
+    double g = 0;
+    if (ye >= yl)
+      g = 0;
+    else if (ye >= yu)
+      g = yl - ye;
+    else
+      g = gap * smoothstep(yu - kLidReach, yu, ye);
+    const double at = t < 0 ? -t : t;
+    v.y += c.blink * kBlinkClose * smoothstep(1.45, 1.0, at) * g;
+  }
+  if (c.gaze != 0) {
+    // The iris and the middle of the eye slide sideways; the sclera toward
+    // the corners is compressed or stretched (a 2D stand-in for a turning eyeball).
+    const double axe = xe < 0 ? -xe : xe;
+    const double wx = smoothstep(kEyeHalf, 10.5, axe);
+    const double wy = smoothstep(-24, -12, ye) * smoothstep(14, 7, ye);
+    v.x += c.gaze * kGazeShift * wx * wy;
+  }
+  if (c.brow != 0) {
+    const double bx = smoothstep(8, 22, ax) * smoothstep(98, 84, ax);
+    const double by = smoothstep(125, 172, y) * smoothstep(212, 196, y);
+    v.y -= c.brow * kBrowRaise * bx * by;
+  }
+  return v;
+}
+
 Vec skinDisplacement(Side side, const Coeffs& c, double x, double y) {
   const double d = lipD(x, y);
   Vec v;
+  if (c.expressive()) v = expressionDisplacement(c, x, y);
   // Shared part: continuous across the lip line, so it never opens the lips.
   const double g = mouthRegion(x, d);
   if (g > 0) {
@@ -114,10 +168,12 @@ Vec lowerTeethOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.85 + c.r
 Vec tongueOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.75 + c.round * 14 - c.tongue * 9}; }
 Vec cavityOffset(const Coeffs& c) { return {0, c.jaw * kJawDrop * 0.5}; }
 
-bool upperFieldMayMove(double x, double y) {
+bool upperFieldMayMove(const Coeffs& c, double x, double y) {
   // The upper field is zero for |x| > 72 and for d < -60; points move < 22 units.
   double ax = x < 0 ? -x : x;
-  return ax < 127 && lipD(x, y) > -82;
+  if (ax < 127 && lipD(x, y) > -82) return true;
+  // The expressions' field is zero outside |x| < 100, 120 < y < 240; points move < 18 units.
+  return c.expressive() && ax < 120 && y > 100 && y < 260;
 }
 
 bool upperSideReachable(double x, double y) {

@@ -40,6 +40,8 @@ inline double lipD(double x, double y) { return y - lipLineY(x); }
 // Articulation as the linear coefficients of the fields (clamped to range).
 struct Coeffs {
   double jaw = 0, spread = 0, round = 0, prot = 0, ulr = 0, llr = 0, tuck = 0, teeth = 0, tongue = 0;
+  double blink = 0, brow = 0, gaze = 0;  // expressions (eyes and brows, upper side only)
+  bool expressive() const { return blink != 0 || brow != 0 || gaze != 0; }
 };
 Coeffs coeffsOf(const Articulation& a);
 
@@ -57,7 +59,12 @@ Vec cavityOffset(const Coeffs& c);
 
 // Where the upper-side field can be non-zero, widened by the largest distance a
 // point can move: outside it, an image point shows the canonical point itself.
-bool upperFieldMayMove(double x, double y);
+// The eyes and brows count only when c has an expression, so a pose without
+// one evaluates exactly as before expressions existed (same bytes).
+bool upperFieldMayMove(const Coeffs& c, double x, double y);
+// The expressions' field (eyelids, irises, brows) alone: zero unless
+// c.expressive(), and zero outside |x| < 100, 120 < y < 240.
+Vec expressionDisplacement(const Coeffs& c, double x, double y);
 // Upper-side points can only be seen at image points for which this holds.
 bool upperSideReachable(double x, double y);
 // Lower-side points can only be seen at image points for which this holds.

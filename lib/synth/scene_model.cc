@@ -59,6 +59,8 @@ SceneModel::SceneModel(cv::Size size) : size_(size), s_(size.height / 480.0), cx
   // moves (|x| < 127, above the lip line by < 82) and lower-side points (|x| < 126
   // plus their motion, below y = 245).
   skin_detail_ = paint(-135, 232, 135, 482, 2, tex::skin);
+  // The eyes and brows, seen away from pixel centres when an expression moves them.
+  skin_eyes_ = paint(-120, 100, 120, 262, 2, tex::skin);
   // The backdrop never moves: it is only looked up at pixel centres.
   backdrop_ = paint(-half_w, -2, half_w, 482, 1, tex::backdrop);
   upper_teeth_ = paint(-48, geo::kLineY - 26, 48, geo::kLineY + 4, 2, tex::upperTeeth);
@@ -71,6 +73,8 @@ const SceneModel::Texture& SceneModel::skinTexture(Vec u) const {
   double px = cx_ + u.x * s_, py = u.y * s_;
   const Texture& d = skin_detail_;
   if (px >= d.x0 && px <= d.x1 && py >= d.y0 && py <= d.y1) return d;
+  const Texture& e = skin_eyes_;
+  if (px >= e.x0 && px <= e.x1 && py >= e.y0 && py <= e.y1) return e;
   return skin_;
 }
 
@@ -174,7 +178,7 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
   // 1. Skin, upper side.
   if (geo::upperSideReachable(p.x, p.y)) {
     Vec uu = p;
-    if (geo::upperFieldMayMove(p.x, p.y)) {
+    if (geo::upperFieldMayMove(c, p.x, p.y)) {
       if (warm.has_upper) {
         uu = {warm.upper.x + step, warm.upper.y};
       } else {
@@ -225,10 +229,12 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
     add(geo::cover(geo::cavityShape(u.x, u.y) * s_), Surface::kCavity, Side::kLower, u, cavity_);
   }
   // 7. Backdrop (static, opaque).
+  front.head = static_cast<float>(done ? 1.0 : 1.0 - transmit);
   add(1.0, Surface::kBackdrop, Side::kUpper, p, backdrop_);
 
   if (merge_pending) front.pure = false;
   if (colour) *colour = {acc_b, acc_g, acc_r};
+  if (front.front == Surface::kBackdrop) front.head = 0;
   if (sample_out) *sample_out = front;
 }
 
@@ -256,6 +262,26 @@ void SceneModel::evaluateImage(const geo::Coeffs& c, cv::Mat* bgr, std::vector<S
   });
 }
 
+namespace {
+
+unsigned char quantise(double v) {
+  v += 0.5;
+  return static_cast<unsigned char>(v <= 0 ? 0 : (v >= 255 ? 255 : static_cast<int>(v)));
+}
+
+}  // namespace
+
+void SceneModel::evaluateBackdrop(cv::Mat& bgr) const {
+  bgr.create(size_.height, size_.width, CV_8UC3);
+  for (int y = 0; y < size_.height; ++y) {
+    auto* out = bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < size_.width; ++x) {
+      tex::Bgr col = sample(backdrop_, toUnits(x, y));
+      out[x] = cv::Vec3b(quantise(col.b), quantise(col.g), quantise(col.r));
+    }
+  }
+}
+
 cv::Point2d SceneModel::imagePosition(Surface s, Side side, const geo::Coeffs& c, Vec u) const {
   Vec d;
   switch (s) {
@@ -281,6 +307,19 @@ cv::Point2d SceneModel::imagePosition(Surface s, Side side, const geo::Coeffs& c
 double SceneModel::minJacobianDeterminant(const geo::Coeffs& c, double step_px) const {
   const double step = step_px / s_, h = 1e-4;
   double worst = 1e9;
+  if (c.expressive()) {
+    // The eyes and brows (upper side only).
+    for (double y = 100; y <= 262; y += step) {
+      for (double x = -120; x <= 120; x += step) {
+        Vec a = geo::skinDisplacement(Side::kUpper, c, x - h, y), b = geo::skinDisplacement(Side::kUpper, c, x + h, y);
+        Vec e = geo::skinDisplacement(Side::kUpper, c, x, y - h), f = geo::skinDisplacement(Side::kUpper, c, x, y + h);
+        double j11 = 1 + (b.x - a.x) / (2 * h), j21 = (b.y - a.y) / (2 * h);
+        double j12 = (f.x - e.x) / (2 * h), j22 = 1 + (f.y - e.y) / (2 * h);
+        double det = j11 * j22 - j12 * j21;
+        if (det < worst) worst = det;
+      }
+    }
+  }
   for (int si = 0; si < 2; ++si) {
     Side side = si == 0 ? Side::kUpper : Side::kLower;
     for (double y = geo::kLineY - 90; y <= geo::kLineY + 110; y += step) {

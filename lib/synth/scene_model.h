@@ -25,6 +25,7 @@ class SceneModel {
     bool pure = true;                    // one surface point fills the point (no edge blending)
     geo::Side side = geo::Side::kUpper;  // which skin field, for kSkin
     geo::Vec u;                          // canonical design coordinates of the front surface point
+    float head = 0;                      // coverage of everything in front of the backdrop (the head)
   };
 
   // Newton warm starts carried along a row (never across rows, so results do not
@@ -41,6 +42,9 @@ class SceneModel {
   // Every pixel of the pose, in parallel by rows: bgr (CV_8UC3) and/or samples
   // (row-major, width*height).
   void evaluateImage(const geo::Coeffs& c, cv::Mat* bgr, std::vector<Sample>* samples) const;
+
+  // The backdrop alone at every pixel (what the head covers), CV_8UC3.
+  void evaluateBackdrop(cv::Mat& bgr) const;
 
   // Image position (pixels) of the canonical point u of surface s in pose c.
   cv::Point2d imagePosition(Surface s, geo::Side side, const geo::Coeffs& c, geo::Vec u) const;
@@ -73,7 +77,7 @@ class SceneModel {
   cv::Size size_;
   double s_;   // pixels per design unit
   double cx_;  // pixel x of the design centre line
-  Texture skin_, skin_detail_, upper_teeth_, lower_teeth_, tongue_, cavity_, backdrop_;
+  Texture skin_, skin_detail_, skin_eyes_, upper_teeth_, lower_teeth_, tongue_, cavity_, backdrop_;
 };
 
 }  // namespace miketalk::synth

@@ -53,6 +53,20 @@ void SyntheticFace::render(const Articulation& pose, cv::Mat& bgr) const {
   scene_->evaluateImage(geo::coeffsOf(pose), &bgr, nullptr);
 }
 
+void SyntheticFace::renderBackground(cv::Mat& bgr) const { scene_->evaluateBackdrop(bgr); }
+
+void SyntheticFace::headMatte(const Articulation& pose, cv::Mat& matte) const {
+  std::vector<SceneModel::Sample> samples;
+  scene_->evaluateImage(geo::coeffsOf(pose), nullptr, &samples);
+  const cv::Size sz = size();
+  matte.create(sz, CV_8U);
+  for (int y = 0; y < sz.height; ++y)
+    for (int x = 0; x < sz.width; ++x) {
+      double v = samples[static_cast<size_t>(y) * sz.width + x].head * 255.0 + 0.5;
+      matte.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(v >= 255 ? 255 : (v <= 0 ? 0 : static_cast<int>(v)));
+    }
+}
+
 void SyntheticFace::surfaces(const Articulation& pose, cv::Mat& ids, cv::Mat* coverage) const {
   std::vector<SceneModel::Sample> samples;
   scene_->evaluateImage(geo::coeffsOf(pose), nullptr, &samples);

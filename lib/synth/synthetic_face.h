@@ -30,6 +30,11 @@ struct Articulation {
   float lower_lip_tuck = 0;   // 0..1 lower lip under the upper teeth (f, v)
   float teeth = 0;            // 0..1 how much teeth show when the lips part
   float tongue = 0;           // 0..1 tongue raised / visible
+  // Expressions (every viseme has them at 0; the model's expression layers
+  // are these at full strength with the mouth at rest):
+  float blink = 0;  // 0 open .. 1 eyes closed (upper lids down to the lower lids)
+  float brow = 0;   // 0 rest .. 1 brows raised by 7 units
+  float gaze = 0;   // -1 irises 4.5 units to the image's left .. 1 to its right
 };
 
 // Component-wise (1 - t) * a + t * b.
@@ -83,6 +88,13 @@ class SyntheticFace {
 
   // CV_8UC3 BGR image of the pose; bgr is (re)allocated only if its size/type differ.
   void render(const Articulation& pose, cv::Mat& bgr) const;
+
+  // The background without the head (neck, shoulders, backdrop: what the
+  // head covers), CV_8UC3, and the head's matte in the pose (CV_8U: 255 where
+  // the head, hair, ears or mouth cover the pixel, its coverage on the edge,
+  // 0 on the background): render(pose) = matte * head + (1 - matte) * background.
+  void renderBackground(cv::Mat& bgr) const;
+  void headMatte(const Articulation& pose, cv::Mat& matte) const;
 
   // True dense correspondence from the image of `from` to the image of `to`:
   // flow(p) = (dx,dy) so that the surface point seen at p in render(from) is seen

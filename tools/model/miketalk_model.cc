@@ -292,8 +292,8 @@ int info(int argc, char** argv) {
         std::printf("  %-12s none (head motion warps the whole frame)\n", "head mask");
     }
     std::printf("files\n");
-    for (const auto& f : files) std::printf("  %-16s %10lld bytes\n", f.first.c_str(), f.second);
-    std::printf("  %-16s %10lld bytes\n", "total", total);
+    for (const auto& f : files) std::printf("  %-24s %10lld bytes\n", f.first.c_str(), f.second);
+    std::printf("  %-24s %10lld bytes\n", "total", total);
   } catch (const Error& e) {
     return fail(e);
   }

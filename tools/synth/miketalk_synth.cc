@@ -17,6 +17,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "common/error.h"
+#include "synth/expression_set.h"
 #include "synth/synthetic_face.h"
 
 namespace {
@@ -39,6 +40,10 @@ const char kUsage[] =
     "                            OUT_LIST, and OUT_LIST ('A\\tB\\tframes/II-JJ/NN.png' lines:\n"
     "                            the list `miketalk-model build --intermediates` reads)\n"
     "  contact-sheet OUT.png     the 16 visemes in a labelled grid\n"
+    "  expressions OUTDIR        the expression layers for miketalk-model build --expressions:\n"
+    "                            blink, brow, gaze-left, gaze-right (NAME.png, the rest face\n"
+    "                            with the expression at full strength, and NAME-mask.png),\n"
+    "                            head-mask.png (the head's matte) and background.png\n"
     "  truth FROM TO OUTDIR      true correspondence FROM -> TO: flow.flo (Middlebury .flo),\n"
     "                            valid.png (255 where the point is visible in both),\n"
     "                            from.png and to.png\n"
@@ -101,6 +106,25 @@ int cmdVisemes(const synth::SyntheticFace& face, const std::string& outdir) {
     throw Error("cannot write the viseme list (" + msg + ")", path);
   }
   std::printf("wrote %zu visemes and visemes.txt to %s\n", names.size(), outdir.c_str());
+  return 0;
+}
+
+int cmdExpressions(const synth::SyntheticFace& face, const std::string& outdir) {
+  makeDir(outdir);
+  const synth::Articulation rest = synth::visemeArticulation("#");
+  cv::Mat img, mask;
+  for (const char* name : {"blink", "brow", "gaze-left", "gaze-right"}) {
+    const synth::Articulation pose = synth::expressionPose(name);
+    face.render(pose, img);
+    writePng(join(outdir, std::string(name) + ".png"), img);
+    synth::changedRegion(face, rest, pose, mask);
+    writePng(join(outdir, std::string(name) + "-mask.png"), mask);
+  }
+  face.headMatte(rest, mask);
+  writePng(join(outdir, "head-mask.png"), mask);
+  face.renderBackground(img);
+  writePng(join(outdir, "background.png"), img);
+  std::printf("wrote 4 expressions with masks, head-mask.png and background.png to %s\n", outdir.c_str());
   return 0;
 }
 
@@ -437,6 +461,11 @@ int run(std::vector<std::string> args) {
     synth::SyntheticFace face(size);
     return cmdContactSheet(face, pos[1]);
   }
+  if (cmd == "expressions") {
+    want(1, "expressions OUTDIR");
+    synth::SyntheticFace face(size);
+    return cmdExpressions(face, pos[1]);
+  }
   if (cmd == "truth") {
     want(3, "truth FROM TO OUTDIR");
     synth::visemeArticulation(pos[1]);
@@ -453,7 +482,7 @@ int run(std::vector<std::string> args) {
     return cmdCheckTruth(size, json);
   }
   throw Error(
-      "unknown command; the commands are visemes, frames, intermediates, contact-sheet, truth, bench and "
+      "unknown command; the commands are visemes, frames, intermediates, contact-sheet, expressions, truth, bench and "
       "check-truth "
       "(see --help)",
       cmd);

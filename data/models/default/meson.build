@@ -15,20 +15,25 @@ default_model_jobs = 2
 if get_option('default_model') and is_variable('miketalk_synth_exe')
 subdir('sources')
 
-default_model_files = ['manifest.ini', 'radio.phonemap', 'flows.mtfdb']
+default_model_files = ['manifest.ini', 'radio.phonemap', 'flows.mtfdb', 'expressions.mtfdb', 'head-mask.png',
+                       'background.png']
+foreach name : ['gaze-left', 'gaze-right', 'brow', 'blink']
+  default_model_files += ['expr-' + name + '.png', 'expr-' + name + '-mask.png']
+endforeach
 foreach name : ['00-p', '01-f', '02-t', '03-w', '04-ch', '05-k', '06-i', '07-e', '08-aa', '09-uh',
                 '10-x40x40', '11-oo', '12-u', '13-w-au', '14-o-ou', '15-x23']
   default_model_files += name + '.png'
 endforeach
 
 default_model = custom_target('default-model',
-  input : [default_model_visemes, default_model_intermediates, radio_phonemap],
+  input : [default_model_visemes, default_model_intermediates, radio_phonemap, default_model_expressions],
   output : default_model_files,
   command : [miketalk_model, 'build',
              '--images', '@INPUT0@',
              '--intermediates', '@INPUT1@',
              '--phonemap', '@INPUT2@',
              '--concat-min-displacement', '10',
+             '--expressions', meson.current_build_dir() / 'sources',
              '--threads', default_model_jobs.to_string(),
              '@OUTDIR@'],
   build_by_default : true,

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 # unit tests of lib/model; with the synthetic subject present they also check
 # the default model built at build time (data/models/default).
-test_model_sources = files('test_model_build.cc', 'test_model_errors.cc', 'test_phone_map_binding.cc')
+test_model_sources = files('test_model_build.cc', 'test_model_errors.cc', 'test_phone_map_binding.cc',
+  'test_expression_model.cc')
 test_model_depends = []
 # -Ddefault_model=false (the sanitizer build): the model is copied in from
 # the normal build (scripts/ci-sanitize), so these tests still run.

@@ -13,3 +13,14 @@ default_model_intermediates = custom_target('default-model-intermediates',
   command : [miketalk_synth_exe, 'intermediates', '@INPUT@', default_model_steps.to_string(), '@OUTPUT@'],
   depends : miketalk_synth_exe,
   build_by_default : true)
+
+# The expression layers (blink, brow, gaze-left, gaze-right with their masks,
+# the head's matte and the background), for `miketalk-model build --expressions`.
+default_model_expression_files = []
+foreach name : ['blink', 'brow', 'gaze-left', 'gaze-right']
+  default_model_expression_files += [name + '.png', name + '-mask.png']
+endforeach
+default_model_expressions = custom_target('default-model-expressions',
+  output : default_model_expression_files + ['head-mask.png', 'background.png'],
+  command : [miketalk_synth_exe, 'expressions', '@OUTDIR@'],
+  build_by_default : true)
