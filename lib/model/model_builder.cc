@@ -88,6 +88,9 @@ struct ExpressionInput {
   std::string name;
   std::string image_path, mask_path;
   cv::Mat image, mask;
+  // <name>-1.png, <name>-2.png, ...: frames from rest toward the expression
+  // (endpoints excluded); with them the flows are concatenated (paper 5.2).
+  std::vector<cv::Mat> between;
 };
 
 struct ExpressionFolder {
@@ -137,6 +140,12 @@ ExpressionFolder readExpressionFolder(const std::string& dir, cv::Size size) {
     checkLayerSize(in.image, size, "expression image of '" + name + "'", in.image_path);
     in.mask = readInputMask(in.mask_path, "expression mask of '" + name + "'");
     checkLayerSize(in.mask, size, "expression mask of '" + name + "'", in.mask_path);
+    for (int k = 1;; ++k) {
+      const std::string p = dir + "/" + name + "-" + std::to_string(k) + ".png";
+      if (!isFile(p)) break;
+      in.between.push_back(readInputImage(p, "in-between frame " + std::to_string(k) + " of '" + name + "'"));
+      checkLayerSize(in.between.back(), size, "in-between frame " + std::to_string(k) + " of '" + name + "'", p);
+    }
     if (cv::countNonZero(in.mask) == 0)
       throw Error("expression mask of '" + name + "' is black all over; paint the region the expression changes white",
                   in.mask_path);
@@ -288,13 +297,28 @@ void writeExpressions(ExpressionFolder& f, int rest, const std::vector<cv::Mat>&
     const int saved_threads = cv::getNumThreads();
     cv::setNumThreads(1);
     auto estimator = FlowEstimator::create(settings.flow_method);
+    auto step_estimator = FlowEstimator::create(settings.step_method);
     cv::Mat flow;
     for (int k = 1; k < m; ++k) {
-      const cv::Mat& img = f.layers[size_t(k) - 1].image;
-      if (settings.progress) settings.progress(size_t(k - 1), size_t(m - 1), "expression " + f.layers[size_t(k) - 1].name);
-      estimator->compute(images[size_t(rest)], img, flow);
+      const ExpressionInput& l = f.layers[size_t(k) - 1];
+      if (settings.progress) settings.progress(size_t(k - 1), size_t(m - 1), "expression " + l.name);
+      if (l.between.empty()) {
+        estimator->compute(images[size_t(rest)], l.image, flow);
+        flows[flowEntryIndex(0, k, m)] = encodeFlow(flow, settings.codec);
+        estimator->compute(l.image, images[size_t(rest)], flow);
+        flows[flowEntryIndex(k, 0, m)] = encodeFlow(flow, settings.codec);
+        continue;
+      }
+      // Concatenated through the in-between frames, like the visemes' pairs
+      // (CONCATENATION-DOWN, first step direct): lids travel far (the whole
+      // opening) for their texture, and the direct flow falls short.
+      std::vector<cv::Mat> seq{images[size_t(rest)]};
+      seq.insert(seq.end(), l.between.begin(), l.between.end());
+      seq.push_back(l.image);
+      mixedFlow(seq, 1, *estimator, *step_estimator, settings.concat_order, flow);
       flows[flowEntryIndex(0, k, m)] = encodeFlow(flow, settings.codec);
-      estimator->compute(img, images[size_t(rest)], flow);
+      std::reverse(seq.begin(), seq.end());
+      mixedFlow(seq, 1, *estimator, *step_estimator, settings.concat_order, flow);
       flows[flowEntryIndex(k, 0, m)] = encodeFlow(flow, settings.codec);
     }
     cv::setNumThreads(saved_threads);

@@ -44,5 +44,7 @@ int multiwayFigure(const Args& args);  // `multiway-figure OUT.png`
 std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const morph::MorphOptions& options,
                           bool json);
 int shutterQuality(const Args& args);  // `shutter`
+int expressions(const Args& args);       // `expressions` (expressions.cc): compositor cost and truth PSNR
+int expressionsStrip(const Args& args);  // `expressions-strip OUT.png`
 
 }  // namespace miketalk::bench

@@ -31,6 +31,9 @@ const char kUsage[] =
     "                                 the multi-way morph, a cross-dissolve and the best 2-way morph against "
     "the truth\n"
     "  multiway-figure OUT.png [--scale N]   truth, multi-way, best 2-way and dissolve of a few blends\n"
+    "  expressions [--json]           ms per frame of the expression compositor beside the mouth morph,\n"
+    "                                 and its PSNR against the synthetic subject's truth (docs/morph.md)\n"
+    "  expressions-strip OUT.png      a blink, a brow raise and a nod, frame by frame\n"
     "options for all:\n"
     "  --flows model|truth            a built model's optical flow (default) or the synthetic subject's true "
     "flow\n"
@@ -55,6 +58,8 @@ int main(int argc, char** argv) {
     if (command == "multiway") return miketalk::bench::multiway(args);
     if (command == "multiway-figure") return miketalk::bench::multiwayFigure(args);
     if (command == "shutter") return miketalk::bench::shutterQuality(args);
+    if (command == "expressions") return miketalk::bench::expressions(args);
+    if (command == "expressions-strip") return miketalk::bench::expressionsStrip(args);
     std::fprintf(stderr, "miketalk-bench: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const miketalk::Error& e) {

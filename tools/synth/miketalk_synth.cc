@@ -109,6 +109,9 @@ int cmdVisemes(const synth::SyntheticFace& face, const std::string& outdir) {
   return 0;
 }
 
+// Steps from rest to each expression: 3 in-between frames.
+constexpr int kExpressionSteps = 4;
+
 int cmdExpressions(const synth::SyntheticFace& face, const std::string& outdir) {
   makeDir(outdir);
   const synth::Articulation rest = synth::visemeArticulation("#");
@@ -119,6 +122,11 @@ int cmdExpressions(const synth::SyntheticFace& face, const std::string& outdir) 
     writePng(join(outdir, std::string(name) + ".png"), img);
     synth::changedRegion(face, rest, pose, mask);
     writePng(join(outdir, std::string(name) + "-mask.png"), mask);
+    // In-between frames from rest toward the expression, for the concatenated flow.
+    for (int k = 1; k < kExpressionSteps; ++k) {
+      face.render(synth::lerp(rest, pose, float(k) / kExpressionSteps), img);
+      writePng(join(outdir, std::string(name) + "-" + std::to_string(k) + ".png"), img);
+    }
   }
   face.headMatte(rest, mask);
   writePng(join(outdir, "head-mask.png"), mask);

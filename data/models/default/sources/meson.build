@@ -18,7 +18,8 @@ default_model_intermediates = custom_target('default-model-intermediates',
 # the head's matte and the background), for `miketalk-model build --expressions`.
 default_model_expression_files = []
 foreach name : ['blink', 'brow', 'gaze-left', 'gaze-right']
-  default_model_expression_files += [name + '.png', name + '-mask.png']
+  default_model_expression_files += [name + '.png', name + '-mask.png', name + '-1.png', name + '-2.png',
+                                     name + '-3.png']
 endforeach
 default_model_expressions = custom_target('default-model-expressions',
   output : default_model_expression_files + ['head-mask.png', 'background.png'],
