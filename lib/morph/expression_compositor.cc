@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
@@ -60,6 +61,20 @@ void blendThroughMask(const cv::Mat& a, const cv::Mat& mask, cv::Mat& b) {
   }
 }
 
+// b = a's colour over b with a's alpha, rounded (a CV_8UC4, b CV_8UC3).
+void blendBgraOver(const cv::Mat& a, cv::Mat& b) {
+  for (int y = 0; y < b.rows; ++y) {
+    const uint8_t* pa = a.ptr<uint8_t>(y);
+    uint8_t* pb = b.ptr<uint8_t>(y);
+    for (int x = 0; x < b.cols; ++x) {
+      const int m = pa[4 * x + 3];
+      if (m == 0) continue;
+      for (int c = 0; c < 3; ++c)
+        pb[3 * x + c] = uint8_t((pa[4 * x + c] * m + pb[3 * x + c] * (255 - m) + 127) / 255);
+    }
+  }
+}
+
 double checkedField(double v, const char* name) {
   if (!std::isfinite(v))
     throw Error(std::string("FaceState ") + name + " is not a finite number; give a value in its range",
@@ -76,6 +91,11 @@ struct ExpressionCompositor::Impl {
     cv::Rect box;
     cv::Mat image, from_rest, to_rest;  // crops (views of the model's layers)
     cv::Mat feather;                    // CV_8U crop: the grown and blurred mask
+    cv::Mat rest;                       // the rest viseme's crop
+    // The pair prepared from rest: used whenever the frame's crop is rest's
+    // (the mouth does not reach the box and no earlier layer changed it), so
+    // most frames skip prepare(). Same bytes as preparing afresh.
+    std::shared_ptr<morph::MorphPair> rest_pair;
   };
 
   std::shared_ptr<const FaceModel> model;
@@ -92,13 +112,26 @@ struct ExpressionCompositor::Impl {
   morph::MorphOptions options;
   morph::MorphPair pair;
   morph::MorphRenderer renderer;
-  cv::Mat before, morphed, warped, warped_mask;
+  cv::Mat before, morphed, warped, warped_mask, scratch;
+  cv::Rect head_box;  // the head mask's bounding box
+
+  static bool same(const cv::Mat& a, const cv::Mat& b) {
+    const size_t row = size_t(a.cols) * a.elemSize();
+    for (int y = 0; y < a.rows; ++y)
+      if (std::memcmp(a.ptr(y), b.ptr(y), row) != 0) return false;
+    return true;
+  }
 
   void apply(const Layer& l, double amount, cv::Mat& frame) {
     if (amount <= 0 || l.box.empty()) return;
-    frame(l.box).copyTo(before);
-    pair.prepare(before, l.image, l.from_rest, l.to_rest, options, parallel);
-    renderer.render(pair, amount, morphed, parallel);
+    const cv::Mat crop = frame(l.box);
+    if (same(crop, l.rest)) {
+      renderer.render(*l.rest_pair, amount, morphed, parallel);
+    } else {
+      crop.copyTo(before);
+      pair.prepare(before, l.image, l.from_rest, l.to_rest, options, parallel);
+      renderer.render(pair, amount, morphed, parallel);
+    }
     cv::Mat roi = frame(l.box);
     blendThroughMask(morphed, l.feather, roi);
   }
@@ -107,14 +140,46 @@ struct ExpressionCompositor::Impl {
     cv::Mat m = cv::getRotationMatrix2D(pivot, s.head_angle_deg, 1.0);
     m.at<double>(0, 2) += s.head_dx_px;
     m.at<double>(1, 2) += s.head_dy_px;
-    cv::warpAffine(frame, warped, m, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     if (head_mask.empty()) {
+      cv::warpAffine(frame, warped, m, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
       warped.copyTo(frame);
       return;
     }
-    cv::warpAffine(head_mask, warped_mask, m, size, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+    // Only the moved head's box is warped, from the head's box (grown by the
+    // largest motion) with the mask as a fourth channel: one warp instead of
+    // two, a quarter of the frame instead of all of it. Outside the moved box
+    // the warped mask is 0 and the frame is the background. (warpAffine's
+    // fixed-point coordinates depend on the boxes' origins: the result may
+    // differ from whole-frame warps of frame and mask by 2 grey levels.)
+    std::vector<cv::Point2f> corners = {cv::Point2f(float(head_box.x), float(head_box.y)),
+                                        cv::Point2f(float(head_box.br().x), float(head_box.y)),
+                                        cv::Point2f(float(head_box.x), float(head_box.br().y)),
+                                        cv::Point2f(float(head_box.br().x), float(head_box.br().y))};
+    cv::transform(corners, corners, m);
+    const cv::Rect whole(cv::Point(0, 0), size);
+    cv::Rect box = cv::boundingRect(corners);
+    box = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & whole;
+    const int reach = int(std::ceil(std::hypot(s.head_dx_px, s.head_dy_px) +
+                                    std::fabs(s.head_angle_deg) * M_PI / 180 *
+                                        std::hypot(double(size.width), double(size.height)))) +
+                      3;
+    const cv::Rect src = cv::Rect(head_box.x - reach, head_box.y - reach, head_box.width + 2 * reach,
+                                  head_box.height + 2 * reach) &
+                         whole;
+    const cv::Mat planes[2] = {frame(src), head_mask(src)};
+    const int from_to[] = {0, 0, 1, 1, 2, 2, 3, 3};
+    scratch.create(src.size(), CV_8UC4);
+    cv::mixChannels(planes, 2, &scratch, 1, from_to, 4);
     background.copyTo(frame);
-    blendThroughMask(warped, warped_mask, frame);
+    if (box.empty()) return;
+    // dst_box = A (src_box + src offset) + t - box offset.
+    cv::Mat shifted = m.clone();
+    shifted.at<double>(0, 2) += m.at<double>(0, 0) * src.x + m.at<double>(0, 1) * src.y - box.x;
+    shifted.at<double>(1, 2) += m.at<double>(1, 0) * src.x + m.at<double>(1, 1) * src.y - box.y;
+    cv::warpAffine(scratch, warped, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                   cv::Scalar::all(0));
+    cv::Mat roi = frame(box);
+    blendBgraOver(warped, roi);
   }
 };
 
@@ -164,6 +229,9 @@ ExpressionCompositor::ExpressionCompositor(std::shared_ptr<const FaceModel> mode
     l.from_rest = src.flow_from_rest(box).clone();
     l.to_rest = src.flow_to_rest(box).clone();
     l.feather = feather(box).clone();
+    l.rest = d.model->image(ex.rest_viseme)(box).clone();
+    l.rest_pair = std::make_shared<morph::MorphPair>();
+    l.rest_pair->prepare(l.rest, l.image, l.from_rest, l.to_rest, d.options);
     d.layers.push_back(l);
   }
   for (const auto& l : d.layers) {
@@ -178,6 +246,7 @@ ExpressionCompositor::ExpressionCompositor(std::shared_ptr<const FaceModel> mode
     d.head_mask = ex.head_mask;
     d.background = ex.background;
     const cv::Rect head = cv::boundingRect(ex.head_mask);
+    d.head_box = head;
     if (!head.empty()) d.pivot = cv::Point2d(head.x + head.width / 2.0, head.y + 0.8 * head.height);
   }
 }

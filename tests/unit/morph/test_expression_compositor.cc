@@ -187,8 +187,7 @@ TEST(ExpressionCompositor, HeadTranslationMovesTheHeadOverTheBackground) {
   EXPECT_GT(behind, 80000);
 }
 
-// A roll about the pivot (the chin): the pivot stays, the crown moves toward
-// the image's left for a counter-clockwise angle.
+// A roll about the pivot (the chin): cv::warpAffine about it, over the background.
 TEST(ExpressionCompositor, HeadRotationIsAboutThePivot) {
   ExpressionCompositor c(model());
   const cv::Point2d pivot = c.headPivot();
@@ -206,7 +205,7 @@ TEST(ExpressionCompositor, HeadRotationIsAboutThePivot) {
   cv::warpAffine(mouth, warped, m, mouth.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   cv::warpAffine(model()->expressions().head_mask, wmask, m, mouth.size(), cv::INTER_LINEAR,
                  cv::BORDER_CONSTANT);
-  int checked = 0;
+  int checked = 0, off_by_one = 0;
   for (int y = 0; y < mouth.rows; y += 3)
     for (int x = 0; x < mouth.cols; x += 3) {
       const int a = wmask.at<uint8_t>(y, x);
@@ -214,11 +213,17 @@ TEST(ExpressionCompositor, HeadRotationIsAboutThePivot) {
         const int want = (warped.at<cv::Vec3b>(y, x)[ch] * a +
                           model()->expressions().background.at<cv::Vec3b>(y, x)[ch] * (255 - a) + 127) /
                          255;
-        ASSERT_EQ(out.at<cv::Vec3b>(y, x)[ch], want) << x << "," << y;
+        // The compositor warps the moved head's box only: warpAffine's
+        // fixed-point coordinates depend on the box's origin, which moves the
+        // colour and the mask by a level each: two levels at most.
+        const int got = out.at<cv::Vec3b>(y, x)[ch];
+        ASSERT_LE(std::abs(got - want), 2) << x << "," << y;
+        off_by_one += got != want;
       }
       ++checked;
     }
   EXPECT_GT(checked, 20000);
+  EXPECT_LT(off_by_one, checked * 3 / 100);
   EXPECT_GT(differing(out, mouth), 10000);
 }
 
