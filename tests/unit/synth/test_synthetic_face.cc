@@ -366,3 +366,71 @@ TEST(SynthFace, DisplacementIsFoldFreeAtTheCornersOfTheParameterBox) {
   }
   EXPECT_GT(worst, 0.1);
 }
+
+// Expressions (blink, brow, gaze): fold-free over their whole box. The lids
+// close to 3% of the opening; with a glance the shear takes the smallest
+// determinant to 0.0138 (blink 1, gaze +-1), still positive.
+TEST(SynthFace, ExpressionsAreFoldFreeAtTheCornersOfTheirBox) {
+  double worst = 1e9;
+  for (float blink : {0.f, 0.5f, 1.f})
+    for (float brow : {0.f, 1.f})
+      for (float gaze : {-1.f, 0.f, 1.f}) {
+        Articulation a = V("#");
+        a.blink = blink;
+        a.brow = brow;
+        a.gaze = gaze;
+        if (blink == 0 && brow == 0 && gaze == 0) continue;
+        worst = std::min(worst, face().minJacobianDeterminant(a, 1.0));
+      }
+  EXPECT_GT(worst, 0.01);
+}
+
+// An expression changes the eyes and brows only: the mouth, jaw and
+// everything below the eyes are the same bytes as without it.
+TEST(SynthFace, ExpressionsLeaveTheMouthAlone) {
+  for (const char* v : {"#", "aa", "u"}) {
+    Articulation a = V(v);
+    const cv::Mat plain = render(a);
+    a.blink = 1;
+    a.brow = 1;
+    a.gaze = -1;
+    const cv::Mat expressive = render(a);
+    const cv::Rect below(0, 250, plain.cols, plain.rows - 250);
+    cv::Mat d;
+    cv::absdiff(plain(below), expressive(below), d);
+    EXPECT_EQ(cv::countNonZero(d.reshape(1)), 0) << v;
+    cv::absdiff(plain, expressive, d);
+    EXPECT_GT(cv::countNonZero(d.reshape(1)), 5000) << v;  // the eyes closed and the brows rose
+  }
+}
+
+// The truth holds for the expressions as for the mouth: the rest image
+// backward-warped by the true flow reproduces each expression.
+TEST(SynthFace, TrueFlowWarpReproducesTheExpressions) {
+  for (int e = 0; e < 4; ++e) {
+    Articulation to = V("#");
+    if (e == 0) to.blink = 1;
+    if (e == 1) to.brow = 1;
+    if (e == 2) to.gaze = -1;
+    if (e == 3) to.gaze = 0.6f, to.blink = 0.5f;
+    cv::Mat a = render(V("#")), b = render(to);
+    cv::Mat fba, vba;
+    face().correspondence(to, V("#"), fba, vba);
+    cv::Mat map(fba.size(), CV_32FC2);
+    for (int y = 0; y < map.rows; ++y)
+      for (int x = 0; x < map.cols; ++x)
+        map.at<cv::Vec2f>(y, x) = fba.at<cv::Vec2f>(y, x) + cv::Vec2f(float(x), float(y));
+    cv::Mat warped;
+    cv::remap(a, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::Mat moving = cv::Mat::zeros(vba.size(), CV_8U);
+    for (int y = 0; y < map.rows; ++y)
+      for (int x = 0; x < map.cols; ++x)
+        if (vba.at<uint8_t>(y, x) && cv::norm(fba.at<cv::Vec2f>(y, x)) > 0.5) moving.at<uint8_t>(y, x) = 255;
+    EXPECT_GT(cv::countNonZero(moving), 500) << e;
+    // Measured: valid 54.3 / 58.9 / 49.3 / 52.0 dB, moving 35.5 / 52.4 /
+    // 31.3 / 33.8 dB (blink, brow, gaze, both): where the lids squeeze the
+    // opening or the sclera is compressed, the remap minifies the texture.
+    EXPECT_GE(maskedPsnr(warped, b, vba), 48.0) << e;
+    EXPECT_GE(maskedPsnr(warped, b, moving), 30.0) << e;
+  }
+}
