@@ -103,7 +103,8 @@ def check_layout(destdir, build_dir, version, package_name, origin):
             if (datadir.encode() + b"\0") not in f.read():
                 raise LayoutError(f"{binary} was not built to read {datadir} (MIKETALK_DATADIR)")
     for rel in ("phonemaps/radio.phonemap", "models/default/manifest.ini",
-                "models/default/flows.mtfdb", "models/default/radio.phonemap"):
+                "models/default/flows.mtfdb", "models/default/radio.phonemap",
+                "models/default/expressions.mtfdb", "models/default/head-mask.png"):
         if not os.path.isfile(root(os.path.join(datadir, rel))):
             raise LayoutError(f"{os.path.join(datadir, rel)} is not installed")
     tool_env = {k: v for k, v in os.environ.items() if k != "MIKETALK_DATA_DIR"}
