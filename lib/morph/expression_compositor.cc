@@ -273,9 +273,13 @@ void ExpressionCompositor::compose(const cv::Mat& mouth, const face::FaceState& 
   s.blink = std::clamp(checkedField(raw.blink, "blink"), 0.0, 1.0);
   s.brow = std::clamp(checkedField(raw.brow, "brow"), 0.0, 1.0);
   s.gaze = std::clamp(checkedField(raw.gaze, "gaze"), -1.0, 1.0);
-  s.head_angle_deg = checkedField(raw.head_angle_deg, "head_angle_deg");
-  s.head_dx_px = checkedField(raw.head_dx_px, "head_dx_px");
-  s.head_dy_px = checkedField(raw.head_dy_px, "head_dy_px");
+  // The head: a turn at most, and no farther than off the frame (the
+  // behaviour model moves it by a few degrees and pixels).
+  s.head_angle_deg = std::clamp(checkedField(raw.head_angle_deg, "head_angle_deg"), -180.0, 180.0);
+  s.head_dx_px =
+      std::clamp(checkedField(raw.head_dx_px, "head_dx_px"), -double(d.size.width), double(d.size.width));
+  s.head_dy_px =
+      std::clamp(checkedField(raw.head_dy_px, "head_dy_px"), -double(d.size.height), double(d.size.height));
   if (out.data != mouth.data || out.size() != mouth.size() || out.type() != mouth.type()) mouth.copyTo(out);
   if (s.atRest()) return;
   if (s.gaze < 0 && d.gaze_left) d.apply(*d.gaze_left, -s.gaze, out);

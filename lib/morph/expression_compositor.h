@@ -49,7 +49,8 @@ class ExpressionCompositor {
   // out = `mouth` (CV_8UC3 BGR at the model's size, the rendered mouth frame)
   // with `state` applied. `out` may be `mouth` itself (composited in place);
   // at rest it is a copy of `mouth` (or untouched when it is `mouth`).
-  // Values are clamped to FaceState's ranges; non-finite values throw
+  // Values are clamped to FaceState's ranges (the head's angle to +-180
+  // degrees, its shift to +-the image's size); non-finite values throw
   // miketalk::Error naming the field. Not thread-safe: it keeps workspaces
   // (one compositor per rendering thread; they share the model).
   void compose(const cv::Mat& mouth, const face::FaceState& state, cv::Mat& out);
