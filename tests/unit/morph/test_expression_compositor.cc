@@ -115,6 +115,19 @@ TEST(ExpressionCompositor, OutOfRangeValuesAreClamped) {
   c.compose(mouth, state(1.7, -0.5, -3), a);
   c.compose(mouth, state(1, 0, -1), b);
   EXPECT_EQ(differing(a, b), 0);
+  // The head: +-180 degrees, +-the image's size.
+  face::FaceState far, edge;
+  far.head_angle_deg = 1e9;
+  far.head_dx_px = -1e12;
+  far.head_dy_px = 5e11;
+  edge.head_angle_deg = 180;
+  edge.head_dx_px = -384;
+  edge.head_dy_px = 480;
+  c.compose(mouth, far, a);
+  c.compose(mouth, edge, b);
+  EXPECT_EQ(differing(a, b), 0);
+  // The head is out of the frame: the background everywhere.
+  EXPECT_EQ(differing(a, model()->expressions().background), 0);
 }
 
 TEST(ExpressionCompositor, NonFiniteValuesAreAnError) {
