@@ -115,7 +115,8 @@ int build(int argc, char** argv) {
        "ignore intermediates: direct flow for every pair", nullptr},
       {"expressions", 'e', 0, G_OPTION_ARG_FILENAME, &expressions,
        "expression layers: a folder with blink.png, brow.png, gaze-left.png, gaze-right.png (any of them, each "
-       "with <name>-mask.png) and optionally head-mask.png with background.png (docs/model-format.md)",
+       "with <name>-mask.png and optionally in-between frames <name>-1.png, <name>-2.png, ...) and optionally "
+       "head-mask.png with background.png (docs/model-format.md)",
        "DIR"},
       {"rest-viseme", 0, 0, G_OPTION_ARG_STRING, &rest_viseme,
        "the viseme whose mouth the expression images share (default #, the closed relaxed mouth)", "NAME"},
