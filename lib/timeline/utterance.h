@@ -23,6 +23,15 @@ struct TimedWord {
   int64_t end_ns = 0;
 };
 
+// A pitch accent (Festival's Intonation relation): the accented syllable's
+// span and the word it belongs to.
+struct TimedAccent {
+  std::string label;     // e.g. "H*", "L+H*" (ToBI), "Accented" (Festival's Simple intonation)
+  int word = 0;          // index into UtteranceTimeline::words
+  int64_t start_ns = 0;  // the syllable, relative to the utterance start
+  int64_t end_ns = 0;
+};
+
 struct UtteranceTimeline {
   uint64_t id = 0;
   std::string voice;      // Festival voice name, e.g. "kal_diphone"
@@ -32,6 +41,8 @@ struct UtteranceTimeline {
   // Phones are contiguous and cover [0, duration_ns()] exactly.
   std::vector<TimedPhone> phones;
   std::vector<TimedWord> words;
+  // Optional (a producer may know none): in order of start.
+  std::vector<TimedAccent> accents;
 
   // samples / sample_rate in ns, rounded down (the same integer scaling the
   // elements use for buffer timestamps).
