@@ -119,6 +119,96 @@ bool getInt64Array(const GstStructure* s, const char* field, std::vector<int64_t
   return true;
 }
 
+bool getIntArray(const GstStructure* s, const char* field, std::vector<int>* out, std::string* error) {
+  const GValue* v = gst_structure_get_value(s, field);
+  if (v == nullptr || !GST_VALUE_HOLDS_ARRAY(v)) {
+    *error = std::string("field '") + field + "' is missing or not a GstValueArray";
+    return false;
+  }
+  guint n = gst_value_array_get_size(v);
+  out->clear();
+  out->reserve(n);
+  for (guint i = 0; i < n; ++i) {
+    const GValue* e = gst_value_array_get_value(v, i);
+    if (!G_VALUE_HOLDS_INT(e)) {
+      *error = std::string("field '") + field + "': element " + std::to_string(i) + " is not a gint";
+      return false;
+    }
+    out->push_back(g_value_get_int(e));
+  }
+  return true;
+}
+
+constexpr const char* kAccentFields[] = {"accent-labels", "accent-words", "accent-starts", "accent-ends"};
+
+void setAccentArrays(GstStructure* s, const std::vector<TimedAccent>& accents) {
+  if (accents.empty()) return;  // optional: absent when there are none
+  GValue labels = G_VALUE_INIT, words = G_VALUE_INIT, starts = G_VALUE_INIT, ends = G_VALUE_INIT;
+  g_value_init(&labels, GST_TYPE_ARRAY);
+  g_value_init(&words, GST_TYPE_ARRAY);
+  g_value_init(&starts, GST_TYPE_ARRAY);
+  g_value_init(&ends, GST_TYPE_ARRAY);
+  for (const TimedAccent& a : accents) {
+    appendString(&labels, a.label);
+    GValue w = G_VALUE_INIT;
+    g_value_init(&w, G_TYPE_INT);
+    g_value_set_int(&w, a.word);
+    gst_value_array_append_and_take_value(&words, &w);
+    appendInt64(&starts, a.start_ns);
+    appendInt64(&ends, a.end_ns);
+  }
+  takeArray(s, kAccentFields[0], &labels);
+  takeArray(s, kAccentFields[1], &words);
+  takeArray(s, kAccentFields[2], &starts);
+  takeArray(s, kAccentFields[3], &ends);
+}
+
+// The optional accent fields of an otherwise valid utterance `u`: all four
+// or none. False with *error naming the field when they are malformed (the
+// caller drops the accents, not the utterance).
+bool parseAccents(const GstStructure* s, const UtteranceTimeline& u, std::vector<TimedAccent>* out,
+                  std::string* error) {
+  out->clear();
+  int present = 0;
+  for (const char* field : kAccentFields) present += gst_structure_has_field(s, field) ? 1 : 0;
+  if (present == 0) return true;
+  std::vector<std::string> labels;
+  std::vector<int> words;
+  std::vector<int64_t> starts, ends;
+  if (!getStringArray(s, kAccentFields[0], &labels, error) || !getIntArray(s, kAccentFields[1], &words, error) ||
+      !getInt64Array(s, kAccentFields[2], &starts, error) || !getInt64Array(s, kAccentFields[3], &ends, error))
+    return false;
+  if (words.size() != labels.size() || starts.size() != labels.size() || ends.size() != labels.size()) {
+    *error = "fields 'accent-labels', 'accent-words', 'accent-starts' and 'accent-ends' have " +
+             std::to_string(labels.size()) + ", " + std::to_string(words.size()) + ", " +
+             std::to_string(starts.size()) + " and " + std::to_string(ends.size()) + " elements";
+    return false;
+  }
+  int64_t previous_start = 0;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    const std::string where = "accent " + std::to_string(i);
+    if (words[i] < 0 || static_cast<size_t>(words[i]) >= u.words.size()) {
+      *error = "field 'accent-words': " + where + " names word " + std::to_string(words[i]) + " of " +
+               std::to_string(u.words.size());
+      return false;
+    }
+    const TimedWord& w = u.words[static_cast<size_t>(words[i])];
+    if (starts[i] < previous_start) {
+      *error = "field 'accent-starts': " + where + " starts before the accent before it";
+      return false;
+    }
+    if (starts[i] < w.start_ns || ends[i] < starts[i] || ends[i] > w.end_ns) {
+      *error = "fields 'accent-starts'/'accent-ends': " + where + " [" + std::to_string(starts[i]) + ", " +
+               std::to_string(ends[i]) + "] ns is not inside its word " + std::to_string(words[i]) + " [" +
+               std::to_string(w.start_ns) + ", " + std::to_string(w.end_ns) + "] ns";
+      return false;
+    }
+    previous_start = starts[i];
+    out->push_back({labels[i], words[i], starts[i], ends[i]});
+  }
+  return true;
+}
+
 // Phones and words travel as three parallel arrays each: labels, starts, ends.
 template <typename Timed>
 void setTimedArrays(GstStructure* s, const std::vector<Timed>& items, std::string Timed::*label,
@@ -148,6 +238,7 @@ GstStructure* utteranceStructureNew(const UtteranceTimeline& u, GstClockTime str
       G_TYPE_STRING, u.phone_set.c_str(), nullptr);
   setTimedArrays(s, u.phones, &TimedPhone::name, "phone-names", "phone-starts", "phone-ends");
   setTimedArrays(s, u.words, &TimedWord::text, "word-texts", "word-starts", "word-ends");
+  setAccentArrays(s, u.accents);
   return s;
 }
 
@@ -162,7 +253,7 @@ bool isUtteranceEvent(GstEvent* event) {
 }
 
 bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstClockTime* stream_start,
-                             std::string* error) {
+                             std::string* error, std::vector<std::string>* warnings) {
   std::string e;
   auto fail = [&](const std::string& why) {
     *error = std::string(kUtteranceEventName) + ": " + why;
@@ -242,18 +333,25 @@ bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstC
     u.words.push_back({texts[i], wstarts[i], wends[i]});
   }
 
+  // Optional: malformed accents cost the accents only.
+  if (!parseAccents(s, u, &u.accents, &e)) {
+    u.accents.clear();
+    if (warnings != nullptr)
+      warnings->push_back(std::string(kUtteranceEventName) + ": " + e + "; the accents are ignored");
+  }
+
   *out = std::move(u);
   if (stream_start != nullptr) *stream_start = start;
   return true;
 }
 
 bool parseUtteranceEvent(GstEvent* event, UtteranceTimeline* out, GstClockTime* stream_start,
-                         std::string* error) {
+                         std::string* error, std::vector<std::string>* warnings) {
   if (!isUtteranceEvent(event)) {
     *error = std::string(kUtteranceEventName) + ": not a sticky custom downstream event of that name";
     return false;
   }
-  return parseUtteranceStructure(gst_event_get_structure(event), out, stream_start, error);
+  return parseUtteranceStructure(gst_event_get_structure(event), out, stream_start, error, warnings);
 }
 
 }  // namespace miketalk

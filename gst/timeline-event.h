@@ -7,6 +7,7 @@
 #include <gst/gst.h>
 
 #include <string>
+#include <vector>
 
 #include "timeline/utterance.h"
 
@@ -27,9 +28,13 @@ bool isUtteranceEvent(GstEvent* event);
 
 // Parses defensively: on any malformed field returns false and says which
 // field and why in *error; never trusts counts or times it has not checked.
+// The optional fields (the accents) cost only themselves: when they are
+// malformed the utterance parses without accents, and a warning naming the
+// field goes to *warnings (when given; a consumer that uses accents should
+// pass it and report it).
 bool parseUtteranceStructure(const GstStructure* s, UtteranceTimeline* out, GstClockTime* stream_start,
-                             std::string* error);
+                             std::string* error, std::vector<std::string>* warnings = nullptr);
 bool parseUtteranceEvent(GstEvent* event, UtteranceTimeline* out, GstClockTime* stream_start,
-                         std::string* error);
+                         std::string* error, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace miketalk

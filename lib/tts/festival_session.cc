@@ -301,6 +301,7 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
 
   std::vector<FestivalSegment> segments;
   std::vector<FestivalWord> words;
+  std::vector<FestivalAccent> accents;
   int sample_rate = 0;
   bool ok = true;
   EST_Utterance* u = festival_ok ? get_c_utt(g_synthesizing) : nullptr;
@@ -341,6 +342,21 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
           word.first_segment = index[first_seg];
           word.last_segment = index[last_seg];
         }
+        // Pitch accents: the syllable's IntEvents in the Intonation relation
+        // (what Festival's own tobi_accent feature reads).
+        for (EST_Item* syl = first_syl; syl != 0; syl = inext(syl)) {
+          EST_Item* in_intonation = as(syl, "Intonation");
+          EST_Item* syl_first = as(daughter1(syl), "Segment");
+          EST_Item* syl_last = as(daughtern(syl), "Segment");
+          if (in_intonation == 0 || !syl_first || !syl_last || !index.count(syl_first) || !index.count(syl_last))
+            continue;
+          for (EST_Item* event = daughter1(in_intonation); event != 0; event = inext(event)) {
+            if (!isPitchAccent(event->name().str())) continue;
+            accents.push_back({event->name().str(), static_cast<int>(words.size()), index[syl_first],
+                               index[syl_last]});
+            break;  // one accent per syllable
+          }
+        }
         words.push_back(word);
       }
     }
@@ -359,7 +375,7 @@ bool FestivalSession::synthesizeUtterance(FestivalChunker& chunker, double rate,
   if (out->samples.empty()) return true;
   try {
     out->timeline =
-        buildUtteranceTimeline(segments, words, sample_rate, static_cast<int64_t>(out->samples.size()));
+        buildUtteranceTimeline(segments, words, sample_rate, static_cast<int64_t>(out->samples.size()), accents);
   } catch (const Error& e) {
     out->samples.clear();
     *error = e.describe();

@@ -79,6 +79,13 @@ void FrameWriter::timeline(const UtteranceTimeline& t) {
     i64(w.start_ns);
     i64(w.end_ns);
   }
+  u32(static_cast<uint32_t>(t.accents.size()));
+  for (const TimedAccent& a : t.accents) {
+    str(a.label);
+    u32(static_cast<uint32_t>(a.word));
+    i64(a.start_ns);
+    i64(a.end_ns);
+  }
 }
 void FrameWriter::samples(const std::vector<int16_t>& s) {
   u32(static_cast<uint32_t>(s.size()));
@@ -139,6 +146,16 @@ UtteranceTimeline FrameReader::timeline() {
     w.start_ns = i64();
     w.end_ns = i64();
     t.words.push_back(std::move(w));
+  }
+  uint32_t accents = u32();
+  if (accents > (data_.size() - pos_) / 24) take(data_.size() + 1);
+  for (uint32_t i = 0; i < accents; ++i) {
+    TimedAccent a;
+    a.label = str();
+    a.word = static_cast<int>(u32());
+    a.start_ns = i64();
+    a.end_ns = i64();
+    t.accents.push_back(std::move(a));
   }
   return t;
 }

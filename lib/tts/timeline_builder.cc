@@ -34,7 +34,7 @@ std::vector<int64_t> segmentEndSamples(const std::vector<FestivalSegment>& segme
 
 UtteranceTimeline buildUtteranceTimeline(const std::vector<FestivalSegment>& segments,
                                          const std::vector<FestivalWord>& words, int sample_rate,
-                                         int64_t samples) {
+                                         int64_t samples, const std::vector<FestivalAccent>& accents) {
   if (sample_rate <= 0)
     throw Error("The utterance's sample rate must be positive; Festival returned a wave without one.",
                 "sample rate " + std::to_string(sample_rate));
@@ -79,7 +79,21 @@ UtteranceTimeline buildUtteranceTimeline(const std::vector<FestivalSegment>& seg
     previous_word_end = tw.end_ns;
     t.words.push_back(std::move(tw));
   }
+  for (const FestivalAccent& a : accents) {
+    if (a.word < 0 || a.word >= static_cast<int>(t.words.size()) || a.first_segment < 0 ||
+        a.last_segment < a.first_segment || a.last_segment >= count)
+      continue;
+    TimedAccent ta{a.label, a.word, t.phones[a.first_segment].start_ns, t.phones[a.last_segment].end_ns};
+    const TimedWord& w = t.words[a.word];
+    if (ta.start_ns < w.start_ns || ta.end_ns > w.end_ns) continue;
+    if (!t.accents.empty() && ta.start_ns < t.accents.back().start_ns) continue;
+    t.accents.push_back(std::move(ta));
+  }
   return t;
+}
+
+bool isPitchAccent(const std::string& name) {
+  return name.find('*') != std::string::npos || name == "Accented";
 }
 
 }  // namespace miketalk

@@ -24,6 +24,16 @@ struct FestivalWord {
   int last_segment = -1;
 };
 
+// A pitch accent on a syllable (Festival's Intonation relation: an IntEvent
+// whose name is a ToBI accent, with a '*', or the Simple method's
+// "Accented"), as the syllable's segment range.
+struct FestivalAccent {
+  std::string label;
+  int word = -1;  // index into the words
+  int first_segment = -1;
+  int last_segment = -1;
+};
+
 // Sample index of each segment's end: rounded to the nearest sample, made
 // non-decreasing, clamped to [0, samples], and the last one forced to
 // `samples` so that the phones cover the audio exactly (Festival's diphone
@@ -40,9 +50,15 @@ int64_t sampleToNs(int64_t index, int sample_rate);
 // spans its segments; a word without segments is an empty span at the end of
 // the word before it (0 for the first). Throws miketalk::Error when
 // sample_rate <= 0, samples < 0, samples > 0 with no segments, or a word's
-// segment range is outside the segments.
+// segment range is outside the segments. Accents take their syllable's span;
+// an accent whose word or segments are outside the utterance's is left out
+// (the accents are optional, the utterance is not).
 UtteranceTimeline buildUtteranceTimeline(const std::vector<FestivalSegment>& segments,
                                          const std::vector<FestivalWord>& words, int sample_rate,
-                                         int64_t samples);
+                                         int64_t samples, const std::vector<FestivalAccent>& accents = {});
+
+// Whether the name of an IntEvent of Festival's Intonation relation is a
+// pitch accent (not a boundary tone such as "L-L%" or a phrase accent "H-").
+bool isPitchAccent(const std::string& intevent_name);
 
 }  // namespace miketalk

@@ -21,7 +21,8 @@ namespace {
 
 bool sameTimeline(const miketalk::UtteranceTimeline& a, const miketalk::UtteranceTimeline& b) {
   if (a.id != b.id || a.voice != b.voice || a.phone_set != b.phone_set || a.sample_rate != b.sample_rate ||
-      a.samples != b.samples || a.phones.size() != b.phones.size() || a.words.size() != b.words.size()) {
+      a.samples != b.samples || a.phones.size() != b.phones.size() || a.words.size() != b.words.size() ||
+      a.accents.size() != b.accents.size()) {
     return false;
   }
   for (size_t k = 0; k < a.phones.size(); ++k) {
@@ -33,6 +34,12 @@ bool sameTimeline(const miketalk::UtteranceTimeline& a, const miketalk::Utteranc
   for (size_t k = 0; k < a.words.size(); ++k) {
     if (a.words[k].text != b.words[k].text || a.words[k].start_ns != b.words[k].start_ns ||
         a.words[k].end_ns != b.words[k].end_ns) {
+      return false;
+    }
+  }
+  for (size_t k = 0; k < a.accents.size(); ++k) {
+    if (a.accents[k].label != b.accents[k].label || a.accents[k].word != b.accents[k].word ||
+        a.accents[k].start_ns != b.accents[k].start_ns || a.accents[k].end_ns != b.accents[k].end_ns) {
       return false;
     }
   }

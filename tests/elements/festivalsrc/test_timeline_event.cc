@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "timeline-event.h"
 
@@ -152,6 +153,117 @@ TEST(TimelineEvent, RejectsMalformedFieldsNamingThem) {
               gst_structure_take_value(s, "word-texts", &array);
             }),
             p + "field 'word-texts': element 0 is not a string");
+}
+
+miketalk::UtteranceTimeline accented() {
+  miketalk::UtteranceTimeline t = sample();
+  t.phones = {{"pau", 0, 100000000},
+              {"hh", 100000000, 250000000},
+              {"ay", 250000000, 300000000},
+              {"y", 300000000, 400000000},
+              {"uw", 400000000, 500000000}};
+  t.words = {{"hi", 100000000, 300000000}, {"you", 300000000, 500000000}};
+  t.accents = {{"H*", 0, 100000000, 300000000}, {"L+H*", 1, 300000000, 500000000}};
+  return t;
+}
+
+// Parses `accented()` damaged by `damage`: the utterance must still parse;
+// returns the warnings, or "(no accents)" / "(accents)".
+std::string accentWarning(const std::function<void(GstStructure*)>& damage) {
+  gst_init(nullptr, nullptr);
+  GstStructure* s = miketalk::utteranceStructureNew(accented(), 0);
+  damage(s);
+  miketalk::UtteranceTimeline out;
+  std::string error;
+  std::vector<std::string> warnings;
+  bool ok = miketalk::parseUtteranceStructure(s, &out, nullptr, &error, &warnings);
+  gst_structure_free(s);
+  if (!ok) return "(rejected: " + error + ")";
+  if (out.phones.size() != 5 || out.words.size() != 2) return "(damaged)";
+  if (warnings.empty()) return out.accents.empty() ? "(no accents)" : "(accents)";
+  if (!out.accents.empty()) return "(warned but kept accents)";
+  std::string all;
+  for (const std::string& w : warnings) all += w;
+  return all;
+}
+
+void setIntArray(GstStructure* s, const char* field, std::initializer_list<gint> values) {
+  GValue array = G_VALUE_INIT;
+  g_value_init(&array, GST_TYPE_ARRAY);
+  for (gint v : values) {
+    GValue e = G_VALUE_INIT;
+    g_value_init(&e, G_TYPE_INT);
+    g_value_set_int(&e, v);
+    gst_value_array_append_and_take_value(&array, &e);
+  }
+  gst_structure_take_value(s, field, &array);
+}
+
+TEST(TimelineEvent, AccentsRoundTripAndAreOptional) {
+  gst_init(nullptr, nullptr);
+  GstStructure* s = miketalk::utteranceStructureNew(accented(), 0);
+  EXPECT_EQ(gst_structure_get_field_type(s, "accent-labels"), GST_TYPE_ARRAY);
+  EXPECT_EQ(gst_structure_get_field_type(s, "accent-words"), GST_TYPE_ARRAY);
+  miketalk::UtteranceTimeline out;
+  std::string error;
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(miketalk::parseUtteranceStructure(s, &out, nullptr, &error, &warnings)) << error;
+  EXPECT_TRUE(warnings.empty());
+  ASSERT_EQ(out.accents.size(), 2u);
+  EXPECT_EQ(out.accents[1].label, "L+H*");
+  EXPECT_EQ(out.accents[1].word, 1);
+  EXPECT_EQ(out.accents[1].start_ns, 300000000);
+  EXPECT_EQ(out.accents[1].end_ns, 500000000);
+  gst_structure_free(s);
+  // No accents: no accent fields at all (the version 1 structure as before).
+  GstStructure* plain = miketalk::utteranceStructureNew(sample(), 0);
+  EXPECT_FALSE(gst_structure_has_field(plain, "accent-labels"));
+  EXPECT_FALSE(gst_structure_has_field(plain, "accent-ends"));
+  gst_structure_free(plain);
+  EXPECT_EQ(accentWarning([](GstStructure*) {}), "(accents)");
+  EXPECT_EQ(accentWarning([](GstStructure* s) {
+              for (const char* f : {"accent-labels", "accent-words", "accent-starts", "accent-ends"})
+                gst_structure_remove_field(s, f);
+            }),
+            "(no accents)");
+}
+
+TEST(TimelineEvent, MalformedAccentsAreIgnoredWithAWarningNamingTheField) {
+  const std::string p = "miketalk/utterance: ";
+  const std::string q = "; the accents are ignored";
+  EXPECT_EQ(accentWarning([](GstStructure* s) { gst_structure_remove_field(s, "accent-words"); }),
+            p + "field 'accent-words' is missing or not a GstValueArray" + q);
+  EXPECT_EQ(accentWarning([](GstStructure* s) {
+              setInt64Array(s, "accent-words", {0, 1});
+            }),
+            p + "field 'accent-words': element 0 is not a gint" + q);
+  EXPECT_EQ(
+      accentWarning([](GstStructure* s) { setInt64Array(s, "accent-starts", {100000000}); }),
+      p +
+          "fields 'accent-labels', 'accent-words', 'accent-starts' and 'accent-ends' have 2, 2, 1 and 2 "
+          "elements" +
+          q);
+  EXPECT_EQ(accentWarning([](GstStructure* s) {
+              setIntArray(s, "accent-words", {0, 2});
+            }),
+            p + "field 'accent-words': accent 1 names word 2 of 2" + q);
+  EXPECT_EQ(
+      accentWarning([](GstStructure* s) {
+        setInt64Array(s, "accent-ends", {350000000, 500000000});
+      }),
+      p +
+          "fields 'accent-starts'/'accent-ends': accent 0 [100000000, 350000000] ns is not inside its word 0 "
+          "[100000000, 300000000] ns" +
+          q);
+  EXPECT_EQ(accentWarning([](GstStructure* s) {
+              setIntArray(s, "accent-words", {1, 0});
+              setInt64Array(s, "accent-starts", {300000000, 100000000});
+              setInt64Array(s, "accent-ends", {500000000, 300000000});
+            }),
+            p + "field 'accent-starts': accent 1 starts before the accent before it" + q);
+  EXPECT_EQ(
+      accentWarning([](GstStructure* s) { gst_structure_set(s, "accent-ends", G_TYPE_INT64, 5, nullptr); }),
+      p + "field 'accent-ends' is missing or not a GstValueArray" + q);
 }
 
 TEST(TimelineEvent, OtherEventsAreNotUtteranceEvents) {

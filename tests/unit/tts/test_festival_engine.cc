@@ -25,6 +25,9 @@ using miketalk::FestivalEngine;
 using miketalk::SynthesisJob;
 using miketalk::SynthesisRequest;
 using miketalk::SynthesizedUtterance;
+using miketalk::TimedAccent;
+using miketalk::TimedWord;
+using miketalk::UtteranceTimeline;
 
 namespace {
 
@@ -197,6 +200,28 @@ TEST(FestivalEngine, HelloWorldHasItsPhonesAndWordsCoveringTheAudioExactly) {
   EXPECT_EQ(u.timeline.words[1].start_ns, u.timeline.phones[5].start_ns);
   EXPECT_EQ(u.timeline.words[1].end_ns, u.timeline.phones[8].end_ns);
   expectExactCoverage(u);
+}
+
+TEST(FestivalEngine, AccentsAreFestivalsIntonationRelation) {
+  // Festival's own tobi_accent feature for kal_diphone on this text accents
+  // the syllables of "I", the first of "really" and "you" (H*); "apples"
+  // carries only a boundary tone.
+  JobRun run = runAll("I really like green apples, and you?");
+  ASSERT_EQ(run.utterances.size(), 1u);
+  const UtteranceTimeline& t = run.utterances[0].timeline;
+  ASSERT_EQ(t.accents.size(), 3u);
+  EXPECT_EQ(t.accents[0].word, 0);
+  EXPECT_EQ(t.accents[1].word, 1);
+  EXPECT_EQ(t.accents[2].word, 6);
+  for (const TimedAccent& a : t.accents) {
+    EXPECT_EQ(a.label, "H*");
+    const TimedWord& w = t.words[static_cast<size_t>(a.word)];
+    EXPECT_GE(a.start_ns, w.start_ns);
+    EXPECT_LE(a.end_ns, w.end_ns);
+    EXPECT_LT(a.start_ns, a.end_ns);
+  }
+  EXPECT_EQ(t.accents[1].start_ns, t.words[1].start_ns);  // "really": its first syllable
+  EXPECT_LT(t.accents[1].end_ns, t.words[1].end_ns);
 }
 
 TEST(FestivalEngine, MatchesFestivalsOwnTextToSpeechSampleForSample) {

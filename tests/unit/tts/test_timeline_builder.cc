@@ -73,3 +73,32 @@ TEST(TimelineBuilder, RejectsWhatCannotBeTimed) {
             "word \"w\" segments 0..1 of 1: A word's segments are outside the utterance's segments.");
   EXPECT_EQ(message({}, {}, 16000, 0), "(no error)");
 }
+
+TEST(TimelineBuilder, AccentsTakeTheirSyllablesSpanAndBadOnesAreLeftOut) {
+  std::vector<FestivalSegment> segs = {{"pau", 0.1}, {"hh", 0.2}, {"ay", 0.3}, {"y", 0.4}, {"uw", 0.5}};
+  std::vector<FestivalWord> words = {{"hi", 1, 2}, {"you", 3, 4}};
+  std::vector<miketalk::FestivalAccent> accents = {{"H*", 0, 1, 2},
+                                                   {"L+H*", 1, 4, 4},
+                                                   {"H*", 2, 1, 1},   // no such word
+                                                   {"H*", 1, 3, 9},   // no such segment
+                                                   {"H*", 1, 1, 2}};  // outside its word
+  miketalk::UtteranceTimeline t = buildUtteranceTimeline(segs, words, 1000, 500, accents);
+  ASSERT_EQ(t.accents.size(), 2u);
+  EXPECT_EQ(t.accents[0].label, "H*");
+  EXPECT_EQ(t.accents[0].word, 0);
+  EXPECT_EQ(t.accents[0].start_ns, 100000000);
+  EXPECT_EQ(t.accents[0].end_ns, 300000000);
+  EXPECT_EQ(t.accents[1].label, "L+H*");
+  EXPECT_EQ(t.accents[1].start_ns, 400000000);
+  EXPECT_EQ(t.accents[1].end_ns, 500000000);
+}
+
+TEST(TimelineBuilder, PitchAccentsAreStarredToBiNamesOrTheSimpleMethodsAccented) {
+  EXPECT_TRUE(miketalk::isPitchAccent("H*"));
+  EXPECT_TRUE(miketalk::isPitchAccent("L+H*"));
+  EXPECT_TRUE(miketalk::isPitchAccent("!H*"));
+  EXPECT_TRUE(miketalk::isPitchAccent("Accented"));
+  EXPECT_FALSE(miketalk::isPitchAccent("L-L%"));
+  EXPECT_FALSE(miketalk::isPitchAccent("H-"));
+  EXPECT_FALSE(miketalk::isPitchAccent("NONE"));
+}
