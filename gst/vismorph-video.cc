@@ -378,12 +378,19 @@ void VisMorphVideoOut::convertChangedBands(GstVideoFrame* in, GstVideoFrame* out
   }
 }
 
+namespace {
+bool sameFace(const face::FaceState& a, const face::FaceState& b) {
+  return a.blink == b.blink && a.brow == b.brow && a.gaze == b.gaze && a.head_angle_deg == b.head_angle_deg &&
+         a.head_dx_px == b.head_dx_px && a.head_dy_px == b.head_dy_px;
+}
+}  // namespace
+
 GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
   if (!have_caps_) return GST_FLOW_NOT_NEGOTIATED;
   if (!gst_pad_is_linked(pad_)) return GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
   double alpha = job.from == job.to ? 0.0 : job.alpha;       // a hold: every alpha shows the same image
   bool repeat = have_last_ && last_ != nullptr && job.exposure.empty() && !last_blurred_ &&
-                job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_;
+                job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_ && sameFace(job.face, last_face_);
   GstBuffer* buffer = nullptr;
   if (repeat) {
     buffer = gst_buffer_copy(last_);  // new metadata, same (read-only) memory: no render, no conversion
@@ -434,6 +441,7 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
     last_from_ = job.from;
     last_to_ = job.to;
     last_alpha_ = alpha;
+    last_face_ = job.face;
     last_blurred_ = !job.exposure.empty();
   }
   GST_BUFFER_PTS(buffer) = job.pts;

@@ -157,6 +157,7 @@ class VisMorphVideoOut {
   bool have_last_ = false;
   int last_from_ = -1, last_to_ = -1;
   double last_alpha_ = -1;
+  face::FaceState last_face_;
   bool last_blurred_ = false;  // the last frame was a mean of sub-frame morphs: never repeated
   guint64 frames_pushed_ = 0;
 

@@ -19,8 +19,11 @@
 #include "callback-guard.h"
 #include "common/data_dir.h"
 #include "common/error.h"
+#include "face/behaviour.h"
+#include "face/speech_cues.h"
 #include "locks.h"
 #include "model/phone_map_binding.h"
+#include "morph/expression_compositor.h"
 #include "morph/morpher.h"
 #include "timeline-event.h"
 #include "timeline/frame_plan.h"
@@ -49,6 +52,9 @@ constexpr miketalk::AlphaSchedule kDefaultSchedule = miketalk::AlphaSchedule::kM
 constexpr guint kDefaultLatencyMs = 30;
 // Output audio buffers: about 64 ms at 16 kHz; any size works downstream.
 constexpr int64_t kAudioChunkSamples = 1024;
+// The living face (docs/living-face.md): all on, the head at full amplitude
+// (at most 2 degrees and 1.5% of the height), seed 0.
+constexpr double kDefaultHeadMotion = 1.0;
 
 enum {
   PROP_0,
@@ -63,6 +69,11 @@ enum {
   PROP_MODEL_WIDTH,
   PROP_MODEL_HEIGHT,
   PROP_VISEMES,
+  PROP_BLINKS,
+  PROP_BROWS,
+  PROP_GAZE,
+  PROP_HEAD_MOTION,
+  PROP_SEED,
 };
 
 GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -115,6 +126,12 @@ struct Settings {
   double shutter = kDefaultShutter;
   guint latency_ms = kDefaultLatencyMs;
   bool qos = true;
+  // What the face does besides the mouth (lib/face/behaviour.h).
+  bool blinks = true;
+  bool brows = true;
+  bool gaze = true;
+  double head_motion = kDefaultHeadMotion;
+  guint seed = 0;
   std::shared_ptr<const miketalk::FaceModel> injected_model;
 };
 
@@ -125,6 +142,8 @@ struct LoadedModel {
   std::shared_ptr<const miketalk::FaceModel> model;
   std::string dir;
   std::unique_ptr<miketalk::Morpher> morpher;
+  // Renders the FaceState over the mouth frame (the video task only).
+  std::unique_ptr<miketalk::ExpressionCompositor> compositor;
   std::vector<int> map_to_model;  // phone map viseme index -> model viseme index
   int silence_viseme = -1;        // phone map index of '#'
 };
@@ -159,6 +178,10 @@ struct State {
   // Upstream is live (its LATENCY answer, asked at the first buffer).
   bool live = false;
   bool live_known = false;
+  // Plans the face's blinks, brows, gaze and head motion over the output
+  // time; made at the stream's first frame (so a flushing seek starts it
+  // again, at the seek's position).
+  std::unique_ptr<miketalk::face::FaceBehaviour> face;
   int64_t audio_offset = 0;  // output samples pushed on `audio`
   bool audio_discont = true;
   GstFlowReturn sticky_flow = GST_FLOW_OK;
@@ -263,6 +286,45 @@ void queueAudio(GstVisMorph* self, const int16_t* data, int64_t count, int64_t r
   }
 }
 
+// What the face shows besides the mouth at output time `pts` (the sink
+// thread, frames in order of time). Which parts show is read from the
+// properties at each call, so they may change while playing.
+miketalk::face::FaceState faceAt(GstVisMorph* self, GstClockTime pts) {
+  VisMorphImpl* p = self->impl;
+  miketalk::face::BehaviourSettings settings;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    settings.blinks = p->settings.blinks;
+    settings.brows = p->settings.brows;
+    settings.gaze = p->settings.gaze;
+    settings.head_motion = p->settings.head_motion;
+    settings.seed = p->settings.seed;
+  }
+  if (!p->state.face) {
+    settings.image_height = p->loaded.model->size().height;
+    p->state.face = std::make_unique<miketalk::face::FaceBehaviour>(settings, static_cast<int64_t>(pts));
+  }
+  p->state.face->show(settings);
+  return p->state.face->stateAt(static_cast<int64_t>(pts));
+}
+
+// Tells the face's planner where an utterance's pauses, end and accents land
+// on the output, before its first frame is planned.
+void addSpeechCues(GstVisMorph* self, const miketalk::UtteranceTimeline& timeline,
+                   const miketalk::FramePlan& plan, int64_t out_start) {
+  VisMorphImpl* p = self->impl;
+  if (!p->state.face) faceAt(self, static_cast<GstClockTime>(out_start));
+  const miketalk::PhoneMap& map = p->loaded.model->phoneMap();
+  const int silence = map.silenceViseme();
+  p->state.face->addSpeech(miketalk::face::speechCues(
+      timeline,
+      [&](const std::string& phone) {
+        const std::vector<int>* targets = map.targets(phone);
+        return targets != nullptr && targets->size() == 1 && (*targets)[0] == silence;
+      },
+      [&](int64_t in_ns) { return miketalk::face::planOutputNs(plan, out_start, in_ns); }));
+}
+
 // Renders one frame (the video task): the transition from -> to of phone map
 // visemes at alpha, through the morpher.
 // With a shutter, the mean of the job's sub-frame morphs.
@@ -279,11 +341,16 @@ bool renderFrame(GstVisMorph* self, const miketalk::FrameJob& job, double alpha,
           },
           job.exposure, out);
     }
+    // The living face over the mouth; at rest nothing is touched, so with
+    // it all off the frame is the mouth's, byte for byte.
+    if (!job.face.atRest()) p->loaded.compositor->compose(out, job.face, out);
     return true;
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
-                      ("transition %d -> %d (phone map visemes), alpha %f, %zu sub-frame morphs", job.from,
-                       job.to, alpha, job.exposure.size()));
+                      ("transition %d -> %d (phone map visemes), alpha %f, %zu sub-frame morphs; face blink %f "
+                       "brow %f gaze %f head %f deg (%f, %f) px",
+                       job.from, job.to, alpha, job.exposure.size(), job.face.blink, job.face.brow, job.face.gaze,
+                       job.face.head_angle_deg, job.face.head_dx_px, job.face.head_dy_px));
     return false;
   }
 }
@@ -359,6 +426,7 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
     GstClockTime pts = gridPts(self, u.next_grid_frame, fps_n, fps_d);
     GstClockTime next = gridPts(self, u.next_grid_frame + 1, fps_n, fps_d);
     frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}});
+    frames.back().face = faceAt(self, pts);
   }
   p->video->queueFrames(std::move(frames));
   return GST_FLOW_OK;
@@ -377,6 +445,7 @@ GstFlowReturn endUntimed(GstVisMorph* self) {
     GstClockTime pts = gridPts(self, u.next_grid_frame, fps_n, fps_d);
     GstClockTime next = gridPts(self, u.next_grid_frame + 1, fps_n, fps_d);
     frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}});
+    frames.back().face = faceAt(self, pts);
   }
   if (!frames.empty()) p->video->queueFrames(std::move(frames));
   p->state.clock.end(miketalk::samplesToNs(u.in_samples, p->state.rate), duration);
@@ -474,6 +543,8 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
   postPlanMessage(self, u.timeline.id, true, out_start, out_duration, u.timeline.samples, plan.output_samples,
                   static_cast<int64_t>(plan.frames.size()), oversampled);
 
+  addSpeechCues(self, u.timeline, plan, out_start);
+
   const int fps_n = plan.fps_n, fps_d = plan.fps_d;
   size_t next_frame = 0;
   // Queues the frames that start before `until_ns` (utterance time).
@@ -489,6 +560,7 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
       GstClockTime next = gridPts(self, n + 1, fps_n, fps_d);
       const miketalk::PlannedFrame& f = plan.frames[next_frame];
       miketalk::FrameJob job{f.from_viseme, f.to_viseme, f.alpha, pts, next - pts, {}};
+      job.face = faceAt(self, pts);
       if (exposure.shutter > 0.0) {
         const std::vector<miketalk::PlannedFrame> samples = miketalk::exposureSamples(plan, k, exposure);
         if (samples.size() > 1) {
@@ -565,7 +637,13 @@ gboolean handleUtteranceEvent(GstVisMorph* self, GstEvent* event) {
   miketalk::UtteranceTimeline timeline;
   GstClockTime stream_start = GST_CLOCK_TIME_NONE;
   std::string error;
-  bool ok = miketalk::parseUtteranceEvent(event, &timeline, &stream_start, &error);
+  std::vector<std::string> warnings;
+  bool ok = miketalk::parseUtteranceEvent(event, &timeline, &stream_start, &error, &warnings);
+  for (const std::string& w : warnings)
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                        ("vismorph: %s. The utterance is shown without brow raises and nods on its accents.",
+                         w.c_str()),
+                        ("event %" GST_PTR_FORMAT, event));
   const miketalk::PhoneMap& map = p->loaded.model->phoneMap();
   if (ok && p->state.rate > 0 && timeline.sample_rate != p->state.rate) {
     ok = false;
@@ -1001,8 +1079,10 @@ bool loadModel(GstVisMorph* self) {
   }
 
   std::unique_ptr<miketalk::Morpher> morpher;
+  std::unique_ptr<miketalk::ExpressionCompositor> compositor;
   try {
     morpher = std::make_unique<miketalk::Morpher>(model);
+    compositor = std::make_unique<miketalk::ExpressionCompositor>(model);
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
                       ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
@@ -1013,6 +1093,7 @@ bool loadModel(GstVisMorph* self) {
   loaded.model = model;
   loaded.dir = dir;
   loaded.morpher = std::move(morpher);
+  loaded.compositor = std::move(compositor);
   loaded.silence_viseme = binding.silence;
   loaded.map_to_model = std::move(binding.to_model);
   {
@@ -1106,6 +1187,21 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
       self->impl->settings.qos = g_value_get_boolean(value);
       self->impl->video->setQosEnabled(self->impl->settings.qos);
       break;
+    case PROP_BLINKS:
+      self->impl->settings.blinks = g_value_get_boolean(value);
+      break;
+    case PROP_BROWS:
+      self->impl->settings.brows = g_value_get_boolean(value);
+      break;
+    case PROP_GAZE:
+      self->impl->settings.gaze = g_value_get_boolean(value);
+      break;
+    case PROP_HEAD_MOTION:
+      self->impl->settings.head_motion = g_value_get_double(value);
+      break;
+    case PROP_SEED:
+      self->impl->settings.seed = g_value_get_uint(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
@@ -1140,6 +1236,21 @@ void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec
       break;
     case PROP_QOS:
       g_value_set_boolean(value, p->settings.qos);
+      break;
+    case PROP_BLINKS:
+      g_value_set_boolean(value, p->settings.blinks);
+      break;
+    case PROP_BROWS:
+      g_value_set_boolean(value, p->settings.brows);
+      break;
+    case PROP_GAZE:
+      g_value_set_boolean(value, p->settings.gaze);
+      break;
+    case PROP_HEAD_MOTION:
+      g_value_set_double(value, p->settings.head_motion);
+      break;
+    case PROP_SEED:
+      g_value_set_uint(value, p->settings.seed);
       break;
     case PROP_LOADED_MODEL:
       g_value_set_string(value, p->loaded.model ? p->loaded.dir.c_str() : nullptr);
@@ -1309,6 +1420,42 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
       gobject_class, PROP_VISEMES,
       g_param_spec_string("visemes", "Visemes", "The face model's visemes, comma-separated, in model order",
                           nullptr, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+  // The living face (docs/living-face.md). All of them off: the frames are
+  // exactly those of a face that only moves its mouth.
+  const auto playing = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
+  g_object_class_install_property(
+      gobject_class, PROP_BLINKS,
+      g_param_spec_boolean("blinks", "Blinks",
+                           "Blink, speaking and silent: every 3.5 s on average at rest, 2.3 s while speaking, "
+                           "never closer than 1.5 s, more often at pauses and sentence ends; each closes in "
+                           "100 ms, holds 40 ms, opens in 150 ms. Needs a model with a blink layer (others "
+                           "ignore it)",
+                           TRUE, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_BROWS,
+      g_param_spec_boolean("brows", "Brows",
+                           "Raise the brows on pitch-accented words (the optional accent fields of the "
+                           "miketalk/utterance event, which festivalsrc sends). Needs a model with a brow layer",
+                           TRUE, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_GAZE,
+      g_param_spec_boolean("gaze", "Gaze",
+                           "Glance to one side and back now and then (about every 5 s, for 0.5-1.6 s), "
+                           "speaking and silent. Needs a model with gaze layers",
+                           TRUE, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_HEAD_MOTION,
+      g_param_spec_double("head-motion", "Head motion",
+                          "Amplitude of the head's slow sway (0.05-0.25 Hz) and of its nods on accented "
+                          "syllables: 1 moves it at most 2 degrees and 1.5% of the image height, 0.5 half "
+                          "that; 0 keeps the head still",
+                          0.0, 1.0, kDefaultHeadMotion, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_SEED,
+      g_param_spec_uint("seed", "Seed",
+                        "Seed of the blinks', glances' and sway's random draws: the same seed and input give "
+                        "the same frames, byte for byte (read when a stream starts or after a flushing seek)",
+                        0, G_MAXUINT, 0, playing));
 
   // `src` before `audio`: gst-launch links the first compatible free pad, so
   // `vismorph ! fakesink` or `vismorph ! queue` takes the video.

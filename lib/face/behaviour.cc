@@ -24,6 +24,14 @@ bool FaceBehaviour::still() const {
   return !settings_.blinks && !settings_.brows && !settings_.gaze && settings_.head_motion <= 0;
 }
 
+void FaceBehaviour::show(const BehaviourSettings& s) {
+  settings_.blinks = s.blinks;
+  settings_.brows = s.brows;
+  settings_.gaze = s.gaze;
+  settings_.head_motion = s.head_motion;
+  head_.setAmplitude(s.head_motion);
+}
+
 void FaceBehaviour::addSpeech(const SpeechCues& cues) {
   blinks_.addSpeech(cues.start_ns, cues.end_ns);
   for (int64_t pause : cues.pauses_ns) blinks_.addCue(pause, CueKind::kPause);
@@ -42,7 +50,8 @@ FaceState FaceBehaviour::stateAt(int64_t t) {
   }
   if (settings_.blinks) state.blink = blinks_.closureAt(t);
   if (settings_.brows) state.brow = brows_.browAt(t);
-  if (settings_.gaze) state.gaze = glances_.gazeAt(t);
+  const double gaze = glances_.gazeAt(t);  // planned even when not shown
+  if (settings_.gaze) state.gaze = gaze;
   if (settings_.head_motion > 0) {
     const HeadPose pose = head_.poseAt(t);
     state.head_angle_deg = pose.angle_deg;

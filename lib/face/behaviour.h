@@ -44,6 +44,12 @@ class FaceBehaviour {
   void addSpeech(const SpeechCues& cues);
   FaceState stateAt(int64_t t_ns);
 
+  // What is shown may change at any time (blinks, brows, gaze,
+  // head_motion); the seed and the image height stay those of the
+  // constructor. Every component is planned whether shown or not, so
+  // showing one again shows it as if it had been on all along.
+  void show(const BehaviourSettings& settings);
+
   // All off: every state is the rest state.
   bool still() const;
   const BehaviourSettings& settings() const { return settings_; }

@@ -34,8 +34,9 @@ HeadMotion::HeadMotion(uint64_t seed, int image_height, double amplitude)
   }
 }
 
+void HeadMotion::setAmplitude(double amplitude) { amplitude_ = std::clamp(amplitude, 0.0, 1.0); }
+
 void HeadMotion::addNod(int64_t syllable_ns, int64_t now_ns) {
-  if (amplitude_ == 0) return;
   int64_t start = syllable_ns - kNodLeadNs;
   if (!nods_.empty() && start < nods_.back().start_ns + kMinNodGapNs) return;
   // Never into frames already shown: the nod starts later (and shorter on
@@ -45,7 +46,7 @@ void HeadMotion::addNod(int64_t syllable_ns, int64_t now_ns) {
     down = std::max<int64_t>(kNodDownNs / 3, start + kNodDownNs - now_ns);
     start = now_ns;
   }
-  nods_.push_back({start, down, 0, kNodUpNs, kNodDepth * height_ * amplitude_});
+  nods_.push_back({start, down, 0, kNodUpNs, kNodDepth * height_});
   if (nods_.size() > kHistory) nods_.pop_front();
 }
 
@@ -58,7 +59,7 @@ HeadPose HeadMotion::poseAt(int64_t t) const {
   double nod = 0;
   // Nods never overlap (kMinNodGapNs is longer than a nod) and end in order.
   for (auto it = nods_.rbegin(); it != nods_.rend() && it->endNs() > t; ++it) nod = std::max(nod, it->at(t));
-  pose.dy_px = amplitude_ * kSwayDy * height_ * dy_.at(s) + nod;
+  pose.dy_px = amplitude_ * (kSwayDy * height_ * dy_.at(s) + nod);
   return pose;
 }
 

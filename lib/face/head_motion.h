@@ -44,14 +44,17 @@ class HeadMotion {
   static constexpr double kMaxAngleDeg = 2.0;
   static constexpr double kMaxShift = 0.015;
 
-  // amplitude 0..1 scales everything (0: the head is still).
+  // amplitude 0..1 scales everything (0: the head is still); it may change
+  // at any time (the pose then changes with it).
   HeadMotion(uint64_t seed, int image_height, double amplitude);
+  void setAmplitude(double amplitude);
 
   // A nod for an accented syllable starting at syllable_ns; never starts
   // before `now_ns` (the frames before it are out already).
   void addNod(int64_t syllable_ns, int64_t now_ns);
 
   HeadPose poseAt(int64_t t_ns) const;
+  // At amplitude 1.
   const std::deque<Pulse>& nods() const { return nods_; }
   static constexpr size_t kHistory = 32;
 

@@ -81,6 +81,9 @@ VisMorphHarness::VisMorphHarness(std::shared_ptr<const FaceModel> model, const s
   element_ = gst_element_factory_make("vismorph", nullptr);
   g_assert_nonnull(element_);
   vismorphUseModel(element_, std::move(model));
+  // The mouth's tests see the mouth alone, pixel for pixel: the living face
+  // is off unless `properties` turn parts of it on (its own tests do).
+  g_object_set(element_, "blinks", FALSE, "brows", FALSE, "gaze", FALSE, "head-motion", 0.0, nullptr);
   for (const auto& [name, value] : properties)
     gst_util_set_object_arg(G_OBJECT(element_), name.c_str(), value.c_str());
   bus_ = gst_bus_new();

@@ -61,6 +61,8 @@ class VisMorphHarness {
  public:
   // `model` is injected (vismorphUseModel); nullptr loads the `model` property.
   // `video_caps`: what the video sink accepts; `with_audio`: a harness on `audio`.
+  // The living face (blinks, brows, gaze, head-motion) is off unless
+  // `properties` set them.
   VisMorphHarness(std::shared_ptr<const FaceModel> model, const std::string& video_caps,
                   bool with_audio = true,
                   const std::vector<std::pair<std::string, std::string>>& properties = {});
