@@ -33,6 +33,10 @@ int64_t shortenLeadingPause(UtteranceTimeline& timeline, std::vector<int16_t>& s
     w.start_ns = std::max<int64_t>(0, w.start_ns - shift);
     w.end_ns = std::max<int64_t>(0, w.end_ns - shift);
   }
+  for (TimedAccent& a : timeline.accents) {
+    a.start_ns = std::max<int64_t>(0, a.start_ns - shift);
+    a.end_ns = std::max<int64_t>(0, a.end_ns - shift);
+  }
   return cut;
 }
 

@@ -5,6 +5,8 @@
 #   A  festivalsrc ! fakesink                          (the speech alone)
 #   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x; defaults: shutter 0)
 #   BS the same with shutter=0.5 (motion blur), side by side with B
+#   BF the same with the living face off (blinks, brows, gaze false, head-motion 0): B / BF is what the
+#      living face costs (docs/living-face.md)
 #   P  the same in the paper's mode (max-displacement=3 schedule=linear shutter=0): its speech length
 #   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
 #   D  videotestsrc (same caps and frame count) ! x264enc ! mp4mux ! filesink
@@ -52,6 +54,11 @@ t0=$(now)
 gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0.5 ! fakesink > "$work/plan-shutter.log"
 t1=$(now)
 tb0=$(calc "$t1 - $t0")
+t0=$(now)
+gst-launch-1.0 -m festivalsrc text="$text" ! vismorph blinks=false brows=false gaze=false head-motion=0 ! fakesink \
+  > "$work/plan-still.log"
+t1=$(now)
+tbf=$(calc "$t1 - $t0")
 gst-launch-1.0 -m festivalsrc text="$text" ! vismorph max-displacement=3 schedule=linear shutter=0 ! fakesink \
   > "$work/plan-paper.log"
 read -r frames dur_ns in_samples out_samples fps_n fps_d < <(planSums "$log")
@@ -67,6 +74,8 @@ speech=$(calc "$dur_ns / 1000000000")
 printf 'output: %.1f s of speech, %d frames at %s/%s fps, %sx%s\n' "$speech" "$frames" "$fps_n" "$fps_d" "$width" "$height"
 printf 'A festivalsrc ! fakesink:                     %6.2f s\n' "$ta"
 printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x; defaults, shutter 0)\n' "$tb" "$(calc "$speech / $tb")"
+printf 'BF the same, living face off:                 %6.2f s  real-time factor %.1fx (B takes %.2fx BF'"'"'s time)\n' \
+  "$tbf" "$(calc "$speech / $tbf")" "$(calc "$tb / $tbf")"
 printf 'BS the same, shutter=0.5:                     %6.2f s  real-time factor %.1fx\n' "$tb0" "$(calc "$speech / $tb0")"
 printf 'speech length out/in: default %.4f, paper mode (max-displacement=3 schedule=linear shutter=0) %.4f (%.1f s)\n' \
   "$(calc "$out_samples / $in_samples")" "$(calc "$paper_out / $paper_in")" "$(calc "$paper_ns / 1000000000")"

@@ -16,6 +16,9 @@
 #include <glib/gstdio.h>
 #include <gst/gst.h>
 
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -311,6 +314,31 @@ int main(int argc, char** argv) {
   size_t frames = frame_size > 0 ? pixels.size() / frame_size : 0;
   check(frames == vpts.size(), "decoded " + std::to_string(frames) + " frames");
   if (frames < 10) return 1;
+  // The living face moves the whole head (vismorph's head-motion: sway and
+  // nods, docs/living-face.md): each frame is first brought back onto the
+  // first by the rigid motion that best aligns them (OpenCV's ECC, the
+  // rotation and translation a viewer's eye follows), so that what is
+  // measured below is the mouth's own motion, not the head's.
+  {
+    cv::Mat first(v->height, v->width, CV_8UC1, pixels.data()), first_f;
+    first.convertTo(first_f, CV_32F);
+    for (size_t f = 1; f < frames; ++f) {
+      cv::Mat frame(v->height, v->width, CV_8UC1, pixels.data() + f * frame_size), frame_f;
+      frame.convertTo(frame_f, CV_32F);
+      cv::Mat warp = cv::Mat::eye(2, 3, CV_32F);
+      try {
+        cv::findTransformECC(first_f, frame_f, warp, cv::MOTION_EUCLIDEAN,
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-5), cv::noArray(),
+                             5);
+      } catch (const cv::Exception&) {
+        continue;  // no alignment found: the frame is measured as it is
+      }
+      cv::Mat aligned;
+      cv::warpAffine(frame, aligned, warp, frame.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                     cv::BORDER_REPLICATE);
+      aligned.copyTo(frame);
+    }
+  }
   // The mouth: the pixels that change most over the video. Its motion per
   // frame: how far it is from the first frame (the silence viseme at rest).
   std::vector<double> mean(frame_size, 0), var(frame_size, 0);

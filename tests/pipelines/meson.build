@@ -6,7 +6,7 @@ gst_launch = find_program('gst-launch-1.0')
 ffprobe = find_program('ffprobe')
 ffmpeg = find_program('ffmpeg')
 
-check_pipeline = executable('check_pipeline', 'check_pipeline.cc', dependencies : [gst_dep])
+check_pipeline = executable('check_pipeline', 'check_pipeline.cc', dependencies : [gst_dep, opencv_dep])
 
 pipeline_depends = [gstmiketalk]
 if is_variable('default_model')

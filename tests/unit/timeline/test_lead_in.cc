@@ -46,6 +46,15 @@ TEST(LeadIn, ShortensThePauseAndMovesEveryBoundaryByTheSameTime) {
   EXPECT_EQ(t.words[0].end_ns, t.duration_ns());
 }
 
+TEST(LeadIn, MovesTheAccentsWithTheirWords) {
+  std::vector<int16_t> samples;
+  UtteranceTimeline t = hello(samples);
+  t.accents = {{"H*", 0, t.words[0].start_ns, t.words[0].end_ns}};
+  ASSERT_EQ(shortenLeadingPause(t, samples, "pau", 320), 3200);
+  EXPECT_EQ(t.accents[0].start_ns, t.words[0].start_ns);
+  EXPECT_EQ(t.accents[0].end_ns, t.words[0].end_ns);
+}
+
 TEST(LeadIn, LeavesShortPausesAndOtherPhonesAlone) {
   std::vector<int16_t> samples;
   UtteranceTimeline t = hello(samples);

@@ -1,0 +1,195 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// miketalk-face-stats: the living face's behaviour measured from the planner
+// vismorph uses (lib/face/behaviour.h), sampled at vismorph's frame times
+// (30 fps): over N seconds of silence (a live stream with nothing to say),
+// and over a text Festival speaks (utterances back to back, as festivalsrc
+// sends them; vismorph's default pace keeps the output time the input's).
+//   miketalk-face-stats [--silence SECONDS] [--text TEXT] [--seed N] [--height PX] [--voice NAME]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "face/behaviour.h"
+#include "tts/festival_engine.h"
+
+namespace {
+
+using miketalk::face::BlinkPlanner;
+using miketalk::face::FaceBehaviour;
+using miketalk::face::FaceState;
+
+constexpr int64_t kFrameNum = 1000000000;  // frame n at n * 1e9 / 30 ns
+constexpr int kFps = 30;
+
+int64_t frameNs(int64_t n) { return n * kFrameNum / kFps; }
+
+struct Stats {
+  int64_t frames = 0;
+  std::vector<int64_t> blink_starts;
+  std::vector<int> blink_frames;   // frames with the eyes partly closed, per blink
+  std::vector<int> closed_frames;  // frames with closure >= 0.9, per blink
+  int glances = 0;
+  int brow_onsets = 0;
+  double max_angle = 0, max_dx = 0, max_dy = 0;
+};
+
+// Samples `face` at frames [from, to) into `stats`.
+void sample(FaceBehaviour& face, int64_t from, int64_t to, Stats* stats) {
+  static FaceState prev;
+  static bool brow_rising = false;
+  for (int64_t n = from; n < to; ++n) {
+    const uint64_t before = face.blinks().count();
+    const FaceState s = face.stateAt(frameNs(n));
+    if (face.blinks().count() > before) {
+      for (uint64_t k = before; k < face.blinks().count(); ++k) {
+        const auto& starts = face.blinks().starts();
+        stats->blink_starts.push_back(starts[starts.size() - (face.blinks().count() - k)]);
+      }
+      stats->blink_frames.push_back(0);
+      stats->closed_frames.push_back(0);
+    }
+    if (s.blink > 0 && !stats->blink_frames.empty()) ++stats->blink_frames.back();
+    if (s.blink >= 0.9 && !stats->closed_frames.empty()) ++stats->closed_frames.back();
+    if (s.gaze != 0 && prev.gaze == 0) ++stats->glances;
+    if (s.brow > prev.brow && !brow_rising) {
+      ++stats->brow_onsets;
+      brow_rising = true;
+    }
+    if (s.brow < prev.brow || s.brow == 0) brow_rising = false;
+    stats->max_angle = std::max(stats->max_angle, std::abs(s.head_angle_deg));
+    stats->max_dx = std::max(stats->max_dx, std::abs(s.head_dx_px));
+    stats->max_dy = std::max(stats->max_dy, std::abs(s.head_dy_px));
+    prev = s;
+    ++stats->frames;
+  }
+}
+
+void report(const char* what, const Stats& st, int height) {
+  const double seconds = static_cast<double>(st.frames) / kFps;
+  std::printf("%s: %.1f s, %lld frames at %d fps\n", what, seconds, static_cast<long long>(st.frames), kFps);
+  const size_t n = st.blink_starts.size();
+  std::printf("  blinks: %zu (%.1f a minute)", n, 60.0 * static_cast<double>(n) / seconds);
+  if (n >= 2) {
+    double lo = 1e18, hi = 0;
+    for (size_t i = 1; i < n; ++i) {
+      const double d = static_cast<double>(st.blink_starts[i] - st.blink_starts[i - 1]) / 1e9;
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    std::printf(", intervals min %.2f s, mean %.2f s, max %.2f s", lo,
+                static_cast<double>(st.blink_starts.back() - st.blink_starts.front()) / 1e9 /
+                    static_cast<double>(n - 1),
+                hi);
+  }
+  std::printf("\n");
+  if (!st.blink_frames.empty()) {
+    const auto [lo, hi] = std::minmax_element(st.blink_frames.begin(), st.blink_frames.end());
+    const auto [clo, chi] = std::minmax_element(st.closed_frames.begin(), st.closed_frames.end());
+    std::printf("  blink length: %d..%d frames with the lids moving or shut (planned %.0f ms = %.1f frames), "
+                "%d..%d of them >= 90%% shut\n",
+                *lo, *hi, BlinkPlanner::kDurationNs / 1e6, BlinkPlanner::kDurationNs / 1e9 * kFps, *clo, *chi);
+  }
+  std::printf("  glances: %d (one every %.1f s)\n", st.glances, st.glances > 0 ? seconds / st.glances : 0.0);
+  std::printf("  head: largest rotation %.2f deg, translation x %.2f px (%.2f%% of %d), y %.2f px (%.2f%%)\n",
+              st.max_angle, st.max_dx, 100 * st.max_dx / height, height, st.max_dy, 100 * st.max_dy / height);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double silence_s = 120;
+  std::string text;
+  unsigned seed = 0;
+  int height = 0;
+  std::string voice;
+  for (int i = 1; i < argc; ++i) {
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", argv[i]);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (std::strcmp(argv[i], "--silence") == 0) silence_s = std::atof(value());
+    else if (std::strcmp(argv[i], "--text") == 0) text = value();
+    else if (std::strcmp(argv[i], "--seed") == 0) seed = static_cast<unsigned>(std::strtoul(value(), nullptr, 10));
+    else if (std::strcmp(argv[i], "--height") == 0) height = std::atoi(value());
+    else if (std::strcmp(argv[i], "--voice") == 0) voice = value();
+    else {
+      std::fprintf(stderr,
+                   "usage: miketalk-face-stats [--silence SECONDS] [--text TEXT] [--seed N] --height PX "
+                   "[--voice NAME]\n");
+      return 2;
+    }
+  }
+  if (height <= 0) {
+    std::fprintf(stderr, "--height PX: the face model's image height (gst-inspect-1.0 vismorph: model-height)\n");
+    return 2;
+  }
+  miketalk::face::BehaviourSettings settings;
+  settings.seed = seed;
+  settings.image_height = height;
+
+  if (silence_s > 0) {
+    FaceBehaviour face(settings, 0);
+    Stats st;
+    sample(face, 0, static_cast<int64_t>(silence_s * kFps), &st);
+    report("silence", st, height);
+  }
+  if (text.empty()) return 0;
+
+  try {
+    miketalk::FestivalEngine& engine = miketalk::FestivalEngine::instance();
+    miketalk::SynthesisRequest request;
+    request.text = text;
+    request.voice = voice.empty() ? engine.defaultVoice() : voice;
+    auto job = engine.submit(request);
+    FaceBehaviour face(settings, 0);
+    Stats st;
+    int64_t at = 0, frame = 0, words = 0, accented_words = 0, accents = 0, utterances = 0;
+    std::vector<int64_t> cue_times;
+    miketalk::SynthesizedUtterance u;
+    while (job->next(&u) == miketalk::SynthesisJob::Next::kUtterance) {
+      const miketalk::UtteranceTimeline& t = u.timeline;
+      const miketalk::face::SpeechCues cues = miketalk::face::speechCues(
+          t, [](const std::string& p) { return p == "pau" || p == "h#" || p == "sil"; },
+          [&](int64_t in_ns) { return at + in_ns; });
+      face.addSpeech(cues);
+      for (int64_t p : cues.pauses_ns) cue_times.push_back(p);
+      cue_times.push_back(cues.sentence_end_ns);
+      ++utterances;
+      words += static_cast<int64_t>(t.words.size());
+      accents += static_cast<int64_t>(t.accents.size());
+      accented_words += static_cast<int64_t>(cues.accents.size());
+      at += t.duration_ns();
+      int64_t end_frame = frame;
+      while (frameNs(end_frame) < at) ++end_frame;
+      sample(face, frame, end_frame, &st);
+      frame = end_frame;
+    }
+    if (!job->error().empty()) throw miketalk::Error(job->error(), "synthesis");
+    std::printf("text: %lld utterances, %lld words, %lld accented (%lld accents), voice %s\n",
+                static_cast<long long>(utterances), static_cast<long long>(words),
+                static_cast<long long>(accented_words), static_cast<long long>(accents), request.voice.c_str());
+    report("speech", st, height);
+    int at_cue = 0;
+    for (int64_t b : st.blink_starts)
+      for (int64_t c : cue_times)
+        if (b == c + BlinkPlanner::kCueDelayNs) ++at_cue;
+    std::printf("  blinks at a pause or sentence end: %d of %zu (%zu cues)\n", at_cue, st.blink_starts.size(),
+                cue_times.size());
+    std::printf("  brow raises: %d, %.2f per accented word\n", st.brow_onsets,
+                accented_words > 0 ? static_cast<double>(st.brow_onsets) / static_cast<double>(accented_words)
+                                   : 0.0);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "miketalk-face-stats: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
