@@ -48,12 +48,13 @@ void BlinkPlanner::drawNext() {
 void BlinkPlanner::advanceTo(int64_t t) {
   if (t <= now_) return;
   for (;;) {
-    // The next blink: the one drawn, or an earlier cue that takes it.
+    // The next blink: the one drawn, or the first cue before it, or up to
+    // kCueReachNs after it, that takes it.
     int64_t next = planned_;
     for (const Cue& cue : cues_) {
       const int64_t b = cue.t_ns + kCueDelayNs;
       if (b <= now_ || b < last_start_ + kMinIntervalNs) continue;
-      if (b >= next) break;
+      if (b >= planned_ + kCueReachNs) break;
       if (takes(cue)) {
         next = b;
         break;

@@ -7,7 +7,8 @@
 // (Cummins, "Gaze and blinking in dyadic conversation", Speech Communication
 // 54, 2012; Nakano et al., Proc. R. Soc. B 276, 2009): a pause or a sentence
 // end that comes when a blink is allowed takes the next blink with
-// probability kPauseTakes / kSentenceEndTakes, decided by a coin that is a
+// probability kPauseTakes / kSentenceEndTakes (and a blink drawn to come up
+// to kCueReachNs before a cue waits for it, on the same coin), decided by a coin that is a
 // hash of the seed and the cue's time, so the result does not depend on
 // when the cue became known. Each blink closes in 100 ms, holds closed 40 ms
 // and opens in 150 ms (the lid closes faster than it opens: Caffier et al.,
@@ -44,6 +45,7 @@ class BlinkPlanner {
   // A blink taken by a cue starts this long after it (the eyes close as the
   // voice stops, not before).
   static constexpr int64_t kCueDelayNs = 60000000;
+  static constexpr int64_t kCueReachNs = 1000000000;
 
   // The first blink comes between 0.5 s and one rest mean after `origin_ns`.
   BlinkPlanner(uint64_t seed, int64_t origin_ns);

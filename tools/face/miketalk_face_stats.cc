@@ -70,7 +70,12 @@ void sample(FaceBehaviour& face, int64_t from, int64_t to, Stats* stats) {
   }
 }
 
-void report(const char* what, const Stats& st, int height) {
+void report(const char* what, Stats st, int height) {
+  // A blink still under way when the sampling ended is not counted in the lengths.
+  if (!st.blink_starts.empty() && st.blink_starts.back() + BlinkPlanner::kDurationNs > frameNs(st.frames)) {
+    st.blink_frames.pop_back();
+    st.closed_frames.pop_back();
+  }
   const double seconds = static_cast<double>(st.frames) / kFps;
   std::printf("%s: %.1f s, %lld frames at %d fps\n", what, seconds, static_cast<long long>(st.frames), kFps);
   const size_t n = st.blink_starts.size();
@@ -91,9 +96,10 @@ void report(const char* what, const Stats& st, int height) {
   if (!st.blink_frames.empty()) {
     const auto [lo, hi] = std::minmax_element(st.blink_frames.begin(), st.blink_frames.end());
     const auto [clo, chi] = std::minmax_element(st.closed_frames.begin(), st.closed_frames.end());
-    std::printf("  blink length: %d..%d frames with the lids moving or shut (planned %.0f ms = %.1f frames), "
-                "%d..%d of them >= 90%% shut\n",
-                *lo, *hi, BlinkPlanner::kDurationNs / 1e6, BlinkPlanner::kDurationNs / 1e9 * kFps, *clo, *chi);
+    std::printf(
+        "  blink length: %d..%d frames with the lids moving or shut (planned %.0f ms = %.1f frames), "
+        "%d..%d of them >= 90%% shut\n",
+        *lo, *hi, BlinkPlanner::kDurationNs / 1e6, BlinkPlanner::kDurationNs / 1e9 * kFps, *clo, *chi);
   }
   std::printf("  glances: %d (one every %.1f s)\n", st.glances, st.glances > 0 ? seconds / st.glances : 0.0);
   std::printf("  head: largest rotation %.2f deg, translation x %.2f px (%.2f%% of %d), y %.2f px (%.2f%%)\n",
@@ -116,11 +122,16 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (std::strcmp(argv[i], "--silence") == 0) silence_s = std::atof(value());
-    else if (std::strcmp(argv[i], "--text") == 0) text = value();
-    else if (std::strcmp(argv[i], "--seed") == 0) seed = static_cast<unsigned>(std::strtoul(value(), nullptr, 10));
-    else if (std::strcmp(argv[i], "--height") == 0) height = std::atoi(value());
-    else if (std::strcmp(argv[i], "--voice") == 0) voice = value();
+    if (std::strcmp(argv[i], "--silence") == 0)
+      silence_s = std::atof(value());
+    else if (std::strcmp(argv[i], "--text") == 0)
+      text = value();
+    else if (std::strcmp(argv[i], "--seed") == 0)
+      seed = static_cast<unsigned>(std::strtoul(value(), nullptr, 10));
+    else if (std::strcmp(argv[i], "--height") == 0)
+      height = std::atoi(value());
+    else if (std::strcmp(argv[i], "--voice") == 0)
+      voice = value();
     else {
       std::fprintf(stderr,
                    "usage: miketalk-face-stats [--silence SECONDS] [--text TEXT] [--seed N] --height PX "
@@ -129,7 +140,8 @@ int main(int argc, char** argv) {
     }
   }
   if (height <= 0) {
-    std::fprintf(stderr, "--height PX: the face model's image height (gst-inspect-1.0 vismorph: model-height)\n");
+    std::fprintf(stderr,
+                 "--height PX: the face model's image height (gst-inspect-1.0 vismorph: model-height)\n");
     return 2;
   }
   miketalk::face::BehaviourSettings settings;
@@ -176,7 +188,8 @@ int main(int argc, char** argv) {
     if (!job->error().empty()) throw miketalk::Error(job->error(), "synthesis");
     std::printf("text: %lld utterances, %lld words, %lld accented (%lld accents), voice %s\n",
                 static_cast<long long>(utterances), static_cast<long long>(words),
-                static_cast<long long>(accented_words), static_cast<long long>(accents), request.voice.c_str());
+                static_cast<long long>(accented_words), static_cast<long long>(accents),
+                request.voice.c_str());
     report("speech", st, height);
     int at_cue = 0;
     for (int64_t b : st.blink_starts)
@@ -184,9 +197,9 @@ int main(int argc, char** argv) {
         if (b == c + BlinkPlanner::kCueDelayNs) ++at_cue;
     std::printf("  blinks at a pause or sentence end: %d of %zu (%zu cues)\n", at_cue, st.blink_starts.size(),
                 cue_times.size());
-    std::printf("  brow raises: %d, %.2f per accented word\n", st.brow_onsets,
-                accented_words > 0 ? static_cast<double>(st.brow_onsets) / static_cast<double>(accented_words)
-                                   : 0.0);
+    std::printf(
+        "  brow raises: %d, %.2f per accented word\n", st.brow_onsets,
+        accented_words > 0 ? static_cast<double>(st.brow_onsets) / static_cast<double>(accented_words) : 0.0);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "miketalk-face-stats: %s\n", e.what());
     return 1;

@@ -111,6 +111,30 @@ TEST(Blinks, SentenceEndsTakeMostBlinksThatMayComeThere) {
               0.07);
 }
 
+TEST(Blinks, ABlinkDueJustBeforeAPauseWaitsForIt) {
+  // Speech with a pause every 2.5 s: many blinks come kCueDelayNs after a
+  // pause (measured: 180 of 428 with seed 3), where without pauses none do.
+  for (bool pauses : {true, false}) {
+    BlinkPlanner planner(3, 0);
+    planner.addSpeech(0, 1000 * kS);
+    std::vector<int64_t> cues;
+    for (int64_t t = 2 * kS; t < 1000 * kS; t += 2500 * kMs) {
+      cues.push_back(t);
+      if (pauses) planner.addCue(t, CueKind::kPause);
+    }
+    const std::vector<int64_t> starts = blinkStarts(planner, 1000 * kS, 20 * kMs);
+    size_t at_cue = 0;
+    for (int64_t s : starts) at_cue += (s - 2 * kS - BlinkPlanner::kCueDelayNs) % (2500 * kMs) == 0 ? 1 : 0;
+    for (size_t i = 1; i < starts.size(); ++i)
+      EXPECT_GE(starts[i] - starts[i - 1], BlinkPlanner::kMinIntervalNs);
+    const double share = static_cast<double>(at_cue) / static_cast<double>(starts.size());
+    if (pauses)
+      EXPECT_GT(share, 0.35);  // a pause takes a blink on a coin of kPauseTakes = 0.5
+    else
+      EXPECT_LT(share, 0.05);
+  }
+}
+
 TEST(Blinks, ACueInThePastChangesNothing) {
   BlinkPlanner a(5, 0), b(5, 0);
   a.advanceTo(20 * kS);
