@@ -3,5 +3,5 @@
 # a text spoken by Festival: blinks, glances, brow raises per accented word, the largest head motion
 # (docs/living-face.md). Run it in `meson devenv` (it needs the Festival helper).
 executable('miketalk-face-stats', files('miketalk_face_stats.cc'),
-  dependencies : [libmiketalk_tts_dep],
+  dependencies : [libmiketalk_tts_dep, opencv_dep],
   install : true)

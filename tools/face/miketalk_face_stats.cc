@@ -5,6 +5,10 @@
 // and over a text Festival speaks (utterances back to back, as festivalsrc
 // sends them; vismorph's default pace keeps the output time the input's).
 //   miketalk-face-stats [--silence SECONDS] [--text TEXT] [--seed N] [--height PX] [--voice NAME]
+//                       [--strip OUT.png [--model DIR]]
+// --strip draws the text's first blink, first brow raise and first nod frame
+// by frame as the planner gives them, rendered over the model's rest viseme
+// by the compositor vismorph uses (the mouth stays at rest).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,8 +18,14 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/data_dir.h"
 #include "common/error.h"
 #include "face/behaviour.h"
+#include "model/loaded_face_model.h"
+#include "morph/expression_compositor.h"
 #include "tts/festival_engine.h"
 
 namespace {
@@ -106,6 +116,67 @@ void report(const char* what, Stats st, int height) {
               st.max_angle, st.max_dx, 100 * st.max_dx / height, height, st.max_dy, 100 * st.max_dy / height);
 }
 
+// Frame times of the first blink, brow raise and nod at or after `from`.
+struct Gestures {
+  int64_t blink = -1, brow = -1, nod = -1;
+};
+
+void drawStrip(const std::string& path, const std::string& model_dir,
+               const miketalk::face::BehaviourSettings& settings,
+               const std::vector<miketalk::face::SpeechCues>& speech, const Gestures& g) {
+  auto model = miketalk::LoadedFaceModel::open(model_dir.empty() ? miketalk::defaultModelDir() : model_dir);
+  if (model->expressions().layers.empty())
+    throw miketalk::Error("the model has no expression layers (miketalk-model build --expressions)",
+                          model->directory());
+  miketalk::ExpressionCompositor comp(model);
+  const cv::Mat& mouth = model->image(model->expressions().rest_viseme);
+  const cv::Size size = model->size();
+  const cv::Rect crop(size.width / 8, size.height / 10, size.width * 3 / 4, size.height * 7 / 10);
+  const double k = 0.5;
+  const int tw = static_cast<int>(crop.width * k), th = static_cast<int>(crop.height * k), gap = 4, left = 60,
+            top = 24, cols = 10;
+  struct Row {
+    const char* label;
+    int64_t frame;
+    int step;  // frames between columns
+  };
+  const std::vector<Row> rows = {{"blink", g.blink, 1}, {"brows", g.brow, 3}, {"nod", g.nod, 2}};
+  cv::Mat sheet(top + static_cast<int>(rows.size()) * (th + gap + 18), left + cols * (tw + gap), CV_8UC3,
+                cv::Scalar::all(255));
+  cv::Mat out, small;
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const int y = top + static_cast<int>(r) * (th + gap + 18);
+    cv::putText(sheet, rows[r].label, {6, y + th / 2}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar::all(0), 1);
+    if (rows[r].frame < 0) continue;
+    // The planner again from the start, so that each state is the one
+    // vismorph would give that frame.
+    FaceBehaviour face(settings, 0);
+    size_t next = 0;
+    const int step = rows[r].step;
+    const int64_t first = std::max<int64_t>(0, rows[r].frame - step);
+    for (int64_t frame = 0; frame < first + cols * step; ++frame) {
+      while (next < speech.size() && speech[next].start_ns <= frameNs(frame)) face.addSpeech(speech[next++]);
+      const FaceState s = face.stateAt(frameNs(frame));
+      if (frame < first || (frame - first) % step != 0) continue;
+      comp.compose(mouth, s, out);
+      cv::resize(out(crop), small, {tw, th}, 0, 0, cv::INTER_AREA);
+      const int x = left + static_cast<int>((frame - first) / step) * (tw + gap);
+      small.copyTo(sheet(cv::Rect(x, y, tw, th)));
+      char label[64];
+      std::snprintf(label, sizeof label, "%.0f ms", (frameNs(frame) - frameNs(first)) / 1e6);
+      cv::putText(sheet, label, {x + 2, y + th + 13}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar::all(0), 1);
+    }
+  }
+  cv::putText(sheet,
+              "miketalk-face-stats --strip: the planner's states at 30 fps over the rest viseme "
+              "(ExpressionCompositor)",
+              {left, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar::all(0), 1);
+  if (!cv::imwrite(path, sheet, {cv::IMWRITE_PNG_COMPRESSION, 9}))
+    throw miketalk::Error("Could not write the picture; check the directory exists and is writable.", path);
+  std::printf("%s: blink at frame %lld, brow raise at %lld, nod at %lld\n", path.c_str(),
+              static_cast<long long>(g.blink), static_cast<long long>(g.brow), static_cast<long long>(g.nod));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,7 +184,7 @@ int main(int argc, char** argv) {
   std::string text;
   unsigned seed = 0;
   int height = 0;
-  std::string voice;
+  std::string voice, strip, model_dir;
   for (int i = 1; i < argc; ++i) {
     auto value = [&]() -> const char* {
       if (i + 1 >= argc) {
@@ -132,10 +203,14 @@ int main(int argc, char** argv) {
       height = std::atoi(value());
     else if (std::strcmp(argv[i], "--voice") == 0)
       voice = value();
+    else if (std::strcmp(argv[i], "--strip") == 0)
+      strip = value();
+    else if (std::strcmp(argv[i], "--model") == 0)
+      model_dir = value();
     else {
       std::fprintf(stderr,
                    "usage: miketalk-face-stats [--silence SECONDS] [--text TEXT] [--seed N] --height PX "
-                   "[--voice NAME]\n");
+                   "[--voice NAME] [--strip OUT.png [--model DIR]]\n");
       return 2;
     }
   }
@@ -166,6 +241,7 @@ int main(int argc, char** argv) {
     Stats st;
     int64_t at = 0, frame = 0, words = 0, accented_words = 0, accents = 0, utterances = 0;
     std::vector<int64_t> cue_times;
+    std::vector<miketalk::face::SpeechCues> all_cues;
     miketalk::SynthesizedUtterance u;
     while (job->next(&u) == miketalk::SynthesisJob::Next::kUtterance) {
       const miketalk::UtteranceTimeline& t = u.timeline;
@@ -173,6 +249,7 @@ int main(int argc, char** argv) {
           t, [](const std::string& p) { return p == "pau" || p == "h#" || p == "sil"; },
           [&](int64_t in_ns) { return at + in_ns; });
       face.addSpeech(cues);
+      all_cues.push_back(cues);
       for (int64_t p : cues.pauses_ns) cue_times.push_back(p);
       cue_times.push_back(cues.sentence_end_ns);
       ++utterances;
@@ -200,6 +277,19 @@ int main(int argc, char** argv) {
     std::printf(
         "  brow raises: %d, %.2f per accented word\n", st.brow_onsets,
         accented_words > 0 ? static_cast<double>(st.brow_onsets) / static_cast<double>(accented_words) : 0.0);
+    if (!strip.empty()) {
+      Gestures g;
+      if (!st.blink_starts.empty()) g.blink = (st.blink_starts[0] * kFps + kFrameNum - 1) / kFrameNum;
+      // The first accent 2 s or more into the text (at the stream's first
+      // frame a raise would start already under way).
+      for (const auto& c : all_cues)
+        for (const auto& a : c.accents) {
+          if (a.word_start_ns < 2 * kFrameNum || g.brow >= 0) continue;
+          g.brow = ((a.word_start_ns - miketalk::face::BrowPlanner::kRiseNs) * kFps) / kFrameNum;
+          g.nod = ((a.syllable_ns - miketalk::face::HeadMotion::kNodLeadNs) * kFps) / kFrameNum;
+        }
+      drawStrip(strip, model_dir, settings, all_cues, g);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "miketalk-face-stats: %s\n", e.what());
     return 1;
