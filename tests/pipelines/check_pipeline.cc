@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
       aligned.copyTo(frame);
     }
   }
-  // The mouth: the pixels that change most over the video. Its motion per
+  // The mouth: the pixels of the lower half that change most over the video. Its motion per
   // frame: how far it is from the first frame (the silence viseme at rest).
   std::vector<double> mean(frame_size, 0), var(frame_size, 0);
   for (size_t f = 0; f < frames; ++f)
@@ -350,9 +350,13 @@ int main(int argc, char** argv) {
       double d = pixels[f * frame_size + i] - mean[i];
       var[i] += d * d;
     }
-  double max_var = *std::max_element(var.begin(), var.end());
+  // Only the lower half of the frame: the living face's blinks, glances and
+  // brows change the eyes and brows, in the upper half, as much as speech
+  // changes the mouth, and not with the voice.
+  const size_t mouth_from = static_cast<size_t>(v->height / 2) * static_cast<size_t>(v->width);
+  double max_var = *std::max_element(var.begin() + static_cast<std::ptrdiff_t>(mouth_from), var.end());
   std::vector<size_t> mouth_pixels;
-  for (size_t i = 0; i < frame_size; ++i)
+  for (size_t i = mouth_from; i < frame_size; ++i)
     if (var[i] >= 0.25 * max_var) mouth_pixels.push_back(i);
   std::vector<double> mouth(frames, 0), energy(frames, 0);
   for (size_t f = 0; f < frames; ++f) {
