@@ -158,6 +158,7 @@ class VisMorphVideoOut {
   int last_from_ = -1, last_to_ = -1;
   double last_alpha_ = -1;
   std::vector<morph::VisemeWeight> last_blend_;  // coarticulation: the blend rendered last
+  face::FaceState last_face_;
   bool last_blurred_ = false;  // the last frame was a mean of sub-frame morphs: never repeated
   guint64 frames_pushed_ = 0;
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <opencv2/imgproc.hpp>
+
 #include "common/error.h"
 #include "flow/flow_metrics.h"
 #include "model/model_files.h"
@@ -77,9 +79,13 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
 
 namespace {
 
-// A checked image of the model's size: `flags` cv::IMREAD_COLOR or IMREAD_GRAYSCALE.
+enum class LayerPixels { kBgr, kGrey };
+
+// A checked image of the model's size, decoded through libpng as the visemes
+// are (png_decode.h). Masks are written as grey PNGs, which decode to three
+// equal channels; BGR2GRAY of equal channels is that value exactly.
 cv::Mat readLayerImage(const std::string& path, const std::string& expected_sha, const std::string& what,
-                       cv::Size size, int flags) {
+                       cv::Size size, LayerPixels pixels) {
   const std::vector<uint8_t> bytes = readModelFile(path, what);
   checkSha(bytes, expected_sha, path, what);
   const cv::Size declared = pngSize(bytes, path);
@@ -89,9 +95,11 @@ cv::Mat readLayerImage(const std::string& path, const std::string& expected_sha,
                     "; every expression image and mask must have the visemes' size",
                 path);
   }
-  cv::Mat image = cv::imdecode(bytes, flags);
-  if (image.empty() || image.size() != size) throw Error(what + " cannot be decoded as a PNG; rebuild the model", path);
-  return image;
+  cv::Mat image = decodePngBgr(bytes, size, path, what);
+  if (pixels == LayerPixels::kBgr) return image;
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  return grey;
 }
 
 }  // namespace
@@ -120,9 +128,9 @@ void LoadedFaceModel::loadExpressions() {
     ExpressionLayer layer;
     layer.name = e.names[k];
     layer.image = readLayerImage(modelFilePath(dir_, e.images[k], manifest_path), e.image_sha256[k],
-                                 "expression image of '" + layer.name + "'", size, cv::IMREAD_COLOR);
+                                 "expression image of '" + layer.name + "'", size, LayerPixels::kBgr);
     layer.mask = readLayerImage(modelFilePath(dir_, e.masks[k], manifest_path), e.mask_sha256[k],
-                                "expression mask of '" + layer.name + "'", size, cv::IMREAD_GRAYSCALE);
+                                "expression mask of '" + layer.name + "'", size, LayerPixels::kGrey);
     // Decoded once: the compositor reads them on every frame with the expression.
     expression_flows_->decode(0, int(k) + 1, layer.flow_from_rest);
     expression_flows_->decode(int(k) + 1, 0, layer.flow_to_rest);
@@ -130,9 +138,9 @@ void LoadedFaceModel::loadExpressions() {
   }
   if (!e.head_mask.empty()) {
     expressions_.head_mask = readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256,
-                                            "head mask", size, cv::IMREAD_GRAYSCALE);
+                                            "head mask", size, LayerPixels::kGrey);
     expressions_.background = readLayerImage(modelFilePath(dir_, e.background, manifest_path),
-                                             e.background_sha256, "background", size, cv::IMREAD_COLOR);
+                                             e.background_sha256, "background", size, LayerPixels::kBgr);
   }
 }
 

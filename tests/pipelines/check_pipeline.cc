@@ -16,6 +16,9 @@
 #include <glib/gstdio.h>
 #include <gst/gst.h>
 
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -311,7 +314,32 @@ int main(int argc, char** argv) {
   size_t frames = frame_size > 0 ? pixels.size() / frame_size : 0;
   check(frames == vpts.size(), "decoded " + std::to_string(frames) + " frames");
   if (frames < 10) return 1;
-  // The mouth: the pixels that change most over the video. Its motion per
+  // The living face moves the whole head (vismorph's head-motion: sway and
+  // nods, docs/living-face.md): each frame is first brought back onto the
+  // first by the rigid motion that best aligns them (OpenCV's ECC, the
+  // rotation and translation a viewer's eye follows), so that what is
+  // measured below is the mouth's own motion, not the head's.
+  {
+    cv::Mat first(v->height, v->width, CV_8UC1, pixels.data()), first_f;
+    first.convertTo(first_f, CV_32F);
+    for (size_t f = 1; f < frames; ++f) {
+      cv::Mat frame(v->height, v->width, CV_8UC1, pixels.data() + f * frame_size), frame_f;
+      frame.convertTo(frame_f, CV_32F);
+      cv::Mat warp = cv::Mat::eye(2, 3, CV_32F);
+      try {
+        cv::findTransformECC(first_f, frame_f, warp, cv::MOTION_EUCLIDEAN,
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-5), cv::noArray(),
+                             5);
+      } catch (const cv::Exception&) {
+        continue;  // no alignment found: the frame is measured as it is
+      }
+      cv::Mat aligned;
+      cv::warpAffine(frame, aligned, warp, frame.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                     cv::BORDER_REPLICATE);
+      aligned.copyTo(frame);
+    }
+  }
+  // The mouth: the pixels of the lower half that change most over the video. Its motion per
   // frame: how far it is from the first frame (the silence viseme at rest).
   std::vector<double> mean(frame_size, 0), var(frame_size, 0);
   for (size_t f = 0; f < frames; ++f)
@@ -322,9 +350,13 @@ int main(int argc, char** argv) {
       double d = pixels[f * frame_size + i] - mean[i];
       var[i] += d * d;
     }
-  double max_var = *std::max_element(var.begin(), var.end());
+  // Only the lower half of the frame: the living face's blinks, glances and
+  // brows change the eyes and brows, in the upper half, as much as speech
+  // changes the mouth, and not with the voice.
+  const size_t mouth_from = static_cast<size_t>(v->height / 2) * static_cast<size_t>(v->width);
+  double max_var = *std::max_element(var.begin() + static_cast<std::ptrdiff_t>(mouth_from), var.end());
   std::vector<size_t> mouth_pixels;
-  for (size_t i = 0; i < frame_size; ++i)
+  for (size_t i = mouth_from; i < frame_size; ++i)
     if (var[i] >= 0.25 * max_var) mouth_pixels.push_back(i);
   std::vector<double> mouth(frames, 0), energy(frames, 0);
   for (size_t f = 0; f < frames; ++f) {

@@ -151,4 +151,18 @@ void removeModelDirectory(const std::string& dir) {
   g_rmdir(dir.c_str());
 }
 
+namespace {
+struct WrittenTestModel {
+  WrittenTestModel() { model = writtenModel(TestFaceModel(radioMap()), &dir); }
+  ~WrittenTestModel() { removeModelDirectory(dir); }
+  std::string dir;
+  std::shared_ptr<const FaceModel> model;
+};
+}  // namespace
+
+std::shared_ptr<const FaceModel> testModel() {
+  static WrittenTestModel written;
+  return written.model;
+}
+
 }  // namespace miketalk::test

@@ -63,4 +63,8 @@ std::shared_ptr<const FaceModel> writtenModel(const FaceModel& model, std::strin
 // Removes a directory writtenModel() made, and what is in it.
 void removeModelDirectory(const std::string& dir);
 
+// TestFaceModel(radioMap()) written once per process (writtenModel()) and
+// loaded back; its directory is removed at exit.
+std::shared_ptr<const FaceModel> testModel();
+
 }  // namespace miketalk::test

@@ -32,21 +32,6 @@
 namespace miketalk::test {
 namespace {
 
-// The in-memory test model written to a temporary directory once and loaded
-// back: vismorph reads it through its `model` property, and the expectations
-// are computed from this loaded model (its stored flows).
-struct WrittenTestModel {
-  WrittenTestModel() { model = writtenModel(TestFaceModel(radioMap()), &dir); }
-  ~WrittenTestModel() { removeModelDirectory(dir); }
-  std::string dir;
-  std::shared_ptr<const FaceModel> model;
-};
-
-std::shared_ptr<const FaceModel> testModel() {
-  static WrittenTestModel written;
-  return written.model;
-}
-
 GstClockTime frameTime(int64_t k, int n, int d) { return gst_util_uint64_scale(k, d * GST_SECOND, n); }
 
 bool contains(const std::vector<std::string>& texts, const std::string& part) {

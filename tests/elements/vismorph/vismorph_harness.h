@@ -71,6 +71,8 @@ class VisMorphHarness {
   // `model`: a model loaded from a directory (writtenModel()), which becomes
   // the `model` property; nullptr leaves the property to `properties`.
   // `video_caps`: what the video sink accepts; `with_audio`: a harness on `audio`.
+  // The living face (blinks, brows, gaze, head-motion) is off unless
+  // `properties` set them.
   VisMorphHarness(std::shared_ptr<const FaceModel> model, const std::string& video_caps,
                   bool with_audio = true,
                   const std::vector<std::pair<std::string, std::string>>& properties = {});
