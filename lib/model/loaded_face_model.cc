@@ -88,7 +88,8 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
 
 namespace {
 
-// A checked image of the model's size: `flags` cv::IMREAD_COLOR or IMREAD_GRAYSCALE.
+// Reads and checks an image of the model's size (its SHA-256 and its PNG
+// header); decodes it when `flags` >= 0 (cv::IMREAD_COLOR or IMREAD_GRAYSCALE).
 cv::Mat readLayerImage(const std::string& path, const std::string& expected_sha, const std::string& what,
                        cv::Size size, int flags) {
   const std::vector<uint8_t> bytes = readModelFile(path, what);
@@ -100,8 +101,10 @@ cv::Mat readLayerImage(const std::string& path, const std::string& expected_sha,
                     "; every expression image and mask must have the visemes' size",
                 path);
   }
+  if (flags < 0) return {};
   cv::Mat image = cv::imdecode(bytes, flags);
-  if (image.empty() || image.size() != size) throw Error(what + " cannot be decoded as a PNG; rebuild the model", path);
+  if (image.empty() || image.size() != size)
+    throw Error(what + " cannot be decoded as a PNG; rebuild the model", path);
   return image;
 }
 
@@ -127,24 +130,50 @@ void LoadedFaceModel::loadExpressions() {
     entry_names.insert(entry_names.end(), e.names.begin(), e.names.end());
     expression_flows_->setVisemeNames(entry_names);
   }
+  // Every file is checked now (name, checksum, PNG size); the pixels and
+  // flows are decoded on the first expressions() call.
   for (size_t k = 0; k < n; ++k) {
+    readLayerImage(modelFilePath(dir_, e.images[k], manifest_path), e.image_sha256[k],
+                   "expression image of '" + e.names[k] + "'", size, -1);
+    readLayerImage(modelFilePath(dir_, e.masks[k], manifest_path), e.mask_sha256[k],
+                   "expression mask of '" + e.names[k] + "'", size, -1);
+  }
+  if (!e.head_mask.empty()) {
+    readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256, "head mask", size, -1);
+    readLayerImage(modelFilePath(dir_, e.background, manifest_path), e.background_sha256, "background", size, -1);
+  }
+}
+
+const ExpressionLayers& LoadedFaceModel::expressions() const {
+  std::call_once(expressions_decoded_, [this] { decodeExpressions(); });
+  return expressions_;
+}
+
+void LoadedFaceModel::decodeExpressions() const {
+  const ManifestExpressions& e = manifest_.expressions;
+  if (!e.present()) return;
+  const std::string manifest_path = manifestPath();
+  const cv::Size size = manifest_.size;
+  ExpressionLayers x;
+  x.rest_viseme = expressions_.rest_viseme;
+  for (size_t k = 0; k < e.names.size(); ++k) {
     ExpressionLayer layer;
     layer.name = e.names[k];
     layer.image = readLayerImage(modelFilePath(dir_, e.images[k], manifest_path), e.image_sha256[k],
                                  "expression image of '" + layer.name + "'", size, cv::IMREAD_COLOR);
     layer.mask = readLayerImage(modelFilePath(dir_, e.masks[k], manifest_path), e.mask_sha256[k],
                                 "expression mask of '" + layer.name + "'", size, cv::IMREAD_GRAYSCALE);
-    // Decoded once: the compositor reads them on every frame with the expression.
     expression_flows_->decode(0, int(k) + 1, layer.flow_from_rest);
     expression_flows_->decode(int(k) + 1, 0, layer.flow_to_rest);
-    expressions_.layers.push_back(std::move(layer));
+    x.layers.push_back(std::move(layer));
   }
   if (!e.head_mask.empty()) {
-    expressions_.head_mask = readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256,
-                                            "head mask", size, cv::IMREAD_GRAYSCALE);
-    expressions_.background = readLayerImage(modelFilePath(dir_, e.background, manifest_path),
-                                             e.background_sha256, "background", size, cv::IMREAD_COLOR);
+    x.head_mask = readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256,
+                                 "head mask", size, cv::IMREAD_GRAYSCALE);
+    x.background = readLayerImage(modelFilePath(dir_, e.background, manifest_path), e.background_sha256,
+                                  "background", size, cv::IMREAD_COLOR);
   }
+  expressions_ = std::move(x);  // only once everything decoded: a failure leaves it for the next call
 }
 
 std::string LoadedFaceModel::manifestPath() const { return dir_ + "/" + kManifestName; }
@@ -225,6 +254,7 @@ void verifyModel(const std::string& dir, const ModelProgress& progress) {
                 db.path());
   }
   const ManifestExpressions& e = mf.expressions;
+  model->expressions();  // decodes every expression image, mask and used flow
   if (const FlowDatabase* xdb = model->expressionFlowDatabase()) {
     const int m = int(e.names.size()) + 1;
     for (int i = 0; i < m; ++i) {

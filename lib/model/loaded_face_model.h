@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,11 @@ class LoadedFaceModel final : public FaceModel {
   const cv::Mat& image(int v) const override { return images_.at(size_t(v)); }
   void flow(int i, int j, cv::Mat& out) const override;
   double maxDisplacement(int i, int j) const override;
-  const ExpressionLayers& expressions() const override { return expressions_; }
+  // Checked at load (files, checksums, sizes, the flow database's index);
+  // decoded on the first call, so a process that never composites
+  // expressions never holds them (about 15 MB for the default model).
+  // Thread-safe; throws miketalk::Error if a file cannot be decoded.
+  const ExpressionLayers& expressions() const override;
 
   const Manifest& manifest() const { return manifest_; }
   const FlowDatabase& flowDatabase() const { return *flows_; }
@@ -41,13 +46,15 @@ class LoadedFaceModel final : public FaceModel {
   LoadedFaceModel() = default;
   void checkIndex(int v) const;
   void loadExpressions();
+  void decodeExpressions() const;
 
   std::string dir_;
   Manifest manifest_;
   PhoneMap phone_map_;
   std::vector<cv::Mat> images_;
   std::unique_ptr<FlowDatabase> flows_;
-  ExpressionLayers expressions_;
+  mutable ExpressionLayers expressions_;
+  mutable std::once_flag expressions_decoded_;
   std::unique_ptr<FlowDatabase> expression_flows_;
 };
 
