@@ -79,11 +79,12 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
 
 namespace {
 
-enum class LayerPixels { kBgr, kGrey };
+enum class LayerPixels { kCheckOnly, kBgr, kGrey };
 
-// A checked image of the model's size, decoded through libpng as the visemes
-// are (png_decode.h). Masks are written as grey PNGs, which decode to three
-// equal channels; BGR2GRAY of equal channels is that value exactly.
+// Reads and checks an image of the model's size (its SHA-256 and its PNG
+// header) and decodes it unless `pixels` is kCheckOnly, through libpng as the
+// visemes are (png_decode.h). Masks are written as grey PNGs, which decode to
+// three equal channels; BGR2GRAY of equal channels is that value exactly.
 cv::Mat readLayerImage(const std::string& path, const std::string& expected_sha, const std::string& what,
                        cv::Size size, LayerPixels pixels) {
   const std::vector<uint8_t> bytes = readModelFile(path, what);
@@ -95,6 +96,7 @@ cv::Mat readLayerImage(const std::string& path, const std::string& expected_sha,
                     "; every expression image and mask must have the visemes' size",
                 path);
   }
+  if (pixels == LayerPixels::kCheckOnly) return {};
   cv::Mat image = decodePngBgr(bytes, size, path, what);
   if (pixels == LayerPixels::kBgr) return image;
   cv::Mat grey;
@@ -124,24 +126,50 @@ void LoadedFaceModel::loadExpressions() {
     entry_names.insert(entry_names.end(), e.names.begin(), e.names.end());
     expression_flows_->setVisemeNames(entry_names);
   }
+  // Every file is checked now (name, checksum, PNG size); the pixels and
+  // flows are decoded on the first expressions() call.
   for (size_t k = 0; k < n; ++k) {
+    readLayerImage(modelFilePath(dir_, e.images[k], manifest_path), e.image_sha256[k],
+                   "expression image of '" + e.names[k] + "'", size, LayerPixels::kCheckOnly);
+    readLayerImage(modelFilePath(dir_, e.masks[k], manifest_path), e.mask_sha256[k],
+                   "expression mask of '" + e.names[k] + "'", size, LayerPixels::kCheckOnly);
+  }
+  if (!e.head_mask.empty()) {
+    readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256, "head mask", size, LayerPixels::kCheckOnly);
+    readLayerImage(modelFilePath(dir_, e.background, manifest_path), e.background_sha256, "background", size, LayerPixels::kCheckOnly);
+  }
+}
+
+const ExpressionLayers& LoadedFaceModel::expressions() const {
+  std::call_once(expressions_decoded_, [this] { decodeExpressions(); });
+  return expressions_;
+}
+
+void LoadedFaceModel::decodeExpressions() const {
+  const ManifestExpressions& e = manifest_.expressions;
+  if (!e.present()) return;
+  const std::string manifest_path = manifestPath();
+  const cv::Size size = manifest_.size;
+  ExpressionLayers x;
+  x.rest_viseme = expressions_.rest_viseme;
+  for (size_t k = 0; k < e.names.size(); ++k) {
     ExpressionLayer layer;
     layer.name = e.names[k];
     layer.image = readLayerImage(modelFilePath(dir_, e.images[k], manifest_path), e.image_sha256[k],
                                  "expression image of '" + layer.name + "'", size, LayerPixels::kBgr);
     layer.mask = readLayerImage(modelFilePath(dir_, e.masks[k], manifest_path), e.mask_sha256[k],
                                 "expression mask of '" + layer.name + "'", size, LayerPixels::kGrey);
-    // Decoded once: the compositor reads them on every frame with the expression.
     expression_flows_->decode(0, int(k) + 1, layer.flow_from_rest);
     expression_flows_->decode(int(k) + 1, 0, layer.flow_to_rest);
-    expressions_.layers.push_back(std::move(layer));
+    x.layers.push_back(std::move(layer));
   }
   if (!e.head_mask.empty()) {
-    expressions_.head_mask = readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256,
-                                            "head mask", size, LayerPixels::kGrey);
-    expressions_.background = readLayerImage(modelFilePath(dir_, e.background, manifest_path),
-                                             e.background_sha256, "background", size, LayerPixels::kBgr);
+    x.head_mask = readLayerImage(modelFilePath(dir_, e.head_mask, manifest_path), e.head_mask_sha256,
+                                 "head mask", size, LayerPixels::kGrey);
+    x.background = readLayerImage(modelFilePath(dir_, e.background, manifest_path), e.background_sha256,
+                                  "background", size, LayerPixels::kBgr);
   }
+  expressions_ = std::move(x);  // only once everything decoded: a failure leaves it for the next call
 }
 
 std::string LoadedFaceModel::manifestPath() const { return dir_ + "/" + kManifestName; }
@@ -222,6 +250,7 @@ void verifyModel(const std::string& dir, const ModelProgress& progress) {
                 db.path());
   }
   const ManifestExpressions& e = mf.expressions;
+  model->expressions();  // decodes every expression image, mask and used flow
   if (const FlowDatabase* xdb = model->expressionFlowDatabase()) {
     const int m = int(e.names.size()) + 1;
     for (int i = 0; i < m; ++i) {
