@@ -14,6 +14,7 @@ subdir('morph')
 subdir('timeline')
 subdir('audio')
 subdir('align')
+subdir('recording')
 
 libmiketalk = static_library('miketalk', miketalk_sources,
   include_directories : lib_inc,

@@ -10,3 +10,4 @@ subdir('tts')        # miketalk-tts-bench: synthesis real-time factor and first-
 subdir('rtsp')       # miketalk-rtsp: the live face with its voice over RTSP
 subdir('align-bench')  # miketalk-align-speed and align_bench.py: forced-alignment speed and accuracy
 subdir('timeline')   # miketalk-timeline: label-file timelines as JSON, WebVTT, SRT, Rhubarb TSV/JSON
+subdir('recording-truth')  # miketalk-recording-truth: synthetic recordings with truth, from-video's measures

@@ -139,9 +139,12 @@ SphinxAlignment SphinxAligner::align(const int16_t* samples, int64_t count, cons
   if (ps_set_jsgf_string(impl_->ps, "align", grammar.c_str()) != 0 || ps_set_search(impl_->ps, "align") != 0)
     throw Error("PocketSphinx could not build the transcript's grammar");
   if (ps_start_utt(impl_->ps) < 0) throw Error("PocketSphinx could not start decoding");
-  const int64_t chunk = 4096;
-  for (int64_t at = 0; at < count; at += chunk)
-    ps_process_raw(impl_->ps, samples + at, static_cast<size_t>(std::min(chunk, count - at)), FALSE, FALSE);
+  // The whole utterance in one call (full_utt): cepstral mean normalisation
+  // from the whole recording. Fed in chunks (live CMN), a recording of several
+  // sentences lost its first seconds to silence and piled the last phones at
+  // its end (measured on a 7 s kal_diphone reading of three sentences, which
+  // aligns correctly this way: docs/recording.md).
+  ps_process_raw(impl_->ps, samples, static_cast<size_t>(count), FALSE, TRUE);
   ps_end_utt(impl_->ps);
   int32 score = 0;
   const char* hyp = ps_get_hyp(impl_->ps, &score);

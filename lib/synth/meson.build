@@ -6,4 +6,5 @@ miketalk_sources += files(
   'face_texture.cc',
   'scene_model.cc',
   'synthetic_face.cc',
+  'recorded_take.cc',
 )

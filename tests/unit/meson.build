@@ -10,6 +10,6 @@ test('unit-phones',
     dependencies : [libmiketalk_dep, gtest_dep]),
   env : unit_test_env, suite : 'unit', protocol : 'gtest')
 
-foreach area : ['synth', 'flow', 'model', 'morph', 'timeline', 'audio', 'tts', 'align']
+foreach area : ['synth', 'flow', 'model', 'morph', 'timeline', 'audio', 'tts', 'align', 'recording']
   subdir(area)
 endforeach

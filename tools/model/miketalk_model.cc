@@ -17,6 +17,7 @@
 #include "flow/flow_estimator.h"
 #include "model/loaded_face_model.h"
 #include "model/model_builder.h"
+#include "from_video.h"
 
 using namespace miketalk;
 
@@ -28,7 +29,9 @@ const char* kUsage =
     "  build   --images LIST [--phonemap MAP] [--intermediates LIST] ... OUTDIR\n"
     "          compute every flow C_ij and write a model into OUTDIR\n"
     "  info    [--json] [DIR]   describe a model (visemes, size, flow encoding, files)\n"
-    "  verify  [DIR]            check every file and checksum; exit 1 naming the file at fault\n\n"
+    "  verify  [DIR]            check every file and checksum; exit 1 naming the file at fault\n"
+    "  from-video RECORDING --transcript TEXT OUT\n"
+    "          a model from a video of one person reading a script (docs/recording.md)\n\n"
     "Without DIR, info and verify use the default model ($MIKETALK_DATA_DIR/models/default).\n"
     "'miketalk-model COMMAND --help' lists a command's options.\n";
 
@@ -282,6 +285,7 @@ int main(int argc, char** argv) {
   if (command == "build") return build(argc - 1, argv + 1);
   if (command == "info") return info(argc - 1, argv + 1);
   if (command == "verify") return verify(argc - 1, argv + 1);
+  if (command == "from-video") return fromVideoCommand(argc - 1, argv + 1);
   std::fprintf(stderr, "miketalk-model: unknown command '%s'\n\n%s", command.c_str(), kUsage);
   return 2;
 }

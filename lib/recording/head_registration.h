@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Head stabilisation (docs/recording.md): every working image is registered to
+// one reference on the stable part of the face (eyes, brows, nose, forehead;
+// the mouth and jaw move with speech and are left out) with a rigid transform
+// (rotation and translation) estimated by OpenCV's ECC, coarse to fine after a
+// phase-correlation start, then resampled; each colour channel's gain is
+// normalised to the reference on the same region.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "recording/face_layout.h"
+
+namespace miketalk {
+
+struct HeadRegistration {
+  // Maps reference working coordinates to the frame's: frame(w(p)) ~ reference(p).
+  cv::Matx23d warp = cv::Matx23d(1, 0, 0, 0, 1, 0);
+  cv::Vec3d gain = cv::Vec3d(1, 1, 1);  // per B, G, R: applied to the frame
+  double residual = 0;  // RMS grey-level difference to the reference on the stable region, after both
+  double ecc = 0;       // ECC's correlation coefficient (1 = identical up to gain and offset)
+  bool converged = false;
+};
+
+class HeadRegistrar {
+ public:
+  HeadRegistrar(const cv::Mat& reference_working, const FaceLayout& layout);
+
+  HeadRegistration estimate(const cv::Mat& working) const;
+
+  // The model image of a working image: the layout's crop of the frame
+  // resampled through the warp, gains applied.
+  cv::Mat registered(const cv::Mat& working, const HeadRegistration& r) const;
+
+ private:
+  FaceLayout layout_;
+  cv::Mat ref_grey_, ref_half_;  // CV_32F
+  cv::Mat mask_, mask_half_;
+  cv::Scalar ref_mean_;
+};
+
+// The warp in frame pixel coordinates (reference frame -> this frame).
+cv::Matx23d toFramePixels(const cv::Matx23d& working_warp, const FaceLayout& layout);
+
+}  // namespace miketalk

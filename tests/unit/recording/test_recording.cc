@@ -1,0 +1,173 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// lib/recording: candidate times, script coverage and its message, the
+// medoid, face finding and head registration against a known motion.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "align/sphinx_aligner.h"
+#include "common/data_dir.h"
+#include "recording/exemplar_choice.h"
+#include "recording/face_layout.h"
+#include "recording/head_registration.h"
+#include "recording/script_coverage.h"
+#include "recording/viseme_candidates.h"
+#include "synth/recorded_take.h"
+#include "synth/synthetic_face.h"
+
+using namespace miketalk;
+
+namespace {
+
+PhoneMap radio() { return PhoneMap::load(phoneMapPath("radio")); }
+
+}  // namespace
+
+TEST(VisemeCandidates, PhoneCentresAndDiphthongHalves) {
+  const PhoneMap map = radio();
+  UtteranceTimeline t;
+  t.phones = {{"pau", 0, 100}, {"b", 100, 200}, {"ow", 200, 600}, {"pau", 600, 1000}};
+  const auto c = visemeCandidates(t, map);
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_EQ(c[0].time_ns, 50);
+  EXPECT_EQ(c[0].viseme, map.visemeIndex("#"));
+  EXPECT_EQ(c[1].time_ns, 150);
+  EXPECT_EQ(c[1].viseme, map.visemeIndex("p"));
+  EXPECT_EQ(c[2].time_ns, 300);  // ow = o-ou;u: centres of its halves
+  EXPECT_EQ(c[2].viseme, map.visemeIndex("o-ou"));
+  EXPECT_EQ(c[3].time_ns, 500);
+  EXPECT_EQ(c[3].viseme, map.visemeIndex("u"));
+  EXPECT_EQ(c[3].phone, 2u);
+  EXPECT_EQ(c[4].time_ns, 800);
+}
+
+TEST(VisemeCandidates, UnknownPhoneIsNamed) {
+  UtteranceTimeline t;
+  t.phones = {{"qq", 0, 100}};
+  try {
+    visemeCandidates(t, radio());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.describe(),
+              "qq: the phone 'qq' is not in the phone map; give a map that covers the aligner's phones");
+  }
+}
+
+TEST(ScriptCoverage, MissingVisemesAreListedWithWords) {
+  const PhoneMap map = radio();
+  SphinxAligner dict(16000);
+  const auto words = SphinxAligner::transcriptWords("Bob sees a red cat.");
+  const ScriptCoverage c = scriptCoverage(
+      words, [&](const std::string& w) { return dict.pronunciation(w); }, map);
+  EXPECT_TRUE(c.unknown_words.empty());
+  EXPECT_EQ(c.counts[size_t(map.visemeIndex("p"))], 2);  // b, b
+  EXPECT_EQ(c.counts[size_t(map.visemeIndex("e"))], 2);  // eh, ae
+  const std::vector<std::string> expected{"f", "w", "ch", "aa", "@@", "oo", "u", "w-au", "o-ou"};
+  EXPECT_EQ(c.missing, expected);
+  EXPECT_EQ(
+      missingVisemesMessage({"f", "u"}),
+      "the script never shows the viseme(s) 'f' (words with it: five, fever, off), 'u' (words with it: "
+      "boot, book, food); add such words to the script and read them (docs/recording.md has a script that "
+      "covers all 16)");
+}
+
+TEST(ScriptCoverage, UnknownWordsAreNamedOnce) {
+  const PhoneMap map = radio();
+  auto pron = [](const std::string& w) {
+    return w == "zqxv" ? std::vector<std::string>{} : std::vector<std::string>{"p"};
+  };
+  const ScriptCoverage c = scriptCoverage({"pa", "zqxv", "pa", "zqxv"}, pron, map);
+  EXPECT_EQ(c.unknown_words, std::vector<std::string>{"zqxv"});
+  EXPECT_EQ(c.counts[size_t(map.visemeIndex("p"))], 2);
+}
+
+// Every suggested word shows its viseme in the CMU dictionary the aligner uses.
+TEST(ScriptCoverage, SuggestedWordsShowTheirViseme) {
+  const PhoneMap map = radio();
+  SphinxAligner dict(16000);
+  for (const auto& v : map.visemes()) {
+    if (v == "#") continue;
+    const auto& words = wordsShowing(v);
+    ASSERT_EQ(words.size(), 3u) << v;
+    for (const auto& w : words) {
+      const ScriptCoverage c = scriptCoverage(
+          {w}, [&](const std::string& x) { return dict.pronunciation(x); }, map);
+      EXPECT_GT(c.counts[size_t(map.visemeIndex(v))], 0) << w << " for " << v;
+    }
+  }
+}
+
+TEST(ExemplarChoice, MedoidIgnoresTheOutlier) {
+  std::vector<cv::Mat> m;
+  for (int v : {10, 12, 11, 200, 13}) m.push_back(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(v)));
+  EXPECT_EQ(medoidIndex(m), 2);  // 11: the middle of 10..13
+  EXPECT_EQ(medoidIndex({}), -1);
+  EXPECT_EQ(medoidIndex({m[3]}), 0);
+}
+
+TEST(FaceLayout, FindsTheSyntheticFaceAndNotATestCard) {
+  synth::SyntheticFace face;
+  cv::Mat img;
+  face.render(synth::visemeArticulation("#"), img);
+  const auto box = detectFace(img);
+  ASSERT_TRUE(box.has_value());
+  // The cascade's box is about the brows to the upper lip of the 384x480 face.
+  EXPECT_NEAR(box->x + box->width / 2.0, 192, 8);
+  EXPECT_NEAR(box->width, 266, 20);
+  // A test card: colour bars and a grey ramp.
+  cv::Mat card(480, 640, CV_8UC3);
+  const cv::Scalar bars[] = {{255, 255, 255}, {0, 255, 255}, {255, 255, 0}, {0, 255, 0},
+                             {255, 0, 255},   {0, 0, 255},   {255, 0, 0}};
+  for (int k = 0; k < 7; ++k) card(cv::Rect(k * 640 / 7, 0, 640 / 7 + 1, 320)).setTo(bars[k]);
+  for (int x = 0; x < 640; ++x) card(cv::Rect(x, 320, 1, 160)).setTo(cv::Scalar::all(x * 255 / 639));
+  EXPECT_FALSE(detectFace(card).has_value());
+}
+
+TEST(FaceLayout, CropIsEvenAndHoldsTheMouth) {
+  const FaceLayout l = faceLayout(cv::Rect(54, 109, 266, 266), cv::Size(384, 480), 480);
+  EXPECT_EQ(l.crop.height, 480);
+  EXPECT_EQ(l.crop.width % 2, 0);
+  EXPECT_TRUE((cv::Rect(cv::Point(), l.crop.size()) & l.mouth) == l.mouth);
+  // The mouth (y = 327 in the 384x480 render) is inside the mouth box.
+  const cv::Point2d m = l.toWorking({192, 327});
+  EXPECT_TRUE(l.mouth.contains(cv::Point(int(m.x) - l.crop.x, int(m.y) - l.crop.y)));
+  EXPECT_FALSE(l.stable.contains(cv::Point(int(m.x), int(m.y))));
+}
+
+// A known rigid motion and gain: ECC recovers it to a small fraction of a pixel.
+TEST(HeadRegistration, RecoversAKnownPose) {
+  synth::SyntheticFace face;
+  cv::Mat ref_img, img;
+  face.render(synth::visemeArticulation("#"), ref_img);
+  face.render(synth::visemeArticulation("aa"), img);  // the mouth moves; the stable region does not
+  const FaceLayout l = faceLayout(*detectFace(ref_img), ref_img.size(), 480);
+  HeadRegistrar reg(l.working_image(ref_img), l);
+  synth::CameraPose pose;
+  pose.rotation_deg = 2.5, pose.tx = -8, pose.ty = 6, pose.gain = 0.9;
+  pose.centre = {192, 288};
+  synth::TakeSettings s;
+  s.noise_sigma = 0;
+  cv::Mat frame;
+  synth::cameraFrame(img, pose, s, 0, frame);
+  const HeadRegistration r = reg.estimate(l.working_image(frame));
+  EXPECT_TRUE(r.converged);
+  const cv::Matx23d est = toFramePixels(r.warp, l), tru = pose.matrix();
+  double worst = 0;
+  for (cv::Point2d p :
+       {cv::Point2d(150, 300), cv::Point2d(240, 300), cv::Point2d(192, 400), cv::Point2d(192, 200)}) {
+    const double ex = est(0, 0) * p.x + est(0, 1) * p.y + est(0, 2),
+                 ey = est(1, 0) * p.x + est(1, 1) * p.y + est(1, 2);
+    const double tx = tru(0, 0) * p.x + tru(0, 1) * p.y + tru(0, 2),
+                 ty = tru(1, 0) * p.x + tru(1, 1) * p.y + tru(1, 2);
+    worst = std::max(worst, std::hypot(ex - tx, ey - ty));
+  }
+  EXPECT_LT(worst, 0.1);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.gain[c], 1 / 0.9, 0.01);
+  // The registered image matches the reference outside the mouth.
+  const cv::Mat out = reg.registered(l.working_image(frame), r), expect = l.working_image(img)(l.crop);
+  cv::Mat mask = cv::Mat::zeros(out.size(), CV_8U);
+  mask(l.stable - l.crop.tl() & cv::Rect(cv::Point(), out.size())).setTo(255);
+  EXPECT_LT(cv::norm(out, expect, cv::NORM_L1, mask) / cv::countNonZero(mask) / 3, 2.0);
+}

@@ -1,0 +1,475 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// miketalk-model from-video RECORDING --transcript TEXT OUT: align the speech
+// to the transcript (PocketSphinx), take the frames at the centres of each
+// viseme's phones, register them to one reference on the stable part of the
+// face, choose each viseme's medoid, keep the recorded frames between chosen
+// pairs for the paper's flow concatenation (5.2), and build the model as
+// `build` does, into a temporary directory renamed to OUT at the end.
+#include "from_video.h"
+
+#include <glib.h>
+#include <glib/gstdio.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdarg>
+#include <memory>
+#include <optional>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "align/sphinx_aligner.h"
+#include "common/data_dir.h"
+#include "common/error.h"
+#include "model/model_builder.h"
+#include "model/model_files.h"
+#include "recording/exemplar_choice.h"
+#include "recording/face_layout.h"
+#include "recording/head_registration.h"
+#include "recording/script_coverage.h"
+#include "recording/viseme_candidates.h"
+#include "recording_audio.h"
+#include "recording_report.h"
+
+namespace miketalk {
+namespace {
+
+void progress(const char* fmt, ...) G_GNUC_PRINTF(1, 2);
+void progress(const char* fmt, ...) {
+  if (!isatty(STDERR_FILENO)) return;
+  va_list ap;
+  va_start(ap, fmt);
+  std::fputs("\r\033[K", stderr);
+  std::vfprintf(stderr, fmt, ap);
+  va_end(ap);
+  std::fflush(stderr);
+}
+void progressEnd() {
+  if (isatty(STDERR_FILENO)) std::fputc('\n', stderr);
+}
+
+std::string readText(const std::string& path) {
+  const std::vector<uint8_t> b = readModelFile(path, "transcript");
+  return std::string(b.begin(), b.end());
+}
+
+double rms(const std::vector<int16_t>& s) {
+  double sum = 0;
+  for (int16_t v : s) sum += double(v) * v;
+  return s.empty() ? 0 : std::sqrt(sum / double(s.size()));
+}
+
+// A frame source over OpenCV's FFmpeg backend; frames come upright (the
+// container's rotation is applied), each with its presentation time.
+struct Video {
+  cv::VideoCapture cap;
+  double fps = 0;
+  int rotation = 0;  // degrees the container asked for
+  std::string path;
+  explicit Video(const std::string& p) : path(p) { open(); }
+  void open() {
+    if (!cap.open(path, cv::CAP_FFMPEG))
+      throw Error("OpenCV cannot read the recording's video; check it plays, or convert it to MP4 (H.264)",
+                  path);
+    cap.set(cv::CAP_PROP_ORIENTATION_AUTO, 1);
+    rotation = int(cap.get(cv::CAP_PROP_ORIENTATION_META));
+    fps = cap.get(cv::CAP_PROP_FPS);
+    if (!(fps > 1 && fps < 1000))
+      throw Error("the recording's video has no usable frame rate; re-encode it at a constant rate", path);
+  }
+};
+
+struct Candidate {
+  VisemeCandidate c;
+  int frame = 0;
+  HeadRegistration reg;
+  cv::Mat mouth;  // registered mouth region (CV_8UC3)
+  bool usable = true;
+};
+
+std::string framePng(const std::string& work, int frame) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/frame-%06d.png", frame);
+  return work + name;
+}
+
+long peakRssKb() {
+  struct rusage u {};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+// Removes a directory and its plain files (the work folder of this run).
+void removeTree(const std::string& dir) {
+  GDir* d = g_dir_open(dir.c_str(), 0, nullptr);
+  if (d == nullptr) return;
+  while (const char* n = g_dir_read_name(d)) g_remove((dir + "/" + n).c_str());
+  g_dir_close(d);
+  g_rmdir(dir.c_str());
+}
+
+}  // namespace
+
+int fromVideoCommand(int argc, char** argv) {
+  gchar* transcript = nullptr;
+  gchar* transcript_file = nullptr;
+  gchar* phonemap = nullptr;
+  gchar* report = nullptr;
+  gint height = 480, threads = 0;
+  gdouble concat_min = 10;
+  gboolean check_only = FALSE;
+  GOptionEntry entries[] = {
+      {"transcript", 't', 0, G_OPTION_ARG_STRING, &transcript, "the words read in the recording", "TEXT"},
+      {"transcript-file", 0, 0, G_OPTION_ARG_FILENAME, &transcript_file, "the words, from a UTF-8 text file",
+       "FILE"},
+      {"phonemap", 'p', 0, G_OPTION_ARG_FILENAME, &phonemap, "phone map the model is for (default: radio)",
+       "MAP"},
+      {"height", 0, 0, G_OPTION_ARG_INT, &height,
+       "height of the model's images in px (even, 240..4096; default 480); the width follows the face", "PX"},
+      {"report", 0, 0, G_OPTION_ARG_FILENAME, &report,
+       "where the report goes: PREFIX.json and PREFIX.png (default: OUT.report)", "PREFIX"},
+      {"concat-min-displacement", 0, 0, G_OPTION_ARG_DOUBLE, &concat_min,
+       "concatenate through the recorded frames only pairs whose direct flow moves more than PX (default 10, "
+       "as the default model)",
+       "PX"},
+      {"threads", 'j', 0, G_OPTION_ARG_INT, &threads, "worker threads for the flows (default: one per core)",
+       "N"},
+      {"check-only", 0, 0, G_OPTION_ARG_NONE, &check_only,
+       "stop after choosing the frames: write the report and contact sheet, no model", nullptr},
+      {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
+  GOptionContext* ctx = g_option_context_new("RECORDING OUT");
+  g_option_context_set_summary(
+      ctx, "Build a face model from a video of one person reading a script (docs/recording.md).");
+  g_option_context_add_main_entries(ctx, entries, nullptr);
+  GError* gerr = nullptr;
+  const bool parsed = g_option_context_parse(ctx, &argc, &argv, &gerr);
+  g_option_context_free(ctx);
+  if (!parsed) {
+    std::fprintf(stderr, "miketalk-model: %s (see --help)\n", gerr->message);
+    g_clear_error(&gerr);
+    return 2;
+  }
+  if (argc != 3) {
+    std::fprintf(stderr, "miketalk-model from-video: give RECORDING and OUT (see --help)\n");
+    return 2;
+  }
+  if ((transcript == nullptr) == (transcript_file == nullptr)) {
+    std::fprintf(stderr,
+                 "miketalk-model from-video: give the words read with --transcript or --transcript-file\n");
+    return 2;
+  }
+  const std::string recording = argv[1], out = argv[2];
+  const std::string prefix = report ? std::string(report) : out + ".report";
+  const auto start = std::chrono::steady_clock::now();
+  std::string work;
+  try {
+    if (height < 240 || height > 4096 || height % 2)
+      throw Error("--height must be even, 240..4096", std::to_string(height));
+    if (!check_only && g_file_test(out.c_str(), G_FILE_TEST_EXISTS))
+      throw Error("the output already exists; remove it or name another directory", out);
+    if (!g_file_test(recording.c_str(), G_FILE_TEST_IS_REGULAR))
+      throw Error("the recording is not a readable file", recording);
+    const std::string text = transcript ? std::string(transcript) : readText(transcript_file);
+    const std::string map_path = phonemap ? std::string(phonemap) : phoneMapPath("radio");
+    const PhoneMap map = PhoneMap::load(map_path);
+    const size_t nv = map.visemes().size();
+
+    // ---- 1. The script: every viseme must be read at least once.
+    // Two decoders: PocketSphinx 0.8's dictionary look-ups before an
+    // alignment spoil that alignment's segmentation (measured: every phone
+    // shifted by seconds), so the script check has its own.
+    SphinxAligner dictionary(kRecordingAudioRate);
+    const std::vector<std::string> words = SphinxAligner::transcriptWords(text);
+    if (words.empty()) throw Error("the transcript has no words; give the words read in the recording");
+    const ScriptCoverage coverage = scriptCoverage(
+        words, [&](const std::string& w) { return dictionary.pronunciation(w); }, map);
+    if (!coverage.unknown_words.empty()) {
+      std::string names;
+      for (const auto& w : coverage.unknown_words) names += (names.empty() ? "'" : ", '") + w + "'";
+      throw Error("the pronunciation dictionary lacks " + names + "; spell the word(s) out in the transcript",
+                  "transcript");
+    }
+    if (!coverage.missing.empty()) throw Error(missingVisemesMessage(coverage.missing), "transcript");
+
+    // ---- 2. Sound, alignment, candidates.
+    progress("from-video: decoding the sound");
+    const std::vector<int16_t> audio = decodeRecordingAudio(recording);
+    if (rms(audio) < 30)  // about -60 dBFS: nothing was recorded
+      throw Error("the recording's sound is silent; check the microphone (the aligner needs the speech)",
+                  recording);
+    progress("from-video: aligning %.1f s of speech to %zu words", double(audio.size()) / kRecordingAudioRate,
+             words.size());
+    SphinxAlignment alignment;
+    SphinxAligner aligner(kRecordingAudioRate);
+    try {
+      alignment = aligner.align(audio.data(), int64_t(audio.size()), text, 0);
+    } catch (const Error& e) {
+      throw Error(std::string("the speech does not match the transcript: ") + e.what() +
+                      "; give the words exactly as read",
+                  recording);
+    }
+    const std::vector<VisemeCandidate> targets = visemeCandidates(alignment.timeline, map);
+
+    // ---- 3. The video: frames at the candidates' times.
+    Video video(recording);
+    const double fps = video.fps;
+    const int frame_count = int(video.cap.get(cv::CAP_PROP_FRAME_COUNT));
+    std::vector<Candidate> cands;
+    for (const auto& t : targets) {
+      Candidate c;
+      c.c = t;
+      c.frame = int(std::lround(double(t.time_ns) * 1e-9 * fps));
+      cands.push_back(c);
+    }
+    std::map<int, std::vector<size_t>> by_frame;
+    for (size_t k = 0; k < cands.size(); ++k) by_frame[cands[k].frame].push_back(k);
+
+    work = out + ".work-XXXXXX";
+    if (g_mkdtemp(work.data()) == nullptr) throw Error("cannot create a work folder beside the output", work);
+
+    std::optional<FaceLayout> layout;
+    std::unique_ptr<HeadRegistrar> registrar;
+    int reference_frame = -1;
+    cv::Size frame_size;
+    cv::Mat frame;
+    int index = 0;
+    const double nominal = 1000.0 / fps;
+    double last_ms = -1;
+    for (; video.cap.read(frame); ++index) {
+      double ms = video.cap.get(cv::CAP_PROP_POS_MSEC);
+      // OpenCV's FFmpeg backend reports 0 for the last frame of some files.
+      if (index > 0 && ms <= 0) ms = last_ms + nominal;
+      if (index > 0 && std::fabs((ms - last_ms) - nominal) > 0.25 * nominal) {
+        char buf[320];
+        std::snprintf(
+            buf, sizeof buf,
+            "the recording has a variable frame rate: frame %d comes %.1f ms after the last, not %.1f ms "
+            "(%.3f fps); re-encode it at a constant rate (ffmpeg -i IN -vf fps=%.0f -c:a copy OUT.mp4)",
+            index, ms - last_ms, nominal, fps, std::round(fps));
+        throw Error(buf, recording);
+      }
+      last_ms = ms;
+      if (!layout) {
+        // The face is found once, in the first second; the reference is that frame.
+        if (index > int(fps)) {
+          throw Error(
+              "no face found in the recording's first second; face the camera, the whole face in the "
+              "picture and lit from the front (docs/recording.md)",
+              recording);
+        }
+        const auto face = detectFace(frame);
+        if (!face) continue;
+        frame_size = frame.size();
+        layout = faceLayout(*face, frame.size(), height);
+        registrar = std::make_unique<HeadRegistrar>(layout->working_image(frame), *layout);
+        reference_frame = index;
+      }
+      auto it = by_frame.find(index);
+      if (it == by_frame.end()) continue;
+      progress("from-video: frame %d/%d (candidates)", index, frame_count);
+      const cv::Mat w = layout->working_image(frame);
+      HeadRegistration reg = registrar->estimate(w);
+      const cv::Mat img = registrar->registered(w, reg);
+      cv::imwrite(framePng(work, index), img);
+      for (size_t k : it->second) {
+        cands[k].reg = reg;
+        cands[k].mouth = img(layout->mouth).clone();
+      }
+    }
+    if (!layout)
+      throw Error(
+          "no face found in the recording's first second; face the camera, the whole face in the "
+          "picture and lit from the front (docs/recording.md)",
+          recording);
+    const int frames_read = index;
+    for (auto& c : cands) {
+      if (c.mouth.empty()) c.usable = false;  // past the video's end, or before the reference
+    }
+
+    // ---- 4. Exemplars: medoid of the registered candidates, registration
+    // failures (not converged, or a residual over 3 times the median) left out.
+    std::vector<double> res;
+    for (const auto& c : cands)
+      if (c.usable) res.push_back(c.reg.residual);
+    std::sort(res.begin(), res.end());
+    const double median = res.empty() ? 0 : res[res.size() / 2];
+    for (auto& c : cands) {
+      if (c.usable && (!c.reg.converged || c.reg.residual > 3 * median + 1)) c.usable = false;
+    }
+    std::vector<int> exemplar(nv, -1);
+    std::vector<int> count(nv, 0), usable_count(nv, 0);
+    for (size_t v = 0; v < nv; ++v) {
+      std::vector<cv::Mat> mouths;
+      std::vector<size_t> which;
+      std::set<int>
+          frames_seen;  // two phones on one frame are one candidate (no double weight in the medoid)
+      for (size_t k = 0; k < cands.size(); ++k) {
+        if (cands[k].c.viseme != int(v) || !frames_seen.insert(cands[k].frame).second) continue;
+        ++count[v];
+        if (!cands[k].usable) continue;
+        mouths.push_back(cands[k].mouth);
+        which.push_back(k);
+      }
+      usable_count[v] = int(which.size());
+      const int m = medoidIndex(mouths);
+      if (m >= 0) exemplar[v] = int(which[size_t(m)]);
+    }
+    std::vector<std::string> lacking;
+    for (size_t v = 0; v < nv; ++v)
+      if (exemplar[v] < 0) lacking.push_back(map.visemes()[v]);
+    if (!lacking.empty()) {
+      std::string names;
+      for (const auto& v : lacking) names += (names.empty() ? "'" : ", '") + v + "'";
+      throw Error(
+          "the recording shows fewer than " + std::to_string(nv) + " visemes: no usable frame for " + names +
+              " (their phones fall outside the video, or the head could not be registered there); record "
+              "the whole script with the face in view",
+          recording);
+    }
+
+    // ---- 5. Recorded transitions between chosen pairs: for each pair of
+    // visemes met one after the other, the occurrence whose ends look most
+    // like the two exemplars.
+    struct Transition {
+      size_t a, b;  // candidate indices
+      double score;
+    };
+    std::map<std::pair<int, int>, Transition> best;
+    for (size_t k = 0; k + 1 < cands.size(); ++k) {
+      const Candidate &a = cands[k], &b = cands[k + 1];
+      if (!a.usable || !b.usable || a.c.viseme == b.c.viseme || b.frame <= a.frame) continue;
+      const double score = cv::norm(a.mouth, cands[size_t(exemplar[size_t(a.c.viseme)])].mouth) +
+                           cv::norm(b.mouth, cands[size_t(exemplar[size_t(b.c.viseme)])].mouth);
+      const auto key = std::minmax(a.c.viseme, b.c.viseme);
+      auto it = best.find(key);
+      if (it == best.end() || score < it->second.score) best[key] = {k, k + 1, score};
+    }
+    std::vector<IntermediateFrames> inter;
+    std::set<int> needed;
+    std::vector<std::pair<std::pair<int, int>, std::vector<int>>> inter_frames;
+    for (const auto& [key, t] : best) {
+      const Candidate &a = cands[t.a], &b = cands[t.b];
+      std::vector<int> fr;
+      if (int(t.a) != exemplar[size_t(a.c.viseme)]) fr.push_back(a.frame);
+      for (int f = a.frame + 1; f < b.frame; ++f) fr.push_back(f);
+      if (int(t.b) != exemplar[size_t(b.c.viseme)]) fr.push_back(b.frame);
+      fr.erase(std::unique(fr.begin(), fr.end()), fr.end());
+      if (fr.empty()) continue;
+      for (int f : fr) needed.insert(f);
+      inter_frames.push_back({{a.c.viseme, b.c.viseme}, fr});
+    }
+
+    // ---- 6. Second pass: register the in-between frames.
+    if (!check_only && !needed.empty()) {
+      video.cap.release();
+      video.open();
+      int i = 0;
+      for (; video.cap.read(frame) && i <= *needed.rbegin(); ++i) {
+        if (!needed.count(i) || by_frame.count(i)) continue;
+        progress("from-video: frame %d/%d (in-betweens)", i, frames_read);
+        const cv::Mat w = layout->working_image(frame);
+        cv::imwrite(framePng(work, i), registrar->registered(w, registrar->estimate(w)));
+      }
+    }
+    for (const auto& [pair, fr] : inter_frames) {
+      IntermediateFrames f;
+      f.from = map.visemes()[size_t(pair.first)];
+      f.to = map.visemes()[size_t(pair.second)];
+      for (int x : fr) f.paths.push_back(framePng(work, x));
+      inter.push_back(f);
+    }
+    progressEnd();
+
+    // ---- 7. Report and contact sheet.
+    RecordingReport rep;
+    rep.recording = recording;
+    rep.fps = fps;
+    rep.frames = frames_read;
+    rep.frame_size = frame_size;
+    rep.rotation = video.rotation;
+    rep.layout = *layout;
+    rep.reference_frame = reference_frame;
+    rep.audio_seconds = double(audio.size()) / kRecordingAudioRate;
+    for (size_t v = 0; v < nv; ++v) {
+      const Candidate& c = cands[size_t(exemplar[v])];
+      ReportedViseme r;
+      r.viseme = map.visemes()[v];
+      r.frame = c.frame;
+      r.time_s = double(c.c.time_ns) * 1e-9;
+      r.phone = alignment.timeline.phones[c.c.phone].name;
+      r.candidates = count[v];
+      r.usable = usable_count[v];
+      r.reg = c.reg;
+      r.warp_frame_px = toFramePixels(c.reg.warp, *layout);
+      r.image = cv::imread(framePng(work, c.frame));
+      rep.visemes.push_back(r);
+    }
+    for (const auto& [pair, fr] : inter_frames)
+      rep.transitions.push_back({map.visemes()[size_t(pair.first)], map.visemes()[size_t(pair.second)], fr});
+    rep.peak_rss_kb = peakRssKb();
+
+    if (check_only) {
+      writeRecordingReport(rep, prefix);
+      removeTree(work);
+      std::printf(
+          "%s: %d frames, 16 visemes chosen (check only, no model); report %s.json, contact sheet %s.png\n",
+          recording.c_str(), frames_read, prefix.c_str(), prefix.c_str());
+      return 0;
+    }
+
+    // ---- 8. The model, built into a temporary directory renamed at the end:
+    // an interrupted run leaves no directory named OUT.
+    std::vector<VisemeImage> images;
+    for (size_t v = 0; v < nv; ++v)
+      images.push_back({map.visemes()[v], framePng(work, cands[size_t(exemplar[v])].frame)});
+    BuildSettings s;
+    s.threads = threads;
+    s.concat_min_displacement = concat_min;
+    s.progress = [](size_t done, size_t total, const std::string& what) {
+      progress("from-video: build [%zu/%zu] %s", done, total, what.c_str());
+      if (done == total) progressEnd();
+    };
+    std::string partial = out + ".partial-XXXXXX";
+    if (g_mkdtemp(partial.data()) == nullptr)
+      throw Error("cannot create a folder beside the output", partial);
+    BuildSummary summary;
+    try {
+      summary = buildModel(images, map_path, inter, s, partial);
+    } catch (...) {
+      removeTree(partial);
+      throw;
+    }
+    if (g_rename(partial.c_str(), out.c_str()) != 0) {
+      removeTree(partial);
+      throw Error("cannot rename the finished model into place; does the output exist now?", out);
+    }
+    rep.peak_rss_kb = peakRssKb();
+    rep.concatenated = summary.concatenated;
+    writeRecordingReport(rep, prefix);
+    removeTree(work);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf(
+        "%s: %zu visemes from %d frames, %zu flows (%zu concatenated through recorded frames), %.1f s; "
+        "report %s.json, contact sheet %s.png\n",
+        out.c_str(), nv, frames_read, summary.flows, summary.concatenated, seconds, prefix.c_str(),
+        prefix.c_str());
+  } catch (const Error& e) {
+    progressEnd();
+    if (!work.empty() && work.find("XXXXXX") == std::string::npos) removeTree(work);
+    std::fprintf(stderr, "miketalk-model: %s\n", e.describe().c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace miketalk

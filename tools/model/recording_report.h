@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// from-video's report: PREFIX.json (which frame became which viseme, its time,
+// registration and candidate counts, the face layout) and PREFIX.png (a
+// contact sheet of the 16 chosen images, each labelled).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "recording/face_layout.h"
+#include "recording/head_registration.h"
+
+namespace miketalk {
+
+struct ReportedViseme {
+  std::string viseme, phone;
+  int frame = 0;
+  double time_s = 0;
+  int candidates = 0, usable = 0;
+  HeadRegistration reg;
+  cv::Matx23d warp_frame_px;  // reference frame -> this frame, frame pixels
+  cv::Mat image;              // the model image (for the contact sheet)
+};
+
+struct ReportedTransition {
+  std::string from, to;
+  std::vector<int> frames;
+};
+
+struct RecordingReport {
+  std::string recording;
+  double fps = 0, audio_seconds = 0;
+  int frames = 0, rotation = 0, reference_frame = 0;
+  cv::Size frame_size;
+  FaceLayout layout;
+  std::vector<ReportedViseme> visemes;
+  std::vector<ReportedTransition> transitions;
+  size_t concatenated = 0;
+  long peak_rss_kb = 0;
+};
+
+// Throws miketalk::Error naming the file it cannot write.
+void writeRecordingReport(const RecordingReport& report, const std::string& prefix);
+
+}  // namespace miketalk

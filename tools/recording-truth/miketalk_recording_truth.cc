@@ -1,0 +1,341 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// miketalk-recording-truth: a synthetic recording with known truth, and the
+// measures of a model built from it (docs/recording.md, "Measured on ground truth").
+//   render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal]
+//       raw BGR frames of the synthetic subject reading TIMELINE (Festival's
+//       phones, coarticulated by lib/timeline/coarticulation unless --ideal)
+//       to stdout, with head motion, brightness drift and noise; TRUTH.tsv
+//       holds every frame's pose and articulation.
+//   evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N]
+//       exemplar PSNR in the mouth box, registration error against the true
+//       head pose, and flow EPE against the true correspondences beside the
+//       same flow method on clean stills; JSON to stdout.
+#include <glib.h>
+#include <json-glib/json-glib.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "common/data_dir.h"
+#include "common/error.h"
+#include "flow/flow_estimator.h"
+#include "model/loaded_face_model.h"
+#include "model/model_files.h"
+#include "phones/phone_map.h"
+#include "recording/face_layout.h"
+#include "synth/recorded_take.h"
+#include "synth/synthetic_face.h"
+#include "timeline/coarticulation.h"
+#include "timeline/timeline_text.h"
+
+using namespace miketalk;
+using synth::Articulation;
+
+namespace {
+
+const char* kUsage =
+    "miketalk-recording-truth render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal] > "
+    "frames.bgr\n"
+    "miketalk-recording-truth evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N]\n";
+
+std::string readAll(const std::string& path, const char* what) {
+  const std::vector<uint8_t> b = readModelFile(path, what);
+  return std::string(b.begin(), b.end());
+}
+
+Articulation weighted(const std::vector<WeightedViseme>& w, const PhoneMap& map) {
+  Articulation a;
+  float* out = &a.jaw_open;
+  for (const auto& x : w) {
+    const Articulation& v = synth::visemeArticulation(map.visemes()[size_t(x.viseme)]);
+    const float* in = &v.jaw_open;
+    for (int k = 0; k < 9; ++k) out[k] += float(x.weight) * in[k];
+  }
+  return a;
+}
+
+struct TruthFrame {
+  double t = 0;
+  synth::CameraPose pose;
+  Articulation a;
+};
+
+std::vector<TruthFrame> readTruth(const std::string& path) {
+  std::istringstream in(readAll(path, "truth table"));
+  std::string line;
+  std::vector<TruthFrame> frames;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream f(line);
+    int index;
+    TruthFrame tf;
+    float* a = &tf.a.jaw_open;
+    f >> index >> tf.t >> tf.pose.rotation_deg >> tf.pose.tx >> tf.pose.ty >> tf.pose.gain >>
+        tf.pose.centre.x >> tf.pose.centre.y;
+    for (int k = 0; k < 9; ++k) f >> a[k];
+    if (!f || index != int(frames.size())) throw Error("bad truth line", path + ": " + line);
+    frames.push_back(tf);
+  }
+  return frames;
+}
+
+int render(const std::string& timeline_path, const std::string& truth_path, double fps, cv::Size size,
+           uint64_t seed, bool ideal) {
+  const UtteranceTimeline tl = parseTimelineText(readAll(timeline_path, "timeline"), timeline_path);
+  const PhoneMap map = PhoneMap::load(phoneMapPath("radio"));
+  const DominanceTable table = DominanceTable::load(dominancePath("radio"), map);
+  const Coarticulation coart(tl, map, table);
+  synth::SyntheticFace face(size);
+  synth::TakeSettings s;
+  s.seed = seed;
+  s.duration_s = double(tl.duration_ns()) * 1e-9;
+  const int frames = int(std::ceil(s.duration_s * fps));
+  std::ofstream truth(truth_path);
+  truth << "# frame\ttime_s\trotation_deg\ttx\tty\tgain\tcentre_x\tcentre_y\tjaw_open\tlip_spread\trounding\t"
+           "protrusion\tupper_lip_raise\tlower_lip_raise\tlower_lip_tuck\tteeth\ttongue\n";
+  truth.precision(10);
+  cv::Mat img, frame;
+  const int64_t half = int64_t(0.5e9 / fps);
+  for (int k = 0; k < frames; ++k) {
+    const double t = k / fps;
+    const int64_t tn = int64_t(std::llround(t * 1e9));
+    const Articulation a = weighted(ideal ? coart.pairwiseAt(tn) : coart.atFrame(tn, half), map);
+    const synth::CameraPose p = synth::takePose(t, size, s);
+    face.render(a, img);
+    synth::cameraFrame(img, p, s, k, frame);
+    if (std::fwrite(frame.data, 1, frame.total() * 3, stdout) != frame.total() * 3)
+      throw Error("cannot write the frames to stdout");
+    const float* v = &a.jaw_open;
+    truth << k << '\t' << t << '\t' << p.rotation_deg << '\t' << p.tx << '\t' << p.ty << '\t' << p.gain
+          << '\t' << p.centre.x << '\t' << p.centre.y;
+    for (int j = 0; j < 9; ++j) truth << '\t' << v[j];
+    truth << '\n';
+    if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\rframe %d/%d", k + 1, frames);
+  }
+  if (isatty(STDERR_FILENO)) std::fputc('\n', stderr);
+  return 0;
+}
+
+// ---- evaluate
+
+double num(JsonArray* a, guint k) { return json_array_get_double_element(a, k); }
+
+struct Exemplar {
+  std::string viseme;
+  int frame = 0;
+  cv::Matx23d warp;
+};
+
+double psnr(const cv::Mat& a, const cv::Mat& b) {
+  const double mse = cv::norm(a, b, cv::NORM_L2SQR) / double(a.total() * a.channels());
+  return mse <= 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse);
+}
+
+cv::Matx23d invert(const cv::Matx23d& m) {
+  cv::Matx23d out;
+  cv::invertAffineTransform(m, out);
+  return out;
+}
+
+cv::Point2d apply(const cv::Matx23d& m, cv::Point2d p) {
+  return {m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2), m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2)};
+}
+
+int evaluate(const std::string& report_path, const std::string& truth_path, const std::string& model_dir,
+             cv::Size size, int max_pairs) {
+  const std::string text = readAll(report_path, "report");
+  JsonParser* parser = json_parser_new();
+  GError* err = nullptr;
+  if (!json_parser_load_from_data(parser, text.data(), gssize(text.size()), &err))
+    throw Error(std::string("the report is not JSON: ") + err->message, report_path);
+  JsonObject* root = json_node_get_object(json_parser_get_root(parser));
+  JsonObject* lo = json_object_get_object_member(root, "layout");
+  FaceLayout l;
+  JsonArray* src = json_object_get_array_member(lo, "source");
+  l.source = cv::Rect2d(num(src, 0), num(src, 1), num(src, 2), num(src, 3));
+  l.scale = json_object_get_double_member(lo, "scale");
+  JsonArray* wk = json_object_get_array_member(lo, "working");
+  l.working = cv::Size(int(num(wk, 0)), int(num(wk, 1)));
+  JsonArray* cr = json_object_get_array_member(lo, "crop");
+  l.crop = cv::Rect(int(num(cr, 0)), int(num(cr, 1)), int(num(cr, 2)), int(num(cr, 3)));
+  JsonArray* mo = json_object_get_array_member(lo, "mouth");
+  l.mouth = cv::Rect(int(num(mo, 0)), int(num(mo, 1)), int(num(mo, 2)), int(num(mo, 3)));
+  const int ref = int(json_object_get_int_member(root, "reference_frame"));
+  std::vector<Exemplar> ex;
+  JsonArray* vs = json_object_get_array_member(root, "visemes");
+  for (guint k = 0; k < json_array_get_length(vs); ++k) {
+    JsonObject* v = json_array_get_object_element(vs, k);
+    Exemplar e;
+    e.viseme = json_object_get_string_member(v, "viseme");
+    e.frame = int(json_object_get_int_member(v, "frame"));
+    JsonArray* w = json_object_get_array_member(v, "warp_frame_px");
+    for (int j = 0; j < 6; ++j) e.warp(j / 3, j % 3) = num(w, guint(j));
+    ex.push_back(e);
+  }
+  g_object_unref(parser);
+
+  const std::vector<TruthFrame> truth = readTruth(truth_path);
+  synth::SyntheticFace face(size);
+  const auto model = LoadedFaceModel::open(model_dir);
+  if (model->size() != l.crop.size()) throw Error("the model's size is not the report's crop", model_dir);
+  const synth::CameraPose& rp = truth.at(size_t(ref)).pose;
+  const cv::Matx23d tr = rp.matrix(), tr_inv = invert(tr);
+
+  // The clean still of a pose, in the model's geometry: rendered, moved to the
+  // reference's pose and brightness (no noise), cut as the tool cuts.
+  synth::TakeSettings clean;
+  clean.noise_sigma = 0;
+  auto still = [&](const Articulation& a) {
+    cv::Mat img, frame;
+    face.render(a, img);
+    cv::warpAffine(img, frame, cv::Mat(tr), size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    frame.convertTo(frame, CV_8UC3, rp.gain);
+    return l.working_image(frame)(l.crop).clone();
+  };
+
+  std::printf("{\n  \"visemes\": [");
+  double min_psnr_ideal = 1e9, min_psnr_true = 1e9, sum_ideal = 0, sum_true = 0, max_reg = 0, sum_reg = 0;
+  std::vector<Articulation> actual;
+  std::vector<cv::Mat> stills;
+  for (size_t k = 0; k < ex.size(); ++k) {
+    const Exemplar& e = ex[k];
+    const int v = model->visemeIndex(e.viseme);
+    const cv::Mat& img = model->image(v);
+    const TruthFrame& tf = truth.at(size_t(e.frame));
+    actual.push_back(tf.a);
+    const cv::Mat ideal_still = still(synth::visemeArticulation(e.viseme));
+    const cv::Mat true_still = still(tf.a);
+    stills.push_back(true_still);
+    const double p_ideal = psnr(img(l.mouth), ideal_still(l.mouth));
+    const double p_true = psnr(img(l.mouth), true_still(l.mouth));
+    // Registration error: the estimated reference -> frame map against the
+    // true one (T_frame T_ref^-1), over the mouth box in frame pixels.
+    const cv::Matx23d tf_m = tf.pose.matrix();
+    double reg_sum = 0, reg_max = 0;
+    int n = 0;
+    for (int y = l.mouth.y; y <= l.mouth.y + l.mouth.height; y += 4) {
+      for (int x = l.mouth.x; x <= l.mouth.x + l.mouth.width; x += 4) {
+        const cv::Point2d fp = l.toFrame({double(x + l.crop.x), double(y + l.crop.y)});
+        const cv::Point2d est = apply(e.warp, fp), tru = apply(tf_m, apply(tr_inv, fp));
+        const double d = std::hypot(est.x - tru.x, est.y - tru.y);
+        reg_sum += d, reg_max = std::max(reg_max, d), ++n;
+      }
+    }
+    const double reg_mean = reg_sum / n;
+    min_psnr_ideal = std::min(min_psnr_ideal, p_ideal), min_psnr_true = std::min(min_psnr_true, p_true);
+    sum_ideal += p_ideal, sum_true += p_true, sum_reg += reg_mean, max_reg = std::max(max_reg, reg_max);
+    std::printf(
+        "%s\n    {\"viseme\": \"%s\", \"frame\": %d, \"psnr_mouth_vs_viseme\": %.3f, "
+        "\"psnr_mouth_vs_true_pose\": %.3f, \"registration_error_mean_px\": %.4f, "
+        "\"registration_error_max_px\": %.4f}",
+        k ? "," : "", e.viseme.c_str(), e.frame, p_ideal, p_true, reg_mean, reg_max);
+  }
+  const double nvis = double(ex.size());
+  std::printf(
+      "\n  ],\n  \"psnr_mouth_vs_viseme_min\": %.3f, \"psnr_mouth_vs_viseme_mean\": %.3f,\n"
+      "  \"psnr_mouth_vs_true_pose_min\": %.3f, \"psnr_mouth_vs_true_pose_mean\": %.3f,\n"
+      "  \"registration_error_mean_px\": %.4f, \"registration_error_max_px\": %.4f,\n",
+      min_psnr_ideal, sum_ideal / nvis, min_psnr_true, sum_true / nvis, sum_reg / nvis, max_reg);
+
+  // Flow EPE against the true correspondence between the exemplars' true poses.
+  std::vector<std::pair<int, int>> pairs;
+  for (size_t i = 0; i < ex.size(); ++i)
+    for (size_t j = 0; j < ex.size(); ++j)
+      if (i != j) pairs.push_back({int(i), int(j)});
+  if (max_pairs > 0 && size_t(max_pairs) < pairs.size()) {
+    std::vector<std::pair<int, int>> spread;
+    for (int k = 0; k < max_pairs; ++k) spread.push_back(pairs[size_t(k) * pairs.size() / size_t(max_pairs)]);
+    pairs = spread;
+  }
+  auto estimator = FlowEstimator::create(model->manifest().flow_method);
+  double epe_model = 0, epe_clean = 0, epe_model_moving = 0, epe_clean_moving = 0;
+  size_t count = 0, count_moving = 0;
+  cv::Mat cflow, cvalid, mflow, sflow;
+  for (const auto& [i, j] : pairs) {
+    face.correspondence(actual[size_t(i)], actual[size_t(j)], cflow, cvalid);
+    model->flow(model->visemeIndex(ex[size_t(i)].viseme), model->visemeIndex(ex[size_t(j)].viseme), mflow);
+    estimator->compute(stills[size_t(i)], stills[size_t(j)], sflow);
+    const cv::Matx22d r(tr(0, 0), tr(0, 1), tr(1, 0), tr(1, 1));
+    for (int y = 0; y < mflow.rows; ++y) {
+      for (int x = 0; x < mflow.cols; ++x) {
+        const cv::Point2d fp = l.toFrame({double(x + l.crop.x), double(y + l.crop.y)});
+        const cv::Point2d u = apply(tr_inv, fp);
+        const int ux = int(std::lround(u.x)), uy = int(std::lround(u.y));
+        if (ux < 1 || uy < 1 || ux >= size.width - 1 || uy >= size.height - 1) continue;
+        if (cvalid.at<uint8_t>(uy, ux) == 0) continue;
+        // Bilinear truth at u, turned by the reference pose and scaled to model pixels.
+        cv::Mat px;
+        cv::getRectSubPix(cflow, cv::Size(1, 1), cv::Point2f(float(u.x), float(u.y)), px);
+        const cv::Vec2f f = px.at<cv::Vec2f>(0, 0);
+        const cv::Vec2d t = (r * cv::Vec2d(f[0], f[1])) * l.scale;
+        const cv::Vec2f m = mflow.at<cv::Vec2f>(y, x), s = sflow.at<cv::Vec2f>(y, x);
+        const double em = std::hypot(m[0] - t[0], m[1] - t[1]), es = std::hypot(s[0] - t[0], s[1] - t[1]);
+        epe_model += em, epe_clean += es, ++count;
+        if (std::hypot(t[0], t[1]) > 0.5) epe_model_moving += em, epe_clean_moving += es, ++count_moving;
+      }
+    }
+  }
+  std::printf(
+      "  \"flow_pairs\": %zu, \"flow_epe_model\": %.4f, \"flow_epe_clean_stills\": %.4f,\n"
+      "  \"flow_epe_model_moving\": %.4f, \"flow_epe_clean_stills_moving\": %.4f\n}\n",
+      pairs.size(), epe_model / double(count), epe_clean / double(count),
+      epe_model_moving / double(count_moving), epe_clean_moving / double(count_moving));
+  return 0;
+}
+
+cv::Size parseSize(const std::string& s) {
+  int w = 0, h = 0;
+  if (std::sscanf(s.c_str(), "%dx%d", &w, &h) != 2) throw Error("--size wants WIDTHxHEIGHT", s);
+  return {w, h};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    std::vector<std::string> pos;
+    cv::Size size(synth::SyntheticFace::kDefaultWidth, synth::SyntheticFace::kDefaultHeight);
+    double fps = 25;
+    uint64_t seed = 1;
+    int pairs = 0;
+    bool ideal = false;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw Error("the option needs a value", a);
+        return argv[++i];
+      };
+      if (a == "--size")
+        size = parseSize(value());
+      else if (a == "--fps")
+        fps = std::stod(value());
+      else if (a == "--seed")
+        seed = std::stoull(value());
+      else if (a == "--pairs")
+        pairs = std::stoi(value());
+      else if (a == "--ideal")
+        ideal = true;
+      else if (a == "-h" || a == "--help") {
+        std::fputs(kUsage, stdout);
+        return 0;
+      } else if (a.size() > 1 && a[0] == '-')
+        throw Error("unknown option; see --help", a);
+      else
+        pos.push_back(a);
+    }
+    if (pos.size() == 3 && pos[0] == "render") return render(pos[1], pos[2], fps, size, seed, ideal);
+    if (pos.size() == 4 && pos[0] == "evaluate") return evaluate(pos[1], pos[2], pos[3], size, pairs);
+    std::fputs(kUsage, stderr);
+    return 2;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "miketalk-recording-truth: %s\n", e.describe().c_str());
+    return 1;
+  }
+}
