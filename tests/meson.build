@@ -4,6 +4,7 @@ subdir('elements')
 subdir('pipelines')
 subdir('live')
 subdir('soak')
+subdir('recording')
 if get_option('fuzzing')
   subdir('fuzz')
 endif

@@ -21,6 +21,9 @@ constexpr const char* kCascade = "/usr/share/opencv4/haarcascades/haarcascade_fr
 // subject: the mouth at 0.82, the open chin at 1.17 box heights).
 constexpr double kCropLeft = -0.12, kCropRight = 1.12, kCropTop = -0.22, kCropBottom = 1.40;
 constexpr double kMouthLeft = 0.18, kMouthRight = 0.82, kMouthTop = 0.62, kMouthBottom = 1.32;
+// Everything below the nose moves with speech somewhere (lip raise, cheeks
+// with spread and rounding, the jaw to the ears).
+constexpr double kSpeechTop = 0.58, kFeather = 0.05;
 constexpr double kStableLeft = 0.08, kStableRight = 0.92, kStableTop = -0.08, kStableBottom = 0.58;
 constexpr double kMargin = 0.06;  // of the crop's height, on every side: room for head motion
 
@@ -77,6 +80,9 @@ FaceLayout faceLayout(cv::Rect face, cv::Size frame_size, int height) {
   };
   const cv::Rect mouth = box(kMouthLeft, kMouthTop, kMouthRight, kMouthBottom) & l.crop;
   l.mouth = mouth - l.crop.tl();
+  const cv::Rect speech = box(kCropLeft - 1, kSpeechTop, kCropRight + 1, kCropBottom + 1) & l.crop;
+  l.speech = speech - l.crop.tl();
+  l.feather = kFeather * fh * l.scale;
   l.stable = box(kStableLeft, kStableTop, kStableRight, kStableBottom);
   return l;
 }

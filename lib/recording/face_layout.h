@@ -29,6 +29,8 @@ struct FaceLayout {
   cv::Size working;   // working image size
   cv::Rect crop;      // the model image inside the working image (even sides)
   cv::Rect mouth;     // mouth and jaw, inside crop coordinates of the working image
+  cv::Rect speech;     // all that moves with speech (lower face, full width), crop coordinates
+  double feather = 0;  // px over which the speech region blends into the still face
   cv::Rect stable;    // eyes, brows, nose, forehead: registration's region (working coords)
 
   // The working image of a frame (INTER_AREA when shrinking, linear otherwise).

@@ -39,7 +39,7 @@ const std::vector<std::string>& wordsShowing(const std::string& viseme) {
       {"ch", {"church", "judge", "shoe"}}, {"k", {"cake", "go", "nine"}},
       {"i", {"bit", "see", "eat"}},        {"e", {"bed", "cat", "egg"}},
       {"aa", {"father", "hot", "odd"}},    {"uh", {"but", "cut", "up"}},
-      {"@@", {"bird", "her", "word"}},     {"oo", {"thought", "law", "caught"}},
+      {"@@", {"bird", "her", "word"}},     {"oo", {"thought", "law", "saw"}},
       {"u", {"boot", "book", "food"}},     {"w-au", {"how", "now", "out"}},
       {"o-ou", {"go", "show", "boat"}},    {"#", {}},
   };

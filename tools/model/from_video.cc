@@ -37,6 +37,7 @@
 #include "recording/face_layout.h"
 #include "recording/head_registration.h"
 #include "recording/script_coverage.h"
+#include "recording/static_plate.h"
 #include "recording/viseme_candidates.h"
 #include "recording_audio.h"
 #include "recording_report.h"
@@ -100,6 +101,13 @@ struct Candidate {
 std::string framePng(const std::string& work, int frame) {
   char name[64];
   std::snprintf(name, sizeof name, "/frame-%06d.png", frame);
+  return work + name;
+}
+
+// A registered frame before the still face is put around its speech region.
+std::string rawPng(const std::string& work, int frame) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/registered-%06d.png", frame);
   return work + name;
 }
 
@@ -237,6 +245,12 @@ int fromVideoCommand(int argc, char** argv) {
     work = out + ".work-XXXXXX";
     if (g_mkdtemp(work.data()) == nullptr) throw Error("cannot create a work folder beside the output", work);
 
+    // The still face outside the speech region: the median of up to
+    // kPlateFrames registered candidate frames spread over the recording.
+    constexpr size_t kPlateFrames = 48;
+    const size_t plate_stride = std::max<size_t>(1, by_frame.size() / kPlateFrames);
+    size_t plate_seen = 0;
+    std::vector<cv::Mat> plate_frames;
     std::optional<FaceLayout> layout;
     std::unique_ptr<HeadRegistrar> registrar;
     int reference_frame = -1;
@@ -280,7 +294,8 @@ int fromVideoCommand(int argc, char** argv) {
       const cv::Mat w = layout->working_image(frame);
       HeadRegistration reg = registrar->estimate(w);
       const cv::Mat img = registrar->registered(w, reg);
-      cv::imwrite(framePng(work, index), img);
+      cv::imwrite(rawPng(work, index), img);
+      if (plate_frames.size() < kPlateFrames && plate_seen++ % plate_stride == 0) plate_frames.push_back(img);
       for (size_t k : it->second) {
         cands[k].reg = reg;
         cands[k].mouth = img(layout->mouth).clone();
@@ -292,6 +307,17 @@ int fromVideoCommand(int argc, char** argv) {
           "picture and lit from the front (docs/recording.md)",
           recording);
     const int frames_read = index;
+    if (plate_frames.empty())
+      throw Error("the recording ends before its speech; record the whole script with the face in view", recording);
+    progress("from-video: the still face from %zu frames", plate_frames.size());
+    const cv::Mat plate = medianImage(plate_frames);
+    plate_frames.clear();
+    const cv::Mat mask = speechMask(layout->crop.size(), layout->speech, layout->feather);
+    // A registered frame on the still face: the model's image of it.
+    auto finish = [&](const cv::Mat& registered, int frame_index) {
+      if (!cv::imwrite(framePng(work, frame_index), onPlate(registered, plate, mask)))
+        throw Error("cannot write a frame into the work folder; is the disk full?", work);
+    };
     for (auto& c : cands) {
       if (c.mouth.empty()) c.usable = false;  // past the video's end, or before the reference
     }
@@ -378,9 +404,14 @@ int fromVideoCommand(int argc, char** argv) {
         if (!needed.count(i) || by_frame.count(i)) continue;
         progress("from-video: frame %d/%d (in-betweens)", i, frames_read);
         const cv::Mat w = layout->working_image(frame);
-        cv::imwrite(framePng(work, i), registrar->registered(w, registrar->estimate(w)));
+        finish(registrar->registered(w, registrar->estimate(w)), i);
       }
     }
+    std::set<int> finished;
+    for (size_t v = 0; v < nv; ++v) finished.insert(cands[size_t(exemplar[v])].frame);
+    for (int f : needed)
+      if (by_frame.count(f)) finished.insert(f);
+    for (int f : finished) finish(cv::imread(rawPng(work, f)), f);
     for (const auto& [pair, fr] : inter_frames) {
       IntermediateFrames f;
       f.from = map.visemes()[size_t(pair.first)];

@@ -43,6 +43,19 @@ void onPad(GstElement*, GstPad* pad, gpointer data) {
   gst_object_unref(sp);
 }
 
+// Every stream has its pad: without a sound stream the audio branch would
+// never preroll nor see EOS, so the bus loop is told to stop.
+void onNoMorePads(GstElement* src, gpointer data) {
+  auto* d = static_cast<Decode*>(data);
+  bool linked;
+  {
+    std::lock_guard<std::mutex> g(d->lock);
+    linked = d->audio_linked;
+  }
+  if (!linked)
+    gst_element_post_message(src, gst_message_new_application(GST_OBJECT(src), gst_structure_new_empty("no-sound")));
+}
+
 GstFlowReturn onSample(GstAppSink* sink, gpointer data) {
   auto* d = static_cast<Decode*>(data);
   GstSample* s = gst_app_sink_pull_sample(sink);
@@ -96,6 +109,7 @@ std::vector<int16_t> decodeRecordingAudio(const std::string& path) {
   gst_bin_add_many(GST_BIN(d.pipeline), src, d.convert, resample, sink, nullptr);
   gst_element_link_many(d.convert, resample, sink, nullptr);
   g_signal_connect(src, "pad-added", G_CALLBACK(onPad), &d);
+  g_signal_connect(src, "no-more-pads", G_CALLBACK(onNoMorePads), &d);
 
   GstBus* bus = gst_element_get_bus(d.pipeline);
   gst_element_set_state(d.pipeline, GST_STATE_PLAYING);
@@ -104,8 +118,7 @@ std::vector<int16_t> decodeRecordingAudio(const std::string& path) {
   for (;;) {
     GstMessage* m =
         gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
-                                   GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT |
-                                                  GST_MESSAGE_STREAM_COLLECTION));
+                                   GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_APPLICATION));
     const GstMessageType type = GST_MESSAGE_TYPE(m);
     if (type == GST_MESSAGE_ERROR) {
       GError* e = nullptr;
@@ -114,7 +127,7 @@ std::vector<int16_t> decodeRecordingAudio(const std::string& path) {
       g_clear_error(&e);
     }
     gst_message_unref(m);
-    if (type == GST_MESSAGE_EOS || type == GST_MESSAGE_ERROR) break;
+    if (type == GST_MESSAGE_EOS || type == GST_MESSAGE_ERROR || type == GST_MESSAGE_APPLICATION) break;
   }
   {
     std::lock_guard<std::mutex> g(d.lock);

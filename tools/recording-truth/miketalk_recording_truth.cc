@@ -255,38 +255,52 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
     pairs = spread;
   }
   auto estimator = FlowEstimator::create(model->manifest().flow_method);
-  double epe_model = 0, epe_clean = 0, epe_model_moving = 0, epe_clean_moving = 0;
-  size_t count = 0, count_moving = 0;
-  cv::Mat cflow, cvalid, mflow, sflow;
+  double epe_model = 0, epe_clean = 0, epe_model_moving = 0, epe_clean_moving = 0, epe_model_mouth = 0,
+         epe_clean_mouth = 0, epe_direct_mouth = 0, epe_direct = 0;
+  size_t count = 0, count_moving = 0, count_mouth = 0;
+  cv::Mat cflow, cvalid, mflow, sflow, dflow;
   for (const auto& [i, j] : pairs) {
     face.correspondence(actual[size_t(i)], actual[size_t(j)], cflow, cvalid);
     model->flow(model->visemeIndex(ex[size_t(i)].viseme), model->visemeIndex(ex[size_t(j)].viseme), mflow);
     estimator->compute(stills[size_t(i)], stills[size_t(j)], sflow);
+    // The same method directly between the model's own images: what noise and
+    // compression cost, without the concatenation.
+    estimator->compute(model->image(model->visemeIndex(ex[size_t(i)].viseme)),
+                       model->image(model->visemeIndex(ex[size_t(j)].viseme)), dflow);
     const cv::Matx22d r(tr(0, 0), tr(0, 1), tr(1, 0), tr(1, 1));
     for (int y = 0; y < mflow.rows; ++y) {
       for (int x = 0; x < mflow.cols; ++x) {
         const cv::Point2d fp = l.toFrame({double(x + l.crop.x), double(y + l.crop.y)});
         const cv::Point2d u = apply(tr_inv, fp);
         const int ux = int(std::lround(u.x)), uy = int(std::lround(u.y));
-        if (ux < 1 || uy < 1 || ux >= size.width - 1 || uy >= size.height - 1) continue;
+        if (ux < 1 || uy < 1 || ux >= size.width - 2 || uy >= size.height - 2) continue;
         if (cvalid.at<uint8_t>(uy, ux) == 0) continue;
         // Bilinear truth at u, turned by the reference pose and scaled to model pixels.
-        cv::Mat px;
-        cv::getRectSubPix(cflow, cv::Size(1, 1), cv::Point2f(float(u.x), float(u.y)), px);
-        const cv::Vec2f f = px.at<cv::Vec2f>(0, 0);
+        const int x0 = int(std::floor(u.x)), y0 = int(std::floor(u.y));
+        const double fx = u.x - x0, fy = u.y - y0;
+        auto at = [&](int yy, int xx) { return cflow.at<cv::Vec2f>(yy, xx); };
+        const cv::Vec2f f = at(y0, x0) * float((1 - fx) * (1 - fy)) + at(y0, x0 + 1) * float(fx * (1 - fy)) +
+                            at(y0 + 1, x0) * float((1 - fx) * fy) + at(y0 + 1, x0 + 1) * float(fx * fy);
         const cv::Vec2d t = (r * cv::Vec2d(f[0], f[1])) * l.scale;
         const cv::Vec2f m = mflow.at<cv::Vec2f>(y, x), s = sflow.at<cv::Vec2f>(y, x);
         const double em = std::hypot(m[0] - t[0], m[1] - t[1]), es = std::hypot(s[0] - t[0], s[1] - t[1]);
-        epe_model += em, epe_clean += es, ++count;
+        const cv::Vec2f dd = dflow.at<cv::Vec2f>(y, x);
+        const double ed = std::hypot(dd[0] - t[0], dd[1] - t[1]);
+        epe_model += em, epe_clean += es, epe_direct += ed, ++count;
         if (std::hypot(t[0], t[1]) > 0.5) epe_model_moving += em, epe_clean_moving += es, ++count_moving;
+        if (l.mouth.contains(cv::Point(x, y))) epe_model_mouth += em, epe_clean_mouth += es, epe_direct_mouth += ed, ++count_mouth;
       }
     }
   }
   std::printf(
       "  \"flow_pairs\": %zu, \"flow_epe_model\": %.4f, \"flow_epe_clean_stills\": %.4f,\n"
-      "  \"flow_epe_model_moving\": %.4f, \"flow_epe_clean_stills_moving\": %.4f\n}\n",
+      "  \"flow_epe_model_moving\": %.4f, \"flow_epe_clean_stills_moving\": %.4f,\n"
+              "  \"flow_epe_model_mouth\": %.4f, \"flow_epe_clean_stills_mouth\": %.4f,\n"
+      "  \"flow_epe_direct_on_model_images\": %.4f, \"flow_epe_direct_on_model_images_mouth\": %.4f\n}\n",
       pairs.size(), epe_model / double(count), epe_clean / double(count),
-      epe_model_moving / double(count_moving), epe_clean_moving / double(count_moving));
+      epe_model_moving / double(count_moving), epe_clean_moving / double(count_moving),
+      epe_model_mouth / double(count_mouth), epe_clean_mouth / double(count_mouth), epe_direct / double(count),
+      epe_direct_mouth / double(count_mouth));
   return 0;
 }
 

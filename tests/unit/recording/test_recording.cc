@@ -9,6 +9,7 @@
 
 #include "align/sphinx_aligner.h"
 #include "common/data_dir.h"
+#include "common/error.h"
 #include "recording/exemplar_choice.h"
 #include "recording/face_layout.h"
 #include "recording/head_registration.h"
@@ -64,7 +65,7 @@ TEST(ScriptCoverage, MissingVisemesAreListedWithWords) {
   EXPECT_TRUE(c.unknown_words.empty());
   EXPECT_EQ(c.counts[size_t(map.visemeIndex("p"))], 2);  // b, b
   EXPECT_EQ(c.counts[size_t(map.visemeIndex("e"))], 2);  // eh, ae
-  const std::vector<std::string> expected{"f", "w", "ch", "aa", "@@", "oo", "u", "w-au", "o-ou"};
+  const std::vector<std::string> expected{"f", "ch", "@@", "oo", "u", "w-au", "o-ou"};  // aa: bob, w: red
   EXPECT_EQ(c.missing, expected);
   EXPECT_EQ(
       missingVisemesMessage({"f", "u"}),
@@ -102,7 +103,7 @@ TEST(ScriptCoverage, SuggestedWordsShowTheirViseme) {
 TEST(ExemplarChoice, MedoidIgnoresTheOutlier) {
   std::vector<cv::Mat> m;
   for (int v : {10, 12, 11, 200, 13}) m.push_back(cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(v)));
-  EXPECT_EQ(medoidIndex(m), 2);  // 11: the middle of 10..13
+  EXPECT_EQ(medoidIndex(m), 1);  // 12: the smallest summed distance (192 against 193 for 11 and 13)
   EXPECT_EQ(medoidIndex({}), -1);
   EXPECT_EQ(medoidIndex({m[3]}), 0);
 }
@@ -168,6 +169,6 @@ TEST(HeadRegistration, RecoversAKnownPose) {
   // The registered image matches the reference outside the mouth.
   const cv::Mat out = reg.registered(l.working_image(frame), r), expect = l.working_image(img)(l.crop);
   cv::Mat mask = cv::Mat::zeros(out.size(), CV_8U);
-  mask(l.stable - l.crop.tl() & cv::Rect(cv::Point(), out.size())).setTo(255);
+  mask((l.stable - l.crop.tl()) & cv::Rect(cv::Point(), out.size())).setTo(255);
   EXPECT_LT(cv::norm(out, expect, cv::NORM_L1, mask) / cv::countNonZero(mask) / 3, 2.0);
 }

@@ -1,0 +1,176 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# miketalk-model from-video on a synthetic recording with known truth
+# (docs/recording.md): Festival reads a short script, the synthetic subject
+# says it with coarticulated mouth shapes, head motion, brightness drift,
+# noise and x264 crf 23 (tools/recording-truth/make_recording.py); the model
+# built from it is measured against the truth (exemplar PSNR, registration
+# error, flow EPE beside clean stills); then every kind of bad input must give
+# its exact message.
+#
+# Usage: from_video.py test|bench TOOLS_BUILD_DIR SOURCE_DIR WORKDIR
+#   test:  288x360, the floors below (about 2 minutes on the 2-core machine)
+#   bench: 384x480 and a 4K copy (--check-only, peak RSS); prints the figures, no floors
+import glob
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+SCRIPT = "Bob, how will you go? Her bird thought five cheap shoes looked red, but hot tea is up now."
+failures = 0
+
+
+def check(ok, what):
+    global failures
+    print(("ok: " if ok else "FAIL: ") + what, flush=True)
+    if not ok:
+        failures += 1
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def ffmpeg(*args):
+    r = run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error"] + list(args))
+    if r.returncode != 0:
+        raise SystemExit("ffmpeg failed: " + r.stderr)
+
+
+def main():
+    mode, build, source, work = sys.argv[1:5]
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    model_tool = os.path.join(build, "tools/model/miketalk-model")
+    truth_tool = os.path.join(build, "tools/recording-truth/miketalk-recording-truth")
+    maker = os.path.join(source, "tools/recording-truth/make_recording.py")
+    size, height = ("288x360", "360") if mode == "test" else ("384x480", "480")
+    rec = os.path.join(work, "rec.mp4")
+    t0 = time.time()
+    r = run(["/usr/bin/python3", maker, truth_tool, SCRIPT, rec, "--size", size])
+    check(r.returncode == 0, "the synthetic recording is made (%s, %.1f s) %s" % (size, time.time() - t0, r.stderr))
+
+    # ---- The model and its measures.
+    out = os.path.join(work, "model")
+    t0 = time.time()
+    r = run(["/usr/bin/time", "-f", "peak-rss-kb %M", "nice", "-n", "10", model_tool, "from-video", rec,
+             "--transcript", SCRIPT, "--height", height, out])
+    seconds = time.time() - t0
+    print(r.stdout + r.stderr)
+    check(r.returncode == 0, "from-video builds the model (%.1f s)" % seconds)
+    check(r.stdout.startswith(out + ": 16 visemes from 178 frames, 240 flows ("),
+          "the summary line names 16 visemes, 178 frames, 240 flows")
+    check(run([model_tool, "verify", out]).returncode == 0, "miketalk-model verify passes")
+    check(glob.glob(out + ".work-*") == [] and glob.glob(out + ".partial-*") == [],
+          "no work or partial folder is left behind")
+    report = json.load(open(out + ".report.json"))
+    check([v["viseme"] for v in report["visemes"]] ==
+          "p f t w ch k i e aa uh @@ oo u w-au o-ou #".split(), "the report names the 16 visemes in order")
+    check(all(v["candidates"] >= 1 and 0 <= v["time_s"] <= 7.2 for v in report["visemes"]),
+          "each viseme has a time in the recording and at least one candidate")
+    check(os.path.getsize(out + ".report.png") > 10000, "the contact sheet is written")
+    r = run([truth_tool, "evaluate", out + ".report.json", rec[:-4] + ".truth.tsv", out, "--size", size,
+             "--pairs", "30" if mode == "test" else "0"])
+    check(r.returncode == 0, "the evaluation runs " + r.stderr)
+    m = json.loads(r.stdout)
+    print(json.dumps({k: v for k, v in m.items() if k != "visemes"}, indent=1))
+    for v in m["visemes"]:
+        print("  %-5s frame %3d  PSNR mouth vs viseme %6.2f dB  vs its true pose %6.2f dB  registration %.3f px "
+              "(max %.3f)" % (v["viseme"], v["frame"], v["psnr_mouth_vs_viseme"], v["psnr_mouth_vs_true_pose"],
+                              v["registration_error_mean_px"], v["registration_error_max_px"]))
+    if mode == "test":
+        # Floors a little below the figures measured at 288x360 (docs/recording.md).
+        check(m["registration_error_max_px"] < 0.5, "registration error under 0.5 px everywhere in the mouth box")
+        check(m["registration_error_mean_px"] < 0.1, "mean registration error under 0.1 px (measured 0.035)")
+        check(m["psnr_mouth_vs_true_pose_min"] >= 34.0,
+              "every exemplar's mouth within 34 dB of the true render of its frame (measured min 34.9)")
+        check(m["psnr_mouth_vs_viseme_mean"] >= 24.0,
+              "exemplar mouths against the ideal viseme renders: mean >= 24 dB (measured 25.9; coarticulated)")
+        check(m["flow_epe_model"] - m["flow_epe_clean_stills"] < 0.7,
+              "flow EPE within 0.7 px of clean stills' (measured 0.61 vs 0.06; the goal of 0.5 is missed)")
+        check(m["flow_epe_model"] < 0.8, "flow EPE under 0.8 px on valid pixels (measured 0.61)")
+    else:
+        print("from-video at %s: %.1f s; %s" % (size, seconds, r.stderr.strip()))
+
+    if mode == "bench":
+        big = os.path.join(work, "4k.mp4")
+        ffmpeg("-i", rec, "-vf", "scale=1728:2160,pad=3840:2160:1056:0", "-c:v", "libx264", "-preset",
+               "ultrafast", "-crf", "23", "-c:a", "copy", big)
+        r = run([model_tool, "from-video", big, "--transcript", SCRIPT, "--check-only", big[:-4]])
+        rep = json.load(open(big[:-4] + ".report.json"))
+        print("4K input (3840x2160, --check-only): peak RSS %.0f MB" % (rep["peak_rss_kb"] / 1024))
+        return 1 if failures else 0
+
+    # ---- Bad input, each with its exact message.
+    def refused(path, transcript, expected, what, extra=()):
+        r = run([model_tool, "from-video", path, "--transcript", transcript, "--check-only"] + list(extra) +
+                [os.path.join(work, "bad")], timeout=120)
+        line = r.stderr.strip().split("\r")[-1].split("\x1b[K")[-1]
+        check(r.returncode == 1 and line == "miketalk-model: " + expected, what + " (got: %s)" % line)
+
+    nosound = os.path.join(work, "nosound.mp4")
+    ffmpeg("-i", rec, "-an", "-c:v", "copy", nosound)
+    refused(nosound, SCRIPT, nosound + ": the recording has no sound; record the speech with the video (the "
+            "aligner needs it to find the phones)", "a video without sound")
+    card = os.path.join(work, "card.mp4")
+    ffmpeg("-f", "lavfi", "-i", "testsrc=size=288x360:rate=25", "-i", rec[:-4] + ".wav", "-t", "7",
+           "-c:v", "libx264", "-crf", "23", "-pix_fmt", "yuv420p", "-c:a", "aac", card)
+    refused(card, SCRIPT, card + ": no face found in the recording's first second; face the camera, the whole "
+            "face in the picture and lit from the front (docs/recording.md)", "a test card (no face)")
+    refused(rec, "The quick brown fox jumps over the lazy dog while we chew five big shiny apples and sing how "
+            "you go, bird.", rec + ": the speech does not match the transcript: the audio does not fit the "
+            "transcript (the aligner found no path through all its words); give the words exactly as read",
+            "speech that does not match the transcript")
+    refused(rec, "Bob sees a red cat.", "transcript: the script never shows the viseme(s) 'f' (words with it: "
+            "five, fever, off), 'ch' (words with it: church, judge, shoe), '@@' (words with it: bird, her, word), "
+            "'oo' (words with it: thought, law, saw), 'u' (words with it: boot, book, food), 'w-au' (words with "
+            "it: how, now, out), 'o-ou' (words with it: go, show, boat); add such words to the script and read "
+            "them (docs/recording.md has a script that covers all 16)", "a script that misses visemes")
+    short = os.path.join(work, "short.mp4")  # the picture stops after 2.5 s, the sound goes on
+    ffmpeg("-i", rec, "-i", rec[:-4] + ".wav", "-map", "0:v", "-map", "1:a", "-t", "7.09", "-vf",
+           "trim=duration=2.5", "-c:v", "libx264", "-crf", "23", "-c:a", "aac", short)
+    refused(short, SCRIPT, short + ": the recording shows fewer than 16 visemes: no usable frame for 'f', 'ch', "
+            "'uh', 'oo', 'u' (their phones fall outside the video, or the head could not be registered there); "
+            "record the whole script with the face in view", "fewer than 16 visemes in the picture")
+    vfr = os.path.join(work, "vfr.mp4")
+    ffmpeg("-i", rec, "-vf", "select='lt(n\\,50)+not(mod(n\\,2))'", "-vsync", "vfr", "-c:v", "libx264", "-crf",
+           "23", "-c:a", "copy", vfr)
+    refused(vfr, SCRIPT, vfr + ": the recording has a variable frame rate: frame 1 comes 40.0 ms after the "
+            "last, not 61.4 ms (16.286 fps); re-encode it at a constant rate (ffmpeg -i IN -vf fps=16 -c:a copy "
+            "OUT.mp4)", "a variable frame rate")
+    r = run([model_tool, "from-video", rec, "--transcript", SCRIPT, out])
+    check(r.returncode == 1 and r.stderr.strip() == "miketalk-model: " + out + ": the output already exists; "
+          "remove it or name another directory", "an existing output is refused (%s)" % r.stderr.strip())
+
+    # A phone video: the frames stored sideways, the container saying "turn by 90 degrees".
+    sideways, rotated = os.path.join(work, "sideways.mp4"), os.path.join(work, "rotated.mp4")
+    ffmpeg("-i", rec, "-vf", "transpose=2", "-c:v", "libx264", "-crf", "23", "-c:a", "copy", sideways)
+    ffmpeg("-i", sideways, "-c", "copy", "-metadata:s:v:0", "rotate=90", rotated)
+    r = run([model_tool, "from-video", rotated, "--transcript", SCRIPT, "--check-only", rotated[:-4]])
+    rep = json.load(open(rotated[:-4] + ".report.json")) if r.returncode == 0 else {}
+    check(r.returncode == 0 and rep.get("rotation_degrees") == 90 and rep.get("frame_size") == [288, 360],
+          "rotation metadata: the frames are turned upright (rotation 90, 288x360) %s" % r.stderr.strip())
+
+    # An interrupted run: killed while the flows are computed, it leaves no OUT.
+    out2 = os.path.join(work, "killed")
+    p = subprocess.Popen([model_tool, "from-video", rec, "--transcript", SCRIPT, "--height", height, out2],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    partial = []
+    while p.poll() is None and not partial:
+        time.sleep(0.2)
+        partial = glob.glob(out2 + ".partial-*")
+    time.sleep(2)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    check(partial != [] and not os.path.exists(out2), "a run killed while building leaves no %s" % out2)
+    check(all(run([model_tool, "verify", d]).returncode == 1 for d in partial),
+          "what it left (%s) is no valid model" % [os.path.basename(d) for d in partial])
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

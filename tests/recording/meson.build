@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+# miketalk-model from-video on a synthetic recording with known truth, and its
+# bad inputs (docs/recording.md). Needs ffmpeg (libx264, aac) and Festival.
+recording_env = environment()
+recording_env.set('GST_PLUGIN_PATH', meson.project_build_root() / 'gst')
+recording_env.set('MIKETALK_DATA_DIR', meson.project_build_root() / 'data')
+recording_env.set('MIKETALK_FESTIVAL_HELPER', festival_helper.full_path())
+recording_env.set('GST_REGISTRY_1_0', meson.current_build_dir() / 'recording.registry')
+recording_depends = [miketalk_model, miketalk_recording_truth, radio_phonemap, radio_dominance, gstmiketalk]
+test('recording-from-video', find_program('from_video.py'),
+     args : ['test', meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'test'],
+     env : recording_env, depends : recording_depends, suite : 'recording', timeout : 600, is_parallel : false)
+benchmark('recording-from-video-full-size', find_program('from_video.py'),
+     args : ['bench', meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'bench'],
+     env : recording_env, depends : recording_depends, timeout : 1800)
