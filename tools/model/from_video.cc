@@ -135,7 +135,7 @@ int fromVideoCommand(int argc, char** argv) {
   gchar* report = nullptr;
   gint height = 480, threads = 0;
   gdouble concat_min = 10;
-  gboolean check_only = FALSE;
+  gboolean check_only = FALSE, check_script = FALSE;
   GOptionEntry entries[] = {
       {"transcript", 't', 0, G_OPTION_ARG_STRING, &transcript, "the words read in the recording", "TEXT"},
       {"transcript-file", 0, 0, G_OPTION_ARG_FILENAME, &transcript_file, "the words, from a UTF-8 text file",
@@ -152,6 +152,8 @@ int fromVideoCommand(int argc, char** argv) {
        "PX"},
       {"threads", 'j', 0, G_OPTION_ARG_INT, &threads, "worker threads for the flows (default: one per core)",
        "N"},
+      {"check-script", 0, 0, G_OPTION_ARG_NONE, &check_script,
+       "only check the transcript: how often it shows each viseme (give no RECORDING or OUT)", nullptr},
       {"check-only", 0, 0, G_OPTION_ARG_NONE, &check_only,
        "stop after choosing the frames: write the report and contact sheet, no model", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
@@ -167,7 +169,7 @@ int fromVideoCommand(int argc, char** argv) {
     g_clear_error(&gerr);
     return 2;
   }
-  if (argc != 3) {
+  if (check_script ? argc != 1 : argc != 3) {
     std::fprintf(stderr, "miketalk-model from-video: give RECORDING and OUT (see --help)\n");
     return 2;
   }
@@ -176,11 +178,24 @@ int fromVideoCommand(int argc, char** argv) {
                  "miketalk-model from-video: give the words read with --transcript or --transcript-file\n");
     return 2;
   }
-  const std::string recording = argv[1], out = argv[2];
+  const std::string recording = check_script ? "" : argv[1], out = check_script ? "" : argv[2];
   const std::string prefix = report ? std::string(report) : out + ".report";
   const auto start = std::chrono::steady_clock::now();
   std::string work;
   try {
+    if (check_script) {
+      const std::string text = transcript ? std::string(transcript) : readText(transcript_file);
+      const PhoneMap map = PhoneMap::load(phonemap ? std::string(phonemap) : phoneMapPath("radio"));
+      SphinxAligner dictionary(kRecordingAudioRate);
+      const ScriptCoverage c = scriptCoverage(SphinxAligner::transcriptWords(text),
+                                              [&](const std::string& w) { return dictionary.pronunciation(w); }, map);
+      for (size_t v = 0; v < c.counts.size(); ++v)
+        std::printf("%-5s %3d%s\n", map.visemes()[v].c_str(), c.counts[v],
+                    int(v) == map.silenceViseme() ? " (and every pause)" : c.counts[v] < 3 ? "  (fewer than 3)" : "");
+      for (const auto& w : c.unknown_words) std::printf("not in the dictionary: %s\n", w.c_str());
+      if (!c.missing.empty()) throw Error(missingVisemesMessage(c.missing), "transcript");
+      return c.unknown_words.empty() ? 0 : 1;
+    }
     if (height < 240 || height > 4096 || height % 2)
       throw Error("--height must be even, 240..4096", std::to_string(height));
     if (!check_only && g_file_test(out.c_str(), G_FILE_TEST_EXISTS))

@@ -49,11 +49,11 @@ void contactSheet(const RecordingReport& r, const std::string& path) {
     if (!v.image.empty())
       cv::resize(v.image, sheet(cv::Rect(x, y, thumb.width, thumb.height)), thumb, 0, 0, cv::INTER_AREA);
     char l1[96], l2[96];
-    std::snprintf(l1, sizeof l1, "%s  %.3f s  frame %d", v.viseme.c_str(), v.time_s, v.frame);
-    std::snprintf(l2, sizeof l2, "res %.2f  %d/%d cand.", v.reg.residual, v.usable, v.candidates);
-    cv::putText(sheet, l1, {x + 3, y + thumb.height + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.38, {0, 0, 0}, 1,
+    std::snprintf(l1, sizeof l1, "%s  %.2f s  fr %d", v.viseme.c_str(), v.time_s, v.frame);
+    std::snprintf(l2, sizeof l2, "res %.1f  %d/%d cand", v.reg.residual, v.usable, v.candidates);
+    cv::putText(sheet, l1, {x + 3, y + thumb.height + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {0, 0, 0}, 1,
                 cv::LINE_AA);
-    cv::putText(sheet, l2, {x + 3, y + thumb.height + 29}, cv::FONT_HERSHEY_SIMPLEX, 0.38, {60, 60, 60}, 1,
+    cv::putText(sheet, l2, {x + 3, y + thumb.height + 29}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {60, 60, 60}, 1,
                 cv::LINE_AA);
   }
   if (!cv::imwrite(path, sheet)) throw Error("cannot write the contact sheet", path);
