@@ -23,15 +23,15 @@ std::optional<cv::Rect> detectFace(const cv::Mat& bgr);
 // `working` size. The model's images are the `crop` rectangle of a registered
 // working image.
 struct FaceLayout {
-  cv::Rect face;      // the detected box, in frame pixels
-  cv::Rect2d source;  // frame pixels read for a working image
-  double scale = 1;   // working pixels per frame pixel
-  cv::Size working;   // working image size
-  cv::Rect crop;      // the model image inside the working image (even sides)
-  cv::Rect mouth;     // mouth and jaw, inside crop coordinates of the working image
+  cv::Rect face;       // the detected box, in frame pixels
+  cv::Rect2d source;   // frame pixels read for a working image
+  double scale = 1;    // working pixels per frame pixel
+  cv::Size working;    // working image size
+  cv::Rect crop;       // the model image inside the working image (even sides)
+  cv::Rect mouth;      // mouth and jaw, inside crop coordinates of the working image
   cv::Rect speech;     // all that moves with speech (lower face, full width), crop coordinates
   double feather = 0;  // px over which the speech region blends into the still face
-  cv::Rect stable;    // eyes, brows, nose, forehead: registration's region (working coords)
+  cv::Rect stable;     // eyes, brows, nose, forehead: registration's region (working coords)
 
   // The working image of a frame (INTER_AREA when shrinking, linear otherwise).
   cv::Mat working_image(const cv::Mat& frame) const;

@@ -8,8 +8,9 @@
 # error, flow EPE beside clean stills); then every kind of bad input must give
 # its exact message.
 #
-# Usage: from_video.py test|bench TOOLS_BUILD_DIR SOURCE_DIR WORKDIR
-#   test:  288x360, the floors below (about 2 minutes on the 2-core machine)
+# Usage: from_video.py test|bad|bench TOOLS_BUILD_DIR SOURCE_DIR WORKDIR
+#   test:  288x360, the model and the floors below (about 2.5 minutes on the shared 2-core machine)
+#   bad:   288x360, every bad input (about 1.5 minutes)
 #   bench: 384x480 and a 4K copy (--check-only, peak RSS); prints the figures, no floors
 import glob
 import json
@@ -54,8 +55,11 @@ def main():
     r = run(["/usr/bin/python3", maker, truth_tool, SCRIPT, rec, "--size", size])
     check(r.returncode == 0, "the synthetic recording is made (%s, %.1f s) %s" % (size, time.time() - t0, r.stderr))
 
-    # ---- The model and its measures.
     out = os.path.join(work, "model")
+    if mode == "bad":
+        return bad_input(model_tool, work, rec, out, height)
+
+    # ---- The model and its measures.
     t0 = time.time()
     r = run(["/usr/bin/time", "-f", "peak-rss-kb %M", "nice", "-n", "10", model_tool, "from-video", rec,
              "--transcript", SCRIPT, "--height", height, out])
@@ -94,7 +98,7 @@ def main():
               "flow EPE within 0.7 px of clean stills' (measured 0.61 vs 0.06; the goal of 0.5 is missed)")
         check(m["flow_epe_model"] < 0.8, "flow EPE under 0.8 px on valid pixels (measured 0.61)")
     else:
-        print("from-video at %s: %.1f s; %s" % (size, seconds, r.stderr.strip()))
+        print("from-video at %s: %.1f s" % (size, seconds))
 
     if mode == "bench":
         big = os.path.join(work, "4k.mp4")
@@ -103,9 +107,11 @@ def main():
         r = run([model_tool, "from-video", big, "--transcript", SCRIPT, "--check-only", big[:-4]])
         rep = json.load(open(big[:-4] + ".report.json"))
         print("4K input (3840x2160, --check-only): peak RSS %.0f MB" % (rep["peak_rss_kb"] / 1024))
-        return 1 if failures else 0
+    return 1 if failures else 0
 
-    # ---- Bad input, each with its exact message.
+
+def bad_input(model_tool, work, rec, out, height):
+    """Bad input, each with its exact message."""
     def refused(path, transcript, expected, what, extra=()):
         r = run([model_tool, "from-video", path, "--transcript", transcript, "--check-only"] + list(extra) +
                 [os.path.join(work, "bad")], timeout=120)
@@ -142,6 +148,7 @@ def main():
     refused(vfr, SCRIPT, vfr + ": the recording has a variable frame rate: frame 1 comes 40.0 ms after the "
             "last, not 61.4 ms (16.286 fps); re-encode it at a constant rate (ffmpeg -i IN -vf fps=16 -c:a copy "
             "OUT.mp4)", "a variable frame rate")
+    os.makedirs(out)
     r = run([model_tool, "from-video", rec, "--transcript", SCRIPT, out])
     check(r.returncode == 1 and r.stderr.strip() == "miketalk-model: " + out + ": the output already exists; "
           "remove it or name another directory", "an existing output is refused (%s)" % r.stderr.strip())

@@ -10,6 +10,9 @@ recording_depends = [miketalk_model, miketalk_recording_truth, radio_phonemap, r
 test('recording-from-video', find_program('from_video.py'),
      args : ['test', meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'test'],
      env : recording_env, depends : recording_depends, suite : 'recording', timeout : 600, is_parallel : false)
+test('recording-from-video-bad-input', find_program('from_video.py'),
+     args : ['bad', meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'bad'],
+     env : recording_env, depends : recording_depends, suite : 'recording', timeout : 600, is_parallel : false)
 benchmark('recording-from-video-full-size', find_program('from_video.py'),
      args : ['bench', meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'bench'],
      env : recording_env, depends : recording_depends, timeout : 1800)

@@ -187,11 +187,14 @@ int fromVideoCommand(int argc, char** argv) {
       const std::string text = transcript ? std::string(transcript) : readText(transcript_file);
       const PhoneMap map = PhoneMap::load(phonemap ? std::string(phonemap) : phoneMapPath("radio"));
       SphinxAligner dictionary(kRecordingAudioRate);
-      const ScriptCoverage c = scriptCoverage(SphinxAligner::transcriptWords(text),
-                                              [&](const std::string& w) { return dictionary.pronunciation(w); }, map);
+      const ScriptCoverage c = scriptCoverage(
+          SphinxAligner::transcriptWords(text),
+          [&](const std::string& w) { return dictionary.pronunciation(w); }, map);
       for (size_t v = 0; v < c.counts.size(); ++v)
         std::printf("%-5s %3d%s\n", map.visemes()[v].c_str(), c.counts[v],
-                    int(v) == map.silenceViseme() ? " (and every pause)" : c.counts[v] < 3 ? "  (fewer than 3)" : "");
+                    int(v) == map.silenceViseme() ? " (and every pause)"
+                    : c.counts[v] < 3             ? "  (fewer than 3)"
+                                                  : "");
       for (const auto& w : c.unknown_words) std::printf("not in the dictionary: %s\n", w.c_str());
       if (!c.missing.empty()) throw Error(missingVisemesMessage(c.missing), "transcript");
       return c.unknown_words.empty() ? 0 : 1;
@@ -323,7 +326,8 @@ int fromVideoCommand(int argc, char** argv) {
           recording);
     const int frames_read = index;
     if (plate_frames.empty())
-      throw Error("the recording ends before its speech; record the whole script with the face in view", recording);
+      throw Error("the recording ends before its speech; record the whole script with the face in view",
+                  recording);
     progress("from-video: the still face from %zu frames", plate_frames.size());
     const cv::Mat plate = medianImage(plate_frames);
     plate_frames.clear();

@@ -53,7 +53,8 @@ void onNoMorePads(GstElement* src, gpointer data) {
     linked = d->audio_linked;
   }
   if (!linked)
-    gst_element_post_message(src, gst_message_new_application(GST_OBJECT(src), gst_structure_new_empty("no-sound")));
+    gst_element_post_message(
+        src, gst_message_new_application(GST_OBJECT(src), gst_structure_new_empty("no-sound")));
 }
 
 GstFlowReturn onSample(GstAppSink* sink, gpointer data) {
@@ -116,9 +117,9 @@ std::vector<int16_t> decodeRecordingAudio(const std::string& path) {
   std::string failure;
   bool no_sound = false;
   for (;;) {
-    GstMessage* m =
-        gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
-                                   GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_APPLICATION));
+    GstMessage* m = gst_bus_timed_pop_filtered(
+        bus, GST_CLOCK_TIME_NONE,
+        GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_APPLICATION));
     const GstMessageType type = GST_MESSAGE_TYPE(m);
     if (type == GST_MESSAGE_ERROR) {
       GError* e = nullptr;

@@ -288,19 +288,20 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
         const double ed = std::hypot(dd[0] - t[0], dd[1] - t[1]);
         epe_model += em, epe_clean += es, epe_direct += ed, ++count;
         if (std::hypot(t[0], t[1]) > 0.5) epe_model_moving += em, epe_clean_moving += es, ++count_moving;
-        if (l.mouth.contains(cv::Point(x, y))) epe_model_mouth += em, epe_clean_mouth += es, epe_direct_mouth += ed, ++count_mouth;
+        if (l.mouth.contains(cv::Point(x, y)))
+          epe_model_mouth += em, epe_clean_mouth += es, epe_direct_mouth += ed, ++count_mouth;
       }
     }
   }
   std::printf(
       "  \"flow_pairs\": %zu, \"flow_epe_model\": %.4f, \"flow_epe_clean_stills\": %.4f,\n"
       "  \"flow_epe_model_moving\": %.4f, \"flow_epe_clean_stills_moving\": %.4f,\n"
-              "  \"flow_epe_model_mouth\": %.4f, \"flow_epe_clean_stills_mouth\": %.4f,\n"
+      "  \"flow_epe_model_mouth\": %.4f, \"flow_epe_clean_stills_mouth\": %.4f,\n"
       "  \"flow_epe_direct_on_model_images\": %.4f, \"flow_epe_direct_on_model_images_mouth\": %.4f\n}\n",
       pairs.size(), epe_model / double(count), epe_clean / double(count),
       epe_model_moving / double(count_moving), epe_clean_moving / double(count_moving),
-      epe_model_mouth / double(count_mouth), epe_clean_mouth / double(count_mouth), epe_direct / double(count),
-      epe_direct_mouth / double(count_mouth));
+      epe_model_mouth / double(count_mouth), epe_clean_mouth / double(count_mouth),
+      epe_direct / double(count), epe_direct_mouth / double(count_mouth));
   return 0;
 }
 

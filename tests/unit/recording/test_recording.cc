@@ -14,6 +14,7 @@
 #include "recording/face_layout.h"
 #include "recording/head_registration.h"
 #include "recording/script_coverage.h"
+#include "recording/static_plate.h"
 #include "recording/viseme_candidates.h"
 #include "synth/recorded_take.h"
 #include "synth/synthetic_face.h"
@@ -63,8 +64,8 @@ TEST(ScriptCoverage, MissingVisemesAreListedWithWords) {
   const ScriptCoverage c = scriptCoverage(
       words, [&](const std::string& w) { return dict.pronunciation(w); }, map);
   EXPECT_TRUE(c.unknown_words.empty());
-  EXPECT_EQ(c.counts[size_t(map.visemeIndex("p"))], 2);  // b, b
-  EXPECT_EQ(c.counts[size_t(map.visemeIndex("e"))], 2);  // eh, ae
+  EXPECT_EQ(c.counts[size_t(map.visemeIndex("p"))], 2);                                 // b, b
+  EXPECT_EQ(c.counts[size_t(map.visemeIndex("e"))], 2);                                 // eh, ae
   const std::vector<std::string> expected{"f", "ch", "@@", "oo", "u", "w-au", "o-ou"};  // aa: bob, w: red
   EXPECT_EQ(c.missing, expected);
   EXPECT_EQ(
@@ -171,4 +172,26 @@ TEST(HeadRegistration, RecoversAKnownPose) {
   cv::Mat mask = cv::Mat::zeros(out.size(), CV_8U);
   mask((l.stable - l.crop.tl()) & cv::Rect(cv::Point(), out.size())).setTo(255);
   EXPECT_LT(cv::norm(out, expect, cv::NORM_L1, mask) / cv::countNonZero(mask) / 3, 2.0);
+}
+
+TEST(StillFace, MedianMaskAndBlend) {
+  std::vector<cv::Mat> frames;
+  for (int v : {30, 10, 200, 20, 25}) frames.push_back(cv::Mat(6, 8, CV_8UC3, cv::Scalar(v, v + 1, v + 2)));
+  frames[2].at<cv::Vec3b>(1, 1) = cv::Vec3b(0, 0, 0);  // a blink in one frame is voted out
+  const cv::Mat plate = medianImage(frames);
+  EXPECT_EQ(plate.at<cv::Vec3b>(0, 0), cv::Vec3b(25, 26, 27));
+  EXPECT_EQ(plate.at<cv::Vec3b>(1, 1), cv::Vec3b(20, 21, 22));  // median of 30, 10, 0, 20, 25: not the 0
+
+  const cv::Mat mask = speechMask(cv::Size(100, 100), cv::Rect(40, 40, 20, 20), 8);
+  EXPECT_NEAR(mask.at<float>(50, 50), 1.0, 1e-3);
+  EXPECT_NEAR(mask.at<float>(40, 40), 1.0, 0.05);  // the region itself stays at (nearly) full weight
+  EXPECT_EQ(mask.at<float>(5, 5), 0.0f);
+  EXPECT_GT(mask.at<float>(50, 33), 0.0f);  // feathered outside
+  EXPECT_LT(mask.at<float>(50, 33), 1.0f);
+
+  const cv::Mat frame(100, 100, CV_8UC3, cv::Scalar(200, 100, 50)),
+      still(100, 100, CV_8UC3, cv::Scalar(0, 0, 0));
+  const cv::Mat out = onPlate(frame, still, mask);
+  EXPECT_EQ(out.at<cv::Vec3b>(50, 50), cv::Vec3b(200, 100, 50));
+  EXPECT_EQ(out.at<cv::Vec3b>(5, 5), cv::Vec3b(0, 0, 0));
 }
