@@ -28,6 +28,7 @@
 #include "flow/flow_estimator.h"
 #include "model/loaded_face_model.h"
 #include "model/model_files.h"
+#include "morph/pair_morph.h"
 #include "phones/phone_map.h"
 #include "recording/face_layout.h"
 #include "synth/recorded_take.h"
@@ -293,6 +294,39 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
       }
     }
   }
+  // Morph quality: the model's morph of each pair at alpha 0.25, 0.5, 0.75
+  // against the true in-between (the still of lerp of the two true poses),
+  // beside the same morph of the clean stills along their own flows (what a
+  // model built from clean stills would show at this size).
+  double psnr_model = 0, psnr_clean = 0, psnr_model_mouth = 0, psnr_clean_mouth = 0;
+  int morphs = 0;
+  {
+    morph::MorphPair mp, cp;
+    morph::MorphRenderer mr, cr;
+    const morph::MorphOptions options;
+    cv::Mat c01, c10, s01, s10, mo, co;
+    for (const auto& [i, j] : pairs) {
+      const int mi = model->visemeIndex(ex[size_t(i)].viseme), mj = model->visemeIndex(ex[size_t(j)].viseme);
+      model->flow(mi, mj, c01);
+      model->flow(mj, mi, c10);
+      estimator->compute(stills[size_t(i)], stills[size_t(j)], s01);
+      estimator->compute(stills[size_t(j)], stills[size_t(i)], s10);
+      mp.prepare(model->image(mi), model->image(mj), c01, c10, options);
+      cp.prepare(stills[size_t(i)], stills[size_t(j)], s01, s10, options);
+      for (double alpha : {0.25, 0.5, 0.75}) {
+        const cv::Mat truth_img = still(synth::lerp(actual[size_t(i)], actual[size_t(j)], float(alpha)));
+        mr.render(mp, alpha, mo);
+        cr.render(cp, alpha, co);
+        psnr_model += psnr(mo, truth_img), psnr_clean += psnr(co, truth_img);
+        psnr_model_mouth += psnr(mo(l.mouth), truth_img(l.mouth));
+        psnr_clean_mouth += psnr(co(l.mouth), truth_img(l.mouth));
+        ++morphs;
+      }
+    }
+  }
+  std::printf("  \"morph_psnr_model\": %.3f, \"morph_psnr_clean_stills\": %.3f, \"morph_psnr_model_mouth\": %.3f, "
+              "\"morph_psnr_clean_stills_mouth\": %.3f,\n",
+              psnr_model / morphs, psnr_clean / morphs, psnr_model_mouth / morphs, psnr_clean_mouth / morphs);
   std::printf(
       "  \"flow_pairs\": %zu, \"flow_epe_model\": %.4f, \"flow_epe_clean_stills\": %.4f,\n"
       "  \"flow_epe_model_moving\": %.4f, \"flow_epe_clean_stills_moving\": %.4f,\n"
