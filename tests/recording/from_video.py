@@ -78,7 +78,7 @@ def main():
           "each viseme has a time in the recording and at least one candidate")
     check(os.path.getsize(out + ".report.png") > 10000, "the contact sheet is written")
     r = run([truth_tool, "evaluate", out + ".report.json", rec[:-4] + ".truth.tsv", out, "--size", size,
-             "--pairs", "30" if mode == "test" else "0"])
+             "--pairs", "30" if mode == "test" else "60"])
     check(r.returncode == 0, "the evaluation runs " + r.stderr)
     m = json.loads(r.stdout)
     print(json.dumps({k: v for k, v in m.items() if k != "visemes"}, indent=1))
