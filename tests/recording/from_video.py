@@ -49,7 +49,7 @@ def main():
     model_tool = os.path.join(build, "tools/model/miketalk-model")
     truth_tool = os.path.join(build, "tools/recording-truth/miketalk-recording-truth")
     maker = os.path.join(source, "tools/recording-truth/make_recording.py")
-    size, height = ("288x360", "360") if mode == "test" else ("384x480", "480")
+    size, height = ("384x480", "480") if mode == "bench" else ("288x360", "360")
     rec = os.path.join(work, "rec.mp4")
     t0 = time.time()
     r = run(["/usr/bin/python3", maker, truth_tool, SCRIPT, rec, "--size", size])
