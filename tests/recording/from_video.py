@@ -179,6 +179,22 @@ def bad_input(model_tool, work, rec, out, height):
     check(partial != [] and not os.path.exists(out2), "a run killed while building leaves no %s" % out2)
     check(all(run([model_tool, "verify", d]).returncode == 1 for d in partial),
           "what it left (%s) is no valid model" % [os.path.basename(d) for d in partial])
+
+    # Ctrl-C or SIGTERM while building: the run removes its folders and says so.
+    out3 = os.path.join(work, "stopped")
+    p = subprocess.Popen([model_tool, "from-video", rec, "--transcript", SCRIPT, "--height", height, out3],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    partial = []
+    while p.poll() is None and not partial:
+        time.sleep(0.2)
+        partial = glob.glob(out3 + ".partial-*")
+    time.sleep(2)
+    p.send_signal(signal.SIGTERM)
+    err = p.communicate()[1]
+    check(partial != [] and p.returncode == 128 + signal.SIGTERM and
+          err.strip().split("\n")[-1] == "miketalk-model: interrupted; no model written",
+          "SIGTERM while building: exit status %d, '%s'" % (p.returncode, err.strip().split("\n")[-1]))
+    check(glob.glob(out3 + "*") == [], "SIGTERM leaves nothing behind (%s)" % glob.glob(out3 + "*"))
     return 1 if failures else 0
 
 

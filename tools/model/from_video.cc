@@ -9,6 +9,7 @@
 
 #include <glib.h>
 #include <glib/gstdio.h>
+#include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -21,6 +22,8 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <set>
 #include <sstream>
 
@@ -124,6 +127,39 @@ void removeTree(const std::string& dir) {
   while (const char* n = g_dir_read_name(d)) g_remove((dir + "/" + n).c_str());
   g_dir_close(d);
   g_rmdir(dir.c_str());
+}
+
+// Ctrl-C and SIGTERM: the folders of this run are removed before the process
+// ends. The signals are blocked in every thread (the builder's workers
+// inherit the mask) and taken by one thread with sigwait(), so the cleanup
+// runs as ordinary code, not in a signal handler.
+struct Cleanup {
+  std::mutex lock;
+  std::vector<std::string> dirs;
+};
+Cleanup& cleanup() {
+  static Cleanup c;
+  return c;
+}
+void removeOnSignal(const std::string& dir) {
+  std::lock_guard<std::mutex> g(cleanup().lock);
+  cleanup().dirs.push_back(dir);
+}
+
+void watchSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int sig = 0;
+    sigwait(&set, &sig);
+    std::lock_guard<std::mutex> g(cleanup().lock);
+    for (const auto& d : cleanup().dirs) removeTree(d);
+    std::fprintf(stderr, "\nmiketalk-model: interrupted; no model written\n");
+    _exit(128 + sig);
+  }).detach();
 }
 
 }  // namespace
@@ -260,8 +296,10 @@ int fromVideoCommand(int argc, char** argv) {
     std::map<int, std::vector<size_t>> by_frame;
     for (size_t k = 0; k < cands.size(); ++k) by_frame[cands[k].frame].push_back(k);
 
+    watchSignals();
     work = out + ".work-XXXXXX";
     if (g_mkdtemp(work.data()) == nullptr) throw Error("cannot create a work folder beside the output", work);
+    removeOnSignal(work);
 
     // The still face outside the speech region: the median of up to
     // kPlateFrames registered candidate frames spread over the recording.
@@ -492,6 +530,7 @@ int fromVideoCommand(int argc, char** argv) {
     std::string partial = out + ".partial-XXXXXX";
     if (g_mkdtemp(partial.data()) == nullptr)
       throw Error("cannot create a folder beside the output", partial);
+    removeOnSignal(partial);
     BuildSummary summary;
     try {
       summary = buildModel(images, map_path, inter, s, partial);
@@ -499,9 +538,15 @@ int fromVideoCommand(int argc, char** argv) {
       removeTree(partial);
       throw;
     }
-    if (g_rename(partial.c_str(), out.c_str()) != 0) {
-      removeTree(partial);
-      throw Error("cannot rename the finished model into place; does the output exist now?", out);
+    {
+      // No interruption between the rename and forgetting the partial folder.
+      std::lock_guard<std::mutex> g(cleanup().lock);
+      if (g_rename(partial.c_str(), out.c_str()) != 0) {
+        removeTree(partial);
+        throw Error("cannot rename the finished model into place; does the output exist now?", out);
+      }
+      auto& d = cleanup().dirs;
+      d.erase(std::remove(d.begin(), d.end(), partial), d.end());
     }
     rep.peak_rss_kb = peakRssKb();
     rep.concatenated = summary.concatenated;
