@@ -15,6 +15,7 @@ subdir('timeline')
 subdir('audio')
 subdir('align')
 subdir('face')
+subdir('recording')
 
 libmiketalk = static_library('miketalk', miketalk_sources,
   include_directories : lib_inc,

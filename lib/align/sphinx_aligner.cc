@@ -260,8 +260,11 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
     ~Retire() { ps_unset_search(impl.ps, name.c_str()); }
   } retire{*impl_, search};
   if (ps_start_utt(impl_->ps) < 0) throw Error("PocketSphinx could not start decoding");
-  // One call with full_utt: cepstral mean normalisation over this utterance
-  // alone (nothing carried from the previous one).
+  // The whole utterance in one call (full_utt): cepstral mean normalisation
+  // from the whole recording. Fed in chunks (live CMN), a recording of several
+  // sentences lost its first seconds to silence and piled the last phones at
+  // its end (measured on a 7 s kal_diphone reading of three sentences, which
+  // aligns correctly this way: docs/recording.md).
   ps_process_raw(impl_->ps, samples, static_cast<size_t>(count), FALSE, TRUE);
   ps_end_utt(impl_->ps);
   int32 score = 0;
