@@ -143,7 +143,7 @@ def bad_input(model_tool, work, rec, out, height):
     ffmpeg("-i", rec, "-i", rec[:-4] + ".wav", "-map", "0:v", "-map", "1:a", "-t", "7.09", "-vf",
            "trim=duration=2.5", "-c:v", "libx264", "-crf", "23", "-c:a", "aac", short)
     refused(short, SCRIPT, short + ": the recording shows fewer than 16 visemes: no usable frame for 'f', 't', 'ch', "
-            "'uh', 'oo' (their phones fall outside the video, or the head could not be registered there); "
+            "'uh', '@@', 'oo' (their phones fall outside the video, or the head could not be registered there); "
             "record the whole script with the face in view", "fewer than 16 visemes in the picture")
     vfr = os.path.join(work, "vfr.mp4")
     ffmpeg("-i", rec, "-vf", "select='lt(n\\,50)+not(mod(n\\,2))'", "-vsync", "vfr", "-c:v", "libx264", "-crf",

@@ -14,6 +14,13 @@ if is_variable('default_model') or not get_option('default_model')
     'GST_REGISTRY_FORK': 'no',
     'MIKETALK_DATA_DIR': meson.project_build_root() / 'data',
     'MIKETALK_FESTIVAL_HELPER': festival_helper.full_path(),
+    # glibc raises its mmap threshold (up to 32 MiB) each time a large
+    # mmapped block is freed, so after the first cycle the model's large
+    # buffers (viseme images, expression layers: ~15 MB) come from the heap
+    # and stay resident when freed: +38 MB once, flat from cycle 10 to 50,
+    # no leak. A fixed threshold keeps them mmapped and returned, so the RSS
+    # bound measures what is really kept (measured: +3.7 MB over 25 cycles).
+    'MALLOC_MMAP_THRESHOLD_': '131072',
   }
   soak_env = environment(soak_vars)
   soak_depends = [gstmiketalk]

@@ -241,6 +241,10 @@ int fromVideoCommand(int argc, char** argv) {
       throw Error("the output already exists; remove it or name another directory", out);
     if (!g_file_test(recording.c_str(), G_FILE_TEST_IS_REGULAR))
       throw Error("the recording is not a readable file", recording);
+    // Before any thread starts (GStreamer's and the video decoder's inherit
+    // the blocked mask; one started earlier would take SIGTERM's default
+    // action and leave the run's folders behind).
+    watchSignals();
     const std::string text = transcript ? std::string(transcript) : readText(transcript_file);
     const std::string map_path = phonemap ? std::string(phonemap) : phoneMapPath("radio");
     const PhoneMap map = PhoneMap::load(map_path);
@@ -296,7 +300,6 @@ int fromVideoCommand(int argc, char** argv) {
     std::map<int, std::vector<size_t>> by_frame;
     for (size_t k = 0; k < cands.size(); ++k) by_frame[cands[k].frame].push_back(k);
 
-    watchSignals();
     work = out + ".work-XXXXXX";
     if (g_mkdtemp(work.data()) == nullptr) throw Error("cannot create a work folder beside the output", work);
     removeOnSignal(work);
