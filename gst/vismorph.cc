@@ -45,7 +45,8 @@ GST_DEBUG_CATEGORY(gst_vismorph_debug);
 namespace {
 
 // Speech at its own pace: no oversampling by default (docs/lip-sync.md,
-// "Pace"); the paper's mode is max-displacement=3 schedule=linear shutter=0.
+// "Pace"); the paper's mode is max-displacement=3 schedule=linear shutter=0
+// coarticulation=0 with the living face off (docs/vismorph.md).
 constexpr double kDefaultMaxDisplacement = 0.0;
 constexpr double kDefaultShutter = 0.0;
 constexpr miketalk::AlphaSchedule kDefaultSchedule = miketalk::AlphaSchedule::kMonotoneCubic;
@@ -1561,7 +1562,8 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
           "How the mouth moves through the viseme targets: 'cubic' (default) keeps its pixel speed "
           "continuous at every target (a monotone cubic through the mouth's path; each target still "
           "reached at its phone's middle, to the sample); 'linear' is the paper's eq. 10, whose speed "
-          "jumps at every target. The paper's mode: max-displacement=3 schedule=linear shutter=0. "
+          "jumps at every target. The paper's mode: max-displacement=3 schedule=linear shutter=0 "
+          "coarticulation=0 blinks=false brows=false gaze=false head-motion=0. "
           "Applies from the next utterance",
           alphaScheduleType(), static_cast<gint>(kDefaultSchedule),
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));

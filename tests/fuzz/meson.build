@@ -19,6 +19,7 @@ fuzzers = {
   'phone_map': [files('fuzz_phone_map.cc'), [libmiketalk_dep]],
   'timeline_event': [files('fuzz_timeline_event.cc'), [timeline_event_dep, gst_dep]],
   'timed_text': [files('fuzz_timed_text.cc'), [libmiketalk_tts_dep]],
+  'label_files': [files('fuzz_label_files.cc'), [libmiketalk_dep]],
 }
 
 fuzz_executables = {}

@@ -9,7 +9,8 @@
 #   BS the same with shutter=0.5 (motion blur), side by side with B
 #   BF the same with the living face off (blinks, brows, gaze false, head-motion 0): B / BF is what the
 #      living face costs (docs/living-face.md)
-#   P  the same in the paper's mode (max-displacement=3 schedule=linear shutter=0): its speech length
+#   P  the same in the paper's mode (max-displacement=3 schedule=linear shutter=0 coarticulation=0,
+#                                                       living face off): its speech length
 #   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
 #   D  videotestsrc (same caps and frame count) ! x264enc ! mp4mux ! filesink
 # and prints B's and B0's real-time factors, the speech-length ratio (output
@@ -65,7 +66,7 @@ gst-launch-1.0 -m festivalsrc text="$text" ! vismorph blinks=false brows=false g
   > "$work/plan-still.log"
 t1=$(now)
 tbf=$(calc "$t1 - $t0")
-gst-launch-1.0 -m festivalsrc text="$text" ! vismorph max-displacement=3 schedule=linear shutter=0 ! fakesink \
+gst-launch-1.0 -m festivalsrc text="$text" ! vismorph max-displacement=3 schedule=linear shutter=0 coarticulation=0 blinks=false brows=false gaze=false head-motion=0 ! fakesink \
   > "$work/plan-paper.log"
 read -r frames dur_ns in_samples out_samples fps_n fps_d < <(planSums "$log")
 read -r _ paper_ns paper_in paper_out _ _ < <(planSums "$work/plan-paper.log")

@@ -303,7 +303,10 @@ TEST(TimelineEvent, LastPhoneEndBoundaryIsLibsRule) {
        p + "the last phone ('ay') ends at 499968749 ns (sample 7999) but the audio has 8000 samples "
            "(500000000 ns at 16000 Hz); the phones must cover the audio exactly"},
   };
-  for (const auto& [end, expected] : cases) {
+  for (const auto& c : cases) {
+    // Not a structured binding: C++17 lambdas cannot capture one (clang refuses).
+    const gint64 end = c.first;
+    const std::string& expected = c.second;
     EXPECT_EQ(parseError([&](GstStructure* s) {
                 setInt64Array(s, "phone-ends", {100000000, 250000000, end});
                 setInt64Array(s, "word-ends", {std::min<gint64>(end, 500000000)});
