@@ -74,8 +74,9 @@ std::optional<int64_t> parseDecimalInteger(std::string_view text) {
   int64_t v = 0;
   for (char c : text) {
     if (c < '0' || c > '9') return std::nullopt;
+    // Checked before the product, which could overflow (found by fuzz_label_files).
+    if (v > ((int64_t{1} << 62) - (c - '0')) / 10) return std::nullopt;
     v = v * 10 + (c - '0');
-    if (v > (int64_t{1} << 62)) return std::nullopt;
   }
   return v;
 }

@@ -3,6 +3,8 @@
 // HTK's 100 ns units (integers; a file with decimal points is read as seconds,
 // as WaveSurfer and some aligners write it). An HTS full-context label
 // ("x^pau-hh+ax=l@...") gives its centre phone, between '-' and '+'.
+#include <limits>
+
 #include "align/decimal_time.h"
 #include "align/label_formats.h"
 #include "align/label_parse.h"
@@ -41,6 +43,8 @@ LabelTrack parseHtkLab(const std::string& text, const std::string& source) {
         if (v) return *v;
       } else {
         auto v = parseDecimalInteger(s);
+        if (v && *v > std::numeric_limits<int64_t>::max() / 100)
+          throw Error("'" + std::string(s) + "' is too large a time (in 100 ns units)", at(source, line.number));
         if (v) return *v * 100;  // 100 ns units
       }
       throw Error("'" + std::string(s) + "' is not a time (" +

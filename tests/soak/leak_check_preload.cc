@@ -29,6 +29,10 @@ void checkLeaks() {
   checked = true;
   // The registry's plugin scanner inherits the preload; it is GStreamer's.
   if (std::strcmp(program_invocation_short_name, "gst-plugin-scanner") == 0) return;
+  // A stopped and joined pad task is still referenced by the pool thread that
+  // ran it until that thread's function returns, which can be after the join:
+  // wait for the pool (seen: one GstTask alive at exit in 1 of 6 runs).
+  gst_task_cleanup_all();
   GList* tracers = gst_tracing_get_active_tracers();
   bool found = false;
   guint leaked = 0;

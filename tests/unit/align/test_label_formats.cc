@@ -225,6 +225,15 @@ TEST(LabelFormatErrors, EndBeforeStart) {
             "e.lab:1: the label 'hh' ends (0.100000 s) before it starts (0.500000 s); fix its times");
 }
 
+// Found by fuzz_label_files: a 20-digit time overflowed while it was read
+// (UBSan: signed integer overflow), and one of 19 digits when scaled to ns.
+TEST(LabelFormatErrors, HtkTimeTooLargeIsRefused) {
+  EXPECT_EQ(errorOf([] { parseLabels("0 20033333333333333333 hh\n", "big.lab", LabelFormat::kHtkLab); }),
+            "big.lab:1: '20033333333333333333' is not a time (an integer count of 100 ns units)");
+  EXPECT_EQ(errorOf([] { parseLabels("0 4000000000000000000 hh\n", "big.lab", LabelFormat::kHtkLab); }),
+            "big.lab:1: '4000000000000000000' is too large a time (in 100 ns units)");
+}
+
 TEST(LabelFormatErrors, UnknownPhoneAndViseme) {
   EXPECT_EQ(errorOf([] { parseLabels("0 1000000 zzz\n", "p.lab", LabelFormat::kHtkLab); }),
             "p.lab:1: 'zzz' is not a phone speechalign knows; docs/speechalign.md lists the names it maps");
