@@ -85,7 +85,7 @@ printf 'B0 the same, coarticulation=0:                %6.2f s  real-time factor 
 printf 'BF the same, living face off:                 %6.2f s  real-time factor %.1fx (B takes %.2fx BF'"'"'s time)\n' \
   "$tbf" "$(calc "$speech / $tbf")" "$(calc "$tb / $tbf")"
 printf 'BS the same, shutter=0.5:                     %6.2f s  real-time factor %.1fx\n' "$tb0" "$(calc "$speech / $tb0")"
-printf 'speech length out/in: default %.4f, paper mode (max-displacement=3 schedule=linear shutter=0) %.4f (%.1f s)\n' \
+printf 'speech length out/in: default %.4f, paper mode %.4f (%.1f s)\n' \
   "$(calc "$out_samples / $in_samples")" "$(calc "$paper_out / $paper_in")" "$(calc "$paper_ns / 1000000000")"
 printf 'C pipeline 1 (x264enc ! mp4mux):              %6.2f s\n' "$tc"
 printf 'D videotestsrc, same caps and frames:         %6.2f s  vismorph adds %.0f%% (goal <= 25%%)\n' "$td" "$(calc "($tc / $td - 1) * 100")"
