@@ -7,7 +7,7 @@
 namespace miketalk {
 
 namespace {
-constexpr int64_t kMaxSeconds = 1000000000;  // 31 years: far past any recording
+constexpr int64_t kMaxSeconds = kMaxLabelSeconds;
 }
 
 std::optional<int64_t> parseDecimalSeconds(std::string_view text) {

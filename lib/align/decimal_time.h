@@ -11,6 +11,10 @@
 
 namespace miketalk {
 
+// The latest time a label file may give: 31 years, far past any recording,
+// and far enough below 2^63 ns that no reader's scaling to ns overflows.
+constexpr int64_t kMaxLabelSeconds = 1000000000;
+
 // "12", "0.5", ".25", "3.000000000", "1e-05": non-negative decimal seconds,
 // rounded to the nearest ns (halves up). nullopt for anything else (a sign,
 // empty, trailing characters, more than 10^9 s).

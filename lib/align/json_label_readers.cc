@@ -8,6 +8,7 @@
 //   VisemeReceived event fields; lower-case first letters accepted).
 // - Rhubarb Lip Sync JSON: {"mouthCues": [{"start": s, "end": s, "value":
 //   shape}, ...]} (and "metadata", ignored).
+#include "align/decimal_time.h"
 #include "align/json_input.h"
 #include "align/label_formats.h"
 #include "align/label_parse.h"
@@ -37,6 +38,7 @@ LabelTrack parsePollyMarks(const std::string& text, const std::string& source) {
     JsonObject* o = objectOf(json_parser_get_root(p.get()), where, "a speech mark");
     int64_t ms = json_input::integer(o, "time", where);
     if (ms < 0) throw Error("the speech mark's \"time\" is negative", where);
+    if (ms > kMaxLabelSeconds * 1000) throw Error("the speech mark's \"time\" is past any recording's end", where);
     std::string type = json_input::string(o, "type", where);
     if (type == "viseme") {
       visemes.push_back({json_input::string(o, "value", where), ms * 1000000, kUntilNext, line.number});
@@ -77,6 +79,9 @@ LabelTrack parseAzureVisemes(const std::string& text, const std::string& source)
     int64_t ticks = json_input::integer(o, offset, where);
     int64_t v = json_input::integer(o, id, where);
     if (ticks < 0) throw Error("the viseme event's AudioOffset is negative", where);
+    // Found by fuzz_label_files: ticks * 100 overflowed.
+    if (ticks > kMaxLabelSeconds * 10000000)
+      throw Error("the viseme event's AudioOffset is past any recording's end", where);
     raw.push_back({std::to_string(v), ticks * 100, kUntilNext, line});
   };
   size_t first = text.find_first_not_of(" \t\r\n\xEF\xBB\xBF");

@@ -234,6 +234,21 @@ TEST(LabelFormatErrors, HtkTimeTooLargeIsRefused) {
             "big.lab:1: '4000000000000000000' is too large a time (in 100 ns units)");
 }
 
+// Found by fuzz_label_files' 10-minute run: Azure's 100 ns ticks overflowed
+// when scaled to ns; Polly's milliseconds could too.
+TEST(LabelFormatErrors, JsonTimesPastAnyRecordingAreRefused) {
+  EXPECT_EQ(errorOf([] {
+              parseLabels("[{\"AudioOffset\": 600000555555555550, \"VisemeId\": 0}]", "a.json",
+                          LabelFormat::kAzureVisemes);
+            }),
+            "a.json: event 1: the viseme event's AudioOffset is past any recording's end");
+  EXPECT_EQ(errorOf([] {
+              parseLabels("{\"time\":9000000000000000,\"type\":\"viseme\",\"value\":\"p\"}\n", "p.marks",
+                          LabelFormat::kPollyMarks);
+            }),
+            "p.marks:1: the speech mark's \"time\" is past any recording's end");
+}
+
 TEST(LabelFormatErrors, UnknownPhoneAndViseme) {
   EXPECT_EQ(errorOf([] { parseLabels("0 1000000 zzz\n", "p.lab", LabelFormat::kHtkLab); }),
             "p.lab:1: 'zzz' is not a phone speechalign knows; docs/speechalign.md lists the names it maps");
