@@ -44,7 +44,8 @@ LabelTrack parseHtkLab(const std::string& text, const std::string& source) {
       } else {
         auto v = parseDecimalInteger(s);
         if (v && *v > std::numeric_limits<int64_t>::max() / 100)
-          throw Error("'" + std::string(s) + "' is too large a time (in 100 ns units)", at(source, line.number));
+          throw Error("'" + std::string(s) + "' is too large a time (in 100 ns units)",
+                      at(source, line.number));
         if (v) return *v * 100;  // 100 ns units
       }
       throw Error("'" + std::string(s) + "' is not a time (" +

@@ -38,7 +38,8 @@ LabelTrack parsePollyMarks(const std::string& text, const std::string& source) {
     JsonObject* o = objectOf(json_parser_get_root(p.get()), where, "a speech mark");
     int64_t ms = json_input::integer(o, "time", where);
     if (ms < 0) throw Error("the speech mark's \"time\" is negative", where);
-    if (ms > kMaxLabelSeconds * 1000) throw Error("the speech mark's \"time\" is past any recording's end", where);
+    if (ms > kMaxLabelSeconds * 1000)
+      throw Error("the speech mark's \"time\" is past any recording's end", where);
     std::string type = json_input::string(o, "type", where);
     if (type == "viseme") {
       visemes.push_back({json_input::string(o, "value", where), ms * 1000000, kUntilNext, line.number});
