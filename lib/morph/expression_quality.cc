@@ -1,14 +1,18 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "morph/expression_quality.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "face/head_motion.h"
 #include "morph/expression_compositor.h"
 #include "morph/image_metrics.h"
 #include "morph/morpher.h"
+#include "morph/synthetic_truth.h"
 
 namespace miketalk::morph {
 
@@ -30,6 +34,16 @@ face::FaceState fs(double blink, double brow, double gaze) {
   s.brow = brow;
   s.gaze = gaze;
   return s;
+}
+
+// PSNR (dB) of a against b over the pixels where mask is set, over all three
+// channels, as morph::psnr computes it over a rectangle (100 when equal).
+double maskedPsnr(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
+  const int n = cv::countNonZero(mask);
+  if (n == 0) throw Error("the measured region is empty");
+  const double err = cv::norm(a, b, cv::NORM_L2SQR, mask);
+  if (err == 0.0) return 100.0;
+  return std::min(100.0, 10.0 * std::log10(255.0 * 255.0 * 3.0 * n / err));
 }
 
 }  // namespace
@@ -91,6 +105,74 @@ std::vector<ExpressionCase> expressionQuality(const std::shared_ptr<const FaceMo
       c.psnr_frame = psnr(composed, truth);
       c.psnr_eyes = psnr(composed, truth, eyes);
       c.psnr_eyes_before = psnr(mouth, truth, eyes);
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+std::vector<HeadMotionCase> headMotionQuality(const std::shared_ptr<const FaceModel>& model,
+                                              const synth::SyntheticFace& face) {
+  if (model->expressions().head_mask.empty())
+    throw Error("the model has no head mask; measure the default model (built with miketalk-synth expressions)",
+                model->directory());
+  if (face.size() != model->size())
+    throw Error("the synthetic subject and the model differ in size", model->directory());
+  const double shift = face::HeadMotion::kMaxShift * model->size().height;  // px
+  const double angle = face::HeadMotion::kMaxAngleDeg;
+  struct Motion {
+    std::string name;
+    face::FaceState s;
+  };
+  auto move = [](double a, double dx, double dy) {
+    face::FaceState s;
+    s.head_angle_deg = a;
+    s.head_dx_px = dx;
+    s.head_dy_px = dy;
+    return s;
+  };
+  char text[96];
+  std::vector<Motion> motions;
+  auto add = [&](double a, double dx, double dy) {
+    std::snprintf(text, sizeof text, "rotate %+.1f deg, shift (%+.2f, %+.2f) px", a, dx, dy);
+    motions.push_back({text, move(a, dx, dy)});
+  };
+  add(angle, 0, 0);
+  add(-angle, 0, 0);
+  add(0, shift, 0);
+  add(0, 0, shift);
+  // Both at once, the shift at its largest (down and to the side: a nod during sway).
+  add(angle, -shift * 0.6, shift * 0.8);
+  add(0.4, 0.7, -0.3);  // a small sub-pixel sway
+  // One ExpressionCompositor, as vismorph has; the pivot is its own.
+  ExpressionCompositor compositor(model);
+  const cv::Point2d pivot = compositor.headPivot();
+  // The truth's renderer: the model's own subject at the model's size.
+  std::vector<HeadMotionCase> out;
+  cv::Mat composed, truth, matte, edge, head, soft;
+  for (const char* mouth : {"#", "aa", "oo"}) {
+    const int v = model->visemeIndex(mouth);
+    if (v < 0) throw Error(std::string("the model lacks viseme '") + mouth + "'", model->directory());
+    const cv::Mat& frame = model->image(v);
+    for (const Motion& m : motions) {
+      compositor.compose(frame, m.s, composed);
+      const cv::Matx23d t = SyntheticTruth::headMotion(m.s, pivot);
+      face.renderMovedHead(synth::visemeArticulation(mouth), t, truth);
+      face.movedHeadMatte(synth::visemeArticulation(mouth), t, matte);
+      soft = (matte > 0) & (matte < 255);
+      cv::dilate(soft, edge, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+      head = (matte == 255) & ~edge;
+      HeadMotionCase c;
+      c.mouth = mouth;
+      c.motion = m.name;
+      c.face = m.s;
+      c.psnr_frame = psnr(composed, truth);
+      c.psnr_head = maskedPsnr(composed, truth, head);
+      c.psnr_edge = maskedPsnr(composed, truth, edge);
+      c.psnr_head_still = maskedPsnr(frame, truth, head);
+      c.psnr_edge_still = maskedPsnr(frame, truth, edge);
+      c.head_pixels = cv::countNonZero(head);
+      c.edge_pixels = cv::countNonZero(edge);
       out.push_back(c);
     }
   }

@@ -36,4 +36,24 @@ std::vector<ExpressionCase> expressionQuality(const std::shared_ptr<const FaceMo
 // The box of all the expressions' masks (where the eyes and brows change).
 cv::Rect expressionBox(const FaceModel& model);
 
+// Head motion against its truth (issue 11): viseme `mouth`'s image moved by
+// the compositor, against the subject rendered with its head moved by the
+// same similarity (synth::SyntheticFace::renderMovedHead). Regions from the
+// true moved head's matte: `edge` the pixels within 2 px of its anti-aliased
+// outline (0 < matte < 255), `head` the rest of the fully covered pixels.
+struct HeadMotionCase {
+  std::string mouth;   // a viseme: its model image is the mouth frame
+  std::string motion;  // "rotate +2 deg", "shift x +7.2 px", ...
+  face::FaceState face;
+  double psnr_frame = 0, psnr_head = 0, psnr_edge = 0;  // dB, the compositor's frame
+  double psnr_head_still = 0, psnr_edge_still = 0;      // dB, the unmoved frame against the same truth
+  int head_pixels = 0, edge_pixels = 0;
+};
+
+// Mouths {#, aa, oo} times the largest motions the behaviour allows
+// (face::HeadMotion: 2 degrees, 1.5% of the height), each alone and together,
+// and a small sway. `model` must have a head mask (the default model).
+std::vector<HeadMotionCase> headMotionQuality(const std::shared_ptr<const FaceModel>& model,
+                                              const synth::SyntheticFace& face);
+
 }  // namespace miketalk::morph

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "morph/synthetic_truth.h"
 
+#include <cmath>
+
 #include <opencv2/imgproc.hpp>
 
 namespace miketalk::morph {
@@ -72,6 +74,27 @@ void SyntheticTruth::inBetween(const std::string& from, const std::string& to, d
                                cv::Mat& out) const {
   face_->render(synth::lerp(synth::visemeArticulation(from), synth::visemeArticulation(to), float(alpha)),
                 out);
+}
+
+void SyntheticTruth::inBetween(const std::string& from, const std::string& to, double alpha, cv::Rect region,
+                               cv::Mat& out) const {
+  face_->renderRegion(
+      synth::lerp(synth::visemeArticulation(from), synth::visemeArticulation(to), float(alpha)), region, out);
+}
+
+cv::Matx23d SyntheticTruth::headMotion(const face::FaceState& s, cv::Point2d c) {
+  // Counter-clockwise on screen with y down: (x - cx, y - cy) goes to
+  // (cos * dx + sin * dy, -sin * dx + cos * dy).
+  const double a = s.head_angle_deg * M_PI / 180, co = std::cos(a), si = std::sin(a);
+  return cv::Matx23d(co, si, c.x - co * c.x - si * c.y + s.head_dx_px,  //
+                     -si, co, c.y + si * c.x - co * c.y + s.head_dy_px);
+}
+
+void SyntheticTruth::movedHead(const std::string& mouth, const face::FaceState& state, cv::Point2d pivot,
+                               cv::Mat& bgr, cv::Mat& matte) const {
+  const cv::Matx23d m = headMotion(state, pivot);
+  face_->renderMovedHead(synth::visemeArticulation(mouth), m, bgr);
+  face_->movedHeadMatte(synth::visemeArticulation(mouth), m, matte);
 }
 
 }  // namespace miketalk::morph

@@ -78,6 +78,11 @@ const SceneModel::Texture& SceneModel::skinTexture(Vec u) const {
   return skin_;
 }
 
+const SceneModel::Texture& SceneModel::movedSkinTexture(Vec u) const {
+  const Texture& t = skinTexture(u);
+  return &t == &skin_ ? skin_fine_ : t;
+}
+
 tex::Bgr SceneModel::sample(const Texture& t, Vec u) const {
   // Bilinear lookup, clamped to the box.
   double fx = t.k * (cx_ + u.x * s_ - t.ox), fy = t.k * (u.y * s_ - t.oy);
@@ -136,7 +141,7 @@ bool SceneModel::solveSkin(Side side, const geo::Coeffs& c, Vec p, Vec& u) const
 }
 
 void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm, tex::Bgr* colour,
-                          Sample* sample_out) const {
+                          Sample* sample_out, const Backdrop* moved) const {
   const Vec p = toUnits(px, py);
   const double step = 1.0 / s_;
   double acc_b = 0, acc_g = 0, acc_r = 0, transmit = 1;
@@ -190,7 +195,7 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
     }
     double a_upper =
         geo::upperSideAlpha(geo::lipD(uu.x, uu.y), s_) * geo::cover(geo::upperSkinOutline(uu.x, uu.y) * s_);
-    add(a_upper, Surface::kSkin, Side::kUpper, uu, skinTexture(uu));
+    add(a_upper, Surface::kSkin, Side::kUpper, uu, moved ? movedSkinTexture(uu) : skinTexture(uu));
   } else {
     warm.has_upper = false;
   }
@@ -213,7 +218,7 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
     warm.lower = ul;
     const double a_lower =
         geo::lowerSideAlpha(geo::lipD(ul.x, ul.y), s_) * geo::cover(geo::lowerSkinOutline(ul.x, ul.y) * s_);
-    add(a_lower, Surface::kSkin, Side::kLower, ul, skinTexture(ul));
+    add(a_lower, Surface::kSkin, Side::kLower, ul, moved ? movedSkinTexture(ul) : skinTexture(ul));
   }
   if (!done && near_mouth) {
     // 4-6. Lower teeth, tongue and cavity, rigidly moved.
@@ -230,7 +235,7 @@ void SceneModel::evaluate(const geo::Coeffs& c, double px, double py, Warm& warm
   }
   // 7. Backdrop (static, opaque).
   front.head = static_cast<float>(done ? 1.0 : 1.0 - transmit);
-  add(1.0, Surface::kBackdrop, Side::kUpper, p, backdrop_);
+  add(1.0, Surface::kBackdrop, Side::kUpper, moved ? toUnits(moved->px, moved->py) : p, backdrop_);
 
   if (merge_pending) front.pure = false;
   if (colour) *colour = {acc_b, acc_g, acc_r};
@@ -270,6 +275,48 @@ unsigned char quantise(double v) {
 }
 
 }  // namespace
+
+void SceneModel::evaluateRegion(const geo::Coeffs& c, cv::Rect region, cv::Mat& bgr) const {
+  region &= cv::Rect(cv::Point(), size_);
+  bgr.create(region.size(), CV_8UC3);
+  cv::parallel_for_(cv::Range(0, region.height), [&](const cv::Range& rows) {
+    for (int j = rows.start; j < rows.end; ++j) {
+      Warm warm;
+      auto* out = bgr.ptr<cv::Vec3b>(j);
+      for (int i = 0; i < region.width; ++i) {
+        tex::Bgr col;
+        evaluate(c, region.x + i, region.y + j, warm, &col, nullptr);
+        out[i] = cv::Vec3b(quantise(col.b), quantise(col.g), quantise(col.r));
+      }
+    }
+  });
+}
+
+void SceneModel::evaluateMoved(const geo::Coeffs& c, const cv::Matx23d& to_head, cv::Mat* bgr,
+                               std::vector<Sample>* samples) const {
+  std::call_once(fine_once_, [this] {
+    const double half_w = (size_.width / 2.0) / s_ + 2;
+    skin_fine_ = paint(-half_w, -2, half_w, 482, 2, tex::skin);
+  });
+  const int w = size_.width, h = size_.height;
+  if (bgr) bgr->create(h, w, CV_8UC3);
+  if (samples) samples->resize(static_cast<size_t>(w) * h);
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      Warm warm;
+      auto* out = bgr ? bgr->ptr<cv::Vec3b>(y) : nullptr;
+      for (int x = 0; x < w; ++x) {
+        const Backdrop at{double(x), double(y)};
+        const double hx = to_head(0, 0) * x + to_head(0, 1) * y + to_head(0, 2);
+        const double hy = to_head(1, 0) * x + to_head(1, 1) * y + to_head(1, 2);
+        tex::Bgr col;
+        Sample* smp = samples ? &(*samples)[static_cast<size_t>(y) * w + x] : nullptr;
+        evaluate(c, hx, hy, warm, out ? &col : nullptr, smp, &at);
+        if (out) out[x] = cv::Vec3b(quantise(col.b), quantise(col.g), quantise(col.r));
+      }
+    }
+  });
+}
 
 void SceneModel::evaluateBackdrop(cv::Mat& bgr) const {
   bgr.create(size_.height, size_.width, CV_8UC3);

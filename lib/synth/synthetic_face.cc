@@ -55,16 +55,51 @@ void SyntheticFace::render(const Articulation& pose, cv::Mat& bgr) const {
 
 void SyntheticFace::renderBackground(cv::Mat& bgr) const { scene_->evaluateBackdrop(bgr); }
 
-void SyntheticFace::headMatte(const Articulation& pose, cv::Mat& matte) const {
-  std::vector<SceneModel::Sample> samples;
-  scene_->evaluateImage(geo::coeffsOf(pose), nullptr, &samples);
-  const cv::Size sz = size();
+namespace {
+
+// The head's matte from evaluated samples (CV_8U, coverage * 255 rounded).
+void matteOf(const std::vector<SceneModel::Sample>& samples, cv::Size sz, cv::Mat& matte) {
   matte.create(sz, CV_8U);
   for (int y = 0; y < sz.height; ++y)
     for (int x = 0; x < sz.width; ++x) {
       double v = samples[static_cast<size_t>(y) * sz.width + x].head * 255.0 + 0.5;
       matte.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(v >= 255 ? 255 : (v <= 0 ? 0 : static_cast<int>(v)));
     }
+}
+
+// The inverse of the head's motion: which head point each pixel shows.
+// Only + - * / (the renderer's rule, procedural.h).
+cv::Matx23d imageToHead(const cv::Matx23d& m) {
+  const double det = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
+  if (!(std::abs(det) > 1e-9))
+    throw Error("the head's motion must be an invertible transform (a rotation and translation)",
+                "determinant " + std::to_string(det));
+  const double a = m(1, 1) / det, b = -m(0, 1) / det, c = -m(1, 0) / det, d = m(0, 0) / det;
+  return cv::Matx23d(a, b, -(a * m(0, 2) + b * m(1, 2)), c, d, -(c * m(0, 2) + d * m(1, 2)));
+}
+
+}  // namespace
+
+void SyntheticFace::headMatte(const Articulation& pose, cv::Mat& matte) const {
+  std::vector<SceneModel::Sample> samples;
+  scene_->evaluateImage(geo::coeffsOf(pose), nullptr, &samples);
+  matteOf(samples, size(), matte);
+}
+
+void SyntheticFace::renderRegion(const Articulation& pose, cv::Rect region, cv::Mat& bgr) const {
+  scene_->evaluateRegion(geo::coeffsOf(pose), region, bgr);
+}
+
+void SyntheticFace::renderMovedHead(const Articulation& pose, const cv::Matx23d& head_to_image,
+                                    cv::Mat& bgr) const {
+  scene_->evaluateMoved(geo::coeffsOf(pose), imageToHead(head_to_image), &bgr, nullptr);
+}
+
+void SyntheticFace::movedHeadMatte(const Articulation& pose, const cv::Matx23d& head_to_image,
+                                   cv::Mat& matte) const {
+  std::vector<SceneModel::Sample> samples;
+  scene_->evaluateMoved(geo::coeffsOf(pose), imageToHead(head_to_image), nullptr, &samples);
+  matteOf(samples, size(), matte);
 }
 
 void SyntheticFace::surfaces(const Articulation& pose, cv::Mat& ids, cv::Mat* coverage) const {

@@ -96,6 +96,26 @@ class SyntheticFace {
   void renderBackground(cv::Mat& bgr) const;
   void headMatte(const Articulation& pose, cv::Mat& matte) const;
 
+  // The pixels of render(pose) inside `region` (clipped to the image) only,
+  // CV_8UC3 of its size: a truth compared over a box costs the box. Each
+  // row's Newton solve starts afresh at the region's left edge; the solves
+  // converge to 1e-10 units, so the bytes are render()'s (tested).
+  void renderRegion(const Articulation& pose, cv::Rect region, cv::Mat& bgr) const;
+
+  // Head motion's ground truth: the pose with its head (everything the head
+  // matte covers: face, hair, ears, mouth) moved rigidly in the image plane
+  // over the unmoved backdrop (neck, shoulders, background). The head's point
+  // seen at pixel x of render(pose) is seen at head_to_image * (x, 1) (pixels;
+  // a similarity: rotation and translation). The head's layers are evaluated
+  // exactly at the moved points, their anti-aliased outline included, with
+  // the skin's texture at two texels per pixel, so this is the frame a camera
+  // would see, not a resampling of render(pose). Throws miketalk::Error for a
+  // matrix that cannot be inverted. The identity gives render()'s bytes (at
+  // the default size, tested).
+  void renderMovedHead(const Articulation& pose, const cv::Matx23d& head_to_image, cv::Mat& bgr) const;
+  // The moved head's matte (CV_8U as headMatte), under the same motion.
+  void movedHeadMatte(const Articulation& pose, const cv::Matx23d& head_to_image, cv::Mat& matte) const;
+
   // True dense correspondence from the image of `from` to the image of `to`:
   // flow(p) = (dx,dy) so that the surface point seen at p in render(from) is seen
   // at p+flow(p) in render(to); valid(p) = 255 where that point is visible in both

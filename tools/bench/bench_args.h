@@ -46,5 +46,6 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
 int shutterQuality(const Args& args);  // `shutter`
 int expressions(const Args& args);       // `expressions` (expressions.cc): compositor cost and truth PSNR
 int expressionsStrip(const Args& args);  // `expressions-strip OUT.png`
+int headMotion(const Args& args);        // `head-motion` (head_motion.cc): the head warp against its truth
 
 }  // namespace miketalk::bench

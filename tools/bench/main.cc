@@ -34,6 +34,7 @@ const char kUsage[] =
     "  expressions [--json]           ms per frame of the expression compositor beside the mouth morph,\n"
     "                                 and its PSNR against the synthetic subject's truth (docs/morph.md)\n"
     "  expressions-strip OUT.png      a blink, a brow raise and a nod, frame by frame\n"
+    "  head-motion                    the head's motion warp against the subject with its head truly moved\n"
     "options for all:\n"
     "  --flows model|truth            a built model's optical flow (default) or the synthetic subject's true "
     "flow\n"
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
     if (command == "shutter") return miketalk::bench::shutterQuality(args);
     if (command == "expressions") return miketalk::bench::expressions(args);
     if (command == "expressions-strip") return miketalk::bench::expressionsStrip(args);
+    if (command == "head-motion") return miketalk::bench::headMotion(args);
     std::fprintf(stderr, "miketalk-bench: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const miketalk::Error& e) {

@@ -434,3 +434,100 @@ TEST(SynthFace, TrueFlowWarpReproducesTheExpressions) {
     EXPECT_GE(maskedPsnr(warped, b, moving), 30.0) << e;
   }
 }
+
+// A region render is render()'s crop, byte for byte (the Newton solves
+// restarted at the region's edge converge to the same points).
+TEST(SynthFace, RegionRenderIsTheCropOfTheRender) {
+  const cv::Rect box(94, 259, 197, 182);
+  for (const char* v : {"#", "aa", "f", "oo"}) {
+    const Articulation pose = synth::lerp(V(v), V("i"), 0.37f);
+    cv::Mat region, d;
+    face().renderRegion(pose, box, region);
+    ASSERT_EQ(region.size(), box.size());
+    cv::absdiff(region, render(pose)(box), d);
+    EXPECT_EQ(cv::countNonZero(d.reshape(1)), 0) << v;
+  }
+  // A region leaving the image is clipped to it.
+  cv::Mat clipped;
+  face().renderRegion(V("#"), cv::Rect(300, 400, 200, 200), clipped);
+  EXPECT_EQ(clipped.size(), cv::Size(84, 80));
+}
+
+namespace {
+
+cv::Matx23d shift(double dx, double dy) { return cv::Matx23d(1, 0, dx, 0, 1, dy); }
+
+}  // namespace
+
+// Head motion's truth (issue 11): the identity is render() and the matte
+// headMatte(); a whole-pixel shift moves every head pixel and its matte by
+// exactly that over the unmoved backdrop.
+TEST(SynthFace, MovedHeadAtWholePixelsIsTheRenderMoved) {
+  cv::Mat still = render(V("aa")), matte, moved, moved_matte, backdrop, d;
+  face().headMatte(V("aa"), matte);
+  face().renderBackground(backdrop);
+  face().renderMovedHead(V("aa"), shift(0, 0), moved);
+  cv::absdiff(moved, still, d);
+  EXPECT_EQ(cv::countNonZero(d.reshape(1)), 0);
+  face().renderMovedHead(V("aa"), shift(5, -3), moved);
+  face().movedHeadMatte(V("aa"), shift(5, -3), moved_matte);
+  // Away from the head (its matte and a pixel around it: coverage under half
+  // a level still tints a colour), the backdrop.
+  cv::Mat near_head;
+  cv::dilate(matte, near_head, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  int head = 0, behind = 0;
+  for (int y = 3; y < still.rows - 3; ++y)
+    for (int x = 5; x < still.cols - 5; ++x) {
+      const int m = matte.at<uint8_t>(y, x);
+      ASSERT_EQ(moved_matte.at<uint8_t>(y - 3, x + 5), m) << x << "," << y;
+      if (m == 255) {
+        ASSERT_EQ(moved.at<cv::Vec3b>(y - 3, x + 5), still.at<cv::Vec3b>(y, x)) << x << "," << y;
+        ++head;
+      }
+      if (near_head.at<uint8_t>(y + 3, x - 5) == 0) {
+        ASSERT_EQ(moved.at<cv::Vec3b>(y, x), backdrop.at<cv::Vec3b>(y, x)) << x << "," << y;
+        ++behind;
+      }
+    }
+  EXPECT_GT(head, 60000);
+  EXPECT_GT(behind, 80000);
+}
+
+// A rotation: a head point lands where the transform says. Inside the head
+// (away from its outline) the moved render at p is render() at the head's
+// point T^-1 p, to within bilinear interpolation of render() (a few levels
+// on the skin's texture); and the matte's area is kept.
+TEST(SynthFace, MovedHeadRotatesAboutThePoint) {
+  const double a = 2.0 * M_PI / 180, co = std::cos(a), si = std::sin(a);
+  const cv::Point2d c(192, 380);
+  // Counter-clockwise on screen (y down), about c.
+  const cv::Matx23d t(co, si, c.x - co * c.x - si * c.y, -si, co, c.y + si * c.x - co * c.y);
+  const cv::Mat still = render(V("#"));
+  cv::Mat moved, matte, moved_matte, back;
+  face().renderMovedHead(V("#"), t, moved);
+  face().headMatte(V("#"), matte);
+  face().movedHeadMatte(V("#"), t, moved_matte);
+  EXPECT_NEAR(cv::sum(moved_matte)[0] / cv::sum(matte)[0], 1.0, 1e-3);
+  // The inverse map, for cv::remap: pixel p reads render() at T^-1 p.
+  cv::Mat map(still.size(), CV_32FC2);
+  for (int y = 0; y < map.rows; ++y)
+    for (int x = 0; x < map.cols; ++x) {
+      const double dx = x - t(0, 2), dy = y - t(1, 2);
+      map.at<cv::Vec2f>(y, x) = cv::Vec2f(float(co * dx - si * dy), float(si * dx + co * dy));
+    }
+  cv::remap(still, back, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::Mat inside;
+  cv::erode(moved_matte == 255, inside, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+  EXPECT_GT(cv::countNonZero(inside), 55000);
+  EXPECT_GE(maskedPsnr(moved, back, inside), 40.0);
+  cv::Mat d;
+  cv::absdiff(moved, still, d);
+  EXPECT_GT(cv::countNonZero(d.reshape(1)), 100000);  // it did move
+  // Not a motion: an error naming what to give.
+  try {
+    face().renderMovedHead(V("#"), cv::Matx23d(0, 0, 0, 0, 0, 0), moved);
+    ADD_FAILURE() << "no error";
+  } catch (const miketalk::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("invertible transform"), std::string::npos) << e.what();
+  }
+}
