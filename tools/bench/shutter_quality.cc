@@ -7,9 +7,9 @@
 // spread over them), at alpha 0.25, 0.5, 0.75, in a transition three frames
 // long (a 100 ms diphone at 30 fps): the exposure spans shutter / 3 of alpha,
 // centred on the frame's. The true in-betweens lie on one grid of alpha
-// (middles of 1/384 steps), so shutter 0.25 averages 32 of them, 0.5 64 and
-// 1 128, and a render that two exposures share (wider shutters, neighbouring
-// alphas) is made once.
+// (middles of 1/192 steps), so shutter 0.5 averages 32 of them and 1 64, and
+// a render that two exposures share (the wider shutter, neighbouring alphas)
+// is made once: 160 per pair.
 //
 // Where the time goes: the true renders (Newton solves per pixel) were 95%
 // of it (perf, 16 pairs); they are made over the mouth box only (all that is
@@ -34,7 +34,7 @@
 namespace miketalk::bench {
 namespace {
 
-constexpr int kGridPerAlpha = 384;  // true in-betweens at the middles of 1/384 steps of alpha
+constexpr int kGridPerAlpha = 192;  // true in-betweens at the middles of 1/192 steps of alpha
 constexpr double kFramesPerTransition = 3.0;
 
 struct Row {
@@ -52,7 +52,7 @@ int shutterQuality(const Args& args) {
   morph::checkModelMatchesTruth(*model, *truth);
   const auto pairs = morph::spreadPairs(morph::allOrderedPairs(*model), size_t(args.limitPairs));
   const std::vector<double> alphas{0.25, 0.5, 0.75};
-  const std::vector<double> shutters{0.25, 0.5, 1.0};
+  const std::vector<double> shutters{0.5, 1.0};
   const cv::Rect mouth = truth->mouthBox();
   const size_t per_pair = alphas.size() * shutters.size();
   std::vector<Row> rows(pairs.size() * per_pair);
@@ -65,7 +65,7 @@ int shutterQuality(const Args& args) {
       const auto [i, j] = pairs[size_t(p)];
       const std::string &from = model->visemes()[size_t(i)], &to = model->visemes()[size_t(j)];
       const double px = model->maxDisplacement(i, j);
-      // Grid render m is the truth at alpha (m + 0.5) / 384, mouth box only.
+      // Grid render m is the truth at alpha (m + 0.5) / 192, mouth box only.
       std::map<int, cv::Mat> grid;
       auto at = [&](int m) -> const cv::Mat& {
         cv::Mat& g = grid[m];
@@ -109,7 +109,7 @@ int shutterQuality(const Args& args) {
   });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::printf(
-      "shutter against the true exposure (mean of 32, 64, 128 true in-betweens at shutter 0.25, 0.5, 1), "
+      "shutter against the true exposure (mean of 32 and 64 true in-betweens at shutter 0.5 and 1), "
       "%zu pairs, mouth box %dx%d at (%d, %d), transition of %.0f frames, %.1f s\n",
       pairs.size(), mouth.width, mouth.height, mouth.x, mouth.y, kFramesPerTransition, seconds);
   std::printf("%-8s %-6s %6s %6s %10s %10s %9s %10s %8s %8s %10s\n", "shutter", "alpha", "morphs", "truth",
