@@ -612,6 +612,20 @@ void computeComposed(const cv::Mat& toRef, const cv::Mat& fromRefM, const cv::Re
     }
   }
 }
+// Forward-backward error of C_kr with C_rk, summed over rect: what the
+// composition C_rm(q + C_kr(q)) of the multi-way geometry loses when r does
+// not show k's surface (docs/morph.md, "Reference").
+double forwardBackwardError(const cv::Mat& toRef, const cv::Mat& fromRef, const cv::Rect& rect) {
+  double sum = 0;
+  for (int y = rect.y; y < rect.y + rect.height; ++y) {
+    const cv::Vec2f* f = toRef.ptr<cv::Vec2f>(y);
+    for (int x = rect.x; x < rect.x + rect.width; ++x) {
+      const cv::Vec2f back = lookup(fromRef, float(x) + f[x][0], float(y) + f[x][1]);
+      sum += std::hypot(double(f[x][0]) + back[0], double(f[x][1]) + back[1]);
+    }
+  }
+  return sum;
+}
 }  // namespace
 
 struct MultiMorpher::Impl {
@@ -696,6 +710,19 @@ struct MultiMorpher::Impl {
     return it->second;
   }
 
+  std::map<std::pair<int, int>, double> consistency;  // E(k, r), kept (240 numbers at most)
+  double consistencyError(int k, int r) {
+    auto it = consistency.find({k, r});
+    if (it == consistency.end()) {
+      const Flow& kr = flow(k, r);
+      const Flow& rk = flow(r, k);
+      // Still pixels outside both flows' moving boxes add (next to) nothing.
+      const cv::Rect rect = kr.moving | rk.moving;
+      it = consistency.emplace(std::make_pair(k, r), forwardBackwardError(kr.flow, rk.flow, rect)).first;
+    }
+    return it->second;
+  }
+
   cv::Rect differ(int i, int j) {
     if (i > j) std::swap(i, j);
     auto it = differing.find({i, j});
@@ -715,6 +742,13 @@ MultiMorpher::MultiMorpher(std::shared_ptr<const FaceModel> model, const MultiMo
 MultiMorpher::~MultiMorpher() = default;
 
 int MultiMorpher::lastReference() const { return impl_->lastReference; }
+double MultiMorpher::consistencyError(int from, int to) {
+  const int nv = int(impl_->model->visemes().size());
+  if (from < 0 || to < 0 || from >= nv || to >= nv || from == to)
+    throw Error("consistencyError takes two different visemes of the model.",
+                std::to_string(from) + " -> " + std::to_string(to));
+  return impl_->consistencyError(from, to);
+}
 const FaceModel& MultiMorpher::model() const { return *impl_->model; }
 
 void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, MultiMorphStages* stages) {
@@ -755,10 +789,25 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
     }
   const int n = int(keepIds.size());
   int r = 0;
-  for (int k = 1; k < n; ++k) {
-    const bool better =
-        impl_->options.reference == ReferenceRule::kLargestWeight ? keepQ[k] > keepQ[r] : keepQ[k] < keepQ[r];
-    if (better) r = k;
+  if (impl_->options.reference == ReferenceRule::kFlowConsistency && n > 2) {
+    // With two visemes every reference gives the same integers (the 2-way
+    // morph's), so only three or more ask for the flows' errors.
+    double best = 0;
+    for (int c = 0; c < n; ++c) {
+      double score = 0;
+      for (int k = 0; k < n; ++k)
+        if (k != c) score += double(keepQ[k]) * impl_->consistencyError(keepIds[k], keepIds[c]);
+      if (c == 0 || score < best || (score == best && keepQ[c] > keepQ[r])) {
+        best = score;
+        r = c;
+      }
+    }
+  } else {
+    for (int k = 1; k < n; ++k) {
+      const bool better = impl_->options.reference == ReferenceRule::kSmallestWeight ? keepQ[k] < keepQ[r]
+                                                                                     : keepQ[k] > keepQ[r];
+      if (better) r = k;
+    }
   }
   impl_->lastReference = keepIds[size_t(r)];
   const FaceModel& model = *impl_->model;

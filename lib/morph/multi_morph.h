@@ -36,15 +36,24 @@ struct VisemeWeight {
   double weight = 0;
 };
 
-// Which of the blended visemes is the reference (measured in docs/morph.md).
+// Which of the blended visemes is the reference (measured in docs/morph.md,
+// "Reference").
 enum class ReferenceRule {
-  kLargestWeight,   // default: the measured best
+  // Default: the viseme r whose flows compose best with the others', the
+  // smallest sum over k != r of w_k * E(k, r), E(k, r) the forward-backward
+  // error of the model's flows, sum over pixels of |C_kr(q) + C_rk(q +
+  // C_kr(q))| (0 for consistent flows). A viseme that hides what the others
+  // show (the lower lip tucked under the teeth in f, the teeth behind closed
+  // lips) has large E to them: its flows cannot carry their pixels. Ties: the
+  // larger weight, then the earlier entry.
+  kFlowConsistency,
+  kLargestWeight,   // the rule before: the heaviest viseme
   kSmallestWeight,  // for the measurement only
 };
 
 struct MultiMorphOptions {
   MorphOptions morph;  // collisions, median scope, disagreement, region restriction
-  ReferenceRule reference = ReferenceRule::kLargestWeight;
+  ReferenceRule reference = ReferenceRule::kFlowConsistency;
 };
 
 // Weights quantised to 1/32768 (morph_arith.h), summing to exactly one.
@@ -88,6 +97,9 @@ class MultiMorpher {
 
   // The reference viseme of the last render() (-1 before any).
   int lastReference() const;
+  // E(from, to) of kFlowConsistency for two visemes of the model, in px
+  // summed over the pixels either flow moves (decodes both flows; kept).
+  double consistencyError(int from, int to);
   const FaceModel& model() const;
 
  private:

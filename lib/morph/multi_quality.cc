@@ -81,10 +81,11 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
   std::atomic<size_t> done{0};
   std::mutex progressLock;
   cv::parallel_for_(cv::Range(0, int(blends.size())), [&](const cv::Range& range) {
-    MultiMorphOptions largest, smallest;
-    largest.morph = smallest.morph = options;
+    MultiMorphOptions rule, largest, smallest;
+    rule.morph = largest.morph = smallest.morph = options;
+    largest.reference = ReferenceRule::kLargestWeight;
     smallest.reference = ReferenceRule::kSmallestWeight;
-    MultiMorpher multi(model, largest), multiSmall(model, smallest);
+    MultiMorpher multi(model, rule), multiLarge(model, largest), multiSmall(model, smallest);
     Morpher pair(model, options);
     pair.setParallel(false);
     cv::Mat real, img;
@@ -98,6 +99,8 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
       row.multiSsim = ssim(img, real, mouth);
       multiSmall.render(blend, img);
       row.smallestRefPsnr = psnr(img, real, mouth);
+      multiLarge.render(blend, img);
+      row.largestRefPsnr = psnr(img, real, mouth);
       blendDissolve(*model, blend, img);
       row.dissolvePsnr = psnr(img, real, mouth);
       row.dissolveSsim = ssim(img, real, mouth);
@@ -127,12 +130,14 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.blends = rows.size();
   if (rows.empty()) return s;
   s.minGainDb = 1e9;
-  size_t gain4 = 0, beatsD = 0, beats2 = 0;
+  size_t gain4 = 0, beatsD = 0, beats2 = 0, largestGain4 = 0;
   for (const MultiQualityRow& r : rows) {
     s.meanMultiPsnr += r.multiPsnr;
     s.meanDissolvePsnr += r.dissolvePsnr;
     s.meanBest2Psnr += r.best2Psnr;
     s.meanSmallestRefPsnr += r.smallestRefPsnr;
+    s.meanLargestRefPsnr += r.largestRefPsnr;
+    largestGain4 += r.largestRefPsnr - r.dissolvePsnr >= 4.0;
     s.meanMultiSsim += r.multiSsim;
     s.meanDissolveSsim += r.dissolveSsim;
     s.meanBest2Ssim += r.best2Ssim;
@@ -147,6 +152,8 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.meanDissolvePsnr /= n;
   s.meanBest2Psnr /= n;
   s.meanSmallestRefPsnr /= n;
+  s.meanLargestRefPsnr /= n;
+  s.fractionLargestRefGain4Db = double(largestGain4) / n;
   s.meanMultiSsim /= n;
   s.meanDissolveSsim /= n;
   s.meanBest2Ssim /= n;

@@ -40,6 +40,7 @@ struct MultiQualityRow {
   double best2Psnr = 0,
          best2Ssim = 0;        // the 2-way morph of the pair (and alpha = w_l / (w_k + w_l)) that scores best
   double smallestRefPsnr = 0;  // the multi-way morph with the smallest weight as reference
+  double largestRefPsnr = 0;   // ... with the largest weight as reference (the rule before)
 };
 
 // Every blend in parallel over cv::parallel_for_. progress may be empty.
@@ -51,10 +52,12 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
 
 struct MultiQualitySummary {
   size_t blends = 0;
-  double meanMultiPsnr = 0, meanDissolvePsnr = 0, meanBest2Psnr = 0, meanSmallestRefPsnr = 0;
+  double meanMultiPsnr = 0, meanDissolvePsnr = 0, meanBest2Psnr = 0, meanSmallestRefPsnr = 0,
+         meanLargestRefPsnr = 0;
   double meanMultiSsim = 0, meanDissolveSsim = 0, meanBest2Ssim = 0;
   double meanGainDb = 0;       // multi minus dissolve
   double fractionGain4Db = 0;  // blends where multi beats the dissolve by >= 4 dB
+  double fractionLargestRefGain4Db = 0;  // the same with the largest weight as reference
   double fractionBeatsDissolve = 0, fractionBeatsBest2 = 0;
   double minGainDb = 0;
 };

@@ -40,6 +40,7 @@ int quality(const Args& args);         // `quality`
 int figure7(const Args& args);         // `figure7 OUT.png`
 int multiway(const Args& args);        // `multiway` (multiway.cc)
 int multiwayFigure(const Args& args);  // `multiway-figure OUT.png`
+int multiwayReferences(const Args& args);  // `multiway-references` (multiway_references.cc)
 // The 3- and 4-way rows of `morph`: ms per frame beside the 2-way morph and a dissolve.
 std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const morph::MorphOptions& options,
                           bool json);

@@ -30,6 +30,9 @@ const char kUsage[] =
     "PSNR/SSIM of\n"
     "                                 the multi-way morph, a cross-dissolve and the best 2-way morph against "
     "the truth\n"
+    "  multiway-references [--blends N]   the same blends with every viseme as the reference: each rule, "
+    "the best\n"
+    "                                 reference of each blend, and each viseme's cost as the reference\n"
     "  multiway-figure OUT.png [--scale N]   truth, multi-way, best 2-way and dissolve of a few blends\n"
     "  expressions [--json]           ms per frame of the expression compositor beside the mouth morph,\n"
     "                                 and its PSNR against the synthetic subject's truth (docs/morph.md)\n"
@@ -56,6 +59,7 @@ int main(int argc, char** argv) {
     if (command == "quality") return miketalk::bench::quality(args);
     if (command == "figure7") return miketalk::bench::figure7(args);
     if (command == "multiway") return miketalk::bench::multiway(args);
+    if (command == "multiway-references") return miketalk::bench::multiwayReferences(args);
     if (command == "multiway-figure") return miketalk::bench::multiwayFigure(args);
     if (command == "shutter") return miketalk::bench::shutterQuality(args);
     if (command == "expressions") return miketalk::bench::expressions(args);

@@ -48,22 +48,26 @@ std::string blendText(const FaceModel& model, const std::vector<morph::VisemeWei
 }
 
 void printSummary(const char* label, const morph::MultiQualitySummary& s) {
-  std::printf("%-8s %6zu %9.2f %9.2f %9.2f %9.2f %8.4f %8.4f %8.4f %8.2f %7.1f%% %7.1f%% %7.1f%% %8.2f\n",
-              label, s.blends, s.meanMultiPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr, s.meanDissolvePsnr,
-              s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb, 100 * s.fractionGain4Db,
-              100 * s.fractionBeatsDissolve, 100 * s.fractionBeatsBest2, s.minGainDb);
+  std::printf(
+      "%-8s %6zu %9.2f %9.2f %9.2f %9.2f %9.2f %8.4f %8.4f %8.4f %8.2f %7.1f%% %7.1f%% %7.1f%% %7.1f%% "
+      "%8.2f\n",
+      label, s.blends, s.meanMultiPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr,
+      s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
+      100 * s.fractionGain4Db, 100 * s.fractionLargestRefGain4Db, 100 * s.fractionBeatsDissolve,
+      100 * s.fractionBeatsBest2, s.minGainDb);
 }
 
 void jsonSummary(const char* label, const morph::MultiQualitySummary& s, bool comma) {
   std::printf(
-      "  \"%s\": {\"blends\": %zu, \"multi_psnr\": %.3f, \"multi_smallest_ref_psnr\": %.3f, \"best2_psnr\": "
-      "%.3f, "
+      "  \"%s\": {\"blends\": %zu, \"multi_psnr\": %.3f, \"multi_largest_ref_psnr\": %.3f, "
+      "\"multi_smallest_ref_psnr\": %.3f, \"best2_psnr\": %.3f, "
       "\"dissolve_psnr\": %.3f, \"multi_ssim\": %.4f, \"best2_ssim\": %.4f, \"dissolve_ssim\": %.4f, "
       "\"gain_db\": %.3f, \"fraction_gain_4db\": %.4f, \"fraction_beats_dissolve\": %.4f, "
-      "\"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f}%s\n",
-      label, s.blends, s.meanMultiPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr, s.meanDissolvePsnr,
-      s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb, s.fractionGain4Db,
-      s.fractionBeatsDissolve, s.fractionBeatsBest2, s.minGainDb, comma ? "," : "");
+      "\"fraction_largest_ref_gain_4db\": %.4f, \"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f}%s\n",
+      label, s.blends, s.meanMultiPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr,
+      s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
+      s.fractionGain4Db, s.fractionBeatsDissolve, s.fractionLargestRefGain4Db, s.fractionBeatsBest2,
+      s.minGainDb, comma ? "," : "");
 }
 
 }  // namespace
@@ -96,18 +100,20 @@ int multiway(const Args& args) {
               args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
               truth->mouthBox().width, truth->mouthBox().height, (unsigned long long)kSeed3,
               (unsigned long long)kSeed4);
-  std::printf("%-8s %6s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes", "blends", "multi dB",
-              "smallRef", "best2 dB", "dissol dB", "multi SS", "best2 SS", "dissolSS", "gain dB", ">=4dB",
-              ">dissol", ">best2", "min gain");
+  std::printf("%-8s %6s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes", "blends",
+              "multi dB", "largeRef", "smallRef", "best2 dB", "dissol dB", "multi SS", "best2 SS", "dissolSS",
+              "gain dB", ">=4dB", "lRef>=4", ">dissol", ">best2", "min gain");
   printSummary("3", s3);
   printSummary("4", s4);
   printSummary("3 and 4", sa);
   std::printf(
-      "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; smallRef: the multi-way morph "
-      "with the\n"
-      "smallest weight as the reference instead of the largest; best2: the best-scoring 2-way morph of two "
-      "of the\n"
-      "blend's visemes (alpha w_l / (w_k + w_l)).\n");
+      "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; multi: the reference of the "
+      "flows'\n"
+      "consistency (the default); largeRef / smallRef: the largest / smallest weight as the reference "
+      "instead\n"
+      "(lRef>=4: the gain >= 4 dB with the largest); best2: the best-scoring 2-way morph of two of the "
+      "blend's\n"
+      "visemes (alpha w_l / (w_k + w_l)).\n");
   if (args.worst > 0) {
     std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
       return a.multiPsnr - a.dissolvePsnr < b.multiPsnr - b.dissolvePsnr;

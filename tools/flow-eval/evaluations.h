@@ -8,5 +8,6 @@ int runMethods(int argc, char** argv);  // optical-flow methods against ground t
 int runConcat(int argc, char** argv);   // direct vs concatenated vs mixed flow
 int runCodec(int argc, char** argv);    // round-trip error and size of the flow codec
 int runLoad(int argc, char** argv);     // cold load, decode time and resident memory of a model
+int runModel(int argc, char** argv);    // a built model's flows against the true correspondence
 
 }  // namespace miketalk::floweval

@@ -13,7 +13,8 @@ const char* kUsage =
     "  methods  endpoint error and time of every optical-flow method on the synthetic subject\n"
     "  concat   direct flow vs flow concatenation (paper 5.2, appendix) through rendered in-betweens\n"
     "  codec    round-trip error and size of the flow encoding\n"
-    "  load     load time, decode time and resident memory of a model (default: the default model)\n\n"
+    "  load     load time, decode time and resident memory of a model (default: the default model)\n"
+    "  model    a built model's flows against the true correspondence, per pair and per viseme\n\n"
     "'miketalk-flow-eval COMMAND --help' lists a command's options.\n";
 
 }  // namespace
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     if (command == "concat") return runConcat(argc - 1, argv + 1);
     if (command == "codec") return runCodec(argc - 1, argv + 1);
     if (command == "load") return runLoad(argc - 1, argv + 1);
+    if (command == "model") return runModel(argc - 1, argv + 1);
   } catch (const miketalk::Error& e) {
     std::fprintf(stderr, "miketalk-flow-eval: %s\n", e.describe().c_str());
     return 1;

@@ -358,6 +358,23 @@ int run(int argc, char** argv) {
     miketalk::FramePlan blended = plan;
     miketalk::coarticulateFrames(blended, coart, o.coarticulation);
     if (displacement) miketalk::printCoarticulationReport(plan, blended, coart, map, displacement);
+    if (o.frames) {
+      // Each frame's blend, heaviest first (what vismorph renders at this coarticulation).
+      std::printf("\ncoarticulated frames (%.2f):\n%6s %10s  %s\n", o.coarticulation, "frame", "time_ns",
+                  "blend");
+      const auto& names = map.visemes();
+      for (size_t k = 0; k < blended.frames.size(); ++k) {
+        std::string text;
+        for (const auto& e : blended.frames[k].blend) {
+          char buf[48];
+          std::snprintf(buf, sizeof buf, "%s%s %.3f", text.empty() ? "" : ", ",
+                        names[size_t(e.viseme)].c_str(), e.weight);
+          text += buf;
+        }
+        std::printf("%6zu %10ld  %s%s\n", k, static_cast<long>(blended.frameTimeNs(static_cast<int64_t>(k))),
+                    text.c_str(), blended.frames[k].must_reach ? "  (must-reach)" : "");
+      }
+    }
     if (o.contact_sheet) {
       if (!model) throw Error("--contact-sheet renders with a face model; give --model or build the default");
       const std::string title = o.title ? o.title : input;

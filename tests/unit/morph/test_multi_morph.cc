@@ -4,6 +4,8 @@
 // the reference rule, errors, and one blend against the subject's truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
@@ -123,9 +125,11 @@ TEST(MultiMorph, CachedTermsGiveTheDirectMorphsBytes) {
       w.push_back(e.weight);
     }
     const std::vector<int> q = quantizeWeights(w);
-    int r = 0;
-    for (int k = 1; k < n; ++k)
-      if (q[size_t(k)] > q[size_t(r)]) r = k;
+    // The reference the morpher chose (its rule is tested on its own below).
+    int r = -1;
+    for (int k = 0; k < n; ++k)
+      if (blend[size_t(k)].viseme == cached.lastReference()) r = k;
+    ASSERT_GE(r, 0) << "frame " << frame;
     for (int k = 0; k < n; ++k) {
       if (k == r) continue;
       model->flow(blend[size_t(k)].viseme, blend[size_t(r)].viseme, to[size_t(k)]);
@@ -157,18 +161,90 @@ TEST(MultiMorph, RepeatedVisemesAddTheirWeights) {
   EXPECT_TRUE(sameBytes(a, b));
 }
 
-TEST(MultiMorph, TheLargestWeightIsTheReference) {
+TEST(MultiMorph, TheLargestAndSmallestWeightRules) {
   const auto model = truth().model();
-  MultiMorpher multi(model);
   MultiMorphOptions o;
+  o.reference = ReferenceRule::kLargestWeight;
+  MultiMorpher largest(model, o);
   o.reference = ReferenceRule::kSmallestWeight;
   MultiMorpher smallest(model, o);
   cv::Mat out;
   const std::vector<VisemeWeight> blend{{vis("e"), 0.25}, {vis("oo"), 0.45}, {vis("t"), 0.3}};
-  multi.render(blend, out);
-  EXPECT_EQ(multi.lastReference(), vis("oo"));
+  largest.render(blend, out);
+  EXPECT_EQ(largest.lastReference(), vis("oo"));
   smallest.render(blend, out);
   EXPECT_EQ(smallest.lastReference(), vis("e"));
+}
+
+// The default rule: the smallest sum over the others of weight times the
+// forward-backward error of their flows into the candidate (ties: the larger
+// weight). Checked against the scores it is defined by, on blends where it
+// and the largest weight agree and where they do not.
+TEST(MultiMorph, TheReferenceIsTheVisemeWhoseFlowsComposeBest) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  const std::vector<std::vector<VisemeWeight>> blends{
+      {{vis("f"), 0.5}, {vis("aa"), 0.3}, {vis("oo"), 0.2}},
+      {{vis("p"), 0.45}, {vis("i"), 0.3}, {vis("u"), 0.25}},
+      {{vis("#"), 0.4}, {vis("e"), 0.35}, {vis("w"), 0.15}, {vis("aa"), 0.1}},
+      {{vis("aa"), 0.4}, {vis("@@"), 0.3}, {vis("t"), 0.3}},
+  };
+  // On the subject's true flows: the largest weight for the first, another
+  // viseme for the other three.
+  const int expected[] = {vis("f"), vis("i"), vis("w"), vis("@@")};
+  cv::Mat out;
+  for (size_t b = 0; b < blends.size(); ++b) {
+    const auto& blend = blends[b];
+    multi.render(blend, out);
+    int best = -1;
+    double bestScore = 0;
+    for (size_t c = 0; c < blend.size(); ++c) {
+      double score = 0;
+      for (size_t k = 0; k < blend.size(); ++k)
+        if (k != c) score += blend[k].weight * multi.consistencyError(blend[k].viseme, blend[c].viseme);
+      if (best < 0 || score < bestScore) best = int(c), bestScore = score;
+    }
+    EXPECT_EQ(multi.lastReference(), blend[size_t(best)].viseme) << "blend " << b;
+    EXPECT_EQ(model->visemes()[size_t(multi.lastReference())], model->visemes()[size_t(expected[b])])
+        << "blend " << b;
+  }
+  const int f = vis("f");
+  EXPECT_EQ(expectError([&] { multi.consistencyError(f, f); }),
+            std::to_string(f) + " -> " + std::to_string(f) +
+                ": consistencyError takes two different visemes of the model.");
+}
+
+// consistencyError() sums |C_kr(q) + C_rk(q + C_kr(q))| over the flows'
+// moving boxes. Here the same sum over the whole frame, computed on its own
+// (bilinear lookup, border replicated): outside the boxes the true flows hold
+// only sub-pixel noise that rounds to no motion, which adds 0.9 to 1.2 px in
+// all over these frames, against sums of 490 to 21600 px (a wrong sign or a
+// missing lookup would be off by hundreds).
+TEST(MultiMorph, ConsistencyErrorIsTheForwardBackwardSum) {
+  const auto model = truth().model();
+  MultiMorpher multi(model);
+  for (const auto& [k, r] : {std::make_pair(vis("aa"), vis("f")), std::make_pair(vis("f"), vis("aa")),
+                             std::make_pair(vis("u"), vis("i"))}) {
+    cv::Mat kr, rk;
+    model->flow(k, r, kr);
+    model->flow(r, k, rk);
+    double sum = 0;
+    for (int y = 0; y < kr.rows; ++y)
+      for (int x = 0; x < kr.cols; ++x) {
+        const cv::Vec2f f = kr.at<cv::Vec2f>(y, x);
+        const float X = float(x) + f[0], Y = float(y) + f[1];
+        const float fx0 = std::floor(X), fy0 = std::floor(Y);
+        const int x0 = std::clamp(int(fx0), 0, kr.cols - 1), x1 = std::clamp(int(fx0) + 1, 0, kr.cols - 1);
+        const int y0 = std::clamp(int(fy0), 0, kr.rows - 1), y1 = std::clamp(int(fy0) + 1, 0, kr.rows - 1);
+        const float ax = X - fx0, ay = Y - fy0;
+        const cv::Vec2f back =
+            (rk.at<cv::Vec2f>(y0, x0) * (1 - ax) + rk.at<cv::Vec2f>(y0, x1) * ax) * (1 - ay) +
+            (rk.at<cv::Vec2f>(y1, x0) * (1 - ax) + rk.at<cv::Vec2f>(y1, x1) * ax) * ay;
+        sum += std::hypot(double(f[0]) + back[0], double(f[1]) + back[1]);
+      }
+    EXPECT_NEAR(multi.consistencyError(k, r), sum, 2.0) << k << " -> " << r;
+    EXPECT_GT(sum, 0.0);
+  }
 }
 
 TEST(MultiMorph, WeightsQuantizeToExactlyOne) {
