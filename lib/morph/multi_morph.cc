@@ -52,21 +52,24 @@ struct Bounds {
 // The pixels of one flow that move at full strength, with their landings
 // (the pair morph's rule: a flow rounding to no motion never moves a pixel).
 // Throws for a non-finite value, naming the flow.
-cv::Rect movingBounds(const cv::Mat& flow, const std::string& name) {
+cv::Rect movingBounds(const cv::Mat& flow, const std::string& name, cv::Point origin = {},
+                      cv::Size frame = {}) {
+  if (frame.area() == 0) frame = flow.size();
   Bounds b;
   for (int y = 0; y < flow.rows; ++y) {
     const float* f = flow.ptr<float>(y);
     for (int x = 0; x < flow.cols; ++x) {
       const float dx = f[2 * x], dy = f[2 * x + 1];
       if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) continue;
+      const int X = origin.x + x, Y = origin.y + y;
       if (!std::isfinite(dx) || !std::isfinite(dy))
         throw Error("The flow holds a non-finite value; rebuild the model or fix the flow.",
-                    name + " at (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+                    name + " at (" + std::to_string(X) + ", " + std::to_string(Y) + ")");
       const int ox = landingOffset(quantizeFlow(dx), kAlphaOne),
                 oy = landingOffset(quantizeFlow(dy), kAlphaOne);
       if (ox == 0 && oy == 0) continue;
-      b.add(x, y);
-      b.add(std::clamp(x + ox, 0, flow.cols - 1), std::clamp(y + oy, 0, flow.rows - 1));
+      b.add(X, Y);
+      b.add(std::clamp(X + ox, 0, frame.width - 1), std::clamp(Y + oy, 0, frame.height - 1));
     }
   }
   return b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
@@ -88,16 +91,60 @@ cv::Rect differingBounds(const cv::Mat& a, const cv::Mat& b) {
   return bb.empty() ? cv::Rect() : cv::Rect(cv::Point(bb.x0, bb.y0), cv::Point(bb.x1 + 1, bb.y1 + 1));
 }
 
-// Bilinear lookup of a CV_32FC2 flow at (x, y), border replicated.
-inline cv::Vec2f lookup(const cv::Mat& flow, float x, float y) {
-  const int w = flow.cols, h = flow.rows;
+// A CV_32FC2 flow seen through the rect that holds all its non-zero values:
+// outside `held` the flow is exactly zero. MultiMorpher keeps its flows so
+// (decodeFlow() leaves exact zeros outside a stored flow's box, so a held
+// crop is about the mouth's size and a flow need not be decoded again while
+// its crop is cached); multiMorph() looks at whole flows (held = the frame).
+struct FlowView {
+  const float* data = nullptr;  // the value at held.tl()
+  size_t step = 0;              // floats per row
+  cv::Rect held;                // never empty
+  cv::Size frame;
+  const float* at(int X, int Y) const { return data + size_t(Y - held.y) * step + 2 * size_t(X - held.x); }
+};
+
+FlowView wholeView(const cv::Mat& flow) {
+  FlowView v;
+  v.data = flow.ptr<float>();
+  v.step = flow.step1();
+  v.held = cv::Rect(cv::Point(), flow.size());
+  v.frame = flow.size();
+  return v;
+}
+
+// Bilinear lookup at (x, y), border replicated. The four neighbours are
+// clamped to the frame, then to `held`: where held is smaller than the frame
+// its outer ring is zero (MultiMorpher grows the non-zero box by one pixel),
+// so a neighbour outside it reads the zero the whole flow holds there. The
+// arithmetic is the per-component form of
+// (a (1 - fx) + b fx) (1 - fy) + (c (1 - fx) + d fx) fy, the same floats in
+// the same order for both views.
+inline void lookup(const FlowView& v, float x, float y, float& ox, float& oy) {
+  const int w = v.frame.width, h = v.frame.height;
   const float fx0 = std::floor(x), fy0 = std::floor(y);
   const float fx = x - fx0, fy = y - fy0;
-  const int x0 = std::clamp(int(fx0), 0, w - 1), x1 = std::clamp(int(fx0) + 1, 0, w - 1);
-  const int y0 = std::clamp(int(fy0), 0, h - 1), y1 = std::clamp(int(fy0) + 1, 0, h - 1);
-  const cv::Vec2f a = flow.at<cv::Vec2f>(y0, x0), b = flow.at<cv::Vec2f>(y0, x1);
-  const cv::Vec2f c = flow.at<cv::Vec2f>(y1, x0), d = flow.at<cv::Vec2f>(y1, x1);
-  return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+  const int hx0 = v.held.x, hx1 = v.held.x + v.held.width - 1;
+  const int hy0 = v.held.y, hy1 = v.held.y + v.held.height - 1;
+  const int x0 = std::clamp(std::clamp(int(fx0), 0, w - 1), hx0, hx1);
+  const int x1 = std::clamp(std::clamp(int(fx0) + 1, 0, w - 1), hx0, hx1);
+  const int y0 = std::clamp(std::clamp(int(fy0), 0, h - 1), hy0, hy1);
+  const int y1 = std::clamp(std::clamp(int(fy0) + 1, 0, h - 1), hy0, hy1);
+  const float *a = v.at(x0, y0), *b = v.at(x1, y0), *c = v.at(x0, y1), *d = v.at(x1, y1);
+  const float gx = 1 - fx, gy = 1 - fy;
+  ox = (a[0] * gx + b[0] * fx) * gy + (c[0] * gx + d[0] * fx) * fy;
+  oy = (a[1] * gx + b[1] * fx) * gy + (c[1] * gx + d[1] * fx) * fy;
+}
+
+// The flow's value at a pixel (zero outside held).
+inline void valueAt(const FlowView& v, int X, int Y, float& dx, float& dy) {
+  if (!v.held.contains(cv::Point(X, Y))) {
+    dx = dy = 0;
+    return;
+  }
+  const float* p = v.at(X, Y);
+  dx = p[0];
+  dy = p[1];
 }
 
 inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShift - 1))) >> kLandingShift); }
@@ -138,11 +185,25 @@ struct Inputs {
   const std::vector<cv::Mat>* images = nullptr;
   std::vector<int> a;  // quantized weights
   int r = 0;
-  std::vector<const cv::Mat*> toRef, fromRef;  // C_kr, C_rk; null at r
-  cv::Rect moving;                             // all flows' moving pixels and image differences
+  std::vector<FlowView> toRef, fromRef;  // C_kr, C_rk; empty at r
+  cv::Rect moving;                       // all flows' moving pixels and image differences
   MorphOptions options;
   TermSource* terms = nullptr;  // cached terms (MultiMorpher), or computed per pixel (multiMorph())
+  bool parallel = false;        // split the work over cv::parallel_for_ (the same bytes)
 };
+
+// Runs body(i) for i in [0, count), over cv::parallel_for_ when allowed.
+// body must not throw (an exception may not cross parallel_for_).
+template <class Body>
+void forEach(bool parallel, int count, const Body& body) {
+  if (!parallel || count < 2) {
+    for (int i = 0; i < count; ++i) body(i);
+    return;
+  }
+  cv::parallel_for_(cv::Range(0, count), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) body(i);
+  });
+}
 
 // Per-frame buffers, grown to the largest region seen.
 struct Workspace {
@@ -153,52 +214,61 @@ struct Workspace {
   std::vector<uint32_t> warp;     // n * area, BGR | priority << 24, 0 = hole
   std::vector<uint8_t> pre, med;  // BGR after blend and fill; after the median
   std::vector<uint8_t> state;
+  std::vector<uint8_t> rowCovered;  // per region row: some warp covers a pixel of it
+  std::vector<uint8_t> bandMarks;   // per blend band: some pixel is a median candidate
 };
 
-// landPixel() from the cached terms: the same integers.
-inline void landPixelCached(const Inputs& in, int k, int X, int Y, bool largest, int& tx, int& ty,
-                            uint8_t& priority) {
+// Pixels [X0, X1) of row Y of warp k from the cached terms: landPixel()'s
+// integers, with each term's row found once (a term is a weight times a
+// quantized flow or composed lookup, with its collision priority).
+void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest, int* TX, int* TY, uint8_t* P) {
   const int n = int(in.a.size());
   const int r = in.r;
   const TermSource& t = *in.terms;
-  int64_t nx = 0, ny = 0;
-  int prio = 1;
+  const int16_t* q[kMaxBlend];
+  const uint8_t* pr[kMaxBlend];
+  int64_t w[kMaxBlend];
+  int T = 0;
   if (k == r) {
-    prio = largest ? 0 : 1;
     for (int m = 0; m < n; ++m) {
       if (m == r) continue;
       const FlowTerms& f = *t.from[m];
-      const size_t i = f.at(X, Y);
-      nx += int64_t(in.a[m]) * f.q[2 * i];
-      ny += int64_t(in.a[m]) * f.q[2 * i + 1];
-      if (largest) prio = std::max<int>(prio, f.prio[i]);
+      q[T] = f.q.data() + 2 * f.at(X0, Y);
+      pr[T] = f.prio.data() + f.at(X0, Y);
+      w[T++] = in.a[m];
     }
   } else {
     const FlowTerms& f = *t.to[k];
-    const size_t j = f.at(X, Y);
-    nx = int64_t(kAlphaOne - in.a[k]) * f.q[2 * j];
-    ny = int64_t(kAlphaOne - in.a[k]) * f.q[2 * j + 1];
-    if (largest) prio = f.prio[j];
+    q[T] = f.q.data() + 2 * f.at(X0, Y);
+    pr[T] = f.prio.data() + f.at(X0, Y);
+    w[T++] = kAlphaOne - in.a[k];
     for (int m = 0; m < n; ++m) {
       if (m == r || m == k) continue;
       const ComposedTerms& c = *t.composed[k][m];
-      const size_t i = size_t(Y - c.rect.y) * c.rect.width + size_t(X - c.rect.x);
-      nx += int64_t(in.a[m]) * c.l[2 * i];
-      ny += int64_t(in.a[m]) * c.l[2 * i + 1];
-      if (largest) prio = std::max<int>(prio, c.prio[i]);
+      const size_t i = size_t(Y - c.rect.y) * c.rect.width + size_t(X0 - c.rect.x);
+      q[T] = c.l.data() + 2 * i;
+      pr[T] = c.prio.data() + i;
+      w[T++] = in.a[m];
     }
   }
-  tx = X + landing(nx);
-  ty = Y + landing(ny);
-  priority = uint8_t(prio);
+  // The reference's own pixels start at priority 0 (landPixel()).
+  const int prio0 = largest ? 0 : 1;
+  for (int x = 0; x < X1 - X0; ++x) {
+    int64_t nx = 0, ny = 0;
+    int prio = prio0;
+    for (int j = 0; j < T; ++j) {
+      nx += w[j] * q[j][2 * x];
+      ny += w[j] * q[j][2 * x + 1];
+      prio = std::max<int>(prio, pr[j][x]);
+    }
+    TX[x] = X0 + x + landing(nx);
+    TY[x] = Y + landing(ny);
+    P[x] = uint8_t(largest ? prio : 1);
+  }
 }
 
-// Landing and collision priority of pixel (X, Y) in warp k.
+// Landing and collision priority of pixel (X, Y) in warp k, from the flows.
 inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& tx, int& ty, uint8_t& priority) {
-  if (in.terms) {
-    landPixelCached(in, k, X, Y, largest, tx, ty, priority);
-    return;
-  }
   const int n = int(in.a.size());
   const int r = in.r;
   int64_t nx = 0, ny = 0;
@@ -207,23 +277,26 @@ inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& 
     prio = largest ? 0 : 1;
     for (int m = 0; m < n; ++m) {
       if (m == r) continue;
-      const cv::Vec2f c = in.fromRef[m]->at<cv::Vec2f>(Y, X);
-      const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
+      float cx, cy;
+      valueAt(in.fromRef[m], X, Y, cx, cy);
+      const int qx = quantizeFlow(cx), qy = quantizeFlow(cy);
       nx += int64_t(in.a[m]) * qx;
       ny += int64_t(in.a[m]) * qy;
       if (largest) prio = std::max<int>(prio, motionPriority(qx, qy));
     }
   } else {
-    const cv::Vec2f c = in.toRef[k]->at<cv::Vec2f>(Y, X);
-    const int qx = quantizeFlow(c[0]), qy = quantizeFlow(c[1]);
+    float cx, cy;
+    valueAt(in.toRef[k], X, Y, cx, cy);
+    const int qx = quantizeFlow(cx), qy = quantizeFlow(cy);
     nx = int64_t(kAlphaOne - in.a[k]) * qx;
     ny = int64_t(kAlphaOne - in.a[k]) * qy;
     if (largest) prio = motionPriority(qx, qy);
-    const float xr = float(X) + c[0], yr = float(Y) + c[1];
+    const float xr = float(X) + cx, yr = float(Y) + cy;
     for (int m = 0; m < n; ++m) {
       if (m == r || m == k) continue;
-      const cv::Vec2f l = lookup(*in.fromRef[m], xr, yr);
-      const int lx = quantizeFlow(l[0]), ly = quantizeFlow(l[1]);
+      float lxf, lyf;
+      lookup(in.fromRef[m], xr, yr, lxf, lyf);
+      const int lx = quantizeFlow(lxf), ly = quantizeFlow(lyf);
       nx += int64_t(in.a[m]) * lx;
       ny += int64_t(in.a[m]) * ly;
       if (largest) prio = std::max<int>(prio, motionPriority(clamp16(qx + lx), clamp16(qy + ly)));
@@ -255,34 +328,58 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
   ws.prio.resize(area * n);
   const bool largest = in.options.collisions == CollisionRule::kLargestMotion;
   const size_t oldArea = reuse ? size_t(done.area()) : 0;
-  for (int k = 0; k < n; ++k) {
+  // Tasks: each warp in row bands (the warps are independent; bands keep two
+  // threads busy when n is odd). Each has its own bounds, joined after.
+  constexpr int kBands = 4;
+  const int bands = in.parallel ? std::min(kBands, src.height) : 1;
+  std::array<Bounds, kMaxBlend * kBands> found;
+  forEach(in.parallel, n * bands, [&](int task) {
+    const int k = task / bands, band = task % bands;
     int* TX = ws.tx.data() + area * k;
     int* TY = ws.ty.data() + area * k;
     uint8_t* P = ws.prio.data() + area * k;
-    for (int y = 0; y < src.height; ++y) {
+    Bounds& mine = found[size_t(task)];
+    const int yBegin = src.height * band / bands, yEnd = src.height * (band + 1) / bands;
+    // Pixels [x0, x1) of row y (region coordinates) computed afresh.
+    auto computeSpan = [&](int y, int x0, int x1) {
       const int Y = src.y + y;
-      const bool rowDone = reuse && Y >= done.y && Y < done.y + done.height;
-      for (int x = 0; x < src.width; ++x) {
-        const int X = src.x + x;
-        const size_t i = size_t(y) * src.width + x;
-        if (rowDone && X >= done.x && X < done.x + done.width) {
-          // The previous rect's values; its bounds are already in `land`.
-          const size_t j = oldArea * k + size_t(Y - done.y) * done.width + size_t(X - done.x);
-          TX[i] = ws.oldTx[j];
-          TY[i] = ws.oldTy[j];
-          P[i] = ws.oldPrio[j];
-          continue;
-        }
-        landPixel(in, k, X, Y, largest, TX[i], TY[i], P[i]);
+      const size_t row = size_t(y) * src.width;
+      if (in.terms) {
+        landRowCached(in, k, Y, src.x + x0, src.x + x1, largest, TX + row + x0, TY + row + x0, P + row + x0);
+      } else {
+        for (int x = x0; x < x1; ++x) landPixel(in, k, src.x + x, Y, largest, TX[row + x], TY[row + x], P[row + x]);
+      }
+      for (int x = x0; x < x1; ++x) {
+        const int X = src.x + x, tx = TX[row + x], ty = TY[row + x];
         // Only moving pixels count: a still one lands on itself, inside R.
-        if ((TX[i] != X || TY[i] != Y) && TX[i] >= 0 && TY[i] >= 0 && TX[i] < size.width &&
-            TY[i] < size.height) {
-          land.add(TX[i], TY[i]);
-          land.add(X, Y);
+        if ((tx != X || ty != Y) && tx >= 0 && ty >= 0 && tx < size.width && ty < size.height) {
+          mine.add(tx, ty);
+          mine.add(X, Y);
         }
       }
+    };
+    for (int y = yBegin; y < yEnd; ++y) {
+      const int Y = src.y + y;
+      if (!(reuse && Y >= done.y && Y < done.y + done.height)) {
+        computeSpan(y, 0, src.width);
+        continue;
+      }
+      // The previous rect's values; their bounds are already in `land`.
+      const int d0 = done.x - src.x, d1 = d0 + done.width;
+      computeSpan(y, 0, d0);
+      const size_t i = size_t(y) * src.width + size_t(d0);
+      const size_t j = oldArea * k + size_t(Y - done.y) * done.width;
+      std::memcpy(TX + i, ws.oldTx.data() + j, size_t(done.width) * sizeof(int));
+      std::memcpy(TY + i, ws.oldTy.data() + j, size_t(done.width) * sizeof(int));
+      std::memcpy(P + i, ws.oldPrio.data() + j, size_t(done.width));
+      computeSpan(y, d1, src.width);
     }
-  }
+  });
+  for (int t = 0; t < n * bands; ++t)
+    if (!found[size_t(t)].empty()) {
+      land.add(found[size_t(t)].x0, found[size_t(t)].y0);
+      land.add(found[size_t(t)].x1, found[size_t(t)].y1);
+    }
 }
 
 // Whether the 3x3 neighbourhood (border replicated in the region) holds
@@ -346,9 +443,10 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
 
   // Forward warps, sources in scan order; the largest-motion rule keeps the
   // farther-moving pixel, the later one on a tie (Figure 6's last write).
+  // Each warp has its own buffer: one task each.
   const size_t area = size_t(R.area());
   ws.warp.assign(area * n, 0u);
-  for (int k = 0; k < n; ++k) {
+  forEach(in.parallel, n, [&](int k) {
     uint32_t* W = ws.warp.data() + area * k;
     const int* TX = ws.tx.data() + area * k;
     const int* TY = ws.ty.data() + area * k;
@@ -366,69 +464,85 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
           d = uint32_t(p[3 * x]) | uint32_t(p[3 * x + 1]) << 8 | uint32_t(p[3 * x + 2]) << 16 | prio << 24;
       }
     }
-  }
+  });
 
-  // Blend: the covering warps with their weights renormalised.
-  ws.pre.assign(area * 3, 0);
-  ws.state.assign(area, 0);
+  // Blend: the covering warps with their weights renormalised. Rows are
+  // independent: bands of rows, one task each.
+  ws.pre.resize(area * 3);
+  ws.state.resize(area);
   const uint8_t all = uint8_t((1 << n) - 1);
-  std::vector<uint8_t> rowCovered(size_t(R.height), 0);
-  bool anyMarks = false;
-  for (int y = 0; y < R.height; ++y) {
-    for (int x = 0; x < R.width; ++x) {
-      const size_t i = size_t(y) * R.width + x;
-      uint32_t v[kMaxBlend];
-      uint8_t s = 0;
-      int64_t A = 0;
-      for (int k = 0; k < n; ++k) {
-        v[k] = ws.warp[area * k + i];
-        if (v[k] >> 24) {
-          s |= uint8_t(1 << k);
-          A += in.a[k];
+  ws.rowCovered.assign(size_t(R.height), 0);
+  std::vector<uint8_t>& rowCovered = ws.rowCovered;
+  constexpr int kBlendBands = 8;
+  const int blendBands = in.parallel ? std::min(kBlendBands, R.height) : 1;
+  ws.bandMarks.assign(size_t(blendBands), 0);
+  // The divisor of the renormalised mean per coverage mask (the sum of the
+  // covering warps' weights), and whether it is all of them (a shift).
+  int64_t maskWeight[1 << kMaxBlend] = {};
+  for (int s = 1; s <= all; ++s)
+    for (int k = 0; k < n; ++k)
+      if (s & (1 << k)) maskWeight[s] += in.a[k];
+  forEach(in.parallel, blendBands, [&](int band) {
+    bool marks = false;
+    for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y) {
+      for (int x = 0; x < R.width; ++x) {
+        const size_t i = size_t(y) * R.width + x;
+        uint32_t v[kMaxBlend];
+        uint8_t s = 0;
+        for (int k = 0; k < n; ++k) {
+          v[k] = ws.warp[area * k + i];
+          if (v[k] >> 24) s |= uint8_t(1 << k);
         }
-      }
-      uint8_t* o = ws.pre.data() + 3 * i;
-      if (s) {
-        for (int c = 0; c < 3; ++c) {
-          int64_t sum = 0;
-          for (int k = 0; k < n; ++k)
-            if (s & (1 << k)) sum += int64_t(in.a[k]) * ((v[k] >> (8 * c)) & 255);
-          o[c] = uint8_t((sum + A / 2) / A);
-        }
-        if (scope == MedianScope::kNoise) {
-          // Two warps disagreeing, weighted by the lesser weight (the 2-way
-          // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair.
-          for (int k = 0; k < n && !(s & kMedianBit); ++k)
-            for (int l = k + 1; l < n; ++l) {
-              if (!(s & (1 << k)) || !(s & (1 << l))) continue;
-              int diff = 0;
-              for (int c = 0; c < 3; ++c)
-                diff = std::max(diff, std::abs(int((v[k] >> (8 * c)) & 255) - int((v[l] >> (8 * c)) & 255)));
-              if ((int64_t(diff) * std::min(in.a[k], in.a[l]) >> kAlphaBits) > in.options.disagreement) {
-                s |= kMedianBit;
-                break;
+        const int64_t A = maskWeight[s];
+        uint8_t* o = ws.pre.data() + 3 * i;
+        if (s) {
+          for (int c = 0; c < 3; ++c) {
+            // Below 256 * 2^15: a 32-bit division gives the same quotient.
+            uint32_t sum = 0;
+            for (int k = 0; k < n; ++k)
+              if (s & (1 << k)) sum += uint32_t(in.a[k]) * ((v[k] >> (8 * c)) & 255);
+            o[c] = A == kAlphaOne ? uint8_t((sum + uint32_t(kAlphaOne / 2)) >> kAlphaBits)
+                                  : uint8_t((sum + uint32_t(A / 2)) / uint32_t(A));
+          }
+          if (scope == MedianScope::kNoise) {
+            // Two warps disagreeing, weighted by the lesser weight (the 2-way
+            // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair.
+            for (int k = 0; k < n && !(s & kMedianBit); ++k)
+              for (int l = k + 1; l < n; ++l) {
+                if (!(s & (1 << k)) || !(s & (1 << l))) continue;
+                int diff = 0;
+                for (int c = 0; c < 3; ++c)
+                  diff = std::max(diff, std::abs(int((v[k] >> (8 * c)) & 255) - int((v[l] >> (8 * c)) & 255)));
+                if ((int64_t(diff) * std::min(in.a[k], in.a[l]) >> kAlphaBits) > in.options.disagreement) {
+                  s |= kMedianBit;
+                  break;
+                }
               }
-            }
-          // Not every warp here: differs from blended neighbours by the
-          // missing weight (every blended viseme has weight > 0) times the
-          // warps' difference. With two visemes always (the 2-way morph's
-          // rule, its bytes); with more only where the missing weight could
-          // show, missing * 255 > disagreement: a light viseme's warp is
-          // full of small holes, and smoothing all of them cost 5 dB on
-          // blends with one viseme at 0.9 or more (docs/morph.md).
-          if ((s & kCoverMask) != all &&
-              (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
-            s |= kSingleBit;
+            // Not every warp here: differs from blended neighbours by the
+            // missing weight (every blended viseme has weight > 0) times the
+            // warps' difference. With two visemes always (the 2-way morph's
+            // rule, its bytes); with more only where the missing weight could
+            // show, missing * 255 > disagreement: a light viseme's warp is
+            // full of small holes, and smoothing all of them cost 5 dB on
+            // blends with one viseme at 0.9 or more (docs/morph.md).
+            if ((s & kCoverMask) != all &&
+                (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
+              s |= kSingleBit;
+          }
+          rowCovered[size_t(y)] = 1;
+        } else {
+          o[0] = o[1] = o[2] = 0;
+          if (scope == MedianScope::kNoise) s |= kMedianBit;  // a filled hole
         }
-        rowCovered[size_t(y)] = 1;
-      } else if (scope == MedianScope::kNoise) {
-        s |= kMedianBit;  // a filled hole
+        if (scope == MedianScope::kFullFrame) s |= kMedianBit;
+        ws.state[i] = s;
+        marks |= (s & (kMedianBit | kSingleBit)) != 0;
       }
-      if (scope == MedianScope::kFullFrame) s |= kMedianBit;
-      ws.state[i] = s;
-      anyMarks |= (s & (kMedianBit | kSingleBit)) != 0;
     }
-  }
+    ws.bandMarks[size_t(band)] = marks;
+  });
+  bool anyMarks = false;
+  for (uint8_t m : ws.bandMarks) anyMarks |= m != 0;
   if (stages) {
     for (int y = 0; y < R.height; ++y)
       for (int x = 0; x < R.width; ++x) {
@@ -446,35 +560,40 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
       }
   }
 
-  // Scanline filling, as the 2-way morph (pair_morph.cc fillHoleRow).
-  for (int y = 0; y < R.height; ++y) {
-    uint8_t* row = ws.pre.data() + size_t(y) * R.width * 3;
-    const uint8_t* st = ws.state.data() + size_t(y) * R.width;
-    if (!rowCovered[size_t(y)]) {
-      const uint8_t* above =
-          y > 0 ? row - size_t(R.width) * 3 : images[0].ptr<uint8_t>(R.y) + size_t(R.x) * 3;
-      std::memcpy(row, above, size_t(R.width) * 3);
-      continue;
-    }
-    int x = 0;
-    while (x < R.width) {
-      if (st[x] & kCoverMask) {
-        ++x;
-        continue;
-      }
-      const int start = x;
-      while (x < R.width && !(st[x] & kCoverMask)) ++x;
-      const int left = start - 1, right = x;
-      for (int c = 0; c < 3; ++c) {
-        if (left >= 0 && right < R.width) {
-          for (int k = start; k < right; ++k)
-            row[3 * k + c] = interpolate(row[3 * left + c], row[3 * right + c], k - left, right - left);
-        } else {
-          const uint8_t v = left >= 0 ? row[3 * left + c] : row[3 * right + c];
-          for (int k = start; k < right; ++k) row[3 * k + c] = v;
+  // Scanline filling, as the 2-way morph (pair_morph.cc fillHoleRow): rows
+  // some warp covers are filled from their own pixels (in bands, one task
+  // each); then, in order, each row no warp covers copies the row above it.
+  forEach(in.parallel, blendBands, [&](int band) {
+    for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y) {
+      if (!rowCovered[size_t(y)]) continue;
+      uint8_t* row = ws.pre.data() + size_t(y) * R.width * 3;
+      const uint8_t* st = ws.state.data() + size_t(y) * R.width;
+      int x = 0;
+      while (x < R.width) {
+        if (st[x] & kCoverMask) {
+          ++x;
+          continue;
+        }
+        const int start = x;
+        while (x < R.width && !(st[x] & kCoverMask)) ++x;
+        const int left = start - 1, right = x;
+        for (int c = 0; c < 3; ++c) {
+          if (left >= 0 && right < R.width) {
+            for (int k = start; k < right; ++k)
+              row[3 * k + c] = interpolate(row[3 * left + c], row[3 * right + c], k - left, right - left);
+          } else {
+            const uint8_t v = left >= 0 ? row[3 * left + c] : row[3 * right + c];
+            for (int k = start; k < right; ++k) row[3 * k + c] = v;
+          }
         }
       }
     }
+  });
+  for (int y = 0; y < R.height; ++y) {
+    if (rowCovered[size_t(y)]) continue;
+    uint8_t* row = ws.pre.data() + size_t(y) * R.width * 3;
+    const uint8_t* above = y > 0 ? row - size_t(R.width) * 3 : images[0].ptr<uint8_t>(R.y) + size_t(R.x) * 3;
+    std::memcpy(row, above, size_t(R.width) * 3);
   }
 
   const cv::Mat pre(R.height, R.width, CV_8UC3, ws.pre.data());
@@ -484,14 +603,16 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   ws.med.resize(area * 3);
   cv::Mat med(R.height, R.width, CV_8UC3, ws.med.data());
   cv::medianBlur(pre, med, 3);
-  for (int y = 0; y < R.height; ++y)
-    for (int x = 0; x < R.width; ++x) {
-      const uint8_t s = ws.state[size_t(y) * R.width + x];
-      if (!(s & (kMedianBit | kSingleBit))) continue;
-      if (!(s & kMedianBit) && !mixesSources(ws.state, R.size(), x, y)) continue;
-      roi.at<cv::Vec3b>(y, x) = med.at<cv::Vec3b>(y, x);
-      if (stages) stages->medianed.at<uint8_t>(R.y + y, R.x + x) = 255;
-    }
+  forEach(in.parallel, blendBands, [&](int band) {
+    for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y)
+      for (int x = 0; x < R.width; ++x) {
+        const uint8_t s = ws.state[size_t(y) * R.width + x];
+        if (!(s & (kMedianBit | kSingleBit))) continue;
+        if (!(s & kMedianBit) && !mixesSources(ws.state, R.size(), x, y)) continue;
+        roi.at<cv::Vec3b>(y, x) = med.at<cv::Vec3b>(y, x);
+        if (stages) stages->medianed.at<uint8_t>(R.y + y, R.x + x) = 255;
+      }
+  });
 }
 
 void checkImages(const std::vector<cv::Mat>& images) {
@@ -545,8 +666,8 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
   in.a = quantized;
   in.r = r;
   in.options = options;
-  in.toRef.assign(size_t(n), nullptr);
-  in.fromRef.assign(size_t(n), nullptr);
+  in.toRef.assign(size_t(n), FlowView());
+  in.fromRef.assign(size_t(n), FlowView());
   Bounds b;
   for (int k = 0; k < n; ++k) {
     if (k > 0) b.add(differingBounds(images[0], images[k]));
@@ -557,8 +678,8 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
                     "flow of image " + std::to_string(k) + " (" + describeMat(*f) + ")");
     b.add(movingBounds(toRef[k], "flow " + std::to_string(k) + " -> reference"));
     b.add(movingBounds(fromRef[k], "flow reference -> " + std::to_string(k)));
-    in.toRef[k] = &toRef[k];
-    in.fromRef[k] = &fromRef[k];
+    in.toRef[k] = wholeView(toRef[k]);
+    in.fromRef[k] = wholeView(fromRef[k]);
   }
   in.moving = b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
   Workspace ws;
@@ -569,42 +690,48 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
 
 namespace {
 // A 4-way blend reads 6 flows; consecutive frames of a coarticulated
-// sentence share most of them. 24 decoded flows (1.5 MB each at 384x480).
-constexpr size_t kCachedFlows = 24;
-// Composed terms of (k, r, m) triples: a 4-way blend uses 6; about 300 kB
+// sentence share most of them, and a long text comes back to the same ones.
+// Flows are kept as the crop around their non-zero values (about 26 000 px,
+// 200 kB, of the default model's 184 320: the mouth), so 96 of them take
+// about 20 MB where 24 whole flows took 35 MB; a re-decode (1.5 MB written,
+// then scanned) was about a fifth of a coarticulated frame's cost.
+constexpr size_t kCachedFlows = 96;
+// Composed terms of (k, r, m) triples: a 4-way blend uses 6; about 150 kB
 // each over a mouth region of this model.
 constexpr size_t kCachedComposed = 64;
+// Rows per task when terms are computed over cv::parallel_for_.
+constexpr int kTermRows = 32;
 
-// A flow's terms over `rect`.
-void computeFlowTerms(const cv::Mat& flow, const cv::Rect& rect, FlowTerms& t) {
-  t.rect = rect;
-  t.q.resize(size_t(rect.area()) * 2);
-  t.prio.resize(size_t(rect.area()));
-  for (int y = 0; y < rect.height; ++y) {
-    const float* f = flow.ptr<float>(rect.y + y) + 2 * rect.x;
+// Rows [y0, y1) of rect of a flow's terms (cover() sizes them).
+void flowTermRows(const FlowView& flow, FlowTerms& t, int y0, int y1) {
+  const cv::Rect& rect = t.rect;
+  for (int y = y0; y < y1; ++y) {
     int16_t* q = t.q.data() + size_t(y) * rect.width * 2;
     uint8_t* p = t.prio.data() + size_t(y) * rect.width;
     for (int x = 0; x < rect.width; ++x) {
-      q[2 * x] = quantizeFlow(f[2 * x]);
-      q[2 * x + 1] = quantizeFlow(f[2 * x + 1]);
+      float dx, dy;
+      valueAt(flow, rect.x + x, rect.y + y, dx, dy);
+      q[2 * x] = quantizeFlow(dx);
+      q[2 * x + 1] = quantizeFlow(dy);
       p[x] = motionPriority(q[2 * x], q[2 * x + 1]);
     }
   }
 }
 
-// The composed terms of C_kr (toRef) and C_rm (fromRefM) over `rect`.
-void computeComposed(const cv::Mat& toRef, const cv::Mat& fromRefM, const cv::Rect& rect, ComposedTerms& c) {
-  c.rect = rect;
-  c.l.resize(size_t(rect.area()) * 2);
-  c.prio.resize(size_t(rect.area()));
-  for (int y = 0; y < rect.height; ++y) {
+// Rows [y0, y1) of the composed terms of C_kr (toRef) and C_rm (fromRefM):
+// landPixel()'s lookup and priority.
+void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms& c, int y0, int y1) {
+  const cv::Rect& rect = c.rect;
+  for (int y = y0; y < y1; ++y) {
     const int Y = rect.y + y;
     for (int x = 0; x < rect.width; ++x) {
       const int X = rect.x + x;
-      const cv::Vec2f f = toRef.at<cv::Vec2f>(Y, X);
-      const int qx = quantizeFlow(f[0]), qy = quantizeFlow(f[1]);
-      const cv::Vec2f l = lookup(fromRefM, float(X) + f[0], float(Y) + f[1]);
-      const int16_t lx = quantizeFlow(l[0]), ly = quantizeFlow(l[1]);
+      float fx, fy;
+      valueAt(toRef, X, Y, fx, fy);
+      const int qx = quantizeFlow(fx), qy = quantizeFlow(fy);
+      float lxf, lyf;
+      lookup(fromRefM, float(X) + fx, float(Y) + fy, lxf, lyf);
+      const int16_t lx = quantizeFlow(lxf), ly = quantizeFlow(lyf);
       const size_t i = size_t(y) * rect.width + x;
       c.l[2 * i] = lx;
       c.l[2 * i + 1] = ly;
@@ -612,14 +739,41 @@ void computeComposed(const cv::Mat& toRef, const cv::Mat& fromRefM, const cv::Re
     }
   }
 }
+
+// The box of a whole flow's non-zero values (-0 counts as zero: it gives
+// the same integers); empty when it is all zero.
+cv::Rect nonZeroBox(const cv::Mat& flow) {
+  Bounds b;
+  const int n = flow.cols * 2;
+  for (int y = 0; y < flow.rows; ++y) {
+    const uint32_t* p = flow.ptr<uint32_t>(y);
+    int first = 0;
+    while (first < n && (p[first] << 1) == 0) ++first;
+    if (first == n) continue;
+    int last = n - 1;
+    while ((p[last] << 1) == 0) --last;
+    b.add(first / 2, y);
+    b.add(last / 2, y);
+  }
+  return b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
+}
 }  // namespace
 
 struct MultiMorpher::Impl {
   struct Flow {
-    cv::Mat flow;
+    std::vector<float> crop;  // CV_32FC2 values over held, rows packed
+    cv::Rect held;            // the non-zero box grown by one pixel (a zero ring) within the frame
     cv::Rect moving;
     FlowTerms terms;
     uint64_t lastUse = 0;
+    FlowView view(cv::Size frame) const {
+      FlowView v;
+      v.data = crop.data();
+      v.step = size_t(held.width) * 2;
+      v.held = held;
+      v.frame = frame;
+      return v;
+    }
   };
   // The cached terms of one render (see TermSource).
   struct Terms : TermSource {
@@ -628,22 +782,56 @@ struct MultiMorpher::Impl {
     int ids[kMaxBlend] = {};
     const Flow* toFlow[kMaxBlend] = {};
     const Flow* fromFlow[kMaxBlend] = {};
+    bool parallel = false;
     void cover(const cv::Rect& rect) override {
+      // What must be computed afresh: a term whose rect does not hold
+      // `rect` is recomputed over the union. The jobs are independent (their
+      // own buffers): rows of each, over cv::parallel_for_.
+      struct Job {
+        FlowView a, b;
+        FlowTerms* flow = nullptr;
+        ComposedTerms* composed = nullptr;
+      };
+      std::vector<Job> jobs;
+      const cv::Size frame = impl->model->size();
       for (int k = 0; k < n; ++k) {
         if (k == r) continue;
         for (const Flow* f : {toFlow[k], fromFlow[k]}) {
           FlowTerms& t = const_cast<Flow*>(f)->terms;
-          if ((t.rect & rect) != rect) computeFlowTerms(f->flow, t.rect.area() ? t.rect | rect : rect, t);
+          if ((t.rect & rect) == rect) continue;
+          if (std::any_of(jobs.begin(), jobs.end(), [&](const Job& j) { return j.flow == &t; })) continue;
+          t.rect = t.rect.area() ? t.rect | rect : rect;
+          t.q.resize(size_t(t.rect.area()) * 2);
+          t.prio.resize(size_t(t.rect.area()));
+          jobs.push_back({f->view(frame), FlowView(), &t, nullptr});
         }
       }
       for (int k = 0; k < n; ++k)
         for (int m = 0; m < n; ++m) {
           if (k == r || m == r || k == m) continue;
           ComposedTerms& c = impl->composedTerms(ids[k], ids[r], ids[m]);
-          if ((c.rect & rect) != rect)
-            computeComposed(toFlow[k]->flow, fromFlow[m]->flow, c.rect.area() ? c.rect | rect : rect, c);
           composed[k][m] = &c;
+          if ((c.rect & rect) == rect) continue;
+          c.rect = c.rect.area() ? c.rect | rect : rect;
+          c.l.resize(size_t(c.rect.area()) * 2);
+          c.prio.resize(size_t(c.rect.area()));
+          jobs.push_back({toFlow[k]->view(frame), fromFlow[m]->view(frame), nullptr, &c});
         }
+      if (jobs.empty()) return;
+      // Tasks: (job, band of kTermRows rows).
+      std::vector<std::array<int, 3>> tasks;  // job, y0, y1
+      for (size_t j = 0; j < jobs.size(); ++j) {
+        const int h = jobs[j].flow ? jobs[j].flow->rect.height : jobs[j].composed->rect.height;
+        const int step = parallel ? kTermRows : h;
+        for (int y = 0; y < h; y += step) tasks.push_back({int(j), y, std::min(h, y + step)});
+      }
+      forEach(parallel, int(tasks.size()), [&](int t) {
+        const Job& job = jobs[size_t(tasks[size_t(t)][0])];
+        if (job.flow)
+          flowTermRows(job.a, *job.flow, tasks[size_t(t)][1], tasks[size_t(t)][2]);
+        else
+          composedRows(job.a, job.b, *job.composed, tasks[size_t(t)][1], tasks[size_t(t)][2]);
+      });
     }
   };
   std::map<std::array<int, 3>, ComposedTerms> composed;
@@ -666,12 +854,14 @@ struct MultiMorpher::Impl {
   }
   std::shared_ptr<const FaceModel> model;
   MultiMorphOptions options;
+  bool parallel = true;
   std::map<std::pair<int, int>, Flow> flows;
   std::map<std::pair<int, int>, cv::Rect> differing;  // image bounds, kept (small)
   uint64_t clock = 0;
   int lastReference = -1;
   Workspace ws;
   std::vector<cv::Mat> images;
+  cv::Mat decoded;  // a whole flow as the model gives it, reused for every decode
 
   const Flow& flow(int i, int j) {
     auto it = flows.find({i, j});
@@ -681,15 +871,21 @@ struct MultiMorpher::Impl {
         auto victim = flows.begin();
         for (auto e = flows.begin(); e != flows.end(); ++e)
           if (e->second.lastUse < victim->second.lastUse) victim = e;
-        // Its memory serves the new flow: a fresh 1.5 MB buffer per decode
-        // cost more in page faults than the decode itself.
-        f.flow = std::move(victim->second.flow);
+        f.crop = std::move(victim->second.crop);  // its memory serves the new crop
         flows.erase(victim);
       }
-      model->flow(i, j, f.flow);
+      model->flow(i, j, decoded);
+      const cv::Size frame = decoded.size();
+      const cv::Rect box = nonZeroBox(decoded);
+      f.held = box.empty() ? cv::Rect(0, 0, 1, 1)
+                           : cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                                 cv::Rect(cv::Point(), frame);
+      f.crop.resize(size_t(f.held.area()) * 2);
+      cv::Mat crop(f.held.size(), CV_32FC2, f.crop.data());
+      decoded(f.held).copyTo(crop);
       f.terms.rect = cv::Rect();
       const auto& names = model->visemes();
-      f.moving = movingBounds(f.flow, "flow " + names[size_t(i)] + " -> " + names[size_t(j)]);
+      f.moving = movingBounds(crop, "flow " + names[size_t(i)] + " -> " + names[size_t(j)], f.held.tl(), frame);
       it = flows.emplace(std::make_pair(i, j), std::move(f)).first;
     }
     it->second.lastUse = ++clock;
@@ -716,6 +912,7 @@ MultiMorpher::~MultiMorpher() = default;
 
 int MultiMorpher::lastReference() const { return impl_->lastReference; }
 const FaceModel& MultiMorpher::model() const { return *impl_->model; }
+void MultiMorpher::setParallel(bool allowed) { impl_->parallel = allowed; }
 
 void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, MultiMorphStages* stages) {
   const int nv = int(impl_->model->visemes().size());
@@ -774,21 +971,23 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
   in.a = keepQ;
   in.r = r;
   in.options = impl_->options.morph;
-  in.toRef.assign(size_t(n), nullptr);
-  in.fromRef.assign(size_t(n), nullptr);
+  in.parallel = impl_->parallel;
+  in.toRef.assign(size_t(n), FlowView());
+  in.fromRef.assign(size_t(n), FlowView());
   Bounds b;
   Impl::Terms terms;
   terms.impl = impl_.get();
   terms.n = n;
   terms.r = r;
+  terms.parallel = impl_->parallel;
   for (int k = 0; k < n; ++k) {
     terms.ids[k] = keepIds[size_t(k)];
     if (k > 0) b.add(impl_->differ(keepIds[0], keepIds[k]));
     if (k == r) continue;
     const Impl::Flow& to = impl_->flow(keepIds[k], keepIds[r]);
     const Impl::Flow& from = impl_->flow(keepIds[r], keepIds[k]);
-    in.toRef[k] = &to.flow;
-    in.fromRef[k] = &from.flow;
+    in.toRef[k] = to.view(model.size());
+    in.fromRef[k] = from.view(model.size());
     terms.toFlow[k] = &to;
     terms.fromFlow[k] = &from;
     terms.to[k] = &to.terms;

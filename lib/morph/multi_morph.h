@@ -71,7 +71,10 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
                 const std::vector<cv::Mat>& toRef, const std::vector<cv::Mat>& fromRef,
                 const MorphOptions& options, cv::Mat& out, MultiMorphStages* stages = nullptr);
 
-// A face model's visemes through multiMorph(), with a cache of decoded flows.
+// A face model's visemes through multiMorph(), with a cache of decoded flows
+// (cropped to where they are not zero) and of the terms of the landings that
+// do not depend on the weights (quantized flows, composed lookups), so that a
+// frame blending the same visemes as an earlier one costs integer sums.
 class MultiMorpher {
  public:
   explicit MultiMorpher(std::shared_ptr<const FaceModel> model, const MultiMorphOptions& options = {});
@@ -85,6 +88,12 @@ class MultiMorpher {
   // {(i, 1-alpha), (j, alpha)} gives Morpher::render(i, j, alpha)'s bytes.
   // Throws miketalk::Error naming the bad entry.
   void render(const std::vector<VisemeWeight>& blend, cv::Mat& out, MultiMorphStages* stages = nullptr);
+
+  // Whether render() may split its work over cv::parallel_for_ (OpenCV's
+  // thread pool, cv::setNumThreads): the warps, row bands of the blend,
+  // fill and median, and of the terms it computes afresh. Default: allowed.
+  // The result is the same bytes either way (tests/unit/morph).
+  void setParallel(bool allowed);
 
   // The reference viseme of the last render() (-1 before any).
   int lastReference() const;
