@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
@@ -689,16 +690,19 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
 // ---------------------------------------------------------------------------
 
 namespace {
-// A 4-way blend reads 6 flows; consecutive frames of a coarticulated
-// sentence share most of them, and a long text comes back to the same ones.
-// Flows are kept as the crop around their non-zero values (about 26 000 px,
-// 200 kB, of the default model's 184 320: the mouth), so 96 of them take
-// about 20 MB where 24 whole flows took 35 MB; a re-decode (1.5 MB written,
-// then scanned) was about a fifth of a coarticulated frame's cost.
-constexpr size_t kCachedFlows = 96;
-// Composed terms of (k, r, m) triples: a 4-way blend uses 6; about 150 kB
-// each over a mouth region of this model.
-constexpr size_t kCachedComposed = 64;
+// A 4-way blend reads 6 flows and 6 composed terms; consecutive frames of a
+// coarticulated sentence share most of them, and a long text comes back to
+// the same ones: in the bench's 13 s sentence (367 frames of 4 visemes) 200
+// distinct flows and about 1000 distinct (k, r, m) triples. Flows are kept
+// as the crop around their non-zero values (about 26 000 px, 200 kB, of the
+// default model's 184 320: the mouth), so all 240 of the default model fit
+// in the budget below (24 whole flows took 35 MB before); a decode (1.5 MB
+// written and scanned) costs about what a steady frame does. A composed term
+// is about 150 kB over this model's mouth region; the budget holds about 330.
+constexpr size_t kFlowBytes = size_t(48) << 20;
+constexpr size_t kComposedBytes = size_t(48) << 20;
+// A render holds pointers to the 6 flows and 6 terms it uses: never fewer.
+constexpr size_t kMinCached = 2 * (kMaxBlend - 1) * (kMaxBlend - 2);
 // Rows per task when terms are computed over cv::parallel_for_.
 constexpr int kTermRows = 32;
 
@@ -719,24 +723,97 @@ void flowTermRows(const FlowView& flow, FlowTerms& t, int y0, int y1) {
 }
 
 // Rows [y0, y1) of the composed terms of C_kr (toRef) and C_rm (fromRefM):
-// landPixel()'s lookup and priority.
+// landPixel()'s lookup and priority. The composed terms of new viseme sets
+// were the largest cost of a coarticulated frame (docs/morph.md, Speed), so
+// where four pixels in a row lie inside toRef's crop they are done together
+// with OpenCV's universal intrinsics: the same float operations in the same
+// order as lookup() (IEEE single precision, no fused multiply-add), floor
+// and round-to-nearest-even as std::floor and cvRound, so the same integers
+// (MultiMorph.CachedTermsGiveTheDirectMorphsBytes holds them to the scalar
+// per-pixel path).
 void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms& c, int y0, int y1) {
   const cv::Rect& rect = c.rect;
+  auto scalarPixel = [&](int x, int Y, size_t i) {
+    const int X = rect.x + x;
+    float fx, fy;
+    valueAt(toRef, X, Y, fx, fy);
+    const int qx = quantizeFlow(fx), qy = quantizeFlow(fy);
+    float lxf, lyf;
+    lookup(fromRefM, float(X) + fx, float(Y) + fy, lxf, lyf);
+    const int16_t lx = quantizeFlow(lxf), ly = quantizeFlow(lyf);
+    c.l[2 * i] = lx;
+    c.l[2 * i + 1] = ly;
+    c.prio[i] = motionPriority(clamp16(qx + lx), clamp16(qy + ly));
+  };
+#if CV_SIMD128
+  const int w = fromRefM.frame.width, h = fromRefM.frame.height;
+  const cv::Rect& held = fromRefM.held;
+  const cv::v_int32x4 lo = cv::v_setall_s32(0), hiX = cv::v_setall_s32(w - 1), hiY = cv::v_setall_s32(h - 1);
+  const cv::v_int32x4 hx0 = cv::v_setall_s32(held.x), hx1 = cv::v_setall_s32(held.x + held.width - 1);
+  const cv::v_int32x4 hy0 = cv::v_setall_s32(held.y), hy1 = cv::v_setall_s32(held.y + held.height - 1);
+  const cv::v_int32x4 one = cv::v_setall_s32(1), lane(0, 1, 2, 3);
+  const cv::v_float32x4 fone = cv::v_setall_f32(1.0f), scale = cv::v_setall_f32(float(1 << kFlowFracBits));
+  const cv::v_float32x4 qmax = cv::v_setall_f32(float(kFlowMax)), qmin = cv::v_setall_f32(-float(kFlowMax));
+  const cv::v_int32x4 imax = cv::v_setall_s32(kFlowMax), imin = cv::v_setall_s32(-kFlowMax);
+  const cv::v_float32x4 quarter = cv::v_setall_f32(4.0f / float(1 << kFlowFracBits));
+  const cv::v_int32x4 p254 = cv::v_setall_s32(254);
+  auto quantize = [&](const cv::v_float32x4& d) { return cv::v_round(cv::v_min(cv::v_max(d * scale, qmin), qmax)); };
+#endif
   for (int y = y0; y < y1; ++y) {
     const int Y = rect.y + y;
-    for (int x = 0; x < rect.width; ++x) {
+    int x = 0;
+#if CV_SIMD128
+    const bool rowHeld = Y >= toRef.held.y && Y < toRef.held.y + toRef.held.height;
+    // The pixels of this row inside toRef's crop: [xa, xb) in rect coordinates.
+    const int xa = rowHeld ? std::clamp(toRef.held.x - rect.x, 0, rect.width) : rect.width;
+    const int xb = rowHeld ? std::clamp(toRef.held.x + toRef.held.width - rect.x, 0, rect.width) : rect.width;
+    for (; x < xa; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
+    const cv::v_float32x4 vY = cv::v_setall_f32(float(Y));
+    for (; x + 4 <= xb; x += 4) {
       const int X = rect.x + x;
-      float fx, fy;
-      valueAt(toRef, X, Y, fx, fy);
-      const int qx = quantizeFlow(fx), qy = quantizeFlow(fy);
-      float lxf, lyf;
-      lookup(fromRefM, float(X) + fx, float(Y) + fy, lxf, lyf);
-      const int16_t lx = quantizeFlow(lxf), ly = quantizeFlow(lyf);
+      cv::v_float32x4 fx, fy;
+      cv::v_load_deinterleave(toRef.at(X, Y), fx, fy);
+      const cv::v_float32x4 xr = cv::v_cvt_f32(cv::v_setall_s32(X) + lane) + fx, yr = vY + fy;
+      const cv::v_int32x4 ix = cv::v_floor(xr), iy = cv::v_floor(yr);
+      const cv::v_float32x4 tx = xr - cv::v_cvt_f32(ix), ty = yr - cv::v_cvt_f32(iy);
+      const cv::v_float32x4 gx = fone - tx, gy = fone - ty;
+      const cv::v_int32x4 x0 = cv::v_min(cv::v_max(cv::v_min(cv::v_max(ix, lo), hiX), hx0), hx1);
+      const cv::v_int32x4 x1 = cv::v_min(cv::v_max(cv::v_min(cv::v_max(ix + one, lo), hiX), hx0), hx1);
+      const cv::v_int32x4 yy0 = cv::v_min(cv::v_max(cv::v_min(cv::v_max(iy, lo), hiY), hy0), hy1);
+      const cv::v_int32x4 yy1 = cv::v_min(cv::v_max(cv::v_min(cv::v_max(iy + one, lo), hiY), hy0), hy1);
+      int X0[4], X1[4], Y0[4], Y1[4];
+      cv::v_store(X0, x0);
+      cv::v_store(X1, x1);
+      cv::v_store(Y0, yy0);
+      cv::v_store(Y1, yy1);
+      float A[8], B[8], C[8], D[8];  // neighbours: dx of the 4 pixels, then dy
+      for (int j = 0; j < 4; ++j) {
+        const float *a = fromRefM.at(X0[j], Y0[j]), *b = fromRefM.at(X1[j], Y0[j]);
+        const float *cc = fromRefM.at(X0[j], Y1[j]), *d = fromRefM.at(X1[j], Y1[j]);
+        A[j] = a[0], A[4 + j] = a[1], B[j] = b[0], B[4 + j] = b[1];
+        C[j] = cc[0], C[4 + j] = cc[1], D[j] = d[0], D[4 + j] = d[1];
+      }
+      const cv::v_float32x4 ox = (cv::v_load(A) * gx + cv::v_load(B) * tx) * gy +
+                                 (cv::v_load(C) * gx + cv::v_load(D) * tx) * ty;
+      const cv::v_float32x4 oy = (cv::v_load(A + 4) * gx + cv::v_load(B + 4) * tx) * gy +
+                                 (cv::v_load(C + 4) * gx + cv::v_load(D + 4) * tx) * ty;
+      const cv::v_int32x4 qx = quantize(fx), qy = quantize(fy), lx = quantize(ox), ly = quantize(oy);
+      const cv::v_float32x4 sx = cv::v_cvt_f32(cv::v_min(cv::v_max(qx + lx, imin), imax));
+      const cv::v_float32x4 sy = cv::v_cvt_f32(cv::v_min(cv::v_max(qy + ly, imin), imax));
+      const cv::v_int32x4 pr = cv::v_min(cv::v_trunc(cv::v_sqrt(sx * sx + sy * sy) * quarter), p254) + one;
+      int LX[4], LY[4], PR[4];
+      cv::v_store(LX, lx);
+      cv::v_store(LY, ly);
+      cv::v_store(PR, pr);
       const size_t i = size_t(y) * rect.width + x;
-      c.l[2 * i] = lx;
-      c.l[2 * i + 1] = ly;
-      c.prio[i] = motionPriority(clamp16(qx + lx), clamp16(qy + ly));
+      for (int j = 0; j < 4; ++j) {
+        c.l[2 * (i + j)] = int16_t(LX[j]);
+        c.l[2 * (i + j) + 1] = int16_t(LY[j]);
+        c.prio[i + j] = uint8_t(PR[j]);
+      }
     }
+#endif
+    for (; x < rect.width; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
   }
 }
 
@@ -801,8 +878,10 @@ struct MultiMorpher::Impl {
           if ((t.rect & rect) == rect) continue;
           if (std::any_of(jobs.begin(), jobs.end(), [&](const Job& j) { return j.flow == &t; })) continue;
           t.rect = t.rect.area() ? t.rect | rect : rect;
+          impl->flowBytes -= bytesOf(*f);
           t.q.resize(size_t(t.rect.area()) * 2);
           t.prio.resize(size_t(t.rect.area()));
+          impl->flowBytes += bytesOf(*f);
           jobs.push_back({f->view(frame), FlowView(), &t, nullptr});
         }
       }
@@ -813,8 +892,10 @@ struct MultiMorpher::Impl {
           composed[k][m] = &c;
           if ((c.rect & rect) == rect) continue;
           c.rect = c.rect.area() ? c.rect | rect : rect;
+          impl->composedBytes -= bytesOf(c);
           c.l.resize(size_t(c.rect.area()) * 2);
           c.prio.resize(size_t(c.rect.area()));
+          impl->composedBytes += bytesOf(c);
           jobs.push_back({toFlow[k]->view(frame), fromFlow[m]->view(frame), nullptr, &c});
         }
       if (jobs.empty()) return;
@@ -835,16 +916,27 @@ struct MultiMorpher::Impl {
     }
   };
   std::map<std::array<int, 3>, ComposedTerms> composed;
+  size_t composedBytes = 0;  // what the cached composed terms hold
+  static size_t bytesOf(const ComposedTerms& c) { return c.l.capacity() * 2 + c.prio.capacity(); }
   ComposedTerms& composedTerms(int k, int r, int m) {
     auto it = composed.find({k, r, m});
     if (it == composed.end()) {
       ComposedTerms c;
-      if (composed.size() >= kCachedComposed) {
+      // The least recently used go while the budget is spent; the first one's
+      // buffers serve the new entry. The ones this render uses were just
+      // touched, so they are not among them.
+      bool reused = false;
+      while (composedBytes > kComposedBytes && composed.size() > kMinCached) {
         auto victim = composed.begin();
         for (auto e = composed.begin(); e != composed.end(); ++e)
           if (e->second.lastUse < victim->second.lastUse) victim = e;
-        c.l = std::move(victim->second.l);
-        c.prio = std::move(victim->second.prio);
+        composedBytes -= bytesOf(victim->second);
+        if (!reused) {
+          c.l = std::move(victim->second.l);
+          c.prio = std::move(victim->second.prio);
+          composedBytes += bytesOf(c);
+          reused = true;
+        }
         composed.erase(victim);
       }
       it = composed.emplace(std::array<int, 3>{k, r, m}, std::move(c)).first;
@@ -863,17 +955,24 @@ struct MultiMorpher::Impl {
   std::vector<cv::Mat> images;
   cv::Mat decoded;  // a whole flow as the model gives it, reused for every decode
 
+  size_t flowBytes = 0;  // what the cached crops and their terms hold
+  static size_t bytesOf(const Flow& f) {
+    return f.crop.capacity() * sizeof(float) + f.terms.q.capacity() * 2 + f.terms.prio.capacity();
+  }
+
   const Flow& flow(int i, int j) {
     auto it = flows.find({i, j});
     if (it == flows.end()) {
-      Flow f;
-      if (flows.size() >= kCachedFlows) {
+      // The least recently used go while the budget is spent (not the ones
+      // this render uses: they were just touched).
+      while (flowBytes > kFlowBytes && flows.size() > kMinCached) {
         auto victim = flows.begin();
         for (auto e = flows.begin(); e != flows.end(); ++e)
           if (e->second.lastUse < victim->second.lastUse) victim = e;
-        f.crop = std::move(victim->second.crop);  // its memory serves the new crop
+        flowBytes -= bytesOf(victim->second);
         flows.erase(victim);
       }
+      Flow f;
       model->flow(i, j, decoded);
       const cv::Size frame = decoded.size();
       const cv::Rect box = nonZeroBox(decoded);
@@ -887,6 +986,7 @@ struct MultiMorpher::Impl {
       const auto& names = model->visemes();
       f.moving = movingBounds(crop, "flow " + names[size_t(i)] + " -> " + names[size_t(j)], f.held.tl(), frame);
       it = flows.emplace(std::make_pair(i, j), std::move(f)).first;
+      flowBytes += bytesOf(it->second);
     }
     it->second.lastUse = ++clock;
     return it->second;

@@ -5,10 +5,15 @@
 // margin on 12 of the 240 pairs (`miketalk-bench quality --pairs 12`).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include <opencv2/core/utility.hpp>
+
 #include "common/data_dir.h"
 #include "morph/image_metrics.h"
 #include "morph/morph_quality.h"
 #include "morph/morpher.h"
+#include "morph/multi_morph.h"
 #include "morph/reference_morph.h"
 #include "morph/synthetic_truth.h"
 
@@ -79,6 +84,68 @@ TEST(MorphDefaultModel, BeatsTheCrossDissolveAsMeasured) {
   EXPECT_GT(s.meanMorphSsimMouth, s.meanDissolveSsimMouth + 0.05);
   EXPECT_GE(s.meanSharpnessVsEndpoints, 1.0);  // in-betweens no softer than the endpoints
   EXPECT_GE(s.meanSharpnessVsTruth, 0.87);
+}
+
+
+// The multi-way morph as vismorph runs it at coarticulation 0.5: a run of
+// frames whose 3 or 4 visemes slide along a sequence with smooth weights, so
+// consecutive frames share sets, references change and new terms are made.
+// MultiMorpher with its caches (flow crops, quantized and composed terms)
+// over cv::parallel_for_ on 4 threads, and single-threaded, gives exactly
+// the bytes multiMorph() computes per pixel from the whole flows.
+TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
+  const auto m = model();
+  const char* names[] = {"p", "aa", "t", "oo", "f", "i", "k", "u", "ch", "e", "#", "w"};
+  std::vector<int> seq;
+  for (const char* n : names) seq.push_back(m->visemeIndex(n));
+  ASSERT_EQ(std::count(seq.begin(), seq.end(), -1), 0);
+  const int threadsBefore = cv::getNumThreads();
+  cv::setNumThreads(4);
+  MultiMorpher parallel(m), serial(m);
+  serial.setParallel(false);
+  cv::Mat a, b, c;
+  int references = 0, last = -1;
+  for (int frame = 0; frame < 40; ++frame) {
+    // Phone centres 3 frames apart; a phone's weight is a bump of 4 frames'
+    // half-width around its centre; the strongest 4 (or 3 on odd frames).
+    const double t = frame * 0.37;
+    std::vector<std::pair<double, int>> bumps;
+    for (size_t k = 0; k < seq.size(); ++k) {
+      const double d = (t - double(k)) / 1.3;
+      bumps.push_back({std::exp(-d * d) + 1e-3 * double(k), int(k)});
+    }
+    std::sort(bumps.rbegin(), bumps.rend());
+    const size_t n = frame % 2 ? 3 : 4;
+    double sum = 0;
+    for (size_t k = 0; k < n; ++k) sum += bumps[k].first;
+    std::vector<VisemeWeight> blend;
+    for (size_t k = 0; k < n; ++k) blend.push_back({seq[size_t(bumps[k].second)], bumps[k].first / sum});
+    parallel.render(blend, a);
+    serial.render(blend, b);
+    std::vector<cv::Mat> images, to(n), from(n);
+    std::vector<double> w;
+    for (const auto& e : blend) {
+      images.push_back(m->image(e.viseme));
+      w.push_back(e.weight);
+    }
+    const std::vector<int> q = quantizeWeights(w);
+    int r = 0;
+    for (size_t k = 1; k < n; ++k)
+      if (q[k] > q[size_t(r)]) r = int(k);
+    for (size_t k = 0; k < n; ++k) {
+      if (int(k) == r) continue;
+      m->flow(blend[k].viseme, blend[size_t(r)].viseme, to[k]);
+      m->flow(blend[size_t(r)].viseme, blend[k].viseme, from[k]);
+    }
+    multiMorph(images, q, r, to, from, MorphOptions(), c);
+    ASSERT_TRUE(identical(a, c)) << "frame " << frame << " (parallel): PSNR " << psnr(a, c);
+    ASSERT_TRUE(identical(b, c)) << "frame " << frame << " (single thread): PSNR " << psnr(b, c);
+    ASSERT_EQ(parallel.lastReference(), blend[size_t(r)].viseme);
+    if (parallel.lastReference() != last) ++references;
+    last = parallel.lastReference();
+  }
+  cv::setNumThreads(threadsBefore);
+  EXPECT_GE(references, 8);  // the run does change references (new terms)
 }
 
 }  // namespace
