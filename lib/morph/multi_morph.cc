@@ -7,6 +7,7 @@
 #include <array>
 #include <map>
 #include <string>
+#include <type_traits>
 
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
@@ -254,17 +255,27 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
   }
   // The reference's own pixels start at priority 0 (landPixel()).
   const int prio0 = largest ? 0 : 1;
-  for (int x = 0; x < X1 - X0; ++x) {
-    int64_t nx = 0, ny = 0;
-    int prio = prio0;
-    for (int j = 0; j < T; ++j) {
-      nx += w[j] * q[j][2 * x];
-      ny += w[j] * q[j][2 * x + 1];
-      prio = std::max<int>(prio, pr[j][x]);
+  // The term count as a constant: the inner loop unrolled (1 to 3 terms).
+  auto run = [&](auto terms) {
+    constexpr int kT = decltype(terms)::value;
+    for (int x = 0; x < X1 - X0; ++x) {
+      int64_t nx = 0, ny = 0;
+      int prio = prio0;
+      for (int j = 0; j < kT; ++j) {
+        nx += w[j] * q[j][2 * x];
+        ny += w[j] * q[j][2 * x + 1];
+        prio = std::max<int>(prio, pr[j][x]);
+      }
+      TX[x] = X0 + x + landing(nx);
+      TY[x] = Y + landing(ny);
+      P[x] = uint8_t(largest ? prio : 1);
     }
-    TX[x] = X0 + x + landing(nx);
-    TY[x] = Y + landing(ny);
-    P[x] = uint8_t(largest ? prio : 1);
+  };
+  switch (T) {
+    case 0: run(std::integral_constant<int, 0>()); break;
+    case 1: run(std::integral_constant<int, 1>()); break;
+    case 2: run(std::integral_constant<int, 2>()); break;
+    default: run(std::integral_constant<int, 3>()); break;
   }
 }
 
@@ -483,6 +494,16 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   for (int s = 1; s <= all; ++s)
     for (int k = 0; k < n; ++k)
       if (s & (1 << k)) maskWeight[s] += in.a[k];
+  // (diff * min(a_k, a_l)) >> 15 > disagreement <=> diff >= the pair's
+  // threshold: the least diff with diff * min >= (disagreement + 1) << 15
+  // (weights are > 0; 256 where no channel difference reaches it).
+  int pairThreshold[kMaxBlend][kMaxBlend] = {};
+  for (int k = 0; k < n; ++k)
+    for (int l = k + 1; l < n; ++l) {
+      const int64_t lesser = std::max(1, std::min(in.a[k], in.a[l]));
+      const int64_t need = (int64_t(std::max(in.options.disagreement, -1)) + 1) << kAlphaBits;
+      pairThreshold[k][l] = int(std::min<int64_t>(256, (need + lesser - 1) / lesser));
+    }
   forEach(in.parallel, blendBands, [&](int band) {
     bool marks = false;
     for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y) {
@@ -497,28 +518,44 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
         const int64_t A = maskWeight[s];
         uint8_t* o = ws.pre.data() + 3 * i;
         if (s) {
-          for (int c = 0; c < 3; ++c) {
-            // Below 256 * 2^15: a 32-bit division gives the same quotient.
-            uint32_t sum = 0;
-            for (int k = 0; k < n; ++k)
-              if (s & (1 << k)) sum += uint32_t(in.a[k]) * ((v[k] >> (8 * c)) & 255);
-            o[c] = A == kAlphaOne ? uint8_t((sum + uint32_t(kAlphaOne / 2)) >> kAlphaBits)
-                                  : uint8_t((sum + uint32_t(A / 2)) / uint32_t(A));
+          // A hole's word is 0 for n >= 2 (a covering pixel has priority >= 1);
+          // the one-viseme render keeps priority 0, so holes are masked.
+          uint32_t sum0 = 0, sum1 = 0, sum2 = 0;
+          for (int k = 0; k < n; ++k) {
+            const uint32_t c = (s & (1 << k)) ? v[k] : 0u, wk = uint32_t(in.a[k]);
+            sum0 += wk * (c & 255);
+            sum1 += wk * ((c >> 8) & 255);
+            sum2 += wk * ((c >> 16) & 255);
+          }
+          // Below 256 * 2^15: a 32-bit division gives the same quotient.
+          if (A == kAlphaOne) {
+            o[0] = uint8_t((sum0 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+            o[1] = uint8_t((sum1 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+            o[2] = uint8_t((sum2 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+          } else {
+            const uint32_t d = uint32_t(A), h = uint32_t(A / 2);
+            o[0] = uint8_t((sum0 + h) / d);
+            o[1] = uint8_t((sum1 + h) / d);
+            o[2] = uint8_t((sum2 + h) / d);
           }
           if (scope == MedianScope::kNoise) {
             // Two warps disagreeing, weighted by the lesser weight (the 2-way
-            // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair.
-            for (int k = 0; k < n && !(s & kMedianBit); ++k)
+            // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair: the
+            // largest channel difference at least the pair's threshold.
+            for (int k = 0; k < n && !(s & kMedianBit); ++k) {
+              if (!(s & (1 << k))) continue;
               for (int l = k + 1; l < n; ++l) {
-                if (!(s & (1 << k)) || !(s & (1 << l))) continue;
-                int diff = 0;
-                for (int c = 0; c < 3; ++c)
-                  diff = std::max(diff, std::abs(int((v[k] >> (8 * c)) & 255) - int((v[l] >> (8 * c)) & 255)));
-                if ((int64_t(diff) * std::min(in.a[k], in.a[l]) >> kAlphaBits) > in.options.disagreement) {
+                if (!(s & (1 << l))) continue;
+                const uint32_t x = v[k], y = v[l];
+                int diff = std::abs(int(x & 255) - int(y & 255));
+                diff = std::max(diff, std::abs(int((x >> 8) & 255) - int((y >> 8) & 255)));
+                diff = std::max(diff, std::abs(int((x >> 16) & 255) - int((y >> 16) & 255)));
+                if (diff >= pairThreshold[k][l]) {
                   s |= kMedianBit;
                   break;
                 }
               }
+            }
             // Not every warp here: differs from blended neighbours by the
             // missing weight (every blended viseme has weight > 0) times the
             // warps' difference. With two visemes always (the 2-way morph's
