@@ -13,7 +13,10 @@
 #                                                       living face off): its speech length
 #   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
 #   D  videotestsrc (same caps and frame count) ! x264enc ! mp4mux ! filesink
-# and prints B's and B0's real-time factors, the speech-length ratio (output
+# and prints B's and B0's real-time factors (wall clock) and the CPU seconds of
+# A, B, B0, BF and BS (user + sys of gst-launch and its children, from bash's
+# `time`: other processes on a shared machine inflate the wall clock, much
+# less this; the Festival helper's own synthesis is not in it), the speech-length ratio (output
 # audio / input audio, from vismorph's plan messages) at the defaults and in
 # the paper's mode, and what vismorph adds to the encode-bound pipeline:
 # C / D - 1 (goal <= 25%).
@@ -34,9 +37,21 @@ while [ $words -lt $((want * 5 / 2)) ]; do text="$text $para"; words=$(echo "$te
 now() { date +%s.%N; }
 secs() { local t0 t1; t0=$(now); "$@" > /dev/null; t1=$(now); awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'; }
 calc() { awk "BEGIN { printf \"%.3f\", $1 }"; }
+# timed LOG CMD...: runs CMD with its stdout in LOG; sets `wall` (s) and `cpu`
+# (user + sys s of CMD and its children).
+timed() {
+  local log=$1 t0 t1 c
+  shift
+  t0=$(now)
+  c=$( { TIMEFORMAT='%U %S'; time "$@" > "$log" 2> /dev/null; } 2>&1 )
+  t1=$(now)
+  wall=$(calc "$t1 - $t0")
+  cpu=$(awk -v u="${c% *}" -v s="${c#* }" 'BEGIN { printf "%.2f", u + s }')
+}
 
 echo "text: $words words; work dir $work"
-ta=$(secs gst-launch-1.0 -q festivalsrc text="$text" ! fakesink)
+timed /dev/null gst-launch-1.0 -q festivalsrc text="$text" ! fakesink
+ta=$wall cpua=$cpu
 # Sums over vismorph's plan messages: frames, output ns, input and output samples, framerate.
 planSums() {
   grep -o 'miketalk/vismorph-plan.*' "$1" | awk '
@@ -49,23 +64,15 @@ planSums() {
   END { print f, d, a, o, n, m }'
 }
 log="$work/plan.log"
-t0=$(now)
-gst-launch-1.0 -m festivalsrc text="$text" ! vismorph ! fakesink > "$log"
-t1=$(now)
-tb=$(calc "$t1 - $t0")
-t0=$(now)
-gst-launch-1.0 -q festivalsrc text="$text" ! vismorph coarticulation=0 ! fakesink
-t1=$(now)
-tbc=$(calc "$t1 - $t0")
-t0=$(now)
-gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0.5 ! fakesink > "$work/plan-shutter.log"
-t1=$(now)
-tb0=$(calc "$t1 - $t0")
-t0=$(now)
-gst-launch-1.0 -m festivalsrc text="$text" ! vismorph blinks=false brows=false gaze=false head-motion=0 ! fakesink \
-  > "$work/plan-still.log"
-t1=$(now)
-tbf=$(calc "$t1 - $t0")
+timed "$log" gst-launch-1.0 -m festivalsrc text="$text" ! vismorph ! fakesink
+tb=$wall cpub=$cpu
+timed /dev/null gst-launch-1.0 -q festivalsrc text="$text" ! vismorph coarticulation=0 ! fakesink
+tbc=$wall cpubc=$cpu
+timed "$work/plan-shutter.log" gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0.5 ! fakesink
+tb0=$wall cpubs=$cpu
+timed "$work/plan-still.log" gst-launch-1.0 -m festivalsrc text="$text" ! vismorph blinks=false brows=false gaze=false \
+  head-motion=0 ! fakesink
+tbf=$wall cpubf=$cpu
 gst-launch-1.0 -m festivalsrc text="$text" ! vismorph max-displacement=3 schedule=linear shutter=0 coarticulation=0 blinks=false brows=false gaze=false head-motion=0 ! fakesink \
   > "$work/plan-paper.log"
 read -r frames dur_ns in_samples out_samples fps_n fps_d < <(planSums "$log")
@@ -79,12 +86,15 @@ td=$(secs gst-launch-1.0 -q videotestsrc num-buffers="$frames" ! \
      filesink location="$work/d.mp4")
 speech=$(calc "$dur_ns / 1000000000")
 printf 'output: %.1f s of speech, %d frames at %s/%s fps, %sx%s\n' "$speech" "$frames" "$fps_n" "$fps_d" "$width" "$height"
-printf 'A festivalsrc ! fakesink:                     %6.2f s\n' "$ta"
-printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  real-time factor %.1fx (goal >= 20x; defaults, shutter 0)\n' "$tb" "$(calc "$speech / $tb")"
-printf 'B0 the same, coarticulation=0:                %6.2f s  real-time factor %.1fx (B / B0 = %.2f)\n' "$tbc" "$(calc "$speech / $tbc")" "$(calc "$tb / $tbc")"
-printf 'BF the same, living face off:                 %6.2f s  real-time factor %.1fx (B takes %.2fx BF'"'"'s time)\n' \
-  "$tbf" "$(calc "$speech / $tbf")" "$(calc "$tb / $tbf")"
-printf 'BS the same, shutter=0.5:                     %6.2f s  real-time factor %.1fx\n' "$tb0" "$(calc "$speech / $tb0")"
+printf 'A festivalsrc ! fakesink:                     %6.2f s  cpu %6.2f s\n' "$ta" "$cpua"
+printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  cpu %6.2f s  real-time factor %.1fx (goal >= 20x; defaults, shutter 0)\n' \
+  "$tb" "$cpub" "$(calc "$speech / $tb")"
+printf 'B0 the same, coarticulation=0:                %6.2f s  cpu %6.2f s  real-time factor %.1fx (B / B0 = %.2f)\n' \
+  "$tbc" "$cpubc" "$(calc "$speech / $tbc")" "$(calc "$tb / $tbc")"
+printf 'BF the same, living face off:                 %6.2f s  cpu %6.2f s  real-time factor %.1fx (B takes %.2fx BF'"'"'s time)\n' \
+  "$tbf" "$cpubf" "$(calc "$speech / $tbf")" "$(calc "$tb / $tbf")"
+printf 'BS the same, shutter=0.5:                     %6.2f s  cpu %6.2f s  real-time factor %.1fx\n' "$tb0" "$cpubs" \
+  "$(calc "$speech / $tb0")"
 printf 'speech length out/in: default %.4f, paper mode %.4f (%.1f s)\n' \
   "$(calc "$out_samples / $in_samples")" "$(calc "$paper_out / $paper_in")" "$(calc "$paper_ns / 1000000000")"
 printf 'C pipeline 1 (x264enc ! mp4mux):              %6.2f s\n' "$tc"
