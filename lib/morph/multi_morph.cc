@@ -223,7 +223,8 @@ struct Workspace {
 // Pixels [X0, X1) of row Y of warp k from the cached terms: landPixel()'s
 // integers, with each term's row found once (a term is a weight times a
 // quantized flow or composed lookup, with its collision priority).
-void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest, int* TX, int* TY, uint8_t* P) {
+void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest, int* TX, int* TY,
+                   uint8_t* P) {
   const int n = int(in.a.size());
   const int r = in.r;
   const TermSource& t = *in.terms;
@@ -272,15 +273,24 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
     }
   };
   switch (T) {
-    case 0: run(std::integral_constant<int, 0>()); break;
-    case 1: run(std::integral_constant<int, 1>()); break;
-    case 2: run(std::integral_constant<int, 2>()); break;
-    default: run(std::integral_constant<int, 3>()); break;
+    case 0:
+      run(std::integral_constant<int, 0>());
+      break;
+    case 1:
+      run(std::integral_constant<int, 1>());
+      break;
+    case 2:
+      run(std::integral_constant<int, 2>());
+      break;
+    default:
+      run(std::integral_constant<int, 3>());
+      break;
   }
 }
 
 // Landing and collision priority of pixel (X, Y) in warp k, from the flows.
-inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& tx, int& ty, uint8_t& priority) {
+inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& tx, int& ty,
+                      uint8_t& priority) {
   const int n = int(in.a.size());
   const int r = in.r;
   int64_t nx = 0, ny = 0;
@@ -359,7 +369,8 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
       if (in.terms) {
         landRowCached(in, k, Y, src.x + x0, src.x + x1, largest, TX + row + x0, TY + row + x0, P + row + x0);
       } else {
-        for (int x = x0; x < x1; ++x) landPixel(in, k, src.x + x, Y, largest, TX[row + x], TY[row + x], P[row + x]);
+        for (int x = x0; x < x1; ++x)
+          landPixel(in, k, src.x + x, Y, largest, TX[row + x], TY[row + x], P[row + x]);
       }
       for (int x = x0; x < x1; ++x) {
         const int X = src.x + x, tx = TX[row + x], ty = TY[row + x];
@@ -794,7 +805,9 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
   const cv::v_int32x4 imax = cv::v_setall_s32(kFlowMax), imin = cv::v_setall_s32(-kFlowMax);
   const cv::v_float32x4 quarter = cv::v_setall_f32(4.0f / float(1 << kFlowFracBits));
   const cv::v_int32x4 p254 = cv::v_setall_s32(254);
-  auto quantize = [&](const cv::v_float32x4& d) { return cv::v_round(cv::v_min(cv::v_max(d * scale, qmin), qmax)); };
+  auto quantize = [&](const cv::v_float32x4& d) {
+    return cv::v_round(cv::v_min(cv::v_max(d * scale, qmin), qmax));
+  };
 #endif
   for (int y = y0; y < y1; ++y) {
     const int Y = rect.y + y;
@@ -830,8 +843,8 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
         A[j] = a[0], A[4 + j] = a[1], B[j] = b[0], B[4 + j] = b[1];
         C[j] = cc[0], C[4 + j] = cc[1], D[j] = d[0], D[4 + j] = d[1];
       }
-      const cv::v_float32x4 ox = (cv::v_load(A) * gx + cv::v_load(B) * tx) * gy +
-                                 (cv::v_load(C) * gx + cv::v_load(D) * tx) * ty;
+      const cv::v_float32x4 ox =
+          (cv::v_load(A) * gx + cv::v_load(B) * tx) * gy + (cv::v_load(C) * gx + cv::v_load(D) * tx) * ty;
       const cv::v_float32x4 oy = (cv::v_load(A + 4) * gx + cv::v_load(B + 4) * tx) * gy +
                                  (cv::v_load(C + 4) * gx + cv::v_load(D + 4) * tx) * ty;
       const cv::v_int32x4 qx = quantize(fx), qy = quantize(fy), lx = quantize(ox), ly = quantize(oy);
@@ -1021,7 +1034,8 @@ struct MultiMorpher::Impl {
       decoded(f.held).copyTo(crop);
       f.terms.rect = cv::Rect();
       const auto& names = model->visemes();
-      f.moving = movingBounds(crop, "flow " + names[size_t(i)] + " -> " + names[size_t(j)], f.held.tl(), frame);
+      f.moving =
+          movingBounds(crop, "flow " + names[size_t(i)] + " -> " + names[size_t(j)], f.held.tl(), frame);
       it = flows.emplace(std::make_pair(i, j), std::move(f)).first;
       flowBytes += bytesOf(it->second);
     }

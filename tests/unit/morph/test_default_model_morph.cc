@@ -86,7 +86,6 @@ TEST(MorphDefaultModel, BeatsTheCrossDissolveAsMeasured) {
   EXPECT_GE(s.meanSharpnessVsTruth, 0.87);
 }
 
-
 // The multi-way morph as vismorph runs it at coarticulation 0.5: a run of
 // frames whose 3 or 4 visemes slide along a sequence with smooth weights, so
 // consecutive frames share sets, references change and new terms are made.
