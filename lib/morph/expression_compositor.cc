@@ -61,16 +61,74 @@ void blendThroughMask(const cv::Mat& a, const cv::Mat& mask, cv::Mat& b) {
   }
 }
 
-// b = a's colour over b with a's alpha, rounded (a CV_8UC4, b CV_8UC3).
-void blendBgraOver(const cv::Mat& a, cv::Mat& b) {
+// The frame's head matte where the head mask is 0 (or partial) but the frame
+// differs from the background: a pixel this many grey levels away from the
+// background (its largest channel) is taken as fully head, and less in
+// proportion. The model's mask is the rest pose's matte; a mouth frame's chin
+// drops below it and is there only as a difference from the background (the
+// backdrop's neck, docs/living-face.md). Measured with `miketalk-bench
+// head-motion`: 8 to 48 levels give the same figures within 0.2 dB, 96 loses
+// 2 dB on `aa`; 24 stays well above a camera's noise.
+constexpr int kMatteRampLevels = 24;
+
+// The head's own part of the frame, premultiplied by its matte, as two 8-bit
+// images so that cv::warpAffine takes its fixed-point path (a CV_16SC4 warp
+// of the signed difference costs twice as much): head = the colour and the
+// matte, behind = (255 - matte) x background / 255, rounded; the
+// premultiplied head is head - behind (warping is linear). frame, mask,
+// background: crops of one box.
+void premultiply(const cv::Mat& frame, const cv::Mat& mask, const cv::Mat& background, cv::Mat& head,
+                 cv::Mat& behind) {
+  head.create(frame.size(), CV_8UC4);
+  behind.create(frame.size(), CV_8UC3);
+  for (int y = 0; y < frame.rows; ++y) {
+    const uint8_t* pf = frame.ptr<uint8_t>(y);
+    const uint8_t* pm = mask.ptr<uint8_t>(y);
+    const uint8_t* pb = background.ptr<uint8_t>(y);
+    uint8_t* ph = head.ptr<uint8_t>(y);
+    uint8_t* pk = behind.ptr<uint8_t>(y);
+    for (int x = 0; x < frame.cols; ++x) {
+      const uint8_t* f = pf + 3 * x;
+      const uint8_t* b = pb + 3 * x;
+      uint8_t* h = ph + 4 * x;
+      uint8_t* k = pk + 3 * x;
+      int a = pm[x];
+      if (a < 255) {
+        const int d = std::max({std::abs(f[0] - b[0]), std::abs(f[1] - b[1]), std::abs(f[2] - b[2])});
+        a = std::max(a, std::min(255, (d * 255 + kMatteRampLevels / 2) / kMatteRampLevels));
+      }
+      h[0] = f[0], h[1] = f[1], h[2] = f[2], h[3] = uint8_t(a);
+      // Most pixels are all head or all background: the same bytes as the
+      // general case, without its divisions.
+      if (a == 255) {
+        k[0] = k[1] = k[2] = 0;
+      } else if (a == 0) {
+        k[0] = b[0], k[1] = b[1], k[2] = b[2];
+      } else {
+        for (int c = 0; c < 3; ++c) k[c] = uint8_t(((255 - a) * b[c] + 127) / 255);
+      }
+    }
+  }
+}
+
+// b (CV_8UC3, the background) = the warped premultiplied head over it:
+// head - behind + (255 - matte) x b / 255, rounded and clamped.
+void compositeOver(const cv::Mat& head, const cv::Mat& behind, cv::Mat& b) {
   for (int y = 0; y < b.rows; ++y) {
-    const uint8_t* pa = a.ptr<uint8_t>(y);
+    const uint8_t* ph = head.ptr<uint8_t>(y);
+    const uint8_t* pk = behind.ptr<uint8_t>(y);
     uint8_t* pb = b.ptr<uint8_t>(y);
     for (int x = 0; x < b.cols; ++x) {
-      const int m = pa[4 * x + 3];
-      if (m == 0) continue;
-      for (int c = 0; c < 3; ++c)
-        pb[3 * x + c] = uint8_t((pa[4 * x + c] * m + pb[3 * x + c] * (255 - m) + 127) / 255);
+      const uint8_t* h = ph + 4 * x;
+      const uint8_t* k = pk + 3 * x;
+      uint8_t* o = pb + 3 * x;
+      const int m = h[3];
+      if (m == 255) {
+        for (int c = 0; c < 3; ++c) o[c] = cv::saturate_cast<uint8_t>(h[c] - k[c]);
+      } else if (m != 0 || h[0] != k[0] || h[1] != k[1] || h[2] != k[2]) {
+        for (int c = 0; c < 3; ++c)
+          o[c] = cv::saturate_cast<uint8_t>(h[c] - k[c] + ((255 - m) * o[c] + 127) / 255);
+      }
     }
   }
 }
@@ -112,8 +170,10 @@ struct ExpressionCompositor::Impl {
   morph::MorphOptions options;
   morph::MorphPair pair;
   morph::MorphRenderer renderer;
-  cv::Mat before, morphed, warped, warped_mask, scratch;
-  cv::Rect head_box;  // the head mask's bounding box
+  cv::Mat before, morphed, warped, warped_behind, head_part, behind_part;
+  // Where the head can be: the head mask's bounding box and every pixel where
+  // a viseme differs from the background (the chin of an open mouth).
+  cv::Rect content_box;
 
   static bool same(const cv::Mat& a, const cv::Mat& b) {
     const size_t row = size_t(a.cols) * a.elemSize();
@@ -145,16 +205,24 @@ struct ExpressionCompositor::Impl {
       warped.copyTo(frame);
       return;
     }
-    // Only the moved head's box is warped, from the head's box (grown by the
-    // largest motion) with the mask as a fourth channel: one warp instead of
-    // two, a quarter of the frame instead of all of it. Outside the moved box
-    // the warped mask is 0 and the frame is the background. (warpAffine's
-    // fixed-point coordinates depend on the boxes' origins: the result may
-    // differ from whole-frame warps of frame and mask by 2 grey levels.)
-    std::vector<cv::Point2f> corners = {cv::Point2f(float(head_box.x), float(head_box.y)),
-                                        cv::Point2f(float(head_box.br().x), float(head_box.y)),
-                                        cv::Point2f(float(head_box.x), float(head_box.br().y)),
-                                        cv::Point2f(float(head_box.br().x), float(head_box.br().y))};
+    // The head is warped premultiplied: the frame is matte x head + (1 -
+    // matte) x background, so the head's own part, frame - (1 - matte) x
+    // background, is warped with the matte and composited over the
+    // background once (warping the frame as it is would blend the edge
+    // twice, docs/living-face.md "Head motion against the truth"). The matte
+    // is the frame's: the model's head mask, raised where the frame differs
+    // from the background (an open mouth's chin below the rest pose's
+    // outline), see frameMatte().
+    //
+    // Only the moved content's box is warped, from the content box (grown by
+    // the largest motion): two 8-bit warps of a part of the frame. Outside
+    // the moved box the frame is the background. (warpAffine's fixed-point
+    // coordinates depend on the boxes' origins: the result may differ from
+    // whole-frame warps by a grey level or two.)
+    std::vector<cv::Point2f> corners = {cv::Point2f(float(content_box.x), float(content_box.y)),
+                                        cv::Point2f(float(content_box.br().x), float(content_box.y)),
+                                        cv::Point2f(float(content_box.x), float(content_box.br().y)),
+                                        cv::Point2f(float(content_box.br().x), float(content_box.br().y))};
     cv::transform(corners, corners, m);
     const cv::Rect whole(cv::Point(0, 0), size);
     cv::Rect box = cv::boundingRect(corners);
@@ -163,23 +231,22 @@ struct ExpressionCompositor::Impl {
                                     std::fabs(s.head_angle_deg) * M_PI / 180 *
                                         std::hypot(double(size.width), double(size.height)))) +
                       3;
-    const cv::Rect src = cv::Rect(head_box.x - reach, head_box.y - reach, head_box.width + 2 * reach,
-                                  head_box.height + 2 * reach) &
+    const cv::Rect src = cv::Rect(content_box.x - reach, content_box.y - reach,
+                                  content_box.width + 2 * reach, content_box.height + 2 * reach) &
                          whole;
-    const cv::Mat planes[2] = {frame(src), head_mask(src)};
-    const int from_to[] = {0, 0, 1, 1, 2, 2, 3, 3};
-    scratch.create(src.size(), CV_8UC4);
-    cv::mixChannels(planes, 2, &scratch, 1, from_to, 4);
+    premultiply(frame(src), head_mask(src), background(src), head_part, behind_part);
     background.copyTo(frame);
     if (box.empty()) return;
     // dst_box = A (src_box + src offset) + t - box offset.
     cv::Mat shifted = m.clone();
     shifted.at<double>(0, 2) += m.at<double>(0, 0) * src.x + m.at<double>(0, 1) * src.y - box.x;
     shifted.at<double>(1, 2) += m.at<double>(1, 0) * src.x + m.at<double>(1, 1) * src.y - box.y;
-    cv::warpAffine(scratch, warped, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+    cv::warpAffine(head_part, warped, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                   cv::Scalar::all(0));
+    cv::warpAffine(behind_part, warped_behind, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
                    cv::Scalar::all(0));
     cv::Mat roi = frame(box);
-    blendBgraOver(warped, roi);
+    compositeOver(warped, warped_behind, roi);
   }
 };
 
@@ -246,7 +313,13 @@ ExpressionCompositor::ExpressionCompositor(std::shared_ptr<const FaceModel> mode
     d.head_mask = ex.head_mask;
     d.background = ex.background;
     const cv::Rect head = cv::boundingRect(ex.head_mask);
-    d.head_box = head;
+    d.content_box = head;
+    for (int v = 0; v < int(d.model->visemes().size()); ++v) {
+      cv::Mat diff, ch[3];
+      cv::absdiff(d.model->image(v), d.background, diff);
+      cv::split(diff, ch);
+      d.content_box |= cv::boundingRect((ch[0] | ch[1] | ch[2]) != 0);
+    }
     if (!head.empty()) d.pivot = cv::Point2d(head.x + head.width / 2.0, head.y + 0.8 * head.height);
   }
 }

@@ -169,9 +169,20 @@ TEST(ExpressionCompositor, WrongFrameIsAnError) {
   }
 }
 
+// The frame's head matte: the model's head mask, raised to full where the
+// frame is 24 grey levels or more from the background (its largest channel)
+// and in proportion below that (the compositor's kMatteRampLevels).
+int frameMatte(const cv::Mat& frame, int x, int y) {
+  const cv::Vec3b f = frame.at<cv::Vec3b>(y, x);
+  const cv::Vec3b b = model()->expressions().background.at<cv::Vec3b>(y, x);
+  const int d = std::max({std::abs(f[0] - b[0]), std::abs(f[1] - b[1]), std::abs(f[2] - b[2])});
+  return std::max(int(model()->expressions().head_mask.at<uint8_t>(y, x)), std::min(255, (d * 255 + 12) / 24));
+}
+
 // The head moves over the background: a whole-pixel translation moves every
-// head pixel by exactly that (bilinear at whole pixels is a copy), and where
-// the head was and is no more, the background shows.
+// head pixel by exactly that (bilinear at whole pixels is a copy), the open
+// mouth's chin below the head mask (the rest pose's matte) included, and
+// where the head was and is no more, the background shows.
 TEST(ExpressionCompositor, HeadTranslationMovesTheHeadOverTheBackground) {
   ExpressionCompositor c(model());
   const cv::Mat mouth = mouthFrame();
@@ -182,62 +193,76 @@ TEST(ExpressionCompositor, HeadTranslationMovesTheHeadOverTheBackground) {
   c.compose(mouth, s, out);
   const cv::Mat& head = model()->expressions().head_mask;
   const cv::Mat& background = model()->expressions().background;
-  int inside = 0, behind = 0;
+  int inside = 0, chin = 0, behind = 0;
   for (int y = 2; y < mouth.rows - 2; ++y)
     for (int x = 0; x < mouth.cols - 3; ++x) {
-      // A pixel fully inside the head lands at (x+3, y-2) unchanged.
-      if (head.at<uint8_t>(y, x) == 255) {
+      // A pixel fully inside the head lands at (x+3, y-2) unchanged; so does
+      // one outside the mask that is the chin (far from the background).
+      if (frameMatte(mouth, x, y) == 255) {
         ASSERT_EQ(out.at<cv::Vec3b>(y - 2, x + 3), mouth.at<cv::Vec3b>(y, x)) << x << "," << y;
-        ++inside;
+        ++(head.at<uint8_t>(y, x) == 255 ? inside : chin);
       }
       // Where the moved head has no coverage at all, the background.
-      if (head.at<uint8_t>(y + 2, std::max(0, x - 3)) == 0 && x >= 3) {
+      if (x >= 3 && frameMatte(mouth, x - 3, y + 2) == 0) {
         ASSERT_EQ(out.at<cv::Vec3b>(y, x), background.at<cv::Vec3b>(y, x)) << x << "," << y;
         ++behind;
       }
     }
   EXPECT_GT(inside, 60000);
+  EXPECT_GT(chin, 1000);
   EXPECT_GT(behind, 80000);
 }
 
-// A roll about the pivot (the chin): cv::warpAffine about it, over the background.
+// A roll about the pivot (the chin): the head premultiplied by the frame's
+// matte (colour - (1 - matte) x background) and the matte, each
+// cv::warpAffine'd about it, then composited over the background once.
 TEST(ExpressionCompositor, HeadRotationIsAboutThePivot) {
   ExpressionCompositor c(model());
   const cv::Point2d pivot = c.headPivot();
   const cv::Rect head = cv::boundingRect(model()->expressions().head_mask);
   EXPECT_DOUBLE_EQ(pivot.x, head.x + head.width / 2.0);
   EXPECT_DOUBLE_EQ(pivot.y, head.y + 0.8 * head.height);
-  face::FaceState s;
-  s.head_angle_deg = 2;
-  cv::Mat out;
-  const cv::Mat mouth = model()->image(model()->visemeIndex("#"));
-  c.compose(mouth, s, out);
-  // The expected image: cv::warpAffine of the frame about the pivot, over the background.
-  const cv::Mat m = cv::getRotationMatrix2D(pivot, 2, 1);
-  cv::Mat warped, wmask;
-  cv::warpAffine(mouth, warped, m, mouth.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  cv::warpAffine(model()->expressions().head_mask, wmask, m, mouth.size(), cv::INTER_LINEAR,
-                 cv::BORDER_CONSTANT);
-  int checked = 0, off_by_one = 0;
-  for (int y = 0; y < mouth.rows; y += 3)
-    for (int x = 0; x < mouth.cols; x += 3) {
-      const int a = wmask.at<uint8_t>(y, x);
-      for (int ch = 0; ch < 3; ++ch) {
-        const int want = (warped.at<cv::Vec3b>(y, x)[ch] * a +
-                          model()->expressions().background.at<cv::Vec3b>(y, x)[ch] * (255 - a) + 127) /
-                         255;
-        // The compositor warps the moved head's box only: warpAffine's
-        // fixed-point coordinates depend on the box's origin, which moves the
-        // colour and the mask by a level each: two levels at most.
-        const int got = out.at<cv::Vec3b>(y, x)[ch];
-        ASSERT_LE(std::abs(got - want), 2) << x << "," << y;
-        off_by_one += got != want;
+  const cv::Mat& background = model()->expressions().background;
+  for (const char* viseme : {"#", "aa"}) {
+    face::FaceState s;
+    s.head_angle_deg = 2;
+    cv::Mat out;
+    const cv::Mat mouth = model()->image(model()->visemeIndex(viseme));
+    c.compose(mouth, s, out);
+    // The expected image, in floating point over the whole frame.
+    cv::Mat premultiplied(mouth.size(), CV_32FC4);
+    for (int y = 0; y < mouth.rows; ++y)
+      for (int x = 0; x < mouth.cols; ++x) {
+        const int a = frameMatte(mouth, x, y);
+        cv::Vec4f& p = premultiplied.at<cv::Vec4f>(y, x);
+        for (int ch = 0; ch < 3; ++ch)
+          p[ch] = float(mouth.at<cv::Vec3b>(y, x)[ch] - (255 - a) * background.at<cv::Vec3b>(y, x)[ch] / 255.0);
+        p[3] = float(a);
       }
-      ++checked;
-    }
-  EXPECT_GT(checked, 20000);
-  EXPECT_LT(off_by_one, checked * 3 / 100);
-  EXPECT_GT(differing(out, mouth), 10000);
+    const cv::Mat m = cv::getRotationMatrix2D(pivot, 2, 1);
+    cv::Mat warped;
+    cv::warpAffine(premultiplied, warped, m, mouth.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                   cv::Scalar::all(0));
+    int checked = 0, off_by_one = 0;
+    for (int y = 0; y < mouth.rows; y += 3)
+      for (int x = 0; x < mouth.cols; x += 3) {
+        const cv::Vec4f w = warped.at<cv::Vec4f>(y, x);
+        for (int ch = 0; ch < 3; ++ch) {
+          const int want = cv::saturate_cast<uint8_t>(
+              w[ch] + (255 - w[3]) * background.at<cv::Vec3b>(y, x)[ch] / 255.0);
+          // The compositor warps 8-bit images of the moved content's box
+          // only: warpAffine's fixed-point coordinates and weights, and
+          // the rounding of the head and what lies behind it, two levels at most.
+          const int got = out.at<cv::Vec3b>(y, x)[ch];
+          ASSERT_LE(std::abs(got - want), 2) << viseme << " " << x << "," << y;
+          off_by_one += got != want;
+        }
+        ++checked;
+      }
+    EXPECT_GT(checked, 20000);
+    EXPECT_LT(off_by_one, checked * 3 / 100) << viseme;
+    EXPECT_GT(differing(out, mouth), 10000);
+  }
 }
 
 // Ground truth (issue 11): mouth visemes and transition morphs combined with

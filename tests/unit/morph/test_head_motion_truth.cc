@@ -23,13 +23,13 @@ TEST(HeadMotionTruth, CompositorMatchesTheTrulyMovedHead) {
   struct Floor {
     double frame, head, edge;
   };
-  // Measured (worst motion per mouth): # 40.18 / 41.77 / 26.90 dB, aa 29.42 /
-  // 26.03 / 23.26, oo 30.96 / 27.77 / 23.27 (frame / head / edge). The open
-  // mouths are low because the model's head mask is the rest pose's matte:
-  // the dropped chin lies outside it and the compositor puts the background
-  // there (docs/living-face.md).
+  // Measured (worst motion per mouth): # 43.62 / 41.77 / 32.53 dB, aa 42.79 /
+  // 40.83 / 32.84, oo 43.13 / 41.20 / 32.66 (frame / head / edge). Before the
+  // head was warped premultiplied by the frame's own matte: # 40.18 / 41.77 /
+  // 26.90, aa 29.42 / 26.03 / 23.26, oo 30.96 / 27.77 / 23.27, the open
+  // mouths' chin cut off at the rest pose's head mask (docs/living-face.md).
   const std::map<std::string, Floor> floor = {
-      {"#", {39.2, 40.7, 25.9}}, {"aa", {28.4, 25.0, 22.2}}, {"oo", {29.9, 26.7, 22.2}}};
+      {"#", {42.6, 40.7, 31.5}}, {"aa", {41.7, 39.8, 31.8}}, {"oo", {42.1, 40.2, 31.6}}};
   double largest_angle = 0, largest_shift = 0;
   for (const auto& c : cases) {
     ASSERT_TRUE(floor.count(c.mouth)) << c.mouth;
@@ -41,12 +41,16 @@ TEST(HeadMotionTruth, CompositorMatchesTheTrulyMovedHead) {
     EXPECT_GT(c.edge_pixels, 6000) << c.mouth << " / " << c.motion;
     largest_angle = std::max(largest_angle, std::abs(c.face.head_angle_deg));
     largest_shift = std::max(largest_shift, std::hypot(c.face.head_dx_px, c.face.head_dy_px));
-    // With the rest mouth (the mask is its matte), the warp is what brings
-    // the frame near the truth: far better than the unmoved frame.
-    if (c.mouth == "#" && (std::abs(c.face.head_angle_deg) >= 1 || std::abs(c.face.head_dx_px) >= 1 ||
-                           std::abs(c.face.head_dy_px) >= 1)) {
-      EXPECT_GE(c.psnr_head, c.psnr_head_still + 15) << c.motion;
-      EXPECT_GE(c.psnr_edge, c.psnr_edge_still + 10) << c.motion;
+    // With every mouth, open ones too, the warp is what brings the frame
+    // near the truth: far better than the unmoved frame, and at a small
+    // sway still better (with the chin cut off, `aa` was 6 dB worse).
+    if (std::abs(c.face.head_angle_deg) >= 1 || std::abs(c.face.head_dx_px) >= 1 ||
+        std::abs(c.face.head_dy_px) >= 1) {
+      EXPECT_GE(c.psnr_head, c.psnr_head_still + 15) << c.mouth << " / " << c.motion;
+      EXPECT_GE(c.psnr_edge, c.psnr_edge_still + 10) << c.mouth << " / " << c.motion;
+    } else {
+      EXPECT_GE(c.psnr_head, c.psnr_head_still + 8) << c.mouth << " / " << c.motion;
+      EXPECT_GE(c.psnr_edge, c.psnr_edge_still + 5) << c.mouth << " / " << c.motion;
     }
   }
   // The cases reach the behaviour's bounds: 2 degrees, 1.5% of the height.
