@@ -231,8 +231,8 @@ struct ExpressionCompositor::Impl {
                                     std::fabs(s.head_angle_deg) * M_PI / 180 *
                                         std::hypot(double(size.width), double(size.height)))) +
                       3;
-    const cv::Rect src = cv::Rect(content_box.x - reach, content_box.y - reach,
-                                  content_box.width + 2 * reach, content_box.height + 2 * reach) &
+    const cv::Rect src = cv::Rect(content_box.x - reach, content_box.y - reach, content_box.width + 2 * reach,
+                                  content_box.height + 2 * reach) &
                          whole;
     premultiply(frame(src), head_mask(src), background(src), head_part, behind_part);
     background.copyTo(frame);

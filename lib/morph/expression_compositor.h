@@ -10,8 +10,12 @@
 //     each morph runs on the bounding box of the layer's mask only and is
 //     blended into the frame through the mask, feathered;
 //  3. head motion: a similarity warp (cv::warpAffine, bilinear, sub-pixel) of
-//     the head region over the model's background, about the head's pivot;
-//     the whole frame when the model has no head mask.
+//     the head over the model's background, about the head's pivot: the head
+//     premultiplied by the frame's matte (the head mask, raised where the
+//     frame differs from the background: an open mouth's chin) is warped
+//     with it and composited over the background once (docs/living-face.md,
+//     "Head motion against the truth"); the whole frame when the model has
+//     no head mask.
 //
 // A FaceState at rest returns the mouth frame unchanged, byte for byte; a
 // model without expression layers ignores blink, brow and gaze.

@@ -176,7 +176,8 @@ int frameMatte(const cv::Mat& frame, int x, int y) {
   const cv::Vec3b f = frame.at<cv::Vec3b>(y, x);
   const cv::Vec3b b = model()->expressions().background.at<cv::Vec3b>(y, x);
   const int d = std::max({std::abs(f[0] - b[0]), std::abs(f[1] - b[1]), std::abs(f[2] - b[2])});
-  return std::max(int(model()->expressions().head_mask.at<uint8_t>(y, x)), std::min(255, (d * 255 + 12) / 24));
+  return std::max(int(model()->expressions().head_mask.at<uint8_t>(y, x)),
+                  std::min(255, (d * 255 + 12) / 24));
 }
 
 // The head moves over the background: a whole-pixel translation moves every
@@ -236,7 +237,8 @@ TEST(ExpressionCompositor, HeadRotationIsAboutThePivot) {
         const int a = frameMatte(mouth, x, y);
         cv::Vec4f& p = premultiplied.at<cv::Vec4f>(y, x);
         for (int ch = 0; ch < 3; ++ch)
-          p[ch] = float(mouth.at<cv::Vec3b>(y, x)[ch] - (255 - a) * background.at<cv::Vec3b>(y, x)[ch] / 255.0);
+          p[ch] =
+              float(mouth.at<cv::Vec3b>(y, x)[ch] - (255 - a) * background.at<cv::Vec3b>(y, x)[ch] / 255.0);
         p[3] = float(a);
       }
     const cv::Mat m = cv::getRotationMatrix2D(pivot, 2, 1);
@@ -248,8 +250,8 @@ TEST(ExpressionCompositor, HeadRotationIsAboutThePivot) {
       for (int x = 0; x < mouth.cols; x += 3) {
         const cv::Vec4f w = warped.at<cv::Vec4f>(y, x);
         for (int ch = 0; ch < 3; ++ch) {
-          const int want = cv::saturate_cast<uint8_t>(
-              w[ch] + (255 - w[3]) * background.at<cv::Vec3b>(y, x)[ch] / 255.0);
+          const int want =
+              cv::saturate_cast<uint8_t>(w[ch] + (255 - w[3]) * background.at<cv::Vec3b>(y, x)[ch] / 255.0);
           // The compositor warps 8-bit images of the moved content's box
           // only: warpAffine's fixed-point coordinates and weights, and
           // the rounding of the head and what lies behind it, two levels at most.
