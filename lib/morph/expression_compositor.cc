@@ -212,7 +212,7 @@ struct ExpressionCompositor::Impl {
     // twice, docs/living-face.md "Head motion against the truth"). The matte
     // is the frame's: the model's head mask, raised where the frame differs
     // from the background (an open mouth's chin below the rest pose's
-    // outline), see frameMatte().
+    // outline), see kMatteRampLevels and premultiply().
     //
     // Only the moved content's box is warped, from the content box (grown by
     // the largest motion): two 8-bit warps of a part of the frame. Outside
