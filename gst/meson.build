@@ -28,6 +28,7 @@ plugin_deps += [libmiketalk_dep, gstvideo_dep]
 
 # speechalign (docs/speechalign.md)
 plugin_sources += files('speechalign.cc')
+plugin_deps += [libmiketalk_dtw_dep]
 
 gstmiketalk = shared_library('gstmiketalk', plugin_sources,
   dependencies : plugin_deps,

@@ -28,3 +28,13 @@ libmiketalk_dep = declare_dependency(link_with : libmiketalk,
 # FestivalEngine links Festival, so it is a library of its own: only the
 # plugin and the TTS tests and benchmarks pay for it.
 subdir('tts')
+
+# The DTW aligner renders the transcript through FestivalEngine, so it
+# links libmiketalk_tts (docs/speechalign.md).
+libmiketalk_dtw = static_library('miketalk_dtw', files('align/dtw_aligner.cc'),
+  include_directories : lib_inc,
+  dependencies : [libmiketalk_tts_dep],
+  pic : true)
+libmiketalk_dtw_dep = declare_dependency(link_with : libmiketalk_dtw,
+  include_directories : lib_inc,
+  dependencies : [libmiketalk_tts_dep])

@@ -10,4 +10,7 @@ miketalk_deps += [json_glib_dep]
 # Forced alignment with PocketSphinx (Debian 12: 0.8+5prealpha, libpocketsphinx-dev, pocketsphinx-en-us).
 pocketsphinx_dep = dependency('pocketsphinx')
 miketalk_sources += files('sphinx_aligner.cc', 'pause_finder.cc')
+# Forced alignment by time warping against Festival's rendering (docs/speechalign.md).
+miketalk_sources += files('dtw_core.cc', 'dtw_features.cc', 'dtw_timeline.cc')
+# (dtw_aligner.cc, which renders through FestivalEngine, is built in lib/meson.build after lib/tts.)
 miketalk_deps += [pocketsphinx_dep]
