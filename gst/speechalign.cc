@@ -20,6 +20,7 @@
 #include <optional>
 #include <string>
 
+#include "align/dtw_aligner.h"
 #include "align/label_formats.h"
 #include "align/label_timeline.h"
 #include "align/pause_finder.h"
@@ -64,8 +65,31 @@ enum {
   PROP_MAX_HOLD_TIME,
   PROP_TRANSCRIPT,
   PROP_TRANSCRIPT_LOCATION,
-  PROP_MIN_CONFIDENCE
+  PROP_MIN_CONFIDENCE,
+  PROP_ALIGNER,
+  PROP_REFERENCE_VOICE
 };
+
+// Which forced aligner transcript mode uses (docs/speechalign.md, "Sphinx
+// or DTW": the measured comparison that chose the default).
+enum class Aligner { kSphinx = 0, kDtw = 1, kAuto = 2 };
+constexpr Aligner kDefaultAligner = Aligner::kAuto;
+
+GType alignerType() {
+  static GType type = 0;
+  if (g_once_init_enter(&type)) {
+    static const GEnumValue values[] = {
+        {static_cast<gint>(Aligner::kSphinx), "PocketSphinx: a grammar of the transcript's phones", "sphinx"},
+        {static_cast<gint>(Aligner::kDtw), "Dynamic time warping against Festival's rendering of the transcript",
+         "dtw"},
+        {static_cast<gint>(Aligner::kAuto),
+         "PocketSphinx, then time warping where PocketSphinx finds no path or scores below min-confidence",
+         "auto"},
+        {0, nullptr, nullptr}};
+    g_once_init_leave(&type, g_enum_register_static("GstSpeechAlignAligner", values));
+  }
+  return type;
+}
 
 struct Settings {
   std::string transcript;
@@ -74,6 +98,8 @@ struct Settings {
   std::string labels_format = "auto";
   guint64 max_hold = kDefaultMaxHold;
   double min_confidence = kDefaultMinConfidence;
+  Aligner aligner = kDefaultAligner;
+  std::string reference_voice;  // Festival voice of the DTW reference; empty: Festival's default
 };
 
 struct State {
@@ -84,6 +110,7 @@ struct State {
   size_t next_word = 0;                                // the first word no piece has taken yet
   std::optional<miketalk::PauseFinder> pauses;         // transcript mode: the held piece's levels
   std::unique_ptr<miketalk::SphinxAligner> aligner;    // made at the first alignment, reused after
+  std::unique_ptr<miketalk::DtwAligner> dtw;           // the same, for aligner=dtw and auto's fallback
   int rate = 0;
   int64_t max_hold_samples = 0;
   int64_t position = -1;  // sample index of the next input sample; -1 before the first buffer
@@ -108,6 +135,7 @@ struct State {
     next_word = o.next_word;
     pauses = std::move(o.pauses);
     aligner = std::move(o.aligner);
+    dtw = std::move(o.dtw);
     rate = o.rate;
     max_hold_samples = o.max_hold_samples;
     position = o.position;
@@ -277,6 +305,14 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* c
     GST_DEBUG_OBJECT(self, "utterance %" G_GUINT64_FORMAT ": no words left, the mouth rests", id);
     return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
   }
+  Settings set;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    set = *self->settings;
+  }
+  // Why auto's first choice (PocketSphinx) was not taken, for the warning
+  // when the fallback fails too.
+  std::string before;
   try {
     if (!st.aligner || st.aligner->sampleRate() != st.rate)
       st.aligner.reset(new miketalk::SphinxAligner(st.rate));
@@ -287,21 +323,51 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* c
           kWindowSlack + static_cast<size_t>(kWindowWordsPerSecond * (samples.size() / st.rate + 1));
       if (words.size() > window) words.resize(window);
     }
-    std::string joined;
-    for (const auto& w : words) joined += w + " ";
-    miketalk::Pronunciations fallback = festivalPronunciations(self, st.aligner->missingWords(joined));
     const auto* data = samples.data();
     const auto count = static_cast<int64_t>(samples.size());
-    miketalk::SphinxAlignment a = last ? st.aligner->align(data, count, joined, id, fallback)
-                                       : st.aligner->alignPrefix(data, count, words, id, fallback);
-    *confidence = a.confidence;
-    *word_confidence = a.word_confidence;
-    double min_confidence;
-    {
-      miketalk::ObjectLockGuard lock(self);
-      min_confidence = self->settings->min_confidence;
+    struct Attempt {
+      miketalk::UtteranceTimeline timeline;
+      double confidence = 0;
+      std::vector<double> words;
+    };
+    auto sphinx = [&] {
+      std::string joined;
+      for (const auto& w : words) joined += w + " ";
+      miketalk::Pronunciations fallback = festivalPronunciations(self, st.aligner->missingWords(joined));
+      miketalk::SphinxAlignment a = last ? st.aligner->align(data, count, joined, id, fallback)
+                                         : st.aligner->alignPrefix(data, count, words, id, fallback);
+      return Attempt{std::move(a.timeline), a.confidence, std::move(a.word_confidence)};
+    };
+    // Time warping against Festival's rendering, scored by the same phone
+    // loop, so min-confidence means the same for both aligners.
+    auto dtw = [&] {
+      if (!st.dtw || st.dtw->sampleRate() != st.rate)
+        st.dtw.reset(new miketalk::DtwAligner(st.rate, set.reference_voice));
+      miketalk::DtwAlignment d = st.dtw->align(data, count, words, id, !last);
+      Attempt a{std::move(d.timeline), 0, {}};
+      a.confidence = st.aligner->scoreTimeline(data, count, a.timeline, &a.words);
+      return a;
+    };
+    Attempt a;
+    bool have = false;
+    if (set.aligner != Aligner::kDtw) {
+      try {
+        a = sphinx();
+        have = set.aligner == Aligner::kSphinx || a.confidence >= set.min_confidence;
+        if (!have) {
+          char score[32];
+          g_snprintf(score, sizeof score, "%.2f", a.confidence);
+          before = std::string("PocketSphinx's alignment scored ") + score;
+        }
+      } catch (const miketalk::Error& e) {
+        if (set.aligner == Aligner::kSphinx) throw;
+        before = "PocketSphinx: " + e.describe();
+      }
     }
-    if (a.confidence >= min_confidence) {
+    if (!have) a = dtw();
+    *confidence = a.confidence;
+    *word_confidence = a.words;
+    if (a.confidence >= set.min_confidence) {
       st.next_word += a.timeline.words.size();
       return a.timeline;
     }
@@ -309,20 +375,21 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* c
         self, STREAM, FAILED,
         ("utterance %" G_GUINT64_FORMAT
          " (%.3f s of audio from %.3f s) was not aligned: its confidence %.2f is "
-         "below min-confidence %.2f (does the transcript match the audio?). It goes out with the mouth at "
+         "below min-confidence %.2f (does the transcript match the audio?)%s. It goes out with the mouth at "
          "rest.",
          id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
-         a.confidence, min_confidence),
+         a.confidence, set.min_confidence, before.empty() ? "" : (" (time warping; before it, " + before + ")").c_str()),
         ("transcript: %s", st.transcript->c_str()));
     return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
   } catch (const std::exception& e) {
     const auto* me = dynamic_cast<const miketalk::Error*>(&e);
     GST_ELEMENT_WARNING(
         self, STREAM, FAILED,
-        ("utterance %" G_GUINT64_FORMAT " (%.3f s of audio from %.3f s) was not aligned: %s. It goes "
+        ("utterance %" G_GUINT64_FORMAT " (%.3f s of audio from %.3f s) was not aligned: %s%s. It goes "
          "out with the mouth at rest.",
          id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
-         me != nullptr ? me->describe().c_str() : e.what()),
+         me != nullptr ? me->describe().c_str() : e.what(),
+         before.empty() ? "" : (" (time warping; before it, " + before + ")").c_str()),
         ("transcript: %s", st.transcript->c_str()));
   }
   return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
@@ -594,6 +661,14 @@ void setProperty(GObject* object, guint id, const GValue* value, GParamSpec* psp
     case PROP_MIN_CONFIDENCE:
       s.min_confidence = g_value_get_double(value);
       break;
+    case PROP_ALIGNER:
+      s.aligner = static_cast<Aligner>(g_value_get_enum(value));
+      break;
+    case PROP_REFERENCE_VOICE: {
+      const gchar* v = g_value_get_string(value);
+      s.reference_voice = v != nullptr ? v : "";
+      break;
+    }
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
   }
@@ -621,6 +696,12 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
       break;
     case PROP_MIN_CONFIDENCE:
       g_value_set_double(value, s.min_confidence);
+      break;
+    case PROP_ALIGNER:
+      g_value_set_enum(value, static_cast<gint>(s.aligner));
+      break;
+    case PROP_REFERENCE_VOICE:
+      g_value_set_string(value, s.reference_voice.c_str());
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
@@ -717,6 +798,25 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
           "phone loop hears the aligned phone) is below this is refused with a warning and sent with the "
           "mouth at rest; 0 accepts every alignment the decoder finds",
           0.0, 1.0, kDefaultMinConfidence,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_ALIGNER,
+      g_param_spec_enum(
+          "aligner", "Aligner",
+          "Transcript mode's forced aligner: sphinx (PocketSphinx, a grammar of the transcript's phones), dtw "
+          "(dynamic time warping of the audio against Festival's rendering of the transcript, whose phone "
+          "times are exact; needs a Festival voice with the radio phone set) or auto (sphinx, then dtw where "
+          "sphinx finds no path or scores below min-confidence; both scored by the same phone loop). "
+          "docs/speechalign.md has the measured comparison behind the default",
+          alignerType(), static_cast<gint>(kDefaultAligner),
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      gobject_class, PROP_REFERENCE_VOICE,
+      g_param_spec_string(
+          "reference-voice", "Reference voice",
+          "aligner=dtw or auto: the Festival voice that renders the transcript to warp against (e.g. "
+          "kal_diphone, cmu_us_slt_arctic_hts); empty: Festival's default voice",
+          "",
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);

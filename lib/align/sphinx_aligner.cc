@@ -377,4 +377,45 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
   return out;
 }
 
+double SphinxAligner::scoreTimeline(const int16_t* samples, int64_t count, const UtteranceTimeline& timeline,
+                                    std::vector<double>* word_confidence) {
+  word_confidence->assign(timeline.words.size(), 0.0);
+  if (!impl_->ensureLoop() || ps_start_utt(impl_->loop) < 0) return 0;
+  ps_process_raw(impl_->loop, samples, static_cast<size_t>(count), FALSE, TRUE);
+  ps_end_utt(impl_->loop);
+  const int64_t frames = count * kFrameRate / impl_->rate + 1;
+  std::vector<std::string> heard(static_cast<size_t>(frames));
+  for (ps_seg_t* s = ps_seg_iter(impl_->loop); s != nullptr; s = ps_seg_next(s)) {
+    int sf = 0, ef = 0;
+    ps_seg_frames(s, &sf, &ef);
+    for (int64_t f = std::max(0, sf); f <= ef && f < frames; ++f) heard[static_cast<size_t>(f)] = ps_seg_word(s);
+  }
+  // A time's frame: the one whose start (frame * 10 ms) is nearest.
+  auto frameOf = [&](int64_t ns) { return std::min<int64_t>(frames, (ns + 5000000) / 10000000); };
+  int64_t speech = 0, agree = 0;
+  std::vector<int64_t> word_frames(timeline.words.size(), 0), word_agree(timeline.words.size(), 0);
+  size_t w = 0;
+  for (const auto& p : timeline.phones) {
+    const std::vector<std::string> model = modelPhones(p.name);
+    if (model.empty()) continue;  // a pause
+    while (w < timeline.words.size() && timeline.words[w].end_ns <= p.start_ns &&
+           timeline.words[w].end_ns < p.end_ns)
+      ++w;
+    const bool in_word = w < timeline.words.size() && p.start_ns >= timeline.words[w].start_ns &&
+                         p.end_ns <= timeline.words[w].end_ns;
+    for (int64_t f = frameOf(p.start_ns); f < frameOf(p.end_ns); ++f) {
+      const bool same = std::find(model.begin(), model.end(), heard[static_cast<size_t>(f)]) != model.end();
+      ++speech;
+      agree += same;
+      if (in_word) {
+        ++word_frames[w];
+        word_agree[w] += same;
+      }
+    }
+  }
+  for (size_t k = 0; k < timeline.words.size(); ++k)
+    (*word_confidence)[k] = word_frames[k] > 0 ? static_cast<double>(word_agree[k]) / word_frames[k] : 0.0;
+  return speech > 0 ? static_cast<double>(agree) / speech : 0.0;
+}
+
 }  // namespace miketalk

@@ -87,6 +87,14 @@ class SphinxAligner {
   SphinxAlignment alignPrefix(const int16_t* samples, int64_t count, const std::vector<std::string>& words,
                               uint64_t id, const Pronunciations& fallback = {});
 
+  // The confidence of a timeline another aligner made (the DTW aligner's),
+  // by the same measure as align()'s: the share of its speech frames (at
+  // 10 ms, pauses left out) where the free phone loop hears its phone;
+  // *word_confidence gets the same per word of timeline.words. 0 when the
+  // loop cannot run.
+  double scoreTimeline(const int16_t* samples, int64_t count, const UtteranceTimeline& timeline,
+                       std::vector<double>* word_confidence);
+
  private:
   SphinxAlignment alignWords(const int16_t* samples, int64_t count, std::vector<std::string> words, bool prefix,
                              uint64_t id, const Pronunciations& fallback);

@@ -11,6 +11,12 @@
 #
 # Usage (in `meson devenv` or with GST_PLUGIN_PATH=BUILD/gst):
 #   align_bench.py [--voices kal_diphone,cmu_us_slt_arctic_hts] [--sentences N]
+#                  [--aligners sphinx,dtw,auto] [--reference-voice V | --cross]
+# Each aligner runs on the same recordings, one after the other per
+# sentence, so their speeds share the machine's load. --cross renders the
+# DTW reference with the other voice (kal audio against the slt rendering
+# and the reverse); --reference-voice names one voice for all (`same`: the
+# recording's own voice, the flattering case).
 import argparse
 import statistics
 import sys
@@ -131,16 +137,24 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--voices", default="kal_diphone,cmu_us_slt_arctic_hts")
     ap.add_argument("--sentences", type=int, default=len(SENTENCES))
+    ap.add_argument("--aligners", default="sphinx")
+    ap.add_argument("--reference-voice", default="")
+    ap.add_argument("--cross", action="store_true",
+                    help="the DTW reference in the other voice of --voices")
     ap.add_argument("--wrong", action="store_true",
                     help="also align each recording to the next sentence's text (the confidence's spread)")
     args = ap.parse_args()
     Gst.init(None)
-    for voice in args.voices.split(","):
-        word_err, phone_err = [], []
-        skipped_words = compared_words = 0
-        audio_s = wall_s = 0.0
-        failures = 0
-        confidences, wrong_conf, wrong_refused = [], [], 0
+    voices = args.voices.split(",")
+    aligners = args.aligners.split(",")
+    for voice in voices:
+        reference = voice if args.reference_voice == "same" else args.reference_voice
+        if args.cross:
+            others = [v for v in voices if v != voice]
+            reference = others[0] if others else voice
+        stats = {a: {"word": [], "phone": [], "compared": 0, "skipped": 0, "wall": 0.0, "failures": 0,
+                     "conf": [], "wrong_conf": [], "wrong_refused": 0} for a in aligners}
+        audio_s = 0.0
         for text in SENTENCES[: args.sentences]:
             src = run_pipeline(Gst.parse_launch(
                 'festivalsrc voice=%s text="%s" ! appsink name=out sync=false' % (voice, text)))
@@ -150,11 +164,7 @@ def main():
                 continue
             ok, rate = truth[0].get_int("sample-rate")
             data = bytes(src["audio"])
-            p = Gst.parse_launch(
-                "appsrc name=in format=time caps=audio/x-raw,format=S16LE,channels=1,rate=%d,layout=interleaved ! "
-                "speechalign name=a ! fakesink sync=false" % rate)
-            p.get_by_name("a").set_property("transcript", text)
-            p.get_by_name("a").set_property("min-confidence", 0.0)  # every score is recorded
+            audio_s += len(data) / 2 / rate
 
             def feed(pl):
                 b = Gst.Buffer.new_wrapped(data)
@@ -163,53 +173,70 @@ def main():
                 pl.get_by_name("in").emit("push-buffer", b)
                 pl.get_by_name("in").emit("end-of-stream")
 
-            t0 = time.monotonic()
-            got = run_pipeline(p, feed)
-            wall_s += time.monotonic() - t0
-            audio_s += len(data) / 2 / rate
-            if got["warnings"] or len(got["timelines"]) != 1:
-                failures += 1
-                print("not aligned: %s %s" % (text, got["warnings"]))
-                continue
-            confidences.append(got["timelines"][0].get_double("confidence")[1])
-            if args.wrong:
-                # The same audio with the next sentence's text: refused (no
-                # path) or its confidence, which min-confidence must reject.
-                other = SENTENCES[(SENTENCES.index(text) + 1) % len(SENTENCES)]
-                q = Gst.parse_launch(
+            def aligned(aligner, transcript):
+                p = Gst.parse_launch(
                     "appsrc name=in format=time caps=audio/x-raw,format=S16LE,channels=1,rate=%d,layout=interleaved ! "
-                    "speechalign name=a min-confidence=0 ! fakesink sync=false" % rate)
-                q.get_by_name("a").set_property("transcript", other)
-                bad = run_pipeline(q, feed)
-                if bad["warnings"]:
-                    wrong_refused += 1
-                else:
-                    wrong_conf.append(bad["timelines"][0].get_double("confidence")[1])
-            tw, gw = words_with_phones(truth[0]), words_with_phones(got["timelines"][0])
-            if [w[0].lower() for w in tw] != [w[0] for w in gw]:
-                print("word lists differ: %s / %s" % ([w[0] for w in tw], [w[0] for w in gw]))
+                    "speechalign name=a ! fakesink sync=false" % rate)
+                a = p.get_by_name("a")
+                a.set_property("transcript", transcript)
+                a.set_property("min-confidence", 0.0)  # every score is recorded
+                a.set_property("aligner", aligner)
+                a.set_property("reference-voice", reference)
+                return run_pipeline(p, feed)
+
+            for aligner in aligners:
+                st = stats[aligner]
+                t0 = time.monotonic()
+                got = aligned(aligner, text)
+                st["wall"] += time.monotonic() - t0
+                if got["warnings"] or len(got["timelines"]) != 1:
+                    st["failures"] += 1
+                    print("%s not aligned: %s %s" % (aligner, text, got["warnings"]))
+                    continue
+                st["conf"].append(got["timelines"][0].get_double("confidence")[1])
+                if args.wrong:
+                    # The same audio with the next sentence's text: refused (no
+                    # path) or its confidence, which min-confidence must reject.
+                    other = SENTENCES[(SENTENCES.index(text) + 1) % len(SENTENCES)]
+                    bad = aligned(aligner, other)
+                    if bad["warnings"]:
+                        st["wrong_refused"] += 1
+                    else:
+                        st["wrong_conf"].append(bad["timelines"][0].get_double("confidence")[1])
+                tw, gw = words_with_phones(truth[0]), words_with_phones(got["timelines"][0])
+                if [w[0].lower() for w in tw] != [w[0] for w in gw]:
+                    print("word lists differ: %s / %s" % ([w[0] for w in tw], [w[0] for w in gw]))
+                    continue
+                for a, b in zip(tw, gw):
+                    st["word"] += [abs(a[1] - b[1]) / 1e6, abs(a[2] - b[2]) / 1e6]
+                    if len(a[3]) == len(b[3]):
+                        st["compared"] += 1
+                        st["phone"] += ([abs(x[1] - y[1]) / 1e6 for x, y in zip(a[3], b[3])] +
+                                        [abs(a[3][-1][2] - b[3][-1][2]) / 1e6])
+                    else:
+                        st["skipped"] += 1
+        for aligner in aligners:
+            st = stats[aligner]
+            name = aligner + ("" if aligner == "sphinx" else " (reference %s)" % (reference or "default"))
+            if not st["word"]:
+                print("%s, %s: nothing aligned" % (voice, name))
                 continue
-            for a, b in zip(tw, gw):
-                word_err += [abs(a[1] - b[1]) / 1e6, abs(a[2] - b[2]) / 1e6]
-                if len(a[3]) == len(b[3]):
-                    compared_words += 1
-                    phone_err += [abs(x[1] - y[1]) / 1e6 for x, y in zip(a[3], b[3])] + [abs(a[3][-1][2] - b[3][-1][2]) / 1e6]
-                else:
-                    skipped_words += 1
-        print("%s: %d sentences, %d not aligned; word boundaries %d: median %.1f ms, p90 %.1f ms; "
-              "phone boundaries %d (in %d words, %d words with other phone counts skipped): median %.1f ms, "
-              "p90 %.1f ms; speed %.1fx real time (%.1f s audio in %.1f s)"
-              % (voice, args.sentences, failures, len(word_err), statistics.median(word_err), pct(word_err, 0.9),
-                 len(phone_err), compared_words, skipped_words, statistics.median(phone_err), pct(phone_err, 0.9),
-                 audio_s / wall_s, audio_s, wall_s), flush=True)
-        print("%s: confidence of the right transcript: min %.3f, p10 %.3f, median %.3f"
-              % (voice, min(confidences), pct(confidences, 0.1), statistics.median(confidences)), flush=True)
-        if args.wrong:
-            print("%s: another sentence's transcript: %d refused (no path), %d aligned%s"
-                  % (voice, wrong_refused, len(wrong_conf),
-                     (": confidence median %.3f, p90 %.3f, max %.3f"
-                      % (statistics.median(wrong_conf), pct(wrong_conf, 0.9), max(wrong_conf))) if wrong_conf else ""),
-                  flush=True)
+            print("%s, %s: %d sentences, %d not aligned; word boundaries %d: median %.1f ms, p90 %.1f ms; "
+                  "phone boundaries %d (in %d words, %d words with other phone counts skipped): median %.1f ms, "
+                  "p90 %.1f ms; speed %.1fx real time (%.1f s audio in %.1f s, pipeline and model loads included)"
+                  % (voice, name, args.sentences, st["failures"], len(st["word"]), statistics.median(st["word"]),
+                     pct(st["word"], 0.9), len(st["phone"]), st["compared"], st["skipped"],
+                     statistics.median(st["phone"]), pct(st["phone"], 0.9), audio_s / st["wall"], audio_s,
+                     st["wall"]), flush=True)
+            c = st["conf"]
+            print("%s, %s: confidence of the right transcript: min %.3f, p10 %.3f, median %.3f"
+                  % (voice, name, min(c), pct(c, 0.1), statistics.median(c)), flush=True)
+            if args.wrong:
+                w = st["wrong_conf"]
+                print("%s, %s: another sentence's transcript: %d refused (no path), %d aligned%s"
+                      % (voice, name, st["wrong_refused"], len(w),
+                         (": confidence median %.3f, p90 %.3f, max %.3f"
+                          % (statistics.median(w), pct(w, 0.9), max(w))) if w else ""), flush=True)
     return 0
 
 

@@ -4,6 +4,7 @@
 // utterance's miketalk/utterance event comes before its first buffer, and bad
 // input warns, names the file, and still lets every sample through.
 #include <glib/gstdio.h>
+#include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
 #include <gtest/gtest.h>
@@ -348,12 +349,16 @@ struct TranscriptRun {
   double message_confidence = -1;       // the bus message's `confidence`
 };
 
-// `min_confidence` < 0 keeps the element's default.
+// `min_confidence` < 0 keeps the element's default, and so does a null
+// `aligner` (sphinx, dtw, auto) or `reference_voice`.
 TranscriptRun alignTranscript(const std::vector<int16_t>& audio, const char* transcript,
-                              double min_confidence = -1) {
+                              double min_confidence = -1, const char* aligner = nullptr,
+                              const char* reference_voice = nullptr) {
   TranscriptRun t;
   Harnessed r("", nullptr, transcript);
   if (min_confidence >= 0) g_object_set(r.h->element, "min-confidence", min_confidence, nullptr);
+  if (aligner != nullptr) gst_util_set_object_arg(G_OBJECT(r.h->element), "aligner", aligner);
+  if (reference_voice != nullptr) g_object_set(r.h->element, "reference-voice", reference_voice, nullptr);
   int buffers = 0;
   for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++buffers) {
     size_t n = std::min<size_t>(kBufferSamples, audio.size() - at);
@@ -686,6 +691,137 @@ TEST(SpeechAlignTranscript, LowConfidenceIsRefusedWithItsScore) {
   ASSERT_EQ(t.out.timelines.size(), 1u);
   EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
   EXPECT_NEAR(t.confidence, 0.428, 0.0005);  // the score still goes out
+}
+
+// aligner=dtw: Festival's own audio of a text (festivalsrc, kal_diphone,
+// 16 kHz), aligned to the same text with the same voice's rendering as the
+// reference, gives back festivalsrc's timeline to the nanosecond (the two
+// renderings are the same samples, so the warp is the diagonal).
+TEST(SpeechAlignDtw, FestivalsOwnAudioGivesItsExactTimeline) {
+  GstElement* p = gst_parse_launch(
+      "festivalsrc voice=kal_diphone text=\"go forward ten meters\" ! appsink name=out sync=false", nullptr);
+  ASSERT_NE(p, nullptr);
+  GstElement* sink = gst_bin_get_by_name(GST_BIN(p), "out");
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  std::vector<int16_t> audio;
+  while (GstSample* smp = gst_app_sink_pull_sample(GST_APP_SINK(sink))) {
+    GstMapInfo map;
+    gst_buffer_map(gst_sample_get_buffer(smp), &map, GST_MAP_READ);
+    audio.insert(audio.end(), reinterpret_cast<int16_t*>(map.data), reinterpret_cast<int16_t*>(map.data + map.size));
+    gst_buffer_unmap(gst_sample_get_buffer(smp), &map);
+    gst_sample_unref(smp);
+  }
+  miketalk::UtteranceTimeline truth;
+  GstBus* bus = gst_element_get_bus(p);
+  int utterances = 0;
+  while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT)) {
+    GstClockTime start;
+    std::string error;
+    if (gst_structure_has_name(gst_message_get_structure(m), "miketalk/utterance")) {
+      EXPECT_TRUE(miketalk::parseUtteranceStructure(gst_message_get_structure(m), &truth, &start, &error, nullptr))
+          << error;
+      ++utterances;
+    }
+    gst_message_unref(m);
+  }
+  gst_object_unref(bus);
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(sink);
+  gst_object_unref(p);
+  ASSERT_EQ(utterances, 1);
+  ASSERT_EQ(truth.sample_rate, kRate);
+  ASSERT_EQ(static_cast<size_t>(truth.samples), audio.size());
+
+  TranscriptRun t = alignTranscript(audio, "go forward ten meters", -1, "dtw", "kal_diphone");
+  EXPECT_TRUE(t.warnings.empty()) << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  const miketalk::UtteranceTimeline& got = t.out.timelines[0];
+  EXPECT_EQ(got.voice, "speechalign");
+  ASSERT_EQ(got.phones.size(), truth.phones.size());
+  for (size_t i = 0; i < got.phones.size(); ++i) {
+    EXPECT_EQ(got.phones[i].name, truth.phones[i].name) << i;
+    EXPECT_EQ(got.phones[i].start_ns, truth.phones[i].start_ns) << i;
+    EXPECT_EQ(got.phones[i].end_ns, truth.phones[i].end_ns) << i;
+  }
+  ASSERT_EQ(got.words.size(), truth.words.size());
+  for (size_t i = 0; i < got.words.size(); ++i) {
+    EXPECT_EQ(got.words[i].text, truth.words[i].text);
+    EXPECT_EQ(got.words[i].start_ns, truth.words[i].start_ns) << i;
+    EXPECT_EQ(got.words[i].end_ns, truth.words[i].end_ns) << i;
+  }
+  // Scored by the phone loop as PocketSphinx's alignments are.
+  EXPECT_GT(t.confidence, 0.35);
+  EXPECT_EQ(t.message_confidence, t.confidence);
+  EXPECT_EQ(t.word_confidence.size(), 4u);
+}
+
+TEST(SpeechAlignDtw, RealSpeechAlignsWithTheWordsInOrder) {
+  TranscriptRun t = alignTranscript(goForward(), "Go forward ten meters.", -1, "dtw", "kal_diphone");
+  EXPECT_TRUE(t.warnings.empty()) << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  const auto& tl = t.out.timelines[0];
+  std::vector<std::string> words;
+  for (const auto& w : tl.words) words.push_back(w.text);
+  EXPECT_EQ(words, (std::vector<std::string>{"go", "forward", "ten", "meters"}));
+  for (size_t i = 0; i < tl.words.size(); ++i) {
+    EXPECT_LT(tl.words[i].start_ns, tl.words[i].end_ns) << tl.words[i].text;
+    if (i > 0) {
+      EXPECT_GE(tl.words[i].start_ns, tl.words[i - 1].end_ns);
+    }
+  }
+}
+
+TEST(SpeechAlignDtw, EmptyTranscriptAndSilenceAreRefused) {
+  TranscriptRun empty = alignTranscript(goForward(), "  \n\t ", -1, "dtw");
+  ASSERT_EQ(empty.warnings.size(), 1u);
+  EXPECT_EQ(empty.warnings[0],
+            "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: the transcript has no words to align (it "
+            "is empty or only punctuation). It goes out with the mouth at rest.");
+  ASSERT_EQ(empty.out.timelines.size(), 1u);
+  EXPECT_EQ(empty.out.timelines[0].phones.size(), 1u);
+  TranscriptRun silence = alignTranscript(std::vector<int16_t>(32000, 0), "go forward ten meters", -1, "dtw");
+  ASSERT_EQ(silence.warnings.size(), 1u);
+  EXPECT_EQ(silence.warnings[0],
+            "utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio is silent (no sample above -60 "
+            "dBFS): there is no speech to align the transcript to. It goes out with the mouth at rest.");
+  ASSERT_EQ(silence.out.timelines.size(), 1u);
+  EXPECT_EQ(silence.out.timelines[0].phones.size(), 1u);
+  EXPECT_EQ(silence.out.timelines[0].phones[0].name, "pau");
+}
+
+TEST(SpeechAlignDtw, AnotherSentenceIsRefusedByItsConfidence) {
+  // Time warping always finds a path: the phone loop's score refuses it.
+  TranscriptRun t = alignTranscript(goForward(), "The birch canoe slid on the smooth planks.", -1, "dtw",
+                                    "kal_diphone");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0].rfind("utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence ", 0),
+            0u)
+      << t.warnings[0];
+  EXPECT_NE(t.warnings[0].find(" is below min-confidence 0.35 (does the transcript match the audio?). It goes "
+                               "out with the mouth at rest."),
+            std::string::npos)
+      << t.warnings[0];
+  EXPECT_LT(t.confidence, 0.35);
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
+}
+
+TEST(SpeechAlignAuto, PocketSphinxsFailureFallsBackToTimeWarping) {
+  // PocketSphinx finds no path through another sentence; time warping
+  // aligns it and the phone loop refuses it; the warning says both.
+  TranscriptRun t = alignTranscript(goForward(), "The birch canoe slid on the smooth planks.", -1, "auto",
+                                    "kal_diphone");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_NE(t.warnings[0].find(" is below min-confidence 0.35 (does the transcript match the audio?) (time "
+                               "warping; before it, PocketSphinx: the audio does not fit the transcript (the "
+                               "aligner found no path through all its words)). It goes out with the mouth at "
+                               "rest."),
+            std::string::npos)
+      << t.warnings[0];
+  // The right transcript: PocketSphinx's alignment is taken (its score).
+  TranscriptRun right = alignTranscript(goForward(), "Go forward ten meters.", -1, "auto");
+  EXPECT_TRUE(right.warnings.empty()) << right.warnings[0];
+  EXPECT_NEAR(right.confidence, 0.590, 0.0005);
 }
 
 }  // namespace
