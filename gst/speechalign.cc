@@ -52,6 +52,10 @@ constexpr guint64 kMaxPiece = 60 * GST_SECOND;
 constexpr int kPauseMs = 300;
 constexpr int kWindowWordsPerSecond = 8;  // fast speech is 4-5 words a second
 constexpr size_t kWindowSlack = 16;
+// The DTW aligner's window is narrower: Festival renders every word of it
+// (about 0.1 s per second of speech with the HTS voice), so a wide window
+// costs time where PocketSphinx's grammar costs next to nothing.
+constexpr int kDtwWindowWordsPerSecond = 5;
 constexpr gsize kMaxTranscriptBytes = 1 << 20;
 
 // Below this phone agreement an alignment is refused (docs/speechalign.md,
@@ -73,15 +77,15 @@ enum {
 // Which forced aligner transcript mode uses (docs/speechalign.md, "Sphinx
 // or DTW": the measured comparison that chose the default).
 enum class Aligner { kSphinx = 0, kDtw = 1, kAuto = 2 };
-constexpr Aligner kDefaultAligner = Aligner::kAuto;
+constexpr Aligner kDefaultAligner = Aligner::kSphinx;
 
 GType alignerType() {
   static GType type = 0;
   if (g_once_init_enter(&type)) {
     static const GEnumValue values[] = {
         {static_cast<gint>(Aligner::kSphinx), "PocketSphinx: a grammar of the transcript's phones", "sphinx"},
-        {static_cast<gint>(Aligner::kDtw), "Dynamic time warping against Festival's rendering of the transcript",
-         "dtw"},
+        {static_cast<gint>(Aligner::kDtw),
+         "Dynamic time warping against Festival's rendering of the transcript", "dtw"},
         {static_cast<gint>(Aligner::kAuto),
          "PocketSphinx, then time warping where PocketSphinx finds no path or scores below min-confidence",
          "auto"},
@@ -343,7 +347,11 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* c
     auto dtw = [&] {
       if (!st.dtw || st.dtw->sampleRate() != st.rate)
         st.dtw.reset(new miketalk::DtwAligner(st.rate, set.reference_voice));
-      miketalk::DtwAlignment d = st.dtw->align(data, count, words, id, !last);
+      std::vector<std::string> window = words;
+      const size_t most =
+          kWindowSlack + static_cast<size_t>(kDtwWindowWordsPerSecond * (samples.size() / st.rate + 1));
+      if (!last && window.size() > most) window.resize(most);
+      miketalk::DtwAlignment d = st.dtw->align(data, count, window, id, !last);
       Attempt a{std::move(d.timeline), 0, {}};
       a.confidence = st.aligner->scoreTimeline(data, count, a.timeline, &a.words);
       return a;
@@ -378,7 +386,8 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* c
          "below min-confidence %.2f (does the transcript match the audio?)%s. It goes out with the mouth at "
          "rest.",
          id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
-         a.confidence, set.min_confidence, before.empty() ? "" : (" (time warping; before it, " + before + ")").c_str()),
+         a.confidence, set.min_confidence,
+         before.empty() ? "" : (" (time warping; before it, " + before + ")").c_str()),
         ("transcript: %s", st.transcript->c_str()));
     return miketalk::neutralTimeline(static_cast<int64_t>(samples.size()), st.rate, id, kVoice);
   } catch (const std::exception& e) {
@@ -803,7 +812,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
       gobject_class, PROP_ALIGNER,
       g_param_spec_enum(
           "aligner", "Aligner",
-          "Transcript mode's forced aligner: sphinx (PocketSphinx, a grammar of the transcript's phones), dtw "
+          "Transcript mode's forced aligner: sphinx (PocketSphinx, a grammar of the transcript's phones), "
+          "dtw "
           "(dynamic time warping of the audio against Festival's rendering of the transcript, whose phone "
           "times are exact; needs a Festival voice with the radio phone set) or auto (sphinx, then dtw where "
           "sphinx finds no path or scores below min-confidence; both scored by the same phone loop). "

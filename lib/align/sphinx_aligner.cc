@@ -388,7 +388,8 @@ double SphinxAligner::scoreTimeline(const int16_t* samples, int64_t count, const
   for (ps_seg_t* s = ps_seg_iter(impl_->loop); s != nullptr; s = ps_seg_next(s)) {
     int sf = 0, ef = 0;
     ps_seg_frames(s, &sf, &ef);
-    for (int64_t f = std::max(0, sf); f <= ef && f < frames; ++f) heard[static_cast<size_t>(f)] = ps_seg_word(s);
+    for (int64_t f = std::max(0, sf); f <= ef && f < frames; ++f)
+      heard[static_cast<size_t>(f)] = ps_seg_word(s);
   }
   // A time's frame: the one whose start (frame * 10 ms) is nearest.
   auto frameOf = [&](int64_t ns) { return std::min<int64_t>(frames, (ns + 5000000) / 10000000); };

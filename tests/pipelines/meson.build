@@ -70,11 +70,11 @@ test('pipeline-speechalign-labels', find_program('speechalign_labels.py'),
 
 # speechalign in transcript mode on pocketsphinx-testdata's recordings (real
 # speech, its transcriptions): each face video through check_pipeline,
-# mouth-vs-voice lag included (docs/speechalign.md).
+# mouth-vs-voice lag included, with each aligner (docs/speechalign.md).
 test('pipeline-speechalign-transcripts', find_program('speechalign_transcripts.py'),
      args : [check_pipeline.full_path(), meson.current_build_dir() / 'speechalign-transcripts'],
      env : speechalign_env, depends : pipeline_depends + [check_pipeline], suite : 'pipelines',
-     timeout : 600, is_parallel : false)
+     timeout : 1200, is_parallel : false)
 
 # miketalk-timeline from a text (festivalsrc) and from a recording with its
 # transcript (speechalign): the same timelines the elements report.

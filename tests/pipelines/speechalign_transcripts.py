@@ -4,7 +4,8 @@
 # goforward.raw and its five LibriVox clips, each with its transcription,
 # through  ... ! speechalign transcript=... ! vismorph ! x264enc ! mp4mux
 # (AAC audio), checked by check_pipeline: frame count = plan, PTS, A/V start
-# and end, mouth-vs-voice lag within one frame (docs/testing.md's method).
+# and end, mouth-vs-voice lag within one frame (docs/testing.md's method),
+# once with each aligner (aligner=sphinx, aligner=dtw).
 import os
 import subprocess
 import sys
@@ -34,11 +35,12 @@ def main():
     if len(recs) != 6:
         print("FAIL: expected goforward.raw and 5 LibriVox clips, found %d (install pocketsphinx-testdata)" % len(recs))
         return 1
-    for name, source, transcript in recs:
+    for aligner, (name, source, transcript) in [(a, r) for a in ("sphinx", "dtw") for r in recs]:
+        name = "%s-%s" % (aligner, name)
         out = os.path.join(workdir, name + ".mp4")
-        launch = ("%s ! audioconvert ! audioresample ! speechalign transcript=\"%s\" ! vismorph name=v ! x264enc ! "
-                  "mp4mux name=m ! filesink location=@OUT@ v.audio ! audioconvert ! audioresample ! "
-                  "audio/x-raw,rate=48000 ! avenc_aac ! m." % (source, transcript))
+        launch = ("%s ! audioconvert ! audioresample ! speechalign aligner=%s transcript=\"%s\" ! vismorph name=v ! "
+                  "x264enc ! mp4mux name=m ! filesink location=@OUT@ v.audio ! audioconvert ! audioresample ! "
+                  "audio/x-raw,rate=48000 ! avenc_aac ! m." % (source, aligner, transcript))
         r = subprocess.run([check_pipeline, "--launch", launch, "--out", out, "--workdir", workdir, "--audio"],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         print(r.stdout, end="")

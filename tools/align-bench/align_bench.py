@@ -16,8 +16,12 @@
 # sentence, so their speeds share the machine's load. --cross renders the
 # DTW reference with the other voice (kal audio against the slt rendering
 # and the reverse); --reference-voice names one voice for all (`same`: the
-# recording's own voice, the flattering case).
+# recording's own voice, the flattering case). --noise-db S adds white noise
+# S dB below the recording's RMS (fixed seed), the truth unchanged.
 import argparse
+import array
+import math
+import random
 import statistics
 import sys
 import time
@@ -141,6 +145,7 @@ def main():
     ap.add_argument("--reference-voice", default="")
     ap.add_argument("--cross", action="store_true",
                     help="the DTW reference in the other voice of --voices")
+    ap.add_argument("--noise-db", type=float, default=None)
     ap.add_argument("--wrong", action="store_true",
                     help="also align each recording to the next sentence's text (the confidence's spread)")
     args = ap.parse_args()
@@ -165,6 +170,12 @@ def main():
             ok, rate = truth[0].get_int("sample-rate")
             data = bytes(src["audio"])
             audio_s += len(data) / 2 / rate
+            if args.noise_db is not None:
+                x = array.array("h", data)
+                rms = math.sqrt(sum(v * v for v in x) / len(x))
+                rng = random.Random(len(x))
+                sd = rms * 10 ** (-args.noise_db / 20)
+                data = array.array("h", (max(-32768, min(32767, int(round(v + rng.gauss(0, sd))))) for v in x)).tobytes()
 
             def feed(pl):
                 b = Gst.Buffer.new_wrapped(data)

@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
         render += std::chrono::duration<double>(Clock::now() - t0).count();
         auto t1 = Clock::now();
         double c1 = cpu();
-        miketalk::DtwAlignment a = miketalk::dtwAlignToReference(samples.data(), n, rate, ref, words, 0, false);
+        miketalk::DtwAlignment a =
+            miketalk::dtwAlignToReference(samples.data(), n, rate, ref, words, 0, false);
         warp_cpu += cpu() - c1;
         warp += std::chrono::duration<double>(Clock::now() - t1).count();
         auto t2 = Clock::now();
@@ -77,13 +78,15 @@ int main(int argc, char** argv) {
         if (k == 0) std::printf("confidence %.3f, mean warp cost %.3f\n", c, a.mean_cost);
       }
       std::printf("%.3f s of audio at %d Hz, %d runs, DTW against %s\n", audio, rate, runs, argv[6]);
-      std::printf("wall per run: Festival rendering %.3f s, features + warp %.3f s, confidence %.3f s: "
-                  "%.1fx real time (%.1fx without the confidence)\n",
-                  render / runs, warp / runs, score / runs, audio / ((render + warp + score) / runs),
-                  audio / ((render + warp) / runs));
-      std::printf("CPU of this thread per run (Festival runs in its helper process, not counted): rendering "
-                  "%.3f s, features + warp %.3f s = %.1fx real time, confidence %.3f s\n",
-                  render_cpu / runs, warp_cpu / runs, audio / (warp_cpu / runs), score_cpu / runs);
+      std::printf(
+          "wall per run: Festival rendering %.3f s, features + warp %.3f s, confidence %.3f s: "
+          "%.1fx real time (%.1fx without the confidence)\n",
+          render / runs, warp / runs, score / runs, audio / ((render + warp + score) / runs),
+          audio / ((render + warp) / runs));
+      std::printf(
+          "CPU of this thread per run (Festival runs in its helper process, not counted): rendering "
+          "%.3f s, features + warp %.3f s = %.1fx real time, confidence %.3f s\n",
+          render_cpu / runs, warp_cpu / runs, audio / (warp_cpu / runs), score_cpu / runs);
     } catch (const miketalk::Error& e) {
       std::fprintf(stderr, "%s\n", e.describe().c_str());
       return 1;

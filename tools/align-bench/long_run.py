@@ -8,7 +8,8 @@
 # and reports: the utterances, whether every word came out in order, the
 # wall time at which the first utterance left, the total wall time, and the
 # peak resident memory of this process (the pipeline) and its children (the
-# Festival helper, if any word needed it).
+# Festival helper: the DTW reference, words the dictionary lacks). --aligner
+# and --reference-voice choose speechalign's aligner.
 #
 # Run with GST_PLUGIN_PATH=build/gst MIKETALK_FESTIVAL_HELPER=build/lib/tts/miketalk-festival-helper
 import argparse
@@ -48,6 +49,8 @@ def recordings():
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--minutes", type=float, default=60)
+    ap.add_argument("--aligner", default="sphinx", help="speechalign's aligner: sphinx, dtw or auto")
+    ap.add_argument("--reference-voice", default="", help="the DTW reference's Festival voice (empty: default)")
     args = ap.parse_args()
     Gst.init(None)
     recs = recordings()
@@ -74,6 +77,8 @@ def main():
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     p = Gst.parse_launch("filesrc location=%s ! wavparse ! speechalign name=a transcript-location=%s ! "
                          "fakesink sync=false" % (wav_path, text_path))
+    p.get_by_name("a").set_property("aligner", args.aligner)
+    p.get_by_name("a").set_property("reference-voice", args.reference_voice)
     bus = p.get_bus()
     t0 = time.monotonic()
     p.set_state(Gst.State.PLAYING)
@@ -99,6 +104,17 @@ def main():
         elif msg.type == Gst.MessageType.EOS:
             break
     wall = time.monotonic() - t0
+    # Festival's helper process (the DTW reference's renderer) still runs:
+    # its peak RSS from /proc, as RUSAGE_CHILDREN counts only ended children.
+    helpers = []
+    for task in os.listdir("/proc/self/task"):
+        with open("/proc/self/task/%s/children" % task) as f:
+            helpers += f.read().split()
+    for pid in helpers:
+        with open("/proc/%s/status" % pid) as f:
+            hwm = [l.split()[1] for l in f if l.startswith("VmHWM:")]
+        with open("/proc/%s/comm" % pid) as f:
+            print("child %s (%s): peak RSS %.1f MB" % (pid, f.read().strip(), int(hwm[0]) / 1024 if hwm else -1))
     p.set_state(Gst.State.NULL)
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     rss_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss

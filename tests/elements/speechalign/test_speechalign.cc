@@ -590,7 +590,8 @@ TEST(SpeechAlignTranscript, LatencyQueryAddsTheLongestPiece) {
 
 TEST(SpeechAlignTranscript, AnotherSentenceIsRefused) {
   // goforward.raw says "go forward ten meters"; the transcript is another sentence.
-  TranscriptRun t = alignTranscript(goForward(), "Peter picked a peck of pickled peppers in May.");
+  TranscriptRun t =
+      alignTranscript(goForward(), "Peter picked a peck of pickled peppers in May.", -1, "sphinx");
   ASSERT_EQ(t.warnings.size(), 1u);
   EXPECT_NE(t.warnings[0].find("was not aligned: the audio does not fit the transcript (the aligner found no "
                                "path through all its words). It goes out with the mouth at rest."),
@@ -601,7 +602,7 @@ TEST(SpeechAlignTranscript, AnotherSentenceIsRefused) {
 }
 
 TEST(SpeechAlignTranscript, SilenceOnlyIsRefused) {
-  TranscriptRun t = alignTranscript(std::vector<int16_t>(32000, 0), "go forward ten meters");
+  TranscriptRun t = alignTranscript(std::vector<int16_t>(32000, 0), "go forward ten meters", -1, "sphinx");
   ASSERT_EQ(t.warnings.size(), 1u);
   EXPECT_EQ(
       t.warnings[0].rfind("utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio does not "
@@ -614,7 +615,7 @@ TEST(SpeechAlignTranscript, SilenceOnlyIsRefused) {
 }
 
 TEST(SpeechAlignTranscript, WhitespaceTranscriptWarnsAndRests) {
-  TranscriptRun t = alignTranscript(goForward(), "  \n\t ");
+  TranscriptRun t = alignTranscript(goForward(), "  \n\t ", -1, "sphinx");
   ASSERT_EQ(t.warnings.size(), 1u);
   EXPECT_EQ(t.warnings[0].rfind("utterance 0 (", 0), 0u) << t.warnings[0];
   EXPECT_NE(t.warnings[0].find("was not aligned: the transcript has no words to align (it is empty or only "
@@ -648,7 +649,7 @@ TEST(SpeechAlignTranscript, WordsInNoDictionaryComeFromFestival) {
 
 TEST(SpeechAlignTranscript, WordsNoOneCanSayAreNamed) {
   // No dictionary word, no ASCII form, and Festival's rules give no phones.
-  TranscriptRun t = alignTranscript(goForward(), "Go forward \u65e5\u672c meters.");
+  TranscriptRun t = alignTranscript(goForward(), "Go forward \u65e5\u672c meters.", -1, "sphinx");
   ASSERT_EQ(t.warnings.size(), 1u);
   EXPECT_NE(t.warnings[0].find("was not aligned: the pronunciation dictionary lacks '\u65e5\u672c' (and "
                                "Festival's lexicon and letter-to-sound rules give no phones); spell the "
@@ -682,7 +683,7 @@ TEST(SpeechAlignTranscript, ConfidenceIsOnTheEventAndTheMessage) {
 }
 
 TEST(SpeechAlignTranscript, LowConfidenceIsRefusedWithItsScore) {
-  TranscriptRun t = alignTranscript(goForward(), "Go backward two meters.", 0.5);
+  TranscriptRun t = alignTranscript(goForward(), "Go backward two meters.", 0.5, "sphinx");
   ASSERT_EQ(t.warnings.size(), 1u);
   EXPECT_EQ(
       t.warnings[0],
@@ -707,7 +708,8 @@ TEST(SpeechAlignDtw, FestivalsOwnAudioGivesItsExactTimeline) {
   while (GstSample* smp = gst_app_sink_pull_sample(GST_APP_SINK(sink))) {
     GstMapInfo map;
     gst_buffer_map(gst_sample_get_buffer(smp), &map, GST_MAP_READ);
-    audio.insert(audio.end(), reinterpret_cast<int16_t*>(map.data), reinterpret_cast<int16_t*>(map.data + map.size));
+    audio.insert(audio.end(), reinterpret_cast<int16_t*>(map.data),
+                 reinterpret_cast<int16_t*>(map.data + map.size));
     gst_buffer_unmap(gst_sample_get_buffer(smp), &map);
     gst_sample_unref(smp);
   }
@@ -718,7 +720,8 @@ TEST(SpeechAlignDtw, FestivalsOwnAudioGivesItsExactTimeline) {
     GstClockTime start;
     std::string error;
     if (gst_structure_has_name(gst_message_get_structure(m), "miketalk/utterance")) {
-      EXPECT_TRUE(miketalk::parseUtteranceStructure(gst_message_get_structure(m), &truth, &start, &error, nullptr))
+      EXPECT_TRUE(
+          miketalk::parseUtteranceStructure(gst_message_get_structure(m), &truth, &start, &error, nullptr))
           << error;
       ++utterances;
     }
@@ -774,16 +777,18 @@ TEST(SpeechAlignDtw, RealSpeechAlignsWithTheWordsInOrder) {
 TEST(SpeechAlignDtw, EmptyTranscriptAndSilenceAreRefused) {
   TranscriptRun empty = alignTranscript(goForward(), "  \n\t ", -1, "dtw");
   ASSERT_EQ(empty.warnings.size(), 1u);
-  EXPECT_EQ(empty.warnings[0],
-            "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: the transcript has no words to align (it "
-            "is empty or only punctuation). It goes out with the mouth at rest.");
+  EXPECT_EQ(
+      empty.warnings[0],
+      "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: the transcript has no words to align (it "
+      "is empty or only punctuation). It goes out with the mouth at rest.");
   ASSERT_EQ(empty.out.timelines.size(), 1u);
   EXPECT_EQ(empty.out.timelines[0].phones.size(), 1u);
   TranscriptRun silence = alignTranscript(std::vector<int16_t>(32000, 0), "go forward ten meters", -1, "dtw");
   ASSERT_EQ(silence.warnings.size(), 1u);
-  EXPECT_EQ(silence.warnings[0],
-            "utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio is silent (no sample above -60 "
-            "dBFS): there is no speech to align the transcript to. It goes out with the mouth at rest.");
+  EXPECT_EQ(
+      silence.warnings[0],
+      "utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio is silent (no sample above -60 "
+      "dBFS): there is no speech to align the transcript to. It goes out with the mouth at rest.");
   ASSERT_EQ(silence.out.timelines.size(), 1u);
   EXPECT_EQ(silence.out.timelines[0].phones.size(), 1u);
   EXPECT_EQ(silence.out.timelines[0].phones[0].name, "pau");
@@ -791,15 +796,17 @@ TEST(SpeechAlignDtw, EmptyTranscriptAndSilenceAreRefused) {
 
 TEST(SpeechAlignDtw, AnotherSentenceIsRefusedByItsConfidence) {
   // Time warping always finds a path: the phone loop's score refuses it.
-  TranscriptRun t = alignTranscript(goForward(), "The birch canoe slid on the smooth planks.", -1, "dtw",
-                                    "kal_diphone");
+  TranscriptRun t =
+      alignTranscript(goForward(), "The birch canoe slid on the smooth planks.", -1, "dtw", "kal_diphone");
   ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_EQ(t.warnings[0].rfind("utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence ", 0),
-            0u)
+  EXPECT_EQ(
+      t.warnings[0].rfind("utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence ", 0),
+      0u)
       << t.warnings[0];
-  EXPECT_NE(t.warnings[0].find(" is below min-confidence 0.35 (does the transcript match the audio?). It goes "
-                               "out with the mouth at rest."),
-            std::string::npos)
+  EXPECT_NE(
+      t.warnings[0].find(" is below min-confidence 0.35 (does the transcript match the audio?). It goes "
+                         "out with the mouth at rest."),
+      std::string::npos)
       << t.warnings[0];
   EXPECT_LT(t.confidence, 0.35);
   ASSERT_EQ(t.out.timelines.size(), 1u);
@@ -809,8 +816,8 @@ TEST(SpeechAlignDtw, AnotherSentenceIsRefusedByItsConfidence) {
 TEST(SpeechAlignAuto, PocketSphinxsFailureFallsBackToTimeWarping) {
   // PocketSphinx finds no path through another sentence; time warping
   // aligns it and the phone loop refuses it; the warning says both.
-  TranscriptRun t = alignTranscript(goForward(), "The birch canoe slid on the smooth planks.", -1, "auto",
-                                    "kal_diphone");
+  TranscriptRun t =
+      alignTranscript(goForward(), "The birch canoe slid on the smooth planks.", -1, "auto", "kal_diphone");
   ASSERT_EQ(t.warnings.size(), 1u);
   EXPECT_NE(t.warnings[0].find(" is below min-confidence 0.35 (does the transcript match the audio?) (time "
                                "warping; before it, PocketSphinx: the audio does not fit the transcript (the "

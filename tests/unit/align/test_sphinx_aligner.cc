@@ -100,3 +100,23 @@ TEST(SphinxAligner, AccentedSpellingsOfDictionaryWords) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SphinxAligner, ScoringItsOwnTimelineGivesItsOwnConfidence) {
+  // scoreTimeline (the DTW aligner's confidence) is the same measure as
+  // align()'s, read from the timeline's ns instead of the decoder's frames:
+  // on PocketSphinx's own alignment it gives the same figures (its phone
+  // times are whole 10 ms frames, so the frames are the same).
+  const std::vector<int16_t> audio = goForward();
+  miketalk::SphinxAligner a(16000);
+  miketalk::SphinxAlignment r =
+      a.align(audio.data(), static_cast<int64_t>(audio.size()), "go forward ten meters", 0);
+  std::vector<double> words;
+  EXPECT_DOUBLE_EQ(a.scoreTimeline(audio.data(), static_cast<int64_t>(audio.size()), r.timeline, &words),
+                   r.confidence);
+  ASSERT_EQ(words.size(), r.word_confidence.size());
+  for (size_t i = 0; i < words.size(); ++i) EXPECT_DOUBLE_EQ(words[i], r.word_confidence[i]) << i;
+}
+
+}  // namespace
