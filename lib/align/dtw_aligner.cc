@@ -2,6 +2,7 @@
 #include "align/dtw_aligner.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 
 #include "common/error.h"
@@ -14,6 +15,10 @@ namespace {
 
 // No sample above this (-60 dBFS) is silence: nothing to warp.
 constexpr int kSilentPeak = 32;
+// The most words a recording can hold: 8 a second (fast speech is 4-5)
+// plus a few for a very short one.
+constexpr double kMostWordsPerSecond = 8;
+constexpr double kMostWordsSlack = 16;
 
 }  // namespace
 
@@ -76,6 +81,18 @@ DtwAlignment DtwAligner::align(const int16_t* samples, int64_t count, const std:
   if (peak <= kSilentPeak)
     throw Error(
         "the audio is silent (no sample above -60 dBFS): there is no speech to align the transcript to");
+  // Festival renders every word: a transcript far longer than the audio
+  // (the wrong file, a whole book for one clip) would take hours and
+  // gigabytes of rendering, so more words than anyone says in it are refused.
+  const double seconds = static_cast<double>(count) / rate_;
+  const auto most = static_cast<size_t>(kMostWordsSlack + kMostWordsPerSecond * seconds);
+  if (words.size() > most) {
+    char length[32];
+    std::snprintf(length, sizeof length, "%.3f", seconds);
+    throw Error("the transcript has " + std::to_string(words.size()) + " words for " + length +
+                " s of audio, more than anyone says in it (" + std::to_string(most) +
+                "); is it the transcript of this recording?");
+  }
   return dtwAlignToReference(samples, count, rate_, render(words), words, id, prefix, settings_);
 }
 

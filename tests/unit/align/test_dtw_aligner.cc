@@ -147,7 +147,7 @@ TEST(DtwAligner, RealSpeechComesOutWithItsWordsInOrder) {
   }
 }
 
-TEST(DtwAligner, SilenceAndNoWordsAreRefused) {
+TEST(DtwAligner, SilenceNoWordsAndTooManyWordsAreRefused) {
   miketalk::DtwAligner aligner(16000, "kal_diphone");
   const std::vector<int16_t> silence(32000, 0);
   try {
@@ -157,6 +157,17 @@ TEST(DtwAligner, SilenceAndNoWordsAreRefused) {
     EXPECT_EQ(
         std::string(e.what()),
         "the audio is silent (no sample above -60 dBFS): there is no speech to align the transcript to");
+  }
+  // 2 s of speech cannot hold 33 words (8 a second plus 16): refused
+  // before Festival renders them.
+  const std::vector<int16_t> tone(32000, 1000);
+  try {
+    aligner.align(tone.data(), 32000, std::vector<std::string>(33, "word"), 0);
+    FAIL();
+  } catch (const miketalk::Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "the transcript has 33 words for 2.000 s of audio, more than anyone says in it (32); is it the "
+              "transcript of this recording?");
   }
   try {
     aligner.align(silence.data(), 32000, {}, 0);
