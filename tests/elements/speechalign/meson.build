@@ -3,6 +3,5 @@
 speechalign_gtest_dep = dependency('gtest', main : false)
 test('elements-speechalign',
   executable('test-speechalign', files('test_speechalign.cc'),
-    dependencies : [libmiketalk_dep, timeline_event_dep, gstcheck_dep, gst_dep, speechalign_gtest_dep,
-      dependency('gstreamer-app-1.0')]),
+    dependencies : [libmiketalk_dep, timeline_event_dep, gstcheck_dep, gst_dep, speechalign_gtest_dep]),
   env : element_test_env, suite : 'elements', protocol : 'gtest', depends : gstmiketalk, timeout : 120)

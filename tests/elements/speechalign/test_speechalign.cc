@@ -4,7 +4,6 @@
 // utterance's miketalk/utterance event comes before its first buffer, and bad
 // input warns, names the file, and still lets every sample through.
 #include <glib/gstdio.h>
-#include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
 #include <gtest/gtest.h>
@@ -699,38 +698,36 @@ TEST(SpeechAlignTranscript, LowConfidenceIsRefusedWithItsScore) {
 // reference, gives back festivalsrc's timeline to the nanosecond (the two
 // renderings are the same samples, so the warp is the diagonal).
 TEST(SpeechAlignDtw, FestivalsOwnAudioGivesItsExactTimeline) {
-  GstElement* p = gst_parse_launch(
-      "festivalsrc voice=kal_diphone text=\"go forward ten meters\" ! appsink name=out sync=false", nullptr);
-  ASSERT_NE(p, nullptr);
-  GstElement* sink = gst_bin_get_by_name(GST_BIN(p), "out");
-  gst_element_set_state(p, GST_STATE_PLAYING);
+  // festivalsrc in a harness of its own (the test's registry holds only
+  // this project's plugin).
+  GstElement* src = gst_element_factory_make("festivalsrc", nullptr);
+  ASSERT_NE(src, nullptr);
+  g_object_set(src, "voice", "kal_diphone", "text", "go forward ten meters", nullptr);
+  GstHarness* h = gst_harness_new_with_element(src, nullptr, "src");
+  gst_object_unref(src);
+  gst_harness_play(h);
   std::vector<int16_t> audio;
-  while (GstSample* smp = gst_app_sink_pull_sample(GST_APP_SINK(sink))) {
+  GstBuffer* b = nullptr;
+  while (gst_harness_pull_until_eos(h, &b) && b != nullptr) {
     GstMapInfo map;
-    gst_buffer_map(gst_sample_get_buffer(smp), &map, GST_MAP_READ);
+    gst_buffer_map(b, &map, GST_MAP_READ);
     audio.insert(audio.end(), reinterpret_cast<int16_t*>(map.data),
                  reinterpret_cast<int16_t*>(map.data + map.size));
-    gst_buffer_unmap(gst_sample_get_buffer(smp), &map);
-    gst_sample_unref(smp);
+    gst_buffer_unmap(b, &map);
+    gst_buffer_unref(b);
   }
   miketalk::UtteranceTimeline truth;
-  GstBus* bus = gst_element_get_bus(p);
   int utterances = 0;
-  while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT)) {
-    GstClockTime start;
-    std::string error;
-    if (gst_structure_has_name(gst_message_get_structure(m), "miketalk/utterance")) {
-      EXPECT_TRUE(
-          miketalk::parseUtteranceStructure(gst_message_get_structure(m), &truth, &start, &error, nullptr))
-          << error;
+  while (GstEvent* e = gst_harness_try_pull_event(h)) {
+    if (miketalk::isUtteranceEvent(e)) {
+      GstClockTime start;
+      std::string error;
+      EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &truth, &start, &error)) << error;
       ++utterances;
     }
-    gst_message_unref(m);
+    gst_event_unref(e);
   }
-  gst_object_unref(bus);
-  gst_element_set_state(p, GST_STATE_NULL);
-  gst_object_unref(sink);
-  gst_object_unref(p);
+  gst_harness_teardown(h);
   ASSERT_EQ(utterances, 1);
   ASSERT_EQ(truth.sample_rate, kRate);
   ASSERT_EQ(static_cast<size_t>(truth.samples), audio.size());
