@@ -789,8 +789,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
       gobject_class, PROP_TRANSCRIPT,
       g_param_spec_string(
           "transcript", "Transcript",
-          "The words spoken, aligned to the audio with PocketSphinx piece by piece (cut at pauses, 20-60 s "
-          "each; used when labels-location is unset)",
+          "The words spoken, aligned to the audio by the chosen aligner (PocketSphinx by default) piece by "
+          "piece (cut at pauses, 20-60 s each; used when labels-location is unset)",
           "",
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   g_object_class_install_property(
@@ -817,7 +817,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
           "(dynamic time warping of the audio against Festival's rendering of the transcript, whose phone "
           "times are exact; needs a Festival voice with the radio phone set) or auto (sphinx, then dtw where "
           "sphinx finds no path or scores below min-confidence; both scored by the same phone loop). "
-          "docs/speechalign.md has the measured comparison behind the default",
+          "Default sphinx: in docs/speechalign.md's side-by-side measurements it was as accurate or more "
+          "everywhere but on Festival's own voice",
           alignerType(), static_cast<gint>(kDefaultAligner),
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   g_object_class_install_property(
