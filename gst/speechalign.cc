@@ -9,12 +9,16 @@
 // Locks: Settings (the properties) under the object lock. State belongs to
 // the streaming thread (chain and serialized events); it is replaced by a
 // fresh value on READY->PAUSED (after the labels are read) and PAUSED->READY,
-// when no streaming thread runs.
+// when no streaming thread runs. The `text` request pad's texts reach the
+// audio's streaming thread through TextInput (its own GMutex and GCond: the
+// text pad's streaming thread adds, the audio's takes; a non-live audio
+// thread waits on it for the texts of its audio).
 #include "speechalign.h"
 
 #include <glib/gstdio.h>
 #include <gst/audio/audio.h>
 
+#include <cstring>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -24,12 +28,14 @@
 #include "align/label_timeline.h"
 #include "align/pause_finder.h"
 #include "align/sphinx_aligner.h"
+#include "align/text_cut.h"
 #include "callback-guard.h"
 #include "common/error.h"
 #include "locks.h"
 #include "timeline-event.h"
 #include "timeline/integer_time.h"
 #include "tts/festival_engine.h"
+#include "tts/markup_text.h"
 
 GST_DEBUG_CATEGORY_STATIC(speechalign_debug);
 #define GST_CAT_DEFAULT speechalign_debug
@@ -52,6 +58,11 @@ constexpr int kPauseMs = 300;
 constexpr int kWindowWordsPerSecond = 8;  // fast speech is 4-5 words a second
 constexpr size_t kWindowSlack = 16;
 constexpr gsize kMaxTranscriptBytes = 1 << 20;
+// Timed text: an utterance is aligned when its audio is in, so its first
+// sample leaves after up to max-hold-time of audio plus the alignment, which
+// takes up to a quarter of the audio's time (docs/speechalign.md, "Timed
+// text": measured on this 2-core machine, loaded).
+constexpr guint64 kAlignTimeDivisor = 4;
 
 // Below this phone agreement an alignment is refused (docs/speechalign.md,
 // "Confidence": the measured spread of right and wrong transcripts).
@@ -65,6 +76,46 @@ enum {
   PROP_TRANSCRIPT,
   PROP_TRANSCRIPT_LOCATION,
   PROP_MIN_CONFIDENCE
+};
+
+// The text pad's side: texts in arrival order, for the audio's streaming
+// thread to take. Under `lock`; the audio thread waits on `cond` (non-live)
+// until the texts of its audio are in.
+struct TextInput {
+  GMutex lock;
+  GCond cond;
+  struct Pending {
+    uint64_t id;
+    GstClockTime running_time;  // NONE: at once (no PTS)
+    std::string text;
+  };
+  std::deque<Pending> pending;
+  GstClockTime horizon = 0;  // every text before this running time is in
+  bool ended = false;        // EOS on the text pad
+  bool flushing = false;     // the audio pad flushes or the element stops: no waiting
+  uint64_t next_id = 0;
+  // The text pad's streaming thread only (its serialized events and chain).
+  GstSegment segment;
+  bool is_markup = false;
+  TextInput() {
+    g_mutex_init(&lock);
+    g_cond_init(&cond);
+    gst_segment_init(&segment, GST_FORMAT_TIME);
+  }
+  ~TextInput() {
+    g_cond_clear(&cond);
+    g_mutex_clear(&lock);
+  }
+};
+
+// A text of the text pad on the audio's sample grid.
+struct TimedText {
+  uint64_t id;
+  int64_t start;  // sample index of its first sample
+  std::string text;
+  std::vector<std::string> words;
+  size_t next_word = 0;
+  bool done = false;  // its words are placed (or its audio is over)
 };
 
 struct Settings {
@@ -86,6 +137,14 @@ struct State {
   std::unique_ptr<miketalk::SphinxAligner> aligner;    // made at the first alignment, reused after
   int rate = 0;
   int64_t max_hold_samples = 0;
+  // Timed text (the text pad was requested, no labels): the texts taken
+  // from TextInput, the audio's segment (to read their running times), and
+  // whether upstream is live (asked at the first buffer).
+  bool text_mode = false;
+  std::deque<TimedText> texts;
+  GstSegment segment;
+  std::optional<bool> live;
+  int64_t last_buffer_samples = 0;
   int64_t position = -1;  // sample index of the next input sample; -1 before the first buffer
   // Held back: the current utterance's buffers and the serialized events
   // between them, in arrival order.
@@ -96,7 +155,7 @@ struct State {
   uint64_t next_id = 0;
   bool warned_past_end = false;
 
-  State() = default;
+  State() { gst_segment_init(&segment, GST_FORMAT_TIME); }
   State(const State&) = delete;
   State& operator=(const State&) = delete;
   State& operator=(State&& o) noexcept {
@@ -110,6 +169,11 @@ struct State {
     aligner = std::move(o.aligner);
     rate = o.rate;
     max_hold_samples = o.max_hold_samples;
+    text_mode = o.text_mode;
+    texts = std::move(o.texts);
+    segment = o.segment;
+    live = o.live;
+    last_buffer_samples = o.last_buffer_samples;
     position = o.position;
     held.swap(o.held);
     held_begin = o.held_begin;
@@ -136,6 +200,8 @@ struct _GstSpeechAlign {
   GstPad* srcpad;
   Settings* settings;  // object lock
   State* state;        // streaming thread
+  GstPad* textpad;     // the requested text pad or null; object lock
+  TextInput* text;     // its own lock
 };
 
 G_DEFINE_TYPE_WITH_CODE(GstSpeechAlign, gst_speech_align, GST_TYPE_ELEMENT,
@@ -149,6 +215,8 @@ GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
     GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, 1000000], "
                     "layout=(string)interleaved"));
+GstStaticPadTemplate text_template = GST_STATIC_PAD_TEMPLATE(
+    "text", GST_PAD_SINK, GST_PAD_REQUEST, GST_STATIC_CAPS("text/x-raw, format = (string) { utf8, pango-markup }"));
 GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
     "src", GST_PAD_SRC, GST_PAD_ALWAYS,
     GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, 1000000], "
@@ -163,13 +231,18 @@ std::shared_ptr<const miketalk::LabelTrack> loadLabels(GstSpeechAlign* self) {
     miketalk::ObjectLockGuard lock(self);
     s = *self->settings;
   }
+  bool text_pad;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    text_pad = self->textpad != nullptr;
+  }
   try {
-    if (s.labels_location.empty() && (!s.transcript.empty() || !s.transcript_location.empty()))
+    if (s.labels_location.empty() && (text_pad || !s.transcript.empty() || !s.transcript_location.empty()))
       return nullptr;
     if (s.labels_location.empty())
       throw miketalk::Error(
           "speechalign has no timing to send: set labels-location to a label file, or transcript or "
-          "transcript-location to the words spoken");
+          "transcript-location to the words spoken (or link its text pad)");
     auto format = miketalk::labelFormatFromName(s.labels_format);
     if (!format)
       throw miketalk::Error("labels-format '" + s.labels_format + "' is not one of " +
@@ -302,7 +375,24 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* c
       min_confidence = self->settings->min_confidence;
     }
     if (a.confidence >= min_confidence) {
-      st.next_word += a.timeline.words.size();
+      if (!a.mismatches.empty()) {
+        // A near miss: the words heard go out, the warning says where the
+        // transcript and the audio part.
+        const std::vector<std::string> used(words.begin(),
+                                            words.begin() + static_cast<std::ptrdiff_t>(a.words_used));
+        GST_ELEMENT_WARNING(
+            self, STREAM, FAILED,
+            ("utterance %" G_GUINT64_FORMAT
+             " (%.3f s of audio from %.3f s) does not quite match its transcript: %s. Its timeline has the %zu "
+             "of %zu words that were heard.",
+             id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
+             miketalk::describeMismatches(a.mismatches, used, miketalk::scaleFloor(st.held_begin, GST_SECOND,
+                                                                                  st.rate))
+                 .c_str(),
+             a.timeline.words.size(), a.words_used),
+            ("transcript: %s", st.transcript->c_str()));
+      }
+      st.next_word += a.words_used;
       return a.timeline;
     }
     GST_ELEMENT_WARNING(
@@ -348,15 +438,18 @@ void addConfidence(GstStructure* s, double confidence, const std::vector<double>
 
 // Sends the held utterance: its event (and bus message), then what was held.
 // `last`: the stream ends here (a transcript's piece takes every word left).
-GstFlowReturn flushHeld(GstSpeechAlign* self, bool last = true) {
+// `neutral`: with the mouth at rest, whatever the mode.
+GstFlowReturn flushHeld(GstSpeechAlign* self, bool last = true, bool neutral = false) {
   State& st = *self->state;
   GstFlowReturn ret = GST_FLOW_OK;
-  if (st.held_has_buffer && (st.timeline || st.transcript)) {
+  if (st.held_has_buffer && (st.timeline || st.transcript || st.text_mode)) {
     double confidence = -1;  // label mode: none
     std::vector<double> word_confidence;
-    miketalk::UtteranceTimeline t = st.timeline
-                                        ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice)
-                                        : alignHeld(self, last, &confidence, &word_confidence);
+    miketalk::UtteranceTimeline t =
+        neutral || (st.text_mode && !st.transcript)
+            ? miketalk::neutralTimeline(st.position - st.held_begin, st.rate, st.next_id++, kVoice)
+        : st.timeline ? st.timeline->slice(st.held_begin, st.position, st.next_id++, kVoice)
+                      : alignHeld(self, last, &confidence, &word_confidence);
     GstClockTime start = GST_CLOCK_TIME_IS_VALID(st.held_pts)
                              ? st.held_pts
                              : miketalk::scaleFloor(st.held_begin, GST_SECOND, st.rate);
@@ -385,6 +478,215 @@ GstFlowReturn flushHeld(GstSpeechAlign* self, bool last = true) {
   return ret;
 }
 
+// ---------------------------------------------------------------- timed text
+
+GstFlowReturn cutByTexts(GstSpeechAlign* self, bool audio_ended);
+
+// The held audio ends here (a discontinuity, new caps, EOS): sent now.
+GstFlowReturn endHeld(GstSpeechAlign* self) {
+  State& st = *self->state;
+  if (!st.text_mode) return flushHeld(self);
+  GstFlowReturn ret = st.held_has_buffer ? cutByTexts(self, /*audio_ended=*/true) : GST_FLOW_OK;
+  if (st.held_has_buffer) flushHeld(self, true, true);  // flushing: nothing may stay held
+  return ret;
+}
+
+// Sends the held audio before sample `cut` (a buffer boundary) as one
+// utterance and keeps the rest held.
+GstFlowReturn sendHead(GstSpeechAlign* self, int64_t cut, bool last, bool neutral) {
+  State& st = *self->state;
+  std::deque<GstMiniObject*> tail;
+  int64_t at = st.held_begin;
+  GstClockTime tail_pts = GST_CLOCK_TIME_NONE;
+  for (auto it = st.held.begin(); it != st.held.end(); ++it) {
+    if (!GST_IS_BUFFER(*it)) continue;
+    if (at >= cut) {
+      tail_pts = GST_BUFFER_PTS(GST_BUFFER(*it));
+      tail.assign(it, st.held.end());
+      st.held.erase(it, st.held.end());
+      break;
+    }
+    at += static_cast<int64_t>(gst_buffer_get_size(GST_BUFFER(*it)) / sizeof(int16_t));
+  }
+  const int64_t end = st.position;
+  st.position = cut;
+  GstFlowReturn ret = flushHeld(self, last, neutral);
+  st.position = end;
+  if (!tail.empty()) {
+    st.held.swap(tail);
+    st.held_begin = cut;
+    st.held_pts = tail_pts;
+    st.held_has_buffer = true;
+    for (GstMiniObject* m : st.held) {
+      GstMapInfo map;
+      if (!GST_IS_BUFFER(m) || !gst_buffer_map(GST_BUFFER(m), &map, GST_MAP_READ)) continue;
+      st.pauses->add(reinterpret_cast<const int16_t*>(map.data), static_cast<int64_t>(map.size / sizeof(int16_t)));
+      gst_buffer_unmap(GST_BUFFER(m), &map);
+    }
+  }
+  return ret;
+}
+
+// Whether upstream is live (its LATENCY answer), asked once per stream.
+bool upstreamIsLive(GstSpeechAlign* self) {
+  GstQuery* q = gst_query_new_latency();
+  gboolean live = FALSE;
+  if (gst_pad_peer_query(self->sinkpad, q)) gst_query_parse_latency(q, &live, nullptr, nullptr);
+  gst_query_unref(q);
+  return live != FALSE;
+}
+
+// Non-live: waits until every text that starts before the held audio's end
+// is in (a text at or after it, a gap past it, or EOS on the text pad).
+// False when flushing.
+bool waitForTexts(GstSpeechAlign* self) {
+  State& st = *self->state;
+  GstClockTime end_pts = miketalk::scaleFloor(st.position, GST_SECOND, st.rate);
+  GstClockTime end_rt = gst_segment_to_running_time(&st.segment, GST_FORMAT_TIME, end_pts);
+  bool linked;
+  {
+    miketalk::ObjectLockGuard lock(self);
+    linked = self->textpad != nullptr && gst_pad_is_linked(self->textpad);
+  }
+  TextInput& in = *self->text;
+  miketalk::MutexGuard lock(&in.lock);
+  while (linked && GST_CLOCK_TIME_IS_VALID(end_rt) && !in.flushing && !in.ended && in.horizon < end_rt)
+    g_cond_wait(&in.cond, &in.lock);
+  return !in.flushing;
+}
+
+// Moves the texts that came on the text pad onto the audio's sample grid.
+void takeTexts(GstSpeechAlign* self) {
+  State& st = *self->state;
+  std::deque<TextInput::Pending> pending;
+  {
+    miketalk::MutexGuard lock(&self->text->lock);
+    pending.swap(self->text->pending);
+  }
+  const int64_t first_unsent = st.held_has_buffer ? st.held_begin : std::max<int64_t>(st.position, 0);
+  for (auto& p : pending) {
+    int64_t start = first_unsent;
+    if (GST_CLOCK_TIME_IS_VALID(p.running_time)) {
+      guint64 pts = gst_segment_position_from_running_time(&st.segment, GST_FORMAT_TIME, p.running_time);
+      if (GST_CLOCK_TIME_IS_VALID(pts)) start = miketalk::nsToNearestSample(static_cast<int64_t>(pts), st.rate);
+    }
+    if (!st.texts.empty()) start = std::max(start, st.texts.back().start);  // texts come in order
+    // A text timed inside audio that already left starts at the first audio
+    // held; more than the pause that ends an utterance (and a buffer) late
+    // is news: its speech is likely gone.
+    const int64_t tolerance =
+        miketalk::scaleCeil(kPauseMs * GST_MSECOND, st.rate, GST_SECOND) + st.last_buffer_samples;
+    if (start < first_unsent - tolerance) {
+      GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                          ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\") is timed at %.3f s, but the "
+                           "audio up to %.3f s had already gone out; it is aligned to the audio from %.3f s on. "
+                           "Raise max-hold-time if the text comes this late.",
+                           p.id, p.text.c_str(), static_cast<double>(start) / st.rate,
+                           static_cast<double>(first_unsent) / st.rate, static_cast<double>(first_unsent) / st.rate),
+                          (nullptr));
+    }
+    start = std::max(start, first_unsent);
+    TimedText t{p.id, start, p.text, miketalk::SphinxAligner::transcriptWords(p.text)};
+    GST_DEBUG_OBJECT(self, "text %" G_GUINT64_FORMAT " from sample %" G_GINT64_FORMAT ": %s", t.id, t.start,
+                     t.text.c_str());
+    st.texts.push_back(std::move(t));
+  }
+}
+
+// Cuts and sends the held audio by the texts (lib/align/text_cut.h), until
+// it must wait for more audio or text.
+GstFlowReturn cutByTexts(GstSpeechAlign* self, bool audio_ended) {
+  State& st = *self->state;
+  if (!st.live) st.live = upstreamIsLive(self);
+  if (!*st.live && !waitForTexts(self)) return GST_FLOW_FLUSHING;
+  takeTexts(self);
+  bool text_ended;
+  {
+    miketalk::MutexGuard lock(&self->text->lock);
+    text_ended = self->text->ended;
+  }
+  while (st.held_has_buffer) {
+    miketalk::TextCutInput in;
+    int64_t at = st.held_begin;
+    for (GstMiniObject* m : st.held) {
+      if (!GST_IS_BUFFER(m)) continue;
+      in.buffer_starts.push_back(at);
+      at += static_cast<int64_t>(gst_buffer_get_size(GST_BUFFER(m)) / sizeof(int16_t));
+    }
+    in.end = st.position;
+    if (!st.texts.empty()) {
+      in.front_start = st.texts.front().start;
+      in.front_done = st.texts.front().done;
+      if (st.texts.size() > 1) in.next_start = st.texts[1].start;
+    }
+    in.live = *st.live;
+    in.text_ended = text_ended;
+    in.audio_ended = audio_ended;
+    in.ends_in_pause = st.pauses->hasSpeech() && st.pauses->endsInPause(kPauseMs);
+    in.has_speech = st.pauses->hasSpeech();
+    in.max_hold = st.max_hold_samples;
+    const miketalk::TextCut cut = miketalk::decideTextCut(in);
+    GstFlowReturn ret = GST_FLOW_OK;
+    switch (cut.kind) {
+      case miketalk::TextCut::Kind::kHold:
+        return GST_FLOW_OK;
+      case miketalk::TextCut::Kind::kNeutral:
+        if (cut.no_text_warning) {
+          GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                              ("%.3f s of speech from %.3f s had no text on the text pad within max-hold-time "
+                               "(%.3f s); it goes out with the mouth at rest.",
+                               static_cast<double>(cut.cut - st.held_begin) / st.rate,
+                               static_cast<double>(st.held_begin) / st.rate,
+                               static_cast<double>(st.max_hold_samples) / st.rate),
+                              (nullptr));
+        }
+        st.transcript.reset();
+        ret = sendHead(self, cut.cut, true, true);
+        break;
+      case miketalk::TextCut::Kind::kAlignPrefix:
+      case miketalk::TextCut::Kind::kAlignAll: {
+        TimedText& t = st.texts.front();
+        const bool all = cut.kind == miketalk::TextCut::Kind::kAlignAll;
+        st.transcript = t.text;
+        st.words = t.words;
+        st.next_word = t.next_word;
+        ret = sendHead(self, cut.cut, all, false);
+        t.next_word = st.next_word;
+        if (all || t.next_word >= t.words.size()) t.done = true;
+        break;
+      }
+      case miketalk::TextCut::Kind::kDropFront: {
+        const TimedText& t = st.texts.front();
+        if (!t.done && t.next_word < t.words.size())
+          GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                              ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\", from %.3f s) got no audio "
+                               "before the next text's start: its words were not aligned.",
+                               t.id, t.text.c_str(), static_cast<double>(t.start) / st.rate),
+                              (nullptr));
+        st.texts.pop_front();
+        break;
+      }
+    }
+    if (ret != GST_FLOW_OK) return ret;
+  }
+  return GST_FLOW_OK;
+}
+
+// At the audio's end: texts no audio was aligned to are named.
+void warnTextsLeft(GstSpeechAlign* self) {
+  State& st = *self->state;
+  for (const TimedText& t : st.texts) {
+    if (t.done || t.next_word >= t.words.size()) continue;
+    GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                        ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\", from %.3f s) was not aligned: the "
+                         "audio ended at %.3f s.",
+                         t.id, t.text.c_str(), static_cast<double>(t.start) / st.rate,
+                         static_cast<double>(std::max<int64_t>(st.position, 0)) / st.rate),
+                        (nullptr));
+  }
+  st.texts.clear();
+}
+
 GstFlowReturn sinkChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
   GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
   State& st = *self->state;
@@ -397,13 +699,30 @@ GstFlowReturn sinkChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
   const GstClockTime pts = GST_BUFFER_PTS(buffer);
   // A discontinuity ends the utterance held so far; the position follows PTS.
   if (st.position < 0 || GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DISCONT)) {
-    GstFlowReturn r = flushHeld(self);
+    GstFlowReturn r = endHeld(self);
     if (r != GST_FLOW_OK) {
       gst_buffer_unref(buffer);
       return r;
     }
     st.position = GST_CLOCK_TIME_IS_VALID(pts) ? miketalk::nsToNearestSample(pts, st.rate)
                                                : std::max<int64_t>(st.position, 0);
+  }
+  if (st.text_mode) {
+    if (!st.held_has_buffer) {
+      st.held_begin = st.position;
+      st.held_pts = pts;
+      st.held_has_buffer = true;
+    }
+    if (!st.pauses) st.pauses.emplace(st.rate);
+    GstMapInfo map;
+    if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
+      st.pauses->add(reinterpret_cast<const int16_t*>(map.data), static_cast<int64_t>(map.size / sizeof(int16_t)));
+      gst_buffer_unmap(buffer, &map);
+    }
+    st.held.push_back(GST_MINI_OBJECT(buffer));
+    st.position += n;
+    st.last_buffer_samples = n;
+    return cutByTexts(self, /*audio_ended=*/false);
   }
   if (st.transcript) {
     // Pieces cut at pauses, each aligned when it ends (see kMinPiece).
@@ -475,7 +794,7 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
         gst_event_unref(event);
         return FALSE;
       }
-      flushHeld(self);
+      endHeld(self);
       if (GST_AUDIO_INFO_RATE(&info) != st.rate) {
         st.rate = GST_AUDIO_INFO_RATE(&info);
         guint64 hold;
@@ -490,17 +809,36 @@ gboolean sinkEvent(GstPad* pad, GstObject* parent, GstEvent* event) {
       return gst_pad_event_default(pad, parent, event);
     }
     case GST_EVENT_EOS:
-      flushHeld(self);
+      endHeld(self);
       warnPastEnd(self);
+      if (st.text_mode) warnTextsLeft(self);
       return gst_pad_event_default(pad, parent, event);
-    case GST_EVENT_FLUSH_STOP:
+    case GST_EVENT_FLUSH_START: {
+      miketalk::MutexGuard lock(&self->text->lock);
+      self->text->flushing = true;  // a chain waiting for texts returns
+      g_cond_broadcast(&self->text->cond);
+      lock.unlock();
+      return gst_pad_event_default(pad, parent, event);
+    }
+    case GST_EVENT_FLUSH_STOP: {
       st.clearHeld();
       st.position = -1;
+      st.texts.clear();
+      if (st.pauses) st.pauses->reset();
+      miketalk::MutexGuard lock(&self->text->lock);
+      self->text->flushing = false;
+      lock.unlock();
       return gst_pad_event_default(pad, parent, event);
+    }
     case GST_EVENT_SEGMENT:
     case GST_EVENT_STREAM_START:
     case GST_EVENT_GAP:
-      if (st.transcript &&
+      if (GST_EVENT_TYPE(event) == GST_EVENT_SEGMENT) {
+        const GstSegment* segment = nullptr;
+        gst_event_parse_segment(event, &segment);
+        if (segment->format == GST_FORMAT_TIME) gst_segment_copy_into(segment, &st.segment);
+      }
+      if ((st.transcript || st.text_mode) &&
           st.held_has_buffer) {  // a transcript spans the stream: keep the event in its place
         st.held.push_back(GST_MINI_OBJECT(event));
         return TRUE;
@@ -524,14 +862,18 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
   GstClockTime min, max;
   gst_query_parse_latency(query, &live, &min, &max);
   // A live stream waits for up to one held utterance: max-hold-time of
-  // labels, or a transcript's longest piece.
+  // labels, a transcript's longest piece, or with timed text max-hold-time
+  // and its alignment (kAlignTimeShare of it: the aligner's measured speed).
   guint64 hold;
   {
     miketalk::ObjectLockGuard lock(self);
     const Settings& set = *self->settings;
+    const bool timed_text = set.labels_location.empty() && self->textpad != nullptr;
     const bool transcript =
         set.labels_location.empty() && (!set.transcript.empty() || !set.transcript_location.empty());
-    hold = transcript ? kMaxPiece : set.max_hold;
+    hold = timed_text    ? set.max_hold + set.max_hold / kAlignTimeDivisor
+           : transcript ? kMaxPiece
+                        : set.max_hold;
   }
   min += hold;
   if (GST_CLOCK_TIME_IS_VALID(max)) max += hold;
@@ -543,10 +885,29 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
   GstSpeechAlign* self = GST_SPEECH_ALIGN(element);
   if (transition == GST_STATE_CHANGE_READY_TO_PAUSED) {
     State fresh;
+    bool text_pad;
+    {
+      miketalk::ObjectLockGuard lock(self);
+      text_pad = self->textpad != nullptr;
+    }
     fresh.labels = loadLabels(self);
-    fresh.transcript = loadTranscript(self);
-    if (fresh.transcript) fresh.words = miketalk::SphinxAligner::transcriptWords(*fresh.transcript);
+    if (text_pad && !fresh.labels) {
+      fresh.text_mode = true;  // the texts are the transcript; `transcript` is not read
+    } else {
+      fresh.transcript = loadTranscript(self);
+      if (fresh.transcript) fresh.words = miketalk::SphinxAligner::transcriptWords(*fresh.transcript);
+    }
     *self->state = std::move(fresh);
+    miketalk::MutexGuard lock(&self->text->lock);
+    self->text->pending.clear();
+    self->text->horizon = 0;
+    self->text->ended = false;
+    self->text->flushing = false;
+  }
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) {
+    miketalk::MutexGuard lock(&self->text->lock);
+    self->text->flushing = true;  // a chain waiting for texts returns
+    g_cond_broadcast(&self->text->cond);
   }
   GstStateChangeReturn ret =
       GST_ELEMENT_CLASS(gst_speech_align_parent_class)->change_state(element, transition);
@@ -627,8 +988,162 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
   }
 }
 
+// ---------------------------------------------------------------- the text pad
+
+GstFlowReturn guardedTextChain(GstPad*, GstObject* parent, GstBuffer* buffer);
+gboolean guardedTextEvent(GstPad*, GstObject* parent, GstEvent* event);
+
+GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
+  TextInput& in = *self->text;
+  std::string text;
+  GstMapInfo map;
+  if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
+    text.assign(reinterpret_cast<const char*>(map.data), map.size);
+    gst_buffer_unmap(buffer, &map);
+  }
+  const GstClockTime pts = GST_BUFFER_PTS(buffer);
+  gst_buffer_unref(buffer);
+  if (!g_utf8_validate(text.data(), static_cast<gssize>(text.size()), nullptr)) {
+    gchar* valid = g_utf8_make_valid(text.data(), static_cast<gssize>(text.size()));
+    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                        ("A text on the text pad is not valid UTF-8; its invalid bytes were replaced (U+FFFD) and "
+                         "the rest is aligned. Send UTF-8 text."),
+                        (nullptr));
+    text = valid;
+    g_free(valid);
+  }
+  if (in.is_markup) {
+    try {
+      text = miketalk::markupText(text);
+    } catch (const miketalk::Error& e) {
+      GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s; it was not aligned.", e.what()), (nullptr));
+      return GST_FLOW_OK;
+    }
+  }
+  GstClockTime rt = GST_CLOCK_TIME_NONE;
+  if (GST_CLOCK_TIME_IS_VALID(pts)) rt = gst_segment_to_running_time(&in.segment, GST_FORMAT_TIME, pts);
+  miketalk::MutexGuard lock(&in.lock);
+  const uint64_t id = in.next_id++;
+  in.pending.push_back({id, rt, text});
+  if (GST_CLOCK_TIME_IS_VALID(rt) && rt > in.horizon) in.horizon = rt;
+  g_cond_broadcast(&in.cond);
+  return GST_FLOW_OK;
+}
+
+gboolean textEventImpl(GstObject* parent, GstEvent* event) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
+  TextInput& in = *self->text;
+  gboolean ok = TRUE;
+  switch (GST_EVENT_TYPE(event)) {
+    case GST_EVENT_CAPS: {
+      GstCaps* caps;
+      gst_event_parse_caps(event, &caps);
+      const gchar* format = gst_structure_get_string(gst_caps_get_structure(caps, 0), "format");
+      in.is_markup = format != nullptr && std::strcmp(format, "pango-markup") == 0;
+      break;
+    }
+    case GST_EVENT_SEGMENT: {
+      const GstSegment* segment;
+      gst_event_parse_segment(event, &segment);
+      if (segment->format == GST_FORMAT_TIME) {
+        gst_segment_copy_into(segment, &in.segment);
+      } else {
+        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
+                            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
+                             "running time.",
+                             gst_format_get_name(segment->format)),
+                            (nullptr));
+        ok = FALSE;
+      }
+      break;
+    }
+    case GST_EVENT_GAP: {
+      // No text until the gap's end: the audio before it need not wait.
+      GstClockTime ts, duration;
+      gst_event_parse_gap(event, &ts, &duration);
+      if (GST_CLOCK_TIME_IS_VALID(ts)) {
+        GstClockTime rt = gst_segment_to_running_time(
+            &in.segment, GST_FORMAT_TIME, ts + (GST_CLOCK_TIME_IS_VALID(duration) ? duration : 0));
+        miketalk::MutexGuard lock(&in.lock);
+        if (GST_CLOCK_TIME_IS_VALID(rt) && rt > in.horizon) in.horizon = rt;
+        g_cond_broadcast(&in.cond);
+      }
+      break;
+    }
+    case GST_EVENT_EOS: {
+      // The end of the texts, not of the audio.
+      miketalk::MutexGuard lock(&in.lock);
+      in.ended = true;
+      g_cond_broadcast(&in.cond);
+      break;
+    }
+    case GST_EVENT_FLUSH_STOP: {
+      gst_segment_init(&in.segment, GST_FORMAT_TIME);
+      miketalk::MutexGuard lock(&in.lock);
+      in.pending.clear();
+      in.horizon = 0;
+      in.ended = false;
+      break;
+    }
+    default:
+      break;  // the text stream's other events stay here: they are not the audio's
+  }
+  gst_event_unref(event);
+  return ok;
+}
+
+gboolean textQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
+  if (GST_QUERY_TYPE(query) == GST_QUERY_CAPS || GST_QUERY_TYPE(query) == GST_QUERY_ACCEPT_CAPS)
+    return gst_pad_query_default(pad, parent, query);
+  return FALSE;
+}
+
+GstPad* requestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name, const GstCaps*) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(element);
+  if (name != nullptr && std::strcmp(name, "text") != 0) {
+    GST_WARNING_OBJECT(self, "the timed-text pad is called \"text\", not \"%s\"", name);
+    return nullptr;
+  }
+  GstPad* pad = gst_pad_new_from_template(templ, "text");
+  gst_pad_set_chain_function(pad, guardedTextChain);
+  gst_pad_set_event_function(pad, guardedTextEvent);
+  gst_pad_set_query_function(pad, textQuery);
+  GST_PAD_SET_ACCEPT_TEMPLATE(pad);
+  {
+    miketalk::ObjectLockGuard lock(self);
+    if (self->textpad != nullptr) {
+      lock.unlock();
+      GST_WARNING_OBJECT(self, "speechalign has one text pad, and it is already requested");
+      gst_object_unref(pad);
+      return nullptr;
+    }
+    self->textpad = pad;
+  }
+  gst_segment_init(&self->text->segment, GST_FORMAT_TIME);
+  self->text->is_markup = false;
+  gst_element_add_pad(element, pad);
+  return pad;
+}
+
+void releasePad(GstElement* element, GstPad* pad) {
+  GstSpeechAlign* self = GST_SPEECH_ALIGN(element);
+  {
+    miketalk::ObjectLockGuard lock(self);
+    if (self->textpad == pad) self->textpad = nullptr;
+  }
+  {
+    miketalk::MutexGuard lock(&self->text->lock);
+    self->text->ended = true;  // no more texts: nothing waits for them
+    g_cond_broadcast(&self->text->cond);
+  }
+  gst_pad_set_active(pad, FALSE);
+  gst_element_remove_pad(element, pad);
+}
+
 void finalize(GObject* object) {
   GstSpeechAlign* self = GST_SPEECH_ALIGN(object);
+  delete self->text;
   delete self->state;
   delete self->settings;
   G_OBJECT_CLASS(gst_speech_align_parent_class)->finalize(object);
@@ -661,6 +1176,21 @@ void guardedGetProperty(GObject* object, guint id, GValue* value, GParamSpec* ps
   miketalk::callGuardedVoid(GST_ELEMENT(object), "reading a speechalign property",
                             [&] { getProperty(object, id, value, pspec); });
 }
+GstFlowReturn guardedTextChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign's text pad", GST_FLOW_ERROR,
+                               [&] { return textChainImpl(parent, buffer); });
+}
+gboolean guardedTextEvent(GstPad*, GstObject* parent, GstEvent* event) {
+  return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign's text pad", FALSE,
+                               [&] { return textEventImpl(parent, event); });
+}
+GstPad* guardedRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name, const GstCaps* caps) {
+  return miketalk::callGuarded(element, "speechalign request pad", static_cast<GstPad*>(nullptr),
+                               [&] { return requestNewPad(element, templ, name, caps); });
+}
+void guardedReleasePad(GstElement* element, GstPad* pad) {
+  miketalk::callGuardedVoid(element, "speechalign release pad", [&] { releasePad(element, pad); });
+}
 void guardedFinalize(GObject* object) {
   miketalk::callGuardedVoid(GST_ELEMENT(object), "speechalign finalize", [&] { finalize(object); });
 }
@@ -674,6 +1204,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
   gobject_class->get_property = guardedGetProperty;
   gobject_class->finalize = guardedFinalize;
   element_class->change_state = guardedChangeState;
+  element_class->request_new_pad = guardedRequestNewPad;
+  element_class->release_pad = guardedReleasePad;
   const std::string formats = "Format of labels-location: " + miketalk::labelFormatNames() +
                               " (auto: detected from the content, then the file name)";
   g_object_class_install_property(
@@ -691,8 +1223,10 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
       gobject_class, PROP_MAX_HOLD_TIME,
       g_param_spec_uint64(
           "max-hold-time", "Maximum hold time",
-          "Longest stretch of audio (ns) held back for one utterance before it is sent anyway; "
-          "utterances are cut at pauses before that",
+          "Label mode and timed text (the text pad): longest stretch of audio (ns) held back for one "
+          "utterance before it is sent anyway (utterances are cut at pauses before that); with timed text "
+          "also the longest audio waits for its text before it goes out with the mouth at rest. Live, the "
+          "LATENCY query adds it (timed text: it and a quarter more for the alignment)",
           1, G_MAXUINT64 / 2, kDefaultMaxHold,
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   g_object_class_install_property(
@@ -720,6 +1254,7 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_add_static_pad_template(element_class, &text_template);
   gst_element_class_set_static_metadata(element_class, "Speech aligner", "Filter/Audio",
                                         "Passes speech audio through unchanged and sends the "
                                         "miketalk/utterance phone timeline of each utterance "
@@ -730,6 +1265,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
 static void gst_speech_align_init(GstSpeechAlign* self) {
   self->settings = new Settings();
   self->state = new State();
+  self->text = new TextInput();
+  self->textpad = nullptr;
   self->sinkpad = gst_pad_new_from_static_template(&sink_template, "sink");
   gst_pad_set_chain_function(self->sinkpad, guardedSinkChain);
   gst_pad_set_event_function(self->sinkpad, guardedSinkEvent);

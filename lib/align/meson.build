@@ -9,5 +9,5 @@ miketalk_deps += [json_glib_dep]
 
 # Forced alignment with PocketSphinx (Debian 12: 0.8+5prealpha, libpocketsphinx-dev, pocketsphinx-en-us).
 pocketsphinx_dep = dependency('pocketsphinx')
-miketalk_sources += files('sphinx_aligner.cc', 'pause_finder.cc')
+miketalk_sources += files('sphinx_aligner.cc', 'pause_finder.cc', 'text_cut.cc')
 miketalk_deps += [pocketsphinx_dep]

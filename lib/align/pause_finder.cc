@@ -25,13 +25,23 @@ void PauseFinder::add(const int16_t* samples, int64_t count) {
   }
 }
 
-bool PauseFinder::endsInPause(int pause_ms) const {
-  const size_t frames = static_cast<size_t>(std::max(1, pause_ms / 10));
-  if (frame_rms_.size() < frames) return false;
+double PauseFinder::quietLevel() const {
   std::vector<double> sorted = frame_rms_;
   auto loud = sorted.begin() + static_cast<std::ptrdiff_t>(kLoudPercentile * (sorted.size() - 1));
   std::nth_element(sorted.begin(), loud, sorted.end());
-  const double quiet = std::max(kFloorRms, kQuietFraction * *loud);
+  return std::max(kFloorRms, kQuietFraction * *loud);
+}
+
+bool PauseFinder::hasSpeech() const {
+  if (frame_rms_.empty()) return false;
+  const double quiet = quietLevel();
+  return std::any_of(frame_rms_.begin(), frame_rms_.end(), [&](double r) { return r >= quiet; });
+}
+
+bool PauseFinder::endsInPause(int pause_ms) const {
+  const size_t frames = static_cast<size_t>(std::max(1, pause_ms / 10));
+  if (frame_rms_.size() < frames) return false;
+  const double quiet = quietLevel();
   return std::all_of(frame_rms_.end() - static_cast<std::ptrdiff_t>(frames), frame_rms_.end(),
                      [&](double r) { return r < quiet; });
 }

@@ -23,10 +23,14 @@ class PauseFinder {
   // True when the last `pause_ms` of what was added are all quiet frames.
   bool endsInPause(int pause_ms) const;
 
+  // True when some frame added is not quiet (there was speech).
+  bool hasSpeech() const;
+
   // Forgets the level history (a new piece starts).
   void reset();
 
  private:
+  double quietLevel() const;  // under this a frame is quiet
   int frame_samples_;
   std::vector<double> frame_rms_;  // every whole frame added since reset()
   double partial_sum_ = 0;         // the frame being filled

@@ -17,8 +17,27 @@
 
 namespace miketalk {
 
+// A place where the audio and a nearly matching transcript part: a
+// transcript word not heard, speech the transcript does not have, or a
+// transcript word heard as something else (docs/speechalign.md, "Near-miss
+// transcripts").
+struct TranscriptMismatch {
+  enum class Kind { kMissing, kExtra, kChanged };
+  Kind kind = Kind::kMissing;
+  size_t word = 0;       // kMissing, kChanged: the transcript word's index; kExtra: the index of the word after it
+  std::string text;      // kMissing, kChanged: that word
+  int64_t start_ns = 0;  // where in the utterance: the extra or changed speech, or where the missing word would be
+  int64_t end_ns = 0;
+};
+
+// "'ten' (word 3) was not heard (at 1.230 s); ..." for a warning, times
+// from `offset_ns` (the utterance's place in the stream); `words` are the
+// transcript words the indices refer to.
+std::string describeMismatches(const std::vector<TranscriptMismatch>& mismatches,
+                               const std::vector<std::string>& words, int64_t offset_ns);
+
 struct SphinxAlignment {
-  UtteranceTimeline timeline;  // radio phones, words as in the transcript
+  UtteranceTimeline timeline;  // radio phones, words as in the transcript (those heard)
   double frames_per_second = 100;
   int64_t score = 0;  // PocketSphinx's path score (log, more negative is worse)
   // Phone agreement, 0..1: of the frames the alignment gives to the
@@ -30,6 +49,12 @@ struct SphinxAlignment {
   double confidence = 0;
   std::vector<double> word_confidence;      // the same per word of timeline.words (0 for a word of no frames)
   std::vector<std::string> festival_words;  // words pronounced by the fallback, not the dictionary
+  // Transcript words this alignment took (heard or not): all of them for
+  // align(), the prefix for alignPrefix(). timeline.words has the heard ones.
+  size_t words_used = 0;
+  // Near misses (setNearMiss): where the transcript and the audio part, in
+  // order. Empty when every word was heard as written.
+  std::vector<TranscriptMismatch> mismatches;
 };
 
 // Pronunciations for words the aligner's dictionary lacks, in radio phones
@@ -54,6 +79,12 @@ class SphinxAligner {
   // loop is about as costly as the alignment itself.
   void setConfidence(bool on);
 
+  // Whether the grammar lets a transcript word go unheard and speech the
+  // transcript lacks come between words (a near-miss transcript aligns, and
+  // the mismatches say where). On by default; off, the grammar is exactly
+  // the transcript, as before.
+  void setNearMiss(bool on);
+
   // The words of `transcript` as the dictionary spells them: lower case,
   // letters, digits, apostrophes and any non-ASCII UTF-8 (so an unknown
   // accented word is named, not cut up); everything else separates words.
@@ -76,7 +107,8 @@ class SphinxAligner {
   // leaves nothing behind for the next). Throws miketalk::Error saying why:
   // an empty transcript, words neither the dictionary nor the fallback can
   // say (named), or no alignment (the decoder found no path through the
-  // whole transcript).
+  // whole transcript, or, with near misses on, heard less than half of its
+  // words or parted from it in more than 2 + words / 10 places).
   SphinxAlignment align(const int16_t* samples, int64_t count, const std::string& transcript, uint64_t id,
                         const Pronunciations& fallback = {});
 

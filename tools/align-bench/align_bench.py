@@ -131,6 +131,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--voices", default="kal_diphone,cmu_us_slt_arctic_hts")
     ap.add_argument("--sentences", type=int, default=len(SENTENCES))
+    ap.add_argument("--write-raw", metavar="DIR",
+                    help="only write each sentence's festivalsrc audio as DIR/<voice>-<n>.raw and a list "
+                    "DIR/list.tsv (raw, rate, text) for miketalk-near-miss")
     ap.add_argument("--wrong", action="store_true",
                     help="also align each recording to the next sentence's text (the confidence's spread)")
     args = ap.parse_args()
@@ -150,6 +153,13 @@ def main():
                 continue
             ok, rate = truth[0].get_int("sample-rate")
             data = bytes(src["audio"])
+            if args.write_raw:
+                raw = "%s/%s-%02d.raw" % (args.write_raw, voice, SENTENCES.index(text))
+                with open(raw, "wb") as f:
+                    f.write(data)
+                with open(args.write_raw + "/list.tsv", "a") as f:
+                    f.write("%s\t%d\t%s\n" % (raw, rate, text))
+                continue
             p = Gst.parse_launch(
                 "appsrc name=in format=time caps=audio/x-raw,format=S16LE,channels=1,rate=%d,layout=interleaved ! "
                 "speechalign name=a ! fakesink sync=false" % rate)
@@ -196,6 +206,8 @@ def main():
                     phone_err += [abs(x[1] - y[1]) / 1e6 for x, y in zip(a[3], b[3])] + [abs(a[3][-1][2] - b[3][-1][2]) / 1e6]
                 else:
                     skipped_words += 1
+        if args.write_raw:
+            continue
         print("%s: %d sentences, %d not aligned; word boundaries %d: median %.1f ms, p90 %.1f ms; "
               "phone boundaries %d (in %d words, %d words with other phone counts skipped): median %.1f ms, "
               "p90 %.1f ms; speed %.1fx real time (%.1f s audio in %.1f s)"

@@ -2,3 +2,4 @@
 # tools/align-bench: forced-alignment accuracy (align_bench.py, through
 # festivalsrc and speechalign) and speed (miketalk-align-speed), on demand.
 executable('miketalk-align-speed', files('align_speed.cc'), dependencies : [libmiketalk_dep])
+executable('miketalk-near-miss', files('near_miss.cc'), dependencies : [libmiketalk_dep])

@@ -249,7 +249,8 @@ TEST(SpeechAlign, NoLabelsWarnsSayingWhatToSet) {
   ASSERT_EQ(w.size(), 1u);
   EXPECT_EQ(w[0],
             "speechalign has no timing to send: set labels-location to a label file, or transcript or "
-            "transcript-location to the words spoken. The audio passes through with the mouth at rest.");
+            "transcript-location to the words spoken (or link its text pad). The audio passes through with the "
+            "mouth at rest.");
   pushAll(r.h, 3);
   EXPECT_EQ(drain(r.h, 3).buffers_ok, 3);
 }
@@ -686,6 +687,307 @@ TEST(SpeechAlignTranscript, LowConfidenceIsRefusedWithItsScore) {
   ASSERT_EQ(t.out.timelines.size(), 1u);
   EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
   EXPECT_NEAR(t.confidence, 0.428, 0.0005);  // the score still goes out
+}
+
+}  // namespace
+
+namespace {
+
+// Timed text: speechalign with its `text` pad requested and fed from a
+// test-side pad; the harness's upstream answers the LATENCY query as live.
+struct TextHarnessed {
+  GstElement* e = nullptr;
+  GstHarness* h = nullptr;
+  GstBus* bus = nullptr;
+  GstPad* textsrc = nullptr;
+  GstPad* textpad = nullptr;
+  std::vector<std::string> order;
+  explicit TextHarnessed(guint64 max_hold = 10 * GST_SECOND) {
+    e = gst_element_factory_make("speechalign", nullptr);
+    g_object_set(e, "max-hold-time", max_hold, nullptr);
+    textpad = gst_element_request_pad_simple(e, "text");
+    EXPECT_NE(textpad, nullptr);
+    textsrc = gst_pad_new("textsrc", GST_PAD_SRC);
+    EXPECT_EQ(gst_pad_link(textsrc, textpad), GST_PAD_LINK_OK);
+    gst_pad_set_active(textsrc, TRUE);
+    bus = gst_bus_new();
+    gst_element_set_bus(e, bus);
+    h = gst_harness_new_with_element(e, "sink", "src");
+    GstPad* src = gst_element_get_static_pad(e, "src");
+    gst_pad_add_probe(
+        src, static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+        recordOrder, &order, nullptr);
+    gst_object_unref(src);
+    gst_harness_play(h);
+    gst_harness_set_src_caps_str(h, "audio/x-raw, format=S16LE, channels=1, rate=16000, layout=interleaved");
+    gst_pad_push_event(textsrc, gst_event_new_stream_start("text"));
+    gst_pad_push_event(textsrc, gst_event_new_caps(gst_caps_from_string("text/x-raw, format=utf8")));
+    GstSegment seg;
+    gst_segment_init(&seg, GST_FORMAT_TIME);
+    gst_pad_push_event(textsrc, gst_event_new_segment(&seg));
+  }
+  ~TextHarnessed() {
+    gst_harness_teardown(h);
+    gst_pad_set_active(textsrc, FALSE);
+    gst_object_unref(textsrc);
+    gst_object_unref(textpad);
+    gst_object_unref(e);
+    gst_bus_set_flushing(bus, TRUE);
+    gst_object_unref(bus);
+  }
+  void text(const char* words, GstClockTime pts) {
+    GstBuffer* b = gst_buffer_new_memdup(words, std::strlen(words));
+    GST_BUFFER_PTS(b) = pts;
+    EXPECT_EQ(gst_pad_push(textsrc, b), GST_FLOW_OK);
+  }
+  // Pushes `audio` in 100 ms buffers from sample `from`; returns the buffer count.
+  int audio(const std::vector<int16_t>& audio, size_t from = 0) {
+    int n = 0;
+    for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++n) {
+      size_t k = std::min<size_t>(kBufferSamples, audio.size() - at);
+      GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, k * sizeof(int16_t));
+      GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(from + at, GST_SECOND, kRate);
+      GST_BUFFER_DURATION(b) = gst_util_uint64_scale_int(from + at + k, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
+      EXPECT_EQ(gst_harness_push(h, b), GST_FLOW_OK);
+    }
+    return n;
+  }
+  std::vector<std::string> warnings() {
+    std::vector<std::string> out;
+    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+      GError* err = nullptr;
+      gst_message_parse_warning(m, &err, nullptr);
+      out.push_back(err->message);
+      g_error_free(err);
+      gst_message_unref(m);
+    }
+    return out;
+  }
+  // The utterance events that came out, with their stream-start, and the
+  // samples of every buffer in order.
+  std::vector<std::pair<GstClockTime, miketalk::UtteranceTimeline>> events;
+  std::vector<int16_t> out;
+  void drain() {
+    for (;;) {
+      while (GstEvent* ev = gst_harness_try_pull_event(h)) {
+        if (miketalk::isUtteranceEvent(ev)) {
+          miketalk::UtteranceTimeline t;
+          GstClockTime start;
+          std::string error;
+          EXPECT_TRUE(miketalk::parseUtteranceEvent(ev, &t, &start, &error)) << error;
+          events.push_back({start, t});
+        }
+        gst_event_unref(ev);
+      }
+      GstBuffer* b = gst_harness_try_pull(h);
+      if (b == nullptr) break;
+      GstMapInfo map;
+      gst_buffer_map(b, &map, GST_MAP_READ);
+      out.insert(out.end(), reinterpret_cast<int16_t*>(map.data), reinterpret_cast<int16_t*>(map.data + map.size));
+      gst_buffer_unmap(b, &map);
+      gst_buffer_unref(b);
+    }
+  }
+  int buffersOut() const { return static_cast<int>(std::count_if(order.begin(), order.end(), [](const std::string& o) { return o[0] == 'B'; })); }
+};
+
+std::vector<std::string> wordTexts(const miketalk::UtteranceTimeline& t) {
+  std::vector<std::string> w;
+  for (const auto& x : t.words) w.push_back(x.text);
+  return w;
+}
+
+// goforward.raw, then quiet up to 3.0 s, then goforward.raw again: two
+// utterances, the second from 3.0 s (a buffer boundary).
+std::vector<int16_t> twoUtterances() {
+  std::vector<int16_t> a = goForward();
+  a.resize(3 * kRate, 0);
+  std::vector<int16_t> b = goForward();
+  a.insert(a.end(), b.begin(), b.end());
+  a.resize(a.size() + kRate, 0);  // a second of quiet after
+  return a;
+}
+
+TEST(SpeechAlignTimedText, LiveTextsCutTheAudioAtTheirPtsAndAlignWhenTheirPauseIsIn) {
+  TextHarnessed r;
+  const std::vector<int16_t> audio = twoUtterances();
+  r.text("Go forward ten meters.", 0);
+  r.text("Go forward ten meters.", 3 * GST_SECOND);
+  // The first utterance leaves as soon as its audio is in: at the first
+  // buffer ending in 300 ms of quiet after its speech, before the second
+  // text's audio starts (buffer 30).
+  const std::vector<int16_t> first(audio.begin(), audio.begin() + 3 * kRate);
+  r.audio(first);
+  EXPECT_EQ(r.order.front(), "E0");
+  const int out_before_second = r.buffersOut();
+  EXPECT_GT(out_before_second, 20);  // the speech ends at about 2.4 s
+  EXPECT_LE(out_before_second, 30);
+  const std::vector<int16_t> second(audio.begin() + 3 * kRate, audio.end());
+  r.audio(second, 3 * kRate);
+  ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
+  r.drain();
+  EXPECT_EQ(r.out, audio);  // every sample, in order
+  std::vector<std::string> w = r.warnings();
+  EXPECT_TRUE(w.empty()) << w[0];
+  // The first text's utterance, then the pause after it at rest, then the
+  // second text's from exactly 3.0 s.
+  std::vector<std::pair<GstClockTime, miketalk::UtteranceTimeline>> speech;
+  for (const auto& ev : r.events)
+    if (!ev.second.words.empty()) speech.push_back(ev);
+  ASSERT_EQ(speech.size(), 2u);
+  EXPECT_EQ(speech[0].first, 0u);
+  EXPECT_EQ(speech[1].first, 3 * GST_SECOND);
+  EXPECT_EQ(wordTexts(speech[0].second), (std::vector<std::string>{"go", "forward", "ten", "meters"}));
+  EXPECT_EQ(wordTexts(speech[1].second), (std::vector<std::string>{"go", "forward", "ten", "meters"}));
+  // The same audio from its own start gives the same timeline.
+  EXPECT_EQ(speech[0].second.words[0].start_ns, speech[1].second.words[0].start_ns);
+  // Every sample is announced once: the events' lengths add up to the audio.
+  int64_t samples = 0;
+  for (const auto& ev : r.events) samples += ev.second.samples;
+  EXPECT_EQ(samples, static_cast<int64_t>(audio.size()));
+  for (size_t i = 1; i < r.events.size(); ++i)
+    EXPECT_EQ(r.events[i].first,
+              r.events[i - 1].first + gst_util_uint64_scale_int(r.events[i - 1].second.samples, GST_SECOND, kRate));
+}
+
+TEST(SpeechAlignTimedText, SpeechWithNoTextGoesOutAtRestAfterMaxHoldTimeWithAWarning) {
+  TextHarnessed r(2 * GST_SECOND);
+  std::vector<int16_t> audio = goForward();  // 2.786 s of speech, no text for it
+  r.audio(audio);
+  // Held up to max-hold-time (2 s: 20 buffers), then sent at rest.
+  EXPECT_EQ(r.buffersOut(), 20);
+  std::vector<std::string> w = r.warnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0],
+            "2.000 s of speech from 0.000 s had no text on the text pad within max-hold-time (2.000 s); it goes "
+            "out with the mouth at rest.");
+  ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
+  r.drain();
+  EXPECT_EQ(r.out, audio);
+  for (const auto& ev : r.events) {
+    ASSERT_EQ(ev.second.phones.size(), 1u);
+    EXPECT_EQ(ev.second.phones[0].name, "pau");
+  }
+}
+
+TEST(SpeechAlignTimedText, QuietWithNoTextGoesOutAtRestWithoutAWarning) {
+  TextHarnessed r(GST_SECOND);
+  r.audio(std::vector<int16_t>(3 * kRate, 0));
+  EXPECT_EQ(r.buffersOut(), 30);  // each second as it fills max-hold-time
+  EXPECT_TRUE(r.warnings().empty());
+  r.drain();
+  ASSERT_EQ(r.events.size(), 3u);
+  EXPECT_EQ(r.events[2].first, 2 * GST_SECOND);
+}
+
+TEST(SpeechAlignTimedText, LatencyIsMaxHoldTimeAndAQuarterForTheAlignment) {
+  TextHarnessed r(2 * GST_SECOND);
+  gst_harness_set_upstream_latency(r.h, 20 * GST_MSECOND);
+  GstQuery* q = gst_query_new_latency();
+  ASSERT_TRUE(gst_pad_peer_query(r.h->sinkpad, q));
+  gboolean live;
+  GstClockTime min, max;
+  gst_query_parse_latency(q, &live, &min, &max);
+  EXPECT_TRUE(live);
+  EXPECT_EQ(min, 20 * GST_MSECOND + 2500 * GST_MSECOND);
+  EXPECT_TRUE(!GST_CLOCK_TIME_IS_VALID(max) || max >= min);
+  gst_query_unref(q);
+}
+
+TEST(SpeechAlignTimedText, TheTextPadIsRequestedReleasedAndRequestedAgain) {
+  GstElement* e = gst_element_factory_make("speechalign", nullptr);
+  GstPad* first = gst_element_request_pad_simple(e, "text");
+  ASSERT_NE(first, nullptr);
+  EXPECT_EQ(gst_element_request_pad_simple(e, "words"), nullptr);  // its one name
+  gst_element_release_request_pad(e, first);
+  gst_object_unref(first);
+  GstPad* again = gst_element_request_pad_simple(e, "text");
+  EXPECT_NE(again, nullptr);
+  gst_object_unref(again);
+  gst_object_unref(e);
+}
+
+// Non-live: upstream answers the LATENCY query as not live; the audio,
+// pushed from its own thread, waits for the texts of its audio, which the
+// test pushes only after starting it: the result is the live one.
+GstPadProbeReturn answerNotLive(GstPad*, GstPadProbeInfo* info, gpointer) {
+  GstQuery* q = GST_PAD_PROBE_INFO_QUERY(info);
+  if (GST_QUERY_TYPE(q) != GST_QUERY_LATENCY) return GST_PAD_PROBE_OK;
+  gst_query_set_latency(q, FALSE, 0, GST_CLOCK_TIME_NONE);
+  return GST_PAD_PROBE_HANDLED;
+}
+
+struct AudioPush {
+  TextHarnessed* r;
+  const std::vector<int16_t>* audio;
+};
+
+TEST(SpeechAlignTimedText, NonLiveWaitsForTheTextsOfItsAudio) {
+  TextHarnessed r;
+  gst_pad_add_probe(r.h->srcpad, GST_PAD_PROBE_TYPE_QUERY_UPSTREAM, answerNotLive, nullptr, nullptr);
+  const std::vector<int16_t> audio = twoUtterances();
+  AudioPush push{&r, &audio};
+  GThread* thread = g_thread_new(
+      "audio",
+      [](gpointer data) -> gpointer {
+        auto* p = static_cast<AudioPush*>(data);
+        p->r->audio(*p->audio);
+        gst_harness_push_event(p->r->h, gst_event_new_eos());
+        return nullptr;
+      },
+      &push);
+  r.text("Go forward ten meters.", 0);
+  r.text("Go forward ten meters.", 3 * GST_SECOND);
+  gst_pad_push_event(r.textsrc, gst_event_new_eos());
+  g_thread_join(thread);
+  r.drain();
+  EXPECT_EQ(r.out, audio);
+  std::vector<std::string> w = r.warnings();
+  EXPECT_TRUE(w.empty()) << w[0];
+  std::vector<std::pair<GstClockTime, std::vector<std::string>>> speech;
+  for (const auto& ev : r.events)
+    if (!ev.second.words.empty()) speech.push_back({ev.first, wordTexts(ev.second)});
+  const std::vector<std::string> words = {"go", "forward", "ten", "meters"};
+  ASSERT_EQ(speech.size(), 2u);
+  EXPECT_EQ(speech[0], (std::pair<GstClockTime, std::vector<std::string>>{0, words}));
+  EXPECT_EQ(speech[1], (std::pair<GstClockTime, std::vector<std::string>>{3 * GST_SECOND, words}));
+}
+
+TEST(SpeechAlignNearMiss, AWordTheAudioLacksIsNamedAndTheOthersAlign) {
+  TranscriptRun t = alignTranscript(goForward(), "Go forward yellow ten meters.");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0],
+            "utterance 0 (2.786 s of audio from 0.000 s) does not quite match its transcript: 'yellow' (word 3) "
+            "was not heard (at 1.170 s). Its timeline has the 4 of 5 words that were heard.");
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(wordTexts(t.out.timelines[0]), (std::vector<std::string>{"go", "forward", "ten", "meters"}));
+}
+
+TEST(SpeechAlignNearMiss, AWordTheTranscriptLacksIsPlaced) {
+  TranscriptRun t = alignTranscript(goForward(), "Go ten meters.");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0],
+            "utterance 0 (2.786 s of audio from 0.000 s) does not quite match its transcript: speech the "
+            "transcript lacks (0.630 s to 1.150 s) between 'go' and 'ten'. Its timeline has the 3 of 3 words "
+            "that were heard.");
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(wordTexts(t.out.timelines[0]), (std::vector<std::string>{"go", "ten", "meters"}));
+  // The speech between is in the timeline as the phones heard (the mouth moves).
+  size_t between = 0;
+  for (const auto& p : t.out.timelines[0].phones)
+    if (p.start_ns >= 630000000 && p.end_ns <= 1150000000 && p.name != "pau") ++between;
+  EXPECT_GT(between, 2u);
+}
+
+TEST(SpeechAlignNearMiss, AChangedWordIsNamedWithWhereItWasSaid) {
+  TranscriptRun t = alignTranscript(goForward(), "Go forward ten kilometers.");
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0],
+            "utterance 0 (2.786 s of audio from 0.000 s) does not quite match its transcript: 'kilometers' (word "
+            "4) was heard as something else (1.580 s to 2.120 s). Its timeline has the 3 of 4 words that were "
+            "heard.");
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  EXPECT_EQ(wordTexts(t.out.timelines[0]), (std::vector<std::string>{"go", "forward", "ten"}));
 }
 
 }  // namespace
