@@ -1234,7 +1234,7 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
       g_param_spec_string(
           "transcript", "Transcript",
           "The words spoken, aligned to the audio with PocketSphinx piece by piece (cut at pauses, 20-60 s "
-          "each; used when labels-location is unset)",
+          "each; used when labels-location is unset and the text pad is not requested)",
           "",
           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   g_object_class_install_property(
@@ -1258,7 +1258,8 @@ static void gst_speech_align_class_init(GstSpeechAlignClass* klass) {
   gst_element_class_set_static_metadata(element_class, "Speech aligner", "Filter/Audio",
                                         "Passes speech audio through unchanged and sends the "
                                         "miketalk/utterance phone timeline of each utterance "
-                                        "(from a label file or a transcript) before its first sample",
+                                        "(from a label file, a transcript, or timed text on its text "
+                                        "pad) before its first sample",
                                         "gst-miketalk");
 }
 

@@ -3,12 +3,14 @@
 // model loading (once) and alignment (each run, on the same decoder, as
 // speechalign aligns every utterance of a stream) timed apart.
 //
-// Usage: miketalk-align-speed RAW_S16LE_MONO RATE "TRANSCRIPT" [RUNS]
+// Usage: miketalk-align-speed RAW_S16LE_MONO RATE "TRANSCRIPT" [RUNS] [strict]
+// (strict: the grammar without near-miss skips and phone loops)
 #include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <string>
 #include <vector>
 
 #include "align/sphinx_aligner.h"
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
     // One decoder for all runs, as speechalign keeps one per stream.
     auto t0 = Clock::now();
     miketalk::SphinxAligner a(rate);
+    if (argc > 5 && std::string(argv[5]) == "strict") a.setNearMiss(false);
     load = std::chrono::duration<double>(Clock::now() - t0).count() * runs;
     // One run untimed: the confidence's phone-loop decoder is made at the
     // first alignment (a second model load, once per stream).
