@@ -2,6 +2,6 @@
 # unit tests of lib/align
 test('unit-align',
   executable('test-align', files('test_label_formats.cc', 'test_label_timeline.cc', 'test_timeline_writers.cc',
-      'test_pause_finder.cc', 'test_sphinx_aligner.cc'),
+      'test_pause_finder.cc', 'test_sphinx_aligner.cc', 'test_text_cut.cc'),
     dependencies : [libmiketalk_dep, gtest_dep]),
   env : unit_test_env, suite : 'unit', protocol : 'gtest')

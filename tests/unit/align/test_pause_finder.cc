@@ -37,6 +37,19 @@ TEST(PauseFinder, QuietAfterSpeechIsAPause) {
   EXPECT_FALSE(f.endsInPause(300));
 }
 
+TEST(PauseFinder, HasSpeechWhenAFrameIsNotQuiet) {
+  miketalk::PauseFinder f(kRate);
+  EXPECT_FALSE(f.hasSpeech());
+  add(f, std::vector<int16_t>(8000, 0));  // silence
+  EXPECT_FALSE(f.hasSpeech());
+  add(f, tone(500, 20));  // under -60 dBFS: still no speech
+  EXPECT_FALSE(f.hasSpeech());
+  add(f, tone(100, 5000));
+  EXPECT_TRUE(f.hasSpeech());
+  f.reset();
+  EXPECT_FALSE(f.hasSpeech());
+}
+
 TEST(PauseFinder, TheThresholdIsATenthOfTheLoudFrames) {
   miketalk::PauseFinder f(kRate);
   add(f, tone(1000, 10000));
