@@ -215,8 +215,9 @@ GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
     GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, 1000000], "
                     "layout=(string)interleaved"));
-GstStaticPadTemplate text_template = GST_STATIC_PAD_TEMPLATE(
-    "text", GST_PAD_SINK, GST_PAD_REQUEST, GST_STATIC_CAPS("text/x-raw, format = (string) { utf8, pango-markup }"));
+GstStaticPadTemplate text_template =
+    GST_STATIC_PAD_TEMPLATE("text", GST_PAD_SINK, GST_PAD_REQUEST,
+                            GST_STATIC_CAPS("text/x-raw, format = (string) { utf8, pango-markup }"));
 GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
     "src", GST_PAD_SRC, GST_PAD_ALWAYS,
     GST_STATIC_CAPS("audio/x-raw, format=(string)S16LE, channels=(int)1, rate=(int)[1, 1000000], "
@@ -382,12 +383,12 @@ miketalk::UtteranceTimeline alignHeld(GstSpeechAlign* self, bool last, double* c
                                             words.begin() + static_cast<std::ptrdiff_t>(a.words_used));
         GST_ELEMENT_WARNING(
             self, STREAM, FAILED,
-            ("utterance %" G_GUINT64_FORMAT
-             " (%.3f s of audio from %.3f s) does not quite match its transcript: %s. Its timeline has the %zu "
+            ("utterance %" G_GUINT64_FORMAT " (%.3f s of audio from %.3f s) does not quite match its "
+                                            "transcript: %s. Its timeline has the %zu "
              "of %zu words that were heard.",
              id, static_cast<double>(samples.size()) / st.rate, static_cast<double>(st.held_begin) / st.rate,
-             miketalk::describeMismatches(a.mismatches, used, miketalk::scaleFloor(st.held_begin, GST_SECOND,
-                                                                                  st.rate))
+             miketalk::describeMismatches(a.mismatches, used,
+                                          miketalk::scaleFloor(st.held_begin, GST_SECOND, st.rate))
                  .c_str(),
              a.timeline.words.size(), a.words_used),
             ("transcript: %s", st.transcript->c_str()));
@@ -520,7 +521,8 @@ GstFlowReturn sendHead(GstSpeechAlign* self, int64_t cut, bool last, bool neutra
     for (GstMiniObject* m : st.held) {
       GstMapInfo map;
       if (!GST_IS_BUFFER(m) || !gst_buffer_map(GST_BUFFER(m), &map, GST_MAP_READ)) continue;
-      st.pauses->add(reinterpret_cast<const int16_t*>(map.data), static_cast<int64_t>(map.size / sizeof(int16_t)));
+      st.pauses->add(reinterpret_cast<const int16_t*>(map.data),
+                     static_cast<int64_t>(map.size / sizeof(int16_t)));
       gst_buffer_unmap(GST_BUFFER(m), &map);
     }
   }
@@ -568,7 +570,8 @@ void takeTexts(GstSpeechAlign* self) {
     int64_t start = first_unsent;
     if (GST_CLOCK_TIME_IS_VALID(p.running_time)) {
       guint64 pts = gst_segment_position_from_running_time(&st.segment, GST_FORMAT_TIME, p.running_time);
-      if (GST_CLOCK_TIME_IS_VALID(pts)) start = miketalk::nsToNearestSample(static_cast<int64_t>(pts), st.rate);
+      if (GST_CLOCK_TIME_IS_VALID(pts))
+        start = miketalk::nsToNearestSample(static_cast<int64_t>(pts), st.rate);
     }
     if (!st.texts.empty()) start = std::max(start, st.texts.back().start);  // texts come in order
     // A text timed inside audio that already left starts at the first audio
@@ -577,13 +580,14 @@ void takeTexts(GstSpeechAlign* self) {
     const int64_t tolerance =
         miketalk::scaleCeil(kPauseMs * GST_MSECOND, st.rate, GST_SECOND) + st.last_buffer_samples;
     if (start < first_unsent - tolerance) {
-      GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                          ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\") is timed at %.3f s, but the "
-                           "audio up to %.3f s had already gone out; it is aligned to the audio from %.3f s on. "
-                           "Raise max-hold-time if the text comes this late.",
-                           p.id, p.text.c_str(), static_cast<double>(start) / st.rate,
-                           static_cast<double>(first_unsent) / st.rate, static_cast<double>(first_unsent) / st.rate),
-                          (nullptr));
+      GST_ELEMENT_WARNING(
+          self, STREAM, FAILED,
+          ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\") is timed at %.3f s, but the "
+           "audio up to %.3f s had already gone out; it is aligned to the audio from %.3f s on. "
+           "Raise max-hold-time if the text comes this late.",
+           p.id, p.text.c_str(), static_cast<double>(start) / st.rate,
+           static_cast<double>(first_unsent) / st.rate, static_cast<double>(first_unsent) / st.rate),
+          (nullptr));
     }
     start = std::max(start, first_unsent);
     TimedText t{p.id, start, p.text, miketalk::SphinxAligner::transcriptWords(p.text)};
@@ -632,13 +636,14 @@ GstFlowReturn cutByTexts(GstSpeechAlign* self, bool audio_ended) {
         return GST_FLOW_OK;
       case miketalk::TextCut::Kind::kNeutral:
         if (cut.no_text_warning) {
-          GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                              ("%.3f s of speech from %.3f s had no text on the text pad within max-hold-time "
-                               "(%.3f s); it goes out with the mouth at rest.",
-                               static_cast<double>(cut.cut - st.held_begin) / st.rate,
-                               static_cast<double>(st.held_begin) / st.rate,
-                               static_cast<double>(st.max_hold_samples) / st.rate),
-                              (nullptr));
+          GST_ELEMENT_WARNING(
+              self, STREAM, FAILED,
+              ("%.3f s of speech from %.3f s had no text on the text pad within max-hold-time "
+               "(%.3f s); it goes out with the mouth at rest.",
+               static_cast<double>(cut.cut - st.held_begin) / st.rate,
+               static_cast<double>(st.held_begin) / st.rate,
+               static_cast<double>(st.max_hold_samples) / st.rate),
+              (nullptr));
         }
         st.transcript.reset();
         ret = sendHead(self, cut.cut, true, true);
@@ -658,11 +663,12 @@ GstFlowReturn cutByTexts(GstSpeechAlign* self, bool audio_ended) {
       case miketalk::TextCut::Kind::kDropFront: {
         const TimedText& t = st.texts.front();
         if (!t.done && t.next_word < t.words.size())
-          GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                              ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\", from %.3f s) got no audio "
-                               "before the next text's start: its words were not aligned.",
-                               t.id, t.text.c_str(), static_cast<double>(t.start) / st.rate),
-                              (nullptr));
+          GST_ELEMENT_WARNING(
+              self, STREAM, FAILED,
+              ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\", from %.3f s) got no audio "
+               "before the next text's start: its words were not aligned.",
+               t.id, t.text.c_str(), static_cast<double>(t.start) / st.rate),
+              (nullptr));
         st.texts.pop_front();
         break;
       }
@@ -677,12 +683,13 @@ void warnTextsLeft(GstSpeechAlign* self) {
   State& st = *self->state;
   for (const TimedText& t : st.texts) {
     if (t.done || t.next_word >= t.words.size()) continue;
-    GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                        ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\", from %.3f s) was not aligned: the "
-                         "audio ended at %.3f s.",
-                         t.id, t.text.c_str(), static_cast<double>(t.start) / st.rate,
-                         static_cast<double>(std::max<int64_t>(st.position, 0)) / st.rate),
-                        (nullptr));
+    GST_ELEMENT_WARNING(
+        self, STREAM, FAILED,
+        ("text %" G_GUINT64_FORMAT " of the text pad (\"%s\", from %.3f s) was not aligned: the "
+         "audio ended at %.3f s.",
+         t.id, t.text.c_str(), static_cast<double>(t.start) / st.rate,
+         static_cast<double>(std::max<int64_t>(st.position, 0)) / st.rate),
+        (nullptr));
   }
   st.texts.clear();
 }
@@ -716,7 +723,8 @@ GstFlowReturn sinkChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
     if (!st.pauses) st.pauses.emplace(st.rate);
     GstMapInfo map;
     if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
-      st.pauses->add(reinterpret_cast<const int16_t*>(map.data), static_cast<int64_t>(map.size / sizeof(int16_t)));
+      st.pauses->add(reinterpret_cast<const int16_t*>(map.data),
+                     static_cast<int64_t>(map.size / sizeof(int16_t)));
       gst_buffer_unmap(buffer, &map);
     }
     st.held.push_back(GST_MINI_OBJECT(buffer));
@@ -871,7 +879,7 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
     const bool timed_text = set.labels_location.empty() && self->textpad != nullptr;
     const bool transcript =
         set.labels_location.empty() && (!set.transcript.empty() || !set.transcript_location.empty());
-    hold = timed_text    ? set.max_hold + set.max_hold / kAlignTimeDivisor
+    hold = timed_text   ? set.max_hold + set.max_hold / kAlignTimeDivisor
            : transcript ? kMaxPiece
                         : set.max_hold;
   }
@@ -1006,10 +1014,11 @@ GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
   gst_buffer_unref(buffer);
   if (!g_utf8_validate(text.data(), static_cast<gssize>(text.size()), nullptr)) {
     gchar* valid = g_utf8_make_valid(text.data(), static_cast<gssize>(text.size()));
-    GST_ELEMENT_WARNING(self, STREAM, FORMAT,
-                        ("A text on the text pad is not valid UTF-8; its invalid bytes were replaced (U+FFFD) and "
-                         "the rest is aligned. Send UTF-8 text."),
-                        (nullptr));
+    GST_ELEMENT_WARNING(
+        self, STREAM, FORMAT,
+        ("A text on the text pad is not valid UTF-8; its invalid bytes were replaced (U+FFFD) and "
+         "the rest is aligned. Send UTF-8 text."),
+        (nullptr));
     text = valid;
     g_free(valid);
   }
@@ -1049,11 +1058,12 @@ gboolean textEventImpl(GstObject* parent, GstEvent* event) {
       if (segment->format == GST_FORMAT_TIME) {
         gst_segment_copy_into(segment, &in.segment);
       } else {
-        GST_ELEMENT_WARNING(self, STREAM, FORMAT,
-                            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
-                             "running time.",
-                             gst_format_get_name(segment->format)),
-                            (nullptr));
+        GST_ELEMENT_WARNING(
+            self, STREAM, FORMAT,
+            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
+             "running time.",
+             gst_format_get_name(segment->format)),
+            (nullptr));
         ok = FALSE;
       }
       break;
@@ -1184,7 +1194,8 @@ gboolean guardedTextEvent(GstPad*, GstObject* parent, GstEvent* event) {
   return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign's text pad", FALSE,
                                [&] { return textEventImpl(parent, event); });
 }
-GstPad* guardedRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name, const GstCaps* caps) {
+GstPad* guardedRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name,
+                             const GstCaps* caps) {
   return miketalk::callGuarded(element, "speechalign request pad", static_cast<GstPad*>(nullptr),
                                [&] { return requestNewPad(element, templ, name, caps); });
 }

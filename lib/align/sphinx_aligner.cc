@@ -327,7 +327,8 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
     for (int32 b : boundary)
       for (const char* ph : kModelPhoneNames) {
         std::string upper(ph);
-        std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return std::toupper(c); });
+        std::transform(upper.begin(), upper.end(), upper.begin(),
+                       [](unsigned char c) { return std::toupper(c); });
         fsg_model_trans_add(fsg, b, b, logp(kExtraPhoneProb), addWord(std::string("gb_") + ph, {upper}));
       }
     // Skips in a row (two words left out): the search follows one null
@@ -370,7 +371,9 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
     int sf = 0, ef = 0;
     ps_seg_frames(s, &sf, &ef);
     std::string w = ps_seg_word(s);
-    SegKind kind = w.rfind("ph_", 0) == 0 ? SegKind::kWord : w.rfind("gb_", 0) == 0 ? SegKind::kExtra : SegKind::kPause;
+    SegKind kind = w.rfind("ph_", 0) == 0   ? SegKind::kWord
+                   : w.rfind("gb_", 0) == 0 ? SegKind::kExtra
+                                            : SegKind::kPause;
     if (kind == SegKind::kWord) heard.push_back(segs.size());
     segs.push_back({kind == SegKind::kPause ? "pau" : w.substr(3), sf, static_cast<int64_t>(ef) + 1, kind});
   }
@@ -403,13 +406,14 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
   if (prefix) {
     used = 0;
     for (size_t i = 1; i <= n; ++i)
-      if (skips[i][m] != kUnreached && heard_word[i][m] && (used == 0 || skips[i][m] < skips[used][m])) used = i;
+      if (skips[i][m] != kUnreached && heard_word[i][m] && (used == 0 || skips[i][m] < skips[used][m]))
+        used = i;
   }
   if (used == 0 || skips[used][m] == kUnreached || (!impl_->near_miss && skips[used][m] != 0)) {
     size_t expected = 0;
     for (const auto& p : prons) expected += p.size();
-    throw Error("the aligner matched " + std::to_string(m) + " of the transcript's " + std::to_string(expected) +
-                " phones");
+    throw Error("the aligner matched " + std::to_string(m) + " of the transcript's " +
+                std::to_string(expected) + " phones");
   }
   std::vector<bool> word_heard(used, false);
   for (size_t i = used, p = m; i > 0; --i) {
@@ -485,8 +489,9 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
   for (const Gap& g : gaps) {
     const bool extra = g.extra_start >= 0;
     for (size_t k : g.skipped)
-      out.mismatches.push_back({extra ? TranscriptMismatch::Kind::kChanged : TranscriptMismatch::Kind::kMissing, k,
-                                words[k], extra ? g.extra_start : g.at, extra ? g.extra_end : g.at});
+      out.mismatches.push_back(
+          {extra ? TranscriptMismatch::Kind::kChanged : TranscriptMismatch::Kind::kMissing, k, words[k],
+           extra ? g.extra_start : g.at, extra ? g.extra_end : g.at});
     if (extra && g.skipped.empty() && g.extra_end - g.extra_start >= kMinExtraNs)
       out.mismatches.push_back({TranscriptMismatch::Kind::kExtra,
                                 heard_before < t.words.size() ? heard_before : used, "", g.extra_start,
@@ -503,7 +508,8 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
     }
   if (heard_words * 2 < used || out.mismatches.size() > 2 + used / 10)
     throw Error("the audio does not fit the transcript (" + std::to_string(heard_words) + " of its " +
-                std::to_string(used) + " words were heard: " + describeMismatches(out.mismatches, words, 0) + ")");
+                std::to_string(used) + " words were heard: " + describeMismatches(out.mismatches, words, 0) +
+                ")");
   out.festival_words = from_fallback;
 
   // Confidence: the free phone loop over the same audio, frame by frame
@@ -529,7 +535,8 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
     if (sg.kind != SegKind::kWord) continue;
     const std::vector<std::string> model = modelPhones(sg.phone);
     for (int64_t f = sg.sf; f < sg.ef && f < frames; ++f) {
-      const bool same = std::find(model.begin(), model.end(), loop_phone[static_cast<size_t>(f)]) != model.end();
+      const bool same =
+          std::find(model.begin(), model.end(), loop_phone[static_cast<size_t>(f)]) != model.end();
       ++speech;
       ++word_frames[sg.word];
       agree += same;
@@ -538,7 +545,8 @@ SphinxAlignment SphinxAligner::alignWords(const int16_t* samples, int64_t count,
   }
   for (size_t k = 0; k < used; ++k)
     if (word_heard[k])
-      out.word_confidence.push_back(word_frames[k] > 0 ? static_cast<double>(word_agree[k]) / word_frames[k] : 0.0);
+      out.word_confidence.push_back(word_frames[k] > 0 ? static_cast<double>(word_agree[k]) / word_frames[k]
+                                                       : 0.0);
   out.confidence = speech > 0 ? static_cast<double>(agree) / speech : 0.0;
   return out;
 }

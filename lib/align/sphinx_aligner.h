@@ -24,9 +24,10 @@ namespace miketalk {
 struct TranscriptMismatch {
   enum class Kind { kMissing, kExtra, kChanged };
   Kind kind = Kind::kMissing;
-  size_t word = 0;       // kMissing, kChanged: the transcript word's index; kExtra: the index of the word after it
-  std::string text;      // kMissing, kChanged: that word
-  int64_t start_ns = 0;  // where in the utterance: the extra or changed speech, or where the missing word would be
+  size_t word = 0;  // kMissing, kChanged: the transcript word's index; kExtra: the index of the word after it
+  std::string text;  // kMissing, kChanged: that word
+  int64_t start_ns =
+      0;  // where in the utterance: the extra or changed speech, or where the missing word would be
   int64_t end_ns = 0;
 };
 

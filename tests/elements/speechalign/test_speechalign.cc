@@ -247,10 +247,11 @@ TEST(SpeechAlign, NoLabelsWarnsSayingWhatToSet) {
   Harnessed r("");
   std::vector<std::string> w = r.warnings();
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_EQ(w[0],
-            "speechalign has no timing to send: set labels-location to a label file, or transcript or "
-            "transcript-location to the words spoken (or link its text pad). The audio passes through with the "
-            "mouth at rest.");
+  EXPECT_EQ(
+      w[0],
+      "speechalign has no timing to send: set labels-location to a label file, or transcript or "
+      "transcript-location to the words spoken (or link its text pad). The audio passes through with the "
+      "mouth at rest.");
   pushAll(r.h, 3);
   EXPECT_EQ(drain(r.h, 3).buffers_ok, 3);
 }
@@ -702,7 +703,8 @@ struct TextHarnessed {
   GstPad* textsrc = nullptr;
   GstPad* textpad = nullptr;
   std::vector<std::string> order;
-  explicit TextHarnessed(guint64 max_hold = 10 * GST_SECOND) {
+  explicit TextHarnessed(guint64 max_hold = 10 * GST_SECOND,
+                         const char* text_caps = "text/x-raw, format=utf8") {
     e = gst_element_factory_make("speechalign", nullptr);
     g_object_set(e, "max-hold-time", max_hold, nullptr);
     textpad = gst_element_request_pad_simple(e, "text");
@@ -721,7 +723,9 @@ struct TextHarnessed {
     gst_harness_play(h);
     gst_harness_set_src_caps_str(h, "audio/x-raw, format=S16LE, channels=1, rate=16000, layout=interleaved");
     gst_pad_push_event(textsrc, gst_event_new_stream_start("text"));
-    gst_pad_push_event(textsrc, gst_event_new_caps(gst_caps_from_string("text/x-raw, format=utf8")));
+    GstCaps* caps = gst_caps_from_string(text_caps);
+    gst_pad_push_event(textsrc, gst_event_new_caps(caps));
+    gst_caps_unref(caps);
     GstSegment seg;
     gst_segment_init(&seg, GST_FORMAT_TIME);
     gst_pad_push_event(textsrc, gst_event_new_segment(&seg));
@@ -747,7 +751,8 @@ struct TextHarnessed {
       size_t k = std::min<size_t>(kBufferSamples, audio.size() - at);
       GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, k * sizeof(int16_t));
       GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(from + at, GST_SECOND, kRate);
-      GST_BUFFER_DURATION(b) = gst_util_uint64_scale_int(from + at + k, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
+      GST_BUFFER_DURATION(b) =
+          gst_util_uint64_scale_int(from + at + k, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
       EXPECT_EQ(gst_harness_push(h, b), GST_FLOW_OK);
     }
     return n;
@@ -783,12 +788,16 @@ struct TextHarnessed {
       if (b == nullptr) break;
       GstMapInfo map;
       gst_buffer_map(b, &map, GST_MAP_READ);
-      out.insert(out.end(), reinterpret_cast<int16_t*>(map.data), reinterpret_cast<int16_t*>(map.data + map.size));
+      out.insert(out.end(), reinterpret_cast<int16_t*>(map.data),
+                 reinterpret_cast<int16_t*>(map.data + map.size));
       gst_buffer_unmap(b, &map);
       gst_buffer_unref(b);
     }
   }
-  int buffersOut() const { return static_cast<int>(std::count_if(order.begin(), order.end(), [](const std::string& o) { return o[0] == 'B'; })); }
+  int buffersOut() const {
+    return static_cast<int>(
+        std::count_if(order.begin(), order.end(), [](const std::string& o) { return o[0] == 'B'; }));
+  }
 };
 
 std::vector<std::string> wordTexts(const miketalk::UtteranceTimeline& t) {
@@ -815,13 +824,15 @@ TEST(SpeechAlignTimedText, LiveTextsCutTheAudioAtTheirPtsAndAlignWhenTheirPauseI
   r.text("Go forward ten meters.", 3 * GST_SECOND);
   // The first utterance leaves as soon as its audio is in: at the first
   // buffer ending in 300 ms of quiet after its speech, before the second
-  // text's audio starts (buffer 30).
+  // text's audio (from buffer 30) is pushed.
   const std::vector<int16_t> first(audio.begin(), audio.begin() + 3 * kRate);
   r.audio(first);
   EXPECT_EQ(r.order.front(), "E0");
   const int out_before_second = r.buffersOut();
-  EXPECT_GT(out_before_second, 20);  // the speech ends at about 2.4 s
-  EXPECT_LE(out_before_second, 30);
+  // goforward.raw's last frame over a tenth of its loud frames' level is
+  // at 2.39 s; 300 ms of quiet after it end with buffer 26 (2.6-2.7 s): the
+  // utterance, 27 buffers, left as that buffer came in.
+  EXPECT_EQ(out_before_second, 27);
   const std::vector<int16_t> second(audio.begin() + 3 * kRate, audio.end());
   r.audio(second, 3 * kRate);
   ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
@@ -846,8 +857,9 @@ TEST(SpeechAlignTimedText, LiveTextsCutTheAudioAtTheirPtsAndAlignWhenTheirPauseI
   for (const auto& ev : r.events) samples += ev.second.samples;
   EXPECT_EQ(samples, static_cast<int64_t>(audio.size()));
   for (size_t i = 1; i < r.events.size(); ++i)
-    EXPECT_EQ(r.events[i].first,
-              r.events[i - 1].first + gst_util_uint64_scale_int(r.events[i - 1].second.samples, GST_SECOND, kRate));
+    EXPECT_EQ(
+        r.events[i].first,
+        r.events[i - 1].first + gst_util_uint64_scale_int(r.events[i - 1].second.samples, GST_SECOND, kRate));
 }
 
 TEST(SpeechAlignTimedText, SpeechWithNoTextGoesOutAtRestAfterMaxHoldTimeWithAWarning) {
@@ -858,9 +870,10 @@ TEST(SpeechAlignTimedText, SpeechWithNoTextGoesOutAtRestAfterMaxHoldTimeWithAWar
   EXPECT_EQ(r.buffersOut(), 20);
   std::vector<std::string> w = r.warnings();
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_EQ(w[0],
-            "2.000 s of speech from 0.000 s had no text on the text pad within max-hold-time (2.000 s); it goes "
-            "out with the mouth at rest.");
+  EXPECT_EQ(
+      w[0],
+      "2.000 s of speech from 0.000 s had no text on the text pad within max-hold-time (2.000 s); it goes "
+      "out with the mouth at rest.");
   ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
   r.drain();
   EXPECT_EQ(r.out, audio);
@@ -868,6 +881,49 @@ TEST(SpeechAlignTimedText, SpeechWithNoTextGoesOutAtRestAfterMaxHoldTimeWithAWar
     ASSERT_EQ(ev.second.phones.size(), 1u);
     EXPECT_EQ(ev.second.phones[0].name, "pau");
   }
+}
+
+TEST(SpeechAlignTimedText, ATextAfterItsAudioLeftIsAlignedFromTheAudioHeldWithAWarning) {
+  TextHarnessed r(GST_SECOND);
+  const std::vector<int16_t> audio = goForward();
+  const std::vector<int16_t> first(audio.begin(), audio.begin() + 25 * kBufferSamples);
+  r.audio(first);  // 2.5 s: two seconds went out at rest (no text), 0.5 s held
+  EXPECT_EQ(r.buffersOut(), 20);
+  r.text("Go forward ten meters.", 0);
+  const std::vector<int16_t> rest(audio.begin() + 25 * kBufferSamples, audio.end());
+  r.audio(rest, 25 * kBufferSamples);
+  std::vector<std::string> w = r.warnings();
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(
+      w[0],
+      "1.000 s of speech from 0.000 s had no text on the text pad within max-hold-time (1.000 s); it goes "
+      "out with the mouth at rest.");
+  EXPECT_EQ(
+      w[1],
+      "1.000 s of speech from 1.000 s had no text on the text pad within max-hold-time (1.000 s); it goes "
+      "out with the mouth at rest.");
+  EXPECT_EQ(
+      w[2],
+      "text 0 of the text pad (\"Go forward ten meters.\") is timed at 0.000 s, but the audio up to 2.000 s "
+      "had already gone out; it is aligned to the audio from 2.000 s on. Raise max-hold-time if the text "
+      "comes this late.");
+  ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
+  r.drain();
+  EXPECT_EQ(r.out, audio);
+}
+
+TEST(SpeechAlignTimedText, PangoMarkupIsStrippedToItsWords) {
+  TextHarnessed r(10 * GST_SECOND, "text/x-raw, format=pango-markup");
+  r.text("<i>Go forward</i> ten &amp; meters.", 0);
+  std::vector<int16_t> audio = goForward();
+  r.audio(audio);
+  ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
+  r.drain();
+  EXPECT_EQ(r.out, audio);
+  std::vector<std::string> w = r.warnings();
+  EXPECT_TRUE(w.empty()) << w[0];  // "&" is no word: go forward ten meters
+  ASSERT_FALSE(r.events.empty());
+  EXPECT_EQ(wordTexts(r.events[0].second), (std::vector<std::string>{"go", "forward", "ten", "meters"}));
 }
 
 TEST(SpeechAlignTimedText, QuietWithNoTextGoesOutAtRestWithoutAWarning) {
@@ -956,9 +1012,10 @@ TEST(SpeechAlignTimedText, NonLiveWaitsForTheTextsOfItsAudio) {
 TEST(SpeechAlignNearMiss, AWordTheAudioLacksIsNamedAndTheOthersAlign) {
   TranscriptRun t = alignTranscript(goForward(), "Go forward yellow ten meters.");
   ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_EQ(t.warnings[0],
-            "utterance 0 (2.786 s of audio from 0.000 s) does not quite match its transcript: 'yellow' (word 3) "
-            "was not heard (at 1.170 s). Its timeline has the 4 of 5 words that were heard.");
+  EXPECT_EQ(
+      t.warnings[0],
+      "utterance 0 (2.786 s of audio from 0.000 s) does not quite match its transcript: 'yellow' (word 3) "
+      "was not heard (at 1.170 s). Its timeline has the 4 of 5 words that were heard.");
   ASSERT_EQ(t.out.timelines.size(), 1u);
   EXPECT_EQ(wordTexts(t.out.timelines[0]), (std::vector<std::string>{"go", "forward", "ten", "meters"}));
 }
@@ -982,10 +1039,11 @@ TEST(SpeechAlignNearMiss, AWordTheTranscriptLacksIsPlaced) {
 TEST(SpeechAlignNearMiss, AChangedWordIsNamedWithWhereItWasSaid) {
   TranscriptRun t = alignTranscript(goForward(), "Go forward ten kilometers.");
   ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_EQ(t.warnings[0],
-            "utterance 0 (2.786 s of audio from 0.000 s) does not quite match its transcript: 'kilometers' (word "
-            "4) was heard as something else (1.580 s to 2.120 s). Its timeline has the 3 of 4 words that were "
-            "heard.");
+  EXPECT_EQ(
+      t.warnings[0],
+      "utterance 0 (2.786 s of audio from 0.000 s) does not quite match its transcript: 'kilometers' (word "
+      "4) was heard as something else (1.580 s to 2.120 s). Its timeline has the 3 of 4 words that were "
+      "heard.");
   ASSERT_EQ(t.out.timelines.size(), 1u);
   EXPECT_EQ(wordTexts(t.out.timelines[0]), (std::vector<std::string>{"go", "forward", "ten"}));
 }
