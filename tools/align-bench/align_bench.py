@@ -146,6 +146,9 @@ def main():
     ap.add_argument("--cross", action="store_true",
                     help="the DTW reference in the other voice of --voices")
     ap.add_argument("--noise-db", type=float, default=None)
+    ap.add_argument("--write-raw", metavar="DIR",
+                    help="only write each sentence's festivalsrc audio as DIR/<voice>-<n>.raw and a list "
+                    "DIR/list.tsv (raw, rate, text) for miketalk-near-miss")
     ap.add_argument("--wrong", action="store_true",
                     help="also align each recording to the next sentence's text (the confidence's spread)")
     args = ap.parse_args()
@@ -169,6 +172,13 @@ def main():
                 continue
             ok, rate = truth[0].get_int("sample-rate")
             data = bytes(src["audio"])
+            if args.write_raw:
+                raw = "%s/%s-%02d.raw" % (args.write_raw, voice, SENTENCES.index(text))
+                with open(raw, "wb") as f:
+                    f.write(data)
+                with open(args.write_raw + "/list.tsv", "a") as f:
+                    f.write("%s\t%d\t%s\n" % (raw, rate, text))
+                continue
             audio_s += len(data) / 2 / rate
             if args.noise_db is not None:
                 x = array.array("h", data)
@@ -231,6 +241,8 @@ def main():
             name = aligner + ("" if aligner == "sphinx" else " (reference %s)" % (reference or "default"))
             if not st["word"]:
                 print("%s, %s: nothing aligned" % (voice, name))
+                continue
+            if args.write_raw:
                 continue
             print("%s, %s: %d sentences, %d not aligned; word boundaries %d: median %.1f ms, p90 %.1f ms; "
                   "phone boundaries %d (in %d words, %d words with other phone counts skipped): median %.1f ms, "

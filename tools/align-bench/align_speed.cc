@@ -7,7 +7,8 @@
 // transcript in VOICE (its helper process), the features and the warp, and
 // the confidence's phone loop, each timed apart, runs alternating.
 //
-// Usage: miketalk-align-speed RAW_S16LE_MONO RATE "TRANSCRIPT" [RUNS] [--dtw VOICE]
+// Usage: miketalk-align-speed RAW_S16LE_MONO RATE "TRANSCRIPT" [RUNS] [--dtw VOICE | strict]
+// (strict: the grammar without near-miss skips and phone loops)
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
     // One decoder for all runs, as speechalign keeps one per stream.
     auto t0 = Clock::now();
     miketalk::SphinxAligner a(rate);
+    if (argc > 5 && std::string(argv[5]) == "strict") a.setNearMiss(false);
     load = std::chrono::duration<double>(Clock::now() - t0).count() * runs;
     // One run untimed: the confidence's phone-loop decoder is made at the
     // first alignment (a second model load, once per stream).
