@@ -22,4 +22,36 @@ int medoidIndex(const std::vector<cv::Mat>& mouths) {
   return best;
 }
 
+cv::Mat meanImage(const std::vector<cv::Mat>& images) {
+  cv::Mat sum = cv::Mat::zeros(images.at(0).size(), CV_MAKETYPE(CV_64F, images[0].channels()));
+  cv::Mat f;
+  for (const cv::Mat& m : images) {
+    m.convertTo(f, sum.type());
+    sum += f;
+  }
+  cv::Mat out;
+  sum.convertTo(out, CV_MAKETYPE(CV_32F, images[0].channels()), 1.0 / double(images.size()));
+  return out;
+}
+
+int mostDistinctIndex(const std::vector<cv::Mat>& pool, const cv::Mat& typical, const cv::Mat& mean) {
+  if (pool.empty()) return -1;
+  cv::Mat t, d;
+  typical.convertTo(t, mean.type());
+  cv::subtract(t, mean, d);
+  const double dn = cv::norm(d);
+  if (dn <= 0) return medoidIndex(pool);
+  d /= dn;
+  int best = -1;
+  double best_along = -std::numeric_limits<double>::infinity();
+  cv::Mat x;
+  for (size_t k = 0; k < pool.size(); ++k) {
+    pool[k].convertTo(x, mean.type());
+    x -= mean;
+    const double along = x.dot(d);
+    if (along > best_along) best_along = along, best = int(k);
+  }
+  return best;
+}
+
 }  // namespace miketalk

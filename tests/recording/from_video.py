@@ -78,28 +78,35 @@ def main():
           "each viseme has a time in the recording and at least one candidate")
     check(os.path.getsize(out + ".report.png") > 10000, "the contact sheet is written")
     r = run([truth_tool, "evaluate", out + ".report.json", rec[:-4] + ".truth.tsv", out, "--size", size,
-             "--pairs", "30" if mode == "test" else "60"])
+             "--pairs", "30" if mode == "test" else "60", "--timeline", rec[:-4] + ".timeline"])
     check(r.returncode == 0, "the evaluation runs " + r.stderr)
     m = json.loads(r.stdout)
     print(json.dumps({k: v for k, v in m.items() if k != "visemes"}, indent=1))
     for v in m["visemes"]:
         print("  %-5s frame %3d  PSNR mouth vs viseme %6.2f dB  vs its true pose %6.2f dB  registration %.3f px "
-              "(max %.3f)" % (v["viseme"], v["frame"], v["psnr_mouth_vs_viseme"], v["psnr_mouth_vs_true_pose"],
-                              v["registration_error_mean_px"], v["registration_error_max_px"]))
+              "(max %.3f)  noise-free vs viseme: its frame %5.2f dB, best frame of its phones %5.2f dB (%d)" % (
+                  v["viseme"], v["frame"], v["psnr_mouth_vs_viseme"], v["psnr_mouth_vs_true_pose"],
+                  v["registration_error_mean_px"], v["registration_error_max_px"], v["psnr_frame_truth_vs_viseme"],
+                  v["psnr_best_own_frame_vs_viseme"], v["best_own_frame_vs_viseme"]))
     if mode == "test":
-        # Floors a little below the figures measured at 288x360 (docs/recording.md).
+        # Floors about 1 dB / 0.1 px from the figures measured at 288x360 (docs/recording.md, "Measured").
         check(m["registration_error_max_px"] < 0.5, "registration error under 0.5 px everywhere in the mouth box")
-        check(m["registration_error_mean_px"] < 0.1, "mean registration error under 0.1 px (measured 0.035)")
-        check(m["psnr_mouth_vs_true_pose_min"] >= 34.0,
-              "every exemplar's mouth within 34 dB of the true render of its frame (measured min 34.9)")
-        check(m["psnr_mouth_vs_viseme_mean"] >= 24.0,
-              "exemplar mouths against the ideal viseme renders: mean >= 24 dB (measured 25.9; coarticulated)")
-        check(m["flow_epe_model"] - m["flow_epe_clean_stills"] < 0.7,
-              "flow EPE within 0.7 px of clean stills' (measured 0.61 vs 0.06; the goal of 0.5 is missed)")
-        check(m["flow_epe_model"] < 0.8, "flow EPE under 0.8 px on valid pixels (measured 0.61)")
-        check(m["morph_psnr_model"] >= 35.0,
-              "morphs of the model against the true in-betweens: mean >= 35 dB (measured 36.1; clean stills 46.5, "
-              "the goal of within 2 dB is missed)")
+        check(m["registration_error_mean_px"] < 0.1, "mean registration error under 0.1 px (measured 0.054)")
+        check(m["psnr_mouth_vs_true_pose_min"] >= 33.5,
+              "every exemplar's mouth within 33.5 dB of the true render of its frame (measured min 34.5)")
+        check(m["psnr_mouth_vs_viseme_mean"] >= 27.7 and m["psnr_mouth_vs_viseme_min"] >= 21.0,
+              "exemplar mouths against the ideal viseme renders: mean >= 27.7 dB, min >= 21 dB (measured 28.7 and "
+              "22.0; the recording's own best frames reach 34.0 and 24.9, noise-free)")
+        check(m["psnr_frame_truth_vs_viseme_mean"] >= 30.8,
+              "the chosen frames' true mouths against the ideal visemes: mean >= 30.8 dB (measured 31.8; the medoid "
+              "chose 29.9, the best frames of the visemes' phones 34.0)")
+        check(m["flow_epe_model"] - m["flow_epe_clean_stills"] < 0.55,
+              "flow EPE within 0.55 px of clean stills' (measured 0.505 vs 0.062: the goal of 0.5 is met)")
+        check(m["flow_epe_model"] < 0.6, "flow EPE under 0.6 px on valid pixels (measured 0.505)")
+        check(m["morph_psnr_model"] >= 35.4,
+              "morphs of the model against the true in-betweens: mean >= 35.4 dB (measured 36.4; clean stills 45.9)")
+        check(m["psnr_image_vs_true_pose_mean"] - m["morph_psnr_model"] < 1.5,
+              "the morphs within 1.5 dB of their own end images' PSNR against the truth (measured 36.9 and 36.4)")
     else:
         print("from-video at %s: %.1f s" % (size, seconds))
 

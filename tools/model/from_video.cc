@@ -41,6 +41,7 @@
 #include "recording/head_registration.h"
 #include "recording/script_coverage.h"
 #include "recording/static_plate.h"
+#include "recording/still_mouth.h"
 #include "recording/viseme_candidates.h"
 #include "recording_audio.h"
 #include "recording_report.h"
@@ -99,7 +100,97 @@ struct Candidate {
   HeadRegistration reg;
   cv::Mat mouth;  // registered mouth region (CV_8UC3)
   bool usable = true;
+  std::vector<int> window;  // the frames of its phone it may take instead (spanFrames)
 };
+
+// A registered frame of some candidate's window.
+struct RegisteredFrame {
+  HeadRegistration reg;
+  cv::Mat mouth;
+  bool usable = true;
+};
+
+// Frames either side of a phone's centre its exemplar may come from: the
+// aligner's centre is within a frame of the truth on the synthetic recording
+// (docs/recording.md), and the clearest frame of a phone within two.
+constexpr int kSpanReach = 2;
+
+// Frames averaged into an exemplar (stillMouthFrames): those whose mouth
+// differs from it by no more than kSameMouth times the median registration
+// residual (the RMS noise between two registered frames, measured on the
+// stable region), at most kMaxAveraged of them. Measured on the synthetic
+// recording (docs/recording.md): 1.0 finds almost none (not even the p
+// closures), 1.25 lowers the flow EPE from 0.573 to 0.505 px, 1.5 to 0.494 px
+// but blurs moving shapes (w-au 1.1 dB further from its true render).
+constexpr double kSameMouth = 1.25;
+constexpr size_t kMaxAveraged = 8;
+
+// The registered frames (not the exemplar's own, usable ones) whose mouth
+// shows the exemplar's within the noise: averaged into its model image.
+std::vector<int> stillMouthFrames(int frame, const cv::Mat& mouth,
+                                  const std::map<int, RegisteredFrame>& frames, double noise_rms) {
+  std::vector<cv::Mat> others;
+  std::vector<int> which;
+  for (const auto& [f, r] : frames) {
+    if (f == frame || !r.usable) continue;
+    others.push_back(r.mouth);
+    which.push_back(f);
+  }
+  std::vector<int> out;
+  for (size_t k : sameMouthFrames(mouth, others, kSameMouth * noise_rms, kMaxAveraged))
+    out.push_back(which[k]);
+  return out;
+}
+
+// Flows between recorded frames: DIS with twice the default's variational
+// smoothness (alpha 40). Sensor noise and x264 make the default find motion
+// in noise; on the synthetic recording this lowered the flow EPE from 0.59 to
+// 0.51 px (docs/recording.md), where on clean stills it is 8% worse
+// (docs/optical-flow.md).
+constexpr const char* kRecordedFlowMethod = "dis-fine-smooth";
+
+// Each viseme's exemplar (an index into `cands`, -1 when it has no usable
+// candidate): among the frames of its usable candidates' windows, the most
+// distinct one (mostDistinctIndex: furthest from the recording's average
+// mouth towards the mean of its phones' centre frames; towards their medoid
+// it chose 1.2 dB worse frames on the synthetic recording, docs/recording.md). The winning
+// candidate takes that frame's registration and mouth. count: distinct centre
+// frames per viseme; usable_count: the usable ones.
+std::vector<int> chooseExemplars(std::vector<Candidate>& cands, const std::map<int, RegisteredFrame>& frames,
+                                 size_t nv, std::vector<int>& count, std::vector<int>& usable_count) {
+  std::vector<cv::Mat> centres;
+  for (const auto& c : cands)
+    if (c.usable) centres.push_back(c.mouth);
+  const cv::Mat mean = centres.empty() ? cv::Mat() : meanImage(centres);
+  std::vector<int> exemplar(nv, -1);
+  count.assign(nv, 0), usable_count.assign(nv, 0);
+  for (size_t v = 0; v < nv; ++v) {
+    std::vector<cv::Mat> mouths, pool;
+    std::vector<std::pair<size_t, int>> from;  // candidate, frame
+    std::set<int> centres_seen, pooled;        // two phones on one frame are one candidate
+    for (size_t k = 0; k < cands.size(); ++k) {
+      if (cands[k].c.viseme != int(v) || !centres_seen.insert(cands[k].frame).second) continue;
+      ++count[v];
+      if (!cands[k].usable) continue;
+      mouths.push_back(cands[k].mouth);
+      for (int f : cands[k].window) {
+        const auto it = frames.find(f);
+        if (it == frames.end() || !it->second.usable || !pooled.insert(f).second) continue;
+        pool.push_back(it->second.mouth);
+        from.push_back({k, f});
+      }
+    }
+    usable_count[v] = int(mouths.size());
+    const int m = medoidIndex(mouths);
+    if (m < 0) continue;
+    const int best = mostDistinctIndex(pool, meanImage(mouths), mean);
+    Candidate& c = cands[from[size_t(best)].first];
+    const RegisteredFrame& r = frames.at(from[size_t(best)].second);
+    c.frame = from[size_t(best)].second, c.reg = r.reg, c.mouth = r.mouth;
+    exemplar[v] = int(from[size_t(best)].first);
+  }
+  return exemplar;
+}
 
 std::string framePng(const std::string& work, int frame) {
   char name[64];
@@ -171,6 +262,7 @@ int fromVideoCommand(int argc, char** argv) {
   gchar* report = nullptr;
   gint height = 480, threads = 0;
   gdouble concat_min = 10;
+  gchar* flow_method = nullptr;
   gboolean check_only = FALSE, check_script = FALSE;
   GOptionEntry entries[] = {
       {"transcript", 't', 0, G_OPTION_ARG_STRING, &transcript, "the words read in the recording", "TEXT"},
@@ -186,6 +278,10 @@ int fromVideoCommand(int argc, char** argv) {
        "concatenate through the recorded frames only pairs whose direct flow moves more than PX (default 10, "
        "as the default model)",
        "PX"},
+      {"flow-method", 0, 0, G_OPTION_ARG_STRING, &flow_method,
+       "optical flow method for the model's flows (default dis-fine-smooth: smoother than build's default, "
+       "which suits noisy recorded frames; see miketalk-flow-eval methods --help for the names)",
+       "NAME"},
       {"threads", 'j', 0, G_OPTION_ARG_INT, &threads, "worker threads for the flows (default: one per core)",
        "N"},
       {"check-script", 0, 0, G_OPTION_ARG_NONE, &check_script,
@@ -291,14 +387,16 @@ int fromVideoCommand(int argc, char** argv) {
     const double fps = video.fps;
     const int frame_count = int(video.cap.get(cv::CAP_PROP_FRAME_COUNT));
     std::vector<Candidate> cands;
+    std::set<int> wanted;  // every frame of every candidate's window
     for (const auto& t : targets) {
       Candidate c;
       c.c = t;
-      c.frame = int(std::lround(double(t.time_ns) * 1e-9 * fps));
+      c.frame = frameAt(t.time_ns, fps);
+      c.window = spanFrames(t, fps, kSpanReach);
+      wanted.insert(c.window.begin(), c.window.end());
       cands.push_back(c);
     }
-    std::map<int, std::vector<size_t>> by_frame;
-    for (size_t k = 0; k < cands.size(); ++k) by_frame[cands[k].frame].push_back(k);
+    std::map<int, RegisteredFrame> by_frame;  // the registered frames of `wanted`
 
     work = out + ".work-XXXXXX";
     if (g_mkdtemp(work.data()) == nullptr) throw Error("cannot create a work folder beside the output", work);
@@ -307,7 +405,7 @@ int fromVideoCommand(int argc, char** argv) {
     // The still face outside the speech region: the median of up to
     // kPlateFrames registered candidate frames spread over the recording.
     constexpr size_t kPlateFrames = 48;
-    const size_t plate_stride = std::max<size_t>(1, by_frame.size() / kPlateFrames);
+    const size_t plate_stride = std::max<size_t>(1, wanted.size() / kPlateFrames);
     size_t plate_seen = 0;
     std::vector<cv::Mat> plate_frames;
     std::optional<FaceLayout> layout;
@@ -347,18 +445,14 @@ int fromVideoCommand(int argc, char** argv) {
         registrar = std::make_unique<HeadRegistrar>(layout->working_image(frame), *layout);
         reference_frame = index;
       }
-      auto it = by_frame.find(index);
-      if (it == by_frame.end()) continue;
+      if (!wanted.count(index)) continue;
       progress("from-video: frame %d/%d (candidates)", index, frame_count);
       const cv::Mat w = layout->working_image(frame);
       HeadRegistration reg = registrar->estimate(w);
       const cv::Mat img = registrar->registered(w, reg);
       cv::imwrite(rawPng(work, index), img);
       if (plate_frames.size() < kPlateFrames && plate_seen++ % plate_stride == 0) plate_frames.push_back(img);
-      for (size_t k : it->second) {
-        cands[k].reg = reg;
-        cands[k].mouth = img(layout->mouth).clone();
-      }
+      by_frame[index] = {reg, img(layout->mouth).clone(), true};
     }
     if (!layout)
       throw Error(
@@ -379,37 +473,26 @@ int fromVideoCommand(int argc, char** argv) {
         throw Error("cannot write a frame into the work folder; is the disk full?", work);
     };
     for (auto& c : cands) {
-      if (c.mouth.empty()) c.usable = false;  // past the video's end, or before the reference
+      const auto it = by_frame.find(c.frame);
+      if (it == by_frame.end()) {
+        c.usable = false;  // past the video's end, or before the reference
+        continue;
+      }
+      c.reg = it->second.reg, c.mouth = it->second.mouth;
     }
 
     // ---- 4. Exemplars: medoid of the registered candidates, registration
     // failures (not converged, or a residual over 3 times the median) left out.
     std::vector<double> res;
-    for (const auto& c : cands)
-      if (c.usable) res.push_back(c.reg.residual);
+    for (const auto& [f, r] : by_frame) res.push_back(r.reg.residual);
     std::sort(res.begin(), res.end());
     const double median = res.empty() ? 0 : res[res.size() / 2];
-    for (auto& c : cands) {
-      if (c.usable && (!c.reg.converged || c.reg.residual > 3 * median + 1)) c.usable = false;
-    }
-    std::vector<int> exemplar(nv, -1);
-    std::vector<int> count(nv, 0), usable_count(nv, 0);
-    for (size_t v = 0; v < nv; ++v) {
-      std::vector<cv::Mat> mouths;
-      std::vector<size_t> which;
-      std::set<int>
-          frames_seen;  // two phones on one frame are one candidate (no double weight in the medoid)
-      for (size_t k = 0; k < cands.size(); ++k) {
-        if (cands[k].c.viseme != int(v) || !frames_seen.insert(cands[k].frame).second) continue;
-        ++count[v];
-        if (!cands[k].usable) continue;
-        mouths.push_back(cands[k].mouth);
-        which.push_back(k);
-      }
-      usable_count[v] = int(which.size());
-      const int m = medoidIndex(mouths);
-      if (m >= 0) exemplar[v] = int(which[size_t(m)]);
-    }
+    for (auto& [f, r] : by_frame)
+      if (!r.reg.converged || r.reg.residual > 3 * median + 1) r.usable = false;
+    for (auto& c : cands)
+      if (c.usable && !by_frame.at(c.frame).usable) c.usable = false;
+    std::vector<int> count, usable_count;
+    const std::vector<int> exemplar = chooseExemplars(cands, by_frame, nv, count, usable_count);
     std::vector<std::string> lacking;
     for (size_t v = 0; v < nv; ++v)
       if (exemplar[v] < 0) lacking.push_back(map.visemes()[v]);
@@ -472,6 +555,20 @@ int fromVideoCommand(int argc, char** argv) {
     for (int f : needed)
       if (by_frame.count(f)) finished.insert(f);
     for (int f : finished) finish(cv::imread(rawPng(work, f)), f);
+    // Each exemplar's image: the mean of its frame and the frames that show
+    // the same mouth (less noise for the flows; see still_mouth.h).
+    std::vector<int> averaged(nv, 0);
+    for (size_t v = 0; v < nv; ++v) {
+      const Candidate& c = cands[size_t(exemplar[v])];
+      const std::vector<int> same = stillMouthFrames(c.frame, c.mouth, by_frame, median);
+      averaged[v] = int(same.size());
+      if (same.empty()) continue;
+      std::vector<cv::Mat> imgs{cv::imread(rawPng(work, c.frame))};
+      for (int f : same) imgs.push_back(cv::imread(rawPng(work, f)));
+      cv::Mat mean8;
+      meanImage(imgs).convertTo(mean8, CV_8UC3);
+      finish(mean8, c.frame);
+    }
     for (const auto& [pair, fr] : inter_frames) {
       IntermediateFrames f;
       f.from = map.visemes()[size_t(pair.first)];
@@ -501,10 +598,13 @@ int fromVideoCommand(int argc, char** argv) {
       r.candidates = count[v];
       r.usable = usable_count[v];
       r.reg = c.reg;
+      r.averaged = averaged[v];
       r.warp_frame_px = toFramePixels(c.reg.warp, *layout);
       r.image = cv::imread(framePng(work, c.frame));
       rep.visemes.push_back(r);
     }
+    for (const auto& p : alignment.timeline.phones)
+      rep.phones.push_back({p.name, double(p.start_ns) * 1e-9, double(p.end_ns) * 1e-9});
     for (const auto& [pair, fr] : inter_frames)
       rep.transitions.push_back({map.visemes()[size_t(pair.first)], map.visemes()[size_t(pair.second)], fr});
     rep.peak_rss_kb = peakRssKb();
@@ -525,6 +625,7 @@ int fromVideoCommand(int argc, char** argv) {
       images.push_back({map.visemes()[v], framePng(work, cands[size_t(exemplar[v])].frame)});
     BuildSettings s;
     s.threads = threads;
+    s.flow_method = s.step_method = flow_method ? std::string(flow_method) : std::string(kRecordedFlowMethod);
     s.concat_min_displacement = concat_min;
     s.progress = [](size_t done, size_t total, const std::string& what) {
       progress("from-video: build [%zu/%zu] %s", done, total, what.c_str());

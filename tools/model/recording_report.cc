@@ -81,9 +81,10 @@ void writeRecordingReport(const RecordingReport& r, const std::string& prefix) {
     j += std::string(k ? "," : "") + "\n    {\"viseme\": " + quoted(v.viseme) +
          ", \"phone\": " + quoted(v.phone) + ", \"frame\": " + std::to_string(v.frame) +
          ", \"time_s\": " + num(v.time_s, "%.4f") + ", \"candidates\": " + std::to_string(v.candidates) +
-         ", \"usable\": " + std::to_string(v.usable) + ", \"residual\": " + num(v.reg.residual, "%.4f") +
-         ", \"ecc\": " + num(v.reg.ecc, "%.6f") + ", \"gain\": [" + num(v.reg.gain[0], "%.5f") + ", " +
-         num(v.reg.gain[1], "%.5f") + ", " + num(v.reg.gain[2], "%.5f") + "], \"warp_frame_px\": [";
+         ", \"usable\": " + std::to_string(v.usable) + ", \"averaged\": " + std::to_string(v.averaged) +
+         ", \"residual\": " + num(v.reg.residual, "%.4f") + ", \"ecc\": " + num(v.reg.ecc, "%.6f") +
+         ", \"gain\": [" + num(v.reg.gain[0], "%.5f") + ", " + num(v.reg.gain[1], "%.5f") + ", " +
+         num(v.reg.gain[2], "%.5f") + "], \"warp_frame_px\": [";
     for (int e = 0; e < 6; ++e) j += (e ? ", " : "") + num(v.warp_frame_px(e / 3, e % 3), "%.9g");
     j += "]}";
   }
@@ -95,7 +96,11 @@ void writeRecordingReport(const RecordingReport& r, const std::string& prefix) {
     for (size_t f = 0; f < t.frames.size(); ++f) j += (f ? ", " : "") + std::to_string(t.frames[f]);
     j += "]}";
   }
-  j += "\n  ],\n  \"concatenated\": " + std::to_string(r.concatenated) + ",\n";
+  j += "\n  ],\n  \"phones\": [";
+  for (size_t k = 0; k < r.phones.size(); ++k)
+    j += std::string(k ? ", " : "") + "[" + quoted(r.phones[k].name) + ", " +
+         num(r.phones[k].start_s, "%.4f") + ", " + num(r.phones[k].end_s, "%.4f") + "]";
+  j += "],\n  \"concatenated\": " + std::to_string(r.concatenated) + ",\n";
   j += "  \"peak_rss_kb\": " + std::to_string(r.peak_rss_kb) + "\n}\n";
   const std::string path = prefix + ".json";
   FILE* f = std::fopen(path.c_str(), "wb");

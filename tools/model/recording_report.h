@@ -19,6 +19,7 @@ struct ReportedViseme {
   int frame = 0;
   double time_s = 0;
   int candidates = 0, usable = 0;
+  int averaged = 0;  // frames showing the same mouth averaged into the image
   HeadRegistration reg;
   cv::Matx23d warp_frame_px;  // reference frame -> this frame, frame pixels
   cv::Mat image;              // the model image (for the contact sheet)
@@ -29,6 +30,12 @@ struct ReportedTransition {
   std::vector<int> frames;
 };
 
+// One phone of the alignment (so a user can check where the aligner put it).
+struct ReportedPhone {
+  std::string name;
+  double start_s = 0, end_s = 0;
+};
+
 struct RecordingReport {
   std::string recording;
   double fps = 0, audio_seconds = 0;
@@ -37,6 +44,7 @@ struct RecordingReport {
   FaceLayout layout;
   std::vector<ReportedViseme> visemes;
   std::vector<ReportedTransition> transitions;
+  std::vector<ReportedPhone> phones;
   size_t concatenated = 0;
   long peak_rss_kb = 0;
 };

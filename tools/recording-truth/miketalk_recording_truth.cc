@@ -6,10 +6,12 @@
 //       phones, coarticulated by lib/timeline/coarticulation unless --ideal)
 //       to stdout, with head motion, brightness drift and noise; TRUTH.tsv
 //       holds every frame's pose and articulation.
-//   evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N]
-//       exemplar PSNR in the mouth box, registration error against the true
-//       head pose, and flow EPE against the true correspondences beside the
-//       same flow method on clean stills; JSON to stdout.
+//   evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N] [--timeline TIMELINE]
+//       exemplar PSNR in the mouth box (against the ideal viseme, its frame's
+//       true render, and the best frame of its own phones in TIMELINE),
+//       registration error against the true head pose, and flow EPE against
+//       the true correspondences beside the same flow method on clean
+//       stills; JSON to stdout.
 #include <glib.h>
 #include <json-glib/json-glib.h>
 #include <unistd.h>
@@ -44,7 +46,8 @@ namespace {
 const char* kUsage =
     "miketalk-recording-truth render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal] > "
     "frames.bgr\n"
-    "miketalk-recording-truth evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N]\n";
+    "miketalk-recording-truth evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N] [--timeline "
+    "TIMELINE]\n";
 
 std::string readAll(const std::string& path, const char* what) {
   const std::vector<uint8_t> b = readModelFile(path, what);
@@ -150,7 +153,7 @@ cv::Point2d apply(const cv::Matx23d& m, cv::Point2d p) {
 }
 
 int evaluate(const std::string& report_path, const std::string& truth_path, const std::string& model_dir,
-             cv::Size size, int max_pairs) {
+             cv::Size size, int max_pairs, const std::string& timeline_path) {
   const std::string text = readAll(report_path, "report");
   JsonParser* parser = json_parser_new();
   GError* err = nullptr;
@@ -201,8 +204,50 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
     return l.working_image(frame)(l.crop).clone();
   };
 
+  // The ceiling of the ideal-viseme measure: for each viseme, the frame of the
+  // whole recording whose true mouth is nearest the ideal render (no noise, no
+  // compression). With coarticulation no frame need show the ideal viseme.
+  // Also the best frame inside the viseme's own phones (the true timeline's:
+  // what a chooser that trusts the alignment can reach), and the chosen
+  // frame's own noise-free truth (what the choice alone costs).
+  std::vector<double> best_ideal(ex.size(), 0), best_own(ex.size(), 0), chosen_truth(ex.size(), 0);
+  std::vector<int> best_frame(ex.size(), -1), best_own_frame(ex.size(), -1);
+  {
+    const PhoneMap map = PhoneMap::load(phoneMapPath("radio"));
+    std::vector<std::vector<std::pair<double, double>>> spans(ex.size());  // s, per exemplar
+    if (!timeline_path.empty()) {
+      const UtteranceTimeline tl = parseTimelineText(readAll(timeline_path, "timeline"), timeline_path);
+      for (const TimedPhone& ph : tl.phones) {
+        const std::vector<int>* targets = map.targets(ph.name);
+        if (targets == nullptr) continue;
+        const double s0 = double(ph.start_ns) * 1e-9, d = double(ph.end_ns - ph.start_ns) * 1e-9;
+        const double n = double(targets->size());
+        for (size_t t = 0; t < targets->size(); ++t)
+          for (size_t k = 0; k < ex.size(); ++k)
+            if (map.visemeIndex(ex[k].viseme) == (*targets)[t])
+              spans[k].push_back({s0 + d * double(t) / n, s0 + d * double(t + 1) / n});
+      }
+    }
+    std::vector<cv::Mat> ideal_mouths;
+    for (const Exemplar& e : ex) ideal_mouths.push_back(still(synth::visemeArticulation(e.viseme))(l.mouth));
+    for (size_t f = 0; f < truth.size(); ++f) {
+      const cv::Mat s = still(truth[f].a);
+      for (size_t k = 0; k < ex.size(); ++k) {
+        // Noise-free renders can be identical (99 dB); 50 dB keeps the means readable.
+        const double p = std::min(50.0, psnr(s(l.mouth), ideal_mouths[k]));
+        if (p > best_ideal[k]) best_ideal[k] = p, best_frame[k] = int(f);
+        if (int(f) == ex[k].frame) chosen_truth[k] = p;
+        for (const auto& [a, b] : spans[k])
+          if (truth[f].t >= a && truth[f].t < b && p > best_own[k])
+            best_own[k] = p, best_own_frame[k] = int(f);
+      }
+    }
+  }
+
   std::printf("{\n  \"visemes\": [");
   double min_psnr_ideal = 1e9, min_psnr_true = 1e9, sum_ideal = 0, sum_true = 0, max_reg = 0, sum_reg = 0;
+  double sum_image = 0, sum_best = 0, min_best = 1e9, sum_own = 0, min_own = 1e9, sum_chosen = 0,
+         min_chosen = 1e9;
   std::vector<Articulation> actual;
   std::vector<cv::Mat> stills;
   for (size_t k = 0; k < ex.size(); ++k) {
@@ -216,6 +261,10 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
     stills.push_back(true_still);
     const double p_ideal = psnr(img(l.mouth), ideal_still(l.mouth));
     const double p_true = psnr(img(l.mouth), true_still(l.mouth));
+    // The whole image against its frame's truth: the morphs below start and
+    // end on these images, so their noise bounds the morph measure.
+    const double p_image = psnr(img, true_still);
+    sum_image += p_image;
     // Registration error: the estimated reference -> frame map against the
     // true one (T_frame T_ref^-1), over the mouth box in frame pixels.
     const cv::Matx23d tf_m = tf.pose.matrix();
@@ -235,15 +284,27 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
     std::printf(
         "%s\n    {\"viseme\": \"%s\", \"frame\": %d, \"psnr_mouth_vs_viseme\": %.3f, "
         "\"psnr_mouth_vs_true_pose\": %.3f, \"registration_error_mean_px\": %.4f, "
-        "\"registration_error_max_px\": %.4f}",
-        k ? "," : "", e.viseme.c_str(), e.frame, p_ideal, p_true, reg_mean, reg_max);
+        "\"registration_error_max_px\": %.4f, \"psnr_frame_truth_vs_viseme\": %.3f, "
+        "\"best_frame_vs_viseme\": %d, "
+        "\"psnr_best_frame_vs_viseme\": %.3f, \"best_own_frame_vs_viseme\": %d, "
+        "\"psnr_best_own_frame_vs_viseme\": %.3f}",
+        k ? "," : "", e.viseme.c_str(), e.frame, p_ideal, p_true, reg_mean, reg_max, chosen_truth[k],
+        best_frame[k], best_ideal[k], best_own_frame[k], best_own[k]);
+    sum_best += best_ideal[k], min_best = std::min(min_best, best_ideal[k]);
+    sum_own += best_own[k], min_own = std::min(min_own, best_own[k]);
+    sum_chosen += chosen_truth[k], min_chosen = std::min(min_chosen, chosen_truth[k]);
   }
   const double nvis = double(ex.size());
   std::printf(
       "\n  ],\n  \"psnr_mouth_vs_viseme_min\": %.3f, \"psnr_mouth_vs_viseme_mean\": %.3f,\n"
       "  \"psnr_mouth_vs_true_pose_min\": %.3f, \"psnr_mouth_vs_true_pose_mean\": %.3f,\n"
-      "  \"registration_error_mean_px\": %.4f, \"registration_error_max_px\": %.4f,\n",
-      min_psnr_ideal, sum_ideal / nvis, min_psnr_true, sum_true / nvis, sum_reg / nvis, max_reg);
+      "  \"registration_error_mean_px\": %.4f, \"registration_error_max_px\": %.4f,\n"
+      "  \"psnr_best_frame_vs_viseme_min\": %.3f, \"psnr_best_frame_vs_viseme_mean\": %.3f,\n"
+      "  \"psnr_best_own_frame_vs_viseme_min\": %.3f, \"psnr_best_own_frame_vs_viseme_mean\": %.3f,\n"
+      "  \"psnr_frame_truth_vs_viseme_min\": %.3f, \"psnr_frame_truth_vs_viseme_mean\": %.3f,\n"
+      "  \"psnr_image_vs_true_pose_mean\": %.3f,\n",
+      min_psnr_ideal, sum_ideal / nvis, min_psnr_true, sum_true / nvis, sum_reg / nvis, max_reg, min_best,
+      sum_best / nvis, min_own, sum_own / nvis, min_chosen, sum_chosen / nvis, sum_image / nvis);
 
   // Flow EPE against the true correspondence between the exemplars' true poses.
   std::vector<std::pair<int, int>> pairs;
@@ -355,6 +416,7 @@ int main(int argc, char** argv) {
     uint64_t seed = 1;
     int pairs = 0;
     bool ideal = false;
+    std::string timeline;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto value = [&]() -> std::string {
@@ -371,6 +433,8 @@ int main(int argc, char** argv) {
         pairs = std::stoi(value());
       else if (a == "--ideal")
         ideal = true;
+      else if (a == "--timeline")
+        timeline = value();
       else if (a == "-h" || a == "--help") {
         std::fputs(kUsage, stdout);
         return 0;
@@ -380,7 +444,8 @@ int main(int argc, char** argv) {
         pos.push_back(a);
     }
     if (pos.size() == 3 && pos[0] == "render") return render(pos[1], pos[2], fps, size, seed, ideal);
-    if (pos.size() == 4 && pos[0] == "evaluate") return evaluate(pos[1], pos[2], pos[3], size, pairs);
+    if (pos.size() == 4 && pos[0] == "evaluate")
+      return evaluate(pos[1], pos[2], pos[3], size, pairs, timeline);
     std::fputs(kUsage, stderr);
     return 2;
   } catch (const Error& e) {

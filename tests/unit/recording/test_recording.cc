@@ -15,6 +15,7 @@
 #include "recording/head_registration.h"
 #include "recording/script_coverage.h"
 #include "recording/static_plate.h"
+#include "recording/still_mouth.h"
 #include "recording/viseme_candidates.h"
 #include "synth/recorded_take.h"
 #include "synth/synthetic_face.h"
@@ -43,6 +44,28 @@ TEST(VisemeCandidates, PhoneCentresAndDiphthongHalves) {
   EXPECT_EQ(c[3].viseme, map.visemeIndex("u"));
   EXPECT_EQ(c[3].phone, 2u);
   EXPECT_EQ(c[4].time_ns, 800);
+  // The span each target stands for: its phone, or its half of a diphthong.
+  EXPECT_EQ(c[1].start_ns, 100);
+  EXPECT_EQ(c[1].end_ns, 200);
+  EXPECT_EQ(c[2].start_ns, 200);
+  EXPECT_EQ(c[2].end_ns, 400);
+  EXPECT_EQ(c[3].start_ns, 400);
+  EXPECT_EQ(c[3].end_ns, 600);
+}
+
+TEST(VisemeCandidates, SpanFramesStayInsideThePhone) {
+  // 25 fps: frame k shows k * 40 ms. A phone from 130 to 290 ms, centre 210 ms (frame 5).
+  VisemeCandidate c{0, 210'000'000, 0, 130'000'000, 290'000'000};
+  EXPECT_EQ(frameAt(c.time_ns, 25), 5);
+  EXPECT_EQ(spanFrames(c, 25, 2), (std::vector<int>{4, 5, 6, 7}));  // 120 ms is before the phone
+  EXPECT_EQ(spanFrames(c, 25, 1), (std::vector<int>{4, 5, 6}));
+  EXPECT_EQ(spanFrames(c, 25, 0), (std::vector<int>{5}));
+  // A phone shorter than a frame still gives the frame nearest its centre.
+  VisemeCandidate s{0, 221'000'000, 0, 212'000'000, 230'000'000};
+  EXPECT_EQ(spanFrames(s, 25, 2), (std::vector<int>{6}));
+  // No frame before the first.
+  VisemeCandidate z{0, 20'000'000, 0, 0, 40'000'000};
+  EXPECT_EQ(spanFrames(z, 25, 2), (std::vector<int>{0, 1}));
 }
 
 TEST(VisemeCandidates, UnknownPhoneIsNamed) {
@@ -107,6 +130,45 @@ TEST(ExemplarChoice, MedoidIgnoresTheOutlier) {
   EXPECT_EQ(medoidIndex(m), 1);  // 12: the smallest summed distance (192 against 193 for 11 and 13)
   EXPECT_EQ(medoidIndex({}), -1);
   EXPECT_EQ(medoidIndex({m[3]}), 0);
+}
+
+TEST(ExemplarChoice, MeanImage) {
+  const cv::Mat m = meanImage(
+      {cv::Mat(2, 3, CV_8UC3, cv::Scalar(10, 20, 30)), cv::Mat(2, 3, CV_8UC3, cv::Scalar(11, 20, 0))});
+  ASSERT_EQ(m.type(), CV_32FC3);
+  EXPECT_EQ(m.at<cv::Vec3f>(1, 2), cv::Vec3f(10.5f, 20.0f, 15.0f));
+}
+
+TEST(ExemplarChoice, MostDistinctIsFurthestAlongTheViseme) {
+  // One-pixel two-channel "mouths": the recording's average at (0, 0), the
+  // viseme's typical frame at (10, 0). Coarticulated frames lie between the
+  // average and the viseme; (14, 0) is the clearest. (3, 40) is far from the
+  // average, but not towards the viseme (along 3), so it loses.
+  auto px = [](float a, float b) { return cv::Mat(1, 1, CV_32FC2, cv::Scalar(a, b)); };
+  const cv::Mat mean = px(0, 0), typical = px(10, 0);
+  EXPECT_EQ(mostDistinctIndex({px(6, 0), px(14, 0), px(3, 40), px(10, 1)}, typical, mean), 1);
+  EXPECT_EQ(mostDistinctIndex({px(-20, 0), px(2, 0)}, typical, mean), 1);  // the other way from the viseme
+  EXPECT_EQ(mostDistinctIndex({px(7, 0), px(7, 5)}, typical, mean), 0);    // ties: the lower index
+  EXPECT_EQ(mostDistinctIndex({}, typical, mean), -1);
+  // The typical frame at the average: no direction, the medoid (5 and 6 tie at 8: the lower index).
+  EXPECT_EQ(mostDistinctIndex({px(0, 0), px(5, 0), px(6, 0), px(7, 0)}, mean, mean), 1);
+  // 8-bit mouths against a float mean: channels summed in the projection.
+  const std::vector<cv::Mat> u8 = {cv::Mat(1, 1, CV_8UC3, cv::Scalar(100, 100, 100)),
+                                   cv::Mat(1, 1, CV_8UC3, cv::Scalar(120, 100, 100))};
+  EXPECT_EQ(mostDistinctIndex(u8, u8[1], cv::Mat(1, 1, CV_32FC3, cv::Scalar(110, 100, 90))), 1);
+  EXPECT_EQ(mostDistinctIndex(u8, u8[0], cv::Mat(1, 1, CV_32FC3, cv::Scalar(110, 100, 90))), 0);
+}
+
+TEST(StillMouth, FramesWithinTheNoiseNearestFirst) {
+  auto grey = [](int v) { return cv::Mat(2, 2, CV_8UC3, cv::Scalar::all(v)); };
+  EXPECT_DOUBLE_EQ(rmsDifference(grey(10), grey(13)), 3.0);
+  cv::Mat half = grey(10);
+  half.row(0).setTo(cv::Scalar::all(14));  // 4 on half the values: RMS sqrt(8)
+  EXPECT_DOUBLE_EQ(rmsDifference(grey(10), half), std::sqrt(8.0));
+  const std::vector<cv::Mat> others = {grey(14), grey(11), grey(30), grey(8), half};
+  EXPECT_EQ(sameMouthFrames(grey(10), others, 3.0, 8), (std::vector<size_t>{1, 3, 4}));
+  EXPECT_EQ(sameMouthFrames(grey(10), others, 4.0, 2), (std::vector<size_t>{1, 3}));
+  EXPECT_TRUE(sameMouthFrames(grey(10), others, 0.5, 8).empty());
 }
 
 TEST(FaceLayout, FindsTheSyntheticFaceAndNotATestCard) {
