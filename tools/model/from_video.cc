@@ -481,8 +481,9 @@ int fromVideoCommand(int argc, char** argv) {
       c.reg = it->second.reg, c.mouth = it->second.mouth;
     }
 
-    // ---- 4. Exemplars: medoid of the registered candidates, registration
-    // failures (not converged, or a residual over 3 times the median) left out.
+    // ---- 4. Exemplars: the most distinct registered frame of each viseme's
+    // phones (chooseExemplars), registration failures (not converged, or a
+    // residual over 3 times the median) left out.
     std::vector<double> res;
     for (const auto& [f, r] : by_frame) res.push_back(r.reg.residual);
     std::sort(res.begin(), res.end());
