@@ -18,10 +18,10 @@ cv::Mat grey32(const cv::Mat& bgr) {
 
 // ECC refinement; false where it did not converge (a frame that is not the face).
 bool ecc(const cv::Mat& ref, const cv::Mat& frame, const cv::Mat& mask, cv::Mat& warp, int iterations,
-         double* rho) {
+         double* rho, int motion = cv::MOTION_EUCLIDEAN) {
   try {
     *rho = cv::findTransformECC(
-        ref, frame, warp, cv::MOTION_EUCLIDEAN,
+        ref, frame, warp, motion,
         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-6), mask, 5);
     return true;
   } catch (const cv::Exception&) {
@@ -29,23 +29,91 @@ bool ecc(const cv::Mat& ref, const cv::Mat& frame, const cv::Mat& mask, cv::Mat&
   }
 }
 
+// The similarity (scaled rotation and translation) nearest an affine warp.
+// OpenCV's ECC has no similarity model (translation, Euclidean, affine,
+// homography), and a head that comes closer to the camera is scaled, not
+// sheared: the affine estimate's linear part is projected to the nearest
+// scaled rotation (Frobenius norm: p = (a + d) / 2, q = (b - c) / 2), and the
+// translation refitted so that `centre` (the stable region's centre) maps
+// where the affine maps it. In place, CV_32F 2x3.
+void projectToSimilarity(cv::Mat& w, cv::Point2d centre) {
+  const double a = w.at<float>(0, 0), b = w.at<float>(0, 1), c = w.at<float>(1, 0), d = w.at<float>(1, 1);
+  const double p = (a + d) / 2, q = (b - c) / 2;
+  const double cx = a * centre.x + b * centre.y + w.at<float>(0, 2);
+  const double cy = c * centre.x + d * centre.y + w.at<float>(1, 2);
+  w.at<float>(0, 0) = float(p), w.at<float>(0, 1) = float(q);
+  w.at<float>(1, 0) = float(-q), w.at<float>(1, 1) = float(p);
+  w.at<float>(0, 2) = float(cx - (p * centre.x + q * centre.y));
+  w.at<float>(1, 2) = float(cy - (-q * centre.x + p * centre.y));
+}
+
 }  // namespace
 
-HeadRegistrar::HeadRegistrar(const cv::Mat& reference_working, const FaceLayout& layout) : layout_(layout) {
+HeadRegistrar::HeadRegistrar(const cv::Mat& reference_working, const FaceLayout& layout,
+                             const std::vector<cv::Rect>& moving)
+    : layout_(layout) {
   ref_grey_ = grey32(reference_working);
   mask_ = cv::Mat::zeros(reference_working.size(), CV_8U);
   mask_(layout.stable).setTo(255);
+  first_mask_ = mask_.clone();
+  for (const auto& m : moving) first_mask_(m & cv::Rect(cv::Point(), first_mask_.size())).setTo(0);
   cv::pyrDown(ref_grey_, ref_half_);
-  cv::resize(mask_, mask_half_, ref_half_.size(), 0, 0, cv::INTER_NEAREST);
+  cv::resize(first_mask_, mask_half_, ref_half_.size(), 0, 0, cv::INTER_NEAREST);
   ref_mean_ = cv::mean(reference_working(layout.stable));
 }
 
-HeadRegistration HeadRegistrar::estimate(const cv::Mat& working) const {
+HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegistration* near) const {
   HeadRegistration r;
   const cv::Mat grey = grey32(working);
-  // Translation start: phase correlation of the stable region (Hann window),
-  // robust to the 10+ px a head moves between takes, where ECC alone could
-  // settle in a wrong basin.
+  const cv::Point2d centre(layout_.stable.x + layout_.stable.width / 2.0,
+                           layout_.stable.y + layout_.stable.height / 2.0);
+
+  // Gains and the grey difference to the reference on the stable region of
+  // the registered working image, over `mask`: into r.
+  cv::Mat diff;
+  auto compare = [&](const cv::Mat& w32, const cv::Mat& mask) {
+    cv::Matx23f w;
+    w32.copyTo(cv::Mat(w, false));
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 3; ++j) r.warp(i, j) = w(i, j);
+    cv::Mat aligned;
+    cv::warpAffine(working, aligned, cv::Mat(r.warp), working.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_REPLICATE);
+    const cv::Scalar mean = cv::mean(aligned(layout_.stable), mask(layout_.stable));
+    for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean_[c] / mean[c] : 1.0;
+    cv::Mat a = grey32(aligned);
+    const double g = (r.gain[0] * 0.114 + r.gain[1] * 0.587 + r.gain[2] * 0.299);
+    diff = a(layout_.stable) * g - ref_grey_(layout_.stable);
+    r.residual = std::sqrt(cv::mean(diff.mul(diff), mask(layout_.stable))[0]);
+  };
+  // A head's motion: scale within 0.8..1.25, the region's centre within 10%
+  // of its width of where `start` put it.
+  auto plausible = [&](const cv::Mat& w, const cv::Mat& start) {
+    const double scale = std::hypot(w.at<float>(0, 0), w.at<float>(0, 1));
+    auto at = [&](const cv::Mat& m, int row) {
+      return m.at<float>(row, 0) * centre.x + m.at<float>(row, 1) * centre.y + m.at<float>(row, 2);
+    };
+    const double moved = std::hypot(at(w, 0) - at(start, 0), at(w, 1) - at(start, 1));
+    return scale > 0.8 && scale < 1.25 && moved < 0.1 * layout_.stable.width;
+  };
+  // The scale at full resolution from a start: affine ECC (OpenCV's ECC has
+  // no similarity model) projected to a similarity; rigid where that fails.
+  auto refine = [&](const cv::Mat& start, cv::Mat& w, double* rho) {
+    w = start.clone();
+    if (ecc(ref_grey_, grey, first_mask_, w, 100, rho, cv::MOTION_AFFINE)) {
+      projectToSimilarity(w, centre);
+      if (plausible(w, start)) return true;
+    }
+    w = start.clone();
+    return ecc(ref_grey_, grey, first_mask_, w, 100, rho);
+  };
+
+  // Two starts, the better kept (lower residual): (1) phase correlation of
+  // the stable region (Hann window) for the translation, robust to the 10+ px
+  // a head moves between takes, then rigid ECC at half resolution; (2) the
+  // warp of a frame just before, where there is one (a head moves little in a
+  // frame; a rigid start 5% off in scale sometimes settles in a wrong basin
+  // where this does not, and the other way round).
   cv::Mat win;
   cv::createHanningWindow(win, layout_.stable.size(), CV_32F);
   const cv::Point2d shift = cv::phaseCorrelate(ref_grey_(layout_.stable), grey(layout_.stable), win);
@@ -53,26 +121,57 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working) const {
   cv::Mat half;
   cv::pyrDown(grey, half);
   double rho = 0;
-  bool ok = ecc(ref_half_, half, mask_half_, warp, 60, &rho);
-  if (!ok) warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
+  if (!ecc(ref_half_, half, mask_half_, warp, 60, &rho))
+    warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
   warp.at<float>(0, 2) *= 2, warp.at<float>(1, 2) *= 2;
-  r.converged = ecc(ref_grey_, grey, mask_, warp, 100, &rho);
+  cv::Mat best;
+  r.converged = refine(warp.clone(), best, &rho);
+  double best_residual = 1e30;
+  if (r.converged) compare(best, first_mask_), best_residual = r.residual;
+  if (near != nullptr && near->converged) {
+    cv::Mat other;
+    double rho2 = 0;
+    if (refine(cv::Mat(cv::Matx23f(near->warp), true), other, &rho2)) {
+      compare(other, first_mask_);
+      if (r.residual < best_residual) best = other, rho = rho2, r.converged = true;
+    }
+  }
+  warp = best;
+  compare(warp, mask_);
   r.ecc = rho;
-  cv::Matx23f w;
-  warp.copyTo(cv::Mat(w, false));
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 3; ++j) r.warp(i, j) = w(i, j);
 
-  // Gains and residual on the stable region of the registered working image.
-  cv::Mat aligned;
-  cv::warpAffine(working, aligned, cv::Mat(r.warp), working.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_REPLICATE);
-  const cv::Scalar mean = cv::mean(aligned(layout_.stable));
-  for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean_[c] / mean[c] : 1.0;
-  cv::Mat a = grey32(aligned);
-  const double g = (r.gain[0] * 0.114 + r.gain[1] * 0.587 + r.gain[2] * 0.299);
-  cv::Mat diff = a(layout_.stable) * g - ref_grey_(layout_.stable);
-  r.residual = std::sqrt(cv::mean(diff.mul(diff))[0]);
+  // The eyes and brows move by themselves (blinks, glances, raised brows):
+  // ECC fits that as head motion (raised brows look like a smaller head, a
+  // glance like a turn; measured on the synthetic recording: scale off by 1%,
+  // some frames lost), so the estimate so far leaves them out. Now the whole
+  // stable region, less what differs from the reference: where the smoothed
+  // difference is over kChanged grey levels (sensor noise and compression
+  // stay well under it: a frame at rest has a residual of 2-3), grown by 5 px.
+  // Up to three rounds, as a better estimate shows the changed parts better.
+  constexpr double kChanged = 10;
+  cv::Mat robust = mask_.clone();
+  for (int round = 0; round < 3 && r.converged; ++round) {
+    cv::Mat ad = cv::abs(diff), smooth;
+    cv::GaussianBlur(ad, smooth, cv::Size(0, 0), 2.0);
+    cv::Mat outliers = smooth > kChanged;
+    cv::dilate(outliers, outliers, cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11}));
+    outliers &= mask_(layout_.stable);
+    const int n = cv::countNonZero(outliers);
+    const double before = r.outlier_fraction;
+    r.outlier_fraction = double(n) / layout_.stable.area();
+    // More than half of the region changed: not the face (keep the estimate
+    // without the eyes and brows); no more changed than last round: done.
+    if (r.outlier_fraction > 0.5 || (round > 0 && r.outlier_fraction <= before + 0.002)) break;
+    robust = mask_.clone();
+    robust(layout_.stable).setTo(0, outliers);
+    cv::Mat again = warp.clone();
+    double rho2 = 0;
+    if (!ecc(ref_grey_, grey, robust, again, 100, &rho2, cv::MOTION_AFFINE)) break;
+    projectToSimilarity(again, centre);
+    if (!plausible(again, warp)) break;
+    warp = again, r.ecc = rho2;
+    compare(warp, robust);
+  }
   return r;
 }
 

@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // Head stabilisation (docs/recording.md): every working image is registered to
 // one reference on the stable part of the face (eyes, brows, nose, forehead;
-// the mouth and jaw move with speech and are left out) with a rigid transform
-// (rotation and translation) estimated by OpenCV's ECC, coarse to fine after a
+// the mouth and jaw move with speech and are left out) with a similarity
+// (rotation, scale and translation: the head also comes closer to the camera
+// and goes back) estimated by OpenCV's ECC, coarse to fine after a
 // phase-correlation start, then resampled; each colour channel's gain is
 // normalised to the reference on the same region.
 #pragma once
+
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -19,14 +22,22 @@ struct HeadRegistration {
   cv::Vec3d gain = cv::Vec3d(1, 1, 1);  // per B, G, R: applied to the frame
   double residual = 0;  // RMS grey-level difference to the reference on the stable region, after both
   double ecc = 0;       // ECC's correlation coefficient (1 = identical up to gain and offset)
+  // Share of the stable region left out as changed (a blink, a glance, raised
+  // brows): the residual and the final estimate are over the rest.
+  double outlier_fraction = 0;
   bool converged = false;
 };
 
 class HeadRegistrar {
  public:
-  HeadRegistrar(const cv::Mat& reference_working, const FaceLayout& layout);
+  // `moving`: parts of the stable region that move by themselves (the eyes
+  // and brows, working coordinates), left out of the first estimate.
+  HeadRegistrar(const cv::Mat& reference_working, const FaceLayout& layout,
+                const std::vector<cv::Rect>& moving = {});
 
-  HeadRegistration estimate(const cv::Mat& working) const;
+  // `near`: the registration of a frame shortly before (its warp is the
+  // start), or none.
+  HeadRegistration estimate(const cv::Mat& working, const HeadRegistration* near = nullptr) const;
 
   // The model image of a working image: the layout's crop of the frame
   // resampled through the warp, gains applied.
@@ -35,7 +46,7 @@ class HeadRegistrar {
  private:
   FaceLayout layout_;
   cv::Mat ref_grey_, ref_half_;  // CV_32F
-  cv::Mat mask_, mask_half_;
+  cv::Mat mask_, first_mask_, mask_half_;
   cv::Scalar ref_mean_;
 };
 

@@ -9,7 +9,7 @@
 namespace miketalk::synth {
 
 cv::Matx23d CameraPose::matrix() const {
-  const double a = rotation_deg * CV_PI / 180, c = std::cos(a), s = std::sin(a);
+  const double a = rotation_deg * CV_PI / 180, c = scale * std::cos(a), s = scale * std::sin(a);
   // On screen (y down) a counter-clockwise turn is x' = c x + s y, y' = -s x + c y.
   return cv::Matx23d(c, s, centre.x - c * centre.x - s * centre.y + tx, -s, c,
                      centre.y + s * centre.x - c * centre.y + ty);
@@ -29,6 +29,8 @@ CameraPose takePose(double t, cv::Size size, const TakeSettings& s) {
               1.0 * std::sin(tau * 3.1 * t + 3 * ph) + 0.5 * std::sin(tau * 6.7 * t + 1));
   const double u = s.duration_s > 0 ? std::clamp(t / s.duration_s, 0.0, 1.0) : 0;
   p.gain = 1 - s.brightness_drift * u;
+  if (s.scale_amplitude != 0)
+    p.scale = 1 + s.scale_amplitude * (0.75 * std::sin(tau * t / 4.1 + 0.5 + ph) + 0.25 * std::sin(tau * t / 1.7 + ph));
   return p;
 }
 

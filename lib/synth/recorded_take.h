@@ -18,7 +18,8 @@ struct CameraPose {
   double tx = 0, ty = 0;    // px
   double gain = 1;          // brightness factor
   cv::Point2d centre;       // rotation centre, px
-  // Maps a point of the rendered face to the frame: R (p - centre) + centre + t.
+  double scale = 1;         // the head toward (> 1) or away from (< 1) the camera, about `centre`
+  // Maps a point of the rendered face to the frame: scale R (p - centre) + centre + t.
   cv::Matx23d matrix() const;
 };
 
@@ -27,11 +28,15 @@ struct TakeSettings {
   double brightness_drift = 0.10;
   double noise_sigma = 2.0;  // grey levels, per channel, Gaussian
   uint64_t seed = 1;
+  // The head moving toward and away from the camera: the scale swings within
+  // 1 +- scale_amplitude (0: always 1, the take as before).
+  double scale_amplitude = 0;
 };
 
 // The pose at time t (s) for a face image of `size`: rotation drift 2.2 deg +
 // jitter 0.5 deg, translation drift 7.5 px + jitter 1.5 px (both scaled with
-// the height / 480), never over 3 deg and 10 px.
+// the height / 480), never over 3 deg and 10 px; the scale a slow swing of
+// scale_amplitude (periods of 4.1 s and 1.7 s, weights 0.75 and 0.25).
 CameraPose takePose(double t, cv::Size size, const TakeSettings& s);
 
 // The camera's frame of a rendered face: warped by the pose (bilinear,

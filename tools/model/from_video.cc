@@ -37,11 +37,13 @@
 #include "model/model_builder.h"
 #include "model/model_files.h"
 #include "recording/exemplar_choice.h"
+#include "recording/expression_finder.h"
 #include "recording/face_layout.h"
 #include "recording/head_registration.h"
 #include "recording/script_coverage.h"
 #include "recording/static_plate.h"
 #include "recording/viseme_candidates.h"
+#include "from_video_expressions.h"
 #include "recording_audio.h"
 #include "recording_report.h"
 
@@ -197,6 +199,10 @@ int fromVideoCommand(int argc, char** argv) {
   g_option_context_set_summary(
       ctx, "Build a face model from a video of one person reading a script (docs/recording.md).");
   g_option_context_add_main_entries(ctx, entries, nullptr);
+  ExpressionOptions expression_options;
+  std::vector<GOptionEntry> expression_entries = expressionOptionEntries(expression_options);
+  expression_entries.push_back({nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr});
+  g_option_context_add_main_entries(ctx, expression_entries.data(), nullptr);
   GError* gerr = nullptr;
   const bool parsed = g_option_context_parse(ctx, &argc, &argv, &gerr);
   g_option_context_free(ctx);
@@ -297,6 +303,7 @@ int fromVideoCommand(int argc, char** argv) {
       c.frame = int(std::lround(double(t.time_ns) * 1e-9 * fps));
       cands.push_back(c);
     }
+    RecordingExpressions expressions(expression_options, fps);
     std::map<int, std::vector<size_t>> by_frame;
     for (size_t k = 0; k < cands.size(); ++k) by_frame[cands[k].frame].push_back(k);
 
@@ -313,6 +320,8 @@ int fromVideoCommand(int argc, char** argv) {
     std::optional<FaceLayout> layout;
     std::unique_ptr<HeadRegistrar> registrar;
     int reference_frame = -1;
+    HeadRegistration last_reg;
+    int last_registered = -1000000;
     cv::Size frame_size;
     cv::Mat frame;
     int index = 0;
@@ -344,15 +353,26 @@ int fromVideoCommand(int argc, char** argv) {
         if (!face) continue;
         frame_size = frame.size();
         layout = faceLayout(*face, frame.size(), height);
-        registrar = std::make_unique<HeadRegistrar>(layout->working_image(frame), *layout);
+        // The eyes and brows move by themselves: registration leaves them out
+        // of its first estimate, and the expressions are measured there.
+        const cv::Mat reference = layout->working_image(frame);
+        const EyeRegions eyes = findEyeRegions(reference(layout->crop), *layout);
+        registrar = std::make_unique<HeadRegistrar>(reference, *layout, movingParts(eyes, *layout));
+        expressions.start(eyes);
         reference_frame = index;
       }
       auto it = by_frame.find(index);
-      if (it == by_frame.end()) continue;
-      progress("from-video: frame %d/%d (candidates)", index, frame_count);
+      // Expressions are looked for in every frame (a blink lasts 7 frames at 25 fps).
+      if (it == by_frame.end() && !expressions.enabled()) continue;
+      progress("from-video: frame %d/%d (%s)", index, frame_count,
+               it == by_frame.end() ? "eyes and brows" : "candidates");
       const cv::Mat w = layout->working_image(frame);
-      HeadRegistration reg = registrar->estimate(w);
+      // The last registered frame, if it is at most half a second back, is the start.
+      HeadRegistration reg = registrar->estimate(w, index - last_registered <= fps / 2 ? &last_reg : nullptr);
+      last_reg = reg, last_registered = index;
       const cv::Mat img = registrar->registered(w, reg);
+      if (expressions.enabled()) expressions.addFrame(index, img, reg);
+      if (it == by_frame.end()) continue;
       cv::imwrite(rawPng(work, index), img);
       if (plate_frames.size() < kPlateFrames && plate_seen++ % plate_stride == 0) plate_frames.push_back(img);
       for (size_t k : it->second) {
@@ -373,6 +393,8 @@ int fromVideoCommand(int argc, char** argv) {
     const cv::Mat plate = medianImage(plate_frames);
     plate_frames.clear();
     const cv::Mat mask = speechMask(layout->crop.size(), layout->speech, layout->feather);
+    std::vector<std::string> warnings;
+    expressions.choose(plate, [&](const std::string& w) { warnings.push_back(w); });
     // A registered frame on the still face: the model's image of it.
     auto finish = [&](const cv::Mat& registered, int frame_index) {
       if (!cv::imwrite(framePng(work, frame_index), onPlate(registered, plate, mask)))
@@ -472,6 +494,16 @@ int fromVideoCommand(int argc, char** argv) {
     for (int f : needed)
       if (by_frame.count(f)) finished.insert(f);
     for (int f : finished) finish(cv::imread(rawPng(work, f)), f);
+    // ---- 6b. Expression layers over the rest viseme's image.
+    const std::string expression_dir = work + "/expressions";
+    size_t expression_layers = 0;
+    if (expressions.enabled()) {
+      if (map.silenceViseme() < 0)
+        throw Error("the phone map has no silence viseme; expression layers share its rest mouth", map_path);
+      progress("from-video: expression layers");
+      const cv::Mat rest = cv::imread(framePng(work, cands[size_t(exemplar[size_t(map.silenceViseme())])].frame));
+      expression_layers = expressions.writeLayers(recording, expression_dir, rest, plate, *layout, *registrar);
+    }
     for (const auto& [pair, fr] : inter_frames) {
       IntermediateFrames f;
       f.from = map.visemes()[size_t(pair.first)];
@@ -507,7 +539,10 @@ int fromVideoCommand(int argc, char** argv) {
     }
     for (const auto& [pair, fr] : inter_frames)
       rep.transitions.push_back({map.visemes()[size_t(pair.first)], map.visemes()[size_t(pair.second)], fr});
+    rep.expressions = expressions.reported();
+    rep.expression_regions_found = expressions.regions().found;
     rep.peak_rss_kb = peakRssKb();
+    for (const auto& w : warnings) std::fprintf(stderr, "miketalk-model: warning: %s\n", w.c_str());
 
     if (check_only) {
       writeRecordingReport(rep, prefix);
@@ -526,6 +561,10 @@ int fromVideoCommand(int argc, char** argv) {
     BuildSettings s;
     s.threads = threads;
     s.concat_min_displacement = concat_min;
+    if (expression_layers > 0) {
+      s.expressions_dir = expression_dir;
+      s.rest_viseme = map.visemes()[size_t(map.silenceViseme())];
+    }
     s.progress = [](size_t done, size_t total, const std::string& what) {
       progress("from-video: build [%zu/%zu] %s", done, total, what.c_str());
       if (done == total) progressEnd();
@@ -556,11 +595,15 @@ int fromVideoCommand(int argc, char** argv) {
     writeRecordingReport(rep, prefix);
     removeTree(work);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::string layers;
+    for (const auto& e : rep.expressions)
+      if (e.mask_pixels > 0) layers += (layers.empty() ? "" : ", ") + e.name;
+    if (!layers.empty()) layers = "; expression layers: " + layers;
     std::printf(
-        "%s: %zu visemes from %d frames, %zu flows (%zu concatenated through recorded frames), %.1f s; "
+        "%s: %zu visemes from %d frames, %zu flows (%zu concatenated through recorded frames), %.1f s%s; "
         "report %s.json, contact sheet %s.png\n",
-        out.c_str(), nv, frames_read, summary.flows, summary.concatenated, seconds, prefix.c_str(),
-        prefix.c_str());
+        out.c_str(), nv, frames_read, summary.flows, summary.concatenated, seconds, layers.c_str(),
+        prefix.c_str(), prefix.c_str());
   } catch (const Error& e) {
     progressEnd();
     if (!work.empty() && work.find("XXXXXX") == std::string::npos) removeTree(work);

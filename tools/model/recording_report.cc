@@ -41,7 +41,9 @@ void contactSheet(const RecordingReport& r, const std::string& path) {
   // 4 x 4 cells at half size, each with a caption of two lines below it.
   const cv::Size img = r.visemes.empty() ? cv::Size(2, 2) : r.visemes[0].image.size();
   const cv::Size thumb(img.width / 2, img.height / 2);
-  const int caption = 34, cols = 4, rows = int((r.visemes.size() + cols - 1) / cols);
+  // The expression layers follow the visemes, one more row.
+  const size_t cells = r.visemes.size() + r.expressions.size();
+  const int caption = 34, cols = 4, rows = int((cells + cols - 1) / cols);
   cv::Mat sheet(rows * (thumb.height + caption), cols * thumb.width, CV_8UC3, cv::Scalar(255, 255, 255));
   for (size_t k = 0; k < r.visemes.size(); ++k) {
     const auto& v = r.visemes[k];
@@ -51,6 +53,21 @@ void contactSheet(const RecordingReport& r, const std::string& path) {
     char l1[96], l2[96];
     std::snprintf(l1, sizeof l1, "%s  %.2f s  fr %d", v.viseme.c_str(), v.time_s, v.frame);
     std::snprintf(l2, sizeof l2, "res %.1f  %d/%d cand", v.reg.residual, v.usable, v.candidates);
+    cv::putText(sheet, l1, {x + 3, y + thumb.height + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {0, 0, 0}, 1,
+                cv::LINE_AA);
+    cv::putText(sheet, l2, {x + 3, y + thumb.height + 29}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {60, 60, 60}, 1,
+                cv::LINE_AA);
+  }
+  for (size_t k = 0; k < r.expressions.size(); ++k) {
+    const auto& e = r.expressions[k];
+    const size_t cell = r.visemes.size() + k;
+    const int x = int(cell % cols) * thumb.width, y = int(cell / cols) * (thumb.height + caption);
+    if (!e.image.empty() && e.image.size() == img)
+      cv::resize(e.image, sheet(cv::Rect(x, y, thumb.width, thumb.height)), thumb, 0, 0, cv::INTER_AREA);
+    char l1[96], l2[96];
+    std::snprintf(l1, sizeof l1, "%s  %.2f s  fr %d", e.name.c_str(), e.time_s, e.peak);
+    std::snprintf(l2, sizeof l2, "%s %.2f  %zu fr%s", e.name == "blink" ? "change" : "px", e.strength,
+                  e.frames.size(), e.marked ? "  marked" : "");
     cv::putText(sheet, l1, {x + 3, y + thumb.height + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {0, 0, 0}, 1,
                 cv::LINE_AA);
     cv::putText(sheet, l2, {x + 3, y + thumb.height + 29}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {60, 60, 60}, 1,
@@ -95,7 +112,20 @@ void writeRecordingReport(const RecordingReport& r, const std::string& prefix) {
     for (size_t f = 0; f < t.frames.size(); ++f) j += (f ? ", " : "") + std::to_string(t.frames[f]);
     j += "]}";
   }
-  j += "\n  ],\n  \"concatenated\": " + std::to_string(r.concatenated) + ",\n";
+  j += "\n  ],\n  \"expressions\": [";
+  for (size_t k = 0; k < r.expressions.size(); ++k) {
+    const auto& e = r.expressions[k];
+    j += std::string(k ? "," : "") + "\n    {\"name\": " + quoted(e.name) + ", \"frame\": " + std::to_string(e.peak) +
+         ", \"time_s\": " + num(e.time_s, "%.4f") + ", \"marked\": " + (e.marked ? "true" : "false") +
+         ", \"strength\": " + num(e.strength, "%.4f") + ", \"frames\": [";
+    for (size_t f = 0; f < e.frames.size(); ++f) j += (f ? ", " : "") + std::to_string(e.frames[f]);
+    j += "], \"mask_pixels\": " + std::to_string(e.mask_pixels) + ", \"mask_box\": " + rect(e.mask_box) +
+         ", \"residual\": " + num(e.reg.residual, "%.4f") + ", \"warp_frame_px\": [";
+    for (int c = 0; c < 6; ++c) j += (c ? ", " : "") + num(e.warp_frame_px(c / 3, c % 3), "%.9g");
+    j += "]}";
+  }
+  j += std::string("\n  ],\n  \"expression_eyes_from_cascade\": ") +
+       (r.expression_regions_found ? "true" : "false") + ",\n  \"concatenated\": " + std::to_string(r.concatenated) + ",\n";
   j += "  \"peak_rss_kb\": " + std::to_string(r.peak_rss_kb) + "\n}\n";
   const std::string path = prefix + ".json";
   FILE* f = std::fopen(path.c_str(), "wb");

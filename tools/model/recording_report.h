@@ -24,6 +24,21 @@ struct ReportedViseme {
   cv::Mat image;              // the model image (for the contact sheet)
 };
 
+// An expression layer from the recording (tools/model/from_video_expressions.h).
+struct ReportedExpression {
+  std::string name;
+  int peak = 0;  // the frame where it is strongest
+  double time_s = 0;
+  std::vector<int> frames;  // the frames at full strength whose median is the layer
+  double strength = 0;      // blink: the eyes' mean change (grey levels); others: px of the shift
+  bool marked = false;      // near a time the user gave
+  HeadRegistration reg;     // the peak frame's
+  cv::Matx23d warp_frame_px;
+  cv::Rect mask_box;
+  int mask_pixels = 0;  // 0: nothing changed enough, no layer
+  cv::Mat image;        // the expression image (for the contact sheet)
+};
+
 struct ReportedTransition {
   std::string from, to;
   std::vector<int> frames;
@@ -37,6 +52,8 @@ struct RecordingReport {
   FaceLayout layout;
   std::vector<ReportedViseme> visemes;
   std::vector<ReportedTransition> transitions;
+  std::vector<ReportedExpression> expressions;
+  bool expression_regions_found = false;  // the eye cascade placed the eyes (else face proportions)
   size_t concatenated = 0;
   long peak_rss_kb = 0;
 };

@@ -7,7 +7,8 @@
 # miketalk-recording-truth render); x264 at crf 23 with the voice as AAC,
 # muxed into MP4.
 #
-# Usage: make_recording.py TRUTH_TOOL "TEXT" OUT.mp4 [--size WxH] [--fps N] [--seed N]
+# Usage: make_recording.py TRUTH_TOOL "TEXT" OUT.mp4 [--size WxH] [--fps N] [--seed N] [--ideal]
+#        [--expressions] [--scale F]
 # Writes OUT.mp4, OUT.timeline (the phones), OUT.truth.tsv (every frame's pose and articulation), OUT.wav.
 # Needs GST_PLUGIN_PATH (the plugin), MIKETALK_FESTIVAL_HELPER, MIKETALK_DATA_DIR, and ffmpeg.
 import argparse
@@ -88,6 +89,8 @@ def main():
     ap.add_argument("--fps", default="25")
     ap.add_argument("--seed", default="1")
     ap.add_argument("--ideal", action="store_true", help="no coarticulation: the frame plan's linear weights")
+    ap.add_argument("--expressions", action="store_true", help="blinks, a brow raise and glances at known times")
+    ap.add_argument("--scale", default=None, help="the head toward and away from the camera by up to F (0.05)")
     a = ap.parse_args()
     Gst.init(None)
     base = a.out[:-4] if a.out.endswith(".mp4") else a.out
@@ -101,6 +104,10 @@ def main():
     render = [a.tool, "render", timeline, truth, "--size", a.size, "--fps", a.fps, "--seed", a.seed]
     if a.ideal:
         render.append("--ideal")
+    if a.expressions:
+        render.append("--expressions")
+    if a.scale:
+        render += ["--scale", a.scale]
     frames = subprocess.Popen(render, stdout=subprocess.PIPE)
     enc = subprocess.run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo",
                           "-pix_fmt", "bgr24", "-s", "%sx%s" % (w, h), "-r", a.fps, "-i", "-", "-i", wav,

@@ -2,10 +2,15 @@
 // miketalk-recording-truth: a synthetic recording with known truth, and the
 // measures of a model built from it (docs/recording.md, "Measured on ground truth").
 //   render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal]
+//          [--expressions] [--scale F]
 //       raw BGR frames of the synthetic subject reading TIMELINE (Festival's
 //       phones, coarticulated by lib/timeline/coarticulation unless --ideal)
 //       to stdout, with head motion, brightness drift and noise; TRUTH.tsv
-//       holds every frame's pose and articulation.
+//       holds every frame's pose and articulation. --expressions adds blinks,
+//       a brow raise and glances at known times (take_expressions.h), --scale
+//       the head moving toward and away from the camera by up to F (0.05:
+//       +-5%); with either, TRUTH.tsv has four more columns (blink, brow,
+//       gaze, scale).
 //   evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N]
 //       exemplar PSNR in the mouth box, registration error against the true
 //       head pose, and flow EPE against the true correspondences beside the
@@ -21,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/data_dir.h"
@@ -31,10 +37,12 @@
 #include "morph/pair_morph.h"
 #include "phones/phone_map.h"
 #include "recording/face_layout.h"
+#include "synth/expression_set.h"
 #include "synth/recorded_take.h"
 #include "synth/synthetic_face.h"
 #include "timeline/coarticulation.h"
 #include "timeline/timeline_text.h"
+#include "take_expressions.h"
 
 using namespace miketalk;
 using synth::Articulation;
@@ -42,8 +50,8 @@ using synth::Articulation;
 namespace {
 
 const char* kUsage =
-    "miketalk-recording-truth render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal] > "
-    "frames.bgr\n"
+    "miketalk-recording-truth render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal] "
+    "[--expressions] [--scale F] > frames.bgr\n"
     "miketalk-recording-truth evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N]\n";
 
 std::string readAll(const std::string& path, const char* what) {
@@ -66,6 +74,7 @@ struct TruthFrame {
   double t = 0;
   synth::CameraPose pose;
   Articulation a;
+  bool extended = false;  // the line had the expression and scale columns
 };
 
 std::vector<TruthFrame> readTruth(const std::string& path) {
@@ -82,13 +91,15 @@ std::vector<TruthFrame> readTruth(const std::string& path) {
         tf.pose.centre.x >> tf.pose.centre.y;
     for (int k = 0; k < 9; ++k) f >> a[k];
     if (!f || index != int(frames.size())) throw Error("bad truth line", path + ": " + line);
+    // Written by render --expressions or --scale: blink, brow, gaze, scale.
+    if (f >> tf.a.blink >> tf.a.brow >> tf.a.gaze >> tf.pose.scale) tf.extended = true;
     frames.push_back(tf);
   }
   return frames;
 }
 
 int render(const std::string& timeline_path, const std::string& truth_path, double fps, cv::Size size,
-           uint64_t seed, bool ideal) {
+           uint64_t seed, bool ideal, bool expressions, double scale) {
   const UtteranceTimeline tl = parseTimelineText(readAll(timeline_path, "timeline"), timeline_path);
   const PhoneMap map = PhoneMap::load(phoneMapPath("radio"));
   const DominanceTable table = DominanceTable::load(dominancePath("radio"), map);
@@ -97,17 +108,24 @@ int render(const std::string& timeline_path, const std::string& truth_path, doub
   synth::TakeSettings s;
   s.seed = seed;
   s.duration_s = double(tl.duration_ns()) * 1e-9;
+  s.scale_amplitude = scale;
+  if (expressions && s.duration_s < kExpressionTakeMinSeconds)
+    throw Error("--expressions needs a take of at least 6.5 s (its last glance ends at 6.2 s)", timeline_path);
+  if (!(scale >= 0 && scale <= 0.2)) throw Error("--scale must be 0..0.2", std::to_string(scale));
+  const bool extended = expressions || scale > 0;
   const int frames = int(std::ceil(s.duration_s * fps));
   std::ofstream truth(truth_path);
   truth << "# frame\ttime_s\trotation_deg\ttx\tty\tgain\tcentre_x\tcentre_y\tjaw_open\tlip_spread\trounding\t"
-           "protrusion\tupper_lip_raise\tlower_lip_raise\tlower_lip_tuck\tteeth\ttongue\n";
+           "protrusion\tupper_lip_raise\tlower_lip_raise\tlower_lip_tuck\tteeth\ttongue"
+        << (extended ? "\tblink\tbrow\tgaze\tscale\n" : "\n");
   truth.precision(10);
   cv::Mat img, frame;
   const int64_t half = int64_t(0.5e9 / fps);
   for (int k = 0; k < frames; ++k) {
     const double t = k / fps;
     const int64_t tn = int64_t(std::llround(t * 1e9));
-    const Articulation a = weighted(ideal ? coart.pairwiseAt(tn) : coart.atFrame(tn, half), map);
+    Articulation a = weighted(ideal ? coart.pairwiseAt(tn) : coart.atFrame(tn, half), map);
+    if (expressions) takeExpressions(tn, a);
     const synth::CameraPose p = synth::takePose(t, size, s);
     face.render(a, img);
     synth::cameraFrame(img, p, s, k, frame);
@@ -117,6 +135,7 @@ int render(const std::string& timeline_path, const std::string& truth_path, doub
     truth << k << '\t' << t << '\t' << p.rotation_deg << '\t' << p.tx << '\t' << p.ty << '\t' << p.gain
           << '\t' << p.centre.x << '\t' << p.centre.y;
     for (int j = 0; j < 9; ++j) truth << '\t' << v[j];
+    if (extended) truth << '\t' << a.blink << '\t' << a.brow << '\t' << a.gaze << '\t' << p.scale;
     truth << '\n';
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\rframe %d/%d", k + 1, frames);
   }
@@ -131,6 +150,14 @@ double num(JsonArray* a, guint k) { return json_array_get_double_element(a, k); 
 struct Exemplar {
   std::string viseme;
   int frame = 0;
+  cv::Matx23d warp;
+};
+
+// An expression layer the report names (from-video --expressions).
+struct ReportedLayer {
+  std::string name;
+  int frame = 0;
+  std::vector<int> frames;
   cv::Matx23d warp;
 };
 
@@ -180,6 +207,22 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
     for (int j = 0; j < 6; ++j) e.warp(j / 3, j % 3) = num(w, guint(j));
     ex.push_back(e);
   }
+  std::vector<ReportedLayer> layers;
+  if (json_object_has_member(root, "expressions")) {
+    JsonArray* es = json_object_get_array_member(root, "expressions");
+    for (guint k = 0; k < json_array_get_length(es); ++k) {
+      JsonObject* e = json_array_get_object_element(es, k);
+      if (json_object_get_int_member(e, "mask_pixels") == 0) continue;
+      ReportedLayer x;
+      x.name = json_object_get_string_member(e, "name");
+      x.frame = int(json_object_get_int_member(e, "frame"));
+      JsonArray* fr = json_object_get_array_member(e, "frames");
+      for (guint j = 0; j < json_array_get_length(fr); ++j) x.frames.push_back(int(json_array_get_int_element(fr, j)));
+      JsonArray* w = json_object_get_array_member(e, "warp_frame_px");
+      for (int j = 0; j < 6; ++j) x.warp(j / 3, j % 3) = num(w, guint(j));
+      layers.push_back(x);
+    }
+  }
   g_object_unref(parser);
 
   const std::vector<TruthFrame> truth = readTruth(truth_path);
@@ -201,6 +244,25 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
     return l.working_image(frame)(l.crop).clone();
   };
 
+  // Registration error: the estimated reference -> frame map against the
+  // true one (T_frame T_ref^-1), over `box` (crop coordinates), frame pixels.
+  auto registrationError = [&](const cv::Matx23d& warp, const synth::CameraPose& pose, cv::Rect box,
+                               double* mean, double* max) {
+    const cv::Matx23d tf_m = pose.matrix();
+    double sum = 0;
+    int n = 0;
+    *max = 0;
+    for (int y = box.y; y <= box.y + box.height; y += 4) {
+      for (int x = box.x; x <= box.x + box.width; x += 4) {
+        const cv::Point2d fp = l.toFrame({double(x + l.crop.x), double(y + l.crop.y)});
+        const cv::Point2d est = apply(warp, fp), tru = apply(tf_m, apply(tr_inv, fp));
+        const double d = std::hypot(est.x - tru.x, est.y - tru.y);
+        sum += d, *max = std::max(*max, d), ++n;
+      }
+    }
+    *mean = sum / n;
+  };
+
   std::printf("{\n  \"visemes\": [");
   double min_psnr_ideal = 1e9, min_psnr_true = 1e9, sum_ideal = 0, sum_true = 0, max_reg = 0, sum_reg = 0;
   std::vector<Articulation> actual;
@@ -218,18 +280,8 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
     const double p_true = psnr(img(l.mouth), true_still(l.mouth));
     // Registration error: the estimated reference -> frame map against the
     // true one (T_frame T_ref^-1), over the mouth box in frame pixels.
-    const cv::Matx23d tf_m = tf.pose.matrix();
-    double reg_sum = 0, reg_max = 0;
-    int n = 0;
-    for (int y = l.mouth.y; y <= l.mouth.y + l.mouth.height; y += 4) {
-      for (int x = l.mouth.x; x <= l.mouth.x + l.mouth.width; x += 4) {
-        const cv::Point2d fp = l.toFrame({double(x + l.crop.x), double(y + l.crop.y)});
-        const cv::Point2d est = apply(e.warp, fp), tru = apply(tf_m, apply(tr_inv, fp));
-        const double d = std::hypot(est.x - tru.x, est.y - tru.y);
-        reg_sum += d, reg_max = std::max(reg_max, d), ++n;
-      }
-    }
-    const double reg_mean = reg_sum / n;
+    double reg_mean = 0, reg_max = 0;
+    registrationError(e.warp, tf.pose, l.mouth, &reg_mean, &reg_max);
     min_psnr_ideal = std::min(min_psnr_ideal, p_ideal), min_psnr_true = std::min(min_psnr_true, p_true);
     sum_ideal += p_ideal, sum_true += p_true, sum_reg += reg_mean, max_reg = std::max(max_reg, reg_max);
     std::printf(
@@ -238,9 +290,78 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
         "\"registration_error_max_px\": %.4f}",
         k ? "," : "", e.viseme.c_str(), e.frame, p_ideal, p_true, reg_mean, reg_max);
   }
+  // Expression layers: each against the subject's true render of the rest
+  // exemplar's true mouth with that expression at full strength, over the
+  // whole image and over the region the expression truly changes; beside it
+  // the rest image itself (what the face shows without the layer); the
+  // truth's strength over the frames the layer was made of; the
+  // registration error at its peak frame over the changed region's box.
+  std::printf("\n  ],\n");
+  if (!layers.empty()) std::printf("  \"expressions\": [");
+  double expr_psnr_min = 1e9, expr_region_min = 1e9, expr_reg_max = 0, expr_strength_min = 1e9;
+  if (!layers.empty()) {
+    if (!truth.at(0).extended)
+      throw Error("the report has expression layers but the truth table has no expression columns", truth_path);
+    const int rest_index = model->visemeIndex("#");
+    size_t rest_k = 0;
+    for (size_t k = 0; k < ex.size(); ++k)
+      if (ex[k].viseme == "#") rest_k = k;
+    Articulation rest = truth.at(size_t(ex[rest_k].frame)).a;
+    rest.blink = rest.brow = rest.gaze = 0;
+    for (size_t k = 0; k < layers.size(); ++k) {
+      const ReportedLayer& e = layers[k];
+      Articulation pose = rest;
+      const Articulation full = synth::expressionPose(e.name);
+      pose.blink = full.blink, pose.brow = full.brow, pose.gaze = full.gaze;
+      const cv::Mat img = cv::imread(model_dir + "/expr-" + e.name + ".png");
+      if (img.size() != l.crop.size())
+        throw Error("the model has no expression image of the report's crop size", e.name);
+      const cv::Mat truth_img = still(pose);
+      cv::Mat region_full, moved, region;
+      synth::changedRegion(face, rest, pose, region_full);
+      cv::warpAffine(region_full, moved, cv::Mat(tr), size, cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+      region = l.working_image(moved)(l.crop) > 127;
+      auto psnrIn = [&](const cv::Mat& a, const cv::Mat& b, const cv::Mat& m) {
+        cv::Mat d;
+        cv::absdiff(a, b, d);
+        d.convertTo(d, CV_32FC3);
+        d = d.mul(d);
+        const cv::Scalar mean = cv::mean(d, m);
+        const double mse = (mean[0] + mean[1] + mean[2]) / 3;
+        return mse <= 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse);
+      };
+      const double p_all = psnr(img, truth_img), p_region = psnrIn(img, truth_img, region);
+      const double p_rest = psnrIn(model->image(rest_index), truth_img, region);
+      double lo = 1e9;
+      for (int f : e.frames) {
+        const Articulation& a = truth.at(size_t(f)).a;
+        const double v = e.name == "blink"       ? a.blink
+                         : e.name == "brow"      ? a.brow
+                         : e.name == "gaze-left" ? -a.gaze
+                                                 : a.gaze;
+        lo = std::min(lo, v);
+      }
+      double reg_mean = 0, reg_max = 0;
+      registrationError(e.warp, truth.at(size_t(e.frame)).pose, cv::boundingRect(region), &reg_mean, &reg_max);
+      expr_psnr_min = std::min(expr_psnr_min, p_all), expr_region_min = std::min(expr_region_min, p_region);
+      expr_reg_max = std::max(expr_reg_max, reg_max), expr_strength_min = std::min(expr_strength_min, lo);
+      std::printf(
+          "%s\n    {\"name\": \"%s\", \"frame\": %d, \"true_strength_min\": %.4f, \"psnr\": %.3f, "
+          "\"psnr_region\": %.3f, \"psnr_region_rest_image\": %.3f, \"region_pixels\": %d, "
+          "\"registration_error_mean_px\": %.4f, \"registration_error_max_px\": %.4f}",
+          k ? "," : "", e.name.c_str(), e.frame, lo, p_all, p_region, p_rest, cv::countNonZero(region), reg_mean,
+          reg_max);
+    }
+  }
+  if (!layers.empty())
+    std::printf("\n  ],\n"
+                
+        "  \"expression_psnr_min\": %.3f, \"expression_psnr_region_min\": %.3f, "
+        "\"expression_registration_error_max_px\": %.4f, \"expression_true_strength_min\": %.4f,\n",
+        expr_psnr_min, expr_region_min, expr_reg_max, expr_strength_min);
   const double nvis = double(ex.size());
   std::printf(
-      "\n  ],\n  \"psnr_mouth_vs_viseme_min\": %.3f, \"psnr_mouth_vs_viseme_mean\": %.3f,\n"
+      "  \"psnr_mouth_vs_viseme_min\": %.3f, \"psnr_mouth_vs_viseme_mean\": %.3f,\n"
       "  \"psnr_mouth_vs_true_pose_min\": %.3f, \"psnr_mouth_vs_true_pose_mean\": %.3f,\n"
       "  \"registration_error_mean_px\": %.4f, \"registration_error_max_px\": %.4f,\n",
       min_psnr_ideal, sum_ideal / nvis, min_psnr_true, sum_true / nvis, sum_reg / nvis, max_reg);
@@ -354,7 +475,8 @@ int main(int argc, char** argv) {
     double fps = 25;
     uint64_t seed = 1;
     int pairs = 0;
-    bool ideal = false;
+    bool ideal = false, expressions = false;
+    double scale = 0;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto value = [&]() -> std::string {
@@ -371,6 +493,10 @@ int main(int argc, char** argv) {
         pairs = std::stoi(value());
       else if (a == "--ideal")
         ideal = true;
+      else if (a == "--expressions")
+        expressions = true;
+      else if (a == "--scale")
+        scale = std::stod(value());
       else if (a == "-h" || a == "--help") {
         std::fputs(kUsage, stdout);
         return 0;
@@ -379,7 +505,7 @@ int main(int argc, char** argv) {
       else
         pos.push_back(a);
     }
-    if (pos.size() == 3 && pos[0] == "render") return render(pos[1], pos[2], fps, size, seed, ideal);
+    if (pos.size() == 3 && pos[0] == "render") return render(pos[1], pos[2], fps, size, seed, ideal, expressions, scale);
     if (pos.size() == 4 && pos[0] == "evaluate") return evaluate(pos[1], pos[2], pos[3], size, pairs);
     std::fputs(kUsage, stderr);
     return 2;
