@@ -50,19 +50,57 @@ void projectToSimilarity(cv::Mat& w, cv::Point2d centre) {
 }  // namespace
 
 HeadRegistrar::HeadRegistrar(const cv::Mat& reference_working, const FaceLayout& layout,
-                             const std::vector<cv::Rect>& moving)
-    : layout_(layout) {
+                             const RegistrationSettings& settings, const std::vector<cv::Rect>& moving)
+    : layout_(layout), settings_(settings) {
   ref_grey_ = grey32(reference_working);
   mask_ = cv::Mat::zeros(reference_working.size(), CV_8U);
   mask_(layout.stable).setTo(255);
   first_mask_ = mask_.clone();
-  for (const auto& m : moving) first_mask_(m & cv::Rect(cv::Point(), first_mask_.size())).setTo(0);
+  if (settings.robust)
+    for (const auto& m : moving) first_mask_(m & cv::Rect(cv::Point(), first_mask_.size())).setTo(0);
   cv::pyrDown(ref_grey_, ref_half_);
   cv::resize(first_mask_, mask_half_, ref_half_.size(), 0, 0, cv::INTER_NEAREST);
   ref_mean_ = cv::mean(reference_working(layout.stable));
 }
 
+HeadRegistration HeadRegistrar::estimateRigid(const cv::Mat& working) const {
+  HeadRegistration r;
+  const cv::Mat grey = grey32(working);
+  // Translation start: phase correlation of the stable region (Hann window),
+  // robust to the 10+ px a head moves between takes, where ECC alone could
+  // settle in a wrong basin.
+  cv::Mat win;
+  cv::createHanningWindow(win, layout_.stable.size(), CV_32F);
+  const cv::Point2d shift = cv::phaseCorrelate(ref_grey_(layout_.stable), grey(layout_.stable), win);
+  cv::Mat warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
+  cv::Mat half;
+  cv::pyrDown(grey, half);
+  double rho = 0;
+  bool ok = ecc(ref_half_, half, mask_half_, warp, 60, &rho);
+  if (!ok) warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
+  warp.at<float>(0, 2) *= 2, warp.at<float>(1, 2) *= 2;
+  r.converged = ecc(ref_grey_, grey, mask_, warp, 100, &rho);
+  r.ecc = rho;
+  cv::Matx23f w;
+  warp.copyTo(cv::Mat(w, false));
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j) r.warp(i, j) = w(i, j);
+
+  // Gains and residual on the stable region of the registered working image.
+  cv::Mat aligned;
+  cv::warpAffine(working, aligned, cv::Mat(r.warp), working.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
+  const cv::Scalar mean = cv::mean(aligned(layout_.stable));
+  for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean_[c] / mean[c] : 1.0;
+  cv::Mat a = grey32(aligned);
+  const double g = (r.gain[0] * 0.114 + r.gain[1] * 0.587 + r.gain[2] * 0.299);
+  cv::Mat diff = a(layout_.stable) * g - ref_grey_(layout_.stable);
+  r.residual = std::sqrt(cv::mean(diff.mul(diff))[0]);
+  return r;
+}
+
 HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegistration* near) const {
+  if (!settings_.robust) return estimateRigid(working);
   HeadRegistration r;
   const cv::Mat grey = grey32(working);
   const cv::Point2d centre(layout_.stable.x + layout_.stable.width / 2.0,
@@ -100,7 +138,7 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegis
   // no similarity model) projected to a similarity; rigid where that fails.
   auto refine = [&](const cv::Mat& start, cv::Mat& w, double* rho) {
     w = start.clone();
-    if (ecc(ref_grey_, grey, first_mask_, w, 100, rho, cv::MOTION_AFFINE)) {
+    if (settings_.scale && ecc(ref_grey_, grey, first_mask_, w, 100, rho, cv::MOTION_AFFINE)) {
       projectToSimilarity(w, centre);
       if (plausible(w, start)) return true;
     }
@@ -166,8 +204,10 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegis
     robust(layout_.stable).setTo(0, outliers);
     cv::Mat again = warp.clone();
     double rho2 = 0;
-    if (!ecc(ref_grey_, grey, robust, again, 100, &rho2, cv::MOTION_AFFINE)) break;
-    projectToSimilarity(again, centre);
+    if (!ecc(ref_grey_, grey, robust, again, 100, &rho2,
+             settings_.scale ? cv::MOTION_AFFINE : cv::MOTION_EUCLIDEAN))
+      break;
+    if (settings_.scale) projectToSimilarity(again, centre);
     if (!plausible(again, warp)) break;
     warp = again, r.ecc = rho2;
     compare(warp, robust);

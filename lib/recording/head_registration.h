@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // Head stabilisation (docs/recording.md): every working image is registered to
 // one reference on the stable part of the face (eyes, brows, nose, forehead;
-// the mouth and jaw move with speech and are left out) with a similarity
-// (rotation, scale and translation: the head also comes closer to the camera
-// and goes back) estimated by OpenCV's ECC, coarse to fine after a
-// phase-correlation start, then resampled; each colour channel's gain is
-// normalised to the reference on the same region.
+// the mouth and jaw move with speech and are left out) with a rigid motion or
+// a similarity (rotation, scale and translation: the head also comes closer
+// to the camera and goes back) estimated by OpenCV's ECC, coarse to fine
+// after a phase-correlation start, then resampled; each colour channel's gain
+// is normalised to the reference on the same region.
 #pragma once
 
 #include <vector>
@@ -28,15 +28,29 @@ struct HeadRegistration {
   bool converged = false;
 };
 
+struct RegistrationSettings {
+  // Off: rigid ECC on the whole stable region (phase-correlation start, half
+  // then full resolution), as before expressions and scale. On: the eyes and
+  // brows (`moving`) left out of the first estimate, the parts that changed
+  // left out of the refinement, the previous frame's warp as a second start
+  // (for recordings with blinks, glances and raised brows; docs/recording.md).
+  bool robust = false;
+  // A similarity (the head toward and away from the camera) instead of a
+  // rigid motion; only with `robust`. Off by default: on a take without scale
+  // changes the extra freedom costs accuracy (measured: mean error over the
+  // mouth box 0.035 px rigid, 0.135 px with it).
+  bool scale = false;
+};
+
 class HeadRegistrar {
  public:
   // `moving`: parts of the stable region that move by themselves (the eyes
-  // and brows, working coordinates), left out of the first estimate.
+  // and brows, working coordinates), left out of the first estimate when robust.
   HeadRegistrar(const cv::Mat& reference_working, const FaceLayout& layout,
-                const std::vector<cv::Rect>& moving = {});
+                const RegistrationSettings& settings = {}, const std::vector<cv::Rect>& moving = {});
 
   // `near`: the registration of a frame shortly before (its warp is the
-  // start), or none.
+  // start, when robust), or none.
   HeadRegistration estimate(const cv::Mat& working, const HeadRegistration* near = nullptr) const;
 
   // The model image of a working image: the layout's crop of the frame
@@ -44,7 +58,10 @@ class HeadRegistrar {
   cv::Mat registered(const cv::Mat& working, const HeadRegistration& r) const;
 
  private:
+  HeadRegistration estimateRigid(const cv::Mat& working) const;
+
   FaceLayout layout_;
+  RegistrationSettings settings_;
   cv::Mat ref_grey_, ref_half_;  // CV_32F
   cv::Mat mask_, first_mask_, mask_half_;
   cv::Scalar ref_mean_;

@@ -173,7 +173,7 @@ int fromVideoCommand(int argc, char** argv) {
   gchar* report = nullptr;
   gint height = 480, threads = 0;
   gdouble concat_min = 10;
-  gboolean check_only = FALSE, check_script = FALSE;
+  gboolean check_only = FALSE, check_script = FALSE, head_scale = FALSE;
   GOptionEntry entries[] = {
       {"transcript", 't', 0, G_OPTION_ARG_STRING, &transcript, "the words read in the recording", "TEXT"},
       {"transcript-file", 0, 0, G_OPTION_ARG_FILENAME, &transcript_file, "the words, from a UTF-8 text file",
@@ -190,6 +190,10 @@ int fromVideoCommand(int argc, char** argv) {
        "PX"},
       {"threads", 'j', 0, G_OPTION_ARG_INT, &threads, "worker threads for the flows (default: one per core)",
        "N"},
+      {"head-scale", 0, 0, G_OPTION_ARG_NONE, &head_scale,
+       "the head moves toward and away from the camera: register with a similarity (rotation, scale, "
+       "translation) instead of a rigid motion (default off: more accurate on a take without scale changes)",
+       nullptr},
       {"check-script", 0, 0, G_OPTION_ARG_NONE, &check_script,
        "only check the transcript: how often it shows each viseme (give no RECORDING or OUT)", nullptr},
       {"check-only", 0, 0, G_OPTION_ARG_NONE, &check_only,
@@ -356,9 +360,16 @@ int fromVideoCommand(int argc, char** argv) {
         // The eyes and brows move by themselves: registration leaves them out
         // of its first estimate, and the expressions are measured there.
         const cv::Mat reference = layout->working_image(frame);
-        const EyeRegions eyes = findEyeRegions(reference(layout->crop), *layout);
-        registrar = std::make_unique<HeadRegistrar>(reference, *layout, movingParts(eyes, *layout));
-        expressions.start(eyes);
+        RegistrationSettings rs;
+        rs.robust = expressions.enabled() || head_scale;
+        rs.scale = head_scale;
+        if (rs.robust) {
+          const EyeRegions eyes = findEyeRegions(reference(layout->crop), *layout);
+          registrar = std::make_unique<HeadRegistrar>(reference, *layout, rs, movingParts(eyes, *layout));
+          expressions.start(eyes);
+        } else {
+          registrar = std::make_unique<HeadRegistrar>(reference, *layout);
+        }
         reference_frame = index;
       }
       auto it = by_frame.find(index);
@@ -495,7 +506,9 @@ int fromVideoCommand(int argc, char** argv) {
       if (by_frame.count(f)) finished.insert(f);
     for (int f : finished) finish(cv::imread(rawPng(work, f)), f);
     // ---- 6b. Expression layers over the rest viseme's image.
-    const std::string expression_dir = work + "/expressions";
+    // Into the work folder itself (its removal is of plain files only); the
+    // builder reads the layers' names there and nothing else.
+    const std::string expression_dir = work;
     size_t expression_layers = 0;
     if (expressions.enabled()) {
       if (map.silenceViseme() < 0)

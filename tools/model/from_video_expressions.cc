@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "from_video_expressions.h"
 
-#include <glib/gstdio.h>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -103,7 +101,6 @@ size_t RecordingExpressions::writeLayers(const std::string& recording, const std
   for (int i = 0; i <= *needed.rbegin() && cap.read(frame); ++i) {
     if (needed.count(i)) images[i] = registrar.registered(layout.working_image(frame), regs_.at(i));
   }
-  if (g_mkdir_with_parents(dir.c_str(), 0755) != 0) throw Error("cannot create the expression folder", dir);
   size_t written = 0;
   for (const auto& e : found_) {
     std::vector<cv::Mat> peak;

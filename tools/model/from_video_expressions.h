@@ -49,7 +49,7 @@ class RecordingExpressions {
   // is not there throws miketalk::Error; one only looked for is reported by
   // `warn` and left out.
   void choose(const cv::Mat& plate, const std::function<void(const std::string&)>& warn);
-  // Writes NAME.png and NAME-mask.png into `dir` (created) for each one chosen,
+  // Writes NAME.png and NAME-mask.png into `dir` for each one chosen,
   // their frames registered again from `recording`; returns how many.
   size_t writeLayers(const std::string& recording, const std::string& dir, const cv::Mat& rest,
                      const cv::Mat& plate, const FaceLayout& layout, const HeadRegistrar& registrar);

@@ -65,9 +65,9 @@ void contactSheet(const RecordingReport& r, const std::string& path) {
     if (!e.image.empty() && e.image.size() == img)
       cv::resize(e.image, sheet(cv::Rect(x, y, thumb.width, thumb.height)), thumb, 0, 0, cv::INTER_AREA);
     char l1[96], l2[96];
-    std::snprintf(l1, sizeof l1, "%s  %.2f s  fr %d", e.name.c_str(), e.time_s, e.peak);
-    std::snprintf(l2, sizeof l2, "%s %.2f  %zu fr%s", e.name == "blink" ? "change" : "px", e.strength,
-                  e.frames.size(), e.marked ? "  marked" : "");
+    std::snprintf(l1, sizeof l1, "%s  %.2f s%s", e.name.c_str(), e.time_s, e.marked ? " (m)" : "");
+    std::snprintf(l2, sizeof l2, "fr %d  %zu fr  %s %.1f", e.peak, e.frames.size(),
+                  e.name == "blink" ? "chg" : "px", e.strength);
     cv::putText(sheet, l1, {x + 3, y + thumb.height + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {0, 0, 0}, 1,
                 cv::LINE_AA);
     cv::putText(sheet, l2, {x + 3, y + thumb.height + 29}, cv::FONT_HERSHEY_SIMPLEX, 0.34, {60, 60, 60}, 1,
