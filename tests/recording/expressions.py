@@ -114,14 +114,14 @@ def main():
     # ---- Marked times: each layer from the event nearest its mark.
     marked = os.path.join(work, "marked")
     r = run(["nice", "-n", "10", model_tool, "from-video", rec, "--transcript", SCRIPT, "--height", "360",
-             "--check-only", "--head-scale", "--blink", "4.75", "--brow", "2.6", "--gaze-left", "4.0", "--gaze-right", "5.9",
+             "--check-only", "--head-scale", "--blink", "1.55", "--brow", "2.6", "--gaze-left", "4.0", "--gaze-right", "5.9",
              marked])
     check(r.returncode == 0, "from-video with marked times " + r.stderr.strip())
     check(glob.glob(marked + ".work-*") == [], "--check-only leaves no work folder behind")
     found = {e["name"]: e for e in json.load(open(marked + ".report.json"))["expressions"]}
-    check(found.get("blink", {}).get("marked") is True and 115 <= found["blink"]["frame"] <= 121,
-          "--blink 4.75 takes the second blink (frames 117-120), not the first: frame %s" %
-          found.get("blink", {}).get("frame"))
+    check(found.get("blink", {}).get("marked") is True and 36 <= found["blink"]["frame"] <= 41,
+          "--blink 1.55 takes the first blink (frames 37-40), not the one the search takes unmarked (the second, "
+          "frames 117-120): frame %s" % found.get("blink", {}).get("frame"))
     check(all(found.get(n, {}).get("marked") is True for n in ("brow", "gaze-left", "gaze-right")),
           "the other marked layers are marked in the report")
     r = run([model_tool, "from-video", rec, "--transcript", SCRIPT, "--height", "360", "--check-only",
