@@ -105,8 +105,8 @@ def main():
     check(m["registration_error_mean_px"] < 0.25,
           "registration error with scale changes, mean %.3f px < 0.25" % m["registration_error_mean_px"])
     check(m["registration_error_max_px"] < 1.0,
-          "registration error with scale changes, max %.3f px < 1.0 (the goal of 0.5 is missed)"
-          % m["registration_error_max_px"])
+          "registration error with scale changes, max %.3f px < 1.0 (the goal of 0.5 is %s in this run)"
+          % (m["registration_error_max_px"], "met" if m["registration_error_max_px"] < 0.5 else "missed"))
     check(m["psnr_mouth_vs_true_pose_min"] >= 30.0,
           "every exemplar's mouth within 30 dB of the true render of its frame (%.2f)" %
           m["psnr_mouth_vs_true_pose_min"])
