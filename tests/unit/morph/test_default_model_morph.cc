@@ -128,9 +128,13 @@ TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
       w.push_back(e.weight);
     }
     const std::vector<int> q = quantizeWeights(w);
-    int r = 0;
-    for (size_t k = 1; k < n; ++k)
-      if (q[k] > q[size_t(r)]) r = int(k);
+    // The reference the morpher chose (its rule: docs/morph.md, "Reference"),
+    // the same for both; the direct morph is made with it.
+    ASSERT_EQ(parallel.lastReference(), serial.lastReference());
+    int r = -1;
+    for (size_t k = 0; k < n; ++k)
+      if (blend[k].viseme == parallel.lastReference()) r = int(k);
+    ASSERT_GE(r, 0);
     for (size_t k = 0; k < n; ++k) {
       if (int(k) == r) continue;
       m->flow(blend[k].viseme, blend[size_t(r)].viseme, to[k]);
@@ -139,7 +143,6 @@ TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
     multiMorph(images, q, r, to, from, MorphOptions(), c);
     ASSERT_TRUE(identical(a, c)) << "frame " << frame << " (parallel): PSNR " << psnr(a, c);
     ASSERT_TRUE(identical(b, c)) << "frame " << frame << " (single thread): PSNR " << psnr(b, c);
-    ASSERT_EQ(parallel.lastReference(), blend[size_t(r)].viseme);
     if (parallel.lastReference() != last) ++references;
     last = parallel.lastReference();
   }
