@@ -5,7 +5,10 @@
 # its exact phone timeline drives the synthetic subject (coarticulated mouth
 # shapes, head motion, brightness drift, sensor noise:
 # miketalk-recording-truth render); x264 at crf 23 with the voice as AAC,
-# muxed into MP4.
+# muxed into MP4. x264 runs on one thread: its output depends on the number
+# of threads (measured here: two threads=auto encodes of the same frames,
+# one under load, decoded differently), and the tests' figures must come from
+# the same recording on every machine.
 #
 # Usage: make_recording.py TRUTH_TOOL "TEXT" OUT.mp4 [--size WxH] [--fps N] [--seed N] [--ideal]
 #        [--expressions] [--scale F]
@@ -111,7 +114,7 @@ def main():
     frames = subprocess.Popen(render, stdout=subprocess.PIPE)
     enc = subprocess.run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo",
                           "-pix_fmt", "bgr24", "-s", "%sx%s" % (w, h), "-r", a.fps, "-i", "-", "-i", wav,
-                          "-c:v", "libx264", "-crf", "23", "-preset", "medium", "-pix_fmt", "yuv420p",
+                          "-c:v", "libx264", "-crf", "23", "-preset", "medium", "-threads", "1", "-pix_fmt", "yuv420p",
                           "-c:a", "aac", "-b:a", "96k", a.out], stdin=frames.stdout)
     frames.stdout.close()
     if frames.wait() != 0 or enc.returncode != 0:
