@@ -63,10 +63,21 @@ GstStateChangeReturn SoakPipeline::setState(GstState state) {
   return ret;
 }
 
-GstMessage* SoakPipeline::waitEosOrError() {
+GstMessage* SoakPipeline::waitEosOrError(std::vector<std::string>* warnings) {
   GstBus* bus = gst_element_get_bus(pipeline_);
-  GstMessage* message = gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
-                                                   GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  GstMessage* message = nullptr;
+  for (;;) {
+    message = gst_bus_timed_pop_filtered(
+        bus, GST_CLOCK_TIME_NONE, GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_WARNING));
+    if (GST_MESSAGE_TYPE(message) != GST_MESSAGE_WARNING) break;
+    if (warnings != nullptr) {
+      GError* error = nullptr;
+      gst_message_parse_warning(message, &error, nullptr);
+      warnings->push_back(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(message))) + ": " + error->message);
+      g_clear_error(&error);
+    }
+    gst_message_unref(message);
+  }
   gst_object_unref(bus);
   return message;
 }

@@ -45,7 +45,9 @@ class SoakPipeline {
   // is a failure the test runner reports). Returns the final result.
   GstStateChangeReturn setState(GstState state);
   // Waits for EOS or ERROR on the bus; returns the message (caller unrefs).
-  GstMessage* waitEosOrError();
+  // The warnings posted before it are appended to `warnings` when it is set,
+  // as "element: message" (and dropped, like every other message, when not).
+  GstMessage* waitEosOrError(std::vector<std::string>* warnings = nullptr);
   // Waits until `video` has received at least `buffers` buffers in all.
   void waitVideoBuffers(uint64_t buffers);
   // Waits until `audio` has received at least `buffers` buffers in all.

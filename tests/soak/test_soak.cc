@@ -402,27 +402,121 @@ TEST(Soak, FestivalsrcRefusesAReverseSeekBeforeFlushing) {
   gst_object_unref(pipeline);
 }
 
-// EOS sent into the pipeline while Festival is mid-text: both sinks get EOS
-// and the pipeline stops at once, with less audio than the full text.
+// What festivalsrc pushed, seen on its src pad: the buffers' samples before
+// and after EOS, and the utterance events' sample counts.
+struct SourceRecord {
+  std::mutex mutex;
+  std::vector<int64_t> buffer_samples;  // before EOS
+  int buffers_after_eos = 0;
+  bool eos = false;
+  std::vector<int64_t> utterance_samples;  // the `samples` field of each miketalk/utterance
+  bool eos_sent = false;                   // gst_element_send_event's answer
+};
+
+// EOS sent into the pipeline while Festival is mid-text, from a probe on
+// festivalsrc's first buffer: it is sent before that buffer leaves
+// festivalsrc, so it lands inside the first of three sentences however
+// loaded the machine (sent from the test thread after the first buffer
+// reached a sink, Festival sometimes finished all three first). The probe
+// runs in festivalsrc's streaming thread, which holds its own stream lock
+// (recursive), so GstBaseSrc's EOS handling does not wait on it.
+// festivalsrc pushes that one buffer and then EOS; vismorph completes the
+// cut utterance with silence (docs/vismorph.md, Events) and warns; both
+// sinks get EOS, and at NULL no streaming task is left.
 TEST(Soak, EosMidUtterance) {
-  const std::string line = launchLine(kThreeSentences);
-  Output full;
-  {
-    SoakPipeline p(line);
-    full = runToEos(p);
-  }
-  SoakPipeline p(line);
+  SoakPipeline p(launchLine(kThreeSentences));
   ASSERT_FALSE(::testing::Test::HasFailure());
+  GstElement* src = p.byName("src");
+  GstPad* src_pad = gst_element_get_static_pad(src, "src");
+  struct Probe {
+    SourceRecord record;
+    GstElement* pipeline;
+  } probe{{}, p.pipeline()};
+  gst_pad_add_probe(
+      src_pad, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+      [](GstPad*, GstPadProbeInfo* info, gpointer data) {
+        Probe* probe = static_cast<Probe*>(data);
+        SourceRecord& r = probe->record;
+        bool send_eos = false;
+        {
+          std::lock_guard<std::mutex> lock(r.mutex);
+          if ((info->type & GST_PAD_PROBE_TYPE_BUFFER) != 0) {
+            const GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+            if (r.eos) {
+              ++r.buffers_after_eos;
+            } else {
+              r.buffer_samples.push_back(int64_t(gst_buffer_get_size(const_cast<GstBuffer*>(buffer)) / 2));
+              send_eos = r.buffer_samples.size() == 1;
+            }
+          } else {
+            GstEvent* event = GST_PAD_PROBE_INFO_EVENT(info);
+            if (GST_EVENT_TYPE(event) == GST_EVENT_EOS) r.eos = true;
+            const GstStructure* s = gst_event_get_structure(event);
+            gint64 samples = 0;
+            if (s != nullptr && gst_structure_has_name(s, "miketalk/utterance") &&
+                gst_structure_get_int64(s, "samples", &samples))
+              r.utterance_samples.push_back(samples);
+          }
+        }
+        if (send_eos) {
+          const bool sent = gst_element_send_event(probe->pipeline, gst_event_new_eos());
+          std::lock_guard<std::mutex> lock(r.mutex);
+          r.eos_sent = sent;
+        }
+        return GST_PAD_PROBE_OK;
+      },
+      &probe, nullptr);
   ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
-  p.waitAudioBuffers(1);
-  ASSERT_TRUE(gst_element_send_event(p.pipeline(), gst_event_new_eos()));
-  GstMessage* message = p.waitEosOrError();
+  std::vector<std::string> warnings;
+  GstMessage* message = p.waitEosOrError(&warnings);
   EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
   gst_message_unref(message);
   const Output out{p.video(), p.audio()};
+  ASSERT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+
+  std::lock_guard<std::mutex> lock(probe.record.mutex);
+  const SourceRecord& r = probe.record;
+  EXPECT_TRUE(r.eos_sent);
+  // One buffer of the default blocksize (4096 bytes), then EOS and nothing
+  // after it; the first sentence is longer than that buffer, and it is the
+  // only utterance festivalsrc announced.
+  EXPECT_EQ(r.buffer_samples, std::vector<int64_t>{2048});
+  EXPECT_TRUE(r.eos);
+  EXPECT_EQ(r.buffers_after_eos, 0);
+  ASSERT_EQ(r.utterance_samples.size(), 1u);
+  const int64_t utterance = r.utterance_samples[0];
+  EXPECT_GT(utterance, 2048);
+  std::printf("first utterance: %" G_GINT64_FORMAT " samples; out: %zu frames, %" G_GUINT64_FORMAT
+              " audio bytes in %zu buffers\n",
+              utterance, out.video.pts.size(), out.audio.bytes, out.audio.pts.size());
   EXPECT_TRUE(out.video.eos && out.audio.eos);
-  EXPECT_LT(out.audio.bytes, full.audio.bytes);
-  EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  EXPECT_EQ(out.audio.bytes, uint64_t(2 * utterance)) << "the cut utterance, completed with silence";
+  EXPECT_EQ(warnings, std::vector<std::string>{"v: utterance 0 ended (end of stream) after 2048 of its " +
+                                               std::to_string(utterance) +
+                                               " samples; vismorph filled the rest with silence."});
+  // Its frames: the 30 fps grid from 0 over the utterance's duration.
+  ASSERT_GT(out.audio.rate, 0);
+  const uint64_t frames = gst_util_uint64_scale_ceil(uint64_t(utterance), 30, uint64_t(out.audio.rate));
+  std::vector<GstClockTime> grid;
+  for (uint64_t k = 0; k < frames; ++k) grid.push_back(gst_util_uint64_scale(k, GST_SECOND, 30));
+  EXPECT_EQ(out.video.pts, grid);
+
+  // No streaming thread left: every pad task has stopped.
+  for (const char* name : {"src", "v"}) {
+    GstElement* e = p.byName(name);
+    GstIterator* it = gst_element_iterate_src_pads(e);
+    GValue item = G_VALUE_INIT;
+    while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
+      GstPad* pad = GST_PAD(g_value_get_object(&item));
+      EXPECT_EQ(gst_pad_get_task_state(pad), GST_TASK_STOPPED) << GST_OBJECT_NAME(pad) << " of " << name;
+      g_value_reset(&item);
+    }
+    g_value_unset(&item);
+    gst_iterator_free(it);
+    gst_object_unref(e);
+  }
+  gst_object_unref(src_pad);
+  gst_object_unref(src);
 }
 
 // PLAYING -> PAUSED -> PLAYING -> PAUSED -> READY mid-text, then PLAYING to
