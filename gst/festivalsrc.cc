@@ -152,8 +152,16 @@ struct TextPad {
 // Members are destroyed in reverse order: the State's live schedule tells
 // the queue about the texts it drops, so the queue comes before it.
 struct FestivalSrcImpl {
-  FestivalSrcImpl() { g_mutex_init(&shared_lock); }
-  ~FestivalSrcImpl() { g_mutex_clear(&shared_lock); }
+  FestivalSrcImpl() {
+    g_mutex_init(&shared_lock);
+    g_mutex_init(&ready_lock);
+    g_cond_init(&ready_cond);
+  }
+  ~FestivalSrcImpl() {
+    g_cond_clear(&ready_cond);
+    g_mutex_clear(&ready_lock);
+    g_mutex_clear(&shared_lock);
+  }
   FestivalSrcImpl(const FestivalSrcImpl&) = delete;
   FestivalSrcImpl& operator=(const FestivalSrcImpl&) = delete;
 
@@ -163,6 +171,12 @@ struct FestivalSrcImpl {
   miketalk::LiveQueue live_queue;  // thread-safe itself (speak, speak-at, text, cancel, queued)
   State state;                     // the src pad's stream lock
   TextPad text;
+  // The miketalk/festival-ready announcements not yet done (each NULL->READY
+  // starts one in GStreamer's thread pool; READY->NULL waits for them, so
+  // none outlives the element's READY state). Under ready_lock.
+  GMutex ready_lock;
+  GCond ready_cond;
+  int ready_pending = 0;
 };
 
 }  // namespace
@@ -544,8 +558,42 @@ void postLibraryError(GstFestivalSrc* self, const miketalk::Error& e) {
                     ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(self)));
 }
 
+// Posts miketalk/festival-ready (docs/festivalsrc.md, "Messages") once
+// Festival's helper is up, or the element error that says why it could not
+// start: what an application (or a test) waits on instead of watching the
+// process. Runs in GStreamer's thread pool (gst_element_call_async, which
+// holds a reference to the element), so that NULL->READY does not wait for
+// Festival's initialisation.
+void announceFestivalReadyImpl(GstFestivalSrc* self) {
+  try {
+    const std::string voices = joined(miketalk::FestivalEngine::instance().voices());
+    postElementMessage(self, StructurePtr(gst_structure_new("miketalk/festival-ready", "voices", G_TYPE_STRING,
+                                                            voices.c_str(), nullptr)));
+  } catch (const miketalk::Error& e) {
+    postLibraryError(self, e);
+  }
+}
+
+// Waits until the announcements started are done. Bounded: voices() returns
+// once the helper is up or has failed.
+void waitFestivalAnnounced(GstFestivalSrc* self) {
+  MutexGuard lock(&self->impl->ready_lock);
+  while (self->impl->ready_pending > 0) g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
+}
+
+void announceFestivalReady(GstElement* element, gpointer) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
+  miketalk::callGuardedVoid(element, "festivalsrc's readiness message", [&] { announceFestivalReadyImpl(self); });
+  MutexGuard lock(&self->impl->ready_lock);
+  --self->impl->ready_pending;
+  g_cond_broadcast(&self->impl->ready_cond);
+}
+
 gboolean festivalStartImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
+  // miketalk/festival-ready goes out before anything of the stream (it waits
+  // for what this start waits for anyway: the helper).
+  waitFestivalAnnounced(self);
   State fresh;
   {
     ObjectLockGuard lock(self);
@@ -739,6 +787,7 @@ GstFlowReturn festivalCreateImpl(GstBaseSrc* base, GstBuffer** out) {
 // Festival starts when the element first leaves NULL (its helper process
 // comes up meanwhile), never at plugin load or class_init.
 GstStateChangeReturn festivalChangeStateImpl(GstElement* element, GstStateChange transition) {
+  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
   if (transition == GST_STATE_CHANGE_NULL_TO_READY) {
     try {
       miketalk::FestivalEngine::instance();
@@ -747,8 +796,16 @@ GstStateChangeReturn festivalChangeStateImpl(GstElement* element, GstStateChange
                         ("at fault: %s (element %s)", e.where().c_str(), GST_OBJECT_NAME(element)));
       return GST_STATE_CHANGE_FAILURE;
     }
+    {
+      MutexGuard lock(&self->impl->ready_lock);
+      ++self->impl->ready_pending;
+    }
+    gst_element_call_async(element, announceFestivalReady, nullptr, nullptr);
   }
-  return GST_ELEMENT_CLASS(gst_festival_src_parent_class)->change_state(element, transition);
+  const GstStateChangeReturn ret =
+      GST_ELEMENT_CLASS(gst_festival_src_parent_class)->change_state(element, transition);
+  if (transition == GST_STATE_CHANGE_READY_TO_NULL) waitFestivalAnnounced(self);
+  return ret;
 }
 
 // The entry points from GstBaseSrc and GstElement: each runs its body under
@@ -1258,7 +1315,9 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
       "pango-markup, the markup stripped): each buffer is spoken from its PTS in running time, at once when "
       "it "
       "has no PTS or its time is past (with a warning), and EOS on it leaves the audio running "
-      "(docs/live.md)",
+      "(docs/live.md). Each time it leaves NULL it starts Festival's helper process without waiting for "
+      "it, and posts the element message miketalk/festival-ready (field voices: the installed voices, "
+      "comma-separated) once the helper is up, or an error saying why Festival could not start",
       "gst-miketalk developers");
 
   base_class->start = festivalStart;

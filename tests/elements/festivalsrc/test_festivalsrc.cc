@@ -321,8 +321,13 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
   ASSERT_EQ(items.back().kind, Item::kEos);
   EXPECT_EQ(events[1].timeline.words[1].text, "second");
 
-  // The same structures as element messages, in order.
+  // The same structures as element messages, in order (after the one that
+  // said Festival was up).
   std::vector<GstMessage*> messages = rec.messages(GST_MESSAGE_ELEMENT);
+  ASSERT_FALSE(messages.empty());
+  EXPECT_TRUE(gst_message_has_name(messages.front(), "miketalk/festival-ready"));
+  gst_message_unref(messages.front());
+  messages.erase(messages.begin());
   ASSERT_EQ(messages.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
     miketalk::UtteranceTimeline t;

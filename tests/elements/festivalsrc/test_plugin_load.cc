@@ -80,16 +80,27 @@ TEST(FestivalSrcPluginLoad, InspectingTheClassStartsNoFestivalLeavingNullDoes) {
   EXPECT_FALSE(threadNamed("festival-engine"));
   EXPECT_EQ(children(), std::vector<std::string>());
 
-  // Leaving NULL starts it (so the checks above can fail).
+  // Leaving NULL starts it (so the checks above can fail). festivalsrc says
+  // on its bus when the helper is up (miketalk/festival-ready): by then the
+  // worker has named itself and spawned the helper (comm is cut to 15
+  // characters). No wait on the OS: a hang is the test runner's timeout.
+  GstBus* bus = gst_bus_new();
+  gst_element_set_bus(src, bus);
   ASSERT_EQ(gst_element_set_state(src, GST_STATE_READY), GST_STATE_CHANGE_SUCCESS);
-  // A bounded wait: the worker names itself and spawns the helper (comm is
-  // cut to 15 characters).
-  const std::vector<std::string> helper{"miketalk-festiv"};
-  for (int i = 0; i < 600 && (children() != helper || !threadNamed("festival-engine")); ++i) g_usleep(100000);
+  GstMessage* ready = gst_bus_timed_pop_filtered(bus, GST_CLOCK_TIME_NONE,
+                                                 GstMessageType(GST_MESSAGE_ELEMENT | GST_MESSAGE_ERROR));
+  ASSERT_EQ(GST_MESSAGE_TYPE(ready), GST_MESSAGE_ELEMENT);
+  EXPECT_TRUE(gst_message_has_name(ready, "miketalk/festival-ready"));
+  EXPECT_STREQ(gst_structure_get_string(gst_message_get_structure(ready), "voices"),
+               "cmu_us_slt_arctic_hts,kal_diphone");
+  EXPECT_EQ(GST_MESSAGE_SRC(ready), GST_OBJECT(src));
+  gst_message_unref(ready);
   EXPECT_TRUE(threadNamed("festival-engine"));
-  EXPECT_EQ(children(), helper);
+  EXPECT_EQ(children(), std::vector<std::string>{"miketalk-festiv"});
 
-  gst_element_set_state(src, GST_STATE_NULL);
+  EXPECT_EQ(gst_element_set_state(src, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  gst_bus_set_flushing(bus, TRUE);
+  gst_object_unref(bus);
   gst_object_unref(src);
   g_type_class_unref(klass);
   gst_object_unref(loaded);
