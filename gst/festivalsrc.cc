@@ -15,7 +15,6 @@
 #include <gst/audio/audio.h>
 
 #include <algorithm>
-#include <cstring>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,13 +23,13 @@
 #include "callback-guard.h"
 #include "common/error.h"
 #include "locks.h"
+#include "text-pad.h"
 #include "timeline-event.h"
 #include "timeline/integer_time.h"
 #include "tts/festival_engine.h"
 #include "tts/festival_uri.h"
 #include "tts/live_queue.h"
 #include "tts/live_schedule.h"
-#include "tts/markup_text.h"
 #include "tts/utterance_log.h"
 #include "tts/voice_directory.h"
 
@@ -139,15 +138,6 @@ struct State {
   std::vector<StructurePtr> pending_live_messages;
 };
 
-// The optional request sink pad `text` (timed text): `pad` under the object
-// lock; segment and is_markup under that pad's stream lock.
-struct TextPad {
-  TextPad() { gst_segment_init(&segment, GST_FORMAT_TIME); }
-  GstPad* pad = nullptr;
-  GstSegment segment;
-  bool is_markup = false;
-};
-
 // The element's C++ part, made in instance_init and deleted in finalize.
 // Members are destroyed in reverse order: the State's live schedule tells
 // the queue about the texts it drops, so the queue comes before it.
@@ -170,7 +160,9 @@ struct FestivalSrcImpl {
   Shared shared;                   // shared_lock
   miketalk::LiveQueue live_queue;  // thread-safe itself (speak, speak-at, text, cancel, queued)
   State state;                     // the src pad's stream lock
-  TextPad text;
+  // The optional request sink pad `text` (timed text, gst/text-pad.h); made
+  // in instance_init.
+  std::unique_ptr<miketalk::TimedTextPad> text;
   // The miketalk/festival-ready announcements not yet done (each NULL->READY
   // starts one in GStreamer's thread pool; READY->NULL waits for them, so
   // none outlives the element's READY state). Under ready_lock.
@@ -1008,143 +1000,51 @@ guint cancelAction(GstFestivalSrc* self) {
 
 // ---------------------------------------------------------------- the text pad
 
-GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
-  std::string text;
-  GstMapInfo map;
-  if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
-    text.assign(reinterpret_cast<const char*>(map.data), map.size);
-    gst_buffer_unmap(buffer, &map);
-  }
-  const GstClockTime pts = GST_BUFFER_PTS(buffer);
-  gst_buffer_unref(buffer);
-  if (!isLiveSetting(self)) {
-    GST_ELEMENT_WARNING(
-        self, STREAM, WRONG_TYPE,
-        ("Timed text on the text pad is spoken in live mode only; set is-live=true. This text "
-         "was not spoken."),
-        ("text pad of %s", GST_OBJECT_NAME(self)));
-    return GST_FLOW_OK;
-  }
-  if (self->impl->text.is_markup) {
-    try {
-      text = miketalk::markupText(text);
-    } catch (const miketalk::Error& e) {
-      GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s", e.what()), ("text pad of %s", GST_OBJECT_NAME(self)));
-      return GST_FLOW_OK;
-    }
-  }
-  // No PTS, or one outside the segment: at once, like `speak`. Otherwise the
-  // speak-at path: a running time already past is spoken at once with a
-  // warning when it starts; a future one waits for its time.
+// Live mode only: a text on the pad of a non-live source is dropped, with a
+// warning.
+bool textPadAccepts(GstFestivalSrc* self) {
+  if (isLiveSetting(self)) return true;
+  GST_ELEMENT_WARNING(
+      self, STREAM, WRONG_TYPE,
+      ("Timed text on the text pad is spoken in live mode only; set is-live=true. This text "
+       "was not spoken."),
+      ("text pad of %s", GST_OBJECT_NAME(self)));
+  return false;
+}
+
+// No PTS, or one outside the segment: at once, like `speak`. Otherwise the
+// speak-at path: a running time already past is spoken at once with a
+// warning when it starts; a future one waits for its time.
+void queueTimedText(GstFestivalSrc* self, std::string text, GstClockTime running_time) {
   std::optional<int64_t> at;
-  if (GST_CLOCK_TIME_IS_VALID(pts)) {
-    GstClockTime rt = gst_segment_to_running_time(&self->impl->text.segment, GST_FORMAT_TIME, pts);
-    if (GST_CLOCK_TIME_IS_VALID(rt)) at = static_cast<int64_t>(rt);
-  }
-  uint64_t id = self->impl->live_queue.push(text, at);
+  if (GST_CLOCK_TIME_IS_VALID(running_time)) at = static_cast<int64_t>(running_time);
+  const size_t bytes = text.size();
+  uint64_t id = self->impl->live_queue.push(std::move(text), at);
   GST_DEBUG_OBJECT(self, "timed text %" G_GUINT64_FORMAT " queued (%zu bytes, at %" GST_TIME_FORMAT ")", id,
-                   text.size(), GST_TIME_ARGS(at ? static_cast<GstClockTime>(*at) : GST_CLOCK_TIME_NONE));
-  return GST_FLOW_OK;
+                   bytes, GST_TIME_ARGS(running_time));
 }
 
-GstFlowReturn textChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
-  return miketalk::callGuarded(GST_ELEMENT(parent), "festivalsrc's text pad", GST_FLOW_ERROR,
-                               [&] { return textChainImpl(parent, buffer); });
-}
-
-gboolean textEventImpl(GstObject* parent, GstEvent* event) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(parent);
-  gboolean ok = TRUE;
-  switch (GST_EVENT_TYPE(event)) {
-    case GST_EVENT_CAPS: {
-      GstCaps* caps;
-      gst_event_parse_caps(event, &caps);
-      const gchar* format = gst_structure_get_string(gst_caps_get_structure(caps, 0), "format");
-      self->impl->text.is_markup = format && std::strcmp(format, "pango-markup") == 0;
-      break;
-    }
-    case GST_EVENT_SEGMENT: {
-      const GstSegment* segment;
-      gst_event_parse_segment(event, &segment);
-      if (segment->format == GST_FORMAT_TIME) {
-        gst_segment_copy_into(segment, &self->impl->text.segment);
-      } else {
-        GST_ELEMENT_WARNING(
-            self, STREAM, FORMAT,
-            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
-             "running time.",
-             gst_format_get_name(segment->format)),
-            ("text pad of %s", GST_OBJECT_NAME(self)));
-        ok = FALSE;
-      }
-      break;
-    }
-    case GST_EVENT_FLUSH_STOP:
-      gst_segment_init(&self->impl->text.segment, GST_FORMAT_TIME);
-      break;
-    case GST_EVENT_EOS:
-      // The end of the timed text, not of the audio: a live source keeps
-      // sending (silence, and text from speak/speak-at/text).
-      GST_DEBUG_OBJECT(self, "EOS on the text pad: no more timed text, the audio goes on");
-      break;
-    default:
-      // The text stream's other events (stream-start, tags, gaps) stay here:
-      // they are not the audio's.
-      break;
-  }
-  gst_event_unref(event);
-  return ok;
-}
-
-gboolean textEvent(GstPad*, GstObject* parent, GstEvent* event) {
-  return miketalk::callGuarded(GST_ELEMENT(parent), "festivalsrc's text pad", FALSE,
-                               [&] { return textEventImpl(parent, event); });
-}
-
-gboolean textQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
-  // Caps from the template; nothing else is answered for the text stream.
-  if (GST_QUERY_TYPE(query) == GST_QUERY_CAPS || GST_QUERY_TYPE(query) == GST_QUERY_ACCEPT_CAPS)
-    return gst_pad_query_default(pad, parent, query);
-  return FALSE;
+std::unique_ptr<miketalk::TimedTextPad> newTextPad(GstFestivalSrc* self) {
+  miketalk::TimedTextPadConfig config;
+  config.element = "festivalsrc";
+  // invalid_utf8_warning stays empty: the live queue repairs the text and
+  // warns as it does for the text property and `speak`.
+  miketalk::TimedTextHandlers handlers;
+  handlers.accepts = [self] { return textPadAccepts(self); };
+  handlers.text = [self](std::string text, GstClockTime rt) { queueTimedText(self, std::move(text), rt); };
+  // EOS on the text pad is the end of the timed text, not of the audio: a
+  // live source keeps sending (silence, and text from speak/speak-at/text).
+  return std::make_unique<miketalk::TimedTextPad>(GST_ELEMENT(self), std::move(config), std::move(handlers));
 }
 
 GstPad* festivalRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name, const GstCaps*) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
-  if (name && std::strcmp(name, "text") != 0) {
-    GST_WARNING_OBJECT(self, "the timed-text pad is called \"text\", not \"%s\"", name);
-    return nullptr;
-  }
-  GstPad* pad = gst_pad_new_from_template(templ, "text");
-  gst_pad_set_chain_function(pad, textChain);
-  gst_pad_set_event_function(pad, textEvent);
-  gst_pad_set_query_function(pad, textQuery);
-  GST_PAD_SET_ACCEPT_TEMPLATE(pad);
-  {
-    ObjectLockGuard lock(self);
-    if (self->impl->text.pad) {
-      lock.unlock();
-      GST_WARNING_OBJECT(self, "festivalsrc has one text pad, and it is already requested");
-      gst_object_unref(pad);
-      return nullptr;
-    }
-    self->impl->text.pad = pad;
-  }
-  gst_segment_init(&self->impl->text.segment, GST_FORMAT_TIME);
-  self->impl->text.is_markup = false;
-  // Added while PAUSED or PLAYING, the element activates it.
-  gst_element_add_pad(element, pad);
-  return pad;
+  return miketalk::callGuarded(element, "festivalsrc request pad", static_cast<GstPad*>(nullptr),
+                               [&] { return GST_FESTIVAL_SRC(element)->impl->text->request(templ, name); });
 }
 
 void festivalReleasePad(GstElement* element, GstPad* pad) {
-  GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
-  {
-    ObjectLockGuard lock(self);
-    if (self->impl->text.pad == pad) self->impl->text.pad = nullptr;
-  }
-  gst_pad_set_active(pad, FALSE);
-  gst_element_remove_pad(element, pad);
+  miketalk::callGuardedVoid(element, "festivalsrc release pad",
+                            [&] { GST_FESTIVAL_SRC(element)->impl->text->release(pad); });
 }
 
 // ---------------------------------------------------------------- GstURIHandler
@@ -1334,6 +1234,7 @@ static void gst_festival_src_class_init(GstFestivalSrcClass* klass) {
 
 static void gst_festival_src_init(GstFestivalSrc* self) {
   self->impl = new FestivalSrcImpl();
+  self->impl->text = newTextPad(self);
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
   gst_pad_add_probe(GST_BASE_SRC_PAD(self), GST_PAD_PROBE_TYPE_BUFFER, beforeBuffer, self, nullptr);
 }

@@ -15,7 +15,7 @@ timeline_event_dep = declare_dependency(link_with : libmiketalk_gst_event,
 
 # Each element adds its sources and dependencies here, and one
 # GST_ELEMENT_REGISTER line in plugin.cc.
-plugin_sources = files('plugin.cc')
+plugin_sources = files('plugin.cc', 'text-pad.cc')
 plugin_deps = [timeline_event_dep, gst_dep, gstbase_dep, gstaudio_dep]
 
 # festivalsrc (docs/festivalsrc.md)

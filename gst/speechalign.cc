@@ -18,7 +18,6 @@
 #include <glib/gstdio.h>
 #include <gst/audio/audio.h>
 
-#include <cstring>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -33,10 +32,10 @@
 #include "callback-guard.h"
 #include "common/error.h"
 #include "locks.h"
+#include "text-pad.h"
 #include "timeline-event.h"
 #include "timeline/integer_time.h"
 #include "tts/festival_engine.h"
-#include "tts/markup_text.h"
 
 GST_DEBUG_CATEGORY_STATIC(speechalign_debug);
 #define GST_CAT_DEFAULT speechalign_debug
@@ -122,13 +121,9 @@ struct TextInput {
   bool ended = false;        // EOS on the text pad
   bool flushing = false;     // the audio pad flushes or the element stops: no waiting
   uint64_t next_id = 0;
-  // The text pad's streaming thread only (its serialized events and chain).
-  GstSegment segment;
-  bool is_markup = false;
   TextInput() {
     g_mutex_init(&lock);
     g_cond_init(&cond);
-    gst_segment_init(&segment, GST_FORMAT_TIME);
   }
   ~TextInput() {
     g_cond_clear(&cond);
@@ -232,8 +227,8 @@ struct _GstSpeechAlign {
   GstPad* srcpad;
   Settings* settings;  // object lock
   State* state;        // streaming thread
-  GstPad* textpad;     // the requested text pad or null; object lock
-  TextInput* text;     // its own lock
+  miketalk::TimedTextPad* textpad;  // the text pad's glue; its pad() (null until requested) under the object lock
+  TextInput* text;                  // its own lock
 };
 
 G_DEFINE_TYPE_WITH_CODE(GstSpeechAlign, gst_speech_align, GST_TYPE_ELEMENT,
@@ -267,7 +262,7 @@ std::shared_ptr<const miketalk::LabelTrack> loadLabels(GstSpeechAlign* self) {
   bool text_pad;
   {
     miketalk::ObjectLockGuard lock(self);
-    text_pad = self->textpad != nullptr;
+    text_pad = self->textpad->pad() != nullptr;
   }
   try {
     if (s.labels_location.empty() && (text_pad || !s.transcript.empty() || !s.transcript_location.empty()))
@@ -628,7 +623,7 @@ bool waitForTexts(GstSpeechAlign* self) {
   bool linked;
   {
     miketalk::ObjectLockGuard lock(self);
-    linked = self->textpad != nullptr && gst_pad_is_linked(self->textpad);
+    linked = self->textpad->pad() != nullptr && gst_pad_is_linked(self->textpad->pad());
   }
   TextInput& in = *self->text;
   miketalk::MutexGuard lock(&in.lock);
@@ -956,7 +951,7 @@ gboolean srcQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
   {
     miketalk::ObjectLockGuard lock(self);
     const Settings& set = *self->settings;
-    const bool timed_text = set.labels_location.empty() && self->textpad != nullptr;
+    const bool timed_text = set.labels_location.empty() && self->textpad->pad() != nullptr;
     const bool transcript =
         set.labels_location.empty() && (!set.transcript.empty() || !set.transcript_location.empty());
     hold = timed_text   ? set.max_hold + set.max_hold / kAlignTimeDivisor
@@ -976,7 +971,7 @@ GstStateChangeReturn changeState(GstElement* element, GstStateChange transition)
     bool text_pad;
     {
       miketalk::ObjectLockGuard lock(self);
-      text_pad = self->textpad != nullptr;
+      text_pad = self->textpad->pad() != nullptr;
     }
     fresh.labels = loadLabels(self);
     if (text_pad && !fresh.labels) {
@@ -1092,161 +1087,65 @@ void getProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec) {
 
 // ---------------------------------------------------------------- the text pad
 
-GstFlowReturn guardedTextChain(GstPad*, GstObject* parent, GstBuffer* buffer);
-gboolean guardedTextEvent(GstPad*, GstObject* parent, GstEvent* event);
-
-GstFlowReturn textChainImpl(GstObject* parent, GstBuffer* buffer) {
-  GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
+// The texts reach the audio's streaming thread through TextInput; the pad
+// itself (mapping, UTF-8, markup, running time) is gst/text-pad's.
+void addText(GstSpeechAlign* self, std::string text, GstClockTime rt) {
   TextInput& in = *self->text;
-  std::string text;
-  GstMapInfo map;
-  if (gst_buffer_map(buffer, &map, GST_MAP_READ)) {
-    text.assign(reinterpret_cast<const char*>(map.data), map.size);
-    gst_buffer_unmap(buffer, &map);
-  }
-  const GstClockTime pts = GST_BUFFER_PTS(buffer);
-  gst_buffer_unref(buffer);
-  if (!g_utf8_validate(text.data(), static_cast<gssize>(text.size()), nullptr)) {
-    gchar* valid = g_utf8_make_valid(text.data(), static_cast<gssize>(text.size()));
-    GST_ELEMENT_WARNING(
-        self, STREAM, FORMAT,
-        ("A text on the text pad is not valid UTF-8; its invalid bytes were replaced (U+FFFD) and "
-         "the rest is aligned. Send UTF-8 text."),
-        (nullptr));
-    text = valid;
-    g_free(valid);
-  }
-  if (in.is_markup) {
-    try {
-      text = miketalk::markupText(text);
-    } catch (const miketalk::Error& e) {
-      GST_ELEMENT_WARNING(self, STREAM, FORMAT, ("%s; it was not aligned.", e.what()), (nullptr));
-      return GST_FLOW_OK;
-    }
-  }
-  GstClockTime rt = GST_CLOCK_TIME_NONE;
-  if (GST_CLOCK_TIME_IS_VALID(pts)) rt = gst_segment_to_running_time(&in.segment, GST_FORMAT_TIME, pts);
   miketalk::MutexGuard lock(&in.lock);
   const uint64_t id = in.next_id++;
-  in.pending.push_back({id, rt, text});
+  in.pending.push_back({id, rt, std::move(text)});
   if (GST_CLOCK_TIME_IS_VALID(rt) && rt > in.horizon) in.horizon = rt;
   g_cond_broadcast(&in.cond);
-  return GST_FLOW_OK;
 }
 
-gboolean textEventImpl(GstObject* parent, GstEvent* event) {
-  GstSpeechAlign* self = GST_SPEECH_ALIGN(parent);
+// A gap: no text until its end, so the audio before it need not wait.
+void textGap(GstSpeechAlign* self, GstClockTime rt) {
   TextInput& in = *self->text;
-  gboolean ok = TRUE;
-  switch (GST_EVENT_TYPE(event)) {
-    case GST_EVENT_CAPS: {
-      GstCaps* caps;
-      gst_event_parse_caps(event, &caps);
-      const gchar* format = gst_structure_get_string(gst_caps_get_structure(caps, 0), "format");
-      in.is_markup = format != nullptr && std::strcmp(format, "pango-markup") == 0;
-      break;
-    }
-    case GST_EVENT_SEGMENT: {
-      const GstSegment* segment;
-      gst_event_parse_segment(event, &segment);
-      if (segment->format == GST_FORMAT_TIME) {
-        gst_segment_copy_into(segment, &in.segment);
-      } else {
-        GST_ELEMENT_WARNING(
-            self, STREAM, FORMAT,
-            ("The text pad needs a TIME segment (it got %s); its buffers' PTS cannot be read as "
-             "running time.",
-             gst_format_get_name(segment->format)),
-            (nullptr));
-        ok = FALSE;
-      }
-      break;
-    }
-    case GST_EVENT_GAP: {
-      // No text until the gap's end: the audio before it need not wait.
-      GstClockTime ts, duration;
-      gst_event_parse_gap(event, &ts, &duration);
-      if (GST_CLOCK_TIME_IS_VALID(ts)) {
-        GstClockTime rt = gst_segment_to_running_time(
-            &in.segment, GST_FORMAT_TIME, ts + (GST_CLOCK_TIME_IS_VALID(duration) ? duration : 0));
-        miketalk::MutexGuard lock(&in.lock);
-        if (GST_CLOCK_TIME_IS_VALID(rt) && rt > in.horizon) in.horizon = rt;
-        g_cond_broadcast(&in.cond);
-      }
-      break;
-    }
-    case GST_EVENT_EOS: {
-      // The end of the texts, not of the audio.
-      miketalk::MutexGuard lock(&in.lock);
-      in.ended = true;
-      g_cond_broadcast(&in.cond);
-      break;
-    }
-    case GST_EVENT_FLUSH_STOP: {
-      gst_segment_init(&in.segment, GST_FORMAT_TIME);
-      miketalk::MutexGuard lock(&in.lock);
-      in.pending.clear();
-      in.horizon = 0;
-      in.ended = false;
-      break;
-    }
-    default:
-      break;  // the text stream's other events stay here: they are not the audio's
-  }
-  gst_event_unref(event);
-  return ok;
+  miketalk::MutexGuard lock(&in.lock);
+  if (rt > in.horizon) in.horizon = rt;
+  g_cond_broadcast(&in.cond);
 }
 
-gboolean textQuery(GstPad* pad, GstObject* parent, GstQuery* query) {
-  if (GST_QUERY_TYPE(query) == GST_QUERY_CAPS || GST_QUERY_TYPE(query) == GST_QUERY_ACCEPT_CAPS)
-    return gst_pad_query_default(pad, parent, query);
-  return FALSE;
+// EOS on the text pad (or the pad released): the end of the texts, not of the audio.
+void textsEnded(GstSpeechAlign* self) {
+  TextInput& in = *self->text;
+  miketalk::MutexGuard lock(&in.lock);
+  in.ended = true;
+  g_cond_broadcast(&in.cond);
 }
 
-GstPad* requestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name, const GstCaps*) {
-  GstSpeechAlign* self = GST_SPEECH_ALIGN(element);
-  if (name != nullptr && std::strcmp(name, "text") != 0) {
-    GST_WARNING_OBJECT(self, "the timed-text pad is called \"text\", not \"%s\"", name);
-    return nullptr;
-  }
-  GstPad* pad = gst_pad_new_from_template(templ, "text");
-  gst_pad_set_chain_function(pad, guardedTextChain);
-  gst_pad_set_event_function(pad, guardedTextEvent);
-  gst_pad_set_query_function(pad, textQuery);
-  GST_PAD_SET_ACCEPT_TEMPLATE(pad);
-  {
-    miketalk::ObjectLockGuard lock(self);
-    if (self->textpad != nullptr) {
-      lock.unlock();
-      GST_WARNING_OBJECT(self, "speechalign has one text pad, and it is already requested");
-      gst_object_unref(pad);
-      return nullptr;
-    }
-    self->textpad = pad;
-  }
-  gst_segment_init(&self->text->segment, GST_FORMAT_TIME);
-  self->text->is_markup = false;
-  gst_element_add_pad(element, pad);
-  return pad;
+void textFlushStop(GstSpeechAlign* self) {
+  TextInput& in = *self->text;
+  miketalk::MutexGuard lock(&in.lock);
+  in.pending.clear();
+  in.horizon = 0;
+  in.ended = false;
+}
+
+miketalk::TimedTextPad* newTextPad(GstSpeechAlign* self) {
+  miketalk::TimedTextPadConfig config;
+  config.element = "speechalign";
+  config.invalid_utf8_warning =
+      "A text on the text pad is not valid UTF-8; its invalid bytes were replaced (U+FFFD) and the rest is "
+      "aligned. Send UTF-8 text.";
+  config.markup_error_suffix = "; it was not aligned.";
+  miketalk::TimedTextHandlers handlers;
+  handlers.text = [self](std::string text, GstClockTime rt) { addText(self, std::move(text), rt); };
+  handlers.gap = [self](GstClockTime rt) { textGap(self, rt); };
+  handlers.eos = [self] { textsEnded(self); };
+  handlers.flush_stop = [self] { textFlushStop(self); };
+  return new miketalk::TimedTextPad(GST_ELEMENT(self), std::move(config), std::move(handlers));
 }
 
 void releasePad(GstElement* element, GstPad* pad) {
   GstSpeechAlign* self = GST_SPEECH_ALIGN(element);
-  {
-    miketalk::ObjectLockGuard lock(self);
-    if (self->textpad == pad) self->textpad = nullptr;
-  }
-  {
-    miketalk::MutexGuard lock(&self->text->lock);
-    self->text->ended = true;  // no more texts: nothing waits for them
-    g_cond_broadcast(&self->text->cond);
-  }
-  gst_pad_set_active(pad, FALSE);
-  gst_element_remove_pad(element, pad);
+  textsEnded(self);  // no more texts: nothing waits for them
+  self->textpad->release(pad);
 }
 
 void finalize(GObject* object) {
   GstSpeechAlign* self = GST_SPEECH_ALIGN(object);
+  delete self->textpad;
   delete self->text;
   delete self->state;
   delete self->settings;
@@ -1280,18 +1179,10 @@ void guardedGetProperty(GObject* object, guint id, GValue* value, GParamSpec* ps
   miketalk::callGuardedVoid(GST_ELEMENT(object), "reading a speechalign property",
                             [&] { getProperty(object, id, value, pspec); });
 }
-GstFlowReturn guardedTextChain(GstPad*, GstObject* parent, GstBuffer* buffer) {
-  return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign's text pad", GST_FLOW_ERROR,
-                               [&] { return textChainImpl(parent, buffer); });
-}
-gboolean guardedTextEvent(GstPad*, GstObject* parent, GstEvent* event) {
-  return miketalk::callGuarded(GST_ELEMENT(parent), "speechalign's text pad", FALSE,
-                               [&] { return textEventImpl(parent, event); });
-}
 GstPad* guardedRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name,
-                             const GstCaps* caps) {
+                             const GstCaps*) {
   return miketalk::callGuarded(element, "speechalign request pad", static_cast<GstPad*>(nullptr),
-                               [&] { return requestNewPad(element, templ, name, caps); });
+                               [&] { return GST_SPEECH_ALIGN(element)->textpad->request(templ, name); });
 }
 void guardedReleasePad(GstElement* element, GstPad* pad) {
   miketalk::callGuardedVoid(element, "speechalign release pad", [&] { releasePad(element, pad); });
@@ -1394,7 +1285,7 @@ static void gst_speech_align_init(GstSpeechAlign* self) {
   self->settings = new Settings();
   self->state = new State();
   self->text = new TextInput();
-  self->textpad = nullptr;
+  self->textpad = newTextPad(self);
   self->sinkpad = gst_pad_new_from_static_template(&sink_template, "sink");
   gst_pad_set_chain_function(self->sinkpad, guardedSinkChain);
   gst_pad_set_event_function(self->sinkpad, guardedSinkEvent);
