@@ -87,6 +87,20 @@ Output runToEos(SoakPipeline& p) {
   return out;
 }
 
+// `line` run alone from NULL to EOS: the reference a disturbed run is compared with.
+Output fullRun(const std::string& line) {
+  SoakPipeline p(line);
+  return runToEos(p);
+}
+
+// PLAYING until the audio sink has its first buffer (Festival has spoken):
+// the point the mid-utterance tests disturb the stream at.
+void playUntilFirstAudio(SoakPipeline& p) {
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  p.waitAudioBuffers(1);
+}
+
 void expectSameOutput(const Output& a, const Output& b, const std::string& what) {
   EXPECT_EQ(a.video.pts, b.video.pts) << what << ": video PTS";
   EXPECT_EQ(a.video.bytes, b.video.bytes) << what << ": video bytes";
@@ -190,8 +204,7 @@ TEST(Soak, FourPipelinesInFourThreads) {
   }
   std::vector<Output> alone;
   for (const std::string& line : lines) {
-    SoakPipeline p(line);
-    alone.push_back(runToEos(p));
+    alone.push_back(fullRun(line));
     EXPECT_GT(alone.back().video.pts.size(), 0u) << line;
   }
   std::vector<Output> together(lines.size());
@@ -231,11 +244,7 @@ GstClockTime firstFrameAtOrAfter(GstClockTime t, int fps_n, int fps_d) {
 // unseeked run's samples from the seek point to the same end.
 TEST(Soak, FlushingSeekEvery200ms) {
   const std::string line = launchLine(kLongSentence);
-  Output reference;
-  {
-    SoakPipeline p(line);
-    reference = runToEos(p);
-  }
+  const Output reference = fullRun(line);
   ASSERT_GT(reference.video.pts.size(), 30u);
   const GstClockTime end = reference.video.pts.back();
   std::printf("reference: %zu frames, last at %" GST_TIME_FORMAT
@@ -329,11 +338,7 @@ TEST(Soak, FlushingSeekEvery200ms) {
 // a flush, and the stream goes on to the same output as an unseeked run.
 TEST(Soak, ReverseSeekIsRefusedBeforeFlushing) {
   const std::string line = launchLine(kLongSentence);
-  Output full;
-  {
-    SoakPipeline p(line);
-    full = runToEos(p);
-  }
+  const Output full = fullRun(line);
   SoakPipeline p(line);
   ASSERT_FALSE(::testing::Test::HasFailure());
   ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
@@ -523,15 +528,10 @@ TEST(Soak, EosMidUtterance) {
 // EOS: READY ends the stream, so the run after it is the full run, exactly.
 TEST(Soak, StateChangesMidUtterance) {
   const std::string line = launchLine(kThreeSentences);
-  Output full;
-  {
-    SoakPipeline p(line);
-    full = runToEos(p);
-  }
+  const Output full = fullRun(line);
   SoakPipeline p(line);
-  ASSERT_FALSE(::testing::Test::HasFailure());
-  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
-  p.waitAudioBuffers(1);
+  playUntilFirstAudio(p);
+  if (::testing::Test::HasFatalFailure()) return;
   ASSERT_NE(p.setState(GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
   ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
   p.waitAudioBuffers(3);
@@ -550,15 +550,10 @@ TEST(Soak, StateChangesMidUtterance) {
 // test hung there before, with vismorph and festivalsrc done and paused).
 TEST(Soak, AudioPadUnlinkedMidUtterance) {
   const std::string line = launchLine(kThreeSentences);
-  Output full;
-  {
-    SoakPipeline p(line);
-    full = runToEos(p);
-  }
+  const Output full = fullRun(line);
   SoakPipeline p(line);
-  ASSERT_FALSE(::testing::Test::HasFailure());
-  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
-  p.waitAudioBuffers(1);
+  playUntilFirstAudio(p);
+  if (::testing::Test::HasFatalFailure()) return;
   GstElement* v = p.byName("v");
   GstElement* sink = p.byName("audio");
   GstPad* src = gst_element_get_static_pad(v, "audio");
@@ -584,9 +579,8 @@ TEST(Soak, AudioPadUnlinkedMidUtterance) {
 // not-linked streaming error on the bus, and the pipeline goes to NULL.
 TEST(Soak, SourceUnlinkedMidUtterance) {
   SoakPipeline p(launchLine(kThreeSentences));
-  ASSERT_FALSE(::testing::Test::HasFailure());
-  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
-  p.waitAudioBuffers(1);
+  playUntilFirstAudio(p);
+  if (::testing::Test::HasFatalFailure()) return;
   GstElement* src = p.byName("src");
   GstElement* v = p.byName("v");
   gst_element_unlink(src, v);
