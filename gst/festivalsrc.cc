@@ -559,8 +559,8 @@ void postLibraryError(GstFestivalSrc* self, const miketalk::Error& e) {
 void announceFestivalReadyImpl(GstFestivalSrc* self) {
   try {
     const std::string voices = joined(miketalk::FestivalEngine::instance().voices());
-    postElementMessage(self, StructurePtr(gst_structure_new("miketalk/festival-ready", "voices", G_TYPE_STRING,
-                                                            voices.c_str(), nullptr)));
+    postElementMessage(self, StructurePtr(gst_structure_new("miketalk/festival-ready", "voices",
+                                                            G_TYPE_STRING, voices.c_str(), nullptr)));
   } catch (const miketalk::Error& e) {
     postLibraryError(self, e);
   }
@@ -575,7 +575,8 @@ void waitFestivalAnnounced(GstFestivalSrc* self) {
 
 void announceFestivalReady(GstElement* element, gpointer) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
-  miketalk::callGuardedVoid(element, "festivalsrc's readiness message", [&] { announceFestivalReadyImpl(self); });
+  miketalk::callGuardedVoid(element, "festivalsrc's readiness message",
+                            [&] { announceFestivalReadyImpl(self); });
   MutexGuard lock(&self->impl->ready_lock);
   --self->impl->ready_pending;
   g_cond_broadcast(&self->impl->ready_cond);
@@ -1004,11 +1005,10 @@ guint cancelAction(GstFestivalSrc* self) {
 // warning.
 bool textPadAccepts(GstFestivalSrc* self) {
   if (isLiveSetting(self)) return true;
-  GST_ELEMENT_WARNING(
-      self, STREAM, WRONG_TYPE,
-      ("Timed text on the text pad is spoken in live mode only; set is-live=true. This text "
-       "was not spoken."),
-      ("text pad of %s", GST_OBJECT_NAME(self)));
+  GST_ELEMENT_WARNING(self, STREAM, WRONG_TYPE,
+                      ("Timed text on the text pad is spoken in live mode only; set is-live=true. This text "
+                       "was not spoken."),
+                      ("text pad of %s", GST_OBJECT_NAME(self)));
   return false;
 }
 

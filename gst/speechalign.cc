@@ -227,8 +227,10 @@ struct _GstSpeechAlign {
   GstPad* srcpad;
   Settings* settings;  // object lock
   State* state;        // streaming thread
-  miketalk::TimedTextPad* textpad;  // the text pad's glue; its pad() (null until requested) under the object lock
-  TextInput* text;                  // its own lock
+  // The text pad's glue (gst/text-pad.h); its pad(), null until requested,
+  // under the object lock.
+  miketalk::TimedTextPad* textpad;
+  TextInput* text;  // its own lock
 };
 
 G_DEFINE_TYPE_WITH_CODE(GstSpeechAlign, gst_speech_align, GST_TYPE_ELEMENT,
@@ -1179,8 +1181,7 @@ void guardedGetProperty(GObject* object, guint id, GValue* value, GParamSpec* ps
   miketalk::callGuardedVoid(GST_ELEMENT(object), "reading a speechalign property",
                             [&] { getProperty(object, id, value, pspec); });
 }
-GstPad* guardedRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name,
-                             const GstCaps*) {
+GstPad* guardedRequestNewPad(GstElement* element, GstPadTemplate* templ, const gchar* name, const GstCaps*) {
   return miketalk::callGuarded(element, "speechalign request pad", static_cast<GstPad*>(nullptr),
                                [&] { return GST_SPEECH_ALIGN(element)->textpad->request(templ, name); });
 }

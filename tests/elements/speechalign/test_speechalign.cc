@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <sstream>
 #include <fstream>
 #include <string>
@@ -69,16 +70,62 @@ GstPadProbeReturn recordOrder(GstPad*, GstPadProbeInfo* info, gpointer data) {
   return GST_PAD_PROBE_OK;
 }
 
-struct Harnessed {
+std::vector<std::string> wordTexts(const miketalk::UtteranceTimeline& t) {
+  std::vector<std::string> w;
+  for (const auto& x : t.words) w.push_back(x.text);
+  return w;
+}
+
+// The timeline's words are `expected`, each with a length, in order and not
+// overlapping. `what` names the case in a failure.
+void expectWordsInOrder(const miketalk::UtteranceTimeline& tl, const std::vector<std::string>& expected,
+                        const std::string& what = "") {
+  EXPECT_EQ(wordTexts(tl), expected) << what;
+  for (size_t i = 0; i < tl.words.size(); ++i) {
+    EXPECT_LT(tl.words[i].start_ns, tl.words[i].end_ns) << what << " " << tl.words[i].text;
+    if (i > 0) {
+      EXPECT_GE(tl.words[i].start_ns, tl.words[i - 1].end_ns) << what;
+    }
+  }
+}
+
+// Appends the samples of `b` to `out` and unrefs it.
+void takeSamples(GstBuffer* b, std::vector<int16_t>* out) {
+  GstMapInfo map;
+  gst_buffer_map(b, &map, GST_MAP_READ);
+  out->insert(out->end(), reinterpret_cast<int16_t*>(map.data),
+              reinterpret_cast<int16_t*>(map.data + map.size));
+  gst_buffer_unmap(b, &map);
+  gst_buffer_unref(b);
+}
+
+// Takes every event queued at the harness's sink pad; `each` gets each
+// utterance event's timeline, stream-start and structure.
+void takeUtteranceEvents(
+    GstHarness* h,
+    const std::function<void(const miketalk::UtteranceTimeline&, GstClockTime, const GstStructure*)>& each) {
+  while (GstEvent* e = gst_harness_try_pull_event(h)) {
+    if (miketalk::isUtteranceEvent(e)) {
+      miketalk::UtteranceTimeline t;
+      GstClockTime start = 0;
+      std::string error;
+      EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &t, &start, &error)) << error;
+      each(t, start, gst_event_get_structure(e));
+    }
+    gst_event_unref(e);
+  }
+}
+
+// One speechalign in a harness, with a bus of its own and the order probe
+// on its src pad. The element (made and set up by Harnessed or
+// TextHarnessed) is kept until the harness is torn down.
+struct AlignHarness {
+  GstElement* element = nullptr;
   GstHarness* h = nullptr;
   GstBus* bus = nullptr;
   std::vector<std::string> order;
-  Harnessed(const std::string& labels, const char* format = nullptr, const char* transcript = nullptr) {
-    GstElement* e = gst_element_factory_make("speechalign", nullptr);
+  explicit AlignHarness(GstElement* e) : element(e) {
     EXPECT_NE(e, nullptr);
-    if (!labels.empty()) g_object_set(e, "labels-location", labels.c_str(), nullptr);
-    if (format != nullptr) g_object_set(e, "labels-format", format, nullptr);
-    if (transcript != nullptr) g_object_set(e, "transcript", transcript, nullptr);
     bus = gst_bus_new();
     gst_element_set_bus(e, bus);
     h = gst_harness_new_with_element(e, "sink", "src");
@@ -87,16 +134,57 @@ struct Harnessed {
         src, static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
         recordOrder, &order, nullptr);
     gst_object_unref(src);
-    gst_object_unref(e);
-    gst_harness_play(h);
-    gst_harness_set_src_caps_str(h, "audio/x-raw, format=S16LE, channels=1, rate=16000, layout=interleaved");
   }
-  ~Harnessed() {
-    gst_harness_teardown(h);
+  AlignHarness(const AlignHarness&) = delete;
+  AlignHarness& operator=(const AlignHarness&) = delete;
+  ~AlignHarness() {
+    teardown();
+    gst_object_unref(element);
     // The messages not taken hold the element, which holds the bus: flushing
     // drops them, or neither is freed (the leaks tracer's finding).
     gst_bus_set_flushing(bus, TRUE);
     gst_object_unref(bus);
+  }
+  void teardown() {
+    if (h != nullptr) gst_harness_teardown(h);
+    h = nullptr;
+  }
+  void play() {
+    gst_harness_play(h);
+    gst_harness_set_src_caps_str(h, "audio/x-raw, format=S16LE, channels=1, rate=16000, layout=interleaved");
+  }
+  // Pushes `audio` in 100 ms buffers stamped from sample `from`; after each,
+  // `after_each` (when set) gets how many are pushed. Returns how many.
+  int audio(const std::vector<int16_t>& audio, size_t from = 0,
+            const std::function<void(int pushed)>& after_each = nullptr) {
+    int n = 0;
+    for (size_t at = 0; at < audio.size(); at += kBufferSamples) {
+      size_t k = std::min<size_t>(kBufferSamples, audio.size() - at);
+      GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, k * sizeof(int16_t));
+      GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(from + at, GST_SECOND, kRate);
+      GST_BUFFER_DURATION(b) =
+          gst_util_uint64_scale_int(from + at + k, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
+      EXPECT_EQ(gst_harness_push(h, b), GST_FLOW_OK);
+      ++n;
+      if (after_each) after_each(n);
+    }
+    return n;
+  }
+  // speechalign's answer to a LATENCY query when the harness's upstream
+  // answers live with `upstream`.
+  struct Latency {
+    bool answered = false;
+    gboolean live = FALSE;
+    GstClockTime min = GST_CLOCK_TIME_NONE, max = GST_CLOCK_TIME_NONE;
+  };
+  Latency latency(GstClockTime upstream) {
+    gst_harness_set_upstream_latency(h, upstream);
+    GstQuery* q = gst_query_new_latency();
+    Latency out;
+    out.answered = gst_pad_peer_query(h->sinkpad, q);
+    if (out.answered) gst_query_parse_latency(q, &out.live, &out.min, &out.max);
+    gst_query_unref(q);
+    return out;
   }
   std::vector<std::string> warnings() {
     std::vector<std::string> out;
@@ -116,6 +204,24 @@ struct Harnessed {
       gst_message_unref(m);
     }
     return n;
+  }
+};
+
+GstElement* labelElement(const std::string& labels, const char* format, const char* transcript) {
+  GstElement* e = gst_element_factory_make("speechalign", nullptr);
+  if (e == nullptr) return nullptr;
+  if (!labels.empty()) g_object_set(e, "labels-location", labels.c_str(), nullptr);
+  if (format != nullptr) g_object_set(e, "labels-format", format, nullptr);
+  if (transcript != nullptr) g_object_set(e, "transcript", transcript, nullptr);
+  return e;
+}
+
+// speechalign with labels, a labels format or a transcript, playing.
+struct Harnessed : AlignHarness {
+  explicit Harnessed(const std::string& labels, const char* format = nullptr,
+                     const char* transcript = nullptr)
+      : AlignHarness(labelElement(labels, format, transcript)) {
+    play();
   }
 };
 
@@ -141,17 +247,11 @@ Output drain(GstHarness* h, int pushed) {
   int buffers = 0;
   for (;;) {
     // Events first: everything up to the next buffer.
-    while (GstEvent* e = gst_harness_try_pull_event(h)) {
-      if (miketalk::isUtteranceEvent(e)) {
-        miketalk::UtteranceTimeline t;
-        GstClockTime start;
-        std::string error;
-        EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &t, &start, &error)) << error;
-        out.timelines.push_back(t);
-        out.starts.push_back(start);
-      }
-      gst_event_unref(e);
-    }
+    takeUtteranceEvents(h,
+                        [&](const miketalk::UtteranceTimeline& t, GstClockTime start, const GstStructure*) {
+                          out.timelines.push_back(t);
+                          out.starts.push_back(start);
+                        });
     GstBuffer* b = gst_harness_try_pull(h);
     if (b == nullptr) break;
     GstBuffer* expect = audioBuffer(buffers);
@@ -326,15 +426,9 @@ TEST(SpeechAlign, OtherSerializedEventsKeepTheirPlace) {
 TEST(SpeechAlign, LatencyQueryAddsTheHoldBack) {
   TempDir dir;
   Harnessed r(dir.write("hello.lab", kHelloLab));
-  GstQuery* q = gst_query_new_latency();
-  // The harness's upstream answers live with 0 latency.
-  gst_harness_set_upstream_latency(r.h, 0);
-  ASSERT_TRUE(gst_pad_peer_query(r.h->sinkpad, q));
-  gboolean live;
-  GstClockTime min, max;
-  gst_query_parse_latency(q, &live, &min, &max);
-  EXPECT_EQ(min, 10 * GST_SECOND);
-  gst_query_unref(q);
+  const AlignHarness::Latency l = r.latency(0);
+  ASSERT_TRUE(l.answered);
+  EXPECT_EQ(l.min, 10 * GST_SECOND);
 }
 
 }  // namespace
@@ -360,42 +454,19 @@ TranscriptRun alignTranscript(const std::vector<int16_t>& audio, const char* tra
   if (min_confidence >= 0) g_object_set(r.h->element, "min-confidence", min_confidence, nullptr);
   if (aligner != nullptr) gst_util_set_object_arg(G_OBJECT(r.h->element), "aligner", aligner);
   if (reference_voice != nullptr) g_object_set(r.h->element, "reference-voice", reference_voice, nullptr);
-  int buffers = 0;
-  for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++buffers) {
-    size_t n = std::min<size_t>(kBufferSamples, audio.size() - at);
-    GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, n * sizeof(int16_t));
-    GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(at, GST_SECOND, kRate);
-    GST_BUFFER_DURATION(b) = gst_util_uint64_scale_int(at + n, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
-    EXPECT_EQ(gst_harness_push(r.h, b), GST_FLOW_OK);
-  }
+  const int buffers = r.audio(audio);
   EXPECT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
   // Every buffer comes out after the one event, unchanged.
   std::vector<int16_t> got;
-  for (int k = 0; k < buffers; ++k) {
-    GstBuffer* b = gst_harness_pull(r.h);
-    GstMapInfo map;
-    gst_buffer_map(b, &map, GST_MAP_READ);
-    got.insert(got.end(), reinterpret_cast<int16_t*>(map.data),
-               reinterpret_cast<int16_t*>(map.data + map.size));
-    gst_buffer_unmap(b, &map);
-    gst_buffer_unref(b);
-  }
+  for (int k = 0; k < buffers; ++k) takeSamples(gst_harness_pull(r.h), &got);
   EXPECT_EQ(got, audio);
-  while (GstEvent* e = gst_harness_try_pull_event(r.h)) {
-    if (miketalk::isUtteranceEvent(e)) {
-      miketalk::UtteranceTimeline tl;
-      GstClockTime start;
-      std::string error;
-      EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &tl, &start, &error)) << error;
-      t.out.timelines.push_back(tl);
-      const GstStructure* st = gst_event_get_structure(e);
-      gst_structure_get_double(st, "confidence", &t.confidence);
-      if (const GValue* words = gst_structure_get_value(st, "word-confidences"))
-        for (guint i = 0; i < gst_value_array_get_size(words); ++i)
-          t.word_confidence.push_back(g_value_get_double(gst_value_array_get_value(words, i)));
-    }
-    gst_event_unref(e);
-  }
+  takeUtteranceEvents(r.h, [&](const miketalk::UtteranceTimeline& tl, GstClockTime, const GstStructure* st) {
+    t.out.timelines.push_back(tl);
+    gst_structure_get_double(st, "confidence", &t.confidence);
+    if (const GValue* words = gst_structure_get_value(st, "word-confidences"))
+      for (guint i = 0; i < gst_value_array_get_size(words); ++i)
+        t.word_confidence.push_back(g_value_get_double(gst_value_array_get_value(words, i)));
+  });
   std::vector<std::string> expected_order = {"E0"};
   for (int k = 0; k < buffers; ++k) expected_order.push_back("B" + std::to_string(k));
   EXPECT_EQ(r.order, expected_order);
@@ -414,6 +485,21 @@ TranscriptRun alignTranscript(const std::vector<int16_t>& audio, const char* tra
   return t;
 }
 
+enum class Match { kWhole, kPart };
+
+// The run was refused: one warning (`warning`, whole or a part of it), and
+// one timeline with the mouth at rest (one pau).
+void expectRefusedAtRest(const TranscriptRun& t, const std::string& warning, Match match) {
+  ASSERT_EQ(t.warnings.size(), 1u);
+  if (match == Match::kWhole)
+    EXPECT_EQ(t.warnings[0], warning);
+  else
+    EXPECT_NE(t.warnings[0].find(warning), std::string::npos) << t.warnings[0];
+  ASSERT_EQ(t.out.timelines.size(), 1u);
+  ASSERT_EQ(t.out.timelines[0].phones.size(), 1u);
+  EXPECT_EQ(t.out.timelines[0].phones[0].name, "pau");
+}
+
 std::vector<int16_t> goForward() {
   std::ifstream f("/usr/share/pocketsphinx/test/data/goforward.raw", std::ios::binary | std::ios::ate);
   EXPECT_TRUE(f.good()) << "install pocketsphinx-testdata";
@@ -429,15 +515,7 @@ TEST(SpeechAlignTranscript, RealSpeechAlignsWithTheWordsInOrder) {
   EXPECT_TRUE(t.warnings.empty()) << t.warnings[0];
   ASSERT_EQ(t.out.timelines.size(), 1u);
   const auto& tl = t.out.timelines[0];
-  std::vector<std::string> words;
-  for (const auto& w : tl.words) words.push_back(w.text);
-  EXPECT_EQ(words, (std::vector<std::string>{"go", "forward", "ten", "meters"}));
-  for (size_t i = 0; i < tl.words.size(); ++i) {
-    EXPECT_LT(tl.words[i].start_ns, tl.words[i].end_ns) << tl.words[i].text;
-    if (i > 0) {
-      EXPECT_GE(tl.words[i].start_ns, tl.words[i - 1].end_ns);
-    }
-  }
+  expectWordsInOrder(tl, {"go", "forward", "ten", "meters"});
   EXPECT_EQ(tl.phones[1].name, "g");  // after the leading pause
 }
 
@@ -483,14 +561,7 @@ TEST(SpeechAlignTranscript, LibriVoxClipsAlignWithTheirWordsInOrder) {
     TranscriptRun t = alignTranscript(wavSamples(dir + id + ".wav"), transcript.c_str());
     EXPECT_TRUE(t.warnings.empty()) << id << ": " << t.warnings[0];
     ASSERT_EQ(t.out.timelines.size(), 1u) << id;
-    const auto& tl = t.out.timelines[0];
-    std::vector<std::string> got;
-    for (const auto& w : tl.words) got.push_back(w.text);
-    EXPECT_EQ(got, expected) << id;
-    for (size_t i = 0; i < tl.words.size(); ++i) {
-      EXPECT_LT(tl.words[i].start_ns, tl.words[i].end_ns) << id << " " << tl.words[i].text;
-      if (i > 0) EXPECT_GE(tl.words[i].start_ns, tl.words[i - 1].end_ns) << id;
-    }
+    expectWordsInOrder(t.out.timelines[0], expected, id);
     ++clips;
   }
   EXPECT_EQ(clips, 5);
@@ -528,44 +599,23 @@ TEST(SpeechAlignTranscript, LongRecordingsAreCutAtPausesAndAlignedPieceByPiece) 
 
   Harnessed r("", nullptr, transcript.c_str());
   size_t pushed_at_first_event = 0;
-  int buffers = 0;
-  for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++buffers) {
-    size_t n = std::min<size_t>(kBufferSamples, audio.size() - at);
-    GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, n * sizeof(int16_t));
-    GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(at, GST_SECOND, kRate);
-    GST_BUFFER_DURATION(b) = gst_util_uint64_scale_int(at + n, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
-    ASSERT_EQ(gst_harness_push(r.h, b), GST_FLOW_OK);
-    if (pushed_at_first_event == 0 && !r.order.empty())
-      pushed_at_first_event = static_cast<size_t>(buffers) + 1;
-  }
+  const int buffers = r.audio(audio, 0, [&](int pushed) {
+    if (pushed_at_first_event == 0 && !r.order.empty()) pushed_at_first_event = static_cast<size_t>(pushed);
+  });
   ASSERT_TRUE(gst_harness_push_event(r.h, gst_event_new_eos()));
   // The first utterance left after 20 s (200 buffers) and before the end.
   EXPECT_GE(pushed_at_first_event, 200u);
   EXPECT_LT(pushed_at_first_event, static_cast<size_t>(buffers));
   std::vector<int16_t> got;
-  for (int k = 0; k < buffers; ++k) {
-    GstBuffer* b = gst_harness_pull(r.h);
-    GstMapInfo map;
-    gst_buffer_map(b, &map, GST_MAP_READ);
-    got.insert(got.end(), reinterpret_cast<int16_t*>(map.data),
-               reinterpret_cast<int16_t*>(map.data + map.size));
-    gst_buffer_unmap(b, &map);
-    gst_buffer_unref(b);
-  }
+  for (int k = 0; k < buffers; ++k) takeSamples(gst_harness_pull(r.h), &got);
   EXPECT_EQ(got, audio);
   std::vector<std::string> words;
   int events = 0;
-  while (GstEvent* e = gst_harness_try_pull_event(r.h)) {
-    if (miketalk::isUtteranceEvent(e)) {
-      miketalk::UtteranceTimeline tl;
-      GstClockTime start;
-      std::string error;
-      EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &tl, &start, &error)) << error;
-      for (const auto& w : tl.words) words.push_back(w.text);
-      ++events;
-    }
-    gst_event_unref(e);
-  }
+  takeUtteranceEvents(r.h, [&](const miketalk::UtteranceTimeline& tl, GstClockTime, const GstStructure*) {
+    const std::vector<std::string> w = wordTexts(tl);
+    words.insert(words.end(), w.begin(), w.end());
+    ++events;
+  });
   EXPECT_EQ(events, 2);
   EXPECT_EQ(words, miketalk::SphinxAligner::transcriptWords(transcript));
   EXPECT_EQ(words.size(), 101u);
@@ -579,52 +629,39 @@ TEST(SpeechAlignTranscript, LongRecordingsAreCutAtPausesAndAlignedPieceByPiece) 
 TEST(SpeechAlignTranscript, LatencyQueryAddsTheLongestPiece) {
   // Transcript mode holds up to one 60 s piece (cut at a pause after 20 s).
   Harnessed r("", nullptr, "go forward ten meters");
-  GstQuery* q = gst_query_new_latency();
-  gst_harness_set_upstream_latency(r.h, 0);
-  ASSERT_TRUE(gst_pad_peer_query(r.h->sinkpad, q));
-  gboolean live;
-  GstClockTime min, max;
-  gst_query_parse_latency(q, &live, &min, &max);
-  EXPECT_EQ(min, 60 * GST_SECOND);
-  gst_query_unref(q);
+  const AlignHarness::Latency l = r.latency(0);
+  ASSERT_TRUE(l.answered);
+  EXPECT_EQ(l.min, 60 * GST_SECOND);
 }
 
 TEST(SpeechAlignTranscript, AnotherSentenceIsRefused) {
   // goforward.raw says "go forward ten meters"; the transcript is another sentence.
   TranscriptRun t =
       alignTranscript(goForward(), "Peter picked a peck of pickled peppers in May.", -1, "sphinx");
-  ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_NE(t.warnings[0].find("was not aligned: the audio does not fit the transcript (the aligner found no "
-                               "path through all its words). It goes out with the mouth at rest."),
-            std::string::npos)
-      << t.warnings[0];
-  ASSERT_EQ(t.out.timelines.size(), 1u);
-  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
+  expectRefusedAtRest(
+      t,
+      "was not aligned: the audio does not fit the transcript (the aligner found no path through "
+      "all its words). It goes out with the mouth at rest.",
+      Match::kPart);
 }
 
 TEST(SpeechAlignTranscript, SilenceOnlyIsRefused) {
   TranscriptRun t = alignTranscript(std::vector<int16_t>(32000, 0), "go forward ten meters", -1, "sphinx");
-  ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_EQ(
-      t.warnings[0].rfind("utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio does not "
-                          "fit the transcript",
-                          0),
-      0u)
+  expectRefusedAtRest(t, "was not aligned: the audio does not fit the transcript", Match::kPart);
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
+  EXPECT_EQ(t.warnings[0].rfind("utterance 0 (2.000 s of audio from 0.000 s) was not aligned: ", 0), 0u)
       << t.warnings[0];
-  ASSERT_EQ(t.out.timelines.size(), 1u);
-  EXPECT_EQ(t.out.timelines[0].phones[0].name, "pau");
 }
 
 TEST(SpeechAlignTranscript, WhitespaceTranscriptWarnsAndRests) {
   TranscriptRun t = alignTranscript(goForward(), "  \n\t ", -1, "sphinx");
-  ASSERT_EQ(t.warnings.size(), 1u);
+  expectRefusedAtRest(
+      t,
+      "was not aligned: the transcript has no words to align (it is empty or only punctuation). "
+      "It goes out with the mouth at rest.",
+      Match::kPart);
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
   EXPECT_EQ(t.warnings[0].rfind("utterance 0 (", 0), 0u) << t.warnings[0];
-  EXPECT_NE(t.warnings[0].find("was not aligned: the transcript has no words to align (it is empty or only "
-                               "punctuation). It goes out with the mouth at rest."),
-            std::string::npos)
-      << t.warnings[0];
-  ASSERT_EQ(t.out.timelines.size(), 1u);
-  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
 }
 
 TEST(SpeechAlignTranscript, WordsInNoDictionaryComeFromFestival) {
@@ -635,10 +672,9 @@ TEST(SpeechAlignTranscript, WordsInNoDictionaryComeFromFestival) {
   TranscriptRun t = alignTranscript(goForward(), "Go forwrd ten meeterz.");
   EXPECT_TRUE(t.warnings.empty()) << t.warnings[0];
   ASSERT_EQ(t.out.timelines.size(), 1u);
-  std::vector<std::string> words, phones;
-  for (const auto& w : t.out.timelines[0].words) words.push_back(w.text);
+  std::vector<std::string> phones;
   for (const auto& p : t.out.timelines[0].phones) phones.push_back(p.name);
-  EXPECT_EQ(words, (std::vector<std::string>{"go", "forwrd", "ten", "meeterz"}));
+  EXPECT_EQ(wordTexts(t.out.timelines[0]), (std::vector<std::string>{"go", "forwrd", "ten", "meeterz"}));
   EXPECT_EQ(phones, (std::vector<std::string>{"pau", "g", "ow", "f", "ao", "er", "d", "t", "eh", "n", "m",
                                               "iy", "t", "er", "z", "pau"}));
   TranscriptRun accented = alignTranscript(goForward(), "café forward ten meters");
@@ -651,15 +687,12 @@ TEST(SpeechAlignTranscript, WordsInNoDictionaryComeFromFestival) {
 TEST(SpeechAlignTranscript, WordsNoOneCanSayAreNamed) {
   // No dictionary word, no ASCII form, and Festival's rules give no phones.
   TranscriptRun t = alignTranscript(goForward(), "Go forward \u65e5\u672c meters.", -1, "sphinx");
-  ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_NE(t.warnings[0].find("was not aligned: the pronunciation dictionary lacks '\u65e5\u672c' (and "
-                               "Festival's lexicon and letter-to-sound rules give no phones); spell the "
-                               "word(s) out or use a label file. It goes out with the mouth at rest."),
-            std::string::npos)
-      << t.warnings[0];
-  ASSERT_EQ(t.out.timelines.size(), 1u);
-  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
-  EXPECT_EQ(t.out.timelines[0].phones[0].name, "pau");
+  expectRefusedAtRest(
+      t,
+      "was not aligned: the pronunciation dictionary lacks '\u65e5\u672c' (and Festival's lexicon "
+      "and letter-to-sound rules give no phones); spell the word(s) out or use a label file. It "
+      "goes out with the mouth at rest.",
+      Match::kPart);
 }
 
 TEST(SpeechAlignTranscript, ConfidenceIsOnTheEventAndTheMessage) {
@@ -685,13 +718,12 @@ TEST(SpeechAlignTranscript, ConfidenceIsOnTheEventAndTheMessage) {
 
 TEST(SpeechAlignTranscript, LowConfidenceIsRefusedWithItsScore) {
   TranscriptRun t = alignTranscript(goForward(), "Go backward two meters.", 0.5, "sphinx");
-  ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_EQ(
-      t.warnings[0],
+  expectRefusedAtRest(
+      t,
       "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence 0.43 is below "
-      "min-confidence 0.50 (does the transcript match the audio?). It goes out with the mouth at rest.");
-  ASSERT_EQ(t.out.timelines.size(), 1u);
-  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
+      "min-confidence 0.50 (does the transcript match the audio?). It goes out with the mouth at "
+      "rest.",
+      Match::kWhole);
   EXPECT_NEAR(t.confidence, 0.428, 0.0005);  // the score still goes out
 }
 
@@ -710,25 +742,13 @@ TEST(SpeechAlignDtw, FestivalsOwnAudioGivesItsExactTimeline) {
   gst_harness_play(h);
   std::vector<int16_t> audio;
   GstBuffer* b = nullptr;
-  while (gst_harness_pull_until_eos(h, &b) && b != nullptr) {
-    GstMapInfo map;
-    gst_buffer_map(b, &map, GST_MAP_READ);
-    audio.insert(audio.end(), reinterpret_cast<int16_t*>(map.data),
-                 reinterpret_cast<int16_t*>(map.data + map.size));
-    gst_buffer_unmap(b, &map);
-    gst_buffer_unref(b);
-  }
+  while (gst_harness_pull_until_eos(h, &b) && b != nullptr) takeSamples(b, &audio);
   miketalk::UtteranceTimeline truth;
   int utterances = 0;
-  while (GstEvent* e = gst_harness_try_pull_event(h)) {
-    if (miketalk::isUtteranceEvent(e)) {
-      GstClockTime start;
-      std::string error;
-      EXPECT_TRUE(miketalk::parseUtteranceEvent(e, &truth, &start, &error)) << error;
-      ++utterances;
-    }
-    gst_event_unref(e);
-  }
+  takeUtteranceEvents(h, [&](const miketalk::UtteranceTimeline& t, GstClockTime, const GstStructure*) {
+    truth = t;
+    ++utterances;
+  });
   gst_harness_teardown(h);
   ASSERT_EQ(utterances, 1);
   ASSERT_EQ(truth.sample_rate, kRate);
@@ -762,54 +782,40 @@ TEST(SpeechAlignDtw, RealSpeechAlignsWithTheWordsInOrder) {
   EXPECT_TRUE(t.warnings.empty()) << t.warnings[0];
   ASSERT_EQ(t.out.timelines.size(), 1u);
   const auto& tl = t.out.timelines[0];
-  std::vector<std::string> words;
-  for (const auto& w : tl.words) words.push_back(w.text);
-  EXPECT_EQ(words, (std::vector<std::string>{"go", "forward", "ten", "meters"}));
-  for (size_t i = 0; i < tl.words.size(); ++i) {
-    EXPECT_LT(tl.words[i].start_ns, tl.words[i].end_ns) << tl.words[i].text;
-    if (i > 0) {
-      EXPECT_GE(tl.words[i].start_ns, tl.words[i - 1].end_ns);
-    }
-  }
+  expectWordsInOrder(tl, {"go", "forward", "ten", "meters"});
 }
 
 TEST(SpeechAlignDtw, EmptyTranscriptAndSilenceAreRefused) {
   TranscriptRun empty = alignTranscript(goForward(), "  \n\t ", -1, "dtw");
-  ASSERT_EQ(empty.warnings.size(), 1u);
-  EXPECT_EQ(
-      empty.warnings[0],
-      "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: the transcript has no words to align (it "
-      "is empty or only punctuation). It goes out with the mouth at rest.");
-  ASSERT_EQ(empty.out.timelines.size(), 1u);
-  EXPECT_EQ(empty.out.timelines[0].phones.size(), 1u);
+  expectRefusedAtRest(
+      empty,
+      "utterance 0 (2.786 s of audio from 0.000 s) was not aligned: the transcript has no words to "
+      "align (it is empty or only punctuation). It goes out with the mouth at rest.",
+      Match::kWhole);
   TranscriptRun silence = alignTranscript(std::vector<int16_t>(32000, 0), "go forward ten meters", -1, "dtw");
-  ASSERT_EQ(silence.warnings.size(), 1u);
-  EXPECT_EQ(
-      silence.warnings[0],
-      "utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio is silent (no sample above -60 "
-      "dBFS): there is no speech to align the transcript to. It goes out with the mouth at rest.");
-  ASSERT_EQ(silence.out.timelines.size(), 1u);
-  EXPECT_EQ(silence.out.timelines[0].phones.size(), 1u);
-  EXPECT_EQ(silence.out.timelines[0].phones[0].name, "pau");
+  expectRefusedAtRest(
+      silence,
+      "utterance 0 (2.000 s of audio from 0.000 s) was not aligned: the audio is silent (no sample "
+      "above -60 dBFS): there is no speech to align the transcript to. It goes out with the mouth "
+      "at rest.",
+      Match::kWhole);
 }
 
 TEST(SpeechAlignDtw, AnotherSentenceIsRefusedByItsConfidence) {
   // Time warping always finds a path: the phone loop's score refuses it.
   TranscriptRun t =
       alignTranscript(goForward(), "The birch canoe slid on the smooth planks.", -1, "dtw", "kal_diphone");
-  ASSERT_EQ(t.warnings.size(), 1u);
+  expectRefusedAtRest(
+      t,
+      " is below min-confidence 0.35 (does the transcript match the audio?). It goes out with the "
+      "mouth at rest.",
+      Match::kPart);
+  ASSERT_FALSE(::testing::Test::HasFatalFailure());
   EXPECT_EQ(
       t.warnings[0].rfind("utterance 0 (2.786 s of audio from 0.000 s) was not aligned: its confidence ", 0),
       0u)
       << t.warnings[0];
-  EXPECT_NE(
-      t.warnings[0].find(" is below min-confidence 0.35 (does the transcript match the audio?). It goes "
-                         "out with the mouth at rest."),
-      std::string::npos)
-      << t.warnings[0];
   EXPECT_LT(t.confidence, 0.35);
-  ASSERT_EQ(t.out.timelines.size(), 1u);
-  EXPECT_EQ(t.out.timelines[0].phones.size(), 1u);
 }
 
 TEST(SpeechAlignAuto, PocketSphinxsFailureFallsBackToTimeWarping) {
@@ -836,32 +842,31 @@ namespace {
 
 // Timed text: speechalign with its `text` pad requested and fed from a
 // test-side pad; the harness's upstream answers the LATENCY query as live.
-struct TextHarnessed {
-  GstElement* e = nullptr;
-  GstHarness* h = nullptr;
-  GstBus* bus = nullptr;
+// speechalign with its text pad requested (and linked by TextHarnessed).
+GstElement* timedTextElement(guint64 max_hold) {
+  GstElement* e = gst_element_factory_make("speechalign", nullptr);
+  if (e == nullptr) return nullptr;
+  g_object_set(e, "max-hold-time", max_hold, nullptr);
+  GstPad* textpad = gst_element_request_pad_simple(e, "text");
+  EXPECT_NE(textpad, nullptr);
+  if (textpad != nullptr) gst_object_unref(textpad);  // the element keeps it
+  return e;
+}
+
+// speechalign in timed-text mode, playing: the test pushes texts through
+// `textsrc` (linked to the text pad, with stream-start, caps and a TIME
+// segment sent) and audio through the harness.
+struct TextHarnessed : AlignHarness {
   GstPad* textsrc = nullptr;
   GstPad* textpad = nullptr;
-  std::vector<std::string> order;
   explicit TextHarnessed(guint64 max_hold = 10 * GST_SECOND,
-                         const char* text_caps = "text/x-raw, format=utf8") {
-    e = gst_element_factory_make("speechalign", nullptr);
-    g_object_set(e, "max-hold-time", max_hold, nullptr);
-    textpad = gst_element_request_pad_simple(e, "text");
-    EXPECT_NE(textpad, nullptr);
+                         const char* text_caps = "text/x-raw, format=utf8")
+      : AlignHarness(timedTextElement(max_hold)) {
+    textpad = gst_element_get_static_pad(element, "text");
     textsrc = gst_pad_new("textsrc", GST_PAD_SRC);
     EXPECT_EQ(gst_pad_link(textsrc, textpad), GST_PAD_LINK_OK);
     gst_pad_set_active(textsrc, TRUE);
-    bus = gst_bus_new();
-    gst_element_set_bus(e, bus);
-    h = gst_harness_new_with_element(e, "sink", "src");
-    GstPad* src = gst_element_get_static_pad(e, "src");
-    gst_pad_add_probe(
-        src, static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
-        recordOrder, &order, nullptr);
-    gst_object_unref(src);
-    gst_harness_play(h);
-    gst_harness_set_src_caps_str(h, "audio/x-raw, format=S16LE, channels=1, rate=16000, layout=interleaved");
+    play();
     gst_pad_push_event(textsrc, gst_event_new_stream_start("text"));
     GstCaps* caps = gst_caps_from_string(text_caps);
     gst_pad_push_event(textsrc, gst_event_new_caps(caps));
@@ -871,42 +876,15 @@ struct TextHarnessed {
     gst_pad_push_event(textsrc, gst_event_new_segment(&seg));
   }
   ~TextHarnessed() {
-    gst_harness_teardown(h);
+    teardown();
     gst_pad_set_active(textsrc, FALSE);
     gst_object_unref(textsrc);
     gst_object_unref(textpad);
-    gst_object_unref(e);
-    gst_bus_set_flushing(bus, TRUE);
-    gst_object_unref(bus);
   }
   void text(const char* words, GstClockTime pts) {
     GstBuffer* b = gst_buffer_new_memdup(words, std::strlen(words));
     GST_BUFFER_PTS(b) = pts;
     EXPECT_EQ(gst_pad_push(textsrc, b), GST_FLOW_OK);
-  }
-  // Pushes `audio` in 100 ms buffers from sample `from`; returns the buffer count.
-  int audio(const std::vector<int16_t>& audio, size_t from = 0) {
-    int n = 0;
-    for (size_t at = 0; at < audio.size(); at += kBufferSamples, ++n) {
-      size_t k = std::min<size_t>(kBufferSamples, audio.size() - at);
-      GstBuffer* b = gst_buffer_new_memdup(audio.data() + at, k * sizeof(int16_t));
-      GST_BUFFER_PTS(b) = gst_util_uint64_scale_int(from + at, GST_SECOND, kRate);
-      GST_BUFFER_DURATION(b) =
-          gst_util_uint64_scale_int(from + at + k, GST_SECOND, kRate) - GST_BUFFER_PTS(b);
-      EXPECT_EQ(gst_harness_push(h, b), GST_FLOW_OK);
-    }
-    return n;
-  }
-  std::vector<std::string> warnings() {
-    std::vector<std::string> out;
-    while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
-      GError* err = nullptr;
-      gst_message_parse_warning(m, &err, nullptr);
-      out.push_back(err->message);
-      g_error_free(err);
-      gst_message_unref(m);
-    }
-    return out;
   }
   // The utterance events that came out, with their stream-start, and the
   // samples of every buffer in order.
@@ -914,24 +892,13 @@ struct TextHarnessed {
   std::vector<int16_t> out;
   void drain() {
     for (;;) {
-      while (GstEvent* ev = gst_harness_try_pull_event(h)) {
-        if (miketalk::isUtteranceEvent(ev)) {
-          miketalk::UtteranceTimeline t;
-          GstClockTime start;
-          std::string error;
-          EXPECT_TRUE(miketalk::parseUtteranceEvent(ev, &t, &start, &error)) << error;
-          events.push_back({start, t});
-        }
-        gst_event_unref(ev);
-      }
+      takeUtteranceEvents(h,
+                          [&](const miketalk::UtteranceTimeline& t, GstClockTime start, const GstStructure*) {
+                            events.push_back({start, t});
+                          });
       GstBuffer* b = gst_harness_try_pull(h);
       if (b == nullptr) break;
-      GstMapInfo map;
-      gst_buffer_map(b, &map, GST_MAP_READ);
-      out.insert(out.end(), reinterpret_cast<int16_t*>(map.data),
-                 reinterpret_cast<int16_t*>(map.data + map.size));
-      gst_buffer_unmap(b, &map);
-      gst_buffer_unref(b);
+      takeSamples(b, &out);
     }
   }
   int buffersOut() const {
@@ -939,12 +906,6 @@ struct TextHarnessed {
         std::count_if(order.begin(), order.end(), [](const std::string& o) { return o[0] == 'B'; }));
   }
 };
-
-std::vector<std::string> wordTexts(const miketalk::UtteranceTimeline& t) {
-  std::vector<std::string> w;
-  for (const auto& x : t.words) w.push_back(x.text);
-  return w;
-}
 
 // goforward.raw, then quiet up to 3.0 s, then goforward.raw again: two
 // utterances, the second from 3.0 s (a buffer boundary).
@@ -1078,16 +1039,11 @@ TEST(SpeechAlignTimedText, QuietWithNoTextGoesOutAtRestWithoutAWarning) {
 
 TEST(SpeechAlignTimedText, LatencyIsMaxHoldTimeAndAQuarterForTheAlignment) {
   TextHarnessed r(2 * GST_SECOND);
-  gst_harness_set_upstream_latency(r.h, 20 * GST_MSECOND);
-  GstQuery* q = gst_query_new_latency();
-  ASSERT_TRUE(gst_pad_peer_query(r.h->sinkpad, q));
-  gboolean live;
-  GstClockTime min, max;
-  gst_query_parse_latency(q, &live, &min, &max);
-  EXPECT_TRUE(live);
-  EXPECT_EQ(min, 20 * GST_MSECOND + 2500 * GST_MSECOND);
-  EXPECT_TRUE(!GST_CLOCK_TIME_IS_VALID(max) || max >= min);
-  gst_query_unref(q);
+  const AlignHarness::Latency l = r.latency(20 * GST_MSECOND);
+  ASSERT_TRUE(l.answered);
+  EXPECT_TRUE(l.live);
+  EXPECT_EQ(l.min, 20 * GST_MSECOND + 2500 * GST_MSECOND);
+  EXPECT_TRUE(!GST_CLOCK_TIME_IS_VALID(l.max) || l.max >= l.min);
 }
 
 TEST(SpeechAlignTimedText, TheTextPadIsRequestedReleasedAndRequestedAgain) {
