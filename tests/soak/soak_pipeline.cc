@@ -87,6 +87,11 @@ void SoakPipeline::waitBuffers(bool is_video, uint64_t buffers) {
   changed_.wait(lock, [&] { return (is_video ? video_ : audio_).buffers_total >= buffers; });
 }
 
+void SoakPipeline::waitAudioBytes(uint64_t bytes) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return audio_.bytes >= bytes; });
+}
+
 void SoakPipeline::waitVideoBuffers(uint64_t buffers) { waitBuffers(true, buffers); }
 void SoakPipeline::waitAudioBuffers(uint64_t buffers) { waitBuffers(false, buffers); }
 

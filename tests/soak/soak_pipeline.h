@@ -52,6 +52,8 @@ class SoakPipeline {
   void waitVideoBuffers(uint64_t buffers);
   // Waits until `audio` has received at least `buffers` buffers in all.
   void waitAudioBuffers(uint64_t buffers);
+  // Waits until `audio` has received at least `bytes` since the last flush.
+  void waitAudioBytes(uint64_t bytes);
 
   // Called in the video sink's streaming thread for every buffer, before it
   // is recorded (the seek test uses it to ask for seeks).

@@ -15,6 +15,8 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <deque>
+#include <functional>
+#include <initializer_list>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -407,107 +409,95 @@ TEST(Soak, FestivalsrcRefusesAReverseSeekBeforeFlushing) {
   gst_object_unref(pipeline);
 }
 
-// What festivalsrc pushed, seen on its src pad: the buffers' samples before
-// and after EOS, and the utterance events' sample counts.
-struct SourceRecord {
-  std::mutex mutex;
-  std::vector<int64_t> buffer_samples;  // before EOS
-  int buffers_after_eos = 0;
-  bool eos = false;
-  std::vector<int64_t> utterance_samples;  // the `samples` field of each miketalk/utterance
-  bool eos_sent = false;                   // gst_element_send_event's answer
+// What festivalsrc pushes, seen by a probe on its src pad: each buffer's
+// samples (before EOS, and how many after), the `samples` of each
+// miketalk/utterance event, EOS. `before_buffer` (when set) runs in
+// festivalsrc's streaming thread before each buffer goes on, with the
+// buffer's index and how many utterance events came before it: the tests
+// disturb the stream there, at a point of the text that does not depend on
+// how loaded the machine is (from the test thread, Festival sometimes
+// finished the whole text first).
+class SourceProbe {
+ public:
+  SourceProbe(SoakPipeline& p, std::function<void(size_t buffer, size_t utterances)> before_buffer)
+      : before_buffer_(std::move(before_buffer)) {
+    GstElement* src = p.byName("src");
+    pad_ = gst_element_get_static_pad(src, "src");
+    gst_object_unref(src);
+    gst_pad_add_probe(pad_, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+                      &SourceProbe::probe, this, nullptr);
+  }
+  ~SourceProbe() { gst_object_unref(pad_); }
+  SourceProbe(const SourceProbe&) = delete;
+  SourceProbe& operator=(const SourceProbe&) = delete;
+
+  std::vector<int64_t> bufferSamples() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return buffer_samples_;
+  }
+  std::vector<int64_t> utteranceSamples() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return utterance_samples_;
+  }
+  bool eos() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return eos_;
+  }
+  int buffersAfterEos() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return buffers_after_eos_;
+  }
+
+ private:
+  static GstPadProbeReturn probe(GstPad*, GstPadProbeInfo* info, gpointer data) {
+    auto* self = static_cast<SourceProbe*>(data);
+    size_t buffer = 0, utterances = 0;
+    bool act = false;
+    {
+      std::lock_guard<std::mutex> lock(self->mutex_);
+      if ((info->type & GST_PAD_PROBE_TYPE_BUFFER) != 0) {
+        if (self->eos_) {
+          ++self->buffers_after_eos_;
+        } else {
+          buffer = self->buffer_samples_.size();
+          utterances = self->utterance_samples_.size();
+          self->buffer_samples_.push_back(int64_t(gst_buffer_get_size(GST_PAD_PROBE_INFO_BUFFER(info)) / 2));
+          act = bool(self->before_buffer_);
+        }
+      } else {
+        GstEvent* event = GST_PAD_PROBE_INFO_EVENT(info);
+        if (GST_EVENT_TYPE(event) == GST_EVENT_EOS) self->eos_ = true;
+        const GstStructure* s = gst_event_get_structure(event);
+        gint64 samples = 0;
+        if (s != nullptr && gst_structure_has_name(s, "miketalk/utterance") &&
+            gst_structure_get_int64(s, "samples", &samples))
+          self->utterance_samples_.push_back(samples);
+      }
+    }
+    if (act) self->before_buffer_(buffer, utterances);
+    return GST_PAD_PROBE_OK;
+  }
+
+  GstPad* pad_ = nullptr;
+  const std::function<void(size_t, size_t)> before_buffer_;
+  std::mutex mutex_;
+  std::vector<int64_t> buffer_samples_;  // before EOS
+  int buffers_after_eos_ = 0;
+  bool eos_ = false;
+  std::vector<int64_t> utterance_samples_;
 };
 
-// EOS sent into the pipeline while Festival is mid-text, from a probe on
-// festivalsrc's first buffer: it is sent before that buffer leaves
-// festivalsrc, so it lands inside the first of three sentences however
-// loaded the machine (sent from the test thread after the first buffer
-// reached a sink, Festival sometimes finished all three first). The probe
-// runs in festivalsrc's streaming thread, which holds its own stream lock
-// (recursive), so GstBaseSrc's EOS handling does not wait on it.
-// festivalsrc pushes that one buffer and then EOS; vismorph completes the
-// cut utterance with silence (docs/vismorph.md, Events) and warns; both
-// sinks get EOS, and at NULL no streaming task is left.
-TEST(Soak, EosMidUtterance) {
-  SoakPipeline p(launchLine(kThreeSentences));
-  ASSERT_FALSE(::testing::Test::HasFailure());
-  GstElement* src = p.byName("src");
-  GstPad* src_pad = gst_element_get_static_pad(src, "src");
-  struct Probe {
-    SourceRecord record;
-    GstElement* pipeline;
-  } probe{{}, p.pipeline()};
-  gst_pad_add_probe(
-      src_pad, GstPadProbeType(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
-      [](GstPad*, GstPadProbeInfo* info, gpointer data) {
-        Probe* probe = static_cast<Probe*>(data);
-        SourceRecord& r = probe->record;
-        bool send_eos = false;
-        {
-          std::lock_guard<std::mutex> lock(r.mutex);
-          if ((info->type & GST_PAD_PROBE_TYPE_BUFFER) != 0) {
-            const GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
-            if (r.eos) {
-              ++r.buffers_after_eos;
-            } else {
-              r.buffer_samples.push_back(int64_t(gst_buffer_get_size(const_cast<GstBuffer*>(buffer)) / 2));
-              send_eos = r.buffer_samples.size() == 1;
-            }
-          } else {
-            GstEvent* event = GST_PAD_PROBE_INFO_EVENT(info);
-            if (GST_EVENT_TYPE(event) == GST_EVENT_EOS) r.eos = true;
-            const GstStructure* s = gst_event_get_structure(event);
-            gint64 samples = 0;
-            if (s != nullptr && gst_structure_has_name(s, "miketalk/utterance") &&
-                gst_structure_get_int64(s, "samples", &samples))
-              r.utterance_samples.push_back(samples);
-          }
-        }
-        if (send_eos) {
-          const bool sent = gst_element_send_event(probe->pipeline, gst_event_new_eos());
-          std::lock_guard<std::mutex> lock(r.mutex);
-          r.eos_sent = sent;
-        }
-        return GST_PAD_PROBE_OK;
-      },
-      &probe, nullptr);
-  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
-  std::vector<std::string> warnings;
-  GstMessage* message = p.waitEosOrError(&warnings);
-  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
-  gst_message_unref(message);
-  const Output out{p.video(), p.audio()};
-  ASSERT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
-
-  std::lock_guard<std::mutex> lock(probe.record.mutex);
-  const SourceRecord& r = probe.record;
-  EXPECT_TRUE(r.eos_sent);
-  // One buffer of the default blocksize (4096 bytes), then EOS and nothing
-  // after it; the first sentence is longer than that buffer, and it is the
-  // only utterance festivalsrc announced.
-  EXPECT_EQ(r.buffer_samples, std::vector<int64_t>{2048});
-  EXPECT_TRUE(r.eos);
-  EXPECT_EQ(r.buffers_after_eos, 0);
-  ASSERT_EQ(r.utterance_samples.size(), 1u);
-  const int64_t utterance = r.utterance_samples[0];
-  EXPECT_GT(utterance, 2048);
-  std::printf("first utterance: %" G_GINT64_FORMAT " samples; out: %zu frames, %" G_GUINT64_FORMAT
-              " audio bytes in %zu buffers\n",
-              utterance, out.video.pts.size(), out.audio.bytes, out.audio.pts.size());
-  EXPECT_TRUE(out.video.eos && out.audio.eos);
-  EXPECT_EQ(out.audio.bytes, uint64_t(2 * utterance)) << "the cut utterance, completed with silence";
-  EXPECT_EQ(warnings, std::vector<std::string>{"v: utterance 0 ended (end of stream) after 2048 of its " +
-                                               std::to_string(utterance) +
-                                               " samples; vismorph filled the rest with silence."});
-  // Its frames: the 30 fps grid from 0 over the utterance's duration.
-  ASSERT_GT(out.audio.rate, 0);
-  const uint64_t frames = gst_util_uint64_scale_ceil(uint64_t(utterance), 30, uint64_t(out.audio.rate));
+// The 30 fps frame grid from 0 over `samples` at `rate`.
+std::vector<GstClockTime> frameGrid(int64_t samples, int rate) {
+  const uint64_t frames = gst_util_uint64_scale_ceil(uint64_t(samples), 30, uint64_t(rate));
   std::vector<GstClockTime> grid;
   for (uint64_t k = 0; k < frames; ++k) grid.push_back(gst_util_uint64_scale(k, GST_SECOND, 30));
-  EXPECT_EQ(out.video.pts, grid);
+  return grid;
+}
 
-  // No streaming thread left: every pad task has stopped.
-  for (const char* name : {"src", "v"}) {
+// No streaming thread left in `names`: every src pad task has stopped.
+void expectNoPadTaskLeft(SoakPipeline& p, std::initializer_list<const char*> names) {
+  for (const char* name : names) {
     GstElement* e = p.byName(name);
     GstIterator* it = gst_element_iterate_src_pads(e);
     GValue item = G_VALUE_INIT;
@@ -520,8 +510,52 @@ TEST(Soak, EosMidUtterance) {
     gst_iterator_free(it);
     gst_object_unref(e);
   }
-  gst_object_unref(src_pad);
-  gst_object_unref(src);
+}
+
+// EOS sent into the pipeline while Festival is mid-text, from festivalsrc's
+// streaming thread before its first buffer leaves: inside the first of
+// three sentences however loaded the machine. That thread holds its own
+// stream lock (recursive), so GstBaseSrc's EOS handling does not wait on
+// it. festivalsrc pushes that one buffer and then EOS; vismorph completes
+// the cut utterance with silence (docs/vismorph.md, Events) and warns; both
+// sinks get EOS, and at NULL no streaming task is left.
+TEST(Soak, EosMidUtterance) {
+  SoakPipeline p(launchLine(kThreeSentences));
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  std::atomic<bool> eos_sent{false};
+  SourceProbe source(p, [&](size_t buffer, size_t) {
+    if (buffer == 0) eos_sent = gst_element_send_event(p.pipeline(), gst_event_new_eos());
+  });
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+  std::vector<std::string> warnings;
+  GstMessage* message = p.waitEosOrError(&warnings);
+  EXPECT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_EOS) << errorText(message);
+  gst_message_unref(message);
+  const Output out{p.video(), p.audio()};
+  ASSERT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+
+  EXPECT_TRUE(eos_sent);
+  // One buffer of the default blocksize (4096 bytes), then EOS and nothing
+  // after it; the first sentence is longer than that buffer, and it is the
+  // only utterance festivalsrc announced.
+  EXPECT_EQ(source.bufferSamples(), std::vector<int64_t>{2048});
+  EXPECT_TRUE(source.eos());
+  EXPECT_EQ(source.buffersAfterEos(), 0);
+  const std::vector<int64_t> utterances = source.utteranceSamples();
+  ASSERT_EQ(utterances.size(), 1u);
+  const int64_t utterance = utterances[0];
+  EXPECT_GT(utterance, 2048);
+  std::printf("first utterance: %" G_GINT64_FORMAT " samples; out: %zu frames, %" G_GUINT64_FORMAT
+              " audio bytes in %zu buffers\n",
+              utterance, out.video.pts.size(), out.audio.bytes, out.audio.pts.size());
+  EXPECT_TRUE(out.video.eos && out.audio.eos);
+  EXPECT_EQ(out.audio.bytes, uint64_t(2 * utterance)) << "the cut utterance, completed with silence";
+  EXPECT_EQ(warnings, std::vector<std::string>{"v: utterance 0 ended (end of stream) after 2048 of its " +
+                                               std::to_string(utterance) +
+                                               " samples; vismorph filled the rest with silence."});
+  ASSERT_GT(out.audio.rate, 0);
+  EXPECT_EQ(out.video.pts, frameGrid(utterance, out.audio.rate));
+  expectNoPadTaskLeft(p, {"src", "v"});
 }
 
 // PLAYING -> PAUSED -> PLAYING -> PAUSED -> READY mid-text, then PLAYING to
@@ -575,21 +609,55 @@ TEST(Soak, AudioPadUnlinkedMidUtterance) {
   gst_object_unref(v);
 }
 
-// festivalsrc unlinked from vismorph mid-text: festivalsrc stops with a
-// not-linked streaming error on the bus, and the pipeline goes to NULL.
+// festivalsrc unlinked from vismorph mid-text, in festivalsrc's streaming
+// thread before the first buffer of the second sentence leaves (its event
+// has gone to vismorph): that buffer finds no peer, festivalsrc stops with a
+// not-linked streaming error on the bus, and the pipeline goes to NULL. The
+// sinks get the first sentence, all of it, and no EOS. (From the test thread
+// after the first audio buffer, festivalsrc had sometimes finished the text,
+// and then there was no error.)
 TEST(Soak, SourceUnlinkedMidUtterance) {
   SoakPipeline p(launchLine(kThreeSentences));
-  playUntilFirstAudio(p);
-  if (::testing::Test::HasFatalFailure()) return;
+  ASSERT_FALSE(::testing::Test::HasFailure());
   GstElement* src = p.byName("src");
   GstElement* v = p.byName("v");
-  gst_element_unlink(src, v);
+  std::atomic<int> unlinked_at{-1};
+  SourceProbe source(p, [&](size_t buffer, size_t utterances) {
+    if (utterances == 2 && unlinked_at < 0) {
+      gst_element_unlink(src, v);
+      unlinked_at = int(buffer);
+    }
+  });
+  ASSERT_NE(p.setState(GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
   GstMessage* message = p.waitEosOrError();
   ASSERT_EQ(GST_MESSAGE_TYPE(message), GST_MESSAGE_ERROR);
   EXPECT_EQ(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(message))), "src");
   EXPECT_NE(errorText(message).find("not-linked"), std::string::npos) << errorText(message);
   gst_message_unref(message);
+  // What vismorph made of the first sentence reaches the sinks (its tasks go
+  // on): wait for all of it, then NULL.
+  const std::vector<int64_t> utterances = source.utteranceSamples();
+  ASSERT_EQ(utterances.size(), 2u);
+  const std::vector<int64_t> buffers = source.bufferSamples();
+  int64_t first_sentence_buffers = 0;
+  for (int64_t left = utterances[0]; left > 0 && size_t(first_sentence_buffers) < buffers.size();)
+    left -= buffers[size_t(first_sentence_buffers++)];
+  EXPECT_EQ(unlinked_at.load(), int(first_sentence_buffers)) << "the second sentence's first buffer";
+  EXPECT_EQ(buffers.size(), size_t(first_sentence_buffers) + 1) << "and none after it";
+  p.waitAudioBytes(uint64_t(2 * utterances[0]));
+  const SinkRecord audio_seen = p.audio();
+  ASSERT_GT(audio_seen.rate, 0);
+  const std::vector<GstClockTime> grid = frameGrid(utterances[0], audio_seen.rate);
+  p.waitVideoBuffers(grid.size());
   EXPECT_EQ(p.setState(GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  const Output out{p.video(), p.audio()};
+  EXPECT_EQ(out.audio.bytes, uint64_t(2 * utterances[0]));
+  EXPECT_EQ(out.video.pts, grid);
+  EXPECT_FALSE(out.video.eos || out.audio.eos);
+  // GstBaseSrc sends EOS after a fatal flow return; unlinked, it reaches no one.
+  EXPECT_TRUE(source.eos());
+  EXPECT_EQ(source.buffersAfterEos(), 0);
+  expectNoPadTaskLeft(p, {"src", "v"});
   gst_object_unref(v);
   gst_object_unref(src);
 }
