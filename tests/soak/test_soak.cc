@@ -582,6 +582,13 @@ TEST(Soak, StateChangesMidUtterance) {
 // application that unlinks a branch must do: a bin posts EOS once every sink
 // in it has had EOS, and none can reach a sink that nothing links to (this
 // test hung there before, with vismorph and festivalsrc done and paused).
+// It is unlinked from an IDLE probe, between two of vismorph's pushes, as an
+// application changes a running pipeline: unlinked from the test thread, a
+// push already past the peer check reached the sink as it went to NULL and
+// came back FLUSHING, vismorph passed that upstream, and festivalsrc paused
+// with neither EOS nor an error: the hang seen once at load 15 (found
+// 2026-12-22 with gdb on a hung run: video sink at frame 45 of 220, the
+// audio sink at its first buffer, every task paused or waiting for data).
 TEST(Soak, AudioPadUnlinkedMidUtterance) {
   const std::string line = launchLine(kThreeSentences);
   const Output full = fullRun(line);
@@ -592,7 +599,31 @@ TEST(Soak, AudioPadUnlinkedMidUtterance) {
   GstElement* sink = p.byName("audio");
   GstPad* src = gst_element_get_static_pad(v, "audio");
   GstPad* peer = gst_element_get_static_pad(sink, "sink");
-  ASSERT_TRUE(gst_pad_unlink(src, peer));
+  struct Unlink {
+    GstPad* src;
+    GstPad* peer;
+    std::mutex mutex;
+    std::condition_variable done_cond;
+    bool done = false;
+    bool ok = false;
+  } unlink{src, peer, {}, {}, false, false};
+  gst_pad_add_probe(
+      src, GST_PAD_PROBE_TYPE_IDLE,
+      [](GstPad*, GstPadProbeInfo*, gpointer data) {
+        auto* u = static_cast<Unlink*>(data);
+        const bool ok = gst_pad_unlink(u->src, u->peer);
+        std::lock_guard<std::mutex> lock(u->mutex);
+        u->ok = ok;
+        u->done = true;
+        u->done_cond.notify_all();
+        return GST_PAD_PROBE_REMOVE;
+      },
+      &unlink, nullptr);
+  {
+    std::unique_lock<std::mutex> lock(unlink.mutex);
+    unlink.done_cond.wait(lock, [&] { return unlink.done; });
+    ASSERT_TRUE(unlink.ok);
+  }
   ASSERT_EQ(gst_element_set_state(sink, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
   ASSERT_TRUE(gst_bin_remove(GST_BIN(p.pipeline()), sink));
   GstMessage* message = p.waitEosOrError();
