@@ -169,6 +169,7 @@ struct FestivalSrcImpl {
   GMutex ready_lock;
   GCond ready_cond;
   int ready_pending = 0;
+  GThread* announcing = nullptr;  // the thread posting it (a bus sync handler runs there)
 };
 
 }  // namespace
@@ -568,16 +569,24 @@ void announceFestivalReadyImpl(GstFestivalSrc* self) {
 
 // Waits until the announcements started are done. Bounded: voices() returns
 // once the helper is up or has failed.
+// A state change made from a bus sync handler of the message itself runs
+// in the announcing thread: it does not wait for itself.
 void waitFestivalAnnounced(GstFestivalSrc* self) {
   MutexGuard lock(&self->impl->ready_lock);
-  while (self->impl->ready_pending > 0) g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
+  while (self->impl->ready_pending > 0 && self->impl->announcing != g_thread_self())
+    g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
 }
 
 void announceFestivalReady(GstElement* element, gpointer) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
+  {
+    MutexGuard lock(&self->impl->ready_lock);
+    self->impl->announcing = g_thread_self();
+  }
   miketalk::callGuardedVoid(element, "festivalsrc's readiness message",
                             [&] { announceFestivalReadyImpl(self); });
   MutexGuard lock(&self->impl->ready_lock);
+  self->impl->announcing = nullptr;
   --self->impl->ready_pending;
   g_cond_broadcast(&self->impl->ready_cond);
 }

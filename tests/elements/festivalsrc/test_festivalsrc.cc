@@ -596,6 +596,52 @@ TEST(FestivalSrc, StateCyclingNullPlayingNullManyTimes) {
   EXPECT_EQ(again.utterances.size(), 3u);
 }
 
+// miketalk/festival-ready comes once per NULL->READY, from another thread;
+// an application may stop the element from a bus sync handler of that very
+// message (READY->NULL waits for the announcement, but not in its own
+// thread: that wait was a deadlock).
+TEST(FestivalSrc, FestivalReadyComesEachTimeAndASyncHandlerMayStopTheElement) {
+  GstElement* src = gst_element_factory_make("festivalsrc", nullptr);
+  ASSERT_NE(src, nullptr);
+  gst_object_ref_sink(src);
+  struct Seen {
+    GstElement* src;
+    std::mutex mutex;
+    std::condition_variable cond;
+    int ready = 0;
+    std::vector<GstStateChangeReturn> stops;  // set_state(NULL) from the handler
+  } seen{src, {}, {}, 0, {}};
+  GstBus* bus = gst_bus_new();
+  gst_bus_set_sync_handler(
+      bus,
+      [](GstBus*, GstMessage* m, gpointer data) {
+        auto* seen = static_cast<Seen*>(data);
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
+            gst_message_has_name(m, "miketalk/festival-ready")) {
+          const GstStateChangeReturn stop = gst_element_set_state(seen->src, GST_STATE_NULL);
+          std::lock_guard<std::mutex> lock(seen->mutex);
+          ++seen->ready;
+          seen->stops.push_back(stop);
+          seen->cond.notify_all();
+        }
+        return GST_BUS_DROP;
+      },
+      &seen, nullptr);
+  gst_element_set_bus(src, bus);
+  for (int k = 1; k <= 3; ++k) {
+    ASSERT_EQ(gst_element_set_state(src, GST_STATE_READY), GST_STATE_CHANGE_SUCCESS);
+    std::unique_lock<std::mutex> lock(seen.mutex);
+    seen.cond.wait(lock, [&] { return seen.ready == k; });
+  }
+  EXPECT_EQ(seen.stops, std::vector<GstStateChangeReturn>(3, GST_STATE_CHANGE_SUCCESS));
+  GstState state = GST_STATE_VOID_PENDING;
+  EXPECT_EQ(gst_element_get_state(src, &state, nullptr, 0), GST_STATE_CHANGE_SUCCESS);
+  EXPECT_EQ(state, GST_STATE_NULL);
+  gst_element_set_bus(src, nullptr);
+  gst_object_unref(bus);
+  gst_object_unref(src);
+}
+
 TEST(FestivalSrc, TwoInstancesAtOnceEachGetTheirOwnSpeech) {
   Stream ref_a = referenceRun(kThree);
   Stream ref_b = referenceRun("Hello world. Two voices at once.", "cmu_us_slt_arctic_hts");
