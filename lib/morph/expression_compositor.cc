@@ -8,10 +8,12 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "morph/head_composite.h"
 #include "morph/pair_morph.h"
 
 namespace miketalk {
@@ -61,78 +63,6 @@ void blendThroughMask(const cv::Mat& a, const cv::Mat& mask, cv::Mat& b) {
   }
 }
 
-// The frame's head matte where the head mask is 0 (or partial) but the frame
-// differs from the background: a pixel this many grey levels away from the
-// background (its largest channel) is taken as fully head, and less in
-// proportion. The model's mask is the rest pose's matte; a mouth frame's chin
-// drops below it and is there only as a difference from the background (the
-// backdrop's neck, docs/living-face.md). Measured with `miketalk-bench
-// head-motion`: 8 to 48 levels give the same figures within 0.2 dB, 96 loses
-// 2 dB on `aa`; 24 stays well above a camera's noise.
-constexpr int kMatteRampLevels = 24;
-
-// The head's own part of the frame, premultiplied by its matte, as two 8-bit
-// images so that cv::warpAffine takes its fixed-point path (a CV_16SC4 warp
-// of the signed difference costs twice as much): head = the colour and the
-// matte, behind = (255 - matte) x background / 255, rounded; the
-// premultiplied head is head - behind (warping is linear). frame, mask,
-// background: crops of one box.
-void premultiply(const cv::Mat& frame, const cv::Mat& mask, const cv::Mat& background, cv::Mat& head,
-                 cv::Mat& behind) {
-  head.create(frame.size(), CV_8UC4);
-  behind.create(frame.size(), CV_8UC3);
-  for (int y = 0; y < frame.rows; ++y) {
-    const uint8_t* pf = frame.ptr<uint8_t>(y);
-    const uint8_t* pm = mask.ptr<uint8_t>(y);
-    const uint8_t* pb = background.ptr<uint8_t>(y);
-    uint8_t* ph = head.ptr<uint8_t>(y);
-    uint8_t* pk = behind.ptr<uint8_t>(y);
-    for (int x = 0; x < frame.cols; ++x) {
-      const uint8_t* f = pf + 3 * x;
-      const uint8_t* b = pb + 3 * x;
-      uint8_t* h = ph + 4 * x;
-      uint8_t* k = pk + 3 * x;
-      int a = pm[x];
-      if (a < 255) {
-        const int d = std::max({std::abs(f[0] - b[0]), std::abs(f[1] - b[1]), std::abs(f[2] - b[2])});
-        a = std::max(a, std::min(255, (d * 255 + kMatteRampLevels / 2) / kMatteRampLevels));
-      }
-      h[0] = f[0], h[1] = f[1], h[2] = f[2], h[3] = uint8_t(a);
-      // Most pixels are all head or all background: the same bytes as the
-      // general case, without its divisions.
-      if (a == 255) {
-        k[0] = k[1] = k[2] = 0;
-      } else if (a == 0) {
-        k[0] = b[0], k[1] = b[1], k[2] = b[2];
-      } else {
-        for (int c = 0; c < 3; ++c) k[c] = uint8_t(((255 - a) * b[c] + 127) / 255);
-      }
-    }
-  }
-}
-
-// b (CV_8UC3, the background) = the warped premultiplied head over it:
-// head - behind + (255 - matte) x b / 255, rounded and clamped.
-void compositeOver(const cv::Mat& head, const cv::Mat& behind, cv::Mat& b) {
-  for (int y = 0; y < b.rows; ++y) {
-    const uint8_t* ph = head.ptr<uint8_t>(y);
-    const uint8_t* pk = behind.ptr<uint8_t>(y);
-    uint8_t* pb = b.ptr<uint8_t>(y);
-    for (int x = 0; x < b.cols; ++x) {
-      const uint8_t* h = ph + 4 * x;
-      const uint8_t* k = pk + 3 * x;
-      uint8_t* o = pb + 3 * x;
-      const int m = h[3];
-      if (m == 255) {
-        for (int c = 0; c < 3; ++c) o[c] = cv::saturate_cast<uint8_t>(h[c] - k[c]);
-      } else if (m != 0 || h[0] != k[0] || h[1] != k[1] || h[2] != k[2]) {
-        for (int c = 0; c < 3; ++c)
-          o[c] = cv::saturate_cast<uint8_t>(h[c] - k[c] + ((255 - m) * o[c] + 127) / 255);
-      }
-    }
-  }
-}
-
 double checkedField(double v, const char* name) {
   if (!std::isfinite(v))
     throw Error(std::string("FaceState ") + name + " is not a finite number; give a value in its range",
@@ -154,23 +84,32 @@ struct ExpressionCompositor::Impl {
     // (the mouth does not reach the box and no earlier layer changed it), so
     // most frames skip prepare(). Same bytes as preparing afresh.
     std::shared_ptr<morph::MorphPair> rest_pair;
+    // The last crop that was not rest's (the layer's own copy: the pair
+    // keeps a view of it) and its prepared pair, when last_valid.
+    cv::Mat last_from;
+    morph::MorphPair last_pair;
+    bool last_valid = false;
   };
 
   std::shared_ptr<const FaceModel> model;
   cv::Size size;
-  const Layer* gaze_left = nullptr;
-  const Layer* gaze_right = nullptr;
-  const Layer* brow = nullptr;
-  const Layer* blink = nullptr;
+  Layer* gaze_left = nullptr;
+  Layer* gaze_right = nullptr;
+  Layer* brow = nullptr;
+  Layer* blink = nullptr;
   std::vector<Layer> layers;
   cv::Point2d pivot;
   cv::Mat head_mask, background;
   bool parallel = true;
+  bool plain = false;  // setPlain()
 
   morph::MorphOptions options;
-  morph::MorphPair pair;
   morph::MorphRenderer renderer;
-  cv::Mat before, morphed, warped, warped_behind, head_part, behind_part;
+  cv::Mat morphed, warped, warped_behind;
+  // premultiplyRows()' cache.
+  cv::Mat head_full, behind_full, premult_from;
+  cv::Range premult_cols = cv::Range(0, 0);
+  std::vector<uint8_t> premult_valid;
   // Where the head can be: the head mask's bounding box and every pixel where
   // a viseme differs from the background (the chin of an open mouth).
   cv::Rect content_box;
@@ -182,15 +121,21 @@ struct ExpressionCompositor::Impl {
     return true;
   }
 
-  void apply(const Layer& l, double amount, cv::Mat& frame) {
+  void apply(Layer& l, double amount, cv::Mat& frame) {
     if (amount <= 0 || l.box.empty()) return;
     const cv::Mat crop = frame(l.box);
     if (same(crop, l.rest)) {
       renderer.render(*l.rest_pair, amount, morphed, parallel);
     } else {
-      crop.copyTo(before);
-      pair.prepare(before, l.image, l.from_rest, l.to_rest, options, parallel);
-      renderer.render(pair, amount, morphed, parallel);
+      // An earlier layer (a glance held for a second) gives the same crop
+      // frame after frame: its pair is prepared once.
+      if (plain || !l.last_valid || !same(crop, l.last_from)) {
+        l.last_valid = false;  // until prepare() returns
+        crop.copyTo(l.last_from);
+        l.last_pair.prepare(l.last_from, l.image, l.from_rest, l.to_rest, options, parallel);
+        l.last_valid = true;
+      }
+      renderer.render(l.last_pair, amount, morphed, parallel);
     }
     cv::Mat roi = frame(l.box);
     blendThroughMask(morphed, l.feather, roi);
@@ -212,7 +157,7 @@ struct ExpressionCompositor::Impl {
     // twice, docs/living-face.md "Head motion against the truth"). The matte
     // is the frame's: the model's head mask, raised where the frame differs
     // from the background (an open mouth's chin below the rest pose's
-    // outline), see kMatteRampLevels and premultiply().
+    // outline), see kHeadMatteRampLevels and premultiplyHead() (head_composite.h).
     //
     // Only the moved content's box is warped, from the content box (grown by
     // the largest motion): two 8-bit warps of a part of the frame. Outside
@@ -234,19 +179,72 @@ struct ExpressionCompositor::Impl {
     const cv::Rect src = cv::Rect(content_box.x - reach, content_box.y - reach, content_box.width + 2 * reach,
                                   content_box.height + 2 * reach) &
                          whole;
-    premultiply(frame(src), head_mask(src), background(src), head_part, behind_part);
+    cv::Mat head_src, behind_src;
+    if (plain) {
+      morph::premultiplyHeadPlain(frame(src), head_mask(src), background(src), head_src, behind_src);
+    } else {
+      premultiplyRows(frame, src);
+      head_src = head_full(src);
+      behind_src = behind_full(src);
+    }
     background.copyTo(frame);
     if (box.empty()) return;
     // dst_box = A (src_box + src offset) + t - box offset.
     cv::Mat shifted = m.clone();
     shifted.at<double>(0, 2) += m.at<double>(0, 0) * src.x + m.at<double>(0, 1) * src.y - box.x;
     shifted.at<double>(1, 2) += m.at<double>(1, 0) * src.x + m.at<double>(1, 1) * src.y - box.y;
-    cv::warpAffine(head_part, warped, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+    cv::warpAffine(head_src, warped, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
                    cv::Scalar::all(0));
-    cv::warpAffine(behind_part, warped_behind, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+    cv::warpAffine(behind_src, warped_behind, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
                    cv::Scalar::all(0));
     cv::Mat roi = frame(box);
-    compositeOver(warped, warped_behind, roi);
+    if (plain)
+      morph::compositeHeadOverPlain(warped, warped_behind, roi);
+    else
+      morph::compositeHeadOver(warped, warped_behind, roi, parallel);
+  }
+
+  // head_full and behind_full hold premultiplyHead() of the frame over `src`
+  // (the warp takes views of them, so the bytes are those of premultiplying
+  // the crop itself). A row is made again only where the frame's bytes differ
+  // from those it was made from: the head mask and background never change,
+  // and from one frame to the next only the mouth's and eyes' rows do (none
+  // while the mouth holds).
+  void premultiplyRows(const cv::Mat& frame, const cv::Rect& src) {
+    if (head_full.empty()) {
+      head_full.create(size, CV_8UC4);
+      behind_full.create(size, CV_8UC3);
+      premult_from.create(size, CV_8UC3);
+      premult_valid.assign(size_t(size.height), 0);
+    }
+    if (src.x < premult_cols.start || src.br().x > premult_cols.end) {
+      // Grown with a margin, so that a slowly growing sway does not remake every row each frame.
+      constexpr int kMargin = 16;
+      premult_cols = premult_cols.empty()
+                         ? cv::Range(src.x, src.br().x)
+                         : cv::Range(std::min(premult_cols.start, src.x), std::max(premult_cols.end, src.br().x));
+      premult_cols = cv::Range(std::max(0, premult_cols.start - kMargin),
+                               std::min(size.width, premult_cols.end + kMargin));
+      std::fill(premult_valid.begin(), premult_valid.end(), 0);
+    }
+    const size_t offset = size_t(premult_cols.start) * 3, bytes = size_t(premult_cols.size()) * 3;
+    auto stale = [&](int y) {
+      return !premult_valid[size_t(y)] || std::memcmp(frame.ptr(y) + offset, premult_from.ptr(y) + offset, bytes) != 0;
+    };
+    for (int y = src.y; y < src.br().y;) {
+      if (!stale(y)) {
+        ++y;
+        continue;
+      }
+      int y1 = y + 1;
+      while (y1 < src.br().y && stale(y1)) ++y1;
+      const cv::Rect run(premult_cols.start, y, premult_cols.size(), y1 - y);
+      cv::Mat head = head_full(run), behind = behind_full(run);
+      morph::premultiplyHead(frame(run), head_mask(run), background(run), head, behind, parallel);
+      frame(run).copyTo(premult_from(run));
+      std::fill(premult_valid.begin() + y, premult_valid.begin() + y1, 1);
+      y = y1;
+    }
   }
 };
 
@@ -301,7 +299,7 @@ ExpressionCompositor::ExpressionCompositor(std::shared_ptr<const FaceModel> mode
     l.rest_pair->prepare(l.rest, l.image, l.from_rest, l.to_rest, d.options);
     d.layers.push_back(l);
   }
-  for (const auto& l : d.layers) {
+  for (auto& l : d.layers) {
     if (l.source->name == kExpressionGazeLeft) d.gaze_left = &l;
     if (l.source->name == kExpressionGazeRight) d.gaze_right = &l;
     if (l.source->name == kExpressionBrow) d.brow = &l;
@@ -334,6 +332,7 @@ bool ExpressionCompositor::hasGaze() const {
 bool ExpressionCompositor::hasHeadMask() const { return !impl_->head_mask.empty(); }
 cv::Point2d ExpressionCompositor::headPivot() const { return impl_->pivot; }
 void ExpressionCompositor::setParallel(bool allowed) { impl_->parallel = allowed; }
+void ExpressionCompositor::setPlain(bool plain) { impl_->plain = plain; }
 
 void ExpressionCompositor::compose(const cv::Mat& mouth, const face::FaceState& raw, cv::Mat& out) {
   Impl& d = *impl_;

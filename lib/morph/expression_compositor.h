@@ -62,6 +62,13 @@ class ExpressionCompositor {
   // Whether the next compose() may split rows over cv::parallel_for_ (same bytes either way).
   void setParallel(bool allowed);
 
+  // Whether compose() works the plain way: every frame from scratch (no
+  // premultiplied head rows or expression pairs kept from earlier frames) and
+  // the head's per-pixel loops written out (head_composite.h's *Plain). The
+  // same bytes as the default fast way: the specification the tests hold it
+  // to, and the bench's baseline (`miketalk-bench living-face`).
+  void setPlain(bool plain);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -48,5 +48,6 @@ int shutterQuality(const Args& args);  // `shutter`
 int expressions(const Args& args);       // `expressions` (expressions.cc): compositor cost and truth PSNR
 int expressionsStrip(const Args& args);  // `expressions-strip OUT.png`
 int headMotion(const Args& args);        // `head-motion` (head_motion.cc): the head warp against its truth
+int livingFace(const Args& args);        // `living-face` (living_face.cc): the compositor per frame, fast and plain
 
 }  // namespace miketalk::bench

@@ -38,6 +38,8 @@ const char kUsage[] =
     "                                 and its PSNR against the synthetic subject's truth (docs/morph.md)\n"
     "  expressions-strip OUT.png      a blink, a brow raise and a nod, frame by frame\n"
     "  head-motion                    the head's motion warp against the subject with its head truly moved\n"
+    "  living-face                    ms per frame of the living face over 600 frames as vismorph makes them,\n"
+    "                                 the compositor's fast path beside its plain path (same bytes, checked)\n"
     "options for all:\n"
     "  --flows model|truth            a built model's optical flow (default) or the synthetic subject's true "
     "flow\n"
@@ -66,6 +68,7 @@ int main(int argc, char** argv) {
     if (command == "expressions") return miketalk::bench::expressions(args);
     if (command == "expressions-strip") return miketalk::bench::expressionsStrip(args);
     if (command == "head-motion") return miketalk::bench::headMotion(args);
+    if (command == "living-face") return miketalk::bench::livingFace(args);
     std::fprintf(stderr, "miketalk-bench: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const miketalk::Error& e) {

@@ -2,6 +2,7 @@
 # tools/bench: miketalk-bench (morph speed, morph quality table, Figure-7 picture; docs/morph.md)
 miketalk_bench = executable('miketalk-bench',
   files('main.cc', 'bench_args.cc', 'morph_speed.cc', 'quality.cc', 'figure7.cc', 'multiway.cc',
-    'multiway_references.cc', 'shutter_quality.cc', 'expressions.cc', 'head_motion.cc'),
+    'multiway_references.cc', 'shutter_quality.cc', 'expressions.cc', 'head_motion.cc',
+    'living_face.cc'),
   dependencies : [libmiketalk_dep],
   install : true)

@@ -9,7 +9,7 @@ test_morph_depends = []
 # the normal build (scripts/ci-sanitize), so these tests still run.
 if is_variable('default_model') or not get_option('default_model')
   test_morph_sources += files('test_default_model_morph.cc', 'test_expression_compositor.cc',
-    'test_head_motion_truth.cc')
+    'test_head_motion_truth.cc', 'test_compositor_fast_path.cc')
   if is_variable('default_model')
     test_morph_depends += default_model
   endif
