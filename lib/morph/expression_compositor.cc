@@ -14,6 +14,7 @@
 
 #include "common/error.h"
 #include "morph/head_composite.h"
+#include "morph/head_warp.h"
 #include "morph/pair_morph.h"
 
 namespace miketalk {
@@ -108,6 +109,8 @@ struct ExpressionCompositor::Impl {
   cv::Mat morphed, warped, warped_behind;
   // premultiplyRows()' cache.
   cv::Mat head_full, behind_full, premult_from;
+  cv::Mat not_clear_full, not_solid_full;  // headClassRow() of each valid row (head_warp.h)
+  morph::HeadWarpWorkspace head_warp;
   cv::Range premult_cols = cv::Range(0, 0);
   std::vector<uint8_t> premult_valid;
   // Where the head can be: the head mask's bounding box and every pixel where
@@ -193,15 +196,25 @@ struct ExpressionCompositor::Impl {
     cv::Mat shifted = m.clone();
     shifted.at<double>(0, 2) += m.at<double>(0, 0) * src.x + m.at<double>(0, 1) * src.y - box.x;
     shifted.at<double>(1, 2) += m.at<double>(1, 0) * src.x + m.at<double>(1, 1) * src.y - box.y;
+    cv::Mat roi = frame(box);
+    if (!plain) {
+      // The same bytes by parts: the background stays where only background
+      // lands, the colour alone where only the solid head does (head_warp.h).
+      morph::HeadSource part;
+      part.head = head_src;
+      part.behind = behind_src;
+      part.colour = premult_from(src);
+      const cv::Rect counts(src.x, src.y, src.width + 1, src.height);
+      part.not_clear = not_clear_full(counts);
+      part.not_solid = not_solid_full(counts);
+      morph::warpHeadOver(part, shifted, roi, head_warp, parallel);
+      return;
+    }
     cv::warpAffine(head_src, warped, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
                    cv::Scalar::all(0));
     cv::warpAffine(behind_src, warped_behind, shifted, box.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
                    cv::Scalar::all(0));
-    cv::Mat roi = frame(box);
-    if (plain)
-      morph::compositeHeadOverPlain(warped, warped_behind, roi);
-    else
-      morph::compositeHeadOver(warped, warped_behind, roi, parallel);
+    morph::compositeHeadOverPlain(warped, warped_behind, roi);
   }
 
   // head_full and behind_full hold premultiplyHead() of the frame over `src`
@@ -215,6 +228,8 @@ struct ExpressionCompositor::Impl {
       head_full.create(size, CV_8UC4);
       behind_full.create(size, CV_8UC3);
       premult_from.create(size, CV_8UC3);
+      not_clear_full.create(size.height, size.width + 1, CV_32S);
+      not_solid_full.create(size.height, size.width + 1, CV_32S);
       premult_valid.assign(size_t(size.height), 0);
     }
     if (src.x < premult_cols.start || src.br().x > premult_cols.end) {
@@ -242,6 +257,11 @@ struct ExpressionCompositor::Impl {
       cv::Mat head = head_full(run), behind = behind_full(run);
       morph::premultiplyHead(frame(run), head_mask(run), background(run), head, behind, parallel);
       frame(run).copyTo(premult_from(run));
+      for (int r = y; r < y1; ++r)
+        morph::headClassRow(head_full.ptr<uint8_t>(r) + 4 * premult_cols.start,
+                            background.ptr<uint8_t>(r) + 3 * premult_cols.start, premult_cols.size(),
+                            not_clear_full.ptr<int32_t>(r) + premult_cols.start,
+                            not_solid_full.ptr<int32_t>(r) + premult_cols.start);
       std::fill(premult_valid.begin() + y, premult_valid.begin() + y1, 1);
       y = y1;
     }

@@ -6,6 +6,7 @@ miketalk_sources += files(
   'exposure_average.cc', # the shutter: the mean of sub-frame morphs
   'expression_compositor.cc', # a FaceState over a mouth frame: masked expression morphs, head warp
   'head_composite.cc',  # the head warp's per-pixel halves: premultiply by the matte, composite over
+  'head_warp.cc',       # the head warp by parts: warpAffine's map, background and solid head skipped
   'expression_quality.cc', # the compositor against the synthetic subject's truth (table, test floors)
   'image_metrics.cc',   # PSNR, SSIM, sharpness for quality tables and tests
   'morph_quality.cc',   # the morph and a cross-dissolve against the synthetic subject's truth
