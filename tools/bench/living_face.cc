@@ -8,10 +8,11 @@
 // made plain (setPlain: every frame from scratch), side by side on the same
 // frames in one run. Fails unless both give the same bytes on every frame.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <thread>
+
+#include <time.h>
 
 #include <opencv2/core/utility.hpp>
 
@@ -25,10 +26,17 @@ namespace miketalk::bench {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
+// Process CPU time (all threads, OpenCV's pool's included): on a shared
+// machine other processes inflate the wall clock far more than this.
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+  }
+};
+double msSince(double t) { return Clock::now() - t; }
 
 struct Timing {
   double mouth = 0, fast = 0, plain = 0;  // ms per frame
@@ -112,8 +120,10 @@ int livingFace(const Args& args) {
                 model->directory());
   const int cores = std::max(1, int(std::thread::hardware_concurrency()));
   constexpr int kFrames = 600;  // 20 s at 30 fps: several blinks and glances
-  std::printf("living face per frame: %s, %dx%d, %d frames at 30 fps (seed 0), median of 3 runs\n",
-              model->directory().c_str(), model->size().width, model->size().height, kFrames);
+  std::printf(
+      "living face per frame, ms of CPU (all threads): %s, %dx%d, %d frames at 30 fps (seed 0), median of 3 "
+      "runs\n",
+      model->directory().c_str(), model->size().width, model->size().height, kFrames);
   std::printf("%-10s %8s %14s %15s %11s %12s %12s\n", "threads", "mouth ms", "compose ms", "plain ms",
               "plain/fast", "head moved", "eyes moved");
   for (int threads : {1, cores}) {
