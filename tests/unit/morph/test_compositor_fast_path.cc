@@ -6,6 +6,7 @@
 // compositor made plain (setPlain) on the same frames.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -160,11 +161,12 @@ TEST(ExpressionCompositorFastPath, SameBytesAsThePlainPathOverARunOfFrames) {
       behaviour.addSpeech(cues);
       const std::vector<std::string> phrase = {"#", "p", "aa", "aa", "i", "oo", "f", "e", "e", "#", "#"};
       cv::Mat mouth, out_fast, out_plain, in_place;
-      int moved = 0, eyes = 0, frames = 0;
-      for (int n = 0; n < 300; ++n) {
+      int moved = 0, eyes = 0, frames = 0, blinks = 0, glances = 0, stacked = 0;
+      // 150 frames, the face sampled every 1/15 s: 10 s of its plan, several blinks and glances.
+      for (int n = 0; n < 150; ++n) {
         const size_t t = size_t(n / 5) % (phrase.size() - 1);
         morpher.render(m->visemeIndex(phrase[t]), m->visemeIndex(phrase[t + 1]), (n % 5) / 5.0, mouth);
-        const face::FaceState s = behaviour.stateAt(int64_t(n) * 1000000000 / 30);
+        const face::FaceState s = behaviour.stateAt(int64_t(n) * 1000000000 / 15);
         fast.compose(mouth, s, out_fast);
         plain.compose(mouth, s, out_plain);
         ASSERT_TRUE(sameBytes(out_fast, out_plain)) << "frame " << n;
@@ -176,11 +178,19 @@ TEST(ExpressionCompositorFastPath, SameBytesAsThePlainPathOverARunOfFrames) {
         }
         moved += s.head_angle_deg != 0 || s.head_dy_px != 0;
         eyes += s.blink > 0 || s.brow > 0 || s.gaze != 0;
+        blinks += s.blink > 0;
+        glances += s.gaze != 0;
+        stacked += (s.blink > 0 || s.brow > 0) && s.gaze != 0;
         ++frames;
       }
       // The run covered what the caches reuse: the head moved on every frame, the eyes on many.
       EXPECT_EQ(moved, frames);
       EXPECT_GT(eyes, 30);
+      EXPECT_GT(blinks, 0);
+      EXPECT_GT(glances, 0);
+      EXPECT_GT(stacked, 0);  // a layer over another: the kept pair
+      std::printf("seed %u: %d frames, eyes moved on %d (blink %d, glance %d, stacked %d)\n", seed, frames,
+                  eyes, blinks, glances, stacked);
     }
   }
 }
