@@ -166,7 +166,9 @@ struct ExpressionCompositor::Impl {
     // the largest motion): two 8-bit warps of a part of the frame. Outside
     // the moved box the frame is the background. (warpAffine's fixed-point
     // coordinates depend on the boxes' origins: the result may differ from
-    // whole-frame warps by a grey level or two.)
+    // whole-frame warps by a grey level or two.) The fast path does the same
+    // warps by parts (head_warp.h), from the premultiplied rows kept from the
+    // frames before (premultiplyRows); setPlain() does them as written here.
     std::vector<cv::Point2f> corners = {cv::Point2f(float(content_box.x), float(content_box.y)),
                                         cv::Point2f(float(content_box.br().x), float(content_box.y)),
                                         cv::Point2f(float(content_box.x), float(content_box.br().y)),

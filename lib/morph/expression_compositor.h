@@ -15,7 +15,9 @@
 //     frame differs from the background: an open mouth's chin) is warped
 //     with it and composited over the background once (docs/living-face.md,
 //     "Head motion against the truth"); the whole frame when the model has
-//     no head mask.
+//     no head mask. Done by parts for the same bytes (head_warp.h: the
+//     background left alone, the solid head one remap), from premultiplied
+//     rows kept while the frame's rows hold (head_composite.h).
 //
 // A FaceState at rest returns the mouth frame unchanged, byte for byte; a
 // model without expression layers ignores blink, brow and gaze.
