@@ -15,7 +15,9 @@
 //     frame differs from the background: an open mouth's chin) is warped
 //     with it and composited over the background once (docs/living-face.md,
 //     "Head motion against the truth"); the whole frame when the model has
-//     no head mask.
+//     no head mask. Done by parts for the same bytes (head_warp.h: the
+//     background left alone, the solid head one remap), from premultiplied
+//     rows kept while the frame's rows hold (head_composite.h).
 //
 // A FaceState at rest returns the mouth frame unchanged, byte for byte; a
 // model without expression layers ignores blink, brow and gaze.
@@ -61,6 +63,13 @@ class ExpressionCompositor {
 
   // Whether the next compose() may split rows over cv::parallel_for_ (same bytes either way).
   void setParallel(bool allowed);
+
+  // Whether compose() works the plain way: every frame from scratch (no
+  // premultiplied head rows or expression pairs kept from earlier frames) and
+  // the head's per-pixel loops written out (head_composite.h's *Plain). The
+  // same bytes as the default fast way: the specification the tests hold it
+  // to, and the bench's baseline (`miketalk-bench living-face`).
+  void setPlain(bool plain);
 
  private:
   struct Impl;
