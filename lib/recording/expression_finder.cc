@@ -63,9 +63,9 @@ EyeRegions findEyeRegions(const cv::Mat& reference_bgr, const FaceLayout& layout
   if (!cascade && g_file_test(kEyeCascade, G_FILE_TEST_IS_REGULAR)) {
     cascade = std::make_unique<cv::CascadeClassifier>(kEyeCascade);
   }
-  if (cascade && !cascade->empty()) {
-    // The upper half of the face box, each side apart: one eye each.
-    const cv::Rect upper = clip(cv::Rect(int(face.x), int(face.y), int(fw), int(fh * 0.6)), size);
+  // The upper half of the face box, each side apart: one eye each.
+  const cv::Rect upper = clip(cv::Rect(int(face.x), int(face.y), int(fw), int(fh * 0.6)), size);
+  if (cascade && !cascade->empty() && !upper.empty()) {
     cv::Mat grey;
     cv::cvtColor(reference_bgr(upper), grey, cv::COLOR_BGR2GRAY);
     cv::equalizeHist(grey, grey);
