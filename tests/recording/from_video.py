@@ -111,12 +111,30 @@ def main():
         print("from-video at %s: %.1f s" % (size, seconds))
 
     if mode == "bench":
-        big = os.path.join(work, "4k.mp4")
-        ffmpeg("-i", rec, "-vf", "scale=1728:2160,pad=3840:2160:1056:0", "-c:v", "libx264", "-preset",
-               "ultrafast", "-crf", "23", "-c:a", "copy", big)
-        r = run([model_tool, "from-video", big, "--transcript", SCRIPT, "--check-only", big[:-4]])
-        rep = json.load(open(big[:-4] + ".report.json"))
-        print("4K input (3840x2160, --check-only): peak RSS %.0f MB" % (rep["peak_rss_kb"] / 1024))
+        # miketalk-bench quality on the default model, in this run, over the same spread pairs as
+        # evaluate's "bench_quality_*" (the bench's measure in the model's geometry) above.
+        bench_tool = os.path.join(build, "tools/bench/miketalk-bench")
+        r = run([bench_tool, "quality", "--model", os.path.join(build, "data/models/default"), "--pairs", "60",
+                 "--json"])
+        check(r.returncode == 0, "miketalk-bench quality on the default model " + r.stderr[-300:])
+        q = json.loads(r.stdout)["all"] if r.returncode == 0 else {}
+        print("miketalk-bench quality, 60 pairs: default model morph %.3f dB; model from video (evaluate, the "
+              "same measure in its geometry) %.3f dB (mouth box %.3f dB), its end images %.3f dB from the ideal"
+              % (q.get("morph_psnr", 0), m["bench_quality_morph_psnr"], m["bench_quality_morph_psnr_mouth"],
+                 m["bench_quality_end_image_psnr"]))
+        # Peak RSS of a 4K copy at two lengths (the take, and the take three times over): memory must
+        # not grow with the recording's length.
+        for loops in (1, 3):
+            big = os.path.join(work, "4k-x%d.mp4" % loops)
+            ffmpeg("-stream_loop", str(loops - 1), "-i", rec, "-vf", "scale=1728:2160,pad=3840:2160:1056:0",
+                   "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-c:a", "aac", big)
+            t0 = time.time()
+            r = run([model_tool, "from-video", big, "--transcript", " ".join([SCRIPT] * loops), "--check-only",
+                     big[:-4]])
+            check(r.returncode == 0, "from-video --check-only on the 4K copy x%d %s" % (loops, r.stderr[-300:]))
+            rep = json.load(open(big[:-4] + ".report.json")) if r.returncode == 0 else {"peak_rss_kb": 0, "frames": 0}
+            print("4K input (3840x2160, --check-only, %d frames, %.1f s): peak RSS %.0f MB" % (
+                rep["frames"], time.time() - t0, rep["peak_rss_kb"] / 1024))
     return 1 if failures else 0
 
 

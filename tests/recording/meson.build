@@ -19,3 +19,6 @@ benchmark('recording-from-video-full-size', find_program('from_video.py'),
 test('recording-expressions', find_program('expressions.py'),
      args : [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'expressions'],
      env : recording_env, depends : recording_depends, suite : 'recording', timeout : 1200, is_parallel : false)
+test('recording-background', find_program('background.py'),
+     args : [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'background'],
+     env : recording_env, depends : recording_depends, suite : 'recording', timeout : 900, is_parallel : false)

@@ -39,11 +39,13 @@
 #include "recording/exemplar_choice.h"
 #include "recording/expression_finder.h"
 #include "recording/face_layout.h"
+#include "recording/head_matte.h"
 #include "recording/head_registration.h"
 #include "recording/script_coverage.h"
 #include "recording/static_plate.h"
 #include "recording/still_mouth.h"
 #include "recording/viseme_candidates.h"
+#include "from_video_background.h"
 #include "from_video_expressions.h"
 #include "recording_audio.h"
 #include "recording_report.h"
@@ -200,6 +202,13 @@ std::string framePng(const std::string& work, int frame) {
   return work + name;
 }
 
+// With --background: what of the person a registered frame shows (shownPerson).
+std::string shownPng(const std::string& work, int frame) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/shown-%06d.png", frame);
+  return work + name;
+}
+
 // A registered frame before the still face is put around its speech region.
 std::string rawPng(const std::string& work, int frame) {
   char name[64];
@@ -265,6 +274,7 @@ int fromVideoCommand(int argc, char** argv) {
   gint height = 480, threads = 0;
   gdouble concat_min = 10;
   gchar* flow_method = nullptr;
+  gchar* background = nullptr;
   gboolean check_only = FALSE, check_script = FALSE, head_scale = FALSE;
   GOptionEntry entries[] = {
       {"transcript", 't', 0, G_OPTION_ARG_STRING, &transcript, "the words read in the recording", "TEXT"},
@@ -290,6 +300,11 @@ int fromVideoCommand(int argc, char** argv) {
        "the head moves toward and away from the camera: register with a similarity (rotation, scale, "
        "translation) instead of a rigid motion (default off: more accurate on a take without scale changes)",
        nullptr},
+      {"background", 0, 0, G_OPTION_ARG_FILENAME, &background,
+       "a still image or short video of the empty scene, shot from the recording's camera position with its "
+       "light: the model gets a head mask and background (head motion, as the default model has; "
+       "docs/recording.md, the head mask). Default: none, no head motion",
+       "EMPTY"},
       {"check-script", 0, 0, G_OPTION_ARG_NONE, &check_script,
        "only check the transcript: how often it shows each viseme (give no RECORDING or OUT)", nullptr},
       {"check-only", 0, 0, G_OPTION_ARG_NONE, &check_only,
@@ -420,6 +435,7 @@ int fromVideoCommand(int argc, char** argv) {
     size_t plate_seen = 0;
     std::vector<cv::Mat> plate_frames;
     std::optional<FaceLayout> layout;
+    std::optional<EmptyPlate> empty;  // --background: the head's matte and the plate behind it
     std::unique_ptr<HeadRegistrar> registrar;
     int reference_frame = -1;
     HeadRegistration last_reg;
@@ -469,6 +485,10 @@ int fromVideoCommand(int argc, char** argv) {
           registrar = std::make_unique<HeadRegistrar>(reference, *layout);
         }
         reference_frame = index;
+        if (background != nullptr) {
+          progress("from-video: the head mask from the empty scene");
+          empty = emptyPlate(background, frame, *layout);
+        }
       }
       const bool is_wanted = wanted.count(index) > 0;
       // Expressions are looked for in every frame (a blink lasts 7 frames at 25 fps).
@@ -482,6 +502,7 @@ int fromVideoCommand(int argc, char** argv) {
       if (expressions.enabled()) expressions.addFrame(index, img, reg);
       if (!is_wanted) continue;
       cv::imwrite(rawPng(work, index), img);
+      if (empty) cv::imwrite(shownPng(work, index), shownPerson(w, reg, *registrar, *empty));
       if (plate_frames.size() < kPlateFrames && plate_seen++ % plate_stride == 0) plate_frames.push_back(img);
       by_frame[index] = {reg, img(layout->mouth).clone(), true};
     }
@@ -501,8 +522,16 @@ int fromVideoCommand(int argc, char** argv) {
     std::vector<std::string> warnings;
     expressions.choose(plate, [&](const std::string& w) { warnings.push_back(w); });
     // A registered frame on the still face: the model's image of it.
-    auto finish = [&](const cv::Mat& registered, int frame_index) {
-      if (!cv::imwrite(framePng(work, frame_index), onPlate(registered, plate, mask)))
+    // With --background, the empty scene behind the head (onBackground).
+    // `frames`: those the image is made of (their shownPng are joined).
+    auto finish = [&](const cv::Mat& registered, int frame_index, const std::vector<int>& frames) {
+      cv::Mat image = onPlate(registered, plate, mask);
+      if (empty) {
+        cv::Mat shown = cv::Mat::zeros(image.size(), CV_8U);
+        for (int f : frames) shown |= cv::imread(shownPng(work, f), cv::IMREAD_GRAYSCALE);
+        image = onBackground(image, empty->background, empty->matte, shown);
+      }
+      if (!cv::imwrite(framePng(work, frame_index), image))
         throw Error("cannot write a frame into the work folder; is the disk full?", work);
     };
     for (auto& c : cands) {
@@ -581,14 +610,16 @@ int fromVideoCommand(int argc, char** argv) {
         if (!needed.count(i) || by_frame.count(i)) continue;
         progress("from-video: frame %d/%d (in-betweens)", i, frames_read);
         const cv::Mat w = layout->working_image(frame);
-        finish(registrar->registered(w, registrar->estimate(w)), i);
+        const HeadRegistration reg = registrar->estimate(w);
+        if (empty) cv::imwrite(shownPng(work, i), shownPerson(w, reg, *registrar, *empty));
+        finish(registrar->registered(w, reg), i, {i});
       }
     }
     std::set<int> finished;
     for (size_t v = 0; v < nv; ++v) finished.insert(cands[size_t(exemplar[v])].frame);
     for (int f : needed)
       if (by_frame.count(f)) finished.insert(f);
-    for (int f : finished) finish(cv::imread(rawPng(work, f)), f);
+    for (int f : finished) finish(cv::imread(rawPng(work, f)), f, {f});
     // Each exemplar's image: the mean of its frame and the frames that show
     // the same mouth (less noise for the flows; see still_mouth.h).
     std::vector<int> averaged(nv, 0);
@@ -601,7 +632,9 @@ int fromVideoCommand(int argc, char** argv) {
       for (int f : same) imgs.push_back(cv::imread(rawPng(work, f)));
       cv::Mat mean8;
       meanImage(imgs).convertTo(mean8, CV_8UC3);
-      finish(mean8, c.frame);
+      std::vector<int> made_of{c.frame};
+      made_of.insert(made_of.end(), same.begin(), same.end());
+      finish(mean8, c.frame, made_of);
     }
     // ---- 6b. Expression layers over the rest viseme's image.
     // Into the work folder itself (its removal is of plain files only); the
@@ -614,6 +647,12 @@ int fromVideoCommand(int argc, char** argv) {
       progress("from-video: expression layers");
       const cv::Mat rest = cv::imread(framePng(work, cands[size_t(exemplar[size_t(map.silenceViseme())])].frame));
       expression_layers = expressions.writeLayers(recording, expression_dir, rest, plate, *layout, *registrar);
+    }
+    if (empty) {
+      // Beside the expression layers, as `build --expressions DIR` reads them.
+      if (!cv::imwrite(expression_dir + "/head-mask.png", empty->matte) ||
+          !cv::imwrite(expression_dir + "/background.png", empty->background))
+        throw Error("cannot write the head mask into the work folder; is the disk full?", work);
     }
     for (const auto& [pair, fr] : inter_frames) {
       IntermediateFrames f;
@@ -655,6 +694,10 @@ int fromVideoCommand(int argc, char** argv) {
       rep.transitions.push_back({map.visemes()[size_t(pair.first)], map.visemes()[size_t(pair.second)], fr});
     rep.expressions = expressions.reported();
     rep.expression_regions_found = expressions.regions().found;
+    if (empty) {
+      rep.head_mask_pixels = cv::countNonZero(empty->matte > 127);
+      rep.background_differing_share = empty->differing_share;
+    }
     rep.peak_rss_kb = peakRssKb();
     for (const auto& w : warnings) std::fprintf(stderr, "miketalk-model: warning: %s\n", w.c_str());
 
@@ -676,7 +719,9 @@ int fromVideoCommand(int argc, char** argv) {
     s.threads = threads;
     s.flow_method = s.step_method = flow_method ? std::string(flow_method) : std::string(kRecordedFlowMethod);
     s.concat_min_displacement = concat_min;
-    if (expression_layers > 0) {
+    if (expression_layers > 0 || empty) {
+      if (map.silenceViseme() < 0)
+        throw Error("the phone map has no silence viseme; the head mask goes with its rest mouth", map_path);
       s.expressions_dir = expression_dir;
       s.rest_viseme = map.visemes()[size_t(map.silenceViseme())];
     }

@@ -131,6 +131,9 @@ void writeRecordingReport(const RecordingReport& r, const std::string& prefix) {
   }
   j += std::string("\n  ],\n  \"expression_eyes_from_cascade\": ") +
        (r.expression_regions_found ? "true" : "false") + ",\n  \"concatenated\": " + std::to_string(r.concatenated) + ",\n";
+  if (r.head_mask_pixels >= 0)
+    j += "  \"head_mask_pixels\": " + std::to_string(r.head_mask_pixels) +
+         ", \"background_differing_share\": " + num(r.background_differing_share, "%.4f") + ",\n";
   j += "  \"peak_rss_kb\": " + std::to_string(r.peak_rss_kb) + "\n}\n";
   const std::string path = prefix + ".json";
   FILE* f = std::fopen(path.c_str(), "wb");

@@ -64,6 +64,10 @@ struct RecordingReport {
   bool expression_regions_found = false;  // the eye cascade placed the eyes (else face proportions)
   size_t concatenated = 0;
   long peak_rss_kb = 0;
+  // --background: the head mask's pixels (over half coverage), the share of the frame that differs from
+  // the empty scene; -1: no head mask.
+  int head_mask_pixels = -1;
+  double background_differing_share = 0;
 };
 
 // Throws miketalk::Error naming the file it cannot write.

@@ -11,8 +11,10 @@
 # the same recording on every machine.
 #
 # Usage: make_recording.py TRUTH_TOOL "TEXT" OUT.mp4 [--size WxH] [--fps N] [--seed N] [--ideal]
-#        [--expressions] [--scale F]
-# Writes OUT.mp4, OUT.timeline (the phones), OUT.truth.tsv (every frame's pose and articulation), OUT.wav.
+#        [--expressions] [--scale F] [--still-camera]
+# Writes OUT.mp4, OUT.timeline (the phones), OUT.truth.tsv (every frame's pose and articulation), OUT.wav;
+# with --still-camera (the camera still, the head moving over the unmoved backdrop) also OUT.empty.png, the
+# empty scene for from-video --background.
 # Needs GST_PLUGIN_PATH (the plugin), MIKETALK_FESTIVAL_HELPER, MIKETALK_DATA_DIR, and ffmpeg.
 import argparse
 import subprocess
@@ -94,6 +96,8 @@ def main():
     ap.add_argument("--ideal", action="store_true", help="no coarticulation: the frame plan's linear weights")
     ap.add_argument("--expressions", action="store_true", help="blinks, a brow raise and glances at known times")
     ap.add_argument("--scale", default=None, help="the head toward and away from the camera by up to F (0.05)")
+    ap.add_argument("--still-camera", action="store_true",
+                    help="the head moves over a still backdrop; OUT.empty.png is the empty scene")
     a = ap.parse_args()
     Gst.init(None)
     base = a.out[:-4] if a.out.endswith(".mp4") else a.out
@@ -111,6 +115,8 @@ def main():
         render.append("--expressions")
     if a.scale:
         render += ["--scale", a.scale]
+    if a.still_camera:
+        render += ["--still-camera", base + ".empty.png"]
     frames = subprocess.Popen(render, stdout=subprocess.PIPE)
     enc = subprocess.run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo",
                           "-pix_fmt", "bgr24", "-s", "%sx%s" % (w, h), "-r", a.fps, "-i", "-", "-i", wav,

@@ -10,7 +10,11 @@
 //       a brow raise and glances at known times (take_expressions.h), --scale
 //       the head moving toward and away from the camera by up to F (0.05:
 //       +-5%); with either, TRUTH.tsv has four more columns (blink, brow,
-//       gaze, scale).
+//       gaze, scale). --still-camera PLATE.png: the camera stands still and
+//       the head moves over the unmoved backdrop (neck, shoulders, wall;
+//       SyntheticFace::renderMovedHead), and PLATE.png is the empty scene
+//       (the backdrop, its own noise) for from-video --background; TRUTH.tsv
+//       then starts with "# still-camera".
 //   evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N] [--timeline TIMELINE]
 //       exemplar PSNR in the mouth box (against the ideal viseme, its frame's
 //       true render, and the best frame of its own phones in TIMELINE),
@@ -44,6 +48,7 @@
 #include "synth/synthetic_face.h"
 #include "timeline/coarticulation.h"
 #include "timeline/timeline_text.h"
+#include "still_camera_truth.h"
 #include "take_expressions.h"
 
 using namespace miketalk;
@@ -53,7 +58,7 @@ namespace {
 
 const char* kUsage =
     "miketalk-recording-truth render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal] "
-    "[--expressions] [--scale F] > frames.bgr\n"
+    "[--expressions] [--scale F] [--still-camera PLATE.png] > frames.bgr\n"
     "miketalk-recording-truth evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N] [--timeline "
     "TIMELINE]\n";
 
@@ -102,7 +107,7 @@ std::vector<TruthFrame> readTruth(const std::string& path) {
 }
 
 int render(const std::string& timeline_path, const std::string& truth_path, double fps, cv::Size size,
-           uint64_t seed, bool ideal, bool expressions, double scale) {
+           uint64_t seed, bool ideal, bool expressions, double scale, const std::string& still_plate) {
   const UtteranceTimeline tl = parseTimelineText(readAll(timeline_path, "timeline"), timeline_path);
   const PhoneMap map = PhoneMap::load(phoneMapPath("radio"));
   const DominanceTable table = DominanceTable::load(dominancePath("radio"), map);
@@ -118,6 +123,20 @@ int render(const std::string& timeline_path, const std::string& truth_path, doub
   const bool extended = expressions || scale > 0;
   const int frames = int(std::ceil(s.duration_s * fps));
   std::ofstream truth(truth_path);
+  const bool still_camera = !still_plate.empty();
+  // The camera's own motion is none: only the gain and the noise.
+  auto stillPose = [](synth::CameraPose p) {
+    p.rotation_deg = 0, p.tx = 0, p.ty = 0, p.scale = 1;
+    return p;
+  };
+  if (still_camera) {
+    truth << "# still-camera\n";
+    cv::Mat back, plate;
+    face.renderBackground(back);
+    // Shot before the take (gain 1), with its own noise (frame index -1).
+    synth::cameraFrame(back, stillPose(synth::takePose(0, size, s)), s, -1, plate);
+    if (!cv::imwrite(still_plate, plate)) throw Error("cannot write the empty plate", still_plate);
+  }
   truth << "# frame\ttime_s\trotation_deg\ttx\tty\tgain\tcentre_x\tcentre_y\tjaw_open\tlip_spread\trounding\t"
            "protrusion\tupper_lip_raise\tlower_lip_raise\tlower_lip_tuck\tteeth\ttongue"
         << (extended ? "\tblink\tbrow\tgaze\tscale\n" : "\n");
@@ -130,8 +149,13 @@ int render(const std::string& timeline_path, const std::string& truth_path, doub
     Articulation a = weighted(ideal ? coart.pairwiseAt(tn) : coart.atFrame(tn, half), map);
     if (expressions) takeExpressions(tn, a);
     const synth::CameraPose p = synth::takePose(t, size, s);
-    face.render(a, img);
-    synth::cameraFrame(img, p, s, k, frame);
+    if (still_camera) {
+      face.renderMovedHead(a, p.matrix(), img);
+      synth::cameraFrame(img, stillPose(p), s, k, frame);
+    } else {
+      face.render(a, img);
+      synth::cameraFrame(img, p, s, k, frame);
+    }
     if (std::fwrite(frame.data, 1, frame.total() * 3, stdout) != frame.total() * 3)
       throw Error("cannot write the frames to stdout");
     const float* v = &a.jaw_open;
@@ -229,6 +253,7 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
   g_object_unref(parser);
 
   const std::vector<TruthFrame> truth = readTruth(truth_path);
+  const bool still_camera = readAll(truth_path, "truth table").rfind("# still-camera\n", 0) == 0;
   synth::SyntheticFace face(size);
   const auto model = LoadedFaceModel::open(model_dir);
   if (model->size() != l.crop.size()) throw Error("the model's size is not the report's crop", model_dir);
@@ -239,10 +264,15 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
   // reference's pose and brightness (no noise), cut as the tool cuts.
   synth::TakeSettings clean;
   clean.noise_sigma = 0;
+  // A still camera's take moves the head alone, over the unmoved backdrop.
   auto still = [&](const Articulation& a) {
     cv::Mat img, frame;
-    face.render(a, img);
-    cv::warpAffine(img, frame, cv::Mat(tr), size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    if (still_camera) {
+      face.renderMovedHead(a, tr, frame);
+    } else {
+      face.render(a, img);
+      cv::warpAffine(img, frame, cv::Mat(tr), size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    }
     frame.convertTo(frame, CV_8UC3, rp.gain);
     return l.working_image(frame)(l.crop).clone();
   };
@@ -508,6 +538,63 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
   std::printf("  \"morph_psnr_model\": %.3f, \"morph_psnr_clean_stills\": %.3f, \"morph_psnr_model_mouth\": %.3f, "
               "\"morph_psnr_clean_stills_mouth\": %.3f,\n",
               psnr_model / morphs, psnr_clean / morphs, psnr_model_mouth / morphs, psnr_clean_mouth / morphs);
+  // `miketalk-bench quality`'s own measure, in the model's geometry: the
+  // model's morph of the ordered pairs (bench's order, spread as its --pairs
+  // spreads them) at alpha 0.25, 0.5, 0.75 against the synthetic subject's
+  // in-between of the two *ideal* visemes (SyntheticTruth::inBetween), moved
+  // to the reference pose and cut as the tool cuts. The bench itself cannot
+  // take a model from video (checkModelMatchesTruth: its images are not the
+  // subject's renders, nor in its geometry); this is the figure to set beside
+  // the default model's `miketalk-bench quality --pairs N`.
+  {
+    std::vector<std::pair<int, int>> bench_pairs;
+    const int nv = int(model->visemes().size());
+    for (int i = 0; i < nv; ++i)
+      for (int j = 0; j < nv; ++j)
+        if (i != j) bench_pairs.push_back({i, j});
+    if (max_pairs > 0 && size_t(max_pairs) < bench_pairs.size()) {
+      std::vector<std::pair<int, int>> spread;
+      for (int k = 0; k < max_pairs; ++k)
+        spread.push_back(bench_pairs[size_t(k) * bench_pairs.size() / size_t(max_pairs)]);
+      bench_pairs = spread;
+    }
+    morph::MorphPair mp;
+    morph::MorphRenderer mr;
+    const morph::MorphOptions options;
+    cv::Mat f01, f10, mo;
+    double sum = 0, sum_mouth = 0, sum_ends = 0;
+    int n = 0;
+    for (const auto& [i, j] : bench_pairs) {
+      model->flow(i, j, f01);
+      model->flow(j, i, f10);
+      mp.prepare(model->image(i), model->image(j), f01, f10, options);
+      const Articulation a = synth::visemeArticulation(model->visemes()[size_t(i)]),
+                         b = synth::visemeArticulation(model->visemes()[size_t(j)]);
+      for (double alpha : {0.25, 0.5, 0.75}) {
+        const cv::Mat ideal = still(synth::lerp(a, b, float(alpha)));
+        mr.render(mp, alpha, mo);
+        sum += psnr(mo, ideal), sum_mouth += psnr(mo(l.mouth), ideal(l.mouth));
+        ++n;
+      }
+      sum_ends += psnr(model->image(i), still(a));
+    }
+    std::printf("  \"bench_quality_pairs\": %zu, \"bench_quality_morph_psnr\": %.3f, "
+                "\"bench_quality_morph_psnr_mouth\": %.3f, \"bench_quality_end_image_psnr\": %.3f,\n",
+                bench_pairs.size(), sum / n, sum_mouth / n, sum_ends / double(bench_pairs.size()));
+  }
+  if (still_camera && !model->expressions().head_mask.empty()) {
+    StillCameraTruth st;
+    st.face = &face;
+    st.layout = l;
+    st.reference_pose = tr;
+    st.gain = rp.gain;
+    st.reference = truth.at(size_t(ref)).a;
+    std::vector<std::pair<std::string, Articulation>> mouths;
+    for (const Exemplar& e : ex)
+      if (e.viseme == "#" || e.viseme == "aa" || e.viseme == "oo")
+        mouths.push_back({e.viseme, truth.at(size_t(e.frame)).a});
+    printStillCameraMeasures(model, st, mouths);
+  }
   std::printf(
       "  \"flow_pairs\": %zu, \"flow_epe_model\": %.4f, \"flow_epe_clean_stills\": %.4f,\n"
       "  \"flow_epe_model_moving\": %.4f, \"flow_epe_clean_stills_moving\": %.4f,\n"
@@ -537,7 +624,7 @@ int main(int argc, char** argv) {
     int pairs = 0;
     bool ideal = false, expressions = false;
     double scale = 0;
-    std::string timeline;
+    std::string timeline, still_plate;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto value = [&]() -> std::string {
@@ -560,6 +647,8 @@ int main(int argc, char** argv) {
         expressions = true;
       else if (a == "--scale")
         scale = std::stod(value());
+      else if (a == "--still-camera")
+        still_plate = value();
       else if (a == "-h" || a == "--help") {
         std::fputs(kUsage, stdout);
         return 0;
@@ -569,7 +658,7 @@ int main(int argc, char** argv) {
         pos.push_back(a);
     }
     if (pos.size() == 3 && pos[0] == "render")
-      return render(pos[1], pos[2], fps, size, seed, ideal, expressions, scale);
+      return render(pos[1], pos[2], fps, size, seed, ideal, expressions, scale, still_plate);
     if (pos.size() == 4 && pos[0] == "evaluate")
       return evaluate(pos[1], pos[2], pos[3], size, pairs, timeline);
     std::fputs(kUsage, stderr);
