@@ -72,16 +72,19 @@ def main():
             "psnr_image_vs_true_pose_mean", "morph_psnr_model", "flow_epe_model", "registration_error_max_px"]
     print("seed %s: %s; the frame differing from the plate: %.3f" % (
         seed, ", ".join("%s %s" % (k, m[k]) for k in keys), rep["background_differing_share"]))
-    # Floors from seeds 1, 2 and 3 (docs/recording.md, "The head mask"; the spread over seeds is below
-    # each comment's figures): IoU 0.9727 / 0.973x / 0.973x, head motion 36.4 dB whole frame.
-    check(m["head_mask_iou"] >= 0.96, "the head mask against the true matte: IoU >= 0.96 (measured 0.973)")
+    # Floors from seeds 1, 2 and 3, one run each (docs/recording.md, "The head mask"), each a margin of
+    # about the spread or more below the lowest: IoU 0.9727 / 0.9724 / 0.9705; head motion over the
+    # frame 36.43 / 36.10 / 36.59 dB against 23.34 / 23.18 / 23.43 unmoved; its worst case on the head
+    # 33.93 / 33.88 / 34.10 dB; the exemplars' worst mouth box 31.61 / 30.79 / 32.01 dB (spread 1.2 dB).
+    check(m["head_mask_iou"] >= 0.96, "the head mask against the true matte: IoU >= 0.96 (measured 0.970-0.973)")
     check(m["head_motion_psnr"] >= 35.0 and m["head_motion_psnr"] - m["head_motion_psnr_unmoved"] >= 10,
           "head motion against the truly moved head: >= 35 dB over the frame and >= 10 dB better than not "
-          "moving (measured 36.4 against 23.3 dB)")
-    check(m["head_motion_psnr_head_min"] >= 32.5, "every head-motion case >= 32.5 dB on the head (measured min 33.9)")
-    check(m["psnr_mouth_vs_true_pose_min"] >= 30.5,
-          "every exemplar's mouth box against its true render >= 30.5 dB, the neck behind it the plate's "
-          "(measured min 31.6)")
+          "moving (measured 36.1-36.6 against 23.2-23.4 dB)")
+    check(m["head_motion_psnr_head_min"] >= 32.5,
+          "every head-motion case >= 32.5 dB on the head (measured min 33.9-34.1)")
+    check(m["psnr_mouth_vs_true_pose_min"] >= 29.5,
+          "every exemplar's mouth box against its true render >= 29.5 dB, the neck behind it the plate's "
+          "(measured min 30.8-32.0)")
 
     # ---- Bad backgrounds, each with its exact message (--check-only: no model).
     def refused(background, expected, what):

@@ -17,7 +17,7 @@ namespace {
 // A plate that differs from the reference frame on more than this share of
 // the picture is another scene (or another camera position): the person of a
 // head-and-shoulders framing covers well under it (the synthetic recording's
-// head, at 288x360, 0.45 of the frame; docs/recording.md).
+// head, at 288x360, 0.38 of the frame; a test card as the plate: 1.00).
 constexpr double kOtherScene = 0.9;
 
 constexpr int kPlateFrames = 25;
