@@ -59,8 +59,18 @@ HeadRegistrar::HeadRegistrar(const cv::Mat& reference_working, const FaceLayout&
   if (settings.robust)
     for (const auto& m : moving) first_mask_(m & cv::Rect(cv::Point(), first_mask_.size())).setTo(0);
   cv::pyrDown(ref_grey_, ref_half_);
+  // What the reference can show under a shift of up to half a pixel: half
+  // way from each pixel to the least and the greatest of its 3x3
+  // neighbourhood (bilinear resampling at a half-pixel shift averages a pixel
+  // with a neighbour). See `beyondShift` in estimate().
+  const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::erode(ref_grey_, ref_lo_, k3);
+  cv::dilate(ref_grey_, ref_hi_, k3);
+  ref_lo_ = (ref_grey_ + ref_lo_) * 0.5;
+  ref_hi_ = (ref_grey_ + ref_hi_) * 0.5;
   cv::resize(first_mask_, mask_half_, ref_half_.size(), 0, 0, cv::INTER_NEAREST);
   ref_mean_ = cv::mean(reference_working(layout.stable));
+  ref_bgr_ = reference_working;
 }
 
 HeadRegistration HeadRegistrar::estimateRigid(const cv::Mat& working) const {
@@ -106,9 +116,10 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegis
   const cv::Point2d centre(layout_.stable.x + layout_.stable.width / 2.0,
                            layout_.stable.y + layout_.stable.height / 2.0);
 
-  // Gains and the grey difference to the reference on the stable region of
-  // the registered working image, over `mask`: into r.
-  cv::Mat diff;
+  // Gains (over `mask` less the eyes and brows) and the grey difference to
+  // the reference on the stable region of the registered working image, over
+  // `mask`: into r. `shown`: the registered grey, gain applied.
+  cv::Mat diff, shown;
   auto compare = [&](const cv::Mat& w32, const cv::Mat& mask) {
     cv::Matx23f w;
     w32.copyTo(cv::Mat(w, false));
@@ -117,11 +128,14 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegis
     cv::Mat aligned;
     cv::warpAffine(working, aligned, cv::Mat(r.warp), working.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                    cv::BORDER_REPLICATE);
-    const cv::Scalar mean = cv::mean(aligned(layout_.stable), mask(layout_.stable));
-    for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean_[c] / mean[c] : 1.0;
+    const cv::Mat still = mask(layout_.stable) & first_mask_(layout_.stable);
+    const cv::Scalar mean = cv::mean(aligned(layout_.stable), still);
+    const cv::Scalar ref_mean = cv::mean(ref_bgr_(layout_.stable), still);
+    for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean[c] / mean[c] : 1.0;
     cv::Mat a = grey32(aligned);
     const double g = (r.gain[0] * 0.114 + r.gain[1] * 0.587 + r.gain[2] * 0.299);
-    diff = a(layout_.stable) * g - ref_grey_(layout_.stable);
+    shown = a(layout_.stable) * g;
+    diff = shown - ref_grey_(layout_.stable);
     r.residual = std::sqrt(cv::mean(diff.mul(diff), mask(layout_.stable))[0]);
   };
   // A head's motion: scale within 0.8..1.25, the region's centre within 10%
@@ -182,14 +196,31 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegis
   // ECC fits that as head motion (raised brows look like a smaller head, a
   // glance like a turn; measured on the synthetic recording: scale off by 1%,
   // some frames lost), so the estimate so far leaves them out. Now the whole
-  // stable region, less what differs from the reference: where the smoothed
-  // difference is over kChanged grey levels (sensor noise and compression
-  // stay well under it: a frame at rest has a residual of 2-3), grown by 5 px.
-  // Up to three rounds, as a better estimate shows the changed parts better.
-  constexpr double kChanged = 10;
+  // stable region, less what changed: where the registered frame lies outside
+  // what the reference shows under a shift of up to half a pixel
+  // (`beyondShift`), smoothed, by more than kChanged grey levels, grown by
+  // 5 px. Up to three rounds, as a better estimate shows the changed parts
+  // better. The plain difference (before: over 10 grey levels) also flagged
+  // the edges of the eyes, brows and nose wherever the first estimate was a
+  // little off (0.3 px on an edge of 100 grey levels is 30), and with them
+  // left out the scale stayed where the first estimate put it: measured on
+  // the synthetic recording with 5% scale changes (seed 1, 178 frames, every
+  // frame), mean error at the mouth 0.20 px, max 1.67 px, 29 frames over
+  // 0.5 px; with this measure 0.11 / 0.62 px, 1 frame (docs/recording.md,
+  // "Scale"). With a whole-pixel tolerance partial glances and brow raises
+  // were not flagged (max 0.90 px); at 8 grey levels max 0.74 px. The
+  // gains are measured on the parts that do not move by themselves (the
+  // first estimate's region, less what changed): a raised brow in the mean
+  // put the gain 3% off, and every pixel over the threshold.
+  auto beyondShift = [&](const cv::Mat& s) {
+    const cv::Mat lo = ref_lo_(layout_.stable), hi = ref_hi_(layout_.stable);
+    cv::Mat over = cv::max(s - hi, 0), under = cv::max(lo - s, 0);
+    return cv::Mat(cv::max(over, under));
+  };
+  constexpr double kChanged = 5;
   cv::Mat robust = mask_.clone();
   for (int round = 0; round < 3 && r.converged; ++round) {
-    cv::Mat ad = cv::abs(diff), smooth;
+    cv::Mat ad = beyondShift(shown), smooth;
     cv::GaussianBlur(ad, smooth, cv::Size(0, 0), 2.0);
     cv::Mat outliers = smooth > kChanged;
     cv::dilate(outliers, outliers, cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11}));
