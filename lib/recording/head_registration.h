@@ -63,7 +63,7 @@ class HeadRegistrar {
   FaceLayout layout_;
   RegistrationSettings settings_;
   cv::Mat ref_grey_, ref_half_;  // CV_32F
-  cv::Mat ref_lo_, ref_hi_;      // the reference's 3x3 minimum and maximum (CV_32F)
+  cv::Mat ref_lo_, ref_hi_;      // the reference under a half-pixel shift, least and greatest (CV_32F)
   cv::Mat mask_, first_mask_, mask_half_;
   cv::Scalar ref_mean_;
   cv::Mat ref_bgr_;  // the reference working image (CV_8UC3): its means over the gains' regions
