@@ -103,18 +103,20 @@ def main():
               "%s: in the region it changes %.2f dB >= %.1f, and over 8 dB better than the rest image (%.2f)" %
               (e["name"], e["psnr_region"], region_floor[e["name"]], e["psnr_region_rest_image"]))
     # Registration ceilings from every frame of the take registered as from-video does (robust, similarity;
-    # docs/recording.md, "Scale"), not from one run's 16 exemplars: over seeds 1-3 and OpenCV's dispatch
-    # narrowed to AVX2 (OPENCV_CPU_DISABLE=AVX512F, as on a CPU without AVX-512), the worst frame of any take
-    # was 0.62 px at the mouth and the takes' means 0.08-0.11 px (before the change-detection fix: 1.67 px and
-    # 0.20, 29 frames over 0.5 px on seed 1; the CI machine's `u` exemplar was 1.18). An exemplar is one of
-    # those frames, so its max cannot pass the worst frame's: 0.8 px leaves 0.18 px (about the spread between
-    # the seeds' worst frames, 0.36-0.62) above it. The mean of 16 exemplars (0.110 here): per-frame errors
-    # spread about 0.1 px, so the mean's is about 0.025; 0.2 is over 3 of those above the worst take's mean.
+    # docs/recording.md, "Scale"), not from one run's 16 exemplars. Measured over seeds 1-3 (178 frames each)
+    # and with OpenCV's dispatch narrowed to AVX2 (OPENCV_CPU_DISABLE=AVX512F, as on a CPU without AVX-512:
+    # byte-identical figures to the native run here; two makes of one seed differ more, their video streams
+    # are not the same): the takes' worst frames 0.41-0.62 px at the mouth, their means 0.085-0.112 px
+    # (before the change-detection fix: 0.55-1.67 px, seed 1 with 29 frames over 0.5 px; the CI machine's `u`
+    # exemplar was 1.18). An exemplar is one of those frames, so its max cannot pass the worst frame's: 0.8 px
+    # leaves about the spread between the takes' worst frames (0.2 px) above the worst. The mean of 16
+    # exemplars (0.110 in the test's run): per-frame errors spread 0.056-0.075 px (sd), the mean's about
+    # 0.02; 0.2 is over 4 of those above the worst take's mean.
     check(m["registration_error_mean_px"] < 0.2,
           "registration error with scale changes, mean %.3f px < 0.2" % m["registration_error_mean_px"])
     check(m["registration_error_max_px"] < 0.8,
           "registration error with scale changes, max %.3f px < 0.8 (the goal of 0.5 is %s in this run; one "
-          "frame in 178 of seed 1 is over it)"
+          "frame in 178 of seeds 1 and 3 is over it)"
           % (m["registration_error_max_px"], "met" if m["registration_error_max_px"] < 0.5 else "missed"))
     check(m["psnr_mouth_vs_true_pose_min"] >= 30.0,
           "every exemplar's mouth within 30 dB of the true render of its frame (%.2f)" %
