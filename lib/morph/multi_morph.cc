@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <array>
 #include <map>
@@ -256,20 +257,73 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
   }
   // The reference's own pixels start at priority 0 (landPixel()).
   const int prio0 = largest ? 0 : 1;
+  const int len = X1 - X0;
+  // The sums in 32 bits where they cannot overflow: |q| <= kFlowMax, so
+  // |sum| + the rounding half <= sumW * kFlowMax + half (sumW is at most
+  // about 2 * kAlphaOne: 1 - a_k for the own flow plus the other weights);
+  // the same integers as int64, four lanes at a time. Why by hand: the
+  // compiler does not vectorise the int64 sums, and these loops were the
+  // largest cost of a steady multi-way frame (docs/morph.md, Speed).
+  int64_t sumW = 0;
+  for (int j = 0; j < T; ++j) sumW += w[j];
+  const bool fits32 = sumW * kFlowMax + (int64_t(1) << (kLandingShift - 1)) <= int64_t(INT32_MAX);
   // The term count as a constant: the inner loop unrolled (1 to 3 terms).
   auto run = [&](auto terms) {
     constexpr int kT = decltype(terms)::value;
-    for (int x = 0; x < X1 - X0; ++x) {
+    int x = 0;
+#if CV_SIMD128
+    if (fits32) {
+      const cv::v_int32x4 half = cv::v_setall_s32(1 << (kLandingShift - 1)), lane(0, 1, 2, 3);
+      const cv::v_int32x4 four = cv::v_setall_s32(4), vY = cv::v_setall_s32(Y);
+      cv::v_int32x4 W[kT > 0 ? kT : 1];
+      for (int j = 0; j < kT; ++j) W[j] = cv::v_setall_s32(int(w[j]));
+      for (; x + 8 <= len; x += 8) {
+        cv::v_int32x4 nx0 = cv::v_setzero_s32(), nx1 = nx0, ny0 = nx0, ny1 = nx0;
+        for (int j = 0; j < kT; ++j) {
+          cv::v_int16x8 qx, qy;
+          cv::v_load_deinterleave(q[j] + 2 * x, qx, qy);
+          cv::v_int32x4 a0, a1, b0, b1;
+          cv::v_expand(qx, a0, a1);
+          cv::v_expand(qy, b0, b1);
+          nx0 += a0 * W[j];
+          nx1 += a1 * W[j];
+          ny0 += b0 * W[j];
+          ny1 += b1 * W[j];
+        }
+        const cv::v_int32x4 vX = cv::v_setall_s32(X0 + x) + lane;
+        cv::v_store(TX + x, vX + cv::v_shr<kLandingShift>(nx0 + half));
+        cv::v_store(TX + x + 4, vX + four + cv::v_shr<kLandingShift>(nx1 + half));
+        cv::v_store(TY + x, vY + cv::v_shr<kLandingShift>(ny0 + half));
+        cv::v_store(TY + x + 4, vY + cv::v_shr<kLandingShift>(ny1 + half));
+      }
+    }
+#endif
+    for (; x < len; ++x) {
       int64_t nx = 0, ny = 0;
-      int prio = prio0;
       for (int j = 0; j < kT; ++j) {
         nx += w[j] * q[j][2 * x];
         ny += w[j] * q[j][2 * x + 1];
-        prio = std::max<int>(prio, pr[j][x]);
       }
       TX[x] = X0 + x + landing(nx);
       TY[x] = Y + landing(ny);
-      P[x] = uint8_t(largest ? prio : 1);
+    }
+    // Priorities: the largest of the terms' (bytes, sixteen at a time).
+    if (!largest) {
+      std::memset(P, 1, size_t(len));
+      return;
+    }
+    x = 0;
+#if CV_SIMD128
+    for (; x + 16 <= len; x += 16) {
+      cv::v_uint8x16 p = cv::v_setall_u8(uint8_t(prio0));
+      for (int j = 0; j < kT; ++j) p = cv::v_max(p, cv::v_load(pr[j] + x));
+      cv::v_store(P + x, p);
+    }
+#endif
+    for (; x < len; ++x) {
+      int prio = prio0;
+      for (int j = 0; j < kT; ++j) prio = std::max<int>(prio, pr[j][x]);
+      P[x] = uint8_t(prio);
     }
   };
   switch (T) {
@@ -372,7 +426,33 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
         for (int x = x0; x < x1; ++x)
           landPixel(in, k, src.x + x, Y, largest, TX[row + x], TY[row + x], P[row + x]);
       }
-      for (int x = x0; x < x1; ++x) {
+      int x = x0;
+#if CV_SIMD128
+      // The same bounds four pixels at a time: Bounds keeps x and y apart, so
+      // the least and largest of the moving pixels and their landings are
+      // what adding them one by one gives.
+      {
+        const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(Y), none = cv::v_setall_s32(-1);
+        const cv::v_int32x4 w = cv::v_setall_s32(size.width), h = cv::v_setall_s32(size.height);
+        const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX);
+        cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
+        for (; x + 4 <= x1; x += 4) {
+          const cv::v_int32x4 tx = cv::v_load(TX + row + x), ty = cv::v_load(TY + row + x);
+          const cv::v_int32x4 vX = cv::v_setall_s32(src.x + x) + lane;
+          const cv::v_int32x4 m = ((tx != vX) | (ty != vY)) & (tx > none) & (ty > none) & (tx < w) & (ty < h);
+          if (!cv::v_check_any(m)) continue;
+          lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
+          ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
+          hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
+          hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
+        }
+        if (cv::v_reduce_max(hx) >= 0) {
+          mine.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
+          mine.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
+        }
+      }
+#endif
+      for (; x < x1; ++x) {
         const int X = src.x + x, tx = TX[row + x], ty = TY[row + x];
         // Only moving pixels count: a still one lands on itself, inside R.
         if ((tx != X || ty != Y) && tx >= 0 && ty >= 0 && tx < size.width && ty < size.height) {
