@@ -873,6 +873,19 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
     c.l[2 * i + 1] = ly;
     c.prio[i] = motionPriority(clamp16(qx + lx), clamp16(qy + ly));
   };
+  // Outside toRef's crop C_kr(q) is exactly 0, so the lookup is at q itself,
+  // with bilinear weights 1 and 0: C_rm(q), the same floats (up to the sign
+  // of a zero, which quantizes alike). Most of a composed rect is outside
+  // the crop (the rect is every blended flow's region), and this skips the
+  // four-neighbour lookup there.
+  auto stillPixel = [&](int x, int Y, size_t i) {
+    float lxf, lyf;
+    valueAt(fromRefM, rect.x + x, Y, lxf, lyf);
+    const int16_t lx = quantizeFlow(lxf), ly = quantizeFlow(lyf);
+    c.l[2 * i] = lx;
+    c.l[2 * i + 1] = ly;
+    c.prio[i] = motionPriority(lx, ly);
+  };
 #if CV_SIMD128
   const int w = fromRefM.frame.width, h = fromRefM.frame.height;
   const cv::Rect& held = fromRefM.held;
@@ -897,7 +910,7 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
     // The pixels of this row inside toRef's crop: [xa, xb) in rect coordinates.
     const int xa = rowHeld ? std::clamp(toRef.held.x - rect.x, 0, rect.width) : rect.width;
     const int xb = rowHeld ? std::clamp(toRef.held.x + toRef.held.width - rect.x, 0, rect.width) : rect.width;
-    for (; x < xa; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
+    for (; x < xa; ++x) stillPixel(x, Y, size_t(y) * rect.width + x);
     const cv::v_float32x4 vY = cv::v_setall_f32(float(Y));
     for (; x + 4 <= xb; x += 4) {
       const int X = rect.x + x;
@@ -916,32 +929,39 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
       cv::v_store(X1, x1);
       cv::v_store(Y0, yy0);
       cv::v_store(Y1, yy1);
-      float A[8], B[8], C[8], D[8];  // neighbours: dx of the 4 pixels, then dy
-      for (int j = 0; j < 4; ++j) {
-        const float *a = fromRefM.at(X0[j], Y0[j]), *b = fromRefM.at(X1[j], Y0[j]);
-        const float *cc = fromRefM.at(X0[j], Y1[j]), *d = fromRefM.at(X1[j], Y1[j]);
-        A[j] = a[0], A[4 + j] = a[1], B[j] = b[0], B[4 + j] = b[1];
-        C[j] = cc[0], C[4 + j] = cc[1], D[j] = d[0], D[4 + j] = d[1];
-      }
-      const cv::v_float32x4 ox =
-          (cv::v_load(A) * gx + cv::v_load(B) * tx) * gy + (cv::v_load(C) * gx + cv::v_load(D) * tx) * ty;
-      const cv::v_float32x4 oy = (cv::v_load(A + 4) * gx + cv::v_load(B + 4) * tx) * gy +
-                                 (cv::v_load(C + 4) * gx + cv::v_load(D + 4) * tx) * ty;
+      // Each neighbour's (dx, dy) is one 8-byte load; two zips sort four of
+      // them into a dx and a dy vector. The values are the ones lookup()
+      // reads, so the arithmetic below is unchanged.
+      auto gather = [&](const int* xs, const int* ys, cv::v_float32x4& dx, cv::v_float32x4& dy) {
+        const cv::v_float32x4 p = cv::v_load_halves(fromRefM.at(xs[0], ys[0]), fromRefM.at(xs[1], ys[1]));
+        const cv::v_float32x4 q = cv::v_load_halves(fromRefM.at(xs[2], ys[2]), fromRefM.at(xs[3], ys[3]));
+        cv::v_float32x4 t0, t1;
+        cv::v_zip(p, q, t0, t1);  // x0 x2 y0 y2 | x1 x3 y1 y3
+        cv::v_zip(t0, t1, dx, dy);
+      };
+      cv::v_float32x4 ax, ay, bx, by, cx, cy, dx, dy;
+      gather(X0, Y0, ax, ay);
+      gather(X1, Y0, bx, by);
+      gather(X0, Y1, cx, cy);
+      gather(X1, Y1, dx, dy);
+      const cv::v_float32x4 ox = (ax * gx + bx * tx) * gy + (cx * gx + dx * tx) * ty;
+      const cv::v_float32x4 oy = (ay * gx + by * tx) * gy + (cy * gx + dy * tx) * ty;
       const cv::v_int32x4 qx = quantize(fx), qy = quantize(fy), lx = quantize(ox), ly = quantize(oy);
       const cv::v_float32x4 sx = cv::v_cvt_f32(cv::v_min(cv::v_max(qx + lx, imin), imax));
       const cv::v_float32x4 sy = cv::v_cvt_f32(cv::v_min(cv::v_max(qy + ly, imin), imax));
       const cv::v_int32x4 pr = cv::v_min(cv::v_trunc(cv::v_sqrt(sx * sx + sy * sy) * quarter), p254) + one;
-      int LX[4], LY[4], PR[4];
-      cv::v_store(LX, lx);
-      cv::v_store(LY, ly);
-      cv::v_store(PR, pr);
+      // lx, ly are within +-kFlowMax (quantize() clamps): the saturating
+      // pack keeps them; interleaved as the terms store them.
       const size_t i = size_t(y) * rect.width + x;
-      for (int j = 0; j < 4; ++j) {
-        c.l[2 * (i + j)] = int16_t(LX[j]);
-        c.l[2 * (i + j) + 1] = int16_t(LY[j]);
-        c.prio[i + j] = uint8_t(PR[j]);
-      }
+      cv::v_int32x4 l0, l1;
+      cv::v_zip(lx, ly, l0, l1);
+      cv::v_store(c.l.data() + 2 * i, cv::v_pack(l0, l1));
+      int PR[4];
+      cv::v_store(PR, pr);
+      for (int j = 0; j < 4; ++j) c.prio[i + j] = uint8_t(PR[j]);
     }
+    for (; x < xb; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
+    for (; x < rect.width; ++x) stillPixel(x, Y, size_t(y) * rect.width + x);
 #endif
     for (; x < rect.width; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
   }
