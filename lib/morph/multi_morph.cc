@@ -595,78 +595,145 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
       const int64_t need = (int64_t(std::max(in.options.disagreement, -1)) + 1) << kAlphaBits;
       pairThreshold[k][l] = int(std::min<int64_t>(256, (need + lesser - 1) / lesser));
     }
+#if CV_SIMD128
+  // Four pixels at a time where every warp covers all four (most of the
+  // region): the renormalised mean is the shift by 2^15 and no pixel is
+  // partly covered, so only the sums and the pairs' disagreement remain; the
+  // same integers as pixel() below.
+  cv::v_uint32x4 vw[kMaxBlend], vth[kMaxBlend][kMaxBlend];
+  for (int k = 0; k < n; ++k) {
+    vw[k] = cv::v_setall_u32(uint32_t(in.a[k]));
+    for (int l = k + 1; l < n; ++l) vth[k][l] = cv::v_setall_u32(uint32_t(pairThreshold[k][l]));
+  }
+#endif
   forEach(in.parallel, blendBands, [&](int band) {
     bool marks = false;
-    for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y) {
-      for (int x = 0; x < R.width; ++x) {
-        const size_t i = size_t(y) * R.width + x;
-        uint32_t v[kMaxBlend];
-        uint8_t s = 0;
+    auto pixel = [&](int x, int y) {
+      const size_t i = size_t(y) * R.width + x;
+      uint32_t v[kMaxBlend];
+      uint8_t s = 0;
+      for (int k = 0; k < n; ++k) {
+        v[k] = ws.warp[area * k + i];
+        if (v[k] >> 24) s |= uint8_t(1 << k);
+      }
+      const int64_t A = maskWeight[s];
+      uint8_t* o = ws.pre.data() + 3 * i;
+      if (s) {
+        // A hole's word is 0 for n >= 2 (a covering pixel has priority >= 1);
+        // the one-viseme render keeps priority 0, so holes are masked.
+        uint32_t sum0 = 0, sum1 = 0, sum2 = 0;
         for (int k = 0; k < n; ++k) {
-          v[k] = ws.warp[area * k + i];
-          if (v[k] >> 24) s |= uint8_t(1 << k);
+          const uint32_t c = (s & (1 << k)) ? v[k] : 0u, wk = uint32_t(in.a[k]);
+          sum0 += wk * (c & 255);
+          sum1 += wk * ((c >> 8) & 255);
+          sum2 += wk * ((c >> 16) & 255);
         }
-        const int64_t A = maskWeight[s];
-        uint8_t* o = ws.pre.data() + 3 * i;
-        if (s) {
-          // A hole's word is 0 for n >= 2 (a covering pixel has priority >= 1);
-          // the one-viseme render keeps priority 0, so holes are masked.
-          uint32_t sum0 = 0, sum1 = 0, sum2 = 0;
-          for (int k = 0; k < n; ++k) {
-            const uint32_t c = (s & (1 << k)) ? v[k] : 0u, wk = uint32_t(in.a[k]);
-            sum0 += wk * (c & 255);
-            sum1 += wk * ((c >> 8) & 255);
-            sum2 += wk * ((c >> 16) & 255);
-          }
-          // Below 256 * 2^15: a 32-bit division gives the same quotient.
-          if (A == kAlphaOne) {
-            o[0] = uint8_t((sum0 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
-            o[1] = uint8_t((sum1 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
-            o[2] = uint8_t((sum2 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
-          } else {
-            const uint32_t d = uint32_t(A), h = uint32_t(A / 2);
-            o[0] = uint8_t((sum0 + h) / d);
-            o[1] = uint8_t((sum1 + h) / d);
-            o[2] = uint8_t((sum2 + h) / d);
-          }
-          if (scope == MedianScope::kNoise) {
-            // Two warps disagreeing, weighted by the lesser weight (the 2-way
-            // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair: the
-            // largest channel difference at least the pair's threshold.
-            for (int k = 0; k < n && !(s & kMedianBit); ++k) {
-              if (!(s & (1 << k))) continue;
-              for (int l = k + 1; l < n; ++l) {
-                if (!(s & (1 << l))) continue;
-                const uint32_t x = v[k], y = v[l];
-                int diff = std::abs(int(x & 255) - int(y & 255));
-                diff = std::max(diff, std::abs(int((x >> 8) & 255) - int((y >> 8) & 255)));
-                diff = std::max(diff, std::abs(int((x >> 16) & 255) - int((y >> 16) & 255)));
-                if (diff >= pairThreshold[k][l]) {
-                  s |= kMedianBit;
-                  break;
-                }
+        // Below 256 * 2^15: a 32-bit division gives the same quotient.
+        if (A == kAlphaOne) {
+          o[0] = uint8_t((sum0 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+          o[1] = uint8_t((sum1 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+          o[2] = uint8_t((sum2 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+        } else {
+          const uint32_t d = uint32_t(A), h = uint32_t(A / 2);
+          o[0] = uint8_t((sum0 + h) / d);
+          o[1] = uint8_t((sum1 + h) / d);
+          o[2] = uint8_t((sum2 + h) / d);
+        }
+        if (scope == MedianScope::kNoise) {
+          // Two warps disagreeing, weighted by the lesser weight (the 2-way
+          // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair: the
+          // largest channel difference at least the pair's threshold.
+          for (int k = 0; k < n && !(s & kMedianBit); ++k) {
+            if (!(s & (1 << k))) continue;
+            for (int l = k + 1; l < n; ++l) {
+              if (!(s & (1 << l))) continue;
+              const uint32_t x = v[k], y = v[l];
+              int diff = std::abs(int(x & 255) - int(y & 255));
+              diff = std::max(diff, std::abs(int((x >> 8) & 255) - int((y >> 8) & 255)));
+              diff = std::max(diff, std::abs(int((x >> 16) & 255) - int((y >> 16) & 255)));
+              if (diff >= pairThreshold[k][l]) {
+                s |= kMedianBit;
+                break;
               }
             }
-            // Not every warp here: differs from blended neighbours by the
-            // missing weight (every blended viseme has weight > 0) times the
-            // warps' difference. With two visemes always (the 2-way morph's
-            // rule, its bytes); with more only where the missing weight could
-            // show, missing * 255 > disagreement: a light viseme's warp is
-            // full of small holes, and smoothing all of them cost 5 dB on
-            // blends with one viseme at 0.9 or more (docs/morph.md).
-            if ((s & kCoverMask) != all &&
-                (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
-              s |= kSingleBit;
+          }
+          // Not every warp here: differs from blended neighbours by the
+          // missing weight (every blended viseme has weight > 0) times the
+          // warps' difference. With two visemes always (the 2-way morph's
+          // rule, its bytes); with more only where the missing weight could
+          // show, missing * 255 > disagreement: a light viseme's warp is
+          // full of small holes, and smoothing all of them cost 5 dB on
+          // blends with one viseme at 0.9 or more (docs/morph.md).
+          if ((s & kCoverMask) != all &&
+              (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
+            s |= kSingleBit;
+        }
+        rowCovered[size_t(y)] = 1;
+      } else {
+        o[0] = o[1] = o[2] = 0;
+        if (scope == MedianScope::kNoise) s |= kMedianBit;  // a filled hole
+      }
+      if (scope == MedianScope::kFullFrame) s |= kMedianBit;
+      ws.state[i] = s;
+      marks |= (s & (kMedianBit | kSingleBit)) != 0;
+    };
+    for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y) {
+      int x = 0;
+#if CV_SIMD128
+      if (n >= 2) {
+        const cv::v_uint32x4 zero = cv::v_setzero_u32(), m255 = cv::v_setall_u32(255);
+        const cv::v_uint32x4 half = cv::v_setall_u32(uint32_t(kAlphaOne / 2));
+        for (; x + 4 <= R.width; x += 4) {
+          const size_t i = size_t(y) * R.width + x;
+          cv::v_uint32x4 c0[kMaxBlend], c1[kMaxBlend], c2[kMaxBlend];
+          cv::v_uint32x4 holes = zero;
+          for (int k = 0; k < n; ++k) {
+            const cv::v_uint32x4 v = cv::v_load(ws.warp.data() + area * k + i);
+            holes |= (cv::v_shr<24>(v) == zero);
+            c0[k] = v & m255;
+            c1[k] = cv::v_shr<8>(v) & m255;
+            c2[k] = cv::v_shr<16>(v) & m255;
+          }
+          if (cv::v_check_any(cv::v_reinterpret_as_s32(holes))) {
+            for (int j = 0; j < 4; ++j) pixel(x + j, y);
+            continue;
+          }
+          cv::v_uint32x4 s0 = zero, s1 = zero, s2 = zero;
+          for (int k = 0; k < n; ++k) {
+            s0 += vw[k] * c0[k];
+            s1 += vw[k] * c1[k];
+            s2 += vw[k] * c2[k];
+          }
+          s0 = cv::v_shr<kAlphaBits>(s0 + half);
+          s1 = cv::v_shr<kAlphaBits>(s1 + half);
+          s2 = cv::v_shr<kAlphaBits>(s2 + half);
+          cv::v_uint32x4 median = zero;
+          if (scope == MedianScope::kNoise)
+            for (int k = 0; k < n; ++k)
+              for (int l = k + 1; l < n; ++l) {
+                const cv::v_uint32x4 d = cv::v_max(cv::v_absdiff(c0[k], c0[l]),
+                                                   cv::v_max(cv::v_absdiff(c1[k], c1[l]), cv::v_absdiff(c2[k], c2[l])));
+                median |= (d >= vth[k][l]);
+              }
+          uint32_t B[4], G[4], Rr[4], M[4];
+          cv::v_store(B, s0);
+          cv::v_store(G, s1);
+          cv::v_store(Rr, s2);
+          cv::v_store(M, median);
+          uint8_t* o = ws.pre.data() + 3 * i;
+          for (int j = 0; j < 4; ++j) {
+            o[3 * j] = uint8_t(B[j]);
+            o[3 * j + 1] = uint8_t(G[j]);
+            o[3 * j + 2] = uint8_t(Rr[j]);
+            const uint8_t st = uint8_t(all | ((M[j] || scope == MedianScope::kFullFrame) ? kMedianBit : 0));
+            ws.state[i + j] = st;
+            marks |= (st & kMedianBit) != 0;
           }
           rowCovered[size_t(y)] = 1;
-        } else {
-          o[0] = o[1] = o[2] = 0;
-          if (scope == MedianScope::kNoise) s |= kMedianBit;  // a filled hole
         }
-        if (scope == MedianScope::kFullFrame) s |= kMedianBit;
-        ws.state[i] = s;
-        marks |= (s & (kMedianBit | kSingleBit)) != 0;
       }
+#endif
+      for (; x < R.width; ++x) pixel(x, y);
     }
     ws.bandMarks[size_t(band)] = marks;
   });
