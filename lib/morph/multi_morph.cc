@@ -596,10 +596,10 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
       pairThreshold[k][l] = int(std::min<int64_t>(256, (need + lesser - 1) / lesser));
     }
 #if CV_SIMD128
-  // Four pixels at a time where every warp covers all four (most of the
-  // region): the renormalised mean is the shift by 2^15 and no pixel is
-  // partly covered, so only the sums and the pairs' disagreement remain; the
-  // same integers as pixel() below.
+  // Four pixels at a time; where every warp covers a pixel (most of the
+  // region) the renormalised mean is the shift by 2^15 and the pixel is not
+  // partly covered, so only the sums and the pairs' disagreement remain: the
+  // same integers as pixel() below, which does the other pixels.
   cv::v_uint32x4 vw[kMaxBlend], vth[kMaxBlend][kMaxBlend];
   for (int k = 0; k < n; ++k) {
     vw[k] = cv::v_setall_u32(uint32_t(in.a[k]));
@@ -694,7 +694,7 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
             c1[k] = cv::v_shr<8>(v) & m255;
             c2[k] = cv::v_shr<16>(v) & m255;
           }
-          if (cv::v_check_any(cv::v_reinterpret_as_s32(holes))) {
+          if (cv::v_check_all(cv::v_reinterpret_as_s32(holes))) {
             for (int j = 0; j < 4; ++j) pixel(x + j, y);
             continue;
           }
@@ -715,13 +715,20 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
                                                    cv::v_max(cv::v_absdiff(c1[k], c1[l]), cv::v_absdiff(c2[k], c2[l])));
                 median |= (d >= vth[k][l]);
               }
-          uint32_t B[4], G[4], Rr[4], M[4];
+          uint32_t B[4], G[4], Rr[4], M[4], H[4];
           cv::v_store(B, s0);
           cv::v_store(G, s1);
           cv::v_store(Rr, s2);
           cv::v_store(M, median);
+          cv::v_store(H, holes);
           uint8_t* o = ws.pre.data() + 3 * i;
           for (int j = 0; j < 4; ++j) {
+            // A pixel some warp does not cover: the per-pixel rule.
+            if (H[j]) {
+              pixel(x + j, y);
+              continue;
+            }
+            rowCovered[size_t(y)] = 1;
             o[3 * j] = uint8_t(B[j]);
             o[3 * j + 1] = uint8_t(G[j]);
             o[3 * j + 2] = uint8_t(Rr[j]);
@@ -729,7 +736,6 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
             ws.state[i + j] = st;
             marks |= (st & kMedianBit) != 0;
           }
-          rowCovered[size_t(y)] = 1;
         }
       }
 #endif
