@@ -711,8 +711,9 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
           if (scope == MedianScope::kNoise)
             for (int k = 0; k < n; ++k)
               for (int l = k + 1; l < n; ++l) {
-                const cv::v_uint32x4 d = cv::v_max(cv::v_absdiff(c0[k], c0[l]),
-                                                   cv::v_max(cv::v_absdiff(c1[k], c1[l]), cv::v_absdiff(c2[k], c2[l])));
+                const cv::v_uint32x4 d =
+                    cv::v_max(cv::v_absdiff(c0[k], c0[l]),
+                              cv::v_max(cv::v_absdiff(c1[k], c1[l]), cv::v_absdiff(c2[k], c2[l])));
                 median |= (d >= vth[k][l]);
               }
           uint32_t B[4], G[4], Rr[4], M[4], H[4];

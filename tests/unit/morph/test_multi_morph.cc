@@ -140,6 +140,78 @@ TEST(MultiMorph, CachedTermsGiveTheDirectMorphsBytes) {
   }
 }
 
+// The blend stage, checked pixel by pixel against its rule written out
+// plainly (the renderer does most pixels four at a time): where some warps
+// cover a pixel it is their weighted mean, weights renormalised, rounded
+// half up; where every warp covers it, the noise median applies exactly where
+// two warps' largest channel difference times the lesser weight exceeds the
+// disagreement threshold. 3 and 4 visemes, weights from even to one viseme at
+// 0.9 (a light viseme's warp is full of holes: many partly covered pixels).
+TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
+  const auto model = truth().model();
+  MultiMorpher morpher(model);
+  const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
+  const std::vector<std::vector<double>> weightSets{{0.4, 0.35, 0.25},
+                                                    {0.9, 0.06, 0.04},
+                                                    {0.3, 0.3, 0.2, 0.2},
+                                                    {0.05, 0.05, 0.85, 0.05},
+                                                    {0.1, 0.6, 0.2, 0.1}};
+  const int disagreement = MorphOptions().disagreement;
+  int partly = 0, full = 0, medianed = 0;
+  for (size_t b = 0; b < weightSets.size(); ++b) {
+    std::vector<double> w = weightSets[b];
+    double sum = 0;
+    for (double x : w) sum += x;
+    for (double& x : w) x /= sum;
+    std::vector<VisemeWeight> blend;
+    for (size_t k = 0; k < w.size(); ++k) blend.push_back({set[(b + k) % set.size()], w[k]});
+    const std::vector<int> q = quantizeWeights(w);
+    ASSERT_TRUE(std::all_of(q.begin(), q.end(), [](int x) { return x > 0; })) << "blend " << b;
+    cv::Mat out;
+    MultiMorphStages st;
+    morpher.render(blend, out, &st);
+    const size_t n = w.size();
+    ASSERT_EQ(st.warps.size(), n);
+    for (int y = 0; y < out.rows; ++y)
+      for (int x = 0; x < out.cols; ++x) {
+        int64_t A = 0, sums[3] = {0, 0, 0};
+        size_t covering = 0;
+        for (size_t k = 0; k < n; ++k) {
+          if (st.holes[k].at<uint8_t>(y, x)) continue;
+          ++covering;
+          A += q[k];
+          const cv::Vec3b c = st.warps[k].at<cv::Vec3b>(y, x);
+          for (int ch = 0; ch < 3; ++ch) sums[ch] += int64_t(q[k]) * c[ch];
+        }
+        if (covering == 0) continue;
+        const cv::Vec3b got = st.blended.at<cv::Vec3b>(y, x);
+        for (int ch = 0; ch < 3; ++ch)
+          ASSERT_EQ(int(got[ch]), int((sums[ch] + A / 2) / A))
+              << "blend " << b << " at (" << x << ", " << y << ") channel " << ch;
+        if (covering < n) {
+          ++partly;
+          continue;
+        }
+        ++full;
+        bool disagree = false;
+        for (size_t k = 0; k < n; ++k)
+          for (size_t l = k + 1; l < n; ++l) {
+            const cv::Vec3b ck = st.warps[k].at<cv::Vec3b>(y, x), cl = st.warps[l].at<cv::Vec3b>(y, x);
+            int diff = 0;
+            for (int ch = 0; ch < 3; ++ch) diff = std::max(diff, std::abs(int(ck[ch]) - int(cl[ch])));
+            disagree |= ((int64_t(diff) * std::min(q[k], q[l])) >> arith::kAlphaBits) > disagreement;
+          }
+        medianed += disagree;
+        ASSERT_EQ(st.medianed.at<uint8_t>(y, x) != 0, disagree)
+            << "blend " << b << " at (" << x << ", " << y << ")";
+      }
+  }
+  // The run holds both kinds of pixel, and medians.
+  EXPECT_GT(partly, 100);
+  EXPECT_GT(full, 1000);
+  EXPECT_GT(medianed, 10);
+}
+
 TEST(MultiMorph, OneVisemeGivesItsImageAndNothingWeighsNothing) {
   const auto model = truth().model();
   MultiMorpher multi(model);
