@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <array>
 #include <map>
@@ -256,20 +257,73 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
   }
   // The reference's own pixels start at priority 0 (landPixel()).
   const int prio0 = largest ? 0 : 1;
+  const int len = X1 - X0;
+  // The sums in 32 bits where they cannot overflow: |q| <= kFlowMax, so
+  // |sum| + the rounding half <= sumW * kFlowMax + half (sumW is at most
+  // about 2 * kAlphaOne: 1 - a_k for the own flow plus the other weights);
+  // the same integers as int64, four lanes at a time. Why by hand: the
+  // compiler does not vectorise the int64 sums, and these loops were the
+  // largest cost of a steady multi-way frame (docs/morph.md, Speed).
+  int64_t sumW = 0;
+  for (int j = 0; j < T; ++j) sumW += w[j];
+  const bool fits32 = sumW * kFlowMax + (int64_t(1) << (kLandingShift - 1)) <= int64_t(INT32_MAX);
   // The term count as a constant: the inner loop unrolled (1 to 3 terms).
   auto run = [&](auto terms) {
     constexpr int kT = decltype(terms)::value;
-    for (int x = 0; x < X1 - X0; ++x) {
+    int x = 0;
+#if CV_SIMD128
+    if (fits32) {
+      const cv::v_int32x4 half = cv::v_setall_s32(1 << (kLandingShift - 1)), lane(0, 1, 2, 3);
+      const cv::v_int32x4 four = cv::v_setall_s32(4), vY = cv::v_setall_s32(Y);
+      cv::v_int32x4 W[kT > 0 ? kT : 1];
+      for (int j = 0; j < kT; ++j) W[j] = cv::v_setall_s32(int(w[j]));
+      for (; x + 8 <= len; x += 8) {
+        cv::v_int32x4 nx0 = cv::v_setzero_s32(), nx1 = nx0, ny0 = nx0, ny1 = nx0;
+        for (int j = 0; j < kT; ++j) {
+          cv::v_int16x8 qx, qy;
+          cv::v_load_deinterleave(q[j] + 2 * x, qx, qy);
+          cv::v_int32x4 a0, a1, b0, b1;
+          cv::v_expand(qx, a0, a1);
+          cv::v_expand(qy, b0, b1);
+          nx0 += a0 * W[j];
+          nx1 += a1 * W[j];
+          ny0 += b0 * W[j];
+          ny1 += b1 * W[j];
+        }
+        const cv::v_int32x4 vX = cv::v_setall_s32(X0 + x) + lane;
+        cv::v_store(TX + x, vX + cv::v_shr<kLandingShift>(nx0 + half));
+        cv::v_store(TX + x + 4, vX + four + cv::v_shr<kLandingShift>(nx1 + half));
+        cv::v_store(TY + x, vY + cv::v_shr<kLandingShift>(ny0 + half));
+        cv::v_store(TY + x + 4, vY + cv::v_shr<kLandingShift>(ny1 + half));
+      }
+    }
+#endif
+    for (; x < len; ++x) {
       int64_t nx = 0, ny = 0;
-      int prio = prio0;
       for (int j = 0; j < kT; ++j) {
         nx += w[j] * q[j][2 * x];
         ny += w[j] * q[j][2 * x + 1];
-        prio = std::max<int>(prio, pr[j][x]);
       }
       TX[x] = X0 + x + landing(nx);
       TY[x] = Y + landing(ny);
-      P[x] = uint8_t(largest ? prio : 1);
+    }
+    // Priorities: the largest of the terms' (bytes, sixteen at a time).
+    if (!largest) {
+      std::memset(P, 1, size_t(len));
+      return;
+    }
+    x = 0;
+#if CV_SIMD128
+    for (; x + 16 <= len; x += 16) {
+      cv::v_uint8x16 p = cv::v_setall_u8(uint8_t(prio0));
+      for (int j = 0; j < kT; ++j) p = cv::v_max(p, cv::v_load(pr[j] + x));
+      cv::v_store(P + x, p);
+    }
+#endif
+    for (; x < len; ++x) {
+      int prio = prio0;
+      for (int j = 0; j < kT; ++j) prio = std::max<int>(prio, pr[j][x]);
+      P[x] = uint8_t(prio);
     }
   };
   switch (T) {
@@ -372,7 +426,33 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
         for (int x = x0; x < x1; ++x)
           landPixel(in, k, src.x + x, Y, largest, TX[row + x], TY[row + x], P[row + x]);
       }
-      for (int x = x0; x < x1; ++x) {
+      int x = x0;
+#if CV_SIMD128
+      // The same bounds four pixels at a time: Bounds keeps x and y apart, so
+      // the least and largest of the moving pixels and their landings are
+      // what adding them one by one gives.
+      {
+        const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(Y), none = cv::v_setall_s32(-1);
+        const cv::v_int32x4 w = cv::v_setall_s32(size.width), h = cv::v_setall_s32(size.height);
+        const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX);
+        cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
+        for (; x + 4 <= x1; x += 4) {
+          const cv::v_int32x4 tx = cv::v_load(TX + row + x), ty = cv::v_load(TY + row + x);
+          const cv::v_int32x4 vX = cv::v_setall_s32(src.x + x) + lane;
+          const cv::v_int32x4 m = ((tx != vX) | (ty != vY)) & (tx > none) & (ty > none) & (tx < w) & (ty < h);
+          if (!cv::v_check_any(m)) continue;
+          lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
+          ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
+          hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
+          hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
+        }
+        if (cv::v_reduce_max(hx) >= 0) {
+          mine.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
+          mine.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
+        }
+      }
+#endif
+      for (; x < x1; ++x) {
         const int X = src.x + x, tx = TX[row + x], ty = TY[row + x];
         // Only moving pixels count: a still one lands on itself, inside R.
         if ((tx != X || ty != Y) && tx >= 0 && ty >= 0 && tx < size.width && ty < size.height) {
@@ -515,78 +595,152 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
       const int64_t need = (int64_t(std::max(in.options.disagreement, -1)) + 1) << kAlphaBits;
       pairThreshold[k][l] = int(std::min<int64_t>(256, (need + lesser - 1) / lesser));
     }
+#if CV_SIMD128
+  // Four pixels at a time; where every warp covers a pixel (most of the
+  // region) the renormalised mean is the shift by 2^15 and the pixel is not
+  // partly covered, so only the sums and the pairs' disagreement remain: the
+  // same integers as pixel() below, which does the other pixels.
+  cv::v_uint32x4 vw[kMaxBlend], vth[kMaxBlend][kMaxBlend];
+  for (int k = 0; k < n; ++k) {
+    vw[k] = cv::v_setall_u32(uint32_t(in.a[k]));
+    for (int l = k + 1; l < n; ++l) vth[k][l] = cv::v_setall_u32(uint32_t(pairThreshold[k][l]));
+  }
+#endif
   forEach(in.parallel, blendBands, [&](int band) {
     bool marks = false;
-    for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y) {
-      for (int x = 0; x < R.width; ++x) {
-        const size_t i = size_t(y) * R.width + x;
-        uint32_t v[kMaxBlend];
-        uint8_t s = 0;
+    auto pixel = [&](int x, int y) {
+      const size_t i = size_t(y) * R.width + x;
+      uint32_t v[kMaxBlend];
+      uint8_t s = 0;
+      for (int k = 0; k < n; ++k) {
+        v[k] = ws.warp[area * k + i];
+        if (v[k] >> 24) s |= uint8_t(1 << k);
+      }
+      const int64_t A = maskWeight[s];
+      uint8_t* o = ws.pre.data() + 3 * i;
+      if (s) {
+        // A hole's word is 0 for n >= 2 (a covering pixel has priority >= 1);
+        // the one-viseme render keeps priority 0, so holes are masked.
+        uint32_t sum0 = 0, sum1 = 0, sum2 = 0;
         for (int k = 0; k < n; ++k) {
-          v[k] = ws.warp[area * k + i];
-          if (v[k] >> 24) s |= uint8_t(1 << k);
+          const uint32_t c = (s & (1 << k)) ? v[k] : 0u, wk = uint32_t(in.a[k]);
+          sum0 += wk * (c & 255);
+          sum1 += wk * ((c >> 8) & 255);
+          sum2 += wk * ((c >> 16) & 255);
         }
-        const int64_t A = maskWeight[s];
-        uint8_t* o = ws.pre.data() + 3 * i;
-        if (s) {
-          // A hole's word is 0 for n >= 2 (a covering pixel has priority >= 1);
-          // the one-viseme render keeps priority 0, so holes are masked.
-          uint32_t sum0 = 0, sum1 = 0, sum2 = 0;
-          for (int k = 0; k < n; ++k) {
-            const uint32_t c = (s & (1 << k)) ? v[k] : 0u, wk = uint32_t(in.a[k]);
-            sum0 += wk * (c & 255);
-            sum1 += wk * ((c >> 8) & 255);
-            sum2 += wk * ((c >> 16) & 255);
-          }
-          // Below 256 * 2^15: a 32-bit division gives the same quotient.
-          if (A == kAlphaOne) {
-            o[0] = uint8_t((sum0 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
-            o[1] = uint8_t((sum1 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
-            o[2] = uint8_t((sum2 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
-          } else {
-            const uint32_t d = uint32_t(A), h = uint32_t(A / 2);
-            o[0] = uint8_t((sum0 + h) / d);
-            o[1] = uint8_t((sum1 + h) / d);
-            o[2] = uint8_t((sum2 + h) / d);
-          }
-          if (scope == MedianScope::kNoise) {
-            // Two warps disagreeing, weighted by the lesser weight (the 2-way
-            // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair: the
-            // largest channel difference at least the pair's threshold.
-            for (int k = 0; k < n && !(s & kMedianBit); ++k) {
-              if (!(s & (1 << k))) continue;
-              for (int l = k + 1; l < n; ++l) {
-                if (!(s & (1 << l))) continue;
-                const uint32_t x = v[k], y = v[l];
-                int diff = std::abs(int(x & 255) - int(y & 255));
-                diff = std::max(diff, std::abs(int((x >> 8) & 255) - int((y >> 8) & 255)));
-                diff = std::max(diff, std::abs(int((x >> 16) & 255) - int((y >> 16) & 255)));
-                if (diff >= pairThreshold[k][l]) {
-                  s |= kMedianBit;
-                  break;
-                }
+        // Below 256 * 2^15: a 32-bit division gives the same quotient.
+        if (A == kAlphaOne) {
+          o[0] = uint8_t((sum0 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+          o[1] = uint8_t((sum1 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+          o[2] = uint8_t((sum2 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
+        } else {
+          const uint32_t d = uint32_t(A), h = uint32_t(A / 2);
+          o[0] = uint8_t((sum0 + h) / d);
+          o[1] = uint8_t((sum1 + h) / d);
+          o[2] = uint8_t((sum2 + h) / d);
+        }
+        if (scope == MedianScope::kNoise) {
+          // Two warps disagreeing, weighted by the lesser weight (the 2-way
+          // rule min(alpha, 1-alpha) * |W0 - W1|), for every pair: the
+          // largest channel difference at least the pair's threshold.
+          for (int k = 0; k < n && !(s & kMedianBit); ++k) {
+            if (!(s & (1 << k))) continue;
+            for (int l = k + 1; l < n; ++l) {
+              if (!(s & (1 << l))) continue;
+              const uint32_t x = v[k], y = v[l];
+              int diff = std::abs(int(x & 255) - int(y & 255));
+              diff = std::max(diff, std::abs(int((x >> 8) & 255) - int((y >> 8) & 255)));
+              diff = std::max(diff, std::abs(int((x >> 16) & 255) - int((y >> 16) & 255)));
+              if (diff >= pairThreshold[k][l]) {
+                s |= kMedianBit;
+                break;
               }
             }
-            // Not every warp here: differs from blended neighbours by the
-            // missing weight (every blended viseme has weight > 0) times the
-            // warps' difference. With two visemes always (the 2-way morph's
-            // rule, its bytes); with more only where the missing weight could
-            // show, missing * 255 > disagreement: a light viseme's warp is
-            // full of small holes, and smoothing all of them cost 5 dB on
-            // blends with one viseme at 0.9 or more (docs/morph.md).
-            if ((s & kCoverMask) != all &&
-                (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
-              s |= kSingleBit;
           }
-          rowCovered[size_t(y)] = 1;
-        } else {
-          o[0] = o[1] = o[2] = 0;
-          if (scope == MedianScope::kNoise) s |= kMedianBit;  // a filled hole
+          // Not every warp here: differs from blended neighbours by the
+          // missing weight (every blended viseme has weight > 0) times the
+          // warps' difference. With two visemes always (the 2-way morph's
+          // rule, its bytes); with more only where the missing weight could
+          // show, missing * 255 > disagreement: a light viseme's warp is
+          // full of small holes, and smoothing all of them cost 5 dB on
+          // blends with one viseme at 0.9 or more (docs/morph.md).
+          if ((s & kCoverMask) != all &&
+              (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
+            s |= kSingleBit;
         }
-        if (scope == MedianScope::kFullFrame) s |= kMedianBit;
-        ws.state[i] = s;
-        marks |= (s & (kMedianBit | kSingleBit)) != 0;
+        rowCovered[size_t(y)] = 1;
+      } else {
+        o[0] = o[1] = o[2] = 0;
+        if (scope == MedianScope::kNoise) s |= kMedianBit;  // a filled hole
       }
+      if (scope == MedianScope::kFullFrame) s |= kMedianBit;
+      ws.state[i] = s;
+      marks |= (s & (kMedianBit | kSingleBit)) != 0;
+    };
+    for (int y = R.height * band / blendBands; y < R.height * (band + 1) / blendBands; ++y) {
+      int x = 0;
+#if CV_SIMD128
+      if (n >= 2) {
+        const cv::v_uint32x4 zero = cv::v_setzero_u32(), m255 = cv::v_setall_u32(255);
+        const cv::v_uint32x4 half = cv::v_setall_u32(uint32_t(kAlphaOne / 2));
+        for (; x + 4 <= R.width; x += 4) {
+          const size_t i = size_t(y) * R.width + x;
+          cv::v_uint32x4 c0[kMaxBlend], c1[kMaxBlend], c2[kMaxBlend];
+          cv::v_uint32x4 holes = zero;
+          for (int k = 0; k < n; ++k) {
+            const cv::v_uint32x4 v = cv::v_load(ws.warp.data() + area * k + i);
+            holes |= (cv::v_shr<24>(v) == zero);
+            c0[k] = v & m255;
+            c1[k] = cv::v_shr<8>(v) & m255;
+            c2[k] = cv::v_shr<16>(v) & m255;
+          }
+          if (cv::v_check_all(cv::v_reinterpret_as_s32(holes))) {
+            for (int j = 0; j < 4; ++j) pixel(x + j, y);
+            continue;
+          }
+          cv::v_uint32x4 s0 = zero, s1 = zero, s2 = zero;
+          for (int k = 0; k < n; ++k) {
+            s0 += vw[k] * c0[k];
+            s1 += vw[k] * c1[k];
+            s2 += vw[k] * c2[k];
+          }
+          s0 = cv::v_shr<kAlphaBits>(s0 + half);
+          s1 = cv::v_shr<kAlphaBits>(s1 + half);
+          s2 = cv::v_shr<kAlphaBits>(s2 + half);
+          cv::v_uint32x4 median = zero;
+          if (scope == MedianScope::kNoise)
+            for (int k = 0; k < n; ++k)
+              for (int l = k + 1; l < n; ++l) {
+                const cv::v_uint32x4 d =
+                    cv::v_max(cv::v_absdiff(c0[k], c0[l]),
+                              cv::v_max(cv::v_absdiff(c1[k], c1[l]), cv::v_absdiff(c2[k], c2[l])));
+                median |= (d >= vth[k][l]);
+              }
+          uint32_t B[4], G[4], Rr[4], M[4], H[4];
+          cv::v_store(B, s0);
+          cv::v_store(G, s1);
+          cv::v_store(Rr, s2);
+          cv::v_store(M, median);
+          cv::v_store(H, holes);
+          uint8_t* o = ws.pre.data() + 3 * i;
+          for (int j = 0; j < 4; ++j) {
+            // A pixel some warp does not cover: the per-pixel rule.
+            if (H[j]) {
+              pixel(x + j, y);
+              continue;
+            }
+            rowCovered[size_t(y)] = 1;
+            o[3 * j] = uint8_t(B[j]);
+            o[3 * j + 1] = uint8_t(G[j]);
+            o[3 * j + 2] = uint8_t(Rr[j]);
+            const uint8_t st = uint8_t(all | ((M[j] || scope == MedianScope::kFullFrame) ? kMedianBit : 0));
+            ws.state[i + j] = st;
+            marks |= (st & kMedianBit) != 0;
+          }
+        }
+      }
+#endif
+      for (; x < R.width; ++x) pixel(x, y);
     }
     ws.bandMarks[size_t(band)] = marks;
   });
@@ -793,6 +947,19 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
     c.l[2 * i + 1] = ly;
     c.prio[i] = motionPriority(clamp16(qx + lx), clamp16(qy + ly));
   };
+  // Outside toRef's crop C_kr(q) is exactly 0, so the lookup is at q itself,
+  // with bilinear weights 1 and 0: C_rm(q), the same floats (up to the sign
+  // of a zero, which quantizes alike). Most of a composed rect is outside
+  // the crop (the rect is every blended flow's region), and this skips the
+  // four-neighbour lookup there.
+  auto stillPixel = [&](int x, int Y, size_t i) {
+    float lxf, lyf;
+    valueAt(fromRefM, rect.x + x, Y, lxf, lyf);
+    const int16_t lx = quantizeFlow(lxf), ly = quantizeFlow(lyf);
+    c.l[2 * i] = lx;
+    c.l[2 * i + 1] = ly;
+    c.prio[i] = motionPriority(lx, ly);
+  };
 #if CV_SIMD128
   const int w = fromRefM.frame.width, h = fromRefM.frame.height;
   const cv::Rect& held = fromRefM.held;
@@ -817,7 +984,7 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
     // The pixels of this row inside toRef's crop: [xa, xb) in rect coordinates.
     const int xa = rowHeld ? std::clamp(toRef.held.x - rect.x, 0, rect.width) : rect.width;
     const int xb = rowHeld ? std::clamp(toRef.held.x + toRef.held.width - rect.x, 0, rect.width) : rect.width;
-    for (; x < xa; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
+    for (; x < xa; ++x) stillPixel(x, Y, size_t(y) * rect.width + x);
     const cv::v_float32x4 vY = cv::v_setall_f32(float(Y));
     for (; x + 4 <= xb; x += 4) {
       const int X = rect.x + x;
@@ -836,32 +1003,39 @@ void composedRows(const FlowView& toRef, const FlowView& fromRefM, ComposedTerms
       cv::v_store(X1, x1);
       cv::v_store(Y0, yy0);
       cv::v_store(Y1, yy1);
-      float A[8], B[8], C[8], D[8];  // neighbours: dx of the 4 pixels, then dy
-      for (int j = 0; j < 4; ++j) {
-        const float *a = fromRefM.at(X0[j], Y0[j]), *b = fromRefM.at(X1[j], Y0[j]);
-        const float *cc = fromRefM.at(X0[j], Y1[j]), *d = fromRefM.at(X1[j], Y1[j]);
-        A[j] = a[0], A[4 + j] = a[1], B[j] = b[0], B[4 + j] = b[1];
-        C[j] = cc[0], C[4 + j] = cc[1], D[j] = d[0], D[4 + j] = d[1];
-      }
-      const cv::v_float32x4 ox =
-          (cv::v_load(A) * gx + cv::v_load(B) * tx) * gy + (cv::v_load(C) * gx + cv::v_load(D) * tx) * ty;
-      const cv::v_float32x4 oy = (cv::v_load(A + 4) * gx + cv::v_load(B + 4) * tx) * gy +
-                                 (cv::v_load(C + 4) * gx + cv::v_load(D + 4) * tx) * ty;
+      // Each neighbour's (dx, dy) is one 8-byte load; two zips sort four of
+      // them into a dx and a dy vector. The values are the ones lookup()
+      // reads, so the arithmetic below is unchanged.
+      auto gather = [&](const int* xs, const int* ys, cv::v_float32x4& dx, cv::v_float32x4& dy) {
+        const cv::v_float32x4 p = cv::v_load_halves(fromRefM.at(xs[0], ys[0]), fromRefM.at(xs[1], ys[1]));
+        const cv::v_float32x4 q = cv::v_load_halves(fromRefM.at(xs[2], ys[2]), fromRefM.at(xs[3], ys[3]));
+        cv::v_float32x4 t0, t1;
+        cv::v_zip(p, q, t0, t1);  // x0 x2 y0 y2 | x1 x3 y1 y3
+        cv::v_zip(t0, t1, dx, dy);
+      };
+      cv::v_float32x4 ax, ay, bx, by, cx, cy, dx, dy;
+      gather(X0, Y0, ax, ay);
+      gather(X1, Y0, bx, by);
+      gather(X0, Y1, cx, cy);
+      gather(X1, Y1, dx, dy);
+      const cv::v_float32x4 ox = (ax * gx + bx * tx) * gy + (cx * gx + dx * tx) * ty;
+      const cv::v_float32x4 oy = (ay * gx + by * tx) * gy + (cy * gx + dy * tx) * ty;
       const cv::v_int32x4 qx = quantize(fx), qy = quantize(fy), lx = quantize(ox), ly = quantize(oy);
       const cv::v_float32x4 sx = cv::v_cvt_f32(cv::v_min(cv::v_max(qx + lx, imin), imax));
       const cv::v_float32x4 sy = cv::v_cvt_f32(cv::v_min(cv::v_max(qy + ly, imin), imax));
       const cv::v_int32x4 pr = cv::v_min(cv::v_trunc(cv::v_sqrt(sx * sx + sy * sy) * quarter), p254) + one;
-      int LX[4], LY[4], PR[4];
-      cv::v_store(LX, lx);
-      cv::v_store(LY, ly);
-      cv::v_store(PR, pr);
+      // lx, ly are within +-kFlowMax (quantize() clamps): the saturating
+      // pack keeps them; interleaved as the terms store them.
       const size_t i = size_t(y) * rect.width + x;
-      for (int j = 0; j < 4; ++j) {
-        c.l[2 * (i + j)] = int16_t(LX[j]);
-        c.l[2 * (i + j) + 1] = int16_t(LY[j]);
-        c.prio[i + j] = uint8_t(PR[j]);
-      }
+      cv::v_int32x4 l0, l1;
+      cv::v_zip(lx, ly, l0, l1);
+      cv::v_store(c.l.data() + 2 * i, cv::v_pack(l0, l1));
+      int PR[4];
+      cv::v_store(PR, pr);
+      for (int j = 0; j < 4; ++j) c.prio[i + j] = uint8_t(PR[j]);
     }
+    for (; x < xb; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
+    for (; x < rect.width; ++x) stillPixel(x, Y, size_t(y) * rect.width + x);
 #endif
     for (; x < rect.width; ++x) scalarPixel(x, Y, size_t(y) * rect.width + x);
   }
