@@ -17,6 +17,7 @@
 # empty scene for from-video --background.
 # Needs GST_PLUGIN_PATH (the plugin), MIKETALK_FESTIVAL_HELPER, MIKETALK_DATA_DIR, and ffmpeg.
 import argparse
+import os
 import subprocess
 import sys
 import warnings
@@ -118,10 +119,15 @@ def main():
     if a.still_camera:
         render += ["--still-camera", base + ".empty.png"]
     frames = subprocess.Popen(render, stdout=subprocess.PIPE)
+    # Without MALLOC_PERTURB_, which meson test sets to a new value on every
+    # run: ffmpeg's x264 encode of the same frames decodes differently with it
+    # (measured: unset and 37 give other streams), so each run of a test had
+    # another recording, and its figures moved by up to 1 dB.
+    quiet_env = {k: v for k, v in os.environ.items() if k != "MALLOC_PERTURB_"}
     enc = subprocess.run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo",
                           "-pix_fmt", "bgr24", "-s", "%sx%s" % (w, h), "-r", a.fps, "-i", "-", "-i", wav,
                           "-c:v", "libx264", "-crf", "23", "-preset", "medium", "-threads", "1", "-pix_fmt", "yuv420p",
-                          "-c:a", "aac", "-b:a", "96k", a.out], stdin=frames.stdout)
+                          "-c:a", "aac", "-b:a", "96k", a.out], stdin=frames.stdout, env=quiet_env)
     frames.stdout.close()
     if frames.wait() != 0 or enc.returncode != 0:
         raise SystemExit("rendering or encoding failed")
