@@ -624,6 +624,7 @@ TEST(FestivalSrc, FestivalReadyComesEachTimeAndASyncHandlerMayStopTheElement) {
           seen->stops.push_back(stop);
           seen->cond.notify_all();
         }
+        gst_message_unref(m);  // a sync handler that drops a message owns it
         return GST_BUS_DROP;
       },
       &seen, nullptr);
