@@ -169,7 +169,10 @@ struct FestivalSrcImpl {
   GMutex ready_lock;
   GCond ready_cond;
   int ready_pending = 0;
-  GThread* announcing = nullptr;  // the thread posting it (a bus sync handler runs there)
+  // The threads posting one now (a bus sync handler runs there). One per
+  // announcement, not one for all: an announcement may still be finishing
+  // in its thread when the next NULL->READY starts another in a second one.
+  std::vector<GThread*> announcing;
 };
 
 }  // namespace
@@ -573,7 +576,9 @@ void announceFestivalReadyImpl(GstFestivalSrc* self) {
 // in the announcing thread: it does not wait for itself.
 void waitFestivalAnnounced(GstFestivalSrc* self) {
   MutexGuard lock(&self->impl->ready_lock);
-  while (self->impl->ready_pending > 0 && self->impl->announcing != g_thread_self())
+  const std::vector<GThread*>& announcing = self->impl->announcing;
+  while (self->impl->ready_pending > 0 &&
+         std::find(announcing.begin(), announcing.end(), g_thread_self()) == announcing.end())
     g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
 }
 
@@ -581,12 +586,13 @@ void announceFestivalReady(GstElement* element, gpointer) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
   {
     MutexGuard lock(&self->impl->ready_lock);
-    self->impl->announcing = g_thread_self();
+    self->impl->announcing.push_back(g_thread_self());
   }
   miketalk::callGuardedVoid(element, "festivalsrc's readiness message",
                             [&] { announceFestivalReadyImpl(self); });
   MutexGuard lock(&self->impl->ready_lock);
-  self->impl->announcing = nullptr;
+  std::vector<GThread*>& announcing = self->impl->announcing;
+  announcing.erase(std::find(announcing.begin(), announcing.end(), g_thread_self()));
   --self->impl->ready_pending;
   g_cond_broadcast(&self->impl->ready_cond);
 }

@@ -23,13 +23,14 @@ namespace {
 
 const char* kThree = "The first sentence is here. The second sentence is here. The third sentence ends it.";
 
-void ensureGst() {
-  static bool done = [] {
-    gst_init(nullptr, nullptr);
-    return true;
-  }();
-  (void)done;
-}
+// GStreamer is initialised once for the whole binary, before any test, so
+// that each test also runs alone (--gtest_filter).
+class GstEnvironment : public ::testing::Environment {
+ public:
+  void SetUp() override { gst_init(nullptr, nullptr); }
+};
+const ::testing::Environment* const kGstEnvironment =
+    ::testing::AddGlobalTestEnvironment(new GstEnvironment);
 
 struct Item {
   enum Kind { kBuffer, kUtterance, kCaps, kSegment, kFlushStop, kEos, kOther } kind = kOther;
@@ -181,7 +182,6 @@ GstElement* el(GstHarness* h) {
 // test could set the text. Wrapped in a bin (which has no pad templates, and
 // only a ghost src pad), it waits for gst_harness_play() as a source should.
 GstHarness* newSource(const char* text, const char* voice = "kal_diphone") {
-  ensureGst();
   GstHarness* h = gst_harness_new_parse("festivalsrc name=festival");
   g_object_set(el(h), "text", text, nullptr);
   if (voice) g_object_set(el(h), "voice", voice, nullptr);
