@@ -12,12 +12,10 @@ if is_variable('default_model') or not get_option('default_model')
     test_model_depends += default_model
   endif
 endif
-# Not in parallel with other tests: ResidentMemoryGrowsWithTheFlowsUsed
-# drops the flow database's cached pages first, which the kernel cannot do
-# while another test process has the same file mapped (it then maps the
-# cached large folios whole and the measure is meaningless).
+# ResidentMemoryGrowsWithTheFlowsUsed measures a private copy of the default
+# model, so it runs beside other tests that map the build's database.
 test('unit-model',
   executable('test-model', test_model_sources,
     dependencies : [libmiketalk_dep, gtest_dep]),
   depends : test_model_depends,
-  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120, is_parallel : false)
+  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -100,18 +101,31 @@ static long mappingRssKiB(const std::string& path_suffix) {
 // first (a cold start): pages the builder just wrote sit in the page cache
 // as large folios, which the kernel maps whole on the first touch.
 TEST(DefaultModel, ResidentMemoryGrowsWithTheFlowsUsed) {
+  // A private copy of the model: the build's database is mapped by every
+  // other test running beside this one (meson test runs them in parallel),
+  // its cached pages cannot be dropped while they are, and the kernel then
+  // maps them here in whole large folios (2 MB seen after load, under load
+  // from other processes). Only this process ever maps the copy.
+  const std::filesystem::path copy = std::filesystem::temp_directory_path() /
+                                     ("miketalk-rss-" + std::to_string(getpid()));
+  std::filesystem::remove_all(copy);
+  std::filesystem::copy(defaultModelDir(), copy, std::filesystem::copy_options::recursive);
+  struct RemoveCopy {
+    std::filesystem::path path;
+    ~RemoveCopy() { std::filesystem::remove_all(path); }
+  } remove_copy{copy};
   {
-    const std::string path = defaultModelDir() + "/flows.mtfdb";
+    const std::string path = (copy / "flows.mtfdb").string();
     const int fd = open(path.c_str(), O_RDONLY);
     ASSERT_GE(fd, 0) << path;
-    // Dirty pages cannot be dropped: a database the build wrote seconds ago
-    // is still being written back, so write it back first.
+    // Dirty pages cannot be dropped: the copy was just written, so write it
+    // back first.
     fdatasync(fd);
     posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
     close(fd);
   }
   const long rss0 = statusKiB("VmRSS");
-  auto model = defaultModel();
+  auto model = LoadedFaceModel::open(copy.string());
   const std::string db = "/" + model->manifest().flow_database;
   const int n = int(model->visemes().size());
   const long db_kib = long(model->flowDatabase().fileSize() / 1024);
