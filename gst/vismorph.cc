@@ -473,7 +473,7 @@ GstFlowReturn untimedAudio(GstVisMorph* self, const int16_t* data, int64_t count
   for (; u.next_grid_frame + 1 < owned; ++u.next_grid_frame, ++u.frames) {
     GstClockTime pts = gridPts(self, u.next_grid_frame, fps_n, fps_d);
     GstClockTime next = gridPts(self, u.next_grid_frame + 1, fps_n, fps_d);
-    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}});
+    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}, {}, {}});
     frames.back().face = faceAt(self, pts);
   }
   p->video->queueFrames(std::move(frames));
@@ -492,7 +492,7 @@ GstFlowReturn endUntimed(GstVisMorph* self) {
   for (; u.next_grid_frame < owned; ++u.next_grid_frame, ++u.frames) {
     GstClockTime pts = gridPts(self, u.next_grid_frame, fps_n, fps_d);
     GstClockTime next = gridPts(self, u.next_grid_frame + 1, fps_n, fps_d);
-    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}});
+    frames.push_back({p->loaded.silence_viseme, p->loaded.silence_viseme, 0.0, pts, next - pts, {}, {}, {}});
     frames.back().face = faceAt(self, pts);
   }
   if (!frames.empty()) p->video->queueFrames(std::move(frames));
@@ -618,7 +618,7 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
       GstClockTime pts = gridPts(self, n, fps_n, fps_d);
       GstClockTime next = gridPts(self, n + 1, fps_n, fps_d);
       const miketalk::PlannedFrame& f = plan.frames[next_frame];
-      miketalk::FrameJob job{f.from_viseme, f.to_viseme, f.alpha, pts, next - pts, {}};
+      miketalk::FrameJob job{f.from_viseme, f.to_viseme, f.alpha, pts, next - pts, {}, {}, {}};
       job.face = faceAt(self, pts);
       job.blend = blendOf(f.blend);
       if (exposure.shutter > 0.0 && u.coart) {
@@ -630,7 +630,7 @@ GstFlowReturn finishUtterance(GstVisMorph* self) {
       } else if (exposure.shutter > 0.0) {
         const std::vector<miketalk::PlannedFrame> samples = miketalk::exposureSamples(plan, k, exposure);
         if (samples.size() > 1) {
-          for (const auto& s : samples) job.exposure.push_back({s.from_viseme, s.to_viseme, s.alpha});
+          for (const auto& s : samples) job.exposure.push_back({s.from_viseme, s.to_viseme, s.alpha, {}});
         }
       }
       frames.push_back(std::move(job));

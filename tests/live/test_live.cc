@@ -355,7 +355,9 @@ class TextFeeder {
     EXPECT_NE(sink_, nullptr);
     pad_ = gst_pad_new("feeder", GST_PAD_SRC);
     gst_pad_set_active(pad_, TRUE);
-    if (sink_) EXPECT_EQ(gst_pad_link(pad_, sink_), GST_PAD_LINK_OK);
+    if (sink_) {
+      EXPECT_EQ(gst_pad_link(pad_, sink_), GST_PAD_LINK_OK);
+    }
     EXPECT_TRUE(gst_pad_push_event(pad_, gst_event_new_stream_start("timed-text")));
     GstCaps* caps = gst_caps_new_simple("text/x-raw", "format", G_TYPE_STRING, format, nullptr);
     EXPECT_TRUE(gst_pad_push_event(pad_, gst_event_new_caps(caps)));
@@ -444,8 +446,10 @@ TEST(LiveFestivalSrc, TimedTextBufferStartsItsUtteranceAtItsPtsToTheSample) {
   bool found = false;
   for (const Seen& s : p.buffers()) {
     if (s.pts == expected) found = true;
-    if (s.pts < expected) EXPECT_TRUE(s.all_zero) << "sound before the timed text's PTS, at " << s.pts;
-    if (s.pts < expected) EXPECT_LE(s.pts + s.duration, expected);
+    if (s.pts < expected) {
+      EXPECT_TRUE(s.all_zero) << "sound before the timed text's PTS, at " << s.pts;
+      EXPECT_LE(s.pts + s.duration, expected);
+    }
   }
   EXPECT_TRUE(found) << "no buffer starts at the timed text's PTS";
   EXPECT_EQ(p.spoken_words, (std::vector<std::string>{"Timed", "hello"}));

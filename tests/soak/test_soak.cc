@@ -179,7 +179,9 @@ void soakCycles(bool live) {
   EXPECT_EQ(objects_after, objects_before) << "alive after the first cycle:\n"
                                            << before_report << "alive after the last:\n"
                                            << after_report;
-  if (kRssMeaningful) EXPECT_LE(rss_after - rss_before, kRssGrowthBoundKiB);
+  if (kRssMeaningful) {
+    EXPECT_LE(rss_after - rss_before, kRssGrowthBoundKiB);
+  }
 }
 
 TEST(Soak, CyclesNullPlayingNull) { soakCycles(false); }

@@ -49,7 +49,7 @@ struct Item {
 
 class Recorder {
  public:
-  explicit Recorder(GstHarness* h) : h_(h) {
+  explicit Recorder(GstHarness* h) {
     gst_pad_add_probe(h->sinkpad, GST_PAD_PROBE_TYPE_DATA_DOWNSTREAM, &Recorder::probe, this, nullptr);
     bus_ = gst_bus_new();
     gst_element_set_bus(h->element, bus_);
@@ -159,7 +159,6 @@ class Recorder {
     return GST_PAD_PROBE_OK;
   }
 
-  GstHarness* h_;
   GstBus* bus_;
   std::mutex mutex_;
   std::vector<Item> items_;
@@ -283,7 +282,9 @@ TEST(FestivalSrc, BuffersAreSampleExactAndEachUtteranceIsAnnouncedFirst) {
     if (it.kind == Item::kUtterance) {
       ASSERT_TRUE(segment_seen) << "the utterance event comes after the segment";
       ASSERT_NE(rate, 0) << "and after the caps";
-      if (open_utterance) EXPECT_EQ(samples_of_open, open_utterance->timeline.samples);
+      if (open_utterance) {
+        EXPECT_EQ(samples_of_open, open_utterance->timeline.samples);
+      }
       // The very next item is the utterance's first buffer, at its first sample.
       ASSERT_LT(i + 1, items.size());
       ASSERT_EQ(items[i + 1].kind, Item::kBuffer);

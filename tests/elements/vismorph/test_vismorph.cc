@@ -134,8 +134,9 @@ void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, 
                                          [&](int i, int j) { return model.maxDisplacement(i, j); });
       for (const auto& s : samples) code += codeOf(s) / static_cast<double>(samples.size());
       count = samples.size();
-      if (f.blend.size() == 1 && count == 1)
+      if (f.blend.size() == 1 && count == 1) {
         ASSERT_TRUE(equalsImage(b, model.image(f.blend[0].viseme))) << "frame " << k << " of one viseme";
+      }
     } else {
       const std::vector<PlannedFrame> samples = exposureSamples(plan, static_cast<int64_t>(k), exposure);
       for (const PlannedFrame& s : samples) {
@@ -144,8 +145,9 @@ void expectVideoFollowsPlan(const std::vector<GstBuffer*>& video, size_t first, 
                 static_cast<double>(samples.size());
       }
       count = samples.size();
-      if (f.from_viseme == f.to_viseme && count == 1)
+      if (f.from_viseme == f.to_viseme && count == 1) {
         ASSERT_TRUE(equalsImage(b, model.image(f.from_viseme))) << "hold frame " << k;
+      }
     }
     ASSERT_NEAR(pixel(b, 1, 1)[0], code, 1.0) << "frame " << k << ": " << f.from_viseme << "->" << f.to_viseme
                                               << " alpha " << f.alpha << ", blend of " << f.blend.size()

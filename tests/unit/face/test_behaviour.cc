@@ -288,8 +288,12 @@ TEST(Behaviour, BrowsRiseOnAccentedWordsAndRestElsewhere) {
     const double brow = face.stateAt(t).brow;
     const bool in_word = (t >= 2 * kS && t < 2300 * kMs) || (t >= 5 * kS && t < 5600 * kMs);
     const bool near = (t >= 1850 * kMs && t < 2600 * kMs) || (t >= 4850 * kMs && t < 5900 * kMs);
-    if (in_word) EXPECT_GE(brow, BrowPlanner::kMinPeak) << t;
-    if (!near) EXPECT_EQ(brow, 0.0) << t;
+    if (in_word) {
+      EXPECT_GE(brow, BrowPlanner::kMinPeak) << t;
+    }
+    if (!near) {
+      EXPECT_EQ(brow, 0.0) << t;
+    }
   }
 }
 

@@ -82,9 +82,10 @@ TEST(CoarticulatedPlan, InputTimeMapsSegmentBoundariesExactly) {
     const FramePlan p = plan(generated(seed, 25), 3.0);
     for (const PlanSegment& s : p.segments) {
       ASSERT_EQ(inputTimeNs(p, s.out_start * 62500), s.in_start * 62500);
-      if (s.out_samples % 2 == 0 && s.in_samples % 2 == 0)
+      if (s.out_samples % 2 == 0 && s.in_samples % 2 == 0) {
         ASSERT_EQ(inputTimeNs(p, (s.out_start + s.out_samples / 2) * 62500),
                   (s.in_start + s.in_samples / 2) * 62500);
+      }
       stretched += s.out_samples > s.in_samples ? 1 : 0;
     }
     ASSERT_EQ(inputTimeNs(p, p.output_samples * 62500), p.input_samples * 62500);

@@ -84,7 +84,9 @@ TEST(Coarticulation, WeightsAreNormalisedAtMostFourAndSorted) {
       std::set<int> seen;
       for (size_t k = 0; k < w.size(); ++k) {
         EXPECT_GT(w[k].weight, 0.0);
-        if (k) EXPECT_GE(w[k - 1].weight, w[k].weight);
+        if (k) {
+          EXPECT_GE(w[k - 1].weight, w[k].weight);
+        }
         EXPECT_TRUE(seen.insert(w[k].viseme).second) << "viseme listed twice";
         sum += w[k].weight;
       }

@@ -101,8 +101,9 @@ TEST(Exposure, SpacingHoldsOverGeneratedUtterances) {
       double prev = plan.pathAt(e.begin);
       for (size_t i = 0; i < samples.size(); ++i) {
         const double at = plan.pathAt(e.begin + (static_cast<double>(i) + 0.5) * step);
-        if (i > 0)
+        if (i > 0) {
           ASSERT_LE(at - prev, 1.0 + 1e-9) << "frame " << k << " of " << samples.size() << " samples";
+        }
         prev = at;
       }
     }

@@ -145,8 +145,9 @@ TEST_F(Schedule, AlphaIsMonotoneInsideEachTransition) {
       ASSERT_GE(f.alpha, 0.0);
       ASSERT_LE(f.alpha, 1.0);
       if (k == 0 || f.closed_lip || plan.frames[k - 1].closed_lip) continue;
-      if (plan.frames[k - 1].segment == f.segment)
+      if (plan.frames[k - 1].segment == f.segment) {
         ASSERT_GE(f.alpha, plan.frames[k - 1].alpha) << "frame " << k;
+      }
     }
     for (const auto& s : plan.segments) {
       double last = 0.0;

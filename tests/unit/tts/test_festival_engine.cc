@@ -271,8 +271,9 @@ TEST(FestivalEngine, SchemeInTheTextIsSpokenNeverEvaluated) {
     EXPECT_EQ(run.last, SynthesisJob::Next::kEnd) << text;
     EXPECT_FALSE(g_file_test(marker.c_str(), G_FILE_TEST_EXISTS)) << text;
     std::vector<std::string> words = wordsOf(run);
-    if (text.find("system") != std::string::npos)
+    if (text.find("system") != std::string::npos) {
       EXPECT_NE(std::find(words.begin(), words.end(), "system"), words.end()) << text;
+    }
   }
   // The engine still works (nothing was redefined).
   EXPECT_EQ(wordsOf(runAll("Still fine.")), (std::vector<std::string>{"Still", "fine"}));
