@@ -15,6 +15,7 @@
 #include <gst/audio/audio.h>
 
 #include <algorithm>
+#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -163,16 +164,19 @@ struct FestivalSrcImpl {
   // The optional request sink pad `text` (timed text, gst/text-pad.h); made
   // in instance_init.
   std::unique_ptr<miketalk::TimedTextPad> text;
-  // The miketalk/festival-ready announcements not yet done (each NULL->READY
-  // starts one in GStreamer's thread pool; READY->NULL waits for them, so
-  // none outlives the element's READY state). Under ready_lock.
+  // The miketalk/festival-ready announcements (each NULL->READY starts one
+  // in GStreamer's thread pool), under ready_lock. An announcement first
+  // asks Festival, then posts. State changes (start(), READY->NULL) wait
+  // only while one asks: the post runs the application's bus sync handlers,
+  // which may change the state themselves and so wait for the state lock a
+  // waiting state change holds (a deadlock). The stream's first buffer
+  // waits for the post (festival-ready stays the element's first message),
+  // or for unlock(): GstBaseSrc unlocks before it takes the stream lock.
   GMutex ready_lock;
   GCond ready_cond;
-  int ready_pending = 0;
-  // The threads posting one now (a bus sync handler runs there). One per
-  // announcement, not one for all: an announcement may still be finishing
-  // in its thread when the next NULL->READY starts another in a second one.
-  std::vector<GThread*> announcing;
+  int ready_asking = 0;         // announcements still asking Festival
+  int ready_pending = 0;        // announcements not done (asking or posting)
+  bool ready_unlocked = false;  // between unlock() and unlock_stop()
 };
 
 }  // namespace
@@ -559,49 +563,63 @@ void postLibraryError(GstFestivalSrc* self, const miketalk::Error& e) {
 // start: what an application (or a test) waits on instead of watching the
 // process. Runs in GStreamer's thread pool (gst_element_call_async, which
 // holds a reference to the element), so that NULL->READY does not wait for
-// Festival's initialisation.
-void announceFestivalReadyImpl(GstFestivalSrc* self) {
-  try {
-    const std::string voices = joined(miketalk::FestivalEngine::instance().voices());
-    postElementMessage(self, StructurePtr(gst_structure_new("miketalk/festival-ready", "voices",
-                                                            G_TYPE_STRING, voices.c_str(), nullptr)));
-  } catch (const miketalk::Error& e) {
-    postLibraryError(self, e);
-  }
-}
-
-// Waits until the announcements started are done. Bounded: voices() returns
-// once the helper is up or has failed.
-// A state change made from a bus sync handler of the message itself runs
-// in the announcing thread: it does not wait for itself.
-void waitFestivalAnnounced(GstFestivalSrc* self) {
-  MutexGuard lock(&self->impl->ready_lock);
-  const std::vector<GThread*>& announcing = self->impl->announcing;
-  while (self->impl->ready_pending > 0 &&
-         std::find(announcing.begin(), announcing.end(), g_thread_self()) == announcing.end())
-    g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
-}
-
+// Festival's initialisation. Asks first, then posts (FestivalSrcImpl's
+// ready_lock comment says who waits for which).
 void announceFestivalReady(GstElement* element, gpointer) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(element);
+  StructurePtr ready;
+  std::exception_ptr failed;
+  try {
+    const std::string voices = joined(miketalk::FestivalEngine::instance().voices());
+    ready.reset(gst_structure_new("miketalk/festival-ready", "voices", G_TYPE_STRING, voices.c_str(), nullptr));
+  } catch (...) {
+    failed = std::current_exception();
+  }
   {
     MutexGuard lock(&self->impl->ready_lock);
-    self->impl->announcing.push_back(g_thread_self());
+    --self->impl->ready_asking;
+    g_cond_broadcast(&self->impl->ready_cond);
   }
-  miketalk::callGuardedVoid(element, "festivalsrc's readiness message",
-                            [&] { announceFestivalReadyImpl(self); });
+  miketalk::callGuardedVoid(element, "festivalsrc's readiness message", [&] {
+    if (!failed) return postElementMessage(self, std::move(ready));
+    try {
+      std::rethrow_exception(failed);
+    } catch (const miketalk::Error& e) {
+      postLibraryError(self, e);
+    }  // anything else: callGuardedVoid's error
+  });
   MutexGuard lock(&self->impl->ready_lock);
-  std::vector<GThread*>& announcing = self->impl->announcing;
-  announcing.erase(std::find(announcing.begin(), announcing.end(), g_thread_self()));
   --self->impl->ready_pending;
+  g_cond_broadcast(&self->impl->ready_cond);
+}
+
+// State changes: waits until no announcement is asking Festival (bounded:
+// voices() returns once the helper is up or has failed). Never for a post.
+void waitFestivalAsked(GstFestivalSrc* self) {
+  MutexGuard lock(&self->impl->ready_lock);
+  while (self->impl->ready_asking > 0) g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
+}
+
+// The streaming thread, before the stream's first buffer: waits until every
+// announcement is posted. False when unlock() cut the wait short.
+bool waitFestivalPosted(GstFestivalSrc* self) {
+  MutexGuard lock(&self->impl->ready_lock);
+  while (self->impl->ready_pending > 0 && !self->impl->ready_unlocked)
+    g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
+  return !self->impl->ready_unlocked;
+}
+
+void setReadyUnlocked(GstFestivalSrc* self, bool unlocked) {
+  MutexGuard lock(&self->impl->ready_lock);
+  self->impl->ready_unlocked = unlocked;
   g_cond_broadcast(&self->impl->ready_cond);
 }
 
 gboolean festivalStartImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
-  // miketalk/festival-ready goes out before anything of the stream (it waits
-  // for what this start waits for anyway: the helper).
-  waitFestivalAnnounced(self);
+  // Festival has been asked before the stream starts (it waits for what
+  // this start waits for anyway: the helper); create() waits for the post.
+  waitFestivalAsked(self);
   State fresh;
   {
     ObjectLockGuard lock(self);
@@ -648,6 +666,7 @@ gboolean festivalStopImpl(GstBaseSrc* base) {
 
 gboolean festivalUnlockImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
+  setReadyUnlocked(self, true);
   MutexGuard lock(&self->impl->shared_lock);
   Shared& sh = self->impl->shared;
   sh.flushing = true;
@@ -658,6 +677,7 @@ gboolean festivalUnlockImpl(GstBaseSrc* base) {
 
 gboolean festivalUnlockStopImpl(GstBaseSrc* base) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
+  setReadyUnlocked(self, false);
   MutexGuard lock(&self->impl->shared_lock);
   Shared& sh = self->impl->shared;
   sh.flushing = false;
@@ -748,6 +768,7 @@ gboolean festivalQueryImpl(GstBaseSrc* base, GstQuery* query) {
 GstFlowReturn festivalCreateImpl(GstBaseSrc* base, GstBuffer** out) {
   GstFestivalSrc* self = GST_FESTIVAL_SRC(base);
   State& st = self->impl->state;
+  if (!waitFestivalPosted(self)) return GST_FLOW_FLUSHING;
   if (st.live) return liveCreate(self, out);
   if (st.restart_pending) {
     try {
@@ -806,13 +827,16 @@ GstStateChangeReturn festivalChangeStateImpl(GstElement* element, GstStateChange
     }
     {
       MutexGuard lock(&self->impl->ready_lock);
+      ++self->impl->ready_asking;
       ++self->impl->ready_pending;
     }
     gst_element_call_async(element, announceFestivalReady, nullptr, nullptr);
   }
   const GstStateChangeReturn ret =
       GST_ELEMENT_CLASS(gst_festival_src_parent_class)->change_state(element, transition);
-  if (transition == GST_STATE_CHANGE_READY_TO_NULL) waitFestivalAnnounced(self);
+  // Back at NULL, no announcement still asks Festival; one may still be
+  // posting (its sync handlers run there), holding its own reference.
+  if (transition == GST_STATE_CHANGE_READY_TO_NULL) waitFestivalAsked(self);
   return ret;
 }
 

@@ -465,21 +465,24 @@ TEST(FestivalSrc, UnknownOrSchemeVoiceFailsTheStateChangeListingTheVoices) {
 }
 
 namespace {
-std::vector<std::string> g_logged;
-void captureLog(const gchar*, GLogLevelFlags, const gchar* message, gpointer) { g_logged.push_back(message); }
+// Into the test's own vector (a global one kept the last run's lines under --gtest_repeat).
+void captureLog(const gchar*, GLogLevelFlags, const gchar* message, gpointer logged) {
+  static_cast<std::vector<std::string>*>(logged)->push_back(message);
+}
 }  // namespace
 
 TEST(FestivalSrc, RateOutOfRangeIsRefusedByThePropertyRange) {
   GstHarness* h = newSource("Hello.");
-  guint handler = g_log_set_handler("GLib-GObject", G_LOG_LEVEL_WARNING, captureLog, nullptr);
+  std::vector<std::string> logged;
+  guint handler = g_log_set_handler("GLib-GObject", G_LOG_LEVEL_WARNING, captureLog, &logged);
   g_object_set(el(h), "rate", 5.0, nullptr);
   g_object_set(el(h), "rate", 0.1, nullptr);
   g_log_remove_handler("GLib-GObject", handler);
-  ASSERT_EQ(g_logged.size(), 2u);
-  EXPECT_EQ(g_logged[0],
+  ASSERT_EQ(logged.size(), 2u);
+  EXPECT_EQ(logged[0],
             "value \"5.000000\" of type 'gdouble' is invalid or out of range for property 'rate' of type "
             "'gdouble'");
-  EXPECT_EQ(g_logged[1],
+  EXPECT_EQ(logged[1],
             "value \"0.100000\" of type 'gdouble' is invalid or out of range for property 'rate' of type "
             "'gdouble'");
   gdouble rate = 0;
@@ -642,6 +645,68 @@ TEST(FestivalSrc, FestivalReadyComesEachTimeAndASyncHandlerMayStopTheElement) {
   gst_element_set_bus(src, nullptr);
   gst_object_unref(bus);
   gst_object_unref(src);
+}
+
+// The same handler while another thread's state change is in progress: the
+// application sets the pipeline PLAYING and the sync handler of
+// festival-ready stops it. The handler's set_state waits for the pipeline's
+// state lock, which the PLAYING change holds while festivalsrc's start()
+// waits for the announcement: start() waited for the whole post, sync
+// handler included, and neither thread ever went on. start() (and
+// READY->NULL) wait only while Festival is asked, never for the post; the
+// stream's first buffer still waits for it, so festival-ready stays the
+// element's first message.
+TEST(FestivalSrc, ASyncHandlerMayStopThePipelineOnFestivalReadyWhileItGoesToPlaying) {
+  GstHarness* h = newSource(kThree);
+  struct Seen {
+    GstElement* pipeline;
+    std::mutex mutex;
+    std::condition_variable cond;
+    int ready = 0;
+    int buffers = 0;
+    std::vector<GstStateChangeReturn> stops;
+  } seen{h->element, {}, {}, 0, 0, {}};
+  GstBus* bus = gst_bus_new();
+  gst_bus_set_sync_handler(
+      bus,
+      [](GstBus*, GstMessage* m, gpointer data) {
+        auto* seen = static_cast<Seen*>(data);
+        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
+            gst_message_has_name(m, "miketalk/festival-ready")) {
+          const GstStateChangeReturn stop = gst_element_set_state(seen->pipeline, GST_STATE_NULL);
+          std::lock_guard<std::mutex> lock(seen->mutex);
+          ++seen->ready;
+          seen->stops.push_back(stop);
+          seen->cond.notify_all();
+        }
+        gst_message_unref(m);
+        return GST_BUS_DROP;
+      },
+      &seen, nullptr);
+  gst_element_set_bus(h->element, bus);
+  gst_pad_add_probe(
+      h->sinkpad, GST_PAD_PROBE_TYPE_BUFFER,
+      [](GstPad*, GstPadProbeInfo*, gpointer data) {
+        auto* seen = static_cast<Seen*>(data);
+        std::lock_guard<std::mutex> lock(seen->mutex);
+        ++seen->buffers;
+        return GST_PAD_PROBE_OK;
+      },
+      &seen, nullptr);
+  EXPECT_EQ(gst_element_set_state(h->element, GST_STATE_PLAYING), GST_STATE_CHANGE_SUCCESS);
+  {
+    std::unique_lock<std::mutex> lock(seen.mutex);
+    seen.cond.wait(lock, [&] { return seen.ready == 1; });
+  }
+  EXPECT_EQ(seen.stops, std::vector<GstStateChangeReturn>{GST_STATE_CHANGE_SUCCESS});
+  GstState state = GST_STATE_VOID_PENDING;
+  EXPECT_EQ(gst_element_get_state(h->element, &state, nullptr, 0), GST_STATE_CHANGE_SUCCESS);
+  EXPECT_EQ(state, GST_STATE_NULL);
+  // Stopped before its first buffer: the buffer waited for the message.
+  EXPECT_EQ(seen.buffers, 0);
+  gst_element_set_bus(h->element, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
 }
 
 TEST(FestivalSrc, TwoInstancesAtOnceEachGetTheirOwnSpeech) {
