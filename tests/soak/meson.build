@@ -29,8 +29,10 @@ if is_variable('default_model') or not get_option('default_model')
   endif
   test_soak = executable('test-soak', files('test_soak.cc', 'soak_pipeline.cc'),
     dependencies : [gst_dep, dependency('gtest', main : false)])
+  # The 25-cycle suite took 490-492 s at load 12-15 plus two busy loops
+  # (docs/testing.md): more than half of the 900 s it had.
   test('soak', test_soak, env : soak_env, depends : soak_depends, suite : 'soak', protocol : 'gtest',
-       timeout : 900, is_parallel : false)
+       timeout : 1800, is_parallel : false)
   soak_1000_env = environment(soak_vars + {'MIKETALK_SOAK_CYCLES': '1000'})
   benchmark('soak-1000', test_soak, args : ['--gtest_filter=Soak.Cycles*'], env : soak_1000_env,
             depends : soak_depends, timeout : 7200)

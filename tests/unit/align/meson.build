@@ -5,4 +5,5 @@ test('unit-align',
       'test_pause_finder.cc', 'test_sphinx_aligner.cc', 'test_dtw_core.cc', 'test_dtw_aligner.cc',
       'test_text_cut.cc'),
     dependencies : [libmiketalk_dtw_dep, gtest_dep]),
-  env : unit_test_env, suite : 'unit', protocol : 'gtest')
+  # 7.4-8.6 s at load 10-14 here (2026-12-22): a quarter of meson's default 30 s.
+  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)

@@ -18,4 +18,6 @@ test('unit-morph',
   executable('test-morph', test_morph_sources,
     dependencies : [libmiketalk_dep, gtest_dep]),
   depends : test_morph_depends,
-  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)
+  # 58-68 s on the shared 2-core machine at load 10-14 (2026-12-22; 89 s in
+  # CI's sanitizer pass): more than half of 120 s, too little for a slower runner.
+  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 300)
