@@ -571,7 +571,8 @@ void announceFestivalReady(GstElement* element, gpointer) {
   std::exception_ptr failed;
   try {
     const std::string voices = joined(miketalk::FestivalEngine::instance().voices());
-    ready.reset(gst_structure_new("miketalk/festival-ready", "voices", G_TYPE_STRING, voices.c_str(), nullptr));
+    ready.reset(
+        gst_structure_new("miketalk/festival-ready", "voices", G_TYPE_STRING, voices.c_str(), nullptr));
   } catch (...) {
     failed = std::current_exception();
   }
@@ -600,13 +601,16 @@ void waitFestivalAsked(GstFestivalSrc* self) {
   while (self->impl->ready_asking > 0) g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
 }
 
-// The streaming thread, before the stream's first buffer: waits until every
-// announcement is posted. False when unlock() cut the wait short.
+// The streaming thread, before each buffer (the first is the one that can
+// wait): waits until every announcement is posted. False when one is not
+// and unlock() cuts the wait short.
 bool waitFestivalPosted(GstFestivalSrc* self) {
   MutexGuard lock(&self->impl->ready_lock);
-  while (self->impl->ready_pending > 0 && !self->impl->ready_unlocked)
+  while (self->impl->ready_pending > 0) {
+    if (self->impl->ready_unlocked) return false;
     g_cond_wait(&self->impl->ready_cond, &self->impl->ready_lock);
-  return !self->impl->ready_unlocked;
+  }
+  return true;
 }
 
 void setReadyUnlocked(GstFestivalSrc* self, bool unlocked) {
