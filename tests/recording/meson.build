@@ -16,9 +16,10 @@ test('recording-from-video-bad-input', find_program('from_video.py'),
 benchmark('recording-from-video-full-size', find_program('from_video.py'),
      args : ['bench', meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'bench'],
      env : recording_env, depends : recording_depends, timeout : 1800)
+# 635 s in the whole suite at load 15 (2026-12-22): more than half of the 1200 s it had.
 test('recording-expressions', find_program('expressions.py'),
      args : [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'expressions'],
-     env : recording_env, depends : recording_depends, suite : 'recording', timeout : 1200, is_parallel : false)
+     env : recording_env, depends : recording_depends, suite : 'recording', timeout : 2400, is_parallel : false)
 test('recording-background', find_program('background.py'),
      args : [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'background'],
      env : recording_env, depends : recording_depends, suite : 'recording', timeout : 900, is_parallel : false)
