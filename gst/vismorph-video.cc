@@ -104,7 +104,9 @@ void VisMorphVideoOut::reset() {
   gst_clear_caps(&negotiated_caps_);
   have_caps_ = false;
   dropOutputState();
-  frame_.release();
+  stages_.reset();  // the task is stopped: no render runs
+  pending_.clear();
+  spare_frames_.clear();
   prev_frame_.release();
   frames_pushed_ = 0;
   g_atomic_int_set(&last_flow_, GST_FLOW_OK);
@@ -370,9 +372,10 @@ void copyBand(const GstVideoFrame* from, GstVideoFrame* to, int y0, int rows) {
 
 // Converts the bands whose BGR rows differ from prev_frame_'s, and copies the
 // others from prev_out (the previous output); all bands when prev_out is null.
-void VisMorphVideoOut::convertChangedBands(GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out) {
+void VisMorphVideoOut::convertChangedBands(const cv::Mat& frame, GstVideoFrame* in, GstVideoFrame* out,
+                                           GstVideoFrame* prev_out) {
   const int height = GST_VIDEO_INFO_HEIGHT(&out_info_);
-  findChangedBands(frame_, prev_out != nullptr ? prev_frame_ : cv::Mat(), kBandRows, bands_);
+  findChangedBands(frame, prev_out != nullptr ? prev_frame_ : cv::Mat(), kBandRows, bands_);
   for (const RowBand& b : bands_) {
     if (!b.changed) {
       copyBand(prev_out, out, b.y0, b.rows);
@@ -391,32 +394,71 @@ bool sameFace(const face::FaceState& a, const face::FaceState& b) {
 }
 }  // namespace
 
-GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
-  if (!have_caps_) return GST_FLOW_NOT_NEGOTIATED;
-  if (!gst_pad_is_linked(pad_)) return GST_FLOW_NOT_LINKED;  // nobody watches: render nothing
-  double alpha = job.from == job.to ? 0.0 : job.alpha;       // a hold: every alpha shows the same image
-  bool repeat = have_last_ && last_ != nullptr && job.exposure.empty() && !last_blurred_ &&
-                job.from == last_from_ && job.to == last_to_ && alpha == last_alpha_ &&
-                sameBlend(job.blend, last_blend_) && sameFace(job.face, last_face_);
-  GstBuffer* buffer = nullptr;
+// Decides what `job` needs, in order behind the frames planned before it:
+// nothing to render (no caps, nobody linked), a repeat of the frame before, or
+// a render (its target taken from the spare frames).
+VisMorphVideoOut::Pending VisMorphVideoOut::plan(const FrameJob& job) {
+  Pending p;
+  p.job = &job;
+  if (!have_caps_) {
+    p.kind = Pending::Kind::kNotNegotiated;
+    return p;
+  }
+  if (!gst_pad_is_linked(pad_)) {  // nobody watches: render nothing
+    p.kind = Pending::Kind::kNotLinked;
+    return p;
+  }
+  p.alpha = job.from == job.to ? 0.0 : job.alpha;  // a hold: every alpha shows the same image
+  bool repeat = plan_have_last_ && job.exposure.empty() && !plan_blurred_ && job.from == plan_from_ &&
+                job.to == plan_to_ && p.alpha == plan_alpha_ && sameBlend(job.blend, plan_blend_) &&
+                sameFace(job.face, plan_face_);
   if (repeat) {
+    p.kind = Pending::Kind::kRepeat;
+    return p;
+  }
+  p.kind = Pending::Kind::kRender;
+  plan_have_last_ = true;
+  plan_from_ = job.from;
+  plan_to_ = job.to;
+  plan_alpha_ = p.alpha;
+  plan_blend_ = job.blend;
+  plan_face_ = job.face;
+  plan_blurred_ = !job.exposure.empty();
+  if (!spare_frames_.empty()) {
+    p.image = spare_frames_.back();
+    spare_frames_.pop_back();
+  }
+  return p;
+}
+
+GstFlowReturn VisMorphVideoOut::finish(Pending& p) {
+  const FrameJob& job = *p.job;
+  if (p.kind == Pending::Kind::kNotNegotiated) return GST_FLOW_NOT_NEGOTIATED;
+  if (p.kind == Pending::Kind::kNotLinked) return GST_FLOW_NOT_LINKED;
+  GstBuffer* buffer = nullptr;
+  if (p.kind == Pending::Kind::kRepeat && last_ != nullptr) {
     buffer = gst_buffer_copy(last_);  // new metadata, same (read-only) memory: no render, no conversion
     GST_BUFFER_FLAG_UNSET(buffer, GST_BUFFER_FLAG_DISCONT);
+  } else if (p.kind == Pending::Kind::kRepeat) {
+    GST_ELEMENT_ERROR(element_, CORE, FAILED, ("vismorph lost the frame it was to repeat."), (nullptr));
+    return GST_FLOW_ERROR;
   } else {
     have_last_ = false;
-    if (!render_(job, alpha, frame_)) return GST_FLOW_ERROR;
-    if (frame_.type() != CV_8UC3 || frame_.cols != GST_VIDEO_INFO_WIDTH(&out_info_) ||
-        frame_.rows != GST_VIDEO_INFO_HEIGHT(&out_info_)) {
+    stages_->waitOldest();  // this frame's render: the oldest outstanding
+    if (!p.ok) return GST_FLOW_ERROR;
+    const cv::Mat& frame = p.image;
+    if (frame.type() != CV_8UC3 || frame.cols != GST_VIDEO_INFO_WIDTH(&out_info_) ||
+        frame.rows != GST_VIDEO_INFO_HEIGHT(&out_info_)) {
       GST_ELEMENT_ERROR(element_, CORE, FAILED, ("vismorph rendered a frame of the wrong size."),
-                        ("%dx%d type %d, negotiated %dx%d", frame_.cols, frame_.rows, frame_.type(),
+                        ("%dx%d type %d, negotiated %dx%d", frame.cols, frame.rows, frame.type(),
                          GST_VIDEO_INFO_WIDTH(&out_info_), GST_VIDEO_INFO_HEIGHT(&out_info_)));
       return GST_FLOW_ERROR;
     }
-    if (!setupConverter(frame_.step[0])) return GST_FLOW_NOT_NEGOTIATED;
+    if (!setupConverter(frame.step[0])) return GST_FLOW_NOT_NEGOTIATED;
     GstFlowReturn ret = gst_buffer_pool_acquire_buffer(pool_, &buffer, nullptr);
     if (ret != GST_FLOW_OK) return ret;
-    gsize bgr_size = frame_.step[0] * frame_.rows;
-    GstBuffer* wrapped = gst_buffer_new_wrapped_full(GST_MEMORY_FLAG_READONLY, frame_.data, bgr_size, 0,
+    gsize bgr_size = frame.step[0] * frame.rows;
+    GstBuffer* wrapped = gst_buffer_new_wrapped_full(GST_MEMORY_FLAG_READONLY, frame.data, bgr_size, 0,
                                                      bgr_size, nullptr, nullptr);
     GstVideoFrame in, out;
     bool mapped_in = gst_video_frame_map(&in, &bgr_info_, wrapped, GST_MAP_READ);
@@ -425,10 +467,10 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
       if (converter_ != nullptr) {
         // The previous output and its BGR, when they are of this stream and these caps.
         GstVideoFrame prev;
-        bool have_prev = last_ != nullptr && prev_frame_.size() == frame_.size() &&
-                         prev_frame_.type() == frame_.type() &&
+        bool have_prev = last_ != nullptr && prev_frame_.size() == frame.size() &&
+                         prev_frame_.type() == frame.type() &&
                          gst_video_frame_map(&prev, &out_info_, last_, GST_MAP_READ);
-        convertChangedBands(&in, &out, have_prev ? &prev : nullptr);
+        convertChangedBands(frame, &in, &out, have_prev ? &prev : nullptr);
         if (have_prev) gst_video_frame_unmap(&prev);
       } else {
         gst_video_frame_copy(&out, &in);
@@ -443,11 +485,15 @@ GstFlowReturn VisMorphVideoOut::pushFrame(const FrameJob& job) {
       return GST_FLOW_ERROR;
     }
     gst_buffer_replace(&last_, buffer);
-    if (converter_ != nullptr) std::swap(frame_, prev_frame_);  // keep last_'s BGR; render into the other
+    if (converter_ != nullptr) {  // keep last_'s BGR; the one before becomes a spare render target
+      if (!prev_frame_.empty()) spare_frames_.push_back(prev_frame_);
+      prev_frame_ = p.image;
+      p.image = cv::Mat();
+    }
     have_last_ = true;
     last_from_ = job.from;
     last_to_ = job.to;
-    last_alpha_ = alpha;
+    last_alpha_ = p.alpha;
     last_blend_ = job.blend;
     last_face_ = job.face;
     last_blurred_ = !job.exposure.empty();
@@ -487,17 +533,65 @@ void VisMorphVideoOut::pushEvent(GstEvent* event) {
   gst_pad_push_event(pad_, event);
 }
 
+// The mouth, then the face over it; the face only after a good mouth.
+void VisMorphVideoOut::submitRender(Pending* p) {
+  auto mouth = [this, p]() { p->ok = render_(RenderPart::kMouth, *p->job, p->alpha, p->image); };
+  auto face = [this, p]() {
+    if (p->ok) p->ok = render_(RenderPart::kFace, *p->job, p->alpha, p->image);
+  };
+  if (stages_->stages() == 1)
+    stages_->submit({[mouth, face]() {
+      mouth();
+      face();
+    }});
+  else
+    stages_->submit({mouth, face});
+}
+
+// The frames of one list, in order. With two render threads, up to three
+// frames are planned ahead (QoS, repeat or render): one's mouth renders, one's
+// face, while the oldest is converted and pushed; with one, each frame is
+// planned, rendered and pushed in turn, as before render threads.
 GstFlowReturn VisMorphVideoOut::pushFrames(std::unique_ptr<PadTaskJob> job) {
   auto* list = static_cast<FrameList*>(job.get());
+  if (!stages_ || stages_->stages() != threads_wanted_) stages_ = std::make_unique<OrderedStages>(threads_wanted_);
+  const size_t ahead = threads_wanted_ == 1 ? 1 : 3;
+  // Nothing is pending between lists: the plan starts from what was pushed.
+  plan_have_last_ = have_last_ && last_ != nullptr;
+  plan_from_ = last_from_;
+  plan_to_ = last_to_;
+  plan_alpha_ = last_alpha_;
+  plan_blend_ = last_blend_;
+  plan_face_ = last_face_;
+  plan_blurred_ = last_blurred_;
   GstFlowReturn ret = GST_FLOW_OK;
-  for (const FrameJob& frame : list->frames) {
-    if (tooLate(frame)) continue;
-    ret = pushFrame(frame);
+  const std::vector<FrameJob>& frames = list->frames;
+  size_t next = 0;
+  for (;;) {
+    while (next < frames.size() && pending_.size() < ahead) {
+      const FrameJob& frame = frames[next++];
+      if (tooLate(frame)) continue;
+      pending_.push_back(plan(frame));
+      Pending* p = &pending_.back();  // a deque: stays put while others are added and removed
+      if (p->kind == Pending::Kind::kRender) submitRender(p);
+    }
+    if (pending_.empty()) break;
+    ret = finish(pending_.front());
+    if (!pending_.front().image.empty()) spare_frames_.push_back(pending_.front().image);
+    pending_.pop_front();
     GstFlowReturn combined = combine_(pad_, ret);
     g_atomic_int_set(&last_flow_, combined);
     // An unlinked or finished `src` is normal while `audio` flows (the
     // combiner decides); anything else ends this list.
     if (ret != GST_FLOW_OK && ret != GST_FLOW_NOT_LINKED && ret != GST_FLOW_EOS) break;
+  }
+  // Ended early (flushing, an error): the renders still running are waited
+  // for and dropped.
+  while (!pending_.empty()) {
+    Pending& p = pending_.front();
+    if (p.kind == Pending::Kind::kRender) stages_->waitOldest();
+    if (!p.image.empty()) spare_frames_.push_back(p.image);
+    pending_.pop_front();
   }
   return ret;
 }

@@ -18,9 +18,13 @@
 
 #include <opencv2/core.hpp>
 
+#include <deque>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "common/ordered_stages.h"
 
 #include "face/face_state.h"
 #include "morph/changed_bands.h"
@@ -51,9 +55,13 @@ struct FrameJob {
 
 class VisMorphVideoOut {
  public:
-  // Renders one frame into a BGR image (from the task thread); false after
-  // posting an error.
-  using RenderFn = std::function<bool(const FrameJob& job, double alpha, cv::Mat& out)>;
+  // Renders a part of one frame into a BGR image: kMouth renders the mouth
+  // frame into `out`, kFace the living face over it in place (`alpha`
+  // unused). False after posting an error. With two render threads each part
+  // has its own thread (the mouth of the next frame renders while this one's
+  // face does), and each is called for the frames in order.
+  enum class RenderPart { kMouth, kFace };
+  using RenderFn = std::function<bool(RenderPart part, const FrameJob& job, double alpha, cv::Mat& out)>;
   using CombineFn = std::function<GstFlowReturn(GstPad*, GstFlowReturn)>;
 
   VisMorphVideoOut(GstElement* element, GstPad* pad, RenderFn render, CombineFn combine);
@@ -101,6 +109,13 @@ class VisMorphVideoOut {
   void handleQos(GstEvent* event);
   void setQosEnabled(bool enabled) { g_atomic_int_set(&qos_enabled_, enabled ? 1 : 0); }
 
+  // Render threads: 1, the task renders each frame and pushes it in turn;
+  // 2, a thread for the mouths and one for the faces (lib/common/ordered_stages.h)
+  // work on two frames while the task converts and pushes a third, in order.
+  // Set before the task runs (NULL->READY); the threads start with the
+  // first frames.
+  void setRenderThreads(int threads) { threads_wanted_ = threads < 2 ? 1 : 2; }
+
   // Pad activation (push mode): starts or stops the task.
   gboolean activate(gboolean active);
   // Forget the caps, pool and converter (PAUSED->READY, after deactivation).
@@ -118,8 +133,18 @@ class VisMorphVideoOut {
   GstVideoConverter* newBandConverter(int rows);
   void freeConverters();
   void dropOutputState();
-  void convertChangedBands(GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out);
-  GstFlowReturn pushFrame(const FrameJob& job);
+  void convertChangedBands(const cv::Mat& frame, GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out);
+  // A frame on its way out, in order: what pushFrames() decided for it.
+  struct Pending {
+    enum class Kind { kRender, kRepeat, kNotNegotiated, kNotLinked } kind = Kind::kRender;
+    const FrameJob* job = nullptr;
+    double alpha = 0.0;
+    cv::Mat image;     // kRender: the BGR frame its worker renders
+    bool ok = false;   // kRender: the render succeeded (written by the render threads)
+  };
+  Pending plan(const FrameJob& job);      // and submits its render
+  void submitRender(Pending* pending);
+  GstFlowReturn finish(Pending& pending);  // waits for its render; converts and pushes
   bool tooLate(const FrameJob& job);  // task thread: drops it (QoS)
   void resetQos();
 
@@ -151,8 +176,21 @@ class VisMorphVideoOut {
   GstVideoConverter* converter_ = nullptr;       // one band; nullptr when the output is BGR
   GstVideoConverter* tail_converter_ = nullptr;  // the last, shorter band (height % kBandRows)
   GstBufferPool* pool_ = nullptr;
-  cv::Mat frame_;              // render target, BGR
   cv::Mat prev_frame_;         // the BGR of last_, to find the bands that changed
+  std::vector<cv::Mat> spare_frames_;  // render targets not in use
+  // Render threads: the frames' parts render side by side, in order.
+  int threads_wanted_ = 1;
+  std::unique_ptr<OrderedStages> stages_;
+  std::deque<Pending> pending_;  // planned, not pushed yet, in order
+  // What the last frame planned will have left in last_* once pushed: the
+  // repeats are decided when a frame is planned, before the frames ahead of
+  // it are pushed.
+  bool plan_have_last_ = false;
+  int plan_from_ = -1, plan_to_ = -1;
+  double plan_alpha_ = -1;
+  std::vector<morph::VisemeWeight> plan_blend_;
+  face::FaceState plan_face_;
+  bool plan_blurred_ = false;
   GstBuffer* last_ = nullptr;  // the last frame pushed, for repeats
   bool have_last_ = false;
   int last_from_ = -1, last_to_ = -1;

@@ -65,6 +65,14 @@ constexpr int64_t kAudioChunkSamples = 1024;
 // The living face (docs/living-face.md): all on, the head at full amplitude
 // (at most 2 degrees and 1.5% of the height), seed 0.
 constexpr double kDefaultHeadMotion = 1.0;
+// Render threads: 0 = two where there are two processor cores or more
+// (docs/vismorph.md, "Speed"): the mouth's and the face's.
+constexpr guint kDefaultRenderThreads = 0;
+constexpr guint kMaxRenderThreads = 2;
+// With two render threads, whether each part still splits a frame's rows
+// over cv::parallel_for_ (measured in docs/vismorph.md, "Speed").
+constexpr bool kSplitMouthRowsWithTwoThreads = false;
+constexpr bool kSplitFaceRowsWithTwoThreads = false;
 
 enum {
   PROP_0,
@@ -85,6 +93,7 @@ enum {
   PROP_GAZE,
   PROP_HEAD_MOTION,
   PROP_SEED,
+  PROP_RENDER_THREADS,
 };
 
 GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -151,6 +160,7 @@ struct Settings {
   bool gaze = true;
   double head_motion = kDefaultHeadMotion;
   guint seed = 0;
+  guint render_threads = kDefaultRenderThreads;
 };
 
 // The loaded model: written at NULL->READY and READY->NULL under
@@ -159,14 +169,18 @@ struct Settings {
 struct LoadedModel {
   std::shared_ptr<const miketalk::FaceModel> model;
   std::string dir;
+  // The mouth's renderers (caches and workspaces, not thread-safe): the
+  // video's mouth render thread only (VisMorphVideoOut::RenderPart::kMouth).
   std::unique_ptr<miketalk::Morpher> morpher;
   std::unique_ptr<miketalk::morph::BlendRenderer> blender;  // coarticulated frames; shares `morpher`
+  std::unique_ptr<miketalk::ExposureAverage> exposure_average;
+  // Renders the FaceState over the mouth frame: the face's render thread only (kFace).
+  std::unique_ptr<miketalk::ExpressionCompositor> compositor;
+  int render_threads = 1;
   // The dominance data for coarticulation; null when there is none for the
   // phone set (dominance_missing says where it was looked for).
   std::shared_ptr<const miketalk::DominanceTable> dominance;
   std::string dominance_missing;
-  // Renders the FaceState over the mouth frame (the video task only).
-  std::unique_ptr<miketalk::ExpressionCompositor> compositor;
   std::vector<int> map_to_model;  // phone map viseme index -> model viseme index
   int silence_viseme = -1;        // phone map index of '#'
 };
@@ -222,7 +236,6 @@ struct VisMorphImpl {
   // Each pad has a queue (its own lock) and a task; the morpher is used by
   // the video task only.
   std::unique_ptr<miketalk::VisMorphVideoOut> video;
-  miketalk::ExposureAverage exposure_average;  // the video task only
   std::unique_ptr<miketalk::VisMorphAudioOut> audio;
 };
 
@@ -370,28 +383,33 @@ void addSpeechCues(GstVisMorph* self, const miketalk::UtteranceTimeline& timelin
 // visemes at alpha, through the morpher, or the job's blend (coarticulation)
 // through the blend renderer. With a shutter, the mean of the job's sub-frame
 // morphs.
-bool renderFrame(GstVisMorph* self, const miketalk::FrameJob& job, double alpha, cv::Mat& out) {
+// `part`: the mouth (the mouth's render thread) or the face over it (the
+// face's render thread).
+bool renderFrame(GstVisMorph* self, miketalk::VisMorphVideoOut::RenderPart part, const miketalk::FrameJob& job,
+                 double alpha, cv::Mat& out) {
   VisMorphImpl* p = self->impl;
   const std::vector<int>& to_model = p->loaded.map_to_model;
+  LoadedModel& r = p->loaded;
   try {
-    if (job.exposure.empty()) {
+    if (part == miketalk::VisMorphVideoOut::RenderPart::kFace) {
+      // The living face over the mouth; at rest nothing is touched, so with
+      // it all off the frame is the mouth's, byte for byte.
+      if (!job.face.atRest()) r.compositor->compose(out, job.face, out);
+    } else if (job.exposure.empty()) {
       if (job.blend.empty())
-        p->loaded.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
+        r.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
       else
-        p->loaded.blender->render(toModel(job.blend, to_model), out);
+        r.blender->render(toModel(job.blend, to_model), out);
     } else {
-      p->exposure_average.render(
+      r.exposure_average->render(
           [&](const miketalk::MorphSample& s, cv::Mat& o) {
             if (s.blend.empty())
-              p->loaded.morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
+              r.morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
             else
-              p->loaded.blender->render(toModel(s.blend, to_model), o);
+              r.blender->render(toModel(s.blend, to_model), o);
           },
           job.exposure, out);
     }
-    // The living face over the mouth; at rest nothing is touched, so with
-    // it all off the frame is the mouth's, byte for byte.
-    if (!job.face.atRest()) p->loaded.compositor->compose(out, job.face, out);
     return true;
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("vismorph could not render a frame: %s", e.what()),
@@ -1186,10 +1204,14 @@ std::string joined(const std::vector<std::string>& names) {
 bool loadModel(GstVisMorph* self) {
   VisMorphImpl* p = self->impl;
   std::string setting;
+  guint threads = 0;
   {
     miketalk::ObjectLockGuard lock(self);
     setting = p->settings.model;
+    threads = p->settings.render_threads;
   }
+  if (threads == 0) threads = g_get_num_processors() > 1 ? 2 : 1;
+  threads = std::min(threads, kMaxRenderThreads);
 
   const std::string dir = setting.empty() ? miketalk::defaultModelDir() : setting;
   std::shared_ptr<const miketalk::FaceModel> model;
@@ -1238,9 +1260,19 @@ bool loadModel(GstVisMorph* self) {
 
   std::unique_ptr<miketalk::Morpher> morpher;
   std::unique_ptr<miketalk::ExpressionCompositor> compositor;
+  std::unique_ptr<miketalk::morph::BlendRenderer> blender;
   try {
     morpher = std::make_unique<miketalk::Morpher>(model);
     compositor = std::make_unique<miketalk::ExpressionCompositor>(model);
+    blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
+    // One render thread splits each frame's rows over the cores
+    // (cv::parallel_for_), as before; with two, each part keeps to its
+    // thread unless measured otherwise (docs/vismorph.md, "Speed").
+    const bool split_mouth = threads == 1 || kSplitMouthRowsWithTwoThreads;
+    const bool split_face = threads == 1 || kSplitFaceRowsWithTwoThreads;
+    morpher->setParallel(split_mouth);
+    blender->setParallel(split_mouth);
+    compositor->setParallel(split_face);
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
                       ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
@@ -1269,31 +1301,25 @@ bool loadModel(GstVisMorph* self) {
       return false;
     }
   }
-  std::unique_ptr<miketalk::morph::BlendRenderer> blender;
-  try {
-    blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
-  } catch (const std::exception& e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
-                      ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
-                      (nullptr));
-    return false;
-  }
   LoadedModel loaded;
   loaded.model = model;
   loaded.dir = dir;
   loaded.morpher = std::move(morpher);
   loaded.blender = std::move(blender);
+  loaded.exposure_average = std::make_unique<miketalk::ExposureAverage>();
+  loaded.compositor = std::move(compositor);
+  loaded.render_threads = static_cast<int>(threads);
   loaded.dominance = std::move(dominance);
   loaded.dominance_missing = dominance_path;
-  loaded.compositor = std::move(compositor);
   loaded.silence_viseme = binding.silence;
   loaded.map_to_model = std::move(binding.to_model);
   {
     miketalk::ObjectLockGuard lock(self);
     p->loaded = std::move(loaded);
   }
-  GST_INFO_OBJECT(self, "loaded face model %s: %dx%d, %zu visemes", dir.c_str(), model->size().width,
-                  model->size().height, model->visemes().size());
+  p->video->setRenderThreads(static_cast<int>(threads));
+  GST_INFO_OBJECT(self, "loaded face model %s: %dx%d, %zu visemes; %u render threads", dir.c_str(),
+                  model->size().width, model->size().height, model->visemes().size(), threads);
   return true;
 }
 
@@ -1393,6 +1419,9 @@ void setPropertyBody(GObject* object, guint id, const GValue* value, GParamSpec*
     case PROP_SEED:
       self->impl->settings.seed = g_value_get_uint(value);
       break;
+    case PROP_RENDER_THREADS:
+      self->impl->settings.render_threads = g_value_get_uint(value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
       break;
@@ -1445,6 +1474,9 @@ void getPropertyBody(GObject* object, guint id, GValue* value, GParamSpec* pspec
       break;
     case PROP_SEED:
       g_value_set_uint(value, p->settings.seed);
+      break;
+    case PROP_RENDER_THREADS:
+      g_value_set_uint(value, p->settings.render_threads);
       break;
     case PROP_LOADED_MODEL:
       g_value_set_string(value, p->loaded.model ? p->loaded.dir.c_str() : nullptr);
@@ -1664,6 +1696,16 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
                         "Seed of the blinks', glances' and sway's random draws: the same seed and input give "
                         "the same frames, byte for byte (read when a stream starts or after a flushing seek)",
                         0, G_MAXUINT, 0, playing));
+  g_object_class_install_property(
+      gobject_class, PROP_RENDER_THREADS,
+      g_param_spec_uint("render-threads", "Render threads",
+                        "Threads that render the video: 2, one renders the next frame's mouth while the "
+                        "other puts the face (blinks, brows, gaze, head motion) over this one's, and the "
+                        "frames still go out in order; 1, one frame at a time, its rows split over the "
+                        "cores. The same bytes either way. 0: 2 on a machine with two processor cores or "
+                        "more, else 1. Read when the element goes from NULL to READY",
+                        0, kMaxRenderThreads, kDefaultRenderThreads,
+                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
 
   // `src` before `audio`: gst-launch links the first compatible free pad, so
   // `vismorph ! fakesink` or `vismorph ! queue` takes the video.
@@ -1714,9 +1756,8 @@ static void gst_vismorph_init(GstVisMorph* self) {
   GstVisMorph* element = self;
   p->video = std::make_unique<miketalk::VisMorphVideoOut>(
       GST_ELEMENT(self), self->srcpad,
-      [element](const miketalk::FrameJob& job, double alpha, cv::Mat& out) {
-        return renderFrame(element, job, alpha, out);
-      },
+      [element](miketalk::VisMorphVideoOut::RenderPart part, const miketalk::FrameJob& job, double alpha,
+                cv::Mat& out) { return renderFrame(element, part, job, alpha, out); },
       [element](GstPad* pad, GstFlowReturn ret) { return combineFlow(element, pad, ret); });
   p->audio = std::make_unique<miketalk::VisMorphAudioOut>(
       GST_ELEMENT(self), self->audiopad,

@@ -27,6 +27,11 @@ class BlendRenderer {
   // Throws miketalk::Error naming the bad entry.
   void render(const std::vector<VisemeWeight>& blend, cv::Mat& out);
 
+  // Whether the multi-way morph may split its work over cv::parallel_for_
+  // (MultiMorpher::setParallel; the 2-way morpher is set by its owner). The
+  // same bytes either way.
+  void setParallel(bool allowed) { multi_.setParallel(allowed); }
+
  private:
   std::shared_ptr<const FaceModel> model_;
   Morpher* pair_;

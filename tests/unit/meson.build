@@ -10,6 +10,11 @@ test('unit-phones',
     dependencies : [libmiketalk_dep, gtest_dep]),
   env : unit_test_env, suite : 'unit', protocol : 'gtest')
 
+test('unit-common',
+  executable('test-common', files('test_ordered_stages.cc'),
+    dependencies : [libmiketalk_dep, gtest_dep]),
+  env : unit_test_env, suite : 'unit', protocol : 'gtest')
+
 foreach area : ['synth', 'flow', 'model', 'morph', 'timeline', 'audio', 'tts', 'align', 'face', 'recording']
   subdir(area)
 endforeach
