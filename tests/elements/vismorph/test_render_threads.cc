@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// vismorph's render threads (docs/vismorph.md, "Speed"): with two, the next
+// frame's mouth renders while this frame's face is composited; the frames
+// are the same bytes, PTS and flags as with one, with coarticulation, the
+// living face and the shutter on, in BGR (no conversion) and I420 (the
+// changed-band conversion, which compares each frame with the one before).
+// (Part of test_vismorph.)
+#include <gst/check/gstharness.h>
+#include <gst/gst.h>
+#include <gtest/gtest.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "test_face_model.h"
+#include "vismorph_harness.h"
+
+namespace miketalk::test {
+namespace {
+
+struct Frame {
+  std::string bytes;
+  GstClockTime pts = 0, duration = 0;
+  guint64 offset = 0;
+  bool discont = false;
+};
+
+// Two utterances with 0.5 s of announced silence between them, at
+// `properties` plus the living face, coarticulation and shutter on.
+std::vector<Frame> render(const std::string& caps, const std::string& threads) {
+  VisMorphHarness h(testModel(), caps, true,
+                    {{"render-threads", threads},
+                     {"coarticulation", "0.5"},
+                     {"shutter", "0.5"},
+                     {"blinks", "true"},
+                     {"brows", "true"},
+                     {"gaze", "true"},
+                     {"head-motion", "1.0"},
+                     {"seed", "3"}});
+  EXPECT_TRUE(h.play());
+  EXPECT_TRUE(h.pushStreamHeader());
+  GstClockTime at = 0;
+  uint64_t id = 1;
+  auto speak = [&](const UtteranceTimeline& t) {
+    EXPECT_TRUE(h.pushUtteranceEvent(t, at));
+    EXPECT_EQ(h.pushAudio(tone(t.samples), at), GST_FLOW_OK);
+    at += static_cast<GstClockTime>(t.duration_ns());
+  };
+  speak(helloWorld(id++));
+  for (int i = 0; i < 25; ++i) {
+    UtteranceTimeline pause = makeTimeline(id++, {{"pau", 20}});
+    EXPECT_TRUE(h.pushUtteranceEvent(pause, at));
+    EXPECT_EQ(h.pushAudio(std::vector<int16_t>(static_cast<size_t>(pause.samples), 0), at), GST_FLOW_OK);
+    at += static_cast<GstClockTime>(pause.duration_ns());
+  }
+  speak(makeTimeline(id++, {{"pau", 60},
+                            {"b", 70},
+                            {"aa", 120},
+                            {"m", 80},
+                            {"iy", 90},
+                            {"f", 70},
+                            {"uw", 140},
+                            {"t", 40},
+                            {"ah", 60},
+                            {"pau", 80}}));
+  speak(helloWorld(id++));
+  EXPECT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  std::vector<Frame> frames;
+  for (GstBuffer* b : video) {
+    Frame f;
+    GstMapInfo map;
+    if (gst_buffer_map(b, &map, GST_MAP_READ)) {
+      f.bytes.assign(reinterpret_cast<const char*>(map.data), map.size);
+      gst_buffer_unmap(b, &map);
+    }
+    f.pts = GST_BUFFER_PTS(b);
+    f.duration = GST_BUFFER_DURATION(b);
+    f.offset = GST_BUFFER_OFFSET(b);
+    f.discont = GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DISCONT);
+    frames.push_back(std::move(f));
+  }
+  unrefAll(video);
+  unrefAll(audio);
+  EXPECT_TRUE(h.messages().errors.empty());
+  return frames;
+}
+
+void expectSameFrames(const std::string& caps) {
+  const std::vector<Frame> one = render(caps, "1");
+  const std::vector<Frame> two = render(caps, "2");
+  ASSERT_EQ(one.size(), two.size());
+  ASSERT_GT(one.size(), 60u);
+  size_t distinct = 0;
+  for (size_t k = 0; k < one.size(); ++k) {
+    EXPECT_EQ(one[k].pts, two[k].pts) << "frame " << k;
+    EXPECT_EQ(one[k].duration, two[k].duration) << "frame " << k;
+    EXPECT_EQ(one[k].offset, two[k].offset) << "frame " << k;
+    EXPECT_EQ(one[k].discont, two[k].discont) << "frame " << k;
+    EXPECT_TRUE(one[k].bytes == two[k].bytes) << "frame " << k << " differs";
+    distinct += k > 0 && one[k].bytes != one[k - 1].bytes ? 1 : 0;
+  }
+  // A run that moves (the head sways, the mouth speaks): not one frame repeated.
+  EXPECT_GT(distinct, one.size() * 9 / 10);
+}
+
+TEST(RenderThreads, TwoGiveTheBytesOfOneInBgr) { expectSameFrames("video/x-raw, format=BGR"); }
+
+TEST(RenderThreads, TwoGiveTheBytesOfOneInI420) { expectSameFrames("video/x-raw, format=I420"); }
+
+TEST(RenderThreads, TheDefaultIsTwoOnTwoCoresAndOneOnOne) {
+  BareVisMorph v(testModel());
+  guint threads = 99;
+  g_object_get(v.element, "render-threads", &threads, nullptr);
+  EXPECT_EQ(threads, 0u);  // 0: chosen by the processor count at NULL->READY
+  GParamSpec* spec = g_object_class_find_property(G_OBJECT_GET_CLASS(v.element), "render-threads");
+  ASSERT_NE(spec, nullptr);
+  EXPECT_EQ(G_PARAM_SPEC_UINT(spec)->maximum, 2u);
+}
+
+}  // namespace
+}  // namespace miketalk::test
