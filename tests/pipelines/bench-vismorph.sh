@@ -4,7 +4,10 @@
 # `meson test -C BUILD --benchmark` or run it directly in `meson devenv`):
 #   A  festivalsrc ! fakesink                          (the speech alone)
 #   B  festivalsrc ! vismorph ! fakesink               (real-time factor, goal >= 20x; defaults: shutter 0,
-#                                                       coarticulation 1)
+#                                                       coarticulation 0.5, the living face on,
+#                                                       render-threads 0 = 2 on two cores)
+#   B1 the same with render-threads=1 (each frame rendered in turn, its rows split over the cores:
+#      vismorph before render threads), side by side with B
 #   B0 the same with coarticulation=0 (the pairwise plan), side by side with B
 #   BS the same with shutter=0.5 (motion blur), side by side with B
 #   BF the same with the living face off (blinks, brows, gaze false, head-motion 0): B / BF is what the
@@ -14,7 +17,7 @@
 #   C  festivalsrc ! vismorph ! x264enc ! mp4mux ! filesink   (pipeline 1)
 #   D  videotestsrc (same caps and frame count) ! x264enc ! mp4mux ! filesink
 # and prints B's and B0's real-time factors (wall clock) and the CPU seconds of
-# A, B, B0, BF and BS (user + sys of gst-launch and its children, from bash's
+# A, B, B1, B0, BF and BS (user + sys of gst-launch and its children, from bash's
 # `time`: other processes on a shared machine inflate the wall clock, much
 # less this; the Festival helper's own synthesis is not in it), the speech-length ratio (output
 # audio / input audio, from vismorph's plan messages) at the defaults and in
@@ -66,6 +69,8 @@ planSums() {
 log="$work/plan.log"
 timed "$log" gst-launch-1.0 -m festivalsrc text="$text" ! vismorph ! fakesink
 tb=$wall cpub=$cpu
+timed /dev/null gst-launch-1.0 -q festivalsrc text="$text" ! vismorph render-threads=1 ! fakesink
+tb1=$wall cpub1=$cpu
 timed /dev/null gst-launch-1.0 -q festivalsrc text="$text" ! vismorph coarticulation=0 ! fakesink
 tbc=$wall cpubc=$cpu
 timed "$work/plan-shutter.log" gst-launch-1.0 -m festivalsrc text="$text" ! vismorph shutter=0.5 ! fakesink
@@ -89,6 +94,8 @@ printf 'output: %.1f s of speech, %d frames at %s/%s fps, %sx%s\n' "$speech" "$f
 printf 'A festivalsrc ! fakesink:                     %6.2f s  cpu %6.2f s\n' "$ta" "$cpua"
 printf 'B festivalsrc ! vismorph ! fakesink:          %6.2f s  cpu %6.2f s  real-time factor %.1fx (goal >= 20x; defaults, shutter 0)\n' \
   "$tb" "$cpub" "$(calc "$speech / $tb")"
+printf 'B1 the same, render-threads=1:                %6.2f s  cpu %6.2f s  real-time factor %.1fx (B1 / B = %.2f wall, %.2f cpu)\n' \
+  "$tb1" "$cpub1" "$(calc "$speech / $tb1")" "$(calc "$tb1 / $tb")" "$(calc "$cpub1 / $cpub")"
 printf 'B0 the same, coarticulation=0:                %6.2f s  cpu %6.2f s  real-time factor %.1fx (B / B0 = %.2f)\n' \
   "$tbc" "$cpubc" "$(calc "$speech / $tbc")" "$(calc "$tb / $tbc")"
 printf 'BF the same, living face off:                 %6.2f s  cpu %6.2f s  real-time factor %.1fx (B takes %.2fx BF'"'"'s time)\n' \
