@@ -154,6 +154,7 @@ inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShif
 
 inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax)); }
 
+
 // One render's inputs, flows with their moving bounds.
 // The weight-independent part of the landings, kept between frames by
 // MultiMorpher (why: the bilinear lookups of the composed flows were most of
@@ -182,6 +183,7 @@ class TermSource {
   const FlowTerms* to[kMaxBlend] = {};    // C_kr, null at r
   const FlowTerms* from[kMaxBlend] = {};  // C_rk, null at r
   const ComposedTerms* composed[kMaxBlend][kMaxBlend] = {};  // [k][m], k, m != r, k != m
+  const FlowTerms* own[kMaxBlend][kMaxBlend] = {};           // [k][m]: C_km (WarpFlows::kOwn), null at k == m
 };
 
 struct Inputs {
@@ -193,7 +195,11 @@ struct Inputs {
   MorphOptions options;
   TermSource* terms = nullptr;  // cached terms (MultiMorpher), or computed per pixel (multiMorph())
   bool parallel = false;        // split the work over cv::parallel_for_ (the same bytes)
+  bool own = false;             // WarpFlows::kOwn: warp k by sum_m a_m C_km, no reference
+  std::vector<FlowView> pairs;  // kOwn: n * n, [k * n + m] = C_km, empty at k == m
+  const FlowView& pair(int k, int m) const { return pairs[size_t(k) * a.size() + size_t(m)]; }
 };
+
 
 // Runs body(i) for i in [0, count), over cv::parallel_for_ when allowed.
 // body must not throw (an exception may not cross parallel_for_).
@@ -233,7 +239,15 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
   const uint8_t* pr[kMaxBlend];
   int64_t w[kMaxBlend];
   int T = 0;
-  if (k == r) {
+  if (in.own) {
+    for (int m = 0; m < n; ++m) {
+      if (m == k) continue;
+      const FlowTerms& f = *t.own[k][m];
+      q[T] = f.q.data() + 2 * f.at(X0, Y);
+      pr[T] = f.prio.data() + f.at(X0, Y);
+      w[T++] = in.a[m];
+    }
+  } else if (k == r) {
     for (int m = 0; m < n; ++m) {
       if (m == r) continue;
       const FlowTerms& f = *t.from[m];
@@ -349,7 +363,18 @@ inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& 
   const int r = in.r;
   int64_t nx = 0, ny = 0;
   int prio = 1;
-  if (k == r) {
+  if (in.own) {
+    prio = largest ? 0 : 1;
+    for (int m = 0; m < n; ++m) {
+      if (m == k) continue;
+      float cx, cy;
+      valueAt(in.pair(k, m), X, Y, cx, cy);
+      const int qx = quantizeFlow(cx), qy = quantizeFlow(cy);
+      nx += int64_t(in.a[m]) * qx;
+      ny += int64_t(in.a[m]) * qy;
+      if (largest) prio = std::max<int>(prio, motionPriority(qx, qy));
+    }
+  } else if (k == r) {
     prio = largest ? 0 : 1;
     for (int m = 0; m < n; ++m) {
       if (m == r) continue;
@@ -889,6 +914,47 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
   render(in, ws, out, stages);
 }
 
+void multiMorphOwnFlows(const std::vector<cv::Mat>& images, const std::vector<int>& quantized,
+                        const std::vector<cv::Mat>& flows, const MorphOptions& options, cv::Mat& out,
+                        MultiMorphStages* stages) {
+  checkImages(images);
+  const int n = int(images.size());
+  if (quantized.size() != images.size() || flows.size() != size_t(n) * n)
+    throw Error("The multi-way morph with own flows needs one weight per image and n * n flows.",
+                std::to_string(images.size()) + " images, " + std::to_string(quantized.size()) + " weights, " +
+                    std::to_string(flows.size()) + " flows");
+  int64_t sum = 0;
+  for (int k = 0; k < n; ++k) {
+    if (quantized[k] <= 0)
+      throw Error("Each blended image needs a weight above zero; leave out the others.",
+                  "image " + std::to_string(k));
+    sum += quantized[k];
+  }
+  if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
+  Inputs in;
+  in.images = &images;
+  in.a = quantized;
+  in.options = options;
+  in.own = true;
+  in.pairs.assign(size_t(n) * n, FlowView());
+  Bounds b;
+  for (int k = 0; k < n; ++k) {
+    if (k > 0) b.add(differingBounds(images[0], images[k]));
+    for (int m = 0; m < n; ++m) {
+      if (m == k) continue;
+      const cv::Mat& f = flows[size_t(k) * n + m];
+      if (f.type() != CV_32FC2 || f.size() != images[0].size())
+        throw Error("The flows of a multi-way morph must be CV_32FC2 at the images' size.",
+                    "flow " + std::to_string(k) + " -> " + std::to_string(m) + " (" + describeMat(f) + ")");
+      b.add(movingBounds(f, "flow " + std::to_string(k) + " -> " + std::to_string(m)));
+      in.pairs[size_t(k) * n + m] = wholeView(f);
+    }
+  }
+  in.moving = b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
+  Workspace ws;
+  render(in, ws, out, stages);
+}
+
 // ---------------------------------------------------------------------------
 
 namespace {
@@ -1099,6 +1165,8 @@ struct MultiMorpher::Impl {
     int ids[kMaxBlend] = {};
     const Flow* toFlow[kMaxBlend] = {};
     const Flow* fromFlow[kMaxBlend] = {};
+    const Flow* ownFlow[kMaxBlend][kMaxBlend] = {};
+    bool ownMode = false;
     bool parallel = false;
     void cover(const cv::Rect& rect) override {
       // What must be computed afresh: a term whose rect does not hold
@@ -1112,8 +1180,14 @@ struct MultiMorpher::Impl {
       std::vector<Job> jobs;
       const cv::Size frame = impl->model->size();
       for (int k = 0; k < n; ++k) {
-        if (k == r) continue;
-        for (const Flow* f : {toFlow[k], fromFlow[k]}) {
+        std::vector<const Flow*> used;
+        if (ownMode) {
+          for (int m = 0; m < n; ++m)
+            if (m != k) used.push_back(ownFlow[k][m]);
+        } else if (k != r) {
+          used = {toFlow[k], fromFlow[k]};
+        }
+        for (const Flow* f : used) {
           FlowTerms& t = const_cast<Flow*>(f)->terms;
           if ((t.rect & rect) == rect) continue;
           if (std::any_of(jobs.begin(), jobs.end(), [&](const Job& j) { return j.flow == &t; })) continue;
@@ -1125,7 +1199,7 @@ struct MultiMorpher::Impl {
           jobs.push_back({f->view(frame), FlowView(), &t, nullptr});
         }
       }
-      for (int k = 0; k < n; ++k)
+      for (int k = 0; k < n && !ownMode; ++k)
         for (int m = 0; m < n; ++m) {
           if (k == r || m == r || k == m) continue;
           ComposedTerms& c = impl->composedTerms(ids[k], ids[r], ids[m]);
@@ -1312,8 +1386,11 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
       keepQ.push_back(q[k]);
     }
   const int n = int(keepIds.size());
+  // With each viseme's own flows there is no reference (r is unused).
+  const bool own = impl_->options.flows == WarpFlows::kOwn;
   int r = 0;
-  if (impl_->options.reference == ReferenceRule::kFlowConsistency && n > 2) {
+  if (own) {
+  } else if (impl_->options.reference == ReferenceRule::kFlowConsistency && n > 2) {
     // With two visemes every reference gives the same integers (the 2-way
     // morph's), so only three or more ask for the flows' errors.
     double best = 0;
@@ -1333,7 +1410,7 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
       if (better) r = k;
     }
   }
-  impl_->lastReference = keepIds[size_t(r)];
+  impl_->lastReference = own ? -1 : keepIds[size_t(r)];
   const FaceModel& model = *impl_->model;
   impl_->images.assign(size_t(n), cv::Mat());
   for (int k = 0; k < n; ++k) impl_->images[k] = model.image(keepIds[k]);
@@ -1356,10 +1433,23 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
   terms.n = n;
   terms.r = r;
   terms.parallel = impl_->parallel;
+  in.own = terms.ownMode = own;
+  if (in.own) {
+    in.pairs.assign(size_t(n) * n, FlowView());
+    for (int k = 0; k < n; ++k)
+      for (int m = 0; m < n; ++m) {
+        if (k == m) continue;
+        const Impl::Flow& f = impl_->flow(keepIds[k], keepIds[m]);
+        in.pairs[size_t(k) * n + m] = f.view(model.size());
+        terms.ownFlow[k][m] = &f;
+        terms.own[k][m] = &f.terms;
+        b.add(f.moving);
+      }
+  }
   for (int k = 0; k < n; ++k) {
     terms.ids[k] = keepIds[size_t(k)];
     if (k > 0) b.add(impl_->differ(keepIds[0], keepIds[k]));
-    if (k == r) continue;
+    if (k == r || in.own) continue;
     const Impl::Flow& to = impl_->flow(keepIds[k], keepIds[r]);
     const Impl::Flow& from = impl_->flow(keepIds[r], keepIds[k]);
     in.toRef[k] = to.view(model.size());

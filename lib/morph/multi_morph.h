@@ -3,19 +3,22 @@
 // from the model's N^2 flows without new ones (docs/morph.md, "Multi-way
 // morph"). Coarticulation (lib/timeline/coarticulation.h) asks for it.
 //
-// One viseme r is the reference. A surface point seen at q in viseme k is at
-// x_r = q + C_kr(q) in the reference and at x_m = x_r + C_rm(x_r) in viseme
-// m (bilinear lookup); in the blend it is at sum_m w_m x_m. So viseme k's
-// pixel q is forward-warped by
+// A surface point seen at q in viseme k is at q + C_km(q) in each other
+// viseme m, so in the blend at q + sum_{m != k} w_m C_km(q): the default
+// (WarpFlows::kOwn) forward-warps each viseme's pixels so, along its own
+// n - 1 flows (n(n-1) flows in all). The earlier geometry (kThroughReference)
+// takes one viseme r as the reference: x_r = q + C_kr(q), then x_m = x_r +
+// C_rm(x_r) by bilinear lookup, so viseme k's pixel q is forward-warped by
 //   (1 - w_k) C_kr(q) + sum_{m != k, r} w_m C_rm(q + C_kr(q))
-// and the reference's own pixels by sum_{m != r} w_m C_rm(q). Only C_kr and
-// C_rk are read: 2(n-1) flows. The warps are blended with the weights; where
-// some warps leave a hole the others' weights are renormalised; where all do,
-// the 2-way morph's scanline fill and noise median apply.
+// and the reference's own pixels by sum_{m != r} w_m C_rm(q) (2(n-1) flows).
+// The warps are blended with the weights; where some warps leave a hole the
+// others' weights are renormalised; where all do, the 2-way morph's
+// scanline fill and noise median apply.
 //
-// With two visemes the formula is the 2-way morph's ((1-alpha) C_10 for I1,
-// alpha C_01 for I0), and the arithmetic is the same integers, so the result
-// is referenceMorph()'s bytes (and so Morpher's); the tests hold it to that.
+// With two visemes both geometries are the 2-way morph's ((1-alpha) C_10
+// for I1, alpha C_01 for I0), and the arithmetic is the same integers, so
+// the result is referenceMorph()'s bytes (and so Morpher's); the tests hold
+// it to that.
 #pragma once
 
 #include <array>
@@ -51,9 +54,24 @@ enum class ReferenceRule {
   kSmallestWeight,  // for the measurement only
 };
 
+// How each viseme's pixels reach the blend's geometry (docs/morph.md,
+// "Own flows").
+enum class WarpFlows {
+  // Default: viseme k's pixel q is forward-warped by sum_{m != k} w_m C_km(q),
+  // its own flows to every other blended viseme: n(n-1) flows, no reference,
+  // no composed lookup. A point of k that another viseme hides is carried by
+  // k's own flow (the optical flow's estimate), not by the motion of what a
+  // reference shows there; measured the better geometry (+0.1 dB mean, 91.5%
+  // of 400 blends 4 dB over the dissolve against 89.2%).
+  kOwn,
+  // The geometry above the header's top: through a reference r, 2(n-1) flows.
+  kThroughReference,
+};
+
 struct MultiMorphOptions {
   MorphOptions morph;  // collisions, median scope, disagreement, region restriction
-  ReferenceRule reference = ReferenceRule::kFlowConsistency;
+  WarpFlows flows = WarpFlows::kOwn;
+  ReferenceRule reference = ReferenceRule::kFlowConsistency;  // kThroughReference only
 };
 
 // Weights quantised to 1/32768 (morph_arith.h), summing to exactly one.
@@ -80,7 +98,14 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
                 const std::vector<cv::Mat>& toRef, const std::vector<cv::Mat>& fromRef,
                 const MorphOptions& options, cv::Mat& out, MultiMorphStages* stages = nullptr);
 
-// A face model's visemes through multiMorph(), with a cache of decoded flows
+// The morph of n (1..4) images along each one's own flows (WarpFlows::kOwn):
+// flows[k * n + m] = C_km (CV_32FC2, pixels) for k != m; entries k == m are
+// ignored. The rest as multiMorph().
+void multiMorphOwnFlows(const std::vector<cv::Mat>& images, const std::vector<int>& quantized,
+                        const std::vector<cv::Mat>& flows, const MorphOptions& options, cv::Mat& out,
+                        MultiMorphStages* stages = nullptr);
+
+// A face model's visemes through multiMorph() or multiMorphOwnFlows(), with a cache of decoded flows
 // (cropped to where they are not zero) and of the terms of the landings that
 // do not depend on the weights (quantized flows, composed lookups), so that a
 // frame blending the same visemes as an earlier one costs integer sums.
@@ -104,7 +129,8 @@ class MultiMorpher {
   // The result is the same bytes either way (tests/unit/morph).
   void setParallel(bool allowed);
 
-  // The reference viseme of the last render() (-1 before any).
+  // The reference viseme of the last render() (-1 before any, and with
+  // WarpFlows::kOwn, which has none).
   int lastReference() const;
   // E(from, to) of kFlowConsistency for two visemes of the model, in px
   // summed over the pixels either flow moves (decodes both flows; kept).

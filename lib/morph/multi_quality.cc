@@ -81,11 +81,18 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
   std::atomic<size_t> done{0};
   std::mutex progressLock;
   cv::parallel_for_(cv::Range(0, int(blends.size())), [&](const cv::Range& range) {
-    MultiMorphOptions rule, largest, smallest;
-    rule.morph = largest.morph = smallest.morph = options;
+    // The default (own flows), and through a reference by each rule.
+    MultiMorphOptions rule, through, largest, smallest;
+    rule.morph = through.morph = largest.morph = smallest.morph = options;
+    through.flows = largest.flows = smallest.flows = WarpFlows::kThroughReference;
     largest.reference = ReferenceRule::kLargestWeight;
     smallest.reference = ReferenceRule::kSmallestWeight;
-    MultiMorpher multi(model, rule), multiLarge(model, largest), multiSmall(model, smallest);
+    MultiMorpher multi(model, rule), multiThrough(model, through), multiLarge(model, largest),
+        multiSmall(model, smallest);
+    multi.setParallel(false);
+    multiThrough.setParallel(false);
+    multiLarge.setParallel(false);
+    multiSmall.setParallel(false);
     Morpher pair(model, options);
     pair.setParallel(false);
     cv::Mat real, img;
@@ -97,6 +104,8 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
       multi.render(blend, img);
       row.multiPsnr = psnr(img, real, mouth);
       row.multiSsim = ssim(img, real, mouth);
+      multiThrough.render(blend, img);
+      row.throughRefPsnr = psnr(img, real, mouth);
       multiSmall.render(blend, img);
       row.smallestRefPsnr = psnr(img, real, mouth);
       multiLarge.render(blend, img);
@@ -130,13 +139,15 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.blends = rows.size();
   if (rows.empty()) return s;
   s.minGainDb = 1e9;
-  size_t gain4 = 0, beatsD = 0, beats2 = 0, largestGain4 = 0;
+  size_t gain4 = 0, beatsD = 0, beats2 = 0, largestGain4 = 0, throughGain4 = 0;
   for (const MultiQualityRow& r : rows) {
     s.meanMultiPsnr += r.multiPsnr;
     s.meanDissolvePsnr += r.dissolvePsnr;
     s.meanBest2Psnr += r.best2Psnr;
     s.meanSmallestRefPsnr += r.smallestRefPsnr;
     s.meanLargestRefPsnr += r.largestRefPsnr;
+    s.meanThroughRefPsnr += r.throughRefPsnr;
+    throughGain4 += r.throughRefPsnr - r.dissolvePsnr >= 4.0;
     largestGain4 += r.largestRefPsnr - r.dissolvePsnr >= 4.0;
     s.meanMultiSsim += r.multiSsim;
     s.meanDissolveSsim += r.dissolveSsim;
@@ -153,6 +164,8 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.meanBest2Psnr /= n;
   s.meanSmallestRefPsnr /= n;
   s.meanLargestRefPsnr /= n;
+  s.meanThroughRefPsnr /= n;
+  s.fractionThroughRefGain4Db = double(throughGain4) / n;
   s.fractionLargestRefGain4Db = double(largestGain4) / n;
   s.meanMultiSsim /= n;
   s.meanDissolveSsim /= n;

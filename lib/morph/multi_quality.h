@@ -39,8 +39,10 @@ struct MultiQualityRow {
   double dissolvePsnr = 0, dissolveSsim = 0;
   double best2Psnr = 0,
          best2Ssim = 0;        // the 2-way morph of the pair (and alpha = w_l / (w_k + w_l)) that scores best
-  double smallestRefPsnr = 0;  // the multi-way morph with the smallest weight as reference
-  double largestRefPsnr = 0;   // ... with the largest weight as reference (the rule before)
+  // The multi-way morph through a reference (WarpFlows::kThroughReference):
+  double throughRefPsnr = 0;   // the flow-consistency reference (the default before own flows)
+  double smallestRefPsnr = 0;  // the smallest weight as reference
+  double largestRefPsnr = 0;   // the largest weight as reference (the rule before that)
 };
 
 // Every blend in parallel over cv::parallel_for_. progress may be empty.
@@ -53,11 +55,12 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
 struct MultiQualitySummary {
   size_t blends = 0;
   double meanMultiPsnr = 0, meanDissolvePsnr = 0, meanBest2Psnr = 0, meanSmallestRefPsnr = 0,
-         meanLargestRefPsnr = 0;
+         meanLargestRefPsnr = 0, meanThroughRefPsnr = 0;
   double meanMultiSsim = 0, meanDissolveSsim = 0, meanBest2Ssim = 0;
   double meanGainDb = 0;       // multi minus dissolve
   double fractionGain4Db = 0;  // blends where multi beats the dissolve by >= 4 dB
   double fractionLargestRefGain4Db = 0;  // the same with the largest weight as reference
+  double fractionThroughRefGain4Db = 0;  // the same through the flow-consistency reference
   double fractionBeatsDissolve = 0, fractionBeatsBest2 = 0;
   double minGainDb = 0;
 };

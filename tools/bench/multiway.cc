@@ -49,25 +49,26 @@ std::string blendText(const FaceModel& model, const std::vector<morph::VisemeWei
 
 void printSummary(const char* label, const morph::MultiQualitySummary& s) {
   std::printf(
-      "%-8s %6zu %9.2f %9.2f %9.2f %9.2f %9.2f %8.4f %8.4f %8.4f %8.2f %7.1f%% %7.1f%% %7.1f%% %7.1f%% "
-      "%8.2f\n",
-      label, s.blends, s.meanMultiPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr,
-      s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
-      100 * s.fractionGain4Db, 100 * s.fractionLargestRefGain4Db, 100 * s.fractionBeatsDissolve,
-      100 * s.fractionBeatsBest2, s.minGainDb);
+      "%-8s %6zu %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %8.4f %8.4f %8.4f %8.2f %7.1f%% %7.1f%% %7.1f%% %7.1f%% "
+      "%7.1f%% %8.2f\n",
+      label, s.blends, s.meanMultiPsnr, s.meanThroughRefPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr,
+      s.meanBest2Psnr, s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
+      100 * s.fractionGain4Db, 100 * s.fractionThroughRefGain4Db, 100 * s.fractionLargestRefGain4Db,
+      100 * s.fractionBeatsDissolve, 100 * s.fractionBeatsBest2, s.minGainDb);
 }
 
 void jsonSummary(const char* label, const morph::MultiQualitySummary& s, bool comma) {
   std::printf(
-      "  \"%s\": {\"blends\": %zu, \"multi_psnr\": %.3f, \"multi_largest_ref_psnr\": %.3f, "
-      "\"multi_smallest_ref_psnr\": %.3f, \"best2_psnr\": %.3f, "
+      "  \"%s\": {\"blends\": %zu, \"multi_psnr\": %.3f, \"multi_through_ref_psnr\": %.3f, "
+      "\"multi_largest_ref_psnr\": %.3f, \"multi_smallest_ref_psnr\": %.3f, \"best2_psnr\": %.3f, "
       "\"dissolve_psnr\": %.3f, \"multi_ssim\": %.4f, \"best2_ssim\": %.4f, \"dissolve_ssim\": %.4f, "
       "\"gain_db\": %.3f, \"fraction_gain_4db\": %.4f, \"fraction_beats_dissolve\": %.4f, "
-      "\"fraction_largest_ref_gain_4db\": %.4f, \"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f}%s\n",
-      label, s.blends, s.meanMultiPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr, s.meanBest2Psnr,
-      s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
-      s.fractionGain4Db, s.fractionBeatsDissolve, s.fractionLargestRefGain4Db, s.fractionBeatsBest2,
-      s.minGainDb, comma ? "," : "");
+      "\"fraction_through_ref_gain_4db\": %.4f, \"fraction_largest_ref_gain_4db\": %.4f, "
+      "\"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f}%s\n",
+      label, s.blends, s.meanMultiPsnr, s.meanThroughRefPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr,
+      s.meanBest2Psnr, s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
+      s.fractionGain4Db, s.fractionBeatsDissolve, s.fractionThroughRefGain4Db, s.fractionLargestRefGain4Db,
+      s.fractionBeatsBest2, s.minGainDb, comma ? "," : "");
 }
 
 }  // namespace
@@ -100,20 +101,18 @@ int multiway(const Args& args) {
               args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
               truth->mouthBox().width, truth->mouthBox().height, (unsigned long long)kSeed3,
               (unsigned long long)kSeed4);
-  std::printf("%-8s %6s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes", "blends",
-              "multi dB", "largeRef", "smallRef", "best2 dB", "dissol dB", "multi SS", "best2 SS", "dissolSS",
-              "gain dB", ">=4dB", "lRef>=4", ">dissol", ">best2", "min gain");
+  std::printf("%-8s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes",
+              "blends", "multi dB", "thruRef", "largeRef", "smallRef", "best2 dB", "dissol dB", "multi SS",
+              "best2 SS", "dissolSS", "gain dB", ">=4dB", "tRef>=4", "lRef>=4", ">dissol", ">best2", "min gain");
   printSummary("3", s3);
   printSummary("4", s4);
   printSummary("3 and 4", sa);
   std::printf(
-      "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; multi: the reference of the "
-      "flows'\n"
-      "consistency (the default); largeRef / smallRef: the largest / smallest weight as the reference "
-      "instead\n"
-      "(lRef>=4: the gain >= 4 dB with the largest); best2: the best-scoring 2-way morph of two of the "
-      "blend's\n"
-      "visemes (alpha w_l / (w_k + w_l)).\n");
+      "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; multi: each viseme warped along its "
+      "own\n"
+      "flows (the default); thruRef / largeRef / smallRef: through a reference instead, the flows' consistency\n"
+      "(the default before) / the largest / the smallest weight (tRef>=4, lRef>=4: the gain >= 4 dB with them);\n"
+      "best2: the best-scoring 2-way morph of two of the blend's visemes (alpha w_l / (w_k + w_l)).\n");
   if (args.worst > 0) {
     std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
       return a.multiPsnr - a.dissolvePsnr < b.multiPsnr - b.dissolvePsnr;
@@ -155,7 +154,9 @@ int multiwayFigure(const Args& args) {
   for (int c = 0; c < 4; ++c)
     cv::putText(sheet, heads[c], {gap + c * (tw + gap), 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
                 cv::Scalar::all(0), 1, cv::LINE_AA);
-  morph::MultiMorpher multi(model, {args.options, morph::ReferenceRule::kLargestWeight});
+  morph::MultiMorphOptions multiOptions;  // the default geometry (own flows)
+  multiOptions.morph = args.options;
+  morph::MultiMorpher multi(model, multiOptions);
   Morpher pair(model, args.options);
   for (size_t b = 0; b < blends.size(); ++b) {
     const auto& blend = blends[b];
@@ -202,15 +203,27 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
   constexpr int kBlends = 12, kSteps = 5;  // a set of visemes held over 5 frames, the weights moving
   struct Row {
     int n;
+    const char* flows;  // the multi-way geometry ("" for the 2-way Morpher)
     double dissolveMs, morphMs, firstMs;
   };
   std::vector<Row> rows;
   cv::Mat out;
-  for (int n = 2; n <= 4; ++n) {
+  // 3 and 4 visemes with each geometry (the same blends, side by side): own
+  // flows (the default) and through the flow-consistency reference (before).
+  const std::pair<int, morph::WarpFlows> kinds[] = {{2, morph::WarpFlows::kOwn},
+                                                    {3, morph::WarpFlows::kOwn},
+                                                    {3, morph::WarpFlows::kThroughReference},
+                                                    {4, morph::WarpFlows::kOwn},
+                                                    {4, morph::WarpFlows::kThroughReference}};
+  for (const auto& [n, flows] : kinds) {
     const auto blends = morph::randomBlends(*model, n, kBlends, 77 + uint64_t(n));
     double d = 0, m = 0, f = 0;
     int frames = 0;
-    morph::MultiMorpher multi(model, {options, morph::ReferenceRule::kLargestWeight});
+    morph::MultiMorphOptions mo;
+    mo.morph = options;
+    mo.flows = flows;
+    morph::MultiMorpher multi(model, mo);
+    multi.setParallel(false);
     Morpher pair(model, options);
     pair.setParallel(false);
     for (const auto& base : blends) {
@@ -241,7 +254,8 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
         ++frames;
       }
     }
-    rows.push_back({n, d / frames, m / frames, f / kBlends});
+    const char* name = n == 2 ? "" : flows == morph::WarpFlows::kOwn ? "own" : "through-reference";
+    rows.push_back({n, name, d / frames, m / frames, f / kBlends});
   }
   cv::setNumThreads(threadsBefore);
   std::string s;
@@ -251,9 +265,9 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
     for (size_t k = 0; k < rows.size(); ++k) {
       std::snprintf(
           buf, sizeof buf,
-          "%s{\"visemes\": %d, \"dissolve_ms\": %.4f, \"morph_ms\": %.4f, \"first_frame_ms\": %.3f, "
-          "\"ratio_to_2way\": %.3f}",
-          k ? ", " : "", rows[k].n, rows[k].dissolveMs, rows[k].morphMs, rows[k].firstMs,
+          "%s{\"visemes\": %d, \"flows\": \"%s\", \"dissolve_ms\": %.4f, \"morph_ms\": %.4f, "
+          "\"first_frame_ms\": %.3f, \"ratio_to_2way\": %.3f}",
+          k ? ", " : "", rows[k].n, rows[k].flows, rows[k].dissolveMs, rows[k].morphMs, rows[k].firstMs,
           rows[k].morphMs / rows[0].morphMs);
       s += buf;
     }
@@ -261,16 +275,18 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
   }
   s = "multi-way morph, 1 thread (2: Morpher, 3 and 4: MultiMorpher), 12 random blends x 4 steady frames "
       "each:\n";
-  std::snprintf(buf, sizeof buf, "%7s %12s %10s %10s %16s %14s\n", "visemes", "dissolve ms", "morph ms",
-                "vs 2-way", "vs own dissolve", "1st frame ms");
+  std::snprintf(buf, sizeof buf, "%7s %-18s %12s %10s %10s %16s %14s\n", "visemes", "flows", "dissolve ms",
+                "morph ms", "vs 2-way", "vs own dissolve", "1st frame ms");
   s += buf;
   for (const Row& r : rows) {
-    std::snprintf(buf, sizeof buf, "%7d %12.4f %10.3f %10.2f %16.1f %14.3f\n", r.n, r.dissolveMs, r.morphMs,
+    std::snprintf(buf, sizeof buf, "%7d %-18s %12.4f %10.3f %10.2f %16.1f %14.3f\n", r.n, r.flows, r.dissolveMs,
+                  r.morphMs,
                   r.morphMs / rows[0].morphMs, r.morphMs / r.dissolveMs, r.firstMs);
     s += buf;
   }
-  s += "steady: the blend's flows decoded before; 1st frame: decoding 2(n-1) flows (2-way: C_ij, C_ji and "
-       "packing).\n"
+  s += "flows: own = each viseme's flows to the others (the default, n(n-1) flows); through-reference =\n"
+       "via the flow-consistency reference (2(n-1) flows and the composed lookups). steady: the blend's flows\n"
+       "decoded before; 1st frame: decoding the flows (2-way: C_ij, C_ji and packing).\n"
        "2-way dissolve: cv::addWeighted; 3/4-way dissolve: float sum of the weighted images.\n";
   return s;
 }

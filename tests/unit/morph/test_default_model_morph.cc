@@ -88,10 +88,11 @@ TEST(MorphDefaultModel, BeatsTheCrossDissolveAsMeasured) {
 
 // The multi-way morph as vismorph runs it at coarticulation 0.5: a run of
 // frames whose 3 or 4 visemes slide along a sequence with smooth weights, so
-// consecutive frames share sets, references change and new terms are made.
-// MultiMorpher with its caches (flow crops, quantized and composed terms)
-// over cv::parallel_for_ on 4 threads, and single-threaded, gives exactly
-// the bytes multiMorph() computes per pixel from the whole flows.
+// consecutive frames share sets, (through a reference) references change and
+// new terms are made. MultiMorpher with its caches (flow crops, quantized and
+// composed terms) over cv::parallel_for_ on 4 threads, and single-threaded,
+// gives exactly the bytes multiMorphOwnFlows() (the default geometry) and
+// multiMorph() (through the reference) compute per pixel from whole flows.
 TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
   const auto m = model();
   const char* names[] = {"p", "aa", "t", "oo", "f", "i", "k", "u", "ch", "e", "#", "w"};
@@ -100,54 +101,69 @@ TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
   ASSERT_EQ(std::count(seq.begin(), seq.end(), -1), 0);
   const int threadsBefore = cv::getNumThreads();
   cv::setNumThreads(4);
-  MultiMorpher parallel(m), serial(m);
-  serial.setParallel(false);
-  cv::Mat a, b, c;
-  int references = 0, last = -1;
-  for (int frame = 0; frame < 40; ++frame) {
-    // Phone centres 3 frames apart; a phone's weight is a bump of 4 frames'
-    // half-width around its centre; the strongest 4 (or 3 on odd frames).
-    const double t = frame * 0.37;
-    std::vector<std::pair<double, int>> bumps;
-    for (size_t k = 0; k < seq.size(); ++k) {
-      const double d = (t - double(k)) / 1.3;
-      bumps.push_back({std::exp(-d * d) + 1e-3 * double(k), int(k)});
+  for (WarpFlows flows : {WarpFlows::kOwn, WarpFlows::kThroughReference}) {
+    const bool own = flows == WarpFlows::kOwn;
+    MultiMorphOptions o;
+    o.flows = flows;
+    MultiMorpher parallel(m, o), serial(m, o);
+    serial.setParallel(false);
+    cv::Mat a, b, c;
+    int references = 0, last = -1;
+    for (int frame = 0; frame < 40; ++frame) {
+      // Phone centres 3 frames apart; a phone's weight is a bump of 4 frames'
+      // half-width around its centre; the strongest 4 (or 3 on odd frames).
+      const double t = frame * 0.37;
+      std::vector<std::pair<double, int>> bumps;
+      for (size_t k = 0; k < seq.size(); ++k) {
+        const double d = (t - double(k)) / 1.3;
+        bumps.push_back({std::exp(-d * d) + 1e-3 * double(k), int(k)});
+      }
+      std::sort(bumps.rbegin(), bumps.rend());
+      const size_t n = frame % 2 ? 3 : 4;
+      double sum = 0;
+      for (size_t k = 0; k < n; ++k) sum += bumps[k].first;
+      std::vector<VisemeWeight> blend;
+      for (size_t k = 0; k < n; ++k) blend.push_back({seq[size_t(bumps[k].second)], bumps[k].first / sum});
+      parallel.render(blend, a);
+      serial.render(blend, b);
+      std::vector<cv::Mat> images;
+      std::vector<double> w;
+      for (const auto& e : blend) {
+        images.push_back(m->image(e.viseme));
+        w.push_back(e.weight);
+      }
+      const std::vector<int> q = quantizeWeights(w);
+      ASSERT_EQ(parallel.lastReference(), serial.lastReference());
+      if (own) {
+        std::vector<cv::Mat> all(n * n);
+        for (size_t k = 0; k < n; ++k)
+          for (size_t l = 0; l < n; ++l)
+            if (l != k) m->flow(blend[k].viseme, blend[l].viseme, all[k * n + l]);
+        multiMorphOwnFlows(images, q, all, MorphOptions(), c);
+      } else {
+        // The reference the morpher chose (its rule: docs/morph.md,
+        // "Reference"), the same for both; the direct morph is made with it.
+        std::vector<cv::Mat> to(n), from(n);
+        int r = -1;
+        for (size_t k = 0; k < n; ++k)
+          if (blend[k].viseme == parallel.lastReference()) r = int(k);
+        ASSERT_GE(r, 0);
+        for (size_t k = 0; k < n; ++k) {
+          if (int(k) == r) continue;
+          m->flow(blend[k].viseme, blend[size_t(r)].viseme, to[k]);
+          m->flow(blend[size_t(r)].viseme, blend[k].viseme, from[k]);
+        }
+        multiMorph(images, q, r, to, from, MorphOptions(), c);
+      }
+      const char* g = own ? "own flows" : "through the reference";
+      ASSERT_TRUE(identical(a, c)) << g << ", frame " << frame << " (parallel): PSNR " << psnr(a, c);
+      ASSERT_TRUE(identical(b, c)) << g << ", frame " << frame << " (single thread): PSNR " << psnr(b, c);
+      if (parallel.lastReference() != last) ++references;
+      last = parallel.lastReference();
     }
-    std::sort(bumps.rbegin(), bumps.rend());
-    const size_t n = frame % 2 ? 3 : 4;
-    double sum = 0;
-    for (size_t k = 0; k < n; ++k) sum += bumps[k].first;
-    std::vector<VisemeWeight> blend;
-    for (size_t k = 0; k < n; ++k) blend.push_back({seq[size_t(bumps[k].second)], bumps[k].first / sum});
-    parallel.render(blend, a);
-    serial.render(blend, b);
-    std::vector<cv::Mat> images, to(n), from(n);
-    std::vector<double> w;
-    for (const auto& e : blend) {
-      images.push_back(m->image(e.viseme));
-      w.push_back(e.weight);
-    }
-    const std::vector<int> q = quantizeWeights(w);
-    // The reference the morpher chose (its rule: docs/morph.md, "Reference"),
-    // the same for both; the direct morph is made with it.
-    ASSERT_EQ(parallel.lastReference(), serial.lastReference());
-    int r = -1;
-    for (size_t k = 0; k < n; ++k)
-      if (blend[k].viseme == parallel.lastReference()) r = int(k);
-    ASSERT_GE(r, 0);
-    for (size_t k = 0; k < n; ++k) {
-      if (int(k) == r) continue;
-      m->flow(blend[k].viseme, blend[size_t(r)].viseme, to[k]);
-      m->flow(blend[size_t(r)].viseme, blend[k].viseme, from[k]);
-    }
-    multiMorph(images, q, r, to, from, MorphOptions(), c);
-    ASSERT_TRUE(identical(a, c)) << "frame " << frame << " (parallel): PSNR " << psnr(a, c);
-    ASSERT_TRUE(identical(b, c)) << "frame " << frame << " (single thread): PSNR " << psnr(b, c);
-    if (parallel.lastReference() != last) ++references;
-    last = parallel.lastReference();
+    if (!own) EXPECT_GE(references, 8);  // the run does change references (new terms)
   }
   cv::setNumThreads(threadsBefore);
-  EXPECT_GE(references, 8);  // the run does change references (new terms)
 }
 
 }  // namespace

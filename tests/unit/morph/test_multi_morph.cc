@@ -31,6 +31,15 @@ bool sameBytes(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
 }
 
+// Options with the given geometry (and defaults otherwise).
+MultiMorphOptions withFlows(WarpFlows flows) {
+  MultiMorphOptions o;
+  o.flows = flows;
+  return o;
+}
+constexpr WarpFlows kBothGeometries[] = {WarpFlows::kOwn, WarpFlows::kThroughReference};
+const char* geometryName(WarpFlows f) { return f == WarpFlows::kOwn ? "own flows" : "through the reference"; }
+
 std::string expectError(const std::function<void()>& f) {
   try {
     f();
@@ -40,19 +49,24 @@ std::string expectError(const std::function<void()>& f) {
   return "<no error>";
 }
 
+// Both geometries: with two visemes each is (1 - alpha) C_10 for I1 and
+// alpha C_01 for I0, the 2-way morph's integers.
 TEST(MultiMorph, TwoVisemesGiveTheTwoWayMorphsBytes) {
   const auto model = truth().model();
-  MultiMorpher multi(model);
   Morpher pair(model);
   cv::Mat a, b;
   const std::pair<const char*, const char*> pairs[] = {
       {"p", "aa"}, {"f", "oo"}, {"#", "i"}, {"u", "e"}, {"w", "ch"}};
-  for (const auto& [from, to] : pairs)
-    for (double alpha : {0.1, 1.0 / 3.0, 0.5, 0.62, 0.9, 0.999}) {
-      multi.render({{vis(from), 1.0 - alpha}, {vis(to), alpha}}, a);
-      pair.render(vis(from), vis(to), alpha, b);
-      ASSERT_TRUE(sameBytes(a, b)) << from << " -> " << to << " at " << alpha << ": PSNR " << psnr(a, b);
-    }
+  for (WarpFlows flows : kBothGeometries) {
+    MultiMorpher multi(model, withFlows(flows));
+    for (const auto& [from, to] : pairs)
+      for (double alpha : {0.1, 1.0 / 3.0, 0.5, 0.62, 0.9, 0.999}) {
+        multi.render({{vis(from), 1.0 - alpha}, {vis(to), alpha}}, a);
+        pair.render(vis(from), vis(to), alpha, b);
+        ASSERT_TRUE(sameBytes(a, b)) << geometryName(flows) << ": " << from << " -> " << to << " at " << alpha
+                                     << ": PSNR " << psnr(a, b);
+      }
+  }
 }
 
 TEST(MultiMorph, TwoVisemesMatchTheReferenceUnderEveryOption) {
@@ -65,23 +79,25 @@ TEST(MultiMorph, TwoVisemesMatchTheReferenceUnderEveryOption) {
   last.collisions = CollisionRule::kLastWriteWins;
   none.median = MedianScope::kNone;
   full.median = MedianScope::kFullFrame;
-  for (const MorphOptions& o : {last, none, full}) {
-    MultiMorphOptions mo;
-    mo.morph = o;
-    MultiMorpher multi(model, mo);
-    for (double alpha : {0.25, 0.7}) {
-      multi.render({{i, 1.0 - alpha}, {j, alpha}}, a);
-      referenceMorph(model->image(i), model->image(j), cij, cji, alpha, o, b);
-      ASSERT_TRUE(sameBytes(a, b)) << "alpha " << alpha << ": PSNR " << psnr(a, b);
+  for (WarpFlows flows : kBothGeometries)
+    for (const MorphOptions& o : {last, none, full}) {
+      MultiMorphOptions mo = withFlows(flows);
+      mo.morph = o;
+      MultiMorpher multi(model, mo);
+      for (double alpha : {0.25, 0.7}) {
+        multi.render({{i, 1.0 - alpha}, {j, alpha}}, a);
+        referenceMorph(model->image(i), model->image(j), cij, cji, alpha, o, b);
+        ASSERT_TRUE(sameBytes(a, b)) << geometryName(flows) << ", alpha " << alpha << ": PSNR " << psnr(a, b);
+      }
     }
-  }
 }
 
 TEST(MultiMorph, RegionPathEqualsFullFrame) {
   const auto model = truth().model();
-  MultiMorphOptions whole;
+  for (WarpFlows flows : kBothGeometries) {
+  MultiMorphOptions whole = withFlows(flows);
   whole.morph.restrictToRegion = false;
-  MultiMorpher region(model), full(model, whole);
+  MultiMorpher region(model, withFlows(flows)), full(model, whole);
   cv::Mat a, b;
   const std::vector<std::vector<VisemeWeight>> blends{
       {{vis("aa"), 0.5}, {vis("oo"), 0.3}, {vis("f"), 0.2}},
@@ -91,52 +107,65 @@ TEST(MultiMorph, RegionPathEqualsFullFrame) {
   for (const auto& blend : blends) {
     region.render(blend, a);
     full.render(blend, b);
-    ASSERT_TRUE(sameBytes(a, b)) << "PSNR " << psnr(a, b);
+    ASSERT_TRUE(sameBytes(a, b)) << geometryName(flows) << ": PSNR " << psnr(a, b);
+  }
   }
 }
 
 // MultiMorpher keeps the weight-independent terms (quantized flows, composed
-// lookups) between renders; they must give exactly what multiMorph() computes
-// per pixel from the same flows, over a sequence that reuses, grows and
-// evicts them (blends sharing visemes and references, weights moving).
+// lookups) between renders; they must give exactly what multiMorph() and
+// multiMorphOwnFlows() compute per pixel from the same flows, over a sequence
+// that reuses, grows and evicts them (blends sharing visemes and references,
+// weights moving), in both geometries.
 TEST(MultiMorph, CachedTermsGiveTheDirectMorphsBytes) {
   const auto model = truth().model();
-  MultiMorpher cached(model);
-  const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
-  uint64_t seed = 99;
-  auto next = [&]() { return (seed = seed * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
-  cv::Mat a, b;
-  for (int frame = 0; frame < 24; ++frame) {
-    const int n = 3 + frame % 2;
-    std::vector<VisemeWeight> blend;
-    double sum = 0;
-    for (int k = 0; k < n; ++k) {
-      const double w = 1.0 + double(next() % 100);
-      blend.push_back({set[size_t((frame / 3 + k) % set.size())], w});
-      sum += w;
+  for (WarpFlows flows : kBothGeometries) {
+    MultiMorpher cached(model, withFlows(flows));
+    const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
+    uint64_t seed = 99;
+    auto next = [&]() { return (seed = seed * 6364136223846793005ULL + 1442695040888963407ULL) >> 33; };
+    cv::Mat a, b;
+    for (int frame = 0; frame < 24; ++frame) {
+      const int n = 3 + frame % 2;
+      std::vector<VisemeWeight> blend;
+      double sum = 0;
+      for (int k = 0; k < n; ++k) {
+        const double w = 1.0 + double(next() % 100);
+        blend.push_back({set[size_t((frame / 3 + k) % set.size())], w});
+        sum += w;
+      }
+      for (auto& e : blend) e.weight /= sum;
+      cached.render(blend, a);
+      std::vector<cv::Mat> images;
+      std::vector<double> w;
+      for (const auto& e : blend) {
+        images.push_back(model->image(e.viseme));
+        w.push_back(e.weight);
+      }
+      const std::vector<int> q = quantizeWeights(w);
+      if (flows == WarpFlows::kOwn) {
+        EXPECT_EQ(cached.lastReference(), -1);
+        std::vector<cv::Mat> all(size_t(n * n));
+        for (int k = 0; k < n; ++k)
+          for (int m = 0; m < n; ++m)
+            if (m != k) model->flow(blend[size_t(k)].viseme, blend[size_t(m)].viseme, all[size_t(k * n + m)]);
+        multiMorphOwnFlows(images, q, all, MorphOptions(), b);
+      } else {
+        std::vector<cv::Mat> to(static_cast<size_t>(n)), from(static_cast<size_t>(n));
+        // The reference the morpher chose (its rule is tested on its own below).
+        int r = -1;
+        for (int k = 0; k < n; ++k)
+          if (blend[size_t(k)].viseme == cached.lastReference()) r = k;
+        ASSERT_GE(r, 0) << "frame " << frame;
+        for (int k = 0; k < n; ++k) {
+          if (k == r) continue;
+          model->flow(blend[size_t(k)].viseme, blend[size_t(r)].viseme, to[size_t(k)]);
+          model->flow(blend[size_t(r)].viseme, blend[size_t(k)].viseme, from[size_t(k)]);
+        }
+        multiMorph(images, q, r, to, from, MorphOptions(), b);
+      }
+      ASSERT_TRUE(sameBytes(a, b)) << geometryName(flows) << ", frame " << frame << ": PSNR " << psnr(a, b);
     }
-    for (auto& e : blend) e.weight /= sum;
-    cached.render(blend, a);
-    std::vector<cv::Mat> images;
-    std::vector<cv::Mat> to(static_cast<size_t>(n)), from(static_cast<size_t>(n));
-    std::vector<double> w;
-    for (const auto& e : blend) {
-      images.push_back(model->image(e.viseme));
-      w.push_back(e.weight);
-    }
-    const std::vector<int> q = quantizeWeights(w);
-    // The reference the morpher chose (its rule is tested on its own below).
-    int r = -1;
-    for (int k = 0; k < n; ++k)
-      if (blend[size_t(k)].viseme == cached.lastReference()) r = k;
-    ASSERT_GE(r, 0) << "frame " << frame;
-    for (int k = 0; k < n; ++k) {
-      if (k == r) continue;
-      model->flow(blend[size_t(k)].viseme, blend[size_t(r)].viseme, to[size_t(k)]);
-      model->flow(blend[size_t(r)].viseme, blend[size_t(k)].viseme, from[size_t(k)]);
-    }
-    multiMorph(images, q, r, to, from, MorphOptions(), b);
-    ASSERT_TRUE(sameBytes(a, b)) << "frame " << frame << ": PSNR " << psnr(a, b);
   }
 }
 
@@ -149,7 +178,8 @@ TEST(MultiMorph, CachedTermsGiveTheDirectMorphsBytes) {
 // 0.9 (a light viseme's warp is full of holes: many partly covered pixels).
 TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
   const auto model = truth().model();
-  MultiMorpher morpher(model);
+  for (WarpFlows flows : kBothGeometries) {
+  MultiMorpher morpher(model, withFlows(flows));
   const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
   const std::vector<std::vector<double>> weightSets{{0.4, 0.35, 0.25},
                                                     {0.9, 0.06, 0.04},
@@ -207,9 +237,10 @@ TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
       }
   }
   // The run holds both kinds of pixel, and medians.
-  EXPECT_GT(partly, 100);
-  EXPECT_GT(full, 1000);
-  EXPECT_GT(medianed, 10);
+  EXPECT_GT(partly, 100) << geometryName(flows);
+  EXPECT_GT(full, 1000) << geometryName(flows);
+  EXPECT_GT(medianed, 10) << geometryName(flows);
+  }
 }
 
 TEST(MultiMorph, OneVisemeGivesItsImageAndNothingWeighsNothing) {
@@ -221,7 +252,11 @@ TEST(MultiMorph, OneVisemeGivesItsImageAndNothingWeighsNothing) {
   // Weights that round to zero in 1/32768 are left out.
   multi.render({{vis("f"), 1.0}, {vis("aa"), 0.0}, {vis("oo"), 1e-6}}, out);
   EXPECT_TRUE(sameBytes(out, model->image(vis("f"))));
-  EXPECT_EQ(multi.lastReference(), vis("f"));
+  EXPECT_EQ(multi.lastReference(), -1);  // own flows: no reference
+  MultiMorpher through(model, withFlows(WarpFlows::kThroughReference));
+  through.render({{vis("f"), 1.0}, {vis("aa"), 0.0}, {vis("oo"), 1e-6}}, out);
+  EXPECT_TRUE(sameBytes(out, model->image(vis("f"))));
+  EXPECT_EQ(through.lastReference(), vis("f"));
 }
 
 TEST(MultiMorph, RepeatedVisemesAddTheirWeights) {
@@ -235,7 +270,7 @@ TEST(MultiMorph, RepeatedVisemesAddTheirWeights) {
 
 TEST(MultiMorph, TheLargestAndSmallestWeightRules) {
   const auto model = truth().model();
-  MultiMorphOptions o;
+  MultiMorphOptions o = withFlows(WarpFlows::kThroughReference);
   o.reference = ReferenceRule::kLargestWeight;
   MultiMorpher largest(model, o);
   o.reference = ReferenceRule::kSmallestWeight;
@@ -254,7 +289,7 @@ TEST(MultiMorph, TheLargestAndSmallestWeightRules) {
 // and the largest weight agree and where they do not.
 TEST(MultiMorph, TheReferenceIsTheVisemeWhoseFlowsComposeBest) {
   const auto model = truth().model();
-  MultiMorpher multi(model);
+  MultiMorpher multi(model, withFlows(WarpFlows::kThroughReference));
   const std::vector<std::vector<VisemeWeight>> blends{
       {{vis("f"), 0.5}, {vis("aa"), 0.3}, {vis("oo"), 0.2}},
       {{vis("p"), 0.45}, {vis("i"), 0.3}, {vis("u"), 0.25}},
@@ -379,6 +414,22 @@ TEST(MultiMorph, LowLevelInputsAreChecked) {
         multiMorph({i0, i0}, {16384, 16384}, 0, {flow, bad}, {flow, flow}, {}, out);
       }),
       "flow 1 -> reference at (7, 5): The flow holds a non-finite value; rebuild the model or fix the flow.");
+  // Own flows: n * n of them ([k * n + m] = C_km; the diagonal unread).
+  EXPECT_EQ(expectError([&] { multiMorphOwnFlows({i0, i0}, {16384, 16384}, {flow, flow}, {}, out); }),
+            "2 images, 2 weights, 2 flows: The multi-way morph with own flows needs one weight per image and n * "
+            "n flows.");
+  EXPECT_EQ(expectError([&] {
+              multiMorphOwnFlows({i0, i0}, {16384, 16384}, {cv::Mat(), flow, small, cv::Mat()}, {}, out);
+            }),
+            "flow 1 -> 0 (10x10 CV_32FC2): The flows of a multi-way morph must be CV_32FC2 at the images' size.");
+  EXPECT_EQ(expectError([&] {
+              multiMorphOwnFlows({i0, i0}, {16384, 16384}, {cv::Mat(), bad, flow, cv::Mat()}, {}, out);
+            }),
+            "flow 0 -> 1 at (7, 5): The flow holds a non-finite value; rebuild the model or fix the flow.");
+  EXPECT_EQ(expectError([&] {
+              multiMorphOwnFlows({i0, i0}, {32768, 0}, {cv::Mat(), flow, flow, cv::Mat()}, {}, out);
+            }),
+            "image 1: Each blended image needs a weight above zero; leave out the others.");
 }
 
 // One blend of three visemes against the subject's render of the same
