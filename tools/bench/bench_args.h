@@ -23,6 +23,7 @@ struct Args {
   std::string from = "p", to = "aa";  // figure7
   int scale = 1;                      // figure7: pixel repeat
   int blends = 200;                   // multiway: random blends per size (3 and 4 visemes)
+  int seed = 0;                       // multiway: 0 = the documented sets (3003, 4004); else N and N + 1
 };
 
 // Parses argv[2..]; throws miketalk::Error naming a bad argument.

@@ -77,7 +77,9 @@ int multiway(const Args& args) {
   std::unique_ptr<morph::SyntheticTruth> truth;
   const auto model = openModel(args, truth);
   const size_t n = size_t(std::max(1, args.blends));
-  const auto b3 = morph::randomBlends(*model, 3, n, kSeed3), b4 = morph::randomBlends(*model, 4, n, kSeed4);
+  // --seed N: other blend sets (N for 3 visemes, N + 1 for 4), to see the figures' spread.
+  const uint64_t seed3 = args.seed ? uint64_t(args.seed) : kSeed3, seed4 = args.seed ? uint64_t(args.seed) + 1 : kSeed4;
+  const auto b3 = morph::randomBlends(*model, 3, n, seed3), b4 = morph::randomBlends(*model, 4, n, seed4);
   auto progress = [](size_t done, size_t total) {
     if (done % 50 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu blends", done, total);
     if (done == total) std::fputc('\n', stderr);
@@ -90,7 +92,7 @@ int multiway(const Args& args) {
   if (args.json) {
     std::printf("{\"flows\": \"%s\", \"model\": \"%s\", \"options\": \"%s\", \"seeds\": [%llu, %llu],\n",
                 args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
-                (unsigned long long)kSeed3, (unsigned long long)kSeed4);
+                (unsigned long long)seed3, (unsigned long long)seed4);
     jsonSummary("three", s3, true);
     jsonSummary("four", s4, true);
     jsonSummary("all", sa, false);
@@ -99,8 +101,8 @@ int multiway(const Args& args) {
   }
   std::printf("multi-way morph vs truth: %s flows (%s), %s, mouth box %dx%d, seeds %llu/%llu\n\n",
               args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
-              truth->mouthBox().width, truth->mouthBox().height, (unsigned long long)kSeed3,
-              (unsigned long long)kSeed4);
+              truth->mouthBox().width, truth->mouthBox().height, (unsigned long long)seed3,
+              (unsigned long long)seed4);
   std::printf("%-8s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes",
               "blends", "multi dB", "thruRef", "largeRef", "smallRef", "best2 dB", "dissol dB", "multi SS",
               "best2 SS", "dissolSS", "gain dB", ">=4dB", "tRef>=4", "lRef>=4", ">dissol", ">best2", "min gain");

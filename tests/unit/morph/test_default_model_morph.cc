@@ -14,6 +14,7 @@
 #include "morph/morph_quality.h"
 #include "morph/morpher.h"
 #include "morph/multi_morph.h"
+#include "morph/multi_quality.h"
 #include "morph/reference_morph.h"
 #include "morph/synthetic_truth.h"
 
@@ -164,6 +165,59 @@ TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
     if (!own) EXPECT_GE(references, 8);  // the run does change references (new terms)
   }
   cv::setNumThreads(threadsBefore);
+}
+
+// The multi-way table of docs/morph.md ("Own flows") on a subset: the first
+// 40 blends of each of the bench's sets (`miketalk-bench multiway`, seeds
+// 3003 and 4004), each viseme along its own flows (the default) and through
+// the flow-consistency reference (before), against the subject's truth.
+TEST(MorphDefaultModel, MultiWayOwnFlowsAsMeasured) {
+  constexpr size_t kSubset = 40;
+  const SyntheticTruth truth(model()->size());
+  ASSERT_NO_THROW(checkModelMatchesTruth(*model(), truth));
+  auto blends = randomBlends(*model(), 3, kSubset, 3003);
+  const auto b4 = randomBlends(*model(), 4, kSubset, 4004);
+  blends.insert(blends.end(), b4.begin(), b4.end());
+  MultiMorphOptions through;
+  through.flows = WarpFlows::kThroughReference;
+  MultiMorpher own(model()), ref(model(), through);
+  const cv::Rect mouth = truth.mouthBox();
+  double sumOwn = 0, sumRef = 0, sumDis = 0;
+  int gain4 = 0;
+  cv::Mat real, img;
+  for (const auto& blend : blends) {
+    trueBlend(*model(), truth, blend, real);
+    own.render(blend, img);
+    const double o = psnr(img, real, mouth);
+    ref.render(blend, img);
+    const double r = psnr(img, real, mouth);
+    blendDissolve(*model(), blend, img);
+    const double d = psnr(img, real, mouth);
+    sumOwn += o;
+    sumRef += r;
+    sumDis += d;
+    gain4 += o - d >= 4.0;
+  }
+  const double n = double(blends.size());
+  const double meanOwn = sumOwn / n, meanRef = sumRef / n, meanDis = sumDis / n;
+  const double fraction = gain4 / n;
+  RecordProperty("own_psnr", std::to_string(meanOwn));
+  RecordProperty("through_psnr", std::to_string(meanRef));
+  RecordProperty("fraction_gain_4db", std::to_string(fraction));
+  // Measured at 08:10 UTC on this subset: own 37.20 dB, through the
+  // reference 37.06, dissolve 28.71 (gain 8.49 dB); gain >= 4 dB on 0.95 (76
+  // of 80). Over the bench's whole sets of 400 (seeds 3003/4004, 11/12,
+  // 22/23, 33/34; docs/morph.md, "Own flows, measured"): gain 7.57 to 7.93
+  // dB, >= 4 dB on 89.5% to 94.0%, own minus through +0.03 to +0.13 dB.
+  // Floors: the gain 0.57 dB below the lowest whole set (1.5 below this
+  // subset); the fraction 2 points below the lowest whole set (the 4 dB line
+  // flips blends whose flows move a little on another build: here 4 of 80
+  // are below it, the floor allows 10); own flows lose no more than 0.1 dB
+  // of the mean (their lead is small, +0.03 dB on one set: a floor above
+  // zero would sit on a knife edge).
+  EXPECT_GE(meanOwn - meanDis, 7.0);
+  EXPECT_GE(fraction, 0.875);
+  EXPECT_GE(meanOwn - meanRef, -0.1);
 }
 
 }  // namespace
