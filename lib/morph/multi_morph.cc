@@ -154,7 +154,6 @@ inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShif
 
 inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax)); }
 
-
 // One render's inputs, flows with their moving bounds.
 // The weight-independent part of the landings, kept between frames by
 // MultiMorpher (why: the bilinear lookups of the composed flows were most of
@@ -199,7 +198,6 @@ struct Inputs {
   std::vector<FlowView> pairs;  // kOwn: n * n, [k * n + m] = C_km, empty at k == m
   const FlowView& pair(int k, int m) const { return pairs[size_t(k) * a.size() + size_t(m)]; }
 };
-
 
 // Runs body(i) for i in [0, count), over cv::parallel_for_ when allowed.
 // body must not throw (an exception may not cross parallel_for_).
@@ -921,8 +919,8 @@ void multiMorphOwnFlows(const std::vector<cv::Mat>& images, const std::vector<in
   const int n = int(images.size());
   if (quantized.size() != images.size() || flows.size() != size_t(n) * n)
     throw Error("The multi-way morph with own flows needs one weight per image and n * n flows.",
-                std::to_string(images.size()) + " images, " + std::to_string(quantized.size()) + " weights, " +
-                    std::to_string(flows.size()) + " flows");
+                std::to_string(images.size()) + " images, " + std::to_string(quantized.size()) +
+                    " weights, " + std::to_string(flows.size()) + " flows");
   int64_t sum = 0;
   for (int k = 0; k < n; ++k) {
     if (quantized[k] <= 0)

@@ -56,7 +56,9 @@ Args parseArgs(int argc, char** argv, int first) {
       a.blends = number(value());
     } else if (s == "--seed") {
       a.seed = number(value());
-      if (a.seed < 0) throw Error("--seed takes 0 (the documented blend sets) or a positive number.", std::to_string(a.seed));
+      if (a.seed < 0)
+        throw Error("--seed takes 0 (the documented blend sets) or a positive number.",
+                    std::to_string(a.seed));
     } else if (s == "--worst") {
       a.worst = number(value());
     } else if (s == "--from") {

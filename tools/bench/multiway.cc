@@ -78,7 +78,8 @@ int multiway(const Args& args) {
   const auto model = openModel(args, truth);
   const size_t n = size_t(std::max(1, args.blends));
   // --seed N: other blend sets (N for 3 visemes, N + 1 for 4), to see the figures' spread.
-  const uint64_t seed3 = args.seed ? uint64_t(args.seed) : kSeed3, seed4 = args.seed ? uint64_t(args.seed) + 1 : kSeed4;
+  const uint64_t seed3 = args.seed ? uint64_t(args.seed) : kSeed3,
+                 seed4 = args.seed ? uint64_t(args.seed) + 1 : kSeed4;
   const auto b3 = morph::randomBlends(*model, 3, n, seed3), b4 = morph::randomBlends(*model, 4, n, seed4);
   auto progress = [](size_t done, size_t total) {
     if (done % 50 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu blends", done, total);
@@ -105,15 +106,16 @@ int multiway(const Args& args) {
               (unsigned long long)seed4);
   std::printf("%-8s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes",
               "blends", "multi dB", "thruRef", "largeRef", "smallRef", "best2 dB", "dissol dB", "multi SS",
-              "best2 SS", "dissolSS", "gain dB", ">=4dB", "tRef>=4", "lRef>=4", ">dissol", ">best2", "min gain");
+              "best2 SS", "dissolSS", "gain dB", ">=4dB", "tRef>=4", "lRef>=4", ">dissol", ">best2",
+              "min gain");
   printSummary("3", s3);
   printSummary("4", s4);
   printSummary("3 and 4", sa);
   std::printf(
-      "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; multi: each viseme warped along its "
-      "own\n"
-      "flows (the default); thruRef / largeRef / smallRef: through a reference instead, the flows' consistency\n"
-      "(the default before) / the largest / the smallest weight (tRef>=4, lRef>=4: the gain >= 4 dB with them);\n"
+      "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; multi: each viseme warped\n"
+      "along its own flows (the default); thruRef / largeRef / smallRef: through a reference instead,\n"
+      "the flows' consistency (the default before) / the largest / the smallest weight (tRef>=4,\n"
+      "lRef>=4: the gain >= 4 dB with them);\n"
       "best2: the best-scoring 2-way morph of two of the blend's visemes (alpha w_l / (w_k + w_l)).\n");
   if (args.worst > 0) {
     std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
@@ -265,12 +267,11 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
   if (json) {
     s = "[";
     for (size_t k = 0; k < rows.size(); ++k) {
-      std::snprintf(
-          buf, sizeof buf,
-          "%s{\"visemes\": %d, \"flows\": \"%s\", \"dissolve_ms\": %.4f, \"morph_ms\": %.4f, "
-          "\"first_frame_ms\": %.3f, \"ratio_to_2way\": %.3f}",
-          k ? ", " : "", rows[k].n, rows[k].flows, rows[k].dissolveMs, rows[k].morphMs, rows[k].firstMs,
-          rows[k].morphMs / rows[0].morphMs);
+      std::snprintf(buf, sizeof buf,
+                    "%s{\"visemes\": %d, \"flows\": \"%s\", \"dissolve_ms\": %.4f, \"morph_ms\": %.4f, "
+                    "\"first_frame_ms\": %.3f, \"ratio_to_2way\": %.3f}",
+                    k ? ", " : "", rows[k].n, rows[k].flows, rows[k].dissolveMs, rows[k].morphMs,
+                    rows[k].firstMs, rows[k].morphMs / rows[0].morphMs);
       s += buf;
     }
     return s + "]";
@@ -281,13 +282,13 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
                 "morph ms", "vs 2-way", "vs own dissolve", "1st frame ms");
   s += buf;
   for (const Row& r : rows) {
-    std::snprintf(buf, sizeof buf, "%7d %-18s %12.4f %10.3f %10.2f %16.1f %14.3f\n", r.n, r.flows, r.dissolveMs,
-                  r.morphMs,
-                  r.morphMs / rows[0].morphMs, r.morphMs / r.dissolveMs, r.firstMs);
+    std::snprintf(buf, sizeof buf, "%7d %-18s %12.4f %10.3f %10.2f %16.1f %14.3f\n", r.n, r.flows,
+                  r.dissolveMs, r.morphMs, r.morphMs / rows[0].morphMs, r.morphMs / r.dissolveMs, r.firstMs);
     s += buf;
   }
   s += "flows: own = each viseme's flows to the others (the default, n(n-1) flows); through-reference =\n"
-       "via the flow-consistency reference (2(n-1) flows and the composed lookups). steady: the blend's flows\n"
+       "via the flow-consistency reference (2(n-1) flows and the composed lookups). steady: the blend's "
+       "flows\n"
        "decoded before; 1st frame: decoding the flows (2-way: C_ij, C_ji and packing).\n"
        "2-way dissolve: cv::addWeighted; 3/4-way dissolve: float sum of the weighted images.\n";
   return s;

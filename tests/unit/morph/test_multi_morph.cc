@@ -95,20 +95,20 @@ TEST(MultiMorph, TwoVisemesMatchTheReferenceUnderEveryOption) {
 TEST(MultiMorph, RegionPathEqualsFullFrame) {
   const auto model = truth().model();
   for (WarpFlows flows : kBothGeometries) {
-  MultiMorphOptions whole = withFlows(flows);
-  whole.morph.restrictToRegion = false;
-  MultiMorpher region(model, withFlows(flows)), full(model, whole);
-  cv::Mat a, b;
-  const std::vector<std::vector<VisemeWeight>> blends{
-      {{vis("aa"), 0.5}, {vis("oo"), 0.3}, {vis("f"), 0.2}},
-      {{vis("p"), 0.1}, {vis("i"), 0.2}, {vis("u"), 0.3}, {vis("e"), 0.4}},
-      {{vis("#"), 0.34}, {vis("ch"), 0.33}, {vis("w"), 0.33}},
-  };
-  for (const auto& blend : blends) {
-    region.render(blend, a);
-    full.render(blend, b);
-    ASSERT_TRUE(sameBytes(a, b)) << geometryName(flows) << ": PSNR " << psnr(a, b);
-  }
+    MultiMorphOptions whole = withFlows(flows);
+    whole.morph.restrictToRegion = false;
+    MultiMorpher region(model, withFlows(flows)), full(model, whole);
+    cv::Mat a, b;
+    const std::vector<std::vector<VisemeWeight>> blends{
+        {{vis("aa"), 0.5}, {vis("oo"), 0.3}, {vis("f"), 0.2}},
+        {{vis("p"), 0.1}, {vis("i"), 0.2}, {vis("u"), 0.3}, {vis("e"), 0.4}},
+        {{vis("#"), 0.34}, {vis("ch"), 0.33}, {vis("w"), 0.33}},
+    };
+    for (const auto& blend : blends) {
+      region.render(blend, a);
+      full.render(blend, b);
+      ASSERT_TRUE(sameBytes(a, b)) << geometryName(flows) << ": PSNR " << psnr(a, b);
+    }
   }
 }
 
@@ -179,67 +179,67 @@ TEST(MultiMorph, CachedTermsGiveTheDirectMorphsBytes) {
 TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
   const auto model = truth().model();
   for (WarpFlows flows : kBothGeometries) {
-  MultiMorpher morpher(model, withFlows(flows));
-  const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
-  const std::vector<std::vector<double>> weightSets{{0.4, 0.35, 0.25},
-                                                    {0.9, 0.06, 0.04},
-                                                    {0.3, 0.3, 0.2, 0.2},
-                                                    {0.05, 0.05, 0.85, 0.05},
-                                                    {0.1, 0.6, 0.2, 0.1}};
-  const int disagreement = MorphOptions().disagreement;
-  int partly = 0, full = 0, medianed = 0;
-  for (size_t b = 0; b < weightSets.size(); ++b) {
-    std::vector<double> w = weightSets[b];
-    double sum = 0;
-    for (double x : w) sum += x;
-    for (double& x : w) x /= sum;
-    std::vector<VisemeWeight> blend;
-    for (size_t k = 0; k < w.size(); ++k) blend.push_back({set[(b + k) % set.size()], w[k]});
-    const std::vector<int> q = quantizeWeights(w);
-    ASSERT_TRUE(std::all_of(q.begin(), q.end(), [](int x) { return x > 0; })) << "blend " << b;
-    cv::Mat out;
-    MultiMorphStages st;
-    morpher.render(blend, out, &st);
-    const size_t n = w.size();
-    ASSERT_EQ(st.warps.size(), n);
-    for (int y = 0; y < out.rows; ++y)
-      for (int x = 0; x < out.cols; ++x) {
-        int64_t A = 0, sums[3] = {0, 0, 0};
-        size_t covering = 0;
-        for (size_t k = 0; k < n; ++k) {
-          if (st.holes[k].at<uint8_t>(y, x)) continue;
-          ++covering;
-          A += q[k];
-          const cv::Vec3b c = st.warps[k].at<cv::Vec3b>(y, x);
-          for (int ch = 0; ch < 3; ++ch) sums[ch] += int64_t(q[k]) * c[ch];
-        }
-        if (covering == 0) continue;
-        const cv::Vec3b got = st.blended.at<cv::Vec3b>(y, x);
-        for (int ch = 0; ch < 3; ++ch)
-          ASSERT_EQ(int(got[ch]), int((sums[ch] + A / 2) / A))
-              << "blend " << b << " at (" << x << ", " << y << ") channel " << ch;
-        if (covering < n) {
-          ++partly;
-          continue;
-        }
-        ++full;
-        bool disagree = false;
-        for (size_t k = 0; k < n; ++k)
-          for (size_t l = k + 1; l < n; ++l) {
-            const cv::Vec3b ck = st.warps[k].at<cv::Vec3b>(y, x), cl = st.warps[l].at<cv::Vec3b>(y, x);
-            int diff = 0;
-            for (int ch = 0; ch < 3; ++ch) diff = std::max(diff, std::abs(int(ck[ch]) - int(cl[ch])));
-            disagree |= ((int64_t(diff) * std::min(q[k], q[l])) >> arith::kAlphaBits) > disagreement;
+    MultiMorpher morpher(model, withFlows(flows));
+    const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
+    const std::vector<std::vector<double>> weightSets{{0.4, 0.35, 0.25},
+                                                      {0.9, 0.06, 0.04},
+                                                      {0.3, 0.3, 0.2, 0.2},
+                                                      {0.05, 0.05, 0.85, 0.05},
+                                                      {0.1, 0.6, 0.2, 0.1}};
+    const int disagreement = MorphOptions().disagreement;
+    int partly = 0, full = 0, medianed = 0;
+    for (size_t b = 0; b < weightSets.size(); ++b) {
+      std::vector<double> w = weightSets[b];
+      double sum = 0;
+      for (double x : w) sum += x;
+      for (double& x : w) x /= sum;
+      std::vector<VisemeWeight> blend;
+      for (size_t k = 0; k < w.size(); ++k) blend.push_back({set[(b + k) % set.size()], w[k]});
+      const std::vector<int> q = quantizeWeights(w);
+      ASSERT_TRUE(std::all_of(q.begin(), q.end(), [](int x) { return x > 0; })) << "blend " << b;
+      cv::Mat out;
+      MultiMorphStages st;
+      morpher.render(blend, out, &st);
+      const size_t n = w.size();
+      ASSERT_EQ(st.warps.size(), n);
+      for (int y = 0; y < out.rows; ++y)
+        for (int x = 0; x < out.cols; ++x) {
+          int64_t A = 0, sums[3] = {0, 0, 0};
+          size_t covering = 0;
+          for (size_t k = 0; k < n; ++k) {
+            if (st.holes[k].at<uint8_t>(y, x)) continue;
+            ++covering;
+            A += q[k];
+            const cv::Vec3b c = st.warps[k].at<cv::Vec3b>(y, x);
+            for (int ch = 0; ch < 3; ++ch) sums[ch] += int64_t(q[k]) * c[ch];
           }
-        medianed += disagree;
-        ASSERT_EQ(st.medianed.at<uint8_t>(y, x) != 0, disagree)
-            << "blend " << b << " at (" << x << ", " << y << ")";
-      }
-  }
-  // The run holds both kinds of pixel, and medians.
-  EXPECT_GT(partly, 100) << geometryName(flows);
-  EXPECT_GT(full, 1000) << geometryName(flows);
-  EXPECT_GT(medianed, 10) << geometryName(flows);
+          if (covering == 0) continue;
+          const cv::Vec3b got = st.blended.at<cv::Vec3b>(y, x);
+          for (int ch = 0; ch < 3; ++ch)
+            ASSERT_EQ(int(got[ch]), int((sums[ch] + A / 2) / A))
+                << "blend " << b << " at (" << x << ", " << y << ") channel " << ch;
+          if (covering < n) {
+            ++partly;
+            continue;
+          }
+          ++full;
+          bool disagree = false;
+          for (size_t k = 0; k < n; ++k)
+            for (size_t l = k + 1; l < n; ++l) {
+              const cv::Vec3b ck = st.warps[k].at<cv::Vec3b>(y, x), cl = st.warps[l].at<cv::Vec3b>(y, x);
+              int diff = 0;
+              for (int ch = 0; ch < 3; ++ch) diff = std::max(diff, std::abs(int(ck[ch]) - int(cl[ch])));
+              disagree |= ((int64_t(diff) * std::min(q[k], q[l])) >> arith::kAlphaBits) > disagreement;
+            }
+          medianed += disagree;
+          ASSERT_EQ(st.medianed.at<uint8_t>(y, x) != 0, disagree)
+              << "blend " << b << " at (" << x << ", " << y << ")";
+        }
+    }
+    // The run holds both kinds of pixel, and medians.
+    EXPECT_GT(partly, 100) << geometryName(flows);
+    EXPECT_GT(full, 1000) << geometryName(flows);
+    EXPECT_GT(medianed, 10) << geometryName(flows);
   }
 }
 
@@ -415,13 +415,17 @@ TEST(MultiMorph, LowLevelInputsAreChecked) {
       }),
       "flow 1 -> reference at (7, 5): The flow holds a non-finite value; rebuild the model or fix the flow.");
   // Own flows: n * n of them ([k * n + m] = C_km; the diagonal unread).
-  EXPECT_EQ(expectError([&] { multiMorphOwnFlows({i0, i0}, {16384, 16384}, {flow, flow}, {}, out); }),
-            "2 images, 2 weights, 2 flows: The multi-way morph with own flows needs one weight per image and n * "
-            "n flows.");
-  EXPECT_EQ(expectError([&] {
-              multiMorphOwnFlows({i0, i0}, {16384, 16384}, {cv::Mat(), flow, small, cv::Mat()}, {}, out);
-            }),
-            "flow 1 -> 0 (10x10 CV_32FC2): The flows of a multi-way morph must be CV_32FC2 at the images' size.");
+  EXPECT_EQ(
+      expectError([&] {
+        multiMorphOwnFlows({i0, i0}, {16384, 16384}, {flow, flow}, {}, out);
+      }),
+      "2 images, 2 weights, 2 flows: The multi-way morph with own flows needs one weight per image and n * "
+      "n flows.");
+  EXPECT_EQ(
+      expectError([&] {
+        multiMorphOwnFlows({i0, i0}, {16384, 16384}, {cv::Mat(), flow, small, cv::Mat()}, {}, out);
+      }),
+      "flow 1 -> 0 (10x10 CV_32FC2): The flows of a multi-way morph must be CV_32FC2 at the images' size.");
   EXPECT_EQ(expectError([&] {
               multiMorphOwnFlows({i0, i0}, {16384, 16384}, {cv::Mat(), bad, flow, cv::Mat()}, {}, out);
             }),
