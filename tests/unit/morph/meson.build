@@ -14,8 +14,11 @@ if is_variable('default_model') or not get_option('default_model')
     test_morph_depends += default_model
   endif
 endif
+# timeout: a hang guard, not a speed check. 94 s here at a load of 15 (the
+# multi-way tests run both geometries since the own-flows change, and
+# MultiWayOwnFlowsAsMeasured renders 80 blends three ways); 240 leaves room.
 test('unit-morph',
   executable('test-morph', test_morph_sources,
     dependencies : [libmiketalk_dep, gtest_dep]),
   depends : test_morph_depends,
-  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 120)
+  env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 240)
