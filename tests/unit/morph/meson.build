@@ -14,10 +14,13 @@ if is_variable('default_model') or not get_option('default_model')
     test_morph_depends += default_model
   endif
 endif
+# timeout: a hang guard, not a speed check. 94 s here at a load of 15 (the
+# multi-way tests run both geometries since the own-flows change, and
+# MultiWayOwnFlowsAsMeasured renders 80 blends three ways); 240 leaves room.
 test('unit-morph',
   executable('test-morph', test_morph_sources,
     dependencies : [libmiketalk_dep, gtest_dep]),
   depends : test_morph_depends,
-  # 58-68 s on the shared 2-core machine at load 10-14 (2026-12-22; 89 s in
-  # CI's sanitizer pass): more than half of 120 s, too little for a slower runner.
+  # 58-68 s on the shared 2-core machine at load 10-14, 94 s at load 15 with
+  # the own-flows tests (2026-12-22; 89 s in CI's sanitizer pass before them): more than half of 120 s, too little for a slower runner.
   env : unit_test_env, suite : 'unit', protocol : 'gtest', timeout : 300)
