@@ -13,14 +13,29 @@ double rmsDifference(const cv::Mat& a, const cv::Mat& b) {
 
 std::vector<size_t> sameMouthFrames(const cv::Mat& mouth, const std::vector<cv::Mat>& others, double max_rms,
                                     size_t limit) {
-  std::vector<std::pair<double, size_t>> near;
-  for (size_t k = 0; k < others.size(); ++k) {
-    const double d = rmsDifference(mouth, others[k]);
-    if (d <= max_rms) near.push_back({d, k});
-  }
-  std::stable_sort(near.begin(), near.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  SameMouthSearch search(mouth, max_rms, limit);
+  for (size_t k = 0; k < others.size(); ++k) search.offer(others[k], k);
+  return search.found();
+}
+
+SameMouthSearch::SameMouthSearch(const cv::Mat& mouth, double max_rms, size_t limit)
+    : mouth_(mouth), max_rms_(max_rms), limit_(limit) {}
+
+void SameMouthSearch::offer(const cv::Mat& other, size_t id) {
+  const double d = rmsDifference(mouth_, other);
+  if (d > max_rms_) return;
+  // After every one offered before with a difference no larger: the order a
+  // stable sort of all of them would give.
+  const auto at = std::upper_bound(near_.begin(), near_.end(), d,
+                                   [](double x, const std::pair<double, size_t>& e) { return x < e.first; });
+  if (size_t(at - near_.begin()) >= limit_) return;
+  near_.insert(at, {d, id});
+  if (near_.size() > limit_) near_.pop_back();
+}
+
+std::vector<size_t> SameMouthSearch::found() const {
   std::vector<size_t> out;
-  for (size_t k = 0; k < near.size() && k < limit; ++k) out.push_back(near[k].second);
+  for (const auto& [d, id] : near_) out.push_back(id);
   return out;
 }
 

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -23,5 +24,26 @@ double rmsDifference(const cv::Mat& a, const cv::Mat& b);
 // (rmsDifference), nearest first, at most `limit`.
 std::vector<size_t> sameMouthFrames(const cv::Mat& mouth, const std::vector<cv::Mat>& others, double max_rms,
                                     size_t limit);
+
+// sameMouthFrames() over others offered one at a time: from-video reads each
+// registered mouth once from its work folder and offers it to the search of
+// every exemplar, instead of holding all of them in memory
+// (docs/recording.md, "Memory"). Holds at most `limit` (difference, id)
+// pairs; the same choice, in the same order, as sameMouthFrames() over the
+// others in the order offered.
+class SameMouthSearch {
+ public:
+  SameMouthSearch(const cv::Mat& mouth, double max_rms, size_t limit);
+  void offer(const cv::Mat& other, size_t id);
+  // The ids of the nearest offered mouths within max_rms, nearest first
+  // (ties: the one offered first).
+  std::vector<size_t> found() const;
+
+ private:
+  cv::Mat mouth_;
+  double max_rms_;
+  size_t limit_;
+  std::vector<std::pair<double, size_t>> near_;  // sorted by difference, at most limit_
+};
 
 }  // namespace miketalk

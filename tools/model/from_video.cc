@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -100,19 +101,22 @@ struct Video {
 
 struct Candidate {
   VisemeCandidate c;
-  int frame = 0;
+  int frame = 0;  // its registered mouth: MouthFrames
   HeadRegistration reg;
-  cv::Mat mouth;  // registered mouth region (CV_8UC3)
   bool usable = true;
   std::vector<int> window;  // the frames of its phone it may take instead (spanFrames)
 };
 
-// A registered frame of some candidate's window.
+// A registered frame of some candidate's window. Its mouth region is in the
+// work folder (mouthPng), not here: a take's thousands of mouths would make
+// memory grow with its length (docs/recording.md, "Memory").
 struct RegisteredFrame {
   HeadRegistration reg;
-  cv::Mat mouth;
   bool usable = true;
 };
+
+// A registered frame's mouth region (CV_8UC3), read back from the work folder.
+using MouthFrames = std::function<cv::Mat(int frame)>;
 
 // Frames either side of a phone's centre its exemplar may come from: the
 // aligner's centre is within a frame of the truth on the synthetic recording
@@ -129,20 +133,26 @@ constexpr int kSpanReach = 2;
 constexpr double kSameMouth = 1.25;
 constexpr size_t kMaxAveraged = 8;
 
-// The registered frames (not the exemplar's own, usable ones) whose mouth
-// shows the exemplar's within the noise: averaged into its model image.
-std::vector<int> stillMouthFrames(int frame, const cv::Mat& mouth,
-                                  const std::map<int, RegisteredFrame>& frames, double noise_rms) {
-  std::vector<cv::Mat> others;
-  std::vector<int> which;
+// For each exemplar (its frame and mouth), the registered frames (not its
+// own, usable ones) whose mouth shows the exemplar's within the noise:
+// averaged into its model image. Each mouth is read once, for all exemplars.
+std::vector<std::vector<int>> stillMouthFrames(const std::vector<int>& frame,
+                                               const std::vector<cv::Mat>& mouth,
+                                               const std::map<int, RegisteredFrame>& frames,
+                                               const MouthFrames& mouth_of, double noise_rms) {
+  std::vector<SameMouthSearch> search;
+  for (const cv::Mat& m : mouth) search.emplace_back(m, kSameMouth * noise_rms, kMaxAveraged);
   for (const auto& [f, r] : frames) {
-    if (f == frame || !r.usable) continue;
-    others.push_back(r.mouth);
-    which.push_back(f);
+    if (!r.usable) continue;
+    const cv::Mat other = mouth_of(f);
+    for (size_t v = 0; v < frame.size(); ++v)
+      if (f != frame[v]) search[v].offer(other, size_t(f));
   }
-  std::vector<int> out;
-  for (size_t k : sameMouthFrames(mouth, others, kSameMouth * noise_rms, kMaxAveraged))
-    out.push_back(which[k]);
+  std::vector<std::vector<int>> out;
+  for (const auto& s : search) {
+    out.emplace_back();
+    for (size_t f : s.found()) out.back().push_back(int(f));
+  }
   return out;
 }
 
@@ -158,42 +168,53 @@ constexpr const char* kRecordedFlowMethod = "dis-fine-smooth";
 // distinct one (mostDistinctIndex: furthest from the recording's average
 // mouth towards the mean of its phones' centre frames; towards their medoid
 // it chose 1.2 dB worse frames on the synthetic recording, docs/recording.md). The winning
-// candidate takes that frame's registration and mouth. count: distinct centre
-// frames per viseme; usable_count: the usable ones.
+// candidate takes that frame and its registration. count: distinct centre
+// frames per viseme; usable_count: the usable ones. The mouths are read from
+// the work folder as they are needed (mouth): each about twice.
 std::vector<int> chooseExemplars(std::vector<Candidate>& cands, const std::map<int, RegisteredFrame>& frames,
-                                 size_t nv, std::vector<int>& count, std::vector<int>& usable_count) {
-  std::vector<cv::Mat> centres;
+                                 const MouthFrames& mouth, size_t nv, std::vector<int>& count,
+                                 std::vector<int>& usable_count) {
+  std::vector<int> centres;
   for (const auto& c : cands)
-    if (c.usable) centres.push_back(c.mouth);
-  const cv::Mat mean = centres.empty() ? cv::Mat() : meanImage(centres);
+    if (c.usable) centres.push_back(c.frame);
+  const cv::Mat mean =
+      centres.empty() ? cv::Mat() : meanImage(centres.size(), [&](size_t k) { return mouth(centres[k]); });
   std::vector<int> exemplar(nv, -1);
   count.assign(nv, 0), usable_count.assign(nv, 0);
   for (size_t v = 0; v < nv; ++v) {
-    std::vector<cv::Mat> mouths, pool;
-    std::vector<std::pair<size_t, int>> from;  // candidate, frame
+    std::vector<int> mouths;                   // the usable centre frames
+    std::vector<std::pair<size_t, int>> from;  // the pool: candidate, frame
     std::set<int> centres_seen, pooled;        // two phones on one frame are one candidate
     for (size_t k = 0; k < cands.size(); ++k) {
       if (cands[k].c.viseme != int(v) || !centres_seen.insert(cands[k].frame).second) continue;
       ++count[v];
       if (!cands[k].usable) continue;
-      mouths.push_back(cands[k].mouth);
+      mouths.push_back(cands[k].frame);
       for (int f : cands[k].window) {
         const auto it = frames.find(f);
         if (it == frames.end() || !it->second.usable || !pooled.insert(f).second) continue;
-        pool.push_back(it->second.mouth);
         from.push_back({k, f});
       }
     }
     usable_count[v] = int(mouths.size());
-    const int m = medoidIndex(mouths);
-    if (m < 0) continue;
-    const int best = mostDistinctIndex(pool, meanImage(mouths), mean);
+    if (mouths.empty()) continue;
+    const cv::Mat typical = meanImage(mouths.size(), [&](size_t k) { return mouth(mouths[k]); });
+    const int best = mostDistinctIndex(
+        from.size(), [&](size_t k) { return mouth(from[k].second); }, typical, mean);
     Candidate& c = cands[from[size_t(best)].first];
     const RegisteredFrame& r = frames.at(from[size_t(best)].second);
-    c.frame = from[size_t(best)].second, c.reg = r.reg, c.mouth = r.mouth;
+    c.frame = from[size_t(best)].second, c.reg = r.reg;
     exemplar[v] = int(from[size_t(best)].first);
   }
   return exemplar;
+}
+
+// A registered frame's mouth region (MouthFrames); PNG's fastest
+// compression: it is read back about four times.
+std::string mouthPng(const std::string& work, int frame) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/mouth-%06d.png", frame);
+  return work + name;
 }
 
 std::string framePng(const std::string& work, int frame) {
@@ -504,7 +525,9 @@ int fromVideoCommand(int argc, char** argv) {
       cv::imwrite(rawPng(work, index), img);
       if (empty) cv::imwrite(shownPng(work, index), shownPerson(w, reg, *registrar, *empty));
       if (plate_frames.size() < kPlateFrames && plate_seen++ % plate_stride == 0) plate_frames.push_back(img);
-      by_frame[index] = {reg, img(layout->mouth).clone(), true};
+      if (!cv::imwrite(mouthPng(work, index), img(layout->mouth), {cv::IMWRITE_PNG_COMPRESSION, 1}))
+        throw Error("cannot write a frame into the work folder; is the disk full?", work);
+      by_frame[index] = {reg, true};
     }
     if (!layout)
       throw Error(
@@ -540,7 +563,7 @@ int fromVideoCommand(int argc, char** argv) {
         c.usable = false;  // past the video's end, or before the reference
         continue;
       }
-      c.reg = it->second.reg, c.mouth = it->second.mouth;
+      c.reg = it->second.reg;
     }
 
     // ---- 4. Exemplars: the most distinct registered frame of each viseme's
@@ -554,8 +577,15 @@ int fromVideoCommand(int argc, char** argv) {
       if (!r.reg.converged || r.reg.residual > 3 * median + 1) r.usable = false;
     for (auto& c : cands)
       if (c.usable && !by_frame.at(c.frame).usable) c.usable = false;
+    const MouthFrames mouth = [&work](int f) {
+      cv::Mat m = cv::imread(mouthPng(work, f), cv::IMREAD_COLOR);
+      if (m.empty())
+        throw Error("cannot read a registered frame back from the work folder; was it removed?",
+                    mouthPng(work, f));
+      return m;
+    };
     std::vector<int> count, usable_count;
-    const std::vector<int> exemplar = chooseExemplars(cands, by_frame, nv, count, usable_count);
+    const std::vector<int> exemplar = chooseExemplars(cands, by_frame, mouth, nv, count, usable_count);
     std::vector<std::string> lacking;
     for (size_t v = 0; v < nv; ++v)
       if (exemplar[v] < 0) lacking.push_back(map.visemes()[v]);
@@ -576,12 +606,22 @@ int fromVideoCommand(int argc, char** argv) {
       size_t a, b;  // candidate indices
       double score;
     };
+    std::vector<cv::Mat> exemplar_mouth;
+    std::vector<int> exemplar_frame;
+    for (size_t v = 0; v < nv; ++v) {
+      exemplar_frame.push_back(cands[size_t(exemplar[v])].frame);
+      exemplar_mouth.push_back(mouth(exemplar_frame.back()));
+    }
+    // Each usable candidate's distance to its viseme's exemplar, its mouth read once.
+    std::vector<double> to_exemplar(cands.size(), 0);
+    for (size_t k = 0; k < cands.size(); ++k)
+      if (cands[k].usable)
+        to_exemplar[k] = cv::norm(mouth(cands[k].frame), exemplar_mouth[size_t(cands[k].c.viseme)]);
     std::map<std::pair<int, int>, Transition> best;
     for (size_t k = 0; k + 1 < cands.size(); ++k) {
       const Candidate &a = cands[k], &b = cands[k + 1];
       if (!a.usable || !b.usable || a.c.viseme == b.c.viseme || b.frame <= a.frame) continue;
-      const double score = cv::norm(a.mouth, cands[size_t(exemplar[size_t(a.c.viseme)])].mouth) +
-                           cv::norm(b.mouth, cands[size_t(exemplar[size_t(b.c.viseme)])].mouth);
+      const double score = to_exemplar[k] + to_exemplar[k + 1];
       const auto key = std::minmax(a.c.viseme, b.c.viseme);
       auto it = best.find(key);
       if (it == best.end() || score < it->second.score) best[key] = {k, k + 1, score};
@@ -623,9 +663,11 @@ int fromVideoCommand(int argc, char** argv) {
     // Each exemplar's image: the mean of its frame and the frames that show
     // the same mouth (less noise for the flows; see still_mouth.h).
     std::vector<int> averaged(nv, 0);
+    const std::vector<std::vector<int>> same_mouth =
+        stillMouthFrames(exemplar_frame, exemplar_mouth, by_frame, mouth, median);
     for (size_t v = 0; v < nv; ++v) {
       const Candidate& c = cands[size_t(exemplar[v])];
-      const std::vector<int> same = stillMouthFrames(c.frame, c.mouth, by_frame, median);
+      const std::vector<int>& same = same_mouth[v];
       averaged[v] = int(same.size());
       if (same.empty()) continue;
       std::vector<cv::Mat> imgs{cv::imread(rawPng(work, c.frame))};

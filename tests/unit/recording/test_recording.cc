@@ -159,6 +159,58 @@ TEST(ExemplarChoice, MostDistinctIsFurthestAlongTheViseme) {
   EXPECT_EQ(mostDistinctIndex(u8, u8[0], cv::Mat(1, 1, CV_32FC3, cv::Scalar(110, 100, 90))), 0);
 }
 
+TEST(ExemplarChoice, ImagesReadWhenAskedEachOnce) {
+  // from-video reads its mouths from disk through an ImageAt: the mean and
+  // the most distinct frame read each image once, and choose as the vector
+  // forms do over the same images (random 8-bit mouths, fixed seed).
+  cv::RNG rng(7);
+  std::vector<cv::Mat> pool;
+  for (int k = 0; k < 9; ++k) {
+    cv::Mat m(5, 4, CV_8UC3);
+    rng.fill(m, cv::RNG::UNIFORM, 0, 256);
+    pool.push_back(m);
+  }
+  std::vector<int> reads(pool.size(), 0);
+  const ImageAt at = [&](size_t k) {
+    ++reads[k];
+    return pool[k].clone();
+  };
+  const cv::Mat mean = meanImage(pool.size(), at);
+  EXPECT_EQ(reads, std::vector<int>(pool.size(), 1));
+  const cv::Mat expected = meanImage(pool);
+  ASSERT_EQ(mean.type(), expected.type());
+  EXPECT_EQ(cv::norm(mean, expected, cv::NORM_INF), 0.0);
+  const cv::Mat typical = meanImage({pool[2], pool[5]});
+  reads.assign(pool.size(), 0);
+  EXPECT_EQ(mostDistinctIndex(pool.size(), at, typical, mean), mostDistinctIndex(pool, typical, mean));
+  EXPECT_EQ(reads, std::vector<int>(pool.size(), 1));
+  EXPECT_EQ(medoidIndex(pool.size(), at), medoidIndex(pool));
+  EXPECT_EQ(mostDistinctIndex(0, at, typical, mean), -1);
+  EXPECT_EQ(medoidIndex(0, at), -1);
+}
+
+TEST(StillMouth, SearchOverMouthsOfferedOneAtATime) {
+  auto grey = [](int v) { return cv::Mat(2, 2, CV_8UC3, cv::Scalar::all(v)); };
+  // Differences 1, 2, 1, 3, 2, 1, 9 (ids 10..16): nearest first, ties in the
+  // order offered, at most `limit`; 9 is over the noise.
+  const std::vector<int> values = {11, 12, 9, 13, 8, 11, 19};
+  std::vector<cv::Mat> others;
+  for (int v : values) others.push_back(grey(v));
+  for (size_t limit : {0, 1, 2, 3, 4, 6, 8}) {
+    SameMouthSearch search(grey(10), 3.5, limit);
+    for (size_t k = 0; k < others.size(); ++k) search.offer(others[k], 10 + k);
+    std::vector<size_t> expected;
+    for (size_t k : sameMouthFrames(grey(10), others, 3.5, limit)) expected.push_back(10 + k);
+    EXPECT_EQ(search.found(), expected) << "limit " << limit;
+  }
+  SameMouthSearch four(grey(10), 3.5, 4);
+  for (size_t k = 0; k < others.size(); ++k) four.offer(others[k], 10 + k);
+  EXPECT_EQ(four.found(), (std::vector<size_t>{10, 12, 15, 11}));
+  SameMouthSearch all(grey(10), 3.5, 8);
+  for (size_t k = 0; k < others.size(); ++k) all.offer(others[k], 10 + k);
+  EXPECT_EQ(all.found(), (std::vector<size_t>{10, 12, 15, 11, 14, 13}));
+}
+
 TEST(StillMouth, FramesWithinTheNoiseNearestFirst) {
   auto grey = [](int v) { return cv::Mat(2, 2, CV_8UC3, cv::Scalar::all(v)); };
   EXPECT_DOUBLE_EQ(rmsDifference(grey(10), grey(13)), 3.0);
