@@ -73,39 +73,56 @@ HeadRegistrar::HeadRegistrar(const cv::Mat& reference_working, const FaceLayout&
   ref_bgr_ = reference_working;
 }
 
-HeadRegistration HeadRegistrar::estimateRigid(const cv::Mat& working) const {
-  HeadRegistration r;
-  const cv::Mat grey = grey32(working);
-  // Translation start: phase correlation of the stable region (Hann window),
-  // robust to the 10+ px a head moves between takes, where ECC alone could
-  // settle in a wrong basin.
+cv::Mat HeadRegistrar::startWarp(const cv::Mat& grey, double* rho) const {
   cv::Mat win;
   cv::createHanningWindow(win, layout_.stable.size(), CV_32F);
   const cv::Point2d shift = cv::phaseCorrelate(ref_grey_(layout_.stable), grey(layout_.stable), win);
   cv::Mat warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
   cv::Mat half;
   cv::pyrDown(grey, half);
-  double rho = 0;
-  bool ok = ecc(ref_half_, half, mask_half_, warp, 60, &rho);
-  if (!ok) warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
+  if (!ecc(ref_half_, half, mask_half_, warp, 60, rho))
+    warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
   warp.at<float>(0, 2) *= 2, warp.at<float>(1, 2) *= 2;
-  r.converged = ecc(ref_grey_, grey, mask_, warp, 100, &rho);
-  r.ecc = rho;
+  return warp;
+}
+
+void HeadRegistrar::measure(const cv::Mat& working, const cv::Mat& warp32, const cv::Mat& mask,
+                            HeadRegistration& r, cv::Mat* shown) const {
   cv::Matx23f w;
-  warp.copyTo(cv::Mat(w, false));
+  warp32.copyTo(cv::Mat(w, false));
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 3; ++j) r.warp(i, j) = w(i, j);
-
-  // Gains and residual on the stable region of the registered working image.
   cv::Mat aligned;
   cv::warpAffine(working, aligned, cv::Mat(r.warp), working.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                  cv::BORDER_REPLICATE);
-  const cv::Scalar mean = cv::mean(aligned(layout_.stable));
-  for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean_[c] / mean[c] : 1.0;
+  const cv::Mat still = mask.empty() ? cv::Mat() : cv::Mat(mask(layout_.stable) & first_mask_(layout_.stable));
+  const cv::Scalar mean = cv::mean(aligned(layout_.stable), still);
+  const cv::Scalar ref_mean = mask.empty() ? ref_mean_ : cv::mean(ref_bgr_(layout_.stable), still);
+  for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean[c] / mean[c] : 1.0;
   cv::Mat a = grey32(aligned);
   const double g = (r.gain[0] * 0.114 + r.gain[1] * 0.587 + r.gain[2] * 0.299);
-  cv::Mat diff = a(layout_.stable) * g - ref_grey_(layout_.stable);
-  r.residual = std::sqrt(cv::mean(diff.mul(diff))[0]);
+  // Without `shown` in one expression (addWeighted, one rounding), with it
+  // from the kept gained grey: each as its estimate always computed it, so
+  // that the residuals (and the choices made on them) stay bit for bit.
+  cv::Mat diff;
+  if (shown != nullptr) {
+    *shown = a(layout_.stable) * g;
+    diff = *shown - ref_grey_(layout_.stable);
+  } else {
+    diff = a(layout_.stable) * g - ref_grey_(layout_.stable);
+  }
+  const cv::Mat over = mask.empty() ? cv::Mat() : mask(layout_.stable);
+  r.residual = std::sqrt(cv::mean(diff.mul(diff), over)[0]);
+}
+
+HeadRegistration HeadRegistrar::estimateRigid(const cv::Mat& working) const {
+  HeadRegistration r;
+  const cv::Mat grey = grey32(working);
+  double rho = 0;
+  cv::Mat warp = startWarp(grey, &rho);
+  r.converged = ecc(ref_grey_, grey, mask_, warp, 100, &rho);
+  r.ecc = rho;
+  measure(working, warp, cv::Mat(), r, nullptr);
   return r;
 }
 
@@ -116,28 +133,10 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegis
   const cv::Point2d centre(layout_.stable.x + layout_.stable.width / 2.0,
                            layout_.stable.y + layout_.stable.height / 2.0);
 
-  // Gains (over `mask` less the eyes and brows) and the grey difference to
-  // the reference on the stable region of the registered working image, over
-  // `mask`: into r. `shown`: the registered grey, gain applied.
-  cv::Mat diff, shown;
-  auto compare = [&](const cv::Mat& w32, const cv::Mat& mask) {
-    cv::Matx23f w;
-    w32.copyTo(cv::Mat(w, false));
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 3; ++j) r.warp(i, j) = w(i, j);
-    cv::Mat aligned;
-    cv::warpAffine(working, aligned, cv::Mat(r.warp), working.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_REPLICATE);
-    const cv::Mat still = mask(layout_.stable) & first_mask_(layout_.stable);
-    const cv::Scalar mean = cv::mean(aligned(layout_.stable), still);
-    const cv::Scalar ref_mean = cv::mean(ref_bgr_(layout_.stable), still);
-    for (int c = 0; c < 3; ++c) r.gain[c] = mean[c] > 1 ? ref_mean[c] / mean[c] : 1.0;
-    cv::Mat a = grey32(aligned);
-    const double g = (r.gain[0] * 0.114 + r.gain[1] * 0.587 + r.gain[2] * 0.299);
-    shown = a(layout_.stable) * g;
-    diff = shown - ref_grey_(layout_.stable);
-    r.residual = std::sqrt(cv::mean(diff.mul(diff), mask(layout_.stable))[0]);
-  };
+  // The warp, gains and residual of `w32` over `mask` (measure): into r.
+  // `shown`: the registered grey of the stable region, gain applied.
+  cv::Mat shown;
+  auto compare = [&](const cv::Mat& w32, const cv::Mat& mask) { measure(working, w32, mask, r, &shown); };
   // A head's motion: scale within 0.8..1.25, the region's centre within 10%
   // of its width of where `start` put it.
   auto plausible = [&](const cv::Mat& w, const cv::Mat& start) {
@@ -166,16 +165,8 @@ HeadRegistration HeadRegistrar::estimate(const cv::Mat& working, const HeadRegis
   // warp of a frame just before, where there is one (a head moves little in a
   // frame; a rigid start 5% off in scale sometimes settles in a wrong basin
   // where this does not, and the other way round).
-  cv::Mat win;
-  cv::createHanningWindow(win, layout_.stable.size(), CV_32F);
-  const cv::Point2d shift = cv::phaseCorrelate(ref_grey_(layout_.stable), grey(layout_.stable), win);
-  cv::Mat warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
-  cv::Mat half;
-  cv::pyrDown(grey, half);
   double rho = 0;
-  if (!ecc(ref_half_, half, mask_half_, warp, 60, &rho))
-    warp = (cv::Mat_<float>(2, 3) << 1, 0, float(shift.x / 2), 0, 1, float(shift.y / 2));
-  warp.at<float>(0, 2) *= 2, warp.at<float>(1, 2) *= 2;
+  cv::Mat warp = startWarp(grey, &rho);
   cv::Mat best;
   r.converged = refine(warp.clone(), best, &rho);
   double best_residual = 1e30;

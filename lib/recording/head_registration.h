@@ -59,6 +59,19 @@ class HeadRegistrar {
 
  private:
   HeadRegistration estimateRigid(const cv::Mat& working) const;
+  // The start of both estimates: phase correlation of the stable region
+  // (Hann window) for the translation, robust to the 10+ px a head moves
+  // between takes where ECC alone could settle in a wrong basin, then rigid
+  // ECC at half resolution (CV_32F 2x3, full-resolution coordinates). `rho`:
+  // ECC's correlation there.
+  cv::Mat startWarp(const cv::Mat& grey, double* rho) const;
+  // `warp32` (CV_32F 2x3) into r.warp, and the gains and residual on the
+  // stable region of the registered working image: the gains over `mask`
+  // less the eyes and brows (the first estimate's region), the residual over
+  // `mask`; `mask` empty: both over the whole stable region (the rigid
+  // estimate). `shown`: the registered grey of the stable region, gain applied.
+  void measure(const cv::Mat& working, const cv::Mat& warp32, const cv::Mat& mask, HeadRegistration& r,
+               cv::Mat* shown) const;
 
   FaceLayout layout_;
   RegistrationSettings settings_;

@@ -75,6 +75,9 @@ def main():
     ap.add_argument("--loops", default="1,3,8")
     ap.add_argument("--baseline", default=None, help="another miketalk-model to run side by side")
     ap.add_argument("--model", action="store_true", help="also build the 288x360 model with both and compare")
+    ap.add_argument("--registration", action="store_true",
+                    help="also --check-only on the 288x360 take, rigid and --head-scale, with both; compare the "
+                    "reports and contact sheets")
     a = ap.parse_args()
     shutil.rmtree(a.work, ignore_errors=True)
     os.makedirs(a.work)
@@ -83,10 +86,25 @@ def main():
     maker = os.path.join(a.source, "tools/recording-truth/make_recording.py")
     tools = [("this build", tool)] + ([("baseline", a.baseline)] if a.baseline else [])
 
-    if a.model:
-        rec = os.path.join(a.work, "rec-288.mp4")
+    rec = os.path.join(a.work, "rec-288.mp4")
+    if a.model or a.registration:
         r = run(["/usr/bin/python3", maker, truth_tool, SCRIPT, rec, "--size", "288x360"])
         check(r.returncode == 0, "the 288x360 recording is made " + r.stderr[-300:])
+    if a.registration:
+        # The contact sheet shows the 16 registered exemplars: the same bytes, the same warps and gains.
+        for extra in ([], ["--head-scale"]):
+            outs = []
+            for name, t in tools:
+                prefix = os.path.join(a.work, "check%s-%d" % ("".join(extra), len(outs)))
+                r = run([t, "from-video", rec, "--transcript", SCRIPT, "--height", "360", "--check-only"] + extra +
+                        [prefix])
+                check(r.returncode == 0, "%s: --check-only %s %s" % (name, " ".join(extra), r.stderr[-600:]))
+                outs.append(prefix + ".report")
+            if len(outs) == 2:
+                check(report_without_memory(outs[0] + ".json") == report_without_memory(outs[1] + ".json") and
+                      filecmp.cmp(outs[0] + ".png", outs[1] + ".png", shallow=False),
+                      "--check-only %s: the two reports and contact sheets agree" % " ".join(extra))
+    if a.model:
         outs = []
         for name, t in tools:
             out = os.path.join(a.work, "model-%d" % len(outs))
