@@ -181,6 +181,28 @@ def bad_input(model_tool, work, rec, out, height):
     check(r.returncode == 1 and r.stderr.strip() == "miketalk-model: " + out + ": the output already exists; "
           "remove it or name another directory", "an existing output is refused (%s)" % r.stderr.strip())
 
+    # A long take: memory does not grow with it (docs/recording.md, "Memory"). The take, and the take three
+    # times over with the transcript read three times, --check-only: the second's peak RSS within 12 MB of
+    # the first's. Measured on the shared machine: 4.8 MB more for 358 more frames (about 14 kB a frame: the
+    # decoded sound, the aligner's search over the longer speech, the per-frame registrations; on 4K copies
+    # of the 384x480 take 8 MB); before the mouth boxes went to the work folder 24 MB (68 kB a frame, a
+    # 288x360 mouth box each; 4K: 45 MB).
+    x3 = os.path.join(work, "x3.mp4")
+    ffmpeg("-stream_loop", "2", "-i", rec, "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-c:a", "aac",
+           x3)
+    peaks = []
+    for path, loops in ((rec, 1), (x3, 3)):
+        prefix = os.path.join(work, "length-x%d" % loops)
+        r = run([model_tool, "from-video", path, "--transcript", " ".join([SCRIPT] * loops), "--height", height,
+                 "--check-only", prefix])
+        rep = json.load(open(prefix + ".report.json")) if r.returncode == 0 else {}
+        check(r.returncode == 0 and rep.get("frames", 0) >= 178 * loops,
+              "the take x%d: %d frames, peak RSS %.1f MB %s" % (loops, rep.get("frames", 0),
+                                                                rep.get("peak_rss_kb", 0) / 1024, r.stderr[-300:]))
+        peaks.append(rep.get("peak_rss_kb", 0))
+    check(peaks[1] - peaks[0] < 12 * 1024,
+          "three times the take: peak RSS %.1f MB more (under 12 MB)" % ((peaks[1] - peaks[0]) / 1024))
+
     # A phone video: the frames stored sideways, the container saying "turn by 90 degrees".
     sideways, rotated = os.path.join(work, "sideways.mp4"), os.path.join(work, "rotated.mp4")
     ffmpeg("-i", rec, "-vf", "transpose=2", "-c:v", "libx264", "-crf", "23", "-c:a", "copy", sideways)

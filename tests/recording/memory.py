@@ -12,6 +12,9 @@
 # model folders must be byte-identical.
 #
 # Usage: memory.py TOOLS_BUILD_DIR SOURCE_DIR WORKDIR [--loops 1,3,8] [--baseline TOOL] [--model]
+#        [--registration]
+# (meson test -C build --benchmark recording-from-video-memory; the baseline from
+# $MIKETALK_BASELINE_MODEL_TOOL, e.g. a copy of main's build/tools/model/miketalk-model.)
 # Prints the figures; the only failures are runs that fail or outputs that differ from the baseline's.
 import argparse
 import filecmp
@@ -73,7 +76,8 @@ def main():
     ap.add_argument("source")
     ap.add_argument("work")
     ap.add_argument("--loops", default="1,3,8")
-    ap.add_argument("--baseline", default=None, help="another miketalk-model to run side by side")
+    ap.add_argument("--baseline", default=os.environ.get("MIKETALK_BASELINE_MODEL_TOOL"),
+                    help="another miketalk-model to run side by side (default: $MIKETALK_BASELINE_MODEL_TOOL)")
     ap.add_argument("--model", action="store_true", help="also build the 288x360 model with both and compare")
     ap.add_argument("--registration", action="store_true",
                     help="also --check-only on the 288x360 take, rigid and --head-scale, with both; compare the "
@@ -85,25 +89,36 @@ def main():
     truth_tool = os.path.join(a.build, "tools/recording-truth/miketalk-recording-truth")
     maker = os.path.join(a.source, "tools/recording-truth/make_recording.py")
     tools = [("this build", tool)] + ([("baseline", a.baseline)] if a.baseline else [])
+    if not a.baseline and (a.model or a.registration):
+        print("no baseline (--baseline or $MIKETALK_BASELINE_MODEL_TOOL): nothing to compare the model and "
+              "registration with; only the 4K figures")
+        a.model = a.registration = False
 
     rec = os.path.join(a.work, "rec-288.mp4")
     if a.model or a.registration:
         r = run(["/usr/bin/python3", maker, truth_tool, SCRIPT, rec, "--size", "288x360"])
         check(r.returncode == 0, "the 288x360 recording is made " + r.stderr[-300:])
     if a.registration:
-        # The contact sheet shows the 16 registered exemplars: the same bytes, the same warps and gains.
-        for extra in ([], ["--head-scale"]):
+        # The contact sheet shows the 16 registered exemplars: the same bytes, the same warps and gains. With
+        # --expressions on a take with blinks, brow raises, glances and scale changes (as expressions.py's): the
+        # same expression frames found.
+        rec_x = os.path.join(a.work, "rec-288-expressions.mp4")
+        r = run(["/usr/bin/python3", maker, truth_tool, SCRIPT, rec_x, "--size", "288x360", "--expressions",
+                 "--scale", "0.05"])
+        check(r.returncode == 0, "the 288x360 recording with expressions is made " + r.stderr[-300:])
+        for take, extra in ((rec, []), (rec, ["--head-scale"]), (rec_x, ["--expressions", "--head-scale"])):
             outs = []
             for name, t in tools:
                 prefix = os.path.join(a.work, "check%s-%d" % ("".join(extra), len(outs)))
-                r = run([t, "from-video", rec, "--transcript", SCRIPT, "--height", "360", "--check-only"] + extra +
+                r = run([t, "from-video", take, "--transcript", SCRIPT, "--height", "360", "--check-only"] + extra +
                         [prefix])
                 check(r.returncode == 0, "%s: --check-only %s %s" % (name, " ".join(extra), r.stderr[-600:]))
                 outs.append(prefix + ".report")
             if len(outs) == 2:
                 check(report_without_memory(outs[0] + ".json") == report_without_memory(outs[1] + ".json") and
                       filecmp.cmp(outs[0] + ".png", outs[1] + ".png", shallow=False),
-                      "--check-only %s: the two reports and contact sheets agree" % " ".join(extra))
+                      "--check-only %s on %s: the two reports and contact sheets agree" % (
+                          " ".join(extra), os.path.basename(take)))
     if a.model:
         outs = []
         for name, t in tools:

@@ -16,6 +16,12 @@ test('recording-from-video-bad-input', find_program('from_video.py'),
 benchmark('recording-from-video-full-size', find_program('from_video.py'),
      args : ['bench', meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'bench'],
      env : recording_env, depends : recording_depends, timeout : 1800)
+# Peak RSS of 4K takes of three lengths (memory.py; with $MIKETALK_BASELINE_MODEL_TOOL side by side with
+# another build, their reports compared).
+benchmark('recording-from-video-memory', find_program('memory.py'),
+     args : [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'memory',
+             '--model', '--registration'],
+     env : recording_env, depends : recording_depends, timeout : 3600)
 test('recording-expressions', find_program('expressions.py'),
      args : [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir() / 'expressions'],
      env : recording_env, depends : recording_depends, suite : 'recording', timeout : 1200, is_parallel : false)

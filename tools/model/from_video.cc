@@ -501,7 +501,7 @@ int fromVideoCommand(int argc, char** argv) {
         if (rs.robust) {
           const EyeRegions eyes = findEyeRegions(reference(layout->crop), *layout);
           registrar = std::make_unique<HeadRegistrar>(reference, *layout, rs, movingParts(eyes, *layout));
-          expressions.start(eyes);
+          expressions.start(eyes, work);
         } else {
           registrar = std::make_unique<HeadRegistrar>(reference, *layout);
         }

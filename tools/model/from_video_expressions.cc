@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "from_video_expressions.h"
 
+#include <cstdio>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -46,21 +48,32 @@ std::vector<GOptionEntry> expressionOptionEntries(ExpressionOptions& o) {
   };
 }
 
+std::string RecordingExpressions::bandPng(int index) const {
+  char name[64];
+  std::snprintf(name, sizeof name, "/band-%06d.png", index);
+  return dir_ + name;
+}
+
 void RecordingExpressions::addFrame(int index, const cv::Mat& registered, const HeadRegistration& reg) {
-  bands_[index] = expressionBand(registered, regions_);
+  // PNG's fastest compression: lossless, read back once.
+  if (!cv::imwrite(bandPng(index), expressionBand(registered, regions_), {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw Error("cannot write a frame into the work folder; is the disk full?", dir_);
   regs_[index] = reg;
 }
 
 void RecordingExpressions::choose(const cv::Mat& plate, const std::function<void(const std::string&)>& warn) {
-  if (bands_.empty()) return;
+  if (regs_.empty()) return;
   const ExpressionMeter meter(expressionBand(plate, regions_), regions_);
-  const int last = bands_.rbegin()->first;
+  const int last = regs_.rbegin()->first;
   std::vector<ExpressionSample> samples(size_t(last) + 1);
   ExpressionSearch search;
   search.fps = fps_;
   // Frames ECC could not register are no evidence of anything.
-  for (const auto& [f, band] : bands_) {
-    if (!regs_[f].converged) continue;
+  for (const auto& [f, reg] : regs_) {
+    if (!reg.converged) continue;
+    const cv::Mat band = cv::imread(bandPng(f), cv::IMREAD_GRAYSCALE);
+    if (band.empty())
+      throw Error("cannot read a registered frame back from the work folder; was it removed?", bandPng(f));
     samples[size_t(f)] = meter.measure(band);
     search.usable.push_back(f);
   }

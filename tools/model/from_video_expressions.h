@@ -41,9 +41,12 @@ class RecordingExpressions {
   RecordingExpressions(const ExpressionOptions& options, double fps) : options_(options), fps_(fps) {}
   bool enabled() const { return options_.any(); }
 
-  // Where the eyes and brows are (found on the reference).
-  void start(const EyeRegions& regions) { regions_ = regions; }
-  // Every registered frame, in order.
+  // Where the eyes and brows are (found on the reference), and the folder
+  // the frames' bands are kept in until choose() (the run's work folder).
+  void start(const EyeRegions& regions, const std::string& dir) { regions_ = regions, dir_ = dir; }
+  // Every registered frame, in order. Its band goes to a file, not into
+  // memory: every frame of a take has one, and memory would grow with the
+  // take's length (docs/recording.md, "Memory").
   void addFrame(int index, const cv::Mat& registered, const HeadRegistration& reg);
   // After the still face: which frames show each expression. A marked one that
   // is not there throws miketalk::Error; one only looked for is reported by
@@ -60,8 +63,9 @@ class RecordingExpressions {
   ExpressionOptions options_;
   double fps_;
   EyeRegions regions_;
-  std::map<int, cv::Mat> bands_;  // grey eye-and-brow band of every registered frame
-  std::map<int, HeadRegistration> regs_;
+  std::string bandPng(int index) const;  // a registered frame's grey eye-and-brow band
+  std::string dir_;
+  std::map<int, HeadRegistration> regs_;  // every registered frame's
   std::vector<FoundExpression> found_;
   std::vector<ReportedExpression> reported_;
 };
