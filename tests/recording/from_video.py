@@ -183,7 +183,7 @@ def bad_input(model_tool, work, rec, out, height):
 
     # A long take: memory does not grow with it (docs/recording.md, "Memory"). The take, and the take three
     # times over with the transcript read three times, --check-only: the second's peak RSS within 12 MB of
-    # the first's. Measured on the shared machine: 4.8 MB more for 358 more frames (about 14 kB a frame: the
+    # the first's. Measured on the shared machine: 4.8 and 4.4 MB more (two runs) for 358 more frames (~13 kB a frame: the
     # decoded sound, the aligner's search over the longer speech, the per-frame registrations; on 4K copies
     # of the 384x480 take 8 MB); before the mouth boxes went to the work folder 24 MB (68 kB a frame, a
     # 288x360 mouth box each; 4K: 45 MB).
