@@ -183,9 +183,9 @@ def bad_input(model_tool, work, rec, out, height):
 
     # A long take: memory does not grow with it (docs/recording.md, "Memory"). The take, and the take three
     # times over with the transcript read three times, --check-only: the second's peak RSS within 12 MB of
-    # the first's. Measured on the shared machine: 4.8 and 4.4 MB more (two runs) for 358 more frames (~13 kB a frame: the
-    # decoded sound, the aligner's search over the longer speech, the per-frame registrations; on 4K copies
-    # of the 384x480 take 8 MB); before the mouth boxes went to the work folder 24 MB (68 kB a frame, a
+    # the first's. Measured on the shared machine: 4.8 and 4.4 MB more (two runs) for 358 more frames (about
+    # 13 kB a frame: the decoded sound, the aligner's search over the longer speech, the per-frame
+    # registrations; on 4K copies of the 384x480 take 8 MB); before the mouth boxes went to the work folder 24 MB (68 kB a frame, a
     # 288x360 mouth box each; 4K: 45 MB).
     x3 = os.path.join(work, "x3.mp4")
     ffmpeg("-stream_loop", "2", "-i", rec, "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-c:a", "aac",
