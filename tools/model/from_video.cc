@@ -38,6 +38,7 @@
 #include "model/model_files.h"
 #include "recording/exemplar_choice.h"
 #include "recording/expression_finder.h"
+#include "recording/clean_face.h"
 #include "recording/face_layout.h"
 #include "recording/head_matte.h"
 #include "recording/head_registration.h"
@@ -275,7 +276,7 @@ int fromVideoCommand(int argc, char** argv) {
   gdouble concat_min = 10;
   gchar* flow_method = nullptr;
   gchar* background = nullptr;
-  gboolean check_only = FALSE, check_script = FALSE, head_scale = FALSE;
+  gboolean check_only = FALSE, check_script = FALSE, head_scale = FALSE, whole_speech_region = FALSE;
   GOptionEntry entries[] = {
       {"transcript", 't', 0, G_OPTION_ARG_STRING, &transcript, "the words read in the recording", "TEXT"},
       {"transcript-file", 0, 0, G_OPTION_ARG_FILENAME, &transcript_file, "the words, from a UTF-8 text file",
@@ -305,6 +306,11 @@ int fromVideoCommand(int argc, char** argv) {
        "light: the model gets a head mask and background (head motion, as the default model has; "
        "docs/recording.md, the head mask). Default: none, no head motion",
        "EMPTY"},
+      {"whole-speech-region", 0, 0, G_OPTION_ARG_NONE, &whole_speech_region,
+       "keep each image's own recorded pixels in the whole speech region (below the nose, full width), noise "
+       "and all, instead of the still face wherever the image does not differ from it (default off: the "
+       "cleaner model; for comparison, docs/recording.md)",
+       nullptr},
       {"check-script", 0, 0, G_OPTION_ARG_NONE, &check_script,
        "only check the transcript: how often it shows each viseme (give no RECORDING or OUT)", nullptr},
       {"check-only", 0, 0, G_OPTION_ARG_NONE, &check_only,
@@ -519,13 +525,19 @@ int fromVideoCommand(int argc, char** argv) {
     const cv::Mat plate = medianImage(plate_frames);
     plate_frames.clear();
     const cv::Mat mask = speechMask(layout->crop.size(), layout->speech, layout->feather);
+    // Inside the speech region too, each image keeps its own pixels only where
+    // it differs from the still face beyond its noise (clean_face.h); the
+    // settings scale with the image (measured at 360 px, docs/recording.md).
+    const cv::Mat speech_region = mask > 0;
+    const MovingMaskSettings moving = movingMaskSettings(layout->crop.height);
     std::vector<std::string> warnings;
     expressions.choose(plate, [&](const std::string& w) { warnings.push_back(w); });
     // A registered frame on the still face: the model's image of it.
     // With --background, the empty scene behind the head (onBackground).
     // `frames`: those the image is made of (their shownPng are joined).
     auto finish = [&](const cv::Mat& registered, int frame_index, const std::vector<int>& frames) {
-      cv::Mat image = onPlate(registered, plate, mask);
+      cv::Mat image = onPlate(registered, plate,
+                              whole_speech_region ? mask : mask.mul(movingMask(registered, plate, speech_region, moving)));
       if (empty) {
         cv::Mat shown = cv::Mat::zeros(image.size(), CV_8U);
         for (int f : frames) shown |= cv::imread(shownPng(work, f), cv::IMREAD_GRAYSCALE);

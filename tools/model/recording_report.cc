@@ -91,7 +91,7 @@ void writeRecordingReport(const RecordingReport& r, const std::string& prefix) {
   j += "  \"layout\": {\"face\": " + rect(l.face) + ", \"source\": " + rect(l.source) +
        ", \"scale\": " + num(l.scale, "%.9g") + ", \"working\": [" + std::to_string(l.working.width) + ", " +
        std::to_string(l.working.height) + "], \"crop\": " + rect(l.crop) + ", \"mouth\": " + rect(l.mouth) +
-       ", \"stable\": " + rect(l.stable) + "},\n";
+       ", \"speech\": " + rect(l.speech) + ", \"stable\": " + rect(l.stable) + "},\n";
   j += "  \"visemes\": [";
   for (size_t k = 0; k < r.visemes.size(); ++k) {
     const auto& v = r.visemes[k];

@@ -20,7 +20,9 @@
 //       true render, and the best frame of its own phones in TIMELINE),
 //       registration error against the true head pose, and flow EPE against
 //       the true correspondences beside the same flow method on clean
-//       stills; JSON to stdout.
+//       stills; JSON to stdout. --flicker FRAMES.bgr: also the flicker of
+//       the still face in a sentence the model rendered (raw BGR frames of
+//       the model's size; still_flicker.h).
 #include <glib.h>
 #include <json-glib/json-glib.h>
 #include <unistd.h>
@@ -49,6 +51,7 @@
 #include "timeline/coarticulation.h"
 #include "timeline/timeline_text.h"
 #include "still_camera_truth.h"
+#include "still_flicker.h"
 #include "take_expressions.h"
 
 using namespace miketalk;
@@ -60,7 +63,7 @@ const char* kUsage =
     "miketalk-recording-truth render TIMELINE TRUTH.tsv [--fps N] [--size WxH] [--seed N] [--ideal] "
     "[--expressions] [--scale F] [--still-camera PLATE.png] > frames.bgr\n"
     "miketalk-recording-truth evaluate REPORT.json TRUTH.tsv MODEL [--size WxH] [--pairs N] [--timeline "
-    "TIMELINE]\n";
+    "TIMELINE] [--flicker FRAMES.bgr]\n";
 
 std::string readAll(const std::string& path, const char* what) {
   const std::vector<uint8_t> b = readModelFile(path, what);
@@ -204,7 +207,7 @@ cv::Point2d apply(const cv::Matx23d& m, cv::Point2d p) {
 }
 
 int evaluate(const std::string& report_path, const std::string& truth_path, const std::string& model_dir,
-             cv::Size size, int max_pairs, const std::string& timeline_path) {
+             cv::Size size, int max_pairs, const std::string& timeline_path, const std::string& flicker_raw) {
   const std::string text = readAll(report_path, "report");
   JsonParser* parser = json_parser_new();
   GError* err = nullptr;
@@ -222,6 +225,10 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
   l.crop = cv::Rect(int(num(cr, 0)), int(num(cr, 1)), int(num(cr, 2)), int(num(cr, 3)));
   JsonArray* mo = json_object_get_array_member(lo, "mouth");
   l.mouth = cv::Rect(int(num(mo, 0)), int(num(mo, 1)), int(num(mo, 2)), int(num(mo, 3)));
+  if (json_object_has_member(lo, "speech")) {
+    JsonArray* sp = json_object_get_array_member(lo, "speech");
+    l.speech = cv::Rect(int(num(sp, 0)), int(num(sp, 1)), int(num(sp, 2)), int(num(sp, 3)));
+  }
   const int ref = int(json_object_get_int_member(root, "reference_frame"));
   std::vector<Exemplar> ex;
   JsonArray* vs = json_object_get_array_member(root, "visemes");
@@ -456,6 +463,14 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
       min_psnr_ideal, sum_ideal / nvis, min_psnr_true, sum_true / nvis, sum_reg / nvis, max_reg, min_best,
       sum_best / nvis, min_own, sum_own / nvis, min_chosen, sum_chosen / nvis, sum_image / nvis);
 
+  if (!flicker_raw.empty()) {
+    const StillFlicker f = measureStillFlicker(flicker_raw, l.crop.size(), stillPixels(stills), l.speech);
+    std::printf(
+        "  \"flicker_frames\": %d, \"flicker_still_pixels\": %d, \"flicker_still_speech_pixels\": %d,\n"
+        "  \"flicker_still\": %.4f, \"flicker_still_speech\": %.4f,\n",
+        f.frames, f.still_pixels, f.still_speech_pixels, f.whole, f.speech);
+  }
+
   // Flow EPE against the true correspondence between the exemplars' true poses.
   std::vector<std::pair<int, int>> pairs;
   for (size_t i = 0; i < ex.size(); ++i)
@@ -624,7 +639,7 @@ int main(int argc, char** argv) {
     int pairs = 0;
     bool ideal = false, expressions = false;
     double scale = 0;
-    std::string timeline, still_plate;
+    std::string timeline, still_plate, flicker;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto value = [&]() -> std::string {
@@ -643,6 +658,8 @@ int main(int argc, char** argv) {
         ideal = true;
       else if (a == "--timeline")
         timeline = value();
+      else if (a == "--flicker")
+        flicker = value();
       else if (a == "--expressions")
         expressions = true;
       else if (a == "--scale")
@@ -660,7 +677,7 @@ int main(int argc, char** argv) {
     if (pos.size() == 3 && pos[0] == "render")
       return render(pos[1], pos[2], fps, size, seed, ideal, expressions, scale, still_plate);
     if (pos.size() == 4 && pos[0] == "evaluate")
-      return evaluate(pos[1], pos[2], pos[3], size, pairs, timeline);
+      return evaluate(pos[1], pos[2], pos[3], size, pairs, timeline, flicker);
     std::fputs(kUsage, stderr);
     return 2;
   } catch (const Error& e) {
