@@ -77,8 +77,15 @@ def main():
     check(all(v["candidates"] >= 1 and 0 <= v["time_s"] <= 7.2 for v in report["visemes"]),
           "each viseme has a time in the recording and at least one candidate")
     check(os.path.getsize(out + ".report.png") > 10000, "the contact sheet is written")
+    # The model says the script (the living face off: no blinks, brows, glances or head motion, so the
+    # still face should not change from frame to frame): evaluate measures the flicker there.
+    sentence = os.path.join(work, "sentence.bgr")
+    r = run(["gst-launch-1.0", "-q", "festivalsrc", "text=" + SCRIPT, "!", "vismorph", "model=" + out, "blinks=false",
+             "brows=false", "gaze=false", "head-motion=0", "!", "videoconvert", "!", "video/x-raw,format=BGR", "!",
+             "filesink", "location=" + sentence])
+    check(r.returncode == 0 and os.path.getsize(sentence) > 0, "the model renders the script " + r.stderr[-300:])
     r = run([truth_tool, "evaluate", out + ".report.json", rec[:-4] + ".truth.tsv", out, "--size", size,
-             "--pairs", "30" if mode == "test" else "60", "--timeline", rec[:-4] + ".timeline"])
+             "--pairs", "30" if mode == "test" else "60", "--timeline", rec[:-4] + ".timeline", "--flicker", sentence])
     check(r.returncode == 0, "the evaluation runs " + r.stderr)
     m = json.loads(r.stdout)
     print(json.dumps({k: v for k, v in m.items() if k != "visemes"}, indent=1))
@@ -89,22 +96,35 @@ def main():
                   v["registration_error_mean_px"], v["registration_error_max_px"], v["psnr_frame_truth_vs_viseme"],
                   v["psnr_best_own_frame_vs_viseme"], v["best_own_frame_vs_viseme"]))
     if mode == "test":
-        # Floors about 1 dB / 0.1 px from the figures measured at 288x360 (docs/recording.md, "Measured").
+        # Floors about 1 dB / 0.1 px from the figures measured at 288x360 (docs/recording.md, "Measured");
+        # those of the clean face (EPE, end images, morph, flicker, the exemplars' mouths against their truth)
+        # from seeds 1-3 of this recording (docs/recording.md, "A clean face"), with a margin of about the
+        # spread between the seeds below the lowest seed.
         check(m["registration_error_max_px"] < 0.5, "registration error under 0.5 px everywhere in the mouth box")
         check(m["registration_error_mean_px"] < 0.1, "mean registration error under 0.1 px (measured 0.054)")
-        check(m["psnr_mouth_vs_true_pose_min"] >= 33.5,
-              "every exemplar's mouth within 33.5 dB of the true render of its frame (measured min 34.5)")
+        check(m["psnr_mouth_vs_true_pose_min"] >= 34.2,
+              "every exemplar's mouth box >= 34.2 dB from the true render of its frame (seeds 1-3: min 34.89-34.98; "
+              "the whole speech region of each frame's own pixels, before: 34.42-34.83)")
         check(m["psnr_mouth_vs_viseme_mean"] >= 27.7 and m["psnr_mouth_vs_viseme_min"] >= 21.0,
               "exemplar mouths against the ideal viseme renders: mean >= 27.7 dB, min >= 21 dB (measured 28.7 and "
               "22.0; the recording's own best frames reach 34.0 and 24.9, noise-free)")
         check(m["psnr_frame_truth_vs_viseme_mean"] >= 30.8,
               "the chosen frames' true mouths against the ideal visemes: mean >= 30.8 dB (measured 31.8; the medoid "
               "chose 29.9, the best frames of the visemes' phones 34.0)")
-        check(m["flow_epe_model"] - m["flow_epe_clean_stills"] < 0.55,
-              "flow EPE within 0.55 px of clean stills' (measured 0.505 vs 0.062: the goal of 0.5 is met)")
-        check(m["flow_epe_model"] < 0.6, "flow EPE under 0.6 px on valid pixels (measured 0.505)")
-        check(m["morph_psnr_model"] >= 35.4,
-              "morphs of the model against the true in-betweens: mean >= 35.4 dB (measured 36.4; clean stills 45.9)")
+        check(m["flow_epe_model"] - m["flow_epe_clean_stills"] < 0.3,
+              "flow EPE within 0.3 px of clean stills' (seeds 1-3: 0.07-0.19; before the clean face 0.45-0.63)")
+        check(m["flow_epe_model"] < 0.35,
+              "flow EPE under 0.35 px on valid pixels (seeds 1-3: 0.132-0.252; before the clean face 0.51-0.70)")
+        check(m["psnr_image_vs_true_pose_mean"] >= 36.0,
+              "the end images (whole image) >= 36.0 dB from their frames' true renders on mean (seeds 1-3: "
+              "36.60-37.18; before the clean face 36.36-36.90)")
+        check(m["morph_psnr_model"] >= 35.5,
+              "morphs of the model against the true in-betweens: mean >= 35.5 dB (seeds 1-3: 35.98-36.39; clean "
+              "stills 45.6-45.9)")
+        check(m["flicker_still_speech"] < 0.1 and m["flicker_still"] < 0.05,
+              "the still face in the rendered script changes by < 0.1 grey levels a frame in the speech region "
+              "and < 0.05 over the whole image (seeds 1-3: 0.017-0.053 and 0.007-0.023; each image's own "
+              "pixels in the speech region, before: 0.33-0.37 and 0.15-0.17)")
         check(m["psnr_image_vs_true_pose_mean"] - m["morph_psnr_model"] < 1.5,
               "the morphs within 1.5 dB of their own end images' PSNR against the truth (measured 36.9 and 36.4)")
     else:

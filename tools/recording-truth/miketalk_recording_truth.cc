@@ -463,6 +463,23 @@ int evaluate(const std::string& report_path, const std::string& truth_path, cons
       min_psnr_ideal, sum_ideal / nvis, min_psnr_true, sum_true / nvis, sum_reg / nvis, max_reg, min_best,
       sum_best / nvis, min_own, sum_own / nvis, min_chosen, sum_chosen / nvis, sum_image / nvis);
 
+  {
+    // The end images against their truth over the pixels that do not move
+    // with speech (stillPixels: where every exemplar's truth agrees) and over
+    // the rest: where a clean still face can help, and where it cannot.
+    const cv::Mat still_px = stillPixels(stills), moving_px = still_px == 0;
+    auto psnrOver = [](const cv::Mat& a, const cv::Mat& b, const cv::Mat& m) {
+      const double se = cv::norm(a, b, cv::NORM_L2SQR, m), n = 3.0 * cv::countNonZero(m);
+      return se <= 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 * n / se);
+    };
+    double sum_still = 0, sum_moving = 0;
+    for (size_t k = 0; k < ex.size(); ++k) {
+      const cv::Mat& img = model->image(model->visemeIndex(ex[k].viseme));
+      sum_still += psnrOver(img, stills[k], still_px), sum_moving += psnrOver(img, stills[k], moving_px);
+    }
+    std::printf("  \"psnr_image_still_vs_true_pose_mean\": %.3f, \"psnr_image_moving_vs_true_pose_mean\": %.3f,\n",
+                sum_still / double(ex.size()), sum_moving / double(ex.size()));
+  }
   if (!flicker_raw.empty()) {
     const StillFlicker f = measureStillFlicker(flicker_raw, l.crop.size(), stillPixels(stills), l.speech);
     std::printf(
