@@ -162,7 +162,9 @@ TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
       if (parallel.lastReference() != last) ++references;
       last = parallel.lastReference();
     }
-    if (!own) EXPECT_GE(references, 8);  // the run does change references (new terms)
+    if (!own) {
+      EXPECT_GE(references, 8);  // the run does change references (new terms)
+    }
   }
   cv::setNumThreads(threadsBefore);
 }
