@@ -851,6 +851,18 @@ void checkImages(const std::vector<cv::Mat>& images) {
                   "image " + std::to_string(k) + " (" + describeMat(images[k]) + ")");
 }
 
+// Each weight above zero, the sum exactly one (in 1/32768).
+void checkQuantizedWeights(const std::vector<int>& quantized) {
+  int64_t sum = 0;
+  for (size_t k = 0; k < quantized.size(); ++k) {
+    if (quantized[k] <= 0)
+      throw Error("Each blended image needs a weight above zero; leave out the others.",
+                  "image " + std::to_string(k));
+    sum += quantized[k];
+  }
+  if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
+}
+
 }  // namespace
 
 std::vector<int> quantizeWeights(const std::vector<double>& weights) {
@@ -879,14 +891,7 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
     throw Error("The multi-way morph needs one weight and one flow each way per image.");
   if (r < 0 || r >= n)
     throw Error("The reference of a multi-way morph must be one of its images.", "r = " + std::to_string(r));
-  int64_t sum = 0;
-  for (int k = 0; k < n; ++k) {
-    if (quantized[k] <= 0)
-      throw Error("Each blended image needs a weight above zero; leave out the others.",
-                  "image " + std::to_string(k));
-    sum += quantized[k];
-  }
-  if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
+  checkQuantizedWeights(quantized);
   Inputs in;
   in.images = &images;
   in.a = quantized;
@@ -921,14 +926,7 @@ void multiMorphOwnFlows(const std::vector<cv::Mat>& images, const std::vector<in
     throw Error("The multi-way morph with own flows needs one weight per image and n * n flows.",
                 std::to_string(images.size()) + " images, " + std::to_string(quantized.size()) +
                     " weights, " + std::to_string(flows.size()) + " flows");
-  int64_t sum = 0;
-  for (int k = 0; k < n; ++k) {
-    if (quantized[k] <= 0)
-      throw Error("Each blended image needs a weight above zero; leave out the others.",
-                  "image " + std::to_string(k));
-    sum += quantized[k];
-  }
-  if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
+  checkQuantizedWeights(quantized);
   Inputs in;
   in.images = &images;
   in.a = quantized;

@@ -13,29 +13,11 @@
 import json
 import os
 import shutil
-import subprocess
 import sys
 import time
 
-SCRIPT = "Bob, how will you go? Her bird thought five cheap shoes looked red, but hot tea is up now."
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        failures += 1
-
-
-def run(cmd, **kw):
-    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
-
-
-def ffmpeg(*args):
-    r = run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error"] + list(args))
-    if r.returncode != 0:
-        raise SystemExit("ffmpeg failed: " + r.stderr)
+import recording_checks
+from recording_checks import SCRIPT, check, run, ffmpeg
 
 
 def main():
@@ -116,7 +98,7 @@ def main():
     open(junk, "w").write("not an image")
     refused(junk, junk + ": the background is neither an image nor a video OpenCV can read; give a PNG or JPEG of "
             "the empty scene, or a short video of it", "a background OpenCV cannot read")
-    return 1 if failures else 0
+    return 1 if recording_checks.failures else 0
 
 
 if __name__ == "__main__":

@@ -15,23 +15,11 @@ import glob
 import json
 import os
 import shutil
-import subprocess
 import sys
 import time
 
-SCRIPT = "Bob, how will you go? Her bird thought five cheap shoes looked red, but hot tea is up now."
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        failures += 1
-
-
-def run(cmd):
-    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+import recording_checks
+from recording_checks import SCRIPT, check, run
 
 
 def truth_frames(path):
@@ -142,7 +130,7 @@ def main():
                                                 "given: the brows never rise by more than ") and
           line.endswith(" px near the time given; give the time (seconds into the recording) where it is at its "
                         "strongest"), "a mark with no brow raise near it is refused: " + line)
-    return 1 if failures else 0
+    return 1 if recording_checks.failures else 0
 
 
 if __name__ == "__main__":

@@ -21,25 +21,8 @@ import subprocess
 import sys
 import time
 
-SCRIPT = "Bob, how will you go? Her bird thought five cheap shoes looked red, but hot tea is up now."
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        failures += 1
-
-
-def run(cmd, **kw):
-    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
-
-
-def ffmpeg(*args):
-    r = run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error"] + list(args))
-    if r.returncode != 0:
-        raise SystemExit("ffmpeg failed: " + r.stderr)
+import recording_checks
+from recording_checks import SCRIPT, check, run, ffmpeg
 
 
 def main():
@@ -155,7 +138,7 @@ def main():
             rep = json.load(open(big[:-4] + ".report.json")) if r.returncode == 0 else {"peak_rss_kb": 0, "frames": 0}
             print("4K input (3840x2160, --check-only, %d frames, %.1f s): peak RSS %.0f MB" % (
                 rep["frames"], time.time() - t0, rep["peak_rss_kb"] / 1024))
-    return 1 if failures else 0
+    return 1 if recording_checks.failures else 0
 
 
 def bad_input(model_tool, work, rec, out, height):
@@ -262,7 +245,7 @@ def bad_input(model_tool, work, rec, out, height):
           err.strip().split("\n")[-1] == "miketalk-model: interrupted; no model written",
           "SIGTERM while building: exit status %d, '%s'" % (p.returncode, err.strip().split("\n")[-1]))
     check(glob.glob(out3 + "*") == [], "SIGTERM leaves nothing behind (%s)" % glob.glob(out3 + "*"))
-    return 1 if failures else 0
+    return 1 if recording_checks.failures else 0
 
 
 if __name__ == "__main__":

@@ -22,29 +22,11 @@ import json
 import os
 import re
 import shutil
-import subprocess
 import sys
 import time
 
-SCRIPT = "Bob, how will you go? Her bird thought five cheap shoes looked red, but hot tea is up now."
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        failures += 1
-
-
-def run(cmd):
-    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def ffmpeg(*args):
-    r = run(["nice", "-n", "10", "ffmpeg", "-y", "-loglevel", "error"] + list(args))
-    if r.returncode != 0:
-        raise SystemExit("ffmpeg failed: " + r.stderr)
+import recording_checks
+from recording_checks import SCRIPT, check, run, ffmpeg
 
 
 def timed(cmd):
@@ -165,7 +147,7 @@ def main():
         if len(mine) >= 2:
             (f0, r0), (f1, r1) = mine[0], mine[-1]
             print("%s: %.3f MB a frame from %d to %d frames" % (name, (r1 - r0) / 1024 / (f1 - f0), f0, f1))
-    return 1 if failures else 0
+    return 1 if recording_checks.failures else 0
 
 
 if __name__ == "__main__":

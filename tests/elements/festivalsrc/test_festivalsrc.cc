@@ -600,6 +600,84 @@ TEST(FestivalSrc, StateCyclingNullPlayingNullManyTimes) {
   EXPECT_EQ(again.utterances.size(), 3u);
 }
 
+namespace {
+
+// An application's bus on `element` whose sync handler stops the element
+// (set_state NULL, in the thread that posts) on each miketalk/festival-ready;
+// it counts the messages, keeps what each stop returned, and may count the
+// buffers through a pad.
+class StopOnFestivalReady {
+ public:
+  explicit StopOnFestivalReady(GstElement* element) : element_(element), bus_(gst_bus_new()) {
+    gst_bus_set_sync_handler(bus_, &StopOnFestivalReady::onMessage, this, nullptr);
+    gst_element_set_bus(element_, bus_);
+  }
+  ~StopOnFestivalReady() {
+    if (probed_pad_) gst_pad_remove_probe(probed_pad_, probe_);
+    gst_element_set_bus(element_, nullptr);
+    gst_object_unref(bus_);
+  }
+  StopOnFestivalReady(const StopOnFestivalReady&) = delete;
+  StopOnFestivalReady& operator=(const StopOnFestivalReady&) = delete;
+
+  void countBuffersOn(GstPad* pad) {
+    probed_pad_ = pad;
+    probe_ = gst_pad_add_probe(
+        pad, GST_PAD_PROBE_TYPE_BUFFER,
+        [](GstPad*, GstPadProbeInfo*, gpointer data) {
+          auto* self = static_cast<StopOnFestivalReady*>(data);
+          std::lock_guard<std::mutex> lock(self->mutex_);
+          ++self->buffers_;
+          return GST_PAD_PROBE_OK;
+        },
+        this, nullptr);
+  }
+  void waitForReady(int count) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cond_.wait(lock, [&] { return ready_ == count; });
+  }
+  std::vector<GstStateChangeReturn> stops() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return stops_;
+  }
+  int buffers() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return buffers_;
+  }
+
+ private:
+  static GstBusSyncReply onMessage(GstBus*, GstMessage* m, gpointer data) {
+    auto* self = static_cast<StopOnFestivalReady*>(data);
+    if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT && gst_message_has_name(m, "miketalk/festival-ready")) {
+      const GstStateChangeReturn stop = gst_element_set_state(self->element_, GST_STATE_NULL);
+      std::lock_guard<std::mutex> lock(self->mutex_);
+      ++self->ready_;
+      self->stops_.push_back(stop);
+      self->cond_.notify_all();
+    }
+    gst_message_unref(m);  // a sync handler that drops a message owns it
+    return GST_BUS_DROP;
+  }
+
+  GstElement* element_;
+  GstBus* bus_;
+  GstPad* probed_pad_ = nullptr;
+  gulong probe_ = 0;
+  std::mutex mutex_;
+  std::condition_variable cond_;
+  int ready_ = 0;
+  int buffers_ = 0;
+  std::vector<GstStateChangeReturn> stops_;
+};
+
+GstState currentState(GstElement* element) {
+  GstState state = GST_STATE_VOID_PENDING;
+  EXPECT_EQ(gst_element_get_state(element, &state, nullptr, 0), GST_STATE_CHANGE_SUCCESS);
+  return state;
+}
+
+}  // namespace
+
 // miketalk/festival-ready comes once per NULL->READY, from another thread;
 // an application may stop the element from a bus sync handler of that very
 // message (READY->NULL waits for the announcement, but not in its own
@@ -608,42 +686,15 @@ TEST(FestivalSrc, FestivalReadyComesEachTimeAndASyncHandlerMayStopTheElement) {
   GstElement* src = gst_element_factory_make("festivalsrc", nullptr);
   ASSERT_NE(src, nullptr);
   gst_object_ref_sink(src);
-  struct Seen {
-    GstElement* src;
-    std::mutex mutex;
-    std::condition_variable cond;
-    int ready = 0;
-    std::vector<GstStateChangeReturn> stops;  // set_state(NULL) from the handler
-  } seen{src, {}, {}, 0, {}};
-  GstBus* bus = gst_bus_new();
-  gst_bus_set_sync_handler(
-      bus,
-      [](GstBus*, GstMessage* m, gpointer data) {
-        auto* seen = static_cast<Seen*>(data);
-        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
-            gst_message_has_name(m, "miketalk/festival-ready")) {
-          const GstStateChangeReturn stop = gst_element_set_state(seen->src, GST_STATE_NULL);
-          std::lock_guard<std::mutex> lock(seen->mutex);
-          ++seen->ready;
-          seen->stops.push_back(stop);
-          seen->cond.notify_all();
-        }
-        gst_message_unref(m);  // a sync handler that drops a message owns it
-        return GST_BUS_DROP;
-      },
-      &seen, nullptr);
-  gst_element_set_bus(src, bus);
-  for (int k = 1; k <= 3; ++k) {
-    ASSERT_EQ(gst_element_set_state(src, GST_STATE_READY), GST_STATE_CHANGE_SUCCESS);
-    std::unique_lock<std::mutex> lock(seen.mutex);
-    seen.cond.wait(lock, [&] { return seen.ready == k; });
+  {
+    StopOnFestivalReady app(src);
+    for (int k = 1; k <= 3; ++k) {
+      ASSERT_EQ(gst_element_set_state(src, GST_STATE_READY), GST_STATE_CHANGE_SUCCESS);
+      app.waitForReady(k);
+    }
+    EXPECT_EQ(app.stops(), std::vector<GstStateChangeReturn>(3, GST_STATE_CHANGE_SUCCESS));
+    EXPECT_EQ(currentState(src), GST_STATE_NULL);
   }
-  EXPECT_EQ(seen.stops, std::vector<GstStateChangeReturn>(3, GST_STATE_CHANGE_SUCCESS));
-  GstState state = GST_STATE_VOID_PENDING;
-  EXPECT_EQ(gst_element_get_state(src, &state, nullptr, 0), GST_STATE_CHANGE_SUCCESS);
-  EXPECT_EQ(state, GST_STATE_NULL);
-  gst_element_set_bus(src, nullptr);
-  gst_object_unref(bus);
   gst_object_unref(src);
 }
 
@@ -658,54 +709,16 @@ TEST(FestivalSrc, FestivalReadyComesEachTimeAndASyncHandlerMayStopTheElement) {
 // element's first message.
 TEST(FestivalSrc, ASyncHandlerMayStopThePipelineOnFestivalReadyWhileItGoesToPlaying) {
   GstHarness* h = newSource(kThree);
-  struct Seen {
-    GstElement* pipeline;
-    std::mutex mutex;
-    std::condition_variable cond;
-    int ready = 0;
-    int buffers = 0;
-    std::vector<GstStateChangeReturn> stops;
-  } seen{h->element, {}, {}, 0, 0, {}};
-  GstBus* bus = gst_bus_new();
-  gst_bus_set_sync_handler(
-      bus,
-      [](GstBus*, GstMessage* m, gpointer data) {
-        auto* seen = static_cast<Seen*>(data);
-        if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ELEMENT &&
-            gst_message_has_name(m, "miketalk/festival-ready")) {
-          const GstStateChangeReturn stop = gst_element_set_state(seen->pipeline, GST_STATE_NULL);
-          std::lock_guard<std::mutex> lock(seen->mutex);
-          ++seen->ready;
-          seen->stops.push_back(stop);
-          seen->cond.notify_all();
-        }
-        gst_message_unref(m);
-        return GST_BUS_DROP;
-      },
-      &seen, nullptr);
-  gst_element_set_bus(h->element, bus);
-  gst_pad_add_probe(
-      h->sinkpad, GST_PAD_PROBE_TYPE_BUFFER,
-      [](GstPad*, GstPadProbeInfo*, gpointer data) {
-        auto* seen = static_cast<Seen*>(data);
-        std::lock_guard<std::mutex> lock(seen->mutex);
-        ++seen->buffers;
-        return GST_PAD_PROBE_OK;
-      },
-      &seen, nullptr);
-  EXPECT_EQ(gst_element_set_state(h->element, GST_STATE_PLAYING), GST_STATE_CHANGE_SUCCESS);
   {
-    std::unique_lock<std::mutex> lock(seen.mutex);
-    seen.cond.wait(lock, [&] { return seen.ready == 1; });
+    StopOnFestivalReady app(h->element);
+    app.countBuffersOn(h->sinkpad);
+    EXPECT_EQ(gst_element_set_state(h->element, GST_STATE_PLAYING), GST_STATE_CHANGE_SUCCESS);
+    app.waitForReady(1);
+    EXPECT_EQ(app.stops(), std::vector<GstStateChangeReturn>{GST_STATE_CHANGE_SUCCESS});
+    EXPECT_EQ(currentState(h->element), GST_STATE_NULL);
+    // Stopped before its first buffer: the buffer waited for the message.
+    EXPECT_EQ(app.buffers(), 0);
   }
-  EXPECT_EQ(seen.stops, std::vector<GstStateChangeReturn>{GST_STATE_CHANGE_SUCCESS});
-  GstState state = GST_STATE_VOID_PENDING;
-  EXPECT_EQ(gst_element_get_state(h->element, &state, nullptr, 0), GST_STATE_CHANGE_SUCCESS);
-  EXPECT_EQ(state, GST_STATE_NULL);
-  // Stopped before its first buffer: the buffer waited for the message.
-  EXPECT_EQ(seen.buffers, 0);
-  gst_element_set_bus(h->element, nullptr);
-  gst_object_unref(bus);
   gst_harness_teardown(h);
 }
 
