@@ -29,8 +29,7 @@ class GstEnvironment : public ::testing::Environment {
  public:
   void SetUp() override { gst_init(nullptr, nullptr); }
 };
-const ::testing::Environment* const kGstEnvironment =
-    ::testing::AddGlobalTestEnvironment(new GstEnvironment);
+const ::testing::Environment* const kGstEnvironment = ::testing::AddGlobalTestEnvironment(new GstEnvironment);
 
 struct Item {
   enum Kind { kBuffer, kUtterance, kCaps, kSegment, kFlushStop, kEos, kOther } kind = kOther;
