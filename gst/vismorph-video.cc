@@ -91,7 +91,7 @@ void VisMorphVideoOut::dropOutputState() {
   freeConverters();
   gst_video_info_init(&bgr_info_);
   gst_clear_buffer(&last_);
-  have_last_ = false;
+  last_shown_.valid = false;
   if (pool_ != nullptr) {
     gst_buffer_pool_set_active(pool_, FALSE);
     gst_object_unref(pool_);
@@ -257,7 +257,7 @@ void VisMorphVideoOut::flushStop(GstEvent* event) { queue_.flushStop(event); }
 // The task is paused: the next frame starts a new stream of buffers.
 void VisMorphVideoOut::flushed() {
   gst_clear_buffer(&last_);
-  have_last_ = false;
+  last_shown_.valid = false;
   frames_pushed_ = 0;
   resetQos();
   g_atomic_int_set(&last_flow_, GST_FLOW_OK);
@@ -392,6 +392,18 @@ bool sameFace(const face::FaceState& a, const face::FaceState& b) {
   return a.blink == b.blink && a.brow == b.brow && a.gaze == b.gaze && a.head_angle_deg == b.head_angle_deg &&
          a.head_dx_px == b.head_dx_px && a.head_dy_px == b.head_dy_px;
 }
+
+ShownFrame shownBy(const FrameJob& job, double alpha) {
+  return ShownFrame{true, job.from, job.to, alpha, job.blend, job.face, !job.exposure.empty()};
+}
+
+// Whether `job` (at `alpha`) would show what `shown` shows; a frame with
+// sub-frame exposure, or after one, is always rendered.
+bool showsTheSame(const ShownFrame& shown, const FrameJob& job, double alpha) {
+  return shown.valid && job.exposure.empty() && !shown.blurred && job.from == shown.from &&
+         job.to == shown.to && alpha == shown.alpha && sameBlend(job.blend, shown.blend) &&
+         sameFace(job.face, shown.face);
+}
 }  // namespace
 
 // Decides what `job` needs, in order behind the frames planned before it:
@@ -409,21 +421,12 @@ VisMorphVideoOut::Pending VisMorphVideoOut::plan(const FrameJob& job) {
     return p;
   }
   p.alpha = job.from == job.to ? 0.0 : job.alpha;  // a hold: every alpha shows the same image
-  bool repeat = plan_have_last_ && job.exposure.empty() && !plan_blurred_ && job.from == plan_from_ &&
-                job.to == plan_to_ && p.alpha == plan_alpha_ && sameBlend(job.blend, plan_blend_) &&
-                sameFace(job.face, plan_face_);
-  if (repeat) {
+  if (showsTheSame(plan_shown_, job, p.alpha)) {
     p.kind = Pending::Kind::kRepeat;
     return p;
   }
   p.kind = Pending::Kind::kRender;
-  plan_have_last_ = true;
-  plan_from_ = job.from;
-  plan_to_ = job.to;
-  plan_alpha_ = p.alpha;
-  plan_blend_ = job.blend;
-  plan_face_ = job.face;
-  plan_blurred_ = !job.exposure.empty();
+  plan_shown_ = shownBy(job, p.alpha);
   if (!spare_frames_.empty()) {
     p.image = spare_frames_.back();
     spare_frames_.pop_back();
@@ -443,7 +446,7 @@ GstFlowReturn VisMorphVideoOut::finish(Pending& p) {
     GST_ELEMENT_ERROR(element_, CORE, FAILED, ("vismorph lost the frame it was to repeat."), (nullptr));
     return GST_FLOW_ERROR;
   } else {
-    have_last_ = false;
+    last_shown_.valid = false;
     stages_->waitOldest();  // this frame's render: the oldest outstanding
     if (!p.ok) return GST_FLOW_ERROR;
     const cv::Mat& frame = p.image;
@@ -490,13 +493,7 @@ GstFlowReturn VisMorphVideoOut::finish(Pending& p) {
       prev_frame_ = p.image;
       p.image = cv::Mat();
     }
-    have_last_ = true;
-    last_from_ = job.from;
-    last_to_ = job.to;
-    last_alpha_ = p.alpha;
-    last_blend_ = job.blend;
-    last_face_ = job.face;
-    last_blurred_ = !job.exposure.empty();
+    last_shown_ = shownBy(job, p.alpha);
   }
   GST_BUFFER_PTS(buffer) = job.pts;
   GST_BUFFER_DTS(buffer) = GST_CLOCK_TIME_NONE;
@@ -557,13 +554,8 @@ GstFlowReturn VisMorphVideoOut::pushFrames(std::unique_ptr<PadTaskJob> job) {
   if (!stages_ || stages_->stages() != threads_wanted_) stages_ = std::make_unique<OrderedStages>(threads_wanted_);
   const size_t ahead = threads_wanted_ == 1 ? 1 : 3;
   // Nothing is pending between lists: the plan starts from what was pushed.
-  plan_have_last_ = have_last_ && last_ != nullptr;
-  plan_from_ = last_from_;
-  plan_to_ = last_to_;
-  plan_alpha_ = last_alpha_;
-  plan_blend_ = last_blend_;
-  plan_face_ = last_face_;
-  plan_blurred_ = last_blurred_;
+  plan_shown_ = last_shown_;
+  plan_shown_.valid = last_shown_.valid && last_ != nullptr;
   GstFlowReturn ret = GST_FLOW_OK;
   const std::vector<FrameJob>& frames = list->frames;
   size_t next = 0;

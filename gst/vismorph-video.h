@@ -53,6 +53,17 @@ struct FrameJob {
   face::FaceState face;
 };
 
+// What a rendered frame shows: a later frame that would show the same
+// repeats it (a new buffer on the same memory) instead of rendering.
+struct ShownFrame {
+  bool valid = false;
+  int from = -1, to = -1;
+  double alpha = -1;
+  std::vector<morph::VisemeWeight> blend;  // coarticulation: the blend rendered
+  face::FaceState face;
+  bool blurred = false;  // a mean of sub-frame morphs: never repeated
+};
+
 class VisMorphVideoOut {
  public:
   // Renders a part of one frame into a BGR image: kMouth renders the mouth
@@ -182,22 +193,12 @@ class VisMorphVideoOut {
   int threads_wanted_ = 1;
   std::unique_ptr<OrderedStages> stages_;
   std::deque<Pending> pending_;  // planned, not pushed yet, in order
-  // What the last frame planned will have left in last_* once pushed: the
-  // repeats are decided when a frame is planned, before the frames ahead of
-  // it are pushed.
-  bool plan_have_last_ = false;
-  int plan_from_ = -1, plan_to_ = -1;
-  double plan_alpha_ = -1;
-  std::vector<morph::VisemeWeight> plan_blend_;
-  face::FaceState plan_face_;
-  bool plan_blurred_ = false;
+  // What the last frame planned will have left in last_shown_ once pushed:
+  // the repeats are decided when a frame is planned, before the frames ahead
+  // of it are pushed.
+  ShownFrame plan_shown_;
   GstBuffer* last_ = nullptr;  // the last frame pushed, for repeats
-  bool have_last_ = false;
-  int last_from_ = -1, last_to_ = -1;
-  double last_alpha_ = -1;
-  std::vector<morph::VisemeWeight> last_blend_;  // coarticulation: the blend rendered last
-  face::FaceState last_face_;
-  bool last_blurred_ = false;  // the last frame was a mean of sub-frame morphs: never repeated
+  ShownFrame last_shown_;      // what last_ shows
   guint64 frames_pushed_ = 0;
 
   // QoS: earliest_ (running time) and proportion_ under qos_lock_; the
