@@ -10,7 +10,12 @@
 // the decoded audio's energy is within one frame).
 //
 // Usage: check_pipeline --launch 'PIPELINE with @OUT@' --out FILE [--audio]
-//        [--workdir DIR]
+//        [--workdir DIR] [--series FILE] [--min-correlation R]
+// --min-correlation: the floor of the mouth-vs-voice correlation (default 0.3;
+// the thresholds' measurements are above the checks, near the end).
+// --series writes the mouth-motion and voice-energy series ('frame mouth
+// energy' lines), to measure the lag check's spread over texts (docs/lip-sync.md,
+// "A/V sync").
 // ffprobe gives the container's timestamps, ffmpeg decodes pixels and samples:
 // a second implementation, apart from the GStreamer that wrote the file.
 #include <glib/gstdio.h>
@@ -168,20 +173,25 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
 }
 
+// The correlation of mouth(k) with energy(k + lag) over the frames both have.
+double correlationAt(const std::vector<double>& mouth, const std::vector<double>& energy, int lag) {
+  std::vector<double> a, b;
+  for (size_t k = 0; k < mouth.size(); ++k) {
+    long j = static_cast<long>(k) + lag;
+    if (j < 0 || j >= static_cast<long>(energy.size())) continue;
+    a.push_back(mouth[k]);
+    b.push_back(energy[static_cast<size_t>(j)]);
+  }
+  return pearson(a, b);
+}
+
 // The lag (frames) at which mouth(k) best matches energy(k + lag), |lag| <= max.
 int bestLag(const std::vector<double>& mouth, const std::vector<double>& energy, int max_lag,
             double* best_r) {
   int best = 0;
   *best_r = -2;
   for (int lag = -max_lag; lag <= max_lag; ++lag) {
-    std::vector<double> a, b;
-    for (size_t k = 0; k < mouth.size(); ++k) {
-      long j = static_cast<long>(k) + lag;
-      if (j < 0 || j >= static_cast<long>(energy.size())) continue;
-      a.push_back(mouth[k]);
-      b.push_back(energy[static_cast<size_t>(j)]);
-    }
-    double r = pearson(a, b);
+    double r = correlationAt(mouth, energy, lag);
     if (r > *best_r) {
       *best_r = r;
       best = lag;
@@ -194,7 +204,8 @@ int bestLag(const std::vector<double>& mouth, const std::vector<double>& energy,
 
 int main(int argc, char** argv) {
   gst_init(&argc, &argv);
-  std::string launch, out, workdir = ".";
+  std::string launch, out, workdir = ".", series;
+  double min_r = 0.3;
   bool audio = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -206,10 +217,15 @@ int main(int argc, char** argv) {
       workdir = argv[++i];
     else if (a == "--audio")
       audio = true;
+    else if (a == "--series" && i + 1 < argc)
+      series = argv[++i];
+    else if (a == "--min-correlation" && i + 1 < argc)
+      min_r = g_ascii_strtod(argv[++i], nullptr);
   }
   if (launch.empty() || out.empty()) {
     std::printf(
-        "usage: check_pipeline --launch 'PIPELINE with @OUT@' --out FILE [--audio] [--workdir DIR]\n");
+        "usage: check_pipeline --launch 'PIPELINE with @OUT@' --out FILE [--audio] [--workdir DIR] "
+        "[--series FILE] [--min-correlation R]\n");
     return 2;
   }
   for (size_t at; (at = launch.find("@OUT@")) != std::string::npos;) launch.replace(at, 5, out);
@@ -378,11 +394,43 @@ int main(int argc, char** argv) {
     for (size_t s = s0; s < s1 && s < nsamples; ++s, ++cnt) e += static_cast<double>(samples[s]) * samples[s];
     energy[f] = cnt > 0 ? std::sqrt(e / static_cast<double>(cnt)) : 0;
   }
+  if (!series.empty()) {
+    std::ofstream f(series);
+    for (size_t k = 0; k < frames; ++k) f << k << ' ' << mouth[k] << ' ' << energy[k] << '\n';
+    check(static_cast<bool>(f), "the series are written to " + series);
+  }
   double r = 0;
   int lag = bestLag(mouth, energy, 8, &r);
   std::printf("mouth region: %zu pixels; mouth motion vs voice energy: best lag %d frame(s), r = %.3f\n",
               mouth_pixels.size(), lag, r);
-  check(r >= 0.3, "the mouth moves with the voice (correlation " + std::to_string(r) + " >= 0.3)");
+  // The whole curve, to see how clear the peak is.
+  std::printf("correlation by lag -4..+4:");
+  for (int l = -4; l <= 4; ++l) std::printf(" %.3f", correlationAt(mouth, energy, l));
+  std::printf("\n");
+  // The thresholds against measurements (at eaf37bf, 2026-12-22, with --series and the line above;
+  // docs/lip-sync.md, "A/V sync"). Nine Festival sentences of 3.9-6.1 s (the pipeline tests' texts
+  // among them) at coarticulation 0, 0.5 and 1, mp4 + AAC, 27 runs: best lag +1 frame in 26, 0 in 1
+  // (the parabolic centre of the peak +0.30 to +1.29 frames; the pipeline texts +0.72 to +0.89, webm +
+  // Opus -0.33); r 0.43-0.72, the pipeline texts at the default 0.535-0.576. Three runs gave the same
+  // figures to the digit, and x264enc threads=1 (another machine's thread count) moved r by <= 0.001.
+  // - r: what a mouth not moving with this voice gives: the mouth of one of those sentences against
+  //   another's voice (72 pairs) r median 0.20, p90 0.31, largest 0.38, and 6 of the 72 pass r >= 0.3
+  //   with a lag within one frame, none r >= 0.4; the head's motion left in (no ECC) 0.06, the eyes in
+  //   the mouth region 0.17-0.18 (docs/living-face.md). Real speech through speechalign (another voice,
+  //   an aligner's timing) reads 0.40-0.73 (docs/speechalign.md), hence the default 0.3; the Festival
+  //   pipelines ask for 0.4, 0.13 under their lowest.
+  // - lag: within one frame passes a peak centred in (-1.5, 1.5); the pipeline texts sit 0.6 frames or
+  //   more inside it (the nine sentences at any coarticulation: 0.21 or more). The measure's own lag
+  //   is about +1 (the mouth opens before the sound; each frame's energy window starts at its PTS), so
+  //   the check catches the voice one frame later or three frames earlier than vismorph sends it (the
+  //   series shifted: +2, -2 on every sentence). It does not resolve a single short phrase: "Hello
+  //   world" (1.4 s) reads +2 or +3 on a flat peak (at the default r 0.78, 0.83, 0.84, 0.81 at lags
+  //   +1..+4), so the lag is checked on sentences.
+  // - the estimator check: every run above saw the voice moved 4 frames later as exactly 4.
+  char floor_text[32];
+  std::snprintf(floor_text, sizeof floor_text, "%.2f", min_r);
+  check(r >= min_r,
+        "the mouth moves with the voice (correlation " + std::to_string(r) + " >= " + floor_text + ")");
   check(std::abs(lag) <= 1, "A/V offset from pixels and samples within one frame (" + std::to_string(lag) +
                                 " frames; positive: the voice comes later)");
   // The estimator itself: shifting the audio by 4 frames must show as 4.

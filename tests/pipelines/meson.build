@@ -41,7 +41,8 @@ foreach name, p : pipelines
   args = ['--launch', p[0], '--out', meson.current_build_dir() / name + '.' + p[1],
           '--workdir', meson.current_build_dir()]
   if p[2]
-    args += '--audio'
+    # Festival's sentences: r 0.535-0.576 here, a mismatched voice under 0.4 (check_pipeline.cc).
+    args += ['--audio', '--min-correlation', '0.4']
   endif
   test(name, check_pipeline, args : args, env : env, depends : pipeline_depends, suite : 'pipelines',
        timeout : 300, is_parallel : false)

@@ -149,7 +149,9 @@ def main():
     launch = ("filesrc location=%s ! wavparse ! audioconvert ! audioresample ! speechalign labels-location=%s ! "
               "vismorph name=v ! x264enc ! mp4mux name=m ! filesink location=@OUT@ "
               "v.audio ! audioconvert ! audioresample ! audio/x-raw,rate=48000 ! avenc_aac ! m." % (wav, grid))
-    r = subprocess.run([check_pipeline, "--launch", launch, "--out", out, "--workdir", workdir, "--audio"])
+    # Festival's voice through speechalign: the Festival pipelines' floor (check_pipeline.cc; r 0.71 here).
+    r = subprocess.run([check_pipeline, "--launch", launch, "--out", out, "--workdir", workdir, "--audio",
+                        "--min-correlation", "0.4"])
     check(r.returncode == 0, "check_pipeline on speechalign ! vismorph ! mp4")
     print("%d failure(s)" % failures)
     return 1 if failures else 0
