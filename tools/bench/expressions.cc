@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bench_args.h"
+#include "bench_model.h"
 #include "common/error.h"
 #include "morph/expression_compositor.h"
 #include "morph/expression_quality.h"
@@ -102,12 +103,7 @@ std::vector<double> measure(const std::shared_ptr<const FaceModel>& model, int t
 
 int expressions(const Args& args) {
   std::unique_ptr<morph::SyntheticTruth> truth;
-  Args built = args;
-  built.flows = "model";  // the layers live in a built model
-  const auto model = openModel(built, truth);
-  if (model->expressions().layers.empty())
-    throw Error("the model has no expression layers; build it with miketalk-model build --expressions",
-                model->directory());
+  const auto model = openModelWithLayers(args, truth);
   const int cores = std::max(1, int(std::thread::hardware_concurrency()));
   std::vector<std::vector<double>> timings{measure(model, 1)};
   if (cores > 1) timings.push_back(measure(model, cores));
@@ -187,12 +183,7 @@ int expressionsStrip(const Args& args) {
   if (args.positional.size() != 1)
     throw Error("expressions-strip takes one output file: miketalk-bench expressions-strip OUT.png");
   std::unique_ptr<morph::SyntheticTruth> truth;
-  Args built = args;
-  built.flows = "model";
-  const auto model = openModel(built, truth);
-  if (model->expressions().layers.empty())
-    throw Error("the model has no expression layers; build it with miketalk-model build --expressions",
-                model->directory());
+  const auto model = openModelWithLayers(args, truth);
   struct Frame {
     const char* label;
     face::FaceState s;

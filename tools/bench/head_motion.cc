@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "bench_args.h"
+#include "bench_model.h"
 #include "common/error.h"
 #include "morph/expression_quality.h"
 
@@ -16,9 +17,7 @@ namespace miketalk::bench {
 
 int headMotion(const Args& args) {
   std::unique_ptr<morph::SyntheticTruth> truth;
-  Args built = args;
-  built.flows = "model";  // the head mask and background live in a built model
-  const auto model = openModel(built, truth);
+  const auto model = openBuiltModel(args, truth);  // the head mask and background live in a built model
   const auto cases = morph::headMotionQuality(model, truth->face());
   std::printf("head motion against the truth (%s, %dx%d): PSNR dB, compositor / unmoved frame\n",
               model->directory().c_str(), model->size().width, model->size().height);

@@ -17,6 +17,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "bench_args.h"
+#include "bench_model.h"
 #include "common/error.h"
 #include "face/behaviour.h"
 #include "morph/expression_compositor.h"
@@ -112,12 +113,7 @@ Timing run(const std::shared_ptr<const FaceModel>& model, int threads, int frame
 
 int livingFace(const Args& args) {
   std::unique_ptr<morph::SyntheticTruth> truth;
-  Args built = args;
-  built.flows = "model";  // the layers live in a built model
-  const auto model = openModel(built, truth);
-  if (model->expressions().layers.empty())
-    throw Error("the model has no expression layers; build it with miketalk-model build --expressions",
-                model->directory());
+  const auto model = openModelWithLayers(args, truth);
   const int cores = std::max(1, int(std::thread::hardware_concurrency()));
   constexpr int kFrames = 600;  // 20 s at 30 fps: several blinks and glances
   std::printf(

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bench_args.h"
+#include "bench_model.h"
 #include "common/error.h"
 #include "morph/image_metrics.h"
 #include "morph/morph_quality.h"
@@ -134,8 +135,7 @@ int multiwayFigure(const Args& args) {
   if (args.positional.size() != 1)
     throw Error("multiway-figure takes one output file: miketalk-bench multiway-figure OUT.png");
   std::unique_ptr<morph::SyntheticTruth> truth;
-  const auto model = openModel(args, truth);
-  morph::checkModelMatchesTruth(*model, *truth);
+  const auto model = openModelMatchingTruth(args, truth);
   auto v = [&](const char* name) {
     const int k = model->visemeIndex(name);
     if (k < 0) throw Error("The model lacks a viseme the figure shows.", name);

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "bench_args.h"
+#include "bench_model.h"
 #include "morph/image_metrics.h"
 #include "morph/morph_quality.h"
 #include "morph/multi_morph.h"
@@ -18,8 +19,7 @@ namespace miketalk::bench {
 
 int multiwayReferences(const Args& args) {
   std::unique_ptr<morph::SyntheticTruth> truth;
-  const auto model = openModel(args, truth);
-  morph::checkModelMatchesTruth(*model, *truth);
+  const auto model = openModelMatchingTruth(args, truth);
   const size_t n = size_t(std::max(1, args.blends));
   auto blends = morph::randomBlends(*model, 3, n, 3003);  // the seeds of `multiway`
   const auto b4 = morph::randomBlends(*model, 4, n, 4004);

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "bench_args.h"
+#include "bench_model.h"
 #include "morph/morph_quality.h"
 
 namespace miketalk::bench {
@@ -42,8 +43,7 @@ void printSummaryJson(const morph::QualitySummary& s) {
 
 int quality(const Args& args) {
   std::unique_ptr<morph::SyntheticTruth> truth;
-  const auto model = openModel(args, truth);
-  morph::checkModelMatchesTruth(*model, *truth);
+  const auto model = openModelMatchingTruth(args, truth);
   const auto pairs = morph::spreadPairs(morph::allOrderedPairs(*model), size_t(args.limitPairs));
   const std::vector<double> alphas{0.25, 0.5, 0.75};
   const bool tty = isatty(2);

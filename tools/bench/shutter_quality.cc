@@ -26,6 +26,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "bench_args.h"
+#include "bench_model.h"
 #include "morph/exposure_average.h"
 #include "morph/image_metrics.h"
 #include "morph/morph_quality.h"
@@ -48,8 +49,7 @@ struct Row {
 int shutterQuality(const Args& args) {
   const auto started = std::chrono::steady_clock::now();
   std::unique_ptr<morph::SyntheticTruth> truth;
-  const auto model = openModel(args, truth);
-  morph::checkModelMatchesTruth(*model, *truth);
+  const auto model = openModelMatchingTruth(args, truth);
   const auto pairs = morph::spreadPairs(morph::allOrderedPairs(*model), size_t(args.limitPairs));
   const std::vector<double> alphas{0.25, 0.5, 0.75};
   const std::vector<double> shutters{0.5, 1.0};
