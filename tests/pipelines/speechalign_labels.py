@@ -22,15 +22,10 @@ from gi.repository import Gst  # noqa: E402
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
 
+import pipeline_checks  # noqa: E402
+from pipeline_checks import arrays, check  # noqa: E402
+
 TEXT = "Bob bought a big map, and Peter picked a peck of pickled peppers."
-failures = 0
-
-
-def check(ok, what):
-    global failures
-    print(("ok: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        failures += 1
 
 
 def run(launch):
@@ -63,11 +58,6 @@ def run(launch):
             break
     pipeline.set_state(Gst.State.NULL)
     return timelines, warnings, bytes(data)
-
-
-def arrays(s, name):
-    ok, v = s.get_array(name)
-    return [v.get_nth(i) for i in range(v.n_values)]  # noqa (GObject.ValueArray is how PyGObject gives arrays)
 
 
 def flatten(timelines):
@@ -153,8 +143,8 @@ def main():
     r = subprocess.run([check_pipeline, "--launch", launch, "--out", out, "--workdir", workdir, "--audio",
                         "--min-correlation", "0.4"])
     check(r.returncode == 0, "check_pipeline on speechalign ! vismorph ! mp4")
-    print("%d failure(s)" % failures)
-    return 1 if failures else 0
+    print("%d failure(s)" % pipeline_checks.failures)
+    return 1 if pipeline_checks.failures else 0
 
 
 if __name__ == "__main__":

@@ -10,6 +10,9 @@ import os
 import subprocess
 import sys
 
+import pipeline_checks
+from pipeline_checks import check
+
 DATA = "/usr/share/pocketsphinx/test/data/"
 
 
@@ -30,7 +33,6 @@ def recordings():
 def main():
     check_pipeline, workdir = sys.argv[1], sys.argv[2]
     os.makedirs(workdir, exist_ok=True)
-    failures = 0
     recs = recordings()
     if len(recs) != 6:
         print("FAIL: expected goforward.raw and 5 LibriVox clips, found %d (install pocketsphinx-testdata)" % len(recs))
@@ -53,12 +55,11 @@ def main():
         ok = "was not aligned" not in r.stdout and len(failed) == len(unmeasurable) and \
             (r.returncode == 0 or unmeasurable)
         note = " (mouth-vs-voice lag not measurable on this clip: %s)" % unmeasurable[0] if ok and unmeasurable else ""
-        print("%s: %s%s" % ("ok" if ok else "FAIL", name, note), flush=True)
-        failures += not ok
+        check(ok, name + note)
         if os.path.exists(out):
             os.remove(out)
-    print("%d failure(s)" % failures)
-    return 1 if failures else 0
+    print("%d failure(s)" % pipeline_checks.failures)
+    return 1 if pipeline_checks.failures else 0
 
 
 if __name__ == "__main__":
