@@ -15,6 +15,8 @@
 import glob
 import json
 import os
+import re
+import resource
 import shutil
 import signal
 import subprocess
@@ -179,6 +181,23 @@ def bad_input(model_tool, work, rec, out, height):
     refused(vfr, SCRIPT, vfr + ": the recording has a variable frame rate: frame 1 comes 40.0 ms after the "
             "last, not 61.4 ms (16.286 fps); re-encode it at a constant rate (ffmpeg -i IN -vf fps=16 -c:a copy "
             "OUT.mp4)", "a variable frame rate")
+    # A work folder that cannot be written: every file is limited to 4 kB (RLIMIT_FSIZE binds root too; SIGXFSZ
+    # ignored, so a write past it fails with EFBIG instead of killing the run), so the first registered frame
+    # (a 288x360 PNG of a noisy face, far larger) cannot be written. The run must stop there, naming the file, and
+    # remove the folder.
+    def small_files():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
+    full = os.path.join(work, "full")
+    r = run([model_tool, "from-video", rec, "--transcript", SCRIPT, "--check-only", full], preexec_fn=small_files,
+            timeout=120)
+    line = r.stderr.strip().split("\n")[-1].split("\r")[-1].split("\x1b[K")[-1]
+    check(r.returncode == 1 and re.fullmatch(re.escape("miketalk-model: " + full) + r"\.work-\w{6}/registered-\d{6}"
+                                             r"\.png: cannot write into the work folder; is the disk full, or the "
+                                             r"folder not writable\?", line) is not None,
+          "a work folder that cannot be written: the run stops naming the file (got: %s)" % line)
+    check(glob.glob(full + "*") == [], "nothing is left of the failed run (%s)" % glob.glob(full + "*"))
+
     os.makedirs(out)
     r = run([model_tool, "from-video", rec, "--transcript", SCRIPT, out])
     check(r.returncode == 1 and r.stderr.strip() == "miketalk-model: " + out + ": the output already exists; "

@@ -238,6 +238,22 @@ std::string rawPng(const std::string& work, int frame) {
   return work + name;
 }
 
+// Every image of the work folder is read back later (cv::imread gives an empty
+// image for a missing file, which would end as a black exemplar or a crash far
+// from its cause), so a write that fails (the disk full, the folder not
+// writable) stops the run here, naming the file. OpenCV reports it as false
+// or, from some encoders, as a cv::Exception: both end the same way.
+void writeWorkImage(const std::string& path, const cv::Mat& img, const std::vector<int>& params = {}) {
+  bool written = false;
+  try {
+    written = cv::imwrite(path, img, params);
+  } catch (const cv::Exception&) {
+    written = false;
+  }
+  if (!written)
+    throw Error("cannot write into the work folder; is the disk full, or the folder not writable?", path);
+}
+
 long peakRssKb() {
   struct rusage u {};
   getrusage(RUSAGE_SELF, &u);
@@ -528,11 +544,10 @@ int fromVideoCommand(int argc, char** argv) {
       const cv::Mat img = registrar->registered(w, reg);
       if (expressions.enabled()) expressions.addFrame(index, img, reg);
       if (!is_wanted) continue;
-      cv::imwrite(rawPng(work, index), img);
-      if (empty) cv::imwrite(shownPng(work, index), shownPerson(w, reg, *registrar, *empty));
+      writeWorkImage(rawPng(work, index), img);
+      if (empty) writeWorkImage(shownPng(work, index), shownPerson(w, reg, *registrar, *empty));
       if (plate_frames.size() < kPlateFrames && plate_seen++ % plate_stride == 0) plate_frames.push_back(img);
-      if (!cv::imwrite(mouthPng(work, index), img(layout->mouth), {cv::IMWRITE_PNG_COMPRESSION, 1}))
-        throw Error("cannot write a frame into the work folder; is the disk full?", work);
+      writeWorkImage(mouthPng(work, index), img(layout->mouth), {cv::IMWRITE_PNG_COMPRESSION, 1});
       by_frame[index] = {reg, true};
     }
     if (!layout)
@@ -566,8 +581,7 @@ int fromVideoCommand(int argc, char** argv) {
         for (int f : frames) shown |= cv::imread(shownPng(work, f), cv::IMREAD_GRAYSCALE);
         image = onBackground(image, empty->background, empty->matte, shown);
       }
-      if (!cv::imwrite(framePng(work, frame_index), image))
-        throw Error("cannot write a frame into the work folder; is the disk full?", work);
+      writeWorkImage(framePng(work, frame_index), image);
     };
     for (auto& c : cands) {
       const auto it = by_frame.find(c.frame);
@@ -663,7 +677,7 @@ int fromVideoCommand(int argc, char** argv) {
         progress("from-video: frame %d/%d (in-betweens)", i, frames_read);
         const cv::Mat w = layout->working_image(frame);
         const HeadRegistration reg = registrar->estimate(w);
-        if (empty) cv::imwrite(shownPng(work, i), shownPerson(w, reg, *registrar, *empty));
+        if (empty) writeWorkImage(shownPng(work, i), shownPerson(w, reg, *registrar, *empty));
         finish(registrar->registered(w, reg), i, {i});
       }
     }
@@ -704,9 +718,8 @@ int fromVideoCommand(int argc, char** argv) {
     }
     if (empty) {
       // Beside the expression layers, as `build --expressions DIR` reads them.
-      if (!cv::imwrite(expression_dir + "/head-mask.png", empty->matte) ||
-          !cv::imwrite(expression_dir + "/background.png", empty->background))
-        throw Error("cannot write the head mask into the work folder; is the disk full?", work);
+      writeWorkImage(expression_dir + "/head-mask.png", empty->matte);
+      writeWorkImage(expression_dir + "/background.png", empty->background);
     }
     for (const auto& [pair, fr] : inter_frames) {
       IntermediateFrames f;
