@@ -131,8 +131,9 @@ def main():
         # not grow with the recording's length.
         for loops in (1, 3):
             big = os.path.join(work, "4k-x%d.mp4" % loops)
+            # x264 on one thread (as make_recording.py): threads=auto follows the cores and changes the take.
             ffmpeg("-stream_loop", str(loops - 1), "-i", rec, "-vf", "scale=1728:2160,pad=3840:2160:1056:0",
-                   "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-c:a", "aac", big)
+                   "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-threads", "1", "-c:a", "aac", big)
             t0 = time.time()
             r = run([model_tool, "from-video", big, "--transcript", " ".join([SCRIPT] * loops), "--check-only",
                      big[:-4]])

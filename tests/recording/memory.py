@@ -122,8 +122,10 @@ def main():
     rows = []
     for loops in loop_counts:
         big = os.path.join(a.work, "4k-x%d.mp4" % loops)
+        # x264 on one thread, as make_recording.py encodes: its output depends on the number of threads
+        # (threads=auto follows the machine's cores), and both builds, on any machine, must read the same take.
         ffmpeg("-stream_loop", str(loops - 1), "-i", rec, "-vf", "scale=1728:2160,pad=3840:2160:1056:0",
-               "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-c:a", "aac", big)
+               "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-threads", "1", "-c:a", "aac", big)
         reps = []
         for name, t in tools:
             prefix = big[:-4] + "-%d" % len(reps)
