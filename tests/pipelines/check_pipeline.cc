@@ -411,14 +411,15 @@ int main(int argc, char** argv) {
   // docs/lip-sync.md, "A/V sync"). Nine Festival sentences of 3.9-6.1 s (the pipeline tests' texts
   // among them) at coarticulation 0, 0.5 and 1, mp4 + AAC, 27 runs: best lag +1 frame in 26, 0 in 1
   // (the parabolic centre of the peak +0.30 to +1.29 frames; the pipeline texts +0.72 to +0.89, webm +
-  // Opus -0.33); r 0.43-0.72, the pipeline texts at the default 0.535-0.576. Three runs gave the same
-  // figures to the digit, and x264enc threads=1 (another machine's thread count) moved r by <= 0.001.
+  // Opus -0.33); r 0.43-0.72, the pipeline texts at the default 0.535-0.576. Three runs of pipeline-2
+  // gave the same figures to the digit (pipeline-4: 0.576 and, in the full suite, 0.575), and x264enc
+  // threads=1 (another machine's thread count) moved r by <= 0.001.
   // - r: what a mouth not moving with this voice gives: the mouth of one of those sentences against
   //   another's voice (72 pairs) r median 0.20, p90 0.31, largest 0.38, and 6 of the 72 pass r >= 0.3
   //   with a lag within one frame, none r >= 0.4; the head's motion left in (no ECC) 0.06, the eyes in
   //   the mouth region 0.17-0.18 (docs/living-face.md). Real speech through speechalign (another voice,
-  //   an aligner's timing) reads 0.40-0.73 (docs/speechalign.md), hence the default 0.3; the Festival
-  //   pipelines ask for 0.4, 0.13 under their lowest.
+  //   an aligner's timing; pipeline-speechalign-transcripts' 12 clips) reads 0.386-0.731, hence the
+  //   default 0.3, 0.086 under its lowest; the Festival pipelines ask for 0.4, 0.13 under their lowest.
   // - lag: within one frame passes a peak centred in (-1.5, 1.5); the pipeline texts sit 0.6 frames or
   //   more inside it (the nine sentences at any coarticulation: 0.21 or more). The measure's own lag
   //   is about +1 (the mouth opens before the sound; each frame's energy window starts at its PTS), so
