@@ -135,6 +135,21 @@ guint PadTaskQueue::queuedBytes() {
   return level.bytes;
 }
 
+// Only the task pops, and a flush (flushStart, activate(FALSE)) empties the
+// queue only after the task function returned (gst_pad_pause_task and
+// gst_pad_stop_task wait for it): the item peeked is the one popped. A flush
+// starting in between sets flushing, and the pop then refuses.
+std::unique_ptr<PadTaskJob> PadTaskQueue::takeQueuedJob() {
+  GstDataQueueItem* base = nullptr;
+  if (gst_data_queue_is_empty(queue_) || !gst_data_queue_peek(queue_, &base)) return nullptr;
+  if (base->object != nullptr || !reinterpret_cast<Item*>(base)->job) return nullptr;
+  if (!gst_data_queue_pop(queue_, &base)) return nullptr;
+  Item* item = reinterpret_cast<Item*>(base);
+  std::unique_ptr<PadTaskJob> job = std::move(item->job);
+  freeItem(item);
+  return job;
+}
+
 gboolean PadTaskQueue::isFull(GstDataQueue*, guint visible, guint, guint64, gpointer self) {
   auto* q = static_cast<PadTaskQueue*>(self);
   if (q->max_jobs_ == 0 || visible < q->max_jobs_) return FALSE;

@@ -60,6 +60,15 @@ class PadTaskQueue {
   // Bytes of data waiting in the queue (for debugging and tests).
   guint queuedBytes();
 
+  // --- the task thread, inside push_data ---
+
+  // The next item when it is a job already queued (not an event, not a
+  // buffer, not flushing), taken off the queue; nullptr otherwise. Never
+  // blocks. Why: the video pad keeps its render threads busy across frame
+  // lists instead of draining them at the end of each (docs/vismorph.md,
+  // Threads); an event must still wait until the frames before it are out.
+  std::unique_ptr<PadTaskJob> takeQueuedJob();
+
   // This queue's max_jobs stops holding while `partner`'s queue is empty, and
   // `partner` draining wakes a queueJob() blocked here. Why (multiqueue's
   // rule): in PAUSED a sink waits for one buffer to preroll; if this queue is

@@ -545,26 +545,41 @@ void VisMorphVideoOut::submitRender(Pending* p) {
     stages_->submit({mouth, face});
 }
 
-// The frames of one list, in order. With two render threads, up to three
-// frames are planned ahead (QoS, repeat or render): one's mouth renders, one's
-// face, while the oldest is converted and pushed; with one, each frame is
-// planned, rendered and pushed in turn, as before render threads.
+// The frames of one list, in order. With two render threads, up to
+// kFramesInFlight frames are planned ahead (QoS, repeat or render) while the
+// oldest is converted and pushed, and the lists queued behind this one go on
+// in the same row: draining the stages at the end of every list (a list is
+// 100 ms of audio, three frames) left both render threads idle at each end,
+// one after the other. An event queued between two lists waits for every
+// frame before it to be pushed, as it did. With one render thread each frame
+// is planned, rendered and pushed in turn, one list per call, as before
+// render threads.
 GstFlowReturn VisMorphVideoOut::pushFrames(std::unique_ptr<PadTaskJob> job) {
-  auto* list = static_cast<FrameList*>(job.get());
   if (!stages_ || stages_->stages() != threads_wanted_) stages_ = std::make_unique<OrderedStages>(threads_wanted_);
-  const size_t ahead = threads_wanted_ == 1 ? 1 : 3;
-  // Nothing is pending between lists: the plan starts from what was pushed.
+  const bool threaded = threads_wanted_ > 1;
+  const size_t ahead = threaded ? kFramesInFlight : 1;
+  // Nothing is pending between calls: the plan starts from what was pushed.
   plan_shown_ = last_shown_;
   plan_shown_.valid = last_shown_.valid && last_ != nullptr;
   GstFlowReturn ret = GST_FLOW_OK;
-  const std::vector<FrameJob>& frames = list->frames;
+  std::shared_ptr<PadTaskJob> list(std::move(job));
   size_t next = 0;
   for (;;) {
-    while (next < frames.size() && pending_.size() < ahead) {
+    while (pending_.size() < ahead) {
+      const std::vector<FrameJob>& frames = static_cast<FrameList*>(list.get())->frames;
+      if (next == frames.size()) {
+        std::unique_ptr<PadTaskJob> more = threaded ? queue_.takeQueuedJob() : nullptr;
+        if (!more) break;
+        GST_LOG_OBJECT(pad_, "on to the next frame list, %zu frames in flight", pending_.size());
+        list = std::move(more);
+        next = 0;
+        continue;
+      }
       const FrameJob& frame = frames[next++];
       if (tooLate(frame)) continue;
       pending_.push_back(plan(frame));
       Pending* p = &pending_.back();  // a deque: stays put while others are added and removed
+      p->list = list;
       if (p->kind == Pending::Kind::kRender) submitRender(p);
     }
     if (pending_.empty()) break;

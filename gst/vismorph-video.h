@@ -133,6 +133,13 @@ class VisMorphVideoOut {
   void reset();
 
   static constexpr guint kMaxQueuedJobs = 4;
+  // With render threads: how many frames may be planned and not pushed yet
+  // (one converted and pushed, the others' faces and mouths rendering or
+  // waiting for their thread). Three, one per thread, left each stage idle
+  // whenever its neighbour's frame took longer than its own: the mouth's and
+  // the face's work vary from frame to frame (a new viseme set, a blink, the
+  // head moving). Each frame in flight holds one BGR image (384x480: 0.55 MB).
+  static constexpr size_t kFramesInFlight = 6;
 
  private:
   // The queue's hooks (task thread).
@@ -152,6 +159,7 @@ class VisMorphVideoOut {
     double alpha = 0.0;
     cv::Mat image;     // kRender: the BGR frame its worker renders
     bool ok = false;   // kRender: the render succeeded (written by the render threads)
+    std::shared_ptr<PadTaskJob> list;  // the frame list `job` lives in, kept while it is pending
   };
   Pending plan(const FrameJob& job);      // and submits its render
   void submitRender(Pending* pending);

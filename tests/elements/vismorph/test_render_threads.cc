@@ -122,3 +122,103 @@ TEST(RenderThreads, TheDefaultIsTwoOnTwoCoresAndOneOnOne) {
 
 }  // namespace
 }  // namespace miketalk::test
+
+namespace miketalk::test {
+namespace {
+
+// What reached the video sink, in order: a frame (its PTS) or the marker event.
+struct Arrival {
+  bool marker = false;
+  GstClockTime pts = GST_CLOCK_TIME_NONE;
+};
+
+struct Arrivals {
+  GMutex lock;
+  std::vector<Arrival> seen;
+  Arrivals() { g_mutex_init(&lock); }
+  ~Arrivals() { g_mutex_clear(&lock); }
+};
+
+GstPadProbeReturn recordArrival(GstPad*, GstPadProbeInfo* info, gpointer data) {
+  auto* arrivals = static_cast<Arrivals*>(data);
+  Arrival a;
+  if (GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_BUFFER) {
+    a.pts = GST_BUFFER_PTS(GST_PAD_PROBE_INFO_BUFFER(info));
+  } else {
+    GstEvent* e = GST_PAD_PROBE_INFO_EVENT(info);
+    const GstStructure* s = gst_event_get_structure(e);
+    if (GST_EVENT_TYPE(e) != GST_EVENT_CUSTOM_DOWNSTREAM || s == nullptr ||
+        !gst_structure_has_name(s, "test/marker"))
+      return GST_PAD_PROBE_OK;
+    a.marker = true;
+  }
+  g_mutex_lock(&arrivals->lock);
+  arrivals->seen.push_back(a);
+  g_mutex_unlock(&arrivals->lock);
+  return GST_PAD_PROBE_OK;
+}
+
+}  // namespace
+
+// With two render threads the video task goes on from one frame list to the
+// next without draining its threads, but only across lists: a serialized
+// event between two utterances still comes after every frame of the first
+// and before any of the second. The task only chains lists that are
+// already queued, so whatever the timing, the marker sits exactly after the
+// first utterance's planned frames.
+TEST(RenderThreads, AnEventBetweenUtterancesWaitsForTheFramesBeforeIt) {
+  VisMorphHarness h(
+      testModel(), "video/x-raw, format=I420", true,
+      {{"render-threads", "2"}, {"coarticulation", "0.5"}, {"head-motion", "1.0"}, {"seed", "5"}});
+  Arrivals arrivals;
+  gst_pad_add_probe(
+      h.video()->sinkpad,
+      static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+      recordArrival, &arrivals, nullptr);
+  ASSERT_TRUE(h.play());
+  ASSERT_TRUE(h.pushStreamHeader());
+  GstClockTime at = 0;
+  uint64_t id = 1;
+  auto speak = [&](const UtteranceTimeline& t) {
+    EXPECT_TRUE(h.pushUtteranceEvent(t, at));
+    EXPECT_EQ(h.pushAudio(tone(t.samples), at), GST_FLOW_OK);
+    at += static_cast<GstClockTime>(t.duration_ns());
+  };
+  speak(helloWorld(id++));
+  speak(helloWorld(id++));
+  ASSERT_TRUE(gst_element_send_event(
+      h.element(),
+      gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM, gst_structure_new_empty("test/marker"))));
+  speak(helloWorld(id++));
+  speak(helloWorld(id++));
+  ASSERT_TRUE(h.pushEos());
+  std::vector<GstBuffer*> video = h.takeVideo();
+  std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
+  BusMessages m = h.messages();
+  EXPECT_TRUE(m.errors.empty());
+  ASSERT_EQ(m.plans.size(), 4u);
+  gint64 before = 0, all = 0;
+  for (size_t k = 0; k < m.plans.size(); ++k) {
+    gint64 frames = 0;
+    ASSERT_TRUE(gst_structure_get_int64(m.plans[k], "frames", &frames));
+    if (k < 2) before += frames;
+    all += frames;
+  }
+  ASSERT_EQ(static_cast<gint64>(video.size()), all);
+  g_mutex_lock(&arrivals.lock);
+  std::vector<Arrival> seen = arrivals.seen;
+  g_mutex_unlock(&arrivals.lock);
+  ASSERT_EQ(static_cast<gint64>(seen.size()), all + 1);
+  for (gint64 k = 0; k <= all; ++k) {
+    EXPECT_EQ(seen[static_cast<size_t>(k)].marker, k == before) << "arrival " << k;
+    if (k != before) {
+      const gint64 frame = k < before ? k : k - 1;
+      EXPECT_EQ(seen[static_cast<size_t>(k)].pts, GST_BUFFER_PTS(video[static_cast<size_t>(frame)]))
+          << "arrival " << k;
+    }
+  }
+  unrefAll(video);
+  unrefAll(audio);
+}
+
+}  // namespace miketalk::test
