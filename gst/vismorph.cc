@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -174,8 +175,10 @@ struct LoadedModel {
   std::unique_ptr<miketalk::Morpher> morpher;
   std::unique_ptr<miketalk::morph::BlendRenderer> blender;  // coarticulated frames; shares `morpher`
   std::unique_ptr<miketalk::ExposureAverage> exposure_average;
-  // Renders the FaceState over the mouth frame: the face's render thread only (kFace).
-  std::unique_ptr<miketalk::ExpressionCompositor> compositor;
+  // Renders the FaceState over the mouth frame: the face's render thread only
+  // (kFace). Made on a thread of its own from NULL->READY on (docs/vismorph.md,
+  // Start-up): the face's thread waits for it at its first frame not at rest.
+  std::shared_future<std::shared_ptr<miketalk::ExpressionCompositor>> compositor;
   int render_threads = 1;
   // The dominance data for coarticulation; null when there is none for the
   // phone set (dominance_missing says where it was looked for).
@@ -394,7 +397,7 @@ bool renderFrame(GstVisMorph* self, miketalk::VisMorphVideoOut::RenderPart part,
     if (part == miketalk::VisMorphVideoOut::RenderPart::kFace) {
       // The living face over the mouth; at rest nothing is touched, so with
       // it all off the frame is the mouth's, byte for byte.
-      if (!job.face.atRest()) r.compositor->compose(out, job.face, out);
+      if (!job.face.atRest()) r.compositor.get()->compose(out, job.face, out);
     } else if (job.exposure.empty()) {
       if (job.blend.empty())
         r.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
@@ -1259,20 +1262,32 @@ bool loadModel(GstVisMorph* self) {
   }
 
   std::unique_ptr<miketalk::Morpher> morpher;
-  std::unique_ptr<miketalk::ExpressionCompositor> compositor;
+  std::shared_future<std::shared_ptr<miketalk::ExpressionCompositor>> compositor;
   std::unique_ptr<miketalk::morph::BlendRenderer> blender;
   try {
-    morpher = std::make_unique<miketalk::Morpher>(model);
-    compositor = std::make_unique<miketalk::ExpressionCompositor>(model);
-    blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
     // One render thread splits each frame's rows over the cores
     // (cv::parallel_for_), as before; with two, each part keeps to its
     // thread unless measured otherwise (docs/vismorph.md, "Speed").
     const bool split_mouth = threads == 1 || kSplitMouthRowsWithTwoThreads;
     const bool split_face = threads == 1 || kSplitFaceRowsWithTwoThreads;
+    // The living face's layers (decoding the expression images and flows,
+    // preparing their morphs) were 60% of the model's load: they are made
+    // meanwhile, so that the state change goes on and Festival starts (the
+    // model's files were all checked above).
+    compositor = std::async(std::launch::async, [model, dir, split_face]() {
+                   try {
+                     auto c = std::make_shared<miketalk::ExpressionCompositor>(model);
+                     c->setParallel(split_face);
+                     return c;
+                   } catch (const std::exception& e) {
+                     throw miketalk::Error(std::string("could not prepare the living face's layers: ") + e.what(),
+                                           dir);
+                   }
+                 }).share();
+    morpher = std::make_unique<miketalk::Morpher>(model);
+    blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
     morpher->setParallel(split_mouth);
     blender->setParallel(split_mouth);
-    compositor->setParallel(split_face);
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
                       ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),

@@ -3,7 +3,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <vector>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
@@ -55,14 +58,27 @@ std::shared_ptr<const LoadedFaceModel> LoadedFaceModel::open(const std::string& 
                 manifest_path);
   }
 
+  // The visemes' PNGs are independent and their decoding was the largest part
+  // of a load (the default model: 16 of 384x480): decoded over the cores. The
+  // error reported is the first viseme's in model order, as one at a time.
   m->images_.resize(mf.visemes.size());
-  for (size_t v = 0; v < mf.visemes.size(); ++v) {
-    const std::string what = "viseme image of '" + mf.visemes[v] + "'";
-    const std::string path = modelFilePath(dir, mf.images[v], manifest_path);
-    const std::vector<uint8_t> bytes = readModelFile(path, what);
-    checkSha(bytes, mf.image_sha256[v], path, what);
-    m->images_[v] = decodePngBgr(bytes, mf.size, path, what);
-  }
+  std::vector<std::exception_ptr> failed(mf.visemes.size());
+  cv::parallel_for_(cv::Range(0, int(mf.visemes.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const size_t v = size_t(i);
+      try {
+        const std::string what = "viseme image of '" + mf.visemes[v] + "'";
+        const std::string path = modelFilePath(dir, mf.images[v], manifest_path);
+        const std::vector<uint8_t> bytes = readModelFile(path, what);
+        checkSha(bytes, mf.image_sha256[v], path, what);
+        m->images_[v] = decodePngBgr(bytes, mf.size, path, what);
+      } catch (...) {
+        failed[v] = std::current_exception();
+      }
+    }
+  });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
 
   const std::string db_path = modelFilePath(dir, mf.flow_database, manifest_path);
   m->flows_ = FlowDatabase::open(db_path, int(mf.visemes.size()), mf.size, mf.flow_scale);
