@@ -555,7 +555,8 @@ void VisMorphVideoOut::submitRender(Pending* p) {
 // is planned, rendered and pushed in turn, one list per call, as before
 // render threads.
 GstFlowReturn VisMorphVideoOut::pushFrames(std::unique_ptr<PadTaskJob> job) {
-  if (!stages_ || stages_->stages() != threads_wanted_) stages_ = std::make_unique<OrderedStages>(threads_wanted_);
+  if (!stages_ || stages_->stages() != threads_wanted_)
+    stages_ = std::make_unique<OrderedStages>(threads_wanted_);
   const bool threaded = threads_wanted_ > 1;
   const size_t ahead = threaded ? kFramesInFlight : 1;
   // Nothing is pending between calls: the plan starts from what was pushed.

@@ -151,20 +151,21 @@ class VisMorphVideoOut {
   GstVideoConverter* newBandConverter(int rows);
   void freeConverters();
   void dropOutputState();
-  void convertChangedBands(const cv::Mat& frame, GstVideoFrame* in, GstVideoFrame* out, GstVideoFrame* prev_out);
+  void convertChangedBands(const cv::Mat& frame, GstVideoFrame* in, GstVideoFrame* out,
+                           GstVideoFrame* prev_out);
   // A frame on its way out, in order: what pushFrames() decided for it.
   struct Pending {
     enum class Kind { kRender, kRepeat, kNotNegotiated, kNotLinked } kind = Kind::kRender;
     const FrameJob* job = nullptr;
     double alpha = 0.0;
-    cv::Mat image;     // kRender: the BGR frame its worker renders
-    bool ok = false;   // kRender: the render succeeded (written by the render threads)
+    cv::Mat image;                     // kRender: the BGR frame its worker renders
+    bool ok = false;                   // kRender: the render succeeded (written by the render threads)
     std::shared_ptr<PadTaskJob> list;  // the frame list `job` lives in, kept while it is pending
   };
-  Pending plan(const FrameJob& job);      // and submits its render
+  Pending plan(const FrameJob& job);  // and submits its render
   void submitRender(Pending* pending);
   GstFlowReturn finish(Pending& pending);  // waits for its render; converts and pushes
-  bool tooLate(const FrameJob& job);  // task thread: drops it (QoS)
+  bool tooLate(const FrameJob& job);       // task thread: drops it (QoS)
   void resetQos();
 
   GstElement* element_;
@@ -195,7 +196,7 @@ class VisMorphVideoOut {
   GstVideoConverter* converter_ = nullptr;       // one band; nullptr when the output is BGR
   GstVideoConverter* tail_converter_ = nullptr;  // the last, shorter band (height % kBandRows)
   GstBufferPool* pool_ = nullptr;
-  cv::Mat prev_frame_;         // the BGR of last_, to find the bands that changed
+  cv::Mat prev_frame_;                 // the BGR of last_, to find the bands that changed
   std::vector<cv::Mat> spare_frames_;  // render targets not in use
   // Render threads: the frames' parts render side by side, in order.
   int threads_wanted_ = 1;
