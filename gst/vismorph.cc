@@ -177,7 +177,8 @@ struct LoadedModel {
   std::unique_ptr<miketalk::ExposureAverage> exposure_average;
   // Renders the FaceState over the mouth frame: the face's render thread only
   // (kFace). Made on a thread of its own from NULL->READY on (docs/vismorph.md,
-  // Start-up): the face's thread waits for it at its first frame not at rest.
+  // "Both cores busy all the way", start-up): the face's thread waits for it
+  // at its first frame not at rest.
   std::shared_future<std::shared_ptr<miketalk::ExpressionCompositor>> compositor;
   int render_threads = 1;
   // The dominance data for coarticulation; null when there is none for the
