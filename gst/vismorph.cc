@@ -70,8 +70,12 @@ constexpr double kDefaultHeadMotion = 1.0;
 constexpr guint kDefaultRenderThreads = 0;
 constexpr guint kMaxRenderThreads = 2;
 // With two render threads, whether each part still splits a frame's rows
-// over cv::parallel_for_ (measured in docs/vismorph.md, "Speed").
+// over cv::parallel_for_ (measured in docs/vismorph.md, "Speed"): not for a
+// sharp frame (the other core has the face, the conversion and Festival),
+// but for a frame with the shutter's sub-frame morphs, which are several
+// morphs' work on the mouth's thread alone (renderFrame; the same bytes).
 constexpr bool kSplitMouthRowsWithTwoThreads = false;
+constexpr bool kSplitExposedMouthRowsWithTwoThreads = true;
 constexpr bool kSplitFaceRowsWithTwoThreads = false;
 
 enum {
@@ -176,6 +180,8 @@ struct LoadedModel {
   std::unique_ptr<miketalk::ExposureAverage> exposure_average;
   // Renders the FaceState over the mouth frame: the face's render thread only (kFace).
   std::unique_ptr<miketalk::ExpressionCompositor> compositor;
+  // 1 or 2 (the render-threads property resolved): whether the mouth's
+  // renderers split a frame's rows (renderFrame).
   int render_threads = 1;
   // The dominance data for coarticulation; null when there is none for the
   // phone set (dominance_missing says where it was looked for).
@@ -395,7 +401,15 @@ bool renderFrame(GstVisMorph* self, miketalk::VisMorphVideoOut::RenderPart part,
       // The living face over the mouth; at rest nothing is touched, so with
       // it all off the frame is the mouth's, byte for byte.
       if (!job.face.atRest()) r.compositor->compose(out, job.face, out);
-    } else if (job.exposure.empty()) {
+      return true;
+    }
+    // One render thread splits every frame's rows over the cores; with two,
+    // only a frame with sub-frame morphs (kSplitExposedMouthRowsWithTwoThreads).
+    const bool split = r.render_threads == 1 || kSplitMouthRowsWithTwoThreads ||
+                       (kSplitExposedMouthRowsWithTwoThreads && !job.exposure.empty());
+    r.morpher->setParallel(split);
+    r.blender->setParallel(split);
+    if (job.exposure.empty()) {
       if (job.blend.empty())
         r.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
       else
@@ -1266,13 +1280,10 @@ bool loadModel(GstVisMorph* self) {
     compositor = std::make_unique<miketalk::ExpressionCompositor>(model);
     blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
     // One render thread splits each frame's rows over the cores
-    // (cv::parallel_for_), as before; with two, each part keeps to its
-    // thread unless measured otherwise (docs/vismorph.md, "Speed").
-    const bool split_mouth = threads == 1 || kSplitMouthRowsWithTwoThreads;
-    const bool split_face = threads == 1 || kSplitFaceRowsWithTwoThreads;
-    morpher->setParallel(split_mouth);
-    blender->setParallel(split_mouth);
-    compositor->setParallel(split_face);
+    // (cv::parallel_for_), as before; with two, the face keeps to its thread
+    // unless measured otherwise (docs/vismorph.md, "Speed"), and the mouth's
+    // renderers are set per frame (renderFrame, from render_threads).
+    compositor->setParallel(threads == 1 || kSplitFaceRowsWithTwoThreads);
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
                       ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
