@@ -15,6 +15,7 @@
 #include "common/error.h"
 #include "morph/head_composite.h"
 #include "morph/head_warp.h"
+#include "morph/mask_blend.h"
 #include "morph/pair_morph.h"
 
 namespace miketalk {
@@ -47,21 +48,30 @@ void checkLayerMat(const cv::Mat& m, cv::Size size, int type, const std::string&
                 dir);
 }
 
-// a * m / 255 + b * (255 - m) / 255 per channel, rounded.
-void blendThroughMask(const cv::Mat& a, const cv::Mat& mask, cv::Mat& b) {
-  for (int y = 0; y < b.rows; ++y) {
-    const uint8_t* pa = a.ptr<uint8_t>(y);
-    const uint8_t* pm = mask.ptr<uint8_t>(y);
-    uint8_t* pb = b.ptr<uint8_t>(y);
-    for (int x = 0; x < b.cols; ++x) {
-      const int m = pm[x];
-      if (m == 0) continue;
-      for (int c = 0; c < 3; ++c) {
-        const int i = 3 * x + c;
-        pb[i] = uint8_t((pa[i] * m + pb[i] * (255 - m) + 127) / 255);
-      }
-    }
+// The first byte in [from, to) where a and b differ (to when none), and the
+// last one in [from, to) (from must differ): a word at a time, since a
+// changed row differs over a short span of a long row.
+int firstDifference(const uint8_t* a, const uint8_t* b, int from, int to) {
+  int i = from;
+  for (; i + 8 <= to; i += 8) {
+    uint64_t x, y;
+    std::memcpy(&x, a + i, 8);
+    std::memcpy(&y, b + i, 8);
+    if (x != y) break;
   }
+  while (i < to && a[i] == b[i]) ++i;
+  return i;
+}
+int lastDifference(const uint8_t* a, const uint8_t* b, int from, int to) {
+  int i = to;
+  for (; i - 8 >= from; i -= 8) {
+    uint64_t x, y;
+    std::memcpy(&x, a + i - 8, 8);
+    std::memcpy(&y, b + i - 8, 8);
+    if (x != y) break;
+  }
+  while (i > from && a[i - 1] == b[i - 1]) --i;
+  return i - 1;
 }
 
 double checkedField(double v, const char* name) {
@@ -90,6 +100,13 @@ struct ExpressionCompositor::Impl {
     cv::Mat last_from;
     morph::MorphPair last_pair;
     bool last_valid = false;
+    // The last result: the crop it was applied to, the amount and the crop
+    // after. A brow held up through a word, a glance held, lids held shut
+    // give the same crop and amount frame after frame, and so these bytes
+    // (the morph and the blend are functions of the two alone).
+    cv::Mat held_from, held_out;
+    double held_amount = 0;
+    bool held_valid = false;
   };
 
   std::shared_ptr<const FaceModel> model;
@@ -126,7 +143,15 @@ struct ExpressionCompositor::Impl {
 
   void apply(Layer& l, double amount, cv::Mat& frame) {
     if (amount <= 0 || l.box.empty()) return;
-    const cv::Mat crop = frame(l.box);
+    cv::Mat crop = frame(l.box);
+    if (!plain && l.held_valid && amount == l.held_amount && same(crop, l.held_from)) {
+      l.held_out.copyTo(crop);
+      return;
+    }
+    if (!plain) {
+      l.held_valid = false;  // until the blend is done
+      crop.copyTo(l.held_from);
+    }
     if (same(crop, l.rest)) {
       renderer.render(*l.rest_pair, amount, morphed, parallel);
     } else {
@@ -140,8 +165,14 @@ struct ExpressionCompositor::Impl {
       }
       renderer.render(l.last_pair, amount, morphed, parallel);
     }
-    cv::Mat roi = frame(l.box);
-    blendThroughMask(morphed, l.feather, roi);
+    if (plain) {
+      morph::blendThroughMaskPlain(morphed, l.feather, crop);
+      return;
+    }
+    morph::blendThroughMask(morphed, l.feather, crop);
+    crop.copyTo(l.held_out);
+    l.held_amount = amount;
+    l.held_valid = true;
   }
 
   void moveHead(const face::FaceState& s, cv::Mat& frame) {
@@ -244,26 +275,46 @@ struct ExpressionCompositor::Impl {
                                std::min(size.width, premult_cols.end + kMargin));
       std::fill(premult_valid.begin(), premult_valid.end(), 0);
     }
-    const size_t offset = size_t(premult_cols.start) * 3, bytes = size_t(premult_cols.size()) * 3;
-    auto stale = [&](int y) {
-      return !premult_valid[size_t(y)] || std::memcmp(frame.ptr(y) + offset, premult_from.ptr(y) + offset, bytes) != 0;
+    // Per row, the pixels [x0, x1) that must be made again: the whole
+    // range for a row not made yet, else the span of pixels whose bytes
+    // differ from those it was made from (empty when none: the mouth moves
+    // in its box, the eyes in theirs, so most of a changed row is kept).
+    const int c0 = premult_cols.start, c1 = premult_cols.end;
+    auto changed = [&](int y) -> cv::Range {
+      if (!premult_valid[size_t(y)]) return cv::Range(c0, c1);
+      const uint8_t* now = frame.ptr<uint8_t>(y);
+      const uint8_t* was = premult_from.ptr<uint8_t>(y);
+      const int first = firstDifference(now, was, 3 * c0, 3 * c1);
+      if (first == 3 * c1) return cv::Range(0, 0);
+      const int last = lastDifference(now, was, first, 3 * c1);
+      return cv::Range(first / 3, last / 3 + 1);
     };
     for (int y = src.y; y < src.br().y;) {
-      if (!stale(y)) {
+      cv::Range span = changed(y);
+      if (span.empty()) {
         ++y;
         continue;
       }
+      // A run of changed rows is made as one block over the union of their spans.
       int y1 = y + 1;
-      while (y1 < src.br().y && stale(y1)) ++y1;
-      const cv::Rect run(premult_cols.start, y, premult_cols.size(), y1 - y);
+      for (; y1 < src.br().y; ++y1) {
+        const cv::Range next = changed(y1);
+        if (next.empty()) break;
+        span = cv::Range(std::min(span.start, next.start), std::max(span.end, next.end));
+      }
+      const cv::Rect run(span.start, y, span.size(), y1 - y);
       cv::Mat head = head_full(run), behind = behind_full(run);
       morph::premultiplyHead(frame(run), head_mask(run), background(run), head, behind, parallel);
       frame(run).copyTo(premult_from(run));
-      for (int r = y; r < y1; ++r)
-        morph::headClassRow(head_full.ptr<uint8_t>(r) + 4 * premult_cols.start,
-                            background.ptr<uint8_t>(r) + 3 * premult_cols.start, premult_cols.size(),
-                            not_clear_full.ptr<int32_t>(r) + premult_cols.start,
-                            not_solid_full.ptr<int32_t>(r) + premult_cols.start);
+      // The prefix counts from the span's start to the end of the range
+      // (those after the span move by what the span's count changed).
+      for (int r = y; r < y1; ++r) {
+        int32_t* not_clear = not_clear_full.ptr<int32_t>(r) + span.start;
+        int32_t* not_solid = not_solid_full.ptr<int32_t>(r) + span.start;
+        if (span.start == c0) not_clear[0] = not_solid[0] = 0;
+        morph::headClassRow(head_full.ptr<uint8_t>(r) + 4 * span.start,
+                            background.ptr<uint8_t>(r) + 3 * span.start, c1 - span.start, not_clear, not_solid);
+      }
       std::fill(premult_valid.begin() + y, premult_valid.begin() + y1, 1);
       y = y1;
     }

@@ -137,9 +137,8 @@ void mapRun(const Inverse& inv, const HeadWarpWorkspace& ws, const cv::Rect& run
 
 }  // namespace
 
-void headClassRow(const uint8_t* head, const uint8_t* background, int n, int32_t* not_clear,
-                  int32_t* not_solid) {
-  not_clear[0] = not_solid[0] = 0;
+void headClassRowPlain(const uint8_t* head, const uint8_t* background, int n, int32_t* not_clear,
+                       int32_t* not_solid) {
   for (int x = 0; x < n; ++x) {
     const uint8_t* h = head + 4 * x;
     const uint8_t* b = background + 3 * x;
@@ -147,6 +146,31 @@ void headClassRow(const uint8_t* head, const uint8_t* background, int n, int32_t
     not_clear[x + 1] = not_clear[x] + !clear;
     not_solid[x + 1] = not_solid[x] + (h[3] != 255);
   }
+}
+
+void headClassRow(const uint8_t* head, const uint8_t* background, int n, int32_t* not_clear,
+                  int32_t* not_solid) {
+  int x = 0;
+#if CV_SIMD
+  // The classes a vector at a time (lanes of 0 or 1), then the running sums.
+  constexpr int lanes = cv::v_uint8::nlanes;
+  uint8_t nc[lanes], ns[lanes];
+  const cv::v_uint8 zero = cv::vx_setzero_u8(), one = cv::vx_setall_u8(1), full = cv::vx_setall_u8(255);
+  for (; x + lanes <= n; x += lanes) {
+    cv::v_uint8 h0, h1, h2, h3, b0, b1, b2;
+    cv::v_load_deinterleave(head + 4 * x, h0, h1, h2, h3);
+    cv::v_load_deinterleave(background + 3 * x, b0, b1, b2);
+    const cv::v_uint8 clear = (h3 == zero) & (h0 == b0) & (h1 == b1) & (h2 == b2);
+    cv::v_store(nc, ~clear & one);
+    cv::v_store(ns, ~(h3 == full) & one);
+    int32_t c = not_clear[x], s = not_solid[x];
+    for (int i = 0; i < lanes; ++i) {
+      not_clear[x + i + 1] = c += nc[i];
+      not_solid[x + i + 1] = s += ns[i];
+    }
+  }
+#endif
+  headClassRowPlain(head + 4 * x, background + 3 * x, n - x, not_clear + x, not_solid + x);
 }
 
 void warpHeadOver(const HeadSource& s, const cv::Mat& m, cv::Mat& out, HeadWarpWorkspace& ws, bool parallel) {

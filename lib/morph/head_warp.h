@@ -49,9 +49,13 @@ void warpHeadOver(const HeadSource& src, const cv::Mat& m, cv::Mat& out, HeadWar
                   bool parallel);
 
 // The per-row prefix counts for HeadSource from premultiplyHead()'s output
-// and the background: row y of `head`/`background` into row y of the counts,
-// columns [x0, x1) (entry x0 is 0).
+// and the background: n pixels of a row of `head`/`background` into entries
+// 1..n of the counts, continuing from entry 0 as it is (0 for a whole row;
+// the count so far when only the rest of a row changed). Vectorised; the
+// same counts as headClassRowPlain (the unit tests compare them).
 void headClassRow(const uint8_t* head, const uint8_t* background, int n, int32_t* not_clear,
                   int32_t* not_solid);
+void headClassRowPlain(const uint8_t* head, const uint8_t* background, int n, int32_t* not_clear,
+                       int32_t* not_solid);
 
 }  // namespace miketalk::morph

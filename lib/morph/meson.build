@@ -7,6 +7,7 @@ miketalk_sources += files(
   'expression_compositor.cc', # a FaceState over a mouth frame: masked expression morphs, head warp
   'head_composite.cc',  # the head warp's per-pixel halves: premultiply by the matte, composite over
   'head_warp.cc',       # the head warp by parts: warpAffine's map, background and solid head skipped
+  'mask_blend.cc',      # an expression's morph into the frame through its feathered mask, vectorised
   'expression_quality.cc', # the compositor against the synthetic subject's truth (table, test floors)
   'image_metrics.cc',   # PSNR, SSIM, sharpness for quality tables and tests
   'morph_quality.cc',   # the morph and a cross-dissolve against the synthetic subject's truth
