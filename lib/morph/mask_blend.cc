@@ -48,7 +48,8 @@ void blendRow(const uint8_t* a, const uint8_t* m, uint8_t* b, int n) {
     cv::v_load_deinterleave(a + 3 * x, a0, a1, a2);
     cv::v_load_deinterleave(b + 3 * x, b0, b1, b2);
     const cv::v_uint8 inv = full - w;
-    cv::v_store_interleave(b + 3 * x, blendOf(a0, b0, w, inv), blendOf(a1, b1, w, inv), blendOf(a2, b2, w, inv));
+    cv::v_store_interleave(b + 3 * x, blendOf(a0, b0, w, inv), blendOf(a1, b1, w, inv),
+                           blendOf(a2, b2, w, inv));
   }
 #endif
   blendPixels(a, m, b, x, n);
@@ -57,7 +58,8 @@ void blendRow(const uint8_t* a, const uint8_t* m, uint8_t* b, int n) {
 }  // namespace
 
 void blendThroughMask(const cv::Mat& a, const cv::Mat& mask, cv::Mat& b) {
-  for (int y = 0; y < b.rows; ++y) blendRow(a.ptr<uint8_t>(y), mask.ptr<uint8_t>(y), b.ptr<uint8_t>(y), b.cols);
+  for (int y = 0; y < b.rows; ++y)
+    blendRow(a.ptr<uint8_t>(y), mask.ptr<uint8_t>(y), b.ptr<uint8_t>(y), b.cols);
 }
 
 void blendThroughMaskPlain(const cv::Mat& a, const cv::Mat& mask, cv::Mat& b) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include <opencv2/core/utility.hpp>
 
@@ -16,6 +17,8 @@
 #include "face/behaviour.h"
 #include "morph/expression_compositor.h"
 #include "morph/head_composite.h"
+#include "morph/head_warp.h"
+#include "morph/mask_blend.h"
 #include "morph/morpher.h"
 
 using namespace miketalk;
@@ -126,6 +129,71 @@ TEST(HeadComposite, RampAndRoundingAtEveryValue) {
   }
 }
 
+// The vectorised class counts continue a row's counts as the plain ones do,
+// from 0 or from the count so far (a row whose rest changed).
+TEST(HeadWarp, VectorisedClassCountsAreThePlainCounts) {
+  std::mt19937 rng(3);
+  for (const int n : {1, 15, 16, 17, 64, 301}) {
+    cv::Mat frame, mask, background, head, behind;
+    randomHeadInputs(rng, cv::Size(n, 8), frame, mask, background);
+    morph::premultiplyHeadPlain(frame, mask, background, head, behind);
+    for (int y = 0; y < 8; ++y) {
+      std::vector<int32_t> c(size_t(n) + 1), s(size_t(n) + 1), cp(size_t(n) + 1), sp(size_t(n) + 1);
+      c[0] = cp[0] = y == 0 ? 0 : 1000 * y;
+      s[0] = sp[0] = y == 0 ? 0 : 7 * y;
+      morph::headClassRow(head.ptr<uint8_t>(y), background.ptr<uint8_t>(y), n, c.data(), s.data());
+      morph::headClassRowPlain(head.ptr<uint8_t>(y), background.ptr<uint8_t>(y), n, cp.data(), sp.data());
+      EXPECT_EQ(c, cp) << "width " << n << " row " << y;
+      EXPECT_EQ(s, sp) << "width " << n << " row " << y;
+      // The plain counts are what they say: pixels not clear (matte > 0 or
+      // colour != background) and not solid (matte < 255).
+      int not_clear = 0, not_solid = 0;
+      for (int x = 0; x < n; ++x) {
+        const uint8_t* h = head.ptr<uint8_t>(y) + 4 * x;
+        const uint8_t* b = background.ptr<uint8_t>(y) + 3 * x;
+        not_clear += !(h[3] == 0 && h[0] == b[0] && h[1] == b[1] && h[2] == b[2]);
+        not_solid += h[3] != 255;
+      }
+      EXPECT_EQ(cp[size_t(n)] - cp[0], not_clear);
+      EXPECT_EQ(sp[size_t(n)] - sp[0], not_solid);
+    }
+  }
+}
+
+// The vectorised mask blend at every mask value over every pair of values
+// that matter (0, 1, 127, 128, 254, 255 and random), and over random images
+// of widths below, at and beyond a vector's lanes.
+TEST(MaskBlend, VectorisedIsThePlainBlend) {
+  cv::Mat a(256, 256 * 6, CV_8UC3), b(256, 256 * 6, CV_8UC3), mask(256, 256 * 6, CV_8U);
+  const int values[6] = {0, 1, 127, 128, 254, 255};
+  for (int y = 0; y < 256; ++y)
+    for (int x = 0; x < 256 * 6; ++x) {
+      mask.at<uint8_t>(y, x) = uint8_t(x % 256);
+      a.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(y), uint8_t(values[x / 256]), uint8_t(255 - y));
+      b.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(values[x / 256]), uint8_t(y), uint8_t(y / 2));
+    }
+  cv::Mat fast = b.clone(), plain = b.clone();
+  morph::blendThroughMask(a, mask, fast);
+  morph::blendThroughMaskPlain(a, mask, plain);
+  EXPECT_TRUE(sameBytes(fast, plain));
+  // The formula itself at a few points: m = 0 keeps b, m = 255 gives a.
+  EXPECT_EQ(plain.at<cv::Vec3b>(10, 0), b.at<cv::Vec3b>(10, 0));
+  EXPECT_EQ(plain.at<cv::Vec3b>(10, 255), a.at<cv::Vec3b>(10, 255));
+  EXPECT_EQ(plain.at<cv::Vec3b>(200, 128)[0], uint8_t((200 * 128 + 0 * 127 + 127) / 255));
+  std::mt19937 rng(8);
+  for (const int n : {1, 15, 16, 33, 97}) {
+    cv::Mat ra(7, n, CV_8UC3), rb(7, n, CV_8UC3), rm(7, n, CV_8U);
+    cv::randu(ra, 0, 256);
+    cv::randu(rb, 0, 256);
+    cv::randu(rm, 0, 256);
+    rm(cv::Rect(0, 0, n, 3)).setTo(0);  // rows outside the mask: the skipped vectors
+    cv::Mat f = rb.clone(), p = rb.clone();
+    morph::blendThroughMask(ra, rm, f);
+    morph::blendThroughMaskPlain(ra, rm, p);
+    EXPECT_TRUE(sameBytes(f, p)) << "width " << n;
+  }
+}
+
 // Frames as vismorph makes them: the mouth moves through transitions and
 // holds, the face follows FaceBehaviour's plan at 30 fps (blinks, glances,
 // brows on "accents", the sway and nods); the compositor that keeps its
@@ -161,7 +229,8 @@ TEST(ExpressionCompositorFastPath, SameBytesAsThePlainPathOverARunOfFrames) {
       behaviour.addSpeech(cues);
       const std::vector<std::string> phrase = {"#", "p", "aa", "aa", "i", "oo", "f", "e", "e", "#", "#"};
       cv::Mat mouth, out_fast, out_plain, in_place;
-      int moved = 0, eyes = 0, frames = 0, blinks = 0, glances = 0, stacked = 0;
+      int moved = 0, eyes = 0, frames = 0, blinks = 0, glances = 0, stacked = 0, held = 0;
+      face::FaceState before;
       // 150 frames, the face sampled every 1/15 s: 10 s of its plan, several blinks and glances.
       for (int n = 0; n < 150; ++n) {
         const size_t t = size_t(n / 5) % (phrase.size() - 1);
@@ -181,6 +250,10 @@ TEST(ExpressionCompositorFastPath, SameBytesAsThePlainPathOverARunOfFrames) {
         blinks += s.blink > 0;
         glances += s.gaze != 0;
         stacked += (s.blink > 0 || s.brow > 0) && s.gaze != 0;
+        // A layer held at the amount of the frame before: its kept result.
+        held += (s.brow > 0 && s.brow == before.brow) || (s.gaze != 0 && s.gaze == before.gaze) ||
+                (s.blink > 0 && s.blink == before.blink);
+        before = s;
         ++frames;
       }
       // The run covered what the caches reuse: the head moved on every frame, the eyes on many.
@@ -189,8 +262,9 @@ TEST(ExpressionCompositorFastPath, SameBytesAsThePlainPathOverARunOfFrames) {
       EXPECT_GT(blinks, 0);
       EXPECT_GT(glances, 0);
       EXPECT_GT(stacked, 0);  // a layer over another: the kept pair
-      std::printf("seed %u: %d frames, eyes moved on %d (blink %d, glance %d, stacked %d)\n", seed, frames,
-                  eyes, blinks, glances, stacked);
+      EXPECT_GT(held, 0);     // a layer held: the kept result
+      std::printf("seed %u: %d frames, eyes moved on %d (blink %d, glance %d, stacked %d, held %d)\n", seed,
+                  frames, eyes, blinks, glances, stacked, held);
     }
   }
 }
