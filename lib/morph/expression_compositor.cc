@@ -306,14 +306,21 @@ struct ExpressionCompositor::Impl {
       cv::Mat head = head_full(run), behind = behind_full(run);
       morph::premultiplyHead(frame(run), head_mask(run), background(run), head, behind, parallel);
       frame(run).copyTo(premult_from(run));
-      // The prefix counts from the span's start to the end of the range
-      // (those after the span move by what the span's count changed).
+      // The prefix counts over the span; those after it move by what the
+      // span's counts changed (mostly nothing: a mouth that moves inside the
+      // head leaves its pixels solid). A row not made before has the whole
+      // range for its span.
+      const int n = span.size(), tail = c1 - span.end;
       for (int r = y; r < y1; ++r) {
         int32_t* not_clear = not_clear_full.ptr<int32_t>(r) + span.start;
         int32_t* not_solid = not_solid_full.ptr<int32_t>(r) + span.start;
         if (span.start == c0) not_clear[0] = not_solid[0] = 0;
+        const int32_t clear_was = not_clear[n], solid_was = not_solid[n];
         morph::headClassRow(head_full.ptr<uint8_t>(r) + 4 * span.start,
-                            background.ptr<uint8_t>(r) + 3 * span.start, c1 - span.start, not_clear, not_solid);
+                            background.ptr<uint8_t>(r) + 3 * span.start, n, not_clear, not_solid);
+        const int32_t clear_by = not_clear[n] - clear_was, solid_by = not_solid[n] - solid_was;
+        if (clear_by != 0 || solid_by != 0)
+          for (int i = n + 1; i <= n + tail; ++i) not_clear[i] += clear_by, not_solid[i] += solid_by;
       }
       std::fill(premult_valid.begin() + y, premult_valid.begin() + y1, 1);
       y = y1;
