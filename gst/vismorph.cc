@@ -71,12 +71,15 @@ constexpr guint kDefaultRenderThreads = 0;
 constexpr guint kMaxRenderThreads = 2;
 // With two render threads, whether each part still splits a frame's rows
 // over cv::parallel_for_ (measured in docs/vismorph.md, "Speed"): not for a
-// sharp frame (the other core has the face, the conversion and Festival),
-// but for a frame with the shutter's sub-frame morphs, which are several
-// morphs' work on the mouth's thread alone (renderFrame; the same bytes).
+// sharp frame (the other core has the face, the conversion and Festival).
 constexpr bool kSplitMouthRowsWithTwoThreads = false;
-constexpr bool kSplitExposedMouthRowsWithTwoThreads = true;
 constexpr bool kSplitFaceRowsWithTwoThreads = false;
+// A frame with the shutter's sub-frame morphs is several morphs' work on the
+// mouth's thread alone: with two render threads its sub-frames are cut in two
+// runs rendered side by side (cv::parallel_for_), each by its own renderers
+// (LoadedModel::exposure_morpher). The same bytes (the mean of the same
+// morphs); measured in docs/vismorph.md, "Speed".
+constexpr bool kSplitSubFramesWithTwoThreads = true;
 
 enum {
   PROP_0,
@@ -178,6 +181,12 @@ struct LoadedModel {
   std::unique_ptr<miketalk::Morpher> morpher;
   std::unique_ptr<miketalk::morph::BlendRenderer> blender;  // coarticulated frames; shares `morpher`
   std::unique_ptr<miketalk::ExposureAverage> exposure_average;
+  // The second run of a frame's sub-frame morphs with two render threads
+  // (kSplitSubFramesWithTwoThreads; null otherwise): renderers of their own,
+  // since a renderer's caches are not thread-safe. Used from the mouth's
+  // render thread's cv::parallel_for_ only.
+  std::unique_ptr<miketalk::Morpher> exposure_morpher;
+  std::unique_ptr<miketalk::morph::BlendRenderer> exposure_blender;
   // Renders the FaceState over the mouth frame: the face's render thread only (kFace).
   std::unique_ptr<miketalk::ExpressionCompositor> compositor;
   // 1 or 2 (the render-threads property resolved): whether the mouth's
@@ -404,25 +413,30 @@ bool renderFrame(GstVisMorph* self, miketalk::VisMorphVideoOut::RenderPart part,
       return true;
     }
     // One render thread splits every frame's rows over the cores; with two,
-    // only a frame with sub-frame morphs (kSplitExposedMouthRowsWithTwoThreads).
-    const bool split = r.render_threads == 1 || kSplitMouthRowsWithTwoThreads ||
-                       (kSplitExposedMouthRowsWithTwoThreads && !job.exposure.empty());
+    // the sub-frames of an exposed frame are split instead (below).
+    const bool split = r.render_threads == 1 || kSplitMouthRowsWithTwoThreads;
     r.morpher->setParallel(split);
     r.blender->setParallel(split);
+    auto rendererOf = [&to_model](miketalk::Morpher* morpher,
+                                  miketalk::morph::BlendRenderer* blender) -> miketalk::ExposureAverage::RenderFn {
+      return [&to_model, morpher, blender](const miketalk::MorphSample& s, cv::Mat& o) {
+        if (s.blend.empty())
+          morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
+        else
+          blender->render(toModel(s.blend, to_model), o);
+      };
+    };
     if (job.exposure.empty()) {
       if (job.blend.empty())
         r.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
       else
         r.blender->render(toModel(job.blend, to_model), out);
+    } else if (r.exposure_morpher) {
+      r.exposure_average->render({rendererOf(r.morpher.get(), r.blender.get()),
+                                  rendererOf(r.exposure_morpher.get(), r.exposure_blender.get())},
+                                 job.exposure, out);
     } else {
-      r.exposure_average->render(
-          [&](const miketalk::MorphSample& s, cv::Mat& o) {
-            if (s.blend.empty())
-              r.morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
-            else
-              r.blender->render(toModel(s.blend, to_model), o);
-          },
-          job.exposure, out);
+      r.exposure_average->render(rendererOf(r.morpher.get(), r.blender.get()), job.exposure, out);
     }
     return true;
   } catch (const std::exception& e) {
@@ -1275,8 +1289,17 @@ bool loadModel(GstVisMorph* self) {
   std::unique_ptr<miketalk::Morpher> morpher;
   std::unique_ptr<miketalk::ExpressionCompositor> compositor;
   std::unique_ptr<miketalk::morph::BlendRenderer> blender;
+  std::unique_ptr<miketalk::Morpher> exposure_morpher;
+  std::unique_ptr<miketalk::morph::BlendRenderer> exposure_blender;
   try {
     morpher = std::make_unique<miketalk::Morpher>(model);
+    if (threads == 2 && kSplitSubFramesWithTwoThreads) {
+      // Its caches fill only when a frame has sub-frame morphs (the shutter).
+      exposure_morpher = std::make_unique<miketalk::Morpher>(model);
+      exposure_blender = std::make_unique<miketalk::morph::BlendRenderer>(model, exposure_morpher.get());
+      exposure_morpher->setParallel(false);
+      exposure_blender->setParallel(false);
+    }
     compositor = std::make_unique<miketalk::ExpressionCompositor>(model);
     blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
     // One render thread splits each frame's rows over the cores
@@ -1318,6 +1341,8 @@ bool loadModel(GstVisMorph* self) {
   loaded.morpher = std::move(morpher);
   loaded.blender = std::move(blender);
   loaded.exposure_average = std::make_unique<miketalk::ExposureAverage>();
+  loaded.exposure_morpher = std::move(exposure_morpher);
+  loaded.exposure_blender = std::move(exposure_blender);
   loaded.compositor = std::move(compositor);
   loaded.render_threads = static_cast<int>(threads);
   loaded.dominance = std::move(dominance);

@@ -4,6 +4,7 @@
 // frame costs one morph and no more.
 #pragma once
 
+#include <exception>
 #include <functional>
 #include <vector>
 
@@ -31,9 +32,24 @@ class ExposureAverage {
   // samples or images of different sizes.
   void render(const RenderFn& render, const std::vector<MorphSample>& samples, cv::Mat& out);
 
+  // The same bytes with the samples cut into as many runs in order as there
+  // are renderers (at most one run a sample), run k rendered by renderers[k]
+  // on cv::parallel_for_: each renderer keeps its own caches and is called
+  // by one thread at a time, so renderers that are not thread-safe work as
+  // long as each is given once. The sum is of integers, so the order of the
+  // parts does not change the mean. An exception from a renderer is
+  // rethrown here, after the others have finished.
+  void render(const std::vector<RenderFn>& renderers, const std::vector<MorphSample>& samples, cv::Mat& out);
+
  private:
-  cv::Mat sample_;  // one sub-frame morph
-  cv::Mat sum_;     // CV_32SC3 running sum
+  struct Part {
+    cv::Mat sample;  // one sub-frame morph
+    cv::Mat sum;     // CV_32SC3 running sum
+  };
+  // Adds samples [begin, end) rendered by `render` into part.sum.
+  static void sumRun(const RenderFn& render, const std::vector<MorphSample>& samples, size_t begin, size_t end,
+                     Part& part);
+  std::vector<Part> parts_;
 };
 
 }  // namespace miketalk
