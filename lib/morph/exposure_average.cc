@@ -14,7 +14,8 @@ void ExposureAverage::sumRun(const RenderFn& render, const std::vector<MorphSamp
                              size_t end, Part& part) {
   for (size_t i = begin; i < end; ++i) {
     render(samples[i], part.sample);
-    if (part.sample.type() != CV_8UC3) throw Error("a sub-frame morph is not a BGR image", "exposure average");
+    if (part.sample.type() != CV_8UC3)
+      throw Error("a sub-frame morph is not a BGR image", "exposure average");
     if (i == begin) {
       part.sample.convertTo(part.sum, CV_32SC3);
     } else {

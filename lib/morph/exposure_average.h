@@ -47,8 +47,8 @@ class ExposureAverage {
     cv::Mat sum;     // CV_32SC3 running sum
   };
   // Adds samples [begin, end) rendered by `render` into part.sum.
-  static void sumRun(const RenderFn& render, const std::vector<MorphSample>& samples, size_t begin, size_t end,
-                     Part& part);
+  static void sumRun(const RenderFn& render, const std::vector<MorphSample>& samples, size_t begin,
+                     size_t end, Part& part);
   std::vector<Part> parts_;
 };
 
