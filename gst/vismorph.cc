@@ -1737,7 +1737,8 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
       g_param_spec_uint("render-threads", "Render threads",
                         "Threads that render the video: 2, one renders the next frame's mouth while the "
                         "other puts the face (blinks, brows, gaze, head motion) over this one's, and the "
-                        "frames still go out in order; 1, one frame at a time, its rows split over the "
+                        "frames still go out in order (with a shutter, a frame's sub-frame morphs are "
+                        "split over both cores); 1, one frame at a time, its rows split over the "
                         "cores. The same bytes either way. 0: 2 on a machine with two processor cores or "
                         "more, else 1. Read when the element goes from NULL to READY",
                         0, kMaxRenderThreads, kDefaultRenderThreads,
