@@ -417,8 +417,9 @@ bool renderFrame(GstVisMorph* self, miketalk::VisMorphVideoOut::RenderPart part,
     const bool split = r.render_threads == 1 || kSplitMouthRowsWithTwoThreads;
     r.morpher->setParallel(split);
     r.blender->setParallel(split);
-    auto rendererOf = [&to_model](miketalk::Morpher* morpher,
-                                  miketalk::morph::BlendRenderer* blender) -> miketalk::ExposureAverage::RenderFn {
+    auto rendererOf = [&to_model](
+                          miketalk::Morpher* morpher,
+                          miketalk::morph::BlendRenderer* blender) -> miketalk::ExposureAverage::RenderFn {
       return [&to_model, morpher, blender](const miketalk::MorphSample& s, cv::Mat& o) {
         if (s.blend.empty())
           morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
