@@ -71,9 +71,16 @@ constexpr double kDefaultHeadMotion = 1.0;
 constexpr guint kDefaultRenderThreads = 0;
 constexpr guint kMaxRenderThreads = 2;
 // With two render threads, whether each part still splits a frame's rows
-// over cv::parallel_for_ (measured in docs/vismorph.md, "Speed").
+// over cv::parallel_for_ (measured in docs/vismorph.md, "Speed"): not for a
+// sharp frame (the other core has the face, the conversion and Festival).
 constexpr bool kSplitMouthRowsWithTwoThreads = false;
 constexpr bool kSplitFaceRowsWithTwoThreads = false;
+// A frame with the shutter's sub-frame morphs is several morphs' work on the
+// mouth's thread alone: with two render threads its sub-frames are cut in two
+// runs rendered side by side (cv::parallel_for_), each by its own renderers
+// (LoadedModel::exposure_morpher). The same bytes (the mean of the same
+// morphs); measured in docs/vismorph.md, "Speed".
+constexpr bool kSplitSubFramesWithTwoThreads = true;
 
 enum {
   PROP_0,
@@ -175,11 +182,19 @@ struct LoadedModel {
   std::unique_ptr<miketalk::Morpher> morpher;
   std::unique_ptr<miketalk::morph::BlendRenderer> blender;  // coarticulated frames; shares `morpher`
   std::unique_ptr<miketalk::ExposureAverage> exposure_average;
+  // The second run of a frame's sub-frame morphs with two render threads
+  // (kSplitSubFramesWithTwoThreads; null otherwise): renderers of their own,
+  // since a renderer's caches are not thread-safe. Used from the mouth's
+  // render thread's cv::parallel_for_ only.
+  std::unique_ptr<miketalk::Morpher> exposure_morpher;
+  std::unique_ptr<miketalk::morph::BlendRenderer> exposure_blender;
   // Renders the FaceState over the mouth frame: the face's render thread only
   // (kFace). Made on a thread of its own from NULL->READY on (docs/vismorph.md,
   // "Both cores busy all the way", start-up): the face's thread waits for it
   // at its first frame not at rest.
   std::shared_future<std::shared_ptr<miketalk::ExpressionCompositor>> compositor;
+  // 1 or 2 (the render-threads property resolved): whether the mouth's
+  // renderers split a frame's rows (renderFrame).
   int render_threads = 1;
   // The dominance data for coarticulation; null when there is none for the
   // phone set (dominance_missing says where it was looked for).
@@ -399,20 +414,34 @@ bool renderFrame(GstVisMorph* self, miketalk::VisMorphVideoOut::RenderPart part,
       // The living face over the mouth; at rest nothing is touched, so with
       // it all off the frame is the mouth's, byte for byte.
       if (!job.face.atRest()) r.compositor.get()->compose(out, job.face, out);
-    } else if (job.exposure.empty()) {
+      return true;
+    }
+    // One render thread splits every frame's rows over the cores; with two,
+    // the sub-frames of an exposed frame are split instead (below).
+    const bool split = r.render_threads == 1 || kSplitMouthRowsWithTwoThreads;
+    r.morpher->setParallel(split);
+    r.blender->setParallel(split);
+    auto rendererOf = [&to_model](
+                          miketalk::Morpher* morpher,
+                          miketalk::morph::BlendRenderer* blender) -> miketalk::ExposureAverage::RenderFn {
+      return [&to_model, morpher, blender](const miketalk::MorphSample& s, cv::Mat& o) {
+        if (s.blend.empty())
+          morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
+        else
+          blender->render(toModel(s.blend, to_model), o);
+      };
+    };
+    if (job.exposure.empty()) {
       if (job.blend.empty())
         r.morpher->render(to_model[job.from], to_model[job.to], alpha, out);
       else
         r.blender->render(toModel(job.blend, to_model), out);
+    } else if (r.exposure_morpher) {
+      r.exposure_average->render({rendererOf(r.morpher.get(), r.blender.get()),
+                                  rendererOf(r.exposure_morpher.get(), r.exposure_blender.get())},
+                                 job.exposure, out);
     } else {
-      r.exposure_average->render(
-          [&](const miketalk::MorphSample& s, cv::Mat& o) {
-            if (s.blend.empty())
-              r.morpher->render(to_model[s.from], to_model[s.to], s.to == s.from ? 0.0 : s.alpha, o);
-            else
-              r.blender->render(toModel(s.blend, to_model), o);
-          },
-          job.exposure, out);
+      r.exposure_average->render(rendererOf(r.morpher.get(), r.blender.get()), job.exposure, out);
     }
     return true;
   } catch (const std::exception& e) {
@@ -1265,11 +1294,13 @@ bool loadModel(GstVisMorph* self) {
   std::unique_ptr<miketalk::Morpher> morpher;
   std::shared_future<std::shared_ptr<miketalk::ExpressionCompositor>> compositor;
   std::unique_ptr<miketalk::morph::BlendRenderer> blender;
+  std::unique_ptr<miketalk::Morpher> exposure_morpher;
+  std::unique_ptr<miketalk::morph::BlendRenderer> exposure_blender;
   try {
     // One render thread splits each frame's rows over the cores
-    // (cv::parallel_for_), as before; with two, each part keeps to its
-    // thread unless measured otherwise (docs/vismorph.md, "Speed").
-    const bool split_mouth = threads == 1 || kSplitMouthRowsWithTwoThreads;
+    // (cv::parallel_for_), as before; with two, the face keeps to its thread
+    // unless measured otherwise (docs/vismorph.md, "Speed"), and the mouth's
+    // renderers are set per frame (renderFrame, from render_threads).
     const bool split_face = threads == 1 || kSplitFaceRowsWithTwoThreads;
     // The living face's layers (decoding the expression images and flows,
     // preparing their morphs) were 60% of the model's load: they are made
@@ -1286,9 +1317,14 @@ bool loadModel(GstVisMorph* self) {
                    }
                  }).share();
     morpher = std::make_unique<miketalk::Morpher>(model);
+    if (threads == 2 && kSplitSubFramesWithTwoThreads) {
+      // Its caches fill only when a frame has sub-frame morphs (the shutter).
+      exposure_morpher = std::make_unique<miketalk::Morpher>(model);
+      exposure_blender = std::make_unique<miketalk::morph::BlendRenderer>(model, exposure_morpher.get());
+      exposure_morpher->setParallel(false);
+      exposure_blender->setParallel(false);
+    }
     blender = std::make_unique<miketalk::morph::BlendRenderer>(model, morpher.get());
-    morpher->setParallel(split_mouth);
-    blender->setParallel(split_mouth);
   } catch (const std::exception& e) {
     GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS,
                       ("vismorph could not prepare the face model in %s: %s", dir.c_str(), e.what()),
@@ -1323,6 +1359,8 @@ bool loadModel(GstVisMorph* self) {
   loaded.morpher = std::move(morpher);
   loaded.blender = std::move(blender);
   loaded.exposure_average = std::make_unique<miketalk::ExposureAverage>();
+  loaded.exposure_morpher = std::move(exposure_morpher);
+  loaded.exposure_blender = std::move(exposure_blender);
   loaded.compositor = std::move(compositor);
   loaded.render_threads = static_cast<int>(threads);
   loaded.dominance = std::move(dominance);
@@ -1717,7 +1755,8 @@ static void gst_vismorph_class_init(GstVisMorphClass* klass) {
       g_param_spec_uint("render-threads", "Render threads",
                         "Threads that render the video: 2, one renders the next frame's mouth while the "
                         "other puts the face (blinks, brows, gaze, head motion) over this one's, and the "
-                        "frames still go out in order; 1, one frame at a time, its rows split over the "
+                        "frames still go out in order (with a shutter, a frame's sub-frame morphs are "
+                        "split over both cores); 1, one frame at a time, its rows split over the "
                         "cores. The same bytes either way. 0: 2 on a machine with two processor cores or "
                         "more, else 1. Read when the element goes from NULL to READY",
                         0, kMaxRenderThreads, kDefaultRenderThreads,
