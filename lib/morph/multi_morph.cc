@@ -863,7 +863,58 @@ void checkQuantizedWeights(const std::vector<int>& quantized) {
   if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
 }
 
+void checkFloor(double floor) {
+  if (!(floor >= 0 && floor <= kMaxWeightFloor))
+    throw Error("The multi-way morph's weight floor must be in [0, " + std::to_string(kMaxWeightFloor) + "].",
+                "weight floor " + std::to_string(floor));
+}
+
+// floorWeights() on merged entries (distinct visemes, weights finite and
+// >= 0), in place.
+void applyFloor(std::vector<int>& ids, std::vector<double>& w, double floor) {
+  const auto heavy = std::count_if(w.begin(), w.end(), [](double x) { return x > 0; });
+  if (floor <= 0 || heavy < 3) return;
+  double sum = 0;
+  for (double& x : w) {
+    x *= std::clamp((x - floor) / floor, 0.0, 1.0);
+    sum += x;
+  }
+  std::vector<int> keptIds;
+  std::vector<double> kept;
+  for (size_t k = 0; k < w.size(); ++k)
+    if (w[k] > 0) {
+      keptIds.push_back(ids[k]);
+      kept.push_back(w[k] / sum);
+    }
+  ids.swap(keptIds);
+  w.swap(kept);
+}
+
 }  // namespace
+
+std::vector<VisemeWeight> floorWeights(const std::vector<VisemeWeight>& blend, double floor) {
+  checkFloor(floor);
+  std::vector<int> ids;
+  std::vector<double> w;
+  for (size_t e = 0; e < blend.size(); ++e) {
+    const VisemeWeight& vw = blend[e];
+    if (!std::isfinite(vw.weight) || vw.weight < 0)
+      throw Error("Blend weights must be finite and not negative.",
+                  "blend entry " + std::to_string(e) + " (viseme " + std::to_string(vw.viseme) + ", weight " +
+                      std::to_string(vw.weight) + ")");
+    const auto it = std::find(ids.begin(), ids.end(), vw.viseme);
+    if (it == ids.end()) {
+      ids.push_back(vw.viseme);
+      w.push_back(vw.weight);
+    } else {
+      w[size_t(it - ids.begin())] += vw.weight;
+    }
+  }
+  applyFloor(ids, w, floor);
+  std::vector<VisemeWeight> out;
+  for (size_t k = 0; k < ids.size(); ++k) out.push_back({ids[k], w[k]});
+  return out;
+}
 
 std::vector<int> quantizeWeights(const std::vector<double>& weights) {
   std::vector<int> q(weights.size(), 0);
@@ -1328,6 +1379,7 @@ struct MultiMorpher::Impl {
 MultiMorpher::MultiMorpher(std::shared_ptr<const FaceModel> model, const MultiMorphOptions& options)
     : impl_(std::make_unique<Impl>()) {
   if (!model) throw Error("MultiMorpher needs a face model; load one with FaceModel::load().");
+  checkFloor(options.weightFloor);
   impl_->model = std::move(model);
   impl_->options = options;
 }
@@ -1373,6 +1425,7 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
   }
   if (!(std::fabs(total - 1.0) <= 1e-6))
     throw Error("Blend weights must sum to 1.", "sum = " + std::to_string(total));
+  applyFloor(ids, w, impl_->options.weightFloor);
   std::vector<int> q = quantizeWeights(w);
   // Drop what rounds to nothing.
   std::vector<int> keepIds, keepQ;

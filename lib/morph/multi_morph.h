@@ -68,11 +68,34 @@ enum class WarpFlows {
   kThroughReference,
 };
 
+// The weight floor of blends of three or four visemes (floorWeights()):
+// entries under it are left out, those under twice it taper to it, the rest
+// renormalised. Measured (docs/morph.md, "Multi-way morph: the weight
+// floor"): a light viseme's warp is mostly holes and costs a warp, its
+// landings and n - 1 flow terms per frame for a few percent of the colour.
+constexpr double kDefaultWeightFloor = 0.05;
+// The heaviest of up to four entries holds at least 1/4, twice this: it is
+// never tapered, so a floored blend keeps a weight above zero.
+constexpr double kMaxWeightFloor = 0.125;
+
 struct MultiMorphOptions {
   MorphOptions morph;  // collisions, median scope, disagreement, region restriction
   WarpFlows flows = WarpFlows::kOwn;
   ReferenceRule reference = ReferenceRule::kFlowConsistency;  // kThroughReference only
+  // floorWeights()'s floor, [0, kMaxWeightFloor]; 0: every entry rendered.
+  double weightFloor = kDefaultWeightFloor;
 };
+
+// A blend of three or four visemes with its light entries left out: repeats
+// merged (first appearance order kept), then each weight w becomes
+// w * clamp((w - floor) / floor, 0, 1) (0 under the floor, w from twice the
+// floor up: continuous in w, so a viseme fades out of a sentence's frames
+// instead of popping), renormalised to sum 1, zero entries dropped. Blends of
+// one or two visemes are returned as they are (the 2-way morph is cheap and
+// its bytes are the pairwise path's), as is everything when floor is 0.
+// Throws miketalk::Error for a floor outside [0, kMaxWeightFloor] or a
+// weight that is not finite and >= 0 (naming the entry).
+std::vector<VisemeWeight> floorWeights(const std::vector<VisemeWeight>& blend, double floor);
 
 // Weights quantised to 1/32768 (morph_arith.h), summing to exactly one.
 // Entry 0 takes whatever the others' rounding leaves (as the 2-way morph's
@@ -117,7 +140,8 @@ class MultiMorpher {
   MultiMorpher& operator=(const MultiMorpher&) = delete;
 
   // Renders the blend (1..4 entries, weights finite, >= 0, summing to 1
-  // within 1e-6; a viseme listed twice has its weights added) into out
+  // within 1e-6; a viseme listed twice has its weights added; the options'
+  // weight floor applied, floorWeights()) into out
   // (CV_8UC3 at the model's size). One viseme of weight 1 gives its image.
   // {(i, 1-alpha), (j, alpha)} gives Morpher::render(i, j, alpha)'s bytes.
   // Throws miketalk::Error naming the bad entry.

@@ -74,7 +74,8 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
                                                  const SyntheticTruth& truth,
                                                  const std::vector<std::vector<VisemeWeight>>& blends,
                                                  const MorphOptions& options,
-                                                 const std::function<void(size_t, size_t)>& progress) {
+                                                 const std::function<void(size_t, size_t)>& progress,
+                                                 double weightFloor) {
   checkModelMatchesTruth(*model, truth);
   std::vector<MultiQualityRow> rows(blends.size());
   const cv::Rect mouth = truth.mouthBox();
@@ -82,14 +83,17 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
   std::mutex progressLock;
   cv::parallel_for_(cv::Range(0, int(blends.size())), [&](const cv::Range& range) {
     // The default (own flows), and through a reference by each rule.
-    MultiMorphOptions rule, through, largest, smallest;
-    rule.morph = through.morph = largest.morph = smallest.morph = options;
+    MultiMorphOptions rule, through, largest, smallest, unfloored;
+    rule.morph = through.morph = largest.morph = smallest.morph = unfloored.morph = options;
+    rule.weightFloor = through.weightFloor = largest.weightFloor = smallest.weightFloor = weightFloor;
+    unfloored.weightFloor = 0;
     through.flows = largest.flows = smallest.flows = WarpFlows::kThroughReference;
     largest.reference = ReferenceRule::kLargestWeight;
     smallest.reference = ReferenceRule::kSmallestWeight;
     MultiMorpher multi(model, rule), multiThrough(model, through), multiLarge(model, largest),
-        multiSmall(model, smallest);
+        multiSmall(model, smallest), multiUnfloored(model, unfloored);
     multi.setParallel(false);
+    multiUnfloored.setParallel(false);
     multiThrough.setParallel(false);
     multiLarge.setParallel(false);
     multiSmall.setParallel(false);
@@ -104,6 +108,8 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
       multi.render(blend, img);
       row.multiPsnr = psnr(img, real, mouth);
       row.multiSsim = ssim(img, real, mouth);
+      multiUnfloored.render(blend, img);
+      row.unflooredPsnr = psnr(img, real, mouth);
       multiThrough.render(blend, img);
       row.throughRefPsnr = psnr(img, real, mouth);
       multiSmall.render(blend, img);
@@ -139,7 +145,7 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.blends = rows.size();
   if (rows.empty()) return s;
   s.minGainDb = 1e9;
-  size_t gain4 = 0, beatsD = 0, beats2 = 0, largestGain4 = 0, throughGain4 = 0;
+  size_t gain4 = 0, beatsD = 0, beats2 = 0, largestGain4 = 0, throughGain4 = 0, unflooredGain4 = 0;
   for (const MultiQualityRow& r : rows) {
     s.meanMultiPsnr += r.multiPsnr;
     s.meanDissolvePsnr += r.dissolvePsnr;
@@ -148,6 +154,8 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
     s.meanLargestRefPsnr += r.largestRefPsnr;
     s.meanThroughRefPsnr += r.throughRefPsnr;
     throughGain4 += r.throughRefPsnr - r.dissolvePsnr >= 4.0;
+    s.meanUnflooredPsnr += r.unflooredPsnr;
+    unflooredGain4 += r.unflooredPsnr - r.dissolvePsnr >= 4.0;
     largestGain4 += r.largestRefPsnr - r.dissolvePsnr >= 4.0;
     s.meanMultiSsim += r.multiSsim;
     s.meanDissolveSsim += r.dissolveSsim;
@@ -166,6 +174,8 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.meanLargestRefPsnr /= n;
   s.meanThroughRefPsnr /= n;
   s.fractionThroughRefGain4Db = double(throughGain4) / n;
+  s.meanUnflooredPsnr /= n;
+  s.fractionUnflooredGain4Db = double(unflooredGain4) / n;
   s.fractionLargestRefGain4Db = double(largestGain4) / n;
   s.meanMultiSsim /= n;
   s.meanDissolveSsim /= n;

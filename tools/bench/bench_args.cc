@@ -59,6 +59,13 @@ Args parseArgs(int argc, char** argv, int first) {
       if (a.seed < 0)
         throw Error("--seed takes 0 (the documented blend sets) or a positive number.",
                     std::to_string(a.seed));
+    } else if (s == "--weight-floor") {
+      const std::string v = value();
+      char* end = nullptr;
+      a.weightFloor = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(a.weightFloor >= 0 && a.weightFloor <= morph::kMaxWeightFloor))
+        throw Error("--weight-floor takes a number from 0 to " + std::to_string(morph::kMaxWeightFloor) + ".",
+                    v);
     } else if (s == "--worst") {
       a.worst = number(value());
     } else if (s == "--from") {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "model/face_model.h"
+#include "morph/multi_morph.h"
 #include "morph/pair_morph.h"
 #include "morph/synthetic_truth.h"
 
@@ -24,6 +25,7 @@ struct Args {
   int scale = 1;                      // figure7: pixel repeat
   int blends = 200;                   // multiway: random blends per size (3 and 4 visemes)
   int seed = 0;                       // multiway: 0 = the documented sets (3003, 4004); else N and N + 1
+  double weightFloor = morph::kDefaultWeightFloor;  // multiway: the multi-way morphs' weight floor
 };
 
 // Parses argv[2..]; throws miketalk::Error naming a bad argument.

@@ -12,6 +12,7 @@
 
 #include "bench_args.h"
 #include "common/error.h"
+#include "morph/blend_renderer.h"
 #include "morph/image_metrics.h"
 #include "morph/morph_quality.h"
 #include "morph/morpher.h"
@@ -50,11 +51,12 @@ std::string blendText(const FaceModel& model, const std::vector<morph::VisemeWei
 void printSummary(const char* label, const morph::MultiQualitySummary& s) {
   std::printf(
       "%-8s %6zu %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %8.4f %8.4f %8.4f %8.2f %7.1f%% %7.1f%% %7.1f%% %7.1f%% "
-      "%7.1f%% %8.2f\n",
+      "%7.1f%% %8.2f %9.2f %7.1f%%\n",
       label, s.blends, s.meanMultiPsnr, s.meanThroughRefPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr,
       s.meanBest2Psnr, s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
       100 * s.fractionGain4Db, 100 * s.fractionThroughRefGain4Db, 100 * s.fractionLargestRefGain4Db,
-      100 * s.fractionBeatsDissolve, 100 * s.fractionBeatsBest2, s.minGainDb);
+      100 * s.fractionBeatsDissolve, 100 * s.fractionBeatsBest2, s.minGainDb, s.meanUnflooredPsnr,
+      100 * s.fractionUnflooredGain4Db);
 }
 
 void jsonSummary(const char* label, const morph::MultiQualitySummary& s, bool comma) {
@@ -64,11 +66,12 @@ void jsonSummary(const char* label, const morph::MultiQualitySummary& s, bool co
       "\"dissolve_psnr\": %.3f, \"multi_ssim\": %.4f, \"best2_ssim\": %.4f, \"dissolve_ssim\": %.4f, "
       "\"gain_db\": %.3f, \"fraction_gain_4db\": %.4f, \"fraction_beats_dissolve\": %.4f, "
       "\"fraction_through_ref_gain_4db\": %.4f, \"fraction_largest_ref_gain_4db\": %.4f, "
-      "\"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f}%s\n",
+      "\"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f, \"unfloored_psnr\": %.3f, "
+      "\"fraction_unfloored_gain_4db\": %.4f}%s\n",
       label, s.blends, s.meanMultiPsnr, s.meanThroughRefPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr,
       s.meanBest2Psnr, s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
       s.fractionGain4Db, s.fractionBeatsDissolve, s.fractionThroughRefGain4Db, s.fractionLargestRefGain4Db,
-      s.fractionBeatsBest2, s.minGainDb, comma ? "," : "");
+      s.fractionBeatsBest2, s.minGainDb, s.meanUnflooredPsnr, s.fractionUnflooredGain4Db, comma ? "," : "");
 }
 
 }  // namespace
@@ -85,8 +88,8 @@ int multiway(const Args& args) {
     if (done % 50 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu blends", done, total);
     if (done == total) std::fputc('\n', stderr);
   };
-  const auto r3 = morph::measureMultiQuality(model, *truth, b3, args.options, progress);
-  const auto r4 = morph::measureMultiQuality(model, *truth, b4, args.options, progress);
+  const auto r3 = morph::measureMultiQuality(model, *truth, b3, args.options, progress, args.weightFloor);
+  const auto r4 = morph::measureMultiQuality(model, *truth, b4, args.options, progress, args.weightFloor);
   std::vector<morph::MultiQualityRow> all = r3;
   all.insert(all.end(), r4.begin(), r4.end());
   const auto s3 = morph::summarizeMulti(r3), s4 = morph::summarizeMulti(r4), sa = morph::summarizeMulti(all);
@@ -104,10 +107,10 @@ int multiway(const Args& args) {
               args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
               truth->mouthBox().width, truth->mouthBox().height, (unsigned long long)seed3,
               (unsigned long long)seed4);
-  std::printf("%-8s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s\n", "visemes",
+  std::printf("%-8s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s %9s %8s\n", "visemes",
               "blends", "multi dB", "thruRef", "largeRef", "smallRef", "best2 dB", "dissol dB", "multi SS",
               "best2 SS", "dissolSS", "gain dB", ">=4dB", "tRef>=4", "lRef>=4", ">dissol", ">best2",
-              "min gain");
+              "min gain", "nofloor", "nf>=4");
   printSummary("3", s3);
   printSummary("4", s4);
   printSummary("3 and 4", sa);
@@ -115,7 +118,8 @@ int multiway(const Args& args) {
       "\nPSNR and SSIM over the mouth box; gain: multi-way minus dissolve; multi: each viseme warped\n"
       "along its own flows (the default); thruRef / largeRef / smallRef: through a reference instead,\n"
       "the flows' consistency (the default before) / the largest / the smallest weight (tRef>=4,\n"
-      "lRef>=4: the gain >= 4 dB with them);\n"
+      "lRef>=4: the gain >= 4 dB with them); nofloor / nf>=4: own flows with every entry rendered\n"
+      "(weight floor 0; the others use --weight-floor, default the morph's);\n"
       "best2: the best-scoring 2-way morph of two of the blend's visemes (alpha w_l / (w_k + w_l)).\n");
   if (args.worst > 0) {
     std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {
@@ -213,23 +217,36 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
   std::vector<Row> rows;
   cv::Mat out;
   // 3 and 4 visemes with each geometry (the same blends, side by side): own
-  // flows (the default) and through the flow-consistency reference (before).
-  const std::pair<int, morph::WarpFlows> kinds[] = {{2, morph::WarpFlows::kOwn},
-                                                    {3, morph::WarpFlows::kOwn},
-                                                    {3, morph::WarpFlows::kThroughReference},
-                                                    {4, morph::WarpFlows::kOwn},
-                                                    {4, morph::WarpFlows::kThroughReference}};
-  for (const auto& [n, flows] : kinds) {
+  // flows and through the flow-consistency reference (before), both with
+  // every entry rendered (weight floor 0: the cost of an n-way frame); and
+  // vismorph's path, BlendRenderer with the default weight floor (light
+  // entries left out, a blend left with two visemes is the 2-way Morpher).
+  struct Kind {
+    int n;
+    morph::WarpFlows flows;
+    bool floored;
+  };
+  const Kind kinds[] = {{2, morph::WarpFlows::kOwn, false},
+                        {3, morph::WarpFlows::kOwn, false},
+                        {3, morph::WarpFlows::kOwn, true},
+                        {3, morph::WarpFlows::kThroughReference, false},
+                        {4, morph::WarpFlows::kOwn, false},
+                        {4, morph::WarpFlows::kOwn, true},
+                        {4, morph::WarpFlows::kThroughReference, false}};
+  for (const auto& [n, flows, floored] : kinds) {
     const auto blends = morph::randomBlends(*model, n, kBlends, 77 + uint64_t(n));
     double d = 0, m = 0, f = 0;
     int frames = 0;
     morph::MultiMorphOptions mo;
     mo.morph = options;
     mo.flows = flows;
+    mo.weightFloor = 0;
     morph::MultiMorpher multi(model, mo);
     multi.setParallel(false);
     Morpher pair(model, options);
     pair.setParallel(false);
+    morph::BlendRenderer blender(model, &pair);
+    blender.setParallel(false);
     for (const auto& base : blends) {
       for (int s = 0; s < kSteps; ++s) {
         auto blend = base;
@@ -240,6 +257,8 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
         auto t0 = Clock::now();
         if (n == 2)
           pair.render(blend[0].viseme, blend[1].viseme, blend[1].weight, out);
+        else if (floored)
+          blender.render(blend, out);
         else
           multi.render(blend, out);
         const double ms = msSince(t0);
@@ -258,7 +277,10 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
         ++frames;
       }
     }
-    const char* name = n == 2 ? "" : flows == morph::WarpFlows::kOwn ? "own" : "through-reference";
+    const char* name = n == 2                               ? ""
+                       : flows == morph::WarpFlows::kThroughReference ? "through-reference"
+                       : floored                                       ? "own, floored"
+                                                                       : "own";
     rows.push_back({n, name, d / frames, m / frames, f / kBlends});
   }
   cv::setNumThreads(threadsBefore);
@@ -287,7 +309,9 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
     s += buf;
   }
   s += "flows: own = each viseme's flows to the others (the default, n(n-1) flows); through-reference =\n"
-       "via the flow-consistency reference (2(n-1) flows and the composed lookups). steady: the blend's "
+       "via the flow-consistency reference (2(n-1) flows and the composed lookups); both with every entry\n"
+       "rendered (weight floor 0); own, floored = vismorph's BlendRenderer with the default weight floor\n"
+       "(entries under it left out: fewer visemes, two left are the 2-way Morpher). steady: the blend's "
        "flows\n"
        "decoded before; 1st frame: decoding the flows (2-way: C_ij, C_ji and packing).\n"
        "2-way dissolve: cv::addWeighted; 3/4-way dissolve: float sum of the weighted images.\n";

@@ -106,6 +106,7 @@ TEST(MorphDefaultModel, CachedParallelMultiMorphGivesTheDirectBytes) {
     const bool own = flows == WarpFlows::kOwn;
     MultiMorphOptions o;
     o.flows = flows;
+    o.weightFloor = 0;  // every entry rendered, as the direct morphs below (the floor has its own tests)
     MultiMorpher parallel(m, o), serial(m, o);
     serial.setParallel(false);
     cv::Mat a, b, c;

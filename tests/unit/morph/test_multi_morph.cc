@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/error.h"
+#include "morph/blend_renderer.h"
 #include "morph/image_metrics.h"
 #include "morph/morph_arith.h"
 #include "morph/morpher.h"
@@ -31,10 +32,14 @@ bool sameBytes(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
 }
 
-// Options with the given geometry (and defaults otherwise).
+// Options with the given geometry, no weight floor (these tests hold the
+// render to its per-pixel definition with every entry the blend gives; the
+// floor is a step on the weights before it, held by WeightFloor* below), and
+// defaults otherwise.
 MultiMorphOptions withFlows(WarpFlows flows) {
   MultiMorphOptions o;
   o.flows = flows;
+  o.weightFloor = 0;
   return o;
 }
 constexpr WarpFlows kBothGeometries[] = {WarpFlows::kOwn, WarpFlows::kThroughReference};
@@ -434,6 +439,110 @@ TEST(MultiMorph, LowLevelInputsAreChecked) {
               multiMorphOwnFlows({i0, i0}, {32768, 0}, {cv::Mat(), flow, flow, cv::Mat()}, {}, out);
             }),
             "image 1: Each blended image needs a weight above zero; leave out the others.");
+}
+
+// The weight floor (docs/morph.md, "The weight floor"): under it an entry is
+// left out, up to twice it tapered linearly, the rest renormalised; blends of
+// one or two visemes untouched.
+TEST(MultiMorph, WeightFloorDropsLightEntriesAndTapersTheNextOnes) {
+  const std::vector<VisemeWeight> blend{{3, 0.6}, {5, 0.3}, {7, 0.04}, {9, 0.06}};
+  const std::vector<VisemeWeight> f = floorWeights(blend, 0.05);
+  ASSERT_EQ(f.size(), 3u);
+  const double sum = 0.6 + 0.3 + 0.06 * 0.2;  // 9 keeps (0.06 - 0.05) / 0.05 of its weight
+  EXPECT_EQ(f[0].viseme, 3);
+  EXPECT_EQ(f[1].viseme, 5);
+  EXPECT_EQ(f[2].viseme, 9);
+  EXPECT_DOUBLE_EQ(f[0].weight, 0.6 / sum);
+  EXPECT_DOUBLE_EQ(f[1].weight, 0.3 / sum);
+  EXPECT_DOUBLE_EQ(f[2].weight, 0.06 * 0.2 / sum);
+  // Continuous: just above the floor an entry weighs next to nothing; from
+  // twice the floor it keeps its share.
+  const auto near = floorWeights({{3, 0.6}, {5, 0.3499}, {7, 0.0501}}, 0.05);
+  ASSERT_EQ(near.size(), 3u);
+  EXPECT_NEAR(near[2].weight, 0.0501 * 0.002 / (0.9499 + 0.0501 * 0.002), 1e-15);
+  const auto twice = floorWeights({{3, 0.6}, {5, 0.3}, {7, 0.1}}, 0.05);
+  ASSERT_EQ(twice.size(), 3u);
+  EXPECT_DOUBLE_EQ(twice[2].weight, 0.1);
+  // Repeats are merged first (3: 0.52), then floored (7 and 8 leave).
+  const auto merged = floorWeights({{3, 0.5}, {5, 0.46}, {3, 0.02}, {7, 0.01}, {8, 0.01}}, 0.05);
+  ASSERT_EQ(merged.size(), 2u);
+  EXPECT_EQ(merged[0].viseme, 3);
+  EXPECT_DOUBLE_EQ(merged[0].weight, 0.52 / 0.98);
+  EXPECT_DOUBLE_EQ(merged[1].weight, 0.46 / 0.98);
+  // Two visemes, or a floor of 0: as given.
+  const auto two = floorWeights({{3, 0.97}, {5, 0.03}}, 0.05);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[1].weight, 0.03);
+  const auto none = floorWeights(blend, 0.0);
+  ASSERT_EQ(none.size(), 4u);
+  EXPECT_EQ(none[2].weight, 0.04);
+}
+
+TEST(MultiMorph, WeightFloorOutOfRangeIsRefused) {
+  const std::vector<VisemeWeight> blend{{0, 0.5}, {1, 0.3}, {2, 0.2}};
+  EXPECT_EQ(expectError([&] { floorWeights(blend, 0.2); }),
+            "weight floor 0.200000: The multi-way morph's weight floor must be in [0, 0.125000].");
+  EXPECT_EQ(expectError([&] { floorWeights(blend, -0.01); }),
+            "weight floor -0.010000: The multi-way morph's weight floor must be in [0, 0.125000].");
+  EXPECT_EQ(expectError([&] { floorWeights(blend, std::nan("")); }),
+            "weight floor nan: The multi-way morph's weight floor must be in [0, 0.125000].");
+  EXPECT_EQ(expectError([&] { floorWeights({{0, 0.5}, {1, -0.5}, {2, 1.0}}, 0.05); }),
+            "blend entry 1 (viseme 1, weight -0.500000): Blend weights must be finite and not negative.");
+  MultiMorphOptions o;
+  o.weightFloor = 0.5;
+  EXPECT_EQ(expectError([&] { MultiMorpher m(truth().model(), o); }),
+            "weight floor 0.500000: The multi-way morph's weight floor must be in [0, 0.125000].");
+}
+
+// MultiMorpher with its default floor renders floorWeights()'s blend with
+// every entry: a blend left with two visemes is the 2-way morph's bytes, one
+// left with one is its image; BlendRenderer (vismorph's path) gives the same
+// bytes, and a 2-way blend with a light entry is still the 2-way morph.
+TEST(MultiMorph, WeightFloorRendersTheFlooredBlend) {
+  const auto model = truth().model();
+  MultiMorpher floored(model), every(model, withFlows(WarpFlows::kOwn));
+  Morpher pair(model);
+  BlendRenderer blender(model, &pair);
+  ASSERT_EQ(MultiMorphOptions().weightFloor, kDefaultWeightFloor);
+  const int aa = vis("aa"), oo = vis("oo"), f = vis("f"), i = vis("i"), p = vis("p");
+  const std::vector<std::vector<VisemeWeight>> blends{
+      {{aa, 0.5}, {oo, 0.3}, {f, 0.15}, {i, 0.05}},    // i leaves
+      {{aa, 0.55}, {oo, 0.3}, {f, 0.08}, {i, 0.07}},   // f and i tapered
+      {{aa, 0.4}, {oo, 0.35}, {f, 0.25}},               // untouched
+      {{aa, 0.9}, {oo, 0.06}, {f, 0.02}, {i, 0.02}},   // two left: the 2-way morph
+      {{p, 0.97}, {aa, 0.02}, {oo, 0.01}},              // one left: p's image
+  };
+  cv::Mat a, b, c, d;
+  for (size_t k = 0; k < blends.size(); ++k) {
+    floored.render(blends[k], a);
+    every.render(floorWeights(blends[k], kDefaultWeightFloor), b);
+    blender.render(blends[k], c);
+    EXPECT_TRUE(sameBytes(a, b)) << "blend " << k;
+    EXPECT_TRUE(sameBytes(a, c)) << "blend " << k;
+  }
+  const auto two = floorWeights(blends[3], kDefaultWeightFloor);
+  ASSERT_EQ(two.size(), 2u);
+  floored.render(blends[3], a);
+  pair.render(aa, oo, two[1].weight, d);
+  EXPECT_TRUE(sameBytes(a, d));
+  floored.render(blends[4], a);
+  EXPECT_TRUE(sameBytes(a, model->image(p)));
+  // Untouched: the third blend is the unfloored render.
+  floored.render(blends[2], a);
+  every.render(blends[2], b);
+  EXPECT_TRUE(sameBytes(a, b));
+  // The floor changes the others.
+  floored.render(blends[0], a);
+  every.render(blends[0], b);
+  EXPECT_FALSE(sameBytes(a, b));
+  // Two visemes, one light: the 2-way morph of the blend as given.
+  blender.render({{aa, 0.97}, {oo, 0.03}}, c);
+  pair.render(aa, oo, 0.03, d);
+  EXPECT_TRUE(sameBytes(c, d));
+  // A bad viseme is named by its entry in the caller's list, though the
+  // floor would leave entry 0 out.
+  EXPECT_EQ(expectError([&] { blender.render({{aa, 0.01}, {oo, 0.5}, {99, 0.49}}, c); }),
+            "blend entry 2 (viseme 99, weight 0.490000): Viseme index out of range; the model has 16 visemes.");
 }
 
 // One blend of three visemes against the subject's render of the same
