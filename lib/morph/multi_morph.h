@@ -69,11 +69,13 @@ enum class WarpFlows {
 };
 
 // The weight floor of blends of three or four visemes (floorWeights()):
-// entries under it are left out, those under twice it taper to it, the rest
-// renormalised. Measured (docs/morph.md, "Multi-way morph: the weight
-// floor"): a light viseme's warp is mostly holes and costs a warp, its
-// landings and n - 1 flow terms per frame for a few percent of the colour.
-constexpr double kDefaultWeightFloor = 0.05;
+// entries under it are left out, those under twice it tapered, the rest
+// renormalised. Why: a light viseme costs a whole warp (its landings, its
+// n - 1 flow terms, its scatter, a share of the blend) for a few percent of
+// the colour, and its warp is mostly holes. Measured (docs/morph.md, "The
+// weight floor"): 0.02 costs 0.07 dB of the 400 blends' mean and no blend
+// its 4 dB gain; 0.05 cost 0.85 dB and 7 points of them.
+constexpr double kDefaultWeightFloor = 0.02;
 // The heaviest of up to four entries holds at least 1/4, twice this: it is
 // never tapered, so a floored blend keeps a weight above zero.
 constexpr double kMaxWeightFloor = 0.125;

@@ -505,12 +505,13 @@ TEST(MultiMorph, WeightFloorRendersTheFlooredBlend) {
   BlendRenderer blender(model, &pair);
   ASSERT_EQ(MultiMorphOptions().weightFloor, kDefaultWeightFloor);
   const int aa = vis("aa"), oo = vis("oo"), f = vis("f"), i = vis("i"), p = vis("p");
+  constexpr double F = kDefaultWeightFloor;
   const std::vector<std::vector<VisemeWeight>> blends{
-      {{aa, 0.5}, {oo, 0.3}, {f, 0.15}, {i, 0.05}},    // i leaves
-      {{aa, 0.55}, {oo, 0.3}, {f, 0.08}, {i, 0.07}},   // f and i tapered
-      {{aa, 0.4}, {oo, 0.35}, {f, 0.25}},               // untouched
-      {{aa, 0.9}, {oo, 0.06}, {f, 0.02}, {i, 0.02}},   // two left: the 2-way morph
-      {{p, 0.97}, {aa, 0.02}, {oo, 0.01}},              // one left: p's image
+      {{aa, 0.5}, {oo, 0.3}, {f, 0.2 - 0.5 * F}, {i, 0.5 * F}},        // i leaves
+      {{aa, 0.6}, {oo, 0.4 - 2.7 * F}, {f, 1.5 * F}, {i, 1.2 * F}},    // f and i tapered
+      {{aa, 0.4}, {oo, 0.35}, {f, 0.25}},                              // untouched
+      {{aa, 0.9}, {oo, 0.1 - 1.5 * F}, {f, 0.8 * F}, {i, 0.7 * F}},    // two left: the 2-way morph
+      {{p, 1 - 0.9 * F}, {aa, 0.5 * F}, {oo, 0.4 * F}},                // one left: p's image
   };
   cv::Mat a, b, c, d;
   for (size_t k = 0; k < blends.size(); ++k) {
@@ -536,13 +537,13 @@ TEST(MultiMorph, WeightFloorRendersTheFlooredBlend) {
   every.render(blends[0], b);
   EXPECT_FALSE(sameBytes(a, b));
   // Two visemes, one light: the 2-way morph of the blend as given.
-  blender.render({{aa, 0.97}, {oo, 0.03}}, c);
-  pair.render(aa, oo, 0.03, d);
+  blender.render({{aa, 1 - 0.5 * F}, {oo, 0.5 * F}}, c);
+  pair.render(aa, oo, 0.5 * F, d);
   EXPECT_TRUE(sameBytes(c, d));
   // A bad viseme is named by its entry in the caller's list, though the
   // floor would leave entry 0 out.
-  EXPECT_EQ(expectError([&] { blender.render({{aa, 0.01}, {oo, 0.5}, {99, 0.49}}, c); }),
-            "blend entry 2 (viseme 99, weight 0.490000): Viseme index out of range; the model has 16 visemes.");
+  EXPECT_EQ(expectError([&] { blender.render({{aa, 0.005}, {oo, 0.5}, {99, 0.495}}, c); }),
+            "blend entry 2 (viseme 99, weight 0.495000): Viseme index out of range; the model has 16 visemes.");
 }
 
 // One blend of three visemes against the subject's render of the same
