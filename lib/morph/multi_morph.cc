@@ -623,11 +623,20 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   // region) the renormalised mean is the shift by 2^15 and the pixel is not
   // partly covered, so only the sums and the pairs' disagreement remain: the
   // same integers as pixel() below, which does the other pixels.
-  cv::v_uint32x4 vw[kMaxBlend], vth[kMaxBlend][kMaxBlend];
-  for (int k = 0; k < n; ++k) {
-    vw[k] = cv::v_setall_u32(uint32_t(in.a[k]));
-    for (int l = k + 1; l < n; ++l) vth[k][l] = cv::v_setall_u32(uint32_t(pairThreshold[k][l]));
+  // The weights of warps (2p, 2p + 1) side by side in int16 lanes, for
+  // v_dotprod (pmaddwd): with n >= 2 every weight is below 2^15 (they are
+  // > 0 and sum to 2^15), a channel below 2^8, so each pair's sum is exact in
+  // int32 and the total (< 2^23) is the same integer as the per-pixel sums.
+  // Why by hand: 32-bit multiplies are emulated on SSE2 (two pmuludq and
+  // shuffles each), and these sums were the vector blend's largest cost.
+  cv::v_int16x8 wpair[kMaxBlend / 2];
+  cv::v_int32x4 vth[kMaxBlend][kMaxBlend];
+  for (int p = 0; 2 * p < n; ++p) {
+    const short wk = short(n >= 2 ? in.a[2 * p] : 0), wl = short(2 * p + 1 < n ? in.a[2 * p + 1] : 0);
+    wpair[p] = cv::v_int16x8(wk, wl, wk, wl, wk, wl, wk, wl);
   }
+  for (int k = 0; k < n; ++k)
+    for (int l = k + 1; l < n; ++l) vth[k][l] = cv::v_setall_s32(pairThreshold[k][l]);
 #endif
   forEach(in.parallel, blendBands, [&](int band) {
     bool marks = false;
@@ -708,36 +717,44 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
         const cv::v_uint32x4 half = cv::v_setall_u32(uint32_t(kAlphaOne / 2));
         for (; x + 4 <= R.width; x += 4) {
           const size_t i = size_t(y) * R.width + x;
-          cv::v_uint32x4 c0[kMaxBlend], c1[kMaxBlend], c2[kMaxBlend];
+          cv::v_uint32x4 raw[kMaxBlend];
           cv::v_uint32x4 holes = zero;
           for (int k = 0; k < n; ++k) {
-            const cv::v_uint32x4 v = cv::v_load(ws.warp.data() + area * k + i);
-            holes |= (cv::v_shr<24>(v) == zero);
-            c0[k] = v & m255;
-            c1[k] = cv::v_shr<8>(v) & m255;
-            c2[k] = cv::v_shr<16>(v) & m255;
+            raw[k] = cv::v_load(ws.warp.data() + area * k + i);
+            holes |= (cv::v_shr<24>(raw[k]) == zero);
           }
           if (cv::v_check_all(cv::v_reinterpret_as_s32(holes))) {
             for (int j = 0; j < 4; ++j) pixel(x + j, y);
             continue;
           }
-          cv::v_uint32x4 s0 = zero, s1 = zero, s2 = zero;
-          for (int k = 0; k < n; ++k) {
-            s0 += vw[k] * c0[k];
-            s1 += vw[k] * c1[k];
-            s2 += vw[k] * c2[k];
+          // Per channel, warps 2p and 2p + 1 as (c_2p, c_2p+1) int16 pairs:
+          // one multiply-add gives w_2p c_2p + w_2p+1 c_2p+1 per pixel.
+          cv::v_int32x4 sum[3] = {cv::v_setzero_s32(), cv::v_setzero_s32(), cv::v_setzero_s32()};
+          for (int p = 0; 2 * p < n; ++p) {
+            const int k = 2 * p, l = 2 * p + 1;
+            for (int c = 0; c < 3; ++c) {
+              cv::v_uint32x4 both = (raw[k] >> (8 * c)) & m255;
+              if (l < n) both |= cv::v_shl<16>((raw[l] >> (8 * c)) & m255);
+              sum[c] += cv::v_dotprod(cv::v_reinterpret_as_s16(both), wpair[p]);
+            }
           }
-          s0 = cv::v_shr<kAlphaBits>(s0 + half);
-          s1 = cv::v_shr<kAlphaBits>(s1 + half);
-          s2 = cv::v_shr<kAlphaBits>(s2 + half);
+          const cv::v_int32x4 halfS = cv::v_reinterpret_as_s32(half);
+          const cv::v_uint32x4 s0 = cv::v_reinterpret_as_u32(cv::v_shr<kAlphaBits>(sum[0] + halfS));
+          const cv::v_uint32x4 s1 = cv::v_reinterpret_as_u32(cv::v_shr<kAlphaBits>(sum[1] + halfS));
+          const cv::v_uint32x4 s2 = cv::v_reinterpret_as_u32(cv::v_shr<kAlphaBits>(sum[2] + halfS));
           cv::v_uint32x4 median = zero;
           if (scope == MedianScope::kNoise)
             for (int k = 0; k < n; ++k)
               for (int l = k + 1; l < n; ++l) {
-                const cv::v_uint32x4 d =
-                    cv::v_max(cv::v_absdiff(c0[k], c0[l]),
-                              cv::v_max(cv::v_absdiff(c1[k], c1[l]), cv::v_absdiff(c2[k], c2[l])));
-                median |= (d >= vth[k][l]);
+                // The largest channel difference: bytewise |a - b| (the
+                // priority byte too), then the max of bytes 0-2 into byte 0.
+                const cv::v_uint8x16 d8 =
+                    cv::v_absdiff(cv::v_reinterpret_as_u8(raw[k]), cv::v_reinterpret_as_u8(raw[l]));
+                const cv::v_uint32x4 d = cv::v_reinterpret_as_u32(d8);
+                const cv::v_uint8x16 m8 = cv::v_max(d8, cv::v_max(cv::v_reinterpret_as_u8(cv::v_shr<8>(d)),
+                                                                  cv::v_reinterpret_as_u8(cv::v_shr<16>(d))));
+                const cv::v_int32x4 largest = cv::v_reinterpret_as_s32(cv::v_reinterpret_as_u32(m8) & m255);
+                median |= cv::v_reinterpret_as_u32(largest >= vth[k][l]);
               }
           uint32_t B[4], G[4], Rr[4], M[4], H[4];
           cv::v_store(B, s0);
