@@ -1038,17 +1038,57 @@ constexpr size_t kMinCached = 2 * (kMaxBlend - 1) * (kMaxBlend - 2);
 // Rows per task when terms are computed over cv::parallel_for_.
 constexpr int kTermRows = 32;
 
-// Rows [y0, y1) of rect of a flow's terms (cover() sizes them).
+// Rows [y0, y1) of rect of a flow's terms (cover() sizes them). Outside
+// the flow's crop the flow is exactly zero (terms 0, the priority of no
+// motion); inside, four pixels at a time with OpenCV's universal intrinsics:
+// why by hand: every flow's terms are made once per stream over the whole
+// region of the sets it is blended in, about 6% of the multi-way morph's
+// samples in the bench's 26 s of speech. The same operations as
+// quantizeFlow() and motionPriority() (clamp, round to nearest even as
+// cvRound, IEEE single precision products, sum and sqrt, truncation), so the
+// same integers (MultiMorph.CachedTermsGiveTheDirectMorphsBytes holds them to
+// landPixel()'s per-pixel quantization).
 void flowTermRows(const FlowView& flow, FlowTerms& t, int y0, int y1) {
   const cv::Rect& rect = t.rect;
+  const uint8_t still = motionPriority(0, 0);
+  // rect's columns inside the crop: [c0, c1).
+  const int c0 = std::clamp(flow.held.x - rect.x, 0, rect.width);
+  const int c1 = std::clamp(flow.held.x + flow.held.width - rect.x, c0, rect.width);
   for (int y = y0; y < y1; ++y) {
     int16_t* q = t.q.data() + size_t(y) * rect.width * 2;
     uint8_t* p = t.prio.data() + size_t(y) * rect.width;
-    for (int x = 0; x < rect.width; ++x) {
-      float dx, dy;
-      valueAt(flow, rect.x + x, rect.y + y, dx, dy);
-      q[2 * x] = quantizeFlow(dx);
-      q[2 * x + 1] = quantizeFlow(dy);
+    const int Y = rect.y + y;
+    const bool inside = Y >= flow.held.y && Y < flow.held.y + flow.held.height;
+    const int a = inside ? c0 : rect.width, b = inside ? c1 : rect.width;
+    std::memset(q, 0, size_t(a) * 2 * sizeof(int16_t));
+    std::memset(p, still, size_t(a));
+    std::memset(q + 2 * size_t(b), 0, size_t(rect.width - b) * 2 * sizeof(int16_t));
+    std::memset(p + b, still, size_t(rect.width - b));
+    int x = a;
+#if CV_SIMD128
+    const cv::v_float32x4 scale = cv::v_setall_f32(float(1 << kFlowFracBits));
+    const cv::v_float32x4 lo = cv::v_setall_f32(-float(kFlowMax)), hi = cv::v_setall_f32(float(kFlowMax));
+    const cv::v_float32x4 toPriority = cv::v_setall_f32(4.0f / float(1 << kFlowFracBits));
+    const cv::v_int32x4 most = cv::v_setall_s32(254), one = cv::v_setall_s32(1);
+    for (; x + 4 <= b; x += 4) {
+      cv::v_float32x4 dx, dy;
+      cv::v_load_deinterleave(flow.at(rect.x + x, Y), dx, dy);
+      const cv::v_int32x4 qx = cv::v_round(cv::v_min(cv::v_max(dx * scale, lo), hi));
+      const cv::v_int32x4 qy = cv::v_round(cv::v_min(cv::v_max(dy * scale, lo), hi));
+      cv::v_int32x4 z0, z1;
+      cv::v_zip(qx, qy, z0, z1);
+      cv::v_store(q + 2 * x, cv::v_pack(z0, z1));
+      const cv::v_float32x4 fx = cv::v_cvt_f32(qx), fy = cv::v_cvt_f32(qy);
+      const cv::v_int32x4 pr = cv::v_min(cv::v_trunc(cv::v_sqrt(fx * fx + fy * fy) * toPriority), most) + one;
+      int PR[4];
+      cv::v_store(PR, pr);
+      for (int j = 0; j < 4; ++j) p[x + j] = uint8_t(PR[j]);
+    }
+#endif
+    for (; x < b; ++x) {
+      const float* f = flow.at(rect.x + x, Y);
+      q[2 * x] = quantizeFlow(f[0]);
+      q[2 * x + 1] = quantizeFlow(f[1]);
       p[x] = motionPriority(q[2 * x], q[2 * x + 1]);
     }
   }
