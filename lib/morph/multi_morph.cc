@@ -1235,6 +1235,13 @@ cv::Rect nonZeroBox(const cv::Mat& flow) {
   for (int y = 0; y < flow.rows; ++y) {
     const uint32_t* p = flow.ptr<uint32_t>(y);
     int first = 0;
+#if CV_SIMD128
+    // Four values at a time up to the first non-zero one: most rows of a
+    // stored flow are zero, and this scan was most of a decode's own time
+    // (every flow of the model is decoded once per stream).
+    while (first + 4 <= n && !cv::v_check_any(cv::v_shl<1>(cv::v_load(p + first)) != cv::v_setzero_u32()))
+      first += 4;
+#endif
     while (first < n && (p[first] << 1) == 0) ++first;
     if (first == n) continue;
     int last = n - 1;
