@@ -73,8 +73,9 @@ enum class WarpFlows {
 // renormalised. Why: a light viseme costs a whole warp (its landings, its
 // n - 1 flow terms, its scatter, a share of the blend) for a few percent of
 // the colour, and its warp is mostly holes. Measured (docs/morph.md, "The
-// weight floor"): 0.02 costs 0.07 dB of the 400 blends' mean and no blend
-// its 4 dB gain; 0.05 cost 0.85 dB and 7 points of them.
+// weight floor"): 0.02 costs 0.07-0.10 dB of the mean of 400 random blends
+// and moves the share 4 dB over the dissolve by -0.6 to +0.2 points (four
+// sets); 0.05 cost 0.85 dB and 7 points.
 constexpr double kDefaultWeightFloor = 0.02;
 // The heaviest of up to four entries holds at least 1/4, twice this: it is
 // never tapered, so a floored blend keeps a weight above zero.

@@ -212,9 +212,13 @@ TEST(MorphDefaultModel, MultiWayOwnFlowsAsMeasured) {
   // of 80). Over the bench's whole sets of 400 (seeds 3003/4004, 11/12,
   // 22/23, 33/34; docs/morph.md, "Own flows, measured"): gain 7.57 to 7.93
   // dB, >= 4 dB on 89.5% to 94.0%, own minus through +0.03 to +0.13 dB.
-  // Floors: the gain 0.57 dB below the lowest whole set (1.5 below this
-  // subset); the fraction 2 points below the lowest whole set (the 4 dB line
-  // flips blends whose flows move a little on another build: here 4 of 80
+  // With the weight floor (0.02, the default since; both morphers use it;
+  // 11:25 UTC): own 37.08 dB, through 36.95, gain >= 4 dB on 75 of 80; the
+  // whole sets: gain 7.47 to 7.84 dB, >= 4 dB on 89.0% to 94.2%
+  // (docs/morph.md, "The weight floor").
+  // Floors: the gain 0.47 dB below the lowest whole set (1.4 below this
+  // subset); the fraction 1.5 points below the lowest whole set (the 4 dB line
+  // flips blends whose flows move a little on another build: here 5 of 80
   // are below it, the floor allows 10); own flows lose no more than 0.1 dB
   // of the mean (their lead is small, +0.03 dB on one set: a floor above
   // zero would sit on a knife edge).
