@@ -277,10 +277,10 @@ std::string multiwaySpeed(const std::shared_ptr<const FaceModel>& model, const m
         ++frames;
       }
     }
-    const char* name = n == 2                               ? ""
+    const char* name = n == 2                                         ? ""
                        : flows == morph::WarpFlows::kThroughReference ? "through-reference"
-                       : floored                                       ? "own, floored"
-                                                                       : "own";
+                       : floored                                      ? "own, floored"
+                                                                      : "own";
     rows.push_back({n, name, d / frames, m / frames, f / kBlends});
   }
   cv::setNumThreads(threadsBefore);

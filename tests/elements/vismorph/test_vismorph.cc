@@ -97,9 +97,17 @@ void expectContinuousAudio(const std::vector<GstBuffer*>& audio, GstClockTime st
 // with the shutter the mean over its sub-frame samples; a frame of one
 // viseme is that viseme's image exactly. `timeline` gives the dominance
 // model of a coarticulated plan's sub-frame blends.
+// The code colour of a blend as vismorph renders it: the multi-way morph's
+// weight floor applied first (blends of 3 or 4: entries under 2% left out,
+// tapered to 4%, docs/morph.md "The weight floor"; before it, the plan's
+// weights as they were, and a dropped 1.5% of a distant code moved the
+// colour by just over the 1.0 allowed).
 double codeOf(const std::vector<WeightedViseme>& blend) {
+  std::vector<morph::VisemeWeight> given;
+  for (const WeightedViseme& e : blend) given.push_back({e.viseme, e.weight});
   double code = 0.0;
-  for (const WeightedViseme& e : blend) code += e.weight * TestFaceModel::code(e.viseme);
+  for (const morph::VisemeWeight& e : morph::floorWeights(given, morph::kDefaultWeightFloor))
+    code += e.weight * TestFaceModel::code(e.viseme);
   return code;
 }
 

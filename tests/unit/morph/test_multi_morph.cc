@@ -486,7 +486,9 @@ TEST(MultiMorph, WeightFloorOutOfRangeIsRefused) {
             "weight floor -0.010000: The multi-way morph's weight floor must be in [0, 0.125000].");
   EXPECT_EQ(expectError([&] { floorWeights(blend, std::nan("")); }),
             "weight floor nan: The multi-way morph's weight floor must be in [0, 0.125000].");
-  EXPECT_EQ(expectError([&] { floorWeights({{0, 0.5}, {1, -0.5}, {2, 1.0}}, 0.05); }),
+  EXPECT_EQ(expectError([&] {
+              floorWeights({{0, 0.5}, {1, -0.5}, {2, 1.0}}, 0.05);
+            }),
             "blend entry 1 (viseme 1, weight -0.500000): Blend weights must be finite and not negative.");
   MultiMorphOptions o;
   o.weightFloor = 0.5;
@@ -507,11 +509,11 @@ TEST(MultiMorph, WeightFloorRendersTheFlooredBlend) {
   const int aa = vis("aa"), oo = vis("oo"), f = vis("f"), i = vis("i"), p = vis("p");
   constexpr double F = kDefaultWeightFloor;
   const std::vector<std::vector<VisemeWeight>> blends{
-      {{aa, 0.5}, {oo, 0.3}, {f, 0.2 - 0.5 * F}, {i, 0.5 * F}},        // i leaves
-      {{aa, 0.6}, {oo, 0.4 - 2.7 * F}, {f, 1.5 * F}, {i, 1.2 * F}},    // f and i tapered
-      {{aa, 0.4}, {oo, 0.35}, {f, 0.25}},                              // untouched
-      {{aa, 0.9}, {oo, 0.1 - 1.5 * F}, {f, 0.8 * F}, {i, 0.7 * F}},    // two left: the 2-way morph
-      {{p, 1 - 0.9 * F}, {aa, 0.5 * F}, {oo, 0.4 * F}},                // one left: p's image
+      {{aa, 0.5}, {oo, 0.3}, {f, 0.2 - 0.5 * F}, {i, 0.5 * F}},      // i leaves
+      {{aa, 0.6}, {oo, 0.4 - 2.7 * F}, {f, 1.5 * F}, {i, 1.2 * F}},  // f and i tapered
+      {{aa, 0.4}, {oo, 0.35}, {f, 0.25}},                            // untouched
+      {{aa, 0.9}, {oo, 0.1 - 1.5 * F}, {f, 0.8 * F}, {i, 0.7 * F}},  // two left: the 2-way morph
+      {{p, 1 - 0.9 * F}, {aa, 0.5 * F}, {oo, 0.4 * F}},              // one left: p's image
   };
   cv::Mat a, b, c, d;
   for (size_t k = 0; k < blends.size(); ++k) {
@@ -542,8 +544,11 @@ TEST(MultiMorph, WeightFloorRendersTheFlooredBlend) {
   EXPECT_TRUE(sameBytes(c, d));
   // A bad viseme is named by its entry in the caller's list, though the
   // floor would leave entry 0 out.
-  EXPECT_EQ(expectError([&] { blender.render({{aa, 0.005}, {oo, 0.5}, {99, 0.495}}, c); }),
-            "blend entry 2 (viseme 99, weight 0.495000): Viseme index out of range; the model has 16 visemes.");
+  EXPECT_EQ(
+      expectError([&] {
+        blender.render({{aa, 0.005}, {oo, 0.5}, {99, 0.495}}, c);
+      }),
+      "blend entry 2 (viseme 99, weight 0.495000): Viseme index out of range; the model has 16 visemes.");
 }
 
 // One blend of three visemes against the subject's render of the same
