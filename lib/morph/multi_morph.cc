@@ -623,11 +623,20 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   // region) the renormalised mean is the shift by 2^15 and the pixel is not
   // partly covered, so only the sums and the pairs' disagreement remain: the
   // same integers as pixel() below, which does the other pixels.
-  cv::v_uint32x4 vw[kMaxBlend], vth[kMaxBlend][kMaxBlend];
-  for (int k = 0; k < n; ++k) {
-    vw[k] = cv::v_setall_u32(uint32_t(in.a[k]));
-    for (int l = k + 1; l < n; ++l) vth[k][l] = cv::v_setall_u32(uint32_t(pairThreshold[k][l]));
+  // The weights of warps (2p, 2p + 1) side by side in int16 lanes, for
+  // v_dotprod (pmaddwd): with n >= 2 every weight is below 2^15 (they are
+  // > 0 and sum to 2^15), a channel below 2^8, so each pair's sum is exact in
+  // int32 and the total (< 2^23) is the same integer as the per-pixel sums.
+  // Why by hand: 32-bit multiplies are emulated on SSE2 (two pmuludq and
+  // shuffles each), and these sums were the vector blend's largest cost.
+  cv::v_int16x8 wpair[kMaxBlend / 2];
+  cv::v_int32x4 vth[kMaxBlend][kMaxBlend];
+  for (int p = 0; 2 * p < n; ++p) {
+    const short wk = short(n >= 2 ? in.a[2 * p] : 0), wl = short(2 * p + 1 < n ? in.a[2 * p + 1] : 0);
+    wpair[p] = cv::v_int16x8(wk, wl, wk, wl, wk, wl, wk, wl);
   }
+  for (int k = 0; k < n; ++k)
+    for (int l = k + 1; l < n; ++l) vth[k][l] = cv::v_setall_s32(pairThreshold[k][l]);
 #endif
   forEach(in.parallel, blendBands, [&](int band) {
     bool marks = false;
@@ -708,36 +717,44 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
         const cv::v_uint32x4 half = cv::v_setall_u32(uint32_t(kAlphaOne / 2));
         for (; x + 4 <= R.width; x += 4) {
           const size_t i = size_t(y) * R.width + x;
-          cv::v_uint32x4 c0[kMaxBlend], c1[kMaxBlend], c2[kMaxBlend];
+          cv::v_uint32x4 raw[kMaxBlend];
           cv::v_uint32x4 holes = zero;
           for (int k = 0; k < n; ++k) {
-            const cv::v_uint32x4 v = cv::v_load(ws.warp.data() + area * k + i);
-            holes |= (cv::v_shr<24>(v) == zero);
-            c0[k] = v & m255;
-            c1[k] = cv::v_shr<8>(v) & m255;
-            c2[k] = cv::v_shr<16>(v) & m255;
+            raw[k] = cv::v_load(ws.warp.data() + area * k + i);
+            holes |= (cv::v_shr<24>(raw[k]) == zero);
           }
           if (cv::v_check_all(cv::v_reinterpret_as_s32(holes))) {
             for (int j = 0; j < 4; ++j) pixel(x + j, y);
             continue;
           }
-          cv::v_uint32x4 s0 = zero, s1 = zero, s2 = zero;
-          for (int k = 0; k < n; ++k) {
-            s0 += vw[k] * c0[k];
-            s1 += vw[k] * c1[k];
-            s2 += vw[k] * c2[k];
+          // Per channel, warps 2p and 2p + 1 as (c_2p, c_2p+1) int16 pairs:
+          // one multiply-add gives w_2p c_2p + w_2p+1 c_2p+1 per pixel.
+          cv::v_int32x4 sum[3] = {cv::v_setzero_s32(), cv::v_setzero_s32(), cv::v_setzero_s32()};
+          for (int p = 0; 2 * p < n; ++p) {
+            const int k = 2 * p, l = 2 * p + 1;
+            for (int c = 0; c < 3; ++c) {
+              cv::v_uint32x4 both = (raw[k] >> (8 * c)) & m255;
+              if (l < n) both |= cv::v_shl<16>((raw[l] >> (8 * c)) & m255);
+              sum[c] += cv::v_dotprod(cv::v_reinterpret_as_s16(both), wpair[p]);
+            }
           }
-          s0 = cv::v_shr<kAlphaBits>(s0 + half);
-          s1 = cv::v_shr<kAlphaBits>(s1 + half);
-          s2 = cv::v_shr<kAlphaBits>(s2 + half);
+          const cv::v_int32x4 halfS = cv::v_reinterpret_as_s32(half);
+          const cv::v_uint32x4 s0 = cv::v_reinterpret_as_u32(cv::v_shr<kAlphaBits>(sum[0] + halfS));
+          const cv::v_uint32x4 s1 = cv::v_reinterpret_as_u32(cv::v_shr<kAlphaBits>(sum[1] + halfS));
+          const cv::v_uint32x4 s2 = cv::v_reinterpret_as_u32(cv::v_shr<kAlphaBits>(sum[2] + halfS));
           cv::v_uint32x4 median = zero;
           if (scope == MedianScope::kNoise)
             for (int k = 0; k < n; ++k)
               for (int l = k + 1; l < n; ++l) {
-                const cv::v_uint32x4 d =
-                    cv::v_max(cv::v_absdiff(c0[k], c0[l]),
-                              cv::v_max(cv::v_absdiff(c1[k], c1[l]), cv::v_absdiff(c2[k], c2[l])));
-                median |= (d >= vth[k][l]);
+                // The largest channel difference: bytewise |a - b| (the
+                // priority byte too), then the max of bytes 0-2 into byte 0.
+                const cv::v_uint8x16 d8 =
+                    cv::v_absdiff(cv::v_reinterpret_as_u8(raw[k]), cv::v_reinterpret_as_u8(raw[l]));
+                const cv::v_uint32x4 d = cv::v_reinterpret_as_u32(d8);
+                const cv::v_uint8x16 m8 = cv::v_max(d8, cv::v_max(cv::v_reinterpret_as_u8(cv::v_shr<8>(d)),
+                                                                  cv::v_reinterpret_as_u8(cv::v_shr<16>(d))));
+                const cv::v_int32x4 largest = cv::v_reinterpret_as_s32(cv::v_reinterpret_as_u32(m8) & m255);
+                median |= cv::v_reinterpret_as_u32(largest >= vth[k][l]);
               }
           uint32_t B[4], G[4], Rr[4], M[4], H[4];
           cv::v_store(B, s0);
@@ -863,7 +880,58 @@ void checkQuantizedWeights(const std::vector<int>& quantized) {
   if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
 }
 
+void checkFloor(double floor) {
+  if (!(floor >= 0 && floor <= kMaxWeightFloor))
+    throw Error("The multi-way morph's weight floor must be in [0, " + std::to_string(kMaxWeightFloor) + "].",
+                "weight floor " + std::to_string(floor));
+}
+
+// floorWeights() on merged entries (distinct visemes, weights finite and
+// >= 0), in place.
+void applyFloor(std::vector<int>& ids, std::vector<double>& w, double floor) {
+  const auto heavy = std::count_if(w.begin(), w.end(), [](double x) { return x > 0; });
+  if (floor <= 0 || heavy < 3) return;
+  double sum = 0;
+  for (double& x : w) {
+    x *= std::clamp((x - floor) / floor, 0.0, 1.0);
+    sum += x;
+  }
+  std::vector<int> keptIds;
+  std::vector<double> kept;
+  for (size_t k = 0; k < w.size(); ++k)
+    if (w[k] > 0) {
+      keptIds.push_back(ids[k]);
+      kept.push_back(w[k] / sum);
+    }
+  ids.swap(keptIds);
+  w.swap(kept);
+}
+
 }  // namespace
+
+std::vector<VisemeWeight> floorWeights(const std::vector<VisemeWeight>& blend, double floor) {
+  checkFloor(floor);
+  std::vector<int> ids;
+  std::vector<double> w;
+  for (size_t e = 0; e < blend.size(); ++e) {
+    const VisemeWeight& vw = blend[e];
+    if (!std::isfinite(vw.weight) || vw.weight < 0)
+      throw Error("Blend weights must be finite and not negative.",
+                  "blend entry " + std::to_string(e) + " (viseme " + std::to_string(vw.viseme) + ", weight " +
+                      std::to_string(vw.weight) + ")");
+    const auto it = std::find(ids.begin(), ids.end(), vw.viseme);
+    if (it == ids.end()) {
+      ids.push_back(vw.viseme);
+      w.push_back(vw.weight);
+    } else {
+      w[size_t(it - ids.begin())] += vw.weight;
+    }
+  }
+  applyFloor(ids, w, floor);
+  std::vector<VisemeWeight> out;
+  for (size_t k = 0; k < ids.size(); ++k) out.push_back({ids[k], w[k]});
+  return out;
+}
 
 std::vector<int> quantizeWeights(const std::vector<double>& weights) {
   std::vector<int> q(weights.size(), 0);
@@ -970,17 +1038,57 @@ constexpr size_t kMinCached = 2 * (kMaxBlend - 1) * (kMaxBlend - 2);
 // Rows per task when terms are computed over cv::parallel_for_.
 constexpr int kTermRows = 32;
 
-// Rows [y0, y1) of rect of a flow's terms (cover() sizes them).
+// Rows [y0, y1) of rect of a flow's terms (cover() sizes them). Outside
+// the flow's crop the flow is exactly zero (terms 0, the priority of no
+// motion); inside, four pixels at a time with OpenCV's universal intrinsics:
+// why by hand: every flow's terms are made once per stream over the whole
+// region of the sets it is blended in, about 6% of the multi-way morph's
+// samples in the bench's 26 s of speech. The same operations as
+// quantizeFlow() and motionPriority() (clamp, round to nearest even as
+// cvRound, IEEE single precision products, sum and sqrt, truncation), so the
+// same integers (MultiMorph.CachedTermsGiveTheDirectMorphsBytes holds them to
+// landPixel()'s per-pixel quantization).
 void flowTermRows(const FlowView& flow, FlowTerms& t, int y0, int y1) {
   const cv::Rect& rect = t.rect;
+  const uint8_t still = motionPriority(0, 0);
+  // rect's columns inside the crop: [c0, c1).
+  const int c0 = std::clamp(flow.held.x - rect.x, 0, rect.width);
+  const int c1 = std::clamp(flow.held.x + flow.held.width - rect.x, c0, rect.width);
   for (int y = y0; y < y1; ++y) {
     int16_t* q = t.q.data() + size_t(y) * rect.width * 2;
     uint8_t* p = t.prio.data() + size_t(y) * rect.width;
-    for (int x = 0; x < rect.width; ++x) {
-      float dx, dy;
-      valueAt(flow, rect.x + x, rect.y + y, dx, dy);
-      q[2 * x] = quantizeFlow(dx);
-      q[2 * x + 1] = quantizeFlow(dy);
+    const int Y = rect.y + y;
+    const bool inside = Y >= flow.held.y && Y < flow.held.y + flow.held.height;
+    const int a = inside ? c0 : rect.width, b = inside ? c1 : rect.width;
+    std::memset(q, 0, size_t(a) * 2 * sizeof(int16_t));
+    std::memset(p, still, size_t(a));
+    std::memset(q + 2 * size_t(b), 0, size_t(rect.width - b) * 2 * sizeof(int16_t));
+    std::memset(p + b, still, size_t(rect.width - b));
+    int x = a;
+#if CV_SIMD128
+    const cv::v_float32x4 scale = cv::v_setall_f32(float(1 << kFlowFracBits));
+    const cv::v_float32x4 lo = cv::v_setall_f32(-float(kFlowMax)), hi = cv::v_setall_f32(float(kFlowMax));
+    const cv::v_float32x4 toPriority = cv::v_setall_f32(4.0f / float(1 << kFlowFracBits));
+    const cv::v_int32x4 most = cv::v_setall_s32(254), one = cv::v_setall_s32(1);
+    for (; x + 4 <= b; x += 4) {
+      cv::v_float32x4 dx, dy;
+      cv::v_load_deinterleave(flow.at(rect.x + x, Y), dx, dy);
+      const cv::v_int32x4 qx = cv::v_round(cv::v_min(cv::v_max(dx * scale, lo), hi));
+      const cv::v_int32x4 qy = cv::v_round(cv::v_min(cv::v_max(dy * scale, lo), hi));
+      cv::v_int32x4 z0, z1;
+      cv::v_zip(qx, qy, z0, z1);
+      cv::v_store(q + 2 * x, cv::v_pack(z0, z1));
+      const cv::v_float32x4 fx = cv::v_cvt_f32(qx), fy = cv::v_cvt_f32(qy);
+      const cv::v_int32x4 pr = cv::v_min(cv::v_trunc(cv::v_sqrt(fx * fx + fy * fy) * toPriority), most) + one;
+      int PR[4];
+      cv::v_store(PR, pr);
+      for (int j = 0; j < 4; ++j) p[x + j] = uint8_t(PR[j]);
+    }
+#endif
+    for (; x < b; ++x) {
+      const float* f = flow.at(rect.x + x, Y);
+      q[2 * x] = quantizeFlow(f[0]);
+      q[2 * x + 1] = quantizeFlow(f[1]);
       p[x] = motionPriority(q[2 * x], q[2 * x + 1]);
     }
   }
@@ -1127,6 +1235,13 @@ cv::Rect nonZeroBox(const cv::Mat& flow) {
   for (int y = 0; y < flow.rows; ++y) {
     const uint32_t* p = flow.ptr<uint32_t>(y);
     int first = 0;
+#if CV_SIMD128
+    // Four values at a time up to the first non-zero one: most rows of a
+    // stored flow are zero, and this scan was most of a decode's own time
+    // (every flow of the model is decoded once per stream).
+    while (first + 4 <= n && !cv::v_check_any(cv::v_shl<1>(cv::v_load(p + first)) != cv::v_setzero_u32()))
+      first += 4;
+#endif
     while (first < n && (p[first] << 1) == 0) ++first;
     if (first == n) continue;
     int last = n - 1;
@@ -1328,6 +1443,7 @@ struct MultiMorpher::Impl {
 MultiMorpher::MultiMorpher(std::shared_ptr<const FaceModel> model, const MultiMorphOptions& options)
     : impl_(std::make_unique<Impl>()) {
   if (!model) throw Error("MultiMorpher needs a face model; load one with FaceModel::load().");
+  checkFloor(options.weightFloor);
   impl_->model = std::move(model);
   impl_->options = options;
 }
@@ -1373,6 +1489,7 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
   }
   if (!(std::fabs(total - 1.0) <= 1e-6))
     throw Error("Blend weights must sum to 1.", "sum = " + std::to_string(total));
+  applyFloor(ids, w, impl_->options.weightFloor);
   std::vector<int> q = quantizeWeights(w);
   // Drop what rounds to nothing.
   std::vector<int> keepIds, keepQ;
