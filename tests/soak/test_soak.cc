@@ -648,15 +648,35 @@ TEST(Soak, AudioPadUnlinkedMidUtterance) {
 // not-linked streaming error on the bus, and the pipeline goes to NULL. The
 // sinks get the first sentence, all of it, and no EOS. (From the test thread
 // after the first audio buffer, festivalsrc had sometimes finished the text,
-// and then there was no error.)
+// and then there was no error.) The unlink waits until the pipeline is
+// PLAYING: the test is about a source unlinked while playing, and on a busy
+// machine (load 8) setState(PLAYING) returned FAILURE in 2 of about 50 runs,
+// 270-460 ms in, about when festivalsrc began the second sentence: the
+// not-linked error came before the sinks had prerolled and the state change
+// failed with it (not seen again in 150 runs with a diagnostic; the wait
+// takes that order out of the test).
 TEST(Soak, SourceUnlinkedMidUtterance) {
   SoakPipeline p(launchLine(kThreeSentences));
   ASSERT_FALSE(::testing::Test::HasFailure());
   GstElement* src = p.byName("src");
   GstElement* v = p.byName("v");
+  GstElement* pipeline = p.pipeline();
   std::atomic<int> unlinked_at{-1};
+  std::atomic<bool> unlinked_while_playing{false};
   SourceProbe source(p, [&](size_t buffer, size_t utterances) {
     if (utterances == 2 && unlinked_at < 0) {
+      // Vismorph has the whole first sentence (the second's event came), so
+      // its frames preroll the sinks without this thread; a minute bounds a
+      // pipeline that never gets there (then the test fails below).
+      const gint64 deadline = g_get_monotonic_time() + 60 * G_TIME_SPAN_SECOND;
+      GstState state = GST_STATE_NULL;
+      while (g_get_monotonic_time() < deadline) {
+        GstState pending = GST_STATE_VOID_PENDING;
+        gst_element_get_state(pipeline, &state, &pending, 0);
+        if (state == GST_STATE_PLAYING && pending == GST_STATE_VOID_PENDING) break;
+        g_usleep(1000);
+      }
+      unlinked_while_playing = state == GST_STATE_PLAYING;
       gst_element_unlink(src, v);
       unlinked_at = int(buffer);
     }
@@ -667,6 +687,7 @@ TEST(Soak, SourceUnlinkedMidUtterance) {
   EXPECT_EQ(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(message))), "src");
   EXPECT_NE(errorText(message).find("not-linked"), std::string::npos) << errorText(message);
   gst_message_unref(message);
+  EXPECT_TRUE(unlinked_while_playing.load());
   // What vismorph made of the first sentence reaches the sinks (its tasks go
   // on): wait for all of it, then NULL.
   const std::vector<int64_t> utterances = source.utteranceSamples();
