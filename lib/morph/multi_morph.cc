@@ -907,6 +907,18 @@ void applyFloor(std::vector<int>& ids, std::vector<double>& w, double floor) {
   w.swap(kept);
 }
 
+// A blend's entry added to (ids, w): a viseme given twice is one entry with
+// the weights summed, in the caller's order of first appearance.
+void addMerged(std::vector<int>& ids, std::vector<double>& w, const VisemeWeight& vw) {
+  const auto it = std::find(ids.begin(), ids.end(), vw.viseme);
+  if (it == ids.end()) {
+    ids.push_back(vw.viseme);
+    w.push_back(vw.weight);
+  } else {
+    w[size_t(it - ids.begin())] += vw.weight;
+  }
+}
+
 }  // namespace
 
 std::vector<VisemeWeight> floorWeights(const std::vector<VisemeWeight>& blend, double floor) {
@@ -919,13 +931,7 @@ std::vector<VisemeWeight> floorWeights(const std::vector<VisemeWeight>& blend, d
       throw Error("Blend weights must be finite and not negative.",
                   "blend entry " + std::to_string(e) + " (viseme " + std::to_string(vw.viseme) + ", weight " +
                       std::to_string(vw.weight) + ")");
-    const auto it = std::find(ids.begin(), ids.end(), vw.viseme);
-    if (it == ids.end()) {
-      ids.push_back(vw.viseme);
-      w.push_back(vw.weight);
-    } else {
-      w[size_t(it - ids.begin())] += vw.weight;
-    }
+    addMerged(ids, w, vw);
   }
   applyFloor(ids, w, floor);
   std::vector<VisemeWeight> out;
@@ -1479,13 +1485,7 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
     if (!std::isfinite(vw.weight) || vw.weight < 0)
       throw Error("Blend weights must be finite and not negative.", where);
     total += vw.weight;
-    const auto it = std::find(ids.begin(), ids.end(), vw.viseme);
-    if (it == ids.end()) {
-      ids.push_back(vw.viseme);
-      w.push_back(vw.weight);
-    } else {
-      w[size_t(it - ids.begin())] += vw.weight;
-    }
+    addMerged(ids, w, vw);
   }
   if (!(std::fabs(total - 1.0) <= 1e-6))
     throw Error("Blend weights must sum to 1.", "sum = " + std::to_string(total));
