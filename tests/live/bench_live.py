@@ -25,6 +25,7 @@ gi.require_version("Gst", "1.0")
 from gi.repository import GLib, Gst  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from gi_threads import warm_up  # noqa: E402
 from live_drift import DriftRun  # noqa: E402
 from rtp_pipelines import SENDER  # noqa: E402
 
@@ -54,10 +55,8 @@ def latency(voice, with_face):
             return
         t = now()
         rate = pad.get_current_caps().get_structure(0).get_value("rate")
-        ok, m = buf.map(Gst.MapFlags.READ)
-        samples = memoryview(m.data).cast("h")
+        samples = memoryview(buf.extract_dup(0, buf.get_size())).cast("h")
         first = next((i for i, s in enumerate(samples) if abs(s) > VOICED), None)
-        buf.unmap(m)
         if first is not None:
             clock_at["audio"] = t + first * Gst.SECOND // rate
             if not with_face or "visible" in clock_at:
@@ -66,9 +65,7 @@ def latency(voice, with_face):
     def on_video(_sink, buf, pad):
         caps = pad.get_current_caps().get_structure(0)
         n = caps.get_value("width") * caps.get_value("height")
-        ok, m = buf.map(Gst.MapFlags.READ)
-        luma = bytes(m.data[:n])
-        buf.unmap(m)
+        luma = buf.extract_dup(0, n)
         if state["first"] is None:
             state["first"] = luma
             return
@@ -167,6 +164,7 @@ def drift(seconds, every_s):
 
 def main(argv):
     Gst.init(None)
+    warm_up()  # before any streaming thread: gi_threads.py says why
     loop = GLib.MainLoop()
     threading.Thread(target=loop.run, daemon=True).start()
     seconds = float(argv[1]) if len(argv) > 1 else 30

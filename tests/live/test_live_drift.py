@@ -14,6 +14,7 @@ gi.require_version("Gst", "1.0")
 from gi.repository import Gst  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from gi_threads import warm_up  # noqa: E402
 from live_drift import DriftRun  # noqa: E402
 
 SENTENCE = "Speak a few words now."
@@ -21,6 +22,7 @@ SENTENCE = "Speak a few words now."
 
 def main():
     Gst.init(None)
+    warm_up()  # before any streaming thread: gi_threads.py says why
     run = DriftRun(SENTENCE, every_s=4.0)
     run.run(seconds=10.0)  # three sentences
     ok = True

@@ -12,9 +12,13 @@ import gi
 gi.require_version("Gst", "1.0")
 from gi.repository import Gst  # noqa: E402
 
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from gi_threads import warm_up  # noqa: E402
+
 
 def main():
     Gst.init(None)
+    warm_up()  # before any streaming thread: gi_threads.py says why
     p = Gst.parse_launch("festivalsrc is-live=true voice=kal_diphone ! vismorph name=face "
                          "! video/x-raw,framerate=30/1 ! fakesink name=v sync=true face.audio ! fakesink sync=true")
     frames = []

@@ -25,6 +25,7 @@ gi.require_version("GstRtp", "1.0")
 from gi.repository import GLib, Gst, GstRtp  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from gi_threads import warm_up  # noqa: E402
 from rtp_pipelines import RECEIVER, SENDER  # noqa: E402
 
 FRAME_NS = Gst.SECOND // 30
@@ -55,9 +56,7 @@ class Onsets:
         buf = info.get_buffer()
         caps = pad.get_current_caps().get_structure(0)
         w, h = caps.get_value("width"), caps.get_value("height")
-        ok, m = buf.map(Gst.MapFlags.READ)
-        luma = bytes(m.data[: w * h])
-        buf.unmap(m)
+        luma = buf.extract_dup(0, w * h)
         with self.cond:
             self.frames += 1
             self.video_pts.append(self.running_time(pad, buf.pts))
@@ -73,11 +72,9 @@ class Onsets:
 
     def on_audio(self, pad, info):
         buf = info.get_buffer()
-        ok, m = buf.map(Gst.MapFlags.READ)
-        data = memoryview(m.data).cast("h")
+        data = memoryview(buf.extract_dup(0, buf.get_size())).cast("h")
         first = next((i for i, s in enumerate(data) if abs(s) > VOICED), None)
         rate = pad.get_current_caps().get_structure(0).get_value("rate")
-        buf.unmap(m)
         with self.cond:
             self.audio_buffers += 1
             if first is not None and self.audio_onset is None:
@@ -136,6 +133,7 @@ def watch_bus(pipeline, errors, wake):
 
 def main():
     Gst.init(None)
+    warm_up(GstRtp.RTPBuffer.map, GstRtp.RTPBuffer.get_timestamp)  # before any streaming thread: gi_threads.py says why
     errors = []
     loop = GLib.MainLoop()
     threading.Thread(target=loop.run, daemon=True).start()

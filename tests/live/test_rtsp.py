@@ -17,6 +17,9 @@ import gi
 gi.require_version("Gst", "1.0")
 from gi.repository import Gst  # noqa: E402
 
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from gi_threads import warm_up  # noqa: E402
+
 VOICED = 1000
 
 
@@ -27,16 +30,43 @@ class Client:
         self.audio = 0
         self.voiced = 0
         self.errors = []
-        self.pipeline = Gst.parse_launch(
-            f"rtspsrc location={url} latency=4000 name=s "
-            "s. ! application/x-rtp,media=video ! rtph264depay ! avdec_h264 ! fakesink name=v sync=false "
-            "s. ! application/x-rtp,media=audio ! rtpopusdepay ! opusdec ! audioconvert "
-            "! audio/x-raw,format=S16LE ! fakesink name=a sync=false")
+        # Each of rtspsrc's pads is linked by hand to the branch its caps name:
+        # gst-launch's delayed links ("s. ! caps ! ...") may pick any pad that
+        # can link when a pad appears, and a stream whose pad is left unlinked
+        # stops its udpsrc on not-linked, an error rtspsrc does not post.
+        # Under load that left a client with no audio, its video sink waiting
+        # to preroll, and the test waiting for ever (4 of 6 hangs in 280 runs,
+        # three to five at a time; client log: "udpsrc3 ... reason not-linked").
+        self.pipeline = Gst.Pipeline.new(None)
+        src = Gst.ElementFactory.make("rtspsrc")
+        src.set_property("location", url)
+        src.set_property("latency", 4000)
+        self.branches = {
+            "video": Gst.parse_bin_from_description(
+                "rtph264depay ! avdec_h264 ! fakesink name=v sync=false", True),
+            "audio": Gst.parse_bin_from_description(
+                "rtpopusdepay ! opusdec ! audioconvert ! audio/x-raw,format=S16LE ! fakesink name=a sync=false",
+                True),
+        }
+        self.pipeline.add(src)
+        for branch in self.branches.values():
+            self.pipeline.add(branch)
+        src.connect("pad-added", self.on_pad_added)
         self.pipeline.get_by_name("v").get_static_pad("sink").add_probe(Gst.PadProbeType.BUFFER, self.on_video)
         self.pipeline.get_by_name("a").get_static_pad("sink").add_probe(Gst.PadProbeType.BUFFER, self.on_audio)
         bus = self.pipeline.get_bus()
         bus.set_sync_handler(self.on_message)
         self.pipeline.set_state(Gst.State.PLAYING)
+
+    def on_pad_added(self, _src, pad):
+        caps = pad.get_current_caps() or pad.query_caps(None)
+        media = caps.get_structure(0).get_string("media")
+        branch = self.branches.get(media)
+        result = None if branch is None else pad.link(branch.get_static_pad("sink"))
+        if result != Gst.PadLinkReturn.OK:
+            with self.cond:
+                self.errors.append(f"rtspsrc pad {pad.get_name()} ({caps.to_string()}) could not be linked: {result}")
+                self.cond.notify_all()
 
     def on_message(self, _bus, msg):
         if msg.type == Gst.MessageType.ERROR:
@@ -54,9 +84,8 @@ class Client:
 
     def on_audio(self, _pad, info):
         buf = info.get_buffer()
-        ok, m = buf.map(Gst.MapFlags.READ)
-        loud = any(abs(s) > VOICED for s in memoryview(m.data).cast("h"))
-        buf.unmap(m)
+        data = buf.extract_dup(0, buf.get_size())
+        loud = any(abs(s) > VOICED for s in memoryview(data).cast("h"))
         with self.cond:
             self.audio += 1
             self.voiced += 1 if loud else 0
@@ -97,6 +126,7 @@ class ServerOutput(threading.Thread):
 
 def main(argv):
     Gst.init(None)
+    warm_up()  # before any streaming thread: gi_threads.py says why
     server = subprocess.Popen([argv[1], "--port", "0", "--path", "/face"], stdin=subprocess.PIPE,
                               stdout=subprocess.PIPE, text=True)
     out = ServerOutput(server.stdout)

@@ -15,11 +15,13 @@ gi.require_version("Gst", "1.0")
 from gi.repository import Gst  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from gi_threads import warm_up  # noqa: E402
 from test_rtsp import Client, ServerOutput  # noqa: E402
 
 
 def main(argv):
     Gst.init(None)
+    warm_up()  # before any streaming thread: gi_threads.py says why
     server = subprocess.Popen([argv[1], "--port", "0", "--path", "/face", "--voice", "kal_diphone"],
                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     out = ServerOutput(server.stdout)
