@@ -666,17 +666,15 @@ TEST(Soak, SourceUnlinkedMidUtterance) {
   SourceProbe source(p, [&](size_t buffer, size_t utterances) {
     if (utterances == 2 && unlinked_at < 0) {
       // Vismorph has the whole first sentence (the second's event came), so
-      // its frames preroll the sinks without this thread; a minute bounds a
-      // pipeline that never gets there (then the test fails below).
-      const gint64 deadline = g_get_monotonic_time() + 60 * G_TIME_SPAN_SECOND;
-      GstState state = GST_STATE_NULL;
-      while (g_get_monotonic_time() < deadline) {
-        GstState pending = GST_STATE_VOID_PENDING;
-        gst_element_get_state(pipeline, &state, &pending, 0);
-        if (state == GST_STATE_PLAYING && pending == GST_STATE_VOID_PENDING) break;
-        g_usleep(1000);
-      }
-      unlinked_while_playing = state == GST_STATE_PLAYING;
+      // its frames preroll the sinks without this thread. get_state sleeps
+      // until the pipeline's state change (to PLAYING: its pending state is
+      // set before festivalsrc starts streaming) completes or fails, woken by
+      // the change itself, so no order of threads is assumed; a minute bounds
+      // a pipeline that never gets there (then the test fails below).
+      GstState state = GST_STATE_VOID_PENDING, pending = GST_STATE_VOID_PENDING;
+      const GstStateChangeReturn ret = gst_element_get_state(pipeline, &state, &pending, 60 * GST_SECOND);
+      unlinked_while_playing =
+          ret == GST_STATE_CHANGE_SUCCESS && state == GST_STATE_PLAYING && pending == GST_STATE_VOID_PENDING;
       gst_element_unlink(src, v);
       unlinked_at = int(buffer);
     }
