@@ -22,8 +22,7 @@ from gi.repository import Gst  # noqa: E402
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
 
-import pipeline_checks  # noqa: E402
-from pipeline_checks import arrays, check  # noqa: E402
+from pipeline_checks import arrays, check, failed  # noqa: E402
 
 TEXT = "Bob bought a big map, and Peter picked a peck of pickled peppers."
 
@@ -143,8 +142,8 @@ def main():
     r = subprocess.run([check_pipeline, "--launch", launch, "--out", out, "--workdir", workdir, "--audio",
                         "--min-correlation", "0.4"])
     check(r.returncode == 0, "check_pipeline on speechalign ! vismorph ! mp4")
-    print("%d failure(s)" % pipeline_checks.failures)
-    return 1 if pipeline_checks.failures else 0
+    print("%d failure(s)" % failed())
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":

@@ -10,8 +10,7 @@ import os
 import subprocess
 import sys
 
-import pipeline_checks
-from pipeline_checks import check
+from pipeline_checks import check, failed
 
 DATA = "/usr/share/pocketsphinx/test/data/"
 
@@ -58,8 +57,8 @@ def main():
         check(ok, name + note)
         if os.path.exists(out):
             os.remove(out)
-    print("%d failure(s)" % pipeline_checks.failures)
-    return 1 if pipeline_checks.failures else 0
+    print("%d failure(s)" % failed())
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":

@@ -13,8 +13,7 @@ import gi
 gi.require_version("Gst", "1.0")
 from gi.repository import Gst  # noqa: E402
 
-import pipeline_checks  # noqa: E402
-from pipeline_checks import arrays, check  # noqa: E402
+from pipeline_checks import arrays, check, failed  # noqa: E402
 
 CLIP = "/usr/share/pocketsphinx/test/data/librivox/sense_and_sensibility_01_austen_64kb-0880.wav"
 CLIP_TEXT = "he was not an ill disposed young man"
@@ -78,8 +77,8 @@ def main():
           "opened\n", "a missing audio file is named (%r)" % r.stderr)
     r = subprocess.run([tool, "--audio", CLIP, "--to", "srt"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     check(r.returncode == 2 and r.stderr.startswith("usage: "), "--audio without a transcript prints the usage")
-    print("%d failure(s)" % pipeline_checks.failures)
-    return 1 if pipeline_checks.failures else 0
+    print("%d failure(s)" % failed())
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":

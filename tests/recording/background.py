@@ -16,8 +16,7 @@ import shutil
 import sys
 import time
 
-import recording_checks
-from recording_checks import SCRIPT, check, run, ffmpeg
+from recording_checks import SCRIPT, check, run, ffmpeg, failed
 
 
 def main():
@@ -98,7 +97,7 @@ def main():
     open(junk, "w").write("not an image")
     refused(junk, junk + ": the background is neither an image nor a video OpenCV can read; give a PNG or JPEG of "
             "the empty scene, or a short video of it", "a background OpenCV cannot read")
-    return 1 if recording_checks.failures else 0
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":

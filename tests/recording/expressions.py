@@ -18,8 +18,7 @@ import shutil
 import sys
 import time
 
-import recording_checks
-from recording_checks import SCRIPT, check, run
+from recording_checks import SCRIPT, check, run, failed
 
 
 def truth_frames(path):
@@ -130,7 +129,7 @@ def main():
                                                 "given: the brows never rise by more than ") and
           line.endswith(" px near the time given; give the time (seconds into the recording) where it is at its "
                         "strongest"), "a mark with no brow raise near it is refused: " + line)
-    return 1 if recording_checks.failures else 0
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":

@@ -23,8 +23,7 @@ import subprocess
 import sys
 import time
 
-import recording_checks
-from recording_checks import SCRIPT, check, run, ffmpeg
+from recording_checks import SCRIPT, check, run, ffmpeg, failed
 
 
 def main():
@@ -141,7 +140,7 @@ def main():
             rep = json.load(open(big[:-4] + ".report.json")) if r.returncode == 0 else {"peak_rss_kb": 0, "frames": 0}
             print("4K input (3840x2160, --check-only, %d frames, %.1f s): peak RSS %.0f MB" % (
                 rep["frames"], time.time() - t0, rep["peak_rss_kb"] / 1024))
-    return 1 if recording_checks.failures else 0
+    return 1 if failed() else 0
 
 
 def bad_input(model_tool, work, rec, out, height):
@@ -265,7 +264,7 @@ def bad_input(model_tool, work, rec, out, height):
           err.strip().split("\n")[-1] == "miketalk-model: interrupted; no model written",
           "SIGTERM while building: exit status %d, '%s'" % (p.returncode, err.strip().split("\n")[-1]))
     check(glob.glob(out3 + "*") == [], "SIGTERM leaves nothing behind (%s)" % glob.glob(out3 + "*"))
-    return 1 if recording_checks.failures else 0
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":

@@ -25,8 +25,7 @@ import shutil
 import sys
 import time
 
-import recording_checks
-from recording_checks import SCRIPT, check, run, ffmpeg
+from recording_checks import SCRIPT, check, run, ffmpeg, failed
 
 
 def timed(cmd):
@@ -149,7 +148,7 @@ def main():
         if len(mine) >= 2:
             (f0, r0), (f1, r1) = mine[0], mine[-1]
             print("%s: %.3f MB a frame from %d to %d frames" % (name, (r1 - r0) / 1024 / (f1 - f0), f0, f1))
-    return 1 if recording_checks.failures else 0
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":

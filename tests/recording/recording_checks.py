@@ -1,19 +1,18 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 """What the recording tests share (from_video.py, expressions.py, background.py,
-memory.py): the test script's text, checks printed and counted, and running
-the tools and ffmpeg."""
+memory.py): the test script's text, checks printed and counted
+(tests/script_checks.py, shared with tests/pipelines), and running the tools
+and ffmpeg."""
+import os
 import subprocess
+import sys
+
+# tests/script_checks.py is one folder up; Python puts only the script's own
+# folder on sys.path. Appended, so that it shadows nothing.
+sys.path.append(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from script_checks import check, failed  # noqa: E402,F401 (the scripts import them from here)
 
 SCRIPT = "Bob, how will you go? Her bird thought five cheap shoes looked red, but hot tea is up now."
-failures = 0
-
-
-def check(ok, what):
-    """Prints the check's outcome; a failed one is counted in `failures`."""
-    global failures
-    print(("ok: " if ok else "FAIL: ") + what, flush=True)
-    if not ok:
-        failures += 1
 
 
 def run(cmd, **kw):

@@ -47,20 +47,9 @@ std::vector<std::string> render(const std::vector<std::pair<std::string, std::st
   EXPECT_TRUE(h.pushStreamHeader());
   GstClockTime at = 0;
   uint64_t id = 1;
-  auto speak = [&]() {
-    UtteranceTimeline t = helloWorld(id++);
-    EXPECT_TRUE(h.pushUtteranceEvent(t, at));
-    EXPECT_EQ(h.pushAudio(tone(t.samples), at), GST_FLOW_OK);
-    at += static_cast<GstClockTime>(t.duration_ns());
-  };
-  speak();
-  for (int i = 0; i < 100; ++i) {
-    UtteranceTimeline pause = makeTimeline(id++, {{"pau", 20}});
-    EXPECT_TRUE(h.pushUtteranceEvent(pause, at));
-    EXPECT_EQ(h.pushAudio(std::vector<int16_t>(static_cast<size_t>(pause.samples), 0), at), GST_FLOW_OK);
-    at += static_cast<GstClockTime>(pause.duration_ns());
-  }
-  speak();
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
+  for (int i = 0; i < 100; ++i) EXPECT_TRUE(h.speak(makeTimeline(id++, {{"pau", 20}}), at, true));
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
   EXPECT_TRUE(h.pushEos());
   std::vector<GstBuffer*> video = h.takeVideo();
   std::vector<GstBuffer*> audio = h.takeAudioUntilEos();

@@ -42,29 +42,20 @@ std::vector<Frame> render(const std::string& caps, const std::string& threads) {
   EXPECT_TRUE(h.pushStreamHeader());
   GstClockTime at = 0;
   uint64_t id = 1;
-  auto speak = [&](const UtteranceTimeline& t) {
-    EXPECT_TRUE(h.pushUtteranceEvent(t, at));
-    EXPECT_EQ(h.pushAudio(tone(t.samples), at), GST_FLOW_OK);
-    at += static_cast<GstClockTime>(t.duration_ns());
-  };
-  speak(helloWorld(id++));
-  for (int i = 0; i < 25; ++i) {
-    UtteranceTimeline pause = makeTimeline(id++, {{"pau", 20}});
-    EXPECT_TRUE(h.pushUtteranceEvent(pause, at));
-    EXPECT_EQ(h.pushAudio(std::vector<int16_t>(static_cast<size_t>(pause.samples), 0), at), GST_FLOW_OK);
-    at += static_cast<GstClockTime>(pause.duration_ns());
-  }
-  speak(makeTimeline(id++, {{"pau", 60},
-                            {"b", 70},
-                            {"aa", 120},
-                            {"m", 80},
-                            {"iy", 90},
-                            {"f", 70},
-                            {"uw", 140},
-                            {"t", 40},
-                            {"ah", 60},
-                            {"pau", 80}}));
-  speak(helloWorld(id++));
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
+  for (int i = 0; i < 25; ++i) EXPECT_TRUE(h.speak(makeTimeline(id++, {{"pau", 20}}), at, true));
+  EXPECT_TRUE(h.speak(makeTimeline(id++, {{"pau", 60},
+                                          {"b", 70},
+                                          {"aa", 120},
+                                          {"m", 80},
+                                          {"iy", 90},
+                                          {"f", 70},
+                                          {"uw", 140},
+                                          {"t", 40},
+                                          {"ah", 60},
+                                          {"pau", 80}}),
+                      at));
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
   EXPECT_TRUE(h.pushEos());
   std::vector<GstBuffer*> video = h.takeVideo();
   std::vector<GstBuffer*> audio = h.takeAudioUntilEos();
@@ -179,18 +170,13 @@ TEST(RenderThreads, AnEventBetweenUtterancesWaitsForTheFramesBeforeIt) {
   ASSERT_TRUE(h.pushStreamHeader());
   GstClockTime at = 0;
   uint64_t id = 1;
-  auto speak = [&](const UtteranceTimeline& t) {
-    EXPECT_TRUE(h.pushUtteranceEvent(t, at));
-    EXPECT_EQ(h.pushAudio(tone(t.samples), at), GST_FLOW_OK);
-    at += static_cast<GstClockTime>(t.duration_ns());
-  };
-  speak(helloWorld(id++));
-  speak(helloWorld(id++));
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
   ASSERT_TRUE(gst_element_send_event(
       h.element(),
       gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM, gst_structure_new_empty("test/marker"))));
-  speak(helloWorld(id++));
-  speak(helloWorld(id++));
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
+  EXPECT_TRUE(h.speak(helloWorld(id++), at));
   ASSERT_TRUE(h.pushEos());
   std::vector<GstBuffer*> video = h.takeVideo();
   std::vector<GstBuffer*> audio = h.takeAudioUntilEos();

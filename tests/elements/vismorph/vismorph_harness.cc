@@ -153,6 +153,14 @@ GstFlowReturn VisMorphHarness::pushAudio(const std::vector<int16_t>& samples, Gs
 
 bool VisMorphHarness::pushEos() { return gst_harness_push_event(video_, gst_event_new_eos()); }
 
+bool VisMorphHarness::speak(const UtteranceTimeline& timeline, GstClockTime& at, bool silent) {
+  const std::vector<int16_t> samples =
+      silent ? std::vector<int16_t>(static_cast<size_t>(timeline.samples), 0) : tone(timeline.samples);
+  const bool ok = pushUtteranceEvent(timeline, at) && pushAudio(samples, at) == GST_FLOW_OK;
+  at += static_cast<GstClockTime>(timeline.duration_ns());
+  return ok;
+}
+
 std::vector<GstBuffer*> VisMorphHarness::takeVideoNow() {
   std::vector<GstBuffer*> out;
   while (GstBuffer* b = gst_harness_try_pull(video_)) out.push_back(b);

@@ -93,6 +93,10 @@ class VisMorphHarness {
   GstFlowReturn pushAudio(const std::vector<int16_t>& samples, GstClockTime start, int64_t chunk = 800,
                           int rate = kRate);
   bool pushEos();
+  // `timeline`'s utterance event and then its audio, both at `at` (a tone
+  // of its length, or silence when `silent`), and `at` moved to its end, as
+  // festivalsrc sends one utterance after another: false when a push failed.
+  bool speak(const UtteranceTimeline& timeline, GstClockTime& at, bool silent = false);
 
   // Each pad's task pushes its buffers and then EOS, in order: these wait
   // for EOS and return every buffer before it.
