@@ -23,7 +23,7 @@ import subprocess
 import sys
 import time
 
-from recording_checks import SCRIPT, check, run, ffmpeg, failed
+from recording_checks import SCRIPT, X264, check, run, ffmpeg, failed
 
 
 def main():
@@ -130,9 +130,8 @@ def main():
         # not grow with the recording's length.
         for loops in (1, 3):
             big = os.path.join(work, "4k-x%d.mp4" % loops)
-            # x264 on one thread (as make_recording.py): threads=auto follows the cores and changes the take.
             ffmpeg("-stream_loop", str(loops - 1), "-i", rec, "-vf", "scale=1728:2160,pad=3840:2160:1056:0",
-                   "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-threads", "1", "-c:a", "aac", big)
+                   *X264, "-preset", "ultrafast", "-c:a", "aac", big)
             t0 = time.time()
             r = run([model_tool, "from-video", big, "--transcript", " ".join([SCRIPT] * loops), "--check-only",
                      big[:-4]])
@@ -157,7 +156,7 @@ def bad_input(model_tool, work, rec, out, height):
             "aligner needs it to find the phones)", "a video without sound")
     card = os.path.join(work, "card.mp4")
     ffmpeg("-f", "lavfi", "-i", "testsrc=size=288x360:rate=25", "-i", rec[:-4] + ".wav", "-t", "7",
-           "-c:v", "libx264", "-crf", "23", "-pix_fmt", "yuv420p", "-c:a", "aac", card)
+           *X264, "-pix_fmt", "yuv420p", "-c:a", "aac", card)
     refused(card, SCRIPT, card + ": no face found in the recording's first second; face the camera, the whole "
             "face in the picture and lit from the front (docs/recording.md)", "a test card (no face)")
     refused(rec, "The quick brown fox jumps over the lazy dog while we chew five big shiny apples and sing how "
@@ -171,13 +170,12 @@ def bad_input(model_tool, work, rec, out, height):
             "them (docs/recording.md has a script that covers all 16)", "a script that misses visemes")
     short = os.path.join(work, "short.mp4")  # the picture stops after 2.5 s, the sound goes on
     ffmpeg("-i", rec, "-i", rec[:-4] + ".wav", "-map", "0:v", "-map", "1:a", "-t", "7.09", "-vf",
-           "trim=duration=2.5", "-c:v", "libx264", "-crf", "23", "-c:a", "aac", short)
+           "trim=duration=2.5", *X264, "-c:a", "aac", short)
     refused(short, SCRIPT, short + ": the recording shows fewer than 16 visemes: no usable frame for 'f', 't', 'ch', "
             "'uh', '@@', 'oo' (their phones fall outside the video, or the head could not be registered there); "
             "record the whole script with the face in view", "fewer than 16 visemes in the picture")
     vfr = os.path.join(work, "vfr.mp4")
-    ffmpeg("-i", rec, "-vf", "select='lt(n\\,50)+not(mod(n\\,2))'", "-vsync", "vfr", "-c:v", "libx264", "-crf",
-           "23", "-c:a", "copy", vfr)
+    ffmpeg("-i", rec, "-vf", "select='lt(n\\,50)+not(mod(n\\,2))'", "-vsync", "vfr", *X264, "-c:a", "copy", vfr)
     refused(vfr, SCRIPT, vfr + ": the recording has a variable frame rate: frame 1 comes 40.0 ms after the "
             "last, not 61.4 ms (16.286 fps); re-encode it at a constant rate (ffmpeg -i IN -vf fps=16 -c:a copy "
             "OUT.mp4)", "a variable frame rate")
@@ -210,8 +208,7 @@ def bad_input(model_tool, work, rec, out, height):
     # registrations; on 4K copies of the 384x480 take 8 MB); before the mouth boxes went to the work folder 24 MB (68 kB a frame, a
     # 288x360 mouth box each; 4K: 45 MB).
     x3 = os.path.join(work, "x3.mp4")
-    ffmpeg("-stream_loop", "2", "-i", rec, "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-c:a", "aac",
-           x3)
+    ffmpeg("-stream_loop", "2", "-i", rec, *X264, "-preset", "ultrafast", "-c:a", "aac", x3)
     peaks = []
     for path, loops in ((rec, 1), (x3, 3)):
         prefix = os.path.join(work, "length-x%d" % loops)
@@ -227,7 +224,7 @@ def bad_input(model_tool, work, rec, out, height):
 
     # A phone video: the frames stored sideways, the container saying "turn by 90 degrees".
     sideways, rotated = os.path.join(work, "sideways.mp4"), os.path.join(work, "rotated.mp4")
-    ffmpeg("-i", rec, "-vf", "transpose=2", "-c:v", "libx264", "-crf", "23", "-c:a", "copy", sideways)
+    ffmpeg("-i", rec, "-vf", "transpose=2", *X264, "-c:a", "copy", sideways)
     ffmpeg("-i", sideways, "-c", "copy", "-metadata:s:v:0", "rotate=90", rotated)
     r = run([model_tool, "from-video", rotated, "--transcript", SCRIPT, "--check-only", rotated[:-4]])
     rep = json.load(open(rotated[:-4] + ".report.json")) if r.returncode == 0 else {}

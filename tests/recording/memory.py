@@ -25,7 +25,7 @@ import shutil
 import sys
 import time
 
-from recording_checks import SCRIPT, check, run, ffmpeg, failed
+from recording_checks import SCRIPT, X264, check, run, ffmpeg, failed
 
 
 def timed(cmd):
@@ -121,10 +121,9 @@ def main():
     rows = []
     for loops in loop_counts:
         big = os.path.join(a.work, "4k-x%d.mp4" % loops)
-        # x264 on one thread, as make_recording.py encodes: its output depends on the number of threads
-        # (threads=auto follows the machine's cores), and both builds, on any machine, must read the same take.
+        # X264: one thread, so that both builds, on any machine, read the same take.
         ffmpeg("-stream_loop", str(loops - 1), "-i", rec, "-vf", "scale=1728:2160,pad=3840:2160:1056:0",
-               "-c:v", "libx264", "-preset", "ultrafast", "-crf", "23", "-threads", "1", "-c:a", "aac", big)
+               *X264, "-preset", "ultrafast", "-c:a", "aac", big)
         reps = []
         for name, t in tools:
             prefix = big[:-4] + "-%d" % len(reps)

@@ -13,6 +13,10 @@ sys.path.append(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from script_checks import check, failed  # noqa: E402,F401 (the scripts import them from here)
 
 SCRIPT = "Bob, how will you go? Her bird thought five cheap shoes looked red, but hot tea is up now."
+# The tests' x264 encodes: crf 23 on one thread, as make_recording.py encodes the take. With
+# threads=auto, x264's output follows the machine's core count (its slices and lookahead), so the
+# frames a test reads, and what the tool finds in them, would differ from machine to machine.
+X264 = ["-c:v", "libx264", "-crf", "23", "-threads", "1"]
 
 
 def run(cmd, **kw):
