@@ -231,7 +231,7 @@ def bad_input(model_tool, work, rec, out, height):
     check(r.returncode == 0 and rep.get("rotation_degrees") == 90 and rep.get("frame_size") == [288, 360],
           "rotation metadata: the frames are turned upright (rotation 90, 288x360) %s" % r.stderr.strip())
 
-    # An interrupted run: killed while the flows are computed, it leaves no OUT.
+    # An interrupted run: killed while the flows are computed, it leaves no OUTDIR.
     out2 = os.path.join(work, "killed")
     p = subprocess.Popen([model_tool, "from-video", rec, "--transcript", SCRIPT, "--height", height, out2],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

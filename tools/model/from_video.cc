@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
-// miketalk-model from-video RECORDING --transcript TEXT OUT: align the speech
+// miketalk-model from-video RECORDING --transcript TEXT OUTDIR: align the speech
 // to the transcript (PocketSphinx), take the frames at the centres of each
 // viseme's phones, register them to one reference on the stable part of the
 // face, choose each viseme's medoid, keep the recorded frames between chosen
 // pairs for the paper's flow concatenation (5.2), and build the model as
-// `build` does, into a temporary directory renamed to OUT at the end.
+// `build` does, into a temporary directory renamed to OUTDIR at the end.
 #include "from_video.h"
 
 #include <glib.h>
@@ -323,7 +323,7 @@ int fromVideoCommand(int argc, char** argv) {
       {"height", 0, 0, G_OPTION_ARG_INT, &height,
        "height of the model's images in px (even, 240..4096; default 480); the width follows the face", "PX"},
       {"report", 0, 0, G_OPTION_ARG_FILENAME, &report,
-       "where the report goes: PREFIX.json and PREFIX.png (default: OUT.report)", "PREFIX"},
+       "where the report goes: PREFIX.json and PREFIX.png (default: OUTDIR.report)", "PREFIX"},
       {"concat-min-displacement", 0, 0, G_OPTION_ARG_DOUBLE, &concat_min,
        "concatenate through the recorded frames only pairs whose direct flow moves more than PX (default 10, "
        "as the default model)",
@@ -349,11 +349,11 @@ int fromVideoCommand(int argc, char** argv) {
        "cleaner model; for comparison, docs/recording.md)",
        nullptr},
       {"check-script", 0, 0, G_OPTION_ARG_NONE, &check_script,
-       "only check the transcript: how often it shows each viseme (give no RECORDING or OUT)", nullptr},
+       "only check the transcript: how often it shows each viseme (give no RECORDING or OUTDIR)", nullptr},
       {"check-only", 0, 0, G_OPTION_ARG_NONE, &check_only,
        "stop after choosing the frames: write the report and contact sheet, no model", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
-  GOptionContext* ctx = g_option_context_new("RECORDING OUT");
+  GOptionContext* ctx = g_option_context_new("RECORDING OUTDIR");
   g_option_context_set_summary(
       ctx, "Build a face model from a video of one person reading a script (docs/recording.md).");
   g_option_context_add_main_entries(ctx, entries, nullptr);
@@ -370,7 +370,7 @@ int fromVideoCommand(int argc, char** argv) {
     return 2;
   }
   if (check_script ? argc != 1 : argc != 3) {
-    std::fprintf(stderr, "miketalk-model from-video: give RECORDING and OUT (see --help)\n");
+    std::fprintf(stderr, "miketalk-model from-video: give RECORDING and OUTDIR (see --help)\n");
     return 2;
   }
   if ((transcript == nullptr) == (transcript_file == nullptr)) {
@@ -778,7 +778,7 @@ int fromVideoCommand(int argc, char** argv) {
     }
 
     // ---- 8. The model, built into a temporary directory renamed at the end:
-    // an interrupted run leaves no directory named OUT.
+    // an interrupted run leaves no directory named OUTDIR.
     std::vector<VisemeImage> images;
     for (size_t v = 0; v < nv; ++v)
       images.push_back({map.visemes()[v], framePng(work, cands[size_t(exemplar[v])].frame)});

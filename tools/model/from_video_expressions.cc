@@ -28,7 +28,8 @@ std::vector<GOptionEntry> expressionOptionEntries(ExpressionOptions& o) {
       {"expressions", 0, 0, G_OPTION_ARG_NONE, &o.find,
        "also build the expression layers (blink, brows raised, gaze left and right) from the frames that "
        "show "
-       "them, found in the recording (docs/recording.md, Expressions)",
+       "them, found in the recording (docs/recording.md, Expressions); a switch: the layers go into the "
+       "model in OUTDIR (unlike build's --expressions, which takes the folder of layer images)",
        nullptr},
       {"blink", 0, 0, G_OPTION_ARG_DOUBLE, &o.blink,
        "the blink layer from the blink within 0.4 s of this time (seconds into the recording); implies "

@@ -33,7 +33,7 @@ const char* kUsage =
     "          compute every flow C_ij and write a model into OUTDIR\n"
     "  info    [--json] [DIR]   describe a model (visemes, size, flow encoding, files)\n"
     "  verify  [DIR]            check every file and checksum; exit 1 naming the file at fault\n"
-    "  from-video RECORDING --transcript TEXT OUT\n"
+    "  from-video RECORDING --transcript TEXT OUTDIR\n"
     "          a model from a video of one person reading a script (docs/recording.md)\n\n"
     "Without DIR, info and verify use the default model ($MIKETALK_DATA_DIR/models/default).\n"
     "'miketalk-model COMMAND --help' lists a command's options.\n";
