@@ -6,7 +6,8 @@
 vismorph_gtest_dep = dependency('gtest', main : false)
 vismorph_gst_dir = meson.project_source_root() / 'gst'
 test_vismorph = executable('test_vismorph',
-  'test_vismorph.cc', 'test_living_face.cc', 'test_render_threads.cc', 'test_face_model.cc', 'vismorph_harness.cc',
+  'test_vismorph.cc', 'test_living_face.cc', 'test_render_threads.cc', 'test_expression_layer_errors.cc',
+  'test_face_model.cc', 'vismorph_harness.cc',
   vismorph_gst_dir / 'vismorph.cc', vismorph_gst_dir / 'vismorph-audio.cc',
   vismorph_gst_dir / 'vismorph-video.cc', vismorph_gst_dir / 'vismorph-pad-task.cc',
   include_directories : include_directories('../../../gst'),
