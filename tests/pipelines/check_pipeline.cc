@@ -403,10 +403,18 @@ int main(int argc, char** argv) {
   int lag = bestLag(mouth, energy, 8, &r);
   std::printf("mouth region: %zu pixels; mouth motion vs voice energy: best lag %d frame(s), r = %.3f\n",
               mouth_pixels.size(), lag, r);
-  // The whole curve, to see how clear the peak is.
+  // The whole curve, to see how clear the peak is, and the lags whose
+  // correlation is within 0.05 of the best: one or two on a clear peak, a
+  // span of three or more on a flat one (the measure does not resolve the
+  // lag there; below).
   std::printf("correlation by lag -4..+4:");
   for (int l = -4; l <= 4; ++l) std::printf(" %.3f", correlationAt(mouth, energy, l));
-  std::printf("\n");
+  int near_from = lag, near_to = lag;
+  for (int l = -8; l <= 8; ++l) {
+    if (correlationAt(mouth, energy, l) >= r - 0.05)
+      near_from = std::min(near_from, l), near_to = std::max(near_to, l);
+  }
+  std::printf("; within 0.05 of the best: lags %d..%d\n", near_from, near_to);
   // The thresholds against measurements (at eaf37bf, 2026-12-22, with --series and the line above;
   // docs/lip-sync.md, "A/V sync"). Nine Festival sentences of 3.9-6.1 s (the pipeline tests' texts
   // among them) at coarticulation 0, 0.5 and 1, mp4 + AAC, 27 runs: best lag +1 frame in 26, 0 in 1
@@ -424,16 +432,39 @@ int main(int argc, char** argv) {
   //   more inside it (the nine sentences at any coarticulation: 0.21 or more). The measure's own lag
   //   is about +1 (the mouth opens before the sound; each frame's energy window starts at its PTS), so
   //   the check catches the voice one frame later or three frames earlier than vismorph sends it (the
-  //   series shifted: +2, -2 on every sentence). It does not resolve a single short phrase: "Hello
-  //   world" (1.4 s) reads +2 or +3 on a flat peak (at the default r 0.78, 0.83, 0.84, 0.81 at lags
-  //   +1..+4), so the lag is checked on sentences.
+  //   series shifted: +2, -2 on every sentence). The window is not centred on the measure's own +1
+  //   on purpose: that own lag is +1 for Festival's voice through x264 + AAC (centres +0.30 to
+  //   +1.29) but 0 through VP8 + Opus (-0.33) and for real speech through speechalign (0), and
+  //   (-1.5, 1.5) holds all of them, 0.2 inside at each end; centred on +1, (-0.5, 2.5), webm's
+  //   -0.33 would sit 0.17 from failing. So it is stricter on a late voice (fails at +1 frame, 33 ms)
+  //   than on an early one (fails at -3, 100 ms), where viewers are the other way round (ITU-R
+  //   BT.1359: detectable at 45 ms early, 125 ms late); the measure's resolution, one frame and a
+  //   codec-dependent own lag, does not allow a tighter early side.
+  // - a short phrase: the check is the same, and fails where the curve has no peak. Measured here
+  //   (2026-12-22, this check's pipeline-2 form, default coarticulation), the lag and the lags within
+  //   0.05 of its r: "Hello world" (32 frames) +3, 1..4 (r 0.78, 0.82, 0.82, 0.80 at +1..+4: one
+  //   voiced stretch, one bump of mouth against one of energy); "Maybe you were all alone in a room."
+  //   (58) +1 but 0..3, flat (it read +2 at coarticulation 0); "The cat sat on the mat by the door."
+  //   (72) +1, 1..2 (+2 only 0.011 under); "Bob bought a big map." (45) +1, 1..1; "Peter picked a peck
+  //   of pickled peppers in May." (90) +1, 1..1; the recording script (131) +1, 1..1. So length is
+  //   not what matters but how many separate openings and closings the text has, and a flat curve
+  //   gives a lag that is the bump's shape, not an offset. Failing there is right for a check: it
+  //   cannot vouch for a sync it cannot measure, and passing would hide that; the failure says the
+  //   peak is flat, so that it is not read as an offset. No test gives it one: pipeline-1 ("Hello
+  //   world") checks no audio, the others speak sentences with clear peaks.
   // - the estimator check: every run above saw the voice moved 4 frames later as exactly 4.
   char floor_text[32];
   std::snprintf(floor_text, sizeof floor_text, "%.2f", min_r);
   check(r >= min_r,
         "the mouth moves with the voice (correlation " + std::to_string(r) + " >= " + floor_text + ")");
+  const std::string flat = near_to - near_from >= 2
+                               ? "; the correlation's peak is flat (lags " + std::to_string(near_from) +
+                                     ".." + std::to_string(near_to) +
+                                     " within 0.05 of its r): the text does not resolve the "
+                                     "lag; give several sentences"
+                               : "";
   check(std::abs(lag) <= 1, "A/V offset from pixels and samples within one frame (" + std::to_string(lag) +
-                                " frames; positive: the voice comes later)");
+                                " frames; positive: the voice comes later" + flat + ")");
   // The estimator itself: shifting the audio by 4 frames must show as 4.
   std::vector<double> shifted(energy.size(), 0);
   for (size_t f = 4; f < energy.size(); ++f) shifted[f] = energy[f - 4];
