@@ -5,7 +5,9 @@
 // loader has checked every file's checksum and PNG header: a layer whose
 // pixels do not decode fails there, and the face's render thread meets the
 // failure at its first frame not at rest. vismorph must say so on the bus,
-// once, and stop, with neither a hang nor a crash.
+// naming the layer and what to do, and stop, with neither a hang nor a
+// crash. (It does not yet name the model's directory, and says it once for
+// each frame in flight: expectOnly below; docs/vismorph.md, "Errors".)
 // (Part of test_vismorph.)
 #include <glib/gstdio.h>
 #include <gst/gst.h>
@@ -94,7 +96,10 @@ struct ModelWithABlink {
     manifest.replace(sum, before.size(), after);
     return writeBytes(path, bytes) && writeBytes(dir + "/" + kManifestName, manifest);
   }
-  // Where the mask's compressed pixels start: 6 bytes into its IDAT chunk.
+  // Where the mask's compressed pixels start: past its IDAT chunk's type and
+  // the zlib header. Damaged there, libpng fails either inflating them (the
+  // block type or lengths no longer make sense) or, if they still inflate,
+  // at the chunk's CRC: an error either way, whatever zlib wrote the file.
   long maskPixels() const {
     const size_t idat = readBytes(dir + "/expr-blink-mask.png").find("IDAT");
     return idat == std::string::npos ? -1 : static_cast<long>(idat) + 6;
