@@ -45,13 +45,13 @@ def main():
         r = subprocess.run([check_pipeline, "--launch", launch, "--out", out, "--workdir", workdir, "--audio"],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         print(r.stdout, end="")
-        failed = [l for l in r.stdout.splitlines() if l.startswith("FAIL")]
+        failing = [l for l in r.stdout.splitlines() if l.startswith("FAIL")]
         # check_pipeline's own estimator check (the audio shifted by 4 frames
         # must read as 4) says whether the lag figure means anything on this
         # clip; when only it fails, the lag is reported as not measurable
         # here, every other check still counts.
-        unmeasurable = [l for l in failed if "the offset measure sees the audio moved" in l]
-        ok = "was not aligned" not in r.stdout and len(failed) == len(unmeasurable) and \
+        unmeasurable = [l for l in failing if "the offset measure sees the audio moved" in l]
+        ok = "was not aligned" not in r.stdout and len(failing) == len(unmeasurable) and \
             (r.returncode == 0 or unmeasurable)
         note = " (mouth-vs-voice lag not measurable on this clip: %s)" % unmeasurable[0] if ok and unmeasurable else ""
         check(ok, name + note)
