@@ -450,14 +450,17 @@ int main(int argc, char** argv) {
   //   not what matters but how many separate openings and closings the text has, and a flat curve
   //   gives a lag that is the bump's shape, not an offset. Failing there is right for a check: it
   //   cannot vouch for a sync it cannot measure, and passing would hide that; the failure says the
-  //   peak is flat, so that it is not read as an offset. No test gives it one: pipeline-1 ("Hello
-  //   world") checks no audio, the others speak sentences with clear peaks.
+  //   peak is flat, so that it is not read as an offset. A flat peak whose best lag is within the
+  //   window passes as before (pipeline-speechalign-transcripts' goforward clip, 2.8 s of real
+  //   speech: +1, lags 0..2, with both aligners; its other clips 0..0 or 0..1). No test gives the
+  //   check a phrase it fails on: pipeline-1 ("Hello world") checks no audio, the others speak
+  //   sentences with clear peaks.
   // - the estimator check: every run above saw the voice moved 4 frames later as exactly 4.
   char floor_text[32];
   std::snprintf(floor_text, sizeof floor_text, "%.2f", min_r);
   check(r >= min_r,
         "the mouth moves with the voice (correlation " + std::to_string(r) + " >= " + floor_text + ")");
-  const std::string flat = near_to - near_from >= 2
+  const std::string flat = std::abs(lag) > 1 && near_to - near_from >= 2
                                ? "; the correlation's peak is flat (lags " + std::to_string(near_from) +
                                      ".." + std::to_string(near_to) +
                                      " within 0.05 of its r): the text does not resolve the "
