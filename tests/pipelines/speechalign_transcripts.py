@@ -10,8 +10,7 @@ import os
 import subprocess
 import sys
 
-import pipeline_checks
-from pipeline_checks import check
+from pipeline_checks import check, failed
 
 DATA = "/usr/share/pocketsphinx/test/data/"
 
@@ -46,20 +45,20 @@ def main():
         r = subprocess.run([check_pipeline, "--launch", launch, "--out", out, "--workdir", workdir, "--audio"],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         print(r.stdout, end="")
-        failed = [l for l in r.stdout.splitlines() if l.startswith("FAIL")]
+        failing = [l for l in r.stdout.splitlines() if l.startswith("FAIL")]
         # check_pipeline's own estimator check (the audio shifted by 4 frames
         # must read as 4) says whether the lag figure means anything on this
         # clip; when only it fails, the lag is reported as not measurable
         # here, every other check still counts.
-        unmeasurable = [l for l in failed if "the offset measure sees the audio moved" in l]
-        ok = "was not aligned" not in r.stdout and len(failed) == len(unmeasurable) and \
+        unmeasurable = [l for l in failing if "the offset measure sees the audio moved" in l]
+        ok = "was not aligned" not in r.stdout and len(failing) == len(unmeasurable) and \
             (r.returncode == 0 or unmeasurable)
         note = " (mouth-vs-voice lag not measurable on this clip: %s)" % unmeasurable[0] if ok and unmeasurable else ""
         check(ok, name + note)
         if os.path.exists(out):
             os.remove(out)
-    print("%d failure(s)" % pipeline_checks.failures)
-    return 1 if pipeline_checks.failures else 0
+    print("%d failure(s)" % failed())
+    return 1 if failed() else 0
 
 
 if __name__ == "__main__":
