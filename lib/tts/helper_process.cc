@@ -23,6 +23,22 @@ std::string festivalHelperPath() {
   return env && *env ? env : MIKETALK_FESTIVAL_HELPER_PATH;
 }
 
+std::string helperMallocTunables(const char* inherited) {
+  constexpr const char* kHugePages = "glibc.malloc.hugetlb=1";
+  if (inherited == nullptr || *inherited == '\0') return kHugePages;
+  const std::string tunables = inherited;
+  // Tunables are name=value pairs separated by colons.
+  size_t start = 0;
+  for (;;) {
+    const size_t end = tunables.find(':', start);
+    const std::string pair = tunables.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (pair.rfind("glibc.malloc.hugetlb=", 0) == 0) return tunables;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return tunables + ":" + kHugePages;
+}
+
 HelperProcess::~HelperProcess() {
   if (running()) kill();
 }
@@ -30,11 +46,16 @@ HelperProcess::~HelperProcess() {
 bool HelperProcess::spawn(std::string* error) {
   const std::string path = festivalHelperPath();
   gchar* argv[] = {const_cast<gchar*>(path.c_str()), nullptr};
+  gchar** envp = g_get_environ();
+  envp = g_environ_setenv(envp, "GLIBC_TUNABLES",
+                          helperMallocTunables(g_environ_getenv(envp, "GLIBC_TUNABLES")).c_str(), TRUE);
   GError* gerror = nullptr;
   GPid pid = 0;
   gint in = -1, out = -1;
-  if (!g_spawn_async_with_pipes(nullptr, argv, nullptr, G_SPAWN_DO_NOT_REAP_CHILD, nullptr, nullptr, &pid,
-                                &in, &out, nullptr, &gerror)) {
+  const gboolean spawned = g_spawn_async_with_pipes(nullptr, argv, envp, G_SPAWN_DO_NOT_REAP_CHILD, nullptr,
+                                                    nullptr, &pid, &in, &out, nullptr, &gerror);
+  g_strfreev(envp);
+  if (!spawned) {
     *error = "Could not start the Festival helper " + path + " (" +
              (gerror ? gerror->message : "unknown error") +
              "); reinstall gst-miketalk, or point MIKETALK_FESTIVAL_HELPER at miketalk-festival-helper.";

@@ -20,6 +20,17 @@ namespace miketalk {
 // the build tree), else the installed one under libexecdir.
 std::string festivalHelperPath();
 
+// The GLIBC_TUNABLES the helper is started with: `inherited` (the caller's
+// value, or null) with glibc.malloc.hugetlb=1 added, unless it already sets
+// glibc.malloc.hugetlb (the caller's choice stands). Why: Festival's Scheme
+// heap is one 2 M-cell (48 MB) block that init_storage links into its free
+// list at start-up, touching every page of it; in 4 KiB pages that was about
+// 160 ms of page faults on the way to the first utterance, in the
+// transparent huge pages this asks glibc's malloc to madvise for, 17 ms
+// (docs/festivalsrc.md, "Start-up"). Where the kernel's THP mode is `never`
+// it changes nothing; glibc before 2.35 ignores the tunable.
+std::string helperMallocTunables(const char* inherited);
+
 class HelperProcess {
  public:
   HelperProcess() = default;

@@ -20,7 +20,7 @@ tts_test_env.append('ASAN_OPTIONS',
   separator : ':')
 test('unit-tts',
   executable('test-tts',
-    files('test_timeline_builder.cc', 'test_text_input.cc', 'test_festival_text.cc', 'test_festival_uri.cc', 'test_utterance_log.cc', 'test_live_queue.cc', 'test_live_schedule.cc', 'test_festival_engine.cc'),
+    files('test_timeline_builder.cc', 'test_text_input.cc', 'test_festival_text.cc', 'test_festival_uri.cc', 'test_utterance_log.cc', 'test_live_queue.cc', 'test_live_schedule.cc', 'test_festival_engine.cc', 'test_helper_tunables.cc'),
     dependencies : [libmiketalk_tts_dep, gtest_dep]),
   env : tts_test_env, suite : 'unit', protocol : 'gtest', depends : festival_helper, timeout : 120)
 
