@@ -27,8 +27,9 @@ std::string festivalHelperPath();
 // list at start-up, touching every page of it; in 4 KiB pages that was about
 // 160 ms of page faults on the way to the first utterance, in the
 // transparent huge pages this asks glibc's malloc to madvise for, 17 ms
-// (docs/festivalsrc.md, "Start-up"). Where the kernel's THP mode is `never`
-// it changes nothing; glibc before 2.35 ignores the tunable.
+// (docs/festivalsrc.md, "Start-up: the Scheme heap"). Where the kernel's
+// THP mode is `never` it changes nothing; glibc before 2.35 ignores the
+// tunable.
 std::string helperMallocTunables(const char* inherited);
 
 class HelperProcess {
