@@ -31,7 +31,8 @@ std::string helperMallocTunables(const char* inherited) {
   size_t start = 0;
   for (;;) {
     const size_t end = tunables.find(':', start);
-    const std::string pair = tunables.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string pair =
+        tunables.substr(start, end == std::string::npos ? std::string::npos : end - start);
     if (pair.rfind("glibc.malloc.hugetlb=", 0) == 0) return tunables;
     if (end == std::string::npos) break;
     start = end + 1;
