@@ -10,6 +10,7 @@
 #include <gst/video/video.h>
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <future>
 #include <memory>
@@ -256,6 +257,11 @@ struct VisMorphImpl {
   // the video task only.
   std::unique_ptr<miketalk::VisMorphVideoOut> video;
   std::unique_ptr<miketalk::VisMorphAudioOut> audio;
+
+  // Whether the living face's layers failing to build was said on the bus:
+  // every frame in flight meets the same failure, the error is posted once
+  // (the face's render thread sets it; loadModel clears it).
+  std::atomic<bool> layers_error_posted{false};
 };
 
 struct _GstVisMorph {
@@ -398,6 +404,26 @@ void addSpeechCues(GstVisMorph* self, const miketalk::UtteranceTimeline& timelin
       [&](int64_t in_ns) { return miketalk::face::planOutputNs(plan, out_start, in_ns); }));
 }
 
+// The living face's compositor, waited for; null when it could not be made
+// (its error posted once, naming the model's folder: the failure is the
+// model's, not one frame's).
+miketalk::ExpressionCompositor* faceCompositor(GstVisMorph* self) {
+  VisMorphImpl* p = self->impl;
+  try {
+    return p->loaded.compositor.get().get();
+  } catch (const std::exception& e) {
+    if (!p->layers_error_posted.exchange(true)) {
+      GST_ELEMENT_ERROR(
+          self, RESOURCE, FAILED,
+          ("vismorph could not prepare the living face's layers of the face model in %s: %s",
+           p->loaded.dir.c_str(), e.what()),
+          ("the expression compositor, made from NULL->READY on, failed; blinks=false brows=false "
+           "gaze=false head-motion=0 render without it"));
+    }
+    return nullptr;
+  }
+}
+
 // Renders one frame (the video task): the transition from -> to of phone map
 // visemes at alpha, through the morpher, or the job's blend (coarticulation)
 // through the blend renderer. With a shutter, the mean of the job's sub-frame
@@ -413,7 +439,10 @@ bool renderFrame(GstVisMorph* self, miketalk::VisMorphVideoOut::RenderPart part,
     if (part == miketalk::VisMorphVideoOut::RenderPart::kFace) {
       // The living face over the mouth; at rest nothing is touched, so with
       // it all off the frame is the mouth's, byte for byte.
-      if (!job.face.atRest()) r.compositor.get()->compose(out, job.face, out);
+      if (job.face.atRest()) return true;
+      miketalk::ExpressionCompositor* compositor = faceCompositor(self);
+      if (compositor == nullptr) return false;
+      compositor->compose(out, job.face, out);
       return true;
     }
     // One render thread splits every frame's rows over the cores; with two,
@@ -1306,15 +1335,11 @@ bool loadModel(GstVisMorph* self) {
     // preparing their morphs) were 60% of the model's load: they are made
     // meanwhile, so that the state change goes on and Festival starts (the
     // model's files were all checked above).
-    compositor = std::async(std::launch::async, [model, dir, split_face]() {
-                   try {
-                     auto c = std::make_shared<miketalk::ExpressionCompositor>(model);
-                     c->setParallel(split_face);
-                     return c;
-                   } catch (const std::exception& e) {
-                     throw miketalk::Error(std::string("could not prepare the living face's layers: ") + e.what(),
-                                           dir);
-                   }
+    // What it throws reaches the face's render thread (faceCompositor).
+    compositor = std::async(std::launch::async, [model, split_face]() {
+                   auto c = std::make_shared<miketalk::ExpressionCompositor>(model);
+                   c->setParallel(split_face);
+                   return c;
                  }).share();
     morpher = std::make_unique<miketalk::Morpher>(model);
     if (threads == 2 && kSplitSubFramesWithTwoThreads) {
@@ -1370,6 +1395,7 @@ bool loadModel(GstVisMorph* self) {
   {
     miketalk::ObjectLockGuard lock(self);
     p->loaded = std::move(loaded);
+    p->layers_error_posted = false;
   }
   p->video->setRenderThreads(static_cast<int>(threads));
   GST_INFO_OBJECT(self, "loaded face model %s: %dx%d, %zu visemes; %u render threads", dir.c_str(),

@@ -6,8 +6,8 @@
 // pixels do not decode fails there, and the face's render thread meets the
 // failure at its first frame not at rest. vismorph must say so on the bus,
 // naming the layer and what to do, and stop, with neither a hang nor a
-// crash. (It does not yet name the model's directory, and says it once for
-// each frame in flight: expectOnly below; docs/vismorph.md, "Errors".)
+// crash, naming the model's folder, once (expectOnly below; docs/vismorph.md,
+// "Errors").
 // (Part of test_vismorph.)
 #include <glib/gstdio.h>
 #include <gst/gst.h>
@@ -149,35 +149,34 @@ std::vector<std::pair<std::string, std::string>> errorsWith(const std::string& d
   return errors;
 }
 
-// The first error is the render thread's, `expected` from `prefix` to
-// `suffix`, and so is every other but the pad task's when the render's
-// failure stopped it (GStreamer's "Internal data stream error."). vismorph
-// posts its own once for each frame the face's render thread was given
-// before the stream stopped, as the threads happen to run: in 60 runs here
-// (--gtest_repeat=30 --gtest_shuffle) 1 (11 runs), 2, 3 or 6 (47 runs), and
-// the pad task's in 39; so the count is not checked (one would be the better
-// behaviour).
+// vismorph's error is posted once, first, from the face's render thread,
+// `expected` from `prefix` to `suffix`; the only other error allowed is the
+// pad task's when the failed render stopped it (GStreamer's "Internal data
+// stream error."). Before the error was posted once, every frame in flight
+// posted its own: 1 to 6 in 60 runs (--gtest_repeat=30 --gtest_shuffle).
 void expectOnly(const std::vector<std::pair<std::string, std::string>>& errors, const std::string& prefix,
                 const std::string& suffix) {
   ASSERT_FALSE(errors.empty());
   for (size_t k = 0; k < errors.size(); ++k) {
     const std::string& e = errors[k].first;
     const std::string& debug = errors[k].second;
-    if (k > 0 && e == "Internal data stream error.") {
+    if (k > 0) {
+      EXPECT_EQ(e, "Internal data stream error.")
+          << "error " << k << " (vismorph's must be posted once): " << debug;
       EXPECT_NE(debug.find("streaming stopped, reason error"), std::string::npos) << debug;
       continue;
     }
-    EXPECT_NE(debug.find("renderFrame"), std::string::npos) << "error " << k << ": " << debug;
-    EXPECT_EQ(e.substr(0, prefix.size()), prefix) << "error " << k;
-    EXPECT_GE(e.size(), prefix.size() + suffix.size()) << "error " << k << ": " << e;
-    if (e.size() >= suffix.size()) {
-      EXPECT_EQ(e.substr(e.size() - suffix.size()), suffix) << "error " << k << ": " << e;
-    }
+    EXPECT_NE(debug.find("the expression compositor"), std::string::npos) << debug;
+    EXPECT_EQ(e.substr(0, prefix.size()), prefix);
+    EXPECT_GE(e.size(), prefix.size() + suffix.size()) << e;
+    if (e.size() >= suffix.size()) EXPECT_EQ(e.substr(e.size() - suffix.size()), suffix) << e;
   }
 }
 
-constexpr const char* kPrefix =
-    "vismorph could not render a frame: could not prepare the living face's layers: ";
+// What vismorph says first, naming the model's folder.
+std::string prefixFor(const std::string& dir) {
+  return "vismorph could not prepare the living face's layers of the face model in " + dir + ": ";
+}
 
 }  // namespace
 
@@ -190,7 +189,7 @@ TEST(ExpressionLayerErrors, AMaskThatDoesNotDecodeStopsTheStreamSayingWhichAndWh
   ASSERT_GT(pixels, 0);
   ASSERT_TRUE(m.damage("expr-blink-mask.png", pixels));
   expectOnly(errorsWith(m.dir),
-             std::string(kPrefix) + "expression mask of 'blink' cannot be decoded as a PNG (libpng: ",
+             prefixFor(m.dir) + "expression mask of 'blink' cannot be decoded as a PNG (libpng: ",
              "); rebuild the model");
 }
 
@@ -200,7 +199,7 @@ TEST(ExpressionLayerErrors, AFlowThatFailsItsChecksumStopsTheStreamSayingWhichAn
   ModelWithABlink m;
   ASSERT_TRUE(m.damage("expressions.mtfdb", -16));
   const std::string expected =
-      std::string(kPrefix) +
+      prefixFor(m.dir) +
       "flow database is corrupt: the flow from 'blink' to '#' fails its SHA-256 check; "
       "rebuild the model with miketalk-model build";
   expectOnly(errorsWith(m.dir), expected, "");
