@@ -7,6 +7,7 @@
 #include <cstring>
 #include <array>
 #include <map>
+#include <memory>
 #include <string>
 #include <type_traits>
 
@@ -61,19 +62,34 @@ cv::Rect movingBounds(const cv::Mat& flow, const std::string& name, cv::Point or
   Bounds b;
   for (int y = 0; y < flow.rows; ++y) {
     const float* f = flow.ptr<float>(y);
-    for (int x = 0; x < flow.cols; ++x) {
+    auto pixel = [&](int x) {
       const float dx = f[2 * x], dy = f[2 * x + 1];
-      if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) continue;
+      if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) return;
       const int X = origin.x + x, Y = origin.y + y;
       if (!std::isfinite(dx) || !std::isfinite(dy))
         throw Error("The flow holds a non-finite value; rebuild the model or fix the flow.",
                     name + " at (" + std::to_string(X) + ", " + std::to_string(Y) + ")");
       const int ox = landingOffset(quantizeFlow(dx), kAlphaOne),
                 oy = landingOffset(quantizeFlow(dy), kAlphaOne);
-      if (ox == 0 && oy == 0) continue;
+      if (ox == 0 && oy == 0) return;
       b.add(X, Y);
       b.add(std::clamp(X + ox, 0, frame.width - 1), std::clamp(Y + oy, 0, frame.height - 1));
+    };
+    int x = 0;
+#if CV_SIMD128
+    // Four pixels at a time where all eight values are surely still (most of
+    // a crop: the flow's box holds the whole mouth); the others pixel by
+    // pixel. A NaN compares false, so it reaches pixel(), which names it.
+    // Why by hand: every flow is scanned once per stream, about 3% of the
+    // mouth thread's samples in the bench's 26 s of speech.
+    const cv::v_float32x4 still = cv::v_setall_f32(kSurelyStill);
+    for (; x + 4 <= flow.cols; x += 4) {
+      const cv::v_float32x4 a = cv::v_abs(cv::v_load(f + 2 * x)), c = cv::v_abs(cv::v_load(f + 2 * x + 4));
+      if (cv::v_check_all(cv::v_reinterpret_as_s32((a < still) & (c < still)))) continue;
+      for (int j = 0; j < 4; ++j) pixel(x + j);
     }
+#endif
+    for (; x < flow.cols; ++x) pixel(x);
   }
   return b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
 }
@@ -154,6 +170,36 @@ inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShif
 
 inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax)); }
 
+// A buffer that keeps nothing when it is resized: its elements are left
+// uninitialised (std::vector zero-fills what it grows and copies what it
+// held). Why: a flow's terms and crop are written in full right after every
+// resize (flowTermRows, composedRows, the decode's copy), and the zeroing and
+// copying of the term buffers were about 5% of the mouth thread's samples in
+// the bench's 26 s of speech (docs/morph.md, "Fewer passes over the
+// landings").
+template <class T>
+class ScratchBuffer {
+ public:
+  // Holds `count` elements with unspecified values afterwards.
+  void resizeDiscarding(size_t count) {
+    if (count > capacity_) {
+      data_.reset(new T[count]);
+      capacity_ = count;
+    }
+    size_ = count;
+  }
+  T* data() { return data_.get(); }
+  const T* data() const { return data_.get(); }
+  T& operator[](size_t i) { return data_[i]; }
+  const T& operator[](size_t i) const { return data_[i]; }
+  size_t size() const { return size_; }
+  size_t capacity() const { return capacity_; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  size_t size_ = 0, capacity_ = 0;
+};
+
 // One render's inputs, flows with their moving bounds.
 // The weight-independent part of the landings, kept between frames by
 // MultiMorpher (why: the bilinear lookups of the composed flows were most of
@@ -164,14 +210,14 @@ inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax
 // what landPixel() computes for them.
 struct FlowTerms {
   cv::Rect rect;               // computed over this rect only (what renders read)
-  std::vector<int16_t> q;      // 2 per pixel: quantizeFlow of each component
-  std::vector<uint8_t> prio;   // 1 per pixel: motionPriority of q
+  ScratchBuffer<int16_t> q;    // 2 per pixel: quantizeFlow of each component
+  ScratchBuffer<uint8_t> prio; // 1 per pixel: motionPriority of q
   size_t at(int X, int Y) const { return size_t(Y - rect.y) * rect.width + size_t(X - rect.x); }
 };
 struct ComposedTerms {
   cv::Rect rect;
-  std::vector<int16_t> l;       // 2 per pixel of rect
-  std::vector<uint8_t> prio;    // 1 per pixel of rect
+  ScratchBuffer<int16_t> l;     // 2 per pixel of rect
+  ScratchBuffer<uint8_t> prio;  // 1 per pixel of rect
   uint64_t lastUse = 0;
 };
 class TermSource {
@@ -1261,7 +1307,7 @@ cv::Rect nonZeroBox(const cv::Mat& flow) {
 
 struct MultiMorpher::Impl {
   struct Flow {
-    std::vector<float> crop;  // CV_32FC2 values over held, rows packed
+    ScratchBuffer<float> crop;  // CV_32FC2 values over held, rows packed
     cv::Rect held;            // the non-zero box grown by one pixel (a zero ring) within the frame
     cv::Rect moving;
     FlowTerms terms;
@@ -1310,8 +1356,8 @@ struct MultiMorpher::Impl {
           if (std::any_of(jobs.begin(), jobs.end(), [&](const Job& j) { return j.flow == &t; })) continue;
           t.rect = t.rect.area() ? t.rect | rect : rect;
           impl->flowBytes -= bytesOf(*f);
-          t.q.resize(size_t(t.rect.area()) * 2);
-          t.prio.resize(size_t(t.rect.area()));
+          t.q.resizeDiscarding(size_t(t.rect.area()) * 2);
+          t.prio.resizeDiscarding(size_t(t.rect.area()));
           impl->flowBytes += bytesOf(*f);
           jobs.push_back({f->view(frame), FlowView(), &t, nullptr});
         }
@@ -1324,8 +1370,8 @@ struct MultiMorpher::Impl {
           if ((c.rect & rect) == rect) continue;
           c.rect = c.rect.area() ? c.rect | rect : rect;
           impl->composedBytes -= bytesOf(c);
-          c.l.resize(size_t(c.rect.area()) * 2);
-          c.prio.resize(size_t(c.rect.area()));
+          c.l.resizeDiscarding(size_t(c.rect.area()) * 2);
+          c.prio.resizeDiscarding(size_t(c.rect.area()));
           impl->composedBytes += bytesOf(c);
           jobs.push_back({toFlow[k]->view(frame), fromFlow[m]->view(frame), nullptr, &c});
         }
@@ -1410,7 +1456,7 @@ struct MultiMorpher::Impl {
       f.held = box.empty() ? cv::Rect(0, 0, 1, 1)
                            : cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
                                  cv::Rect(cv::Point(), frame);
-      f.crop.resize(size_t(f.held.area()) * 2);
+      f.crop.resizeDiscarding(size_t(f.held.area()) * 2);
       cv::Mat crop(f.held.size(), CV_32FC2, f.crop.data());
       decoded(f.held).copyTo(crop);
       f.terms.rect = cv::Rect();
