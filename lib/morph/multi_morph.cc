@@ -325,11 +325,44 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
   int64_t sumW = 0;
   for (int j = 0; j < T; ++j) sumW += w[j];
   const bool fits32 = sumW * kFlowMax + (int64_t(1) << (kLandingShift - 1)) <= int64_t(INT32_MAX);
+  bool weights16 = true;  // every weight an int16 (always: each is below 2^15 where n >= 2)
+  for (int j = 0; j < T; ++j) weights16 = weights16 && w[j] <= INT16_MAX;
   // The term count as a constant: the inner loop unrolled (1 to 3 terms).
   auto run = [&](auto terms) {
     constexpr int kT = decltype(terms)::value;
     int x = 0;
 #if CV_SIMD128
+    if (fits32 && weights16) {
+      // Each term's (dx, dy) pairs times (w, 0) and (0, w) in int16 lanes:
+      // one multiply-add (v_dotprod, pmaddwd) gives w dx and w dy of four
+      // pixels, in pixel order, exact in int32 (|w|, |q| < 2^15). Why: the
+      // 32-bit multiplies below are emulated on SSE2, this build's baseline
+      // (two pmuludq and shuffles each), and the deinterleave costs shuffles
+      // too; these sums were the largest part of the landings.
+      const cv::v_int32x4 half = cv::v_setall_s32(1 << (kLandingShift - 1)), lane(0, 1, 2, 3);
+      const cv::v_int32x4 four = cv::v_setall_s32(4), vY = cv::v_setall_s32(Y);
+      cv::v_int16x8 WX[kT > 0 ? kT : 1], WY[kT > 0 ? kT : 1];
+      for (int j = 0; j < kT; ++j) {
+        const short wj = short(w[j]);
+        WX[j] = cv::v_int16x8(wj, 0, wj, 0, wj, 0, wj, 0);
+        WY[j] = cv::v_int16x8(0, wj, 0, wj, 0, wj, 0, wj);
+      }
+      for (; x + 8 <= len; x += 8) {
+        cv::v_int32x4 nx0 = cv::v_setzero_s32(), nx1 = nx0, ny0 = nx0, ny1 = nx0;
+        for (int j = 0; j < kT; ++j) {
+          const cv::v_int16x8 a = cv::v_load(q[j] + 2 * x), b = cv::v_load(q[j] + 2 * x + 8);
+          nx0 += cv::v_dotprod(a, WX[j]);
+          ny0 += cv::v_dotprod(a, WY[j]);
+          nx1 += cv::v_dotprod(b, WX[j]);
+          ny1 += cv::v_dotprod(b, WY[j]);
+        }
+        const cv::v_int32x4 vX = cv::v_setall_s32(X0 + x) + lane;
+        cv::v_store(TX + x, vX + cv::v_shr<kLandingShift>(nx0 + half));
+        cv::v_store(TX + x + 4, vX + four + cv::v_shr<kLandingShift>(nx1 + half));
+        cv::v_store(TY + x, vY + cv::v_shr<kLandingShift>(ny0 + half));
+        cv::v_store(TY + x + 4, vY + cv::v_shr<kLandingShift>(ny1 + half));
+      }
+    }
     if (fits32) {
       const cv::v_int32x4 half = cv::v_setall_s32(1 << (kLandingShift - 1)), lane(0, 1, 2, 3);
       const cv::v_int32x4 four = cv::v_setall_s32(4), vY = cv::v_setall_s32(Y);
@@ -367,7 +400,7 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
     }
     // Priorities: the largest of the terms' (bytes, sixteen at a time).
     if (!largest) {
-      std::memset(P, 1, size_t(len));
+      std::memset(P, 1, size_t(std::max(len, 0)));
       return;
     }
     x = 0;
@@ -452,6 +485,110 @@ inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& 
   priority = uint8_t(prio);
 }
 
+// Landings and priorities of pixels [X0, X1) of row Y in warp k (frame
+// coordinates) into TX, TY, P (indexed from X0), and into `mine` the bounds
+// of the pixels that move and of their landings inside the frame.
+void landSpan(const Inputs& in, int k, int Y, int X0, int X1, bool largest, cv::Size size, int* TX, int* TY,
+              uint8_t* P, Bounds& mine) {
+  if (in.terms) {
+    landRowCached(in, k, Y, X0, X1, largest, TX, TY, P);
+  } else {
+    for (int X = X0; X < X1; ++X) landPixel(in, k, X, Y, largest, TX[X - X0], TY[X - X0], P[X - X0]);
+  }
+  const int len = X1 - X0;
+  int x = 0;
+#if CV_SIMD128
+  // The same bounds four pixels at a time: Bounds keeps x and y apart, so
+  // the least and largest of the moving pixels and their landings are
+  // what adding them one by one gives.
+  {
+    const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(Y), none = cv::v_setall_s32(-1);
+    const cv::v_int32x4 w = cv::v_setall_s32(size.width), h = cv::v_setall_s32(size.height);
+    const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX);
+    cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
+    for (; x + 4 <= len; x += 4) {
+      const cv::v_int32x4 tx = cv::v_load(TX + x), ty = cv::v_load(TY + x);
+      const cv::v_int32x4 vX = cv::v_setall_s32(X0 + x) + lane;
+      const cv::v_int32x4 m = ((tx != vX) | (ty != vY)) & (tx > none) & (ty > none) & (tx < w) & (ty < h);
+      if (!cv::v_check_any(m)) continue;
+      lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
+      ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
+      hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
+      hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
+    }
+    if (cv::v_reduce_max(hx) >= 0) {
+      mine.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
+      mine.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
+    }
+  }
+#endif
+  for (; x < len; ++x) {
+    const int X = X0 + x, tx = TX[x], ty = TY[x];
+    // Only moving pixels count: a still one lands on itself, inside R.
+    if ((tx != X || ty != Y) && tx >= 0 && ty >= 0 && tx < size.width && ty < size.height) {
+      mine.add(tx, ty);
+      mine.add(X, Y);
+    }
+  }
+}
+
+// The forward warp of row y of region R (its pixels' landings TX, TY and
+// priorities P, R.width of each, frame coordinates; src: the viseme image's
+// row at R.x) into warp buffer W (R's size, BGR | priority << 24, 0 a
+// hole): a landing outside R is dropped; the largest-motion rule keeps the
+// farther-moving pixel, the later one on a tie (Figure 6's last write).
+void scatterRow(const cv::Rect& R, const int* TX, const int* TY, const uint8_t* P, const uint8_t* src,
+                uint32_t* W) {
+  int x = 0;
+#if CV_SIMD128
+  // Sixteen pixels at a time, the destinations (-1 outside R) and the words
+  // made in vector lanes, the writes in order: a pixel's write is kept where
+  // its word is at least the destination's priority byte followed by
+  // zeros, which is prio >= the destination's priority. Why: this scatter
+  // was the largest item of the mouth thread (docs/morph.md).
+  {
+    const cv::v_int32x4 rx = cv::v_setall_s32(R.x), ry = cv::v_setall_s32(R.y);
+    const cv::v_int32x4 rw = cv::v_setall_s32(R.width), rh = cv::v_setall_s32(R.height);
+    const cv::v_int32x4 zero = cv::v_setzero_s32(), none = cv::v_setall_s32(-1);
+    int dst[16];
+    uint32_t word[16];
+    for (; x + 16 <= R.width; x += 16) {
+      for (int j = 0; j < 16; j += 4) {
+        const cv::v_int32x4 lx = cv::v_load(TX + x + j) - rx, ly = cv::v_load(TY + x + j) - ry;
+        const cv::v_int32x4 inside = (lx >= zero) & (ly >= zero) & (lx < rw) & (ly < rh);
+        cv::v_store(dst + j, cv::v_select(inside, ly * rw + lx, none));
+      }
+      cv::v_uint8x16 b, g, r;
+      cv::v_load_deinterleave(src + 3 * x, b, g, r);
+      const cv::v_uint8x16 p = cv::v_load(P + x);
+      cv::v_uint8x16 bg0, bg1, rp0, rp1;
+      cv::v_zip(b, g, bg0, bg1);
+      cv::v_zip(r, p, rp0, rp1);
+      cv::v_uint16x8 w0, w1, w2, w3;
+      cv::v_zip(cv::v_reinterpret_as_u16(bg0), cv::v_reinterpret_as_u16(rp0), w0, w1);
+      cv::v_zip(cv::v_reinterpret_as_u16(bg1), cv::v_reinterpret_as_u16(rp1), w2, w3);
+      cv::v_store(word, cv::v_reinterpret_as_u32(w0));
+      cv::v_store(word + 4, cv::v_reinterpret_as_u32(w1));
+      cv::v_store(word + 8, cv::v_reinterpret_as_u32(w2));
+      cv::v_store(word + 12, cv::v_reinterpret_as_u32(w3));
+      for (int j = 0; j < 16; ++j) {
+        if (dst[j] < 0) continue;
+        uint32_t& d = W[dst[j]];
+        if (word[j] >= (d & 0xff000000u)) d = word[j];
+      }
+    }
+  }
+#endif
+  for (; x < R.width; ++x) {
+    const int lx = TX[x] - R.x, ly = TY[x] - R.y;
+    if (lx < 0 || ly < 0 || lx >= R.width || ly >= R.height) continue;
+    uint32_t& d = W[size_t(ly) * R.width + lx];
+    const uint32_t prio = P[x];
+    if (prio >= (d >> 24))
+      d = uint32_t(src[3 * x]) | uint32_t(src[3 * x + 1]) << 8 | uint32_t(src[3 * x + 2]) << 16 | prio << 24;
+  }
+}
+
 // Landings of every pixel of rect `src` in every warp, into ws (indexed by
 // src). Pixels of `done` (inside src) were computed by the previous call, for
 // the rect `done`: they are moved, not computed again (the region grows a few
@@ -487,48 +624,9 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
     const int yBegin = src.height * band / bands, yEnd = src.height * (band + 1) / bands;
     // Pixels [x0, x1) of row y (region coordinates) computed afresh.
     auto computeSpan = [&](int y, int x0, int x1) {
-      const int Y = src.y + y;
       const size_t row = size_t(y) * src.width;
-      if (in.terms) {
-        landRowCached(in, k, Y, src.x + x0, src.x + x1, largest, TX + row + x0, TY + row + x0, P + row + x0);
-      } else {
-        for (int x = x0; x < x1; ++x)
-          landPixel(in, k, src.x + x, Y, largest, TX[row + x], TY[row + x], P[row + x]);
-      }
-      int x = x0;
-#if CV_SIMD128
-      // The same bounds four pixels at a time: Bounds keeps x and y apart, so
-      // the least and largest of the moving pixels and their landings are
-      // what adding them one by one gives.
-      {
-        const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(Y), none = cv::v_setall_s32(-1);
-        const cv::v_int32x4 w = cv::v_setall_s32(size.width), h = cv::v_setall_s32(size.height);
-        const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX);
-        cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
-        for (; x + 4 <= x1; x += 4) {
-          const cv::v_int32x4 tx = cv::v_load(TX + row + x), ty = cv::v_load(TY + row + x);
-          const cv::v_int32x4 vX = cv::v_setall_s32(src.x + x) + lane;
-          const cv::v_int32x4 m = ((tx != vX) | (ty != vY)) & (tx > none) & (ty > none) & (tx < w) & (ty < h);
-          if (!cv::v_check_any(m)) continue;
-          lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
-          ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
-          hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
-          hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
-        }
-        if (cv::v_reduce_max(hx) >= 0) {
-          mine.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
-          mine.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
-        }
-      }
-#endif
-      for (; x < x1; ++x) {
-        const int X = src.x + x, tx = TX[row + x], ty = TY[row + x];
-        // Only moving pixels count: a still one lands on itself, inside R.
-        if ((tx != X || ty != Y) && tx >= 0 && ty >= 0 && tx < size.width && ty < size.height) {
-          mine.add(tx, ty);
-          mine.add(X, Y);
-        }
-      }
+      landSpan(in, k, src.y + y, src.x + x0, src.x + x1, largest, size, TX + row + x0, TY + row + x0,
+               P + row + x0, mine);
     };
     for (int y = yBegin; y < yEnd; ++y) {
       const int Y = src.y + y;
@@ -552,6 +650,45 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
       land.add(found[size_t(t)].x0, found[size_t(t)].y0);
       land.add(found[size_t(t)].x1, found[size_t(t)].y1);
     }
+}
+
+// The landings of every pixel of R in every warp, each row forward-warped
+// (scatterRow()) as soon as it is made, into ws.warp; true when R holds
+// every landing of its moving pixels with a pixel of margin, as render()'s
+// region loop needs, which is then done: the same warps as computeLandings()
+// over R and the scatter after it. Why: the landings were written out for
+// the whole region (9 bytes a pixel and warp) and read back by the scatter;
+// a row's stay in the cache. False: the caller grows R and starts again
+// (ws.warp is then undefined).
+bool landAndWarp(const Inputs& in, const cv::Rect& R, Workspace& ws) {
+  const int n = int(in.images->size());
+  const size_t area = size_t(R.area());
+  const cv::Size size = (*in.images)[0].size();
+  const bool largest = in.options.collisions == CollisionRule::kLargestMotion;
+  if (in.terms) in.terms->cover(R);
+  ws.warp.assign(area * n, 0u);
+  // One row of landings per warp (each warp is one task).
+  ws.tx.resize(size_t(R.width) * n);
+  ws.ty.resize(size_t(R.width) * n);
+  ws.prio.resize(size_t(R.width) * n);
+  std::array<Bounds, kMaxBlend> found;
+  forEach(in.parallel, n, [&](int k) {
+    int* TX = ws.tx.data() + size_t(R.width) * k;
+    int* TY = ws.ty.data() + size_t(R.width) * k;
+    uint8_t* P = ws.prio.data() + size_t(R.width) * k;
+    uint32_t* W = ws.warp.data() + area * k;
+    for (int y = 0; y < R.height; ++y) {
+      landSpan(in, k, R.y + y, R.x, R.x + R.width, largest, size, TX, TY, P, found[size_t(k)]);
+      scatterRow(R, TX, TY, P, (*in.images)[k].ptr<uint8_t>(R.y + y) + 3 * R.x, W);
+    }
+  });
+  Bounds land;
+  for (const Bounds& f : found)
+    if (!f.empty()) {
+      land.add(f.x0, f.y0);
+      land.add(f.x1, f.y1);
+    }
+  return (land.grown(1, size) | R) == R;
 }
 
 // Whether the 3x3 neighbourhood (border replicated in the region) holds
@@ -578,6 +715,7 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   // (a bilinear lookup within a pixel of a still pixel reads still values),
   // so they land on themselves in every warp and are image 0.
   cv::Rect R;
+  bool warped = false;  // ws.warp holds R's warps (landAndWarp())
   if (!in.options.restrictToRegion || scope == MedianScope::kFullFrame) {
     R = frame;
     Bounds land;
@@ -586,9 +724,12 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
     Bounds b;
     b.add(in.moving);
     R = b.grown(2, size);
+    // Nearly always R already holds every landing: warp as the landings
+    // are made, and only where it does not, grow R and start again.
+    if (R.area() > 0) warped = landAndWarp(in, R, ws);
     Bounds land;  // over every rect computed so far: the landings of R's moving pixels
     cv::Rect done;
-    for (int pass = 0; R.area() > 0; ++pass) {
+    for (int pass = 0; R.area() > 0 && !warped; ++pass) {
       // Every landing needs a pixel of margin inside R (the median's neighbours, hole runs ending on a
       // covered pixel); pixels of R that do not move land on themselves.
       computeLandings(in, R, done, ws, land);
@@ -617,26 +758,16 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   // farther-moving pixel, the later one on a tie (Figure 6's last write).
   // Each warp has its own buffer: one task each.
   const size_t area = size_t(R.area());
-  ws.warp.assign(area * n, 0u);
-  forEach(in.parallel, n, [&](int k) {
-    uint32_t* W = ws.warp.data() + area * k;
-    const int* TX = ws.tx.data() + area * k;
-    const int* TY = ws.ty.data() + area * k;
-    const uint8_t* P = ws.prio.data() + area * k;
-    const cv::Mat& img = images[k];
-    for (int y = 0; y < R.height; ++y) {
-      const uint8_t* p = img.ptr<uint8_t>(R.y + y) + 3 * R.x;
-      for (int x = 0; x < R.width; ++x) {
-        const size_t i = size_t(y) * R.width + x;
-        const int lx = TX[i] - R.x, ly = TY[i] - R.y;
-        if (lx < 0 || ly < 0 || lx >= R.width || ly >= R.height) continue;
-        uint32_t& d = W[size_t(ly) * R.width + lx];
-        const uint32_t prio = P[i];
-        if (prio >= (d >> 24))
-          d = uint32_t(p[3 * x]) | uint32_t(p[3 * x + 1]) << 8 | uint32_t(p[3 * x + 2]) << 16 | prio << 24;
+  if (!warped) {
+    ws.warp.assign(area * n, 0u);
+    forEach(in.parallel, n, [&](int k) {
+      for (int y = 0; y < R.height; ++y) {
+        const size_t row = area * k + size_t(y) * R.width;
+        scatterRow(R, ws.tx.data() + row, ws.ty.data() + row, ws.prio.data() + row,
+                   images[k].ptr<uint8_t>(R.y + y) + 3 * R.x, ws.warp.data() + area * k);
       }
-    }
-  });
+    });
+  }
 
   // Blend: the covering warps with their weights renormalised. Rows are
   // independent: bands of rows, one task each.
