@@ -2,6 +2,7 @@
 #include "morph/multi_morph.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -77,16 +78,45 @@ cv::Rect movingBounds(const cv::Mat& flow, const std::string& name, cv::Point or
     };
     int x = 0;
 #if CV_SIMD128
-    // Four pixels at a time where all eight values are surely still (most of
-    // a crop: the flow's box holds the whole mouth); the others pixel by
-    // pixel. A NaN compares false, so it reaches pixel(), which names it.
-    // Why by hand: every flow is scanned once per stream, about 3% of the
-    // mouth thread's samples in the bench's 26 s of speech.
-    const cv::v_float32x4 still = cv::v_setall_f32(kSurelyStill);
-    for (; x + 4 <= flow.cols; x += 4) {
-      const cv::v_float32x4 a = cv::v_abs(cv::v_load(f + 2 * x)), c = cv::v_abs(cv::v_load(f + 2 * x + 4));
-      if (cv::v_check_all(cv::v_reinterpret_as_s32((a < still) & (c < still)))) continue;
-      for (int j = 0; j < 4; ++j) pixel(x + j);
+    // Four pixels at a time: pixel()'s integers (landingOffset(q, one) is
+    // (q + 32) >> 6), their bounds kept apart in x and y as Bounds does. A
+    // group holding a value that is not finite goes to pixel(), which names
+    // it. Why by hand: every flow is scanned once per stream, about 3% of
+    // the mouth thread's samples in the bench's 26 s of speech.
+    {
+      const cv::v_float32x4 still = cv::v_setall_f32(kSurelyStill), most = cv::v_setall_f32(FLT_MAX);
+      const cv::v_float32x4 scale = cv::v_setall_f32(float(1 << kFlowFracBits));
+      const cv::v_float32x4 lo = cv::v_setall_f32(-float(kFlowMax)), hi = cv::v_setall_f32(float(kFlowMax));
+      const cv::v_int32x4 half = cv::v_setall_s32(1 << (kFlowFracBits - 1)), zero = cv::v_setzero_s32();
+      const cv::v_int32x4 lastX = cv::v_setall_s32(frame.width - 1), lastY = cv::v_setall_s32(frame.height - 1);
+      const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(origin.y + y);
+      const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX), none = cv::v_setall_s32(-1);
+      cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
+      for (; x + 4 <= flow.cols; x += 4) {
+        cv::v_float32x4 dx, dy;
+        cv::v_load_deinterleave(f + 2 * x, dx, dy);
+        const cv::v_float32x4 ax = cv::v_abs(dx), ay = cv::v_abs(dy);
+        if (cv::v_check_all(cv::v_reinterpret_as_s32((ax < still) & (ay < still)))) continue;
+        if (!cv::v_check_all(cv::v_reinterpret_as_s32((ax <= most) & (ay <= most)))) {
+          for (int j = 0; j < 4; ++j) pixel(x + j);
+          continue;
+        }
+        const cv::v_int32x4 ox = cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dx * scale, lo), hi)) + half);
+        const cv::v_int32x4 oy = cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dy * scale, lo), hi)) + half);
+        const cv::v_int32x4 m = ~cv::v_reinterpret_as_s32((ax < still) & (ay < still)) & ((ox != zero) | (oy != zero));
+        if (!cv::v_check_any(m)) continue;
+        const cv::v_int32x4 vX = cv::v_setall_s32(origin.x + x) + lane;
+        const cv::v_int32x4 tx = cv::v_min(cv::v_max(vX + ox, zero), lastX);
+        const cv::v_int32x4 ty = cv::v_min(cv::v_max(vY + oy, zero), lastY);
+        lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
+        ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
+        hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
+        hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
+      }
+      if (cv::v_reduce_max(hx) >= 0) {
+        b.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
+        b.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
+      }
     }
 #endif
     for (; x < flow.cols; ++x) pixel(x);
