@@ -815,6 +815,16 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   for (int s = 1; s <= all; ++s)
     for (int k = 0; k < n; ++k)
       if (s & (1 << k)) maskWeight[s] += in.a[k];
+  // The division by a mask's weight d (1..2^15) as a multiply and shift:
+  // with m = floor(2^40 / d) + 1, (v m) >> 40 is floor(v / d) for every v
+  // below 2^24 (the sums with their rounding half are below 2^23 + 2^14):
+  // v m / 2^40 exceeds v / d by less than v / 2^40 < 2^-16, while v / d
+  // lies at least 1/d >= 2^-15 below the next integer. Why: three 32-bit
+  // divisions per partly covered pixel were most of their cost.
+  constexpr int kReciprocalBits = 40;
+  uint64_t maskReciprocal[1 << kMaxBlend] = {};
+  for (int s = 1; s <= all; ++s)
+    if (maskWeight[s] > 0) maskReciprocal[s] = (uint64_t(1) << kReciprocalBits) / uint64_t(maskWeight[s]) + 1;
   // (diff * min(a_k, a_l)) >> 15 > disagreement <=> diff >= the pair's
   // threshold: the least diff with diff * min >= (disagreement + 1) << 15
   // (weights are > 0; 256 where no channel difference reaches it).
@@ -873,10 +883,11 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
           o[1] = uint8_t((sum1 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
           o[2] = uint8_t((sum2 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
         } else {
-          const uint32_t d = uint32_t(A), h = uint32_t(A / 2);
-          o[0] = uint8_t((sum0 + h) / d);
-          o[1] = uint8_t((sum1 + h) / d);
-          o[2] = uint8_t((sum2 + h) / d);
+          const uint32_t h = uint32_t(A / 2);
+          const uint64_t m = maskReciprocal[s];
+          o[0] = uint8_t((uint64_t(sum0 + h) * m) >> kReciprocalBits);
+          o[1] = uint8_t((uint64_t(sum1 + h) * m) >> kReciprocalBits);
+          o[2] = uint8_t((uint64_t(sum2 + h) * m) >> kReciprocalBits);
         }
         if (scope == MedianScope::kNoise) {
           // Two warps disagreeing, weighted by the lesser weight (the 2-way
