@@ -88,7 +88,8 @@ cv::Rect movingBounds(const cv::Mat& flow, const std::string& name, cv::Point or
       const cv::v_float32x4 scale = cv::v_setall_f32(float(1 << kFlowFracBits));
       const cv::v_float32x4 lo = cv::v_setall_f32(-float(kFlowMax)), hi = cv::v_setall_f32(float(kFlowMax));
       const cv::v_int32x4 half = cv::v_setall_s32(1 << (kFlowFracBits - 1)), zero = cv::v_setzero_s32();
-      const cv::v_int32x4 lastX = cv::v_setall_s32(frame.width - 1), lastY = cv::v_setall_s32(frame.height - 1);
+      const cv::v_int32x4 lastX = cv::v_setall_s32(frame.width - 1),
+                          lastY = cv::v_setall_s32(frame.height - 1);
       const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(origin.y + y);
       const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX), none = cv::v_setall_s32(-1);
       cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
@@ -101,9 +102,12 @@ cv::Rect movingBounds(const cv::Mat& flow, const std::string& name, cv::Point or
           for (int j = 0; j < 4; ++j) pixel(x + j);
           continue;
         }
-        const cv::v_int32x4 ox = cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dx * scale, lo), hi)) + half);
-        const cv::v_int32x4 oy = cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dy * scale, lo), hi)) + half);
-        const cv::v_int32x4 m = ~cv::v_reinterpret_as_s32((ax < still) & (ay < still)) & ((ox != zero) | (oy != zero));
+        const cv::v_int32x4 ox =
+            cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dx * scale, lo), hi)) + half);
+        const cv::v_int32x4 oy =
+            cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dy * scale, lo), hi)) + half);
+        const cv::v_int32x4 m =
+            ~cv::v_reinterpret_as_s32((ax < still) & (ay < still)) & ((ox != zero) | (oy != zero));
         if (!cv::v_check_any(m)) continue;
         const cv::v_int32x4 vX = cv::v_setall_s32(origin.x + x) + lane;
         const cv::v_int32x4 tx = cv::v_min(cv::v_max(vX + ox, zero), lastX);
@@ -241,7 +245,7 @@ class ScratchBuffer {
 struct FlowTerms {
   cv::Rect rect;               // computed over this rect only (what renders read)
   ScratchBuffer<int16_t> q;    // 2 per pixel: quantizeFlow of each component
-  ScratchBuffer<uint8_t> prio; // 1 per pixel: motionPriority of q
+  ScratchBuffer<uint8_t> prio;  // 1 per pixel: motionPriority of q
   size_t at(int X, int Y) const { return size_t(Y - rect.y) * rect.width + size_t(X - rect.x); }
 };
 struct ComposedTerms {
@@ -935,13 +939,17 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
         const cv::v_uint32x4 half = cv::v_setall_u32(uint32_t(kAlphaOne / 2));
         for (; x + 4 <= R.width; x += 4) {
           const size_t i = size_t(y) * R.width + x;
-          cv::v_uint32x4 raw[kMaxBlend];
-          cv::v_uint32x4 holes = zero;
+          cv::v_uint32x4 raw[kMaxBlend], cov[kMaxBlend];
+          cv::v_uint32x4 holes = zero, covers = zero, coverBits = zero;
           for (int k = 0; k < n; ++k) {
             raw[k] = cv::v_load(ws.warp.data() + area * k + i);
-            holes |= (cv::v_shr<24>(raw[k]) == zero);
+            cov[k] = ~(cv::v_shr<24>(raw[k]) == zero);
+            holes |= ~cov[k];
+            covers |= cov[k];
+            coverBits |= cov[k] & cv::v_setall_u32(1u << k);
           }
-          if (cv::v_check_all(cv::v_reinterpret_as_s32(holes))) {
+          // No warp covers any of the four: the per-pixel rule (a fill).
+          if (!cv::v_check_any(cv::v_reinterpret_as_s32(covers))) {
             for (int j = 0; j < 4; ++j) pixel(x + j, y);
             continue;
           }
@@ -972,19 +980,45 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
                 const cv::v_uint8x16 m8 = cv::v_max(d8, cv::v_max(cv::v_reinterpret_as_u8(cv::v_shr<8>(d)),
                                                                   cv::v_reinterpret_as_u8(cv::v_shr<16>(d))));
                 const cv::v_int32x4 largest = cv::v_reinterpret_as_s32(cv::v_reinterpret_as_u32(m8) & m255);
-                median |= cv::v_reinterpret_as_u32(largest >= vth[k][l]);
+                // Only pairs that both cover the pixel (a hole's word is 0).
+                median |= cv::v_reinterpret_as_u32(largest >= vth[k][l]) & cov[k] & cov[l];
               }
-          uint32_t B[4], G[4], Rr[4], M[4], H[4];
+          uint32_t B[4], G[4], Rr[4], M[4], H[4], S[4];
+          int32_t SUM[3][4];
           cv::v_store(B, s0);
           cv::v_store(G, s1);
           cv::v_store(Rr, s2);
           cv::v_store(M, median);
           cv::v_store(H, holes);
           uint8_t* o = ws.pre.data() + 3 * i;
+          if (cv::v_check_any(cv::v_reinterpret_as_s32(holes))) {
+            cv::v_store(S, coverBits);
+            for (int c = 0; c < 3; ++c) cv::v_store(SUM[c], sum[c]);
+          }
           for (int j = 0; j < 4; ++j) {
-            // A pixel some warp does not cover: the per-pixel rule.
+            // A pixel some warp does not cover: pixel()'s rule from the same
+            // sums (a hole's word is 0, so they hold the covering warps
+            // only): the mean renormalised over its mask, the pairs that
+            // both cover it, the missing weight's mark.
             if (H[j]) {
-              pixel(x + j, y);
+              const uint8_t cs = uint8_t(S[j]);
+              if (cs == 0) {
+                pixel(x + j, y);
+                continue;
+              }
+              const int64_t A = maskWeight[cs];
+              const uint32_t h = uint32_t(A / 2);
+              const uint64_t m = maskReciprocal[cs];
+              for (int c = 0; c < 3; ++c)
+                o[3 * j + c] = uint8_t((uint64_t(uint32_t(SUM[c][j]) + h) * m) >> kReciprocalBits);
+              uint8_t st = uint8_t(cs | (M[j] ? kMedianBit : 0));
+              if (scope == MedianScope::kNoise &&
+                  (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
+                st |= kSingleBit;
+              if (scope == MedianScope::kFullFrame) st |= kMedianBit;
+              rowCovered[size_t(y)] = 1;
+              ws.state[i + j] = st;
+              marks |= (st & (kMedianBit | kSingleBit)) != 0;
               continue;
             }
             rowCovered[size_t(y)] = 1;

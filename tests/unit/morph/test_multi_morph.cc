@@ -192,7 +192,7 @@ TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
                                                       {0.05, 0.05, 0.85, 0.05},
                                                       {0.1, 0.6, 0.2, 0.1}};
     const int disagreement = MorphOptions().disagreement;
-    int partly = 0, full = 0, medianed = 0;
+    int partly = 0, full = 0, medianed = 0, partlyDisagree = 0;
     for (size_t b = 0; b < weightSets.size(); ++b) {
       std::vector<double> w = weightSets[b];
       double sum = 0;
@@ -223,28 +223,51 @@ TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
           for (int ch = 0; ch < 3; ++ch)
             ASSERT_EQ(int(got[ch]), int((sums[ch] + A / 2) / A))
                 << "blend " << b << " at (" << x << ", " << y << ") channel " << ch;
-          if (covering < n) {
-            ++partly;
-            continue;
-          }
-          ++full;
+          // Two covering warps that disagree, weighted by the lesser weight.
           bool disagree = false;
           for (size_t k = 0; k < n; ++k)
             for (size_t l = k + 1; l < n; ++l) {
+              if (st.holes[k].at<uint8_t>(y, x) || st.holes[l].at<uint8_t>(y, x)) continue;
               const cv::Vec3b ck = st.warps[k].at<cv::Vec3b>(y, x), cl = st.warps[l].at<cv::Vec3b>(y, x);
               int diff = 0;
               for (int ch = 0; ch < 3; ++ch) diff = std::max(diff, std::abs(int(ck[ch]) - int(cl[ch])));
               disagree |= ((int64_t(diff) * std::min(q[k], q[l])) >> arith::kAlphaBits) > disagreement;
             }
+          const bool wasMedianed = st.medianed.at<uint8_t>(y, x) != 0;
+          if (covering < n) {
+            // Partly covered: the median where two covering warps disagree,
+            // or where the missing weight could show and the 3x3
+            // neighbourhood holds another coverage class (every hole lies
+            // at least two pixels inside the render's region, so its
+            // neighbourhood is the frame's, border replicated).
+            ++partly;
+            const bool missingShows =
+                n == 2 || ((255 * (arith::kAlphaOne - A)) >> arith::kAlphaBits) > disagreement;
+            auto coverage = [&](int xx, int yy) {
+              xx = std::clamp(xx, 0, out.cols - 1);
+              yy = std::clamp(yy, 0, out.rows - 1);
+              int mask = 0;
+              for (size_t k = 0; k < n; ++k) mask |= st.holes[k].at<uint8_t>(yy, xx) ? 0 : 1 << k;
+              return mask;
+            };
+            bool mixes = false;
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) mixes |= coverage(x + dx, y + dy) != coverage(x, y);
+            partlyDisagree += disagree;
+            ASSERT_EQ(wasMedianed, disagree || (missingShows && mixes))
+                << "blend " << b << " at (" << x << ", " << y << ")";
+            continue;
+          }
+          ++full;
           medianed += disagree;
-          ASSERT_EQ(st.medianed.at<uint8_t>(y, x) != 0, disagree)
-              << "blend " << b << " at (" << x << ", " << y << ")";
+          ASSERT_EQ(wasMedianed, disagree) << "blend " << b << " at (" << x << ", " << y << ")";
         }
     }
     // The run holds both kinds of pixel, and medians.
     EXPECT_GT(partly, 100) << geometryName(flows);
     EXPECT_GT(full, 1000) << geometryName(flows);
     EXPECT_GT(medianed, 10) << geometryName(flows);
+    EXPECT_GT(partlyDisagree, 10) << geometryName(flows);
   }
 }
 
