@@ -208,9 +208,9 @@ inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax
 // uninitialised (std::vector zero-fills what it grows and copies what it
 // held). Why: a flow's terms and crop are written in full right after every
 // resize (flowTermRows, composedRows, the decode's copy), and the zeroing and
-// copying of the term buffers were about 5% of the mouth thread's samples in
-// the bench's 26 s of speech (docs/morph.md, "Fewer passes over the
-// landings").
+// copying of the term buffers were about 2.5% of the mouth thread's samples
+// in the bench's 26 s of speech (docs/morph.md, "Fewer passes over the
+// landings"; the page faults of fresh memory stay).
 template <class T>
 class ScratchBuffer {
  public:
@@ -294,7 +294,7 @@ void forEach(bool parallel, int count, const Body& body) {
 
 // Per-frame buffers, grown to the largest region seen.
 struct Workspace {
-  std::vector<int> tx, ty;        // landing per viseme per region pixel (n * area)
+  std::vector<int> tx, ty;        // landing per viseme per region pixel (n * area; landAndWarp: a row)
   std::vector<uint8_t> prio;      // collision priority per viseme per region pixel
   std::vector<int> oldTx, oldTy;  // the same for the region before it grew
   std::vector<uint8_t> oldPrio;
