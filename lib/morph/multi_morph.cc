@@ -2,11 +2,13 @@
 #include "morph/multi_morph.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <array>
 #include <map>
+#include <memory>
 #include <string>
 #include <type_traits>
 
@@ -61,19 +63,67 @@ cv::Rect movingBounds(const cv::Mat& flow, const std::string& name, cv::Point or
   Bounds b;
   for (int y = 0; y < flow.rows; ++y) {
     const float* f = flow.ptr<float>(y);
-    for (int x = 0; x < flow.cols; ++x) {
+    auto pixel = [&](int x) {
       const float dx = f[2 * x], dy = f[2 * x + 1];
-      if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) continue;
+      if (std::fabs(dx) < kSurelyStill && std::fabs(dy) < kSurelyStill) return;
       const int X = origin.x + x, Y = origin.y + y;
       if (!std::isfinite(dx) || !std::isfinite(dy))
         throw Error("The flow holds a non-finite value; rebuild the model or fix the flow.",
                     name + " at (" + std::to_string(X) + ", " + std::to_string(Y) + ")");
       const int ox = landingOffset(quantizeFlow(dx), kAlphaOne),
                 oy = landingOffset(quantizeFlow(dy), kAlphaOne);
-      if (ox == 0 && oy == 0) continue;
+      if (ox == 0 && oy == 0) return;
       b.add(X, Y);
       b.add(std::clamp(X + ox, 0, frame.width - 1), std::clamp(Y + oy, 0, frame.height - 1));
+    };
+    int x = 0;
+#if CV_SIMD128
+    // Four pixels at a time: pixel()'s integers (landingOffset(q, one) is
+    // (q + 32) >> 6), their bounds kept apart in x and y as Bounds does. A
+    // group holding a value that is not finite goes to pixel(), which names
+    // it. Why by hand: every flow is scanned once per stream, about 3% of
+    // the mouth thread's samples in the bench's 26 s of speech.
+    {
+      const cv::v_float32x4 still = cv::v_setall_f32(kSurelyStill), most = cv::v_setall_f32(FLT_MAX);
+      const cv::v_float32x4 scale = cv::v_setall_f32(float(1 << kFlowFracBits));
+      const cv::v_float32x4 lo = cv::v_setall_f32(-float(kFlowMax)), hi = cv::v_setall_f32(float(kFlowMax));
+      const cv::v_int32x4 half = cv::v_setall_s32(1 << (kFlowFracBits - 1)), zero = cv::v_setzero_s32();
+      const cv::v_int32x4 lastX = cv::v_setall_s32(frame.width - 1),
+                          lastY = cv::v_setall_s32(frame.height - 1);
+      const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(origin.y + y);
+      const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX), none = cv::v_setall_s32(-1);
+      cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
+      for (; x + 4 <= flow.cols; x += 4) {
+        cv::v_float32x4 dx, dy;
+        cv::v_load_deinterleave(f + 2 * x, dx, dy);
+        const cv::v_float32x4 ax = cv::v_abs(dx), ay = cv::v_abs(dy);
+        if (cv::v_check_all(cv::v_reinterpret_as_s32((ax < still) & (ay < still)))) continue;
+        if (!cv::v_check_all(cv::v_reinterpret_as_s32((ax <= most) & (ay <= most)))) {
+          for (int j = 0; j < 4; ++j) pixel(x + j);
+          continue;
+        }
+        const cv::v_int32x4 ox =
+            cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dx * scale, lo), hi)) + half);
+        const cv::v_int32x4 oy =
+            cv::v_shr<kFlowFracBits>(cv::v_round(cv::v_min(cv::v_max(dy * scale, lo), hi)) + half);
+        const cv::v_int32x4 m =
+            ~cv::v_reinterpret_as_s32((ax < still) & (ay < still)) & ((ox != zero) | (oy != zero));
+        if (!cv::v_check_any(m)) continue;
+        const cv::v_int32x4 vX = cv::v_setall_s32(origin.x + x) + lane;
+        const cv::v_int32x4 tx = cv::v_min(cv::v_max(vX + ox, zero), lastX);
+        const cv::v_int32x4 ty = cv::v_min(cv::v_max(vY + oy, zero), lastY);
+        lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
+        ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
+        hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
+        hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
+      }
+      if (cv::v_reduce_max(hx) >= 0) {
+        b.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
+        b.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
+      }
     }
+#endif
+    for (; x < flow.cols; ++x) pixel(x);
   }
   return b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
 }
@@ -154,6 +204,36 @@ inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShif
 
 inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax)); }
 
+// A buffer that keeps nothing when it is resized: its elements are left
+// uninitialised (std::vector zero-fills what it grows and copies what it
+// held). Why: a flow's terms and crop are written in full right after every
+// resize (flowTermRows, composedRows, the decode's copy), and the zeroing and
+// copying of the term buffers were about 2.5% of the mouth thread's samples
+// in the bench's 26 s of speech (docs/morph.md, "Fewer passes over the
+// landings"; the page faults of fresh memory stay).
+template <class T>
+class ScratchBuffer {
+ public:
+  // Holds `count` elements with unspecified values afterwards.
+  void resizeDiscarding(size_t count) {
+    if (count > capacity_) {
+      data_.reset(new T[count]);
+      capacity_ = count;
+    }
+    size_ = count;
+  }
+  T* data() { return data_.get(); }
+  const T* data() const { return data_.get(); }
+  T& operator[](size_t i) { return data_[i]; }
+  const T& operator[](size_t i) const { return data_[i]; }
+  size_t size() const { return size_; }
+  size_t capacity() const { return capacity_; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  size_t size_ = 0, capacity_ = 0;
+};
+
 // One render's inputs, flows with their moving bounds.
 // The weight-independent part of the landings, kept between frames by
 // MultiMorpher (why: the bilinear lookups of the composed flows were most of
@@ -164,14 +244,14 @@ inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax
 // what landPixel() computes for them.
 struct FlowTerms {
   cv::Rect rect;               // computed over this rect only (what renders read)
-  std::vector<int16_t> q;      // 2 per pixel: quantizeFlow of each component
-  std::vector<uint8_t> prio;   // 1 per pixel: motionPriority of q
+  ScratchBuffer<int16_t> q;    // 2 per pixel: quantizeFlow of each component
+  ScratchBuffer<uint8_t> prio;  // 1 per pixel: motionPriority of q
   size_t at(int X, int Y) const { return size_t(Y - rect.y) * rect.width + size_t(X - rect.x); }
 };
 struct ComposedTerms {
   cv::Rect rect;
-  std::vector<int16_t> l;       // 2 per pixel of rect
-  std::vector<uint8_t> prio;    // 1 per pixel of rect
+  ScratchBuffer<int16_t> l;     // 2 per pixel of rect
+  ScratchBuffer<uint8_t> prio;  // 1 per pixel of rect
   uint64_t lastUse = 0;
 };
 class TermSource {
@@ -214,7 +294,7 @@ void forEach(bool parallel, int count, const Body& body) {
 
 // Per-frame buffers, grown to the largest region seen.
 struct Workspace {
-  std::vector<int> tx, ty;        // landing per viseme per region pixel (n * area)
+  std::vector<int> tx, ty;        // landing per viseme per region pixel (n * area; landAndWarp: a row)
   std::vector<uint8_t> prio;      // collision priority per viseme per region pixel
   std::vector<int> oldTx, oldTy;  // the same for the region before it grew
   std::vector<uint8_t> oldPrio;
@@ -279,11 +359,44 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
   int64_t sumW = 0;
   for (int j = 0; j < T; ++j) sumW += w[j];
   const bool fits32 = sumW * kFlowMax + (int64_t(1) << (kLandingShift - 1)) <= int64_t(INT32_MAX);
+  bool weights16 = true;  // every weight an int16 (always: each is below 2^15 where n >= 2)
+  for (int j = 0; j < T; ++j) weights16 = weights16 && w[j] <= INT16_MAX;
   // The term count as a constant: the inner loop unrolled (1 to 3 terms).
   auto run = [&](auto terms) {
     constexpr int kT = decltype(terms)::value;
     int x = 0;
 #if CV_SIMD128
+    if (fits32 && weights16) {
+      // Each term's (dx, dy) pairs times (w, 0) and (0, w) in int16 lanes:
+      // one multiply-add (v_dotprod, pmaddwd) gives w dx and w dy of four
+      // pixels, in pixel order, exact in int32 (|w|, |q| < 2^15). Why: the
+      // 32-bit multiplies below are emulated on SSE2, this build's baseline
+      // (two pmuludq and shuffles each), and the deinterleave costs shuffles
+      // too; these sums were the largest part of the landings.
+      const cv::v_int32x4 half = cv::v_setall_s32(1 << (kLandingShift - 1)), lane(0, 1, 2, 3);
+      const cv::v_int32x4 four = cv::v_setall_s32(4), vY = cv::v_setall_s32(Y);
+      cv::v_int16x8 WX[kT > 0 ? kT : 1], WY[kT > 0 ? kT : 1];
+      for (int j = 0; j < kT; ++j) {
+        const short wj = short(w[j]);
+        WX[j] = cv::v_int16x8(wj, 0, wj, 0, wj, 0, wj, 0);
+        WY[j] = cv::v_int16x8(0, wj, 0, wj, 0, wj, 0, wj);
+      }
+      for (; x + 8 <= len; x += 8) {
+        cv::v_int32x4 nx0 = cv::v_setzero_s32(), nx1 = nx0, ny0 = nx0, ny1 = nx0;
+        for (int j = 0; j < kT; ++j) {
+          const cv::v_int16x8 a = cv::v_load(q[j] + 2 * x), b = cv::v_load(q[j] + 2 * x + 8);
+          nx0 += cv::v_dotprod(a, WX[j]);
+          ny0 += cv::v_dotprod(a, WY[j]);
+          nx1 += cv::v_dotprod(b, WX[j]);
+          ny1 += cv::v_dotprod(b, WY[j]);
+        }
+        const cv::v_int32x4 vX = cv::v_setall_s32(X0 + x) + lane;
+        cv::v_store(TX + x, vX + cv::v_shr<kLandingShift>(nx0 + half));
+        cv::v_store(TX + x + 4, vX + four + cv::v_shr<kLandingShift>(nx1 + half));
+        cv::v_store(TY + x, vY + cv::v_shr<kLandingShift>(ny0 + half));
+        cv::v_store(TY + x + 4, vY + cv::v_shr<kLandingShift>(ny1 + half));
+      }
+    }
     if (fits32) {
       const cv::v_int32x4 half = cv::v_setall_s32(1 << (kLandingShift - 1)), lane(0, 1, 2, 3);
       const cv::v_int32x4 four = cv::v_setall_s32(4), vY = cv::v_setall_s32(Y);
@@ -321,7 +434,7 @@ void landRowCached(const Inputs& in, int k, int Y, int X0, int X1, bool largest,
     }
     // Priorities: the largest of the terms' (bytes, sixteen at a time).
     if (!largest) {
-      std::memset(P, 1, size_t(len));
+      std::memset(P, 1, size_t(std::max(len, 0)));
       return;
     }
     x = 0;
@@ -406,6 +519,110 @@ inline void landPixel(const Inputs& in, int k, int X, int Y, bool largest, int& 
   priority = uint8_t(prio);
 }
 
+// Landings and priorities of pixels [X0, X1) of row Y in warp k (frame
+// coordinates) into TX, TY, P (indexed from X0), and into `mine` the bounds
+// of the pixels that move and of their landings inside the frame.
+void landSpan(const Inputs& in, int k, int Y, int X0, int X1, bool largest, cv::Size size, int* TX, int* TY,
+              uint8_t* P, Bounds& mine) {
+  if (in.terms) {
+    landRowCached(in, k, Y, X0, X1, largest, TX, TY, P);
+  } else {
+    for (int X = X0; X < X1; ++X) landPixel(in, k, X, Y, largest, TX[X - X0], TY[X - X0], P[X - X0]);
+  }
+  const int len = X1 - X0;
+  int x = 0;
+#if CV_SIMD128
+  // The same bounds four pixels at a time: Bounds keeps x and y apart, so
+  // the least and largest of the moving pixels and their landings are
+  // what adding them one by one gives.
+  {
+    const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(Y), none = cv::v_setall_s32(-1);
+    const cv::v_int32x4 w = cv::v_setall_s32(size.width), h = cv::v_setall_s32(size.height);
+    const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX);
+    cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
+    for (; x + 4 <= len; x += 4) {
+      const cv::v_int32x4 tx = cv::v_load(TX + x), ty = cv::v_load(TY + x);
+      const cv::v_int32x4 vX = cv::v_setall_s32(X0 + x) + lane;
+      const cv::v_int32x4 m = ((tx != vX) | (ty != vY)) & (tx > none) & (ty > none) & (tx < w) & (ty < h);
+      if (!cv::v_check_any(m)) continue;
+      lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
+      ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
+      hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
+      hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
+    }
+    if (cv::v_reduce_max(hx) >= 0) {
+      mine.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
+      mine.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
+    }
+  }
+#endif
+  for (; x < len; ++x) {
+    const int X = X0 + x, tx = TX[x], ty = TY[x];
+    // Only moving pixels count: a still one lands on itself, inside R.
+    if ((tx != X || ty != Y) && tx >= 0 && ty >= 0 && tx < size.width && ty < size.height) {
+      mine.add(tx, ty);
+      mine.add(X, Y);
+    }
+  }
+}
+
+// The forward warp of row y of region R (its pixels' landings TX, TY and
+// priorities P, R.width of each, frame coordinates; src: the viseme image's
+// row at R.x) into warp buffer W (R's size, BGR | priority << 24, 0 a
+// hole): a landing outside R is dropped; the largest-motion rule keeps the
+// farther-moving pixel, the later one on a tie (Figure 6's last write).
+void scatterRow(const cv::Rect& R, const int* TX, const int* TY, const uint8_t* P, const uint8_t* src,
+                uint32_t* W) {
+  int x = 0;
+#if CV_SIMD128
+  // Sixteen pixels at a time, the destinations (-1 outside R) and the words
+  // made in vector lanes, the writes in order: a pixel's write is kept where
+  // its word is at least the destination's priority byte followed by
+  // zeros, which is prio >= the destination's priority. Why: this scatter
+  // was the largest item of the mouth thread (docs/morph.md).
+  {
+    const cv::v_int32x4 rx = cv::v_setall_s32(R.x), ry = cv::v_setall_s32(R.y);
+    const cv::v_int32x4 rw = cv::v_setall_s32(R.width), rh = cv::v_setall_s32(R.height);
+    const cv::v_int32x4 zero = cv::v_setzero_s32(), none = cv::v_setall_s32(-1);
+    int dst[16];
+    uint32_t word[16];
+    for (; x + 16 <= R.width; x += 16) {
+      for (int j = 0; j < 16; j += 4) {
+        const cv::v_int32x4 lx = cv::v_load(TX + x + j) - rx, ly = cv::v_load(TY + x + j) - ry;
+        const cv::v_int32x4 inside = (lx >= zero) & (ly >= zero) & (lx < rw) & (ly < rh);
+        cv::v_store(dst + j, cv::v_select(inside, ly * rw + lx, none));
+      }
+      cv::v_uint8x16 b, g, r;
+      cv::v_load_deinterleave(src + 3 * x, b, g, r);
+      const cv::v_uint8x16 p = cv::v_load(P + x);
+      cv::v_uint8x16 bg0, bg1, rp0, rp1;
+      cv::v_zip(b, g, bg0, bg1);
+      cv::v_zip(r, p, rp0, rp1);
+      cv::v_uint16x8 w0, w1, w2, w3;
+      cv::v_zip(cv::v_reinterpret_as_u16(bg0), cv::v_reinterpret_as_u16(rp0), w0, w1);
+      cv::v_zip(cv::v_reinterpret_as_u16(bg1), cv::v_reinterpret_as_u16(rp1), w2, w3);
+      cv::v_store(word, cv::v_reinterpret_as_u32(w0));
+      cv::v_store(word + 4, cv::v_reinterpret_as_u32(w1));
+      cv::v_store(word + 8, cv::v_reinterpret_as_u32(w2));
+      cv::v_store(word + 12, cv::v_reinterpret_as_u32(w3));
+      for (int j = 0; j < 16; ++j) {
+        if (dst[j] < 0) continue;
+        uint32_t& d = W[dst[j]];
+        if (word[j] >= (d & 0xff000000u)) d = word[j];
+      }
+    }
+  }
+#endif
+  for (; x < R.width; ++x) {
+    const int lx = TX[x] - R.x, ly = TY[x] - R.y;
+    if (lx < 0 || ly < 0 || lx >= R.width || ly >= R.height) continue;
+    uint32_t& d = W[size_t(ly) * R.width + lx];
+    const uint32_t prio = P[x];
+    if (prio >= (d >> 24))
+      d = uint32_t(src[3 * x]) | uint32_t(src[3 * x + 1]) << 8 | uint32_t(src[3 * x + 2]) << 16 | prio << 24;
+  }
+}
+
 // Landings of every pixel of rect `src` in every warp, into ws (indexed by
 // src). Pixels of `done` (inside src) were computed by the previous call, for
 // the rect `done`: they are moved, not computed again (the region grows a few
@@ -441,48 +658,9 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
     const int yBegin = src.height * band / bands, yEnd = src.height * (band + 1) / bands;
     // Pixels [x0, x1) of row y (region coordinates) computed afresh.
     auto computeSpan = [&](int y, int x0, int x1) {
-      const int Y = src.y + y;
       const size_t row = size_t(y) * src.width;
-      if (in.terms) {
-        landRowCached(in, k, Y, src.x + x0, src.x + x1, largest, TX + row + x0, TY + row + x0, P + row + x0);
-      } else {
-        for (int x = x0; x < x1; ++x)
-          landPixel(in, k, src.x + x, Y, largest, TX[row + x], TY[row + x], P[row + x]);
-      }
-      int x = x0;
-#if CV_SIMD128
-      // The same bounds four pixels at a time: Bounds keeps x and y apart, so
-      // the least and largest of the moving pixels and their landings are
-      // what adding them one by one gives.
-      {
-        const cv::v_int32x4 lane(0, 1, 2, 3), vY = cv::v_setall_s32(Y), none = cv::v_setall_s32(-1);
-        const cv::v_int32x4 w = cv::v_setall_s32(size.width), h = cv::v_setall_s32(size.height);
-        const cv::v_int32x4 big = cv::v_setall_s32(INT32_MAX);
-        cv::v_int32x4 lx = big, ly = big, hx = none, hy = none;
-        for (; x + 4 <= x1; x += 4) {
-          const cv::v_int32x4 tx = cv::v_load(TX + row + x), ty = cv::v_load(TY + row + x);
-          const cv::v_int32x4 vX = cv::v_setall_s32(src.x + x) + lane;
-          const cv::v_int32x4 m = ((tx != vX) | (ty != vY)) & (tx > none) & (ty > none) & (tx < w) & (ty < h);
-          if (!cv::v_check_any(m)) continue;
-          lx = cv::v_min(lx, cv::v_select(m, cv::v_min(tx, vX), big));
-          ly = cv::v_min(ly, cv::v_select(m, cv::v_min(ty, vY), big));
-          hx = cv::v_max(hx, cv::v_select(m, cv::v_max(tx, vX), none));
-          hy = cv::v_max(hy, cv::v_select(m, cv::v_max(ty, vY), none));
-        }
-        if (cv::v_reduce_max(hx) >= 0) {
-          mine.add(cv::v_reduce_min(lx), cv::v_reduce_min(ly));
-          mine.add(cv::v_reduce_max(hx), cv::v_reduce_max(hy));
-        }
-      }
-#endif
-      for (; x < x1; ++x) {
-        const int X = src.x + x, tx = TX[row + x], ty = TY[row + x];
-        // Only moving pixels count: a still one lands on itself, inside R.
-        if ((tx != X || ty != Y) && tx >= 0 && ty >= 0 && tx < size.width && ty < size.height) {
-          mine.add(tx, ty);
-          mine.add(X, Y);
-        }
-      }
+      landSpan(in, k, src.y + y, src.x + x0, src.x + x1, largest, size, TX + row + x0, TY + row + x0,
+               P + row + x0, mine);
     };
     for (int y = yBegin; y < yEnd; ++y) {
       const int Y = src.y + y;
@@ -506,6 +684,45 @@ void computeLandings(const Inputs& in, cv::Rect src, const cv::Rect& done, Works
       land.add(found[size_t(t)].x0, found[size_t(t)].y0);
       land.add(found[size_t(t)].x1, found[size_t(t)].y1);
     }
+}
+
+// The landings of every pixel of R in every warp, each row forward-warped
+// (scatterRow()) as soon as it is made, into ws.warp; true when R holds
+// every landing of its moving pixels with a pixel of margin, as render()'s
+// region loop needs, which is then done: the same warps as computeLandings()
+// over R and the scatter after it. Why: the landings were written out for
+// the whole region (9 bytes a pixel and warp) and read back by the scatter;
+// a row's stay in the cache. False: the caller grows R and starts again
+// (ws.warp is then undefined).
+bool landAndWarp(const Inputs& in, const cv::Rect& R, Workspace& ws) {
+  const int n = int(in.images->size());
+  const size_t area = size_t(R.area());
+  const cv::Size size = (*in.images)[0].size();
+  const bool largest = in.options.collisions == CollisionRule::kLargestMotion;
+  if (in.terms) in.terms->cover(R);
+  ws.warp.assign(area * n, 0u);
+  // One row of landings per warp (each warp is one task).
+  ws.tx.resize(size_t(R.width) * n);
+  ws.ty.resize(size_t(R.width) * n);
+  ws.prio.resize(size_t(R.width) * n);
+  std::array<Bounds, kMaxBlend> found;
+  forEach(in.parallel, n, [&](int k) {
+    int* TX = ws.tx.data() + size_t(R.width) * k;
+    int* TY = ws.ty.data() + size_t(R.width) * k;
+    uint8_t* P = ws.prio.data() + size_t(R.width) * k;
+    uint32_t* W = ws.warp.data() + area * k;
+    for (int y = 0; y < R.height; ++y) {
+      landSpan(in, k, R.y + y, R.x, R.x + R.width, largest, size, TX, TY, P, found[size_t(k)]);
+      scatterRow(R, TX, TY, P, (*in.images)[k].ptr<uint8_t>(R.y + y) + 3 * R.x, W);
+    }
+  });
+  Bounds land;
+  for (const Bounds& f : found)
+    if (!f.empty()) {
+      land.add(f.x0, f.y0);
+      land.add(f.x1, f.y1);
+    }
+  return (land.grown(1, size) | R) == R;
 }
 
 // Whether the 3x3 neighbourhood (border replicated in the region) holds
@@ -532,6 +749,7 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   // (a bilinear lookup within a pixel of a still pixel reads still values),
   // so they land on themselves in every warp and are image 0.
   cv::Rect R;
+  bool warped = false;  // ws.warp holds R's warps (landAndWarp())
   if (!in.options.restrictToRegion || scope == MedianScope::kFullFrame) {
     R = frame;
     Bounds land;
@@ -540,9 +758,12 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
     Bounds b;
     b.add(in.moving);
     R = b.grown(2, size);
+    // Nearly always R already holds every landing: warp as the landings
+    // are made, and only where it does not, grow R and start again.
+    if (R.area() > 0) warped = landAndWarp(in, R, ws);
     Bounds land;  // over every rect computed so far: the landings of R's moving pixels
     cv::Rect done;
-    for (int pass = 0; R.area() > 0; ++pass) {
+    for (int pass = 0; R.area() > 0 && !warped; ++pass) {
       // Every landing needs a pixel of margin inside R (the median's neighbours, hole runs ending on a
       // covered pixel); pixels of R that do not move land on themselves.
       computeLandings(in, R, done, ws, land);
@@ -571,26 +792,16 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   // farther-moving pixel, the later one on a tie (Figure 6's last write).
   // Each warp has its own buffer: one task each.
   const size_t area = size_t(R.area());
-  ws.warp.assign(area * n, 0u);
-  forEach(in.parallel, n, [&](int k) {
-    uint32_t* W = ws.warp.data() + area * k;
-    const int* TX = ws.tx.data() + area * k;
-    const int* TY = ws.ty.data() + area * k;
-    const uint8_t* P = ws.prio.data() + area * k;
-    const cv::Mat& img = images[k];
-    for (int y = 0; y < R.height; ++y) {
-      const uint8_t* p = img.ptr<uint8_t>(R.y + y) + 3 * R.x;
-      for (int x = 0; x < R.width; ++x) {
-        const size_t i = size_t(y) * R.width + x;
-        const int lx = TX[i] - R.x, ly = TY[i] - R.y;
-        if (lx < 0 || ly < 0 || lx >= R.width || ly >= R.height) continue;
-        uint32_t& d = W[size_t(ly) * R.width + lx];
-        const uint32_t prio = P[i];
-        if (prio >= (d >> 24))
-          d = uint32_t(p[3 * x]) | uint32_t(p[3 * x + 1]) << 8 | uint32_t(p[3 * x + 2]) << 16 | prio << 24;
+  if (!warped) {
+    ws.warp.assign(area * n, 0u);
+    forEach(in.parallel, n, [&](int k) {
+      for (int y = 0; y < R.height; ++y) {
+        const size_t row = area * k + size_t(y) * R.width;
+        scatterRow(R, ws.tx.data() + row, ws.ty.data() + row, ws.prio.data() + row,
+                   images[k].ptr<uint8_t>(R.y + y) + 3 * R.x, ws.warp.data() + area * k);
       }
-    }
-  });
+    });
+  }
 
   // Blend: the covering warps with their weights renormalised. Rows are
   // independent: bands of rows, one task each.
@@ -608,6 +819,16 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   for (int s = 1; s <= all; ++s)
     for (int k = 0; k < n; ++k)
       if (s & (1 << k)) maskWeight[s] += in.a[k];
+  // The division by a mask's weight d (1..2^15) as a multiply and shift:
+  // with m = floor(2^40 / d) + 1, (v m) >> 40 is floor(v / d) for every v
+  // below 2^24 (the sums with their rounding half are below 2^23 + 2^14):
+  // v m / 2^40 exceeds v / d by less than v / 2^40 < 2^-16, while v / d
+  // lies at least 1/d >= 2^-15 below the next integer. Why: three 32-bit
+  // divisions per partly covered pixel were most of their cost.
+  constexpr int kReciprocalBits = 40;
+  uint64_t maskReciprocal[1 << kMaxBlend] = {};
+  for (int s = 1; s <= all; ++s)
+    if (maskWeight[s] > 0) maskReciprocal[s] = (uint64_t(1) << kReciprocalBits) / uint64_t(maskWeight[s]) + 1;
   // (diff * min(a_k, a_l)) >> 15 > disagreement <=> diff >= the pair's
   // threshold: the least diff with diff * min >= (disagreement + 1) << 15
   // (weights are > 0; 256 where no channel difference reaches it).
@@ -666,10 +887,11 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
           o[1] = uint8_t((sum1 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
           o[2] = uint8_t((sum2 + uint32_t(kAlphaOne / 2)) >> kAlphaBits);
         } else {
-          const uint32_t d = uint32_t(A), h = uint32_t(A / 2);
-          o[0] = uint8_t((sum0 + h) / d);
-          o[1] = uint8_t((sum1 + h) / d);
-          o[2] = uint8_t((sum2 + h) / d);
+          const uint32_t h = uint32_t(A / 2);
+          const uint64_t m = maskReciprocal[s];
+          o[0] = uint8_t((uint64_t(sum0 + h) * m) >> kReciprocalBits);
+          o[1] = uint8_t((uint64_t(sum1 + h) * m) >> kReciprocalBits);
+          o[2] = uint8_t((uint64_t(sum2 + h) * m) >> kReciprocalBits);
         }
         if (scope == MedianScope::kNoise) {
           // Two warps disagreeing, weighted by the lesser weight (the 2-way
@@ -717,13 +939,17 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
         const cv::v_uint32x4 half = cv::v_setall_u32(uint32_t(kAlphaOne / 2));
         for (; x + 4 <= R.width; x += 4) {
           const size_t i = size_t(y) * R.width + x;
-          cv::v_uint32x4 raw[kMaxBlend];
-          cv::v_uint32x4 holes = zero;
+          cv::v_uint32x4 raw[kMaxBlend], cov[kMaxBlend];
+          cv::v_uint32x4 holes = zero, covers = zero, coverBits = zero;
           for (int k = 0; k < n; ++k) {
             raw[k] = cv::v_load(ws.warp.data() + area * k + i);
-            holes |= (cv::v_shr<24>(raw[k]) == zero);
+            cov[k] = ~(cv::v_shr<24>(raw[k]) == zero);
+            holes |= ~cov[k];
+            covers |= cov[k];
+            coverBits |= cov[k] & cv::v_setall_u32(1u << k);
           }
-          if (cv::v_check_all(cv::v_reinterpret_as_s32(holes))) {
+          // No warp covers any of the four: the per-pixel rule (a fill).
+          if (!cv::v_check_any(cv::v_reinterpret_as_s32(covers))) {
             for (int j = 0; j < 4; ++j) pixel(x + j, y);
             continue;
           }
@@ -754,19 +980,45 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
                 const cv::v_uint8x16 m8 = cv::v_max(d8, cv::v_max(cv::v_reinterpret_as_u8(cv::v_shr<8>(d)),
                                                                   cv::v_reinterpret_as_u8(cv::v_shr<16>(d))));
                 const cv::v_int32x4 largest = cv::v_reinterpret_as_s32(cv::v_reinterpret_as_u32(m8) & m255);
-                median |= cv::v_reinterpret_as_u32(largest >= vth[k][l]);
+                // Only pairs that both cover the pixel (a hole's word is 0).
+                median |= cv::v_reinterpret_as_u32(largest >= vth[k][l]) & cov[k] & cov[l];
               }
-          uint32_t B[4], G[4], Rr[4], M[4], H[4];
+          uint32_t B[4], G[4], Rr[4], M[4], H[4], S[4];
+          int32_t SUM[3][4];
           cv::v_store(B, s0);
           cv::v_store(G, s1);
           cv::v_store(Rr, s2);
           cv::v_store(M, median);
           cv::v_store(H, holes);
           uint8_t* o = ws.pre.data() + 3 * i;
+          if (cv::v_check_any(cv::v_reinterpret_as_s32(holes))) {
+            cv::v_store(S, coverBits);
+            for (int c = 0; c < 3; ++c) cv::v_store(SUM[c], sum[c]);
+          }
           for (int j = 0; j < 4; ++j) {
-            // A pixel some warp does not cover: the per-pixel rule.
+            // A pixel some warp does not cover: pixel()'s rule from the same
+            // sums (a hole's word is 0, so they hold the covering warps
+            // only): the mean renormalised over its mask, the pairs that
+            // both cover it, the missing weight's mark.
             if (H[j]) {
-              pixel(x + j, y);
+              const uint8_t cs = uint8_t(S[j]);
+              if (cs == 0) {
+                pixel(x + j, y);
+                continue;
+              }
+              const int64_t A = maskWeight[cs];
+              const uint32_t h = uint32_t(A / 2);
+              const uint64_t m = maskReciprocal[cs];
+              for (int c = 0; c < 3; ++c)
+                o[3 * j + c] = uint8_t((uint64_t(uint32_t(SUM[c][j]) + h) * m) >> kReciprocalBits);
+              uint8_t st = uint8_t(cs | (M[j] ? kMedianBit : 0));
+              if (scope == MedianScope::kNoise &&
+                  (n == 2 || ((int64_t(255) * (kAlphaOne - A)) >> kAlphaBits) > in.options.disagreement))
+                st |= kSingleBit;
+              if (scope == MedianScope::kFullFrame) st |= kMedianBit;
+              rowCovered[size_t(y)] = 1;
+              ws.state[i + j] = st;
+              marks |= (st & (kMedianBit | kSingleBit)) != 0;
               continue;
             }
             rowCovered[size_t(y)] = 1;
@@ -1261,7 +1513,7 @@ cv::Rect nonZeroBox(const cv::Mat& flow) {
 
 struct MultiMorpher::Impl {
   struct Flow {
-    std::vector<float> crop;  // CV_32FC2 values over held, rows packed
+    ScratchBuffer<float> crop;  // CV_32FC2 values over held, rows packed
     cv::Rect held;            // the non-zero box grown by one pixel (a zero ring) within the frame
     cv::Rect moving;
     FlowTerms terms;
@@ -1310,8 +1562,8 @@ struct MultiMorpher::Impl {
           if (std::any_of(jobs.begin(), jobs.end(), [&](const Job& j) { return j.flow == &t; })) continue;
           t.rect = t.rect.area() ? t.rect | rect : rect;
           impl->flowBytes -= bytesOf(*f);
-          t.q.resize(size_t(t.rect.area()) * 2);
-          t.prio.resize(size_t(t.rect.area()));
+          t.q.resizeDiscarding(size_t(t.rect.area()) * 2);
+          t.prio.resizeDiscarding(size_t(t.rect.area()));
           impl->flowBytes += bytesOf(*f);
           jobs.push_back({f->view(frame), FlowView(), &t, nullptr});
         }
@@ -1324,8 +1576,8 @@ struct MultiMorpher::Impl {
           if ((c.rect & rect) == rect) continue;
           c.rect = c.rect.area() ? c.rect | rect : rect;
           impl->composedBytes -= bytesOf(c);
-          c.l.resize(size_t(c.rect.area()) * 2);
-          c.prio.resize(size_t(c.rect.area()));
+          c.l.resizeDiscarding(size_t(c.rect.area()) * 2);
+          c.prio.resizeDiscarding(size_t(c.rect.area()));
           impl->composedBytes += bytesOf(c);
           jobs.push_back({toFlow[k]->view(frame), fromFlow[m]->view(frame), nullptr, &c});
         }
@@ -1410,7 +1662,7 @@ struct MultiMorpher::Impl {
       f.held = box.empty() ? cv::Rect(0, 0, 1, 1)
                            : cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
                                  cv::Rect(cv::Point(), frame);
-      f.crop.resize(size_t(f.held.area()) * 2);
+      f.crop.resizeDiscarding(size_t(f.held.area()) * 2);
       cv::Mat crop(f.held.size(), CV_32FC2, f.crop.data());
       decoded(f.held).copyTo(crop);
       f.terms.rect = cv::Rect();
