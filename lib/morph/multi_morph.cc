@@ -154,6 +154,44 @@ inline int landing(int64_t num) { return int((num + (int64_t(1) << (kLandingShif
 
 inline int16_t clamp16(int v) { return int16_t(std::clamp(v, -kFlowMax, kFlowMax)); }
 
+// The occlusion layer (docs/morph.md, "The occlusion layer"): where viseme
+// m does not show k's pixel q (m covers it: the lower lip under the teeth in
+// f), the model's flows between them disagree, since C_mk at q + C_km(q) is
+// the motion of what m shows there. Per ordered pair (k, m), weight-free, so
+// MultiMorpher keeps it per stream. Why not a hole (a scratch measurement,
+// docs/morph.md): a hidden pixel left out everywhere leaves fills and
+// renormalised blends of fewer warps where nothing else lands; as a layer it
+// only gives way where another warp lands a pixel every viseme shows.
+struct HiddenMask {
+  cv::Rect rect;           // outside it both flows are zero: nothing hidden
+  std::vector<uint8_t> m;  // per pixel of rect: 0xFF where q is hidden in m (a byte mask), else 0
+  bool at(int X, int Y) const {
+    return rect.contains(cv::Point(X, Y)) && m[size_t(Y - rect.y) * rect.width + size_t(X - rect.x)];
+  }
+};
+
+// The mask of C_km (km) against C_mk (mk) over the union of the flows'
+// crops (outside it both are exactly zero, the error 0): the same floats
+// for whole flows and for crops (lookup()), so the direct and cached paths
+// agree.
+void hiddenMask(const FlowView& km, const FlowView& mk, float px, HiddenMask& out) {
+  out.rect = km.held | mk.held;
+  out.m.assign(size_t(out.rect.area()), 0);
+  const float limit = px * px;
+  for (int y = 0; y < out.rect.height; ++y) {
+    const int Y = out.rect.y + y;
+    uint8_t* row = out.m.data() + size_t(y) * out.rect.width;
+    for (int x = 0; x < out.rect.width; ++x) {
+      const int X = out.rect.x + x;
+      float fx, fy, bx, by;
+      valueAt(km, X, Y, fx, fy);
+      lookup(mk, float(X) + fx, float(Y) + fy, bx, by);
+      const float ex = fx + bx, ey = fy + by;
+      row[x] = ex * ex + ey * ey > limit ? 0xFF : 0;
+    }
+  }
+}
+
 // One render's inputs, flows with their moving bounds.
 // The weight-independent part of the landings, kept between frames by
 // MultiMorpher (why: the bilinear lookups of the composed flows were most of
@@ -196,6 +234,10 @@ struct Inputs {
   bool parallel = false;        // split the work over cv::parallel_for_ (the same bytes)
   bool own = false;             // WarpFlows::kOwn: warp k by sum_m a_m C_km, no reference
   std::vector<FlowView> pairs;  // kOwn: n * n, [k * n + m] = C_km, empty at k == m
+  // kOwn with three or four visemes and the occlusion layer on: [k][m],
+  // where k's pixels are hidden in m (null at k == m, and when off).
+  const HiddenMask* hidden[kMaxBlend][kMaxBlend] = {};
+  bool occlusion = false;
   const FlowView& pair(int k, int m) const { return pairs[size_t(k) * a.size() + size_t(m)]; }
 };
 
@@ -219,6 +261,11 @@ struct Workspace {
   std::vector<int> oldTx, oldTy;  // the same for the region before it grew
   std::vector<uint8_t> oldPrio;
   std::vector<uint32_t> warp;     // n * area, BGR | priority << 24, 0 = hole
+  std::vector<uint8_t> srcHidden; // occlusion layer: n * area, source pixel hidden in a blended viseme
+  std::vector<uint8_t> hid;       // the same for each warp's landed pixel
+  // Occlusion layer: per region pixel, the fill's share (1/255, 0: none) and
+  // the covering warps' mean it is mixed with (BGR).
+  std::vector<uint8_t> fillShare, coveredMean;
   std::vector<uint8_t> pre, med;  // BGR after blend and fill; after the median
   std::vector<uint8_t> state;
   std::vector<uint8_t> rowCovered;  // per region row: some warp covers a pixel of it
@@ -520,6 +567,67 @@ bool mixesSources(const std::vector<uint8_t>& state, cv::Size rs, int x, int y) 
   return false;
 }
 
+// The occlusion layer's source flags over R: bit m of warp k's pixel q is
+// set where q is hidden in blended viseme m (HiddenMask).
+void markHidden(const Inputs& in, const cv::Rect& R, Workspace& ws) {
+  const int n = int(in.a.size());
+  const size_t area = size_t(R.area());
+  ws.srcHidden.assign(area * n, 0);
+  for (int k = 0; k < n; ++k)
+    for (int m = 0; m < n; ++m) {
+      const HiddenMask* h = in.hidden[k][m];
+      if (!h) continue;
+      const cv::Rect both = h->rect & R;
+      for (int Y = both.y; Y < both.y + both.height; ++Y) {
+        const uint8_t* src = h->m.data() + size_t(Y - h->rect.y) * h->rect.width + size_t(both.x - h->rect.x);
+        uint8_t* dst = ws.srcHidden.data() + area * k + size_t(Y - R.y) * R.width + size_t(both.x - R.x);
+        const uint8_t bit = uint8_t(1 << m);
+        int x = 0;
+#if CV_SIMD128
+        // Sixteen at a time: these ORs run over every mask's rect each frame.
+        const cv::v_uint8x16 vbit = cv::v_setall_u8(bit);
+        for (; x + 16 <= both.width; x += 16)
+          cv::v_store(dst + x, cv::v_load(dst + x) | (cv::v_load(src + x) & vbit));
+#endif
+        for (; x < both.width; ++x) dst[x] |= uint8_t(src[x] & bit);
+      }
+    }
+}
+
+// The forward warp of one viseme as render()'s plain scatter (the same
+// collisions), carrying each landed pixel's hidden bits into `hid`. (A
+// collision rule by the bits, a hidden pixel never replacing one that is
+// not, was measured: it changed nothing, docs/morph.md.)
+void warpWithHidden(const cv::Mat& img, const cv::Rect& R, const int* TX, const int* TY, const uint8_t* P,
+                    const uint8_t* H, uint32_t* W, uint8_t* hid) {
+  for (int y = 0; y < R.height; ++y) {
+    const uint8_t* p = img.ptr<uint8_t>(R.y + y) + 3 * R.x;
+    for (int x = 0; x < R.width; ++x) {
+      const size_t i = size_t(y) * R.width + x;
+      const int lx = TX[i] - R.x, ly = TY[i] - R.y;
+      if (lx < 0 || ly < 0 || lx >= R.width || ly >= R.height) continue;
+      const size_t j = size_t(ly) * R.width + lx;
+      uint32_t& d = W[j];
+      const uint32_t prio = P[i];
+      if (prio >= (d >> 24)) {
+        d = uint32_t(p[3 * x]) | uint32_t(p[3 * x + 1]) << 8 | uint32_t(p[3 * x + 2]) << 16 | prio << 24;
+        hid[j] = H[i];
+      }
+    }
+  }
+}
+
+// The occlusion layer's pixels after the fill: (share * fill + (255 -
+// share) * covered mean) / 255, rounded.
+void mixFill(Workspace& ws, size_t area) {
+  for (size_t i = 0; i < area; ++i) {
+    const int share = ws.fillShare[i];
+    if (!share) continue;
+    for (int c = 0; c < 3; ++c)
+      ws.pre[3 * i + c] = uint8_t((ws.pre[3 * i + c] * share + ws.coveredMean[3 * i + c] * (255 - share) + 127) / 255);
+  }
+}
+
 void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* stages) {
   const std::vector<cv::Mat>& images = *in.images;
   const int n = int(images.size());
@@ -564,6 +672,7 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
     images[0].copyTo(stages->blended);
     stages->holesAll = cv::Mat::zeros(size, CV_8U);
     stages->medianed = cv::Mat::zeros(size, CV_8U);
+    stages->layered = cv::Mat::zeros(size, CV_8U);
   }
   if (R.area() == 0) return;
 
@@ -572,12 +681,23 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
   // Each warp has its own buffer: one task each.
   const size_t area = size_t(R.area());
   ws.warp.assign(area * n, 0u);
+  const bool occlusion = in.occlusion && n >= 3;
+  if (occlusion) {
+    markHidden(in, R, ws);
+    ws.hid.assign(area * n, 0);
+    ws.fillShare.assign(area, 0);
+    ws.coveredMean.resize(area * 3);
+  }
   forEach(in.parallel, n, [&](int k) {
     uint32_t* W = ws.warp.data() + area * k;
     const int* TX = ws.tx.data() + area * k;
     const int* TY = ws.ty.data() + area * k;
     const uint8_t* P = ws.prio.data() + area * k;
     const cv::Mat& img = images[k];
+    if (occlusion) {
+      warpWithHidden(img, R, TX, TY, P, ws.srcHidden.data() + area * k, W, ws.hid.data() + area * k);
+      return;
+    }
     for (int y = 0; y < R.height; ++y) {
       const uint8_t* p = img.ptr<uint8_t>(R.y + y) + 3 * R.x;
       for (int x = 0; x < R.width; ++x) {
@@ -647,6 +767,40 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
       for (int k = 0; k < n; ++k) {
         v[k] = ws.warp[area * k + i];
         if (v[k] >> 24) s |= uint8_t(1 << k);
+      }
+      if (occlusion && s && s != all) {
+        // The occlusion layer: warps m leave a hole here and every covering
+        // warp's pixel is hidden in m (bit m set in all of them). m shows
+        // surface here that the others hide (the lip out from under the
+        // teeth as f opens: their pixels are the cavity behind it), so m's
+        // weight goes to the row's fill (m's surface around the hole)
+        // instead of to the others: here the covering warps' mean, mixed
+        // with the fill after it is made. Why not more (a pixel hidden in m
+        // left out wherever another warp lands, or a hole wherever it is
+        // hidden): both measured worse (docs/morph.md, "The occlusion layer").
+        uint8_t common = all;
+        for (int k = 0; k < n; ++k)
+          if (s & (1 << k)) common &= ws.hid[area * k + i];
+        const uint8_t hiders = uint8_t(common & ~s & all);
+        if (hiders) {
+          int64_t covered = maskWeight[s], hider = 0;
+          for (int m = 0; m < n; ++m)
+            if (hiders & (1 << m)) hider += in.a[m];
+          uint32_t c0 = 0, c1 = 0, c2 = 0;
+          for (int k = 0; k < n; ++k)
+            if (s & (1 << k)) {
+              c0 += uint32_t(in.a[k]) * (v[k] & 255);
+              c1 += uint32_t(in.a[k]) * ((v[k] >> 8) & 255);
+              c2 += uint32_t(in.a[k]) * ((v[k] >> 16) & 255);
+            }
+          const uint32_t d = uint32_t(covered), h = uint32_t(covered / 2);
+          ws.coveredMean[3 * i] = uint8_t((c0 + h) / d);
+          ws.coveredMean[3 * i + 1] = uint8_t((c1 + h) / d);
+          ws.coveredMean[3 * i + 2] = uint8_t((c2 + h) / d);
+          ws.fillShare[i] =
+              uint8_t(std::max<int64_t>(1, (hider * 255 + (covered + hider) / 2) / (covered + hider)));
+          s = 0;  // a hole here: the scanline fill, then the mix (and the median of a filled hole)
+        }
       }
       const int64_t A = maskWeight[s];
       uint8_t* o = ws.pre.data() + 3 * i;
@@ -800,6 +954,7 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
         stages->blended.at<cv::Vec3b>(R.y + y, R.x + x) =
             covered ? cv::Vec3b(ws.pre[3 * i], ws.pre[3 * i + 1], ws.pre[3 * i + 2]) : cv::Vec3b(0, 0, 0);
         stages->holesAll.at<uint8_t>(R.y + y, R.x + x) = covered ? 0 : 255;
+        if (occlusion && ws.fillShare[i]) stages->layered.at<uint8_t>(R.y + y, R.x + x) = 255;
       }
   }
 
@@ -839,6 +994,7 @@ void render(const Inputs& in, Workspace& ws, cv::Mat& out, MultiMorphStages* sta
     std::memcpy(row, above, size_t(R.width) * 3);
   }
 
+  if (occlusion) mixFill(ws, area);
   const cv::Mat pre(R.height, R.width, CV_8UC3, ws.pre.data());
   cv::Mat roi = out(R);
   pre.copyTo(roi);
@@ -878,6 +1034,12 @@ void checkQuantizedWeights(const std::vector<int>& quantized) {
     sum += quantized[k];
   }
   if (sum != kAlphaOne) throw Error("The quantized weights must sum to 32768 (use quantizeWeights()).");
+}
+
+void checkOcclusion(double px) {
+  if (!(px >= 0 && px <= 1000))
+    throw Error("The multi-way morph's occlusion threshold must be in [0, 1000] px (0: off).",
+                "occlusion " + std::to_string(px) + " px");
 }
 
 void checkFloor(double floor) {
@@ -993,8 +1155,9 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
 
 void multiMorphOwnFlows(const std::vector<cv::Mat>& images, const std::vector<int>& quantized,
                         const std::vector<cv::Mat>& flows, const MorphOptions& options, cv::Mat& out,
-                        MultiMorphStages* stages) {
+                        MultiMorphStages* stages, double occlusionPx) {
   checkImages(images);
+  checkOcclusion(occlusionPx);
   const int n = int(images.size());
   if (quantized.size() != images.size() || flows.size() != size_t(n) * n)
     throw Error("The multi-way morph with own flows needs one weight per image and n * n flows.",
@@ -1021,6 +1184,17 @@ void multiMorphOwnFlows(const std::vector<cv::Mat>& images, const std::vector<in
     }
   }
   in.moving = b.empty() ? cv::Rect() : cv::Rect(cv::Point(b.x0, b.y0), cv::Point(b.x1 + 1, b.y1 + 1));
+  std::vector<HiddenMask> hidden;
+  if (occlusionPx > 0 && n >= 3) {
+    hidden.resize(size_t(n) * n);
+    for (int k = 0; k < n; ++k)
+      for (int m = 0; m < n; ++m) {
+        if (m == k) continue;
+        hiddenMask(in.pair(k, m), in.pair(m, k), float(occlusionPx), hidden[size_t(k) * n + m]);
+        in.hidden[k][m] = &hidden[size_t(k) * n + m];
+      }
+    in.occlusion = true;
+  }
   Workspace ws;
   render(in, ws, out, stages);
 }
@@ -1424,6 +1598,19 @@ struct MultiMorpher::Impl {
     return it->second;
   }
 
+  // The occlusion layer's masks, per ordered pair of visemes (240 at most,
+  // each over the two flows' crops: about 30 kB).
+  std::map<std::pair<int, int>, HiddenMask> hiddenMasks;
+  const HiddenMask& hidden(int k, int m) {
+    auto it = hiddenMasks.find({k, m});
+    if (it == hiddenMasks.end()) {
+      HiddenMask h;
+      hiddenMask(flow(k, m).view(model->size()), flow(m, k).view(model->size()), float(options.occlusionPx), h);
+      it = hiddenMasks.emplace(std::make_pair(k, m), std::move(h)).first;
+    }
+    return it->second;
+  }
+
   std::map<std::pair<int, int>, double> consistency;  // E(k, r), kept (240 numbers at most)
   double consistencyError(int k, int r) {
     auto it = consistency.find({k, r});
@@ -1450,6 +1637,7 @@ MultiMorpher::MultiMorpher(std::shared_ptr<const FaceModel> model, const MultiMo
     : impl_(std::make_unique<Impl>()) {
   if (!model) throw Error("MultiMorpher needs a face model; load one with FaceModel::load().");
   checkFloor(options.weightFloor);
+  checkOcclusion(options.occlusionPx);
   impl_->model = std::move(model);
   impl_->options = options;
 }
@@ -1558,6 +1746,12 @@ void MultiMorpher::render(const std::vector<VisemeWeight>& blend, cv::Mat& out, 
         terms.own[k][m] = &f.terms;
         b.add(f.moving);
       }
+    if (impl_->options.occlusionPx > 0 && n >= 3) {
+      for (int k = 0; k < n; ++k)
+        for (int m = 0; m < n; ++m)
+          if (k != m) in.hidden[k][m] = &impl_->hidden(keepIds[k], keepIds[m]);
+      in.occlusion = true;
+    }
   }
   for (int k = 0; k < n; ++k) {
     terms.ids[k] = keepIds[size_t(k)];

@@ -81,9 +81,25 @@ constexpr double kDefaultWeightFloor = 0.02;
 // never tapered, so a floored blend keeps a weight above zero.
 constexpr double kMaxWeightFloor = 0.125;
 
+// The occlusion layer of blends of three or four visemes (docs/morph.md,
+// "The occlusion layer"). A pixel q of viseme k is hidden in viseme m where
+// the model's two flows between them disagree by more than this,
+// |C_km(q) + C_mk(q + C_km(q))| > occlusionPx (px): m covers what k shows
+// there (the cavity behind the lower lip as it rises to the teeth in f).
+// Where a warp m leaves a hole and every warp covering the pixel lands one
+// hidden in m, m shows new surface there (the lip coming out from under the
+// teeth) that the others cannot: m's weight goes to the scanline fill
+// (what surrounds the hole) instead of being shared by the others, whose mean
+// keep theirs. Measured on four sets of 400 random blends: +0.08 to +0.18 dB
+// of the mean, the share 4 dB over the dissolve from 89.0-94.2% to
+// 91.5-96.0%. 0: off (the blend before, byte for byte). Two visemes: never
+// (the 2-way morph's bytes).
+constexpr double kDefaultOcclusionPx = 2.0;
+
 struct MultiMorphOptions {
   MorphOptions morph;  // collisions, median scope, disagreement, region restriction
   WarpFlows flows = WarpFlows::kOwn;
+  double occlusionPx = kDefaultOcclusionPx;  // kOwn, three or four visemes; 0: off
   ReferenceRule reference = ReferenceRule::kFlowConsistency;  // kThroughReference only
   // floorWeights()'s floor, [0, kMaxWeightFloor]; 0: every entry rendered.
   double weightFloor = kDefaultWeightFloor;
@@ -113,6 +129,7 @@ struct MultiMorphStages {
   cv::Mat blended;             // CV_8UC3 weighted blend, holes of all warps black
   cv::Mat holesAll;            // CV_8U 255 where no warp covers the pixel
   cv::Mat medianed;            // CV_8U 255 where the median applied
+  cv::Mat layered;             // CV_8U 255 where the occlusion layer gave hiders' weight to the fill
 };
 
 // The morph of n (1..4) images. images: CV_8UC3 of one size. quantized:
@@ -127,9 +144,10 @@ void multiMorph(const std::vector<cv::Mat>& images, const std::vector<int>& quan
 // The morph of n (1..4) images along each one's own flows (WarpFlows::kOwn):
 // flows[k * n + m] = C_km (CV_32FC2, pixels) for k != m; entries k == m are
 // ignored. The rest as multiMorph().
+// occlusionPx: MultiMorphOptions::occlusionPx.
 void multiMorphOwnFlows(const std::vector<cv::Mat>& images, const std::vector<int>& quantized,
                         const std::vector<cv::Mat>& flows, const MorphOptions& options, cv::Mat& out,
-                        MultiMorphStages* stages = nullptr);
+                        MultiMorphStages* stages = nullptr, double occlusionPx = kDefaultOcclusionPx);
 
 // A face model's visemes through multiMorph() or multiMorphOwnFlows(), with a cache of decoded flows
 // (cropped to where they are not zero) and of the terms of the landings that

@@ -75,7 +75,7 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
                                                  const std::vector<std::vector<VisemeWeight>>& blends,
                                                  const MorphOptions& options,
                                                  const std::function<void(size_t, size_t)>& progress,
-                                                 double weightFloor) {
+                                                 double weightFloor, double occlusionPx) {
   checkModelMatchesTruth(*model, truth);
   std::vector<MultiQualityRow> rows(blends.size());
   const cv::Rect mouth = truth.mouthBox();
@@ -83,15 +83,19 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
   std::mutex progressLock;
   cv::parallel_for_(cv::Range(0, int(blends.size())), [&](const cv::Range& range) {
     // The default (own flows), and through a reference by each rule.
-    MultiMorphOptions rule, through, largest, smallest, unfloored;
-    rule.morph = through.morph = largest.morph = smallest.morph = unfloored.morph = options;
+    MultiMorphOptions rule, through, largest, smallest, unfloored, noLayer;
+    rule.morph = through.morph = largest.morph = smallest.morph = unfloored.morph = noLayer.morph = options;
+    rule.occlusionPx = unfloored.occlusionPx = occlusionPx;
+    noLayer.weightFloor = weightFloor;
+    noLayer.occlusionPx = 0;
     rule.weightFloor = through.weightFloor = largest.weightFloor = smallest.weightFloor = weightFloor;
     unfloored.weightFloor = 0;
     through.flows = largest.flows = smallest.flows = WarpFlows::kThroughReference;
     largest.reference = ReferenceRule::kLargestWeight;
     smallest.reference = ReferenceRule::kSmallestWeight;
     MultiMorpher multi(model, rule), multiThrough(model, through), multiLarge(model, largest),
-        multiSmall(model, smallest), multiUnfloored(model, unfloored);
+        multiSmall(model, smallest), multiUnfloored(model, unfloored), multiNoLayer(model, noLayer);
+    multiNoLayer.setParallel(false);
     multi.setParallel(false);
     multiUnfloored.setParallel(false);
     multiThrough.setParallel(false);
@@ -110,6 +114,8 @@ std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const Fac
       row.multiSsim = ssim(img, real, mouth);
       multiUnfloored.render(blend, img);
       row.unflooredPsnr = psnr(img, real, mouth);
+      multiNoLayer.render(blend, img);
+      row.noLayerPsnr = psnr(img, real, mouth);
       multiThrough.render(blend, img);
       row.throughRefPsnr = psnr(img, real, mouth);
       multiSmall.render(blend, img);
@@ -145,7 +151,8 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.blends = rows.size();
   if (rows.empty()) return s;
   s.minGainDb = 1e9;
-  size_t gain4 = 0, beatsD = 0, beats2 = 0, largestGain4 = 0, throughGain4 = 0, unflooredGain4 = 0;
+  size_t gain4 = 0, beatsD = 0, beats2 = 0, largestGain4 = 0, throughGain4 = 0, unflooredGain4 = 0,
+         noLayerGain4 = 0;
   for (const MultiQualityRow& r : rows) {
     s.meanMultiPsnr += r.multiPsnr;
     s.meanDissolvePsnr += r.dissolvePsnr;
@@ -156,6 +163,8 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
     throughGain4 += r.throughRefPsnr - r.dissolvePsnr >= 4.0;
     s.meanUnflooredPsnr += r.unflooredPsnr;
     unflooredGain4 += r.unflooredPsnr - r.dissolvePsnr >= 4.0;
+    s.meanNoLayerPsnr += r.noLayerPsnr;
+    noLayerGain4 += r.noLayerPsnr - r.dissolvePsnr >= 4.0;
     largestGain4 += r.largestRefPsnr - r.dissolvePsnr >= 4.0;
     s.meanMultiSsim += r.multiSsim;
     s.meanDissolveSsim += r.dissolveSsim;
@@ -176,6 +185,8 @@ MultiQualitySummary summarizeMulti(const std::vector<MultiQualityRow>& rows) {
   s.fractionThroughRefGain4Db = double(throughGain4) / n;
   s.meanUnflooredPsnr /= n;
   s.fractionUnflooredGain4Db = double(unflooredGain4) / n;
+  s.meanNoLayerPsnr /= n;
+  s.fractionNoLayerGain4Db = double(noLayerGain4) / n;
   s.fractionLargestRefGain4Db = double(largestGain4) / n;
   s.meanMultiSsim /= n;
   s.meanDissolveSsim /= n;

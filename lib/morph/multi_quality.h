@@ -44,17 +44,20 @@ struct MultiQualityRow {
   double smallestRefPsnr = 0;  // the smallest weight as reference
   double largestRefPsnr = 0;   // the largest weight as reference (the rule before that)
   double unflooredPsnr = 0;    // own flows with every entry rendered (weight floor 0)
+  double noLayerPsnr = 0;      // own flows without the occlusion layer (occlusionPx 0)
 };
 
 // Every blend in parallel over cv::parallel_for_. progress may be empty.
 // weightFloor: the multi-way morphs' (MultiMorphOptions::weightFloor; the
-// unfloored column always uses 0).
+// unfloored column always uses 0). occlusionPx: theirs
+// (MultiMorphOptions::occlusionPx; the no-layer column always uses 0).
 std::vector<MultiQualityRow> measureMultiQuality(const std::shared_ptr<const FaceModel>& model,
                                                  const SyntheticTruth& truth,
                                                  const std::vector<std::vector<VisemeWeight>>& blends,
                                                  const MorphOptions& options,
                                                  const std::function<void(size_t, size_t)>& progress = {},
-                                                 double weightFloor = kDefaultWeightFloor);
+                                                 double weightFloor = kDefaultWeightFloor,
+                                                 double occlusionPx = kDefaultOcclusionPx);
 
 struct MultiQualitySummary {
   size_t blends = 0;
@@ -66,6 +69,7 @@ struct MultiQualitySummary {
   double fractionLargestRefGain4Db = 0;  // the same with the largest weight as reference
   double fractionThroughRefGain4Db = 0;  // the same through the flow-consistency reference
   double meanUnflooredPsnr = 0, fractionUnflooredGain4Db = 0;  // own flows, weight floor 0
+  double meanNoLayerPsnr = 0, fractionNoLayerGain4Db = 0;      // own flows, no occlusion layer
   double fractionBeatsDissolve = 0, fractionBeatsBest2 = 0;
   double minGainDb = 0;
 };

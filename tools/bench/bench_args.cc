@@ -66,6 +66,12 @@ Args parseArgs(int argc, char** argv, int first) {
       if (v.empty() || *end != '\0' || !(a.weightFloor >= 0 && a.weightFloor <= morph::kMaxWeightFloor))
         throw Error("--weight-floor takes a number from 0 to " + std::to_string(morph::kMaxWeightFloor) + ".",
                     v);
+    } else if (s == "--occlusion") {
+      const std::string v = value();
+      char* end = nullptr;
+      a.occlusionPx = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(a.occlusionPx >= 0 && a.occlusionPx <= 1000))
+        throw Error("--occlusion takes a threshold in px from 0 (off) to 1000.", v);
     } else if (s == "--worst") {
       a.worst = number(value());
     } else if (s == "--from") {

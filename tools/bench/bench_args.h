@@ -26,6 +26,7 @@ struct Args {
   int blends = 200;                   // multiway: random blends per size (3 and 4 visemes)
   int seed = 0;                       // multiway: 0 = the documented sets (3003, 4004); else N and N + 1
   double weightFloor = morph::kDefaultWeightFloor;  // multiway: the multi-way morphs' weight floor
+  double occlusionPx = morph::kDefaultOcclusionPx;  // multiway: the occlusion layer's threshold (0: off)
 };
 
 // Parses argv[2..]; throws miketalk::Error naming a bad argument.

@@ -25,7 +25,7 @@ const char kUsage[] =
     "exposure\n"
     "  figure7 OUT.png [--from V] [--to V] [--scale N]\n"
     "                                 the paper's Figure 7 (forward warps, raw morph, filled and medianed)\n"
-    "  multiway [--json] [--blends N] [--worst N] [--seed N] [--weight-floor F]\n"
+    "  multiway [--json] [--blends N] [--worst N] [--seed N] [--weight-floor F] [--occlusion PX]\n"
     "                                 N random blends of 3 and of 4 visemes (default 200 each): mouth-box "
     "PSNR/SSIM of\n"
     "                                 the multi-way morph, a cross-dissolve and the best 2-way morph against "

@@ -52,12 +52,12 @@ std::string blendText(const FaceModel& model, const std::vector<morph::VisemeWei
 void printSummary(const char* label, const morph::MultiQualitySummary& s) {
   std::printf(
       "%-8s %6zu %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %8.4f %8.4f %8.4f %8.2f %7.1f%% %7.1f%% %7.1f%% %7.1f%% "
-      "%7.1f%% %8.2f %9.2f %7.1f%%\n",
+      "%7.1f%% %8.2f %9.2f %7.1f%% %9.2f %7.1f%%\n",
       label, s.blends, s.meanMultiPsnr, s.meanThroughRefPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr,
       s.meanBest2Psnr, s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
       100 * s.fractionGain4Db, 100 * s.fractionThroughRefGain4Db, 100 * s.fractionLargestRefGain4Db,
       100 * s.fractionBeatsDissolve, 100 * s.fractionBeatsBest2, s.minGainDb, s.meanUnflooredPsnr,
-      100 * s.fractionUnflooredGain4Db);
+      100 * s.fractionUnflooredGain4Db, s.meanNoLayerPsnr, 100 * s.fractionNoLayerGain4Db);
 }
 
 void jsonSummary(const char* label, const morph::MultiQualitySummary& s, bool comma) {
@@ -68,11 +68,12 @@ void jsonSummary(const char* label, const morph::MultiQualitySummary& s, bool co
       "\"gain_db\": %.3f, \"fraction_gain_4db\": %.4f, \"fraction_beats_dissolve\": %.4f, "
       "\"fraction_through_ref_gain_4db\": %.4f, \"fraction_largest_ref_gain_4db\": %.4f, "
       "\"fraction_beats_best2\": %.4f, \"min_gain_db\": %.3f, \"unfloored_psnr\": %.3f, "
-      "\"fraction_unfloored_gain_4db\": %.4f}%s\n",
+      "\"fraction_unfloored_gain_4db\": %.4f, \"no_layer_psnr\": %.3f, \"fraction_no_layer_gain_4db\": %.4f}%s\n",
       label, s.blends, s.meanMultiPsnr, s.meanThroughRefPsnr, s.meanLargestRefPsnr, s.meanSmallestRefPsnr,
       s.meanBest2Psnr, s.meanDissolvePsnr, s.meanMultiSsim, s.meanBest2Ssim, s.meanDissolveSsim, s.meanGainDb,
       s.fractionGain4Db, s.fractionBeatsDissolve, s.fractionThroughRefGain4Db, s.fractionLargestRefGain4Db,
-      s.fractionBeatsBest2, s.minGainDb, s.meanUnflooredPsnr, s.fractionUnflooredGain4Db, comma ? "," : "");
+      s.fractionBeatsBest2, s.minGainDb, s.meanUnflooredPsnr, s.fractionUnflooredGain4Db, s.meanNoLayerPsnr,
+      s.fractionNoLayerGain4Db, comma ? "," : "");
 }
 
 }  // namespace
@@ -89,8 +90,10 @@ int multiway(const Args& args) {
     if (done % 50 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu blends", done, total);
     if (done == total) std::fputc('\n', stderr);
   };
-  const auto r3 = morph::measureMultiQuality(model, *truth, b3, args.options, progress, args.weightFloor);
-  const auto r4 = morph::measureMultiQuality(model, *truth, b4, args.options, progress, args.weightFloor);
+  const auto r3 = morph::measureMultiQuality(model, *truth, b3, args.options, progress, args.weightFloor,
+                                           args.occlusionPx);
+  const auto r4 = morph::measureMultiQuality(model, *truth, b4, args.options, progress, args.weightFloor,
+                                           args.occlusionPx);
   std::vector<morph::MultiQualityRow> all = r3;
   all.insert(all.end(), r4.begin(), r4.end());
   const auto s3 = morph::summarizeMulti(r3), s4 = morph::summarizeMulti(r4), sa = morph::summarizeMulti(all);
@@ -108,10 +111,10 @@ int multiway(const Args& args) {
               args.flows.c_str(), model->directory().c_str(), optionsText(args.options).c_str(),
               truth->mouthBox().width, truth->mouthBox().height, (unsigned long long)seed3,
               (unsigned long long)seed4);
-  std::printf("%-8s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s %9s %8s\n", "visemes",
+  std::printf("%-8s %6s %9s %9s %9s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s %8s %8s %8s %9s %8s %9s %8s\n", "visemes",
               "blends", "multi dB", "thruRef", "largeRef", "smallRef", "best2 dB", "dissol dB", "multi SS",
               "best2 SS", "dissolSS", "gain dB", ">=4dB", "tRef>=4", "lRef>=4", ">dissol", ">best2",
-              "min gain", "nofloor", "nf>=4");
+              "min gain", "nofloor", "nf>=4", "nolayer", "nl>=4");
   printSummary("3", s3);
   printSummary("4", s4);
   printSummary("3 and 4", sa);
@@ -120,7 +123,8 @@ int multiway(const Args& args) {
       "along its own flows (the default); thruRef / largeRef / smallRef: through a reference instead,\n"
       "the flows' consistency (the default before) / the largest / the smallest weight (tRef>=4,\n"
       "lRef>=4: the gain >= 4 dB with them); nofloor / nf>=4: own flows with every entry rendered\n"
-      "(weight floor 0; the others use --weight-floor, default the morph's);\n"
+      "(weight floor 0; the others use --weight-floor, default the morph's); nolayer / nl>=4: own\n"
+      "flows without the occlusion layer (the others use --occlusion, default the morph's);\n"
       "best2: the best-scoring 2-way morph of two of the blend's visemes (alpha w_l / (w_k + w_l)).\n");
   if (args.worst > 0) {
     std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) {

@@ -183,10 +183,12 @@ TEST(MorphDefaultModel, MultiWayOwnFlowsAsMeasured) {
   blends.insert(blends.end(), b4.begin(), b4.end());
   MultiMorphOptions through;
   through.flows = WarpFlows::kThroughReference;
-  MultiMorpher own(model()), ref(model(), through);
+  MultiMorphOptions noLayer;
+  noLayer.occlusionPx = 0;
+  MultiMorpher own(model()), ref(model(), through), plain(model(), noLayer);
   const cv::Rect mouth = truth.mouthBox();
-  double sumOwn = 0, sumRef = 0, sumDis = 0;
-  int gain4 = 0;
+  double sumOwn = 0, sumRef = 0, sumDis = 0, sumPlain = 0;
+  int gain4 = 0, gain4Plain = 0;
   cv::Mat real, img;
   for (const auto& blend : blends) {
     trueBlend(*model(), truth, blend, real);
@@ -194,12 +196,16 @@ TEST(MorphDefaultModel, MultiWayOwnFlowsAsMeasured) {
     const double o = psnr(img, real, mouth);
     ref.render(blend, img);
     const double r = psnr(img, real, mouth);
+    plain.render(blend, img);
+    const double pl = psnr(img, real, mouth);
     blendDissolve(*model(), blend, img);
     const double d = psnr(img, real, mouth);
     sumOwn += o;
     sumRef += r;
     sumDis += d;
     gain4 += o - d >= 4.0;
+    sumPlain += pl;
+    gain4Plain += pl - d >= 4.0;
   }
   const double n = double(blends.size());
   const double meanOwn = sumOwn / n, meanRef = sumRef / n, meanDis = sumDis / n;
@@ -207,6 +213,8 @@ TEST(MorphDefaultModel, MultiWayOwnFlowsAsMeasured) {
   RecordProperty("own_psnr", std::to_string(meanOwn));
   RecordProperty("through_psnr", std::to_string(meanRef));
   RecordProperty("fraction_gain_4db", std::to_string(fraction));
+  RecordProperty("no_layer_psnr", std::to_string(sumPlain / n));
+  RecordProperty("no_layer_gain4", std::to_string(gain4Plain));
   // Measured at 08:10 UTC on this subset: own 37.20 dB, through the
   // reference 37.06, dissolve 28.71 (gain 8.49 dB); gain >= 4 dB on 0.95 (76
   // of 80). Over the bench's whole sets of 400 (seeds 3003/4004, 11/12,
@@ -222,9 +230,17 @@ TEST(MorphDefaultModel, MultiWayOwnFlowsAsMeasured) {
   // are below it, the floor allows 10); own flows lose no more than 0.1 dB
   // of the mean (their lead is small, +0.03 dB on one set: a floor above
   // zero would sit on a knife edge).
+  // With the occlusion layer (the default since; branch blend-occlusion,
+  // 14:20 UTC): own 37.04 dB, through 36.95, dissolve 28.71, gain >= 4 dB on
+  // 74 of 80; without the layer 37.08 dB, 75 of 80. On this subset the layer
+  // is -0.04 dB; over the whole sets of 400 it is +0.08 to +0.18 dB and +0.5
+  // to +2.5 points of the fraction (91.5% to 96.0%; docs/morph.md, "The
+  // occlusion layer"): the floor lets the subset's small loss stand (0.11 dB
+  // below it) and fails a layer that costs as much as the sets gain.
   EXPECT_GE(meanOwn - meanDis, 7.0);
   EXPECT_GE(fraction, 0.875);
   EXPECT_GE(meanOwn - meanRef, -0.1);
+  EXPECT_GE(meanOwn - sumPlain / n, -0.15);
 }
 
 }  // namespace

@@ -181,10 +181,15 @@ TEST(MultiMorph, CachedTermsGiveTheDirectMorphsBytes) {
 // two warps' largest channel difference times the lesser weight exceeds the
 // disagreement threshold. 3 and 4 visemes, weights from even to one viseme at
 // 0.9 (a light viseme's warp is full of holes: many partly covered pixels).
+// The occlusion layer is off here: it moves a partly covered pixel whose
+// covering warps are all hidden in a missing one to the fill (its own rule,
+// MultiMorph.TheOcclusionLayerGivesTheHidersWeightToTheFill).
 TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
   const auto model = truth().model();
   for (WarpFlows flows : kBothGeometries) {
-    MultiMorpher morpher(model, withFlows(flows));
+    MultiMorphOptions plain = withFlows(flows);
+    plain.occlusionPx = 0;
+    MultiMorpher morpher(model, plain);
     const std::vector<int> set{vis("aa"), vis("oo"), vis("f"), vis("i"), vis("p"), vis("u")};
     const std::vector<std::vector<double>> weightSets{{0.4, 0.35, 0.25},
                                                       {0.9, 0.06, 0.04},
@@ -246,6 +251,55 @@ TEST(MultiMorph, TheBlendIsTheRenormalisedMeanAndTheMedianWhereWarpsDisagree) {
     EXPECT_GT(full, 1000) << geometryName(flows);
     EXPECT_GT(medianed, 10) << geometryName(flows);
   }
+}
+
+// The occlusion layer on the subject's true flows (consistent wherever both
+// visemes show a point, so "hidden" is exactly occlusion): a blend holding f
+// (the lower lip up under the teeth) with open visemes. Where f's warp has a
+// hole (the lip out from under the teeth) and the open visemes' pixels there
+// are all hidden in f (their cavity, which the lip covers in f), f's weight
+// goes to the fill: the pixels so marked are partly covered, only blends of
+// three or more have them, and only rows holding them (and the median's
+// neighbours) change. (Against the truth this blend, with true flows, is
+// 33.91 dB with the layer and 34.04 without: 572 pixels marked. The layer
+// pays on the model's optical flow, whose flows into f carry the lip short:
+// MorphDefaultModel.MultiWayOwnFlowsAsMeasured holds that gain.)
+TEST(MultiMorph, TheOcclusionLayerGivesTheHidersWeightToTheFill) {
+  const auto model = truth().model();
+  MultiMorphOptions plain = withFlows(WarpFlows::kOwn);
+  plain.occlusionPx = 0;
+  MultiMorpher layered(model, withFlows(WarpFlows::kOwn)), without(model, plain);
+  const std::vector<VisemeWeight> blend{{vis("w"), 0.2}, {vis("o-ou"), 0.2}, {vis("f"), 0.6}};
+  cv::Mat on, off, real;
+  MultiMorphStages st, stOff;
+  layered.render(blend, on, &st);
+  without.render(blend, off, &stOff);
+  EXPECT_EQ(cv::countNonZero(stOff.layered), 0);
+  const int marked = cv::countNonZero(st.layered);
+  std::vector<uint8_t> rowMarked(size_t(on.rows), 0);
+  for (int y = 0; y < on.rows; ++y)
+    for (int x = 0; x < on.cols; ++x) {
+      if (!st.layered.at<uint8_t>(y, x)) continue;
+      rowMarked[size_t(y)] = 1;
+      int holes = 0;
+      for (const cv::Mat& h : st.holes) holes += h.at<uint8_t>(y, x) != 0;
+      EXPECT_GT(holes, 0) << "(" << x << ", " << y << ")";
+      EXPECT_LT(holes, 3) << "(" << x << ", " << y << ")";
+    }
+  for (int y = 0; y < on.rows; ++y) {
+    const bool near = rowMarked[size_t(y)] || (y > 0 && rowMarked[size_t(y - 1)]) ||
+                      (y + 1 < on.rows && rowMarked[size_t(y + 1)]);
+    if (!near) ASSERT_EQ(cv::norm(on.row(y), off.row(y), cv::NORM_INF), 0) << "row " << y;
+  }
+  trueBlend(*model, truth(), blend, real);
+  const double pOn = psnr(on, real, truth().mouthBox()), pOff = psnr(off, real, truth().mouthBox());
+  RecordProperty("layer_psnr", std::to_string(pOn));
+  RecordProperty("plain_psnr", std::to_string(pOff));
+  EXPECT_GT(marked, 100);
+  // Two visemes: no layer (the 2-way morph's bytes, held above).
+  MultiMorphStages two;
+  layered.render({{vis("w"), 0.4}, {vis("f"), 0.6}}, on, &two);
+  EXPECT_EQ(cv::countNonZero(two.layered), 0);
 }
 
 TEST(MultiMorph, OneVisemeGivesItsImageAndNothingWeighsNothing) {
