@@ -3,7 +3,7 @@
 # the default model built at build time (data/models/default) with its real
 # optical flow.
 test_morph_sources = files('test_changed_bands.cc', 'test_pair_morph.cc', 'test_morpher.cc', 'test_morph_quality.cc',
-  'test_multi_morph.cc', 'test_exposure_average.cc')
+  'test_multi_morph.cc', 'test_exposure_average.cc', 'leak_check_before_exit.cc')
 test_morph_depends = []
 # -Ddefault_model=false (the sanitizer build): the model is copied in from
 # the normal build (scripts/ci-sanitize), so these tests still run.
