@@ -245,9 +245,6 @@ class ScratchBuffer {
 struct HiddenMask {
   cv::Rect rect;           // outside it both flows are zero: nothing hidden
   std::vector<uint8_t> m;  // per pixel of rect: 0xFF where q is hidden in m (a byte mask), else 0
-  bool at(int X, int Y) const {
-    return rect.contains(cv::Point(X, Y)) && m[size_t(Y - rect.y) * rect.width + size_t(X - rect.x)];
-  }
 };
 
 // The mask of C_km (km) against C_mk (mk) over the union of the flows'
